@@ -1,6 +1,52 @@
 """Recordings, the published raw layout, contact extraction and the built-in data set."""
 
-from .labelling import contact_mask
+from .contacts import FEATURES, SAMPLING_RATE, ContactSet, extract_contacts
+from .labelling import (
+    MATCH_TOLERANCE,
+    MAX_CONTACTS,
+    MAX_GAP,
+    REFERENCE_BOUNDS,
+    contact_intervals,
+    contact_mask,
+    label_contacts,
+    onset_indices,
+    select_contacts,
+    start_threshold,
+)
+from .raw import (
+    CONTACT_TYPES,
+    LABELS,
+    SUBSETS,
+    RecordingFormatError,
+    read_dataset,
+    read_recording,
+    write_recording,
+)
 from .recording import CLASSES, SIGNALS, Recording
 
-__all__ = ["CLASSES", "SIGNALS", "Recording", "contact_mask"]
+__all__ = [
+    "CLASSES",
+    "CONTACT_TYPES",
+    "FEATURES",
+    "LABELS",
+    "MATCH_TOLERANCE",
+    "MAX_CONTACTS",
+    "MAX_GAP",
+    "REFERENCE_BOUNDS",
+    "SAMPLING_RATE",
+    "SIGNALS",
+    "SUBSETS",
+    "ContactSet",
+    "Recording",
+    "RecordingFormatError",
+    "contact_intervals",
+    "contact_mask",
+    "extract_contacts",
+    "label_contacts",
+    "onset_indices",
+    "read_dataset",
+    "read_recording",
+    "select_contacts",
+    "start_threshold",
+    "write_recording",
+]

@@ -1,0 +1,121 @@
+"""How fast :func:`skcontact.datasets.read_recording` parses a 10-minute ``all_data.txt``.
+
+Generates a recording of plausible 200 Hz signals (120,000 samples by default), writes it
+in the published raw layout, reads it back ``--repeats`` times and reports the median time,
+lines/s, MB/s and the file size, plus the peak memory of one more read (tracemalloc). The
+result goes to ``benchmarks/results/parse_speed.md``.
+
+Run::
+
+    python benchmarks/bench_parse.py            # 10 minutes of data, 3 timed reads
+    python benchmarks/bench_parse.py --samples 12000 --repeats 1 --no-save   # quick look
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import tempfile
+import time
+import tracemalloc
+from pathlib import Path
+
+import numpy as np
+
+from skcontact.datasets import SIGNALS, Recording, read_recording, write_recording
+from skcontact.datasets.raw import ALL_DATA, BLOCK_LINES
+
+RESULTS = Path(__file__).parent / "results" / "parse_speed.md"
+
+
+def plausible_recording(n_samples: int, seed: int = 0) -> Recording:
+    """Smooth joint motions tracked by an impedance controller, with three presses."""
+    rng = np.random.default_rng(seed)
+    t = 685_000.0 + np.arange(n_samples) * 0.005 + rng.normal(0, 2e-5, n_samples)
+    phase = rng.uniform(0, 2 * np.pi, 7)
+    amplitude = rng.uniform(0.2, 0.8, 7)
+    w = 2 * np.pi / 8.0  # one motion cycle every 8 s
+    s = t - t[0]
+    q_d = amplitude * np.sin(w * s[:, None] + phase)
+    dq_d = amplitude * w * np.cos(w * s[:, None] + phase)
+    q = q_d - rng.normal(0, 2e-4, (n_samples, 7))
+    dq = dq_d - rng.normal(0, 2e-3, (n_samples, 7))
+    gravity = np.array([0.0, -20.0, 0.5, 15.0, 0.8, 2.0, 0.05])
+    tau_J = gravity * np.cos(q) + rng.normal(0, 0.05, (n_samples, 7))
+    tau_J_d = tau_J + rng.normal(0, 0.02, (n_samples, 7))
+    tau_ext = rng.normal(0, 0.3, (n_samples, 7))
+    presses = [t[0] + k * s[-1] / 4 + np.arange(0, 0.25, 0.001) for k in (1, 2, 3)]
+    return Recording(
+        time=t, tau_J=tau_J, tau_J_d=tau_J_d, q=q, q_d=q_d, dq=dq, dq_d=dq_d, tau_ext=tau_ext,
+        sensor_time=np.concatenate(presses), label="human", motion="a2", setup="bench",
+    )  # fmt: skip
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--samples", type=int, default=120_000, help="messages (200 Hz)")
+    parser.add_argument("--repeats", type=int, default=3, help="timed reads (median)")
+    parser.add_argument("--no-save", action="store_true", help="do not write the results file")
+    args = parser.parse_args()
+
+    rec = plausible_recording(args.samples)
+    load_before = os.getloadavg()[0]
+    with tempfile.TemporaryDirectory() as tmp:
+        start = time.perf_counter()
+        folder = write_recording(rec, Path(tmp) / "bench")
+        write_s = time.perf_counter() - start
+        path = folder / ALL_DATA
+        size = path.stat().st_size
+        n_lines = BLOCK_LINES * args.samples + 1
+        times = []
+        for _ in range(args.repeats):
+            start = time.perf_counter()
+            back = read_recording(folder)
+            times.append(time.perf_counter() - start)
+        tracemalloc.start()
+        read_recording(folder)
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+    exact = all(np.array_equal(getattr(back, n), getattr(rec, n)) for n in SIGNALS)
+    median = statistics.median(times)
+    rows = [
+        ("messages (samples)", f"{args.samples:,}"),
+        ("lines", f"{n_lines:,}"),
+        ("all_data.txt size", f"{size / 1e6:,.1f} MB ({size / args.samples:,.0f} B/message)"),
+        ("read_recording, median of " + str(args.repeats), f"{median:.2f} s"),
+        ("all read times", ", ".join(f"{x:.2f} s" for x in times)),
+        ("lines/s", f"{n_lines / median / 1e6:.2f} M"),
+        ("MB/s", f"{size / median / 1e6:.0f}"),
+        ("peak traced memory of one read", f"{peak / 1e6:.0f} MB"),
+        ("write_recording", f"{write_s:.1f} s"),
+        ("signals read back exactly", str(exact)),
+        ("1-min load average before / after", f"{load_before:.2f} / {os.getloadavg()[0]:.2f}"),
+    ]
+    width = max(len(k) for k, _ in rows)
+    print("\n".join(f"{k:<{width}}  {v}" for k, v in rows))
+    if args.no_save:
+        return
+    machine = f"{platform.processor() or platform.machine()}, {os.cpu_count()} CPUs"
+    text = [
+        "# all_data.txt parse speed",
+        "",
+        f"`python benchmarks/bench_parse.py --samples {args.samples} --repeats {args.repeats}`"
+        f" on {machine}, Python {platform.python_version()}, numpy {np.__version__}.",
+        "The unread message fields hold constant full-precision values, so the file has a",
+        "realistic size; the read signals are written with `repr` (17 significant digits).",
+        "The machine is shared: a load average above its CPU count means other work competed.",
+        "",
+        "| quantity | value |",
+        "|---|---|",
+        *(f"| {k} | {v} |" for k, v in rows),
+        "",
+    ]
+    RESULTS.parent.mkdir(parents=True, exist_ok=True)
+    RESULTS.write_text("\n".join(text))
+    print(f"wrote {RESULTS}")
+
+
+if __name__ == "__main__":
+    main()
