@@ -10,6 +10,8 @@ import re
 
 import numpy as np
 import pytest
+from hypothesis import event, given, settings
+from hypothesis import strategies as st
 
 from datasets_helpers import press, random_recording
 from skcontact.datasets import (
@@ -374,6 +376,42 @@ def test_malformed_line(written, line, new, match):
     _, folder = written
     edit_line(folder, line, new)
     check_error(folder, "all_data.txt", line, match)
+
+
+FLOAT_LINES = {26: "tau_J", 27: "tau_J_d", 29: "q", 30: "q_d", 31: "dq", 32: "dq_d",
+               38: "tau_ext"}  # fmt: skip
+NUMBER = st.floats(allow_nan=True).map(repr)
+FIELD = st.one_of(NUMBER, st.text(alphabet=" 0123456789.eE+-naifINFty_x\t[]", max_size=8))
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    offset=st.sampled_from(sorted(FLOAT_LINES)),
+    fields=st.one_of(st.lists(NUMBER, min_size=7, max_size=7), st.lists(FIELD, max_size=9)),
+    separator=st.sampled_from([", ", ",", " ,"]),
+    closing=st.sampled_from(["]", "]", "]", "", "] ", "]]"]),
+)
+def test_fast_parser_agrees_with_the_line_checker(tmp_path_factory, offset, fields, separator,
+                                                  closing):  # fmt: skip
+    """A mutated float line is read as Python reads it, or refused at that very line."""
+    folder = tmp_path_factory.mktemp("fuzz")
+    rec = random_recording(3)
+    write_recording(rec, folder)
+    line = BLOCK + offset  # 1-based, in the second block
+    lines = lines_of(folder)
+    key = lines[line - 1].split(": [")[0]
+    body = separator.join(fields) + closing
+    edit_line(folder, line, f"{key}: [{body}")
+    problem = raw._line_error(f"{key}: [{body}".encode(), f"{key}: [".encode(), offset - 1)
+    event("valid" if problem is None else "refused")
+    if problem is None:
+        back = read_recording(folder)
+        expected = [float(v) for v in body[:-1].split(",")]
+        np.testing.assert_array_equal(getattr(back, FLOAT_LINES[offset])[1], expected)
+    else:
+        with pytest.raises(RecordingFormatError) as info:
+            read_recording(folder)
+        assert (info.value.line, info.value.message) == (line, problem)
 
 
 def test_first_malformed_line_is_reported(written):
