@@ -69,17 +69,19 @@ def main() -> None:
         path = folder / ALL_DATA
         size = path.stat().st_size
         n_lines = BLOCK_LINES * args.samples + 1
-        times = []
+        times, cpu_times = [], []
         for _ in range(args.repeats):
-            start = time.perf_counter()
+            start, cpu_start = time.perf_counter(), time.process_time()
             back = read_recording(folder)
             times.append(time.perf_counter() - start)
+            cpu_times.append(time.process_time() - cpu_start)
         tracemalloc.start()
         read_recording(folder)
         peak = tracemalloc.get_traced_memory()[1]
         tracemalloc.stop()
     exact = all(np.array_equal(getattr(back, n), getattr(rec, n)) for n in SIGNALS)
     median = statistics.median(times)
+    cpu = statistics.median(cpu_times)
     rows = [
         ("messages (samples)", f"{args.samples:,}"),
         ("lines", f"{n_lines:,}"),
@@ -88,6 +90,7 @@ def main() -> None:
         ("all read times", ", ".join(f"{x:.2f} s" for x in times)),
         ("lines/s", f"{n_lines / median / 1e6:.2f} M"),
         ("MB/s", f"{size / median / 1e6:.0f}"),
+        ("CPU time of a read (median)", f"{cpu:.2f} s = {n_lines / cpu / 1e6:.2f} M lines/s"),
         ("peak traced memory of one read", f"{peak / 1e6:.0f} MB"),
         ("write_recording", f"{write_s:.1f} s"),
         ("signals read back exactly", str(exact)),
@@ -105,7 +108,8 @@ def main() -> None:
         f" on {machine}, Python {platform.python_version()}, numpy {np.__version__}.",
         "The unread message fields hold constant full-precision values, so the file has a",
         "realistic size; the read signals are written with `repr` (17 significant digits).",
-        "The machine is shared: a load average above its CPU count means other work competed.",
+        "The machine is shared: a load average above its CPU count means other work competed",
+        "for the CPUs, which slows the wall-clock figures; the CPU time is less affected.",
         "",
         "| quantity | value |",
         "|---|---|",
