@@ -156,8 +156,9 @@ def select_contacts(
     """Apply the paper's contact rules in order and say why each dropped contact was dropped.
 
     1. A contact starting before ``not_before`` is dropped.
-    2. The first remaining contact is the reference; a later one whose duration lies outside
-       ``[lower, upper] x`` the reference's duration is dropped (bounds inclusive, 1 ns slack).
+    2. The first remaining contact is the reference, always kept; a later one whose duration
+       lies outside ``[lower, upper] x`` the reference's is dropped (bounds inclusive, 1 ns
+       of slack).
     3. Of the contacts left, those after the first ``max_contacts`` are dropped.
 
     Parameters
