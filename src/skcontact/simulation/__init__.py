@@ -1,0 +1,61 @@
+"""A simulated Franka Emika Panda that reproduces the paper's data collection (MuJoCo).
+
+The arm is built from Franka's published kinematics and identified dynamics, driven by a
+1 kHz joint impedance controller, and repeatedly hits a human forearm dummy, a PVC tube or
+an aluminium profile placed in its way; the robot's 200 Hz state and the object's contact
+sensor become :class:`~skcontact.datasets.Recording` objects.
+
+Needs MuJoCo: ``pip install "skcontact[sim]"``.
+
+Examples
+--------
+>>> from skcontact.simulation import simulate_recording
+>>> rec = simulate_recording("a4", "s1", "aluminium", random_state=0, n_passes=1)
+>>> rec.source, rec.label, rec.motion, rec.setup
+('simulation', 'aluminium', 'a4', 's1')
+"""
+
+try:
+    import mujoco  # noqa: F401
+except ImportError as exc:  # pragma: no cover - exercised with a monkeypatched import
+    raise ImportError(
+        "skcontact.simulation needs MuJoCo, which is not installed; install it with "
+        'pip install "skcontact[sim]"'
+    ) from exc
+
+from .controller import JointImpedanceController
+from .objects import PARAMETER_RANGES, ObjectParams, sample_object
+from .protocol import CATALOG, MOTIONS, Motion, Setup, catalog, draw_setups
+from .simulate import (
+    Scenario,
+    SensorModel,
+    make_scenario,
+    plan_split,
+    run_scenario,
+    screen_setup,
+    simulate_recording,
+    simulate_recordings,
+    simulate_split,
+)
+
+__all__ = [
+    "CATALOG",
+    "MOTIONS",
+    "PARAMETER_RANGES",
+    "JointImpedanceController",
+    "Motion",
+    "ObjectParams",
+    "Scenario",
+    "SensorModel",
+    "Setup",
+    "catalog",
+    "draw_setups",
+    "make_scenario",
+    "plan_split",
+    "run_scenario",
+    "sample_object",
+    "screen_setup",
+    "simulate_recording",
+    "simulate_recordings",
+    "simulate_split",
+]

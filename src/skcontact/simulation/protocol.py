@@ -1,0 +1,565 @@
+"""The data-collection protocol: motions, object placements (setups) and one run's scenario.
+
+As in the paper, the robot repeats a point-to-point joint-space motion back and forth; an
+object stands in its way so that one link hits it on every outward pass, and the joint
+impedance controller keeps pushing because the desired trajectory runs on through the
+object until the motion turns back. A *setup* fixes where the object stands relative to the
+motion: which link is hit, where along it, at which point of the motion, from which
+direction and with which orientation of the object. Each motion has a catalogue of
+training setups (``"s1"``, ``"s2"``, ...) and of test setups (``"t1"``, ...) drawn
+independently, so that test placements differ from training placements while the motions
+are the same.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, replace
+from functools import lru_cache
+
+import mujoco
+import numpy as np
+
+from . import objects, panda
+
+#: Slowest approach of a planned contact point along the contact normal (m/s).
+MIN_APPROACH_SPEED = 0.10
+#: Fastest approach at the nominal leg duration (m/s).
+MAX_APPROACH_SPEED = 0.3
+#: Shallowest planned push of the desired trajectory past the object's surface (m).
+MIN_PUSH_DEPTH = 0.012
+
+
+@dataclass(frozen=True)
+class Motion:
+    """A point-to-point joint-space motion, repeated back and forth.
+
+    Attributes
+    ----------
+    name : str
+        Motion name.
+    q_start, q_end : tuple of 7 floats
+        Start and end joint configurations (rad).
+    leg_duration : float
+        Nominal duration of one leg (s); each recording scales it (approach speed).
+    geoms : tuple of str
+        Link capsules (geom names) a setup may plan the contact on.
+    """
+
+    name: str
+    q_start: tuple
+    q_end: tuple
+    leg_duration: float
+    geoms: tuple
+
+    def path(self, phase) -> np.ndarray:
+        """Desired joint positions at ``phase`` in [0, 1] of the outward leg (quintic)."""
+        s = quintic(np.asarray(phase, dtype=float))[0]
+        q0, q1 = np.asarray(self.q_start), np.asarray(self.q_end)
+        return q0 + np.multiply.outer(s, q1 - q0)
+
+
+#: The five motions (names as in the published data set).
+MOTIONS = {
+    m.name: m
+    for m in (
+        Motion("a2", (-0.52, 0.12, 0.02, -1.96, 0.0, 2.08, 0.8),
+               (0.32, 0.18, 0.08, -1.84, 0.0, 2.02, 0.8), 1.6,
+               ("link4_c1", "link5_c0", "link6_c1", "link7_c0")),
+        Motion("a4", (0.1, -0.55, 0.0, -2.55, 0.0, 2.01, 0.8),
+               (0.1, 0.35, 0.0, -1.65, 0.0, 2.09, 0.8), 1.1,
+               ("link3_c0", "link4_c0", "link4_c1", "link6_c0", "link7_c0", "hand_c0")),
+        Motion("b11", (0.48, -0.19, 0.2, -2.22, 0.2, 2.12, 0.62),
+               (-0.18, 0.14, -0.1, -1.68, -0.1, 1.88, 0.98), 1.6,
+               ("link4_c1", "link5_c0", "link6_c1", "link7_c0", "hand_c0")),
+        Motion("c3", (-0.28, 0.08, -0.22, -2.06, 0.33, 1.86, 0.45),
+               (0.28, 0.02, 0.22, -1.94, -0.33, 2.24, 1.05), 1.6,
+               ("link4_c1", "link5_c0", "link6_c0", "link6_c1", "link7_c0", "hand_c0")),
+        Motion("c4", (0.29, 0.31, 0.01, -1.52, 0.05, 1.88, 0.78),
+               (0.21, -0.41, 0.09, -2.48, 0.45, 2.52, 0.62), 1.1,
+               ("link3_c0", "link4_c0", "link5_c0", "link6_c0", "link7_c0", "hand_c0")),
+    )
+}  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Setup:
+    """Where the object stands, relative to a motion.
+
+    Attributes
+    ----------
+    geom : str
+        Link capsule the contact is planned on (``"link5_c0"``: link 5's first capsule, see
+        :data:`skcontact.simulation.panda.LINK_CAPSULES`; ``"hand_c0"``: the hand).
+    along : float
+        Position of the contact point along that capsule, 0 to 1.
+    phase : float
+        Point of the outward leg (0 to 1) at which the desired trajectory reaches the object;
+        the rest of the leg drives the link into it.
+    tilt : float
+        Angle (rad) between the contact normal and the link's direction of motion, about the
+        link axis.
+    cross : float
+        Angle (rad) of the object's axis away from perpendicular to the link.
+    roll : float
+        Rotation (rad) of a square profile about its axis (0: a flat face is hit).
+    """
+
+    geom: str
+    along: float
+    phase: float
+    tilt: float
+    cross: float
+    roll: float
+
+    def jittered(self, rng: np.random.Generator) -> Setup:
+        """The same setup re-built by hand: a few millimetres and degrees off."""
+        return replace(
+            self,
+            along=float(np.clip(self.along + rng.normal(0, 0.03), 0.05, 0.95)),
+            phase=float(self.phase + rng.normal(0, 0.006)),
+            tilt=float(self.tilt + rng.normal(0, 0.05)),
+            cross=float(self.cross + rng.normal(0, 0.08)),
+            roll=float(self.roll + rng.normal(0, 0.05)),
+        )
+
+    @property
+    def link(self) -> str:
+        """Name of the link body the contact is planned on."""
+        return self.geom.rsplit("_", 1)[0]
+
+    def to_dict(self) -> dict:
+        """The setup as a plain dict."""
+        return asdict(self)
+
+
+#: Setup catalogues: split -> motion -> rows of :class:`Setup` fields. Drawn once with
+#: ``draw_setups(motion, n, [20250605, k, split])`` (k: motion index, split: 0 train / 1 test)
+#: and frozen, so that a setup name always means the same placement.
+CATALOG = {
+    "train": {
+        "a2": (
+            ("link5_c0", 0.844, 0.687, 0.024, 0.595, 0.148),
+            ("link5_c0", 0.827, 0.685, -0.047, 0.405, 0.138),
+            ("link4_c1", 0.17, 0.698, 0.154, -0.021, 0.076),
+            ("link5_c0", 0.713, 0.683, -0.33, -0.513, -0.092),
+            ("link4_c1", 0.168, 0.764, 0.057, -0.144, 0.066),
+        ),
+        "a4": (
+            ("hand_c0", 0.571, 0.808, -0.183, 0.561, 0.077),
+            ("hand_c0", 0.288, 0.772, -0.228, 0.42, -0.265),
+            ("link7_c0", 0.663, 0.704, 0.249, 0.667, 0.021),
+            ("link7_c0", 0.392, 0.808, -0.09, -0.079, -0.209),
+            ("link7_c0", 0.831, 0.759, 0.094, -0.645, -0.213),
+            ("hand_c0", 0.606, 0.757, -0.233, -0.19, 0.129),
+        ),
+        "b11": (
+            ("link5_c0", 0.849, 0.753, -0.255, -0.075, -0.017),
+            ("link5_c0", 0.654, 0.776, 0.349, -0.004, 0.097),
+            ("link5_c0", 0.813, 0.716, 0.297, 0.344, -0.148),
+            ("link5_c0", 0.823, 0.69, -0.281, -0.605, -0.217),
+        ),
+        "c3": (
+            ("link5_c0", 0.731, 0.79, -0.027, 0.526, 0.287),
+            ("link5_c0", 0.507, 0.704, -0.276, 0.617, 0.083),
+            ("link4_c1", 0.186, 0.746, -0.166, 0.259, -0.24),
+            ("link5_c0", 0.746, 0.691, 0.27, 0.667, 0.146),
+            ("link5_c0", 0.698, 0.711, -0.044, 0.588, 0.222),
+        ),
+        "c4": (
+            ("hand_c0", 0.211, 0.751, 0.03, 0.657, 0.293),
+            ("link3_c0", 0.198, 0.787, -0.256, 0.754, 0.017),
+            ("hand_c0", 0.307, 0.708, -0.086, 0.705, -0.186),
+            ("hand_c0", 0.209, 0.775, -0.322, 0.756, 0.086),
+            ("hand_c0", 0.236, 0.722, -0.024, 0.768, 0.185),
+        ),
+    },
+    "test": {
+        "a2": (
+            ("link5_c0", 0.675, 0.741, -0.211, 0.376, 0.134),
+            ("link5_c0", 0.805, 0.763, -0.148, -0.109, -0.255),
+            ("link5_c0", 0.738, 0.685, -0.231, 0.412, 0.202),
+            ("link4_c1", 0.153, 0.756, -0.072, -0.038, -0.133),
+        ),
+        "a4": (
+            ("hand_c0", 0.206, 0.761, -0.3, -0.647, -0.124),
+            ("link7_c0", 0.611, 0.734, 0.101, 0.42, -0.05),
+            ("link7_c0", 0.632, 0.783, -0.309, 0.414, 0.128),
+            ("link7_c0", 0.361, 0.778, 0.056, -0.363, 0.022),
+        ),
+        "b11": (
+            ("hand_c0", 0.5, 0.75, 0.279, 0.672, 0.064),
+            ("hand_c0", 0.834, 0.745, 0.329, 0.506, 0.129),
+            ("link5_c0", 0.689, 0.747, 0.104, 0.319, 0.275),
+            ("hand_c0", 0.649, 0.772, 0.199, -0.649, -0.197),
+        ),
+        "c3": (
+            ("link4_c1", 0.154, 0.71, 0.303, 0.008, -0.116),
+            ("link5_c0", 0.661, 0.747, -0.253, 0.489, -0.066),
+            ("link5_c0", 0.811, 0.719, 0.34, 0.38, 0.155),
+            ("link5_c0", 0.479, 0.688, -0.344, 0.403, -0.04),
+        ),
+        "c4": (
+            ("link3_c0", 0.281, 0.751, 0.305, 0.118, 0.048),
+            ("hand_c0", 0.345, 0.78, -0.15, 0.8, -0.123),
+            ("hand_c0", 0.205, 0.801, 0.045, 0.452, 0.299),
+            ("link3_c0", 0.391, 0.769, 0.248, -0.107, 0.105),
+        ),
+    },
+}
+
+
+@dataclass(frozen=True)
+class Placement:
+    """An object pose planned from a setup (world frame, metres).
+
+    Attributes
+    ----------
+    pos : ndarray of shape (3,)
+        Object axis centre.
+    quat : ndarray of shape (4,)
+        Body orientation (x: impact direction into the object, z: object axis).
+    point : ndarray of shape (3,)
+        Planned contact point on the link surface.
+    normal : ndarray of shape (3,)
+        Contact normal (from the link into the object).
+    approach_speed : float
+        Speed of the contact point along the normal at the nominal leg duration (m/s).
+    push_depth : float
+        How far the desired trajectory drives the contact point past the surface (m).
+    """
+
+    pos: np.ndarray
+    quat: np.ndarray
+    point: np.ndarray
+    normal: np.ndarray
+    approach_speed: float
+    push_depth: float
+
+
+def check_motion(motion) -> Motion:
+    """Return the :class:`Motion` named ``motion`` (or ``motion`` itself if one)."""
+    if isinstance(motion, Motion):
+        return motion
+    if motion not in MOTIONS:
+        raise ValueError(f"motion must be one of {tuple(MOTIONS)}, got {motion!r}")
+    return MOTIONS[motion]
+
+
+def quintic(tau):
+    """Minimum-jerk profile: position, velocity and acceleration at normalised time ``tau``.
+
+    Examples
+    --------
+    >>> [float(v) for v in quintic(0.5)]
+    [0.5, 1.875, 0.0]
+    """
+    tau = np.clip(tau, 0.0, 1.0)
+    s = tau**3 * (10 - 15 * tau + 6 * tau**2)
+    ds = 30 * tau**2 * (1 - tau) ** 2
+    dds = 60 * tau * (1 - tau) * (1 - 2 * tau)
+    return s, ds, dds
+
+
+def back_and_forth(motion: Motion, *, leg_duration, dwell, lead, tail, n_passes, dt):
+    """Desired joint trajectory of a recording: rest, then out-and-back passes.
+
+    Parameters
+    ----------
+    motion : Motion
+        The motion.
+    leg_duration : float
+        Duration of each outward and return leg (s).
+    dwell : float
+        Rest at the start configuration between passes (s).
+    lead, tail : float
+        Rest before the first and after the last pass (s).
+    n_passes : int
+        Number of out-and-back passes (one contact each).
+    dt : float
+        Sample period (s).
+
+    Returns
+    -------
+    q_d, dq_d : ndarray of shape (n, 7)
+        Desired joint positions (rad) and velocities (rad/s) at ``t = k dt``.
+    pass_starts : ndarray of shape (n_passes,)
+        Start times of the outward legs (s).
+
+    Examples
+    --------
+    >>> q_d, dq_d, starts = back_and_forth(MOTIONS["a2"], leg_duration=1.0, dwell=0.2,
+    ...                                    lead=0.5, tail=0.3, n_passes=2, dt=1e-3)
+    >>> q_d.shape, starts.tolist()
+    ((5000, 7), [0.5, 2.7])
+    """
+    period = 2 * leg_duration + dwell
+    total = lead + n_passes * period - dwell + tail
+    n = round(total / dt)
+    t = np.arange(n) * dt
+    rel = np.mod(t - lead, period)
+    started = t >= lead
+    done = t >= lead + n_passes * period - dwell
+    outward = started & ~done & (rel < leg_duration)
+    back = started & ~done & (rel >= leg_duration) & (rel < 2 * leg_duration)
+    s = np.zeros(n)
+    ds = np.zeros(n)
+    s_out, ds_out, _ = quintic(rel[outward] / leg_duration)
+    s_back, ds_back, _ = quintic(rel[back] / leg_duration - 1.0)
+    s[outward], ds[outward] = s_out, ds_out / leg_duration
+    s[back], ds[back] = 1.0 - s_back, -ds_back / leg_duration
+    q0, q1 = np.asarray(motion.q_start), np.asarray(motion.q_end)
+    q_d = q0 + np.outer(s, q1 - q0)
+    dq_d = np.outer(ds, q1 - q0)
+    return q_d, dq_d, lead + period * np.arange(n_passes)
+
+
+# ----------------------------------------------------------------------------- placement
+
+
+@lru_cache(maxsize=1)
+def _arm_model():
+    model = mujoco.MjModel.from_xml_string(panda.scene_xml())
+    return model, mujoco.MjData(model)
+
+
+def _capsule(model, data, geom, q):
+    data.qpos[:7] = q
+    mujoco.mj_kinematics(model, data)
+    gid = model.geom(geom).id
+    center = data.geom_xpos[gid].copy()
+    axis = data.geom_xmat[gid].reshape(3, 3)[:, 2].copy()
+    return center, axis, float(model.geom_size[gid, 1]), float(model.geom_size[gid, 0])
+
+
+def _rotate(v, axis, angle):
+    """Rotate ``v`` about unit ``axis`` by ``angle`` (Rodrigues)."""
+    return (
+        v * np.cos(angle)
+        + np.cross(axis, v) * np.sin(angle)
+        + axis * np.dot(axis, v) * (1 - np.cos(angle))
+    )
+
+
+def place(motion, setup: Setup, extent_of) -> Placement:
+    """Plan the object pose for a setup so that the link reaches it at ``setup.phase``.
+
+    Parameters
+    ----------
+    motion : str or Motion
+        The motion.
+    setup : Setup
+        The placement description.
+    extent_of : callable
+        ``extent_of(roll) -> float``: distance from the object's axis to its surface along
+        the contact normal (the radius of a round object; for a square profile it depends on
+        the roll).
+
+    Returns
+    -------
+    Placement
+    """
+    motion = check_motion(motion)
+    model, data = _arm_model()
+    gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, str(setup.geom))
+    if not (
+        gid >= 0
+        and setup.geom.startswith(("link", "hand"))
+        and model.geom_type[gid] == mujoco.mjtGeom.mjGEOM_CAPSULE
+    ):
+        raise ValueError(
+            f"setup.geom must name a link capsule, e.g. 'link5_c0', got {setup.geom!r}"
+        )
+    geom = setup.geom
+    eps = 1e-3
+
+    def point(phase):
+        center, axis, half, radius = _capsule(model, data, geom, motion.path(phase))
+        return center + (2 * setup.along - 1) * half * axis, axis, radius
+
+    p, u, radius = point(setup.phase)
+    p_prev, _, _ = point(setup.phase - eps)
+    p_next, _, _ = point(setup.phase + eps)
+    velocity = (p_next - p_prev) / (2 * eps) / motion.leg_duration
+    v_perp = velocity - np.dot(velocity, u) * u
+    n = _rotate(v_perp / max(np.linalg.norm(v_perp), 1e-12), u, setup.tilt)
+    surface = p + radius * n
+    w = np.cross(n, u)
+    axis = np.cos(setup.cross) * w + np.sin(setup.cross) * u
+    x = _rotate(n, axis, setup.roll)
+    pos = surface + extent_of(setup.roll) * n
+    rot = np.column_stack([x, np.cross(axis, x), axis])
+    quat = np.zeros(4)
+    mujoco.mju_mat2Quat(quat, rot.ravel())
+    p_end, _, _ = point(1.0)
+    return Placement(
+        pos=pos,
+        quat=quat,
+        point=surface,
+        normal=n,
+        approach_speed=float(np.dot(velocity, n)),
+        push_depth=float(np.dot(p_end - p, n)),
+    )
+
+
+def check_placement(motion, setup: Setup, placement: Placement, model, data) -> str | None:
+    """Why a placement is unusable, or None if it is fine.
+
+    The desired trajectory must not touch the object (nor the object the base) before the
+    planned phase, and must touch it with the planned link just after it; the object must
+    stand clear of the floor and the approach must be fast enough.
+    """
+    motion = check_motion(motion)
+    if not MIN_APPROACH_SPEED <= placement.approach_speed <= MAX_APPROACH_SPEED:
+        return f"approach speed {placement.approach_speed:.3f} m/s is out of range"
+    if placement.push_depth < MIN_PUSH_DEPTH:
+        return f"push depth {placement.push_depth:.3f} m is too shallow"
+    obj = model.body("object").id
+    half = objects.MAX_HALF_LENGTH
+    axis_z = abs(np.asarray(_quat_axis(placement.quat))[2])
+    if placement.pos[2] - half * axis_z - objects.MAX_RADIUS < 0.03:
+        return "the object would reach into the floor"
+    for phase in np.linspace(0.0, setup.phase - 0.015, 50):
+        if _touching(model, data, motion.path(phase), obj):
+            return f"the arm touches the object early (phase {phase:.2f})"
+    bodies = _touching(model, data, motion.path(min(setup.phase + 0.03, 1.0)), obj)
+    if setup.link not in bodies:
+        return f"the planned link {setup.link} does not reach the object (touching: {bodies})"
+    return None
+
+
+def _quat_axis(quat):
+    rot = np.zeros(9)
+    mujoco.mju_quat2Mat(rot, np.asarray(quat, dtype=float))
+    return rot.reshape(3, 3)[:, 2]
+
+
+def _touching(model, data, q, obj_body) -> set:
+    """Names of the bodies touching the object at configuration ``q`` (kinematics only)."""
+    data.qpos[:7] = q
+    data.qpos[7:] = 0.0
+    mujoco.mj_kinematics(model, data)
+    mujoco.mj_collision(model, data)
+    names = set()
+    for c in data.contact[: data.ncon]:
+        b1, b2 = model.geom_bodyid[c.geom1], model.geom_bodyid[c.geom2]
+        if obj_body in (b1, b2):
+            other = b2 if b1 == obj_body else b1
+            names.add(model.body(other).name or "world")
+    return names
+
+
+def _envelopes():
+    """Extreme object shapes a catalogue setup must accommodate."""
+    out = []
+    for label, ranges in objects.PARAMETER_RANGES.items():
+        for radius in ranges["radius"][:2]:
+            p = objects.sample_object(label, 0)
+            out.append(replace(p, radius=radius, half_length=ranges["half_length"][1]))
+    return out
+
+
+def draw_setups(motion, n: int, random_state=None, *, accept=None) -> list[Setup]:
+    """Draw ``n`` usable setups for a motion, each on another link capsule where possible.
+
+    A setup is kept when it suits the largest and the smallest object of every class (see
+    :func:`placement_problem`) and ``accept`` agrees. The named catalogues (:func:`catalog`)
+    were drawn this way.
+
+    Parameters
+    ----------
+    motion : str or Motion
+        The motion.
+    n : int
+        Number of setups.
+    random_state : int, sequence of int, numpy.random.Generator or None
+        Seed or generator.
+    accept : callable or None
+        ``accept(motion_name, setup) -> bool``, a further test (for instance
+        :func:`skcontact.simulation.simulate.screen_setup`, which simulates the contact).
+
+    Returns
+    -------
+    list of Setup
+        Angles and fractions rounded to 3 decimals.
+
+    Examples
+    --------
+    >>> [s.geom for s in draw_setups("a2", 2, random_state=0)]  # doctest: +SKIP
+    ['link6_c1', 'link7_c0']
+    """
+    m = check_motion(motion)
+    rng = np.random.default_rng(random_state)
+    geoms = [str(g) for g in rng.permutation(m.geoms)]
+    envelopes = _envelopes()
+    setups = []
+    tries = 40
+    for j in range(n):
+        # move on to the next capsule when one gives no usable placement
+        for attempt in range(tries * len(geoms)):
+            values = rng.uniform([0.15, 0.68, -0.35, -0.8, -0.3], [0.85, 0.84, 0.35, 0.8, 0.3])
+            setup = Setup(geoms[(j + attempt // tries) % len(geoms)], *np.round(values, 3).tolist())
+            if all(placement_problem(m, setup, p) is None for p in envelopes) and (
+                accept is None or accept(m.name, setup)
+            ):
+                setups.append(setup)
+                break
+        else:
+            raise RuntimeError(f"no usable setup found for motion {m.name!r}")
+    return setups
+
+
+def catalog(motion, split: str = "train") -> dict[str, Setup]:
+    """The named setups of a motion: ``"s1"``... for training, ``"t1"``... for testing.
+
+    Parameters
+    ----------
+    motion : str or Motion
+        Motion name.
+    split : {"train", "test"}
+        Which catalogue.
+
+    Returns
+    -------
+    dict of str to Setup
+
+    Examples
+    --------
+    >>> sorted(catalog("a2", "test"))
+    ['t1', 't2', 't3', 't4']
+    """
+    m = check_motion(motion)
+    if split not in CATALOG:
+        raise ValueError(f"split must be one of {tuple(CATALOG)}, got {split!r}")
+    prefix = "s" if split == "train" else "t"
+    return {f"{prefix}{j + 1}": Setup(*row) for j, row in enumerate(CATALOG[split][m.name])}
+
+
+def resolve_setup(motion, setup) -> tuple[str, Setup]:
+    """Name and :class:`Setup` for a catalogue name or a :class:`Setup` of a motion."""
+    m = check_motion(motion)
+    if isinstance(setup, Setup):
+        return "custom", setup
+    for split in CATALOG:
+        named = catalog(m, split)
+        if setup in named:
+            return setup, named[setup]
+    names = [*catalog(m, "train"), *catalog(m, "test")]
+    raise ValueError(
+        f"setup must be a Setup or one of motion {m.name!r}'s setups {names}, got {setup!r}"
+    )
+
+
+def extent_function(params: objects.ObjectParams):
+    """``extent_of(roll)`` for :func:`place`: the object's depth along the contact normal."""
+    if params.shape == "box":
+        return lambda roll: params.radius * (abs(np.cos(roll)) + abs(np.sin(roll)))
+    return lambda roll: params.radius
+
+
+def placement_problem(motion, setup: Setup, params: objects.ObjectParams) -> str | None:
+    """Plan a placement for an object and say why it is unusable (None if usable)."""
+    placement = place(motion, setup, extent_function(params))
+    model = mujoco.MjModel.from_xml_string(
+        panda.scene_xml(objects.object_xml(params, placement.pos, placement.quat))
+    )
+    return check_placement(motion, setup, placement, model, mujoco.MjData(model))

@@ -1,0 +1,674 @@
+"""Simulate recordings: one scenario per run, many runs in parallel, the paper's split."""
+
+from __future__ import annotations
+
+import copy
+import sys
+from dataclasses import dataclass, field, replace
+from numbers import Integral
+
+import mujoco
+import numpy as np
+
+from ..datasets.recording import Recording
+from . import objects, panda, protocol
+from .controller import CONTROL_PERIOD, JointImpedanceController
+
+#: Physics time step (s): five steps per control period.
+TIMESTEP = 2e-4
+#: The robot state is streamed every ``RECORD_EVERY`` control periods (200 Hz).
+RECORD_EVERY = 5
+#: Time constant of the first-order filter of the external-torque estimate (s).
+TAU_EXT_FILTER = 0.005
+#: Gap between sensor rows that ends a contact (s), as in the paper's labelling.
+CONTACT_GAP = 0.05
+#: Rest before the first pass and after the last one (s).
+LEAD = (0.5, 0.7)
+TAIL = 0.3
+#: Rest at the start configuration between passes (s).
+DWELL = (0.3, 0.5)
+#: Range of the factor scaling a motion's nominal leg duration (approach speed).
+SPEED_SCALE = (0.8, 1.25)
+
+
+@dataclass(frozen=True)
+class SensorModel:
+    """The contact sensor on the object and the robot's measurement noise.
+
+    Attributes
+    ----------
+    rate : float
+        Mean row rate of the contact sensor (Hz); intervals vary by ±30 %.
+    threshold : float
+        Normal force (N) above which the sensor reports rows.
+    clock_offset : float
+        Offset of the sensor's time stamps from the robot's clock (s).
+    stamp_jitter : float
+        Standard deviation of each row's time stamp (s).
+    tau_noise, tau_offset : tuple of 7 floats
+        Standard deviation (Nm) and calibration offset (Nm) of the joint torque sensors.
+    q_noise, dq_noise : float
+        Standard deviation of the measured joint position (rad) and velocity (rad/s).
+    """
+
+    rate: float
+    threshold: float
+    clock_offset: float
+    stamp_jitter: float
+    tau_noise: tuple
+    tau_offset: tuple
+    q_noise: float
+    dq_noise: float
+
+    @classmethod
+    def sample(cls, rng: np.random.Generator) -> SensorModel:
+        """Draw a sensor and noise model."""
+        return cls(
+            rate=float(rng.uniform(150.0, 400.0)),
+            threshold=float(rng.uniform(2.0, 10.0)),
+            clock_offset=float(rng.uniform(-0.005, 0.005)),
+            stamp_jitter=float(rng.uniform(0.0002, 0.001)),
+            tau_noise=tuple(float(v) for v in rng.uniform(0.03, 0.10, 7)),
+            tau_offset=tuple(float(v) for v in rng.normal(0.0, 0.15, 7)),
+            q_noise=float(rng.uniform(1e-5, 4e-5)),
+            dq_noise=float(rng.uniform(5e-4, 2e-3)),
+        )
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """Everything that determines one simulated recording.
+
+    Attributes
+    ----------
+    motion, setup_name : str
+        Motion and setup name (``"custom"`` for a :class:`~.protocol.Setup` given directly).
+    setup : Setup
+        The placement as built for this run (the catalogue setup, slightly off).
+    label : str
+        Object class.
+    obj : ObjectParams
+        The object instance.
+    leg_duration, dwell, lead : float
+        Timing of the back-and-forth motion (s).
+    n_passes : int
+        Number of passes, i.e. of contacts.
+    gravity_model : tuple of 8 floats
+        The controller's gravity model over the true one, per body (links 1-7, hand).
+    sensor : SensorModel
+        Contact sensor and measurement noise.
+    seed : int
+        Seed of the run's noise (and of the draws above when made by :func:`make_scenario`).
+    """
+
+    motion: str
+    setup_name: str
+    setup: protocol.Setup
+    label: str
+    obj: objects.ObjectParams
+    leg_duration: float
+    dwell: float
+    lead: float
+    n_passes: int
+    gravity_model: tuple
+    sensor: SensorModel
+    seed: int
+    placement: dict = field(default_factory=dict, compare=False)
+
+    def to_dict(self) -> dict:
+        """A JSON-friendly description (stored in :attr:`Recording.meta`)."""
+        return {
+            "motion": self.motion,
+            "setup": self.setup_name,
+            "setup_params": self.setup.to_dict(),
+            "label": self.label,
+            "object": self.obj.to_dict(),
+            "leg_duration": self.leg_duration,
+            "dwell": self.dwell,
+            "lead": self.lead,
+            "n_passes": self.n_passes,
+            "gravity_model": list(self.gravity_model),
+            "sensor": {
+                k: (list(v) if isinstance(v, tuple) else v) for k, v in self.sensor.__dict__.items()
+            },
+            "seed": self.seed,
+            "placement": self.placement,
+        }
+
+
+def _as_seed(random_state) -> int:
+    """An integer seed from an int, a SeedSequence, a Generator or None."""
+    if isinstance(random_state, (bool, np.bool_)):
+        raise TypeError(f"random_state must be an int, a Generator or None, got {random_state!r}")
+    if isinstance(random_state, Integral):
+        if random_state < 0:
+            raise ValueError(f"random_state must be a non-negative int, got {random_state!r}")
+        return int(random_state)
+    if random_state is None:
+        random_state = np.random.SeedSequence()
+    if isinstance(random_state, np.random.SeedSequence):
+        return int(random_state.generate_state(1, dtype=np.uint64)[0] >> np.uint64(1))
+    if isinstance(random_state, np.random.Generator):
+        return int(random_state.integers(0, 2**63 - 1))
+    raise TypeError(
+        "random_state must be an int, a numpy SeedSequence or Generator, or None, "
+        f"got {type(random_state).__name__}"
+    )
+
+
+def _check_n_passes(n_passes) -> int:
+    if isinstance(n_passes, bool) or not isinstance(n_passes, Integral) or n_passes < 1:
+        raise ValueError(f"n_passes must be an int >= 1, got {n_passes!r}")
+    return int(n_passes)
+
+
+def make_scenario(
+    motion, setup, label, random_state=None, *, n_passes: int = 4, leg_duration=None
+) -> Scenario:
+    """Draw the scenario of one recording: object instance, placement, timing, sensor.
+
+    Parameters
+    ----------
+    motion : str
+        One of :data:`~skcontact.simulation.protocol.MOTIONS` (``"a2"``, ``"a4"``,
+        ``"b11"``, ``"c3"``, ``"c4"``).
+    setup : str or Setup
+        A setup name of the motion's catalogues (``"s1"``..., ``"t1"``...) or a
+        :class:`~skcontact.simulation.protocol.Setup`.
+    label : {"human", "pvc", "aluminium"}
+        Object class.
+    random_state : int, numpy.random.SeedSequence, numpy.random.Generator or None
+        Seed of everything random in the run.
+    n_passes : int, default=4
+        Out-and-back passes (contacts).
+    leg_duration : float or None
+        Duration of one leg (s); None draws it around the motion's nominal duration.
+
+    Returns
+    -------
+    Scenario
+
+    Examples
+    --------
+    >>> sc = make_scenario("a2", "s1", "human", random_state=0)
+    >>> sc.obj.label, sc.n_passes, sc.seed
+    ('human', 4, 0)
+    """
+    m = protocol.check_motion(motion)
+    setup_name, base = protocol.resolve_setup(m, setup)
+    objects.check_label(label)
+    n_passes = _check_n_passes(n_passes)
+    if leg_duration is not None and not (np.isfinite(leg_duration) and leg_duration > 0.2):
+        raise ValueError(f"leg_duration must be a number of seconds > 0.2, got {leg_duration!r}")
+    seed = _as_seed(random_state)
+    rng = np.random.default_rng(seed)
+    obj = objects.sample_object(label, rng)
+    # re-build the set-up by hand: keep the first slightly-off placement that works
+    chosen = base
+    for _ in range(20):
+        candidate = base.jittered(rng)
+        if protocol.placement_problem(m, candidate, obj) is None:
+            chosen = candidate
+            break
+    if leg_duration is None:
+        leg_duration = m.leg_duration * float(np.exp(rng.uniform(*np.log(SPEED_SCALE))))
+    return Scenario(
+        motion=m.name,
+        setup_name=setup_name,
+        setup=chosen,
+        label=label,
+        obj=obj,
+        leg_duration=float(leg_duration),
+        dwell=float(rng.uniform(*DWELL)),
+        lead=float(rng.uniform(*LEAD)),
+        n_passes=n_passes,
+        gravity_model=tuple(float(v) for v in np.clip(1 + rng.normal(0, 0.02, 8), 0.94, 1.06)),
+        sensor=SensorModel.sample(rng),
+        seed=seed,
+    )
+
+
+def _calibrate_contacts(model, data, scenario: Scenario, q_touch):
+    """Set the object's contact ``solref`` from its stiffness and damping in SI units."""
+    data.qpos[:] = 0.0
+    data.qpos[:7] = q_touch
+    mujoco.mj_forward(model, data)
+    surface = model.geom("object_surface").id
+    diag_a = None
+    for i in range(data.ncon):
+        c = data.contact[i]
+        if surface in (c.geom1, c.geom2) and c.efc_address >= 0:
+            diag_a = float(data.efc_diagA[c.efc_address])
+            break
+    if diag_a is None:
+        raise RuntimeError(f"planned contact not found for scenario {scenario.to_dict()}")
+    p = scenario.obj
+    model.geom_solref[surface] = objects.contact_solref(p.stiffness, p.damping_ratio, diag_a)
+    if p.tissue_thickness > 0:
+        bone = model.geom("object_bone").id
+        model.geom_solref[bone] = objects.contact_solref(p.bone_stiffness, p.damping_ratio, diag_a)
+    return diag_a
+
+
+def _sensor_rows(force, sensor: SensorModel, rng):
+    """Time stamps of the contact sensor's rows from the normal force sampled at 1 kHz."""
+    duration = force.size * CONTROL_PERIOD
+    n = int(duration * sensor.rate * 1.5) + 10
+    intervals = rng.uniform(0.7, 1.3, n) / sensor.rate
+    ticks = rng.uniform(0, 1 / sensor.rate) + np.cumsum(intervals)
+    ticks = ticks[ticks < duration - CONTROL_PERIOD]
+    pressed = force[(ticks / CONTROL_PERIOD).astype(int)] > sensor.threshold
+    stamps = ticks[pressed] + sensor.clock_offset
+    stamps = stamps + rng.normal(0, sensor.stamp_jitter, stamps.size)
+    return np.sort(stamps)
+
+
+def _contacts(rows) -> list[tuple[float, float]]:
+    """(start, end) of each contact: rows closer than :data:`CONTACT_GAP` belong together."""
+    if rows.size == 0:
+        return []
+    breaks = np.flatnonzero(np.diff(rows) > CONTACT_GAP)
+    starts = np.r_[rows[0], rows[breaks + 1]]
+    ends = np.r_[rows[breaks], rows[-1]]
+    return list(zip(starts.tolist(), ends.tolist(), strict=True))
+
+
+def run_scenario(scenario: Scenario) -> Recording:
+    """Simulate a scenario and return its :class:`~skcontact.datasets.Recording`.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        See :func:`make_scenario`.
+
+    Returns
+    -------
+    Recording
+    """
+    motion = protocol.MOTIONS[scenario.motion]
+    obj = scenario.obj
+    placement = protocol.place(motion, scenario.setup, protocol.extent_function(obj))
+    xml = panda.scene_xml(
+        objects.object_xml(obj, placement.pos, placement.quat),
+        gravcomp=np.asarray(scenario.gravity_model),
+        timestep=TIMESTEP,
+    )
+    model = mujoco.MjModel.from_xml_string(xml)
+    data = mujoco.MjData(model)
+    diag_a = _calibrate_contacts(
+        model, data, scenario, motion.path(min(scenario.setup.phase + 0.01, 1.0))
+    )
+    # the Coriolis torque of the controller's model: the same model without gravity
+    model_c = copy.copy(model)
+    model_c.opt.gravity[:] = 0.0
+
+    q_d, dq_d, pass_starts = protocol.back_and_forth(
+        motion,
+        leg_duration=scenario.leg_duration,
+        dwell=scenario.dwell,
+        lead=scenario.lead,
+        tail=TAIL,
+        n_passes=scenario.n_passes,
+        dt=CONTROL_PERIOD,
+    )
+    n_ms = q_d.shape[0]
+    sensor = scenario.sensor
+    rng = np.random.default_rng([scenario.seed, 1])
+    noise_q = rng.normal(0.0, sensor.q_noise, (n_ms, 7))
+    noise_dq = rng.normal(0.0, sensor.dq_noise, (n_ms, 7))
+    noise_tau = rng.normal(0.0, 1.0, (n_ms, 7)) * np.asarray(sensor.tau_noise)
+    noise_tau += np.asarray(sensor.tau_offset)
+
+    data.qpos[:] = 0.0
+    data.qvel[:] = 0.0
+    data.qpos[:7] = q_d[0]
+    mujoco.mj_forward(model, data)
+    controller = JointImpedanceController()
+    armature = np.asarray(panda.JOINT_ARMATURE)
+    alpha = CONTROL_PERIOD / (TAU_EXT_FILTER + CONTROL_PERIOD)
+    n_rec = (n_ms + RECORD_EVERY - 1) // RECORD_EVERY
+    out = {name: np.empty((n_rec, 7)) for name in ("tau_J", "tau_J_d", "q", "dq", "tau_ext")}
+    force = np.empty(n_ms)
+    coriolis = np.zeros(model.nv)
+    tau_ext = np.zeros(7)
+    qpos, qvel, qacc = data.qpos[:7], data.qvel[:7], data.qacc[:7]
+    qfrc_actuator, gravcomp = data.qfrc_actuator[:7], data.qfrc_gravcomp[:7]
+    qfrc_passive, qfrc_constraint = data.qfrc_passive[:7], data.qfrc_constraint[:7]
+    for k in range(n_ms):
+        q_meas = qpos + noise_q[k]
+        dq_meas = qvel + noise_dq[k]
+        # the torque sensors: motor torque (gravity compensation included, clipped) less the
+        # torque that accelerates the rotors
+        tau_j = qfrc_actuator - armature * qacc + noise_tau[k]
+        # external torque estimate: what the link-side model does not explain, filtered
+        tau_ext += alpha * (noise_tau[k] - qfrc_passive - qfrc_constraint - tau_ext)
+        mujoco.mj_rne(model_c, data, 0, coriolis)
+        command = controller(q_meas, dq_meas, q_d[k], dq_d[k], coriolis[:7], gravcomp)
+        if k % RECORD_EVERY == 0:
+            i = k // RECORD_EVERY
+            out["tau_J"][i] = tau_j
+            out["tau_J_d"][i] = command
+            out["q"][i] = q_meas
+            out["dq"][i] = dq_meas
+            out["tau_ext"][i] = tau_ext
+        data.ctrl[:] = command
+        mujoco.mj_step(model, data, RECORD_EVERY)
+        force[k] = data.sensordata[0]
+    if not np.all(np.isfinite(data.qpos)):
+        raise RuntimeError(f"simulation diverged for scenario {scenario.to_dict()}")
+
+    rows = _sensor_rows(force, sensor, np.random.default_rng([scenario.seed, 2]))
+    time = np.arange(n_rec) * (RECORD_EVERY * CONTROL_PERIOD)
+    contacts = _contacts(rows)
+    peaks = []
+    for start, end in contacts:
+        span = force[int(start / CONTROL_PERIOD) - 10 : int(end / CONTROL_PERIOD) + 10]
+        peaks.append(float(span.max()) if span.size else 0.0)
+    placement_info = {
+        "pos": placement.pos.tolist(),
+        "quat": placement.quat.tolist(),
+        "contact_point": placement.point.tolist(),
+        "normal": placement.normal.tolist(),
+        "approach_speed": placement.approach_speed * motion.leg_duration / scenario.leg_duration,
+        "push_depth": placement.push_depth,
+        "diag_a": diag_a,
+    }
+    scenario = replace(scenario, placement=placement_info)
+    meta = {
+        "scenario": scenario.to_dict(),
+        "contacts": [
+            {"start": s, "end": e, "duration": e - s, "peak_force": f}
+            for (s, e), f in zip(contacts, peaks, strict=True)
+        ],
+        "pass_starts": pass_starts.tolist(),
+        # the object's normal contact force at 1 kHz (ground truth, not a robot signal)
+        "contact_force": force.astype(np.float32),
+        "contact_force_rate": 1.0 / CONTROL_PERIOD,
+    }
+    sl = slice(None, None, RECORD_EVERY)
+    return Recording(
+        time=time,
+        tau_J=out["tau_J"],
+        tau_J_d=out["tau_J_d"],
+        q=out["q"],
+        q_d=q_d[sl],
+        dq=out["dq"],
+        dq_d=dq_d[sl],
+        tau_ext=out["tau_ext"],
+        sensor_time=rows,
+        label=scenario.label,
+        motion=scenario.motion,
+        setup=scenario.setup_name,
+        source="simulation",
+        meta=meta,
+    )
+
+
+def simulate_recording(
+    motion, setup, label, random_state=None, *, n_passes: int = 4, leg_duration=None
+) -> Recording:
+    """Simulate one recording of the paper's protocol.
+
+    The robot repeats ``motion`` back and forth ``n_passes`` times; the object of class
+    ``label`` stands where ``setup`` puts it, so that each outward pass hits it and the
+    impedance controller pushes on until the motion turns back.
+
+    Parameters
+    ----------
+    motion : {"a2", "a4", "b11", "c3", "c4"}
+        Motion.
+    setup : str or Setup
+        A setup name of the motion (``"s1"``... training placements, ``"t1"``... test
+        placements, see :func:`~skcontact.simulation.protocol.catalog`) or a
+        :class:`~skcontact.simulation.protocol.Setup`.
+    label : {"human", "pvc", "aluminium"}
+        Object class.
+    random_state : int, numpy.random.SeedSequence, numpy.random.Generator or None
+        Seed. The integer seed used is stored in ``meta["scenario"]["seed"]``: calling again
+        with it (and the same other arguments) gives the same recording.
+    n_passes : int, default=4
+        Number of passes, i.e. of contacts.
+    leg_duration : float or None
+        Duration of one leg of the motion (s); None draws it (approach speed varies).
+
+    Returns
+    -------
+    Recording
+        200 Hz signals, the contact sensor's rows, ``source="simulation"``, and in ``meta``
+        the scenario and the simulated contacts (times, duration, peak normal force).
+
+    Examples
+    --------
+    >>> rec = simulate_recording("a2", "s1", "pvc", random_state=0, n_passes=1)
+    >>> rec.label, rec.tau_J.shape[1], len(rec.meta["contacts"])
+    ('pvc', 7, 1)
+    """
+    scenario = make_scenario(
+        motion, setup, label, random_state, n_passes=n_passes, leg_duration=leg_duration
+    )
+    return run_scenario(scenario)
+
+
+def screen_setup(motion, setup, *, n_trials: int = 2) -> bool:
+    """Whether a setup gives clean contacts: one sensor contact of 0.1 s or more per pass.
+
+    Simulates one pass against a PVC tube and an aluminium profile (``n_trials`` instances
+    each) at the fastest approach a recording may use. Placements where the arm bounces off
+    and stays clear of a hard object for longer than the 50 ms that end a contact are
+    rejected, as an experimenter would move the object until the contacts were clean.
+
+    Parameters
+    ----------
+    motion : str
+        Motion name.
+    setup : Setup
+        Candidate placement.
+    n_trials : int, default=2
+        Object instances per class.
+
+    Returns
+    -------
+    bool
+    """
+    m = protocol.check_motion(motion)
+    fastest = m.leg_duration * SPEED_SCALE[0]
+    for label in ("aluminium", "pvc"):
+        for seed in range(n_trials):
+            rec = simulate_recording(m.name, setup, label, seed, n_passes=1, leg_duration=fastest)
+            contacts = rec.meta["contacts"]
+            if len(contacts) != 1 or contacts[0]["duration"] < 0.1:
+                return False
+    return True
+
+
+def _child_seeds(entropy, n: int) -> list[int]:
+    """``n`` independent integer seeds derived from an int (or a list of ints)."""
+    return [_as_seed(child) for child in np.random.SeedSequence(entropy).spawn(n)]
+
+
+def _run_specs(specs, n_jobs, progress, desc) -> list[Recording]:
+    from joblib import Parallel, delayed
+
+    tasks = (delayed(simulate_recording)(**spec) for spec in specs)
+    results = Parallel(n_jobs=n_jobs, return_as="generator")(tasks)
+    if progress:
+        try:
+            from tqdm.auto import tqdm
+        except ImportError:  # pragma: no cover - tqdm is a joblib/sklearn companion
+            tqdm = None
+        if tqdm is not None:
+            return list(tqdm(results, total=len(specs), desc=desc, file=sys.stderr))
+        out = []
+        for i, rec in enumerate(results, 1):
+            print(f"\r{desc}: {i}/{len(specs)}", end="", file=sys.stderr, flush=True)
+            out.append(rec)
+        print(file=sys.stderr)
+        return out
+    return list(results)
+
+
+def simulate_recordings(
+    n_per_class: int = 10,
+    *,
+    motions=None,
+    labels=objects.LABELS,
+    split: str = "train",
+    random_state=None,
+    n_passes: int = 4,
+    n_jobs: int = -1,
+    progress: bool = True,
+) -> list[Recording]:
+    """Simulate ``n_per_class`` recordings of each class, spread over motions and setups.
+
+    Recording ``i`` of a class uses motion ``motions[i % len(motions)]`` and that motion's
+    setups in turn. Each recording gets its own seed, derived from ``random_state``, so the
+    result does not depend on ``n_jobs`` or on the joblib backend (use
+    ``joblib.parallel_config(backend="dask")`` or ``"ray"`` to spread the work).
+
+    Parameters
+    ----------
+    n_per_class : int, default=10
+        Recordings per class (>= 1).
+    motions : sequence of str or None
+        Motions to use; None uses all five.
+    labels : sequence of str, default=("aluminium", "human", "pvc")
+        Classes.
+    split : {"train", "test"}, default="train"
+        Which setup catalogue to place the objects from.
+    random_state : int, numpy.random.SeedSequence, numpy.random.Generator or None
+        Seed of the whole set.
+    n_passes : int, default=4
+        Contacts per recording.
+    n_jobs : int, default=-1
+        Parallel workers (joblib; -1: all cores).
+    progress : bool, default=True
+        Show a progress bar on stderr.
+
+    Returns
+    -------
+    list of Recording
+
+    Examples
+    --------
+    >>> recs = simulate_recordings(1, motions=["a2"], random_state=0, n_passes=1,
+    ...                            n_jobs=1, progress=False)  # doctest: +SKIP
+    >>> [r.label for r in recs]  # doctest: +SKIP
+    ['aluminium', 'human', 'pvc']
+    """
+    if isinstance(n_per_class, bool) or not isinstance(n_per_class, Integral) or n_per_class < 1:
+        raise ValueError(f"n_per_class must be an int >= 1, got {n_per_class!r}")
+    motions = list(protocol.MOTIONS) if motions is None else list(motions)
+    if not motions:
+        raise ValueError("motions must name at least one motion")
+    for m in motions:
+        protocol.check_motion(m)
+    labels = list(labels)
+    if not labels:
+        raise ValueError("labels must name at least one class")
+    for label in labels:
+        objects.check_label(label)
+    n_passes = _check_n_passes(n_passes)
+    specs = []
+    for i in range(n_per_class):
+        motion = motions[i % len(motions)]
+        names = list(protocol.catalog(motion, split))
+        setup = names[(i // len(motions)) % len(names)]
+        specs.extend(
+            {"motion": motion, "setup": setup, "label": label, "n_passes": n_passes}
+            for label in labels
+        )
+    seeds = _child_seeds(_as_seed(random_state), len(specs))
+    for spec, seed in zip(specs, seeds, strict=True):
+        spec["random_state"] = seed
+    return _run_specs(specs, n_jobs, progress, "simulating")
+
+
+def plan_split(split: str, random_state=None) -> list[dict]:
+    """The paper's data set plan: 85 training or 40 test recordings.
+
+    Training: every motion with each of its training setups (4-6 per motion, 25 in all)
+    and every class (75 recordings), plus 10 repeats spread over classes and setups. Test:
+    the 20 test setups (other placements, same motions), two classes each in turn (40
+    recordings, 13-14 per class).
+
+    Parameters
+    ----------
+    split : {"train", "test"}
+        Which part.
+    random_state : int, numpy.random.SeedSequence, numpy.random.Generator or None
+        Seed of the plan (the repeats) and of the recordings' seeds.
+
+    Returns
+    -------
+    list of dict
+        Keyword arguments of :func:`simulate_recording` (``motion``, ``setup``, ``label``,
+        ``random_state``), one per recording.
+
+    Examples
+    --------
+    >>> plan = plan_split("test", random_state=0)
+    >>> len(plan), sorted({p["label"] for p in plan})
+    (40, ['aluminium', 'human', 'pvc'])
+    """
+    if split not in protocol.CATALOG:
+        raise ValueError(f"split must be one of {tuple(protocol.CATALOG)}, got {split!r}")
+    seed = _as_seed(random_state)
+    rng = np.random.default_rng([seed, 0 if split == "train" else 1])
+    labels = list(objects.LABELS)
+    pairs = [(m, s) for m in protocol.MOTIONS for s in protocol.catalog(m, split)]
+    plan = []
+    if split == "train":
+        plan = [(m, s, label) for m, s in pairs for label in labels]
+        extra = rng.choice(len(pairs), size=10, replace=False)
+        plan += [(*pairs[j], labels[i % 3]) for i, j in enumerate(extra)]
+    else:
+        for j, (m, s) in enumerate(pairs):
+            plan += [(m, s, label) for label in labels if label != labels[j % 3]]
+    seeds = _child_seeds([seed, 0 if split == "train" else 1], len(plan))
+    return [
+        {"motion": m, "setup": s, "label": label, "random_state": sd}
+        for (m, s, label), sd in zip(plan, seeds, strict=True)
+    ]
+
+
+def simulate_split(
+    split: str,
+    random_state=None,
+    *,
+    n_passes: int = 4,
+    n_jobs: int = -1,
+    progress: bool = True,
+) -> list[Recording]:
+    """Simulate the paper's training (85 recordings) or test (40 recordings) set.
+
+    See :func:`plan_split` for the plan. Use different ``random_state`` values for the two
+    splits' noise; their placements differ whatever the seeds.
+
+    Parameters
+    ----------
+    split : {"train", "test"}
+        Which part.
+    random_state : int, numpy.random.SeedSequence, numpy.random.Generator or None
+        Seed.
+    n_passes : int, default=4
+        Contacts per recording.
+    n_jobs : int, default=-1
+        Parallel workers (-1: all cores).
+    progress : bool, default=True
+        Show a progress bar on stderr.
+
+    Returns
+    -------
+    list of Recording
+
+    Examples
+    --------
+    >>> test = simulate_split("test", random_state=1, n_jobs=2)  # doctest: +SKIP
+    >>> len(test)  # doctest: +SKIP
+    40
+    """
+    plan = plan_split(split, random_state)
+    n_passes = _check_n_passes(n_passes)
+    for spec in plan:
+        spec["n_passes"] = n_passes
+    return _run_specs(plan, n_jobs, progress, f"simulating {split}")
