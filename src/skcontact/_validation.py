@@ -1,0 +1,65 @@
+"""Input checks shared by the estimators: contact segments and windows as 3-D float arrays."""
+
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+from sklearn.utils import check_array
+
+
+def check_series(
+    X, *, name: str = "X", dtype=(np.float32, np.float64)
+) -> tuple[np.ndarray, int, bool]:
+    """Validate time-series input and return it as 3-D ``(n, n_channels, n_timepoints)``.
+
+    A 2-D array ``(n, n_timepoints)`` is read as univariate series (sktime's numpy2D
+    convention) and becomes ``(n, 1, n_timepoints)``. NaN and inf are rejected; float32
+    and float64 are kept, other numeric types become float64.
+
+    Returns
+    -------
+    X3 : ndarray of shape (n, n_channels, n_timepoints)
+    n_features : int
+        Size of the input's axis 1 (``n_features_in_`` in scikit-learn's sense): channels
+        of 3-D input, time points of 2-D input.
+    univariate : bool
+        Whether the input was 2-D.
+    """
+    X = check_array(
+        X,
+        allow_nd=True,
+        ensure_2d=False,
+        dtype=list(dtype),
+        ensure_all_finite=True,
+        ensure_min_samples=1,
+        ensure_min_features=1,
+        input_name=name,
+    )
+    if X.ndim == 2:
+        return X[:, np.newaxis, :], X.shape[1], True
+    if X.ndim != 3:
+        raise ValueError(
+            f"{name} must be a 3-D array (n_samples, n_channels, n_timepoints) or a 2-D "
+            f"array of univariate series (n_samples, n_timepoints); got {X.ndim} dimension(s) "
+            f"with shape {X.shape}. Reshape your data, e.g. X[np.newaxis] for a single series"
+        )
+    if X.shape[2] < 1:
+        raise ValueError(f"{name} has no time points (shape {X.shape})")
+    return X, X.shape[1], False
+
+
+def check_int(value, name: str, *, minimum: int | None = None) -> int:
+    """Return ``value`` as int if it is integral (and ``>= minimum``), else raise ValueError."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise ValueError(f"{name} must be an integer, got {value!r}")
+    if minimum is not None and value < minimum:
+        raise ValueError(f"{name} must be >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def check_choice(value, name: str, choices: tuple[str, ...]) -> str:
+    """Return ``value`` if it is one of ``choices``, else raise ValueError."""
+    if value not in choices:
+        raise ValueError(f"{name} must be one of {choices}, got {value!r}")
+    return value

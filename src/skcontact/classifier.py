@@ -1,0 +1,327 @@
+"""The contact classifier: windows -> window-level estimator -> majority vote, per contact."""
+
+from __future__ import annotations
+
+import numpy as np
+from sklearn.base import BaseEstimator, ClassifierMixin, clone
+from sklearn.metrics import accuracy_score
+from sklearn.model_selection import GroupShuffleSplit, ShuffleSplit, StratifiedShuffleSplit
+from sklearn.utils.multiclass import check_classification_targets
+from sklearn.utils.validation import check_is_fitted, column_or_1d
+from skorch import NeuralNet
+from skorch.dataset import Dataset
+from skorch.helper import predefined_split
+
+from ._random import seed_from
+from ._validation import check_series
+from .networks import ConvTranClassifier
+from .voting import MajorityVote
+from .windows import ContactWindows
+
+#: The component each parameter stands for when left at None: the paper's best pipeline.
+DEFAULT_COMPONENTS = {
+    "windows": ContactWindows,
+    "estimator": ConvTranClassifier,
+    "vote": MajorityVote,
+}
+
+
+class ContactClassifier(ClassifierMixin, BaseEstimator):
+    """Classify whole contacts: window them, classify the windows, vote per contact.
+
+    One sample is one *contact segment* ``(n_channels, n_timepoints)`` with the onset at
+    ``windows.onset_index``, so scikit-learn's splitters, scorers and searches work on
+    contacts — and with ``groups`` = recording ids, on recordings — and no split can leak
+    overlapping windows of one contact across folds.
+
+    **fit** cuts the training windows of every contact with ``windows`` (fixed or sliding),
+    gives each window its contact's label and fits ``estimator`` on them. For skorch
+    networks, the validation data used for early stopping is a split *by contact* (by
+    recording when ``groups`` are given), never by window.
+
+    **predict** reads, per contact, ``vote.n_predictions`` windows whose exclusive right
+    ends lie at ``onset + offset_ms + k * vote.stride`` samples (k = 0 … N_p - 1) — the
+    windows a robot predicting every ``stride``-th sample after the first window sees —
+    classifies them and votes. The decision is available after the decision latency
+    ``λ = offset_ms + (N_p - 1) · stride · 1000 / sampling_rate ms + model time``
+    (:meth:`decision_latency_ms`): 225 ms plus model time for the defaults.
+
+    Parameters
+    ----------
+    windows : ContactWindows or None
+        Window geometry for training and prediction; None means ``ContactWindows()``
+        (sliding, Δoffset 15 ms, Δstep 1, length 40, horizon 300 ms, onset index 40).
+    estimator : classifier or None
+        Window-level classifier taking ``(n_windows, n_channels, length)`` arrays; None
+        means ``ConvTranClassifier()``. Any scikit-learn classifier that accepts 3-D input
+        works (e.g. a :class:`sklearn.pipeline.Pipeline` that flattens first).
+    vote : MajorityVote or None
+        Voting rule; None means ``MajorityVote()`` (hard, N_p = 15, stride 3).
+    validation_fraction : float or None, default=0.1
+        Share of the training contacts (of the recordings, with ``groups``) held out as
+        validation data for early stopping of skorch networks. None or 0 trains skorch
+        networks without validation (``train_split=None``, no early stopping). Other
+        estimators always see all training windows.
+    random_state : int, RandomState or None
+        Seeds the validation split, and the estimator when its own ``random_state`` is None.
+
+    Attributes
+    ----------
+    classes_ : ndarray of shape (n_classes,)
+        Contact labels, sorted.
+    windows_, estimator_, vote_ : fitted components.
+    n_features_in_ : int
+        Channels of the training segments.
+    n_training_windows_ : int
+        Windows the estimator was trained on (validation windows excluded).
+    validation_contacts_ : ndarray of int
+        Indices of the training contacts held out for early stopping (may be empty).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from skcontact import ContactClassifier, ContactWindows, GRUClassifier, MajorityVote
+    >>> rng = np.random.default_rng(0)
+    >>> X = rng.normal(size=(24, 4, 100)).astype("float32")   # 24 contacts, onset at 40
+    >>> y = np.repeat(["human", "pvc"], 12)
+    >>> X[y == "pvc", 0, 40:] += 1.0                         # pvc contacts push channel 0
+    >>> clf = ContactClassifier(
+    ...     windows=ContactWindows(offset_ms=15, step=4),
+    ...     estimator=GRUClassifier(module__hidden_size=8, max_epochs=5, verbose=0),
+    ...     vote=MajorityVote(kind="hard", n_predictions=5),
+    ...     random_state=0,
+    ... ).fit(X, y)
+    >>> clf.predict(X[[0, -1]]).shape, round(clf.score(X, y), 2), clf.decision_latency_ms()
+    ((2,), 0.92, 75.0)
+    """
+
+    def __init__(
+        self, windows=None, estimator=None, vote=None, validation_fraction=0.1,
+        random_state=None,
+    ):
+        self.windows = windows
+        self.estimator = estimator
+        self.vote = vote
+        self.validation_fraction = validation_fraction
+        self.random_state = random_state
+
+    # -- components and nested parameters -----------------------------------------------
+    def _component(self, name: str):
+        value = getattr(self, name)
+        return DEFAULT_COMPONENTS[name]() if value is None else value
+
+    def get_params(self, deep=True):
+        """Parameters; with ``deep``, also those of each component (defaults for None)."""
+        params = super().get_params(deep=False)
+        if deep:
+            for name in DEFAULT_COMPONENTS:
+                component = self._component(name)
+                if hasattr(component, "get_params") and not isinstance(component, type):
+                    for key, value in component.get_params(deep=True).items():
+                        params[f"{name}__{key}"] = value
+        return params
+
+    def set_params(self, **params):
+        """Set parameters; a nested one (``windows__step``) on a None component first
+        materialises that component's default."""
+        for key in params:
+            name, nested, _ = key.partition("__")
+            if nested and name in DEFAULT_COMPONENTS and name not in params:
+                if getattr(self, name) is None:
+                    setattr(self, name, DEFAULT_COMPONENTS[name]())
+        return super().set_params(**params)
+
+    # -- fitting ------------------------------------------------------------------------
+    def fit(self, X, y, groups=None):
+        """Fit the window-level estimator on the windows of the contacts ``X``.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_contacts, n_channels, n_timepoints)
+            Contact segments, onset at ``windows.onset_index``.
+        y : array-like of shape (n_contacts,)
+            Contact labels (any type).
+        groups : array-like of shape (n_contacts,), optional
+            Recording of each contact; the early-stopping validation split then holds out
+            whole recordings.
+
+        Returns
+        -------
+        self
+        """
+        X3, n_features, _ = check_series(X)
+        y = column_or_1d(y, warn=True)
+        if len(y) != len(X3):
+            raise ValueError(f"X holds {len(X3)} contacts but y holds {len(y)} labels")
+        check_classification_targets(y)
+        self.classes_, y_index = np.unique(y, return_inverse=True)
+        if len(self.classes_) < 2:
+            raise ValueError(
+                f"y holds only 1 class {self.classes_.tolist()}: classification needs at least "
+                "2 classes"
+            )
+        if groups is not None:
+            groups = column_or_1d(groups)
+            if len(groups) != len(X3):
+                raise ValueError(
+                    f"groups holds {len(groups)} entries but X holds {len(X3)} contacts"
+                )
+        self.n_features_in_ = n_features
+        self.windows_ = clone(self._component("windows"))
+        self.vote_ = clone(self._component("vote"))
+        self._decision_windows(X3)  # fail before training if segments cannot be voted on
+        windows, contact = self.windows_.transform_with_index(X3)
+        self.estimator_ = self._prepared_estimator()
+
+        valid = self._validation_contacts(y_index, groups)
+        self.validation_contacts_ = np.flatnonzero(valid)
+        train = ~valid[contact]
+        if self.validation_contacts_.size:
+            held_out = valid[contact]
+            original_split = self.estimator_.train_split
+            self.estimator_.set_params(
+                train_split=predefined_split(
+                    Dataset(
+                        windows[held_out].astype(np.float32, copy=False),
+                        y_index[contact[held_out]],
+                    )
+                )
+            )
+        self.n_training_windows_ = int(train.sum())
+        self.estimator_.fit(windows[train], y_index[contact[train]])
+        if self.validation_contacts_.size:
+            self.estimator_.set_params(train_split=original_split)
+        return self
+
+    def _prepared_estimator(self):
+        estimator = clone(self._component("estimator"))
+        if self.vote_.kind == "soft" and not hasattr(estimator, "predict_proba"):
+            raise ValueError(
+                f"vote.kind='soft' needs an estimator with predict_proba; "
+                f"{type(estimator).__name__} has none (use vote.kind='hard')"
+            )
+        params = estimator.get_params(deep=False)
+        if "random_state" in params and params["random_state"] is None:
+            estimator.set_params(random_state=seed_from(self.random_state))
+        if isinstance(estimator, NeuralNet):
+            # the net's labels are the contact classifier's class indices; all of them,
+            # even if a class ends up only in the validation contacts
+            estimator.set_params(classes=list(range(len(self.classes_))))
+            if not self.validation_fraction:
+                estimator.set_params(train_split=None)
+        return estimator
+
+    def _validation_contacts(self, y_index, groups) -> np.ndarray:
+        """Boolean mask of the contacts held out for a skorch net's early stopping."""
+        n = len(y_index)
+        mask = np.zeros(n, dtype=bool)
+        fraction = self.validation_fraction
+        if not fraction or not isinstance(self.estimator_, NeuralNet):
+            return mask
+        if not 0.0 < fraction < 1.0:
+            raise ValueError(f"validation_fraction must be in (0, 1) or None, got {fraction!r}")
+        seed = seed_from(self.random_state)
+        if groups is not None:
+            if len(np.unique(groups)) < 2:
+                raise ValueError(
+                    "groups holds a single recording: the validation split needs at least 2 "
+                    "(or set validation_fraction=None)"
+                )
+            splitter = GroupShuffleSplit(n_splits=1, test_size=fraction, random_state=seed)
+        else:
+            counts = np.bincount(y_index)
+            n_valid = int(np.ceil(fraction * n))
+            stratify = counts.min() >= 2 and len(counts) <= n_valid <= n - len(counts)
+            splitter = (StratifiedShuffleSplit if stratify else ShuffleSplit)(
+                n_splits=1, test_size=fraction, random_state=seed
+            )
+        _, held_out = next(splitter.split(np.zeros(n), y_index, groups))
+        mask[held_out] = True
+        return mask
+
+    # -- prediction ---------------------------------------------------------------------
+    def _check_X(self, X) -> np.ndarray:
+        check_is_fitted(self, "estimator_")
+        X3, n_features, _ = check_series(X)
+        if n_features != self.n_features_in_:
+            raise ValueError(
+                f"X has {n_features} features, but ContactClassifier is expecting "
+                f"{self.n_features_in_} features as input (axis 1: channels)"
+            )
+        return X3
+
+    def _decision_windows(self, X3) -> np.ndarray:
+        _, n_predictions, stride = self.vote_.check_params()
+        context = f"vote.n_predictions={n_predictions}, vote.stride={stride}"
+        view = self.windows_.window_view(X3, n_predictions, stride, context=context)
+        return view.reshape(-1, *view.shape[2:])
+
+    def _window_proba(self, windows) -> np.ndarray:
+        """Class probabilities of windows, columns aligned with ``classes_``."""
+        n_classes = len(self.classes_)
+        if hasattr(self.estimator_, "predict_proba"):
+            proba = self.estimator_.predict_proba(windows)
+            columns = np.asarray(getattr(self.estimator_, "classes_", np.arange(n_classes)))
+            if proba.shape[1] == n_classes and np.array_equal(columns, np.arange(n_classes)):
+                return proba
+            aligned = np.zeros((len(windows), n_classes))
+            aligned[:, columns.astype(int)] = proba
+            return aligned
+        return np.eye(n_classes)[np.asarray(self.estimator_.predict(windows), dtype=int)]
+
+    def predict_proba_windows(self, X) -> np.ndarray:
+        """Class probabilities of each contact's voting windows.
+
+        Returns
+        -------
+        ndarray of shape (n_contacts, n_predictions, n_classes)
+        """
+        X3 = self._check_X(X)
+        proba = self._window_proba(self._decision_windows(X3))
+        return proba.reshape(len(X3), -1, len(self.classes_))
+
+    def predict_windows(self, X) -> np.ndarray:
+        """Label of each contact's voting windows, shape (n_contacts, n_predictions)."""
+        proba = self.predict_proba_windows(X)
+        return self.classes_[proba.argmax(axis=2)]
+
+    def predict_proba(self, X) -> np.ndarray:
+        """Voted class scores per contact: vote fractions (hard) or mean probabilities (soft).
+
+        Returns
+        -------
+        ndarray of shape (n_contacts, n_classes)
+        """
+        proba = self.predict_proba_windows(X)
+        return self.vote_.aggregate(proba)
+
+    def predict(self, X) -> np.ndarray:
+        """Voted label per contact (ties: first in ``classes_``, see :class:`MajorityVote`)."""
+        proba = self.predict_proba(X)
+        return self.classes_[proba.argmax(axis=1)]
+
+    def score(self, X, y, sample_weight=None) -> float:
+        """Accuracy over contacts; labels never seen at fit raise ValueError."""
+        check_is_fitted(self, "classes_")
+        y = column_or_1d(y, warn=True)
+        unseen = np.setdiff1d(np.unique(y), self.classes_)
+        if unseen.size:
+            raise ValueError(
+                f"y contains labels {unseen.tolist()} that were not seen at fit "
+                f"(classes_ = {self.classes_.tolist()})"
+            )
+        return float(accuracy_score(y, self.predict(X), sample_weight=sample_weight))
+
+    def decision_latency_ms(self, model_time_ms: float = 0.0) -> float:
+        """Time from the onset to the voted decision, in ms.
+
+        ``offset_ms + (n_predictions - 1) * stride * 1000 / sampling_rate + model_time_ms``:
+        the last voting window's data is complete ``offset_ms + (N_p - 1) * stride``
+        samples after the onset, and its prediction takes ``model_time_ms``.
+        """
+        windows = self.windows_ if hasattr(self, "windows_") else self._component("windows")
+        vote = self.vote_ if hasattr(self, "vote_") else self._component("vote")
+        _, n_predictions, stride = vote.check_params()
+        windows._geometry()
+        step_ms = stride * 1000.0 / windows.sampling_rate
+        return float(windows.offset_ms + (n_predictions - 1) * step_ms + model_time_ms)

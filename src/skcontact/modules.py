@@ -1,0 +1,193 @@
+"""PyTorch modules of the paper: recurrent classifiers and ConvTran (tAPE + eRPE).
+
+Every module takes a batch of multivariate series ``(batch, n_channels, n_timepoints)``
+and returns class logits ``(batch, n_classes)``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import torch
+from torch import nn
+
+
+class _RecurrentModule(nn.Module):
+    """``num_layers`` recurrent layers, then a Linear layer on the top layer's last step."""
+
+    rnn_class: type[nn.RNNBase]
+
+    def __init__(self, n_channels, n_classes, hidden_size, num_layers, dropout):
+        super().__init__()
+        if not 0.0 <= dropout < 1.0:
+            raise ValueError(f"module__dropout must be in [0, 1), got {dropout!r}")
+        self.rnn = self.rnn_class(
+            input_size=n_channels,
+            hidden_size=hidden_size,
+            num_layers=num_layers,
+            batch_first=True,
+            # dropout acts between layers only, as in the paper (none after the last one)
+            dropout=dropout if num_layers > 1 else 0.0,
+        )
+        self.head = nn.Linear(hidden_size, n_classes)
+
+    def forward(self, X):
+        output, _ = self.rnn(X.transpose(1, 2))  # (B, C, T) -> (B, T, C)
+        return self.head(output[:, -1])
+
+
+class GRUModule(_RecurrentModule):
+    """Stacked GRU classifier (paper's best: 3 layers x 40 units, dropout 0.4).
+
+    Examples
+    --------
+    >>> import torch
+    >>> m = GRUModule(n_channels=21, n_classes=3)
+    >>> m(torch.zeros(2, 21, 40)).shape, sum(p.numel() for p in m.parameters())
+    (torch.Size([2, 3]), 27363)
+    """
+
+    rnn_class = nn.GRU
+
+    def __init__(self, n_channels, n_classes, hidden_size=40, num_layers=3, dropout=0.4):
+        super().__init__(n_channels, n_classes, hidden_size, num_layers, dropout)
+
+
+class LSTMModule(_RecurrentModule):
+    """Stacked LSTM classifier (paper's best: 2 layers x 48 units, dropout 0.4).
+
+    Examples
+    --------
+    >>> import torch
+    >>> m = LSTMModule(n_channels=21, n_classes=3)
+    >>> m(torch.zeros(2, 21, 40)).shape, sum(p.numel() for p in m.parameters())
+    (torch.Size([2, 3]), 32595)
+    """
+
+    rnn_class = nn.LSTM
+
+    def __init__(self, n_channels, n_classes, hidden_size=48, num_layers=2, dropout=0.4):
+        super().__init__(n_channels, n_classes, hidden_size, num_layers, dropout)
+
+
+def tape_encoding(n_timepoints: int, emb_size: int) -> torch.Tensor:
+    """Time absolute position encoding (tAPE, Foumani et al. 2024), shape (L, E).
+
+    Sinusoids ``sin/cos(pos * w_k)`` with ``w_k = 10000^(-2k/E) * E / L``: the usual
+    transformer frequencies rescaled by the embedding size over the series length, so that
+    short series keep distance-aware, distinct position codes.
+    """
+    position = torch.arange(n_timepoints, dtype=torch.float32)[:, None]
+    k = torch.arange(0, emb_size, 2, dtype=torch.float32)
+    omega = torch.exp(-k * (math.log(10000.0) / emb_size)) * (emb_size / n_timepoints)
+    encoding = torch.zeros(n_timepoints, emb_size)
+    encoding[:, 0::2] = torch.sin(position * omega)
+    encoding[:, 1::2] = torch.cos(position * omega)
+    return encoding
+
+
+class RelativeAttention(nn.Module):
+    """Multi-head self-attention with efficient relative position embedding (eRPE).
+
+    A learned table of ``2L - 1`` scalars per head, indexed by ``i - j + L - 1``, is added
+    to the *softmaxed* attention weights; queries, keys and values have no bias, scores are
+    scaled by ``E ** -0.5``, and the output is layer-normalised.
+    """
+
+    def __init__(self, emb_size, num_heads, n_timepoints, dropout):
+        super().__init__()
+        self.num_heads = num_heads
+        self.scale = emb_size**-0.5
+        self.query = nn.Linear(emb_size, emb_size, bias=False)
+        self.key = nn.Linear(emb_size, emb_size, bias=False)
+        self.value = nn.Linear(emb_size, emb_size, bias=False)
+        self.relative_bias = nn.Parameter(torch.zeros(2 * n_timepoints - 1, num_heads))
+        steps = torch.arange(n_timepoints)
+        self.register_buffer(
+            "relative_index", steps[:, None] - steps[None, :] + n_timepoints - 1, persistent=False
+        )
+        self.dropout = nn.Dropout(dropout)
+        self.norm = nn.LayerNorm(emb_size)
+
+    def forward(self, x):
+        batch, length, emb = x.shape
+        heads = self.num_heads
+
+        def split(t):  # (B, L, E) -> (B, h, L, E/h)
+            return t.reshape(batch, length, heads, emb // heads).transpose(1, 2)
+
+        q, k, v = split(self.query(x)), split(self.key(x)), split(self.value(x))
+        attention = torch.softmax(q @ k.transpose(-2, -1) * self.scale, dim=-1)
+        bias = self.relative_bias[self.relative_index]  # (L, L, h)
+        attention = self.dropout(attention + bias.permute(2, 0, 1).unsqueeze(0))
+        out = (attention @ v).transpose(1, 2).reshape(batch, length, emb)
+        return self.norm(out)
+
+
+class ConvTranModule(nn.Module):
+    """ConvTran (Foumani et al. 2024) as used in the paper.
+
+    1. temporal convolution per channel: Conv2d(1 -> 4E, [1, 8], same) -> BatchNorm -> GELU;
+    2. spatial convolution across channels: Conv2d(4E -> E, [C, 1]) -> BatchNorm -> GELU,
+       giving L tokens of size E;
+    3. tAPE added to the tokens (then dropout); the encoded tokens feed attention only;
+    4. eRPE attention; residual with the un-encoded tokens, LayerNorm;
+    5. feed-forward E -> dim_ff -> E (ReLU, dropout), residual, LayerNorm;
+    6. global average pooling over time -> Linear(E, n_classes).
+
+    Examples
+    --------
+    >>> import torch
+    >>> m = ConvTranModule(n_channels=21, n_timepoints=40, n_classes=3)
+    >>> m(torch.zeros(2, 21, 40)).shape, sum(p.numel() for p in m.parameters())
+    (torch.Size([2, 3]), 10458)
+    """
+
+    def __init__(
+        self, n_channels, n_timepoints, n_classes, emb_size=8, num_heads=1, dim_ff=256,
+        dropout=0.2,
+    ):
+        super().__init__()
+        if emb_size < 2 or emb_size % 2:
+            raise ValueError(f"module__emb_size must be an even integer >= 2, got {emb_size!r}")
+        if num_heads < 1 or emb_size % num_heads:
+            raise ValueError(
+                f"module__num_heads={num_heads!r} must be >= 1 and divide "
+                f"module__emb_size={emb_size!r}"
+            )
+        if not 0.0 <= dropout < 1.0:
+            raise ValueError(f"module__dropout must be in [0, 1), got {dropout!r}")
+        self.temporal = nn.Sequential(
+            nn.ZeroPad2d((3, 4, 0, 0)),  # "same" padding of a length-8 kernel, as torch pads
+            nn.Conv2d(1, 4 * emb_size, kernel_size=(1, 8)),
+            nn.BatchNorm2d(4 * emb_size),
+            nn.GELU(),
+        )
+        self.spatial = nn.Sequential(
+            nn.Conv2d(4 * emb_size, emb_size, kernel_size=(n_channels, 1), padding="valid"),
+            nn.BatchNorm2d(emb_size),
+            nn.GELU(),
+        )
+        self.register_buffer(
+            "position", tape_encoding(n_timepoints, emb_size), persistent=False
+        )
+        self.position_dropout = nn.Dropout(dropout)
+        self.attention = RelativeAttention(emb_size, num_heads, n_timepoints, dropout)
+        self.norm_attention = nn.LayerNorm(emb_size)
+        self.feed_forward = nn.Sequential(
+            nn.Linear(emb_size, dim_ff),
+            nn.ReLU(),
+            nn.Dropout(dropout),
+            nn.Linear(dim_ff, emb_size),
+            nn.Dropout(dropout),
+        )
+        self.norm_feed_forward = nn.LayerNorm(emb_size)
+        self.head = nn.Linear(emb_size, n_classes)
+
+    def forward(self, X):
+        tokens = self.spatial(self.temporal(X.unsqueeze(1)))  # (B, E, 1, L)
+        tokens = tokens.squeeze(2).transpose(1, 2)  # (B, L, E)
+        encoded = self.position_dropout(tokens + self.position)
+        x = self.norm_attention(tokens + self.attention(encoded))
+        x = self.norm_feed_forward(x + self.feed_forward(x))
+        return self.head(x.mean(dim=1))

@@ -1,0 +1,425 @@
+"""The paper's networks as skorch classifiers over time-series arrays ``(n, C, T)``.
+
+:class:`LSTMClassifier`, :class:`GRUClassifier` and :class:`ConvTranClassifier` are
+:class:`skorch.NeuralNetClassifier` subclasses: every skorch feature (callbacks, history,
+``warm_start``, ``partial_fit``, ``device``, ``set_params(callbacks__...)``) works, and in
+addition they
+
+* take float arrays ``(n_samples, n_channels, n_timepoints)`` (2-D input is read as
+  univariate series) and infer channels, length and classes at ``fit``;
+* take labels of any type (strings included) and predict them back;
+* list their module hyperparameters (``module__hidden_size``, ``module__emb_size``, ...)
+  in ``get_params`` so that searches can tune them;
+* stop early on the validation loss and restore the best weights (``patience``);
+* train reproducibly for an integer ``random_state``.
+"""
+
+from __future__ import annotations
+
+import inspect
+
+import numpy as np
+import torch
+from sklearn.metrics import accuracy_score
+from sklearn.utils.multiclass import check_classification_targets
+from sklearn.utils.validation import check_is_fitted, column_or_1d
+from skorch import NeuralNet, NeuralNetClassifier
+from skorch.callbacks import EarlyStopping, EpochScoring, GradientNormClipping
+from skorch.dataset import ValidSplit
+
+from ._random import seed_from, seeded
+from ._validation import check_series
+from .modules import ConvTranModule, GRUModule, LSTMModule
+
+#: Default early-stopping validation split of a standalone network: 10 % of the samples,
+#: stratified. (ContactClassifier replaces it with a split by contact.)
+DEFAULT_TRAIN_SPLIT = ValidSplit(0.1, stratified=True)
+
+
+def _encoded_accuracy(net, X, y):
+    """Validation accuracy on skorch's internal (encoded) labels."""
+    return accuracy_score(np.asarray(y), net.predict_proba(X).argmax(axis=1))
+
+
+class _TimeSeriesNet(NeuralNetClassifier):
+    """Shared behaviour of the skcontact networks (see the module docstring)."""
+
+    def __init__(
+        self,
+        module,
+        *,
+        criterion=torch.nn.CrossEntropyLoss,
+        train_split=DEFAULT_TRAIN_SPLIT,
+        patience=20,
+        gradient_clip=None,
+        random_state=None,
+        iterator_train__shuffle=True,
+        **kwargs,
+    ):
+        super().__init__(
+            module,
+            criterion=criterion,
+            train_split=train_split,
+            iterator_train__shuffle=iterator_train__shuffle,
+            **kwargs,
+        )
+        self.patience = patience
+        self.gradient_clip = gradient_clip
+        self.random_state = random_state
+
+    # -- callbacks ----------------------------------------------------------------------
+    def _get_param_names(self):
+        # skorch lists its private ``_params_to_validate``; parameters are public names
+        return [name for name in super()._get_param_names() if not name.startswith("_")]
+
+    @property
+    def _default_callbacks(self):
+        callbacks = [
+            (name, EpochScoring(_encoded_accuracy, name="valid_acc", lower_is_better=False))
+            if name == "valid_acc"
+            else (name, callback)
+            for name, callback in super()._default_callbacks
+        ]
+        if self.patience is not None and self.train_split is not None:
+            callbacks.append(
+                ("early_stopping", EarlyStopping(
+                    monitor="valid_loss", patience=self.patience, load_best=True
+                ))
+            )
+        if self.gradient_clip is not None:
+            callbacks.append(
+                ("gradient_clip", GradientNormClipping(gradient_clip_value=self.gradient_clip))
+            )
+        return callbacks
+
+    # -- input handling -----------------------------------------------------------------
+    def _check_X(self, X, *, reset: bool) -> np.ndarray:
+        X3, n_features, _ = check_series(X)
+        if reset:
+            self.n_features_in_ = int(n_features)
+            self.input_shape_ = tuple(X3.shape[1:])
+        else:
+            check_is_fitted(self, "input_shape_")
+            name = type(self).__name__
+            if n_features != self.n_features_in_:
+                raise ValueError(
+                    f"X has {n_features} features, but {name} is expecting "
+                    f"{self.n_features_in_} features as input (axis 1: channels of 3-D "
+                    "(n, n_channels, n_timepoints) input, time points of 2-D univariate input)"
+                )
+            if X3.shape[1:] != self.input_shape_:
+                raise ValueError(
+                    f"X has series of shape (n_channels, n_timepoints) = {X3.shape[1:]}, but "
+                    f"{name} was fitted on {self.input_shape_}"
+                )
+        return X3.astype(np.float32, copy=False)
+
+    def _encode_y(self, y, n_samples: int, *, reset: bool) -> np.ndarray:
+        y = column_or_1d(y, warn=True)
+        if len(y) != n_samples:
+            raise ValueError(f"X holds {n_samples} samples but y holds {len(y)} labels")
+        check_classification_targets(y)
+        if reset:
+            classes = np.asarray(self.classes) if self.classes is not None else np.unique(y)
+            if len(np.unique(y)) < 2 and self.classes is None:
+                raise ValueError(
+                    f"y holds only 1 class {classes.tolist()}: classification needs at least "
+                    "2 classes"
+                )
+            self.classes_inferred_ = classes
+        classes = self.classes_
+        order = np.argsort(classes, kind="stable")
+        position = np.searchsorted(classes, y, sorter=order)
+        position = np.clip(position, 0, len(classes) - 1)
+        codes = order[position]
+        unknown = classes[codes] != y
+        if np.any(unknown):
+            raise ValueError(
+                f"y contains labels {np.unique(y[unknown]).tolist()} not among the classes "
+                f"{classes.tolist()} of {type(self).__name__}"
+            )
+        return codes.astype(np.int64)
+
+    def _check_fit_params(self, fit_params):
+        """Extra fit arrays reach the module's forward: refuse those it does not take."""
+        if not fit_params:
+            return
+        module_class = (
+            type(self.module) if isinstance(self.module, torch.nn.Module) else self.module
+        )
+        accepted = inspect.signature(module_class.forward).parameters
+        takes_any = any(p.kind is p.VAR_KEYWORD for p in accepted.values())
+        unknown = sorted(k for k in fit_params if not takes_any and k not in accepted)
+        if unknown:
+            raise TypeError(
+                f"{type(self).__name__}.fit got fit parameters {unknown} that "
+                f"{module_class.__name__}.forward does not take (sample_weight is not supported)"
+            )
+
+    def check_data(self, X, y):
+        """Input was validated and labels were encoded by fit/partial_fit already."""
+
+    def initialize_module(self):
+        """Build the module with the channels, length and classes seen at ``fit``."""
+        kwargs = self.get_params_for("module")
+        module_class = (
+            type(self.module) if isinstance(self.module, torch.nn.Module) else self.module
+        )
+        accepted = inspect.signature(module_class).parameters
+        n_channels, n_timepoints = self.input_shape_
+        inferred = {
+            "n_channels": n_channels,
+            "n_timepoints": n_timepoints,
+            "n_classes": len(self.classes_),
+        }
+        kwargs.update({k: v for k, v in inferred.items() if k in accepted})
+        self.module_ = self.initialized_instance(self.module, kwargs)
+        return self
+
+    # -- training and prediction --------------------------------------------------------
+    def fit(self, X, y, **fit_params):
+        """Initialise (unless ``warm_start``) and train on series ``X`` with labels ``y``.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_channels, n_timepoints)
+        y : array-like of shape (n_samples,)
+            Class labels of any type.
+        **fit_params
+            Passed to skorch (extra arrays reach the module's ``forward``).
+
+        Returns
+        -------
+        self
+        """
+        self._check_fit_params(fit_params)
+        reset = not self.warm_start or not self.initialized_
+        X = self._check_X(X, reset=reset)
+        y = self._encode_y(y, len(X), reset=reset)
+        with seeded(seed_from(self.random_state, self._epochs_done(reset))):
+            if reset:
+                self.initialize()
+            NeuralNet.partial_fit(self, X, y, **fit_params)
+        return self
+
+    def partial_fit(self, X, y=None, classes=None, **fit_params):
+        """Train further for ``max_epochs`` on ``X``, ``y`` (initialising on first call)."""
+        self._check_fit_params(fit_params)
+        reset = not self.initialized_
+        X = self._check_X(X, reset=reset)
+        y = self._encode_y(y, len(X), reset=reset)
+        with seeded(seed_from(self.random_state, self._epochs_done(reset))):
+            if reset:
+                self.initialize()
+            NeuralNet.partial_fit(self, X, y, classes=classes, **fit_params)
+        return self
+
+    def _epochs_done(self, reset: bool) -> int:
+        return 0 if reset or self.history_ is None else len(self.history_)
+
+    def predict_proba(self, X):
+        """Class probabilities, shape (n_samples, n_classes), columns in ``classes_`` order."""
+        if not isinstance(X, torch.utils.data.Dataset):  # skorch's own validation data
+            X = self._check_X(X, reset=False)
+        return super().predict_proba(X)
+
+    def predict(self, X):
+        """Most probable class label per sample (ties: first in ``classes_``)."""
+        proba = self.predict_proba(X)
+        return self.classes_[proba.argmax(axis=1)]
+
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        tags.non_deterministic = self.random_state is None
+        tags.input_tags.allow_nan = False
+        return tags
+
+
+_COMMON_DOC = """
+    Other parameters are skorch's (:class:`skorch.NeuralNetClassifier`): ``module``,
+    ``criterion`` (cross-entropy on logits), ``train_split`` (default: a stratified 10 %
+    validation split of the samples — :class:`~skcontact.ContactClassifier` replaces it by a
+    split by contact), ``callbacks``, ``verbose``, ``device`` (``"cpu"``; e.g. ``"cuda"``),
+    ``warm_start``, ``classes``, ``iterator_train__shuffle`` (True) ...
+
+    patience : int or None
+        Early stopping on the validation loss with the best weights restored at the end;
+        None (or ``train_split=None``) trains for ``max_epochs``.
+    gradient_clip : float or None
+        Clip the gradient norm to this value.
+    random_state : int, RandomState or None
+        Seeds weight initialisation, shuffling, dropout and the validation split.
+"""
+
+
+class GRUClassifier(_TimeSeriesNet):
+    __doc__ = (
+        """Stacked GRU classifier (paper's best: 3 layers x 40 units, dropout 0.4, AdamW,
+    lr 0.01) — :class:`~skcontact.modules.GRUModule` as a skorch classifier.
+
+    Parameters
+    ----------
+    module__hidden_size, module__num_layers, module__dropout
+        Units per layer, layers, dropout between layers.
+    optimizer, lr, max_epochs, batch_size
+        Training settings (AdamW, 0.01, 200, 128).
+"""
+        + _COMMON_DOC
+        + """
+    Examples
+    --------
+    >>> import numpy as np
+    >>> rng = np.random.default_rng(0)
+    >>> X = rng.normal(size=(40, 3, 20)).astype("float32")
+    >>> y = np.where(X[:, 0].mean(axis=1) > 0, "up", "down")
+    >>> net = GRUClassifier(module__hidden_size=8, max_epochs=3, verbose=0, random_state=0)
+    >>> net.fit(X, y).predict(X[:2]).shape
+    (2,)
+    >>> net.classes_.tolist()
+    ['down', 'up']
+    """
+    )
+
+    def __init__(
+        self,
+        module=GRUModule,
+        *,
+        module__hidden_size=40,
+        module__num_layers=3,
+        module__dropout=0.4,
+        optimizer=torch.optim.AdamW,
+        lr=0.01,
+        max_epochs=200,
+        batch_size=128,
+        **kwargs,
+    ):
+        super().__init__(
+            module,
+            module__hidden_size=module__hidden_size,
+            module__num_layers=module__num_layers,
+            module__dropout=module__dropout,
+            optimizer=optimizer,
+            lr=lr,
+            max_epochs=max_epochs,
+            batch_size=batch_size,
+            **kwargs,
+        )
+
+
+class LSTMClassifier(_TimeSeriesNet):
+    __doc__ = (
+        """Stacked LSTM classifier (paper's best: 2 layers x 48 units, dropout 0.4, AdamW,
+    lr 0.01) — :class:`~skcontact.modules.LSTMModule` as a skorch classifier.
+
+    Parameters
+    ----------
+    module__hidden_size, module__num_layers, module__dropout
+        Units per layer, layers, dropout between layers.
+    optimizer, lr, max_epochs, batch_size
+        Training settings (AdamW, 0.01, 200, 128).
+"""
+        + _COMMON_DOC
+        + """
+    Examples
+    --------
+    >>> import numpy as np
+    >>> rng = np.random.default_rng(0)
+    >>> X = rng.normal(size=(40, 3, 20)).astype("float32")
+    >>> y = (X[:, 0].mean(axis=1) > 0).astype(int)
+    >>> net = LSTMClassifier(max_epochs=3, verbose=0, random_state=0).fit(X, y)
+    >>> net.predict_proba(X[:2]).shape
+    (2, 2)
+    """
+    )
+
+    def __init__(
+        self,
+        module=LSTMModule,
+        *,
+        module__hidden_size=48,
+        module__num_layers=2,
+        module__dropout=0.4,
+        optimizer=torch.optim.AdamW,
+        lr=0.01,
+        max_epochs=200,
+        batch_size=128,
+        **kwargs,
+    ):
+        super().__init__(
+            module,
+            module__hidden_size=module__hidden_size,
+            module__num_layers=module__num_layers,
+            module__dropout=module__dropout,
+            optimizer=optimizer,
+            lr=lr,
+            max_epochs=max_epochs,
+            batch_size=batch_size,
+            **kwargs,
+        )
+
+
+class ConvTranClassifier(_TimeSeriesNet):
+    __doc__ = (
+        """ConvTran transformer classifier (tAPE + eRPE), the paper's best model —
+    :class:`~skcontact.modules.ConvTranModule` as a skorch classifier.
+
+    Defaults are the paper's: E = 8, 1 head, FFN 256, dropout 0.2, RAdam with decoupled
+    weight decay 0.2, lr 1e-4, batch 512, gradient norm clipped at 4.0 (10,458 parameters
+    on 21 channels x 40 steps x 3 classes).
+
+    Parameters
+    ----------
+    module__emb_size, module__num_heads, module__dim_ff, module__dropout
+        Embedding size E (even), attention heads (dividing E), feed-forward width, dropout.
+    optimizer, lr, max_epochs, batch_size
+        Training settings (RAdam, 1e-4, 200, 512).
+    optimizer__weight_decay, optimizer__decoupled_weight_decay
+        L2 regularisation, decoupled as in AdamW (0.2, True).
+"""
+        + _COMMON_DOC
+        + """
+    Examples
+    --------
+    >>> import numpy as np
+    >>> rng = np.random.default_rng(0)
+    >>> X = rng.normal(size=(40, 3, 16)).astype("float32")
+    >>> y = np.where(X[:, 1].mean(axis=1) > 0, "a", "b")
+    >>> net = ConvTranClassifier(lr=1e-2, batch_size=16, max_epochs=3, verbose=0,
+    ...                          random_state=0).fit(X, y)
+    >>> net.predict(X[:3]).shape, net.module_.head.out_features
+    ((3,), 2)
+    """
+    )
+
+    def __init__(
+        self,
+        module=ConvTranModule,
+        *,
+        module__emb_size=8,
+        module__num_heads=1,
+        module__dim_ff=256,
+        module__dropout=0.2,
+        optimizer=torch.optim.RAdam,
+        optimizer__weight_decay=0.2,
+        optimizer__decoupled_weight_decay=True,
+        lr=1e-4,
+        max_epochs=200,
+        batch_size=512,
+        gradient_clip=4.0,
+        **kwargs,
+    ):
+        super().__init__(
+            module,
+            module__emb_size=module__emb_size,
+            module__num_heads=module__num_heads,
+            module__dim_ff=module__dim_ff,
+            module__dropout=module__dropout,
+            optimizer=optimizer,
+            optimizer__weight_decay=optimizer__weight_decay,
+            optimizer__decoupled_weight_decay=optimizer__decoupled_weight_decay,
+            lr=lr,
+            max_epochs=max_epochs,
+            batch_size=batch_size,
+            gradient_clip=gradient_clip,
+            **kwargs,
+        )

@@ -1,0 +1,240 @@
+"""The skorch networks: architectures, parameter counts, labels, reproducibility, errors."""
+
+import numpy as np
+import pytest
+import torch
+from sklearn.base import clone
+
+from skcontact import ConvTranClassifier, GRUClassifier, LSTMClassifier
+from skcontact.modules import ConvTranModule, GRUModule, LSTMModule, tape_encoding
+
+NETWORKS = [GRUClassifier, LSTMClassifier, ConvTranClassifier]
+
+
+def n_parameters(module):
+    return sum(p.numel() for p in module.parameters())
+
+
+def toy_windows(n=60, n_channels=21, n_timepoints=40, n_classes=3, seed=0):
+    rng = np.random.default_rng(seed)
+    y = np.arange(n) % n_classes
+    X = rng.normal(size=(n, n_channels, n_timepoints)).astype(np.float32)
+    X[:, 0, :] += 2.0 * y[:, None]  # class shows in channel 0
+    return X, y
+
+
+def quick(cls, **params):
+    settings = {"max_epochs": 2, "verbose": 0, "random_state": 0}
+    if cls is ConvTranClassifier:
+        settings.update(lr=1e-2, batch_size=32)
+    settings.update(params)
+    return cls(**settings)
+
+
+@pytest.mark.parametrize(
+    ("cls", "expected"),
+    [(ConvTranClassifier, 10_458), (GRUClassifier, 27_363), (LSTMClassifier, 32_595)],
+)
+def test_paper_parameter_counts_on_21_channels_40_steps_3_classes(cls, expected):
+    X, y = toy_windows()
+    net = quick(cls, max_epochs=1).fit(X, y)
+    assert n_parameters(net.module_) == expected
+
+
+def test_module_defaults_are_the_papers_best_models():
+    gru = GRUModule(21, 3)
+    assert (gru.rnn.num_layers, gru.rnn.hidden_size, gru.rnn.dropout) == (3, 40, 0.4)
+    lstm = LSTMModule(21, 3)
+    assert (lstm.rnn.num_layers, lstm.rnn.hidden_size, lstm.rnn.dropout) == (2, 48, 0.4)
+    assert LSTMModule(21, 3, num_layers=1).rnn.dropout == 0.0  # dropout between layers only
+    net = ConvTranClassifier()
+    assert net.lr == 1e-4 and net.batch_size == 512 and net.gradient_clip == 4.0
+    assert net.optimizer is torch.optim.RAdam
+    assert net.optimizer__weight_decay == 0.2 and net.optimizer__decoupled_weight_decay
+    assert GRUClassifier().optimizer is torch.optim.AdamW and GRUClassifier().lr == 0.01
+
+
+def test_rnn_head_reads_the_last_time_step_only():
+    torch.manual_seed(0)
+    module = GRUModule(2, 3, hidden_size=4, num_layers=1, dropout=0.0).eval()
+    x = torch.randn(1, 2, 10)
+    output, _ = module.rnn(x.transpose(1, 2))
+    assert torch.allclose(module(x), module.head(output[:, -1]))
+
+
+def test_tape_frequencies_scale_with_embedding_over_length():
+    enc = tape_encoding(n_timepoints=40, emb_size=8)
+    assert enc.shape == (40, 8)
+    k = np.arange(4)
+    omega = 10000.0 ** (-2 * k / 8) * 8 / 40
+    pos = 7
+    assert np.allclose(enc[pos, 0::2].numpy(), np.sin(pos * omega), atol=1e-6)
+    assert np.allclose(enc[pos, 1::2].numpy(), np.cos(pos * omega), atol=1e-6)
+
+
+def test_erpe_bias_is_added_after_softmax_indexed_by_relative_position():
+    torch.manual_seed(0)
+    module = ConvTranModule(3, 5, 2, emb_size=4, num_heads=2, dropout=0.0).eval()
+    attention = module.attention
+    with torch.no_grad():
+        attention.relative_bias.copy_(torch.arange(9 * 2, dtype=torch.float32).view(9, 2))
+    x = torch.randn(1, 5, 4)
+    q = attention.query(x).view(1, 5, 2, 2).transpose(1, 2)
+    k = attention.key(x).view(1, 5, 2, 2).transpose(1, 2)
+    v = attention.value(x).view(1, 5, 2, 2).transpose(1, 2)
+    weights = torch.softmax(q @ k.transpose(-2, -1) * 4**-0.5, dim=-1)
+    i, j = np.meshgrid(np.arange(5), np.arange(5), indexing="ij")
+    bias = attention.relative_bias[torch.as_tensor(i - j + 4)].permute(2, 0, 1)
+    expected = attention.norm(((weights + bias) @ v).transpose(1, 2).reshape(1, 5, 4))
+    assert torch.allclose(attention(x), expected, atol=1e-5)
+
+
+@pytest.mark.parametrize("cls", NETWORKS)
+def test_string_labels_round_trip_and_proba_columns(cls):
+    X, y = toy_windows()
+    labels = np.array(["aluminium", "human", "pvc"])[y]
+    net = quick(cls).fit(X, labels)
+    assert net.classes_.tolist() == ["aluminium", "human", "pvc"]
+    assert set(net.predict(X)) <= set(labels)
+    proba = net.predict_proba(X)
+    assert proba.shape == (len(X), 3) and np.allclose(proba.sum(axis=1), 1, atol=1e-5)
+    assert np.array_equal(net.predict(X), net.classes_[proba.argmax(axis=1)])
+
+
+@pytest.mark.parametrize("cls", NETWORKS)
+def test_module_hyperparameters_are_tunable_params(cls):
+    net = cls()
+    params = net.get_params()
+    module_keys = {k for k in params if k.startswith("module__")}
+    expected = (
+        {"module__emb_size", "module__num_heads", "module__dim_ff", "module__dropout"}
+        if cls is ConvTranClassifier
+        else {"module__hidden_size", "module__num_layers", "module__dropout"}
+    )
+    assert expected <= module_keys
+    assert "random_state" in params and "patience" in params
+    assert not any(k.startswith("_") for k in params)
+    cloned = clone(net)
+    assert cloned.get_params(deep=False).keys() == net.get_params(deep=False).keys()
+
+
+def test_set_params_changes_the_module():
+    X, y = toy_windows()
+    net = quick(GRUClassifier).set_params(module__hidden_size=7, module__num_layers=1)
+    net.fit(X, y)
+    assert net.module_.rnn.hidden_size == 7 and net.module_.rnn.num_layers == 1
+    net = quick(ConvTranClassifier).set_params(module__emb_size=4, module__num_heads=2)
+    net.fit(X, y)
+    assert net.module_.attention.num_heads == 2
+
+
+@pytest.mark.parametrize("cls", NETWORKS)
+def test_same_seed_same_predictions_other_seed_other_weights(cls):
+    X, y = toy_windows()
+    a = quick(cls, random_state=3).fit(X, y).predict_proba(X)
+    b = quick(cls, random_state=3).fit(X, y).predict_proba(X)
+    c = quick(cls, random_state=4).fit(X, y).predict_proba(X)
+    assert np.array_equal(a, b)
+    assert not np.allclose(a, c)
+
+
+def test_seeding_does_not_touch_the_callers_random_streams():
+    X, y = toy_windows()
+    np.random.seed(123)  # noqa: NPY002 - the global streams are what is tested
+    torch.manual_seed(123)
+    quick(GRUClassifier).fit(X, y)
+    after_numpy, after_torch = np.random.rand(), torch.rand(1).item()  # noqa: NPY002
+    np.random.seed(123)  # noqa: NPY002
+    torch.manual_seed(123)
+    assert np.random.rand() == after_numpy and torch.rand(1).item() == after_torch  # noqa: NPY002
+
+
+def test_early_stopping_restores_the_best_epoch():
+    X, y = toy_windows(n=90)
+    net = quick(LSTMClassifier, max_epochs=60, patience=3, lr=0.05).fit(X, y)
+    losses = net.history[:, "valid_loss"]
+    assert len(losses) < 60  # stopped early
+    best = int(np.argmin(losses))
+    assert len(losses) - 1 - best == 3  # stopped after `patience` epochs without improvement
+    assert "early_stopping" in dict(net.callbacks_)
+    no_stop = quick(LSTMClassifier, max_epochs=4, patience=None).fit(X, y)
+    assert len(no_stop.history) == 4 and "early_stopping" not in dict(no_stop.callbacks_)
+
+
+def test_validation_accuracy_uses_encoded_labels():
+    X, y = toy_windows(n=90)
+    labels = np.array(["a", "b", "c"])[y]
+    net = quick(LSTMClassifier, max_epochs=15, lr=0.05).fit(X, labels)
+    assert net.history[-1, "valid_acc"] > 0.5
+
+
+def test_gradient_clipping_callback_for_convtran():
+    X, y = toy_windows()
+    net = quick(ConvTranClassifier).fit(X, y)
+    assert dict(net.callbacks_)["gradient_clip"].gradient_clip_value == 4.0
+
+
+def test_warm_start_and_partial_fit_continue_training():
+    X, y = toy_windows()
+    net = quick(GRUClassifier, warm_start=True).fit(X, y)
+    net.fit(X, y)
+    assert len(net.history) == 4
+    net.partial_fit(X, y)
+    assert len(net.history) == 6
+    with pytest.raises(ValueError, match=r"labels \[7\] not among the classes"):
+        net.partial_fit(X, np.full(len(X), 7))
+
+
+def test_two_dimensional_input_is_read_as_univariate():
+    rng = np.random.default_rng(0)
+    X = rng.normal(size=(40, 30))
+    y = (X.mean(axis=1) > 0).astype(int)
+    net = quick(LSTMClassifier).fit(X, y)
+    assert net.input_shape_ == (1, 30) and net.n_features_in_ == 30
+    assert net.predict(X).shape == (40,)
+
+
+def test_float64_input_is_accepted():
+    X, y = toy_windows()
+    net = quick(GRUClassifier).fit(X.astype(np.float64), y)
+    assert net.predict(np.asfortranarray(X.astype(np.float64))).shape == (len(X),)
+
+
+def test_input_errors():
+    X, y = toy_windows()
+    net = quick(GRUClassifier).fit(X, y)
+    with pytest.raises(ValueError, match="X has 20 features, but GRUClassifier is expecting 21"):
+        net.predict(X[:, :20])
+    with pytest.raises(ValueError, match=r"fitted on \(21, 40\)"):
+        net.predict(X[:, :, :30])
+    bad = X.copy()
+    bad[0, 0, 0] = np.nan
+    with pytest.raises(ValueError, match="NaN"):
+        quick(GRUClassifier).fit(bad, y)
+    with pytest.raises(ValueError, match="only 1 class"):
+        quick(GRUClassifier).fit(X, np.zeros(len(X)))
+    with pytest.raises(ValueError, match="holds 60 samples but y holds 59"):
+        quick(GRUClassifier).fit(X, y[:-1])
+    with pytest.raises(TypeError, match="sample_weight"):
+        quick(GRUClassifier).fit(X, y, sample_weight=np.ones(len(X)))
+
+
+@pytest.mark.parametrize(
+    ("params", "message"),
+    [
+        ({"module__emb_size": 7}, "module__emb_size must be an even integer"),
+        ({"module__num_heads": 3}, "module__num_heads=3 must be >= 1 and divide"),
+        ({"module__dropout": 1.0}, r"module__dropout must be in \[0, 1\)"),
+    ],
+)
+def test_convtran_bad_module_params(params, message):
+    X, y = toy_windows()
+    with pytest.raises(ValueError, match=message):
+        quick(ConvTranClassifier, **params).fit(X, y)
+
+
+def test_cpu_default_and_device_parameter():
+    assert GRUClassifier().device == "cpu"
+    X, y = toy_windows()
+    net = quick(GRUClassifier, device="cpu").fit(X, y)
+    assert next(net.module_.parameters()).device.type == "cpu"

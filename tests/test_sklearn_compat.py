@@ -1,0 +1,74 @@
+"""scikit-learn's own estimator checks on every public estimator.
+
+Each check we cannot pass is listed with the reason; everything else must pass.
+"""
+
+from sklearn.utils.estimator_checks import parametrize_with_checks
+
+from skcontact import (
+    ContactClassifier,
+    ContactWindows,
+    ConvTranClassifier,
+    GRUClassifier,
+    LSTMClassifier,
+    MajorityVote,
+)
+
+SKORCH_INIT = (
+    "skorch's NeuralNet.__init__ sets history_, initialized_ and virtual_params_; the "
+    "networks inherit skorch's constructor to keep all of skorch's features"
+)
+# scikit-learn's checks feed tabular 2-D data (n_samples, n_features); skcontact reads 2-D
+# input as univariate series (n_samples, n_timepoints), the sktime convention. The
+# configurations below are sized so that the checks' data holds their windows.
+ESTIMATORS = [
+    ContactWindows(length=1, offset_ms=1, onset_index=0, mode="fixed", sampling_rate=1000),
+    GRUClassifier(module__hidden_size=8, module__num_layers=1, max_epochs=20, lr=0.05,
+                  train_split=None, verbose=0, random_state=0),
+    LSTMClassifier(module__hidden_size=8, module__num_layers=1, max_epochs=20, lr=0.05,
+                   train_split=None, verbose=0, random_state=0),
+    ConvTranClassifier(module__emb_size=4, module__dim_ff=16, max_epochs=15, lr=3e-2,
+                       batch_size=64, train_split=None, verbose=0, random_state=0),
+    ContactClassifier(
+        windows=ContactWindows(length=2, offset_ms=2, onset_index=0, mode="fixed",
+                               sampling_rate=1000),
+        estimator=GRUClassifier(module__hidden_size=8, module__num_layers=1, max_epochs=20,
+                                lr=0.05, verbose=0),
+        vote=MajorityVote(n_predictions=1),
+        validation_fraction=None,
+        random_state=0,
+    ),
+]
+
+
+def expected_failures(estimator):
+    if isinstance(estimator, (GRUClassifier, LSTMClassifier, ConvTranClassifier)):
+        return {"check_no_attributes_set_in_init": SKORCH_INIT}
+    if isinstance(estimator, ContactClassifier):
+        return {
+            "check_fit2d_1feature": (
+                "a 1-feature 2-D input is a series of 1 time point, too short for the "
+                "2-sample window; the error says so in terms of time points and windows"
+            ),
+        }
+    return {}
+
+
+def readable_ids(mark):
+    """Short, stable test ids ("GRUClassifier-check_fit2d_1sample") for pytest-xdist."""
+    def check_name(check):
+        while hasattr(check, "func"):
+            check = check.func
+        return check.__name__
+
+    ids = []
+    for param in mark.args[1]:
+        estimator, check = param.values if hasattr(param, "values") else param
+        ids.append(f"{type(estimator).__name__}-{check_name(check)}")
+    mark.kwargs["ids"] = ids
+    return mark
+
+
+@readable_ids(parametrize_with_checks(ESTIMATORS, expected_failed_checks=expected_failures))
+def test_sklearn_compatible(estimator, check):
+    check(estimator)
