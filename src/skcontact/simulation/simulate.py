@@ -446,7 +446,19 @@ def simulate_recording(
     scenario = make_scenario(
         motion, setup, label, random_state, n_passes=n_passes, leg_duration=leg_duration
     )
-    return run_scenario(scenario)
+    rec = run_scenario(scenario)
+    # the arguments that regenerate this recording: simulate_recording(**rec.meta["call"])
+    rec.meta["call"] = {
+        "motion": scenario.motion,
+        "setup": setup
+        if isinstance(setup, str)
+        else protocol.resolve_setup(motion, setup)[1].to_dict(),
+        "label": scenario.label,
+        "random_state": scenario.seed,
+        "n_passes": scenario.n_passes,
+        "leg_duration": leg_duration,
+    }
+    return rec
 
 
 def screen_setup(motion, setup, *, n_trials: int = 2) -> bool:
