@@ -76,7 +76,7 @@ PARAMETER_RANGES: dict[str, dict[str, tuple[float, float, str]]] = {
 
 #: Shape of each class's cross-section.
 SHAPES = {"human": "capsule", "pvc": "capsule", "aluminium": "box"}
-LABELS = tuple(PARAMETER_RANGES)
+LABELS = tuple(sorted(PARAMETER_RANGES))
 #: Largest extent of any object from its axis (m), used to check placements.
 MAX_RADIUS = max(r["radius"][1] for r in PARAMETER_RANGES.values()) * np.sqrt(2)
 MAX_HALF_LENGTH = max(r["half_length"][1] for r in PARAMETER_RANGES.values())
@@ -204,12 +204,12 @@ def contact_solref(stiffness: float, damping_ratio: float, diag_a: float) -> tup
 
     Examples
     --------
-    >>> [round(v, 1) for v in contact_solref(1e5, 0.5, 0.5)]
+    >>> [round(float(v), 1) for v in contact_solref(1e5, 0.5, 0.5)]
     [-49000.0, -219.1]
     """
     scale = (1.0 - D_MAX) * diag_a
     damping = 2.0 * damping_ratio * np.sqrt(stiffness / diag_a)
-    return (-stiffness * scale, -damping * scale)
+    return (float(-stiffness * scale), float(-damping * scale))
 
 
 def solimp(ramp: float, start: float) -> str:

@@ -1,0 +1,165 @@
+"""How hard is the simulated data set? A logistic regression on single windows.
+
+Simulates the paper's split (85 training, 40 test recordings; test placements differ from
+training placements), cuts the contacts with :func:`skcontact.datasets.extract_contacts`
+and fits a logistic regression on one window per contact: rows ``[onset + 3 - 40, onset + 3)``
+of the 21 features (tau_J, e, de) flattened (the paper's fixed window, Δoffset = 15 ms).
+It also fits the same model on the 40 samples *before* the onset only, which must score at
+chance if nothing but the contact tells the classes apart.
+
+Run::
+
+    python benchmarks/sim_difficulty.py --n-jobs 2 --out benchmarks/results/simulation_difficulty.md
+"""
+
+from __future__ import annotations
+
+import argparse
+import pickle
+import time
+from pathlib import Path
+
+import numpy as np
+from sklearn.linear_model import LogisticRegression
+from sklearn.metrics import confusion_matrix
+from sklearn.pipeline import make_pipeline
+from sklearn.preprocessing import StandardScaler
+
+from skcontact.datasets import extract_contacts
+from skcontact.simulation import simulate_split
+
+OFFSET = 3  # samples after onset at the window's exclusive right end (15 ms)
+WINDOW = 40
+
+
+def build(seed: int, n_jobs: int, cache: Path | None):
+    if cache is not None and cache.exists():
+        with cache.open("rb") as f:
+            return pickle.load(f), None
+    t0 = time.perf_counter()
+    train = simulate_split("train", random_state=seed, n_jobs=n_jobs)
+    test = simulate_split("test", random_state=seed + 1, n_jobs=n_jobs)
+    elapsed = time.perf_counter() - t0
+    if cache is not None:
+        with cache.open("wb") as f:
+            pickle.dump((train, test), f)
+    return (train, test), elapsed
+
+
+def windows(cs, start: int, stop: int) -> np.ndarray:
+    return cs.X[:, :, start:stop].reshape(len(cs), -1).astype(np.float64)
+
+
+def fit_score(cs_train, cs_test, start, stop, seed):
+    model = make_pipeline(StandardScaler(), LogisticRegression(max_iter=5000, random_state=seed))
+    model.fit(windows(cs_train, start, stop), cs_train.y)
+    pred = model.predict(windows(cs_test, start, stop))
+    labels = sorted(set(cs_train.y))
+    return float(np.mean(pred == cs_test.y)), confusion_matrix(cs_test.y, pred, labels=labels)
+
+
+def contact_stats(recs, cs):
+    n_sensor = [len(r.meta["contacts"]) for r in recs]
+    durations = np.concatenate([[c["duration"] for c in r.meta["contacts"]] for r in recs])
+    kept = np.bincount(cs.groups, minlength=len(recs))
+    return n_sensor, durations, kept
+
+
+def figure(cs, path: Path) -> None:
+    """Class-wise signals around the onset: one example per class and the spread of changes."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    onset = cs.onset_index
+    t = (np.arange(cs.X.shape[2]) - onset) * 5.0
+    colours = {"human": "tab:green", "pvc": "tab:blue", "aluminium": "tab:red"}
+    blocks = (("tau_J (Nm)", 0), ("e = q_d - q (rad)", 7), ("de = dq_d - dq (rad/s)", 14))
+    fig, axes = plt.subplots(2, 3, figsize=(14, 7), sharex=True)
+    for col, (name, start) in enumerate(blocks):
+        for label, colour in colours.items():
+            sel = np.flatnonzero(cs.y == label)
+            x = cs.X[sel, start : start + 7].astype(float)
+            # top: every joint of the first contact of the class
+            axes[0, col].plot(t, x[0].T, color=colour, lw=1, alpha=0.8)
+            # bottom: norm of the change since 15 ms before onset, median and quartiles
+            change = np.linalg.norm(x - x[:, :, onset - 3 : onset - 2], axis=1)
+            q1, med, q3 = np.percentile(change, [25, 50, 75], axis=0)
+            axes[1, col].plot(t, med, color=colour, label=label)
+            axes[1, col].fill_between(t, q1, q3, color=colour, alpha=0.2)
+        axes[0, col].set_title(f"{name}: one contact per class, 7 joints")
+        axes[1, col].set_title(f"|change of {name.split(' ')[0]}| (median, quartiles)")
+        for ax in axes[:, col]:
+            ax.axvline(0, color="k", lw=0.8)
+            ax.axvspan(15 - 200, 15, color="0.9", zorder=0)
+        axes[1, col].set_xlabel("time from sensor onset (ms)")
+    axes[1, 0].legend()
+    axes[0, 0].set_xlim(-100, 300)
+    fig.suptitle("Simulated contacts (training set); grey: the window [onset+15-200, onset+15) ms")
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--n-jobs", type=int, default=2)
+    parser.add_argument("--cache", type=Path, default=None, help="pickle of the recordings")
+    parser.add_argument("--out", type=Path, default=None, help="write a markdown report")
+    parser.add_argument("--figure", type=Path, default=None, help="save a signal figure")
+    args = parser.parse_args(argv)
+
+    (train, test), elapsed = build(args.seed, args.n_jobs, args.cache)
+    cs_train, cs_test = extract_contacts(train), extract_contacts(test)
+    onset = cs_train.onset_index
+    lines = [
+        f"# Simulated data set: difficulty (seed {args.seed})",
+        "",
+        f"- recordings: {len(train)} train, {len(test)} test"
+        + (f"; built in {elapsed:.1f} s with n_jobs={args.n_jobs}" if elapsed else ""),
+        f"- contacts kept by the paper's rules: {len(cs_train)} train, {len(cs_test)} test",
+    ]
+    for name, recs, cs in (("train", train, cs_train), ("test", test, cs_test)):
+        n_sensor, durations, kept = contact_stats(recs, cs)
+        per_class = {c: int(np.sum(cs.y == c)) for c in sorted(set(cs.y))}
+        lines += [
+            f"- {name}: sensor contacts per recording {min(n_sensor)}-{max(n_sensor)} "
+            f"(mean {np.mean(n_sensor):.2f}); kept per recording {kept.min()}-{kept.max()}; "
+            f"durations {durations.min():.3f}-{durations.max():.3f} s "
+            f"(median {np.median(durations):.3f} s); kept per class {per_class}",
+        ]
+    acc, cm = fit_score(cs_train, cs_test, onset + OFFSET - WINDOW, onset + OFFSET, args.seed)
+    acc_pre, cm_pre = fit_score(cs_train, cs_test, onset - WINDOW, onset, args.seed)
+    labels = sorted(set(cs_train.y))
+    lines += [
+        "",
+        "Logistic regression (standardised), one window per contact, train -> test:",
+        "",
+        "| window | test accuracy |",
+        "| --- | --- |",
+        f"| rows [onset+{OFFSET}-{WINDOW}, onset+{OFFSET}) | {acc:.3f} |",
+        f"| rows [onset-{WINDOW}, onset) (pre-contact only) | {acc_pre:.3f} |",
+        "",
+        f"Confusion matrix (rows: true, columns: predicted; {', '.join(labels)}):",
+        "",
+        "```",
+        str(cm),
+        "```",
+        "",
+        "Pre-contact confusion matrix:",
+        "",
+        "```",
+        str(cm_pre),
+        "```",
+    ]
+    text = "\n".join(lines) + "\n"
+    print(text)
+    if args.out is not None:
+        args.out.write_text(text)
+    if args.figure is not None:
+        figure(cs_train, args.figure)
+
+
+if __name__ == "__main__":
+    main()
