@@ -112,7 +112,8 @@ class _TimeSeriesNet(NeuralNetClassifier):
                     f"X has series of shape (n_channels, n_timepoints) = {X3.shape[1:]}, but "
                     f"{name} was fitted on {self.input_shape_}"
                 )
-        return X3.astype(np.float32, copy=False)
+        # torch cannot wrap read-only arrays (e.g. zero-copy window views): copy those
+        return X3.astype(np.float32, copy=not X3.flags.writeable)
 
     def _encode_y(self, y, n_samples: int, *, reset: bool) -> np.ndarray:
         y = column_or_1d(y, warn=True)
