@@ -352,6 +352,12 @@ def place(motion, setup: Setup, extent_of) -> Placement:
     Returns
     -------
     Placement
+
+    Examples
+    --------
+    >>> p = place("a2", catalog("a2")["s1"], lambda roll: 0.04)
+    >>> p.pos.shape, bool(MIN_APPROACH_SPEED <= p.approach_speed <= MAX_APPROACH_SPEED)
+    ((3,), True)
     """
     motion = check_motion(motion)
     model, data = _arm_model()
@@ -557,7 +563,14 @@ def extent_function(params: objects.ObjectParams):
 
 
 def placement_problem(motion, setup: Setup, params: objects.ObjectParams) -> str | None:
-    """Plan a placement for an object and say why it is unusable (None if usable)."""
+    """Plan a placement for an object and say why it is unusable (None if usable).
+
+    Examples
+    --------
+    >>> from skcontact.simulation.objects import sample_object
+    >>> placement_problem("a2", catalog("a2")["s1"], sample_object("pvc", 0)) is None
+    True
+    """
     placement = place(motion, setup, extent_function(params))
     model = mujoco.MjModel.from_xml_string(
         panda.scene_xml(objects.object_xml(params, placement.pos, placement.quat))

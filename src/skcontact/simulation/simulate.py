@@ -238,7 +238,7 @@ def _calibrate_contacts(model, data, scenario: Scenario, q_touch):
     for i in range(data.ncon):
         c = data.contact[i]
         if surface in (c.geom1, c.geom2) and c.efc_address >= 0:
-            diag_a = float(data.efc_diagA[c.efc_address])
+            diag_a = float(_efc_diag(data)[c.efc_address])
             break
     if diag_a is None:
         raise RuntimeError(f"planned contact not found for scenario {scenario.to_dict()}")
@@ -250,6 +250,12 @@ def _calibrate_contacts(model, data, scenario: Scenario, q_touch):
     return diag_a
 
 
+def _efc_diag(data):
+    """Diagonal of the constraint-space inverse inertia (``efc_diagApprox`` before MuJoCo 4)."""
+    diag = getattr(data, "efc_diagA", None)
+    return data.efc_diagApprox if diag is None else diag
+
+
 def _sensor_rows(force, sensor: SensorModel, rng):
     """Time stamps of the contact sensor's rows from the normal force sampled at 1 kHz."""
     duration = force.size * CONTROL_PERIOD
@@ -257,7 +263,9 @@ def _sensor_rows(force, sensor: SensorModel, rng):
     intervals = rng.uniform(0.7, 1.3, n) / sensor.rate
     ticks = rng.uniform(0, 1 / sensor.rate) + np.cumsum(intervals)
     ticks = ticks[ticks < duration - CONTROL_PERIOD]
-    pressed = force[(ticks / CONTROL_PERIOD).astype(int)] > sensor.threshold
+    # force[k] is the force at (k + 1) ms: read the last value at or before each tick
+    index = np.maximum((ticks / CONTROL_PERIOD).astype(int) - 1, 0)
+    pressed = force[index] > sensor.threshold
     stamps = ticks[pressed] + sensor.clock_offset
     stamps = stamps + rng.normal(0, sensor.stamp_jitter, stamps.size)
     return np.sort(stamps)
@@ -284,6 +292,13 @@ def run_scenario(scenario: Scenario) -> Recording:
     Returns
     -------
     Recording
+
+    Examples
+    --------
+    >>> sc = make_scenario("c4", "t1", "human", random_state=1, n_passes=1)
+    >>> rec = run_scenario(sc)
+    >>> rec.setup, len(rec.meta["contacts"])
+    ('t1', 1)
     """
     motion = protocol.MOTIONS[scenario.motion]
     obj = scenario.obj
@@ -354,7 +369,8 @@ def run_scenario(scenario: Scenario) -> Recording:
         data.ctrl[:] = command
         mujoco.mj_step(model, data, RECORD_EVERY)
         force[k] = data.sensordata[0]
-    if not np.all(np.isfinite(data.qpos)):
+    unstable = data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0
+    if unstable or not np.all(np.isfinite(data.qpos)):
         raise RuntimeError(f"simulation diverged for scenario {scenario.to_dict()}")
 
     rows = _sensor_rows(force, sensor, np.random.default_rng([scenario.seed, 2]))
@@ -481,6 +497,12 @@ def screen_setup(motion, setup, *, n_trials: int = 2) -> bool:
     Returns
     -------
     bool
+
+    Examples
+    --------
+    >>> from skcontact.simulation import catalog
+    >>> screen_setup("a4", catalog("a4")["s1"])  # doctest: +SKIP
+    True
     """
     m = protocol.check_motion(motion)
     fastest = m.leg_duration * SPEED_SCALE[0]
