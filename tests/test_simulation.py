@@ -1,5 +1,6 @@
 """Tests of skcontact.simulation: the MuJoCo Panda and the data-collection protocol."""
 
+import json
 import subprocess
 import sys
 
@@ -101,6 +102,17 @@ def test_deterministic_and_regenerable(recs):
     assert np.array_equal(rec.sensor_time, again.sensor_time)
     other = simulate_recording("a4", "s1", "pvc", random_state=4, n_passes=1)
     assert not np.array_equal(rec.tau_J, other.tau_J)
+
+
+def test_raw_layout_round_trip(recs, tmp_path):
+    """A simulated recording is stored in the published layout and read back unchanged."""
+    from skcontact.datasets import read_recording, write_recording
+
+    rec = recs["aluminium"]
+    json.dumps(rec.meta)
+    back = read_recording(write_recording(rec, tmp_path / "sim"))
+    assert back.label == "aluminium" and back.motion == "a4"
+    assert np.allclose(back.tau_J, rec.tau_J) and np.allclose(back.sensor_time, rec.sensor_time)
 
 
 def test_parallel_equals_serial():

@@ -398,7 +398,7 @@ def run_scenario(scenario: Scenario) -> Recording:
         ],
         "pass_starts": pass_starts.tolist(),
         # the object's normal contact force at 1 kHz (ground truth, not a robot signal)
-        "contact_force": force.astype(np.float32),
+        "contact_force": np.round(force, 3).tolist(),
         "contact_force_rate": 1.0 / CONTROL_PERIOD,
     }
     sl = slice(None, None, RECORD_EVERY)
