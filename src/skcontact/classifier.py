@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import numpy as np
 from sklearn.base import BaseEstimator, ClassifierMixin, clone
 from sklearn.metrics import accuracy_score
@@ -95,6 +97,10 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
     ((2,), 0.92, 75.0)
     """
 
+    # with scikit-learn's metadata routing on, searches route ``groups`` to fit (the
+    # splitter's groups are the recordings the validation split must respect)
+    __metadata_request__fit: ClassVar[dict] = {"groups": True}
+
     def __init__(
         self, windows=None, estimator=None, vote=None, validation_fraction=0.1,
         random_state=None,
@@ -143,7 +149,8 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
             Contact labels (any type).
         groups : array-like of shape (n_contacts,), optional
             Recording of each contact; the early-stopping validation split then holds out
-            whole recordings.
+            whole recordings. With metadata routing enabled, ``groups`` is requested by
+            default, so searches pass their splitter's groups here too.
 
         Returns
         -------
