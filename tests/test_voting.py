@@ -38,7 +38,9 @@ def test_ties_go_to_the_lowest_class_index():
 
 def test_params_and_clone():
     vote = MajorityVote(kind="soft", n_predictions=8, stride=3)
-    assert clone(vote).get_params() == {"kind": "soft", "n_predictions": 8, "stride": 3}
+    params = clone(vote).get_params()
+    assert {k: params[k] for k in ("kind", "n_predictions", "stride")} == {
+        "kind": "soft", "n_predictions": 8, "stride": 3}
     assert vote.fit() is vote
 
 

@@ -177,6 +177,7 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
         self.windows_ = clone(self._component("windows"))
         self.vote_ = clone(self._component("vote"))
         self._decision_windows(X3)  # fail before training if segments cannot be voted on
+        self.vote_.check_rules(len(self.classes_), self.classes_)
         windows, contact = self.windows_.transform_with_index(X3)
         self.estimator_ = self._prepared_estimator()
 
@@ -303,9 +304,39 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
         return self.vote_.aggregate(proba)
 
     def predict(self, X) -> np.ndarray:
-        """Voted label per contact (ties: first in ``classes_``, see :class:`MajorityVote`)."""
-        proba = self.predict_proba(X)
-        return self.classes_[proba.argmax(axis=1)]
+        """Voted label per contact (ties: first in ``classes_``, see :class:`MajorityVote`).
+
+        The vote's early-decision rules apply (:meth:`MajorityVote.decide_sequential`);
+        with none set this is the argmax of :meth:`predict_proba`.
+        """
+        return self.predict_with_latency(X)[0]
+
+    def predict_with_latency(self, X, model_time_ms: float = 0.0):
+        """Voted label per contact, with the predictions it used and its decision latency.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_contacts, n_channels, n_timepoints)
+            Contact segments.
+        model_time_ms : float, default=0.0
+            Compute time of one prediction, added to each latency.
+
+        Returns
+        -------
+        y_pred : ndarray of shape (n_contacts,)
+            Labels, as :meth:`predict`.
+        n_used : ndarray of int of shape (n_contacts,)
+            Predictions the vote read before deciding (``n_predictions`` without early
+            decisions).
+        latency_ms : ndarray of shape (n_contacts,)
+            ``offset_ms + (n_used - 1) * stride * 1000 / sampling_rate + model_time_ms``,
+            see :meth:`decision_latency_ms`.
+        """
+        proba = self.predict_proba_windows(X)
+        decisions, n_used = self.vote_.decide_sequential(proba, classes=self.classes_)
+        step_ms = self.vote_.stride * 1000.0 / self.windows_.sampling_rate
+        latency = self.windows_.offset_ms + (n_used - 1) * step_ms + model_time_ms
+        return self.classes_[decisions], n_used, latency.astype(np.float64)
 
     def score(self, X, y, sample_weight=None) -> float:
         """Accuracy over contacts; labels never seen at fit raise ValueError."""
