@@ -96,3 +96,131 @@ def test_property_hard_vote_is_the_mode_with_lowest_index_ties(proba):
         counts = Counter(int(np.argmax(window)) for window in contact)
         best = max(counts.values())
         assert decision == min(k for k, c in counts.items() if c == best)
+
+
+# -- early decisions ----------------------------------------------------------------------
+def full_vote_winner(votes, n_classes):
+    """Hard-vote winner of a list of window votes (ties: lowest index)."""
+    counts = np.bincount(votes, minlength=n_classes)
+    return int(np.argmax(counts))
+
+
+def brute_force_settled_at(votes, n_classes):
+    """First n after which every completion of the votes gives the same hard-vote winner."""
+    from itertools import product
+
+    total = len(votes)
+    for n in range(1, total + 1):
+        winners = {
+            full_vote_winner(list(votes[:n]) + list(rest), n_classes)
+            for rest in product(range(n_classes), repeat=total - n)
+        }
+        if len(winners) == 1:
+            return n
+    raise AssertionError("unreachable")
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    n_classes=st.integers(2, 3),
+    votes=st.lists(st.integers(0, 2), min_size=1, max_size=6),
+)
+def test_property_exact_early_stop_is_exact_and_as_early_as_possible(n_classes, votes):
+    votes = np.minimum(votes, n_classes - 1)
+    proba = np.eye(n_classes)[votes][np.newaxis] * 0.8 + 0.2 / n_classes
+    vote = MajorityVote(n_predictions=len(votes), early_stop=True)
+    decision, n_used = vote.decide_sequential(proba)
+    assert decision[0] == MajorityVote(kind="hard").decide(proba)[0]
+    assert n_used[0] == brute_force_settled_at(votes, n_classes)
+
+
+@settings(max_examples=200, deadline=None)
+@given(proba=proba_arrays, kind=st.sampled_from(["hard", "soft"]))
+def test_property_exact_early_stop_gives_the_full_votes_decisions(proba, kind):
+    full = MajorityVote(kind=kind).decide(proba)
+    decisions, n_used = MajorityVote(kind=kind, early_stop=True).decide_sequential(proba)
+    assert decisions.tolist() == full.tolist()
+    assert np.all((n_used >= 1) & (n_used <= proba.shape[1]))
+
+
+def test_soft_early_stop_needs_a_lead_larger_than_the_remaining_windows():
+    proba = np.array([[[0.95, 0.05]] * 10])
+    _, n_used = MajorityVote(kind="soft", n_predictions=10, early_stop=True).decide_sequential(
+        proba)
+    # lead after n windows is 0.9 n, remaining 10 - n: 0.9 n > 10 - n first at n = 6
+    assert n_used.tolist() == [6]
+
+
+def test_confidence_exit_decides_on_the_running_posterior():
+    proba = np.array([
+        [[0.5, 0.5], [0.9, 0.1], [0.9, 0.1], [0.0, 1.0]],   # posterior of 0: .5 .7 .77 -> n=3
+        [[0.2, 0.8], [0.2, 0.8], [0.2, 0.8], [0.2, 0.8]],   # 0.8 for class 1 at once
+        [[0.6, 0.4], [0.4, 0.6], [0.6, 0.4], [0.4, 0.6]],   # never confident: full vote
+    ])
+    vote = MajorityVote(n_predictions=4, confidence=0.75)
+    decisions, n_used = vote.decide_sequential(proba)
+    assert decisions.tolist() == [0, 1, 0] and n_used.tolist() == [3, 1, 4]
+    vote.set_params(min_predictions=2)
+    assert vote.decide_sequential(proba)[1].tolist() == [3, 2, 4]
+
+
+def sequential(vote, proba, classes=None):
+    decisions, n_used = vote.decide_sequential(proba, classes=classes)
+    return decisions.tolist(), n_used.tolist()
+
+
+def test_priority_class_comes_first_and_takes_labels():
+    proba = np.array([[[0.5, 0.45, 0.05], [0.6, 0.35, 0.05], [0.9, 0.05, 0.05]]])
+    classes = np.array(["aluminium", "human", "pvc"])
+    vote = MajorityVote(n_predictions=3, confidence=0.5, priority_class="human",
+                        priority_threshold=0.4)
+    assert sequential(vote, proba, classes) == ([1], [1])
+    # without the priority rule the confident aluminium wins at once
+    vote.set_params(priority_class=None)
+    assert sequential(vote, proba, classes) == ([0], [1])
+    # an index works when no labels are given
+    vote.set_params(priority_class=1, confidence=None)
+    assert sequential(vote, proba) == ([1], [1])
+
+
+def test_default_rules_are_the_full_vote():
+    rng = np.random.default_rng(0)
+    proba = rng.dirichlet(np.ones(3), size=(50, 15))
+    for kind in ("hard", "soft"):
+        decisions, n_used = MajorityVote(kind=kind).decide_sequential(proba)
+        assert decisions.tolist() == MajorityVote(kind=kind).decide(proba).tolist()
+        assert set(n_used.tolist()) == {15}
+
+
+def test_rules_that_all_fire_late_agree_with_the_full_vote_at_the_end():
+    # the full vote at N_p goes through the same aggregate() as decide()
+    rng = np.random.default_rng(1)
+    proba = rng.dirichlet(np.ones(3), size=(200, 15))
+    for kind in ("hard", "soft"):
+        vote = MajorityVote(kind=kind, confidence=1.0)
+        decisions, n_used = vote.decide_sequential(proba)
+        assert np.all(n_used == 15)
+        assert decisions.tolist() == MajorityVote(kind=kind).decide(proba).tolist()
+
+
+@pytest.mark.parametrize(
+    ("params", "message"),
+    [
+        ({"early_stop": "yes"}, "early_stop must be True or False"),
+        ({"confidence": 0}, r"confidence must be a number in \(0, 1\]"),
+        ({"confidence": 1.5}, r"confidence must be a number in \(0, 1\]"),
+        ({"priority_class": "human", "priority_threshold": 0}, "priority_threshold must be"),
+        ({"min_predictions": 0}, "min_predictions must be >= 1"),
+        ({"min_predictions": 16}, "min_predictions=16 must be <= n_predictions=15"),
+        ({"priority_class": "cat"}, "priority_class='cat' is not one of the classes"),
+    ],
+)
+def test_bad_rule_parameters(params, message):
+    vote = MajorityVote(**params)
+    with pytest.raises(ValueError, match=message):
+        vote.decide_sequential(np.ones((1, 15, 3)) / 3, classes=["aluminium", "human", "pvc"])
+
+
+def test_priority_index_without_labels_must_be_in_range():
+    with pytest.raises(ValueError, match=r"class index in \[0, 3\)"):
+        MajorityVote(priority_class=3).decide_sequential(np.ones((1, 15, 3)) / 3)
