@@ -1,0 +1,206 @@
+"""Export of a study's best pipeline: ``best_params.json`` and a joblib file next to it.
+
+``best_params.json`` names the estimator and component classes and lists every parameter
+that differs from their defaults, so :func:`load_pipeline` rebuilds the unfitted pipeline
+without unpickling anything::
+
+    ContactClassifier(windows=ContactWindows(), estimator=GRUClassifier(),
+                      vote=MajorityVote()).set_params(**params)
+
+``best_model.joblib`` is the refitted estimator as a pickle. Pickles run code when loaded:
+load only files you made yourself. (A pickle-free format with torch state dicts is
+planned.)
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+from pathlib import Path
+
+import joblib
+import numpy as np
+
+from .storage import trial_counts
+
+#: Name of the parameter file and of the fitted model written by :func:`export_best`.
+PARAMS_FILE = "best_params.json"
+MODEL_FILE = "best_model.joblib"
+
+
+def _dotted(cls) -> str:
+    module = cls.__module__
+    if module.startswith("skcontact."):
+        # the public name when the package exports it (skcontact.GRUClassifier)
+        package = importlib.import_module("skcontact")
+        if getattr(package, cls.__name__, None) is cls:
+            module = "skcontact"
+    return f"{module}.{cls.__qualname__}"
+
+
+def _import(path: str):
+    if not isinstance(path, str) or not path.startswith(("skcontact.", "sklearn.")):
+        raise ValueError(
+            f"load_pipeline imports classes of skcontact and scikit-learn only, got {path!r}"
+        )
+    module, _, name = path.rpartition(".")
+    return getattr(importlib.import_module(module), name)
+
+
+def _plain(value):
+    """``value`` as JSON data, or raise TypeError."""
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, (list, tuple)):
+        return [_plain(item) for item in value]
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return value
+    raise TypeError(type(value).__name__)
+
+
+def _same(a, b) -> bool:
+    if a is b:
+        return True
+    try:
+        return bool(a == b) and type(a) is type(b)
+    except (TypeError, ValueError):
+        return False
+
+
+def _non_default_params(obj, prefix, params, skipped):
+    defaults = type(obj)().get_params(deep=False)
+    for name, value in obj.get_params(deep=False).items():
+        if name in defaults and _same(value, defaults[name]):
+            continue
+        try:
+            params[prefix + name] = _plain(value)
+        except TypeError:
+            skipped.append(prefix + name)
+
+
+def pipeline_config(estimator) -> dict:
+    """A JSON-ready description of an (unfitted or fitted) estimator's configuration.
+
+    Components (parameters holding estimators, such as a ContactClassifier's ``windows``,
+    ``estimator`` and ``vote``) are named by class; every other parameter that differs
+    from its class default is listed, flat, under ``params`` — except values JSON cannot
+    hold (callbacks, optimizer classes ...), which are named under ``not_exported``.
+
+    Examples
+    --------
+    >>> from skcontact.tuning import paper_pipeline
+    >>> config = pipeline_config(paper_pipeline("lstm", max_epochs=30))
+    >>> config["components"]["estimator"], config["params"]["estimator__max_epochs"]
+    ('skcontact.LSTMClassifier', 30)
+    >>> config["params"]["vote__n_predictions"]
+    8
+    """
+    components, params, skipped = {}, {}, []
+    top = estimator.get_params(deep=False)
+    for name, value in top.items():
+        if hasattr(value, "get_params") and not isinstance(value, type):
+            components[name] = _dotted(type(value))
+            _non_default_params(value, f"{name}__", params, skipped)
+    defaults = type(estimator)().get_params(deep=False)
+    for name, value in top.items():
+        if name in components or _same(value, defaults.get(name)):
+            continue
+        try:
+            params[name] = _plain(value)
+        except TypeError:
+            skipped.append(name)
+    return {
+        "estimator": _dotted(type(estimator)),
+        "components": components,
+        "params": params,
+        "not_exported": skipped,
+    }
+
+
+def load_pipeline(config):
+    """Rebuild the unfitted estimator described by :func:`pipeline_config`.
+
+    Parameters
+    ----------
+    config : dict, str or Path
+        The configuration, or a ``best_params.json`` written by :func:`export_best`.
+
+    Returns
+    -------
+    estimator
+        Unfitted; parameters listed under ``not_exported`` keep their defaults.
+
+    Examples
+    --------
+    >>> from skcontact.tuning import paper_pipeline
+    >>> clf = load_pipeline(pipeline_config(paper_pipeline("gru", max_epochs=30)))
+    >>> clf.windows.offset_ms, clf.get_params()["estimator__max_epochs"]
+    (50, 30)
+    """
+    if isinstance(config, (str, Path)):
+        config = json.loads(Path(config).read_text())
+    try:
+        estimator_class = _import(config["estimator"])
+        components = {name: _import(path)() for name, path in config["components"].items()}
+        params = config["params"]
+    except (KeyError, TypeError) as error:
+        raise ValueError(
+            "config must hold 'estimator', 'components' and 'params' as written by "
+            f"pipeline_config ({error!r})"
+        ) from None
+    return estimator_class(**components).set_params(**params)
+
+
+def export_best(result, directory) -> dict:
+    """Write the best pipeline of a tuning run: ``best_params.json`` and ``best_model.joblib``.
+
+    Parameters
+    ----------
+    result : TuningResult
+        From :func:`~skcontact.tuning.tune`; ``best_model.joblib`` needs its refitted
+        ``best_estimator``.
+    directory : str or Path
+        Created if missing; files in it are overwritten.
+
+    Returns
+    -------
+    dict
+        ``{"params": Path, "model": Path}``.
+
+    Examples
+    --------
+    >>> import json, tempfile, numpy as np
+    >>> from skcontact import ContactClassifier, ContactWindows, GRUClassifier
+    >>> from skcontact.tuning import tune, VOTE_SPACE
+    >>> X = np.random.default_rng(0).normal(size=(12, 2, 100)).astype("float32")
+    >>> y, groups = np.tile(["a", "b"], 6), np.arange(12) // 2
+    >>> clf = ContactClassifier(windows=ContactWindows(step=4), estimator=GRUClassifier(
+    ...     module__hidden_size=4, module__num_layers=1, max_epochs=1, verbose=0))
+    >>> result = tune(clf, X, y, groups, space=VOTE_SPACE, n_trials=1, cv=2,
+    ...               random_state=0, progress=False)
+    >>> paths = export_best(result, tempfile.mkdtemp())
+    >>> sorted(json.loads(paths["params"].read_text())["params"])[:2]
+    ['estimator__max_epochs', 'estimator__module__hidden_size']
+    """
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    trial = result.best_trial
+    estimator = result.best_estimator
+    if estimator is None:
+        raise ValueError("result has no best_estimator (tune(..., refit=False)); refit first")
+    document = {
+        **pipeline_config(estimator),
+        "study_name": result.study.study_name,
+        "trial": trial.number,
+        "values": list(trial.values),
+        "cv_scores": trial.user_attrs.get("cv_scores"),
+        "latency_ms": trial.user_attrs.get("latency_ms"),
+        "trial_counts": {k: v for k, v in trial_counts(result.study).items() if v},
+        "tuned_params": {name: _plain(value) for name, value in result.best_params.items()},
+        "model_file": MODEL_FILE,
+    }
+    params_path = directory / PARAMS_FILE
+    params_path.write_text(json.dumps(document, indent=2) + "\n")
+    model_path = directory / MODEL_FILE
+    joblib.dump(estimator, model_path)
+    return {"params": params_path, "model": model_path}

@@ -1,0 +1,205 @@
+"""Default search spaces over windowing, network and voting, and the paper's configurations.
+
+A search space is a plain ``dict`` mapping a :class:`~skcontact.ContactClassifier`
+parameter name (``windows__offset_ms``, ``estimator__module__hidden_size``,
+``vote__n_predictions`` ...) to an Optuna distribution. Extend or narrow one with ordinary
+dict operations::
+
+    space = {**default_space("gru"), "estimator__batch_size": CategoricalDistribution([64, 256])}
+    del space["windows__mode"]          # keep the pipeline's own window mode
+
+The default spaces cover at least the ranges the paper searched (hidden 12–48, layers 1–4,
+lr 1e-4–1e-1, dropout 0.1–0.5 for the RNNs; Δoffset 5–100 ms, Δstep 1–4, fixed or sliding
+windows; hard or soft voting with N_p 8–15).
+"""
+
+from __future__ import annotations
+
+from optuna.distributions import (
+    BaseDistribution,
+    CategoricalDistribution,
+    FloatDistribution,
+    IntDistribution,
+)
+
+from ..classifier import ContactClassifier
+from ..networks import ConvTranClassifier, GRUClassifier, LSTMClassifier
+from ..voting import MajorityVote
+from ..windows import ContactWindows
+
+#: Model name (as the CLI's ``--model`` spells it) -> window-level network class.
+MODELS = {"gru": GRUClassifier, "lstm": LSTMClassifier, "convtran": ConvTranClassifier}
+
+#: The paper's grid for the recurrent networks (Table: GRU 3 x 40, LSTM 2 x 48 were best).
+RNN_SPACE = {
+    "estimator__module__hidden_size": IntDistribution(12, 48, step=4),
+    "estimator__module__num_layers": IntDistribution(1, 4),
+    "estimator__module__dropout": FloatDistribution(0.1, 0.5),
+    "estimator__lr": FloatDistribution(1e-4, 1e-1, log=True),
+}
+
+#: ConvTran around the paper's best (E = 8, 1 head, FFN 256, dropout 0.2, lr 1e-4,
+#: decoupled weight decay 0.2). Every embedding size is a multiple of every head count.
+CONVTRAN_SPACE = {
+    "estimator__module__emb_size": IntDistribution(8, 64, step=8),
+    "estimator__module__num_heads": CategoricalDistribution([1, 2, 4, 8]),
+    "estimator__module__dim_ff": CategoricalDistribution([64, 128, 256, 512]),
+    "estimator__module__dropout": FloatDistribution(0.1, 0.5),
+    "estimator__lr": FloatDistribution(1e-5, 1e-2, log=True),
+    "estimator__optimizer__weight_decay": FloatDistribution(1e-3, 0.5, log=True),
+}
+
+#: Window geometry at 200 Hz: Δoffset on the 5 ms sample grid, Δstep in samples.
+#: (``windows__step`` has no effect on fixed windows.)
+WINDOWS_SPACE = {
+    "windows__mode": CategoricalDistribution(["sliding", "fixed"]),
+    "windows__offset_ms": IntDistribution(5, 100, step=5),
+    "windows__step": IntDistribution(1, 4),
+}
+
+#: Voting: the paper's N_p range (8–15 predictions, one every 3rd sample).
+VOTE_SPACE = {
+    "vote__kind": CategoricalDistribution(["hard", "soft"]),
+    "vote__n_predictions": IntDistribution(8, 15),
+}
+
+_NETWORK_SPACES = {"gru": RNN_SPACE, "lstm": RNN_SPACE, "convtran": CONVTRAN_SPACE}
+
+#: The paper's best pre-processing and voting per model (its Table of best models).
+PAPER_PIPELINES = {
+    "gru": {"windows__offset_ms": 50, "windows__step": 4, "vote__n_predictions": 15},
+    "lstm": {"windows__offset_ms": 5, "windows__step": 4, "vote__n_predictions": 8},
+    "convtran": {"windows__offset_ms": 15, "windows__step": 1, "vote__n_predictions": 15},
+}
+
+
+def check_model(model: str) -> str:
+    """Return ``model`` if it names a network of :data:`MODELS`, else raise ValueError."""
+    if model not in MODELS:
+        raise ValueError(f"model must be one of {sorted(MODELS)}, got {model!r}")
+    return model
+
+
+def default_space(model: str, *, windows: bool = True, vote: bool = True) -> dict:
+    """The default joint search space of ``model``: network, windowing and voting.
+
+    Parameters
+    ----------
+    model : {"gru", "lstm", "convtran"}
+        The window-level network.
+    windows, vote : bool, default=True
+        Include the windowing (:data:`WINDOWS_SPACE`) and voting (:data:`VOTE_SPACE`)
+        parameters.
+
+    Returns
+    -------
+    dict
+        ``{parameter name: optuna distribution}``, a new dict the caller may modify.
+
+    Examples
+    --------
+    >>> space = default_space("gru")
+    >>> space["estimator__module__hidden_size"]
+    IntDistribution(high=48, log=False, low=12, step=4)
+    >>> sorted(default_space("convtran", windows=False, vote=False))[:2]
+    ['estimator__lr', 'estimator__module__dim_ff']
+    """
+    space = dict(_NETWORK_SPACES[check_model(model)])
+    if windows:
+        space.update(WINDOWS_SPACE)
+    if vote:
+        space.update(VOTE_SPACE)
+    return space
+
+
+def paper_pipeline(model: str, **estimator_params) -> ContactClassifier:
+    """The paper's best pipeline for ``model``: its network, window geometry and vote.
+
+    Parameters
+    ----------
+    model : {"gru", "lstm", "convtran"}
+        The window-level network (with the paper's best hyperparameters, the network
+        classes' defaults).
+    **estimator_params
+        Set on the network, e.g. ``max_epochs=30, verbose=0``.
+
+    Returns
+    -------
+    ContactClassifier
+        Unfitted; sliding windows and hard voting, as in the paper's best models.
+
+    Examples
+    --------
+    >>> clf = paper_pipeline("gru", max_epochs=30)
+    >>> clf.windows.offset_ms, clf.windows.step, clf.vote.n_predictions
+    (50, 4, 15)
+    >>> clf.get_params()["estimator__module__hidden_size"]
+    40
+    """
+    pipeline = ContactClassifier(
+        windows=ContactWindows(mode="sliding"),
+        estimator=MODELS[check_model(model)](**estimator_params),
+        vote=MajorityVote(kind="hard"),
+    )
+    return pipeline.set_params(**PAPER_PIPELINES[model])
+
+
+def check_space(space) -> dict:
+    """Validate a search space: a non-empty mapping of names to Optuna distributions."""
+    if not isinstance(space, dict) or not space:
+        raise ValueError(
+            "space must be a non-empty dict {parameter name: optuna distribution}, "
+            f"got {space!r}"
+        )
+    for name, distribution in space.items():
+        if not isinstance(distribution, BaseDistribution):
+            raise ValueError(
+                f"space[{name!r}] must be an optuna distribution (IntDistribution, "
+                f"FloatDistribution, CategoricalDistribution), got {distribution!r}"
+            )
+    return space
+
+
+def suggest(trial, space: dict) -> dict:
+    """Draw one value per parameter of ``space`` from an Optuna trial.
+
+    Uses the trial's public ``suggest_*`` methods, so samplers see the ordinary Optuna
+    parameters (named as the estimator parameters).
+
+    Parameters
+    ----------
+    trial : optuna.trial.BaseTrial
+    space : dict
+        ``{parameter name: optuna distribution}``.
+
+    Returns
+    -------
+    dict
+        ``{parameter name: value}``, ready for ``estimator.set_params(**params)``.
+
+    Examples
+    --------
+    >>> import optuna
+    >>> trial = optuna.trial.FixedTrial({"vote__kind": "soft", "vote__n_predictions": 9})
+    >>> suggest(trial, VOTE_SPACE)
+    {'vote__kind': 'soft', 'vote__n_predictions': 9}
+    """
+    params = {}
+    for name, distribution in check_space(space).items():
+        if isinstance(distribution, CategoricalDistribution):
+            params[name] = trial.suggest_categorical(name, distribution.choices)
+        elif isinstance(distribution, IntDistribution):
+            params[name] = trial.suggest_int(
+                name, distribution.low, distribution.high, step=distribution.step,
+                log=distribution.log,
+            )
+        elif isinstance(distribution, FloatDistribution):
+            params[name] = trial.suggest_float(
+                name, distribution.low, distribution.high, step=distribution.step,
+                log=distribution.log,
+            )
+        else:
+            raise ValueError(
+                f"space[{name!r}]: unsupported distribution {type(distribution).__name__}"
+            )
+    return params

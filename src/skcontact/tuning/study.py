@@ -1,0 +1,670 @@
+"""The Optuna driver: grouped cross-validation per trial, pruning, workers, refit."""
+
+from __future__ import annotations
+
+import contextlib
+import inspect
+import multiprocessing
+import os
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import optuna
+from sklearn.base import clone
+from sklearn.metrics import check_scoring
+from sklearn.model_selection import GroupKFold
+from sklearn.utils.validation import column_or_1d
+from skorch import NeuralNet
+
+from .._random import seed_from
+from ..classifier import DEFAULT_COMPONENTS, ContactClassifier
+from ..voting import MajorityVote
+from ..windows import ContactWindows
+from .pruning import PruningCallback, register_trial
+from .spaces import MODELS, check_space, default_space, suggest
+from .storage import (
+    GRACE_PERIOD,
+    HEARTBEAT_INTERVAL,
+    ClaimLock,
+    fail_stale_trials,
+    heartbeat_enabled,
+    make_storage,
+    quiet_optuna,
+    trial_counts,
+)
+
+#: Name of the pruning callback added to the network of every trial.
+PRUNING_CALLBACK = "skcontact_pruning"
+
+
+def default_pruner():
+    """The pruner of :func:`tune`: median of the other trials at the same step.
+
+    Five trials complete before any is pruned, and each trial's first three epochs (of its
+    first fold) are never judged.
+
+    Examples
+    --------
+    >>> default_pruner()  # doctest: +ELLIPSIS
+    <optuna.pruners._median.MedianPruner object at ...>
+    """
+    return optuna.pruners.MedianPruner(n_startup_trials=5, n_warmup_steps=3)
+
+
+# -- grouped cross-validation --------------------------------------------------------------
+def _check_data(X, y, groups):
+    """Arrays of matching length (the estimator validates their contents when it fits)."""
+    X = np.asarray(X)
+    y = column_or_1d(y, warn=True)
+    if len(y) != len(X):
+        raise ValueError(f"X holds {len(X)} contacts but y holds {len(y)} labels")
+    if groups is not None:
+        groups = column_or_1d(groups)
+        if len(groups) != len(X):
+            raise ValueError(f"groups holds {len(groups)} entries but X holds {len(X)} contacts")
+    return X, y, groups
+
+
+def cv_splits(X, y, groups=None, cv=5) -> list:
+    """Train/test index pairs of a grouped cross-validation (by recording).
+
+    Parameters
+    ----------
+    X, y : arrays of n_contacts
+    groups : array-like of shape (n_contacts,) or None
+        Recording of each contact. Required unless ``cv`` is a splitter object.
+    cv : int or cross-validation splitter, default=5
+        An int means :class:`~sklearn.model_selection.GroupKFold` with that many folds
+        (deterministic: every trial sees the same folds).
+
+    Returns
+    -------
+    list of (train, test) index arrays
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> groups = np.repeat(np.arange(6), 3)
+    >>> splits = cv_splits(np.zeros((18, 1, 5)), np.tile([0, 1], 9), groups, cv=3)
+    >>> [np.unique(groups[test]).size for _, test in splits]
+    [2, 2, 2]
+    """
+    if isinstance(cv, (int, np.integer)) and not isinstance(cv, bool):
+        if groups is None:
+            raise ValueError(
+                "groups (the recording of each contact) is required for the grouped "
+                "cross-validation; pass groups=..., or a splitter as cv=... to choose the "
+                "folds yourself"
+            )
+        if cv < 2:
+            raise ValueError(f"cv must be at least 2 folds, got {cv!r}")
+        cv = GroupKFold(n_splits=int(cv))
+    if not hasattr(cv, "split"):
+        raise ValueError(f"cv must be an int or a splitter with a split method, got {cv!r}")
+    return list(cv.split(X, y, groups))
+
+
+def _network_prefix(estimator) -> str | None:
+    """Parameter prefix of the skorch network in ``estimator`` ('' or 'estimator__'), if any."""
+    if isinstance(estimator, NeuralNet):
+        return ""
+    if isinstance(estimator, ContactClassifier):
+        network = estimator.get_params(deep=False)["estimator"]
+        if network is None:
+            network = DEFAULT_COMPONENTS["estimator"]
+        if isinstance(network, NeuralNet) or (
+            isinstance(network, type) and issubclass(network, NeuralNet)
+        ):
+            return "estimator__"
+    return None
+
+
+def _fit(model, X, y, groups):
+    if groups is not None and "groups" in inspect.signature(model.fit).parameters:
+        return model.fit(X, y, groups=groups)
+    return model.fit(X, y)
+
+
+def cv_score(estimator, X, y, groups=None, *, cv=5, scoring=None) -> np.ndarray:
+    """Scores of ``estimator`` in each fold of the grouped cross-validation of :func:`tune`.
+
+    The same folds and fitting as a trial of :func:`tune` (groups reach
+    :meth:`ContactClassifier.fit <skcontact.ContactClassifier.fit>`, whatever scikit-learn's
+    metadata-routing setting), without pruning: use it to score a reference configuration
+    (e.g. :func:`~skcontact.tuning.paper_pipeline`) against a study.
+
+    Parameters
+    ----------
+    estimator : estimator
+        Cloned for every fold.
+    X : array-like of shape (n_contacts, n_channels, n_timepoints)
+    y : array-like of shape (n_contacts,)
+    groups : array-like of shape (n_contacts,), optional
+        Recording of each contact (required with an int ``cv``).
+    cv : int or splitter, default=5
+        See :func:`cv_splits`.
+    scoring : str, callable or None
+        A scikit-learn scorer; None uses ``estimator.score`` (contact accuracy).
+
+    Returns
+    -------
+    ndarray of shape (n_folds,)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sklearn.dummy import DummyClassifier
+    >>> X, y = np.zeros((8, 1, 5)), np.array([0, 0, 0, 1] * 2)
+    >>> cv_score(DummyClassifier(), X.reshape(8, -1), y, groups=np.arange(8) // 2, cv=2)
+    array([0.5, 1. ])
+    """
+    X, y, groups = _check_data(X, y, groups)
+    scorer = check_scoring(estimator, scoring=scoring)
+    scores = []
+    for train, test in cv_splits(X, y, groups, cv):
+        model = _fit(clone(estimator), X[train], y[train], _take(groups, train))
+        scores.append(float(scorer(model, X[test], y[test])))
+    return np.asarray(scores)
+
+
+def _take(groups, index):
+    return None if groups is None else groups[index]
+
+
+# -- one trial --------------------------------------------------------------------------------
+class TrialObjective:
+    """Score one Optuna trial: suggest parameters, then grouped cross-validation.
+
+    For each fold the network (a skorch net, alone or inside a
+    :class:`~skcontact.ContactClassifier`) gets a :class:`PruningCallback` that reports its
+    per-epoch ``monitor`` score at step ``fold * max_epochs + epoch``; the trial is pruned
+    when the study's pruner finds it behind the other trials. Parameter combinations whose
+    voting windows do not fit the contact segments (e.g. Δoffset 100 ms with N_p = 15 on
+    300 ms segments) are pruned before training, with the reason in the trial's
+    ``infeasible`` user attribute.
+
+    Trial user attributes: ``cv_scores`` (per fold), ``latency_ms`` (decision latency of a
+    ContactClassifier without model time), ``pruned_in_fold``, ``infeasible``.
+
+    Parameters
+    ----------
+    estimator, X, y, groups, space, cv, scoring
+        As in :func:`tune`.
+    multi_objective : bool, default=False
+        Return ``(score, latency_ms)`` instead of the score (no pruning).
+    prune : bool, default=True
+        Attach the pruning callback (single objective only).
+    monitor : str, default="valid_acc"
+        The network history column reported for pruning.
+
+    Examples
+    --------
+    >>> import numpy as np, optuna
+    >>> from sklearn.linear_model import LogisticRegression
+    >>> from optuna.distributions import FloatDistribution
+    >>> rng = np.random.default_rng(0)
+    >>> X, y = rng.normal(size=(20, 3)), np.tile([0, 1], 10)
+    >>> objective = TrialObjective(LogisticRegression(), X, y, np.arange(20) // 2,
+    ...                            {"C": FloatDistribution(0.1, 10, log=True)}, cv=2)
+    >>> 0 <= objective(optuna.trial.FixedTrial({"C": 1.0})) <= 1
+    True
+    """
+
+    def __init__(
+        self, estimator, X, y, groups, space, *, cv=5, scoring=None, multi_objective=False,
+        prune=True, monitor="valid_acc",
+    ):
+        self.estimator = estimator
+        self.X, self.y, self.groups = _check_data(X, y, groups)
+        self.space = check_space(space)
+        self.splits = cv_splits(self.X, self.y, self.groups, cv)
+        self.scoring = scoring
+        self.multi_objective = multi_objective
+        if multi_objective and not isinstance(estimator, ContactClassifier):
+            raise ValueError(
+                "multi_objective=True optimises the decision latency of a ContactClassifier; "
+                f"got a {type(estimator).__name__}"
+            )
+        self.prune = prune and not multi_objective
+        self.monitor = monitor
+
+    def __call__(self, trial):
+        model = clone(self.estimator).set_params(**suggest(trial, self.space))
+        reason = self._infeasibility(model)
+        if reason is not None:
+            trial.set_user_attr("infeasible", reason)
+            raise optuna.TrialPruned(f"infeasible parameters: {reason}")
+        latency = None
+        if isinstance(model, ContactClassifier):
+            latency = model.decision_latency_ms()
+            trial.set_user_attr("latency_ms", latency)
+        scorer = check_scoring(model, scoring=self.scoring)
+        prefix = _network_prefix(model) if self.prune else None
+        scores = []
+        registered = register_trial(trial) if prefix is not None else contextlib.nullcontext()
+        with registered as key:
+            for fold, (train, test) in enumerate(self.splits):
+                fold_model = clone(model)
+                if prefix is not None:
+                    self._add_pruning(fold_model, prefix, key, fold)
+                try:
+                    _fit(fold_model, self.X[train], self.y[train], _take(self.groups, train))
+                except optuna.TrialPruned:
+                    trial.set_user_attr("pruned_in_fold", fold)
+                    trial.set_user_attr("cv_scores", scores)
+                    raise
+                scores.append(float(scorer(fold_model, self.X[test], self.y[test])))
+        trial.set_user_attr("cv_scores", scores)
+        score = float(np.mean(scores))
+        return (score, latency) if self.multi_objective else score
+
+    def _add_pruning(self, model, prefix, key, fold):
+        params = model.get_params()
+        callbacks = params[f"{prefix}callbacks"]
+        if callbacks is not None and not isinstance(callbacks, (list, tuple)):
+            raise ValueError(
+                f"pruning adds a callback to the network's callbacks list; got "
+                f"{prefix}callbacks={callbacks!r} (use a list, or disable pruning)"
+            )
+        step_offset = fold * int(params[f"{prefix}max_epochs"])
+        pruning = PruningCallback(key, monitor=self.monitor, step_offset=step_offset)
+        model.set_params(
+            **{f"{prefix}callbacks": [*(callbacks or []), (PRUNING_CALLBACK, pruning)]}
+        )
+
+    def _infeasibility(self, model) -> str | None:
+        """Why the voting windows of ``model`` do not fit the segments, or None."""
+        if not isinstance(model, ContactClassifier):
+            return None
+        components = model.get_params(deep=False)
+        windows = components["windows"] or ContactWindows()
+        vote = components["vote"] or MajorityVote()
+        _, n_predictions, stride = vote.check_params()
+        windows.n_windows()  # invalid geometry is a user error: raise it
+        try:
+            windows.window_view(self.X[:1], n_predictions, stride,
+                                context=f"vote.n_predictions={n_predictions}")
+        except ValueError as error:
+            return str(error)
+        return None
+
+
+# -- workers ----------------------------------------------------------------------------------
+class _ReleasingObjective:
+    """The objective, releasing the claim lock as soon as its trial exists."""
+
+    def __init__(self, objective, claim):
+        self.objective = objective
+        self.claim = claim
+
+    def __call__(self, trial):
+        self.claim.release()
+        return self.objective(trial)
+
+
+def _work(study, objective, n_trials, claim, *, heartbeat, deadline=None, callbacks=()):
+    """Run trials until the study holds ``n_trials`` complete or pruned trials.
+
+    A worker counts the trials and creates its next one while it holds the claim lock, so
+    concurrent workers do not overshoot. When the running trials of other workers would
+    fill the quota, a worker waits for them (with heartbeats: one of them may be dead and
+    marked failed later, and then needs a replacement).
+    """
+    releasing = _ReleasingObjective(objective, claim)
+    while deadline is None or time.time() < deadline:
+        with claim:
+            if heartbeat:
+                fail_stale_trials(study)
+            counts = trial_counts(study)
+            finished = counts["COMPLETE"] + counts["PRUNED"]
+            if finished >= n_trials or (finished + counts["RUNNING"] >= n_trials
+                                        and not heartbeat):
+                return
+            run = finished + counts["RUNNING"] < n_trials
+            if run:
+                study.optimize(releasing, n_trials=1, callbacks=list(callbacks))
+        if not run:
+            time.sleep(1.0)
+
+
+def _sampler(sampler, random_state, offset):
+    if sampler is not None:
+        return sampler
+    return optuna.samplers.TPESampler(seed=seed_from(random_state, offset))
+
+
+def _worker_main(spec):
+    """Entry point of a worker process (see :func:`tune`)."""
+    import torch
+
+    torch.set_num_threads(spec["torch_threads"])
+    with quiet_optuna():
+        storage = make_storage(spec["storage"], heartbeat_interval=spec["heartbeat_interval"],
+                               grace_period=spec["grace_period"])
+        sampler = spec["sampler"]
+        if sampler is not None:
+            sampler.reseed_rng()  # copies of one sampler would propose identical trials
+        study = optuna.load_study(
+            study_name=spec["study_name"], storage=storage,
+            sampler=_sampler(sampler, spec["random_state"], spec["seed_offset"]),
+            pruner=spec["pruner"],
+        )
+        _work(study, spec["objective"], spec["n_trials"], spec["claim"],
+              heartbeat=heartbeat_enabled(storage), deadline=spec["deadline"])
+
+
+class _Progress:
+    """A tqdm bar over the study's finished trials (all workers), with the best value."""
+
+    def __init__(self, study, n_trials, enabled):
+        self.study = study
+        self.bar = None
+        if enabled:
+            from tqdm.auto import tqdm
+
+            self.bar = tqdm(total=n_trials, desc=f"tuning {study.study_name}", unit="trial")
+            self.refresh()
+
+    def refresh(self, *_):
+        if self.bar is None:
+            return
+        counts = trial_counts(self.study)
+        self.bar.n = min(counts["COMPLETE"] + counts["PRUNED"], self.bar.total)
+        postfix = {"pruned": counts["PRUNED"], "running": counts["RUNNING"]}
+        if counts["COMPLETE"] and len(self.study.directions) == 1:
+            postfix["best"] = f"{self.study.best_value:.4f}"
+        self.bar.set_postfix(postfix, refresh=False)
+        self.bar.refresh()
+
+    def close(self):
+        if self.bar is not None:
+            self.refresh()
+            self.bar.close()
+
+
+def _run_workers(spec, n_workers, progress):
+    context = multiprocessing.get_context("spawn")
+    torch_threads = max(1, (os.cpu_count() or 1) // n_workers)
+    processes = []
+    for worker in range(n_workers):
+        worker_spec = dict(spec, torch_threads=torch_threads,
+                           seed_offset=spec["seed_offset"] + 7919 * (worker + 1))
+        process = context.Process(target=_worker_main, args=(worker_spec,),
+                                  name=f"skcontact-tune-{worker}")
+        process.start()
+        processes.append(process)
+    try:
+        while any(process.is_alive() for process in processes):
+            progress.refresh()
+            time.sleep(0.5)
+    except BaseException:
+        for process in processes:
+            process.terminate()
+        raise
+    finally:
+        for process in processes:
+            process.join()
+    failed = [p.exitcode for p in processes if p.exitcode != 0]
+    if failed:
+        raise RuntimeError(
+            f"{len(failed)} of {n_workers} tuning workers failed (exit codes {failed}); their "
+            "tracebacks are above. Finished trials are kept in the study: run again to resume"
+        )
+
+
+# -- the driver -------------------------------------------------------------------------------
+@dataclass
+class TuningResult:
+    """What :func:`tune` returns.
+
+    Attributes
+    ----------
+    study : optuna.Study
+        The study (reload it later with ``optuna.load_study``).
+    best_trial : optuna.trial.FrozenTrial
+        The best trial; with two objectives, the Pareto-optimal trial refitted (highest
+        score, then lowest latency, unless ``refit`` chose another).
+    best_params : dict
+        Its parameters, ready for ``estimator.set_params(**best_params)``.
+    best_estimator : estimator or None
+        A clone of the estimator with ``best_params``, refitted on all data (None if
+        ``refit=False``).
+    pareto_front : list of FrozenTrial
+        Pareto-optimal trials (score vs latency) sorted by latency; ``[best_trial]`` for a
+        single objective.
+    wall_time_s : float
+        Seconds spent in :func:`tune` (trials and refit).
+    """
+
+    study: optuna.Study
+    best_trial: optuna.trial.FrozenTrial
+    best_params: dict
+    best_estimator: object = None
+    pareto_front: list = field(default_factory=list)
+    wall_time_s: float = 0.0
+
+    def summary(self) -> str:
+        """A printable report: trial counts, the best trial and (two objectives) the front."""
+        counts = trial_counts(self.study)
+        infeasible = sum("infeasible" in t.user_attrs for t in self.study.get_trials(
+            deepcopy=False, states=(optuna.trial.TrialState.PRUNED,)))
+        lines = [
+            f"study {self.study.study_name!r}: {counts['COMPLETE']} complete, "
+            f"{counts['PRUNED']} pruned ({infeasible} infeasible), {counts['FAIL']} failed, "
+            f"{counts['RUNNING']} running; {self.wall_time_s:.1f} s",
+            _describe(self.best_trial, "best trial"),
+        ]
+        lines += [f"    {name} = {value!r}" for name, value in sorted(self.best_params.items())]
+        if len(self.study.directions) > 1:
+            lines.append(f"Pareto front (score vs decision latency), {len(self.pareto_front)} "
+                         "trials:")
+            lines += ["  " + _describe(trial, "trial") for trial in self.pareto_front]
+        return "\n".join(lines)
+
+
+def _describe(trial, label):
+    scores = trial.user_attrs.get("cv_scores", [])
+    spread = f" ± {np.std(scores):.4f} over {len(scores)} folds" if scores else ""
+    latency = trial.user_attrs.get("latency_ms")
+    latency = "" if latency is None else f", decision latency {latency:g} ms"
+    return f"{label} #{trial.number}: score {trial.values[0]:.4f}{spread}{latency}"
+
+
+def _infer_space(estimator):
+    if isinstance(estimator, ContactClassifier):
+        network = estimator.get_params(deep=False)["estimator"]
+        network_class = DEFAULT_COMPONENTS["estimator"] if network is None else type(network)
+        for model, model_class in MODELS.items():
+            if network_class is model_class:
+                return default_space(model)
+    raise ValueError(
+        "space is required unless the estimator is a ContactClassifier around one of "
+        f"{[cls.__name__ for cls in MODELS.values()]} (got {type(estimator).__name__}); "
+        "see skcontact.tuning.default_space"
+    )
+
+
+def _default_refit_trial(study):
+    if len(study.directions) == 1:
+        return study.best_trial
+    return min(study.best_trials, key=lambda t: (-t.values[0], t.values[1], t.number))
+
+
+def tune(
+    estimator, X, y, groups=None, *, space=None, n_trials=20, cv=5, scoring=None,
+    storage=None, study_name=None, n_workers=1, sampler=None, pruner=None,
+    multi_objective=False, refit=True, timeout=None, random_state=None, progress=True,
+    heartbeat_interval=HEARTBEAT_INTERVAL, grace_period=GRACE_PERIOD,
+):
+    """Tune windowing, network and voting jointly with an Optuna study.
+
+    Every trial draws parameters from ``space``, sets them on a clone of ``estimator`` and
+    scores it by grouped cross-validation on recordings (:func:`cv_score`'s folds); the
+    networks' per-epoch validation accuracy is reported to the trial, and the pruner stops
+    trials that fall behind. The study lives in ``storage``: run ``tune`` again with the
+    same ``storage`` and ``study_name`` to resume it (``n_trials`` counts the study's
+    complete and pruned trials, old ones included), or start it from several processes or
+    machines at once. Finally the best parameters are refitted on all contacts.
+
+    Parameters
+    ----------
+    estimator : ContactClassifier or estimator
+        The pipeline to tune; components and parameters not in ``space`` stay as given.
+        A ``random_state=None`` is replaced by ``random_state`` so that every trial trains
+        with the same seed.
+    X : array-like of shape (n_contacts, n_channels, n_timepoints)
+    y : array-like of shape (n_contacts,)
+    groups : array-like of shape (n_contacts,)
+        Recording of each contact: the folds and the networks' early-stopping splits hold
+        out whole recordings. Required unless ``cv`` is a splitter.
+    space : dict or None
+        ``{parameter: optuna distribution}``; None means
+        :func:`~skcontact.tuning.default_space` of the estimator's network.
+    n_trials : int, default=20
+        Complete or pruned trials the study should hold when ``tune`` returns.
+    cv : int or splitter, default=5
+        Folds (``GroupKFold``) or a splitter.
+    scoring : str, callable or None
+        Scorer; None uses the estimator's ``score`` (contact accuracy).
+    storage : str, optuna storage or None
+        None keeps the study in memory. A URL (``sqlite:///study.db``,
+        ``postgresql://...``) gets heartbeats (see :mod:`skcontact.tuning.storage`).
+    study_name : str or None
+        Name of the study in ``storage`` (created if missing, else resumed).
+    n_workers : int, default=1
+        Worker processes sharing the study (needs a storage); each uses
+        ``cpu_count // n_workers`` torch threads.
+    sampler : optuna sampler or None
+        None: ``TPESampler`` seeded from ``random_state`` (and the worker index and the
+        number of trials already in the study, so resumed runs and parallel workers
+        propose distinct trials).
+    pruner : optuna pruner or None
+        None: :func:`default_pruner`; ``optuna.pruners.NopPruner()`` disables pruning.
+    multi_objective : bool, default=False
+        Maximise the score and minimise the decision latency
+        (:meth:`~skcontact.ContactClassifier.decision_latency_ms`: Δoffset and N_p);
+        Optuna cannot prune multi-objective trials, so ``pruner`` must stay None.
+    refit : bool or callable, default=True
+        Refit the best trial on all data; a callable ``refit(study) -> FrozenTrial``
+        picks the trial (e.g. a point of the Pareto front).
+    timeout : float or None
+        Stop starting new trials after this many seconds.
+    random_state : int, RandomState or None
+        Seeds the sampler and the estimator (see ``estimator`` and ``sampler``).
+    progress : bool, default=True
+        Show a progress bar (Optuna's per-trial log lines are silenced while tuning).
+    heartbeat_interval, grace_period : int
+        Seconds between heartbeats of a running trial, and of silence after which it is
+        marked failed (a killed worker); only for URL storages.
+
+    Returns
+    -------
+    TuningResult
+        ``study``, ``best_trial``, ``best_params``, ``best_estimator``, ``pareto_front``,
+        ``wall_time_s`` and a printable :meth:`~TuningResult.summary`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from skcontact import ContactClassifier, ContactWindows, GRUClassifier
+    >>> from skcontact.tuning import tune, VOTE_SPACE
+    >>> rng = np.random.default_rng(0)
+    >>> X = rng.normal(size=(24, 4, 100)).astype("float32")
+    >>> y, groups = np.repeat(["human", "pvc"], 12), np.repeat(np.arange(8), 3)
+    >>> X[y == "pvc", 0, 40:] += 1.0
+    >>> clf = ContactClassifier(windows=ContactWindows(step=4), estimator=GRUClassifier(
+    ...     module__hidden_size=8, module__num_layers=1, max_epochs=3, verbose=0))
+    >>> result = tune(clf, X, y, groups, space=VOTE_SPACE, n_trials=3, cv=2,
+    ...               random_state=0, progress=False)
+    >>> len(result.study.trials), sorted(result.best_params)
+    (3, ['vote__kind', 'vote__n_predictions'])
+    >>> result.best_estimator.predict(X[:2]).shape
+    (2,)
+    """
+    start = time.monotonic()
+    if space is None:
+        space = _infer_space(estimator)
+    if not isinstance(n_trials, (int, np.integer)) or n_trials < 1:
+        raise ValueError(f"n_trials must be a positive int, got {n_trials!r}")
+    if not isinstance(n_workers, (int, np.integer)) or n_workers < 1:
+        raise ValueError(f"n_workers must be a positive int, got {n_workers!r}")
+    if multi_objective and pruner is not None:
+        raise ValueError("multi_objective=True cannot prune (Optuna reports one objective); "
+                         "leave pruner=None")
+    estimator = clone(estimator)
+    if "random_state" in estimator.get_params(deep=False) and (
+        estimator.get_params(deep=False)["random_state"] is None
+    ):
+        estimator.set_params(random_state=random_state)
+    pruner = optuna.pruners.NopPruner() if multi_objective else (pruner or default_pruner())
+    objective = TrialObjective(
+        estimator, X, y, groups, space, cv=cv, scoring=scoring,
+        multi_objective=multi_objective,
+        prune=not isinstance(pruner, optuna.pruners.NopPruner),
+    )
+    storage_object = make_storage(storage, heartbeat_interval=heartbeat_interval,
+                                  grace_period=grace_period)
+    if n_workers > 1 and storage_object is None:
+        raise ValueError("n_workers > 1 needs a storage the workers share, e.g. "
+                         "storage='sqlite:///study.db'")
+    directions = ["maximize", "minimize"] if multi_objective else ["maximize"]
+    deadline = None if timeout is None else time.time() + float(timeout)
+    with quiet_optuna():
+        study = optuna.create_study(
+            storage=storage_object, study_name=study_name, load_if_exists=True,
+            directions=directions, sampler=_sampler(sampler, random_state, 0), pruner=pruner,
+        )
+        if [d.name.lower() for d in study.directions] != directions:
+            raise ValueError(
+                f"study {study.study_name!r} exists with directions "
+                f"{[d.name.lower() for d in study.directions]}, not {directions} "
+                f"(multi_objective={multi_objective}); choose another study_name"
+            )
+        existing = len(study.get_trials(deepcopy=False))
+        if existing and sampler is None:
+            study.sampler = _sampler(None, random_state, existing)
+        claim = ClaimLock(storage if isinstance(storage, str) else None, study.study_name)
+        bar = _Progress(study, n_trials, progress)
+        try:
+            if n_workers == 1:
+                _work(study, objective, n_trials, claim,
+                      heartbeat=heartbeat_enabled(storage_object), deadline=deadline,
+                      callbacks=[bar.refresh])
+            else:
+                spec = {
+                    "storage": storage if isinstance(storage, str) else storage_object,
+                    "heartbeat_interval": heartbeat_interval, "grace_period": grace_period,
+                    "study_name": study.study_name, "objective": objective,
+                    "n_trials": n_trials, "claim": claim, "sampler": sampler,
+                    "pruner": pruner, "random_state": random_state, "seed_offset": existing,
+                    "deadline": deadline,
+                }
+                _run_workers(spec, n_workers, bar)
+        finally:
+            bar.close()
+    return _result(study, estimator, X, y, groups, refit, start)
+
+
+def _result(study, estimator, X, y, groups, refit, start):
+    complete = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
+    if not complete:
+        raise RuntimeError(
+            f"study {study.study_name!r} has no complete trial (all pruned or failed): widen "
+            "the space, relax the pruner or run more trials"
+        )
+    chosen = refit(study) if callable(refit) else _default_refit_trial(study)
+    best_params = dict(chosen.params)
+    best_estimator = None
+    if refit:
+        X, y, groups = _check_data(X, y, groups)
+        best_estimator = _fit(clone(estimator).set_params(**best_params), X, y, groups)
+    if len(study.directions) == 1:
+        front = [chosen]
+    else:
+        front = sorted(study.best_trials, key=lambda t: (t.values[1], -t.values[0]))
+    return TuningResult(
+        study=study, best_trial=chosen, best_params=best_params,
+        best_estimator=best_estimator, pareto_front=front,
+        wall_time_s=time.monotonic() - start,
+    )
