@@ -1,0 +1,529 @@
+"""Run a fitted ContactClassifier in a real-time loop, one 200 Hz sample at a time.
+
+:class:`StreamingClassifier` keeps the last samples in a ring buffer, watches the contact
+flag, predicts on the voting windows of a :class:`~skcontact.ContactClassifier` as their
+last sample arrives (every ``vote.stride`` samples after ``offset_ms``), votes with the
+classifier's own :class:`~skcontact.MajorityVote` rule (early decisions included) and
+returns a :class:`Decision` as soon as the vote decides. Its windows and votes are those of
+``ContactClassifier.predict``, so replaying a recording gives the offline decisions.
+"""
+
+from __future__ import annotations
+
+import time as _time
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._validation import check_choice
+from .datasets.contacts import FEATURES
+from .export import make_backend
+from .voting import _SequentialVote
+
+#: What happens to a bad sample (NaN/inf, wrong shape, bad time stamp) or a time gap.
+ON_BAD_SAMPLE = ("skip", "hold", "abstain")
+
+#: Reasons a sample is flagged: wrong shape, non-finite value, time stamp not after the
+#: previous one (or too early), samples missing before it.
+FLAGS = ("shape", "nan", "time", "gap")
+
+_WAITING, _CLASSIFYING, _DECIDED = "waiting", "classifying", "decided"
+_N_JOINTS = 7
+
+
+@dataclass(frozen=True)
+class Decision:
+    """What a :class:`StreamingClassifier` decided about one contact.
+
+    Attributes
+    ----------
+    label : object or None
+        Decided class label; None when the classifier abstained.
+    class_index : int
+        Position of ``label`` in ``classes_`` (-1 when abstaining).
+    proba : ndarray of shape (n_classes,) or None
+        Vote scores over the predictions used (:meth:`MajorityVote.aggregate`: vote
+        fractions or mean probabilities); None when abstaining.
+    n_predictions : int
+        Predictions the vote read.
+    latency_ms : float
+        Time from the onset sample to the decision: the samples received since the onset
+        (``(decided_sample + 1 - onset_sample)`` periods, ``offset_ms + (n_predictions -
+        1) * stride`` periods for ``offset_ms >= 5``) plus ``compute_ms``.
+    compute_ms : float
+        Compute time of the prediction that decided (window copy, model, vote).
+    max_compute_ms : float
+        Slowest prediction of this contact.
+    onset_sample, decided_sample : int
+        Stream positions (samples on the classifier's clock since the last reset) of the
+        onset and of the sample that brought the decision.
+    flags : tuple of str
+        Reasons (:data:`FLAGS`) of bad samples or gaps seen while classifying the contact
+        (and of the last one before the onset, if it lies in the first window).
+    reason : str or None
+        Why the classifier abstained.
+    """
+
+    label: object
+    class_index: int
+    proba: np.ndarray | None
+    n_predictions: int
+    latency_ms: float
+    compute_ms: float
+    max_compute_ms: float
+    onset_sample: int
+    decided_sample: int
+    flags: tuple[str, ...] = ()
+    reason: str | None = None
+
+    @property
+    def abstained(self) -> bool:
+        """Whether no class was decided."""
+        return self.label is None
+
+
+class StreamingClassifier:
+    """A fitted :class:`~skcontact.ContactClassifier` fed one sample at a time.
+
+    Call :meth:`update` with every robot sample (200 Hz) and its contact flag. The onset is
+    the first sample whose flag is set; window k of the contact (k = 0 … N_p - 1) ends
+    (exclusively) ``offset_ms + k * stride`` samples after it, exactly as offline
+    (:meth:`ContactClassifier.predict_proba_windows`), and is predicted on as soon as its
+    last sample arrives. The classifier's vote (``vote_``, with its early-decision rules)
+    decides; :meth:`update` then returns a :class:`Decision`. A contact, once triggered, is
+    classified to its decision even if the flag drops (offline segments have a fixed
+    span); after the decision the classifier waits for a sample with the flag off before
+    it looks for the next onset.
+
+    Nothing is allocated per sample in the numpy code: samples go into a preallocated
+    ring buffer (twice the needed history, written twice, so every window is one
+    contiguous slice) and windows are copied into a preallocated model input.
+
+    **Bad samples** never raise: a sample of the wrong shape, with NaN/inf, or with a
+    time stamp not after the previous one is flagged, and so is a gap (a time step longer
+    than ``(1 + time_tolerance)`` periods, i.e. missing samples). ``on_bad_sample`` says
+    what happens:
+
+    * ``"skip"``: a bad sample is dropped (it takes no slot in the buffer); gaps are
+      ignored (the next sample is taken as the next one on the grid).
+    * ``"hold"``: a bad sample takes the last good sample's values; a gap is filled with
+      copies of the last good sample (at most enough to finish a contact and refill the
+      buffer), so the buffer stays on the 200 Hz grid.
+    * ``"abstain"``: as ``"hold"``, but a contact whose voting windows hold a replaced or
+      filled sample gets an abstention (``Decision.label is None``) instead of a class.
+
+    Under every policy the reasons go into ``Decision.flags`` and the counters of
+    :attr:`status`. A contact whose first window reaches back before the first sample
+    (since the start or :meth:`reset`) is abstained on (``reason="history"``).
+
+    Parameters
+    ----------
+    classifier : fitted ContactClassifier
+        Its ``windows_`` give the geometry (length, offset, sampling rate), ``vote_`` the
+        vote, ``estimator_`` the model.
+    backend : {"torch", "torchscript", "onnxruntime", "estimator"} or callable, default="torch"
+        Inference backend (:mod:`skcontact.export`): eager PyTorch, TorchScript,
+        onnxruntime (fastest; needs ``skcontact[export]``), or the estimator's own
+        ``predict_proba`` (any estimator). A callable ``x -> probabilities`` on float32
+        ``(1, n_channels, length)`` is used as it is (e.g. an
+        :class:`~skcontact.export.OnnxRuntimeBackend` built from a saved file).
+    n_threads : int or None, default=1
+        Inference threads (PyTorch's are set process-wide); None leaves them alone.
+    on_bad_sample : {"skip", "hold", "abstain"}, default="hold"
+        Policy for bad samples and gaps, see above.
+    features : sequence of str, default=("tau_J", "e", "de")
+        Feature blocks (7 joints each) that raw samples and :meth:`replay` turn into the
+        classifier's channels; names of :data:`skcontact.datasets.FEATURES`.
+    time_tolerance : float, default=0.5
+        Accepted deviation of a time step from the sampling period, as a fraction of it.
+
+    Attributes
+    ----------
+    classes_ : ndarray
+        The classifier's labels.
+    n_channels, length, offset, stride, n_predictions : int
+        Geometry in samples: channels per sample, window length, Δoffset, prediction
+        stride and N_p.
+    period_ms : float
+        Sampling period.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from skcontact import ContactClassifier, ContactWindows, GRUClassifier, MajorityVote
+    >>> rng = np.random.default_rng(0)
+    >>> X = rng.normal(size=(24, 4, 100)).astype("float32")        # onset at index 40
+    >>> y = np.repeat(["human", "pvc"], 12)
+    >>> X[y == "pvc", 0, 40:] += 1.0
+    >>> clf = ContactClassifier(
+    ...     windows=ContactWindows(offset_ms=15, step=4),
+    ...     estimator=GRUClassifier(module__hidden_size=8, max_epochs=5, verbose=0),
+    ...     vote=MajorityVote(n_predictions=5), random_state=0,
+    ... ).fit(X, y)
+    >>> stream = StreamingClassifier(clf)
+    >>> for t in range(100):                   # the first contact, sample by sample
+    ...     decision = stream.update(X[0, :, t], contact=t >= 40)
+    ...     if decision is not None:
+    ...         break
+    >>> decision.label == clf.predict(X[:1])[0], decision.n_predictions, t
+    (True, 5, 54)
+    >>> round(decision.latency_ms - decision.compute_ms, 6)   # 15 ms + 4 x 15 ms
+    75.0
+    >>> [d.label for d in stream.replay_contacts(X[:3])] == clf.predict(X[:3]).tolist()
+    True
+    """
+
+    def __init__(
+        self,
+        classifier,
+        *,
+        backend="torch",
+        n_threads=1,
+        on_bad_sample="hold",
+        features=("tau_J", "e", "de"),
+        time_tolerance=0.5,
+    ):
+        from sklearn.utils.validation import check_is_fitted
+
+        check_is_fitted(classifier, "estimator_")
+        self.classifier = classifier
+        self.on_bad_sample = check_choice(on_bad_sample, "on_bad_sample", ON_BAD_SAMPLE)
+        self.features = _check_features(features)
+        if not 0 <= time_tolerance < 1:
+            raise ValueError(f"time_tolerance must be in [0, 1), got {time_tolerance!r}")
+        self.time_tolerance = float(time_tolerance)
+
+        windows, vote = classifier.windows_, classifier.vote_
+        self.length, self.offset, _, _ = windows._geometry()
+        _, self.n_predictions, self.stride = vote.check_params()
+        self.classes_ = classifier.classes_
+        self.n_channels = int(classifier.n_features_in_)
+        self.period_ms = 1000.0 / float(windows.sampling_rate)
+        self._vote = _SequentialVote(
+            vote,
+            vote.check_rules(len(self.classes_), self.classes_),
+            1,
+            self.n_predictions,
+            len(self.classes_),
+        )
+
+        # history needed when a window is predicted on: ``length`` samples, plus those that
+        # arrived since its end (1 at the onset for offset 0, more for negative offsets)
+        self._capacity = self.length + max(0, 1 - self.offset)
+        self._ring = np.zeros((2 * self._capacity, self.n_channels), dtype=np.float32)
+        self._x = np.zeros((1, self.n_channels, self.length), dtype=np.float32)
+        self._row = np.zeros(self.n_channels)
+        self._last_good = np.zeros(self.n_channels)
+        self._finite = np.zeros(self.n_channels, dtype=bool)
+        # most samples a gap is filled with: enough to finish a contact and refill the ring
+        self._max_fill = (
+            self._capacity + max(self.offset, 0) + (self.n_predictions - 1) * self.stride + 1
+        )
+
+        self.backend = make_backend(backend, classifier, n_threads)
+        for _ in range(3):  # first calls initialise lazily; keep that out of the loop
+            self.backend(self._x)
+        self.reset()
+
+    # -- state --------------------------------------------------------------------------
+    def reset(self) -> None:
+        """Forget the history and any contact in progress (start of a new stream)."""
+        self._ring.fill(0.0)
+        self._last_good.fill(0.0)
+        self._clock = 0
+        self._write = 0
+        self._state = _WAITING
+        self._last_time = None
+        self._last_bad = -1
+        self._last_bad_reason = None
+        self._last_contact = False
+        self._counts = dict.fromkeys(FLAGS, 0)
+        self.last_flag = None
+        self.last_compute_ms = 0.0
+        self._vote.reset()
+
+    @property
+    def status(self) -> dict:
+        """A snapshot: ``state`` ("waiting", "classifying", "decided"), ``n_samples`` on
+        the clock, ``predictions`` of the current contact, ``last_flag`` (reason of the
+        latest call's bad sample or None) and ``bad_samples`` (count per reason)."""
+        return {
+            "state": self._state,
+            "n_samples": self._clock,
+            "predictions": self._vote.n,
+            "last_flag": self.last_flag,
+            "bad_samples": dict(self._counts),
+        }
+
+    # -- the loop -----------------------------------------------------------------------
+    def update(self, sample, contact, time=None) -> Decision | None:
+        """Take one sample; return the contact's :class:`Decision` when it is decided.
+
+        Parameters
+        ----------
+        sample : array-like of shape (n_channels,) or mapping
+            The classifier's channels for this time step (e.g. the 21 features
+            tau_J, q_d - q, dq_d - dq), or the raw signals as a mapping of names to 7
+            values each (``tau_J``, ``q``, ``q_d``, ``dq``, ``dq_d`` for the default
+            ``features``), from which the channels are computed.
+        contact : bool
+            The contact flag of this sample.
+        time : float, optional
+            Time stamp in seconds; enables the checks for non-increasing stamps and gaps.
+
+        Returns
+        -------
+        Decision or None
+            The decision (or abstention) of the current contact if it came with this
+            sample, else None. Never raises for bad samples (see the class docstring).
+        """
+        reason = self._read(sample)
+        gap = 0
+        if time is not None:
+            reason, gap = self._check_time(time, reason)
+        self.last_flag = reason if reason is not None else ("gap" if gap else None)
+        if self.last_flag is not None:
+            self._counts[self.last_flag] += 1
+        contact = bool(contact)
+        decision = None
+        if reason is not None:
+            if self.on_bad_sample == "skip":
+                self._note_bad(reason, self._clock)
+                return None
+            np.copyto(self._row, self._last_good)
+        if gap and self.on_bad_sample != "skip":
+            decision = self._fill(gap)
+        elif gap:
+            self._note_bad("gap", self._clock)
+        if reason is not None:
+            self._note_bad(reason, self._clock)
+        else:
+            np.copyto(self._last_good, self._row)
+        return self._advance(contact, rearm=True) or decision
+
+    def _read(self, sample) -> str | None:
+        """Write the sample's channels into ``_row``; the flag reason if it is bad."""
+        row = self._row
+        try:
+            if isinstance(sample, Mapping):
+                self._read_raw(sample)
+            else:
+                sample = np.asarray(sample)
+                if sample.shape != row.shape:
+                    return "shape"
+                np.copyto(row, sample)
+        except (TypeError, ValueError, KeyError):
+            return "shape"
+        np.isfinite(row, out=self._finite)
+        return None if self._finite.all() else "nan"
+
+    def _read_raw(self, sample) -> None:
+        self._check_raw()
+        for i, name in enumerate(self.features):
+            out = self._row[i * _N_JOINTS : (i + 1) * _N_JOINTS]
+            if name == "e":
+                a, b = sample["q_d"], sample["q"]
+            elif name == "de":
+                a, b = sample["dq_d"], sample["dq"]
+            else:
+                a, b = sample[name], None
+            if np.shape(a) != (_N_JOINTS,) or (b is not None and np.shape(b) != (_N_JOINTS,)):
+                raise ValueError(name)
+            if b is None:
+                np.copyto(out, a)
+            else:
+                np.subtract(a, b, out=out)
+
+    def _check_raw(self) -> None:
+        if _N_JOINTS * len(self.features) != self.n_channels:
+            raise TypeError(
+                f"features={self.features} make {_N_JOINTS * len(self.features)} channels, but "
+                f"the classifier expects {self.n_channels}: raw samples need matching features"
+            )
+
+    def _check_time(self, time, reason):
+        """(reason, missing samples) after checking the time stamp against the last one."""
+        last = self._last_time
+        try:
+            time = float(time)
+        except (TypeError, ValueError):
+            return reason or "time", 0
+        if not np.isfinite(time):
+            return reason or "time", 0
+        if last is None:
+            self._last_time = time
+            return reason, 0
+        steps = (time - last) * 1000.0 / self.period_ms
+        if steps < 1.0 - self.time_tolerance:
+            return reason or "time", 0
+        self._last_time = time
+        if steps > 1.0 + self.time_tolerance:
+            return reason, max(round(steps) - 1, 1)
+        return reason, 0
+
+    def _note_bad(self, reason: str, position: int) -> None:
+        self._last_bad = position
+        self._last_bad_reason = reason
+        if self._state == _CLASSIFYING:
+            self._flags.add(reason)
+
+    def _fill(self, missing: int) -> Decision | None:
+        """Fill a gap with copies of the last good sample (hold / abstain policies)."""
+        decision = None
+        fill = min(missing, self._max_fill)
+        held = self._row.copy() if fill else None  # once per gap, not per sample
+        np.copyto(self._row, self._last_good)
+        for _ in range(fill):
+            self._note_bad("gap", self._clock)
+            decision = self._advance(self._last_contact, rearm=False) or decision
+        self._clock += missing - fill
+        self._write = self._clock % self._capacity
+        np.copyto(self._row, held)
+        return decision
+
+    def _advance(self, contact: bool, *, rearm: bool) -> Decision | None:
+        """Put ``_row`` on the clock and run the state machine for this sample."""
+        ring, w = self._ring, self._write
+        ring[w] = self._row
+        ring[w + self._capacity] = self._row
+        position = self._clock
+        self._clock += 1
+        self._write = w + 1 if w + 1 < self._capacity else 0
+        self._last_contact = contact
+        state = self._state
+        if state == _DECIDED:
+            if rearm and not contact:
+                self._state = _WAITING
+            return None
+        if state == _WAITING:
+            if not contact:
+                return None
+            self._start(position)
+        decision = None
+        while self._state == _CLASSIFYING and self._next_end <= self._clock:
+            decision = self._predict()
+        return decision
+
+    def _start(self, onset: int) -> None:
+        self._state = _CLASSIFYING
+        self._onset = onset
+        self._next_end = onset + self.offset
+        self._max_ms = 0.0
+        self._flags = set()
+        self._vote.reset()
+        if self._last_bad_reason is not None and self._last_bad >= self._next_end - self.length:
+            self._flags.add(self._last_bad_reason)
+
+    def _predict(self) -> Decision | None:
+        """Predict on the window ending (exclusively) at ``_next_end`` and vote."""
+        started = _time.perf_counter()
+        end = self._next_end
+        self._next_end = end + self.stride
+        if end - self.length < 0:
+            return self._finish(started, abstain="history")
+        if self.on_bad_sample == "abstain" and self._last_bad >= end - self.length:
+            return self._finish(started, abstain="bad sample in window")
+        # the newest sample sits at _write - 1 + capacity in the doubled ring
+        stop = self._write + self._capacity - (self._clock - end)
+        np.copyto(self._x[0], self._ring[stop - self.length : stop].T)
+        proba = self.backend(self._x)
+        if not np.isfinite(proba).all():
+            return self._finish(started, abstain="model output not finite")
+        self._vote.add(proba)
+        if self._vote.decision[0] < 0:
+            self._account(started)
+            return None
+        return self._finish(started)
+
+    def _account(self, started: float) -> float:
+        elapsed = (_time.perf_counter() - started) * 1000.0
+        self.last_compute_ms = elapsed
+        if elapsed > self._max_ms:
+            self._max_ms = elapsed
+        return elapsed
+
+    def _finish(self, started: float, abstain: str | None = None) -> Decision:
+        self._state = _DECIDED
+        vote = self._vote
+        if abstain is None:
+            index = int(vote.decision[0])
+            label, proba, used = self.classes_[index], vote.scores(0), int(vote.n_used[0])
+        else:
+            index, label, proba, used = -1, None, None, vote.n
+        compute = self._account(started)
+        decided = self._clock - 1
+        return Decision(
+            label=label,
+            class_index=index,
+            proba=proba,
+            n_predictions=used,
+            latency_ms=(decided + 1 - self._onset) * self.period_ms + compute,
+            compute_ms=compute,
+            max_compute_ms=self._max_ms,
+            onset_sample=self._onset,
+            decided_sample=decided,
+            flags=tuple(sorted(self._flags)),
+            reason=abstain,
+        )
+
+    # -- replays ------------------------------------------------------------------------
+    def replay(self, recording) -> list[Decision]:
+        """Feed a :class:`~skcontact.datasets.Recording` sample by sample (after a reset).
+
+        The channels are the recording's ``features`` (computed as
+        :func:`~skcontact.datasets.extract_contacts` does), the flags its per-sample
+        contact mask (:attr:`Recording.contact`), the time stamps its ``time``.
+
+        Returns
+        -------
+        list of Decision
+            In time order; ``onset_sample`` is the onset's sample index in the recording
+            (when no gap was filled), which matches ``extract_contacts(...).meta.onset_index``.
+        """
+        self._check_raw()
+        channels = np.concatenate([recording.feature(f) for f in self.features], axis=1)
+        contact, stamps = recording.contact, recording.time
+        self.reset()
+        decisions = []
+        for i in range(recording.n_samples):
+            decision = self.update(channels[i], contact[i], stamps[i])
+            if decision is not None:
+                decisions.append(decision)
+        return decisions
+
+    def replay_contacts(self, X) -> list[Decision]:
+        """Feed contact segments one by one, the flag set from the onset index on.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_contacts, n_channels, n_timepoints)
+            Contact segments as :class:`~skcontact.ContactClassifier` takes them (onset at
+            ``windows.onset_index``).
+
+        Returns
+        -------
+        list of Decision
+            One per contact, in order.
+        """
+        X3 = self.classifier._check_X(X)
+        # the segments must hold every voting window, as offline (clear error otherwise)
+        self.classifier._decision_windows(X3[:1])
+        onset = self.classifier.windows_.onset_index
+        decisions = []
+        for segment in X3:
+            self.reset()
+            for t in range(segment.shape[1]):
+                decision = self.update(segment[:, t], t >= onset)
+                if decision is not None:
+                    decisions.append(decision)
+                    break
+        return decisions
+
+
+def _check_features(features) -> tuple[str, ...]:
+    features = (features,) if isinstance(features, str) else tuple(features)
+    unknown = [f for f in features if f not in FEATURES]
+    if not features or unknown:
+        raise ValueError(f"features must be a non-empty sequence of {FEATURES}; unknown: {unknown}")
+    return features
