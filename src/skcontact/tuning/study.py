@@ -13,7 +13,7 @@ import numpy as np
 import optuna
 from sklearn.base import clone
 from sklearn.metrics import check_scoring
-from sklearn.model_selection import GroupKFold
+from sklearn.model_selection import StratifiedGroupKFold
 from sklearn.utils.validation import column_or_1d
 from skorch import NeuralNet
 
@@ -75,8 +75,9 @@ def cv_splits(X, y, groups=None, cv=5) -> list:
     groups : array-like of shape (n_contacts,) or None
         Recording of each contact. Required unless ``cv`` is a splitter object.
     cv : int or cross-validation splitter, default=5
-        An int means :class:`~sklearn.model_selection.GroupKFold` with that many folds
-        (deterministic: every trial sees the same folds).
+        An int means :class:`~sklearn.model_selection.StratifiedGroupKFold` with that many
+        folds: whole recordings per fold, classes balanced across folds, no shuffling
+        (every trial sees the same folds).
 
     Returns
     -------
@@ -99,7 +100,7 @@ def cv_splits(X, y, groups=None, cv=5) -> list:
             )
         if cv < 2:
             raise ValueError(f"cv must be at least 2 folds, got {cv!r}")
-        cv = GroupKFold(n_splits=int(cv))
+        cv = StratifiedGroupKFold(n_splits=int(cv))
     if not hasattr(cv, "split"):
         raise ValueError(f"cv must be an int or a splitter with a split method, got {cv!r}")
     return list(cv.split(X, y, groups))
@@ -524,7 +525,7 @@ def tune(
     n_trials : int, default=20
         Complete or pruned trials the study should hold when ``tune`` returns.
     cv : int or splitter, default=5
-        Folds (``GroupKFold``) or a splitter.
+        Folds (``StratifiedGroupKFold``, see :func:`cv_splits`) or a splitter.
     scoring : str, callable or None
         Scorer; None uses the estimator's ``score`` (contact accuracy).
     storage : str, optuna storage or None
