@@ -5,7 +5,9 @@
   scores, and the best pipeline is refitted. Studies live in any Optuna storage (a SQLite
   file by default on the command line) and may be shared by many worker processes.
 * :func:`default_space` and the ``*_SPACE`` dicts are the default search spaces (at least
-  the paper's ranges); :func:`paper_pipeline` is the paper's best configuration.
+  the paper's ranges); :func:`paper_pipeline` is the paper's best configuration;
+  :func:`param_grid` and :func:`param_distributions` turn a space into the input of
+  scikit-learn's ``GridSearchCV`` and ``RandomizedSearchCV``.
 * :class:`PruningCallback` is a skorch callback that survives :func:`sklearn.base.clone`,
   for use in your own objectives (with :func:`register_trial`).
 * :func:`export_best` writes ``best_params.json`` (rebuilt by :func:`load_pipeline`) and
@@ -25,6 +27,8 @@ from .spaces import (
     WINDOWS_SPACE,
     default_space,
     paper_pipeline,
+    param_distributions,
+    param_grid,
     suggest,
 )
 from .storage import make_storage
@@ -48,6 +52,8 @@ __all__ = [
     "load_pipeline",
     "make_storage",
     "paper_pipeline",
+    "param_distributions",
+    "param_grid",
     "pipeline_config",
     "register_trial",
     "suggest",

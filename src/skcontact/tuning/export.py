@@ -59,12 +59,17 @@ def _plain(value):
 
 
 def _same(a, b) -> bool:
+    """Equal values of one type; plain objects (e.g. a cloned ``ValidSplit``) by attributes."""
     if a is b:
         return True
+    if type(a) is not type(b):
+        return False
     try:
-        return bool(a == b) and type(a) is type(b)
+        if bool(a == b):
+            return True
     except (TypeError, ValueError):
         return False
+    return hasattr(a, "__dict__") and not isinstance(a, type) and vars(a) == vars(b)
 
 
 def _non_default_params(obj, prefix, params, skipped):

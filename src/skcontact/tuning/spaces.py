@@ -15,12 +15,14 @@ windows; hard or soft voting with N_p 8–15).
 
 from __future__ import annotations
 
+import numpy as np
 from optuna.distributions import (
     BaseDistribution,
     CategoricalDistribution,
     FloatDistribution,
     IntDistribution,
 )
+from scipy import stats
 
 from ..classifier import ContactClassifier
 from ..networks import ConvTranClassifier, GRUClassifier, LSTMClassifier
@@ -203,3 +205,79 @@ def suggest(trial, space: dict) -> dict:
                 f"space[{name!r}]: unsupported distribution {type(distribution).__name__}"
             )
     return params
+
+
+def param_grid(space: dict, n_values: int = 3) -> dict:
+    """A :class:`~sklearn.model_selection.GridSearchCV` grid over the same space.
+
+    Categorical parameters keep all their choices; numeric ones get ``n_values`` values
+    spread over their range (geometrically for log-scaled ones, on the ``step`` grid).
+
+    Parameters
+    ----------
+    space : dict
+        ``{parameter name: optuna distribution}``.
+    n_values : int, default=3
+        Values per numeric parameter.
+
+    Returns
+    -------
+    dict
+        ``{parameter name: list of values}``.
+
+    Examples
+    --------
+    >>> param_grid(VOTE_SPACE)
+    {'vote__kind': ['hard', 'soft'], 'vote__n_predictions': [8, 12, 15]}
+    >>> param_grid({"estimator__lr": RNN_SPACE["estimator__lr"]})
+    {'estimator__lr': [0.0001, 0.003162, 0.1]}
+    """
+    if not isinstance(n_values, int) or n_values < 1:
+        raise ValueError(f"n_values must be a positive int, got {n_values!r}")
+    grid = {}
+    for name, distribution in check_space(space).items():
+        if isinstance(distribution, CategoricalDistribution):
+            grid[name] = list(distribution.choices)
+            continue
+        low, high = distribution.low, distribution.high
+        spread = np.geomspace if distribution.log else np.linspace
+        values = spread(low, high, n_values) if n_values > 1 else np.array([low])
+        if distribution.step is not None:
+            values = low + np.round((values - low) / distribution.step) * distribution.step
+        if isinstance(distribution, IntDistribution):
+            grid[name] = sorted({round(float(v)) for v in values})
+        else:
+            grid[name] = sorted({float(f"{v:.4g}") for v in values})
+    return grid
+
+
+def param_distributions(space: dict) -> dict:
+    """:class:`~sklearn.model_selection.RandomizedSearchCV` distributions of the same space.
+
+    Categorical -> list of choices; integers -> the list of their values (drawn uniformly,
+    also when log-scaled); floats -> :data:`scipy.stats.uniform` or
+    :data:`scipy.stats.loguniform` (stepped floats -> the list of grid values).
+
+    Examples
+    --------
+    >>> dists = param_distributions(default_space("gru", windows=False))
+    >>> dists["vote__kind"], dists["estimator__module__hidden_size"][:3]
+    (['hard', 'soft'], [12, 16, 20])
+    >>> bool(1e-4 <= dists["estimator__lr"].rvs(random_state=0) <= 1e-1)
+    True
+    """
+    distributions = {}
+    for name, distribution in check_space(space).items():
+        if isinstance(distribution, CategoricalDistribution):
+            distributions[name] = list(distribution.choices)
+            continue
+        low, high, step = distribution.low, distribution.high, distribution.step
+        if isinstance(distribution, IntDistribution):
+            distributions[name] = list(range(low, high + 1, step))
+        elif step is not None:
+            distributions[name] = [float(v) for v in np.arange(low, high + step / 2, step)]
+        elif distribution.log:
+            distributions[name] = stats.loguniform(low, high)
+        else:
+            distributions[name] = stats.uniform(low, high - low)
+    return distributions

@@ -545,7 +545,8 @@ def tune(
     multi_objective : bool, default=False
         Maximise the score and minimise the decision latency
         (:meth:`~skcontact.ContactClassifier.decision_latency_ms`: Δoffset and N_p);
-        Optuna cannot prune multi-objective trials, so ``pruner`` must stay None.
+        Optuna cannot prune multi-objective trials, so ``pruner`` must be None or a
+        ``NopPruner``.
     refit : bool or callable, default=True
         Refit the best trial on all data; a callable ``refit(study) -> FrozenTrial``
         picks the trial (e.g. a point of the Pareto front).
@@ -590,9 +591,9 @@ def tune(
         raise ValueError(f"n_trials must be a positive int, got {n_trials!r}")
     if not isinstance(n_workers, (int, np.integer)) or n_workers < 1:
         raise ValueError(f"n_workers must be a positive int, got {n_workers!r}")
-    if multi_objective and pruner is not None:
-        raise ValueError("multi_objective=True cannot prune (Optuna reports one objective); "
-                         "leave pruner=None")
+    if multi_objective and not isinstance(pruner, (type(None), optuna.pruners.NopPruner)):
+        raise ValueError("multi_objective=True cannot prune (Optuna prunes single-objective "
+                         f"trials only): pass pruner=None, got {pruner!r}")
     estimator = clone(estimator)
     if "random_state" in estimator.get_params(deep=False) and (
         estimator.get_params(deep=False)["random_state"] is None

@@ -1,0 +1,129 @@
+"""Tune windowing, network and voting jointly with an Optuna study (resumable, parallel).
+
+The study lives in --storage (a SQLite file by default): run the same command again to
+resume it, or start it several times (or with --n-workers) to share it; any Optuna RDB
+URL (postgresql://...) lets workers on many machines share one study. Watch it with
+``optuna-dashboard <storage>``. The best pipeline is refitted on all contacts and written
+to --output as best_params.json (rebuild with skcontact.tuning.load_pipeline) and
+best_model.joblib (a pickle: load only your own files).
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+#: Settings of --quick: a tiny subset of the data, few epochs and trials.
+QUICK = {"recordings_per_class": 4, "max_epochs": 2, "patience": 2, "cv": 2, "n_trials": 4}
+DEFAULTS = {"max_epochs": 50, "patience": 10, "cv": 5, "n_trials": 50}
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--model", choices=["gru", "lstm", "convtran"], default="convtran",
+                        help="window-level network (default: convtran)")
+    parser.add_argument("--n-trials", type=int, default=None,
+                        help="complete or pruned trials the study should hold "
+                             f"(default {DEFAULTS['n_trials']}, --quick {QUICK['n_trials']})")
+    parser.add_argument("--storage", default="sqlite:///skcontact-tune.db",
+                        help="Optuna storage URL (default: sqlite:///skcontact-tune.db)")
+    parser.add_argument("--study-name", default=None,
+                        help="study to create or resume (default: skcontact-<model>[-quick])")
+    parser.add_argument("--n-workers", type=int, default=1,
+                        help="worker processes sharing the study (default 1)")
+    parser.add_argument("--cv", type=int, default=None,
+                        help="grouped cross-validation folds over recordings "
+                             f"(default {DEFAULTS['cv']}, --quick {QUICK['cv']})")
+    parser.add_argument("--max-epochs", type=int, default=None,
+                        help=f"epochs per fit (default {DEFAULTS['max_epochs']}, "
+                             f"--quick {QUICK['max_epochs']})")
+    parser.add_argument("--patience", type=int, default=None,
+                        help="early-stopping patience in epochs "
+                             f"(default {DEFAULTS['patience']}, --quick {QUICK['patience']})")
+    parser.add_argument("--multi-objective", action="store_true",
+                        help="maximise accuracy and minimise decision latency; print the "
+                             "Pareto front (no pruning)")
+    parser.add_argument("--no-pruning", action="store_true", help="train every trial fully")
+    parser.add_argument("--timeout", type=float, default=None,
+                        help="start no new trial after this many seconds")
+    parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    parser.add_argument("--data", default=None,
+                        help="a .npz file with arrays X (n, channels, time), y, groups "
+                             "(default: the built-in Panda contact set, training split)")
+    parser.add_argument("--quick", action="store_true",
+                        help=f"a tiny subset ({QUICK['recordings_per_class']} recordings per "
+                             "class), few epochs and trials: a smoke test")
+    parser.add_argument("--output", default=None,
+                        help="directory for best_params.json and best_model.joblib "
+                             "(default: <study-name>-best)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def load_data(path):
+    """``X, y, groups`` from a .npz file, or the built-in set's training split."""
+    if path is not None:
+        with np.load(path, allow_pickle=False) as data:
+            missing = {"X", "y", "groups"} - set(data.files)
+            if missing:
+                raise ValueError(f"--data {path}: missing arrays {sorted(missing)} "
+                                 "(needs X, y and groups)")
+            return data["X"], data["y"], data["groups"]
+    try:
+        from ..datasets import load_panda_contacts
+    except ImportError:
+        raise ImportError(
+            "the built-in data set (skcontact.datasets.load_panda_contacts) is not available "
+            "in this installation; pass --data FILE.npz with arrays X, y and groups"
+        ) from None
+    contacts = load_panda_contacts(split="train")
+    return contacts.X, contacts.y, contacts.groups
+
+
+def quick_subset(X, y, groups, recordings_per_class, seed):
+    """The contacts of ``recordings_per_class`` random recordings of each class."""
+    rng = np.random.default_rng(seed)
+    keep = []
+    for label in np.unique(y):
+        recordings = np.unique(groups[y == label])
+        keep.extend(rng.choice(recordings, min(recordings_per_class, len(recordings)),
+                               replace=False))
+    mask = np.isin(groups, keep)
+    return X[mask], y[mask], groups[mask]
+
+
+def run(args) -> int:
+    from ..tuning import default_space, export_best, paper_pipeline, tune
+
+    settings = {**(QUICK if args.quick else DEFAULTS)}
+    for name in ("n_trials", "cv", "max_epochs", "patience"):
+        if getattr(args, name) is not None:
+            settings[name] = getattr(args, name)
+    X, y, groups = load_data(args.data)
+    if args.quick:
+        X, y, groups = quick_subset(X, y, groups, QUICK["recordings_per_class"], args.seed)
+    study_name = args.study_name or "-".join(
+        ["skcontact", args.model] + ["quick"] * args.quick + ["latency"] * args.multi_objective
+    )
+    print(f"data: {len(X)} contacts from {len(np.unique(groups))} recordings, classes "
+          f"{np.unique(y).tolist()}, segments {X.shape[1:]}")
+    print(f"study {study_name!r} in {args.storage}: {args.model}, {settings['n_trials']} "
+          f"trials, {settings['cv']}-fold grouped CV, up to {settings['max_epochs']} epochs, "
+          f"{args.n_workers} worker(s), pruning "
+          f"{'off' if args.no_pruning or args.multi_objective else 'on'}")
+    import optuna
+
+    estimator = paper_pipeline(args.model, max_epochs=settings["max_epochs"],
+                               patience=settings["patience"], verbose=0)
+    result = tune(
+        estimator, X, y, groups, space=default_space(args.model),
+        n_trials=settings["n_trials"], cv=settings["cv"], storage=args.storage,
+        study_name=study_name, n_workers=args.n_workers,
+        pruner=optuna.pruners.NopPruner() if args.no_pruning else None,
+        multi_objective=args.multi_objective, timeout=args.timeout, random_state=args.seed,
+        progress=not args.no_progress,
+    )
+    print(result.summary())
+    paths = export_best(result, args.output or f"{study_name}-best")
+    print(f"best pipeline: {paths['params']} (parameters) and {paths['model']} (fitted, pickle)")
+    print(f"dashboard: optuna-dashboard {args.storage}")
+    return 0
