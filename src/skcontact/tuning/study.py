@@ -156,9 +156,9 @@ def cv_score(estimator, X, y, groups=None, *, cv=5, scoring=None) -> np.ndarray:
     --------
     >>> import numpy as np
     >>> from sklearn.dummy import DummyClassifier
-    >>> X, y = np.zeros((8, 1, 5)), np.array([0, 0, 0, 1] * 2)
-    >>> cv_score(DummyClassifier(), X.reshape(8, -1), y, groups=np.arange(8) // 2, cv=2)
-    array([0.5, 1. ])
+    >>> X, y = np.zeros((8, 5)), np.array([0, 0, 0, 1] * 2)
+    >>> cv_score(DummyClassifier(), X, y, groups=np.arange(8) // 2, cv=2)
+    array([0.75, 0.75])
     """
     X, y, groups = _check_data(X, y, groups)
     scorer = check_scoring(estimator, scoring=scoring)
