@@ -10,6 +10,7 @@ returns a :class:`Decision` as soon as the vote decides. Its windows and votes a
 
 from __future__ import annotations
 
+import math
 import time as _time
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -213,9 +214,17 @@ class StreamingClassifier:
         self._capacity = self.length + max(0, 1 - self.offset)
         self._ring = np.zeros((2 * self._capacity, self.n_channels), dtype=np.float32)
         self._x = np.zeros((1, self.n_channels, self.length), dtype=np.float32)
+        self._input = self._x[0]
+        # per-slot row views and per-end window views of the ring, made once: writing a
+        # sample and copying a window out then create no array objects
+        self._slots = list(self._ring)
+        self._window_views = {
+            stop: self._ring[stop - self.length : stop].T
+            for stop in range(self.length, 2 * self._capacity + 1)
+        }
         self._row = np.zeros(self.n_channels)
         self._last_good = np.zeros(self.n_channels)
-        self._finite = np.zeros(self.n_channels, dtype=bool)
+        self._zeros = np.zeros(self.n_channels)
         # most samples a gap is filled with: enough to finish a contact and refill the ring
         self._max_fill = (
             self._capacity + max(self.offset, 0) + (self.n_predictions - 1) * self.stride + 1
@@ -305,8 +314,11 @@ class StreamingClassifier:
     def _read(self, sample) -> str | None:
         """Write the sample's channels into ``_row``; the flag reason if it is bad."""
         row = self._row
+        raw = isinstance(sample, Mapping)
+        if raw:
+            self._check_raw()
         try:
-            if isinstance(sample, Mapping):
+            if raw:
                 self._read_raw(sample)
             else:
                 sample = np.asarray(sample)
@@ -315,11 +327,10 @@ class StreamingClassifier:
                 np.copyto(row, sample)
         except (TypeError, ValueError, KeyError):
             return "shape"
-        np.isfinite(row, out=self._finite)
-        return None if self._finite.all() else "nan"
+        # 0 * x is NaN exactly when x is NaN or inf: one dot product checks the row
+        return None if math.isfinite(row.dot(self._zeros)) else "nan"
 
     def _read_raw(self, sample) -> None:
-        self._check_raw()
         for i, name in enumerate(self.features):
             out = self._row[i * _N_JOINTS : (i + 1) * _N_JOINTS]
             if name == "e":
@@ -337,7 +348,7 @@ class StreamingClassifier:
 
     def _check_raw(self) -> None:
         if _N_JOINTS * len(self.features) != self.n_channels:
-            raise TypeError(
+            raise ValueError(
                 f"features={self.features} make {_N_JOINTS * len(self.features)} channels, but "
                 f"the classifier expects {self.n_channels}: raw samples need matching features"
             )
@@ -356,6 +367,8 @@ class StreamingClassifier:
             return reason, 0
         steps = (time - last) * 1000.0 / self.period_ms
         if steps < 1.0 - self.time_tolerance:
+            if self.on_bad_sample != "skip":  # the sample takes the next slot on the grid
+                self._last_time = last + self.period_ms / 1000.0
             return reason or "time", 0
         self._last_time = time
         if steps > 1.0 + self.time_tolerance:
@@ -384,9 +397,9 @@ class StreamingClassifier:
 
     def _advance(self, contact: bool, *, rearm: bool) -> Decision | None:
         """Put ``_row`` on the clock and run the state machine for this sample."""
-        ring, w = self._ring, self._write
-        ring[w] = self._row
-        ring[w + self._capacity] = self._row
+        w = self._write
+        np.copyto(self._slots[w], self._row)
+        np.copyto(self._slots[w + self._capacity], self._row)
         position = self._clock
         self._clock += 1
         self._write = w + 1 if w + 1 < self._capacity else 0
@@ -426,7 +439,7 @@ class StreamingClassifier:
             return self._finish(started, abstain="bad sample in window")
         # the newest sample sits at _write - 1 + capacity in the doubled ring
         stop = self._write + self._capacity - (self._clock - end)
-        np.copyto(self._x[0], self._ring[stop - self.length : stop].T)
+        np.copyto(self._input, self._window_views[stop])
         proba = self.backend(self._x)
         if not np.isfinite(proba).all():
             return self._finish(started, abstain="model output not finite")
