@@ -106,10 +106,12 @@ def export_torchscript(model, path=None, *, optimize: bool = True):
     model : fitted network or ContactClassifier
         See :func:`probability_module`.
     path : str or path-like, optional
-        Where to save the module (``torch.jit.save``); load it with ``torch.jit.load``.
+        Where to save the frozen module (``torch.jit.save``; load it with
+        ``torch.jit.load``). The file never holds the inference-optimised module, which is
+        specific to this machine and process (PyTorch cannot always reload it).
     optimize : bool, default=True
         Freeze and optimise for inference (``torch.jit.optimize_for_inference``: constant
-        folding, batch-norm folding); otherwise the plain trace.
+        folding, batch-norm folding); otherwise the frozen trace.
 
     Returns
     -------
@@ -136,12 +138,10 @@ def export_torchscript(model, path=None, *, optimize: bool = True):
         warnings.simplefilter("ignore", torch.jit.TracerWarning)
         # PyTorch 2.13 deprecates TorchScript as a whole; it still works and is asked for
         warnings.simplefilter("ignore", DeprecationWarning)
-        traced = torch.jit.trace(module, _example(net))
-        if optimize:
-            traced = torch.jit.optimize_for_inference(torch.jit.freeze(traced))
-    if path is not None:
-        torch.jit.save(traced, os.fspath(path))
-    return traced
+        frozen = torch.jit.freeze(torch.jit.trace(module, _example(net)))
+        if path is not None:
+            torch.jit.save(frozen, os.fspath(path))
+        return torch.jit.optimize_for_inference(frozen) if optimize else frozen
 
 
 def export_onnx(model, path=None, *, dynamo: bool = True, opset_version: int | None = None):
@@ -283,8 +283,9 @@ class OnnxRuntimeBackend:
     model : fitted network, ContactClassifier, bytes or path
         A model to export (:func:`export_onnx`), or an exported ONNX model (its bytes or
         the path of a ``.onnx`` file) with input ``"x"``.
-    n_threads : int, default=1
-        onnxruntime intra-op threads (inter-op: 1, sequential execution).
+    n_threads : int or None, default=1
+        onnxruntime intra-op threads (inter-op: 1, sequential execution); None leaves
+        onnxruntime's default (one per core).
     dynamo : bool, default=True
         Exporter, when ``model`` is a network (see :func:`export_onnx`).
 
@@ -308,13 +309,14 @@ class OnnxRuntimeBackend:
             raise ImportError(
                 'the onnxruntime backend needs onnxruntime: pip install "skcontact[export]"'
             ) from error
-        n_threads = check_int(n_threads, "n_threads", minimum=1)
+        n_threads = _check_threads(n_threads)
         if isinstance(model, (bytes, str, os.PathLike)):
             data = model if isinstance(model, bytes) else os.fspath(model)
         else:
             data = export_onnx(model, dynamo=dynamo)
         options = onnxruntime.SessionOptions()
-        options.intra_op_num_threads = n_threads
+        if n_threads is not None:
+            options.intra_op_num_threads = n_threads
         options.inter_op_num_threads = 1
         options.execution_mode = onnxruntime.ExecutionMode.ORT_SEQUENTIAL
         options.graph_optimization_level = onnxruntime.GraphOptimizationLevel.ORT_ENABLE_ALL
