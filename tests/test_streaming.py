@@ -331,3 +331,35 @@ def test_parameters_are_checked(fitted):
 def test_segments_too_short_for_the_vote_are_refused(fitted, data):
     with pytest.raises(ValueError, match="segments are too short after the onset"):
         StreamingClassifier(fitted).replay_contacts(data[0][:2, :, :70])
+
+
+# -- the replay command -------------------------------------------------------------------
+def test_replay_command_on_a_recording_folder(fitted, data, tmp_path, capsys):
+    import joblib
+
+    from skcontact.cli import main
+    from skcontact.datasets import read_recording, write_recording
+
+    rec, onsets = contact_recording(data[0][:3], label="pvc")
+    folder = write_recording(rec, tmp_path / "rec1")
+    model = tmp_path / "model.joblib"
+    joblib.dump(fitted, model)
+    code = main(["replay", str(folder), "--model", str(model), "--backend", "torch",
+                 "--early-stop"])
+    out = capsys.readouterr().out
+    assert code == 0, out
+    expected = StreamingClassifier(with_vote(fitted, early_stop=True)).replay(
+        read_recording(folder))
+    decided = [line for line in out.splitlines() if line.startswith("recording")]
+    assert len(decided) == len(expected) == len(onsets)
+    for line, decision in zip(decided, expected, strict=True):
+        assert f"decided {decision.label}" in line and "latency" in line
+    assert "accuracy" in out and "compute per prediction ms: p50" in out
+    assert "early_stop=True" in out
+
+
+def test_replay_command_errors_are_one_line(tmp_path, capsys):
+    from skcontact.cli import main
+
+    assert main(["replay", str(tmp_path / "missing"), "--model", "x.joblib"]) == 2
+    assert "neither a folder nor a built-in split" in capsys.readouterr().err

@@ -29,6 +29,9 @@ ON_BAD_SAMPLE = ("skip", "hold", "abstain")
 #: previous one (or too early), samples missing before it.
 FLAGS = ("shape", "nan", "time", "gap")
 
+#: Compute times of this many recent predictions are kept (:meth:`compute_times_ms`).
+COMPUTE_LOG = 4096
+
 _WAITING, _CLASSIFYING, _DECIDED = "waiting", "classifying", "decided"
 _N_JOINTS = 7
 
@@ -230,6 +233,8 @@ class StreamingClassifier:
             self._capacity + max(self.offset, 0) + (self.n_predictions - 1) * self.stride + 1
         )
 
+        self._log = np.zeros(COMPUTE_LOG)
+        self._logged = 0
         self.backend = make_backend(backend, classifier, n_threads)
         for _ in range(3):  # first calls initialise lazily; keep that out of the loop
             self.backend(self._x)
@@ -449,8 +454,20 @@ class StreamingClassifier:
             return None
         return self._finish(started)
 
-    def _account(self, started: float) -> float:
+    def compute_times_ms(self) -> np.ndarray:
+        """Compute times (ms) of the predictions since the last call, oldest first (at most
+        the latest :data:`COMPUTE_LOG`); the log is then emptied. :meth:`reset` keeps it."""
+        n = min(self._logged, COMPUTE_LOG)
+        start = self._logged - n
+        times = np.roll(self._log, -(start % COMPUTE_LOG))[:n].copy()
+        self._logged = 0
+        return times
+
+    def _account(self, started: float, *, predicted: bool = True) -> float:
         elapsed = (_time.perf_counter() - started) * 1000.0
+        if predicted:
+            self._log[self._logged % COMPUTE_LOG] = elapsed
+            self._logged += 1
         self.last_compute_ms = elapsed
         if elapsed > self._max_ms:
             self._max_ms = elapsed
@@ -464,7 +481,7 @@ class StreamingClassifier:
             label, proba, used = self.classes_[index], vote.scores(0), int(vote.n_used[0])
         else:
             index, label, proba, used = -1, None, None, vote.n
-        compute = self._account(started)
+        compute = self._account(started, predicted=abstain is None)
         decided = self._clock - 1
         return Decision(
             label=label,

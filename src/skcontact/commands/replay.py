@@ -1,0 +1,240 @@
+"""Replay recordings through the streaming classifier on a simulated 200 Hz clock.
+
+SOURCE is a recording folder of the published raw layout (all_data.txt, true_label.csv,
+meta.json), a data set root holding rawData/ and testData/ (--subset picks one), or a split
+of the built-in simulated contact set, "train" or "test" (contact segments, the contact
+flag set from the onset on). Samples are fed one at a time with their own time stamps;
+every decision is printed with its latency, then a summary: accuracy, decision-latency
+percentiles and per-prediction compute-time percentiles.
+
+The model is a fitted ContactClassifier saved with joblib (--model, e.g. the
+best_model.joblib of ``skcontact tune``; a pickle: load only your own files). Without
+--model, the paper's ConvTran pipeline (Δoffset 15 ms, Δstep 4, lr 1e-3) is first fitted
+for --epochs epochs on the built-in training split. The vote options override the model's
+voting rule (early decisions, see skcontact.MajorityVote).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+
+#: Settings of --quick: few epochs for a fallback model, few recordings or contacts.
+QUICK = {"epochs": 2, "recordings": 3, "contacts": 12}
+DEFAULT_EPOCHS = 30
+BUILTIN_SPLITS = ("train", "test")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from ..export import BACKENDS
+    from ..streaming import ON_BAD_SAMPLE
+
+    parser.add_argument("source", help="recording folder, data set root, or built-in split "
+                                       "('train' or 'test')")
+    parser.add_argument("--subset", default="testData",
+                        help="subset of a data set root (rawData, testData, testData/online; "
+                             "default testData)")
+    parser.add_argument("--model", default=None,
+                        help="fitted ContactClassifier (.joblib); default: fit the paper's "
+                             "ConvTran pipeline on the built-in training split")
+    parser.add_argument("--epochs", type=int, default=None,
+                        help=f"epochs of that fallback fit (default {DEFAULT_EPOCHS}, --quick "
+                             f"{QUICK['epochs']})")
+    parser.add_argument("--backend", choices=BACKENDS, default=None,
+                        help="inference backend (default: onnxruntime if installed, else "
+                             "torchscript)")
+    parser.add_argument("--threads", type=int, default=1, help="inference threads (default 1)")
+    parser.add_argument("--on-bad-sample", choices=ON_BAD_SAMPLE, default="hold",
+                        help="policy for NaN, malformed or late samples and gaps (default hold)")
+    vote = parser.add_argument_group("vote (overrides the model's MajorityVote)")
+    vote.add_argument("--n-predictions", type=int, default=None, help="N_p")
+    vote.add_argument("--early-stop", action="store_true",
+                      help="exact early stop: decide once the full vote cannot change")
+    vote.add_argument("--confidence", type=float, default=None,
+                      help="confidence early exit: decide once the running posterior "
+                           "reaches this")
+    vote.add_argument("--priority-class", default=None,
+                      help="decide this class (e.g. human) once its posterior reaches "
+                           "--priority-threshold")
+    vote.add_argument("--priority-threshold", type=float, default=None)
+    vote.add_argument("--min-predictions", type=int, default=None,
+                      help="predictions before the confidence and priority rules may fire")
+    parser.add_argument("--quiet", action="store_true", help="print the summary only")
+    parser.add_argument("--quick", action="store_true",
+                        help=f"a smoke test: {QUICK['recordings']} recordings or "
+                             f"{QUICK['contacts']} contacts, a {QUICK['epochs']}-epoch "
+                             "fallback model")
+
+
+def load_model(path):
+    """A fitted ContactClassifier from a joblib file."""
+    import joblib
+    from sklearn.utils.validation import check_is_fitted
+
+    from ..classifier import ContactClassifier
+
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"--model {path}: no such file")
+    model = joblib.load(path)
+    if not isinstance(model, ContactClassifier):
+        raise ValueError(f"--model {path} holds a {type(model).__name__}, not a "
+                         "ContactClassifier")
+    check_is_fitted(model, "estimator_")
+    return model
+
+
+def load_builtin(split):
+    try:
+        from ..datasets import load_panda_contacts
+    except ImportError:
+        raise ImportError(
+            "the built-in data set (skcontact.datasets.load_panda_contacts) is not available "
+            "in this installation; replay a recording folder and pass --model"
+        ) from None
+    return load_panda_contacts(split)
+
+
+def fit_fallback(epochs, quick):
+    from ..classifier import ContactClassifier
+    from ..networks import ConvTranClassifier
+    from ..windows import ContactWindows
+
+    train = load_builtin("train")
+    X, y = train.X, train.y
+    if quick:
+        keep = np.concatenate([np.flatnonzero(y == label)[:6] for label in np.unique(y)])
+        X, y = X[keep], y[keep]
+    model = ContactClassifier(
+        windows=ContactWindows(offset_ms=15, step=4),
+        estimator=ConvTranClassifier(lr=1e-3, max_epochs=epochs, verbose=0),
+        random_state=0,
+    )
+    started = time.perf_counter()
+    model.fit(X, y, groups=None if quick else train.groups)
+    print(f"model: the paper's ConvTran pipeline fitted for {epochs} epochs on {len(X)} "
+          f"built-in training contacts in {time.perf_counter() - started:.1f} s")
+    return model
+
+
+def set_vote(model, args) -> None:
+    overrides = {
+        "n_predictions": args.n_predictions,
+        "confidence": args.confidence,
+        "priority_class": args.priority_class,
+        "priority_threshold": args.priority_threshold,
+        "min_predictions": args.min_predictions,
+    }
+    overrides = {k: v for k, v in overrides.items() if v is not None}
+    if args.early_stop:
+        overrides["early_stop"] = True
+    if overrides:
+        model.vote_.set_params(**overrides)
+        model.vote_.check_rules(len(model.classes_), model.classes_)
+
+
+def default_backend() -> str:
+    try:
+        import onnxruntime  # noqa: F401
+    except ImportError:
+        return "torchscript"
+    return "onnxruntime"
+
+
+def recordings_of(source, subset):
+    from ..datasets import read_dataset, read_recording
+
+    folder = Path(source)
+    if not folder.is_dir():
+        raise ValueError(f"source {source!r} is neither a folder nor a built-in split "
+                         f"{BUILTIN_SPLITS}")
+    if (folder / "all_data.txt").is_file():
+        return [read_recording(folder)]
+    return read_dataset(folder, subset)
+
+
+def describe(decision, truth, where) -> str:
+    label = "abstained" if decision.abstained else str(decision.label)
+    mark = "" if decision.abstained else ("  ok" if decision.label == truth else "  WRONG")
+    flags = f"  flags {','.join(decision.flags)}" if decision.flags else ""
+    reason = f" ({decision.reason})" if decision.reason else ""
+    return (f"{where}  truth {truth:<10} decided {label:<10}{reason} n={decision.n_predictions:>2}"
+            f"  latency {decision.latency_ms:7.2f} ms  compute {decision.compute_ms:6.3f} ms"
+            f"{flags}{mark}")
+
+
+def run(args) -> int:
+    from ..streaming import StreamingClassifier
+
+    epochs = args.epochs if args.epochs is not None else (
+        QUICK["epochs"] if args.quick else DEFAULT_EPOCHS)
+    builtin = args.source in BUILTIN_SPLITS
+    if builtin:
+        contacts = load_builtin(args.source)
+        items = None
+    else:
+        items = recordings_of(args.source, args.subset)
+        if args.quick:
+            items = items[: QUICK["recordings"]]
+    model = load_model(args.model) if args.model else fit_fallback(epochs, args.quick)
+    set_vote(model, args)
+    backend = args.backend or default_backend()
+    stream = StreamingClassifier(model, backend=backend, n_threads=args.threads,
+                                 on_bad_sample=args.on_bad_sample)
+    vote = model.vote_
+    print(f"vote: {vote.kind}, N_p={vote.n_predictions}, early_stop={vote.early_stop}, "
+          f"confidence={vote.confidence}, priority_class={vote.priority_class!r}; backend "
+          f"{backend}, {args.threads} thread(s); on_bad_sample={args.on_bad_sample}")
+
+    results, compute, n_samples = [], [], 0
+    started = time.perf_counter()
+    if builtin:
+        X, y = contacts.X, contacts.y
+        if args.quick:
+            X, y = X[: QUICK["contacts"]], y[: QUICK["contacts"]]
+        for i, decision in enumerate(stream.replay_contacts(X)):
+            results.append((decision, y[i]))
+            if not args.quiet:
+                print(describe(decision, y[i], f"contact {i:>3}"))
+        n_samples = X.shape[0] * X.shape[2]
+        compute.append(stream.compute_times_ms())
+    else:
+        for r, recording in enumerate(items):
+            for decision in stream.replay(recording):
+                results.append((decision, recording.label))
+                if not args.quiet:
+                    at = recording.time[decision.onset_sample]
+                    print(describe(decision, recording.label,
+                                   f"recording {r:>3} t={at:9.3f} s"))
+            n_samples += recording.n_samples
+            compute.append(stream.compute_times_ms())
+    elapsed = time.perf_counter() - started
+    print(summary(results, np.concatenate(compute), n_samples, elapsed, stream.period_ms))
+    return 0
+
+
+def summary(results, compute, n_samples, elapsed, period_ms) -> str:
+    decided = [(d, truth) for d, truth in results if not d.abstained]
+    lines = []
+    if decided:
+        correct = sum(d.label == truth for d, truth in decided)
+        lines.append(f"decisions: {len(results)} ({len(results) - len(decided)} abstained), "
+                     f"accuracy {correct / len(decided):.3f} ({correct}/{len(decided)})")
+        latency = np.array([d.latency_ms for d, _ in decided])
+        used = np.array([d.n_predictions for d, _ in decided])
+        lines.append("decision latency ms: p50 {:.1f}  p95 {:.1f}  max {:.1f}  (predictions "
+                     "used: mean {:.1f})".format(*np.percentile(latency, [50, 95, 100]),
+                                                used.mean()))
+    else:
+        lines.append(f"decisions: {len(results)}, none with a class")
+    if compute.size:
+        lines.append("compute per prediction ms: p50 {:.3f}  p99 {:.3f}  max {:.3f}  ({} "
+                     "predictions)".format(*np.percentile(compute, [50, 99, 100]),
+                                           compute.size))
+    simulated = n_samples * period_ms / 1000.0
+    lines.append(f"replayed {n_samples} samples ({simulated:.1f} s at 200 Hz) in "
+                 f"{elapsed:.1f} s ({simulated / max(elapsed, 1e-9):.0f}x real time)")
+    return "\n".join(lines)
