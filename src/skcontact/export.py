@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import copy
 import io
+import logging
 import os
 import warnings
 
@@ -184,32 +185,40 @@ def export_onnx(model, path=None, *, dynamo: bool = True, opset_version: int | N
     names = {"input_names": ["x"], "output_names": ["proba"]}
     if opset_version is not None:
         names["opset_version"] = check_int(opset_version, "opset_version", minimum=7)
+    exporter_log = logging.getLogger("torch.onnx")
+    level = exporter_log.level
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # exporter chatter (deprecations, RNN batch notes)
-        if dynamo:
-            try:
-                import onnxscript  # noqa: F401
-            except ImportError as error:
-                raise ImportError(
-                    'export_onnx(dynamo=True) needs onnxscript: pip install "skcontact[export]"'
-                    " (or pass dynamo=False)"
-                ) from error
-            program = torch.onnx.export(
-                module, example, dynamo=True, dynamic_shapes=({0: "batch"},), verbose=False,
-                **names,
-            )
-            data = program.model_proto.SerializeToString()
-        else:
-            buffer = io.BytesIO()
-            torch.onnx.export(
-                module, example, buffer, dynamo=False,
-                dynamic_axes={"x": {0: "batch"}, "proba": {0: "batch"}}, **names,
-            )
-            data = buffer.getvalue()
+        exporter_log.setLevel(logging.ERROR)  # "torchvision is not installed" notes
+        try:
+            data = _export_onnx(module, example, names, dynamo)
+        finally:
+            exporter_log.setLevel(level)
     if path is not None:
         with open(path, "wb") as file:
             file.write(data)
     return data
+
+
+def _export_onnx(module, example, names, dynamo) -> bytes:
+    if not dynamo:
+        buffer = io.BytesIO()
+        torch.onnx.export(
+            module, example, buffer, dynamo=False,
+            dynamic_axes={"x": {0: "batch"}, "proba": {0: "batch"}}, **names,
+        )
+        return buffer.getvalue()
+    try:
+        import onnxscript  # noqa: F401
+    except ImportError as error:
+        raise ImportError(
+            'export_onnx(dynamo=True) needs onnxscript: pip install "skcontact[export]" (or '
+            "pass dynamo=False)"
+        ) from error
+    program = torch.onnx.export(
+        module, example, dynamo=True, dynamic_shapes=({0: "batch"},), verbose=False, **names
+    )
+    return program.model_proto.SerializeToString()
 
 
 def _check_threads(n_threads) -> int | None:
