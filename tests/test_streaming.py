@@ -263,12 +263,15 @@ def test_wrong_shapes_and_times_never_raise(fitted, data):
             stamp = times[t - 2]  # goes back in time
         if t == 48:
             sample = {"tau_J": [0.0] * 7}  # raw sample missing signals
+        if t == 49:
+            stamp = float("nan")
         decision = stream.update(sample, t >= 40, stamp)
         if decision is not None:
             out.append(decision)
     [decision] = out
     assert set(decision.flags) == {"shape", "time"}
-    assert stream.status["bad_samples"] == {"shape": 3, "nan": 0, "time": 1, "gap": 0}
+    # bad stamps take their slot on the grid: no gap is seen after them
+    assert stream.status["bad_samples"] == {"shape": 3, "nan": 0, "time": 2, "gap": 0}
 
 
 @pytest.mark.parametrize(("policy", "sample_of_decision"),

@@ -52,9 +52,10 @@ class Decision:
     n_predictions : int
         Predictions the vote read.
     latency_ms : float
-        Time from the onset sample to the decision: the samples received since the onset
-        (``(decided_sample + 1 - onset_sample)`` periods, ``offset_ms + (n_predictions -
-        1) * stride`` periods for ``offset_ms >= 5``) plus ``compute_ms``.
+        Time from the onset sample to the decision: ``(decided_sample + 1 -
+        onset_sample)`` sampling periods plus ``compute_ms``. For ``offset_ms`` of at
+        least one period this is ``offset_ms + (n_predictions - 1) * stride * period +
+        compute_ms``, the offline :meth:`ContactClassifier.predict_with_latency`.
     compute_ms : float
         Compute time of the prediction that decided (window copy, model, vote).
     max_compute_ms : float
@@ -364,20 +365,20 @@ class StreamingClassifier:
         try:
             time = float(time)
         except (TypeError, ValueError):
-            return reason or "time", 0
-        if not np.isfinite(time):
-            return reason or "time", 0
+            time = math.nan
         if last is None:
+            if not math.isfinite(time):
+                return reason or "time", 0
             self._last_time = time
             return reason, 0
         steps = (time - last) * 1000.0 / self.period_ms
-        if steps < 1.0 - self.time_tolerance:
+        if not steps >= 1.0 - self.time_tolerance:  # also NaN: a missing or bad stamp
             if self.on_bad_sample != "skip":  # the sample takes the next slot on the grid
                 self._last_time = last + self.period_ms / 1000.0
             return reason or "time", 0
         self._last_time = time
         if steps > 1.0 + self.time_tolerance:
-            return reason, max(round(steps) - 1, 1)
+            return reason, max(round(steps) - 1, 1) if math.isfinite(steps) else 1
         return reason, 0
 
     def _note_bad(self, reason: str, position: int) -> None:
@@ -390,7 +391,7 @@ class StreamingClassifier:
         """Fill a gap with copies of the last good sample (hold / abstain policies)."""
         decision = None
         fill = min(missing, self._max_fill)
-        held = self._row.copy() if fill else None  # once per gap, not per sample
+        held = self._row.copy()  # once per gap, not per sample
         np.copyto(self._row, self._last_good)
         for _ in range(fill):
             self._note_bad("gap", self._clock)

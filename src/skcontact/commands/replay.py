@@ -199,7 +199,7 @@ def run(args) -> int:
             results.append((decision, y[i]))
             if not args.quiet:
                 print(describe(decision, y[i], f"contact {i:>3}"))
-        n_samples = X.shape[0] * X.shape[2]
+        n_samples = sum(d.decided_sample + 1 for d, _ in results)  # each stops at its decision
         compute.append(stream.compute_times_ms())
     else:
         for r, recording in enumerate(items):
