@@ -28,8 +28,9 @@ Run::
     python benchmarks/bench_streaming.py --part memory --samples 1000000
     python benchmarks/bench_streaming.py --quick --no-save      # a quick look at all three
 
-The process is pinned to one CPU (``--cpu``, default the last one) and every backend
-uses one thread. The 1-minute load average before and after each part is recorded: the
+The process is pinned to one CPU (``--cpu``, default the last one; ``--cpu none`` lets the
+scheduler choose), every backend uses one thread, and ``gc.freeze()`` follows the set-up as
+in a real-time loop. The 1-minute load average before and after each part is recorded: the
 machine is shared, and other work on the pinned core shows up in p99 and max.
 """
 
@@ -37,6 +38,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import gc
 import os
 import platform
 import time
@@ -77,7 +79,9 @@ def machine() -> str:
             f"{platform.python_version()}, torch {torch.__version__}")
 
 
-def pin(cpu: int) -> str:
+def pin(cpu: int | None) -> str:
+    if cpu is None:
+        return "not pinned to a CPU"
     cpus = sorted(os.sched_getaffinity(0))
     chosen = cpus[cpu] if -len(cpus) <= cpu < len(cpus) else cpus[-1]
     os.sched_setaffinity(0, {chosen})
@@ -140,6 +144,8 @@ def run_compute(args) -> None:
                             "stream": stream, "call": [], "loop": []})
             print(f"built {model_name} / {backend_name}")
     torch.set_num_threads(1)
+    gc.collect()
+    gc.freeze()  # the real-time setup: long-lived objects out of the collector's way
     x = np.random.default_rng(1).normal(size=(1, 21, 40)).astype(np.float32)
     samples, flags = contact_stream(stream_samples)
     started = time.perf_counter()
@@ -183,7 +189,7 @@ def run_compute(args) -> None:
         "",
         f"`python benchmarks/bench_streaming.py --part compute{' --quick' * args.quick}` on "
         f"{machine()}; {args.pinned}, one thread (torch.set_num_threads(1), onnxruntime "
-        "intra_op_num_threads=1), batch 1, a 21 x 40 window. "
+        "intra_op_num_threads=1), batch 1, a 21 x 40 window, `gc.freeze()` after the set-up. "
         f"{len(configs)} configurations interleaved over {rounds} rounds; per round and "
         f"configuration {calls} timed model calls and a {stream_samples}-sample stream with a "
         "contact every 400 samples (15 predictions each). Wall time "
@@ -403,6 +409,8 @@ def run_memory(args) -> None:
     n_times = decisions = 0
     for i in range(chunk):  # warm-up
         stream.update(samples[i], flags[i], i * 0.005)
+    gc.collect()
+    gc.freeze()
     stream.compute_times_ms()
     marks = [(0, *rss_kb())]
     started = time.perf_counter()
@@ -462,7 +470,8 @@ def main() -> None:
     parser.add_argument("--step", type=int, default=4, help="latency part: window Δstep")
     parser.add_argument("--lr", type=float, default=1e-3, help="latency part: learning rate")
     parser.add_argument("--samples", type=int, default=1_000_000, help="memory part")
-    parser.add_argument("--cpu", type=int, default=-1, help="CPU to pin to (index)")
+    parser.add_argument("--cpu", type=lambda v: None if v == "none" else int(v), default=-1,
+                        help="CPU to pin to (index into the allowed CPUs; 'none': no pinning)")
     parser.add_argument("--quick", action="store_true", help="small sizes, a quick look")
     parser.add_argument("--no-save", action="store_true", help="do not write results")
     args = parser.parse_args()
