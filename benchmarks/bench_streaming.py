@@ -258,6 +258,9 @@ def rule_rows(clf, test, model_ms):
             "human recall": float(np.mean(labels[human] == "human")),
             "p50 ms": float(np.percentile(latency, 50)),
             "p95 ms": float(np.percentile(latency, 95)),
+            "distribution": [float(v) for v in np.percentile(latency, [0, 5, 25, 50, 75,
+                                                                        95, 100])],
+            "histogram": np.bincount(n_used, minlength=16)[1:].tolist(),
             "mean predictions": float(n_used.mean()),
             "same as full vote": float(np.mean(labels == full)),
         })
@@ -352,6 +355,15 @@ def run_latency(args) -> None:
                 writer.writerow([r["rule"], r["accuracy"], r["human recall"], r["p50 ms"],
                                  r["p95 ms"], r["mean predictions"], r["same as full vote"]])
         plot_tradeoff(rows, RESULTS / "streaming_tradeoff.png")
+    key = ["full vote", "exact early stop", "confidence 0.8", "confidence 0.9",
+           "confidence 0.9, min 3", "human first 0.3 + early stop"]
+    spread = ["| rule | min | p5 | p25 | p50 | p75 | p95 | max | contacts deciding after "
+              "1, 2, ..., 15 predictions |", "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        if r["rule"] in key:
+            cells = " | ".join(f"{v:.0f}" for v in r["distribution"])
+            spread.append(f"| {r['rule']} | {cells} | {' '.join(map(str, r['histogram']))} |")
+    print("\n".join(spread))
     checks = [f"- {name}: {a} label and {b} prediction-count mismatches over {len(test)} "
               "contacts" for name, (a, b) in mismatches.items()]
     text = "\n".join([
@@ -376,6 +388,10 @@ def run_latency(args) -> None:
         f"{stop['p95 ms']:.1f} ms).",
         "",
         *table,
+        "",
+        "Latency distributions (ms) of the main rules:",
+        "",
+        *spread,
         "",
         "Offline (`ContactClassifier.predict_with_latency`) against online "
         "(`StreamingClassifier.replay_contacts`, onnxruntime backend):",
