@@ -258,6 +258,7 @@ def rule_rows(clf, test, model_ms):
             "human recall": float(np.mean(labels[human] == "human")),
             "p50 ms": float(np.percentile(latency, 50)),
             "p95 ms": float(np.percentile(latency, 95)),
+            "mean ms": float(latency.mean()),
             "distribution": [float(v) for v in np.percentile(latency, [0, 5, 25, 50, 75,
                                                                         95, 100])],
             "histogram": np.bincount(n_used, minlength=16)[1:].tolist(),
@@ -289,19 +290,19 @@ def plot_tradeoff(rows, path) -> None:
     for prefix, style, label in [("confidence", "o-", "confidence exit (min 1)"),
                                  ("human first", "s--", "human first + early stop")]:
         sel = [r for r in rows if r["rule"].startswith(prefix) and "min 3" not in r["rule"]]
-        ax.plot([r["p50 ms"] for r in sel], [r["accuracy"] for r in sel], style, label=label)
+        ax.plot([r["mean ms"] for r in sel], [r["accuracy"] for r in sel], style, label=label)
         for r in sel:
             ax.annotate(r["rule"].split()[-1] if prefix == "confidence" else
                         str(r["params"]["priority_threshold"]),
-                        (r["p50 ms"], r["accuracy"]), fontsize=7, xytext=(3, 3),
+                        (r["mean ms"], r["accuracy"]), fontsize=7, xytext=(3, 3),
                         textcoords="offset points")
     sel = [r for r in rows if "min 3" in r["rule"]]
-    ax.plot([r["p50 ms"] for r in sel], [r["accuracy"] for r in sel], "^:",
+    ax.plot([r["mean ms"] for r in sel], [r["accuracy"] for r in sel], "^:",
             label="confidence exit (min 3)")
     for name, marker in [("full vote", "k*"), ("exact early stop", "rD")]:
         r = next(r for r in rows if r["rule"] == name)
-        ax.plot(r["p50 ms"], r["accuracy"], marker, markersize=10, label=name)
-    ax.set_xlabel("median decision latency (ms)")
+        ax.plot(r["mean ms"], r["accuracy"], marker, markersize=10, label=name)
+    ax.set_xlabel("mean decision latency (ms)")
     ax.set_ylabel("accuracy on the built-in test contacts")
     ax.set_title("Early decisions at N_p = 15 (hard vote, ConvTran)")
     ax.grid(alpha=0.3)
@@ -340,11 +341,12 @@ def run_latency(args) -> None:
     full = next(r for r in rows if r["rule"] == "full vote")
     stop = next(r for r in rows if r["rule"] == "exact early stop")
     header = ["rule", "accuracy", "human recall", "latency p50 ms", "latency p95 ms",
-              "mean predictions", "same as full vote"]
+              "latency mean ms", "mean predictions", "same as full vote"]
     table = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for r in rows:
         table.append(f"| {r['rule']} | {r['accuracy']:.3f} | {r['human recall']:.3f} | "
-                     f"{r['p50 ms']:.1f} | {r['p95 ms']:.1f} | {r['mean predictions']:.1f} | "
+                     f"{r['p50 ms']:.1f} | {r['p95 ms']:.1f} | {r['mean ms']:.1f} | "
+                     f"{r['mean predictions']:.1f} | "
                      f"{r['same as full vote']:.3f} |")
     print("\n".join(table))
     if not args.no_save:
@@ -353,7 +355,8 @@ def run_latency(args) -> None:
             writer.writerow(header)
             for r in rows:
                 writer.writerow([r["rule"], r["accuracy"], r["human recall"], r["p50 ms"],
-                                 r["p95 ms"], r["mean predictions"], r["same as full vote"]])
+                                 r["p95 ms"], r["mean ms"], r["mean predictions"],
+                                 r["same as full vote"]])
         plot_tradeoff(rows, RESULTS / "streaming_tradeoff.png")
     key = ["full vote", "exact early stop", "confidence 0.8", "confidence 0.9",
            "confidence 0.9, min 3", "human first 0.3 + early stop"]
@@ -397,7 +400,7 @@ def run_latency(args) -> None:
         "(`StreamingClassifier.replay_contacts`, onnxruntime backend):",
         *checks,
         "",
-        "![accuracy against median latency](streaming_tradeoff.png)",
+        "![accuracy against mean latency](streaming_tradeoff.png)",
         "",
     ])
     write("streaming_latency.md", text, args)
