@@ -70,6 +70,7 @@ def test_probability_module_is_predict_proba(net, windows):
     assert probability_module(net).module is not net.module_  # a copy: training goes on
 
 
+@pytest.mark.filterwarnings("ignore:`torch.jit:DeprecationWarning")
 def test_torchscript_parity_and_round_trip(net, windows, tmp_path):
     X = windows[0]
     path = tmp_path / "model.pt"
