@@ -16,6 +16,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
+from sklearn.base import clone
+from sklearn.utils.validation import check_is_fitted
 
 from ._validation import check_choice
 from .datasets.contacts import FEATURES
@@ -189,8 +191,6 @@ class StreamingClassifier:
         features=("tau_J", "e", "de"),
         time_tolerance=0.5,
     ):
-        from sklearn.utils.validation import check_is_fitted
-
         check_is_fitted(classifier, "estimator_")
         self.classifier = classifier
         self.on_bad_sample = check_choice(on_bad_sample, "on_bad_sample", ON_BAD_SAMPLE)
@@ -199,7 +199,8 @@ class StreamingClassifier:
             raise ValueError(f"time_tolerance must be in [0, 1), got {time_tolerance!r}")
         self.time_tolerance = float(time_tolerance)
 
-        windows, vote = classifier.windows_, classifier.vote_
+        # a copy of the vote: changing ``classifier.vote_`` later needs a new stream
+        windows, vote = classifier.windows_, clone(classifier.vote_)
         self.length, self.offset, _, _ = windows._geometry()
         _, self.n_predictions, self.stride = vote.check_params()
         self.classes_ = classifier.classes_
@@ -243,7 +244,8 @@ class StreamingClassifier:
 
     # -- state --------------------------------------------------------------------------
     def reset(self) -> None:
-        """Forget the history and any contact in progress (start of a new stream)."""
+        """Start a new stream: forget the history, any contact in progress and the
+        bad-sample counters (the compute-time log is kept)."""
         self._ring.fill(0.0)
         self._last_good.fill(0.0)
         self._clock = 0
@@ -297,9 +299,11 @@ class StreamingClassifier:
         gap = 0
         if time is not None:
             reason, gap = self._check_time(time, reason)
-        self.last_flag = reason if reason is not None else ("gap" if gap else None)
-        if self.last_flag is not None:
-            self._counts[self.last_flag] += 1
+        self.last_flag = reason or ("gap" if gap else None)
+        if reason is not None:
+            self._counts[reason] += 1
+        if gap:
+            self._counts["gap"] += 1
         contact = bool(contact)
         decision = None
         if reason is not None:
