@@ -117,9 +117,7 @@ class Recording:
 
     def feature(self, name: str) -> np.ndarray:
         """Return one feature block by name: a signal of :data:`SIGNALS`, ``"e"`` or ``"de"``."""
-        if name in ("e", "de"):
-            return getattr(self, name)
-        if name in SIGNALS:
+        if name in ("e", "de", *SIGNALS):
             return getattr(self, name)
         raise ValueError(
             f"unknown feature {name!r}; expected one of {(*SIGNALS, 'e', 'de')}"

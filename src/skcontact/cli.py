@@ -1,0 +1,60 @@
+"""The ``skcontact`` command: ``skcontact <command> [options]``.
+
+Each command lives in its own module of :mod:`skcontact.commands` with two functions,
+``add_arguments(parser)`` and ``run(args) -> int``; :data:`COMMANDS` lists them. Errors a
+user can cause (bad paths, bad options, bad files) print one line and exit with status 2;
+``--traceback`` shows the full traceback instead.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+#: command name -> (module in skcontact.commands, one-line help)
+COMMANDS: dict[str, tuple[str, str]] = {
+    "demo": ("demo", "train the paper's best pipeline on the built-in data and test it"),
+    "tune": ("tune", "tune windowing, network and voting jointly with an Optuna study"),
+    "replay": ("replay", "replay recordings through the streaming classifier at 200 Hz"),
+}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from . import __version__
+
+    parser = argparse.ArgumentParser(
+        prog="skcontact",
+        description="Tell what a robot arm touched from its joint torques and tracking errors.",
+    )
+    parser.add_argument("--version", action="version", version=f"skcontact {__version__}")
+    parser.add_argument("--traceback", action="store_true", help="show full tracebacks")
+    subparsers = parser.add_subparsers(dest="command", metavar="<command>")
+    for name, (module_name, help_text) in COMMANDS.items():
+        module = importlib.import_module(f"skcontact.commands.{module_name}")
+        sub = subparsers.add_parser(name, help=help_text, description=module.__doc__)
+        module.add_arguments(sub)
+        sub.set_defaults(_run=module.run)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 2
+    try:
+        return int(args._run(args) or 0)
+    except KeyboardInterrupt:
+        print("skcontact: interrupted", file=sys.stderr)
+        return 130
+    except (ValueError, OSError, ImportError, KeyError) as error:
+        if args.traceback:
+            raise
+        print(f"skcontact {args.command}: error: {error}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

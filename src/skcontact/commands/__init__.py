@@ -1,0 +1,1 @@
+"""Subcommands of the ``skcontact`` command line (see :mod:`skcontact.cli`)."""
