@@ -1,5 +1,6 @@
 """Recordings, the published raw layout, contact extraction and the built-in data set."""
 
+from .builtin import load_panda_contacts, read_contact_set, write_contact_set
 from .contacts import FEATURES, SAMPLING_RATE, ContactSet, extract_contacts
 from .labelling import (
     MATCH_TOLERANCE,
@@ -43,10 +44,13 @@ __all__ = [
     "contact_mask",
     "extract_contacts",
     "label_contacts",
+    "load_panda_contacts",
     "onset_indices",
+    "read_contact_set",
     "read_dataset",
     "read_recording",
     "select_contacts",
     "start_threshold",
+    "write_contact_set",
     "write_recording",
 ]

@@ -1,0 +1,102 @@
+"""Train the paper's best pipeline on the built-in training recordings and test it.
+
+Loads the built-in simulated data set (85 training and 40 test recordings), fits
+``ContactClassifier()`` — ConvTran (E = 8, 1 head), sliding windows Δoffset = 15 ms,
+Δstep = 1, hard voting over N_p = 15 predictions — on the training recordings with the
+early-stopping validation split by recording, and reports per-contact accuracy, per-class
+precision / recall / F1 and the confusion matrix on the test recordings. Two figures (the
+confusion matrix, and the test classes' signals around onset) are saved to ``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+#: Demo training budget: the paper trains ConvTran ~175 epochs at lr 1e-4; on 2 CPU cores
+#: the demo takes a higher learning rate and an epoch cap (early stopping still applies).
+DEMO_LR = 1e-3
+DEMO_EPOCHS = 25
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--epochs", type=int, default=DEMO_EPOCHS,
+                        help=f"most training epochs (default {DEMO_EPOCHS})")
+    parser.add_argument("--lr", type=float, default=DEMO_LR,
+                        help=f"learning rate (default {DEMO_LR:g}; the paper: 1e-4)")
+    parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    parser.add_argument("--out", type=Path, default=Path("skcontact-demo"),
+                        help="folder for the figure (default ./skcontact-demo)")
+    parser.add_argument("--quick", action="store_true",
+                        help="a few recordings and 2 epochs: checks the installation")
+
+
+def run(args) -> int:
+    import numpy as np
+    from sklearn.metrics import classification_report, confusion_matrix
+
+    from ..classifier import ContactClassifier
+    from ..datasets import load_panda_contacts
+    from ..networks import ConvTranClassifier
+
+    if args.epochs < 1:
+        raise ValueError(f"--epochs must be >= 1, got {args.epochs}")
+    train, test = load_panda_contacts("train"), load_panda_contacts("test")
+    epochs = args.epochs
+    if args.quick:
+        train = train.subset(np.isin(train.groups, np.unique(train.groups)[:12]))
+        test = test.subset(np.isin(test.groups, np.unique(test.groups)[:6]))
+        epochs = min(epochs, 2)
+    print(f"training data: {train}")
+    print(f"test data:     {test}")
+    clf = ContactClassifier(
+        estimator=ConvTranClassifier(lr=args.lr, max_epochs=epochs, verbose=1),
+        random_state=args.seed,
+    )
+    print(
+        "pipeline: ConvTran (E=8, 1 head), sliding windows Δoffset 15 ms, Δstep 1, hard vote "
+        f"N_p=15; lr {args.lr:g}, at most {epochs} epochs"
+    )
+    start = time.perf_counter()
+    clf.fit(train.X, train.y, groups=train.groups)
+    fit_s = time.perf_counter() - start
+    start = time.perf_counter()
+    predicted = clf.predict(test.X)
+    predict_s = time.perf_counter() - start
+    accuracy = float(np.mean(predicted == test.y))
+    labels = clf.classes_.tolist()
+    print(f"\ntrained on {clf.n_training_windows_} windows in {fit_s:.0f} s "
+          f"({len(clf.estimator_.history)} epochs)")
+    print(f"test accuracy: {accuracy:.3f} over {len(test)} contacts of "
+          f"{len(np.unique(test.groups))} recordings")
+    print(classification_report(test.y, predicted, labels=labels, digits=3))
+    matrix = confusion_matrix(test.y, predicted, labels=labels)
+    print("confusion matrix (rows: true, columns: predicted):")
+    width = max(len(label) for label in labels)
+    print(" " * (width + 2) + "  ".join(f"{label:>{width}}" for label in labels))
+    for label, row in zip(labels, matrix, strict=True):
+        print(f"{label:>{width}}  " + "  ".join(f"{n:>{width}d}" for n in row))
+    print(f"decision latency: {clf.decision_latency_ms():.0f} ms after onset + model time "
+          f"(predicting {len(test)} contacts took {predict_s:.2f} s)")
+    for figure in _save_figures(test, predicted, labels, args.out):
+        print(f"figure saved to {figure}")
+    return 0
+
+
+def _save_figures(test, predicted, labels, out: Path) -> list[Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from sklearn.metrics import ConfusionMatrixDisplay
+
+    from ..plotting import plot_contacts
+
+    out.mkdir(parents=True, exist_ok=True)
+    signals = out / "signals.png"
+    plot_contacts(test).savefig(signals, dpi=80)
+    display = ConfusionMatrixDisplay.from_predictions(test.y, predicted, labels=labels)
+    display.ax_.set_title("ContactClassifier on the built-in test recordings")
+    matrix = out / "confusion_matrix.png"
+    display.figure_.savefig(matrix, dpi=100)
+    return [matrix, signals]

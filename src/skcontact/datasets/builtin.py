@@ -1,0 +1,158 @@
+"""The built-in data set: simulated Panda contacts in the paper's proportions.
+
+85 training and 40 test recordings of the MuJoCo simulator (:mod:`skcontact.simulation`),
+3 contacts each, classes human / aluminium / pvc, five motions with 4-6 object placements
+per motion (other placements in the test split). The contact segments ship inside the
+package (``skcontact/datasets/data/panda_contacts_<split>.npz``), so loading needs neither
+MuJoCo nor a network connection; :func:`build_panda_contacts` regenerates them
+bit-for-bit from the simulator::
+
+    python -m skcontact.datasets.builtin --out src/skcontact/datasets/data
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .contacts import ContactSet, extract_contacts
+
+#: Version of the built-in data set; bumped whenever its content changes.
+DATASET_VERSION = 1
+#: Seed the shipped files were simulated with (the splits draw separate streams from it).
+SEED = 0
+SPLITS = ("train", "test")
+_PREFIX = "panda_contacts"
+
+
+def _file_name(split: str) -> str:
+    return f"{_PREFIX}_{split}.npz"
+
+
+def _check_split(split) -> str:
+    if split not in SPLITS:
+        raise ValueError(f"split must be one of {SPLITS}, got {split!r}")
+    return split
+
+
+def load_panda_contacts(split: str = "train") -> ContactSet:
+    """Load the built-in simulated contacts of one split.
+
+    Parameters
+    ----------
+    split : {"train", "test"}, default="train"
+        The 85 training recordings (255 contacts) or the 40 test recordings (120 contacts).
+
+    Returns
+    -------
+    ContactSet
+        ``X`` float32 (n_contacts, 21, 100): tau_J, e = q_d - q, de = dq_d - dq for joints
+        1-7, 40 samples before the onset and 60 from it on (200 Hz); ``y`` the labels,
+        ``groups`` the recording ids (unique within a split), ``meta`` per contact
+        (recording, motion, setup, label, contact, onset time, duration, ...).
+
+    Examples
+    --------
+    >>> train = load_panda_contacts("train")
+    >>> train.X.shape, sorted(set(train.y))
+    ((255, 21, 100), ['aluminium', 'human', 'pvc'])
+    >>> len(set(train.groups)), train.onset_index
+    (85, 40)
+    """
+    _check_split(split)
+    resource = resources.files("skcontact.datasets") / "data" / _file_name(split)
+    with resources.as_file(resource) as path:
+        if not path.exists():
+            raise FileNotFoundError(
+                f"the built-in data file {path} is missing; reinstall skcontact or rebuild it "
+                "with `python -m skcontact.datasets.builtin`"
+            )
+        return read_contact_set(path)
+
+
+def write_contact_set(contacts: ContactSet, path, **attributes) -> Path:
+    """Write a ContactSet as a compressed ``.npz`` readable without pickle.
+
+    ``attributes`` (JSON-serialisable) are stored beside it, e.g. a version and a seed.
+    Written to a temporary file, then renamed, so a file is never half written.
+    """
+    path = Path(path)
+    arrays = {"X": contacts.X}
+    for prefix, table in (("meta", contacts.meta), ("dropped", contacts.dropped)):
+        for column in table.columns:
+            values = table[column].to_numpy()
+            if values.dtype == object:
+                values = values.astype(str)
+            arrays[f"{prefix}/{column}"] = values
+    header = {"features": list(contacts.features), "before": contacts.before, **attributes}
+    arrays["header"] = np.array(json.dumps(header, sort_keys=True))
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "wb") as f:
+        np.savez_compressed(f, **arrays)
+    tmp.replace(path)
+    return path
+
+
+def read_contact_set(path) -> ContactSet:
+    """Read a ContactSet written by :func:`write_contact_set` (no pickle involved)."""
+    path = Path(path)
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            header = json.loads(str(data["header"]))
+            tables = {"meta": {}, "dropped": {}}
+            for key in data.files:
+                prefix, _, column = key.partition("/")
+                if prefix in tables:
+                    tables[prefix][column] = data[key]
+            X = data["X"]
+    except (OSError, ValueError, KeyError) as error:
+        raise ValueError(f"{path} is not a readable contact-set file: {error}") from None
+    return ContactSet(
+        X=X,
+        meta=pd.DataFrame(tables["meta"]),
+        dropped=pd.DataFrame(tables["dropped"]),
+        features=tuple(header["features"]),
+        before=int(header["before"]),
+    )
+
+
+def build_panda_contacts(out_dir, *, n_jobs: int = -1, progress: bool = True) -> list[Path]:
+    """Simulate both splits and write the built-in data files into ``out_dir``.
+
+    Deterministic: the same package version, MuJoCo version and platform give identical
+    arrays whatever ``n_jobs`` is (each recording has its own seed). Needs MuJoCo
+    (``pip install "skcontact[sim]"``); about 2-5 minutes on 2 cores.
+    """
+    from ..simulation import simulate_split
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    for split in SPLITS:
+        recordings = simulate_split(split, random_state=SEED, n_jobs=n_jobs, progress=progress)
+        contacts = extract_contacts(recordings)
+        written.append(write_contact_set(
+            contacts, out_dir / _file_name(split), version=DATASET_VERSION, seed=SEED,
+            split=split,
+        ))
+    return written
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description="Rebuild the built-in data set.")
+    parser.add_argument("--out", default=str(Path(__file__).parent / "data"),
+                        help="output folder (default: the package's data folder)")
+    parser.add_argument("--n-jobs", type=int, default=-1)
+    args = parser.parse_args(argv)
+    for path in build_panda_contacts(args.out, n_jobs=args.n_jobs):
+        print(f"wrote {path} ({path.stat().st_size / 1e6:.2f} MB)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
