@@ -6,6 +6,7 @@ import contextlib
 import inspect
 import multiprocessing
 import os
+import socket
 import time
 from dataclasses import dataclass, field
 
@@ -186,7 +187,8 @@ class TrialObjective:
     ``infeasible`` user attribute.
 
     Trial user attributes: ``cv_scores`` (per fold), ``latency_ms`` (decision latency of a
-    ContactClassifier without model time), ``pruned_in_fold``, ``infeasible``.
+    ContactClassifier without model time), ``pruned_in_fold``, ``infeasible`` and
+    ``worker`` (``host:pid`` of the process that ran it).
 
     Parameters
     ----------
@@ -231,6 +233,7 @@ class TrialObjective:
         self.monitor = monitor
 
     def __call__(self, trial):
+        trial.set_user_attr("worker", f"{socket.gethostname()}:{os.getpid()}")
         model = clone(self.estimator).set_params(**suggest(trial, self.space))
         reason = self._infeasibility(model)
         if reason is not None:
