@@ -15,7 +15,7 @@ import argparse
 import numpy as np
 
 #: Settings of --quick: a tiny subset of the data, few epochs and trials.
-QUICK = {"recordings_per_class": 4, "max_epochs": 2, "patience": 2, "cv": 2, "n_trials": 4}
+QUICK = {"recordings_per_class": 3, "max_epochs": 1, "patience": 1, "cv": 2, "n_trials": 3}
 DEFAULTS = {"max_epochs": 50, "patience": 10, "cv": 5, "n_trials": 50}
 
 
@@ -68,14 +68,14 @@ def load_data(path):
                 raise ValueError(f"--data {path}: missing arrays {sorted(missing)} "
                                  "(needs X, y and groups)")
             return data["X"], data["y"], data["groups"]
+    from ..datasets import load_panda_contacts
+
     try:
-        from ..datasets import load_panda_contacts
-    except ImportError:
-        raise ImportError(
-            "the built-in data set (skcontact.datasets.load_panda_contacts) is not available "
-            "in this installation; pass --data FILE.npz with arrays X, y and groups"
+        contacts = load_panda_contacts(split="train")
+    except FileNotFoundError as error:
+        raise FileNotFoundError(
+            f"{error}; or pass --data FILE.npz with arrays X, y and groups"
         ) from None
-    contacts = load_panda_contacts(split="train")
     return contacts.X, contacts.y, contacts.groups
 
 

@@ -42,8 +42,10 @@ RNN_SPACE = {
 
 #: ConvTran around the paper's best (E = 8, 1 head, FFN 256, dropout 0.2, lr 1e-4,
 #: decoupled weight decay 0.2). Every embedding size is a multiple of every head count.
+#: The spatial convolution costs ~ E^2: on CPU, E = 32 trains ~16x slower than E = 8
+#: (E = 64 took ~50 s per epoch on 1,700 windows on one loaded core), hence E <= 32.
 CONVTRAN_SPACE = {
-    "estimator__module__emb_size": IntDistribution(8, 64, step=8),
+    "estimator__module__emb_size": IntDistribution(8, 32, step=8),
     "estimator__module__num_heads": CategoricalDistribution([1, 2, 4, 8]),
     "estimator__module__dim_ff": CategoricalDistribution([64, 128, 256, 512]),
     "estimator__module__dropout": FloatDistribution(0.1, 0.5),
