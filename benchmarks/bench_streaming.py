@@ -317,7 +317,17 @@ def run_latency(args) -> None:
     if args.quick:
         keep = np.isin(train.groups, np.unique(train.groups)[::6])
         train, test = train.subset(keep), test.subset(slice(0, 30))
-    clf, fit_s = fit_pipeline(train, args)
+    if args.model_file and Path(args.model_file).is_file():
+        import joblib
+
+        clf, fit_s = joblib.load(args.model_file)
+        print(f"loaded the fitted pipeline from {args.model_file}")
+    else:
+        clf, fit_s = fit_pipeline(train, args)
+        if args.model_file:
+            import joblib
+
+            joblib.dump((clf, fit_s), args.model_file)
     backend = OnnxRuntimeBackend(clf, 1, dynamo=True)
     x = np.zeros((1, 21, 40), np.float32)
     for _ in range(20):
@@ -485,9 +495,12 @@ def main() -> None:
                         default="all")
     parser.add_argument("--data", choices=["builtin"], default="builtin",
                         help="data of the latency part: the built-in simulated contact set")
-    parser.add_argument("--epochs", type=int, default=60, help="latency part: epochs")
+    parser.add_argument("--epochs", type=int, default=20, help="latency part: epochs")
     parser.add_argument("--step", type=int, default=4, help="latency part: window Δstep")
     parser.add_argument("--lr", type=float, default=1e-3, help="latency part: learning rate")
+    parser.add_argument("--model-file", default=None,
+                        help="latency part: load the fitted pipeline from this joblib file, "
+                             "or fit and save it there (reruns without refitting)")
     parser.add_argument("--samples", type=int, default=1_000_000, help="memory part")
     parser.add_argument("--cpu", type=lambda v: None if v == "none" else int(v), default=-1,
                         help="CPU to pin to (index into the allowed CPUs; 'none': no pinning)")
