@@ -8,6 +8,7 @@ aggregates a contact's predictions, and :class:`ContactClassifier` composes the 
 
 from .classifier import ContactClassifier
 from .networks import ConvTranClassifier, GRUClassifier, LSTMClassifier
+from .persistence import load, save
 from .voting import MajorityVote
 from .windows import ContactWindows
 
@@ -21,4 +22,6 @@ __all__ = [
     "LSTMClassifier",
     "MajorityVote",
     "__version__",
+    "load",
+    "save",
 ]

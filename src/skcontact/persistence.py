@@ -1,0 +1,287 @@
+"""Saving and loading fitted contact classifiers without pickle.
+
+:func:`save` writes one file, a zip archive holding
+
+* ``config.json`` — the classifier's parameters (windows, network, voting), the fitted
+  attributes (classes, shapes, training history), the skcontact / torch versions, and the
+  SHA-256 of the weights;
+* ``weights.pt`` — the network's ``state_dict``, plain tensors only.
+
+:func:`load` rebuilds the classifier from the JSON (importing classes only from
+``skcontact``, ``skorch``, ``torch`` and ``sklearn``) and reads the weights with
+``torch.load(weights_only=True)``, which refuses any pickle that would run code. Nothing
+from the file is executed. A file written by another skcontact version loads with a
+warning; a truncated or altered file fails with a :class:`ModelFileError`.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib
+import inspect
+import io
+import json
+import os
+import tempfile
+import warnings
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import torch
+from skorch import NeuralNet
+from sklearn.base import clone
+
+FORMAT = "skcontact-model"
+FORMAT_VERSION = 1
+_CONFIG, _WEIGHTS = "config.json", "weights.pt"
+_IMPORTABLE = ("skcontact.", "skorch.", "torch.", "sklearn.")
+
+
+class ModelFileError(ValueError):
+    """A model file that is not a valid skcontact model (names the file and the problem)."""
+
+
+# -- values <-> JSON --------------------------------------------------------------------
+def _dotted(cls) -> str:
+    return f"{cls.__module__}.{cls.__qualname__}"
+
+
+def _import(path: str):
+    if not isinstance(path, str) or not path.startswith(_IMPORTABLE):
+        raise ModelFileError(
+            f"refusing to import {path!r}: model files may name classes of "
+            f"{', '.join(p.rstrip('.') for p in _IMPORTABLE)} only"
+        )
+    module, _, name = path.rpartition(".")
+    try:
+        return getattr(importlib.import_module(module), name)
+    except (ImportError, AttributeError) as error:
+        raise ModelFileError(f"cannot import {path!r}: {error}") from None
+
+
+def _encode(value, where: str):
+    """JSON data for a parameter value, or TypeError naming the parameter."""
+    if isinstance(value, np.generic):
+        value = value.item()
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return value
+    if isinstance(value, list):
+        return [_encode(v, f"{where}[{i}]") for i, v in enumerate(value)]
+    if isinstance(value, tuple):
+        return {"tuple": [_encode(v, f"{where}[{i}]") for i, v in enumerate(value)]}
+    if isinstance(value, type):
+        return {"class": _dotted(value)}
+    if hasattr(value, "get_params"):
+        params = value.get_params(deep=False)
+        return {"object": _dotted(type(value)),
+                "params": {k: _encode(v, f"{where}__{k}") for k, v in params.items()}}
+    init = inspect.signature(type(value)).parameters
+    attributes = getattr(value, "__dict__", None)
+    if attributes is not None and set(init) <= set(attributes):
+        # plain objects rebuilt from their constructor arguments (e.g. skorch's ValidSplit)
+        return {"object": _dotted(type(value)),
+                "params": {k: _encode(attributes[k], f"{where}__{k}") for k in init}}
+    raise TypeError(
+        f"cannot save parameter {where}: {type(value).__name__} values are not supported "
+        "(use classes, numbers, strings, lists and estimators)"
+    )
+
+
+def _decode(data):
+    if isinstance(data, list):
+        return [_decode(v) for v in data]
+    if not isinstance(data, dict):
+        return data
+    if "tuple" in data:
+        return tuple(_decode(v) for v in data["tuple"])
+    if "class" in data:
+        return _import(data["class"])
+    if "object" in data:
+        params = {k: _decode(v) for k, v in data["params"].items()}
+        return _import(data["object"])(**params)
+    raise ModelFileError(f"unexpected entry {sorted(data)} in the model configuration")
+
+
+def _array(values) -> dict:
+    values = np.asarray(values)
+    return {"values": values.tolist(), "dtype": values.dtype.str}
+
+
+def _unarray(data) -> np.ndarray:
+    return np.asarray(data["values"], dtype=np.dtype(data["dtype"]))
+
+
+# -- save -------------------------------------------------------------------------------
+def save(model, path) -> Path:
+    """Save a fitted :class:`~skcontact.ContactClassifier` whose estimator is a skorch net.
+
+    Parameters
+    ----------
+    model : ContactClassifier
+        Fitted, with one of the skcontact networks (or another skorch classifier) as
+        ``estimator``. Other estimators have no pickle-free format: use joblib for those,
+        and load such files only from sources you trust.
+    path : str or Path
+        File to write (conventionally ``*.skc``); written to a temporary file first and
+        renamed, so an interrupted save never leaves a half-written model.
+
+    Returns
+    -------
+    Path
+
+    Examples
+    --------
+    >>> import numpy as np, tempfile
+    >>> from skcontact import ContactClassifier, ContactWindows, GRUClassifier, MajorityVote
+    >>> import skcontact
+    >>> rng = np.random.default_rng(0)
+    >>> X, y = rng.normal(size=(12, 2, 100)).astype("float32"), np.tile(["a", "b"], 6)
+    >>> clf = ContactClassifier(
+    ...     windows=ContactWindows(step=8), vote=MajorityVote(n_predictions=3),
+    ...     estimator=GRUClassifier(module__hidden_size=4, max_epochs=1, verbose=0),
+    ...     random_state=0).fit(X, y)
+    >>> path = skcontact.save(clf, tempfile.mkdtemp() + "/model.skc")
+    >>> np.array_equal(skcontact.load(path).predict_proba(X), clf.predict_proba(X))
+    True
+    """
+    from . import __version__
+    from .classifier import ContactClassifier
+
+    if not isinstance(model, ContactClassifier) or not hasattr(model, "estimator_"):
+        raise TypeError("save expects a fitted ContactClassifier")
+    net = model.estimator_
+    if not isinstance(net, NeuralNet):
+        raise TypeError(
+            f"save stores skorch networks only; the estimator is {type(net).__name__} "
+            "(save it with joblib and load such files only from sources you trust)"
+        )
+    weights = io.BytesIO()
+    torch.save({k: v.detach().cpu() for k, v in net.module_.state_dict().items()}, weights)
+    weights = weights.getvalue()
+    config = {
+        "format": FORMAT,
+        "format_version": FORMAT_VERSION,
+        "skcontact_version": __version__,
+        "torch_version": torch.__version__,
+        "model": _encode(clone(model), "model"),
+        "fitted": {
+            "classes_": _array(model.classes_),
+            "n_features_in_": model.n_features_in_,
+            "n_training_windows_": model.n_training_windows_,
+            "validation_contacts_": model.validation_contacts_.tolist(),
+            "estimator": _encode(clone(net), "estimator_"),
+            "estimator_classes_": _array(net.classes_),
+            "estimator_input_shape_": list(net.input_shape_),
+            "estimator_n_features_in_": net.n_features_in_,
+            "history": _jsonable_history(net),
+        },
+        "weights_sha256": hashlib.sha256(weights).hexdigest(),
+    }
+    path = Path(path)
+    handle, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(handle, "wb") as f, zipfile.ZipFile(f, "w", zipfile.ZIP_DEFLATED) as z:
+            z.writestr(_CONFIG, json.dumps(config, indent=1))
+            z.writestr(_WEIGHTS, weights)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def _jsonable_history(net) -> list:
+    """The training history's per-epoch scalars (batch details dropped)."""
+    rows = []
+    for epoch in net.history_ or []:
+        rows.append({k: v for k, v in epoch.items()
+                     if k != "batches" and isinstance(v, (bool, int, float, str))})
+    return rows
+
+
+# -- load -------------------------------------------------------------------------------
+def load(path):
+    """Load a classifier written by :func:`save`; predictions are identical.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    ContactClassifier
+        Fitted. ``estimator_.history`` holds the per-epoch scores of the original fit.
+
+    Raises
+    ------
+    ModelFileError
+        If the file is not a skcontact model, is truncated or altered, names classes
+        outside skcontact / skorch / torch / sklearn, or holds anything but plain tensors.
+
+    Warns
+    -----
+    UserWarning
+        If the file was written by another skcontact or torch version.
+    """
+    from . import __version__
+
+    path = Path(path)
+    try:
+        with zipfile.ZipFile(path) as archive:
+            config = json.loads(archive.read(_CONFIG))
+            weights = archive.read(_WEIGHTS)
+    except FileNotFoundError:
+        raise
+    except (zipfile.BadZipFile, KeyError, ValueError, EOFError) as error:
+        raise ModelFileError(f"{path} is not a readable skcontact model file: {error}") from None
+    if not isinstance(config, dict) or config.get("format") != FORMAT:
+        raise ModelFileError(f"{path} is not a skcontact model file (format field missing)")
+    if config.get("format_version") != FORMAT_VERSION:
+        raise ModelFileError(
+            f"{path} has format version {config.get('format_version')!r}; this skcontact "
+            f"reads version {FORMAT_VERSION}"
+        )
+    if hashlib.sha256(weights).hexdigest() != config.get("weights_sha256"):
+        raise ModelFileError(f"{path}: the weights do not match their checksum (altered file)")
+    for name, current in (("skcontact_version", __version__), ("torch_version", torch.__version__)):
+        if config.get(name) != current:
+            warnings.warn(
+                f"{path} was written with {name.split('_')[0]} {config.get(name)}, this is "
+                f"{current}; check its predictions", UserWarning, stacklevel=2,
+            )
+    try:
+        return _rebuild(config, weights)
+    except ModelFileError as error:
+        raise ModelFileError(f"{path}: {error}") from None
+    except (KeyError, TypeError, ValueError, RuntimeError) as error:
+        raise ModelFileError(f"{path}: invalid model configuration ({error})") from None
+
+
+def _rebuild(config, weights: bytes):
+    fitted = config["fitted"]
+    model = _decode(config["model"])
+    model.classes_ = _unarray(fitted["classes_"])
+    model.n_features_in_ = int(fitted["n_features_in_"])
+    model.n_training_windows_ = int(fitted["n_training_windows_"])
+    model.validation_contacts_ = np.asarray(fitted["validation_contacts_"], dtype=np.int64)
+    model.windows_ = clone(model._component("windows"))
+    model.vote_ = clone(model._component("vote"))
+    net = _decode(fitted["estimator"])
+    net.classes_inferred_ = _unarray(fitted["estimator_classes_"])
+    net.input_shape_ = tuple(fitted["estimator_input_shape_"])
+    net.n_features_in_ = int(fitted["estimator_n_features_in_"])
+    net.initialize()
+    try:
+        state = torch.load(io.BytesIO(weights), weights_only=True, map_location=net.device)
+    except Exception as error:  # torch raises UnpicklingError and others for unsafe data
+        raise ModelFileError(
+            f"the weights are not plain tensors and were refused ({type(error).__name__})"
+        ) from None
+    net.module_.load_state_dict(state)
+    for epoch in fitted["history"]:
+        net.history_.new_epoch()
+        for key, value in epoch.items():
+            net.history_.record(key, value)
+    model.estimator_ = net
+    return model

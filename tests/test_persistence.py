@@ -1,0 +1,159 @@
+"""skcontact.save / skcontact.load: identical predictions, no code runs, clear errors."""
+
+import io
+import json
+import pickle
+import zipfile
+
+import numpy as np
+import pytest
+import torch
+from sklearn.linear_model import LogisticRegression
+from sklearn.pipeline import make_pipeline
+from sklearn.preprocessing import FunctionTransformer
+from synthetic_contacts import make_contacts
+
+import skcontact
+from skcontact import (
+    ContactClassifier,
+    ContactWindows,
+    ConvTranClassifier,
+    GRUClassifier,
+    MajorityVote,
+)
+from skcontact.persistence import ModelFileError
+
+
+def fitted(estimator, **params):
+    X, y, groups = make_contacts(n_recordings=9)
+    clf = ContactClassifier(windows=ContactWindows(offset_ms=25, step=8), estimator=estimator,
+                            vote=MajorityVote(kind="soft", n_predictions=6), random_state=0,
+                            **params)
+    return clf.fit(X, y, groups=groups), X
+
+
+@pytest.fixture(scope="module")
+def gru_model():
+    return fitted(GRUClassifier(module__hidden_size=6, max_epochs=3, verbose=0))
+
+
+@pytest.mark.parametrize(
+    "estimator",
+    [
+        GRUClassifier(module__hidden_size=6, module__num_layers=2, max_epochs=2, verbose=0),
+        ConvTranClassifier(module__emb_size=4, module__num_heads=2, lr=1e-3, max_epochs=2,
+                           verbose=0),
+    ],
+    ids=["gru", "convtran"],
+)
+def test_round_trip_gives_identical_predictions(tmp_path, estimator):
+    clf, X = fitted(estimator, validation_fraction=None)
+    path = skcontact.save(clf, tmp_path / "model.skc")
+    loaded = skcontact.load(path)
+    assert np.array_equal(loaded.predict_proba_windows(X), clf.predict_proba_windows(X))
+    assert np.array_equal(loaded.predict(X), clf.predict(X))
+    assert loaded.get_params()["vote__kind"] == "soft"
+    assert loaded.get_params()["windows__offset_ms"] == 25
+    assert type(loaded.estimator_) is type(estimator)
+    assert loaded.classes_.tolist() == clf.classes_.tolist()
+    assert len(loaded.estimator_.history) == len(clf.estimator_.history)
+    assert loaded.decision_latency_ms() == clf.decision_latency_ms()
+
+
+def test_loaded_model_keeps_training(tmp_path, gru_model):
+    clf, X = gru_model
+    loaded = skcontact.load(skcontact.save(clf, tmp_path / "m.skc"))
+    loaded.estimator_.partial_fit(np.asarray(X[:, :, :40]), np.zeros(len(X), dtype=int))
+    assert len(loaded.estimator_.history) == len(clf.estimator_.history) + 3
+
+
+def rewrite(path, *, config=None, weights=None):
+    with zipfile.ZipFile(path) as z:
+        old_config, old_weights = json.loads(z.read("config.json")), z.read("weights.pt")
+    config = config(old_config) if config else old_config
+    weights = weights if weights is not None else old_weights
+    with zipfile.ZipFile(path, "w") as z:
+        z.writestr("config.json", json.dumps(config))
+        z.writestr("weights.pt", weights)
+
+
+def test_other_version_warns(tmp_path, gru_model):
+    path = skcontact.save(gru_model[0], tmp_path / "m.skc")
+    rewrite(path, config=lambda c: {**c, "skcontact_version": "0.0.1"})
+    with pytest.warns(UserWarning, match="written with skcontact 0.0.1"):
+        skcontact.load(path)
+
+
+def test_truncated_and_altered_files_fail_clearly(tmp_path, gru_model):
+    path = skcontact.save(gru_model[0], tmp_path / "m.skc")
+    data = path.read_bytes()
+    (tmp_path / "cut.skc").write_bytes(data[: len(data) // 2])
+    with pytest.raises(ModelFileError, match="cut.skc is not a readable skcontact model"):
+        skcontact.load(tmp_path / "cut.skc")
+    rewrite(path, weights=b"x" * 100)
+    with pytest.raises(ModelFileError, match="do not match their checksum"):
+        skcontact.load(path)
+    with pytest.raises(FileNotFoundError):
+        skcontact.load(tmp_path / "missing.skc")
+
+
+class Payload:
+    """A pickle that would create a file when unpickled."""
+
+    def __init__(self, target):
+        self.target = target
+
+    def __reduce__(self):
+        return (open, (str(self.target), "w"))
+
+
+def test_a_pickle_that_would_run_code_is_refused(tmp_path, gru_model):
+    path = skcontact.save(gru_model[0], tmp_path / "m.skc")
+    target = tmp_path / "pwned"
+    buffer = io.BytesIO()
+    torch.save({"weight": Payload(target)}, buffer, pickle_module=pickle)
+    evil = buffer.getvalue()
+    import hashlib
+
+    rewrite(path, weights=evil,
+            config=lambda c: {**c, "weights_sha256": hashlib.sha256(evil).hexdigest()})
+    with pytest.raises(ModelFileError, match="not plain tensors and were refused"):
+        skcontact.load(path)
+    assert not target.exists()
+
+
+def test_configuration_may_only_name_known_packages(tmp_path, gru_model):
+    path = skcontact.save(gru_model[0], tmp_path / "m.skc")
+
+    def hijack(config):
+        config["model"]["params"]["vote"] = {"object": "os.system", "params": {}}
+        return config
+
+    rewrite(path, config=hijack)
+    with pytest.raises(ModelFileError, match="refusing to import 'os.system'"):
+        skcontact.load(path)
+
+
+def test_what_cannot_be_saved(tmp_path):
+    with pytest.raises(TypeError, match="fitted ContactClassifier"):
+        skcontact.save(ContactClassifier(), tmp_path / "m.skc")
+    flatten = FunctionTransformer(lambda X: X.reshape(len(X), -1))
+    clf, _ = fitted(make_pipeline(flatten, LogisticRegression()))
+    with pytest.raises(TypeError, match="skorch networks only"):
+        skcontact.save(clf, tmp_path / "m.skc")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_an_interrupted_save_leaves_no_file(tmp_path, gru_model, monkeypatch):
+    target = tmp_path / "m.skc"
+    skcontact.save(gru_model[0], target)
+    before = target.read_bytes()
+
+    def fail(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(zipfile.ZipFile, "writestr", fail)
+    with pytest.raises(KeyboardInterrupt):
+        skcontact.save(gru_model[0], target)
+    assert target.read_bytes() == before
+    assert [p.name for p in tmp_path.iterdir()] == ["m.skc"]
