@@ -1,5 +1,6 @@
 """skcontact.save / skcontact.load: identical predictions, no code runs, clear errors."""
 
+import hashlib
 import io
 import json
 import pickle
@@ -11,7 +12,6 @@ import torch
 from sklearn.linear_model import LogisticRegression
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import FunctionTransformer
-from synthetic_contacts import make_contacts
 
 import skcontact
 from skcontact import (
@@ -22,6 +22,7 @@ from skcontact import (
     MajorityVote,
 )
 from skcontact.persistence import ModelFileError
+from synthetic_contacts import make_contacts
 
 
 def fitted(estimator, **params):
@@ -113,8 +114,6 @@ def test_a_pickle_that_would_run_code_is_refused(tmp_path, gru_model):
     buffer = io.BytesIO()
     torch.save({"weight": Payload(target)}, buffer, pickle_module=pickle)
     evil = buffer.getvalue()
-    import hashlib
-
     rewrite(path, weights=evil,
             config=lambda c: {**c, "weights_sha256": hashlib.sha256(evil).hexdigest()})
     with pytest.raises(ModelFileError, match="not plain tensors and were refused"):

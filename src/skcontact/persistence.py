@@ -29,8 +29,8 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from skorch import NeuralNet
 from sklearn.base import clone
+from skorch import NeuralNet
 
 FORMAT = "skcontact-model"
 FORMAT_VERSION = 1
