@@ -142,6 +142,45 @@ def test_replaying_a_simulated_recording(fitted):
             assert by_onset[onset].n_predictions == used
 
 
+def builtin_split(split):
+    try:
+        from skcontact.datasets import load_panda_contacts
+
+        return load_panda_contacts(split)
+    except (ImportError, FileNotFoundError) as error:
+        pytest.skip(f"no built-in data set: {error}")
+
+
+@pytest.fixture(scope="module")
+def builtin_fitted():
+    """A small GRU pipeline fitted on 10 built-in training recordings."""
+    train = builtin_split("train")
+    train = train.subset(np.isin(train.groups, np.unique(train.groups)[::8]))
+    return ContactClassifier(
+        windows=ContactWindows(offset_ms=15, step=4),
+        estimator=GRUClassifier(module__hidden_size=8, module__num_layers=1, max_epochs=8,
+                                verbose=0),
+        random_state=0,
+    ).fit(train.X, train.y, groups=train.groups)
+
+
+# every rule on its own is checked on the synthetic contacts above; here the full vote and
+# all rules at once (each of them decides some contacts)
+@pytest.mark.parametrize("rules", [{}, {"early_stop": True, "confidence": 0.8,
+                                        "min_predictions": 2, "priority_class": "human",
+                                        "priority_threshold": 0.5}],
+                         ids=["full", "all_rules"])
+def test_offline_equals_online_on_the_builtin_test_split(builtin_fitted, rules):
+    test = builtin_split("test")
+    clf = with_vote(builtin_fitted, **rules)
+    labels, n_used, latency = clf.predict_with_latency(test.X)
+    decisions = StreamingClassifier(clf).replay_contacts(test.X)
+    assert len(decisions) == len(test) == 120
+    assert [d.label for d in decisions] == labels.tolist()
+    assert [d.n_predictions for d in decisions] == n_used.tolist()
+    assert np.allclose([d.latency_ms - d.compute_ms for d in decisions], latency)
+
+
 def test_raw_signals_give_the_same_channels_and_decisions(fitted, data):
     rec, _ = contact_recording(data[0][:3])
     stream = StreamingClassifier(fitted)
