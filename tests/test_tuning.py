@@ -6,6 +6,7 @@ import pickle
 import joblib
 import numpy as np
 import pytest
+import torch
 
 optuna = pytest.importorskip("optuna")
 
@@ -63,8 +64,6 @@ def tiny_pipeline(max_epochs=2, **params):
 @pytest.fixture(scope="module", autouse=True)
 def one_torch_thread():
     """Tiny nets train several times faster on one thread on a shared 2-core machine."""
-    import torch
-
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
     yield
@@ -243,7 +242,8 @@ def test_multi_objective_reports_the_pareto_front(contacts):
     space = {"windows__offset_ms": IntDistribution(20, 60, step=20),
              "vote__n_predictions": IntDistribution(2, 6)}
     result = tune(tiny_pipeline(), X, y, groups, space=space, n_trials=4, cv=2,
-                  multi_objective=True, random_state=0, progress=False)
+                  multi_objective=True, random_state=0, progress=False, n_threads=2)
+    assert torch.get_num_threads() == 1  # n_threads applies inside tune only
     front = result.pareto_front
     assert front and [t.values[1] for t in front] == sorted(t.values[1] for t in front)
     for trial in result.study.trials:
@@ -267,6 +267,8 @@ def test_tune_argument_errors(contacts):
         tune(tiny_pipeline(), X, y, groups, space=SMALL_SPACE, n_workers=2, progress=False)
     with pytest.raises(ValueError, match="n_trials must be a positive int"):
         tune(tiny_pipeline(), X, y, groups, space=SMALL_SPACE, n_trials=0, progress=False)
+    with pytest.raises(ValueError, match="n_threads must be a positive int or None"):
+        tune(tiny_pipeline(), X, y, groups, space=SMALL_SPACE, n_threads=0, progress=False)
     with pytest.raises(ValueError, match="storage must be an Optuna RDB URL"):
         tune(tiny_pipeline(), X, y, groups, space=SMALL_SPACE, storage="study.db",
              progress=False)

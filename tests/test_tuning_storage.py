@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import torch
 
 optuna = pytest.importorskip("optuna")
 
@@ -52,6 +53,15 @@ if __name__ == "__main__":
          n_trials=n_trials, cv=2, storage=storage, study_name="killed", random_state=0,
          pruner=NopPruner(), progress=False, refit=False, heartbeat_interval=1, grace_period=2)
 """
+
+
+@pytest.fixture(scope="module", autouse=True)
+def one_torch_thread():
+    """Tiny nets train several times faster on one thread on a shared 2-core machine."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
 
 
 def tiny_pipeline(max_epochs):

@@ -56,6 +56,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--output", default=None,
                         help="directory for best_params.json and best_model.joblib "
                              "(default: <study-name>-best)")
+    parser.add_argument("--threads", type=int, default=None,
+                        help="torch threads per worker (default: torch's choice with one "
+                             "worker, cores / workers with several); 1 is often fastest "
+                             "for these small networks on a busy machine")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
@@ -120,7 +124,7 @@ def run(args) -> int:
         study_name=study_name, n_workers=args.n_workers,
         pruner=optuna.pruners.NopPruner() if args.no_pruning else None,
         multi_objective=args.multi_objective, timeout=args.timeout, random_state=args.seed,
-        progress=not args.no_progress,
+        progress=not args.no_progress, n_threads=args.threads,
     )
     print(result.summary())
     paths = export_best(result, args.output or f"{study_name}-best")

@@ -387,9 +387,23 @@ class _Progress:
             self.bar.close()
 
 
-def _run_workers(spec, n_workers, progress):
+@contextlib.contextmanager
+def _torch_threads(n_threads):
+    """Use ``n_threads`` torch threads inside the block (None: leave them)."""
+    import torch
+
+    previous = torch.get_num_threads()
+    if n_threads is not None:
+        torch.set_num_threads(int(n_threads))
+    try:
+        yield
+    finally:
+        torch.set_num_threads(previous)
+
+
+def _run_workers(spec, n_workers, progress, n_threads):
     context = multiprocessing.get_context("spawn")
-    torch_threads = max(1, (os.cpu_count() or 1) // n_workers)
+    torch_threads = n_threads or max(1, (os.cpu_count() or 1) // n_workers)
     processes = []
     for worker in range(n_workers):
         worker_spec = dict(spec, torch_threads=torch_threads,
@@ -499,7 +513,7 @@ def tune(
     estimator, X, y, groups=None, *, space=None, n_trials=20, cv=5, scoring=None,
     storage=None, study_name=None, n_workers=1, sampler=None, pruner=None,
     multi_objective=False, refit=True, timeout=None, random_state=None, progress=True,
-    heartbeat_interval=HEARTBEAT_INTERVAL, grace_period=GRACE_PERIOD,
+    n_threads=None, heartbeat_interval=HEARTBEAT_INTERVAL, grace_period=GRACE_PERIOD,
 ):
     """Tune windowing, network and voting jointly with an Optuna study.
 
@@ -537,8 +551,8 @@ def tune(
     study_name : str or None
         Name of the study in ``storage`` (created if missing, else resumed).
     n_workers : int, default=1
-        Worker processes sharing the study (needs a storage); each uses
-        ``cpu_count // n_workers`` torch threads.
+        Worker processes sharing the study (needs a storage). Scripts that start workers
+        need the usual ``if __name__ == "__main__":`` guard (processes are spawned).
     sampler : optuna sampler or None
         None: ``TPESampler`` seeded from ``random_state`` (and the worker index and the
         number of trials already in the study, so resumed runs and parallel workers
@@ -559,6 +573,10 @@ def tune(
         Seeds the sampler and the estimator (see ``estimator`` and ``sampler``).
     progress : bool, default=True
         Show a progress bar (Optuna's per-trial log lines are silenced while tuning).
+    n_threads : int or None
+        Torch threads per worker (and for the refit): None leaves the current setting
+        with one worker and gives each of several workers ``cpu_count // n_workers``.
+        Small networks often train fastest on one thread, much faster on a busy machine.
     heartbeat_interval, grace_period : int
         Seconds between heartbeats of a running trial, and of silence after which it is
         marked failed (a killed worker); only for URL storages.
@@ -594,6 +612,8 @@ def tune(
         raise ValueError(f"n_trials must be a positive int, got {n_trials!r}")
     if not isinstance(n_workers, (int, np.integer)) or n_workers < 1:
         raise ValueError(f"n_workers must be a positive int, got {n_workers!r}")
+    if n_threads is not None and (not isinstance(n_threads, (int, np.integer)) or n_threads < 1):
+        raise ValueError(f"n_threads must be a positive int or None, got {n_threads!r}")
     if multi_objective and not isinstance(pruner, (type(None), optuna.pruners.NopPruner)):
         raise ValueError("multi_objective=True cannot prune (Optuna prunes single-objective "
                          f"trials only): pass pruner=None, got {pruner!r}")
@@ -615,7 +635,7 @@ def tune(
                          "storage='sqlite:///study.db'")
     directions = ["maximize", "minimize"] if multi_objective else ["maximize"]
     deadline = None if timeout is None else time.time() + float(timeout)
-    with quiet_optuna():
+    with quiet_optuna(), _torch_threads(n_threads):
         study = optuna.create_study(
             storage=storage_object, study_name=study_name, load_if_exists=True,
             directions=directions, sampler=_sampler(sampler, random_state, 0), pruner=pruner,
@@ -645,10 +665,10 @@ def tune(
                     "pruner": pruner, "random_state": random_state, "seed_offset": existing,
                     "deadline": deadline,
                 }
-                _run_workers(spec, n_workers, bar)
+                _run_workers(spec, n_workers, bar, n_threads)
         finally:
             bar.close()
-    return _result(study, estimator, X, y, groups, refit, start)
+        return _result(study, estimator, X, y, groups, refit, start)
 
 
 def _result(study, estimator, X, y, groups, refit, start):
