@@ -222,8 +222,8 @@ def load_builtin():
 def fit_pipeline(train, args):
     clf = ContactClassifier(
         windows=ContactWindows(offset_ms=15, step=args.step),
-        estimator=ConvTranClassifier(lr=args.lr, max_epochs=args.epochs, verbose=0,
-                                     random_state=0),
+        estimator=ConvTranClassifier(lr=args.lr, max_epochs=args.epochs,
+                                     batch_size=args.batch_size, verbose=0, random_state=0),
         vote=MajorityVote(kind="hard", n_predictions=15),
         random_state=0,
     )
@@ -383,11 +383,13 @@ def run_latency(args) -> None:
         "# Streaming classifier: decision latency of the voting rules",
         "",
         f"`python benchmarks/bench_streaming.py --part latency --data builtin --epochs "
-        f"{args.epochs} --step {args.step} --lr {args.lr}{' --quick' * args.quick}` on "
+        f"{args.epochs} --step {args.step} --lr {args.lr} --batch-size {args.batch_size}"
+        f"{' --quick' * args.quick}` on "
         f"{machine()}; {args.pinned}.",
         f"ConvTran (E=8, 1 head, FFN 256, the paper's architecture) in the paper's pipeline "
-        f"(Δoffset 15 ms, sliding windows Δstep {args.step}, lr {args.lr}, {args.epochs} "
-        f"epochs with early stopping on a 10 % split of the training recordings), fitted on "
+        f"(Δoffset 15 ms, sliding windows Δstep {args.step}, lr {args.lr}, batch "
+        f"{args.batch_size}, {args.epochs} epochs keeping the weights of the best validation "
+        f"loss on a 10 % split of the training recordings), fitted on "
         f"the built-in training split ({len(train)} contacts) in {fit_s:.0f} s; evaluated "
         f"on the built-in test split ({len(test)} contacts). Hard vote, N_p = 15, stride "
         "15 ms. Latency = Δoffset + (predictions used - 1) x 15 ms + the model time "
@@ -498,6 +500,7 @@ def main() -> None:
     parser.add_argument("--epochs", type=int, default=20, help="latency part: epochs")
     parser.add_argument("--step", type=int, default=4, help="latency part: window Δstep")
     parser.add_argument("--lr", type=float, default=1e-3, help="latency part: learning rate")
+    parser.add_argument("--batch-size", type=int, default=128, help="latency part: batch")
     parser.add_argument("--model-file", default=None,
                         help="latency part: load the fitted pipeline from this joblib file, "
                              "or fit and save it there (reruns without refitting)")
