@@ -3,7 +3,6 @@
 import json
 import pickle
 
-import joblib
 import numpy as np
 import pytest
 import torch
@@ -19,6 +18,7 @@ from optuna.distributions import (  # noqa: E402
 from sklearn.base import clone  # noqa: E402
 from sklearn.model_selection import GridSearchCV, GroupKFold, RandomizedSearchCV  # noqa: E402
 
+import skcontact  # noqa: E402
 from skcontact import ContactClassifier, ContactWindows, GRUClassifier, MajorityVote  # noqa: E402
 from skcontact.cli import main  # noqa: E402
 from skcontact.tuning import (  # noqa: E402
@@ -303,12 +303,28 @@ def test_export_writes_params_that_rebuild_the_pipeline(contacts, tmp_path):
     expected = result.best_estimator.get_params()
     for name in {**document["params"], **result.best_params}:
         assert rebuilt.get_params()[name] == expected[name], name
-    fitted = joblib.load(paths["model"])
+    assert paths["model"].name == "best_model.skc"
+    fitted = skcontact.load(paths["model"])
     np.testing.assert_array_equal(fitted.predict(X), result.best_estimator.predict(X))
     refit = rebuilt.fit(X, y, groups=groups)
     np.testing.assert_array_equal(refit.predict(X), result.best_estimator.predict(X))
     with pytest.raises(ValueError, match="skcontact and scikit-learn only"):
         load_pipeline({**document, "estimator": "os.system"})
+
+
+def test_export_of_other_estimators_falls_back_to_joblib(contacts, tmp_path):
+    from sklearn.linear_model import LogisticRegression
+
+    X, y, groups = contacts
+    flat = X[:, :, 40:60].reshape(len(X), -1)
+    result = tune(LogisticRegression(max_iter=200), flat, y, groups,
+                  space={"C": FloatDistribution(0.01, 10, log=True)}, n_trials=2, cv=2,
+                  random_state=0, progress=False)
+    paths = export_best(result, tmp_path)
+    assert paths["model"].name == "best_model.joblib"
+    rebuilt = load_pipeline(paths["params"])
+    assert isinstance(rebuilt, LogisticRegression) and rebuilt.C == result.best_params["C"]
+    assert rebuilt.max_iter == 200
 
 
 def test_cli_tune_quick_runs_and_exports(contacts, tmp_path, capsys):
@@ -322,7 +338,7 @@ def test_cli_tune_quick_runs_and_exports(contacts, tmp_path, capsys):
     assert "study 'skcontact-gru-quick': " in out
     assert "best trial #" in out and "optuna-dashboard sqlite:///" in out
     assert (tmp_path / "out" / "best_params.json").exists()
-    assert (tmp_path / "out" / "best_model.joblib").exists()
+    assert (tmp_path / "out" / "best_model.skc").exists()
     stored = optuna.load_study(study_name="skcontact-gru-quick",
                                storage=f"sqlite:///{tmp_path / 'cli.db'}")
     assert len(stored.trials) == 2

@@ -4,8 +4,9 @@ The study lives in --storage (a SQLite file by default): run the same command ag
 resume it, or start it several times (or with --n-workers) to share it; any Optuna RDB
 URL (postgresql://...) lets workers on many machines share one study. Watch it with
 ``optuna-dashboard <storage>``. The best pipeline is refitted on all contacts and written
-to --output as best_params.json (rebuild with skcontact.tuning.load_pipeline) and
-best_model.joblib (a pickle: load only your own files).
+to --output as best_params.json (rebuild the unfitted pipeline with
+skcontact.tuning.load_pipeline) and best_model.skc (load it with skcontact.load; no
+pickle).
 """
 
 from __future__ import annotations
@@ -54,7 +55,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help=f"a tiny subset ({QUICK['recordings_per_class']} recordings per "
                              "class), few epochs and trials: a smoke test")
     parser.add_argument("--output", default=None,
-                        help="directory for best_params.json and best_model.joblib "
+                        help="directory for best_params.json and best_model.skc "
                              "(default: <study-name>-best)")
     parser.add_argument("--threads", type=int, default=None,
                         help="torch threads per worker (default: torch's choice with one "
@@ -128,6 +129,7 @@ def run(args) -> int:
     )
     print(result.summary())
     paths = export_best(result, args.output or f"{study_name}-best")
-    print(f"best pipeline: {paths['params']} (parameters) and {paths['model']} (fitted, pickle)")
+    print(f"best pipeline: {paths['params']} (parameters) and {paths['model']} (fitted; "
+          "load it with skcontact.load)")
     print(f"dashboard: optuna-dashboard {args.storage}")
     return 0

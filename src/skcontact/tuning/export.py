@@ -1,4 +1,4 @@
-"""Export of a study's best pipeline: ``best_params.json`` and a joblib file next to it.
+"""Export of a study's best pipeline: ``best_params.json`` and the fitted model next to it.
 
 ``best_params.json`` names the estimator and component classes and lists every parameter
 that differs from their defaults, so :func:`load_pipeline` rebuilds the unfitted pipeline
@@ -7,9 +7,10 @@ without unpickling anything::
     ContactClassifier(windows=ContactWindows(), estimator=GRUClassifier(),
                       vote=MajorityVote()).set_params(**params)
 
-``best_model.joblib`` is the refitted estimator as a pickle. Pickles run code when loaded:
-load only files you made yourself. (A pickle-free format with torch state dicts is
-planned.)
+The refitted model goes to ``best_model.skc`` (:func:`skcontact.save`: JSON and torch
+state dict, no pickle; read it with :func:`skcontact.load`) when it is a ContactClassifier
+around a skorch network, else to ``best_model.joblib`` — a pickle, which runs code when
+loaded: load only files you made yourself.
 """
 
 from __future__ import annotations
@@ -20,12 +21,16 @@ from pathlib import Path
 
 import joblib
 import numpy as np
+from skorch import NeuralNet
 
+from ..classifier import ContactClassifier
+from ..persistence import save
 from .storage import trial_counts
 
-#: Name of the parameter file and of the fitted model written by :func:`export_best`.
+#: Names of the parameter file and of the fitted model written by :func:`export_best`.
 PARAMS_FILE = "best_params.json"
-MODEL_FILE = "best_model.joblib"
+MODEL_FILE = "best_model.skc"
+PICKLE_FILE = "best_model.joblib"
 
 
 def _dotted(cls) -> str:
@@ -157,20 +162,21 @@ def load_pipeline(config):
 
 
 def export_best(result, directory) -> dict:
-    """Write the best pipeline of a tuning run: ``best_params.json`` and ``best_model.joblib``.
+    """Write the best pipeline of a tuning run: ``best_params.json`` and the fitted model.
 
     Parameters
     ----------
     result : TuningResult
-        From :func:`~skcontact.tuning.tune`; ``best_model.joblib`` needs its refitted
-        ``best_estimator``.
+        From :func:`~skcontact.tuning.tune`, with its refitted ``best_estimator``.
     directory : str or Path
         Created if missing; files in it are overwritten.
 
     Returns
     -------
     dict
-        ``{"params": Path, "model": Path}``.
+        ``{"params": Path, "model": Path}``; the model is ``best_model.skc``
+        (:func:`skcontact.load`) for a ContactClassifier around a skorch network, else
+        ``best_model.joblib`` (:func:`joblib.load`, trusted files only).
 
     Examples
     --------
@@ -186,6 +192,8 @@ def export_best(result, directory) -> dict:
     >>> paths = export_best(result, tempfile.mkdtemp())
     >>> sorted(json.loads(paths["params"].read_text())["params"])[:2]
     ['estimator__max_epochs', 'estimator__module__hidden_size']
+    >>> paths["model"].name
+    'best_model.skc'
     """
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
@@ -202,10 +210,15 @@ def export_best(result, directory) -> dict:
         "latency_ms": trial.user_attrs.get("latency_ms"),
         "trial_counts": {k: v for k, v in trial_counts(result.study).items() if v},
         "tuned_params": {name: _plain(value) for name, value in result.best_params.items()},
-        "model_file": MODEL_FILE,
     }
+    if isinstance(estimator, ContactClassifier) and isinstance(estimator.estimator_, NeuralNet):
+        model_path = save(estimator, directory / MODEL_FILE)
+        document["model_file"] = {"name": MODEL_FILE, "load_with": "skcontact.load"}
+    else:
+        model_path = directory / PICKLE_FILE
+        joblib.dump(estimator, model_path)
+        document["model_file"] = {"name": PICKLE_FILE,
+                                  "load_with": "joblib.load (a pickle: trusted files only)"}
     params_path = directory / PARAMS_FILE
     params_path.write_text(json.dumps(document, indent=2) + "\n")
-    model_path = directory / MODEL_FILE
-    joblib.dump(estimator, model_path)
     return {"params": params_path, "model": model_path}
