@@ -3,6 +3,9 @@
 Each check we cannot pass is listed with the reason; everything else must pass.
 """
 
+import importlib.util
+
+from sklearn.linear_model import LogisticRegression
 from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from skcontact import (
@@ -39,6 +42,18 @@ ESTIMATORS = [
         random_state=0,
     ),
 ]
+
+
+if importlib.util.find_spec("sktime") is not None:  # the baselines need the sktime extra
+    from sktime.classification.distance_based import KNeighborsTimeSeriesClassifier
+
+    from skcontact.baselines import MiniRocketClassifier, SktimeClassifier
+
+    ESTIMATORS += [
+        SktimeClassifier(KNeighborsTimeSeriesClassifier(distance="euclidean"), random_state=0),
+        MiniRocketClassifier(n_kernels=84, random_state=0),
+        MiniRocketClassifier(n_kernels=84, head=LogisticRegression(), random_state=0),
+    ]
 
 
 def expected_failures(estimator):

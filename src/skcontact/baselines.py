@@ -194,7 +194,8 @@ class SktimeClassifier(ClassifierMixin, BaseEstimator):
     @available_if(_sktime_has_proba)
     def predict_proba(self, X):
         """Class probabilities, shape (n_samples, n_classes), columns in ``classes_`` order."""
-        proba = np.asarray(self.estimator_.predict_proba(self._sktime_input(X)), dtype=float)
+        X = self._sktime_input(X)
+        proba = np.asarray(self.estimator_.predict_proba(X), dtype=float)
         columns = np.asarray(self.estimator_.classes_, dtype=int)
         aligned = np.zeros((len(proba), len(self.classes_)))
         aligned[:, columns] = proba
@@ -202,7 +203,8 @@ class SktimeClassifier(ClassifierMixin, BaseEstimator):
 
     def predict(self, X):
         """The wrapped classifier's predicted label per sample."""
-        codes = np.asarray(self.estimator_.predict(self._sktime_input(X)), dtype=int)
+        X = self._sktime_input(X)
+        codes = np.asarray(self.estimator_.predict(X), dtype=int)
         return self.classes_[codes]
 
     def __sklearn_tags__(self):
@@ -275,7 +277,7 @@ class MiniRocketClassifier(ClassifierMixin, BaseEstimator):
     >>> X = rng.normal(size=(40, 3, 30)).astype("float32")
     >>> y = np.where(X[:, 0, 10:].mean(axis=1) > 0, "a", "b")
     >>> clf = MiniRocketClassifier(n_kernels=336, random_state=0).fit(X, y)
-    >>> clf.predict(X[:4]).tolist() == y[:4].tolist(), clf.transform(X[:2]).shape
+    >>> clf.predict(X[:4]).tolist() == y[:4].tolist(), clf.features(X[:2]).shape
     (True, (2, 336))
     """
 
@@ -344,25 +346,32 @@ class MiniRocketClassifier(ClassifierMixin, BaseEstimator):
         from sktime.transformations.rocket._minirocket_multi_numba import _transform_multi
 
         threads = config.NUMBA_NUM_THREADS if self.n_jobs == -1 else self.n_jobs
+        # the numba kernel has no signature for read-only arrays (e.g. after unpickling
+        # from a memory map): hand it writeable ones
+        parameters = tuple(
+            np.require(p, requirements=["W"]) for p in self.transformer_.parameters
+        )
         previous = get_num_threads()
         set_num_threads(threads)
         try:
-            return _transform_multi(self._padded(X3), self.transformer_.parameters)
+            return _transform_multi(self._padded(X3), parameters)
         finally:
             set_num_threads(previous)
 
-    def transform(self, X) -> np.ndarray:
+    def features(self, X) -> np.ndarray:
         """MiniRocket features of ``X``, shape (n_samples, n_kernels rounded to 84)."""
         return self._features(_check_predict_X(self, X))
 
     @available_if(_head_has_proba)
     def predict_proba(self, X):
         """The head's class probabilities (only with a head that has ``predict_proba``)."""
-        return self.head_.predict_proba(self.transform(X))
+        features = self.features(X)
+        return self.head_.predict_proba(features)
 
     def predict(self, X):
         """The head's label per sample."""
-        return self.head_.predict(self.transform(X))
+        features = self.features(X)
+        return self.head_.predict(features)
 
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()
