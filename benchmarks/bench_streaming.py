@@ -88,6 +88,27 @@ def pin(cpu: int | None) -> str:
     return f"pinned to CPU {chosen}"
 
 
+class realtime_priority:
+    """SCHED_FIFO for the timed loops (``--fifo``), as a robot's real-time loop runs: other
+    processes on the core then wait instead of preempting a prediction."""
+
+    def __init__(self, enabled: bool):
+        self.enabled = enabled
+
+    def __enter__(self):
+        if self.enabled:
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(10))
+        return self
+
+    def __exit__(self, *exc):
+        if self.enabled:
+            os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
+
+
+def scheduling(args) -> str:
+    return "SCHED_FIFO priority 10 while timing" if args.fifo else "default scheduling"
+
+
 def random_classifier(estimator_class, seed=0) -> ContactClassifier:
     """A ContactClassifier around one of the paper's networks, trained for one epoch on
     random segments: timings do not depend on the weights."""
@@ -149,6 +170,15 @@ def run_compute(args) -> None:
     x = np.random.default_rng(1).normal(size=(1, 21, 40)).astype(np.float32)
     samples, flags = contact_stream(stream_samples)
     started = time.perf_counter()
+    with realtime_priority(args.fifo):
+        timed_rounds(configs, rounds, calls, samples, flags, x)
+    elapsed = time.perf_counter() - started
+    load_after = load()
+    report_compute(configs, rounds, calls, stream_samples, elapsed, load_before, load_after,
+                   args)
+
+
+def timed_rounds(configs, rounds, calls, samples, flags, x) -> None:
     for r in range(rounds):
         for config in configs:
             fn, times = config["fn"], config["call"]
@@ -160,13 +190,14 @@ def run_compute(args) -> None:
                 times.append(time.perf_counter_ns() - t0)
             stream = config["stream"]
             stream.compute_times_ms()  # drop earlier entries
-            for i in range(stream_samples):
+            for i in range(len(samples)):
                 stream.update(samples[i], flags[i])
             config["loop"].extend(stream.compute_times_ms().tolist())
         print(f"round {r + 1}/{rounds} done, load {load():.2f}")
-    elapsed = time.perf_counter() - started
-    load_after = load()
 
+
+def report_compute(configs, rounds, calls, stream_samples, elapsed, load_before, load_after,
+                   args) -> None:
     rows = []
     for config in configs:
         call = np.array(config["call"]) / 1e6
@@ -187,8 +218,9 @@ def run_compute(args) -> None:
     text = "\n".join([
         "# Streaming classifier: compute time per prediction",
         "",
-        f"`python benchmarks/bench_streaming.py --part compute{' --quick' * args.quick}` on "
-        f"{machine()}; {args.pinned}, one thread (torch.set_num_threads(1), onnxruntime "
+        f"`python benchmarks/bench_streaming.py --part compute{' --fifo' * args.fifo}"
+        f"{' --quick' * args.quick}` on {machine()}; {args.pinned}, {scheduling(args)}, "
+        "one thread (torch.set_num_threads(1), onnxruntime "
         "intra_op_num_threads=1), batch 1, a 21 x 40 window, `gc.freeze()` after the set-up. "
         f"{len(configs)} configurations interleaved over {rounds} rounds; per round and "
         f"configuration {calls} timed model calls and a {stream_samples}-sample stream with a "
@@ -437,7 +469,6 @@ def run_memory(args) -> None:
     stream = StreamingClassifier(clf, backend=OnnxRuntimeBackend(clf, 1, dynamo=False))
     samples, flags = contact_stream(chunk, cycle=cycle)  # one chunk, replayed over and over
     times = np.zeros(n_samples // 3 + COMPUTE_LOG_SLACK)
-    n_times = decisions = 0
     for i in range(chunk):  # warm-up
         stream.update(samples[i], flags[i], i * 0.005)
     gc.collect()
@@ -445,7 +476,19 @@ def run_memory(args) -> None:
     stream.compute_times_ms()
     marks = [(0, *rss_kb())]
     started = time.perf_counter()
-    t = chunk
+    with realtime_priority(args.fifo):
+        n_times, decisions = stream_chunks(stream, samples, flags, n_samples, times, marks)
+    elapsed = time.perf_counter() - started
+    load_after = load()
+    report_memory(args, n_samples, cycle, decisions, n_times, times, marks, elapsed,
+                  load_before, load_after)
+
+
+def stream_chunks(stream, samples, flags, n_samples, times, marks):
+    """Feed ``n_samples`` samples after the warm-up chunk; memory marks every 100,000."""
+    chunk = len(samples)
+    t = chunk  # time stamps go on from the warm-up
+    n_times = decisions = 0
     for done in range(0, n_samples, chunk):
         for i in range(chunk):
             if stream.update(samples[i], flags[i], t * 0.005) is not None:
@@ -456,8 +499,11 @@ def run_memory(args) -> None:
         n_times += logged.size
         if (done + chunk) % 100_000 == 0 or done + chunk >= n_samples:
             marks.append((done + chunk, *rss_kb()))
-    elapsed = time.perf_counter() - started
-    load_after = load()
+    return n_times, decisions
+
+
+def report_memory(args, n_samples, cycle, decisions, n_times, times, marks, elapsed,
+                  load_before, load_after) -> None:
     compute = times[:n_times]
     table = ["| samples fed | VmRSS MB | VmHWM (peak) MB |", "|---|---|---|"]
     table += [f"| {n:,} | {rss / 1024:.1f} | {hwm / 1024:.1f} |" for n, rss, hwm in marks]
@@ -466,8 +512,9 @@ def run_memory(args) -> None:
     text = "\n".join([
         "# Streaming classifier: a 1,000,000-sample replay in flat memory",
         "",
-        f"`python benchmarks/bench_streaming.py --part memory --samples {n_samples}` on "
-        f"{machine()}; {args.pinned}. ConvTran (E=8, 1 head) with the onnxruntime backend "
+        f"`python benchmarks/bench_streaming.py --part memory --samples {n_samples}"
+        f"{' --fifo' * args.fifo}` on {machine()}; {args.pinned}, {scheduling(args)}. "
+        "ConvTran (E=8, 1 head) with the onnxruntime backend "
         f"(one thread), a contact of 80 samples every {cycle} samples ({decisions:,} "
         f"decisions, {n_times:,} predictions), hard vote N_p = 15, time stamps checked. "
         f"{n_samples:,} samples ({n_samples * 0.005 / 3600:.2f} h at 200 Hz) in "
@@ -507,6 +554,9 @@ def main() -> None:
     parser.add_argument("--samples", type=int, default=1_000_000, help="memory part")
     parser.add_argument("--cpu", type=lambda v: None if v == "none" else int(v), default=-1,
                         help="CPU to pin to (index into the allowed CPUs; 'none': no pinning)")
+    parser.add_argument("--fifo", action="store_true",
+                        help="compute and memory parts: time under SCHED_FIFO (needs the "
+                             "privilege), as a real-time loop runs")
     parser.add_argument("--quick", action="store_true", help="small sizes, a quick look")
     parser.add_argument("--no-save", action="store_true", help="do not write results")
     args = parser.parse_args()
