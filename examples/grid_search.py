@@ -37,9 +37,10 @@ def main(quick: bool = False):
     # onset (Δoffset >= 95 ms with N_p = 15); scikit-learn's searches would fail on them
     # (or score them NaN with error_score=np.nan), so keep Δoffset <= 75 ms here
     space = {**default_space("lstm"), "windows__offset_ms": IntDistribution(5, 75, step=5)}
-    # a grid over one parameter of each stage: Δoffset, learning rate, N_p (2 values each)
-    grid = param_grid({name: space[name] for name in (
-        "windows__offset_ms", "estimator__lr", "vote__n_predictions")}, n_values=2)
+    # a grid over one parameter of each stage: Δoffset, learning rate, N_p (2 values each;
+    # --quick: no learning rate)
+    stages = ["windows__offset_ms", "vote__n_predictions"] + ["estimator__lr"] * (not quick)
+    grid = param_grid({name: space[name] for name in stages}, n_values=2)
     print(f"{len(X)} contacts from {len(np.unique(groups))} recordings; grid {grid}")
     for routing in (False, True):
         with sklearn.config_context(enable_metadata_routing=routing):

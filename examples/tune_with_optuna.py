@@ -27,10 +27,10 @@ from skcontact.tuning import cv_score, default_space, export_best, paper_pipelin
 def main(quick: bool = False, storage: str | None = None):
     train = load_panda_contacts("train")
     X, y, groups = train.X, train.y, train.groups
-    if quick:  # 3 recordings per class, 1 epoch, 3 trials: a smoke test
+    if quick:  # 3 recordings per class, 1 epoch, 2 trials: a smoke test
         X, y, groups = quick_subset(X, y, groups, recordings_per_class=3, seed=0)
         torch.set_num_threads(1)  # tiny nets on a busy machine: one thread is much faster
-    epochs, patience, n_trials, cv = (1, 1, 3, 2) if quick else (12, 4, 30, 3)
+    epochs, patience, n_trials, cv = (1, 1, 2, 2) if quick else (30, 6, 40, 3)
     workdir = Path(tempfile.mkdtemp(prefix="skcontact-tune-"))
     storage = storage or f"sqlite:///{workdir / 'study.db'}"
     print(f"{len(X)} contacts from {len(np.unique(groups))} recordings; study in {storage}")
@@ -63,7 +63,7 @@ def main(quick: bool = False, storage: str | None = None):
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--quick", action="store_true", help="tiny subset, 1 epoch, 3 trials")
+    parser.add_argument("--quick", action="store_true", help="tiny subset, 1 epoch, 2 trials")
     parser.add_argument("--storage", default=None,
                         help="Optuna storage URL (default: a SQLite file in a temp dir)")
     args = parser.parse_args()
