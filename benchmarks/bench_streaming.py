@@ -90,10 +90,19 @@ def pin(cpu: int | None) -> str:
 
 class realtime_priority:
     """SCHED_FIFO for the timed loops (``--fifo``), as a robot's real-time loop runs: other
-    processes on the core then wait instead of preempting a prediction."""
+    processes on the core then wait instead of preempting a prediction.
+
+    A real-time loop idles between samples; a benchmark that never sleeps would run into
+    the kernel's real-time throttling (by default 50 ms off in every second), so under
+    ``--fifo`` the loops sleep 0.2 ms after each timed call and every 10 samples
+    (:meth:`pause`), which keeps the real-time share well under the throttling limit."""
 
     def __init__(self, enabled: bool):
         self.enabled = enabled
+
+    def pause(self) -> None:
+        if self.enabled:
+            time.sleep(0.0002)
 
     def __enter__(self):
         if self.enabled:
@@ -106,7 +115,9 @@ class realtime_priority:
 
 
 def scheduling(args) -> str:
-    return "SCHED_FIFO priority 10 while timing" if args.fifo else "default scheduling"
+    if args.fifo:
+        return "SCHED_FIFO priority 10 while timing, 0.2 ms pauses (see realtime_priority)"
+    return "default scheduling"
 
 
 def random_classifier(estimator_class, seed=0) -> ContactClassifier:
@@ -170,15 +181,15 @@ def run_compute(args) -> None:
     x = np.random.default_rng(1).normal(size=(1, 21, 40)).astype(np.float32)
     samples, flags = contact_stream(stream_samples)
     started = time.perf_counter()
-    with realtime_priority(args.fifo):
-        timed_rounds(configs, rounds, calls, samples, flags, x)
+    with realtime_priority(args.fifo) as priority:
+        timed_rounds(configs, rounds, calls, samples, flags, x, priority)
     elapsed = time.perf_counter() - started
     load_after = load()
     report_compute(configs, rounds, calls, stream_samples, elapsed, load_before, load_after,
                    args)
 
 
-def timed_rounds(configs, rounds, calls, samples, flags, x) -> None:
+def timed_rounds(configs, rounds, calls, samples, flags, x, priority) -> None:
     for r in range(rounds):
         for config in configs:
             fn, times = config["fn"], config["call"]
@@ -188,10 +199,13 @@ def timed_rounds(configs, rounds, calls, samples, flags, x) -> None:
                 t0 = time.perf_counter_ns()
                 fn(x)
                 times.append(time.perf_counter_ns() - t0)
+                priority.pause()
             stream = config["stream"]
             stream.compute_times_ms()  # drop earlier entries
             for i in range(len(samples)):
                 stream.update(samples[i], flags[i])
+                if i % 10 == 9:
+                    priority.pause()
             config["loop"].extend(stream.compute_times_ms().tolist())
         print(f"round {r + 1}/{rounds} done, load {load():.2f}")
 
@@ -476,15 +490,16 @@ def run_memory(args) -> None:
     stream.compute_times_ms()
     marks = [(0, *rss_kb())]
     started = time.perf_counter()
-    with realtime_priority(args.fifo):
-        n_times, decisions = stream_chunks(stream, samples, flags, n_samples, times, marks)
+    with realtime_priority(args.fifo) as priority:
+        n_times, decisions = stream_chunks(stream, samples, flags, n_samples, times, marks,
+                                           priority)
     elapsed = time.perf_counter() - started
     load_after = load()
     report_memory(args, n_samples, cycle, decisions, n_times, times, marks, elapsed,
                   load_before, load_after)
 
 
-def stream_chunks(stream, samples, flags, n_samples, times, marks):
+def stream_chunks(stream, samples, flags, n_samples, times, marks, priority):
     """Feed ``n_samples`` samples after the warm-up chunk; memory marks every 100,000."""
     chunk = len(samples)
     t = chunk  # time stamps go on from the warm-up
@@ -494,6 +509,8 @@ def stream_chunks(stream, samples, flags, n_samples, times, marks):
             if stream.update(samples[i], flags[i], t * 0.005) is not None:
                 decisions += 1
             t += 1
+            if i % 10 == 9:
+                priority.pause()
         logged = stream.compute_times_ms()
         times[n_times : n_times + logged.size] = logged
         n_times += logged.size
