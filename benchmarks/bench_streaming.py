@@ -65,8 +65,10 @@ MODELS = {
     "GRU 3x40": GRUClassifier,
     "ConvTran E=8, 1 head": ConvTranClassifier,
 }
-CONFIDENCES = (0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 0.99)
-PRIORITY_THRESHOLDS = (0.2, 0.3, 0.4, 0.5)
+CONFIDENCES = (0.5, 0.55, 0.6, 0.65, 0.7, 0.75, 0.8, 0.85, 0.9, 0.95)
+PRIORITY_THRESHOLDS = (0.3, 0.4, 0.5, 0.6)
+NO_RULES = {"early_stop": False, "confidence": None, "priority_class": None,
+            "min_predictions": 1}
 
 
 # -- helpers ------------------------------------------------------------------------------
@@ -287,13 +289,15 @@ def rule_rows(clf, test, model_ms):
     rules += [(f"human first {t} + early stop",
                {"priority_class": "human", "priority_threshold": t, "early_stop": True})
               for t in PRIORITY_THRESHOLDS]
-    defaults = {"early_stop": False, "confidence": None, "priority_class": None,
-                "min_predictions": 1}
+    rules += [(f"human first {t}, min 3 + early stop",
+               {"priority_class": "human", "priority_threshold": t, "early_stop": True,
+                "min_predictions": 3})
+              for t in PRIORITY_THRESHOLDS]
     human = test.y == "human"
     proba = clf.predict_proba_windows(test.X)  # the windows once; rules only re-vote
     rows, full = [], None
     for name, params in rules:
-        vote = clf.vote_.set_params(**{**defaults, **params})
+        vote = clf.vote_.set_params(**{**NO_RULES, **params})
         decisions, n_used = vote.decide_sequential(proba, classes=clf.classes_)
         labels = clf.classes_[decisions]
         latency = clf.windows_.offset_ms + (n_used - 1) * 15.0 + model_ms
@@ -311,18 +315,18 @@ def rule_rows(clf, test, model_ms):
             "mean predictions": float(n_used.mean()),
             "same as full vote": float(np.mean(labels == full)),
         })
-    clf.vote_.set_params(**defaults)
+    clf.vote_.set_params(**NO_RULES)
     return rows
 
 
 def online_check(clf, test, params, backend):
     """Decisions of a replay of the test contacts vs predict_with_latency (mismatches)."""
-    clf.vote_.set_params(**params)
+    clf.vote_.set_params(**{**NO_RULES, **params})
     labels, n_used, _ = clf.predict_with_latency(test.X)
     decisions = StreamingClassifier(clf, backend=backend).replay_contacts(test.X)
     online = np.array([d.label for d in decisions], dtype=object)
     used = np.array([d.n_predictions for d in decisions])
-    clf.vote_.set_params(early_stop=False, confidence=None, priority_class=None)
+    clf.vote_.set_params(**NO_RULES)
     return int(np.sum(online != labels)), int(np.sum(used != n_used))
 
 
@@ -333,18 +337,19 @@ def plot_tradeoff(rows, path) -> None:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    for prefix, style, label in [("confidence", "o-", "confidence exit (min 1)"),
-                                 ("human first", "s--", "human first + early stop")]:
-        sel = [r for r in rows if r["rule"].startswith(prefix) and "min 3" not in r["rule"]]
-        ax.plot([r["mean ms"] for r in sel], [r["accuracy"] for r in sel], style, label=label)
+    curves = [("confidence", False, "o-", "confidence exit"),
+              ("confidence", True, "^-", "confidence exit, min 3 predictions"),
+              ("human first", False, "s--", "human first + early stop"),
+              ("human first", True, "v--", "human first, min 3 + early stop")]
+    for prefix, min3, style, label in curves:
+        sel = [r for r in rows
+               if r["rule"].startswith(prefix) and ("min 3" in r["rule"]) == min3]
+        ax.plot([r["mean ms"] for r in sel], [r["accuracy"] for r in sel], style, label=label,
+                markersize=4)
         for r in sel:
-            ax.annotate(r["rule"].split()[-1] if prefix == "confidence" else
-                        str(r["params"]["priority_threshold"]),
-                        (r["mean ms"], r["accuracy"]), fontsize=7, xytext=(3, 3),
-                        textcoords="offset points")
-    sel = [r for r in rows if "min 3" in r["rule"]]
-    ax.plot([r["mean ms"] for r in sel], [r["accuracy"] for r in sel], "^:",
-            label="confidence exit (min 3)")
+            threshold = r["params"].get("confidence", r["params"].get("priority_threshold"))
+            ax.annotate(f"{threshold:g}", (r["mean ms"], r["accuracy"]), fontsize=6,
+                        xytext=(2, 2), textcoords="offset points")
     for name, marker in [("full vote", "k*"), ("exact early stop", "rD")]:
         r = next(r for r in rows if r["rule"] == name)
         ax.plot(r["mean ms"], r["accuracy"], marker, markersize=10, label=name)
@@ -389,9 +394,9 @@ def run_latency(args) -> None:
         name: online_check(clf, test, params, backend)
         for name, params in [("exact early stop", {"early_stop": True}),
                              ("confidence 0.9", {"confidence": 0.9}),
-                             ("human first 0.3 + early stop",
-                              {"priority_class": "human", "priority_threshold": 0.3,
-                               "early_stop": True})]
+                             ("human first 0.5, min 3 + early stop",
+                              {"priority_class": "human", "priority_threshold": 0.5,
+                               "early_stop": True, "min_predictions": 3})]
     }
     load_after = load()
     full = next(r for r in rows if r["rule"] == "full vote")
@@ -414,8 +419,8 @@ def run_latency(args) -> None:
                                  r["p95 ms"], r["mean ms"], r["mean predictions"],
                                  r["same as full vote"]])
         plot_tradeoff(rows, RESULTS / "streaming_tradeoff.png")
-    key = ["full vote", "exact early stop", "confidence 0.8", "confidence 0.9",
-           "confidence 0.9, min 3", "human first 0.3 + early stop"]
+    key = ["full vote", "exact early stop", "confidence 0.7", "confidence 0.7, min 3",
+           "human first 0.5 + early stop", "human first 0.5, min 3 + early stop"]
     spread = ["| rule | min | p5 | p25 | p50 | p75 | p95 | max | contacts deciding after "
               "1, 2, ..., 15 predictions |", "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
