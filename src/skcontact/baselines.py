@@ -171,16 +171,18 @@ class SktimeClassifier(ClassifierMixin, BaseEstimator):
         """
         X3, n_features, _ = check_series(X)
         codes = _encode_labels(self, X3, y)
-        estimator = self._check_estimator()
-        params = estimator.get_params(deep=False)
-        if "random_state" in params and params["random_state"] is None:
-            estimator.set_params(random_state=seed_from(self.random_state))
         order = (
             check_random_state(self.random_state).permutation(len(X3))
             if self.shuffle
             else np.arange(len(X3))
         )
+        # sktime's torch classifiers seed torch's global generator when constructed (as
+        # clone and set_params do) and when fitted: keep all of that inside the block
         with seeded(seed_from(self.random_state)):
+            estimator = self._check_estimator()
+            params = estimator.get_params(deep=False)
+            if "random_state" in params and params["random_state"] is None:
+                estimator.set_params(random_state=seed_from(self.random_state))
             estimator.fit(np.ascontiguousarray(X3[order], dtype=np.float64), codes[order])
         self.estimator_ = estimator
         self.n_features_in_ = int(n_features)
@@ -415,13 +417,15 @@ def make_baseline(name: str, *, random_state=None, **params):
     >>> from skcontact.baselines import make_baseline
     >>> make_baseline("dummy")
     DummyClassifier()
+    >>> make_baseline("dummy", random_state=0)
+    DummyClassifier(random_state=0)
     >>> make_baseline("minirocket", random_state=0, n_kernels=840)
     MiniRocketClassifier(n_kernels=840, random_state=0)
     """
     if name not in BASELINES:
         raise ValueError(f"name must be one of {sorted(BASELINES)}, got {name!r}")
     if name == "dummy":
-        estimator = DummyClassifier(strategy="prior")
+        estimator = DummyClassifier(strategy="prior", random_state=random_state)
     elif name == "minirocket":
         estimator = MiniRocketClassifier(random_state=random_state)
     else:

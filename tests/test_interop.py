@@ -1,0 +1,83 @@
+"""skcontact estimators as sktime classifiers: sktime's own checks and evaluation tools."""
+
+import numpy as np
+import pytest
+
+pytest.importorskip("sktime")
+
+from sklearn.model_selection import PredefinedSplit
+from sktime.classification.model_evaluation import evaluate
+from sktime.utils.estimator_checks import check_estimator
+
+from skcontact import ContactClassifier, ContactWindows, GRUClassifier, MajorityVote
+from skcontact.interop import AsSktimeClassifier
+from synthetic_contacts import make_contacts
+
+#: skorch's ``get_params(deep=True)`` builds its default callbacks afresh on every call,
+#: so sktime's test_set_params sees ``callbacks__print_log`` objects that differ by
+#: identity (set_params itself works; sklearn's own checks compare shallow params only).
+SKORCH_CALLBACKS = "test_set_params"
+
+
+def failures(results):
+    return {name: result for name, result in results.items() if result != "PASSED"}
+
+
+def test_sktime_check_estimator_on_a_contact_classifier_with_a_network():
+    params = AsSktimeClassifier.get_test_params()[0]
+    results = check_estimator(
+        AsSktimeClassifier(**params), tests_to_exclude=[SKORCH_CALLBACKS], verbose=False
+    )
+    assert len(results) > 50
+    assert failures(results) == {}
+
+
+def test_sktime_check_estimator_on_a_contact_classifier_with_an_sktime_baseline():
+    params = AsSktimeClassifier.get_test_params()[1]
+    results = check_estimator(AsSktimeClassifier(**params), verbose=False)
+    assert any(name.startswith("test_set_params") for name in results)
+    assert failures(results) == {}
+
+
+@pytest.fixture(scope="module")
+def contacts():
+    return make_contacts(n_recordings=9, per_recording=2, n_channels=3)
+
+
+def small_contact_classifier():
+    return ContactClassifier(
+        windows=ContactWindows(offset_ms=15, step=6),
+        estimator=GRUClassifier(module__hidden_size=8, module__num_layers=1, max_epochs=8,
+                                lr=0.05, verbose=0),
+        vote=MajorityVote(n_predictions=8),
+        validation_fraction=None,
+        random_state=0,
+    )
+
+
+def test_sktime_evaluate_accepts_a_contact_classifier_split_by_recording(contacts):
+    X, y, groups = contacts
+    # sktime's evaluate calls cv.split(instance index) with no groups (and, despite its
+    # docstring, takes no list of splits): fix each recording's fold up front instead
+    by_recording = PredefinedSplit(test_fold=groups // 3 % 3)  # 3 recordings each
+    scores = evaluate(AsSktimeClassifier(small_contact_classifier()), cv=by_recording, X=X,
+                      y=y, error_score="raise")
+    assert len(scores) == 3
+    assert scores.filter(like="test_").iloc[:, 0].mean() > 0.5  # chance: 1/3
+
+
+def test_predictions_and_probabilities_follow_the_wrapped_classifier(contacts):
+    X, y, _ = contacts
+    wrapped = AsSktimeClassifier(small_contact_classifier()).fit(X, y)
+    assert wrapped.classes_.tolist() == ["aluminium", "human", "pvc"]
+    np.testing.assert_array_equal(wrapped.predict(X), wrapped.estimator_.predict(X))
+    np.testing.assert_allclose(wrapped.predict_proba(X), wrapped.estimator_.predict_proba(X))
+    assert wrapped.get_params()["estimator__vote__n_predictions"] == 8
+
+
+def test_predict_proba_tag_follows_the_estimator():
+    from sklearn.linear_model import RidgeClassifier
+
+    assert AsSktimeClassifier().get_tag("capability:predict_proba")
+    assert not AsSktimeClassifier(RidgeClassifier()).get_tag("capability:predict_proba")
+
