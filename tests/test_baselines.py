@@ -145,4 +145,3 @@ def test_summary_and_dummy_baselines_fit(windows):
     summary = make_baseline("summary", random_state=0, estimator__estimator__n_estimators=10)
     assert np.mean(summary.fit(W, y).predict(W) == y) > 0.9
     assert make_baseline("dummy").fit(W, y).predict_proba(W[:2]).shape == (2, 3)
-

@@ -80,4 +80,3 @@ def test_predict_proba_tag_follows_the_estimator():
 
     assert AsSktimeClassifier().get_tag("capability:predict_proba")
     assert not AsSktimeClassifier(RidgeClassifier()).get_tag("capability:predict_proba")
-
