@@ -3,10 +3,10 @@
 Measures, on this machine:
 
 1. the 1 kHz Python controller loop of :func:`skcontact.simulation.run_scenario` (what the
-   package uses) against the same motion with the controller inside MuJoCo (actuators with
-   gain/bias terms and MuJoCo gravity compensation, no Coriolis term, no rate limit), stepped
-   from Python or by ``mujoco.rollout`` — to check whether moving the controller into MuJoCo
-   would pay;
+   package uses) against the same elastic-joint model with the controller inside MuJoCo
+   (position servos on the rotors, MuJoCo gravity compensation on the links, no Coriolis
+   term, no rate limit: not the same physics, the same cost of stepping), stepped from Python
+   or by ``mujoco.rollout`` — to check whether moving the controller into MuJoCo would pay;
 2. simulated seconds per wall second per core over a few whole recordings (n_jobs=1);
 3. the wall time of the paper's data set (85 training + 40 test recordings) with n_jobs=2.
 
@@ -39,18 +39,21 @@ from skcontact.simulation.controller import DAMPING, STIFFNESS
 
 
 def _in_mujoco_model(scenario):
-    """The scenario's scene with a PD actuator per joint instead of the torque motors."""
+    """The scenario's scene with a PD actuator per rotor instead of the torque motors."""
     placement = protocol.place(
         scenario.motion, scenario.setup, protocol.extent_function(scenario.obj)
     )
     xml = panda.scene_xml(objects.object_xml(scenario.obj, placement.pos, placement.quat))
     motors = xml[xml.index("<actuator>") : xml.index("</actuator>")]
     servos = "<actuator>" + "".join(
-        f'<general joint="joint{i + 1}" gainprm="{k}" biastype="affine" '
+        f'<general joint="rotor{i + 1}" gainprm="{k}" biastype="affine" '
         f'biasprm="0 {-k} {-d}" forcerange="{-lim} {lim}"/>'
         for i, (k, d, lim) in enumerate(zip(STIFFNESS, DAMPING, panda.TORQUE_LIMITS, strict=True))
     )
-    return mujoco.MjModel.from_xml_string(xml.replace(motors, servos))
+    model = mujoco.MjModel.from_xml_string(xml.replace(motors, servos))
+    for name in [*(f"link{i + 1}" for i in range(7)), "hand"]:
+        model.body_gravcomp[model.body(name).id] = 1.0
+    return model
 
 
 def controller_comparison(repeats: int = 3) -> dict:
@@ -73,9 +76,12 @@ def controller_comparison(repeats: int = 3) -> dict:
         run_scenario(scenario)
         return time.perf_counter() - t0
 
+    rotors = [model.joint(f"rotor{i + 1}").qposadr[0] for i in range(7)]
+
     def stepped():
         data = mujoco.MjData(model)
         data.qpos[:7] = q_d[0]
+        data.qpos[rotors] = q_d[0]
         t0 = time.perf_counter()
         for u in ctrl:
             data.ctrl[:] = u
@@ -85,6 +91,7 @@ def controller_comparison(repeats: int = 3) -> dict:
     def rolled():
         data = mujoco.MjData(model)
         data.qpos[:7] = q_d[0]
+        data.qpos[rotors] = q_d[0]
         mujoco.mj_forward(model, data)
         spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
         state = np.empty(mujoco.mj_stateSize(model, spec))

@@ -1,15 +1,20 @@
-"""How hard is the simulated data set? A logistic regression on single windows.
+"""How hard is the simulated data set? Linear and tree models on single windows, and a GRU.
 
 Simulates the paper's split (85 training, 40 test recordings; test placements differ from
-training placements), cuts the contacts with :func:`skcontact.datasets.extract_contacts`
-and fits a logistic regression on one window per contact: rows ``[onset + 3 - 40, onset + 3)``
-of the 21 features (tau_J, e, de) flattened (the paper's fixed window, Δoffset = 15 ms).
-It also fits the same model on the 40 samples *before* the onset only, which must score at
-chance if nothing but the contact tells the classes apart.
+training placements) with the built-in data set's seed for both splits, cuts the contacts
+with :func:`skcontact.datasets.extract_contacts` and fits a logistic regression on one
+window per contact: rows ``[onset + 3 - 40, onset + 3)`` of the 21 features (tau_J, e, de)
+flattened (the paper's fixed window, Δoffset = 15 ms), raw and with the last pre-onset
+sample subtracted (the pre-contact baseline). It also fits the same model on the 40 samples
+*before* the onset only, which must score at chance if nothing but the contact tells the
+classes apart, and an ExtraTrees on the same windows. ``--network`` adds the paper's GRU
+(3×40) through :class:`skcontact.ContactClassifier` (sliding windows Δo = 15 ms, Δstep = 4,
+hard vote over 15 predictions).
 
 Run::
 
-    python benchmarks/sim_difficulty.py --n-jobs 2 --out benchmarks/results/simulation_difficulty.md
+    python benchmarks/sim_difficulty.py --n-jobs 2 --cache /tmp/sim_split.pkl --network \
+        --figure docs/img/sim_signals.png --out benchmarks/results/simulation_difficulty.md
 """
 
 from __future__ import annotations
@@ -20,6 +25,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from sklearn.ensemble import ExtraTreesClassifier
 from sklearn.linear_model import LogisticRegression
 from sklearn.metrics import confusion_matrix
 from sklearn.pipeline import make_pipeline
@@ -38,7 +44,7 @@ def build(seed: int, n_jobs: int, cache: Path | None):
             return pickle.load(f), None
     t0 = time.perf_counter()
     train = simulate_split("train", random_state=seed, n_jobs=n_jobs)
-    test = simulate_split("test", random_state=seed + 1, n_jobs=n_jobs)
+    test = simulate_split("test", random_state=seed, n_jobs=n_jobs)
     elapsed = time.perf_counter() - t0
     if cache is not None:
         with cache.open("wb") as f:
@@ -46,16 +52,45 @@ def build(seed: int, n_jobs: int, cache: Path | None):
     return (train, test), elapsed
 
 
-def windows(cs, start: int, stop: int) -> np.ndarray:
-    return cs.X[:, :, start:stop].reshape(len(cs), -1).astype(np.float64)
+def windows(cs, start: int, stop: int, baseline: bool = False) -> np.ndarray:
+    x = cs.X[:, :, start:stop].astype(np.float64)
+    if baseline:  # the change since the last sample before the onset
+        x = x - cs.X[:, :, cs.onset_index - 1 : cs.onset_index]
+    return x.reshape(len(cs), -1)
 
 
-def fit_score(cs_train, cs_test, start, stop, seed):
-    model = make_pipeline(StandardScaler(), LogisticRegression(max_iter=5000, random_state=seed))
-    model.fit(windows(cs_train, start, stop), cs_train.y)
-    pred = model.predict(windows(cs_test, start, stop))
+def fit_score(cs_train, cs_test, start, stop, seed, *, baseline=False, trees=False):
+    if trees:
+        model = ExtraTreesClassifier(n_estimators=300, random_state=seed, n_jobs=1)
+    else:
+        model = make_pipeline(
+            StandardScaler(), LogisticRegression(max_iter=5000, random_state=seed)
+        )
+    model.fit(windows(cs_train, start, stop, baseline), cs_train.y)
+    pred = model.predict(windows(cs_test, start, stop, baseline))
     labels = sorted(set(cs_train.y))
     return float(np.mean(pred == cs_test.y)), confusion_matrix(cs_test.y, pred, labels=labels)
+
+
+def network_score(cs_train, cs_test, seed):
+    """The paper's GRU through the package's pipeline: (train, test) accuracy, seconds."""
+    from skcontact import ContactClassifier, ContactWindows, GRUClassifier
+
+    t0 = time.perf_counter()
+    clf = ContactClassifier(
+        windows=ContactWindows(offset_ms=15, step=4),
+        estimator=GRUClassifier(max_epochs=60, patience=10, verbose=0),
+        random_state=seed,
+    ).fit(cs_train.X, cs_train.y, groups=cs_train.groups)
+    elapsed = time.perf_counter() - t0
+    pred = clf.predict(cs_test.X)
+    labels = sorted(set(cs_train.y))
+    return (
+        clf.score(cs_train.X, cs_train.y),
+        float(np.mean(pred == cs_test.y)),
+        confusion_matrix(cs_test.y, pred, labels=labels),
+        elapsed,
+    )
 
 
 def contact_stats(recs, cs):
@@ -108,6 +143,7 @@ def main(argv=None):
     parser.add_argument("--cache", type=Path, default=None, help="pickle of the recordings")
     parser.add_argument("--out", type=Path, default=None, help="write a markdown report")
     parser.add_argument("--figure", type=Path, default=None, help="save a signal figure")
+    parser.add_argument("--network", action="store_true", help="also fit the paper's GRU")
     args = parser.parse_args(argv)
 
     (train, test), elapsed = build(args.seed, args.n_jobs, args.cache)
@@ -129,17 +165,27 @@ def main(argv=None):
             f"durations {durations.min():.3f}-{durations.max():.3f} s "
             f"(median {np.median(durations):.3f} s); kept per class {per_class}",
         ]
-    acc, cm = fit_score(cs_train, cs_test, onset + OFFSET - WINDOW, onset + OFFSET, args.seed)
+    win = (onset + OFFSET - WINDOW, onset + OFFSET)
+    acc, cm = fit_score(cs_train, cs_test, *win, args.seed)
+    acc_base, _ = fit_score(cs_train, cs_test, *win, args.seed, baseline=True)
     acc_pre, cm_pre = fit_score(cs_train, cs_test, onset - WINDOW, onset, args.seed)
+    late = (onset + 10 - WINDOW, onset + 10)
+    acc_late, _ = fit_score(cs_train, cs_test, *late, args.seed)
+    acc_tree, _ = fit_score(cs_train, cs_test, *win, args.seed, trees=True)
+    acc_tree_pre, _ = fit_score(cs_train, cs_test, onset - WINDOW, onset, args.seed, trees=True)
     labels = sorted(set(cs_train.y))
     lines += [
         "",
-        "Logistic regression (standardised), one window per contact, train -> test:",
+        "One window per contact, train -> test (logistic regression standardised):",
         "",
-        "| window | test accuracy |",
+        "| model, window | test accuracy |",
         "| --- | --- |",
-        f"| rows [onset+{OFFSET}-{WINDOW}, onset+{OFFSET}) | {acc:.3f} |",
-        f"| rows [onset-{WINDOW}, onset) (pre-contact only) | {acc_pre:.3f} |",
+        f"| LR, rows [onset+{OFFSET}-{WINDOW}, onset+{OFFSET}) | {acc:.3f} |",
+        f"| LR, same, minus the last pre-onset sample | {acc_base:.3f} |",
+        f"| LR, rows [onset-{WINDOW}, onset) (pre-contact only) | {acc_pre:.3f} |",
+        f"| LR, rows [onset+10-{WINDOW}, onset+10) (Δoffset = 50 ms) | {acc_late:.3f} |",
+        f"| ExtraTrees (300), rows [onset+{OFFSET}-{WINDOW}, onset+{OFFSET}) | {acc_tree:.3f} |",
+        f"| ExtraTrees (300), pre-contact only | {acc_tree_pre:.3f} |",
         "",
         f"Confusion matrix (rows: true, columns: predicted; {', '.join(labels)}):",
         "",
@@ -152,6 +198,25 @@ def main(argv=None):
         "```",
         str(cm_pre),
         "```",
+    ]
+    if args.network:
+        acc_fit, acc_net, cm_net, seconds = network_score(cs_train, cs_test, args.seed)
+        lines += [
+            "",
+            "GRU 3×40 through `ContactClassifier` (sliding windows Δo = 15 ms, Δstep = 4, hard "
+            f"vote N_p = 15, max_epochs=60, patience=10, random_state={args.seed}; fitted in "
+            f"{seconds:.0f} s): train {acc_fit:.3f}, **test {acc_net:.3f}**.",
+            "",
+            "```",
+            str(cm_net),
+            "```",
+        ]
+    lines += [
+        "",
+        "Reproduce: `python benchmarks/sim_difficulty.py --n-jobs 2"
+        + (" --network" if args.network else "")
+        + " --out benchmarks/results/simulation_difficulty.md` (2 shared CPU cores; the build "
+        "and fit times depend on the load).",
     ]
     text = "\n".join(lines) + "\n"
     print(text)

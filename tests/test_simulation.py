@@ -36,11 +36,10 @@ def recs():
     }
 
 
-def _gravity(rec):
-    """The controller's gravity torque at the recorded positions."""
-    model = mujoco.MjModel.from_xml_string(
-        panda.scene_xml(gravcomp=np.asarray(rec.meta["scenario"]["gravity_model"]))
-    )
+def _gravity(rec, true=False):
+    """The controller's (or the true) gravity torque at the recorded positions."""
+    factors = 1.0 if true else np.asarray(rec.meta["scenario"]["gravity_model"])
+    model = mujoco.MjModel.from_xml_string(panda.scene_xml(gravcomp=factors, elastic=False))
     data = mujoco.MjData(model)
     out = np.empty((rec.n_samples, 7))
     for i, q in enumerate(rec.q):
@@ -93,6 +92,42 @@ def test_class_differences(recs):
     assert de_jump(recs["aluminium"]) > de_jump(recs["human"])
     peaks = {k: r.meta["contacts"][0]["peak_force"] for k, r in recs.items()}
     assert peaks["aluminium"] > peaks["human"]
+
+
+def test_elastic_joints_and_torque_sensor(recs):
+    """Motor-side rotors on joint springs; tau_J is the spring torque, i.e. gravity at rest."""
+    model = mujoco.MjModel.from_xml_string(panda.scene_xml())
+    assert (model.nv, model.nu, model.ntendon) == (14, 7, 7)
+    assert [model.actuator(i).trnid[0] for i in range(7)] == [
+        model.joint(name).id for name in panda.ROTORS
+    ]
+    stiffness, rotor = np.array(panda.JOINT_STIFFNESS), np.array(panda.JOINT_ARMATURE)
+    assert np.all((stiffness[:4] >= 1e4) & (stiffness[:4] <= 3e4))
+    assert np.all(stiffness[4:] < stiffness[:4].min())
+    # a rotor ringing on its spring against a stopped link: tens of Hz, big joints below
+    # the 100 Hz Nyquist frequency of the 200 Hz stream
+    freq = np.sqrt(stiffness / rotor) / (2 * np.pi)
+    assert np.all((freq > 30) & (freq < 100))
+    # at rest the torque sensors carry the links' weight (offsets of a few tenths of Nm)
+    rec = recs["human"]
+    rest = slice(40, 90)  # 0.2-0.45 s: before the first pass, after the start-up
+    error = np.abs(rec.tau_J[rest] - _gravity(rec, true=True)[rest]).mean(axis=0)
+    assert error.max() < 0.8
+    assert np.abs(rec.tau_J[rest, 1]).mean() > 5  # the shoulder holds the arm
+
+
+def test_impact_rings_in_the_torque_sensors(recs):
+    """A hard impact excites the joints' oscillation, seen over several 5 ms samples."""
+
+    def ringing(rec):
+        onset = int(np.flatnonzero(contact_mask(rec.time, rec.sensor_time))[0])
+        curvature = np.abs(np.diff(rec.tau_J[onset - 2 : onset + 10], 2, axis=0)).max(axis=1)
+        return curvature, np.abs(np.diff(rec.tau_J[onset - 12 : onset - 2], 2, axis=0)).max()
+
+    ring = {k: ringing(r) for k, r in recs.items()}
+    alu, quiet = ring["aluminium"]
+    assert (alu > 5 * quiet).sum() >= 3  # several samples, not a single spike
+    assert alu.max() > 2 * ring["human"][0].max()
 
 
 def test_deterministic_and_regenerable(recs):
@@ -148,13 +183,16 @@ def test_plan_split():
     assert plan_split("train", 0) == train
 
 
-def test_parameter_ranges_overlap():
-    """Neighbouring classes share stiffness and mount stiffness ranges."""
+def test_parameter_ranges():
+    """Contact stiffness overlaps between neighbours; mounts follow the fixtures."""
     r = PARAMETER_RANGES
     assert r["pvc"]["stiffness"][1] > r["aluminium"]["stiffness"][0]
     assert r["human"]["bone_stiffness"][1] > r["pvc"]["stiffness"][0]
-    for a, b in (("human", "pvc"), ("pvc", "aluminium")):
-        assert r[a]["mount_stiffness"][1] > r[b]["mount_stiffness"][0]
+    # a clamped tube's stand overlaps the dummy's support; a bolted profile is stiffer
+    assert r["human"]["mount_stiffness"][1] > r["pvc"]["mount_stiffness"][0]
+    assert r["aluminium"]["mount_stiffness"][0] >= r["pvc"]["mount_stiffness"][1]
+    # the dummy's mount is stiffer than its tissue: the tissue dominates what the arm feels
+    assert r["human"]["mount_stiffness"][0] > r["human"]["stiffness"][0]
     p = sample_object("human", 0)
     assert p.shape == "capsule" and 0 < p.tissue_thickness < p.radius
 

@@ -4,16 +4,22 @@
 from the model, the rate of change of the command limited to 1 Nm per millisecond and the
 command saturated so that, with the robot's own gravity compensation added, the joint
 torque stays within the limits: the behaviour of Franka's joint impedance example
-controller. The gains are that controller's defaults.
+controller. The gains are that controller's defaults. The law acts on the measured
+link-side joint positions and velocities; the motors apply the command plus the gravity
+compensation of the robot's model (:class:`RobotModel`) on the motor side of the elastic
+joints, as Franka's torque-controlled drives do.
 """
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, field
+from functools import lru_cache
 
+import mujoco
 import numpy as np
 
-from .panda import TORQUE_LIMITS
+from .panda import TORQUE_LIMITS, scene_xml
 
 #: Joint stiffness (Nm/rad) and damping (Nm s/rad) of Franka's joint impedance example.
 STIFFNESS = np.array([600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0])
@@ -82,3 +88,52 @@ class JointImpedanceController:
         tau = np.clip(tau, -self.torque_limits - gravity, self.torque_limits - gravity)
         self._last = tau
         return tau
+
+
+@lru_cache(maxsize=1)
+def _rigid_arm():
+    return mujoco.MjModel.from_xml_string(scene_xml(elastic=False, gravcomp=0.0))
+
+
+class RobotModel:
+    """The robot's own rigid-body model: gravity and Coriolis torque at measured ``q, dq``.
+
+    Franka's controller computes them from its identified model and the link-side
+    measurements; an error of the gravity model is a factor per body on its mass.
+
+    Parameters
+    ----------
+    mass_factors : array-like of shape (8,), default=1.0
+        The model's mass over the true mass per body (links 1-7, hand).
+
+    Examples
+    --------
+    >>> rm = RobotModel()
+    >>> coriolis, gravity = rm(np.array([0, -0.5, 0, -2.0, 0, 1.6, 0.8]), np.zeros(7))
+    >>> float(np.abs(coriolis).max()), bool(abs(gravity[1]) > 1)
+    (0.0, True)
+    """
+
+    def __init__(self, mass_factors=1.0):
+        base = _rigid_arm()
+        factors = np.broadcast_to(np.asarray(mass_factors, dtype=float), (8,))
+        self._gravity = copy.copy(base)
+        for i, name in enumerate([*(f"link{j + 1}" for j in range(7)), "hand"]):
+            self._gravity.body_mass[self._gravity.body(name).id] *= factors[i]
+        self._still = copy.copy(self._gravity)
+        self._still.opt.gravity[:] = 0.0
+        self._data = mujoco.MjData(self._gravity)
+        self._bias = np.zeros(7)
+        self._coriolis = np.zeros(7)
+
+    def __call__(self, q, dq) -> tuple[np.ndarray, np.ndarray]:
+        """Coriolis/centrifugal and gravity torque (Nm), each of shape (7,)."""
+        m, d = self._gravity, self._data
+        d.qpos[:] = q
+        d.qvel[:] = dq
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        mujoco.mj_comVel(m, d)
+        mujoco.mj_rne(m, d, 0, self._bias)
+        mujoco.mj_rne(self._still, d, 0, self._coriolis)
+        return self._coriolis.copy(), self._bias - self._coriolis

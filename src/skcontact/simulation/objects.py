@@ -1,20 +1,26 @@
 """The three contact objects of the paper's set-up and the spread of their physical parameters.
 
-Every object is a rigid body on a compliant mount (three spring-damper slides: the stand, the
-clamp or the dummy's own give), touched through a soft MuJoCo contact whose stiffness and
-damping are set in physical units (N/m, N s/m) by :func:`contact_solref`.
+Every object is a rigid body on a compliant mount (three spring-damper slides: what holds
+it in place), touched through a soft MuJoCo contact whose stiffness and damping are set in
+physical units (N/m, N s/m) by :func:`contact_solref`. The mounts are those of the paper's
+fixtures ("static objects that were fixed in place"):
 
-- ``"human"``: a forearm dummy, a round soft-tissue layer over a bone. The tissue contact
-  rises smoothly (an impedance ramp over the first millimetres) and the stiffer bone is
-  reached only when the tissue is compressed by more than its thickness.
-- ``"pvc"``: a rigid PVC tube on a stand: round, stiff (tube wall ovalisation), light and
-  lightly damped, so it rings against its mount.
-- ``"aluminium"``: an aluminium profile with a square section: very stiff, a spike of a few
-  milliseconds, a bounce and re-contact.
+- ``"human"``: a forearm dummy, a round soft-tissue layer over a bone, lying on or strapped
+  to its support. The tissue contact rises smoothly (an impedance ramp over the first
+  millimetres) and the stiffer bone is reached only when the tissue is compressed by more
+  than its thickness. Its support (straps, rubber feet, the dummy's elbow) is compliant and
+  well damped, but stiffer than the tissue, which dominates what the arm feels.
+- ``"pvc"``: a rigid PVC tube clamped on a stand: round, stiff (tube wall ovalisation),
+  light; the stand and the tube's overhang beyond the clamp make a compliant, lightly
+  damped mount, so it rings against it.
+- ``"aluminium"``: an aluminium profile with a square section bolted into a profile frame:
+  very stiff contact and a stiff, lightly damped mount (the profile's bending between the
+  frame's uprights): a spike of a few milliseconds, a bounce and re-contact.
 
-The ranges overlap between classes on purpose (see :data:`PARAMETER_RANGES`): a stiff PVC
-tube is as stiff as a compliant aluminium contact, the bone of a thin-tissued dummy as
-stiff as a PVC tube, and every mount spans the others' mounts.
+The ranges overlap between classes where the fixtures allow it (see
+:data:`PARAMETER_RANGES`): a stiff PVC tube is as stiff as a compliant aluminium contact,
+the bone of a thin-tissued dummy as stiff as a PVC tube, a firmly clamped tube's mount as
+stiff as the dummy's support; a bolted profile frame is stiffer than any clamped stand.
 """
 
 from __future__ import annotations
@@ -47,30 +53,30 @@ PARAMETER_RANGES: dict[str, dict[str, tuple[float, float, str]]] = {
         "friction": (0.6, 1.2, "lin"),
         "tissue_thickness": (0.006, 0.020, "lin"),
         "bone_stiffness": (1.5e5, 8e5, "log"),
-        "mount_stiffness": (8e3, 6e4, "log"),
-        "mount_damping_ratio": (0.10, 0.50, "lin"),
+        "mount_stiffness": (3e4, 3e5, "log"),  # support, straps, the dummy's elbow
+        "mount_damping_ratio": (0.20, 0.60, "lin"),  # soft straps, rubber, padding
     },
     "pvc": {
         "radius": (0.020, 0.040, "lin"),  # 40-80 mm tubes
         "half_length": (0.10, 0.16, "lin"),
-        "mass": (0.3, 1.2, "lin"),  # tube and clamp
+        "mass": (0.3, 1.0, "lin"),  # tube and the moving part of the clamp
         "stiffness": (8e4, 6e5, "log"),  # wall ovalisation in series with the link cover
         "damping_ratio": (0.2, 0.5, "lin"),
         "ramp": (1.0e-4, 6.0e-4, "lin"),
         "friction": (0.25, 0.50, "lin"),
-        "mount_stiffness": (1.5e4, 1.2e5, "log"),
-        "mount_damping_ratio": (0.02, 0.12, "lin"),
+        "mount_stiffness": (2e4, 2e5, "log"),  # stand and overhang beyond the clamp
+        "mount_damping_ratio": (0.03, 0.15, "lin"),  # PVC losses, clamp pads
     },
     "aluminium": {
         "radius": (0.015, 0.0225, "lin"),  # half side of 30-45 mm profiles
         "half_length": (0.10, 0.16, "lin"),
-        "mass": (0.6, 2.5, "lin"),  # profile and clamp
+        "mass": (0.5, 2.0, "lin"),  # effective (modal) mass of profile and brackets
         "stiffness": (3e5, 2.5e6, "log"),  # Hertzian line contact in series with the link
         "damping_ratio": (0.15, 0.45, "lin"),
         "ramp": (2.0e-5, 2.0e-4, "lin"),
         "friction": (0.20, 0.45, "lin"),
-        "mount_stiffness": (3e4, 3e5, "log"),
-        "mount_damping_ratio": (0.03, 0.20, "lin"),
+        "mount_stiffness": (5e5, 5e6, "log"),  # bending of a bolted-in profile
+        "mount_damping_ratio": (0.02, 0.08, "lin"),  # bolted aluminium structure
     },
 }
 

@@ -6,6 +6,13 @@ mass and inertias are the physically consistent identified values of Gaz et al. 
 "Dynamic identification of the Franka Emika Panda robot with retrieval of feasible parameters
 using penalty-based optimization", IEEE RA-L. The link shapes are capsules sized like the
 Panda's covers; no mesh files are needed.
+
+The joints are elastic, as the Panda's are (harmonic drives and a strain-gauge torque sensor
+between each motor and its link): every joint has a motor-side hinge (the rotor, ``rotorN``,
+with the gear's reflected inertia) coupled to the link-side hinge (``jointN``) by a
+spring-damper (a fixed tendon ``springN`` of length ``theta - q``). The motors drive the
+rotors; the torque sensors read the spring-damper's torque. This is Spong's reduced
+elastic-joint model: the rotors' kinetic energy is that of their own spin only.
 """
 
 from __future__ import annotations
@@ -58,9 +65,28 @@ TORQUE_LIMITS = np.array([87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0])
 #: Coulomb friction (Nm): half the saturation level of Gaz et al.'s sigmoid friction model.
 JOINT_FRICTION = (0.27, 0.44, 0.32, 0.64, 0.42, 0.15, 0.28)
 #: Viscous joint damping (Nm s/rad) and reflected rotor inertia (kg m²); assumed values of
-#: the order of magnitude reported for the Panda's drives.
+#: the order of magnitude reported for the Panda's drives. The rotor inertia is the motor
+#: side of the elastic joint: what the motor accelerates through the gear, as it appears
+#: under Franka's inner torque loop, which feeds the torque sensor back and so scales the
+#: physical reflected inertia (about twice this) down.
 JOINT_DAMPING = (0.2, 0.2, 0.2, 0.2, 0.1, 0.1, 0.1)
 JOINT_ARMATURE = (0.2, 0.2, 0.2, 0.2, 0.05, 0.05, 0.05)
+#: Joint (harmonic drive + torque sensor) stiffness (Nm/rad): of the order of 1e4-3e4 Nm/rad
+#: on the big joints of lightweight torque-controlled arms, lower on the wrist.
+JOINT_STIFFNESS = (2.5e4, 2.5e4, 2.0e4, 2.0e4, 8.0e3, 8.0e3, 5.0e3)
+#: Damping ratio of the rotor on its joint spring: the harmonic drive's losses and the
+#: damping of Franka's inner torque loop, lumped. The 1 kHz link-side impedance law (with
+#: one control period of delay) makes the joint mode unstable below about 0.12; the real
+#: robot is stable with these gains, so its joints are damped at least that much.
+JOINT_SPRING_DAMPING_RATIO = 0.2
+#: Damping of the joint spring (Nm s/rad), from :data:`JOINT_SPRING_DAMPING_RATIO`.
+JOINT_SPRING_DAMPING = tuple(
+    round(2 * JOINT_SPRING_DAMPING_RATIO * float(np.sqrt(k * b)), 3)
+    for k, b in zip(JOINT_STIFFNESS, JOINT_ARMATURE, strict=True)
+)
+#: Names of the rotor hinges (motor side) and joint springs.
+ROTORS = tuple(f"rotor{i + 1}" for i in range(7))
+SPRINGS = tuple(f"spring{i + 1}" for i in range(7))
 
 #: Capsules (from, to, radius) per link, in link-frame coordinates (m).
 LINK_CAPSULES = (
@@ -89,19 +115,28 @@ def _link_frame(i: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def panda_body_xml(
-    *, gravcomp: float | np.ndarray = 1.0, arm_class: str = "arm", hand: bool = True
+    *,
+    gravcomp: float | np.ndarray = 1.0,
+    arm_class: str = "arm",
+    hand: bool = True,
+    elastic: bool = False,
 ) -> str:
     """Return the MJCF ``<body>`` tree of the arm (links 1-7 and the hand).
 
     Parameters
     ----------
     gravcomp : float or array-like of shape (8,), default=1.0
-        Gravity compensation factor per body (links 1-7, hand). 1 compensates exactly; a
-        value off 1 mimics an error of the controller's gravity model.
+        Gravity compensation factor per body (links 1-7, hand), routed through the joints'
+        actuators. 1 compensates exactly; a value off 1 mimics an error of the controller's
+        gravity model. Ignored when ``elastic`` (the controller then adds its own gravity
+        model to the motor torque).
     arm_class : str, default="arm"
         MJCF default class the collision geoms use.
     hand : bool, default=True
         Whether a Franka Hand is mounted on the flange.
+    elastic : bool, default=False
+        Whether the joints are elastic: the link-side joints then carry no rotor inertia
+        (it moves to the rotors of :func:`rotor_xml`) and no gravity compensation.
 
     Returns
     -------
@@ -109,6 +144,8 @@ def panda_body_xml(
         XML text, to be placed inside ``<worldbody>``.
     """
     gc = np.broadcast_to(np.asarray(gravcomp, dtype=float), (8,))
+    if elastic:
+        gc = np.zeros(8)
     lines = []
     for i in range(7):
         pos, quat = _link_frame(i)
@@ -122,11 +159,16 @@ def panda_body_xml(
             f'<inertial pos="{_fmt(LINK_COM[i])}" mass="{LINK_MASS[i]}" '
             f'fullinertia="{_fmt((ixx, iyy, izz, ixy, ixz, iyz))}"/>'
         )
+        if elastic:
+            drive = ""
+        else:
+            drive = (
+                f'armature="{JOINT_ARMATURE[i]}" actuatorfrcrange="{-TORQUE_LIMITS[i]} '
+                f'{TORQUE_LIMITS[i]}" actuatorgravcomp="true"'
+            )
         lines.append(
             f'<joint name="joint{i + 1}" range="{lo} {hi}" '
-            f'frictionloss="{JOINT_FRICTION[i]}" damping="{JOINT_DAMPING[i]}" '
-            f'armature="{JOINT_ARMATURE[i]}" actuatorfrcrange="{-TORQUE_LIMITS[i]} '
-            f'{TORQUE_LIMITS[i]}" actuatorgravcomp="true"/>'
+            f'frictionloss="{JOINT_FRICTION[i]}" damping="{JOINT_DAMPING[i]}" {drive}/>'
         )
         for j, (p0, p1, r) in enumerate(LINK_CAPSULES[i]):
             lines.append(
@@ -156,18 +198,55 @@ def panda_body_xml(
     return "\n".join(lines)
 
 
+def rotor_xml() -> str:
+    """MJCF of the seven rotors (motor sides of the elastic joints), for ``<worldbody>``.
+
+    Each rotor is a body of negligible mass on a hinge ``rotorN`` whose armature is the
+    reflected rotor inertia :data:`JOINT_ARMATURE`; it carries no geometry. Its angle is
+    the motor position in link units (``theta``), measured like ``q`` from the zero
+    configuration, so that the joint spring's deflection is ``theta - q``.
+    """
+    lines = []
+    for i, name in enumerate(ROTORS):
+        lines.append(
+            f'<body name="{name}_body" pos="{-0.5 - 0.1 * i:.3g} -1 0">'
+            '<inertial pos="0 0 0" mass="0.001" diaginertia="1e-7 1e-7 1e-7"/>'
+            f'<joint name="{name}" type="hinge" axis="0 0 1" armature="{JOINT_ARMATURE[i]}"/>'
+            "</body>"
+        )
+    return "\n".join(lines)
+
+
+def spring_xml() -> str:
+    """MJCF ``<tendon>`` block coupling each rotor to its link by the joint spring-damper."""
+    lines = ["<tendon>"]
+    for i in range(7):
+        lines.append(
+            f'<fixed name="{SPRINGS[i]}" stiffness="{JOINT_STIFFNESS[i]:.6g}" '
+            f'damping="{JOINT_SPRING_DAMPING[i]:.6g}" springlength="0">'
+            f'<joint joint="{ROTORS[i]}" coef="1"/><joint joint="joint{i + 1}" coef="-1"/>'
+            "</fixed>"
+        )
+    lines.append("</tendon>")
+    return "\n".join(lines)
+
+
 def scene_xml(
     object_xml: str = "",
     *,
     gravcomp: float | np.ndarray = 1.0,
     timestep: float = 2e-4,
+    elastic: bool = True,
 ) -> str:
     """Return a complete MJCF scene: the Panda on its base, one object, motors, sensors.
 
-    The joints are driven by torque motors (``ctrl`` = commanded torque without gravity,
-    limited to :data:`TORQUE_LIMITS`); the robot's own gravity compensation is MuJoCo's
-    gravity compensation routed through the actuators, so the total joint torque, gravity
-    included, is clipped at the limits as on the real robot.
+    With ``elastic`` (the default) the motors drive the rotors of the elastic joints
+    (``ctrl`` = the motor torque, gravity compensation included, limited to
+    :data:`TORQUE_LIMITS`), and the links feel the joint springs; the degrees of freedom are
+    the 7 link joints, then the object's mount (if any), then the 7 rotors. Without it the
+    joints are rigid, the motors drive them directly (``ctrl`` = commanded torque without
+    gravity) and the robot's gravity compensation is MuJoCo's, routed through the actuators
+    (a kinematic or rigid-body model of the arm, used for planning).
 
     Parameters
     ----------
@@ -175,9 +254,12 @@ def scene_xml(
         Object body XML (see :func:`skcontact.simulation.objects.object_xml`); its
         ``object_pad`` site feeds a touch sensor.
     gravcomp : float or array-like of shape (8,), default=1.0
-        Gravity model factor per body (links 1-7, hand), see :func:`panda_body_xml`.
+        Gravity model factor per body (links 1-7, hand) of the rigid model, see
+        :func:`panda_body_xml`; ignored when ``elastic``.
     timestep : float, default=2e-4
         Physics time step (s).
+    elastic : bool, default=True
+        Elastic joints (motor-side rotors and joint springs) or rigid joints.
 
     Returns
     -------
@@ -188,11 +270,14 @@ def scene_xml(
     --------
     >>> import mujoco
     >>> m = mujoco.MjModel.from_xml_string(scene_xml())
-    >>> m.nv, m.nu
-    (7, 7)
+    >>> m.nv, m.nu, m.ntendon
+    (14, 7, 7)
+    >>> mujoco.MjModel.from_xml_string(scene_xml(elastic=False)).nv
+    7
     """
+    driven = ROTORS if elastic else tuple(f"joint{i + 1}" for i in range(7))
     motors = "\n".join(
-        f'<motor name="motor{i + 1}" joint="joint{i + 1}" ctrlrange="{-lim} {lim}"/>'
+        f'<motor name="motor{i + 1}" joint="{driven[i]}" ctrlrange="{-lim} {lim}"/>'
         for i, lim in enumerate(TORQUE_LIMITS)
     )
     sensor = '<sensor><touch name="pad" site="object_pad"/></sensor>' if object_xml else ""
@@ -207,9 +292,11 @@ def scene_xml(
 <worldbody>
 <geom name="floor" type="plane" size="2 2 0.1" contype="0" conaffinity="0"/>
 <geom name="link0_c0" class="arm" type="capsule" fromto="-0.04 0 0.02 -0.04 0 0.14" size="0.09"/>
-{panda_body_xml(gravcomp=gravcomp)}
+{panda_body_xml(gravcomp=gravcomp, elastic=elastic)}
 {object_xml}
+{rotor_xml() if elastic else ""}
 </worldbody>
+{spring_xml() if elastic else ""}
 <actuator>
 {motors}
 </actuator>

@@ -313,7 +313,7 @@ def back_and_forth(motion: Motion, *, leg_duration, dwell, lead, tail, n_passes,
 
 @lru_cache(maxsize=1)
 def _arm_model():
-    model = mujoco.MjModel.from_xml_string(panda.scene_xml())
+    model = mujoco.MjModel.from_xml_string(panda.scene_xml(elastic=False))
     return model, mujoco.MjData(model)
 
 
@@ -573,6 +573,6 @@ def placement_problem(motion, setup: Setup, params: objects.ObjectParams) -> str
     """
     placement = place(motion, setup, extent_function(params))
     model = mujoco.MjModel.from_xml_string(
-        panda.scene_xml(objects.object_xml(params, placement.pos, placement.quat))
+        panda.scene_xml(objects.object_xml(params, placement.pos, placement.quat), elastic=False)
     )
     return check_placement(motion, setup, placement, model, mujoco.MjData(model))

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import copy
 import sys
 from dataclasses import dataclass, field, replace
 from numbers import Integral
@@ -12,7 +11,7 @@ import numpy as np
 
 from ..datasets.recording import Recording
 from . import objects, panda, protocol
-from .controller import CONTROL_PERIOD, JointImpedanceController
+from .controller import CONTROL_PERIOD, JointImpedanceController, RobotModel
 
 #: Physics time step (s): five steps per control period.
 TIMESTEP = 2e-4
@@ -27,8 +26,6 @@ LEAD = (0.5, 0.7)
 TAIL = 0.3
 #: Rest at the start configuration between passes (s).
 DWELL = (0.3, 0.5)
-#: Range of the factor scaling a motion's nominal leg duration (approach speed).
-SPEED_SCALE = (0.8, 1.25)
 
 
 @dataclass(frozen=True)
@@ -182,7 +179,9 @@ def make_scenario(
     n_passes : int, default=4
         Out-and-back passes (contacts).
     leg_duration : float or None
-        Duration of one leg (s); None draws it around the motion's nominal duration.
+        Duration of one leg (s); None takes the motion's (the paper repeats the same
+        predefined motions, so the approach speed at the contact varies only with where
+        the object stands along the path).
 
     Returns
     -------
@@ -211,7 +210,7 @@ def make_scenario(
             chosen = candidate
             break
     if leg_duration is None:
-        leg_duration = m.leg_duration * float(np.exp(rng.uniform(*np.log(SPEED_SCALE))))
+        leg_duration = m.leg_duration
     return Scenario(
         motion=m.name,
         setup_name=setup_name,
@@ -303,19 +302,14 @@ def run_scenario(scenario: Scenario) -> Recording:
     motion = protocol.MOTIONS[scenario.motion]
     obj = scenario.obj
     placement = protocol.place(motion, scenario.setup, protocol.extent_function(obj))
-    xml = panda.scene_xml(
-        objects.object_xml(obj, placement.pos, placement.quat),
-        gravcomp=np.asarray(scenario.gravity_model),
-        timestep=TIMESTEP,
-    )
+    xml = panda.scene_xml(objects.object_xml(obj, placement.pos, placement.quat), timestep=TIMESTEP)
     model = mujoco.MjModel.from_xml_string(xml)
     data = mujoco.MjData(model)
     diag_a = _calibrate_contacts(
         model, data, scenario, motion.path(min(scenario.setup.phase + 0.01, 1.0))
     )
-    # the Coriolis torque of the controller's model: the same model without gravity
-    model_c = copy.copy(model)
-    model_c.opt.gravity[:] = 0.0
+    # the robot's own model (gravity off by the scenario's factors, Coriolis), link side
+    robot = RobotModel(scenario.gravity_model)
 
     q_d, dq_d, pass_starts = protocol.back_and_forth(
         motion,
@@ -334,31 +328,38 @@ def run_scenario(scenario: Scenario) -> Recording:
     noise_tau = rng.normal(0.0, 1.0, (n_ms, 7)) * np.asarray(sensor.tau_noise)
     noise_tau += np.asarray(sensor.tau_offset)
 
+    link = np.array([model.joint(f"joint{i + 1}").qposadr[0] for i in range(7)])
+    rotor = np.array([model.joint(name).qposadr[0] for name in panda.ROTORS])
+    link_v = np.array([model.joint(f"joint{i + 1}").dofadr[0] for i in range(7)])
+    rotor_v = np.array([model.joint(name).dofadr[0] for name in panda.ROTORS])
+    stiffness = np.asarray(panda.JOINT_STIFFNESS)
+    spring_damping = np.asarray(panda.JOINT_SPRING_DAMPING)
+    # start at rest, the joint springs deflected by the (true) gravity torque
     data.qpos[:] = 0.0
     data.qvel[:] = 0.0
-    data.qpos[:7] = q_d[0]
+    data.qpos[link] = q_d[0]
+    data.qpos[rotor] = q_d[0] + RobotModel()(q_d[0], np.zeros(7))[1] / stiffness
     mujoco.mj_forward(model, data)
     controller = JointImpedanceController()
-    armature = np.asarray(panda.JOINT_ARMATURE)
     alpha = CONTROL_PERIOD / (TAU_EXT_FILTER + CONTROL_PERIOD)
     n_rec = (n_ms + RECORD_EVERY - 1) // RECORD_EVERY
     out = {name: np.empty((n_rec, 7)) for name in ("tau_J", "tau_J_d", "q", "dq", "tau_ext")}
     force = np.empty(n_ms)
-    coriolis = np.zeros(model.nv)
     tau_ext = np.zeros(7)
-    qpos, qvel, qacc = data.qpos[:7], data.qvel[:7], data.qacc[:7]
-    qfrc_actuator, gravcomp = data.qfrc_actuator[:7], data.qfrc_gravcomp[:7]
-    qfrc_passive, qfrc_constraint = data.qfrc_passive[:7], data.qfrc_constraint[:7]
+    qpos, qvel = data.qpos, data.qvel
+    qfrc_passive, qfrc_constraint = data.qfrc_passive, data.qfrc_constraint
     for k in range(n_ms):
-        q_meas = qpos + noise_q[k]
-        dq_meas = qvel + noise_dq[k]
-        # the torque sensors: motor torque (gravity compensation included, clipped) less the
-        # torque that accelerates the rotors
-        tau_j = qfrc_actuator - armature * qacc + noise_tau[k]
+        q, dq = qpos[link], qvel[link_v]
+        # the torque sensors: the torque the joint spring-damper transmits to the link
+        spring = stiffness * (qpos[rotor] - q) + spring_damping * (qvel[rotor_v] - dq)
+        tau_j = spring + noise_tau[k]
+        q_meas = q + noise_q[k]
+        dq_meas = dq + noise_dq[k]
         # external torque estimate: what the link-side model does not explain, filtered
-        tau_ext += alpha * (noise_tau[k] - qfrc_passive - qfrc_constraint - tau_ext)
-        mujoco.mj_rne(model_c, data, 0, coriolis)
-        command = controller(q_meas, dq_meas, q_d[k], dq_d[k], coriolis[:7], gravcomp)
+        residual = qfrc_passive[link_v] - spring + qfrc_constraint[link_v]
+        tau_ext += alpha * (noise_tau[k] - residual - tau_ext)
+        coriolis, gravity = robot(q_meas, dq_meas)
+        command = controller(q_meas, dq_meas, q_d[k], dq_d[k], coriolis, gravity)
         if k % RECORD_EVERY == 0:
             i = k // RECORD_EVERY
             out["tau_J"][i] = tau_j
@@ -366,7 +367,8 @@ def run_scenario(scenario: Scenario) -> Recording:
             out["q"][i] = q_meas
             out["dq"][i] = dq_meas
             out["tau_ext"][i] = tau_ext
-        data.ctrl[:] = command
+        # the motors: command plus the model's gravity compensation, on the rotors
+        data.ctrl[:] = command + gravity
         mujoco.mj_step(model, data, RECORD_EVERY)
         force[k] = data.sensordata[0]
     unstable = data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0
@@ -445,7 +447,7 @@ def simulate_recording(
     n_passes : int, default=4
         Number of passes, i.e. of contacts.
     leg_duration : float or None
-        Duration of one leg of the motion (s); None draws it (approach speed varies).
+        Duration of one leg of the motion (s); None takes the motion's nominal duration.
 
     Returns
     -------
@@ -481,7 +483,7 @@ def screen_setup(motion, setup, *, n_trials: int = 2) -> bool:
     """Whether a setup gives clean contacts: one sensor contact of 0.1 s or more per pass.
 
     Simulates one pass against a PVC tube and an aluminium profile (``n_trials`` instances
-    each) at the fastest approach a recording may use. Placements where the arm bounces off
+    each) at the motion's speed. Placements where the arm bounces off
     and stays clear of a hard object for longer than the 50 ms that end a contact are
     rejected, as an experimenter would move the object until the contacts were clean.
 
@@ -505,10 +507,9 @@ def screen_setup(motion, setup, *, n_trials: int = 2) -> bool:
     True
     """
     m = protocol.check_motion(motion)
-    fastest = m.leg_duration * SPEED_SCALE[0]
     for label in ("aluminium", "pvc"):
         for seed in range(n_trials):
-            rec = simulate_recording(m.name, setup, label, seed, n_passes=1, leg_duration=fastest)
+            rec = simulate_recording(m.name, setup, label, seed, n_passes=1)
             contacts = rec.meta["contacts"]
             if len(contacts) != 1 or contacts[0]["duration"] < 0.1:
                 return False
