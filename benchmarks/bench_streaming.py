@@ -9,7 +9,8 @@ machine is quiet:
   measured in one run with the configurations interleaved round by round. Two figures per
   configuration: the model call alone, and a whole prediction inside
   :class:`~skcontact.streaming.StreamingClassifier` (window copy, model, vote) while it
-  is fed a stream with contacts. -> ``results/streaming_compute.{md,csv}``
+  is fed a stream with contacts. -> ``results/streaming_compute.{md,csv}``, with
+  ``--fifo`` ``results/streaming_compute_fifo.{md,csv}``
 * ``latency``: the paper's ConvTran pipeline fitted on the built-in training split, then
   decision latency (p50, p95) and accuracy on the built-in test split for the full vote,
   the exact early stop, the confidence early exit (a threshold sweep) and "human first",
@@ -228,8 +229,9 @@ def report_compute(configs, rounds, calls, stream_samples, elapsed, load_before,
         cells = [row[0], row[1], *(f"{v:.3f}" for v in row[2:8]), str(row[8])]
         table.append("| " + " | ".join(cells) + f" | {PAPER_MEAN_MS / row[5]:.0f}x |")
     print("\n".join(table))
+    name = "streaming_compute_fifo" if args.fifo else "streaming_compute"
     if not args.no_save:
-        with open(RESULTS / "streaming_compute.csv", "w", newline="") as file:
+        with open(RESULTS / f"{name}.csv", "w", newline="") as file:
             csv.writer(file).writerows([header, *rows])
     text = "\n".join([
         "# Streaming classifier: compute time per prediction",
@@ -252,7 +254,7 @@ def report_compute(configs, rounds, calls, stream_samples, elapsed, load_before,
         *table,
         "",
     ])
-    write("streaming_compute.md", text, args)
+    write(f"{name}.md", text, args)
 
 
 # -- latency ------------------------------------------------------------------------------
