@@ -56,7 +56,9 @@ def run_study(spec):
         estimator, X, y, groups, space=default_space(spec["model"]),
         n_trials=spec["n_trials"], cv=spec["cv"], storage=spec["storage"],
         study_name=spec["name"], random_state=spec["seed"], progress=False, refit=False,
-        pruner=None if spec["pruning"] else optuna.pruners.NopPruner(),
+        # without pruning: report every epoch like the pruned study (same storage writes,
+        # learning curves for the replay below) but never prune (accuracies are >= 0)
+        pruner=None if spec["pruning"] else optuna.pruners.ThresholdPruner(lower=0.0),
         timeout=spec["timeout"],
     )
     wall = time.perf_counter() - start
@@ -69,6 +71,7 @@ def run_study(spec):
             "pruned_in_fold": trial.user_attrs.get("pruned_in_fold"),
             "cv_scores": trial.user_attrs.get("cv_scores"),
             "latency_ms": trial.user_attrs.get("latency_ms"),
+            "curve": sorted(trial.intermediate_values.items()),
             **trial.params,
         })
     best = result.study.best_trial
@@ -76,6 +79,50 @@ def run_study(spec):
             "best_value": best.value, "best_params": best.params,
             "best_cv_scores": best.user_attrs["cv_scores"],
             "best_latency_ms": best.user_attrs.get("latency_ms")}
+
+
+def candidate_pruners():
+    """Pruners replayed on the learning curves of the study without pruning."""
+    import optuna
+
+    P = optuna.pruners
+    return {
+        "MedianPruner(5, warm-up 3)": P.MedianPruner(n_startup_trials=5, n_warmup_steps=3),
+        "MedianPruner(10, warm-up 10)": P.MedianPruner(n_startup_trials=10, n_warmup_steps=10),
+        "PercentilePruner(25 %, 10, warm-up 10)": P.PercentilePruner(
+            25.0, n_startup_trials=10, n_warmup_steps=10),
+        "PercentilePruner(10 %, 10, warm-up 5)": P.PercentilePruner(
+            10.0, n_startup_trials=10, n_warmup_steps=5),
+        "SuccessiveHalvingPruner()": P.SuccessiveHalvingPruner(),
+    }
+
+
+def replay(trials, pruner):
+    """Feed recorded learning curves, in trial order, to ``pruner``.
+
+    Returns (trials pruned, share of epochs trained, best value kept, rank-1 trial kept).
+    """
+    import optuna
+
+    study = optuna.create_study(direction="maximize", pruner=pruner)
+    run = total = pruned = 0
+    kept = []
+    for row in trials.sort_values("number").itertuples():
+        trial, curve = study.ask(), row.curve
+        total += len(curve)
+        for index, (step, value) in enumerate(curve):
+            trial.report(value, step)
+            if trial.should_prune():
+                run += index + 1
+                pruned += 1
+                study.tell(trial, state=optuna.trial.TrialState.PRUNED)
+                break
+        else:
+            run += len(curve)
+            study.tell(trial, row.value)
+            kept.append(row.value)
+    best = trials["value"].max()
+    return pruned, run / max(total, 1), max(kept, default=float("nan")), best in kept
 
 
 def main(argv=None) -> int:
@@ -94,11 +141,13 @@ def main(argv=None) -> int:
     if args.quick:
         args.n_trials, args.cv, args.max_epochs, args.patience = 3, 2, 1, 1
 
+    import optuna
     import pandas as pd
     import torch
 
     from skcontact.tuning import cv_score, paper_pipeline
 
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
     workdir = Path(tempfile.mkdtemp(prefix="bench-tuning-"))
     specs = [
         {"name": f"{args.model}-{kind}", "pruning": kind == "pruned",
@@ -113,109 +162,113 @@ def main(argv=None) -> int:
           f"(pruning on / off), load average {os.getloadavg()[0]:.1f}", flush=True)
     start = time.perf_counter()
     with multiprocessing.get_context("spawn").Pool(2) as pool:
-        pruned, unpruned = pool.map(run_study, specs)
+        studies = pool.map(run_study, specs)
     studies_wall = time.perf_counter() - start
 
     torch.set_num_threads(1)
     (X, y, groups), (X_test, y_test, _) = load(args.quick, args.seed)
-    paper = paper_pipeline(args.model, max_epochs=args.max_epochs, patience=args.patience,
-                           verbose=0).set_params(random_state=args.seed)
-    start = time.perf_counter()
-    paper_scores = cv_score(paper, X, y, groups, cv=args.cv)
-    paper_wall = time.perf_counter() - start
-    best = paper_pipeline(args.model, max_epochs=args.max_epochs, patience=args.patience,
-                          verbose=0).set_params(random_state=args.seed, **pruned["best_params"])
-    paper_test = paper.fit(X, y, groups=groups).score(X_test, y_test)
-    best_test = best.fit(X, y, groups=groups).score(X_test, y_test)
 
-    trials = pd.DataFrame(pruned["trials"] + unpruned["trials"])
-    report = summarise(args, pruned, unpruned, trials, paper_scores, paper_wall, studies_wall,
-                       paper_test, best_test, best.decision_latency_ms(),
-                       paper.decision_latency_ms())
+    def pipeline(**params):
+        return paper_pipeline(args.model, max_epochs=args.max_epochs, patience=args.patience,
+                              verbose=0).set_params(random_state=args.seed, **params)
+
+    start = time.perf_counter()
+    paper_scores = cv_score(pipeline(), X, y, groups, cv=args.cv)
+    paper_wall = time.perf_counter() - start
+    rows = [("paper's configuration", pipeline(), list(paper_scores))] + [
+        (f"best of the study {study['name']} (trial #{study['best_number']})",
+         pipeline(**study["best_params"]), study["best_cv_scores"]) for study in studies]
+    table = [(label, scores, model.fit(X, y, groups=groups).score(X_test, y_test),
+              model.decision_latency_ms()) for label, model, scores in rows]
+
+    trials = pd.DataFrame(studies[0]["trials"] + studies[1]["trials"])
+    report = summarise(args, studies, trials, table, paper_wall, studies_wall)
     print(report)
     if args.out:
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
         suffix = "_quick" if args.quick else ""
         (out / f"tuning{suffix}.md").write_text(report + "\n")
-        trials.assign(cv_scores=trials["cv_scores"].map(json.dumps)).to_csv(
+        trials.assign(cv_scores=trials["cv_scores"].map(json.dumps),
+                      curve=trials["curve"].map(json.dumps)).to_csv(
             out / f"tuning_trials{suffix}.csv", index=False)
         print(f"wrote {out / f'tuning{suffix}.md'} and {out / f'tuning_trials{suffix}.csv'}")
     return 0
 
 
-def summarise(args, pruned, unpruned, trials, paper_scores, paper_wall, studies_wall,
-              paper_test, best_test, best_latency, paper_latency) -> str:
-    def counts(name):
-        states = trials[trials["study"] == name]
-        infeasible = int(states["infeasible"].sum())
-        return (int((states["state"] == "COMPLETE").sum()),
-                int((states["state"] == "PRUNED").sum()) - infeasible, infeasible)
-
+def summarise(args, studies, trials, table, paper_wall, studies_wall) -> str:
+    pruned, unpruned = studies
     params = [c for c in trials.columns if "__" in c]
-    first = trials[trials["number"] < 10].pivot(index="number", columns="study",
-                                                values="seconds")
-    by_study = [trials[(trials["study"] == r["name"]) & (trials["number"] < 10)]
-                for r in (pruned, unpruned)]
-    same_start = len(by_study[0]) == len(by_study[1]) and (
-        by_study[0][params].reset_index(drop=True).equals(by_study[1][params].reset_index(
-            drop=True)))
     lines = [
         f"# Tuning benchmark: {args.model}, {args.n_trials} trials"
         + (" (quick)" if args.quick else ""),
         "",
-        f"Built-in data set, training split; {args.cv}-fold StratifiedGroupKFold over "
-        f"recordings; up to {args.max_epochs} epochs, early-stopping patience "
-        f"{args.patience}; default joint space of `{args.model}` "
-        "(`skcontact.tuning.default_space`); TPE seeded with "
-        f"{args.seed}; one torch thread per study, both studies side by side on one shared "
-        f"machine. Reproduce: `python benchmarks/bench_tuning.py --model {args.model} "
+        f"Built-in data set, training split (85 recordings, 255 contacts); {args.cv}-fold "
+        f"StratifiedGroupKFold over recordings; up to {args.max_epochs} epochs, early-stopping "
+        f"patience {args.patience}; default joint space of `{args.model}` "
+        f"(`skcontact.tuning.default_space`); TPE seeded with {args.seed}; one torch thread "
+        "per study, both studies side by side on one shared 2-core machine. Test: refitted "
+        "on the training split, scored on the built-in test split (40 recordings, 120 "
+        "contacts). Reproduce: "
+        f"`python benchmarks/bench_tuning.py --model {args.model} "
         + ("--quick" if args.quick else f"--n-trials {args.n_trials} --cv {args.cv} "
            f"--max-epochs {args.max_epochs} --patience {args.patience}")
         + (f" --timeout {args.timeout:g}" if args.timeout else "") + "`.",
         "",
-        "## Best trial vs the paper's configuration (same folds, same seed)",
+        "## Best trials vs the paper's configuration (same folds, same seed)",
         "",
         "| configuration | CV accuracy (mean ± sd) | folds | test accuracy | decision latency |",
         "|---|---|---|---|---|",
-        f"| best trial #{pruned['best_number']} (pruned study) | "
-        f"{np.mean(pruned['best_cv_scores']):.4f} ± {np.std(pruned['best_cv_scores']):.4f} | "
-        f"{', '.join(f'{s:.3f}' for s in pruned['best_cv_scores'])} | {best_test:.4f} | "
-        f"{best_latency:g} ms |",
-        f"| paper's {args.model} configuration | {paper_scores.mean():.4f} ± "
-        f"{paper_scores.std():.4f} | {', '.join(f'{s:.3f}' for s in paper_scores)} | "
-        f"{paper_test:.4f} | {paper_latency:g} ms |",
-        f"| best trial #{unpruned['best_number']} (unpruned study) | "
-        f"{np.mean(unpruned['best_cv_scores']):.4f} | | | |",
-        "",
-        "Best parameters (pruned study):",
-        "",
-        *[f"- `{name}` = {value!r}" for name, value in sorted(pruned["best_params"].items())],
+    ]
+    for label, scores, test, latency in table:
+        lines.append(f"| {label} | {np.mean(scores):.4f} ± {np.std(scores):.4f} | "
+                     f"{', '.join(f'{v:.3f}' for v in scores)} | {test:.4f} | {latency:g} ms |")
+    for study in studies:
+        lines += ["", f"Best parameters of {study['name']} (trial #{study['best_number']}):", ""]
+        lines += [f"- `{k}` = {v!r}" for k, v in sorted(study["best_params"].items())]
+    lines += [
         "",
         "## Pruning",
         "",
         "| study | wall time | complete | pruned | infeasible | median s / trial |",
         "|---|---|---|---|---|---|",
     ]
-    for result in (pruned, unpruned):
-        name = result["name"]
-        complete, pruned_n, infeasible = counts(name)
-        seconds = trials.loc[trials["study"] == name, "seconds"].median()
-        lines.append(f"| {name} | {result['wall_s']:.0f} s | {complete} | {pruned_n} | "
-                     f"{infeasible} | {seconds:.1f} |")
-    ratio = pruned["wall_s"] / unpruned["wall_s"]
+    for study in studies:
+        rows = trials[trials["study"] == study["name"]]
+        infeasible = int(rows["infeasible"].sum())
+        lines.append(
+            f"| {study['name']} | {study['wall_s']:.0f} s | "
+            f"{int((rows['state'] == 'COMPLETE').sum())} | "
+            f"{int((rows['state'] == 'PRUNED').sum()) - infeasible} | {infeasible} | "
+            f"{rows['seconds'].median():.1f} |")
     lines += [
         "",
-        f"Wall time with pruning / without: {ratio:.2f}. Both studies ran at the same time "
-        f"({studies_wall:.0f} s for both); the paper configuration's CV took "
-        f"{paper_wall:.0f} s.",
+        f"Wall time with pruning / without: {pruned['wall_s'] / unpruned['wall_s']:.2f}. Both "
+        f"studies ran at the same time ({studies_wall:.0f} s for both; the study without "
+        "pruning reports every epoch too, with a pruner that never prunes); the paper "
+        f"configuration's cross-validation took {paper_wall:.0f} s.",
     ]
-    if same_start and len(first):
-        a, b = (first[f"{args.model}-pruned"], first[f"{args.model}-unpruned"])
+    first = [trials[(trials["study"] == s["name"]) & (trials["number"] < 10)] for s in studies]
+    if len(first[0]) == len(first[1]) and first[0][params].reset_index(drop=True).equals(
+            first[1][params].reset_index(drop=True)):
+        a, b = (f["seconds"].to_numpy() for f in first)
         lines.append(
-            f"The first {len(first)} trials are the same configurations in both studies "
-            f"(TPE's random start-up): {a.sum():.0f} s with pruning, {b.sum():.0f} s without "
-            f"(median ratio per trial {np.median(a / b):.2f}).")
+            f"The first {len(a)} trials are the same configurations in both studies (TPE's "
+            f"random start-up): {a.sum():.0f} s with pruning, {b.sum():.0f} s without.")
+    curves = trials[(trials["study"] == unpruned["name"]) & (trials["state"] == "COMPLETE")]
+    if len(curves) and curves["curve"].map(len).min() > 0:
+        lines += [
+            "",
+            f"Pruners replayed on the {len(curves)} learning curves of {unpruned['name']} "
+            "(per-epoch validation accuracy, in trial order; epochs as a proxy for time):",
+            "",
+            "| pruner | trials pruned | epochs trained | best kept | overall best kept |",
+            "|---|---|---|---|---|",
+        ]
+        for name, pruner in candidate_pruners().items():
+            n_pruned, share, best_kept, top = replay(curves, pruner)
+            lines.append(f"| {name} | {n_pruned} | {share:.0%} | {best_kept:.4f} | "
+                         f"{'yes' if top else 'no'} |")
     return "\n".join(lines)
 
 
