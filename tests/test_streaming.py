@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from sklearn.exceptions import NotFittedError
 
+import skcontact
 from datasets_helpers import DT, press
 from skcontact import ContactClassifier, ContactWindows, GRUClassifier, MajorityVote
 from skcontact.datasets import Recording, extract_contacts
@@ -398,6 +399,13 @@ def test_replay_command_on_a_recording_folder(fitted, data, tmp_path, capsys):
         assert f"decided {decision.label}" in line and "latency" in line
     assert "accuracy" in out and "compute per prediction ms: p50" in out
     assert "early_stop=True" in out
+    skc = skcontact.save(fitted, tmp_path / "model.skc")  # the pickle-free format too
+    assert main(["replay", str(folder), "--model", str(skc), "--backend", "torch",
+                 "--early-stop"]) == 0
+    again = [line for line in capsys.readouterr().out.splitlines()
+             if line.startswith("recording")]
+    assert [line.split("latency")[0] for line in again] == [
+        line.split("latency")[0] for line in decided]
 
 
 def test_replay_command_errors_are_one_line(tmp_path, capsys):

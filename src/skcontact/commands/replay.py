@@ -7,8 +7,9 @@ flag set from the onset on). Samples are fed one at a time with their own time s
 every decision is printed with its latency, then a summary: accuracy, decision-latency
 percentiles and per-prediction compute-time percentiles.
 
-The model is a fitted ContactClassifier saved with joblib (--model, e.g. the
-best_model.joblib of ``skcontact tune``; a pickle: load only your own files). Without
+The model is a fitted ContactClassifier (--model): a .skc file of skcontact.save (e.g.
+the best_model.skc of ``skcontact tune``; no pickle), or any other file is read with
+joblib (a pickle: load only your own files). Without
 --model, the paper's ConvTran pipeline (Δoffset 15 ms, Δstep 4, lr 1e-3) is first fitted
 for --epochs epochs on the built-in training split. The vote options override the model's
 voting rule (early decisions, see skcontact.MajorityVote).
@@ -38,8 +39,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="subset of a data set root (rawData, testData, testData/online; "
                              "default testData)")
     parser.add_argument("--model", default=None,
-                        help="fitted ContactClassifier (.joblib); default: fit the paper's "
-                             "ConvTran pipeline on the built-in training split")
+                        help="fitted ContactClassifier (.skc of skcontact.save, else joblib); "
+                             "default: fit the paper's ConvTran pipeline on the built-in "
+                             "training split")
     parser.add_argument("--epochs", type=int, default=None,
                         help=f"epochs of that fallback fit (default {DEFAULT_EPOCHS}, --quick "
                              f"{QUICK['epochs']})")
@@ -70,16 +72,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def load_model(path):
-    """A fitted ContactClassifier from a joblib file."""
+    """A fitted ContactClassifier from a .skc file (skcontact.load) or a joblib file."""
     import joblib
     from sklearn.utils.validation import check_is_fitted
 
     from ..classifier import ContactClassifier
+    from ..persistence import load
 
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"--model {path}: no such file")
-    model = joblib.load(path)
+    model = load(path) if path.suffix == ".skc" else joblib.load(path)
     if not isinstance(model, ContactClassifier):
         raise ValueError(f"--model {path} holds a {type(model).__name__}, not a "
                          "ContactClassifier")
