@@ -109,16 +109,16 @@ def controller_comparison(repeats: int = 3) -> dict:
     return {k: sim_seconds / v for k, v in out.items()}, sim_seconds
 
 
-def throughput(n: int = 6) -> tuple[float, float]:
+def throughput(n: int = 6) -> tuple[float, float, float]:
+    """Simulated seconds, wall seconds and CPU seconds of ``n`` whole recordings."""
     sim = 0.0
-    t0 = time.perf_counter()
+    t0, cpu0 = time.perf_counter(), time.process_time()
     for i in range(n):
         motion = list(protocol.MOTIONS)[i % 5]
         label = objects.LABELS[i % 3]
         rec = simulate_recording(motion, "s1", label, random_state=i)
         sim += rec.time[-1]
-    wall = time.perf_counter() - t0
-    return sim, wall
+    return sim, time.perf_counter() - t0, time.process_time() - cpu0
 
 
 def main(argv=None):
@@ -130,7 +130,7 @@ def main(argv=None):
 
     load = os.getloadavg()[0]
     speeds, sim_seconds = controller_comparison()
-    sim, wall = throughput()
+    sim, wall, cpu = throughput()
     lines = [
         "# Simulation speed",
         "",
@@ -144,20 +144,24 @@ def main(argv=None):
         "| --- | --- |",
         *[f"| {k} | {v:.1f} |" for k, v in speeds.items()],
         "",
-        f"Whole recordings, one core: {sim:.1f} simulated s in {wall:.1f} s wall = "
-        f"**{sim / wall:.1f} simulated s per wall s per core** (including model building, "
-        "placement checks and the sensor model).",
+        f"Whole recordings, one core: {sim:.1f} simulated s in {wall:.1f} s wall, {cpu:.1f} s "
+        f"CPU = **{sim / cpu:.1f} simulated s per CPU s** ({sim / wall:.1f} per wall s on "
+        "the shared machine; including model building, placement checks and the sensor "
+        "model).",
     ]
     if not args.skip_full:
         t0 = time.perf_counter()
+        load_full = os.getloadavg()[0]
         train = simulate_split("train", random_state=0, n_jobs=args.n_jobs, progress=False)
-        test = simulate_split("test", random_state=1, n_jobs=args.n_jobs, progress=False)
+        test = simulate_split("test", random_state=0, n_jobs=args.n_jobs, progress=False)
         full = time.perf_counter() - t0
         total = sum(r.time[-1] for r in train + test)
         lines += [
             "",
             f"Paper-sized data set (85 + 40 recordings, 4 passes each, {total:.0f} simulated "
-            f"s): **{full:.1f} s wall with n_jobs={args.n_jobs}**.",
+            f"s, `simulate_split(split, random_state=0)`): **{full:.1f} s wall with "
+            f"n_jobs={args.n_jobs}** (load average {load_full:.2f} when it started; "
+            f"{total / (sim / cpu) / 60:.1f} CPU minutes at the per-CPU rate above).",
         ]
     text = "\n".join(lines) + "\n"
     print(text)

@@ -1,7 +1,8 @@
 """A simulated Franka Emika Panda that reproduces the paper's data collection (MuJoCo).
 
-The arm is built from Franka's published kinematics and identified dynamics, driven by a
-1 kHz joint impedance controller, and repeatedly hits a human forearm dummy, a PVC tube or
+The arm is built from Franka's published kinematics and identified dynamics with elastic
+joints (motor-side rotors on joint springs, read by the torque sensors), driven by a 1 kHz
+joint impedance controller, and repeatedly hits a human forearm dummy, a PVC tube or
 an aluminium profile placed in its way; the robot's 200 Hz state and the object's contact
 sensor become :class:`~skcontact.datasets.Recording` objects.
 
@@ -23,7 +24,7 @@ except ImportError as exc:  # pragma: no cover - exercised with a monkeypatched 
         'pip install "skcontact[sim]"'
     ) from exc
 
-from .controller import JointImpedanceController
+from .controller import JointImpedanceController, RobotModel
 from .objects import PARAMETER_RANGES, ObjectParams, sample_object
 from .protocol import CATALOG, MOTIONS, Motion, Setup, catalog, draw_setups
 from .simulate import (
@@ -45,6 +46,7 @@ __all__ = [
     "JointImpedanceController",
     "Motion",
     "ObjectParams",
+    "RobotModel",
     "Scenario",
     "SensorModel",
     "Setup",
