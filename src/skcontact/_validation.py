@@ -5,6 +5,7 @@ from __future__ import annotations
 import numbers
 
 import numpy as np
+from scipy.sparse import issparse
 from sklearn.utils import check_array
 
 
@@ -15,7 +16,9 @@ def check_series(
 
     A 2-D array ``(n, n_timepoints)`` is read as univariate series (sktime's numpy2D
     convention) and becomes ``(n, 1, n_timepoints)``. NaN and inf are rejected; float32
-    and float64 are kept, other numeric types become float64.
+    and float64 are kept, other numeric types (float16, integers, booleans, object arrays
+    of numbers) are converted. Any memory layout is accepted (views, Fortran order,
+    negative strides); the result may be a view of ``X``.
 
     Returns
     -------
@@ -25,7 +28,48 @@ def check_series(
         of 3-D input, time points of 2-D input.
     univariate : bool
         Whether the input was 2-D.
+
+    Raises
+    ------
+    TypeError
+        If ``X`` is None, holds strings or bytes, or objects that are not numbers, or is
+        a sparse matrix.
+    ValueError
+        If ``X`` is not rectangular, holds NaN, inf or complex numbers, is empty (no
+        samples, channels or time points), or has fewer than 2 or more than 3 dimensions.
     """
+    if X is None:
+        raise TypeError(
+            f"{name} must be an array of shape (n_samples, n_channels, n_timepoints), got None"
+        )
+    if not issparse(X):
+        try:
+            array = np.asarray(X)
+        except (TypeError, ValueError) as error:
+            raise ValueError(
+                f"{name} cannot be read as an array of equal-length series: {error}"
+            ) from None
+        if array.dtype.kind in "USV":
+            raise TypeError(
+                f"{name} must hold numbers, got an array of dtype {array.dtype.str!r} "
+                "(strings or bytes): convert it to floats first"
+            )
+        if array.dtype.kind == "O":
+            try:
+                array = array.astype(np.float64)
+            except (TypeError, ValueError) as error:
+                raise TypeError(f"{name} must hold numbers: {error}") from None
+        if array.ndim == 0:
+            raise TypeError(
+                f"{name} must be an array of shape (n_samples, n_channels, n_timepoints), got "
+                f"the scalar {array.item()!r}"
+            )
+        if array.shape[0] == 0:
+            raise ValueError(
+                f"{name} is empty: found array with 0 sample(s) (shape={array.shape}) while "
+                "a minimum of 1 is required"
+            )
+        X = array
     X = check_array(
         X,
         allow_nd=True,
@@ -43,6 +87,11 @@ def check_series(
             f"{name} must be a 3-D array (n_samples, n_channels, n_timepoints) or a 2-D "
             f"array of univariate series (n_samples, n_timepoints); got {X.ndim} dimension(s) "
             f"with shape {X.shape}. Reshape your data, e.g. X[np.newaxis] for a single series"
+        )
+    if X.shape[1] < 1:
+        raise ValueError(
+            f"{name} has no channels (shape {X.shape}): expected (n_samples, n_channels >= 1, "
+            "n_timepoints)"
         )
     if X.shape[2] < 1:
         raise ValueError(f"{name} has no time points (shape {X.shape})")
@@ -63,3 +112,21 @@ def check_choice(value, name: str, choices: tuple[str, ...]) -> str:
     if value not in choices:
         raise ValueError(f"{name} must be one of {choices}, got {value!r}")
     return value
+
+
+def check_known_labels(y, classes, owner: str) -> np.ndarray:
+    """``y`` as a 1-D array; ValueError if it holds labels that are not among ``classes``.
+
+    Scoring against labels the estimator never saw at fit would silently count them as
+    errors; the estimators' ``score`` refuses them instead.
+    """
+    from sklearn.utils.validation import column_or_1d
+
+    y = column_or_1d(y, warn=True)
+    unseen = np.setdiff1d(np.unique(y), classes)
+    if unseen.size:
+        raise ValueError(
+            f"y contains labels {unseen.tolist()} that were not seen at fit "
+            f"({owner}.classes_ = {np.asarray(classes).tolist()})"
+        )
+    return y
