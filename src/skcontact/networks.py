@@ -28,7 +28,7 @@ from skorch.callbacks import EarlyStopping, EpochScoring, GradientNormClipping
 from skorch.dataset import ValidSplit
 
 from ._random import seed_from, seeded
-from ._validation import check_series
+from ._validation import check_known_labels, check_series
 from .modules import ConvTranModule, GRUModule, LSTMModule
 
 #: Default early-stopping validation split of a standalone network: 10 % of the samples,
@@ -39,6 +39,19 @@ DEFAULT_TRAIN_SPLIT = ValidSplit(0.1, stratified=True)
 def _encoded_accuracy(net, X, y):
     """Validation accuracy on skorch's internal (encoded) labels."""
     return accuracy_score(np.asarray(y), net.predict_proba(X).argmax(axis=1))
+
+
+def _raised_by_early_stopping(interrupt: KeyboardInterrupt) -> bool:
+    """Whether skorch's EarlyStopping raised this KeyboardInterrupt (its way to stop)."""
+    tb = interrupt.__traceback__
+    if tb is None:
+        return False
+    while tb.tb_next is not None:
+        tb = tb.tb_next
+    frame = tb.tb_frame
+    return frame.f_code.co_name == "on_epoch_end" and isinstance(
+        frame.f_locals.get("self"), EarlyStopping
+    )
 
 
 class _TimeSeriesNet(NeuralNetClassifier):
@@ -112,8 +125,10 @@ class _TimeSeriesNet(NeuralNetClassifier):
                     f"X has series of shape (n_channels, n_timepoints) = {X3.shape[1:]}, but "
                     f"{name} was fitted on {self.input_shape_}"
                 )
-        # torch cannot wrap read-only arrays (e.g. zero-copy window views): copy those
-        return X3.astype(np.float32, copy=not X3.flags.writeable)
+        # torch cannot wrap read-only arrays (e.g. zero-copy window views) nor arrays with
+        # negative strides (e.g. X[:, :, ::-1]): copy those
+        copy = not X3.flags.writeable or any(stride < 0 for stride in X3.strides)
+        return X3.astype(np.float32, copy=copy)
 
     def _encode_y(self, y, n_samples: int, *, reset: bool) -> np.ndarray:
         y = column_or_1d(y, warn=True)
@@ -192,15 +207,27 @@ class _TimeSeriesNet(NeuralNetClassifier):
         Returns
         -------
         self
+
+        Raises
+        ------
+        ValueError
+            If ``X`` is not a finite, non-empty 2-D/3-D numeric array (see
+            :func:`~skcontact._validation.check_series`), ``y`` does not hold one label per
+            sample or holds a single class, or (``warm_start``) the series differ in shape
+            from the first fit's.
+        TypeError
+            If ``X`` holds non-numbers, or a fit parameter is not taken by the module.
+        KeyboardInterrupt
+            Re-raised after skorch's end-of-training callbacks when training is
+            interrupted (skorch itself would swallow it). The net stays usable with the
+            weights reached so far, the best epoch's under early stopping, and
+            ``interrupted_`` is True.
         """
         self._check_fit_params(fit_params)
         reset = not self.warm_start or not self.initialized_
         X = self._check_X(X, reset=reset)
         y = self._encode_y(y, len(X), reset=reset)
-        with seeded(seed_from(self.random_state, self._epochs_done(reset))):
-            if reset:
-                self.initialize()
-            NeuralNet.partial_fit(self, X, y, **fit_params)
+        self._train(X, y, reset, **fit_params)
         return self
 
     def partial_fit(self, X, y=None, classes=None, **fit_params):
@@ -209,11 +236,38 @@ class _TimeSeriesNet(NeuralNetClassifier):
         reset = not self.initialized_
         X = self._check_X(X, reset=reset)
         y = self._encode_y(y, len(X), reset=reset)
+        self._train(X, y, reset, classes=classes, **fit_params)
+        return self
+
+    def fit_loop(self, X, y=None, **fit_params):
+        """skorch's training loop; a KeyboardInterrupt is noted, then passed to skorch.
+
+        skorch catches KeyboardInterrupt in ``partial_fit``, runs its ``on_train_end``
+        callbacks (early stopping restores the best weights) and returns as if training
+        had finished; :meth:`fit` and :meth:`partial_fit` raise it again, so that an
+        interrupted fit never looks like a finished one. skorch's own
+        :class:`~skorch.callbacks.EarlyStopping` stops training by raising
+        KeyboardInterrupt too: that one is a normal end of training.
+        """
+        try:
+            return super().fit_loop(X, y, **fit_params)
+        except KeyboardInterrupt as interrupt:
+            self.interrupted_ = not _raised_by_early_stopping(interrupt)
+            raise
+
+    def _train(self, X, y, reset: bool, **fit_params) -> None:
+        """Initialise if ``reset``, train, and re-raise an interrupt once skorch is done."""
+        self.interrupted_ = False
         with seeded(seed_from(self.random_state, self._epochs_done(reset))):
             if reset:
                 self.initialize()
-            NeuralNet.partial_fit(self, X, y, classes=classes, **fit_params)
-        return self
+            NeuralNet.partial_fit(self, X, y, **fit_params)
+        if self.interrupted_:
+            raise KeyboardInterrupt(
+                f"{type(self).__name__} training interrupted after {len(self.history_)} "
+                "epoch(s); the net is usable and holds the weights skorch's callbacks left "
+                "(the best epoch's with early stopping), see interrupted_"
+            )
 
     def _epochs_done(self, reset: bool) -> int:
         return 0 if reset or self.history_ is None else len(self.history_)
@@ -229,6 +283,15 @@ class _TimeSeriesNet(NeuralNetClassifier):
         proba = self.predict_proba(X)
         return self.classes_[proba.argmax(axis=1)]
 
+    def score(self, X, y, sample_weight=None) -> float:
+        """Accuracy on ``X``, ``y``; labels never seen at fit raise ValueError."""
+        check_is_fitted(self, "input_shape_")
+        y = check_known_labels(y, self.classes_, type(self).__name__)
+        y_pred = self.predict(X)
+        if len(y) != len(y_pred):
+            raise ValueError(f"X holds {len(y_pred)} samples but y holds {len(y)} labels")
+        return float(accuracy_score(y, y_pred, sample_weight=sample_weight))
+
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()
         tags.non_deterministic = self.random_state is None
@@ -237,12 +300,6 @@ class _TimeSeriesNet(NeuralNetClassifier):
 
 
 _COMMON_DOC = """
-    Other parameters are skorch's (:class:`skorch.NeuralNetClassifier`): ``module``,
-    ``criterion`` (cross-entropy on logits), ``train_split`` (default: a stratified 10 %
-    validation split of the samples — :class:`~skcontact.ContactClassifier` replaces it by a
-    split by contact), ``callbacks``, ``verbose``, ``device`` (``"cpu"``; e.g. ``"cuda"``),
-    ``warm_start``, ``classes``, ``iterator_train__shuffle`` (True) ...
-
     patience : int or None
         Early stopping on the validation loss with the best weights restored at the end;
         None (or ``train_split=None``) trains for ``max_epochs``.
@@ -250,6 +307,14 @@ _COMMON_DOC = """
         Clip the gradient norm to this value.
     random_state : int, RandomState or None
         Seeds weight initialisation, shuffling, dropout and the validation split.
+    **kwargs
+        Any other parameter of skorch's :class:`skorch.NeuralNetClassifier`: ``module``,
+        ``criterion`` (cross-entropy on logits), ``train_split`` (default: a stratified
+        10 % validation split of the samples; :class:`~skcontact.ContactClassifier`
+        replaces it by a split by contact), ``callbacks``, ``verbose`` (1, the default,
+        prints a table of the losses per epoch; 0 prints nothing), ``device``
+        (``"cpu"``; e.g. ``"cuda"``), ``warm_start`` (keep training the fitted weights
+        on the next ``fit``), ``classes``, ``iterator_train__shuffle`` (True) ...
 """
 
 
