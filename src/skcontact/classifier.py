@@ -15,7 +15,7 @@ from skorch.dataset import Dataset
 from skorch.helper import predefined_split
 
 from ._random import seed_from
-from ._validation import check_series
+from ._validation import check_known_labels, check_series
 from .networks import ConvTranClassifier
 from .voting import MajorityVote
 from .windows import ContactWindows
@@ -155,6 +155,21 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
         Returns
         -------
         self
+
+        Raises
+        ------
+        ValueError
+            If ``X`` is not a finite, non-empty array of segments (see
+            :func:`~skcontact._validation.check_series`), the segments are too short for
+            the training or the voting windows (the message names the parameters that ask
+            for them), ``y`` or ``groups`` do not hold one entry per contact, ``y`` holds a
+            single class, or a component's parameter is invalid.
+        TypeError
+            If ``X`` holds non-numbers.
+        KeyboardInterrupt
+            When training is interrupted. With a skcontact network the classifier is then
+            usable, with the weights reached so far (``estimator_.interrupted_`` is True);
+            with other estimators it is as usable as the interrupted estimator.
         """
         X3, n_features, _ = check_series(X)
         y = column_or_1d(y, warn=True)
@@ -196,9 +211,11 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
                 )
             )
         self.n_training_windows_ = int(train.sum())
-        self.estimator_.fit(windows[train], y_index[contact[train]])
-        if self.validation_contacts_.size:
-            self.estimator_.set_params(train_split=original_split)
+        try:
+            self.estimator_.fit(windows[train], y_index[contact[train]])
+        finally:  # also when interrupted: the fitted net keeps its own split setting
+            if self.validation_contacts_.size:
+                self.estimator_.set_params(train_split=original_split)
         return self
 
     def _prepared_estimator(self):
@@ -341,14 +358,11 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
     def score(self, X, y, sample_weight=None) -> float:
         """Accuracy over contacts; labels never seen at fit raise ValueError."""
         check_is_fitted(self, "classes_")
-        y = column_or_1d(y, warn=True)
-        unseen = np.setdiff1d(np.unique(y), self.classes_)
-        if unseen.size:
-            raise ValueError(
-                f"y contains labels {unseen.tolist()} that were not seen at fit "
-                f"(classes_ = {self.classes_.tolist()})"
-            )
-        return float(accuracy_score(y, self.predict(X), sample_weight=sample_weight))
+        y = check_known_labels(y, self.classes_, type(self).__name__)
+        y_pred = self.predict(X)
+        if len(y) != len(y_pred):
+            raise ValueError(f"X holds {len(y_pred)} contacts but y holds {len(y)} labels")
+        return float(accuracy_score(y, y_pred, sample_weight=sample_weight))
 
     def decision_latency_ms(self, model_time_ms: float = 0.0) -> float:
         """Time from the onset to the voted decision, in ms.
