@@ -15,7 +15,7 @@ from typing import NamedTuple
 import numpy as np
 from sklearn.base import BaseEstimator
 
-from ._validation import check_choice, check_int
+from ._validation import check_choice, check_int, check_series
 
 # The exact early stop of a soft vote stops only when the leader's lead over every other
 # class exceeds the remaining predictions by this much, so that rounding in the running
@@ -216,8 +216,32 @@ class MajorityVote(BaseEstimator):
         return int(label)
 
     def fit(self, X=None, y=None):
-        """Check the parameters; voting learns nothing. Returns self."""
+        """Check the parameters (and ``X``, if given); voting learns nothing.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_contacts, n_votes, n_classes), optional
+            Window probabilities as :meth:`aggregate` takes them (2-D input
+            ``(n_contacts, n_classes)``: one vote per contact); only checked.
+        y : ignored
+
+        Returns
+        -------
+        self
+
+        Raises
+        ------
+        ValueError
+            If a parameter is invalid, or ``X`` is given and is not a finite, non-empty
+            2-D or 3-D array of numbers.
+        TypeError
+            If ``X`` holds non-numbers or is sparse.
+        """
         self.check_params()
+        if X is not None:
+            proba, n_features, univariate = check_series(X, name="X")
+            # the number of classes: the last axis (axis 1 of 2-D input)
+            self.n_features_in_ = int(n_features if univariate else proba.shape[2])
         return self
 
     def _check_proba(self, proba) -> np.ndarray:
