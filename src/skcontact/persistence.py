@@ -47,6 +47,21 @@ def _dotted(cls) -> str:
     return f"{cls.__module__}.{cls.__qualname__}"
 
 
+def _allowed_bases() -> tuple[type, ...]:
+    """The kinds of class a model file may name: estimators, callbacks, splits, modules,
+    losses, optimizers, schedulers and data sets/loaders. Functions (``torch.save``,
+    ``torch.hub.load`` ...) and other classes are refused: they could act on load."""
+    from sklearn.base import BaseEstimator
+    from skorch.callbacks import Callback
+    from skorch.dataset import ValidSplit
+
+    return (
+        BaseEstimator, Callback, ValidSplit, torch.nn.Module, torch.optim.Optimizer,
+        torch.optim.lr_scheduler.LRScheduler, torch.utils.data.Dataset,
+        torch.utils.data.DataLoader,
+    )
+
+
 def _import(path: str):
     if not isinstance(path, str) or not path.startswith(_IMPORTABLE):
         raise ModelFileError(
@@ -55,9 +70,15 @@ def _import(path: str):
         )
     module, _, name = path.rpartition(".")
     try:
-        return getattr(importlib.import_module(module), name)
-    except (ImportError, AttributeError) as error:
+        found = getattr(importlib.import_module(module), name)
+    except (ImportError, AttributeError, ValueError) as error:
         raise ModelFileError(f"cannot import {path!r}: {error}") from None
+    if not (inspect.isclass(found) and issubclass(found, _allowed_bases())):
+        raise ModelFileError(
+            f"refusing {path!r}: model files may name estimator, callback, module, loss, "
+            "optimizer, scheduler and data classes only"
+        )
+    return found
 
 
 def _encode(value, where: str):
