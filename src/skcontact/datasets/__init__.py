@@ -1,6 +1,11 @@
 """Recordings, the published raw layout, contact extraction and the built-in data set."""
 
-from .builtin import load_panda_contacts, read_contact_set, write_contact_set
+from .builtin import (
+    ContactSetFileError,
+    load_panda_contacts,
+    read_contact_set,
+    write_contact_set,
+)
 from .contacts import FEATURES, SAMPLING_RATE, ContactSet, extract_contacts
 from .labelling import (
     MATCH_TOLERANCE,
@@ -38,6 +43,7 @@ __all__ = [
     "SIGNALS",
     "SUBSETS",
     "ContactSet",
+    "ContactSetFileError",
     "Recording",
     "RecordingFormatError",
     "contact_intervals",

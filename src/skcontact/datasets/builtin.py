@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import zipfile
+import zlib
 from importlib import resources
 from pathlib import Path
 
@@ -92,33 +94,77 @@ def write_contact_set(contacts: ContactSet, path, **attributes) -> Path:
     header = {"features": list(contacts.features), "before": contacts.before, **attributes}
     arrays["header"] = np.array(json.dumps(header, sort_keys=True))
     tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "wb") as f:
-        np.savez_compressed(f, **arrays)
-    tmp.replace(path)
+    try:
+        with open(tmp, "wb") as f:
+            np.savez_compressed(f, **arrays)
+        tmp.replace(path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
     return path
 
 
+class ContactSetFileError(ValueError):
+    """A contact-set file that :func:`read_contact_set` cannot read (names file and field)."""
+
+
+# what numpy and zipfile raise for damaged archives and arrays (MemoryError: a damaged
+# array header announcing an absurd shape)
+_READ_ERRORS = (
+    OSError, ValueError, TypeError, KeyError, EOFError, zipfile.BadZipFile, zlib.error,
+    NotImplementedError, RuntimeError, MemoryError,
+)
+
+
 def read_contact_set(path) -> ContactSet:
-    """Read a ContactSet written by :func:`write_contact_set` (no pickle involved)."""
+    """Read a ContactSet written by :func:`write_contact_set` (no pickle involved).
+
+    Raises
+    ------
+    FileNotFoundError
+        If ``path`` does not exist.
+    ContactSetFileError
+        (a ValueError) If the file is not a contact-set archive or is damaged: the message
+        names the file and the member or field at fault.
+    """
     path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"no contact-set file {path}")
+    field = "the archive"
     try:
         with np.load(path, allow_pickle=False) as data:
+            if not hasattr(data, "files"):
+                raise ValueError("a single .npy array, not a .npz archive")
+            field = "header"
             header = json.loads(str(data["header"]))
+            if not isinstance(header, dict):
+                raise ValueError(f"expected a JSON object, got {type(header).__name__}")
+            features, before = header["features"], header["before"]
+            if not (isinstance(features, list) and all(isinstance(f, str) for f in features)):
+                raise ValueError(f"'features' must be a list of names, got {features!r}")
+            if isinstance(before, bool) or not isinstance(before, int):
+                raise ValueError(f"'before' must be an integer, got {before!r}")
             tables = {"meta": {}, "dropped": {}}
             for key in data.files:
                 prefix, _, column = key.partition("/")
                 if prefix in tables:
+                    field = key
                     tables[prefix][column] = data[key]
+            field = "X"
             X = data["X"]
-    except (OSError, ValueError, KeyError) as error:
-        raise ValueError(f"{path} is not a readable contact-set file: {error}") from None
-    return ContactSet(
-        X=X,
-        meta=pd.DataFrame(tables["meta"]),
-        dropped=pd.DataFrame(tables["dropped"]),
-        features=tuple(header["features"]),
-        before=int(header["before"]),
-    )
+            field = "meta"
+            meta = pd.DataFrame(tables["meta"])
+            field = "dropped"
+            dropped = pd.DataFrame(tables["dropped"])
+            field = "the contact set"
+            return ContactSet(
+                X=X, meta=meta, dropped=dropped, features=tuple(features), before=before
+            )
+    except _READ_ERRORS as error:
+        raise ContactSetFileError(
+            f"{path} is not a readable contact-set file ({field}): "
+            f"{type(error).__name__}: {error}"
+        ) from None
 
 
 def build_panda_contacts(out_dir, *, n_jobs: int = -1, progress: bool = True) -> list[Path]:
