@@ -23,6 +23,7 @@ import numpy as np
 from sklearn.base import BaseEstimator, ClassifierMixin, clone
 from sklearn.dummy import DummyClassifier
 from sklearn.linear_model import RidgeClassifierCV
+from sklearn.metrics import accuracy_score
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
 from sklearn.utils import check_random_state
@@ -31,7 +32,7 @@ from sklearn.utils.multiclass import check_classification_targets
 from sklearn.utils.validation import check_is_fitted, column_or_1d
 
 from ._random import seed_from, seeded
-from ._validation import check_int, check_series
+from ._validation import check_int, check_known_labels, check_series
 
 SKTIME_HINT = "install the optional extra: pip install 'skcontact[sktime]'"
 
@@ -76,6 +77,16 @@ def _check_predict_X(estimator, X) -> np.ndarray:
             f"was fitted on {estimator.input_shape_}"
         )
     return X3
+
+
+def _score(estimator, X, y, sample_weight) -> float:
+    """Accuracy; labels never seen at fit raise ValueError (as ContactClassifier.score)."""
+    check_is_fitted(estimator, "input_shape_")
+    y = check_known_labels(y, estimator.classes_, type(estimator).__name__)
+    y_pred = estimator.predict(X)
+    if len(y) != len(y_pred):
+        raise ValueError(f"X holds {len(y_pred)} samples but y holds {len(y)} labels")
+    return float(accuracy_score(y, y_pred, sample_weight=sample_weight))
 
 
 def _sktime_has_proba(self) -> bool:
@@ -208,6 +219,10 @@ class SktimeClassifier(ClassifierMixin, BaseEstimator):
         X = self._sktime_input(X)
         codes = np.asarray(self.estimator_.predict(X), dtype=int)
         return self.classes_[codes]
+
+    def score(self, X, y, sample_weight=None) -> float:
+        """Accuracy on ``X``, ``y``; labels never seen at fit raise ValueError."""
+        return _score(self, X, y, sample_weight)
 
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()
@@ -374,6 +389,10 @@ class MiniRocketClassifier(ClassifierMixin, BaseEstimator):
         """The head's label per sample."""
         features = self.features(X)
         return self.head_.predict(features)
+
+    def score(self, X, y, sample_weight=None) -> float:
+        """Accuracy on ``X``, ``y``; labels never seen at fit raise ValueError."""
+        return _score(self, X, y, sample_weight)
 
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()
