@@ -16,6 +16,7 @@ from skcontact.baselines import (
     BASELINES,
     MiniRocketClassifier,
     SktimeClassifier,
+    SummaryFeatures,
     make_baseline,
 )
 from synthetic_contacts import make_contacts
@@ -133,15 +134,28 @@ def test_minirocket_pads_short_series_and_checks_parameters():
 def test_make_baseline_builds_every_baseline_with_its_seed():
     for name in BASELINES:
         estimator = make_baseline(name, random_state=7)
-        assert estimator.get_params()["random_state"] == 7
+        seeds = {k: v for k, v in estimator.get_params().items() if k.endswith("random_state")}
+        assert 7 in seeds.values(), (name, seeds)
         assert hasattr(estimator, "fit")
     assert make_baseline("minirocket", n_kernels=840).n_kernels == 840
     with pytest.raises(ValueError, match="name must be one of"):
         make_baseline("rocket")
 
 
+def test_summary_features_are_sktimes(windows):
+    from sktime.transformations.summarize import SummaryTransformer
+
+    W, _ = windows
+    ours = SummaryFeatures().fit_transform(W[:2]).reshape(2, 3, 7)
+    transformer = SummaryTransformer(quantiles=(0.25, 0.5, 0.75))  # SummaryClassifier's
+    theirs = transformer.fit_transform(W[:2].astype(np.float64)).to_numpy().reshape(2, 3, 7)
+    n = W.shape[2]
+    ours[:, :, 1] *= np.sqrt(n / (n - 1))  # pandas' std has ddof=1
+    np.testing.assert_allclose(ours, theirs, rtol=1e-5)
+
+
 def test_summary_and_dummy_baselines_fit(windows):
     W, y = windows
-    summary = make_baseline("summary", random_state=0, estimator__estimator__n_estimators=10)
+    summary = make_baseline("summary", random_state=0, randomforestclassifier__n_estimators=10)
     assert np.mean(summary.fit(W, y).predict(W) == y) > 0.9
     assert make_baseline("dummy").fit(W, y).predict_proba(W[:2]).shape == (2, 3)

@@ -26,6 +26,7 @@ from skcontact.evaluation import (
     plot_preprocessing,
     plot_voting,
     recording_cv,
+    revoted,
     voting_table,
 )
 from synthetic_contacts import make_contacts
@@ -94,6 +95,8 @@ def test_voting_table_equals_classifiers_fitted_with_each_vote(data, fitted):
         vote = MajorityVote(kind=row.kind, n_predictions=row.n_predictions)
         refit = contact_classifier(vote=vote).fit(X, y, groups)
         assert row.accuracy == pytest.approx(refit.score(X_test, y_test))
+        again = revoted(fitted, row.kind, row.n_predictions)
+        assert again.score(X_test, y_test) == pytest.approx(row.accuracy)
         assert row.data_latency_ms == refit.decision_latency_ms()
 
 

@@ -16,6 +16,7 @@ from skcontact import (
     LSTMClassifier,
     MajorityVote,
 )
+from skcontact.baselines import SummaryFeatures
 
 SKORCH_INIT = (
     "skorch's NeuralNet.__init__ sets history_, initialized_ and virtual_params_; the "
@@ -25,6 +26,7 @@ SKORCH_INIT = (
 # input as univariate series (n_samples, n_timepoints), the sktime convention. The
 # configurations below are sized so that the checks' data holds their windows.
 ESTIMATORS = [
+    SummaryFeatures(),
     ContactWindows(length=1, offset_ms=1, onset_index=0, mode="fixed", sampling_rate=1000),
     GRUClassifier(module__hidden_size=8, module__num_layers=1, max_epochs=20, lr=0.05,
                   train_split=None, verbose=0, random_state=0),

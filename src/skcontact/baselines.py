@@ -10,6 +10,8 @@ windows ``(n_windows, n_channels, length)``. This module provides
   calling the fitted transform's numba kernel directly: ≈ 1000× cheaper per prediction than
   sktime's ``RocketClassifier.predict`` (whose input checks cost about a second per call),
   so it can also run in a real-time loop;
+* :class:`SummaryFeatures` — per-channel summary statistics (sktime's ``SummaryClassifier``
+  features, computed with numpy: ≈ 100× faster on many short windows);
 * :func:`make_baseline` — the baselines the benchmarks compare against, by name, including
   a :class:`~sklearn.dummy.DummyClassifier` floor (class priors).
 
@@ -20,8 +22,9 @@ imported only when a baseline that needs them is built or fitted.
 from __future__ import annotations
 
 import numpy as np
-from sklearn.base import BaseEstimator, ClassifierMixin, clone
+from sklearn.base import BaseEstimator, ClassifierMixin, TransformerMixin, clone
 from sklearn.dummy import DummyClassifier
+from sklearn.ensemble import RandomForestClassifier
 from sklearn.linear_model import RidgeClassifierCV
 from sklearn.metrics import accuracy_score
 from sklearn.pipeline import make_pipeline
@@ -401,6 +404,71 @@ class MiniRocketClassifier(ClassifierMixin, BaseEstimator):
         return tags
 
 
+class SummaryFeatures(TransformerMixin, BaseEstimator):
+    """Summary statistics of each channel: mean, std, min, max and quantiles.
+
+    The features of sktime's ``SummaryClassifier`` (its default summary functions and
+    quantiles), computed with vectorised numpy instead of one pandas call per series: on
+    3,825 windows of 21 × 40 sktime's transform took minutes, this takes milliseconds.
+    The standard deviation is the population one (``ddof=0``; pandas uses ``ddof=1``, a
+    constant factor for equal-length series that tree ensembles ignore).
+
+    Parameters
+    ----------
+    quantiles : tuple of float, default=(0.25, 0.5, 0.75)
+        Quantiles in [0, 1] (linear interpolation).
+
+    Attributes
+    ----------
+    n_features_in_ : int
+        Channels (axis 1) seen at fit.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from skcontact.baselines import SummaryFeatures
+    >>> X = np.arange(8.0).reshape(1, 2, 4)       # one series, 2 channels of 4 points
+    >>> SummaryFeatures(quantiles=(0.5,)).fit_transform(X).round(2).tolist()
+    [[1.5, 1.12, 0.0, 3.0, 1.5, 5.5, 1.12, 4.0, 7.0, 5.5]]
+    """
+
+    def __init__(self, quantiles=(0.25, 0.5, 0.75)):
+        self.quantiles = quantiles
+
+    def _quantiles(self) -> np.ndarray:
+        quantiles = np.asarray(self.quantiles, dtype=float).ravel()
+        if not np.all((quantiles >= 0) & (quantiles <= 1)):
+            raise ValueError(f"quantiles must lie in [0, 1], got {self.quantiles!r}")
+        return quantiles
+
+    def fit(self, X, y=None):
+        """Check the parameters and record the number of channels of ``X``. Returns self."""
+        self._quantiles()
+        _, self.n_features_in_, _ = check_series(X)
+        return self
+
+    def transform(self, X):
+        """Features of shape (n_samples, n_channels * (4 + len(quantiles))), channel-major.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_channels, n_timepoints)
+            2-D input is read as univariate series.
+        """
+        check_is_fitted(self, "n_features_in_")
+        X3, n_features, _ = check_series(X)
+        if n_features != self.n_features_in_:
+            raise ValueError(
+                f"X has {n_features} features, but SummaryFeatures is expecting "
+                f"{self.n_features_in_} features as input (axis 1: channels)"
+            )
+        stats = [X3.mean(axis=2), X3.std(axis=2), X3.min(axis=2), X3.max(axis=2)]
+        quantiles = self._quantiles()
+        if quantiles.size:
+            stats += list(np.quantile(X3, quantiles, axis=2))
+        return np.stack(stats, axis=2).reshape(len(X3), -1)
+
+
 #: Baselines by name: a one-line description of each (see :func:`make_baseline`).
 BASELINES = {
     "dummy": "scikit-learn DummyClassifier(strategy='prior'): the class-prior floor",
@@ -408,7 +476,8 @@ BASELINES = {
     "minirocket-sktime": "sktime RocketClassifier(rocket_transform='minirocket') as is",
     "arsenal": "sktime Arsenal: an ensemble of ROCKET ridge classifiers (probabilities)",
     "knn-dtw": "sktime 1-NN with DTW (Sakoe-Chiba band of 10 %)",
-    "summary": "sktime SummaryClassifier: per-channel summary statistics + random forest",
+    "summary": "SummaryFeatures + random forest (200 trees): sktime's SummaryClassifier, fast",
+    "summary-sktime": "sktime SummaryClassifier as is (slow on many windows)",
     "convtran-sktime": "sktime ConvTranClassifierTorch, set up like ConvTranClassifier",
 }
 
@@ -447,6 +516,10 @@ def make_baseline(name: str, *, random_state=None, **params):
         estimator = DummyClassifier(strategy="prior", random_state=random_state)
     elif name == "minirocket":
         estimator = MiniRocketClassifier(random_state=random_state)
+    elif name == "summary":
+        estimator = make_pipeline(
+            SummaryFeatures(), RandomForestClassifier(n_estimators=200, random_state=random_state)
+        )
     else:
         estimator = SktimeClassifier(_sktime_baseline(name), random_state=random_state,
                                      has_proba=True if name == "convtran-sktime" else None)
@@ -455,8 +528,6 @@ def make_baseline(name: str, *, random_state=None, **params):
 
 def _sktime_baseline(name: str):
     _require_sktime(f"the {name!r} baseline")
-    from sklearn.ensemble import RandomForestClassifier
-
     if name == "minirocket-sktime":
         from sktime.classification.kernel_based import RocketClassifier
 
@@ -471,7 +542,7 @@ def _sktime_baseline(name: str):
         return KNeighborsTimeSeriesClassifier(
             n_neighbors=1, distance="dtw", distance_params={"window": 0.1}
         )
-    if name == "summary":
+    if name == "summary-sktime":
         from sktime.classification.feature_based import SummaryClassifier
 
         return SummaryClassifier(estimator=RandomForestClassifier(n_estimators=200))

@@ -9,7 +9,7 @@ every split holds out whole recordings:
 * :func:`model_time_ms`, :func:`decision_latency` — the time one window prediction takes,
   and the resulting decision latency ``offset + (N_p - 1) · stride + model time``;
 * :func:`voting_table` — accuracy across voting rules and N_p from one pass of window
-  predictions;
+  predictions; :func:`revoted` — a fitted classifier with another voting rule, no refit;
 * :func:`recording_cv`, :func:`cross_validate_contacts` — cross-validation by recording;
 * :func:`paper_grid` — the paper's preprocessing grid as ``set_params`` dictionaries;
 * :func:`plot_confusion_matrix`, :func:`plot_preprocessing`, :func:`plot_voting` — the
@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
+import torch
 from sklearn.metrics import accuracy_score, confusion_matrix, precision_recall_fscore_support
 from sklearn.model_selection import StratifiedGroupKFold, cross_validate
 from sklearn.utils.validation import check_is_fitted, column_or_1d
@@ -127,12 +128,14 @@ def _decision_window(clf, X) -> np.ndarray:
     return np.array(view[0])
 
 
-def model_time_ms(clf, X, n_repeats=50, warmup=5) -> float:
+def model_time_ms(clf, X, n_repeats=50, warmup=5, threads=1) -> float:
     """Median wall time of one window prediction (batch of 1), in ms.
 
     This is ``Δ_model`` of the paper: the fitted estimator classifies a single window, as
     a streaming classifier does every ``stride`` samples. The estimator's
-    ``predict_proba`` is timed when it has one, else ``predict``.
+    ``predict_proba`` is timed when it has one, else ``predict``; torch runs with
+    ``threads`` threads meanwhile (a real-time loop keeps to one core; on a busy machine
+    several threads contend for it).
 
     Parameters
     ----------
@@ -143,6 +146,8 @@ def model_time_ms(clf, X, n_repeats=50, warmup=5) -> float:
         Timed calls; the median is returned.
     warmup : int, default=5
         Untimed calls first (lazy initialisation, caches, JIT).
+    threads : int or None, default=1
+        torch threads during the measurement (restored afterwards); None leaves them.
 
     Examples
     --------
@@ -161,13 +166,19 @@ def model_time_ms(clf, X, n_repeats=50, warmup=5) -> float:
     window = _decision_window(clf, X)
     estimator = clf.estimator_
     method = getattr(estimator, "predict_proba", None) or estimator.predict
-    for _ in range(warmup):
-        method(window)
-    times = []
-    for _ in range(n_repeats):
-        start = time.perf_counter()
-        method(window)
-        times.append(time.perf_counter() - start)
+    previous = torch.get_num_threads()
+    if threads is not None:
+        torch.set_num_threads(check_int(threads, "threads", minimum=1))
+    try:
+        for _ in range(warmup):
+            method(window)
+        times = []
+        for _ in range(n_repeats):
+            start = time.perf_counter()
+            method(window)
+            times.append(time.perf_counter() - start)
+    finally:
+        torch.set_num_threads(previous)
     return float(np.median(times) * 1000.0)
 
 
@@ -286,6 +297,42 @@ def max_n_predictions(clf, n_timepoints: int) -> int:
     return max(0, room // vote.stride + 1) if room >= 0 else 0
 
 
+def revoted(clf, kind=None, n_predictions=None):
+    """A shallow copy of a fitted contact classifier that votes differently.
+
+    Voting happens at inference only, so a fitted classifier can vote with another rule
+    or N_p (same stride) without refitting; the copy shares the fitted windows and
+    estimator with ``clf``, which is left unchanged.
+
+    Parameters
+    ----------
+    clf : fitted ContactClassifier
+    kind : {"hard", "soft"} or None
+        None keeps ``clf.vote_.kind``.
+    n_predictions : int or None
+        None keeps ``clf.vote_.n_predictions``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sklearn.dummy import DummyClassifier
+    >>> from skcontact import ContactClassifier
+    >>> from skcontact.evaluation import revoted
+    >>> X = np.zeros((4, 3, 100), dtype="float32"); y = ["a", "b", "a", "b"]
+    >>> clf = ContactClassifier(estimator=DummyClassifier()).fit(X, y)
+    >>> revoted(clf, "soft", 8).decision_latency_ms(), clf.decision_latency_ms()
+    (120.0, 225.0)
+    """
+    check_is_fitted(clf, "vote_")
+    copied = copy.copy(clf)
+    copied.vote_ = MajorityVote(
+        kind=clf.vote_.kind if kind is None else kind,
+        n_predictions=clf.vote_.n_predictions if n_predictions is None else n_predictions,
+        stride=clf.vote_.stride,
+    ).fit()
+    return copied
+
+
 def voting_table(
     clf, X, y, kinds=("hard", "soft"), n_predictions=PAPER_N_PREDICTIONS
 ) -> pd.DataFrame:
@@ -332,9 +379,7 @@ def voting_table(
     n_read = min(max(counts), fits)
     proba = None
     if n_read >= 1:
-        probe = copy.copy(clf)
-        probe.vote_ = MajorityVote(kind="hard", n_predictions=n_read, stride=stride)
-        proba = probe.predict_proba_windows(X3)
+        proba = revoted(clf, "hard", n_read).predict_proba_windows(X3)
     has_proba = hasattr(clf.estimator_, "predict_proba")
     step_ms = stride * 1000.0 / clf.windows_.sampling_rate
     rows = []
