@@ -63,7 +63,7 @@ class Settings:
     budget: int = BUDGET
     min_epochs: int = MIN_EPOCHS
     max_epochs: int = MAX_EPOCHS
-    shortlist: int = 3
+    shortlist: int = 2
     cv_folds: int = 3
     baselines: tuple = ("dummy", "minirocket", "arsenal", "knn-dtw", "summary",
                         "convtran-sktime")
