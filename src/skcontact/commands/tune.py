@@ -97,7 +97,7 @@ def quick_subset(X, y, groups, recordings_per_class, seed):
 
 
 def run(args) -> int:
-    from ..tuning import default_space, export_best, paper_pipeline, tune
+    from ..tuning import default_space, export_best, paper_pipeline, tune  # needs Optuna
 
     settings = {**(QUICK if args.quick else DEFAULTS)}
     for name in ("n_trials", "cv", "max_epochs", "patience"):
@@ -115,7 +115,7 @@ def run(args) -> int:
           f"trials, {settings['cv']}-fold grouped CV, up to {settings['max_epochs']} epochs, "
           f"{args.n_workers} worker(s), pruning "
           f"{'off' if args.no_pruning or args.multi_objective else 'on'}")
-    import optuna
+    from optuna.pruners import NopPruner
 
     estimator = paper_pipeline(args.model, max_epochs=settings["max_epochs"],
                                patience=settings["patience"], verbose=0)
@@ -123,7 +123,7 @@ def run(args) -> int:
         estimator, X, y, groups, space=default_space(args.model),
         n_trials=settings["n_trials"], cv=settings["cv"], storage=args.storage,
         study_name=study_name, n_workers=args.n_workers,
-        pruner=optuna.pruners.NopPruner() if args.no_pruning else None,
+        pruner=NopPruner() if args.no_pruning else None,
         multi_objective=args.multi_objective, timeout=args.timeout, random_state=args.seed,
         progress=not args.no_progress, n_threads=args.threads,
     )

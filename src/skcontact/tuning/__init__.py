@@ -16,6 +16,13 @@
 See ``docs/tuning.md``.
 """
 
+try:
+    import optuna  # noqa: F401
+except ImportError:  # pragma: no cover - depends on the installation
+    raise ImportError(
+        "skcontact.tuning needs Optuna: pip install 'skcontact[tune]'"
+    ) from None
+
 from .export import export_best, load_pipeline, pipeline_config
 from .pruning import PruningCallback, register_trial
 from .spaces import (
