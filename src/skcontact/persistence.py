@@ -25,6 +25,7 @@ import os
 import tempfile
 import warnings
 import zipfile
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -40,6 +41,15 @@ _IMPORTABLE = ("skcontact.", "skorch.", "torch.", "sklearn.")
 
 class ModelFileError(ValueError):
     """A model file that is not a valid skcontact model (names the file and the problem)."""
+
+
+# what zipfile and zlib raise for a damaged archive (OSError: a seek before the start of a
+# file, NotImplementedError: an unknown compression method, RuntimeError: "encrypted"),
+# and json for damaged text (ValueError, including UnicodeDecodeError)
+_ARCHIVE_ERRORS = (
+    zipfile.BadZipFile, zlib.error, KeyError, ValueError, EOFError, OSError,
+    NotImplementedError, RuntimeError,
+)
 
 
 # -- values <-> JSON --------------------------------------------------------------------
@@ -248,14 +258,21 @@ def load(path):
     from . import __version__
 
     path = Path(path)
+    member = "zip archive"
     try:
         with zipfile.ZipFile(path) as archive:
-            config = json.loads(archive.read(_CONFIG))
+            member = _CONFIG
+            config = archive.read(_CONFIG)
+            member = _WEIGHTS
             weights = archive.read(_WEIGHTS)
+        member = _CONFIG
+        config = json.loads(config)
     except FileNotFoundError:
         raise
-    except (zipfile.BadZipFile, KeyError, ValueError, EOFError) as error:
-        raise ModelFileError(f"{path} is not a readable skcontact model file: {error}") from None
+    except _ARCHIVE_ERRORS as error:
+        raise ModelFileError(
+            f"{path} is not a readable skcontact model file ({member}: {_describe(error)})"
+        ) from None
     if not isinstance(config, dict) or config.get("format") != FORMAT:
         raise ModelFileError(f"{path} is not a skcontact model file (format field missing)")
     if config.get("format_version") != FORMAT_VERSION:
@@ -275,8 +292,24 @@ def load(path):
         return _rebuild(config, weights)
     except ModelFileError as error:
         raise ModelFileError(f"{path}: {error}") from None
-    except (KeyError, TypeError, ValueError, RuntimeError) as error:
-        raise ModelFileError(f"{path}: invalid model configuration ({error})") from None
+    except _CONFIG_ERRORS as error:
+        raise ModelFileError(
+            f"{path}: invalid model configuration in {_CONFIG} ({_describe(error)})"
+        ) from None
+
+
+# what rebuilding from a damaged but well-formed configuration raises (a field missing or
+# of the wrong type, a parameter a class does not take, weights of another shape)
+_CONFIG_ERRORS = (
+    KeyError, TypeError, ValueError, RuntimeError, AttributeError, IndexError, OverflowError,
+)
+
+
+def _describe(error: BaseException) -> str:
+    if isinstance(error, KeyError) and error.args:
+        return f"missing field or member {error.args[0]!r}"
+    first_line = str(error).strip().splitlines()[0] if str(error).strip() else ""
+    return f"{type(error).__name__}: {first_line[:300]}"
 
 
 def _rebuild(config, weights: bytes):
@@ -297,7 +330,7 @@ def _rebuild(config, weights: bytes):
         state = torch.load(io.BytesIO(weights), weights_only=True, map_location=net.device)
     except Exception as error:  # torch raises UnpicklingError and others for unsafe data
         raise ModelFileError(
-            f"the weights are not plain tensors and were refused ({type(error).__name__})"
+            f"the weights are not plain tensors and were refused ({_describe(error)})"
         ) from None
     net.module_.load_state_dict(state)
     for epoch in fitted["history"]:
