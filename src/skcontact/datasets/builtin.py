@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import tokenize
 import zipfile
 import zlib
 from importlib import resources
@@ -109,10 +110,10 @@ class ContactSetFileError(ValueError):
 
 
 # what numpy and zipfile raise for damaged archives and arrays (MemoryError: a damaged
-# array header announcing an absurd shape)
+# array header announcing an absurd shape; TokenError: a damaged array header's text)
 _READ_ERRORS = (
     OSError, ValueError, TypeError, KeyError, EOFError, zipfile.BadZipFile, zlib.error,
-    NotImplementedError, RuntimeError, MemoryError,
+    NotImplementedError, RuntimeError, MemoryError, tokenize.TokenError, SyntaxError,
 )
 
 
