@@ -31,6 +31,7 @@ from .storage import (
     fail_stale_trials,
     heartbeat_enabled,
     make_storage,
+    open_study,
     quiet_optuna,
     trial_counts,
 )
@@ -587,6 +588,13 @@ def tune(
         ``study``, ``best_trial``, ``best_params``, ``best_estimator``, ``pareto_front``,
         ``wall_time_s`` and a printable :meth:`~TuningResult.summary`.
 
+    Raises
+    ------
+    ~skcontact.tuning.storage.StudyStorageError
+        (a ValueError) If ``storage`` cannot be opened or read, e.g. a damaged SQLite file.
+    ValueError
+        If a parameter is invalid, or the study exists with other directions.
+
     Examples
     --------
     >>> import numpy as np
@@ -636,10 +644,8 @@ def tune(
     directions = ["maximize", "minimize"] if multi_objective else ["maximize"]
     deadline = None if timeout is None else time.time() + float(timeout)
     with quiet_optuna(), _torch_threads(n_threads):
-        study = optuna.create_study(
-            storage=storage_object, study_name=study_name, load_if_exists=True,
-            directions=directions, sampler=_sampler(sampler, random_state, 0), pruner=pruner,
-        )
+        study = open_study(storage_object, study_name, directions=directions,
+                           sampler=_sampler(sampler, random_state, 0), pruner=pruner)
         if [d.name.lower() for d in study.directions] != directions:
             raise ValueError(
                 f"study {study.study_name!r} exists with directions "
