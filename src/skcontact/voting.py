@@ -245,15 +245,14 @@ class MajorityVote(BaseEstimator):
         return self
 
     def _check_proba(self, proba) -> np.ndarray:
-        proba = np.asarray(proba, dtype=np.float64)
-        if proba.ndim != 3 or proba.shape[1] < 1 or proba.shape[2] < 1:
+        shape = () if proba is None or isinstance(proba, (str, bytes)) else np.shape(proba)
+        if len(shape) != 3 or shape[1] < 1 or shape[2] < 1:
             raise ValueError(
                 "proba must have shape (n_contacts, n_votes >= 1, n_classes >= 1), got "
-                f"{proba.shape}"
+                f"{shape}"
             )
-        if not np.all(np.isfinite(proba)):
-            raise ValueError("proba contains NaN or inf")
-        return proba
+        # numbers only, finite, at least one contact (TypeError / ValueError naming proba)
+        return check_series(proba, name="proba", dtype=(np.float64,))[0]
 
     def aggregate(self, proba) -> np.ndarray:
         """Voted class scores per contact.
@@ -269,6 +268,14 @@ class MajorityVote(BaseEstimator):
         ndarray of shape (n_contacts, n_classes)
             Vote fractions (hard) or mean probabilities (soft); rows sum to 1 when the
             window probabilities do.
+
+        Raises
+        ------
+        ValueError
+            If a parameter is invalid, or ``proba`` is not a 3-D array with at least one
+            contact, vote and class, or holds NaN or inf.
+        TypeError
+            If ``proba`` holds non-numbers.
         """
         kind, _, _ = self.check_params()
         proba = self._check_proba(proba)
