@@ -109,6 +109,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="seeds for the final fits (default 3; quick: 2)")
     parser.add_argument("--budget", type=int, default=None,
                         help=f"window presentations per fit (default {BUDGET})")
+    parser.add_argument("--threads", type=int, default=1,
+                        help="torch threads (default 1: on a busy 2-core machine two threads "
+                             "trained 4-20x slower than one)")
 
 
 def run(args) -> int:
@@ -116,7 +119,12 @@ def run(args) -> int:
         raise ValueError(f"--seeds must be >= 1, got {args.seeds}")
     if args.budget is not None and args.budget < 1:
         raise ValueError(f"--budget must be >= 1, got {args.budget}")
+    if args.threads < 1:
+        raise ValueError(f"--threads must be >= 1, got {args.threads}")
     import matplotlib
+    import torch
+
+    torch.set_num_threads(args.threads)
 
     matplotlib.use("Agg")
     chosen = settings(args.quick, args.seeds, args.budget)
