@@ -93,6 +93,7 @@ def cv_splits(X, y, groups=None, cv=5) -> list:
     >>> [np.unique(groups[test]).size for _, test in splits]
     [2, 2, 2]
     """
+    X, y, groups = _check_data(X, y, groups)  # lengths checked here, with their names
     if isinstance(cv, (int, np.integer)) and not isinstance(cv, bool):
         if groups is None:
             raise ValueError(
