@@ -124,6 +124,11 @@ class StreamingClassifier:
     :attr:`status`. A contact whose first window reaches back before the first sample
     (since the start or :meth:`reset`) is abstained on (``reason="history"``).
 
+    A time stamp not after the previous one (a re-sent sample, a clock that went back)
+    flags that one sample; a stamp one period after the latest stamp received is on time
+    even if that one was flagged, so the stream resynchronises at once. A flag that stays
+    on for longer than ``max_contact_ms`` is reported as stuck (:attr:`status`).
+
     Parameters
     ----------
     classifier : fitted ContactClassifier
@@ -144,6 +149,12 @@ class StreamingClassifier:
         classifier's channels; names of :data:`skcontact.datasets.FEATURES`.
     time_tolerance : float, default=0.5
         Accepted deviation of a time step from the sampling period, as a fraction of it.
+    max_contact_ms : float or None, default=10000
+        A contact flag on for longer than this (updates with the flag on in a row, at the
+        sampling period each) counts as stuck: :attr:`status` reports it
+        (``contact_stuck``, ``stuck_contacts``). A stuck flag hides every later onset, as
+        the classifier waits for the flag to drop before it looks for the next one. None
+        turns the check off.
 
     Attributes
     ----------
@@ -190,6 +201,7 @@ class StreamingClassifier:
         on_bad_sample="hold",
         features=("tau_J", "e", "de"),
         time_tolerance=0.5,
+        max_contact_ms=10_000.0,
     ):
         check_is_fitted(classifier, "estimator_")
         self.classifier = classifier
@@ -198,6 +210,11 @@ class StreamingClassifier:
         if not 0 <= time_tolerance < 1:
             raise ValueError(f"time_tolerance must be in [0, 1), got {time_tolerance!r}")
         self.time_tolerance = float(time_tolerance)
+        if max_contact_ms is not None and not (
+            isinstance(max_contact_ms, (int, float)) and max_contact_ms > 0
+        ):
+            raise ValueError(f"max_contact_ms must be > 0 or None, got {max_contact_ms!r}")
+        self.max_contact_ms = max_contact_ms
 
         # a copy of the vote: changing ``classifier.vote_`` later needs a new stream
         windows, vote = classifier.windows_, clone(classifier.vote_)
@@ -206,6 +223,9 @@ class StreamingClassifier:
         self.classes_ = classifier.classes_
         self.n_channels = int(classifier.n_features_in_)
         self.period_ms = 1000.0 / float(windows.sampling_rate)
+        self._stuck_after = (
+            -1 if max_contact_ms is None else max(1, math.ceil(max_contact_ms / self.period_ms))
+        )
         self._vote = _SequentialVote(
             vote,
             vote.check_rules(len(self.classes_), self.classes_),
@@ -252,10 +272,13 @@ class StreamingClassifier:
         self._write = 0
         self._state = _WAITING
         self._last_time = None
+        self._last_stamp = math.nan  # the latest finite stamp received, flagged or not
         self._last_bad = -1
         self._last_bad_reason = None
         self._last_contact = False
         self._counts = dict.fromkeys(FLAGS, 0)
+        self._contact_run = 0
+        self._stuck = 0
         self.last_flag = None
         self.last_compute_ms = 0.0
         self._vote.reset()
@@ -264,13 +287,17 @@ class StreamingClassifier:
     def status(self) -> dict:
         """A snapshot: ``state`` ("waiting", "classifying", "decided"), ``n_samples`` on
         the clock, ``predictions`` of the current contact, ``last_flag`` (reason of the
-        latest call's bad sample or None) and ``bad_samples`` (count per reason)."""
+        latest call's bad sample or None), ``bad_samples`` (count per reason),
+        ``contact_stuck`` (the contact flag has been on for more than ``max_contact_ms``)
+        and ``stuck_contacts`` (how often that happened)."""
         return {
             "state": self._state,
             "n_samples": self._clock,
             "predictions": self._vote.n,
             "last_flag": self.last_flag,
             "bad_samples": dict(self._counts),
+            "contact_stuck": self._stuck_after > 0 and self._contact_run >= self._stuck_after,
+            "stuck_contacts": self._stuck,
         }
 
     # -- the loop -----------------------------------------------------------------------
@@ -305,6 +332,12 @@ class StreamingClassifier:
         if gap:
             self._counts["gap"] += 1
         contact = bool(contact)
+        if contact:
+            self._contact_run += 1
+            if self._contact_run == self._stuck_after:
+                self._stuck += 1
+        else:
+            self._contact_run = 0
         decision = None
         if reason is not None:
             if self.on_bad_sample == "skip":
@@ -373,14 +406,23 @@ class StreamingClassifier:
         if last is None:
             if not math.isfinite(time):
                 return reason or "time", 0
-            self._last_time = time
+            self._last_time = self._last_stamp = time
             return reason, 0
         steps = (time - last) * 1000.0 / self.period_ms
         if not steps >= 1.0 - self.time_tolerance:  # also NaN: a missing or bad stamp
+            previous = self._last_stamp
+            if math.isfinite(time):
+                self._last_stamp = time
+            if abs((time - previous) * 1000.0 / self.period_ms - 1.0) <= self.time_tolerance:
+                # one period after the previous (flagged) stamp: the sample is on time; the
+                # stream follows the new time base (after a repeated stamp, a clock that
+                # went back) instead of flagging every later sample
+                self._last_time = time
+                return reason, 0
             if self.on_bad_sample != "skip":  # the sample takes the next slot on the grid
                 self._last_time = last + self.period_ms / 1000.0
             return reason or "time", 0
-        self._last_time = time
+        self._last_time = self._last_stamp = time
         if steps > 1.0 + self.time_tolerance:
             return reason, max(round(steps) - 1, 1) if math.isfinite(steps) else 1
         return reason, 0
