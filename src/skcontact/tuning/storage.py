@@ -18,6 +18,7 @@
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import sqlite3
 import warnings
@@ -40,7 +41,7 @@ class StudyStorageError(ValueError):
 # pages, undecodable text, rows or schema versions that are not what Optuna wrote
 _STORAGE_ERRORS = (
     sqlalchemy.exc.SQLAlchemyError, sqlite3.Error, optuna.exceptions.StorageInternalError,
-    UnicodeDecodeError, RuntimeError, KeyError,
+    UnicodeDecodeError, json.JSONDecodeError, RuntimeError, KeyError,
 )
 
 
