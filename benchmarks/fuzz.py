@@ -391,8 +391,12 @@ class Report:
     examples: dict[str, dict[str, str]] = field(default_factory=dict)
     failures: list[tuple[str, int, str, str]] = field(default_factory=list)
 
+    slowest: dict[str, int] = field(default_factory=dict)
+
     def add(self, target: str, case: int, outcome: str, seconds: float, detail: str):
         self.outcomes.setdefault(target, Counter())[outcome] += 1
+        if seconds >= self.max_seconds.get(target, 0.0):
+            self.slowest[target] = case
         self.max_seconds[target] = max(self.max_seconds.get(target, 0.0), seconds)
         self.total_seconds[target] = self.total_seconds.get(target, 0.0) + seconds
         self.examples.setdefault(target, {}).setdefault(outcome, detail)
@@ -506,7 +510,7 @@ def markdown(report: Report, args, wall_s: float) -> str:
         "(an undocumented exception, a crash, or a hang past the time limit).",
         "",
         "| target | reader | cases | outcomes | undocumented / hangs | max s per case "
-        "| mean ms per case |",
+        "(case) | mean ms per case |",
         "|---|---|---:|---|---:|---:|---:|",
     ]
     readers = {
@@ -520,7 +524,8 @@ def markdown(report: Report, args, wall_s: float) -> str:
         outcome_text = ", ".join(f"{k} {v}" for k, v in counts.most_common())
         lines.append(
             f"| {name} | {readers[name]} | {n} | {outcome_text} | {bad} | "
-            f"{report.max_seconds[name]:.3f} | {1000 * report.total_seconds[name] / n:.1f} |"
+            f"{report.max_seconds[name]:.3f} ({report.slowest[name]}) | "
+            f"{1000 * report.total_seconds[name] / n:.1f} |"
         )
     total = report.n_cases()
     lines += ["", f"Total: {total} cases, {len(report.failures)} failures.", ""]
