@@ -10,6 +10,7 @@ from sktime.classification.model_evaluation import evaluate
 from sktime.utils.estimator_checks import check_estimator
 
 from skcontact import ContactClassifier, ContactWindows, GRUClassifier, MajorityVote
+from skcontact.evaluation import recording_folds
 from skcontact.interop import AsSktimeClassifier
 from synthetic_contacts import make_contacts
 
@@ -59,7 +60,7 @@ def test_sktime_evaluate_accepts_a_contact_classifier_split_by_recording(contact
     X, y, groups = contacts
     # sktime's evaluate calls cv.split(instance index) with no groups (and, despite its
     # docstring, takes no list of splits): fix each recording's fold up front instead
-    by_recording = PredefinedSplit(test_fold=groups // 3 % 3)  # 3 recordings each
+    by_recording = PredefinedSplit(recording_folds(y, groups, n_splits=3, random_state=0))
     scores = evaluate(AsSktimeClassifier(small_contact_classifier()), cv=by_recording, X=X,
                       y=y, error_score="raise")
     assert len(scores) == 3

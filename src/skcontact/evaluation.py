@@ -10,7 +10,8 @@ every split holds out whole recordings:
   and the resulting decision latency ``offset + (N_p - 1) · stride + model time``;
 * :func:`voting_table` — accuracy across voting rules and N_p from one pass of window
   predictions; :func:`revoted` — a fitted classifier with another voting rule, no refit;
-* :func:`recording_cv`, :func:`cross_validate_contacts` — cross-validation by recording;
+* :func:`recording_cv`, :func:`recording_folds`, :func:`cross_validate_contacts` —
+  cross-validation by recording;
 * :func:`paper_grid` — the paper's preprocessing grid as ``set_params`` dictionaries;
 * :func:`plot_confusion_matrix`, :func:`plot_preprocessing`, :func:`plot_voting` — the
   paper's figures (matplotlib is imported only when plotting).
@@ -416,6 +417,33 @@ def recording_cv(n_splits=5, random_state=None) -> StratifiedGroupKFold:
         shuffle=random_state is not None,
         random_state=random_state,
     )
+
+
+def recording_folds(y, groups, n_splits=5, random_state=None) -> np.ndarray:
+    """Fold number of each contact for :func:`recording_cv`'s folds, as one array.
+
+    Tools that split without ``groups`` — sktime's ``evaluate`` calls ``cv.split(X)`` —
+    still split by recording with ``PredefinedSplit(recording_folds(y, groups))``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sklearn.model_selection import PredefinedSplit
+    >>> from skcontact.evaluation import recording_folds
+    >>> groups = np.repeat(np.arange(6), 2); y = np.repeat([0, 1, 2, 0, 1, 2], 2)
+    >>> folds = recording_folds(y, groups, n_splits=2, random_state=0)
+    >>> all(len(set(folds[groups == g])) == 1 for g in groups)
+    True
+    >>> PredefinedSplit(folds).get_n_splits()
+    2
+    """
+    y = column_or_1d(y)
+    groups = column_or_1d(groups)
+    folds = np.full(len(y), -1)
+    splitter = recording_cv(n_splits, random_state)
+    for fold, (_, test) in enumerate(splitter.split(np.zeros(len(y)), y, groups)):
+        folds[test] = fold
+    return folds
 
 
 def cross_validate_contacts(
