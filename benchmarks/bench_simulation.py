@@ -72,9 +72,9 @@ def controller_comparison(repeats: int = 3) -> dict:
         return min(fn() for _ in range(repeats))
 
     def python_loop():
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         run_scenario(scenario)
-        return time.perf_counter() - t0
+        return time.process_time() - t0
 
     rotors = [model.joint(f"rotor{i + 1}").qposadr[0] for i in range(7)]
 
@@ -82,11 +82,11 @@ def controller_comparison(repeats: int = 3) -> dict:
         data = mujoco.MjData(model)
         data.qpos[:7] = q_d[0]
         data.qpos[rotors] = q_d[0]
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         for u in ctrl:
             data.ctrl[:] = u
             mujoco.mj_step(model, data, 5)
-        return time.perf_counter() - t0
+        return time.process_time() - t0
 
     def rolled():
         data = mujoco.MjData(model)
@@ -97,9 +97,9 @@ def controller_comparison(repeats: int = 3) -> dict:
         state = np.empty(mujoco.mj_stateSize(model, spec))
         mujoco.mj_getState(model, data, state, spec)
         controls = np.repeat(ctrl, 5, axis=0)[None]
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         rollout.rollout(model, data, state[None], controls)
-        return time.perf_counter() - t0
+        return time.process_time() - t0
 
     out["python 1 kHz controller (the package; includes recording, noise, sensor)"] = best(
         python_loop
@@ -138,9 +138,10 @@ def main(argv=None):
         f"(shared with other work); MuJoCo {mujoco.__version__}, physics step 0.2 ms, "
         "controller 1 kHz, recording 200 Hz.",
         "",
-        f"Controller placement, one recording of {sim_seconds:.1f} simulated s (best of 3):",
+        f"Controller placement, one recording of {sim_seconds:.1f} simulated s (best of 3, "
+        "CPU time, which the other work on the machine does not inflate):",
         "",
-        "| controller | simulated s per wall s |",
+        "| controller | simulated s per CPU s |",
         "| --- | --- |",
         *[f"| {k} | {v:.1f} |" for k, v in speeds.items()],
         "",

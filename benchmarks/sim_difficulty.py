@@ -36,6 +36,7 @@ from skcontact.simulation import simulate_split
 
 OFFSET = 3  # samples after onset at the window's exclusive right end (15 ms)
 WINDOW = 40
+EXAMPLE = ("a4", "s1")  # motion and setup of the figure's example contacts
 
 
 def build(seed: int, n_jobs: int, cache: Path | None):
@@ -112,18 +113,27 @@ def figure(cs, path: Path) -> None:
     colours = {"human": "tab:green", "pvc": "tab:blue", "aluminium": "tab:red"}
     blocks = (("tau_J (Nm)", 0), ("e = q_d - q (rad)", 7), ("de = dq_d - dq (rad/s)", 14))
     fig, axes = plt.subplots(2, 3, figsize=(14, 7), sharex=True)
+    # the examples: the first contact of each class at one motion and setup (a4, s1)
+    meta = cs.meta
+    example = {
+        label: int(
+            np.flatnonzero((cs.y == label) & (meta.motion == motion) & (meta.setup == setup))[0]
+        )
+        for label in colours
+        for motion, setup in [EXAMPLE]
+    }
     for col, (name, start) in enumerate(blocks):
         for label, colour in colours.items():
             sel = np.flatnonzero(cs.y == label)
             x = cs.X[sel, start : start + 7].astype(float)
-            # top: every joint of the first contact of the class
-            axes[0, col].plot(t, x[0].T, color=colour, lw=1, alpha=0.8)
+            # top: every joint of the example contact of the class
+            axes[0, col].plot(t, cs.X[example[label], start : start + 7].T, color=colour, lw=1)
             # bottom: norm of the change since 15 ms before onset, median and quartiles
             change = np.linalg.norm(x - x[:, :, onset - 3 : onset - 2], axis=1)
             q1, med, q3 = np.percentile(change, [25, 50, 75], axis=0)
             axes[1, col].plot(t, med, color=colour, label=label)
             axes[1, col].fill_between(t, q1, q3, color=colour, alpha=0.2)
-        axes[0, col].set_title(f"{name}: one contact per class, 7 joints")
+        axes[0, col].set_title(f"{name}: {EXAMPLE[0]}/{EXAMPLE[1]}, 7 joints")
         axes[1, col].set_title(f"|change of {name.split(' ')[0]}| (median, quartiles)")
         for ax in axes[:, col]:
             ax.axvline(0, color="k", lw=0.8)

@@ -62,6 +62,8 @@ def test_recording_fields(recs):
     scenario = rec.meta["scenario"]
     assert scenario["object"]["label"] == "human" and scenario["seed"] == 3
     assert {"setup_params", "sensor", "placement", "leg_duration"} <= set(scenario)
+    # the same predefined motion every time: the approach speed depends on the placement only
+    assert scenario["leg_duration"] == MOTIONS["a4"].leg_duration
 
 
 @pytest.mark.parametrize("label", ["human", "pvc", "aluminium"])

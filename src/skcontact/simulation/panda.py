@@ -75,8 +75,9 @@ JOINT_ARMATURE = (0.2, 0.2, 0.2, 0.2, 0.05, 0.05, 0.05)
 #: on the big joints of lightweight torque-controlled arms, lower on the wrist.
 JOINT_STIFFNESS = (2.5e4, 2.5e4, 2.0e4, 2.0e4, 8.0e3, 8.0e3, 5.0e3)
 #: Damping ratio of the rotor on its joint spring: the harmonic drive's losses and the
-#: damping of Franka's inner torque loop, lumped. The 1 kHz link-side impedance law (with
-#: one control period of delay) makes the joint mode unstable below about 0.12; the real
+#: damping of Franka's inner torque loop, lumped. With 0.05-0.1 the 1 kHz link-side
+#: impedance law (non-collocated through the spring, one control period of delay) drives
+#: the joint mode into a limit cycle in free motion, 0.12 is marginal, 0.15 clean; the real
 #: robot is stable with these gains, so its joints are damped at least that much.
 JOINT_SPRING_DAMPING_RATIO = 0.2
 #: Damping of the joint spring (Nm s/rad), from :data:`JOINT_SPRING_DAMPING_RATIO`.

@@ -348,6 +348,9 @@ def run_scenario(scenario: Scenario) -> Recording:
     tau_ext = np.zeros(7)
     qpos, qvel = data.qpos, data.qvel
     qfrc_passive, qfrc_constraint = data.qfrc_passive, data.qfrc_constraint
+    # views (the springs are the model's only tendons, in joint order)
+    assert [model.tendon(name).id for name in panda.SPRINGS] == list(range(7))
+    ten_length, ten_velocity = data.ten_length[:7], data.ten_velocity[:7]
     for k in range(n_ms):
         q, dq = qpos[link], qvel[link_v]
         # the torque sensors: the torque the joint spring-damper transmits to the link
@@ -356,7 +359,9 @@ def run_scenario(scenario: Scenario) -> Recording:
         q_meas = q + noise_q[k]
         dq_meas = dq + noise_dq[k]
         # external torque estimate: what the link-side model does not explain, filtered
-        residual = qfrc_passive[link_v] - spring + qfrc_constraint[link_v]
+        # (the spring torque as of the passive forces' evaluation, from the tendon state)
+        transmitted = stiffness * ten_length + spring_damping * ten_velocity
+        residual = qfrc_passive[link_v] - transmitted + qfrc_constraint[link_v]
         tau_ext += alpha * (noise_tau[k] - residual - tau_ext)
         coriolis, gravity = robot(q_meas, dq_meas)
         command = controller(q_meas, dq_meas, q_d[k], dq_d[k], coriolis, gravity)
@@ -369,7 +374,7 @@ def run_scenario(scenario: Scenario) -> Recording:
             out["tau_ext"][i] = tau_ext
         # the motors: command plus the model's gravity compensation, on the rotors
         data.ctrl[:] = command + gravity
-        mujoco.mj_step(model, data, RECORD_EVERY)
+        mujoco.mj_step(model, data, round(CONTROL_PERIOD / TIMESTEP))
         force[k] = data.sensordata[0]
     unstable = data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0
     if unstable or not np.all(np.isfinite(data.qpos)):
