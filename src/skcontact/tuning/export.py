@@ -16,7 +16,10 @@ loaded: load only files you made yourself.
 from __future__ import annotations
 
 import importlib
+import inspect
 import json
+import os
+import tempfile
 from pathlib import Path
 
 import joblib
@@ -44,12 +47,34 @@ def _dotted(cls) -> str:
 
 
 def _import(path: str):
+    from sklearn.base import BaseEstimator
+
     if not isinstance(path, str) or not path.startswith(("skcontact.", "sklearn.")):
         raise ValueError(
             f"load_pipeline imports classes of skcontact and scikit-learn only, got {path!r}"
         )
     module, _, name = path.rpartition(".")
-    return getattr(importlib.import_module(module), name)
+    try:
+        found = getattr(importlib.import_module(module), name)
+    except (ImportError, AttributeError, ValueError) as error:
+        raise ValueError(f"load_pipeline cannot import {path!r}: {error}") from None
+    # estimator classes only: a function named here (e.g. a command's main) would run
+    if not (inspect.isclass(found) and issubclass(found, BaseEstimator)):
+        raise ValueError(f"load_pipeline imports estimator classes only, got {path!r}")
+    return found
+
+
+def _write_atomically(path: Path, write) -> Path:
+    """``write(temporary_path)``, then rename it to ``path``: never a half-written file."""
+    handle, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    os.close(handle)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
 
 
 def _plain(value):
@@ -140,6 +165,12 @@ def load_pipeline(config):
     estimator
         Unfitted; parameters listed under ``not_exported`` keep their defaults.
 
+    Raises
+    ------
+    ValueError
+        If the configuration lacks a key, or names something other than an estimator
+        class of skcontact or scikit-learn.
+
     Examples
     --------
     >>> from skcontact.tuning import paper_pipeline
@@ -169,7 +200,9 @@ def export_best(result, directory) -> dict:
     result : TuningResult
         From :func:`~skcontact.tuning.tune`, with its refitted ``best_estimator``.
     directory : str or Path
-        Created if missing; files in it are overwritten.
+        Created if missing; files in it are overwritten. Each file is written to a
+        temporary file first and renamed, so an interrupted export never leaves a
+        half-written one.
 
     Returns
     -------
@@ -215,10 +248,10 @@ def export_best(result, directory) -> dict:
         model_path = save(estimator, directory / MODEL_FILE)
         document["model_file"] = {"name": MODEL_FILE, "load_with": "skcontact.load"}
     else:
-        model_path = directory / PICKLE_FILE
-        joblib.dump(estimator, model_path)
+        model_path = _write_atomically(
+            directory / PICKLE_FILE, lambda tmp: joblib.dump(estimator, tmp))
         document["model_file"] = {"name": PICKLE_FILE,
                                   "load_with": "joblib.load (a pickle: trusted files only)"}
-    params_path = directory / PARAMS_FILE
-    params_path.write_text(json.dumps(document, indent=2) + "\n")
+    text = json.dumps(document, indent=2) + "\n"
+    params_path = _write_atomically(directory / PARAMS_FILE, lambda tmp: Path(tmp).write_text(text))
     return {"params": params_path, "model": model_path}
