@@ -70,7 +70,7 @@ def run(args) -> int:
           f"({len(clf.estimator_.history)} epochs)")
     print(f"test accuracy: {accuracy:.3f} over {len(test)} contacts of "
           f"{len(np.unique(test.groups))} recordings")
-    print(classification_report(test.y, predicted, labels=labels, digits=3))
+    print(classification_report(test.y, predicted, labels=labels, digits=3, zero_division=0))
     matrix = confusion_matrix(test.y, predicted, labels=labels)
     print("confusion matrix (rows: true, columns: predicted):")
     width = max(len(label) for label in labels)

@@ -101,7 +101,8 @@ def load_builtin(split):
     return load_panda_contacts(split)
 
 
-def fit_fallback(epochs, quick):
+def fit_fallback(epochs, quick, quiet=False):
+    """Fit the paper's ConvTran pipeline on the built-in training split (no --model)."""
     from ..classifier import ContactClassifier
     from ..networks import ConvTranClassifier
     from ..windows import ContactWindows
@@ -113,12 +114,16 @@ def fit_fallback(epochs, quick):
         X, y = X[keep], y[keep]
     model = ContactClassifier(
         windows=ContactWindows(offset_ms=15, step=4),
-        estimator=ConvTranClassifier(lr=1e-3, max_epochs=epochs, verbose=0),
+        estimator=ConvTranClassifier(lr=1e-3, max_epochs=epochs, verbose=0 if quiet else 1),
         random_state=0,
     )
+    if not quiet:
+        print(f"no --model: fitting the paper's ConvTran pipeline for at most {epochs} epochs "
+              f"on {len(X)} built-in training contacts")
     started = time.perf_counter()
     model.fit(X, y, groups=None if quick else train.groups)
-    print(f"model: the paper's ConvTran pipeline fitted for {epochs} epochs on {len(X)} "
+    epochs_done = len(model.estimator_.history)
+    print(f"model: the paper's ConvTran pipeline fitted for {epochs_done} epochs on {len(X)} "
           f"built-in training contacts in {time.perf_counter() - started:.1f} s")
     return model
 
@@ -182,7 +187,7 @@ def run(args) -> int:
         items = recordings_of(args.source, args.subset)
         if args.quick:
             items = items[: QUICK["recordings"]]
-    model = load_model(args.model) if args.model else fit_fallback(epochs, args.quick)
+    model = load_model(args.model) if args.model else fit_fallback(epochs, args.quick, args.quiet)
     set_vote(model, args)
     backend = args.backend or default_backend()
     stream = StreamingClassifier(model, backend=backend, n_threads=args.threads,
