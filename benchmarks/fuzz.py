@@ -392,9 +392,12 @@ class Report:
     failures: list[tuple[str, int, str, str]] = field(default_factory=list)
 
     slowest: dict[str, int] = field(default_factory=dict)
+    seconds: dict[str, list] = field(default_factory=dict)
+    rerun_seconds: dict[str, float] = field(default_factory=dict)
 
     def add(self, target: str, case: int, outcome: str, seconds: float, detail: str):
         self.outcomes.setdefault(target, Counter())[outcome] += 1
+        self.seconds.setdefault(target, []).append(seconds)
         if seconds >= self.max_seconds.get(target, 0.0):
             self.slowest[target] = case
         self.max_seconds[target] = max(self.max_seconds.get(target, 0.0), seconds)
@@ -492,6 +495,15 @@ def run_isolated(names, n_cases: int, base_seed: int = 0, timeout: float = 10.0,
                     process.join()
                     start = len(jobs)
                     break
+        # the slowest case of each target once more, alone: a slow parse or a load spike?
+        seeds = {name: Path(tmp) / "seeds" / p for name, p in
+                 (("raw", "recording"), ("model", "model.skc"), ("npz", "contacts.npz"),
+                  ("study", "study.db"))}
+        all_targets = targets()
+        for name, case in report.slowest.items():
+            _, seconds, _ = run_case(all_targets[name], seeds[name], case, base_seed,
+                                     Path(tmp), timeout)
+            report.rerun_seconds[name] = seconds
     return report
 
 
@@ -510,7 +522,7 @@ def markdown(report: Report, args, wall_s: float) -> str:
         "(an undocumented exception, a crash, or a hang past the time limit).",
         "",
         "| target | reader | cases | outcomes | undocumented / hangs | max s per case "
-        "(case) | mean ms per case |",
+        "(case) | mean / 99th pct. ms per case |",
         "|---|---|---:|---|---:|---:|---:|",
     ]
     readers = {
@@ -525,10 +537,18 @@ def markdown(report: Report, args, wall_s: float) -> str:
         lines.append(
             f"| {name} | {readers[name]} | {n} | {outcome_text} | {bad} | "
             f"{report.max_seconds[name]:.3f} ({report.slowest[name]}) | "
-            f"{1000 * report.total_seconds[name] / n:.1f} |"
+            f"{1000 * report.total_seconds[name] / n:.1f} / "
+            f"{1000 * np.percentile(report.seconds[name], 99):.1f} |"
         )
     total = report.n_cases()
     lines += ["", f"Total: {total} cases, {len(report.failures)} failures.", ""]
+    if report.rerun_seconds:
+        reruns = ", ".join(f"{name} {seconds:.3f} s" for name, seconds in
+                           report.rerun_seconds.items())
+        lines += [
+            "Times are wall-clock on a shared, loaded machine. The slowest case of each "
+            f"target, run once more alone after the campaign: {reruns}.", "",
+        ]
     lines += ["## One message per outcome", ""]
     for name, examples in report.examples.items():
         for outcome, detail in examples.items():
