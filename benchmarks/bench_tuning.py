@@ -57,9 +57,9 @@ def run_study(spec):
         n_trials=spec["n_trials"], cv=spec["cv"], storage=spec["storage"],
         study_name=spec["name"], random_state=spec["seed"], progress=False, refit=False,
         # without pruning: report every epoch like the pruned study (same storage writes,
-        # learning curves for the replay below) but never prune (accuracies are >= 0)
-        pruner=None if spec["pruning"] else optuna.pruners.ThresholdPruner(lower=0.0),
-        timeout=spec["timeout"],
+        # learning curves for the replay below) but never prune
+        pruner=None if spec["pruning"] else optuna.pruners.ThresholdPruner(lower=-1e9),
+        timeout=spec["timeout"], monitor=spec["monitor"],
     )
     wall = time.perf_counter() - start
     trials = []
@@ -87,13 +87,13 @@ def candidate_pruners():
 
     P = optuna.pruners
     return {
-        "MedianPruner(5, warm-up 3)": P.MedianPruner(n_startup_trials=5, n_warmup_steps=3),
-        "MedianPruner(10, warm-up 10)": P.MedianPruner(n_startup_trials=10, n_warmup_steps=10),
-        "PercentilePruner(25 %, 10, warm-up 10)": P.PercentilePruner(
-            25.0, n_startup_trials=10, n_warmup_steps=10),
-        "PercentilePruner(10 %, 10, warm-up 5)": P.PercentilePruner(
-            10.0, n_startup_trials=10, n_warmup_steps=5),
+        "MedianPruner(5 trials, warm-up 3)": P.MedianPruner(5, 3),
+        "MedianPruner(10 trials, warm-up 10) (default)": P.MedianPruner(10, 10),
+        "PatientPruner(MedianPruner(10, 10), patience 10)": P.PatientPruner(
+            P.MedianPruner(10, 10), patience=10),
+        "PercentilePruner(25 %, 10 trials, warm-up 10)": P.PercentilePruner(25.0, 10, 10),
         "SuccessiveHalvingPruner()": P.SuccessiveHalvingPruner(),
+        "HyperbandPruner()": P.HyperbandPruner(),
     }
 
 
@@ -125,6 +125,28 @@ def replay(trials, pruner):
     return pruned, run / max(total, 1), max(kept, default=float("nan")), best in kept
 
 
+def replay_table(trials, monitor) -> list:
+    """Markdown lines: the candidate pruners replayed on the complete trials' curves."""
+    curves = trials[trials["state"] == "COMPLETE"]
+    if not len(curves) or curves["curve"].map(len).min() == 0:
+        return []
+    lines = [
+        "",
+        f"Pruners replayed on the {len(curves)} learning curves of the study without pruning "
+        f"(per-epoch `{monitor}`" + (", negated" if monitor.endswith("_loss") else "")
+        + ", in trial order; epochs trained as a proxy for time; the best of all is "
+        f"{curves['value'].max():.4f}):",
+        "",
+        "| pruner | trials pruned | epochs trained | best kept | overall best kept |",
+        "|---|---|---|---|---|",
+    ]
+    for name, pruner in candidate_pruners().items():
+        n_pruned, share, best_kept, top = replay(curves, pruner)
+        lines.append(f"| {name} | {n_pruned} | {share:.0%} | {best_kept:.4f} | "
+                     f"{'yes' if top else 'no'} |")
+    return lines
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--model", default="lstm", choices=["gru", "lstm", "convtran"])
@@ -135,9 +157,23 @@ def main(argv=None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--timeout", type=float, default=None,
                         help="each study starts no new trial after this many seconds")
+    parser.add_argument("--monitor", default="valid_acc", choices=["valid_acc", "valid_loss"],
+                        help="per-epoch score reported for pruning (valid_loss negated)")
     parser.add_argument("--quick", action="store_true", help="tiny subset, 1 epoch, 3 trials")
     parser.add_argument("--out", default=None, help="directory for tuning.md and .csv")
+    parser.add_argument("--replay", default=None, metavar="CSV",
+                        help="only replay the candidate pruners on a tuning_trials.csv")
     args = parser.parse_args(argv)
+    if args.replay:
+        import optuna
+        import pandas as pd
+
+        optuna.logging.set_verbosity(optuna.logging.WARNING)
+        trials = pd.read_csv(args.replay)
+        trials["curve"] = trials["curve"].map(json.loads)
+        print("\n".join(replay_table(trials[trials["study"].str.endswith("-unpruned")],
+                                      args.monitor)))
+        return 0
     if args.quick:
         args.n_trials, args.cv, args.max_epochs, args.patience = 3, 2, 1, 1
 
@@ -154,7 +190,7 @@ def main(argv=None) -> int:
          "storage": f"sqlite:///{workdir / (kind + '.db')}", "model": args.model,
          "n_trials": args.n_trials, "cv": args.cv, "max_epochs": args.max_epochs,
          "patience": args.patience, "seed": args.seed, "quick": args.quick,
-         "timeout": args.timeout}
+         "timeout": args.timeout, "monitor": args.monitor}
         for kind in ("pruned", "unpruned")
     ]
     print(f"{args.model}: {args.n_trials} trials, {args.cv}-fold grouped CV, <= "
@@ -213,7 +249,8 @@ def summarise(args, studies, trials, table, paper_wall, studies_wall) -> str:
         f"`python benchmarks/bench_tuning.py --model {args.model} "
         + ("--quick" if args.quick else f"--n-trials {args.n_trials} --cv {args.cv} "
            f"--max-epochs {args.max_epochs} --patience {args.patience}")
-        + (f" --timeout {args.timeout:g}" if args.timeout else "") + "`.",
+        + (f" --timeout {args.timeout:g}" if args.timeout else "")
+        + (f" --monitor {args.monitor}" if args.monitor != "valid_acc" else "") + "`.",
         "",
         "## Best trials vs the paper's configuration (same folds, same seed)",
         "",
@@ -255,20 +292,7 @@ def summarise(args, studies, trials, table, paper_wall, studies_wall) -> str:
         lines.append(
             f"The first {len(a)} trials are the same configurations in both studies (TPE's "
             f"random start-up): {a.sum():.0f} s with pruning, {b.sum():.0f} s without.")
-    curves = trials[(trials["study"] == unpruned["name"]) & (trials["state"] == "COMPLETE")]
-    if len(curves) and curves["curve"].map(len).min() > 0:
-        lines += [
-            "",
-            f"Pruners replayed on the {len(curves)} learning curves of {unpruned['name']} "
-            "(per-epoch validation accuracy, in trial order; epochs as a proxy for time):",
-            "",
-            "| pruner | trials pruned | epochs trained | best kept | overall best kept |",
-            "|---|---|---|---|---|",
-        ]
-        for name, pruner in candidate_pruners().items():
-            n_pruned, share, best_kept, top = replay(curves, pruner)
-            lines.append(f"| {name} | {n_pruned} | {share:.0%} | {best_kept:.4f} | "
-                         f"{'yes' if top else 'no'} |")
+    lines += replay_table(trials[trials["study"] == unpruned["name"]], args.monitor)
     return "\n".join(lines)
 
 

@@ -159,11 +159,24 @@ def test_pruning_callback_survives_clone_and_pickle_and_reaches_the_nested_net(c
         cloned = clone(clf)
         (name, callback), = cloned.get_params()["estimator__callbacks"]
         assert (name, callback.get_params()) == (
-            "prune", {"trial_key": key, "monitor": "valid_acc", "step_offset": 6})
+            "prune", {"trial_key": key, "monitor": "valid_acc", "step_offset": 6,
+                      "lower_is_better": None})
         assert pickle.loads(pickle.dumps(callback)).trial_key == key
         with pytest.raises(optuna.TrialPruned, match="valid_acc"):
             cloned.fit(X, y, groups=groups)  # the threshold prunes at the first report
     assert list(study.trials[0].intermediate_values) == [6]
+
+
+def test_a_loss_is_reported_negated_for_a_maximised_study(contacts):
+    X, y, groups = contacts
+    study = optuna.create_study(direction="maximize", pruner=optuna.pruners.NopPruner())
+    trial = study.ask()
+    with register_trial(trial) as key:
+        clf = tiny_pipeline(max_epochs=2, random_state=0).set_params(
+            estimator__callbacks=[("prune", PruningCallback(key, monitor="valid_loss"))])
+        clf.fit(X, y, groups=groups)
+    losses = clf.estimator_.history[:, "valid_loss"]
+    assert list(study.trials[0].intermediate_values.values()) == [-v for v in losses]
 
 
 def test_pruning_callback_errors(contacts):

@@ -61,8 +61,9 @@ class PruningCallback(Callback):
     cross-validation, fold ``k`` uses ``step_offset = k * max_epochs``: every fold's epochs
     get their own steps, so the pruner compares trials fold by fold, epoch by epoch.
 
-    The monitored value must improve in the study's direction (``valid_acc`` for a
-    maximised accuracy, ``valid_loss`` for a minimised loss).
+    Pruners compare reported values in the study's direction, so a score the study
+    minimises while the study maximises (a loss in an accuracy study) is reported negated:
+    ``lower_is_better=True`` reports ``-valid_loss``.
 
     Parameters
     ----------
@@ -74,6 +75,8 @@ class PruningCallback(Callback):
         network's ``train_split``).
     step_offset : int, default=0
         Added to the 0-based epoch index to give the reported step.
+    lower_is_better : bool or None, default=None
+        Report the negated value; None means True for a monitor ending in ``_loss``.
 
     Examples
     --------
@@ -92,10 +95,11 @@ class PruningCallback(Callback):
     [0, 1, 2]
     """
 
-    def __init__(self, trial_key, monitor="valid_acc", step_offset=0):
+    def __init__(self, trial_key, monitor="valid_acc", step_offset=0, lower_is_better=None):
         self.trial_key = trial_key
         self.monitor = monitor
         self.step_offset = step_offset
+        self.lower_is_better = lower_is_better
 
     def _trial(self):
         try:
@@ -120,7 +124,9 @@ class PruningCallback(Callback):
                 "(ContactClassifier's validation_fraction or the network's train_split)"
             )
         step = int(self.step_offset) + len(net.history) - 1
-        trial.report(float(row[self.monitor]), step)
+        negate = (self.monitor.endswith("_loss") if self.lower_is_better is None
+                  else self.lower_is_better)
+        trial.report(-float(row[self.monitor]) if negate else float(row[self.monitor]), step)
         if trial.should_prune():
             raise optuna.TrialPruned(
                 f"{self.monitor}={row[self.monitor]:.4g} at step {step} (epoch "

@@ -43,15 +43,17 @@ PRUNING_CALLBACK = "skcontact_pruning"
 def default_pruner():
     """The pruner of :func:`tune`: median of the other trials at the same step.
 
-    Five trials complete before any is pruned, and each trial's first three epochs (of its
-    first fold) are never judged.
+    Ten trials complete before any is pruned, and each trial's first ten epochs (of its
+    first fold) are never judged: on the built-in data set the per-epoch validation scores
+    are noisy, and quicker pruning (5 trials, 3 epochs) discarded every good trial (see
+    ``benchmarks/results/tuning.md``).
 
     Examples
     --------
     >>> default_pruner()  # doctest: +ELLIPSIS
     <optuna.pruners._median.MedianPruner object at ...>
     """
-    return optuna.pruners.MedianPruner(n_startup_trials=5, n_warmup_steps=3)
+    return optuna.pruners.MedianPruner(n_startup_trials=10, n_warmup_steps=10)
 
 
 # -- grouped cross-validation --------------------------------------------------------------
@@ -201,7 +203,8 @@ class TrialObjective:
     prune : bool, default=True
         Attach the pruning callback (single objective only).
     monitor : str, default="valid_acc"
-        The network history column reported for pruning.
+        The network history column reported for pruning (a ``*_loss`` column is reported
+        negated, see :class:`PruningCallback`).
 
     Examples
     --------
@@ -514,8 +517,9 @@ def _default_refit_trial(study):
 def tune(
     estimator, X, y, groups=None, *, space=None, n_trials=20, cv=5, scoring=None,
     storage=None, study_name=None, n_workers=1, sampler=None, pruner=None,
-    multi_objective=False, refit=True, timeout=None, random_state=None, progress=True,
-    n_threads=None, heartbeat_interval=HEARTBEAT_INTERVAL, grace_period=GRACE_PERIOD,
+    monitor="valid_acc", multi_objective=False, refit=True, timeout=None, random_state=None,
+    progress=True, n_threads=None, heartbeat_interval=HEARTBEAT_INTERVAL,
+    grace_period=GRACE_PERIOD,
 ):
     """Tune windowing, network and voting jointly with an Optuna study.
 
@@ -560,7 +564,11 @@ def tune(
         number of trials already in the study, so resumed runs and parallel workers
         propose distinct trials).
     pruner : optuna pruner or None
-        None: :func:`default_pruner`; ``optuna.pruners.NopPruner()`` disables pruning.
+        None: :func:`default_pruner`; ``optuna.pruners.NopPruner()`` disables pruning
+        (and the per-epoch reports).
+    monitor : str, default="valid_acc"
+        The networks' per-epoch history column reported to the pruner (``valid_loss`` is
+        reported negated, so that higher is better as for the score).
     multi_objective : bool, default=False
         Maximise the score and minimise the decision latency
         (:meth:`~skcontact.ContactClassifier.decision_latency_ms`: Δoffset and N_p);
@@ -635,7 +643,7 @@ def tune(
     objective = TrialObjective(
         estimator, X, y, groups, space, cv=cv, scoring=scoring,
         multi_objective=multi_objective,
-        prune=not isinstance(pruner, optuna.pruners.NopPruner),
+        prune=not isinstance(pruner, optuna.pruners.NopPruner), monitor=monitor,
     )
     storage_object = make_storage(storage, heartbeat_interval=heartbeat_interval,
                                   grace_period=grace_period)
