@@ -5,10 +5,12 @@ import pytest
 
 from skcontact.datasets import (
     ContactSet,
+    extract_contacts,
     load_panda_contacts,
     read_contact_set,
     write_contact_set,
 )
+from skcontact.datasets.builtin import SEED
 
 
 @pytest.fixture(scope="module")
@@ -18,10 +20,15 @@ def splits():
 
 def test_paper_proportions(splits):
     train, test = splits
-    assert train.X.shape == (255, 21, 100) and test.X.shape == (120, 21, 100)
+    # 3 contacts per recording but where the paper's duration rule drops one (as in the
+    # paper's own set: 253-254 of 255 usable)
+    assert train.X.shape == (253, 21, 100) and test.X.shape == (119, 21, 100)
     assert train.X.dtype == np.float32 and np.all(np.isfinite(train.X))
     assert len(np.unique(train.groups)) == 85 and len(np.unique(test.groups)) == 40
-    assert np.all(np.bincount(train.groups) == 3) and np.all(np.bincount(test.groups) == 3)
+    for part in splits:
+        per_recording = np.bincount(part.groups)
+        assert per_recording.max() == 3 and per_recording.min() >= 1
+        assert len(part.dropped) > 0 and set(part.dropped["recording"]) <= set(part.groups)
     for part in splits:
         assert set(part.y) == {"aluminium", "human", "pvc"}
         assert set(part.meta["motion"]) == {"a2", "a4", "b11", "c3", "c4"}
@@ -53,3 +60,16 @@ def test_bad_contact_set_file(tmp_path):
     path.write_bytes(b"not a zip file")
     with pytest.raises(ValueError, match="broken.npz is not a readable contact-set file"):
         read_contact_set(path)
+
+
+def test_a_shipped_recording_regenerates_bit_for_bit(splits):
+    pytest.importorskip("mujoco")
+    from skcontact.simulation import plan_split, simulate_recording
+
+    test = splits[1]
+    plan = plan_split("test", random_state=SEED)
+    recording = 7
+    regenerated = extract_contacts([simulate_recording(**plan[recording])])
+    shipped = test.X[test.groups == recording]
+    assert np.array_equal(regenerated.X, shipped)
+    assert regenerated.y.tolist() == test.y[test.groups == recording].tolist()

@@ -1,8 +1,9 @@
 """The built-in data set: simulated Panda contacts in the paper's proportions.
 
 85 training and 40 test recordings of the MuJoCo simulator (:mod:`skcontact.simulation`),
-3 contacts each, classes human / aluminium / pvc, five motions with 4-6 object placements
-per motion (other placements in the test split). The contact segments ship inside the
+3 contacts each (253 and 119 kept by the paper's labelling rules), classes human /
+aluminium / pvc, five motions with 4-6 object placements per motion (other placements in
+the test split). The contact segments ship inside the
 package (``skcontact/datasets/data/panda_contacts_<split>.npz``), so loading needs neither
 MuJoCo nor a network connection; :func:`build_panda_contacts` regenerates them
 bit-for-bit from the simulator::
@@ -49,7 +50,8 @@ def load_panda_contacts(split: str = "train") -> ContactSet:
     Parameters
     ----------
     split : {"train", "test"}, default="train"
-        The 85 training recordings (255 contacts) or the 40 test recordings (120 contacts).
+        The 85 training recordings (253 contacts) or the 40 test recordings (119 contacts):
+        3 contacts per recording, except where the paper's duration rule dropped one.
 
     Returns
     -------
@@ -63,7 +65,7 @@ def load_panda_contacts(split: str = "train") -> ContactSet:
     --------
     >>> train = load_panda_contacts("train")
     >>> train.X.shape, sorted(set(train.y))
-    ((255, 21, 100), ['aluminium', 'human', 'pvc'])
+    ((253, 21, 100), ['aluminium', 'human', 'pvc'])
     >>> len(set(train.groups)), train.onset_index
     (85, 40)
     """
@@ -83,6 +85,31 @@ def write_contact_set(contacts: ContactSet, path, **attributes) -> Path:
 
     ``attributes`` (JSON-serialisable) are stored beside it, e.g. a version and a seed.
     Written to a temporary file, then renamed, so a file is never half written.
+
+    Parameters
+    ----------
+    contacts : ContactSet
+        What to write (segments, meta, dropped contacts, features, onset index).
+    path : str or path-like
+        The ``.npz`` file to write.
+    **attributes
+        JSON-serialisable values stored in the file.
+
+    Returns
+    -------
+    Path
+        ``path``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from skcontact.datasets import load_panda_contacts, read_contact_set
+    >>> test = load_panda_contacts("test")
+    >>> path = write_contact_set(test.subset(test.groups < 2), tempfile.mkdtemp() + "/c.npz",
+    ...                          note="first two recordings")
+    >>> back = read_contact_set(path)
+    >>> back.X.shape, back.groups.tolist()
+    ((6, 21, 100), [0, 0, 0, 1, 1, 1])
     """
     path = Path(path)
     arrays = {"X": contacts.X}
@@ -127,6 +154,16 @@ def read_contact_set(path) -> ContactSet:
     ContactSetFileError
         (a ValueError) If the file is not a contact-set archive or is damaged: the message
         names the file and the member or field at fault.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import numpy as np
+    >>> from skcontact.datasets import load_panda_contacts
+    >>> train = load_panda_contacts("train")
+    >>> back = read_contact_set(write_contact_set(train, tempfile.mkdtemp() + "/train.npz"))
+    >>> np.array_equal(back.X, train.X), back.y[:3].tolist() == train.y[:3].tolist()
+    (True, True)
     """
     path = Path(path)
     if not path.exists():
