@@ -224,7 +224,8 @@ def run_soak(classifier, X, n_samples: int, seed: int = 0, report_every: int = 6
                       f"  blocks {blocks:+d}", flush=True)
     result.seconds = time.perf_counter() - started
     gc.collect()
-    result.memory.append((real, *rss_kb(), sys.getallocatedblocks() - blocks_start))
+    if result.memory[-1][0] != real:
+        result.memory.append((real, *rss_kb(), sys.getallocatedblocks() - blocks_start))
     result.n_samples = real
     status = stream.status
     result.reported = {**status["bad_samples"], "stuck": status["stuck_contacts"]}
@@ -250,7 +251,7 @@ def markdown(result: SoakResult, args, train_s: float) -> str:
              "stuck": "stuck contact flag (> 10 s)"}
     rows = [f"| {names[k]} | {expected[k]} | {result.reported.get(k)} |" for k in names]
     start, end = result.memory[0], result.memory[-1]
-    memory_rows = [f"| {n:,} | {rss / 1024:.1f} | {hwm / 1024:.1f} | {blocks:+d} |"
+    memory_rows = [f"| {n:,} | {rss:,} | {hwm:,} | {blocks:+d} |"
                    for n, rss, hwm, blocks in result.memory]
     d = result.decisions
     compute = np.asarray(result.compute_ms) if result.compute_ms else np.zeros(1)
@@ -292,13 +293,13 @@ def markdown(result: SoakResult, args, train_s: float) -> str:
         "",
         "## Memory",
         "",
-        f"Resident memory after the warm-up: {start[1] / 1024:.1f} MB (peak so far "
-        f"{start[2] / 1024:.1f} MB); at the end: {end[1] / 1024:.1f} MB (peak "
-        f"{end[2] / 1024:.1f} MB); Python objects alive (memory blocks of Python's "
+        f"Resident memory after the warm-up: {start[1]:,} kB (peak so far "
+        f"{start[2]:,} kB); at the end: {end[1]:,} kB (peak {end[2]:,} kB), a change of "
+        f"{end[1] - start[1]:+,} kB; Python objects alive (memory blocks of Python's "
         f"allocator, `sys.getallocatedblocks()` after garbage collection) {end[3]:+d} "
         "against the start.",
         "",
-        "| samples | VmRSS MB | VmHWM MB | allocated blocks vs start |",
+        "| samples | VmRSS kB | VmHWM kB | allocated blocks vs start |",
         "|---:|---:|---:|---:|",
         *memory_rows,
         "",
