@@ -28,6 +28,7 @@ SKORCH_INIT = (
 ESTIMATORS = [
     SummaryFeatures(),
     ContactWindows(length=1, offset_ms=1, onset_index=0, mode="fixed", sampling_rate=1000),
+    MajorityVote(),  # fit checks X (read as window probabilities) and learns nothing
     GRUClassifier(module__hidden_size=8, module__num_layers=1, max_epochs=20, lr=0.05,
                   train_split=None, verbose=0, random_state=0),
     LSTMClassifier(module__hidden_size=8, module__num_layers=1, max_epochs=20, lr=0.05,
