@@ -19,6 +19,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import pytest
 import scipy.sparse
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
 from sklearn.base import clone
 from sklearn.exceptions import NotFittedError
 
@@ -397,3 +400,24 @@ def test_window_parameters_that_do_not_fit_the_segments():
         small_windows().set_params(onset_index=2).fit(X)
     with pytest.raises(ValueError, match=r"offset_ms=0.5 ms is not on the sample grid"):
         small_windows().set_params(offset_ms=0.5).fit(X)
+
+
+# -- any array: a result or a documented exception, never anything else -------------------
+_dtypes = st.sampled_from([np.float16, np.float32, np.float64, np.int8, np.int64, np.uint8,
+                           np.bool_, np.complex64, "U3", "S2", object])
+_any_array = _dtypes.flatmap(lambda dtype: hnp.arrays(
+    dtype, hnp.array_shapes(min_dims=0, max_dims=4, min_side=0, max_side=5),
+    elements=None if dtype not in (np.float32, np.float64) else st.floats(
+        allow_nan=True, allow_infinity=True, width=32)))
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(X=_any_array, name=st.sampled_from(["ContactWindows", "GRUClassifier",
+                                           "ContactClassifier", "MajorityVote"]))
+def test_property_any_array_gives_a_result_or_a_documented_exception(X, name):
+    subject = SUBJECTS[name]
+    estimator = fitted(subject)
+    try:
+        call(subject, estimator, X)
+    except (ValueError, TypeError) as error:
+        assert str(error)  # every message says something
