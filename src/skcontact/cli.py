@@ -22,6 +22,14 @@ COMMANDS: dict[str, tuple[str, str]] = {
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``skcontact`` and of every command in :data:`COMMANDS`.
+
+    Examples
+    --------
+    >>> args = build_parser().parse_args(["demo", "--quick", "--epochs", "3"])
+    >>> args.command, args.quick, args.epochs
+    ('demo', True, 3)
+    """
     from . import __version__
 
     parser = argparse.ArgumentParser(
@@ -40,6 +48,17 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run ``skcontact`` with the arguments ``argv`` (default: ``sys.argv[1:]``).
+
+    Returns the exit status: 0 on success, 2 after a usage error or an error the user can
+    fix (printed as one line on stderr; ``--traceback`` raises it instead), 130 when
+    interrupted.
+
+    Examples
+    --------
+    >>> main(["demo", "--epochs", "0"])   # stderr: skcontact demo: error: --epochs must ...
+    2
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:

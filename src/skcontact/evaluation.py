@@ -227,6 +227,20 @@ class ContactEvaluation:
     latency : dict
         :func:`decision_latency` (None when not measured).
     n_contacts : int
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sklearn.dummy import DummyClassifier
+    >>> from skcontact import ContactClassifier
+    >>> from skcontact.evaluation import evaluate_contacts
+    >>> X = np.zeros((6, 3, 100), dtype="float32"); y = ["a", "a", "a", "a", "b", "b"]
+    >>> clf = ContactClassifier(estimator=DummyClassifier()).fit(X, y)
+    >>> report = evaluate_contacts(clf, X, y, measure_latency=False)
+    >>> round(report.accuracy, 3), report.n_contacts, report.latency
+    (0.667, 6, None)
+    >>> report.confusion.to_numpy().tolist()              # rows: true, columns: predicted
+    [[4, 0], [2, 0]]
     """
 
     accuracy: float

@@ -76,6 +76,12 @@ def tape_encoding(n_timepoints: int, emb_size: int) -> torch.Tensor:
     Sinusoids ``sin/cos(pos * w_k)`` with ``w_k = 10000^(-2k/E) * E / L``: the usual
     transformer frequencies rescaled by the embedding size over the series length, so that
     short series keep distance-aware, distinct position codes.
+
+    Examples
+    --------
+    >>> codes = tape_encoding(40, 8)
+    >>> tuple(codes.shape), float(codes[0, 1])        # position 0: sin 0 = 0, cos 0 = 1
+    ((40, 8), 1.0)
     """
     position = torch.arange(n_timepoints, dtype=torch.float32)[:, None]
     k = torch.arange(0, emb_size, 2, dtype=torch.float32)
@@ -92,6 +98,15 @@ class RelativeAttention(nn.Module):
     A learned table of ``2L - 1`` scalars per head, indexed by ``i - j + L - 1``, is added
     to the *softmaxed* attention weights; queries, keys and values have no bias, scores are
     scaled by ``E ** -0.5``, and the output is layer-normalised.
+
+    Examples
+    --------
+    >>> import torch
+    >>> attention = RelativeAttention(emb_size=8, num_heads=2, n_timepoints=40, dropout=0.0)
+    >>> tuple(attention(torch.zeros(3, 40, 8)).shape)   # (batch, L, E) in and out
+    (3, 40, 8)
+    >>> tuple(attention.relative_bias.shape)             # 2L - 1 scalars per head
+    (79, 2)
     """
 
     def __init__(self, emb_size, num_heads, n_timepoints, dropout):

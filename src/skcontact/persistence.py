@@ -40,7 +40,21 @@ _IMPORTABLE = ("skcontact.", "skorch.", "torch.", "sklearn.")
 
 
 class ModelFileError(ValueError):
-    """A model file that is not a valid skcontact model (names the file and the problem)."""
+    """A model file that is not a valid skcontact model (names the file and the problem).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import skcontact
+    >>> path = Path(tempfile.mkdtemp()) / "not-a-model.skc"
+    >>> _ = path.write_text("hello")
+    >>> try:
+    ...     skcontact.load(path)
+    ... except ValueError as error:  # ModelFileError is a ValueError
+    ...     print(type(error).__name__, "not a readable skcontact model file" in str(error))
+    ModelFileError True
+    """
 
 
 # what zipfile and zlib raise for a damaged archive (OSError: a seek before the start of a
@@ -254,6 +268,22 @@ def load(path):
     -----
     UserWarning
         If the file was written by another skcontact or torch version.
+
+    Examples
+    --------
+    >>> import numpy as np, tempfile
+    >>> import skcontact
+    >>> from skcontact import ContactClassifier, ContactWindows, LSTMClassifier, MajorityVote
+    >>> X = np.random.default_rng(0).normal(size=(8, 2, 100)).astype("float32")
+    >>> clf = ContactClassifier(
+    ...     windows=ContactWindows(step=10), vote=MajorityVote(n_predictions=2),
+    ...     estimator=LSTMClassifier(module__hidden_size=4, max_epochs=2, verbose=0),
+    ...     random_state=0).fit(X, np.tile(["human", "pvc"], 4))
+    >>> loaded = skcontact.load(skcontact.save(clf, tempfile.mkdtemp() + "/clf.skc"))
+    >>> loaded.classes_.tolist(), len(loaded.estimator_.history)
+    (['human', 'pvc'], 2)
+    >>> bool((loaded.predict(X) == clf.predict(X)).all())
+    True
     """
     from . import __version__
 

@@ -70,6 +70,21 @@ class Decision:
         (and of the last one before the onset, if it lies in the first window).
     reason : str or None
         Why the classifier abstained.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sklearn.dummy import DummyClassifier
+    >>> from skcontact import ContactClassifier
+    >>> from skcontact.streaming import StreamingClassifier
+    >>> X = np.zeros((4, 3, 100), dtype="float32")      # 4 contacts, onset at index 40
+    >>> y = ["human", "pvc", "pvc", "pvc"]
+    >>> clf = ContactClassifier(estimator=DummyClassifier()).fit(X, y)
+    >>> decision = StreamingClassifier(clf, backend="estimator").replay_contacts(X[:1])[0]
+    >>> str(decision.label), decision.n_predictions, decision.abstained, decision.flags
+    ('pvc', 15, False, ())
+    >>> round(decision.latency_ms - decision.compute_ms, 6)   # 15 ms + 14 x 15 ms
+    225.0
     """
 
     label: object

@@ -105,11 +105,11 @@ def write_contact_set(contacts: ContactSet, path, **attributes) -> Path:
     >>> import tempfile
     >>> from skcontact.datasets import load_panda_contacts, read_contact_set
     >>> test = load_panda_contacts("test")
-    >>> path = write_contact_set(test.subset(test.groups < 2), tempfile.mkdtemp() + "/c.npz",
-    ...                          note="first two recordings")
+    >>> first = test.subset(test.groups < 2)                  # two recordings
+    >>> path = write_contact_set(first, tempfile.mkdtemp() + "/c.npz", note="two recordings")
     >>> back = read_contact_set(path)
-    >>> back.X.shape, back.groups.tolist()
-    ((6, 21, 100), [0, 0, 0, 1, 1, 1])
+    >>> back.X.shape == first.X.shape, sorted(set(back.groups.tolist()))
+    (True, [0, 1])
     """
     path = Path(path)
     arrays = {"X": contacts.X}
@@ -133,7 +133,20 @@ def write_contact_set(contacts: ContactSet, path, **attributes) -> Path:
 
 
 class ContactSetFileError(ValueError):
-    """A contact-set file that :func:`read_contact_set` cannot read (names file and field)."""
+    """A contact-set file that :func:`read_contact_set` cannot read (names file and field).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> path = Path(tempfile.mkdtemp()) / "broken.npz"
+    >>> _ = path.write_bytes(b"not an archive")
+    >>> try:
+    ...     read_contact_set(path)
+    ... except ValueError as error:  # ContactSetFileError is a ValueError
+    ...     print(type(error).__name__, "is not a readable contact-set file" in str(error))
+    ContactSetFileError True
+    """
 
 
 # what numpy and zipfile raise for damaged archives and arrays (MemoryError: a damaged

@@ -120,6 +120,16 @@ class ObjectParams:
     tissue_thickness, bone_stiffness : float
         Human only: soft layer thickness (m) and stiffness of the bone under it (N/m);
         0 for the other classes.
+
+    Examples
+    --------
+    >>> from skcontact.simulation import sample_object
+    >>> profile = sample_object("aluminium", random_state=0)   # one drawn instance
+    >>> profile.label, profile.shape, profile.tissue_thickness
+    ('aluminium', 'box', 0.0)
+    >>> arm = sample_object("human", random_state=0)
+    >>> arm.shape, arm.tissue_thickness > 0
+    ('capsule', True)
     """
 
     label: str

@@ -43,6 +43,15 @@ class Motion:
         Nominal duration of one leg (s); each recording scales it (approach speed).
     geoms : tuple of str
         Link capsules (geom names) a setup may plan the contact on.
+
+    Examples
+    --------
+    >>> from skcontact.simulation import MOTIONS
+    >>> sorted(MOTIONS)                                  # the paper's five motions
+    ['a2', 'a4', 'b11', 'c3', 'c4']
+    >>> motion = MOTIONS["a2"]
+    >>> motion.name, len(motion.q_start), len(motion.q_end), motion.leg_duration > 0
+    ('a2', 7, 7, True)
     """
 
     name: str
@@ -97,6 +106,14 @@ class Setup:
         Angle (rad) of the object's axis away from perpendicular to the link.
     roll : float
         Rotation (rad) of a square profile about its axis (0: a flat face is hit).
+
+    Examples
+    --------
+    >>> from skcontact.simulation import MOTIONS, catalog
+    >>> setups = catalog("a2")                           # the training placements of a2
+    >>> setup = setups["s1"]
+    >>> setup.geom in MOTIONS["a2"].geoms, 0 <= setup.along <= 1, 0 <= setup.phase <= 1
+    (True, True, True)
     """
 
     geom: str

@@ -46,6 +46,13 @@ class SensorModel:
         Standard deviation (Nm) and calibration offset (Nm) of the joint torque sensors.
     q_noise, dq_noise : float
         Standard deviation of the measured joint position (rad) and velocity (rad/s).
+
+    Examples
+    --------
+    >>> from skcontact.simulation import make_scenario
+    >>> sensor = make_scenario("a2", "s1", "human", random_state=0).sensor
+    >>> len(sensor.tau_noise), len(sensor.tau_offset), sensor.rate > 0, sensor.threshold > 0
+    (7, 7, True, True)
     """
 
     rate: float
@@ -96,6 +103,17 @@ class Scenario:
         Contact sensor and measurement noise.
     seed : int
         Seed of the run's noise (and of the draws above when made by :func:`make_scenario`).
+
+    Examples
+    --------
+    >>> from skcontact.simulation import make_scenario
+    >>> scenario = make_scenario("a4", "s1", "pvc", random_state=0, n_passes=2)
+    >>> scenario.motion, scenario.setup_name, scenario.label, scenario.n_passes
+    ('a4', 's1', 'pvc', 2)
+    >>> scenario == make_scenario("a4", "s1", "pvc", random_state=0, n_passes=2)  # same seed
+    True
+    >>> scenario.obj.label, scenario.sensor.rate > 0
+    ('pvc', True)
     """
 
     motion: str

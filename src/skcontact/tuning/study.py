@@ -458,6 +458,21 @@ class TuningResult:
         single objective.
     wall_time_s : float
         Seconds spent in :func:`tune` (trials and refit).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sklearn.dummy import DummyClassifier
+    >>> from skcontact import ContactClassifier
+    >>> from skcontact.tuning import VOTE_SPACE, tune
+    >>> X = np.zeros((12, 3, 100), dtype="float32")
+    >>> y, groups = np.repeat(["a", "b"], 6), np.repeat(np.arange(6), 2)
+    >>> result = tune(ContactClassifier(estimator=DummyClassifier()), X, y, groups,
+    ...               space=VOTE_SPACE, n_trials=2, cv=2, random_state=0, progress=False)
+    >>> len(result.study.trials), result.pareto_front == [result.best_trial]
+    (2, True)
+    >>> result.best_estimator.vote_.n_predictions == result.best_params["vote__n_predictions"]
+    True
     """
 
     study: optuna.Study
