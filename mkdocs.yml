@@ -9,6 +9,7 @@ strict: true
 exclude_docs: |
   *.py
   __pycache__/
+  snippets/
 
 theme:
   name: material
@@ -38,6 +39,7 @@ markdown_extensions:
   - attr_list
   - def_list
   - footnotes
+  - md_in_html
   - tables
   - toc: {permalink: true}
   - pymdownx.details

@@ -6,6 +6,11 @@ voting windows read at prediction time (every ``stride`` samples, N_p of them), 
 decision latency. The geometry comes from :class:`skcontact.ContactWindows` and
 :class:`skcontact.ContactClassifier` themselves, the signal from the built-in data set
 (the mean joint-torque change of its human training contacts).
+
+``docs/img/leakage.png`` and ``docs/snippets/leakage.md``: how much a window-level (or
+contact-level) cross-validation overstates accuracy, against folds that hold out whole
+recordings and against the held-out test recordings of the built-in data set. The
+classifier is a 1-nearest-neighbour on the windows, the extreme case of memorising.
 """
 
 from __future__ import annotations
@@ -21,7 +26,9 @@ import numpy as np  # noqa: E402
 
 from skcontact import ContactClassifier, ContactWindows, MajorityVote  # noqa: E402
 
-IMG = Path(__file__).resolve().parent / "img"
+DOCS = Path(__file__).resolve().parent
+IMG = DOCS / "img"
+SNIPPETS = DOCS / "snippets"
 PERIOD_MS = 5.0  # 200 Hz
 
 
@@ -115,11 +122,77 @@ def window_geometry(path: Path, offset_ms=15, step=4, n_predictions=15, stride=3
     return path
 
 
+def leakage(figure: Path, table: Path, offset_ms=15, step=4, folds=5):
+    """Cross-validation by window, by contact and by recording vs the test recordings."""
+    from sklearn.model_selection import GroupKFold, KFold, cross_val_score
+    from sklearn.neighbors import KNeighborsClassifier
+    from sklearn.pipeline import make_pipeline
+    from sklearn.preprocessing import StandardScaler
+
+    from skcontact.datasets import load_panda_contacts
+
+    train, test = load_panda_contacts("train"), load_panda_contacts("test")
+    cut = ContactWindows(offset_ms=offset_ms, step=step)
+    windows, contact = cut.transform_with_index(train.X)
+    X, y = windows.reshape(len(windows), -1), train.y[contact]
+    model = make_pipeline(StandardScaler(), KNeighborsClassifier(n_neighbors=1))
+    schemes = [
+        ("windows (shuffled KFold)", KFold(folds, shuffle=True, random_state=0), None),
+        ("contacts (GroupKFold, groups = contacts)", GroupKFold(folds), contact),
+        ("recordings (GroupKFold, groups = recordings)", GroupKFold(folds),
+         train.groups[contact]),
+    ]
+    rows = []
+    for name, cv, groups in schemes:
+        scores = cross_val_score(model, X, y, cv=cv, groups=groups)
+        rows.append((f"{folds}-fold CV by {name}", scores.mean(), scores.std()))
+    test_windows, test_contact = cut.transform_with_index(test.X)
+    fitted = model.fit(X, y)
+    accuracy = float(np.mean(
+        fitted.predict(test_windows.reshape(len(test_windows), -1)) == test.y[test_contact]))
+    rows.append(("held-out test recordings (fit on all training windows)", accuracy, None))
+
+    lines = [
+        f"| estimate of window accuracy ({len(X)} training windows of {len(train)} contacts, "
+        f"{len(np.unique(train.groups))} recordings) | accuracy |",
+        "| --- | --- |",
+    ]
+    for name, mean, std in rows:
+        spread = f" ± {std:.3f}" if std is not None else ""
+        lines.append(f"| {name} | {mean:.3f}{spread} |")
+    lines.append("")
+    lines.append(f"*1-nearest-neighbour on standardised sliding windows (Δoffset {offset_ms} "
+                 f"ms, Δstep {step}) of the built-in data set; ± is the standard deviation "
+                 "over folds. Written by `python docs/figures.py`.*")
+    table.parent.mkdir(parents=True, exist_ok=True)
+    table.write_text("\n".join(lines) + "\n")
+
+    fig, ax = plt.subplots(figsize=(8, 2.8))
+    names = ["CV by window", "CV by contact", "CV by recording", "test recordings"]
+    colors = ["tab:red", "tab:red", "tab:green", "tab:blue"]
+    ax.barh(names[::-1], [r[1] for r in rows][::-1], xerr=[r[2] or 0 for r in rows][::-1],
+            color=colors[::-1], alpha=0.85)
+    for k, (_, mean, std) in enumerate(rows[::-1]):
+        ax.text(mean + (std or 0) + 0.02, k, f"{mean:.2f}", va="center", fontsize=9)
+    ax.axvline(1 / len(np.unique(train.y)), color="0.4", ls=":", lw=1)
+    ax.set_xlim(0, 1.1)
+    ax.set_xlabel("accuracy of a 1-nearest-neighbour window classifier")
+    ax.set_title("Overlapping windows and repeated contacts leak across window-level splits",
+                 fontsize=10)
+    fig.tight_layout()
+    fig.savefig(figure, dpi=110)
+    plt.close(fig)
+    return figure, table
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--out", type=Path, default=IMG, help="folder (default docs/img)")
     args = parser.parse_args(argv)
     print(f"wrote {window_geometry(args.out / 'window_geometry.png')}")
+    figure, table = leakage(args.out / "leakage.png", SNIPPETS / "leakage.md")
+    print(f"wrote {figure} and {table}:")
+    print(table.read_text())
 
 
 if __name__ == "__main__":

@@ -1,7 +1,8 @@
 """MkDocs hooks of the skcontact site (``hooks:`` in ``mkdocs.yml``).
 
 * Pages named in the nav but not written yet (pages of other issues) are left out of the
-  nav instead of failing the strict build.
+  nav, and links to them from other pages become plain text, instead of failing the
+  strict build; both come back by themselves once the page exists.
 * ``benchmarks/results/`` is embedded where a page says so, always from the committed
   files, so that the site shows the results as they are now:
 
@@ -19,6 +20,8 @@
 * ``<!-- examples-gallery -->`` becomes one section per script of ``examples/``: its
   docstring, how to run it and its source.
 * ``<!-- cli-help -->`` becomes the ``--help`` of ``skcontact`` and of every command.
+* ``<!-- include: snippets/NAME.md -->`` is replaced by that file of ``docs/`` (tables that
+  ``docs/figures.py`` writes beside its figures, so that text and figure agree).
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ import ast
 import io
 import logging
 import os
+import posixpath
 import re
 from contextlib import redirect_stdout
 from pathlib import Path
@@ -46,11 +50,15 @@ EXAMPLE_ORDER = (
     "sim_to_real",
 )  # fmt: skip
 
-MARKER = re.compile(r"<!--\s*(?P<kind>results|results-figure|results-others|examples-gallery"
-                    r"|cli-help)\s*:?\s*(?P<args>.*?)\s*-->")
+MARKER = re.compile(r"<!--\s*(?P<kind>results-figure|results-others|results|examples-gallery"
+                    r"|cli-help|include)\s*:?\s*(?P<args>.*?)\s*-->")
 RESULT_LINK = re.compile(r"\]\((?:\.\./)+benchmarks/results/(?P<name>[^)#\s]+)(?P<anchor>#[^)\s]*)?\)")
 EXAMPLE_LINK = re.compile(r"\]\((?:\.\./)+examples/(?P<stem>[\w-]+)\.py\)")
 FENCE = re.compile(r"^\s*(```|~~~)")
+PAGE_LINK = re.compile(r"\[(?P<text>[^\]]+)\]\((?P<target>[\w./-]+\.md)(?P<anchor>#[^)\s]*)?\)")
+
+#: nav pages that do not exist (yet), filled by on_config
+MISSING: set[str] = set()
 
 
 # -- nav ---------------------------------------------------------------------------------
@@ -68,12 +76,14 @@ def on_config(config, **kwargs):
                         kept.append({title: value})
                 elif _is_missing_page(docs, value):
                     log.info("nav: %s (%s) is not written yet, left out", title, value)
+                    MISSING.add(value)
                 else:
                     kept.append(entry)
             elif not _is_missing_page(docs, entry):
                 kept.append(entry)
         return kept
 
+    MISSING.clear()
     if config.get("nav"):
         config["nav"] = keep(config["nav"])
     return config
@@ -106,6 +116,13 @@ def on_page_markdown(markdown, page, config, files, **kwargs):
         return f"]({up}{SITE_RESULTS}/{name}{anchor})"
 
     markdown = RESULT_LINK.sub(results_link, markdown)
+    here = posixpath.dirname(page.file.src_uri)
+
+    def unwritten(match):
+        target = posixpath.normpath(posixpath.join(here, match["target"]))
+        return match["text"] if target in MISSING else match[0]
+
+    markdown = PAGE_LINK.sub(unwritten, markdown)
     markdown = EXAMPLE_LINK.sub(lambda m: f"]({up}examples.md#{m['stem']})", markdown)
 
     def expand(match):
@@ -118,6 +135,8 @@ def on_page_markdown(markdown, page, config, files, **kwargs):
             return _result_figure(args[0], args[1] if len(args) > 1 else args[0], up)
         if kind == "results-others":
             return _other_results(state["used"], up)
+        if kind == "include":
+            return (Path(config["docs_dir"]) / args[0]).read_text(encoding="utf-8")
         if kind == "examples-gallery":
             return _gallery()
         return _cli_help()
@@ -139,8 +158,7 @@ def _result_section(name: str, command: str, up: str) -> str:
     path = RESULTS / name
     anchor = f"res-{_slug(name)}"
     if not path.is_file():
-        title = Path(name).stem.replace("_", " ").capitalize()
-        return f"### {title} {{#{anchor}}}\n\n{_pending(name, command)}"
+        return f"### `{name}` (pending) {{#{anchor}}}\n\n{_pending(name, command)}"
     lines = path.read_text(encoding="utf-8").splitlines()
     title = Path(name).stem
     if lines and lines[0].startswith("# "):
