@@ -1,0 +1,59 @@
+"""The documentation's promises: every public object has a runnable example, and the code in
+the pages is valid Python (the strict site build itself runs in .ci/run)."""
+
+import ast
+import importlib
+import inspect
+import re
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: The public API: the names these modules export (``__all__``), or define.
+PUBLIC_MODULES = (
+    "skcontact", "skcontact.datasets", "skcontact.tuning", "skcontact.streaming",
+    "skcontact.export", "skcontact.evaluation", "skcontact.plotting", "skcontact.interop",
+    "skcontact.baselines", "skcontact.persistence", "skcontact.modules", "skcontact.cli",
+    "skcontact.simulation",
+)  # fmt: skip
+
+
+def public_objects():
+    seen = {}
+    for name in PUBLIC_MODULES:
+        module = importlib.import_module(name)
+        names = getattr(module, "__all__", None) or [
+            n for n, v in vars(module).items()
+            if not n.startswith("_") and getattr(v, "__module__", None) == name
+        ]
+        for attr in names:
+            obj = getattr(module, attr)
+            if inspect.isclass(obj) or inspect.isfunction(obj):
+                seen.setdefault(f"{obj.__module__}.{obj.__qualname__}", obj)
+    return sorted(seen.items())
+
+
+@pytest.mark.parametrize(("path", "obj"), public_objects(), ids=lambda v: str(v))
+def test_every_public_object_has_a_runnable_example(path, obj):
+    doc = inspect.getdoc(obj) or ""
+    assert ">>>" in doc, f"{path}: the docstring needs an Examples section with >>> lines"
+
+
+PAGES = sorted((ROOT / "docs").rglob("*.md"))
+
+
+@pytest.mark.parametrize("page", PAGES, ids=lambda p: str(p.relative_to(ROOT / "docs")))
+def test_python_blocks_of_the_pages_parse(page):
+    text = page.read_text(encoding="utf-8")
+    for block in re.findall(r"^```python\n(.*?)^```", text, flags=re.S | re.M):
+        ast.parse(block)  # SyntaxError names the line
+
+
+def test_the_nav_names_existing_pages_or_pages_of_other_issues():
+    nav = re.findall(r":\s+([\w/.-]+\.md)\s*$", (ROOT / "mkdocs.yml").read_text(), re.M)
+    missing = [page for page in nav if not (ROOT / "docs" / page).is_file()]
+    # the hook leaves unwritten pages of other issues out of the nav; nothing else may miss
+    assert set(missing) <= {"baselines.md", "benchmarks.md", "reliability.md", "simulation.md",
+                            "realtime.md", "tuning.md"}, missing
