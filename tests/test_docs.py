@@ -35,7 +35,9 @@ def public_objects():
     return sorted(seen.items())
 
 
-@pytest.mark.parametrize(("path", "obj"), public_objects(), ids=lambda v: str(v))
+@pytest.mark.parametrize(
+    ("path", "obj"), [pytest.param(path, obj, id=path) for path, obj in public_objects()]
+)
 def test_every_public_object_has_a_runnable_example(path, obj):
     doc = inspect.getdoc(obj) or ""
     assert ">>>" in doc, f"{path}: the docstring needs an Examples section with >>> lines"
