@@ -112,8 +112,8 @@ def run_sktime():
         started = time.perf_counter()
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            results = check_estimator(estimator, tests_to_exclude=exclude, verbose=False,
-                                      return_exceptions=True)
+            # raise_exceptions=False (the default): a failing test's value is its exception
+            results = check_estimator(estimator, tests_to_exclude=exclude, verbose=False)
         counts, reasons = Counter(), {}
         for name, result in results.items():
             if result == "PASSED":
