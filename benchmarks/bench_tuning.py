@@ -88,8 +88,8 @@ def candidate_pruners():
     P = optuna.pruners
     return {
         "MedianPruner(5 trials, warm-up 3)": P.MedianPruner(5, 3),
-        "MedianPruner(10 trials, warm-up 10) (default)": P.MedianPruner(10, 10),
-        "PatientPruner(MedianPruner(10, 10), patience 10)": P.PatientPruner(
+        "MedianPruner(10 trials, warm-up 10)": P.MedianPruner(10, 10),
+        "PatientPruner(MedianPruner(10, 10), patience 10) (default)": P.PatientPruner(
             P.MedianPruner(10, 10), patience=10),
         "PercentilePruner(25 %, 10 trials, warm-up 10)": P.PercentilePruner(25.0, 10, 10),
         "SuccessiveHalvingPruner()": P.SuccessiveHalvingPruner(),
@@ -202,7 +202,9 @@ def main(argv=None) -> int:
     studies_wall = time.perf_counter() - start
 
     torch.set_num_threads(1)
-    (X, y, groups), (X_test, y_test, _) = load(args.quick, args.seed)
+    (X, y, groups), (X_test, y_test, groups_test) = load(args.quick, args.seed)
+    args.train_size = f"{len(np.unique(groups))} recordings, {len(y)} contacts"
+    args.test_size = f"{len(np.unique(groups_test))} recordings, {len(y_test)} contacts"
 
     def pipeline(**params):
         return paper_pipeline(args.model, max_epochs=args.max_epochs, patience=args.patience,
@@ -239,13 +241,13 @@ def summarise(args, studies, trials, table, paper_wall, studies_wall) -> str:
         f"# Tuning benchmark: {args.model}, {args.n_trials} trials"
         + (" (quick)" if args.quick else ""),
         "",
-        f"Built-in data set, training split (85 recordings, 255 contacts); {args.cv}-fold "
+        f"Built-in data set, training split ({args.train_size}); {args.cv}-fold "
         f"StratifiedGroupKFold over recordings; up to {args.max_epochs} epochs, early-stopping "
         f"patience {args.patience}; default joint space of `{args.model}` "
         f"(`skcontact.tuning.default_space`); TPE seeded with {args.seed}; one torch thread "
         "per study, both studies side by side on one shared 2-core machine. Test: refitted "
-        "on the training split, scored on the built-in test split (40 recordings, 120 "
-        "contacts). Reproduce: "
+        f"on the training split, scored on the built-in test split ({args.test_size}). "
+        "Reproduce: "
         f"`python benchmarks/bench_tuning.py --model {args.model} "
         + ("--quick" if args.quick else f"--n-trials {args.n_trials} --cv {args.cv} "
            f"--max-epochs {args.max_epochs} --patience {args.patience}")

@@ -41,19 +41,24 @@ PRUNING_CALLBACK = "skcontact_pruning"
 
 
 def default_pruner():
-    """The pruner of :func:`tune`: median of the other trials at the same step.
+    """The pruner of :func:`tune`: the median rule, applied only to a trial that stalls.
 
-    Ten trials complete before any is pruned, and each trial's first ten epochs (of its
-    first fold) are never judged: on the built-in data set the per-epoch validation scores
-    are noisy, and quicker pruning (5 trials, 3 epochs) discarded every good trial (see
-    ``benchmarks/results/tuning.md``).
+    ``MedianPruner(n_startup_trials=10, n_warmup_steps=10)`` (ten trials complete before any
+    is pruned; each trial's first ten epochs are never judged) inside a
+    ``PatientPruner(patience=10)``: a trial is judged only once its reported score has not
+    improved for ten epochs. The per-epoch validation scores on contact data are noisy and
+    good trials often start slowly: replayed on the learning curves of unpruned GRU and LSTM
+    studies on the built-in data set, the median rule alone (and quicker rules: successive
+    halving, Hyperband, a 25 % percentile) pruned the best trial of each study, the patient
+    one kept it while saving 11-15 % of the epochs (``benchmarks/results/tuning.md``).
 
     Examples
     --------
     >>> default_pruner()  # doctest: +ELLIPSIS
-    <optuna.pruners._median.MedianPruner object at ...>
+    <optuna.pruners._patient.PatientPruner object at ...>
     """
-    return optuna.pruners.MedianPruner(n_startup_trials=10, n_warmup_steps=10)
+    return optuna.pruners.PatientPruner(
+        optuna.pruners.MedianPruner(n_startup_trials=10, n_warmup_steps=10), patience=10)
 
 
 # -- grouped cross-validation --------------------------------------------------------------
