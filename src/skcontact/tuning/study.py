@@ -8,6 +8,7 @@ import multiprocessing
 import os
 import socket
 import time
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -57,8 +58,10 @@ def default_pruner():
     >>> default_pruner()  # doctest: +ELLIPSIS
     <optuna.pruners._patient.PatientPruner object at ...>
     """
-    return optuna.pruners.PatientPruner(
-        optuna.pruners.MedianPruner(n_startup_trials=10, n_warmup_steps=10), patience=10)
+    with warnings.catch_warnings():  # PatientPruner is "experimental" in Optuna since 2.8
+        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+        return optuna.pruners.PatientPruner(
+            optuna.pruners.MedianPruner(n_startup_trials=10, n_warmup_steps=10), patience=10)
 
 
 # -- grouped cross-validation --------------------------------------------------------------
