@@ -7,7 +7,7 @@ import pytest
 pytest.importorskip("sktime")
 pytest.importorskip("matplotlib")
 
-from skcontact.cli import main  # noqa: E402
+from skcontact.cli import main
 
 
 def test_quick_benchmark_writes_every_table_and_figure(tmp_path):
