@@ -351,9 +351,8 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
         """
         proba = self.predict_proba_windows(X)
         decisions, n_used = self.vote_.decide_sequential(proba, classes=self.classes_)
-        step_ms = self.vote_.stride * 1000.0 / self.windows_.sampling_rate
-        latency = self.windows_.offset_ms + (n_used - 1) * step_ms + model_time_ms
-        return self.classes_[decisions], n_used, latency.astype(np.float64)
+        latency = _latency_ms(self.windows_, self.vote_.stride, n_used, model_time_ms)
+        return self.classes_[decisions], n_used, np.asarray(latency, dtype=np.float64)
 
     def score(self, X, y, sample_weight=None) -> float:
         """Accuracy over contacts; labels never seen at fit raise ValueError."""
@@ -375,5 +374,11 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
         vote = self.vote_ if hasattr(self, "vote_") else self._component("vote")
         _, n_predictions, stride = vote.check_params()
         windows._geometry()
-        step_ms = stride * 1000.0 / windows.sampling_rate
-        return float(windows.offset_ms + (n_predictions - 1) * step_ms + model_time_ms)
+        return float(_latency_ms(windows, stride, n_predictions, model_time_ms))
+
+
+def _latency_ms(windows, stride, n_used, model_time_ms):
+    """Onset to decision: the ``n_used``-th voting window ends ``offset_ms + (n_used - 1)``
+    strides after the onset, and its prediction takes ``model_time_ms``."""
+    step_ms = stride * 1000.0 / windows.sampling_rate
+    return windows.offset_ms + (np.asarray(n_used) - 1) * step_ms + model_time_ms
