@@ -73,6 +73,9 @@ class Settings:
     uea_epochs: int = 50
     uea_seeds: tuple = (0, 1, 2)
     uea_minirocket: bool = True
+    #: torch threads, set again before every fit: numba's OpenMP layer (MiniRocket,
+    #: Arsenal) can change the OpenMP thread count that torch reads
+    threads: int = 1
     #: Arsenal with 5 ensemble members of 1,000 MiniRocket kernels (make_baseline: 10)
     baseline_params: dict = field(
         default_factory=lambda: {"arsenal": {"estimator__n_estimators": 5}})
@@ -127,7 +130,7 @@ def run(args) -> int:
     torch.set_num_threads(args.threads)
 
     matplotlib.use("Agg")
-    chosen = settings(args.quick, args.seeds, args.budget)
+    chosen = replace(settings(args.quick, args.seeds, args.budget), threads=args.threads)
     args.out.mkdir(parents=True, exist_ok=True)
     command = "skcontact benchmark" + (" --quick" if args.quick else "")
     parts = PARTS if args.part == "all" else (args.part,)
@@ -140,16 +143,23 @@ def run(args) -> int:
 
 
 # -- shared helpers ---------------------------------------------------------------------
-def _environment(start_load: float) -> str:
+def _environment(start_load: float, threads: int) -> str:
     import os
 
     import torch
 
     load = os.getloadavg()[0]
     return (f"{platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}"
-            f", torch {torch.__version__} ({torch.get_num_threads()} threads); 1-minute load "
+            f", torch {torch.__version__} ({threads} thread{'s' if threads > 1 else ''} per fit)"
+            "; 1-minute load "
             f"average {start_load:.1f} at the start, {load:.1f} at the end (the machine is "
             "shared: times are wall-clock under that load)")
+
+
+def _set_threads(settings: Settings) -> None:
+    import torch
+
+    torch.set_num_threads(settings.threads)
 
 
 def _load_average() -> float:
@@ -231,6 +241,7 @@ def _fit(model: str, config: dict, data, settings: Settings, seed: int) -> Fitte
             epochs = params["estimator__num_epochs"]
         estimator = make_baseline(model, random_state=seed, **params)
     clf = _contact_classifier(config, estimator, data.X.shape[2], seed)
+    _set_threads(settings)
     start = time.perf_counter()
     clf.fit(data.X, data.y, groups=data.groups)
     fit_s = time.perf_counter() - start
@@ -562,7 +573,8 @@ def _paper_markdown(command, settings, train, test, grid_scored, votes, selected
     lines = [
         "# The paper's experiments on the built-in (simulated) data set",
         "",
-        f"Command: `{command}`. {_environment(start_load)}. Total {total_s / 60:.0f} min.",
+        f"Command: `{command}`. {_environment(start_load, settings.threads)}. "
+        f"Total {total_s / 60:.0f} min.",
         "",
         f"Training: {len(train)} contacts of {len(set(train.groups))} recordings; test: "
         f"{len(test)} contacts of {len(set(test.groups))} recordings (other object "
@@ -715,6 +727,7 @@ def run_uea(settings: Settings, out: Path, command: str) -> list[Path]:
         X_train, y_train, X_test, y_test = load_uea(dataset)
         for seed in settings.uea_seeds:
             for name, model in uea_models(settings, seed).items():
+                _set_threads(settings)
                 start = time.perf_counter()
                 model.fit(X_train, y_train)
                 fit_s = time.perf_counter() - start
@@ -746,7 +759,7 @@ def run_uea(settings: Settings, out: Path, command: str) -> list[Path]:
     md.write_text("\n".join([
         "# Networks beside MiniRocket and sktime's ConvTran on sktime's UEA data sets",
         "",
-        f"Command: `{command} --part uea`. {_environment(start_load)}. Total "
+        f"Command: `{command} --part uea`. {_environment(start_load, settings.threads)}. Total "
         f"{(time.perf_counter() - run_start) / 60:.0f} min.",
         "",
         "Each data set's own train/test split; accuracy mean ± std over seeds "
