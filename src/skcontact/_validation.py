@@ -130,3 +130,58 @@ def check_known_labels(y, classes, owner: str) -> np.ndarray:
             f"({owner}.classes_ = {np.asarray(classes).tolist()})"
         )
     return y
+
+
+def check_like_fit(estimator, X, *, shape: bool = False) -> tuple[np.ndarray, int, bool]:
+    """:func:`check_series`, then the channel count (and with ``shape`` the whole series
+    shape) compared with what ``estimator`` saw at fit (``n_features_in_``,
+    ``input_shape_``); an estimator without ``n_features_in_`` accepts any.
+    """
+    X3, n_features, univariate = check_series(X)
+    name = type(estimator).__name__
+    fitted = getattr(estimator, "n_features_in_", n_features)
+    if n_features != fitted:
+        raise ValueError(
+            f"X has {n_features} features, but {name} is expecting {fitted} features as "
+            "input (axis 1: channels of 3-D (n, n_channels, n_timepoints) input, time "
+            "points of 2-D univariate input)"
+        )
+    if shape and X3.shape[1:] != estimator.input_shape_:
+        raise ValueError(
+            f"X has series of shape (n_channels, n_timepoints) = {X3.shape[1:]}, but {name} "
+            f"was fitted on {estimator.input_shape_}"
+        )
+    return X3, n_features, univariate
+
+
+def check_labels(y, n_samples: int, unit: str = "samples") -> np.ndarray:
+    """``y`` as a 1-D array of classification targets, one per sample of ``X``."""
+    from sklearn.utils.multiclass import check_classification_targets
+    from sklearn.utils.validation import column_or_1d
+
+    y = column_or_1d(y, warn=True)
+    if len(y) != n_samples:
+        raise ValueError(f"X holds {n_samples} {unit} but y holds {len(y)} labels")
+    check_classification_targets(y)
+    return y
+
+
+def check_two_classes(classes) -> None:
+    """ValueError unless ``classes`` holds at least two classes."""
+    if len(classes) < 2:
+        raise ValueError(
+            f"y holds only 1 class {np.asarray(classes).tolist()}: classification needs at "
+            "least 2 classes"
+        )
+
+
+def known_label_accuracy(estimator, X, y, sample_weight=None, unit: str = "samples") -> float:
+    """Accuracy of ``estimator.predict(X)`` on ``y``, refusing labels unseen at fit (the
+    estimators' ``score``; the caller checks that ``estimator`` is fitted)."""
+    from sklearn.metrics import accuracy_score
+
+    y = check_known_labels(y, estimator.classes_, type(estimator).__name__)
+    y_pred = estimator.predict(X)
+    if len(y) != len(y_pred):
+        raise ValueError(f"X holds {len(y_pred)} {unit} but y holds {len(y)} labels")
+    return float(accuracy_score(y, y_pred, sample_weight=sample_weight))

@@ -26,16 +26,21 @@ from sklearn.base import BaseEstimator, ClassifierMixin, TransformerMixin, clone
 from sklearn.dummy import DummyClassifier
 from sklearn.ensemble import RandomForestClassifier
 from sklearn.linear_model import RidgeClassifierCV
-from sklearn.metrics import accuracy_score
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
 from sklearn.utils import check_random_state
 from sklearn.utils.metaestimators import available_if
-from sklearn.utils.multiclass import check_classification_targets
 from sklearn.utils.validation import check_is_fitted, column_or_1d
 
 from ._random import seed_from, seeded
-from ._validation import check_int, check_known_labels, check_series
+from ._validation import (
+    check_int,
+    check_labels,
+    check_like_fit,
+    check_series,
+    check_two_classes,
+    known_label_accuracy,
+)
 
 SKTIME_HINT = "install the optional extra: pip install 'skcontact[sktime]'"
 
@@ -50,46 +55,15 @@ def _require_sktime(what: str):
 
 def _encode_labels(estimator, X3, y):
     """Validate ``y`` against ``X3``, set ``classes_`` and return the class index per sample."""
-    y = column_or_1d(y, warn=True)
-    if len(y) != len(X3):
-        raise ValueError(f"X holds {len(X3)} samples but y holds {len(y)} labels")
-    check_classification_targets(y)
-    estimator.classes_, codes = np.unique(y, return_inverse=True)
-    if len(estimator.classes_) < 2:
-        raise ValueError(
-            f"y holds only 1 class {estimator.classes_.tolist()}: classification needs at "
-            "least 2 classes"
-        )
+    estimator.classes_, codes = np.unique(check_labels(y, len(X3)), return_inverse=True)
+    check_two_classes(estimator.classes_)
     return codes
 
 
 def _check_predict_X(estimator, X) -> np.ndarray:
     """Validate prediction input against the shape seen at fit."""
     check_is_fitted(estimator, "input_shape_")
-    X3, n_features, _ = check_series(X)
-    name = type(estimator).__name__
-    if n_features != estimator.n_features_in_:
-        raise ValueError(
-            f"X has {n_features} features, but {name} is expecting "
-            f"{estimator.n_features_in_} features as input (axis 1: channels of 3-D input, "
-            "time points of 2-D univariate input)"
-        )
-    if X3.shape[1:] != estimator.input_shape_:
-        raise ValueError(
-            f"X has series of shape (n_channels, n_timepoints) = {X3.shape[1:]}, but {name} "
-            f"was fitted on {estimator.input_shape_}"
-        )
-    return X3
-
-
-def _score(estimator, X, y, sample_weight) -> float:
-    """Accuracy; labels never seen at fit raise ValueError (as ContactClassifier.score)."""
-    check_is_fitted(estimator, "input_shape_")
-    y = check_known_labels(y, estimator.classes_, type(estimator).__name__)
-    y_pred = estimator.predict(X)
-    if len(y) != len(y_pred):
-        raise ValueError(f"X holds {len(y_pred)} samples but y holds {len(y)} labels")
-    return float(accuracy_score(y, y_pred, sample_weight=sample_weight))
+    return check_like_fit(estimator, X, shape=True)[0]
 
 
 def _sktime_has_proba(self) -> bool:
@@ -99,7 +73,23 @@ def _sktime_has_proba(self) -> bool:
     return bool(get_tag("capability:predict_proba", False)) if get_tag else False
 
 
-class SktimeClassifier(ClassifierMixin, BaseEstimator):
+class _WindowClassifier(ClassifierMixin, BaseEstimator):
+    """What the window classifiers share: ``score`` that refuses unseen labels, and tags
+    (non-deterministic without ``random_state``, no NaN)."""
+
+    def score(self, X, y, sample_weight=None) -> float:
+        """Accuracy on ``X``, ``y``; labels never seen at fit raise ValueError."""
+        check_is_fitted(self, "input_shape_")
+        return known_label_accuracy(self, X, y, sample_weight)
+
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        tags.non_deterministic = self.random_state is None
+        tags.input_tags.allow_nan = False
+        return tags
+
+
+class SktimeClassifier(_WindowClassifier):
     """Any sktime classifier as a scikit-learn classifier on 3-D windows.
 
     The wrapped classifier is cloned and fitted on ``(n, n_channels, n_timepoints)`` numpy
@@ -223,16 +213,6 @@ class SktimeClassifier(ClassifierMixin, BaseEstimator):
         codes = np.asarray(self.estimator_.predict(X), dtype=int)
         return self.classes_[codes]
 
-    def score(self, X, y, sample_weight=None) -> float:
-        """Accuracy on ``X``, ``y``; labels never seen at fit raise ValueError."""
-        return _score(self, X, y, sample_weight)
-
-    def __sklearn_tags__(self):
-        tags = super().__sklearn_tags__()
-        tags.non_deterministic = self.random_state is None
-        tags.input_tags.allow_nan = False
-        return tags
-
 
 def _head_has_proba(self) -> bool:
     return self.head is not None and hasattr(self.head, "predict_proba")
@@ -252,7 +232,7 @@ def default_minirocket_head():
     )
 
 
-class MiniRocketClassifier(ClassifierMixin, BaseEstimator):
+class MiniRocketClassifier(_WindowClassifier):
     """MiniRocket features (sktime's multivariate transform) and a scikit-learn head.
 
     Fitting uses sktime's ``MiniRocketMultivariate``; the features of new series come from
@@ -393,16 +373,6 @@ class MiniRocketClassifier(ClassifierMixin, BaseEstimator):
         features = self.features(X)
         return self.head_.predict(features)
 
-    def score(self, X, y, sample_weight=None) -> float:
-        """Accuracy on ``X``, ``y``; labels never seen at fit raise ValueError."""
-        return _score(self, X, y, sample_weight)
-
-    def __sklearn_tags__(self):
-        tags = super().__sklearn_tags__()
-        tags.non_deterministic = self.random_state is None
-        tags.input_tags.allow_nan = False
-        return tags
-
 
 class SummaryFeatures(TransformerMixin, BaseEstimator):
     """Summary statistics of each channel: mean, std, min, max and quantiles.
@@ -456,12 +426,7 @@ class SummaryFeatures(TransformerMixin, BaseEstimator):
             2-D input is read as univariate series.
         """
         check_is_fitted(self, "n_features_in_")
-        X3, n_features, _ = check_series(X)
-        if n_features != self.n_features_in_:
-            raise ValueError(
-                f"X has {n_features} features, but SummaryFeatures is expecting "
-                f"{self.n_features_in_} features as input (axis 1: channels)"
-            )
+        X3 = check_like_fit(self, X)[0]
         stats = [X3.mean(axis=2), X3.std(axis=2), X3.min(axis=2), X3.max(axis=2)]
         quantiles = self._quantiles()
         if quantiles.size:

@@ -6,16 +6,20 @@ from typing import ClassVar
 
 import numpy as np
 from sklearn.base import BaseEstimator, ClassifierMixin, clone
-from sklearn.metrics import accuracy_score
 from sklearn.model_selection import GroupShuffleSplit, ShuffleSplit, StratifiedShuffleSplit
-from sklearn.utils.multiclass import check_classification_targets
 from sklearn.utils.validation import check_is_fitted, column_or_1d
 from skorch import NeuralNet
 from skorch.dataset import Dataset
 from skorch.helper import predefined_split
 
 from ._random import seed_from
-from ._validation import check_known_labels, check_series
+from ._validation import (
+    check_labels,
+    check_like_fit,
+    check_series,
+    check_two_classes,
+    known_label_accuracy,
+)
 from .networks import ConvTranClassifier
 from .voting import MajorityVote
 from .windows import ContactWindows
@@ -172,16 +176,9 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
             with other estimators it is as usable as the interrupted estimator.
         """
         X3, n_features, _ = check_series(X)
-        y = column_or_1d(y, warn=True)
-        if len(y) != len(X3):
-            raise ValueError(f"X holds {len(X3)} contacts but y holds {len(y)} labels")
-        check_classification_targets(y)
+        y = check_labels(y, len(X3), "contacts")
         self.classes_, y_index = np.unique(y, return_inverse=True)
-        if len(self.classes_) < 2:
-            raise ValueError(
-                f"y holds only 1 class {self.classes_.tolist()}: classification needs at least "
-                "2 classes"
-            )
+        check_two_classes(self.classes_)
         if groups is not None:
             groups = column_or_1d(groups)
             if len(groups) != len(X3):
@@ -267,13 +264,7 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
     # -- prediction ---------------------------------------------------------------------
     def _check_X(self, X) -> np.ndarray:
         check_is_fitted(self, "estimator_")
-        X3, n_features, _ = check_series(X)
-        if n_features != self.n_features_in_:
-            raise ValueError(
-                f"X has {n_features} features, but ContactClassifier is expecting "
-                f"{self.n_features_in_} features as input (axis 1: channels)"
-            )
-        return X3
+        return check_like_fit(self, X)[0]
 
     def _decision_windows(self, X3) -> np.ndarray:
         _, n_predictions, stride = self.vote_.check_params()
@@ -357,11 +348,7 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
     def score(self, X, y, sample_weight=None) -> float:
         """Accuracy over contacts; labels never seen at fit raise ValueError."""
         check_is_fitted(self, "classes_")
-        y = check_known_labels(y, self.classes_, type(self).__name__)
-        y_pred = self.predict(X)
-        if len(y) != len(y_pred):
-            raise ValueError(f"X holds {len(y_pred)} contacts but y holds {len(y)} labels")
-        return float(accuracy_score(y, y_pred, sample_weight=sample_weight))
+        return known_label_accuracy(self, X, y, sample_weight, unit="contacts")
 
     def decision_latency_ms(self, model_time_ms: float = 0.0) -> float:
         """Time from the onset to the voted decision, in ms.

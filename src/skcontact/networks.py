@@ -21,14 +21,19 @@ import inspect
 import numpy as np
 import torch
 from sklearn.metrics import accuracy_score
-from sklearn.utils.multiclass import check_classification_targets
-from sklearn.utils.validation import check_is_fitted, column_or_1d
+from sklearn.utils.validation import check_is_fitted
 from skorch import NeuralNet, NeuralNetClassifier
 from skorch.callbacks import EarlyStopping, EpochScoring, GradientNormClipping
 from skorch.dataset import ValidSplit
 
 from ._random import seed_from, seeded
-from ._validation import check_known_labels, check_series
+from ._validation import (
+    check_labels,
+    check_like_fit,
+    check_series,
+    check_two_classes,
+    known_label_accuracy,
+)
 from .modules import ConvTranModule, GRUModule, LSTMModule
 
 #: Default early-stopping validation split of a standalone network: 10 % of the samples,
@@ -107,41 +112,24 @@ class _TimeSeriesNet(NeuralNetClassifier):
 
     # -- input handling -----------------------------------------------------------------
     def _check_X(self, X, *, reset: bool) -> np.ndarray:
-        X3, n_features, _ = check_series(X)
         if reset:
+            X3, n_features, _ = check_series(X)
             self.n_features_in_ = int(n_features)
             self.input_shape_ = tuple(X3.shape[1:])
         else:
             check_is_fitted(self, "input_shape_")
-            name = type(self).__name__
-            if n_features != self.n_features_in_:
-                raise ValueError(
-                    f"X has {n_features} features, but {name} is expecting "
-                    f"{self.n_features_in_} features as input (axis 1: channels of 3-D "
-                    "(n, n_channels, n_timepoints) input, time points of 2-D univariate input)"
-                )
-            if X3.shape[1:] != self.input_shape_:
-                raise ValueError(
-                    f"X has series of shape (n_channels, n_timepoints) = {X3.shape[1:]}, but "
-                    f"{name} was fitted on {self.input_shape_}"
-                )
+            X3, _, _ = check_like_fit(self, X, shape=True)
         # torch cannot wrap read-only arrays (e.g. zero-copy window views) nor arrays with
         # negative strides (e.g. X[:, :, ::-1]): copy those
         copy = not X3.flags.writeable or any(stride < 0 for stride in X3.strides)
         return X3.astype(np.float32, copy=copy)
 
     def _encode_y(self, y, n_samples: int, *, reset: bool) -> np.ndarray:
-        y = column_or_1d(y, warn=True)
-        if len(y) != n_samples:
-            raise ValueError(f"X holds {n_samples} samples but y holds {len(y)} labels")
-        check_classification_targets(y)
+        y = check_labels(y, n_samples)
         if reset:
             classes = np.asarray(self.classes) if self.classes is not None else np.unique(y)
-            if len(np.unique(y)) < 2 and self.classes is None:
-                raise ValueError(
-                    f"y holds only 1 class {classes.tolist()}: classification needs at least "
-                    "2 classes"
-                )
+            if self.classes is None:
+                check_two_classes(classes)
             self.classes_inferred_ = classes
         classes = self.classes_
         order = np.argsort(classes, kind="stable")
@@ -286,11 +274,7 @@ class _TimeSeriesNet(NeuralNetClassifier):
     def score(self, X, y, sample_weight=None) -> float:
         """Accuracy on ``X``, ``y``; labels never seen at fit raise ValueError."""
         check_is_fitted(self, "input_shape_")
-        y = check_known_labels(y, self.classes_, type(self).__name__)
-        y_pred = self.predict(X)
-        if len(y) != len(y_pred):
-            raise ValueError(f"X holds {len(y_pred)} samples but y holds {len(y)} labels")
-        return float(accuracy_score(y, y_pred, sample_weight=sample_weight))
+        return known_label_accuracy(self, X, y, sample_weight)
 
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()

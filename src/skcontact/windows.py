@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from sklearn.base import BaseEstimator, TransformerMixin
 
-from ._validation import check_choice, check_int, check_series
+from ._validation import check_choice, check_int, check_like_fit, check_series
 
 
 def ms_to_samples(value_ms, sampling_rate, name: str) -> int:
@@ -214,13 +214,7 @@ class ContactWindows(TransformerMixin, BaseEstimator):
             2-D ``(n_contacts * n_windows, length)`` for 2-D input.
         contact_index : ndarray of int of shape (n_contacts * n_windows,)
         """
-        X3, n_features, univariate = check_series(X)
-        fitted = getattr(self, "n_features_in_", n_features)
-        if n_features != fitted:
-            raise ValueError(
-                f"X has {n_features} features, but ContactWindows is expecting {fitted} "
-                "features as input (it was fitted on segments with that many channels)"
-            )
+        X3, _, univariate = check_like_fit(self, X)
         windows, contact_index = self._windows(X3)
         return (windows[:, 0, :] if univariate else windows), contact_index
 
