@@ -54,7 +54,7 @@ def plausible_recording(n_samples: int, seed: int = 0) -> Recording:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
     parser.add_argument("--samples", type=int, default=120_000, help="messages (200 Hz)")
     parser.add_argument("--repeats", type=int, default=3, help="timed reads (median)")
     parser.add_argument("--no-save", action="store_true", help="do not write the results file")

@@ -122,7 +122,7 @@ def throughput(n: int = 6) -> tuple[float, float, float]:
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
     parser.add_argument("--n-jobs", type=int, default=2)
     parser.add_argument("--skip-full", action="store_true", help="skip the 85 + 40 build")
     parser.add_argument("--out", type=Path, default=None)

@@ -563,7 +563,7 @@ COMPUTE_LOG_SLACK = 10_000
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
     parser.add_argument("--part", choices=["compute", "latency", "memory", "all"],
                         default="all")
     parser.add_argument("--data", choices=["builtin"], default="builtin",

@@ -30,14 +30,12 @@ import numpy as np
 
 
 def load(quick: bool, seed: int):
-    from skcontact.commands.tune import quick_subset
     from skcontact.datasets import load_panda_contacts
 
     train, test = load_panda_contacts("train"), load_panda_contacts("test")
-    data = (train.X, train.y, train.groups), (test.X, test.y, test.groups)
     if quick:
-        data = quick_subset(*data[0], 3, seed), quick_subset(*data[1], 2, seed)
-    return data
+        train, test = train.sample_recordings(3, seed), test.sample_recordings(2, seed)
+    return (train.X, train.y, train.groups), (test.X, test.y, test.groups)
 
 
 def run_study(spec):
@@ -148,7 +146,7 @@ def replay_table(trials, monitor) -> list:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0], allow_abbrev=False)
     parser.add_argument("--model", default="lstm", choices=["gru", "lstm", "convtran"])
     parser.add_argument("--n-trials", type=int, default=30)
     parser.add_argument("--cv", type=int, default=3)

@@ -151,7 +151,7 @@ def reasons_section(rows) -> list[str]:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0], allow_abbrev=False)
     parser.add_argument("--only", choices=("sklearn", "sktime"))
     parser.add_argument("--no-save", action="store_true")
     args = parser.parse_args(argv)

@@ -563,7 +563,7 @@ def markdown(report: Report, args, wall_s: float) -> str:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0], allow_abbrev=False)
     parser.add_argument("--cases", type=int, default=1250, help="cases per target")
     parser.add_argument("--targets", nargs="+", default=list(TARGET_NAMES),
                         choices=TARGET_NAMES)

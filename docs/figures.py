@@ -21,10 +21,10 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from skcontact import ContactClassifier, ContactWindows, MajorityVote  # noqa: E402
+from skcontact import ContactClassifier, ContactWindows, MajorityVote
 
 DOCS = Path(__file__).resolve().parent
 IMG = DOCS / "img"
@@ -186,7 +186,7 @@ def leakage(figure: Path, table: Path, offset_ms=15, step=4, folds=5):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0], allow_abbrev=False)
     parser.add_argument("--out", type=Path, default=IMG, help="folder (default docs/img)")
     args = parser.parse_args(argv)
     print(f"wrote {window_geometry(args.out / 'window_geometry.png')}")

@@ -52,7 +52,9 @@ EXAMPLE_ORDER = (
 
 MARKER = re.compile(r"<!--\s*(?P<kind>results-figure|results-others|results|examples-gallery"
                     r"|cli-help|include)\s*:?\s*(?P<args>.*?)\s*-->")
-RESULT_LINK = re.compile(r"\]\((?:\.\./)+benchmarks/results/(?P<name>[^)#\s]+)(?P<anchor>#[^)\s]*)?\)")
+RESULT_LINK = re.compile(
+    r"\]\((?:\.\./)+benchmarks/results/(?P<name>[^)#\s]+)(?P<anchor>#[^)\s]*)?\)"
+)
 EXAMPLE_LINK = re.compile(r"\]\((?:\.\./)+examples/(?P<stem>[\w-]+)\.py\)")
 FENCE = re.compile(r"^\s*(```|~~~)")
 PAGE_LINK = re.compile(r"\[(?P<text>[^\]]+)\]\((?P<target>[\w./-]+\.md)(?P<anchor>#[^)\s]*)?\)")

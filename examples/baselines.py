@@ -88,7 +88,7 @@ def main(quick: bool = False):
 
 
 if __name__ == "__main__":
-    parser = argparse.ArgumentParser()
+    parser = argparse.ArgumentParser(allow_abbrev=False)
     parser.add_argument("--quick", action="store_true",
                         help="a few recordings, 840 kernels, 1-2 epochs (smoke test)")
     main(parser.parse_args().quick)

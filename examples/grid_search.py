@@ -19,16 +19,16 @@ import torch
 from optuna.distributions import IntDistribution
 from sklearn.model_selection import GridSearchCV, GroupKFold, RandomizedSearchCV
 
-from skcontact.commands.tune import quick_subset
 from skcontact.datasets import load_panda_contacts
 from skcontact.tuning import default_space, paper_pipeline, param_distributions, param_grid
 
 
 def main(quick: bool = False):
     train = load_panda_contacts("train")
+    if quick:
+        train = train.sample_recordings(3, random_state=0)
     X, y, groups = train.X, train.y, train.groups
     if quick:
-        X, y, groups = quick_subset(X, y, groups, recordings_per_class=3, seed=0)
         torch.set_num_threads(1)  # tiny nets on a busy machine: one thread is much faster
     epochs, n_iter, folds = (1, 2, 2) if quick else (12, 10, 3)
     pipeline = paper_pipeline("lstm", max_epochs=epochs, patience=4, verbose=0,
@@ -63,6 +63,6 @@ def main(quick: bool = False):
 
 
 if __name__ == "__main__":
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0], allow_abbrev=False)
     parser.add_argument("--quick", action="store_true", help="tiny subset, 1 epoch")
     main(quick=parser.parse_args().quick)

@@ -63,6 +63,6 @@ def main(quick: bool = False):
 
 
 if __name__ == "__main__":
-    parser = argparse.ArgumentParser()
+    parser = argparse.ArgumentParser(allow_abbrev=False)
     parser.add_argument("--quick", action="store_true", help="3 epochs (smoke test)")
     main(parser.parse_args().quick)

@@ -28,9 +28,8 @@ def main(quick: bool = False):
     epochs = 30
     if quick:  # 2 recordings per class, 1 epoch: checks that everything runs
         torch.set_num_threads(1)
-        keep = [g for c in np.unique(train.y) for g in np.unique(train.groups[train.y == c])[:2]]
-        train = train.subset(np.isin(train.groups, keep))
-        test = test.subset(np.isin(test.groups, np.unique(test.groups)[:6]))
+        train = train.sample_recordings(2, random_state=0)
+        test = test.sample_recordings(2, random_state=0)
         epochs = 1
     print(f"train: {train}")
     print(f"test:  {test}")
@@ -61,7 +60,7 @@ def main(quick: bool = False):
 
 
 if __name__ == "__main__":
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0], allow_abbrev=False)
     parser.add_argument("--quick", action="store_true",
                         help="6 training recordings, 1 epoch (smoke test)")
     main(parser.parse_args().quick)

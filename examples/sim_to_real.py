@@ -25,7 +25,6 @@ import numpy as np
 import torch
 
 from skcontact import ContactClassifier, ContactWindows, GRUClassifier, MajorityVote
-from skcontact.commands.tune import quick_subset
 from skcontact.datasets import extract_contacts, load_panda_contacts, read_dataset
 
 
@@ -81,8 +80,7 @@ def main(quick: bool = False):
     pre_epochs, tune_epochs, n_per_class = (1, 1, 1) if quick else (40, 15, 3)
     sim, test = load_panda_contacts("train"), load_panda_contacts("test")
     if quick:
-        sim = sim.subset(np.isin(sim.groups, quick_subset(
-            sim.X, sim.y, sim.groups, recordings_per_class=3, seed=0)[2]))
+        sim = sim.sample_recordings(3, random_state=0)
 
     # the "real" fine-tuning set; fallback: the first n_per_class test recordings per class
     first = np.concatenate([np.unique(test.groups[test.y == c])[:n_per_class]
@@ -93,7 +91,7 @@ def main(quick: bool = False):
     if "built-in test" in source:
         test = test.subset(~np.isin(test.groups, first))
     if quick:
-        test = test.subset(np.isin(test.groups, np.unique(test.groups)[:6]))
+        test = test.sample_recordings(2, random_state=0)
     print(f"pretraining set: {len(sim)} simulated contacts of "
           f"{len(np.unique(sim.groups))} recordings")
     print(f"'real' set: {len(real)} contacts of {source} "
@@ -126,7 +124,7 @@ def main(quick: bool = False):
 
 
 if __name__ == "__main__":
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0], allow_abbrev=False)
     parser.add_argument("--quick", action="store_true",
                         help="a few recordings, 1 epoch each (smoke test)")
     main(parser.parse_args().quick)

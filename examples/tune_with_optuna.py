@@ -19,16 +19,16 @@ import numpy as np
 import torch
 from optuna.distributions import CategoricalDistribution
 
-from skcontact.commands.tune import quick_subset
 from skcontact.datasets import load_panda_contacts
 from skcontact.tuning import cv_score, default_space, export_best, paper_pipeline, tune
 
 
 def main(quick: bool = False, storage: str | None = None):
     train = load_panda_contacts("train")
-    X, y, groups = train.X, train.y, train.groups
     if quick:  # 3 recordings per class, 1 epoch, 2 trials: a smoke test
-        X, y, groups = quick_subset(X, y, groups, recordings_per_class=3, seed=0)
+        train = train.sample_recordings(3, random_state=0)
+    X, y, groups = train.X, train.y, train.groups
+    if quick:
         torch.set_num_threads(1)  # tiny nets on a busy machine: one thread is much faster
     epochs, patience, n_trials, cv = (1, 1, 2, 2) if quick else (30, 6, 40, 3)
     workdir = Path(tempfile.mkdtemp(prefix="skcontact-tune-"))
@@ -62,7 +62,7 @@ def main(quick: bool = False, storage: str | None = None):
 
 
 if __name__ == "__main__":
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0], allow_abbrev=False)
     parser.add_argument("--quick", action="store_true", help="tiny subset, 1 epoch, 2 trials")
     parser.add_argument("--storage", default=None,
                         help="Optuna storage URL (default: a SQLite file in a temp dir)")

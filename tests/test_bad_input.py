@@ -281,9 +281,6 @@ FIT_CASES = [
 ]
 
 SCORE_CASES = [
-    Case("labels unseen at fit", lambda y: np.where(y == "pvc", "steel", y), ValueError,
-         r"y contains labels \['steel'\] that were not seen at fit \(\w+\.classes_ = "
-         r"\['aluminium', 'human', 'pvc'\]\)", stage="score", applies=_classifier),
     Case("y longer than X", lambda y: np.concatenate([y, y[:1]]), ValueError,
          r"X holds 12 (samples|contacts) but y holds 13 labels", stage="score",
          applies=_classifier),
@@ -392,6 +389,37 @@ def test_inconsistent_groups_in_tuning_cross_validation():
         cv_splits(X, y, np.arange(11), cv=2)
     with pytest.raises(ValueError, match="groups .* is required for the grouped"):
         cv_splits(X, y, None, cv=2)
+
+
+CLASSIFIERS = [name for name, subject in SUBJECTS.items() if subject.kind == "classifier"]
+
+
+@pytest.mark.parametrize("name", CLASSIFIERS)
+def test_score_counts_labels_unseen_at_fit_as_wrong(name):
+    """As scikit-learn's score: a number (unseen labels are errors) and a warning naming them."""
+    estimator = fitted(SUBJECTS[name])
+    X, y = data()
+    y_unseen = np.where(y == "pvc", "steel", y)
+    expected = np.mean(estimator.predict(X) == y_unseen)
+    with pytest.warns(UserWarning, match=(
+        r"y contains labels \['steel'\] that were not seen at fit \(\w+\.classes_ = "
+        r"\['aluminium', 'human', 'pvc'\]\): their 4 (samples|contacts) count as wrong"
+    )):
+        score = estimator.score(X, y_unseen)
+    assert score == pytest.approx(expected) and score <= 8 / 12
+
+
+def test_cross_validation_scores_a_fold_whose_test_labels_training_never_saw():
+    """A class only in the test fold gives a score, not NaN (the search keeps working)."""
+    from sklearn.model_selection import PredefinedSplit, cross_validate
+
+    estimator = clone(fitted(SUBJECTS["ContactClassifier"]))
+    X, y = data(n=18)
+    fold = np.where(y == "pvc", 0, -1)  # pvc contacts: test only
+    fold[:2] = 0
+    with pytest.warns(UserWarning, match="not seen at fit"):
+        result = cross_validate(estimator, X, y, cv=PredefinedSplit(fold), error_score="raise")
+    assert np.isfinite(result["test_score"]).all()
 
 
 def test_window_parameters_that_do_not_fit_the_segments():

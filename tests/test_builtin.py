@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from sklearn.model_selection import GroupKFold
 
 from skcontact.datasets import (
     ContactSet,
@@ -10,7 +11,13 @@ from skcontact.datasets import (
     read_contact_set,
     write_contact_set,
 )
-from skcontact.datasets.builtin import SEED
+from skcontact.datasets.builtin import (
+    DATASET_VERSION,
+    REGENERATION_TOLERANCE,
+    SEED,
+    panda_contacts_info,
+    simulation_platform,
+)
 
 
 @pytest.fixture(scope="module")
@@ -62,14 +69,43 @@ def test_bad_contact_set_file(tmp_path):
         read_contact_set(path)
 
 
-def test_a_shipped_recording_regenerates_bit_for_bit(splits):
+def test_a_shipped_recording_regenerates(splits):
+    """Bit for bit on the platform the files record; within the stated tolerance elsewhere
+    (another MuJoCo, NumPy or CPU rounds differently: CI resolves the newest versions)."""
     pytest.importorskip("mujoco")
     from skcontact.simulation import plan_split, simulate_recording
 
     test = splits[1]
-    plan = plan_split("test", random_state=SEED)
+    info = panda_contacts_info("test")
+    plan = plan_split("test", random_state=info["seed"])
     recording = 7
     regenerated = extract_contacts([simulate_recording(**plan[recording])])
     shipped = test.X[test.groups == recording]
-    assert np.array_equal(regenerated.X, shipped)
     assert regenerated.y.tolist() == test.y[test.groups == recording].tolist()
+    assert regenerated.X.shape == shipped.shape
+    recorded = {key: info[key] for key in simulation_platform()}
+    if simulation_platform() == recorded:
+        assert np.array_equal(regenerated.X, shipped)
+    else:
+        scale = np.abs(shipped).max(axis=(0, 2), keepdims=True)
+        assert np.all(np.abs(regenerated.X - shipped) <= REGENERATION_TOLERANCE * scale)
+
+
+def test_the_files_record_how_they_were_made():
+    for split in ("train", "test"):
+        info = panda_contacts_info(split)
+        assert info["split"] == split and info["version"] == DATASET_VERSION
+        assert info["seed"] == SEED and info["features"] == ["tau_J", "e", "de"]
+        assert {"mujoco_version", "numpy_version", "cpu"} <= set(info)
+        assert info["mujoco_version"].split(".")[0].isdigit()
+
+
+@pytest.mark.parametrize("split", ["train", "test"])
+def test_group_k_fold_keeps_every_class_in_every_training_fold(splits, split):
+    """Recordings are not numbered by a cycle of the labels (GroupKFold(3) then held all
+    recordings of one class in one fold, and every training fold missed a class)."""
+    contacts = splits[0] if split == "train" else splits[1]
+    classes = set(contacts.y)
+    for k in range(2, 11):
+        for train, _ in GroupKFold(k).split(contacts.X, contacts.y, contacts.groups):
+            assert set(contacts.y[train]) == classes, f"GroupKFold({k})"

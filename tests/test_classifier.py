@@ -250,5 +250,5 @@ def test_input_errors():
     clf.fit(X, y)
     with pytest.raises(ValueError, match="X has 3 features, but ContactClassifier is expecting 4"):
         clf.predict(X[:, :3])
-    with pytest.raises(ValueError, match=r"labels \['steel'\] that were not seen at fit"):
-        clf.score(X, np.where(y == "pvc", "steel", y))
+    with pytest.warns(UserWarning, match=r"labels \['steel'\] that were not seen at fit"):
+        assert clf.score(X, np.where(y == "pvc", "steel", y)) <= np.mean(y != "pvc")

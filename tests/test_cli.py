@@ -36,3 +36,137 @@ def test_console_script_is_installed():
     result = subprocess.run([sys.executable, "-m", "skcontact.cli", "--version"],
                             capture_output=True, text=True, timeout=120)
     assert result.returncode == 0 and __version__ in result.stdout
+
+
+# -- bad files: one line on stderr, exit status 2, no traceback ----------------------------
+PNG = b"\x89PNG\r\n\x1a\n" + bytes(range(256)) * 4
+
+
+@pytest.fixture(scope="module")
+def model_file(tmp_path_factory):
+    """A real .skc file of a tiny fitted ContactClassifier."""
+    import numpy as np
+
+    import skcontact
+    from skcontact import ContactClassifier, ContactWindows, GRUClassifier, MajorityVote
+
+    rng = np.random.default_rng(0)
+    X = rng.normal(size=(12, 21, 100)).astype(np.float32)
+    clf = ContactClassifier(
+        windows=ContactWindows(step=10), vote=MajorityVote(n_predictions=2),
+        estimator=GRUClassifier(module__hidden_size=4, max_epochs=1, verbose=0),
+        random_state=0,
+    ).fit(X, np.tile(["human", "pvc", "aluminium"], 4))
+    return skcontact.save(clf, tmp_path_factory.mktemp("model") / "model.skc")
+
+
+def bad_files(directory, good):
+    """name -> path of a file that is not what a command expects: a PNG, random bytes, an
+    empty file, a truncated copy of ``good`` (a real file of the expected kind)."""
+    import numpy as np
+
+    contents = {
+        "some.png": PNG,
+        "random.bin": np.random.default_rng(1).bytes(3000),
+        "empty" + good.suffix: b"",
+        "truncated" + good.suffix: good.read_bytes()[: good.stat().st_size // 2],
+        "model.joblib": b"junk that is no pickle",
+    }
+    paths = {}
+    for name, data in contents.items():
+        paths[name] = directory / name
+        paths[name].write_bytes(data)
+    return paths
+
+
+def assert_one_line_error(capsys, status, command):
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert status == 2, captured.err
+    assert len(lines) == 1 and lines[0].startswith(f"skcontact {command}: error: "), lines
+    assert "Traceback" not in captured.err + captured.out
+
+
+@pytest.mark.parametrize("name", ["some.png", "random.bin", "empty.skc", "truncated.skc",
+                                  "model.joblib"])
+def test_replay_refuses_a_bad_model_file_in_one_line(tmp_path, model_file, capsys, name):
+    path = bad_files(tmp_path, model_file)[name]
+    status = main(["replay", "test", "--model", str(path), "--quick", "--quiet"])
+    assert_one_line_error(capsys, status, "replay")
+
+
+@pytest.mark.parametrize("name", ["some.png", "random.bin", "empty.npz", "truncated.npz"])
+def test_tune_refuses_a_bad_data_file_in_one_line(tmp_path, capsys, name):
+    import numpy as np
+
+    good = tmp_path / "data.npz"
+    np.savez_compressed(good, X=np.zeros((6, 21, 100)), y=np.arange(6) % 2, groups=np.arange(6))
+    path = bad_files(tmp_path, good)[name]
+    pytest.importorskip("optuna")
+    status = main(["tune", "--quick", "--data", str(path), "--no-progress",
+                   "--storage", f"sqlite:///{tmp_path / 'study.db'}"])
+    assert_one_line_error(capsys, status, "tune")
+
+
+def _long_options():
+    """(command, option) for every long option of every command."""
+    from skcontact.cli import COMMANDS, build_parser
+
+    parser = build_parser()
+    subparsers = next(a for a in parser._actions if a.dest == "command")
+    for command in COMMANDS:
+        for action in subparsers.choices[command]._actions:
+            for option in action.option_strings:
+                if option.startswith("--") and option != "--help":
+                    yield command, option
+
+
+@pytest.mark.parametrize(("command", "option"), list(_long_options()))
+def test_abbreviated_options_are_refused(command, option, capsys):
+    """argparse's prefix matching is off: ``demo --epoch 3`` must not run as ``--epochs 3``."""
+    from skcontact.cli import build_parser
+
+    abbreviation = option[:-1]
+    positional = ["test"] if command == "replay" else []
+    with pytest.raises(SystemExit) as exit_info:
+        build_parser().parse_args([command, *positional, abbreviation, "1"])
+    assert exit_info.value.code == 2
+    assert f"unrecognized arguments: {abbreviation}" in capsys.readouterr().err
+
+
+def test_every_argument_parser_refuses_abbreviations():
+    """Examples, benchmarks and modules with a main build their parsers the same way."""
+    import re
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    files = [p for folder in ("src", "examples", "benchmarks", "docs", "tests")
+             for p in (root / folder).rglob("*.py")]
+    calls = 0
+    for path in files:
+        for call in re.findall(r"ArgumentParser\((.*?)\)\n", path.read_text(), flags=re.S):
+            calls += 1
+            assert "allow_abbrev=False" in call, path
+    assert calls >= 15
+
+
+@pytest.mark.parametrize("command", [[], ["demo"], ["tune"], ["replay"], ["benchmark"]])
+def test_help_answers_without_importing_torch_or_scikit_learn(command):
+    """``--help`` must answer at once (it used to take 2.6-4.4 s importing torch)."""
+    code = ("import sys\nfrom skcontact.cli import main\n"
+            f"try:\n    main({[*command, '--help']!r})\nexcept SystemExit:\n    pass\n"
+            "print(sorted(m for m in ('torch', 'sklearn', 'skorch', 'pandas') "
+            "if m in sys.modules))")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                            timeout=60)
+    assert result.returncode == 0, result.stderr
+    assert "usage: skcontact" in result.stdout
+    assert result.stdout.strip().splitlines()[-1] == "[]"
+
+
+def test_help_shows_plain_text_not_markup(capsys):
+    with pytest.raises(SystemExit):
+        main(["demo", "--help"])
+    out = capsys.readouterr().out
+    assert "``" not in out and ":func:" not in out and "ContactClassifier()" in out
+    assert "two figures" in out

@@ -136,7 +136,8 @@ def test_another_seed_gives_other_weights(name):
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description="Hash trained networks in a fresh process.")
+    parser = argparse.ArgumentParser(description="Hash trained networks in a fresh process.",
+                                     allow_abbrev=False)
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--size", choices=("small", "paper"), default="small")
     parser.add_argument("--no-simulate", action="store_true")

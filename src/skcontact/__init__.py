@@ -4,15 +4,29 @@ The pipeline of the paper as scikit-learn estimators: :class:`ContactWindows` cu
 out of contact segments, a window-level network (:class:`LSTMClassifier`,
 :class:`GRUClassifier`, :class:`ConvTranClassifier`) classifies them, :class:`MajorityVote`
 aggregates a contact's predictions, and :class:`ContactClassifier` composes the three.
+
+The names below are imported on first use, so that ``import skcontact`` (and the
+command line's ``--help``) does not load torch and scikit-learn before they are needed.
 """
 
-from .classifier import ContactClassifier
-from .networks import ConvTranClassifier, GRUClassifier, LSTMClassifier
-from .persistence import load, save
-from .voting import MajorityVote
-from .windows import ContactWindows
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
 
 __version__ = "0.1.0"
+
+#: public name -> module of the package that defines it
+_SOURCES = {
+    "ContactClassifier": "classifier",
+    "ContactWindows": "windows",
+    "ConvTranClassifier": "networks",
+    "GRUClassifier": "networks",
+    "LSTMClassifier": "networks",
+    "MajorityVote": "voting",
+    "load": "persistence",
+    "save": "persistence",
+}
 
 __all__ = [
     "ContactClassifier",
@@ -25,3 +39,22 @@ __all__ = [
     "load",
     "save",
 ]
+
+if TYPE_CHECKING:  # static analysers and documentation tools see the plain imports
+    from .classifier import ContactClassifier
+    from .networks import ConvTranClassifier, GRUClassifier, LSTMClassifier
+    from .persistence import load, save
+    from .voting import MajorityVote
+    from .windows import ContactWindows
+
+
+def __getattr__(name: str):
+    if name not in _SOURCES:
+        raise AttributeError(f"module 'skcontact' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{_SOURCES[name]}", __name__), name)
+    globals()[name] = value  # import once
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_SOURCES})

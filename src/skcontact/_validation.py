@@ -114,24 +114,6 @@ def check_choice(value, name: str, choices: tuple[str, ...]) -> str:
     return value
 
 
-def check_known_labels(y, classes, owner: str) -> np.ndarray:
-    """``y`` as a 1-D array; ValueError if it holds labels that are not among ``classes``.
-
-    Scoring against labels the estimator never saw at fit would silently count them as
-    errors; the estimators' ``score`` refuses them instead.
-    """
-    from sklearn.utils.validation import column_or_1d
-
-    y = column_or_1d(y, warn=True)
-    unseen = np.setdiff1d(np.unique(y), classes)
-    if unseen.size:
-        raise ValueError(
-            f"y contains labels {unseen.tolist()} that were not seen at fit "
-            f"({owner}.classes_ = {np.asarray(classes).tolist()})"
-        )
-    return y
-
-
 def check_like_fit(estimator, X, *, shape: bool = False) -> tuple[np.ndarray, int, bool]:
     """:func:`check_series`, then the channel count (and with ``shape`` the whole series
     shape) compared with what ``estimator`` saw at fit (``n_features_in_``,
@@ -176,11 +158,27 @@ def check_two_classes(classes) -> None:
 
 
 def known_label_accuracy(estimator, X, y, sample_weight=None, unit: str = "samples") -> float:
-    """Accuracy of ``estimator.predict(X)`` on ``y``, refusing labels unseen at fit (the
-    estimators' ``score``; the caller checks that ``estimator`` is fitted)."""
-    from sklearn.metrics import accuracy_score
+    """Accuracy of ``estimator.predict(X)`` on ``y`` (the estimators' ``score``).
 
-    y = check_known_labels(y, estimator.classes_, type(estimator).__name__)
+    Labels never seen at fit count as wrong predictions, as in scikit-learn's ``score``
+    (so that ``cross_validate`` and searches get a number, not NaN), with a UserWarning
+    naming them. The caller checks that ``estimator`` is fitted.
+    """
+    import warnings
+
+    from sklearn.metrics import accuracy_score
+    from sklearn.utils.validation import column_or_1d
+
+    y = column_or_1d(y, warn=True)
+    unseen = np.setdiff1d(np.unique(y), estimator.classes_)
+    if unseen.size:
+        warnings.warn(
+            f"y contains labels {unseen.tolist()} that were not seen at fit "
+            f"({type(estimator).__name__}.classes_ = {np.asarray(estimator.classes_).tolist()})"
+            f": their {int(np.isin(y, unseen).sum())} {unit} count as wrong predictions",
+            UserWarning,
+            stacklevel=3,
+        )
     y_pred = estimator.predict(X)
     if len(y) != len(y_pred):
         raise ValueError(f"X holds {len(y_pred)} {unit} but y holds {len(y)} labels")

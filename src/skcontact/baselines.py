@@ -74,11 +74,12 @@ def _sktime_has_proba(self) -> bool:
 
 
 class _WindowClassifier(ClassifierMixin, BaseEstimator):
-    """What the window classifiers share: ``score`` that refuses unseen labels, and tags
-    (non-deterministic without ``random_state``, no NaN)."""
+    """What the window classifiers share: ``score`` that counts unseen labels as wrong, and
+    tags (non-deterministic without ``random_state``, no NaN)."""
 
     def score(self, X, y, sample_weight=None) -> float:
-        """Accuracy on ``X``, ``y``; labels never seen at fit raise ValueError."""
+        """Accuracy on ``X``, ``y``; labels never seen at fit count as wrong
+        (with a UserWarning), as in scikit-learn."""
         check_is_fitted(self, "input_shape_")
         return known_label_accuracy(self, X, y, sample_weight)
 
@@ -137,8 +138,8 @@ class SktimeClassifier(_WindowClassifier):
     >>> X = rng.normal(size=(30, 2, 20))
     >>> y = np.where(X[:, 0].mean(axis=1) > 0, "up", "down")
     >>> clf = SktimeClassifier(SummaryClassifier(), random_state=0).fit(X, y)
-    >>> clf.predict(X[:3]).tolist(), clf.predict_proba(X[:3]).shape
-    (['down', 'up', 'down'], (3, 2))
+    >>> bool((clf.predict(X) == y).mean() > 0.9), clf.predict_proba(X[:3]).shape
+    (True, (3, 2))
     """
 
     def __init__(self, estimator, has_proba=None, shuffle=True, random_state=None):

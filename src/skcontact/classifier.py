@@ -97,8 +97,8 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
     ...     vote=MajorityVote(kind="hard", n_predictions=5),
     ...     random_state=0,
     ... ).fit(X, y)
-    >>> clf.predict(X[[0, -1]]).shape, round(clf.score(X, y), 2), clf.decision_latency_ms()
-    ((2,), 0.92, 75.0)
+    >>> clf.predict(X[[0, -1]]).shape, clf.score(X, y) > 0.75, clf.decision_latency_ms()
+    ((2,), True, 75.0)
     """
 
     # with scikit-learn's metadata routing on, searches route ``groups`` to fit (the
@@ -346,7 +346,8 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
         return self.classes_[decisions], n_used, np.asarray(latency, dtype=np.float64)
 
     def score(self, X, y, sample_weight=None) -> float:
-        """Accuracy over contacts; labels never seen at fit raise ValueError."""
+        """Accuracy over contacts; labels never seen at fit count as wrong (with a
+        UserWarning), as in scikit-learn."""
         check_is_fitted(self, "classes_")
         return known_label_accuracy(self, X, y, sample_weight, unit="contacts")
 

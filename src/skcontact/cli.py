@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import re
 import sys
 
 #: command name -> (module in skcontact.commands, one-line help)
@@ -35,16 +36,32 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="skcontact",
         description="Tell what a robot arm touched from its joint torques and tracking errors.",
+        allow_abbrev=False,
     )
     parser.add_argument("--version", action="version", version=f"skcontact {__version__}")
     parser.add_argument("--traceback", action="store_true", help="show full tracebacks")
     subparsers = parser.add_subparsers(dest="command", metavar="<command>")
     for name, (module_name, help_text) in COMMANDS.items():
         module = importlib.import_module(f"skcontact.commands.{module_name}")
-        sub = subparsers.add_parser(name, help=help_text, description=module.__doc__)
+        sub = subparsers.add_parser(
+            name, help=help_text, description=plain_text(module.__doc__),
+            formatter_class=argparse.RawDescriptionHelpFormatter, allow_abbrev=False,
+        )
         module.add_arguments(sub)
         sub.set_defaults(_run=module.run)
     return parser
+
+
+def plain_text(doc: str) -> str:
+    """A docstring as terminal text: reStructuredText roles and literals made plain.
+
+    Examples
+    --------
+    >>> plain_text("fits ``ContactClassifier()``; see :func:`skcontact.load`.")
+    'fits ContactClassifier(); see skcontact.load.'
+    """
+    text = re.sub(r":[a-z]+:`~?([^`]+)`", r"\1", doc or "")
+    return re.sub(r"``([^`]+)``", r"\1", text).strip()
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -72,7 +89,8 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, OSError, ImportError, KeyError) as error:
         if args.traceback:
             raise
-        print(f"skcontact {args.command}: error: {error}", file=sys.stderr)
+        message = " ".join(str(error).split())  # one line, whatever the message holds
+        print(f"skcontact {args.command}: error: {message}", file=sys.stderr)
         return 2
 
 

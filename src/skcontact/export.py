@@ -32,9 +32,7 @@ import numpy as np
 import torch
 
 from ._validation import check_choice, check_int
-
-#: Names of the inference backends, fastest last on this kind of machine.
-BACKENDS = ("estimator", "torch", "torchscript", "onnxruntime")
+from .options import BACKENDS
 
 
 def _network(model):

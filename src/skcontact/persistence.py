@@ -246,12 +246,16 @@ def _jsonable_history(net) -> list:
 
 
 # -- load -------------------------------------------------------------------------------
-def load(path):
+def load(path, *, allow_pickle: bool = False):
     """Load a classifier written by :func:`save`; predictions are identical.
 
     Parameters
     ----------
     path : str or Path
+    allow_pickle : bool, default=False
+        Also read a file that is not a ``.skc`` archive as a joblib pickle of a fitted
+        :class:`~skcontact.ContactClassifier` (e.g. one with an sktime baseline, which has
+        no pickle-free format). A pickle can run any code: load only your own files.
 
     Returns
     -------
@@ -260,9 +264,12 @@ def load(path):
 
     Raises
     ------
+    FileNotFoundError
+        If ``path`` is not a file.
     ModelFileError
-        If the file is not a skcontact model, is truncated or altered, names classes
-        outside skcontact / skorch / torch / sklearn, or holds anything but plain tensors.
+        If the file is not a skcontact model (with ``allow_pickle``: nor a readable pickle
+        of a fitted ContactClassifier), is truncated or altered, names classes outside
+        skcontact / skorch / torch / sklearn, or holds anything but plain tensors.
 
     Warns
     -----
@@ -288,6 +295,10 @@ def load(path):
     from . import __version__
 
     path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"no model file {path}")
+    if allow_pickle and not _is_zip(path):
+        return _load_pickle(path)
     member = "zip archive"
     try:
         with zipfile.ZipFile(path) as archive:
@@ -326,6 +337,38 @@ def load(path):
         raise ModelFileError(
             f"{path}: invalid model configuration in {_CONFIG} ({_describe(error)})"
         ) from None
+
+
+def _is_zip(path: Path) -> bool:
+    """Whether the file starts like a zip archive (a .skc file, whole or truncated)."""
+    with open(path, "rb") as f:
+        return f.read(4) == b"PK\x03\x04"
+
+
+def _load_pickle(path: Path):
+    """A fitted ContactClassifier from a joblib pickle, or ModelFileError."""
+    import joblib
+    from sklearn.exceptions import NotFittedError
+    from sklearn.utils.validation import check_is_fitted
+
+    from .classifier import ContactClassifier
+
+    try:
+        model = joblib.load(path)
+    except Exception as error:  # unpickling can raise any exception type
+        raise ModelFileError(
+            f"{path} is neither a skcontact model file (.skc) nor a readable joblib pickle "
+            f"({_describe(error)})"
+        ) from None
+    if not isinstance(model, ContactClassifier):
+        raise ModelFileError(
+            f"{path} holds a {type(model).__name__}, not a ContactClassifier"
+        )
+    try:
+        check_is_fitted(model, "estimator_")
+    except NotFittedError:
+        raise ModelFileError(f"{path} holds a ContactClassifier that is not fitted") from None
+    return model
 
 
 # what rebuilding from a damaged but well-formed configuration raises (a field missing or

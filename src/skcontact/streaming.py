@@ -22,10 +22,8 @@ from sklearn.utils.validation import check_is_fitted
 from ._validation import check_choice
 from .datasets.contacts import FEATURES
 from .export import make_backend
+from .options import ON_BAD_SAMPLE
 from .voting import _SequentialVote
-
-#: What happens to a bad sample (NaN/inf, wrong shape, bad time stamp) or a time gap.
-ON_BAD_SAMPLE = ("skip", "hold", "abstain")
 
 #: Reasons a sample is flagged: wrong shape, non-finite value, time stamp not after the
 #: previous one (or too early), samples missing before it.

@@ -14,6 +14,8 @@ import argparse
 import time
 from pathlib import Path
 
+from . import QUICK_NOTE
+
 #: Demo training budget: the paper trains ConvTran ~175 epochs at lr 1e-4; on 2 CPU cores
 #: the demo takes a higher learning rate and an epoch cap (early stopping still applies).
 DEMO_LR = 1e-3
@@ -27,7 +29,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help=f"learning rate (default {DEMO_LR:g}; the paper: 1e-4)")
     parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     parser.add_argument("--out", type=Path, default=Path("skcontact-demo"),
-                        help="folder for the figure (default ./skcontact-demo)")
+                        help="folder for the two figures, confusion_matrix.png and signals.png "
+                             "(default ./skcontact-demo)")
     parser.add_argument("--quick", action="store_true",
                         help="a few recordings and 2 epochs: checks the installation")
 
@@ -45,11 +48,15 @@ def run(args) -> int:
     train, test = load_panda_contacts("train"), load_panda_contacts("test")
     epochs = args.epochs
     if args.quick:
-        train = train.subset(np.isin(train.groups, np.unique(train.groups)[:12]))
-        test = test.subset(np.isin(test.groups, np.unique(test.groups)[:6]))
+        train, test = train.sample_recordings(4, args.seed), test.sample_recordings(2, args.seed)
         epochs = min(epochs, 2)
+    if args.quick:
+        print(QUICK_NOTE)
     print(f"training data: {train}")
     print(f"test data:     {test}")
+    print("(dropped: contacts found in the recordings but not kept by the paper's rules — at "
+          "most 3 per recording, each lasting 0.85-1.2 x the recording's first; "
+          "ContactSet.dropped lists each with its reason)")
     clf = ContactClassifier(
         estimator=ConvTranClassifier(lr=args.lr, max_epochs=epochs, verbose=1),
         random_state=args.seed,
@@ -69,7 +76,8 @@ def run(args) -> int:
     print(f"\ntrained on {clf.n_training_windows_} windows in {fit_s:.0f} s "
           f"({len(clf.estimator_.history)} epochs)")
     print(f"test accuracy: {accuracy:.3f} over {len(test)} contacts of "
-          f"{len(np.unique(test.groups))} recordings")
+          f"{len(np.unique(test.groups))} recordings"
+          + (" (--quick: an installation check, not a score)" if args.quick else ""))
     print(classification_report(test.y, predicted, labels=labels, digits=3, zero_division=0))
     matrix = confusion_matrix(test.y, predicted, labels=labels)
     print("confusion matrix (rows: true, columns: predicted):")

@@ -30,8 +30,7 @@ BUILTIN_SPLITS = ("train", "test")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from ..export import BACKENDS
-    from ..streaming import ON_BAD_SAMPLE
+    from ..options import BACKENDS, ON_BAD_SAMPLE
 
     parser.add_argument("source", help="recording folder, data set root, or built-in split "
                                        "('train' or 'test')")
@@ -72,22 +71,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def load_model(path):
-    """A fitted ContactClassifier from a .skc file (skcontact.load) or a joblib file."""
-    import joblib
-    from sklearn.utils.validation import check_is_fitted
-
-    from ..classifier import ContactClassifier
+    """A fitted ContactClassifier from a .skc file, else from a joblib pickle."""
     from ..persistence import load
 
-    path = Path(path)
-    if not path.is_file():
+    if not Path(path).is_file():
         raise ValueError(f"--model {path}: no such file")
-    model = load(path) if path.suffix == ".skc" else joblib.load(path)
-    if not isinstance(model, ContactClassifier):
-        raise ValueError(f"--model {path} holds a {type(model).__name__}, not a "
-                         "ContactClassifier")
-    check_is_fitted(model, "estimator_")
-    return model
+    return load(path, allow_pickle=True)
 
 
 def load_builtin(split):

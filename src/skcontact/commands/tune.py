@@ -67,12 +67,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def load_data(path):
     """``X, y, groups`` from a .npz file, or the built-in set's training split."""
     if path is not None:
-        with np.load(path, allow_pickle=False) as data:
-            missing = {"X", "y", "groups"} - set(data.files)
-            if missing:
-                raise ValueError(f"--data {path}: missing arrays {sorted(missing)} "
-                                 "(needs X, y and groups)")
-            return data["X"], data["y"], data["groups"]
+        from .._io import NPZ_READ_ERRORS
+
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                files = set(getattr(data, "files", ()))
+                missing = {"X", "y", "groups"} - files
+                if not missing:
+                    return data["X"], data["y"], data["groups"]
+        except FileNotFoundError:
+            raise
+        except NPZ_READ_ERRORS as error:
+            raise ValueError(f"--data {path}: not a readable .npz file of arrays X, y, groups "
+                             f"({type(error).__name__})") from None
+        raise ValueError(f"--data {path}: missing arrays {sorted(missing)} "
+                         "(needs X, y and groups)")
     from ..datasets import load_panda_contacts
 
     try:
@@ -84,18 +93,6 @@ def load_data(path):
     return contacts.X, contacts.y, contacts.groups
 
 
-def quick_subset(X, y, groups, recordings_per_class, seed):
-    """The contacts of ``recordings_per_class`` random recordings of each class."""
-    rng = np.random.default_rng(seed)
-    keep = []
-    for label in np.unique(y):
-        recordings = np.unique(groups[y == label])
-        keep.extend(rng.choice(recordings, min(recordings_per_class, len(recordings)),
-                               replace=False))
-    mask = np.isin(groups, keep)
-    return X[mask], y[mask], groups[mask]
-
-
 def run(args) -> int:
     from ..tuning import default_space, export_best, paper_pipeline, tune  # needs Optuna
 
@@ -105,7 +102,10 @@ def run(args) -> int:
             settings[name] = getattr(args, name)
     X, y, groups = load_data(args.data)
     if args.quick:
-        X, y, groups = quick_subset(X, y, groups, QUICK["recordings_per_class"], args.seed)
+        from ..datasets import sample_recordings
+
+        keep = sample_recordings(y, groups, QUICK["recordings_per_class"], args.seed)
+        X, y, groups = X[keep], y[keep], groups[keep]
     study_name = args.study_name or "-".join(
         ["skcontact", args.model] + ["quick"] * args.quick + ["latency"] * args.multi_objective
     )

@@ -3,10 +3,11 @@
 from .builtin import (
     ContactSetFileError,
     load_panda_contacts,
+    panda_contacts_info,
     read_contact_set,
     write_contact_set,
 )
-from .contacts import FEATURES, SAMPLING_RATE, ContactSet, extract_contacts
+from .contacts import FEATURES, SAMPLING_RATE, ContactSet, extract_contacts, sample_recordings
 from .labelling import (
     MATCH_TOLERANCE,
     MAX_CONTACTS,
@@ -52,9 +53,11 @@ __all__ = [
     "label_contacts",
     "load_panda_contacts",
     "onset_indices",
+    "panda_contacts_info",
     "read_contact_set",
     "read_dataset",
     "read_recording",
+    "sample_recordings",
     "select_contacts",
     "start_threshold",
     "write_contact_set",

@@ -14,20 +14,25 @@ bit-for-bit from the simulator::
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
-import tokenize
-import zipfile
-import zlib
+import platform
 from importlib import resources
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from .._io import NPZ_READ_ERRORS
 from .contacts import ContactSet, extract_contacts
 
-#: Version of the built-in data set; bumped whenever its content changes.
-DATASET_VERSION = 1
+#: Version of the built-in data set; bumped whenever its content changes (2: recordings
+#: numbered in a shuffled order, the MuJoCo version recorded).
+DATASET_VERSION = 2
+#: How far arrays regenerated on another platform than the one recorded in the files
+#: (:func:`simulation_platform`) may differ from the shipped ones, relative to each
+#: channel's largest magnitude (float rounding; the same platform regenerates bit for bit).
+REGENERATION_TOLERANCE = 1e-4
 #: Seed the shipped files were simulated with (the splits draw separate streams from it).
 SEED = 0
 SPLITS = ("train", "test")
@@ -69,6 +74,36 @@ def load_panda_contacts(split: str = "train") -> ContactSet:
     >>> len(set(train.groups)), train.onset_index
     (85, 40)
     """
+    with _shipped_file(split) as path:
+        return read_contact_set(path)
+
+
+def panda_contacts_info(split: str = "train") -> dict:
+    """How the built-in contacts of one split were made: the attributes stored in its file.
+
+    Parameters
+    ----------
+    split : {"train", "test"}, default="train"
+
+    Returns
+    -------
+    dict
+        ``version`` (:data:`DATASET_VERSION`), ``seed``, ``split``, ``mujoco_version`` (the
+        MuJoCo that simulated the arrays: :func:`build_panda_contacts` reproduces them bit
+        for bit under that version), ``features`` and ``before``.
+
+    Examples
+    --------
+    >>> info = panda_contacts_info("test")
+    >>> info["split"], info["version"], info["seed"]
+    ('test', 2, 0)
+    """
+    with _shipped_file(split) as path, np.load(path, allow_pickle=False) as data:
+        return json.loads(str(data["header"]))
+
+
+@contextlib.contextmanager
+def _shipped_file(split):
     _check_split(split)
     resource = resources.files("skcontact.datasets") / "data" / _file_name(split)
     with resources.as_file(resource) as path:
@@ -77,7 +112,7 @@ def load_panda_contacts(split: str = "train") -> ContactSet:
                 f"the built-in data file {path} is missing; reinstall skcontact or rebuild it "
                 "with `python -m skcontact.datasets.builtin`"
             )
-        return read_contact_set(path)
+        yield path
 
 
 def write_contact_set(contacts: ContactSet, path, **attributes) -> Path:
@@ -149,14 +184,6 @@ class ContactSetFileError(ValueError):
     """
 
 
-# what numpy and zipfile raise for damaged archives and arrays (MemoryError: a damaged
-# array header announcing an absurd shape; TokenError: a damaged array header's text)
-_READ_ERRORS = (
-    OSError, ValueError, TypeError, KeyError, EOFError, zipfile.BadZipFile, zlib.error,
-    NotImplementedError, RuntimeError, MemoryError, tokenize.TokenError, SyntaxError,
-)
-
-
 def read_contact_set(path) -> ContactSet:
     """Read a ContactSet written by :func:`write_contact_set` (no pickle involved).
 
@@ -211,18 +238,62 @@ def read_contact_set(path) -> ContactSet:
             return ContactSet(
                 X=X, meta=meta, dropped=dropped, features=tuple(features), before=before
             )
-    except _READ_ERRORS as error:
+    except NPZ_READ_ERRORS as error:
         raise ContactSetFileError(
             f"{path} is not a readable contact-set file ({field}): "
             f"{type(error).__name__}: {error}"
         ) from None
 
 
+def simulation_platform() -> dict:
+    """What the simulated arrays' float rounding depends on: MuJoCo, NumPy and the CPU.
+
+    Returns
+    -------
+    dict
+        ``mujoco_version``, ``numpy_version`` and ``cpu`` (model name and vector
+        instruction sets, which pick MuJoCo's and NumPy's kernels).
+
+    Examples
+    --------
+    >>> sorted(simulation_platform())
+    ['cpu', 'mujoco_version', 'numpy_version']
+    """
+    import mujoco
+
+    return {
+        "mujoco_version": mujoco.__version__,
+        "numpy_version": np.__version__,
+        "cpu": _cpu(),
+    }
+
+
+def _cpu() -> str:
+    model, flags = platform.processor() or platform.machine(), set()
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                key, _, value = line.partition(":")
+                if key.strip() == "model name":
+                    model = value.strip()
+                elif key.strip() == "flags":
+                    flags = set(value.split())
+                    break
+    except OSError:
+        pass
+    simd = sorted(flags & {"sse4_2", "avx", "avx2", "fma", "avx512f", "avx512vl", "amx_tile"})
+    return " ".join([model, *simd])
+
+
 def build_panda_contacts(out_dir, *, n_jobs: int = -1, progress: bool = True) -> list[Path]:
     """Simulate both splits and write the built-in data files into ``out_dir``.
 
-    Deterministic: the same package version, MuJoCo version and platform give identical
-    arrays whatever ``n_jobs`` is (each recording has its own seed). Needs MuJoCo
+    Deterministic: the same package version and :func:`simulation_platform` (MuJoCo and
+    NumPy versions, CPU) give identical arrays whatever ``n_jobs`` is (each recording has
+    its own seed); the files record that platform (:func:`panda_contacts_info`). Another
+    platform gives the same arrays up to float rounding (:data:`REGENERATION_TOLERANCE`;
+    seen here: MuJoCo 4.0.1 against 4.1.0, and two CPU models, differ in about 1 value in
+    4,000, by at most 1.1e-8 of the channel's magnitude). Needs MuJoCo
     (``pip install "skcontact[sim]"``); about 2-5 minutes on 2 cores.
     """
     from ..simulation import simulate_split
@@ -235,13 +306,14 @@ def build_panda_contacts(out_dir, *, n_jobs: int = -1, progress: bool = True) ->
         contacts = extract_contacts(recordings)
         written.append(write_contact_set(
             contacts, out_dir / _file_name(split), version=DATASET_VERSION, seed=SEED,
-            split=split,
+            split=split, **simulation_platform(),
         ))
     return written
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description="Rebuild the built-in data set.")
+    parser = argparse.ArgumentParser(description="Rebuild the built-in data set.",
+                                     allow_abbrev=False)
     parser.add_argument("--out", default=str(Path(__file__).parent / "data"),
                         help="output folder (default: the package's data folder)")
     parser.add_argument("--n-jobs", type=int, default=-1)

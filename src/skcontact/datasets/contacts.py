@@ -12,7 +12,7 @@ import pandas as pd
 from .labelling import MATCH_TOLERANCE, MAX_CONTACTS, MAX_GAP, label_contacts
 from .recording import N_JOINTS, SIGNALS, Recording
 
-__all__ = ["FEATURES", "SAMPLING_RATE", "ContactSet", "extract_contacts"]
+__all__ = ["FEATURES", "SAMPLING_RATE", "ContactSet", "extract_contacts", "sample_recordings"]
 
 #: Sampling rate (Hz) that contact segments assume.
 SAMPLING_RATE = 200.0
@@ -159,6 +159,22 @@ class ContactSet:
             dropped = dropped[keep].reset_index(drop=True)
         return ContactSet(self.X[rows], meta, dropped, self.features, self.before)
 
+    def sample_recordings(self, per_class: int, random_state=None) -> ContactSet:
+        """The contacts of ``per_class`` randomly chosen recordings of each class.
+
+        See :func:`sample_recordings`; a quick, class-balanced part of a set.
+
+        Examples
+        --------
+        >>> import numpy as np, pandas as pd
+        >>> meta = pd.DataFrame({"recording": [0, 0, 1, 2, 3], "label": list("aabbb")})
+        >>> cs = ContactSet(np.zeros((5, 7, 4)), meta, pd.DataFrame(), ("q",), before=1)
+        >>> part = cs.sample_recordings(1, random_state=0)
+        >>> sorted(part.y.tolist()).count("b"), len(set(part.groups.tolist()))
+        (1, 2)
+        """
+        return self.subset(sample_recordings(self.y, self.groups, per_class, random_state))
+
     @classmethod
     def concat(cls, sets: Iterable[ContactSet]) -> ContactSet:
         """Join sets of the same layout, as coming from different recordings.
@@ -208,6 +224,40 @@ class ContactSet:
             first.features,
             first.before,
         )
+
+
+def sample_recordings(y, groups, per_class: int, random_state=None) -> np.ndarray:
+    """Boolean mask of the contacts of ``per_class`` random recordings of each class.
+
+    The recordings of a class are those holding a contact of that class; a class with
+    fewer recordings gives all of them.
+
+    Parameters
+    ----------
+    y, groups : array-like of shape (n_contacts,)
+        Label and recording of each contact.
+    per_class : int
+        Recordings to keep per class (>= 1).
+    random_state : int, numpy Generator or None
+        Seeds the choice.
+
+    Returns
+    -------
+    ndarray of bool, shape (n_contacts,)
+
+    Examples
+    --------
+    >>> sample_recordings(["a", "a", "b", "b"], [0, 1, 2, 3], 1, random_state=0).sum()
+    np.int64(2)
+    """
+    _check_count("per_class", per_class)
+    y, groups = np.asarray(y), np.asarray(groups)
+    rng = np.random.default_rng(random_state)
+    keep = [
+        rng.choice(recordings, min(per_class, len(recordings)), replace=False)
+        for recordings in (np.unique(groups[y == label]) for label in np.unique(y))
+    ]
+    return np.isin(groups, np.concatenate(keep))
 
 
 def extract_contacts(

@@ -647,7 +647,10 @@ def plan_split(split: str, random_state=None) -> list[dict]:
     Training: every motion with each of its training setups (4-6 per motion, 25 in all)
     and every class (75 recordings), plus 10 repeats spread over classes and setups. Test:
     the 20 test setups (other placements, same motions), two classes each in turn (40
-    recordings, 13-14 per class).
+    recordings, 13-14 per class). The recordings come in a seeded, shuffled order (the
+    position is the recording id of the built-in set): listed as built, the labels would
+    cycle with period 3, and ``GroupKFold(3)`` would put all recordings of a class in one
+    fold.
 
     Parameters
     ----------
@@ -683,10 +686,12 @@ def plan_split(split: str, random_state=None) -> list[dict]:
         for j, (m, s) in enumerate(pairs):
             plan += [(m, s, label) for label in labels if label != labels[j % 3]]
     seeds = _child_seeds([seed, 0 if split == "train" else 1], len(plan))
-    return [
+    specs = [
         {"motion": m, "setup": s, "label": label, "random_state": sd}
         for (m, s, label), sd in zip(plan, seeds, strict=True)
     ]
+    order = np.random.default_rng([seed, 0 if split == "train" else 1, 2]).permutation(len(specs))
+    return [specs[i] for i in order]
 
 
 def simulate_split(

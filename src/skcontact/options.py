@@ -1,0 +1,20 @@
+"""Named choices of string parameters, importable without torch or scikit-learn.
+
+The estimators check their parameters against these tuples and the command line offers
+them as choices, so that ``skcontact <command> --help`` answers without loading the
+numerical libraries.
+
+Examples
+--------
+>>> from skcontact.options import BACKENDS, ON_BAD_SAMPLE
+>>> BACKENDS[-1], ON_BAD_SAMPLE
+('onnxruntime', ('skip', 'hold', 'abstain'))
+"""
+
+#: Names of the inference backends of :func:`skcontact.export.make_backend`, fastest last
+#: on this kind of machine.
+BACKENDS = ("estimator", "torch", "torchscript", "onnxruntime")
+
+#: What a :class:`~skcontact.streaming.StreamingClassifier` does with a bad sample (NaN/inf,
+#: wrong shape, bad time stamp) or a time gap.
+ON_BAD_SAMPLE = ("skip", "hold", "abstain")
