@@ -21,7 +21,7 @@ from skcontact.streaming import StreamingClassifier
 
 
 def fastest_backend(clf, quick):
-    """onnxruntime when installed (``pip install "skcontact[export]"``), else TorchScript."""
+    """onnxruntime when installed (``pip install ".[export]"``), else TorchScript."""
     try:
         from skcontact.export import OnnxRuntimeBackend
 

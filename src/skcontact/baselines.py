@@ -15,8 +15,8 @@ windows ``(n_windows, n_channels, length)``. This module provides
 * :func:`make_baseline` — the baselines the benchmarks compare against, by name, including
   a :class:`~sklearn.dummy.DummyClassifier` floor (class priors).
 
-sktime (and numba) are an optional extra, ``pip install skcontact[sktime]``; they are
-imported only when a baseline that needs them is built or fitted.
+sktime (and numba) are an optional extra (``pip install '.[sktime]'`` in skcontact's source
+folder); they are imported only when a baseline that needs them is built or fitted.
 """
 
 from __future__ import annotations
@@ -42,7 +42,7 @@ from ._validation import (
     known_label_accuracy,
 )
 
-SKTIME_HINT = "install the optional extra: pip install 'skcontact[sktime]'"
+SKTIME_HINT = "install the optional extra: pip install '.[sktime]' in skcontact's source folder"
 
 
 def _require_sktime(what: str):

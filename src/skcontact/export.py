@@ -12,7 +12,7 @@ on one):
 * ``"torch"``: the module itself (eager PyTorch);
 * ``"torchscript"``: traced, frozen and optimised for inference by TorchScript;
 * ``"onnxruntime"``: exported to ONNX and run by onnxruntime (``pip install
-  "skcontact[export]"``);
+  ".[export]"`` in skcontact's source folder);
 * ``"estimator"``: the classifier's own ``predict_proba`` — any estimator, slow.
 
 The real-time case is one window at a time on one thread: ``n_threads`` (default 1) sets
@@ -210,7 +210,7 @@ def _export_onnx(module, example, names, dynamo) -> bytes:
         import onnxscript  # noqa: F401
     except ImportError as error:
         raise ImportError(
-            'export_onnx(dynamo=True) needs onnxscript: pip install "skcontact[export]" (or '
+            'export_onnx(dynamo=True) needs onnxscript: pip install ".[export]" (or '
             "pass dynamo=False)"
         ) from error
     program = torch.onnx.export(
@@ -314,7 +314,7 @@ class OnnxRuntimeBackend:
             import onnxruntime
         except ImportError as error:
             raise ImportError(
-                'the onnxruntime backend needs onnxruntime: pip install "skcontact[export]"'
+                'the onnxruntime backend needs onnxruntime: pip install ".[export]"'
             ) from error
         n_threads = _check_threads(n_threads)
         if isinstance(model, (bytes, str, os.PathLike)):

@@ -6,8 +6,8 @@ n_timepoints)``, as an sktime ``BaseClassifier`` on ``numpy3D`` data, so that sk
 evaluation and benchmarking tools (``sktime.classification.model_evaluation.evaluate``,
 ``sktime.benchmarking``, its pipelines and tuners) accept it.
 
-This module imports sktime (an optional extra, ``pip install 'skcontact[sktime]'``);
-``import skcontact`` does not import this module.
+This module imports sktime (an optional extra, ``pip install '.[sktime]'`` in skcontact's
+source folder); ``import skcontact`` does not import this module.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ try:
 except ImportError as error:  # pragma: no cover - depends on the environment
     raise ImportError(
         "skcontact.interop needs sktime; install the optional extra: "
-        "pip install 'skcontact[sktime]'"
+        "pip install '.[sktime]' in skcontact's source folder"
     ) from error
 
 __all__ = ["AsSktimeClassifier"]

@@ -13,7 +13,7 @@ def _pyplot():
         import matplotlib.pyplot as plt
     except ImportError as error:  # pragma: no cover - depends on the environment
         raise ImportError(
-            'plotting needs matplotlib: pip install "skcontact[plot]"'
+            'plotting needs matplotlib: pip install ".[plot]"'
         ) from error
     return plt
 

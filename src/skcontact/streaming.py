@@ -149,7 +149,7 @@ class StreamingClassifier:
         vote, ``estimator_`` the model.
     backend : {"torch", "torchscript", "onnxruntime", "estimator"} or callable, default="torch"
         Inference backend (:mod:`skcontact.export`): eager PyTorch, TorchScript,
-        onnxruntime (fastest; needs ``skcontact[export]``), or the estimator's own
+        onnxruntime (fastest; needs the ``export`` extra), or the estimator's own
         ``predict_proba`` (any estimator). A callable ``x -> probabilities`` on float32
         ``(1, n_channels, length)`` is used as it is (e.g. an
         :class:`~skcontact.export.OnnxRuntimeBackend` built from a saved file).

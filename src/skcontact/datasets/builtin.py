@@ -294,7 +294,7 @@ def build_panda_contacts(out_dir, *, n_jobs: int = -1, progress: bool = True) ->
     platform gives the same arrays up to float rounding (:data:`REGENERATION_TOLERANCE`;
     seen here: MuJoCo 4.0.1 against 4.1.0, and two CPU models, differ in about 1 value in
     4,000, by at most 1.1e-8 of the channel's magnitude). Needs MuJoCo
-    (``pip install "skcontact[sim]"``); about 2-5 minutes on 2 cores.
+    (``pip install ".[sim]"``); about 2-5 minutes on 2 cores.
     """
     from ..simulation import simulate_split
 

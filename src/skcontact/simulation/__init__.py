@@ -6,7 +6,7 @@ joint impedance controller, and repeatedly hits a human forearm dummy, a PVC tub
 an aluminium profile placed in its way; the robot's 200 Hz state and the object's contact
 sensor become :class:`~skcontact.datasets.Recording` objects.
 
-Needs MuJoCo: ``pip install "skcontact[sim]"``.
+Needs MuJoCo: ``pip install ".[sim]"``.
 
 Examples
 --------
@@ -21,7 +21,7 @@ try:
 except ImportError as exc:  # pragma: no cover - exercised with a monkeypatched import
     raise ImportError(
         "skcontact.simulation needs MuJoCo, which is not installed; install it with "
-        'pip install "skcontact[sim]"'
+        'pip install ".[sim]"'
     ) from exc
 
 from .controller import JointImpedanceController, RobotModel

@@ -1,4 +1,4 @@
-"""Joint tuning of windowing, network and voting with Optuna (``pip install skcontact[tune]``).
+"""Joint tuning of windowing, network and voting with Optuna (the ``tune`` extra).
 
 * :func:`tune` runs (or resumes) a study: each trial is scored by grouped cross-validation
   on recordings, unpromising trials are pruned from the networks' per-epoch validation
@@ -20,7 +20,7 @@ try:
     import optuna  # noqa: F401
 except ImportError:  # pragma: no cover - depends on the installation
     raise ImportError(
-        "skcontact.tuning needs Optuna: pip install 'skcontact[tune]'"
+        "skcontact.tuning needs Optuna: pip install '.[tune]' in skcontact's source folder"
     ) from None
 
 from .export import export_best, load_pipeline, pipeline_config
