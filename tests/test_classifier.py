@@ -58,14 +58,18 @@ class SpyEstimator(ClassifierMixin, BaseEstimator):
 
 
 def test_defaults_are_the_papers_best_pipeline():
-    params = ContactClassifier().get_params()
+    clf = ContactClassifier()
+    params = clf.get_params()
     assert params["windows"] is None and params["estimator"] is None and params["vote"] is None
-    assert params["windows__mode"] == "sliding"
-    assert (params["windows__offset_ms"], params["windows__step"]) == (15, 1)
-    assert (params["vote__kind"], params["vote__n_predictions"], params["vote__stride"]) == (
-        "hard", 15, 3)
-    assert params["estimator__module__emb_size"] == 8
-    assert params["estimator__lr"] == 1e-4
+    # deep parameters of components that do not exist are not made up
+    assert not [name for name in params if "__" in name]
+    windows, vote, net = (clf.component(name) for name in ("windows", "vote", "estimator"))
+    assert windows.mode == "sliding" and (windows.offset_ms, windows.step) == (15, 1)
+    assert (vote.kind, vote.n_predictions, vote.stride) == ("hard", 15, 3)
+    assert net.module__emb_size == 8 and net.lr == 1e-4
+    assert clf.component("windows") is not windows  # a new default each time
+    with pytest.raises(ValueError, match="name must be one of"):
+        clf.component("scaler")
     assert ContactClassifier().decision_latency_ms() == 15 + 14 * 15
     assert ContactClassifier().decision_latency_ms(model_time_ms=0.5) == 225.5
 
@@ -76,7 +80,7 @@ def test_nested_set_params_materialises_only_this_instances_default():
     assert isinstance(a.estimator, ConvTranClassifier)
     assert a.estimator.module__emb_size == 16
     b = ContactClassifier()
-    assert b.windows is None and b.get_params()["windows__offset_ms"] == 15
+    assert b.windows is None and b.component("windows").offset_ms == 15
     # a direct and a nested parameter in one call: the nested one applies to the new value
     c = ContactClassifier().set_params(estimator=small_gru(), estimator__lr=0.5)
     assert isinstance(c.estimator, GRUClassifier) and c.estimator.lr == 0.5
@@ -239,7 +243,8 @@ def test_input_errors():
         clf.fit(X, y, groups=groups[:-1])
     with pytest.raises(ValueError, match="only 1 class"):
         clf.fit(X, np.full(len(X), "human"))
-    with pytest.raises(ValueError, match="validation_fraction must be in"):
+    with pytest.raises(ValueError, match=r"'validation_fraction' parameter of ContactClassifier "
+                                         r"must be a float in the range \[0.0, 1.0\) or None"):
         small_pipeline(validation_fraction=1.5).fit(X, y)
     with pytest.raises(ValueError, match="single recording"):
         clf.fit(X, y, groups=np.zeros(len(X)))

@@ -107,7 +107,7 @@ def test_onnx_parity_legacy_exporter(net, windows, tmp_path):
 
 def test_backends_by_name(contact_classifier, windows):
     batch = windows[0][:9]
-    expected = contact_classifier._window_proba(batch)
+    expected = contact_classifier.window_proba(batch)
     for name in BACKENDS:
         if name == "onnxruntime":  # the default dynamo exporter (seconds per model)
             pytest.importorskip("onnxruntime")

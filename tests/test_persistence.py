@@ -58,7 +58,47 @@ def test_round_trip_gives_identical_predictions(tmp_path, estimator):
     assert type(loaded.estimator_) is type(estimator)
     assert loaded.classes_.tolist() == clf.classes_.tolist()
     assert len(loaded.estimator_.history) == len(clf.estimator_.history)
+    assert loaded.decision_schedule_ == clf.decision_schedule_
     assert loaded.decision_latency_ms() == clf.decision_latency_ms()
+
+
+def test_the_fitted_windows_and_vote_are_stored_not_the_loading_versions_defaults(
+        tmp_path, monkeypatch):
+    """A model fitted with the default components keeps them, whatever the defaults of the
+    skcontact that loads it."""
+    from skcontact import classifier
+
+    X, y, groups = make_contacts(n_recordings=9)
+    clf = ContactClassifier(
+        estimator=GRUClassifier(module__hidden_size=4, max_epochs=1, verbose=0),
+        random_state=0).fit(X, y, groups=groups)
+    path = skcontact.save(clf, tmp_path / "defaults.skc")
+    monkeypatch.setitem(classifier.DEFAULT_COMPONENTS, "windows",
+                        lambda: ContactWindows(offset_ms=50, step=4))
+    monkeypatch.setitem(classifier.DEFAULT_COMPONENTS, "vote",
+                        lambda: MajorityVote(kind="soft", n_predictions=8))
+    loaded = skcontact.load(path)
+    assert loaded.windows is None and loaded.vote is None  # the configuration as given
+    assert loaded.windows_.get_params() == clf.windows_.get_params()
+    assert loaded.vote_.get_params() == clf.vote_.get_params()
+    assert loaded.decision_latency_ms() == clf.decision_latency_ms() == 225.0
+    assert np.array_equal(loaded.predict_proba(X), clf.predict_proba(X))
+
+
+@pytest.mark.filterwarnings("ignore:.*was written with:UserWarning")  # a newer torch later
+def test_a_file_of_format_1_still_loads_with_the_same_predictions():
+    """tests/data/model_format1.skc was written by skcontact's format 1 (before the fitted
+    windows and vote were stored); its predictions were recorded beside it."""
+    from pathlib import Path
+
+    data = Path(__file__).parent / "data"
+    loaded = skcontact.load(data / "model_format1.skc")
+    expected = np.load(data / "model_format1_expected.npz")
+    np.testing.assert_allclose(loaded.predict_proba(expected["X"]), expected["proba"],
+                               rtol=1e-5, atol=1e-6)
+    assert loaded.decision_latency_ms() == float(expected["latency"])
+    assert json.loads(zipfile.ZipFile(data / "model_format1.skc").read("config.json"))[
+        "format_version"] == 1
 
 
 def test_loaded_model_keeps_training(tmp_path, gru_model):

@@ -228,7 +228,7 @@ def test_import_error_without_mujoco(monkeypatch):
     for name in [m for m in sys.modules if m.startswith("skcontact.simulation")]:
         monkeypatch.delitem(sys.modules, name)
     monkeypatch.setitem(sys.modules, "mujoco", None)
-    with pytest.raises(ImportError, match=r'pip install "skcontact\[sim\]"'):
+    with pytest.raises(ImportError, match=r'pip install ".\[sim\]"'):
         import skcontact.simulation  # noqa: F401
 
 

@@ -101,7 +101,7 @@ def test_replaying_contacts_gives_the_offline_decisions(fitted, data, rules):
     online = np.array([d.latency_ms - d.compute_ms for d in decisions])
     assert np.allclose(online, latency, atol=1e-9)
     # the very windows offline voting reads, bit for bit, and the same probabilities
-    offline_windows = clf._decision_windows(X).reshape(len(X), -1, 21, 40)
+    offline_windows = clf.decision_windows(X)
     offline_proba = clf.predict_proba_windows(X)
     seen = iter(zip(recorder.windows, recorder.proba, strict=True))
     for contact, decision in enumerate(decisions):

@@ -47,9 +47,10 @@ def test_params_and_clone():
 @pytest.mark.parametrize(
     ("params", "message"),
     [
-        ({"kind": "mean"}, "kind must be one of"),
-        ({"n_predictions": 0}, "n_predictions must be >= 1"),
-        ({"stride": 1.5}, "stride must be an integer"),
+        ({"kind": "mean"}, "The 'kind' parameter of MajorityVote must be a str among"),
+        ({"n_predictions": 0}, r"The 'n_predictions' parameter of MajorityVote must be an int "
+                               r"in the range \[1, inf\)"),
+        ({"stride": 1.5}, "The 'stride' parameter of MajorityVote must be an int"),
     ],
 )
 def test_bad_parameters(params, message):
@@ -206,11 +207,14 @@ def test_rules_that_all_fire_late_agree_with_the_full_vote_at_the_end():
 @pytest.mark.parametrize(
     ("params", "message"),
     [
-        ({"early_stop": "yes"}, "early_stop must be True or False"),
-        ({"confidence": 0}, r"confidence must be a number in \(0, 1\]"),
-        ({"confidence": 1.5}, r"confidence must be a number in \(0, 1\]"),
-        ({"priority_class": "human", "priority_threshold": 0}, "priority_threshold must be"),
-        ({"min_predictions": 0}, "min_predictions must be >= 1"),
+        ({"early_stop": "yes"}, "The 'early_stop' parameter of MajorityVote must be an "
+                                "instance of 'bool'"),
+        ({"confidence": 0}, r"The 'confidence' parameter of MajorityVote must be a float in "
+                            r"the range \(0.0, 1.0\] or None"),
+        ({"confidence": 1.5}, r"'confidence' parameter .* \(0.0, 1.0\] or None. Got 1.5"),
+        ({"priority_class": "human", "priority_threshold": 0}, "The 'priority_threshold' "
+                                                               "parameter of MajorityVote"),
+        ({"min_predictions": 0}, "The 'min_predictions' parameter of MajorityVote must be"),
         ({"min_predictions": 16}, "min_predictions=16 must be <= n_predictions=15"),
         ({"priority_class": "cat"}, "priority_class='cat' is not one of the classes"),
     ],

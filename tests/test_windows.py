@@ -98,10 +98,14 @@ def test_params_clone_and_stateless_transform():
         ({"offset_ms": 7}, "offset_ms=7 ms is not on the sample grid"),
         ({"horizon_ms": 302}, "horizon_ms=302 ms is not on the sample grid"),
         ({"offset_ms": 305}, "offset_ms=305 lies after horizon_ms=300"),
-        ({"mode": "slide"}, "mode must be one of"),
-        ({"step": 0}, "step must be >= 1"),
-        ({"length": 2.5}, "length must be an integer"),
-        ({"sampling_rate": 0}, "sampling_rate must be a positive number"),
+        ({"mode": "slide"}, r"The 'mode' parameter of ContactWindows must be a str among .*"
+                            r"Got 'slide'"),
+        ({"step": 0}, r"The 'step' parameter of ContactWindows must be an int in the range "
+                      r"\[1, inf\)"),
+        ({"length": 2.5}, "The 'length' parameter of ContactWindows must be an int"),
+        ({"length": True}, "length must be an integer, got True"),
+        ({"sampling_rate": 0}, "The 'sampling_rate' parameter of ContactWindows must be a "
+                               r"float in the range \(0.0, inf\)"),
     ],
 )
 def test_bad_parameters_name_the_parameter(params, message):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from numbers import Real
 from typing import ClassVar
 
 import numpy as np
@@ -14,6 +15,8 @@ from skorch.helper import predefined_split
 
 from ._random import seed_from
 from ._validation import (
+    HasMethods,
+    Interval,
     check_labels,
     check_like_fit,
     check_series,
@@ -105,6 +108,16 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
     # splitter's groups are the recordings the validation split must respect)
     __metadata_request__fit: ClassVar[dict] = {"groups": True}
 
+    _parameter_constraints: ClassVar[dict] = {
+        "windows": [HasMethods(["schedule", "transform_with_index"]), None],
+        "estimator": [
+            HasMethods(["fit", "predict"]), HasMethods(["fit", "predict_proba"]), None
+        ],
+        "vote": [HasMethods(["check_rules", "decide_sequential"]), None],
+        "validation_fraction": [Interval(Real, 0, 1, closed="left"), None],
+        "random_state": ["random_state"],
+    }
+
     def __init__(
         self, windows=None, estimator=None, vote=None, validation_fraction=0.1,
         random_state=None,
@@ -116,24 +129,28 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
         self.random_state = random_state
 
     # -- components and nested parameters -----------------------------------------------
-    def _component(self, name: str):
+    def component(self, name: str):
+        """The ``windows``, ``estimator`` or ``vote`` in use: the one set, else its default.
+
+        The defaults (:data:`DEFAULT_COMPONENTS`, the paper's best pipeline) are made here
+        and nowhere else; ``fit`` clones what this returns.
+
+        Examples
+        --------
+        >>> ContactClassifier().component("vote").n_predictions
+        15
+        >>> type(ContactClassifier().component("estimator")).__name__
+        'ConvTranClassifier'
+        """
+        if name not in DEFAULT_COMPONENTS:
+            raise ValueError(f"name must be one of {tuple(DEFAULT_COMPONENTS)}, got {name!r}")
         value = getattr(self, name)
         return DEFAULT_COMPONENTS[name]() if value is None else value
 
-    def get_params(self, deep=True):
-        """Parameters; with ``deep``, also those of each component (defaults for None)."""
-        params = super().get_params(deep=False)
-        if deep:
-            for name in DEFAULT_COMPONENTS:
-                component = self._component(name)
-                if hasattr(component, "get_params") and not isinstance(component, type):
-                    for key, value in component.get_params(deep=True).items():
-                        params[f"{name}__{key}"] = value
-        return params
-
     def set_params(self, **params):
-        """Set parameters; a nested one (``windows__step``) on a None component first
-        materialises that component's default."""
+        """Set parameters. A nested one (``windows__step``) on a component left at None
+        first makes that component's default (:meth:`component`), so that searches over
+        ``ContactClassifier()`` reach the default components' parameters."""
         for key in params:
             name, nested, _ = key.partition("__")
             if nested and name in DEFAULT_COMPONENTS and name not in params:
@@ -175,6 +192,7 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
             usable, with the weights reached so far (``estimator_.interrupted_`` is True);
             with other estimators it is as usable as the interrupted estimator.
         """
+        self._validate_params()
         X3, n_features, _ = check_series(X)
         y = check_labels(y, len(X3), "contacts")
         self.classes_, y_index = np.unique(y, return_inverse=True)
@@ -186,37 +204,79 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
                     f"groups holds {len(groups)} entries but X holds {len(X3)} contacts"
                 )
         self.n_features_in_ = n_features
-        self.windows_ = clone(self._component("windows"))
-        self.vote_ = clone(self._component("vote"))
-        self._decision_windows(X3)  # fail before training if segments cannot be voted on
+        self.windows_ = clone(self.component("windows")).fit(X3)
+        self.vote_ = clone(self.component("vote")).fit()
+        _, n_predictions, stride = self.vote_.check_params()
+        self.decision_schedule_ = self.windows_.schedule(n_windows=n_predictions, step=stride)
+        # fail before training if segments cannot be voted on
+        self.decision_schedule_.check(X3.shape[-1], self._vote_context())
         self.vote_.check_rules(len(self.classes_), self.classes_)
         windows, contact = self.windows_.transform_with_index(X3)
         self.estimator_ = self._prepared_estimator()
+        self._fit_estimator(windows, y_index, contact, groups)
+        return self
 
+    def restore_fitted(
+        self, *, classes, n_features_in, windows, vote, estimator, n_training_windows=0,
+        validation_contacts=(),
+    ):
+        """Make this classifier fitted from components fitted elsewhere (a model file).
+
+        What :func:`skcontact.load` does after reading a file: the classifier then
+        predicts as the one that was saved. ``windows`` and ``vote`` become ``windows_``
+        and ``vote_`` (validated), ``estimator`` (fitted, on class indices
+        ``0 … n_classes - 1``) becomes ``estimator_``.
+
+        Returns
+        -------
+        self
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from sklearn.dummy import DummyClassifier
+        >>> from skcontact import ContactWindows, MajorityVote
+        >>> net = DummyClassifier().fit(np.zeros((2, 1)), [0, 1])
+        >>> clf = ContactClassifier().restore_fitted(
+        ...     classes=np.array(["a", "b"]), n_features_in=3, windows=ContactWindows(),
+        ...     vote=MajorityVote(n_predictions=8), estimator=net)
+        >>> clf.decision_latency_ms(), clf.classes_.tolist()
+        (120.0, ['a', 'b'])
+        """
+        self.classes_ = np.asarray(classes)
+        check_two_classes(self.classes_)
+        self.n_features_in_ = int(n_features_in)
+        self.windows_, self.vote_ = windows, vote.fit()
+        _, n_predictions, stride = vote.check_params()
+        self.decision_schedule_ = windows.schedule(n_windows=n_predictions, step=stride)
+        self.vote_.check_rules(len(self.classes_), self.classes_)
+        self.estimator_ = estimator
+        self.n_training_windows_ = int(n_training_windows)
+        self.validation_contacts_ = np.asarray(validation_contacts, dtype=np.int64)
+        return self
+
+    def _fit_estimator(self, windows, y_index, contact, groups) -> None:
+        """Fit ``estimator_`` on the windows, holding out validation contacts for a net."""
         valid = self._validation_contacts(y_index, groups)
         self.validation_contacts_ = np.flatnonzero(valid)
         train = ~valid[contact]
-        if self.validation_contacts_.size:
-            held_out = valid[contact]
-            original_split = self.estimator_.train_split
-            self.estimator_.set_params(
-                train_split=predefined_split(
-                    Dataset(
-                        windows[held_out].astype(np.float32, copy=False),
-                        y_index[contact[held_out]],
-                    )
-                )
-            )
         self.n_training_windows_ = int(train.sum())
+        if not self.validation_contacts_.size:
+            self.estimator_.fit(windows[train], y_index[contact[train]])
+            return
+        held_out = valid[contact]
+        original_split = self.estimator_.train_split
+        validation = Dataset(
+            windows[held_out].astype(np.float32, copy=False), y_index[contact[held_out]]
+        )
+        self.estimator_.set_params(train_split=predefined_split(validation))
         try:
             self.estimator_.fit(windows[train], y_index[contact[train]])
         finally:  # also when interrupted: the fitted net keeps its own split setting
-            if self.validation_contacts_.size:
-                self.estimator_.set_params(train_split=original_split)
-        return self
+            self.estimator_.set_params(train_split=original_split)
 
     def _prepared_estimator(self):
-        estimator = clone(self._component("estimator"))
+        estimator = clone(self.component("estimator"))
         if self.vote_.kind == "soft" and not hasattr(estimator, "predict_proba"):
             raise ValueError(
                 f"vote.kind='soft' needs an estimator with predict_proba; "
@@ -240,8 +300,6 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
         fraction = self.validation_fraction
         if not fraction or not isinstance(self.estimator_, NeuralNet):
             return mask
-        if not 0.0 < fraction < 1.0:
-            raise ValueError(f"validation_fraction must be in (0, 1) or None, got {fraction!r}")
         seed = seed_from(self.random_state)
         if groups is not None:
             if len(np.unique(groups)) < 2:
@@ -262,18 +320,32 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
         return mask
 
     # -- prediction ---------------------------------------------------------------------
-    def _check_X(self, X) -> np.ndarray:
+    def _vote_context(self) -> str:
+        return f"vote.n_predictions={self.vote_.n_predictions}, vote.stride={self.vote_.stride}"
+
+    def decision_windows(self, X) -> np.ndarray:
+        """The voting windows of each contact, read-only views of ``X``.
+
+        Window k of a contact ends (exclusively) ``offset_ms + k * stride`` samples after
+        the onset (``decision_schedule_``): what :meth:`predict` classifies and votes on,
+        and what a :class:`~skcontact.streaming.StreamingClassifier` predicts on online.
+
+        Returns
+        -------
+        ndarray of shape (n_contacts, n_predictions, n_channels, length)
+        """
+        X3 = self.check_segments(X)
+        return self.decision_schedule_.cut(X3, self._vote_context())
+
+    def check_segments(self, X) -> np.ndarray:
+        """``X`` validated as contact segments of the fitted channels, as a 3-D array."""
         check_is_fitted(self, "estimator_")
         return check_like_fit(self, X)[0]
 
-    def _decision_windows(self, X3) -> np.ndarray:
-        _, n_predictions, stride = self.vote_.check_params()
-        context = f"vote.n_predictions={n_predictions}, vote.stride={stride}"
-        view = self.windows_.window_view(X3, n_predictions, stride, context=context)
-        return view.reshape(-1, *view.shape[2:])
-
-    def _window_proba(self, windows) -> np.ndarray:
-        """Class probabilities of windows, columns aligned with ``classes_``."""
+    def window_proba(self, windows) -> np.ndarray:
+        """Class probabilities of windows ``(n, n_channels, length)``, columns in
+        ``classes_`` order (a one-hot vote for an estimator without ``predict_proba``)."""
+        check_is_fitted(self, "estimator_")
         n_classes = len(self.classes_)
         if hasattr(self.estimator_, "predict_proba"):
             proba = self.estimator_.predict_proba(windows)
@@ -292,9 +364,9 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
         -------
         ndarray of shape (n_contacts, n_predictions, n_classes)
         """
-        X3 = self._check_X(X)
-        proba = self._window_proba(self._decision_windows(X3))
-        return proba.reshape(len(X3), -1, len(self.classes_))
+        view = self.decision_windows(X)
+        proba = self.window_proba(view.reshape(-1, *view.shape[2:]))
+        return proba.reshape(len(view), -1, len(self.classes_))
 
     def predict_windows(self, X) -> np.ndarray:
         """Label of each contact's voting windows, shape (n_contacts, n_predictions)."""
@@ -342,7 +414,7 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
         """
         proba = self.predict_proba_windows(X)
         decisions, n_used = self.vote_.decide_sequential(proba, classes=self.classes_)
-        latency = _latency_ms(self.windows_, self.vote_.stride, n_used, model_time_ms)
+        latency = self.decision_schedule_.latency_ms(n_used, model_time_ms)
         return self.classes_[decisions], n_used, np.asarray(latency, dtype=np.float64)
 
     def score(self, X, y, sample_weight=None) -> float:
@@ -356,17 +428,12 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
 
         ``offset_ms + (n_predictions - 1) * stride * 1000 / sampling_rate + model_time_ms``:
         the last voting window's data is complete ``offset_ms + (N_p - 1) * stride``
-        samples after the onset, and its prediction takes ``model_time_ms``.
+        samples after the onset, and its prediction takes ``model_time_ms``. Before
+        ``fit``, computed from the components' parameters.
         """
-        windows = self.windows_ if hasattr(self, "windows_") else self._component("windows")
-        vote = self.vote_ if hasattr(self, "vote_") else self._component("vote")
-        _, n_predictions, stride = vote.check_params()
-        windows._geometry()
-        return float(_latency_ms(windows, stride, n_predictions, model_time_ms))
-
-
-def _latency_ms(windows, stride, n_used, model_time_ms):
-    """Onset to decision: the ``n_used``-th voting window ends ``offset_ms + (n_used - 1)``
-    strides after the onset, and its prediction takes ``model_time_ms``."""
-    step_ms = stride * 1000.0 / windows.sampling_rate
-    return windows.offset_ms + (np.asarray(n_used) - 1) * step_ms + model_time_ms
+        if hasattr(self, "decision_schedule_"):
+            schedule = self.decision_schedule_
+        else:
+            _, n_predictions, stride = self.component("vote").check_params()
+            schedule = self.component("windows").schedule(n_windows=n_predictions, step=stride)
+        return float(schedule.latency_ms(schedule.n_windows, model_time_ms))

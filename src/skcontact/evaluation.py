@@ -32,7 +32,6 @@ from sklearn.utils.validation import check_is_fitted, column_or_1d
 
 from ._validation import check_choice, check_int, check_series
 from .voting import MajorityVote
-from .windows import ms_to_samples
 
 #: The paper's voting comparison: hard and soft voting over N_p predictions.
 PAPER_N_PREDICTIONS = (8, 10, 12, 15)
@@ -123,10 +122,7 @@ def confusion_table(y_true, y_pred, labels=None, normalize=None) -> pd.DataFrame
 
 def _decision_window(clf, X) -> np.ndarray:
     """The first voting window of the first contact of ``X``, shape (1, C, L)."""
-    X3, _, _ = check_series(X)
-    windows = clf.windows_
-    view = windows.window_view(X3[:1], 1, clf.vote_.stride)
-    return np.array(view[0])
+    return np.array(clf.decision_windows(np.asarray(X)[:1])[0, :1])
 
 
 def model_time_ms(clf, X, n_repeats=50, warmup=5, threads=1) -> float:
@@ -305,11 +301,11 @@ def max_n_predictions(clf, n_timepoints: int) -> int:
     >>> max_n_predictions(ContactClassifier(windows=ContactWindows(offset_ms=100)), 100)
     14
     """
-    windows = clf.windows_ if hasattr(clf, "windows_") else clf._component("windows")
-    vote = clf.vote_ if hasattr(clf, "vote_") else clf._component("vote")
-    offset = ms_to_samples(windows.offset_ms, windows.sampling_rate, "offset_ms")
-    room = n_timepoints - windows.onset_index - offset
-    return max(0, room // vote.stride + 1) if room >= 0 else 0
+    if hasattr(clf, "decision_schedule_"):
+        schedule = clf.decision_schedule_
+    else:
+        schedule = clf.component("windows").schedule(step=clf.component("vote").stride)
+    return schedule.max_windows(n_timepoints)
 
 
 def revoted(clf, kind=None, n_predictions=None):
@@ -345,6 +341,7 @@ def revoted(clf, kind=None, n_predictions=None):
         n_predictions=clf.vote_.n_predictions if n_predictions is None else n_predictions,
         stride=clf.vote_.stride,
     ).fit()
+    copied.decision_schedule_ = clf.decision_schedule_.with_windows(copied.vote_.n_predictions)
     return copied
 
 
@@ -389,14 +386,12 @@ def voting_table(
     counts = [check_int(n, "n_predictions", minimum=1) for n in n_predictions]
     X3, _, _ = check_series(X)
     y = column_or_1d(y)
-    stride = clf.vote_.stride
     fits = max_n_predictions(clf, X3.shape[2])
     n_read = min(max(counts), fits)
     proba = None
     if n_read >= 1:
         proba = revoted(clf, "hard", n_read).predict_proba_windows(X3)
     has_proba = hasattr(clf.estimator_, "predict_proba")
-    step_ms = stride * 1000.0 / clf.windows_.sampling_rate
     rows = []
     for kind in kinds:
         for n in counts:
@@ -406,7 +401,7 @@ def voting_table(
                 accuracy = float(np.mean(clf.classes_[decided] == y))
             rows.append({
                 "kind": kind, "n_predictions": n, "accuracy": accuracy,
-                "data_latency_ms": float(clf.windows_.offset_ms + (n - 1) * step_ms),
+                "data_latency_ms": float(clf.decision_schedule_.latency_ms(n)),
             })
     return pd.DataFrame(rows)
 

@@ -372,7 +372,7 @@ class EstimatorBackend:
         self.classifier = classifier
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
-        return self.classifier._window_proba(x)
+        return self.classifier.window_proba(x)
 
 
 def make_backend(backend, classifier, n_threads=1):

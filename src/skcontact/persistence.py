@@ -34,7 +34,10 @@ from sklearn.base import clone
 from skorch import NeuralNet
 
 FORMAT = "skcontact-model"
-FORMAT_VERSION = 1
+#: Version written; 2 adds the fitted windows and vote (version 1 files still load, with
+#: the components their configuration names, or the defaults).
+FORMAT_VERSION = 2
+READABLE_VERSIONS = (1, 2)
 _CONFIG, _WEIGHTS = "config.json", "weights.pt"
 _IMPORTABLE = ("skcontact.", "skorch.", "torch.", "sklearn.")
 
@@ -211,6 +214,8 @@ def save(model, path) -> Path:
         "torch_version": torch.__version__,
         "model": _encode(clone(model), "model"),
         "fitted": {
+            "windows_": _encode(model.windows_, "windows_"),
+            "vote_": _encode(model.vote_, "vote_"),
             "classes_": _array(model.classes_),
             "n_features_in_": model.n_features_in_,
             "n_training_windows_": model.n_training_windows_,
@@ -316,10 +321,11 @@ def load(path, *, allow_pickle: bool = False):
         ) from None
     if not isinstance(config, dict) or config.get("format") != FORMAT:
         raise ModelFileError(f"{path} is not a skcontact model file (format field missing)")
-    if config.get("format_version") != FORMAT_VERSION:
+    if config.get("format_version") not in READABLE_VERSIONS:
         raise ModelFileError(
             f"{path} has format version {config.get('format_version')!r}; this skcontact "
-            f"reads version {FORMAT_VERSION}"
+            f"reads versions {', '.join(map(str, READABLE_VERSIONS))} (save it again with the "
+            "skcontact that wrote it, or a newer one that reads both)"
         )
     if hashlib.sha256(weights).hexdigest() != config.get("weights_sha256"):
         raise ModelFileError(f"{path}: the weights do not match their checksum (altered file)")
@@ -388,12 +394,6 @@ def _describe(error: BaseException) -> str:
 def _rebuild(config, weights: bytes):
     fitted = config["fitted"]
     model = _decode(config["model"])
-    model.classes_ = _unarray(fitted["classes_"])
-    model.n_features_in_ = int(fitted["n_features_in_"])
-    model.n_training_windows_ = int(fitted["n_training_windows_"])
-    model.validation_contacts_ = np.asarray(fitted["validation_contacts_"], dtype=np.int64)
-    model.windows_ = clone(model._component("windows"))
-    model.vote_ = clone(model._component("vote"))
     net = _decode(fitted["estimator"])
     net.classes_inferred_ = _unarray(fitted["estimator_classes_"])
     net.input_shape_ = tuple(fitted["estimator_input_shape_"])
@@ -410,5 +410,14 @@ def _rebuild(config, weights: bytes):
         net.history_.new_epoch()
         for key, value in epoch.items():
             net.history_.record(key, value)
-    model.estimator_ = net
-    return model
+    # format 1 stored no fitted windows and vote: its model's own (or default) components
+    windows, vote = (
+        (_decode(fitted["windows_"]), _decode(fitted["vote_"])) if "windows_" in fitted
+        else (clone(model.component("windows")), clone(model.component("vote")))
+    )
+    return model.restore_fitted(
+        classes=_unarray(fitted["classes_"]), n_features_in=fitted["n_features_in_"],
+        windows=windows, vote=vote, estimator=net,
+        n_training_windows=fitted["n_training_windows_"],
+        validation_contacts=fitted["validation_contacts_"],
+    )

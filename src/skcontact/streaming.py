@@ -23,7 +23,6 @@ from ._validation import check_choice
 from .datasets.contacts import FEATURES
 from .export import make_backend
 from .options import ON_BAD_SAMPLE
-from .voting import _SequentialVote
 
 #: Reasons a sample is flagged: wrong shape, non-finite value, time stamp not after the
 #: previous one (or too early), samples missing before it.
@@ -229,22 +228,19 @@ class StreamingClassifier:
             raise ValueError(f"max_contact_ms must be > 0 or None, got {max_contact_ms!r}")
         self.max_contact_ms = max_contact_ms
 
-        # a copy of the vote: changing ``classifier.vote_`` later needs a new stream
-        windows, vote = classifier.windows_, clone(classifier.vote_)
-        self.length, self.offset, _, _ = windows._geometry()
-        _, self.n_predictions, self.stride = vote.check_params()
+        # the classifier's decision schedule and a copy of its vote: changing
+        # ``classifier.vote_`` later needs a new stream
+        schedule = classifier.decision_schedule_
+        self.length, self.offset = schedule.length, schedule.offset
+        self.n_predictions, self.stride = schedule.n_windows, schedule.step
         self.classes_ = classifier.classes_
         self.n_channels = int(classifier.n_features_in_)
-        self.period_ms = 1000.0 / float(windows.sampling_rate)
+        self.period_ms = schedule.period_ms
         self._stuck_after = (
             -1 if max_contact_ms is None else max(1, math.ceil(max_contact_ms / self.period_ms))
         )
-        self._vote = _SequentialVote(
-            vote,
-            vote.check_rules(len(self.classes_), self.classes_),
-            1,
-            self.n_predictions,
-            len(self.classes_),
+        self._vote = clone(classifier.vote_).sequential(
+            1, self.n_predictions, len(self.classes_), self.classes_
         )
 
         # history needed when a window is predicted on: ``length`` samples, plus those that
@@ -596,10 +592,11 @@ class StreamingClassifier:
         list of Decision
             One per contact, in order.
         """
-        X3 = self.classifier._check_X(X)
+        X3 = self.classifier.check_segments(X)
         # the segments must hold every voting window, as offline (clear error otherwise)
-        self.classifier._decision_windows(X3[:1])
-        onset = self.classifier.windows_.onset_index
+        schedule = self.classifier.decision_schedule_
+        schedule.check(X3.shape[-1], "the classifier's voting windows")
+        onset = schedule.onset_index
         decisions = []
         for segment in X3:
             self.reset()

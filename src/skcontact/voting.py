@@ -10,12 +10,13 @@ offline (:meth:`~skcontact.ContactClassifier.predict`) and online
 from __future__ import annotations
 
 import numbers
-from typing import NamedTuple
+from numbers import Integral, Real
+from typing import ClassVar, NamedTuple
 
 import numpy as np
 from sklearn.base import BaseEstimator
 
-from ._validation import check_choice, check_int, check_series
+from ._validation import Interval, StrOptions, check_series
 
 # The exact early stop of a soft vote stops only when the leader's lead over every other
 # class exceeds the remaining predictions by this much, so that rounding in the running
@@ -23,8 +24,8 @@ from ._validation import check_choice, check_int, check_series
 _SOFT_SLACK = 1e-9
 
 
-class _Rules(NamedTuple):
-    """Validated early-decision rules of a :class:`MajorityVote`."""
+class Rules(NamedTuple):
+    """Validated early-decision rules of a vote (:meth:`MajorityVote.check_rules`)."""
 
     early_stop: bool
     confidence: float | None
@@ -34,13 +35,8 @@ class _Rules(NamedTuple):
 
     @property
     def active(self) -> bool:
+        """Whether any rule can decide before the full vote."""
         return self.early_stop or self.confidence is not None or self.priority is not None
-
-
-def _check_fraction(value, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not 0 < value <= 1:
-        raise ValueError(f"{name} must be a number in (0, 1], got {value!r}")
-    return float(value)
 
 
 class MajorityVote(BaseEstimator):
@@ -128,6 +124,17 @@ class MajorityVote(BaseEstimator):
     [1]
     """
 
+    _parameter_constraints: ClassVar[dict] = {
+        "kind": [StrOptions({"hard", "soft"})],
+        "n_predictions": [Interval(Integral, 1, None, closed="left")],
+        "stride": [Interval(Integral, 1, None, closed="left")],
+        "early_stop": ["boolean"],
+        "confidence": [Interval(Real, 0, 1, closed="right"), None],
+        "priority_class": "no_validation",  # a label: checked against the classes in fit
+        "priority_threshold": [Interval(Real, 0, 1, closed="right")],
+        "min_predictions": [Interval(Integral, 1, None, closed="left")],
+    }
+
     def __init__(
         self,
         kind="hard",
@@ -149,15 +156,17 @@ class MajorityVote(BaseEstimator):
         self.min_predictions = min_predictions
 
     def check_params(self) -> tuple[str, int, int]:
-        """Validate and return ``(kind, n_predictions, stride)``."""
-        return (
-            check_choice(self.kind, "kind", ("hard", "soft")),
-            check_int(self.n_predictions, "n_predictions", minimum=1),
-            check_int(self.stride, "stride", minimum=1),
-        )
+        """Validate every parameter and return ``(kind, n_predictions, stride)``."""
+        self._validate_params()
+        if self.min_predictions > self.n_predictions:
+            raise ValueError(
+                f"min_predictions={self.min_predictions} must be <= "
+                f"n_predictions={self.n_predictions}"
+            )
+        return self.kind, int(self.n_predictions), int(self.stride)
 
-    def check_rules(self, n_classes: int, classes=None) -> _Rules:
-        """Validate the early-decision parameters; ``priority_class`` becomes a class index.
+    def check_rules(self, n_classes: int, classes=None) -> Rules:
+        """Validate the parameters; ``priority_class`` becomes a class index.
 
         Parameters
         ----------
@@ -169,28 +178,36 @@ class MajorityVote(BaseEstimator):
 
         Returns
         -------
-        rules : namedtuple
+        Rules
             ``(early_stop, confidence, priority, priority_threshold, min_predictions)``.
         """
-        _, n_predictions, _ = self.check_params()
-        if not isinstance(self.early_stop, (bool, np.bool_)):
-            raise ValueError(f"early_stop must be True or False, got {self.early_stop!r}")
-        confidence = (
-            None if self.confidence is None else _check_fraction(self.confidence, "confidence")
-        )
-        threshold = _check_fraction(self.priority_threshold, "priority_threshold")
-        min_predictions = check_int(self.min_predictions, "min_predictions", minimum=1)
-        if min_predictions > n_predictions:
-            raise ValueError(
-                f"min_predictions={min_predictions} must be <= n_predictions={n_predictions}"
-            )
-        return _Rules(
+        self.check_params()
+        return Rules(
             bool(self.early_stop),
-            confidence,
+            None if self.confidence is None else float(self.confidence),
             self._priority_index(n_classes, classes),
-            threshold,
-            min_predictions,
+            float(self.priority_threshold),
+            int(self.min_predictions),
         )
+
+    def sequential(self, n_contacts: int, n_votes: int, n_classes: int, classes=None):
+        """A :class:`SequentialVote` of this rule, fed one prediction at a time.
+
+        What :meth:`decide_sequential` runs offline and what
+        :class:`~skcontact.streaming.StreamingClassifier` runs online, so that both apply
+        the same arithmetic.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> state = MajorityVote(n_predictions=3, early_stop=True).sequential(1, 3, 2)
+        >>> state.add(np.array([[0.9, 0.1]])); state.done
+        False
+        >>> state.add(np.array([[0.8, 0.2]])); state.done, state.decision.tolist()
+        (True, [0])
+        """
+        rules = self.check_rules(n_classes, classes)
+        return SequentialVote(self, rules, n_contacts, n_votes, n_classes)
 
     def _priority_index(self, n_classes: int, classes) -> int | None:
         label = self.priority_class
@@ -324,10 +341,9 @@ class MajorityVote(BaseEstimator):
         """
         proba = self._check_proba(proba)
         n_contacts, n_votes, n_classes = proba.shape
-        rules = self.check_rules(n_classes, classes)
-        if not rules.active:
+        state = self.sequential(n_contacts, n_votes, n_classes, classes)
+        if not state.rules.active:
             return self.decide(proba), np.full(n_contacts, n_votes)
-        state = _SequentialVote(self, rules, n_contacts, n_votes, n_classes)
         for k in range(n_votes):
             state.add(proba[:, k])
             if state.done:
@@ -340,15 +356,27 @@ class MajorityVote(BaseEstimator):
         return tags
 
 
-class _SequentialVote:
-    """Running state of :meth:`MajorityVote.decide_sequential` over ``n_contacts`` contacts.
+class SequentialVote:
+    """Running state of a vote over ``n_contacts`` contacts, fed one prediction at a time.
 
-    One implementation serves the offline vote (all contacts at once) and the streaming
+    Built by :meth:`MajorityVote.sequential`. One implementation serves the offline vote
+    (all contacts at once, :meth:`MajorityVote.decide_sequential`) and the streaming
     classifier (one contact, one prediction at a time), so both apply the same arithmetic.
     Buffers are allocated once; :meth:`reset` starts over.
+
+    Attributes
+    ----------
+    decision : ndarray of int, shape (n_contacts,)
+        Decided class index per contact, -1 while undecided.
+    n_used : ndarray of int, shape (n_contacts,)
+        Predictions read when each contact was decided.
+    n : int
+        Predictions fed so far.
+    rules : Rules
+        The validated early-decision rules.
     """
 
-    def __init__(self, vote: MajorityVote, rules: _Rules, n_contacts, n_votes, n_classes):
+    def __init__(self, vote: MajorityVote, rules: Rules, n_contacts, n_votes, n_classes):
         self.vote = vote
         self.kind = vote.check_params()[0]
         self.rules = rules
@@ -363,6 +391,7 @@ class _SequentialVote:
         self.n = 0
 
     def reset(self) -> None:
+        """Forget every prediction: a new contact (or batch of contacts) starts."""
         self.counts.fill(0)
         self.sums.fill(0.0)
         self.decision.fill(-1)
@@ -371,6 +400,7 @@ class _SequentialVote:
 
     @property
     def done(self) -> bool:
+        """Whether every contact is decided."""
         return bool(self.decision.min() >= 0)
 
     def add(self, proba) -> None:

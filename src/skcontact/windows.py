@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+from numbers import Integral, Real
+from typing import ClassVar
+
 import numpy as np
 from sklearn.base import BaseEstimator, TransformerMixin
 
-from ._validation import check_choice, check_int, check_like_fit, check_series
+from ._validation import Interval, StrOptions, check_like_fit, check_series
+from .geometry import WindowSchedule
 
 
 def ms_to_samples(value_ms, sampling_rate, name: str) -> int:
@@ -97,39 +101,64 @@ class ContactWindows(TransformerMixin, BaseEstimator):
         self.sampling_rate = sampling_rate
         self.onset_index = onset_index
 
+    _parameter_constraints: ClassVar[dict] = {
+        "length": [Interval(Integral, 1, None, closed="left")],
+        "offset_ms": [Real],
+        "step": [Interval(Integral, 1, None, closed="left")],
+        "mode": [StrOptions({"sliding", "fixed"})],
+        "horizon_ms": [Real],
+        "sampling_rate": [Interval(Real, 0, None, closed="neither")],
+        "onset_index": [Interval(Integral, 0, None, closed="left")],
+    }
+
     # -- geometry -----------------------------------------------------------------------
-    def _geometry(self) -> tuple[int, int, int, int]:
-        """Validated ``(length, offset, step, n_windows)`` in samples."""
-        length = check_int(self.length, "length", minimum=1)
-        check_int(self.onset_index, "onset_index", minimum=0)
-        mode = check_choice(self.mode, "mode", ("sliding", "fixed"))
+    def schedule(self, n_windows: int | None = None, step: int | None = None) -> WindowSchedule:
+        """The windows these parameters cut, as a :class:`~skcontact.geometry.WindowSchedule`.
+
+        Validates the parameters. With ``n_windows`` and ``step``, the same windows
+        (length, Δoffset, onset) with another count and spacing — the voting windows of a
+        :class:`MajorityVote` (N_p, stride).
+
+        Examples
+        --------
+        >>> ContactWindows(offset_ms=15, step=4).schedule().n_windows
+        15
+        >>> ContactWindows().schedule(n_windows=15, step=3).latency_ms(15)
+        225.0
+        """
+        self._validate_params()
         offset = ms_to_samples(self.offset_ms, self.sampling_rate, "offset_ms")
-        if mode == "fixed":
-            return length, offset, 1, 1
-        step = check_int(self.step, "step", minimum=1)
-        horizon = ms_to_samples(self.horizon_ms, self.sampling_rate, "horizon_ms")
-        if offset > horizon:
-            raise ValueError(
-                f"offset_ms={self.offset_ms!r} lies after horizon_ms={self.horizon_ms!r}: "
-                "sliding windows need offset_ms <= horizon_ms"
-            )
-        return length, offset, step, (horizon - offset) // step + 1
+        if self.mode == "fixed":
+            step_, count = 1, 1
+        else:
+            horizon = ms_to_samples(self.horizon_ms, self.sampling_rate, "horizon_ms")
+            if offset > horizon:
+                raise ValueError(
+                    f"offset_ms={self.offset_ms!r} lies after horizon_ms={self.horizon_ms!r}: "
+                    "sliding windows need offset_ms <= horizon_ms"
+                )
+            step_, count = self.step, (horizon - offset) // self.step + 1
+        return WindowSchedule(  # checks the integers (booleans are refused there)
+            length=self.length, offset=offset,
+            step=step_ if step is None else step,
+            n_windows=count if n_windows is None else n_windows,
+            onset_index=self.onset_index, sampling_rate=float(self.sampling_rate),
+        )
 
     def n_windows(self) -> int:
         """Number of windows per contact for the current parameters."""
-        return self._geometry()[3]
+        return self.schedule().n_windows
 
     def window_ends_ms(self) -> np.ndarray:
         """Exclusive right end of each window of a contact, in ms after the onset."""
-        _, offset, step, n = self._geometry()
-        return (offset + step * np.arange(n)) * 1000.0 / self.sampling_rate
+        return self.schedule().ends_ms()
 
     def window_view(self, X, n_windows: int, step: int, *, context: str = "") -> np.ndarray:
         """Read-only, zero-copy view of ``n_windows`` windows per contact, ``step`` apart.
 
-        The first window's exclusive right end lies ``offset_ms`` after the onset, the
-        k-th ``k * step`` samples later, whatever ``mode`` and ``horizon_ms`` say; this is
-        the primitive behind :meth:`transform` and behind the windows a voter reads.
+        ``self.schedule(n_windows, step).cut(X)``: the first window's exclusive right end
+        lies ``offset_ms`` after the onset, the k-th ``k * step`` samples later, whatever
+        ``mode`` and ``horizon_ms`` say.
 
         Parameters
         ----------
@@ -144,32 +173,7 @@ class ContactWindows(TransformerMixin, BaseEstimator):
         -------
         ndarray of shape (n_contacts, n_windows, n_channels, length)
         """
-        length, offset, _, _ = self._geometry()
-        onset = self.onset_index
-        start = onset + offset - length
-        stop = onset + offset + (n_windows - 1) * step
-        n_timepoints = X.shape[-1]
-        why = f" ({context})" if context else ""
-        if start < 0:
-            raise ValueError(
-                f"segments are too short before the onset: a window of length={length} "
-                f"ending offset_ms={self.offset_ms!r} after the onset starts "
-                f"{length - offset} samples before it, but onset_index={onset} leaves only "
-                f"{onset}{why}"
-            )
-        if stop > n_timepoints:
-            needed_ms = (stop - onset) * 1000.0 / self.sampling_rate
-            have_ms = (n_timepoints - onset) * 1000.0 / self.sampling_rate
-            raise ValueError(
-                f"segments are too short after the onset: the windows need {stop - onset} "
-                f"samples ({needed_ms:g} ms) after onset_index={onset}, but segments of "
-                f"n_timepoints={n_timepoints} hold {n_timepoints - onset} ({have_ms:g} ms)"
-                f"{why}; extract longer segments or ask for fewer/earlier windows"
-            )
-        span = X[:, :, start:stop]
-        view = np.lib.stride_tricks.sliding_window_view(span, length, axis=2)
-        # (n, C, positions, L) -> every step-th position -> (n, windows, C, L)
-        return view[:, :, ::step].transpose(0, 2, 1, 3)
+        return self.schedule(n_windows, step).cut(X, context)
 
     # -- transformer API ----------------------------------------------------------------
     def fit(self, X, y=None):
@@ -184,9 +188,17 @@ class ContactWindows(TransformerMixin, BaseEstimator):
         Returns
         -------
         self
+
+        Attributes
+        ----------
+        schedule_ : WindowSchedule
+            The validated windows, used by :meth:`transform` from then on.
+        n_features_in_ : int
         """
         X3, n_features, _ = check_series(X)
-        self._windows(X3)
+        schedule = self.schedule()
+        schedule.check(X3.shape[-1], self._context())
+        self.schedule_ = schedule
         self.n_features_in_ = n_features
         return self
 
@@ -215,15 +227,12 @@ class ContactWindows(TransformerMixin, BaseEstimator):
         contact_index : ndarray of int of shape (n_contacts * n_windows,)
         """
         X3, _, univariate = check_like_fit(self, X)
-        windows, contact_index = self._windows(X3)
-        return (windows[:, 0, :] if univariate else windows), contact_index
-
-    def _windows(self, X3):
-        _, _, step, n = self._geometry()
-        view = self.window_view(X3, n, step, context=self._context())
-        n_contacts, _, n_channels, length = view.shape
+        schedule = getattr(self, "schedule_", None) or self.schedule()  # fit is optional
+        view = schedule.cut(X3, self._context())
+        n_contacts, n, n_channels, length = view.shape
         windows = view.reshape(n_contacts * n, n_channels, length)
-        return windows, np.repeat(np.arange(n_contacts), n)
+        contact_index = np.repeat(np.arange(n_contacts), n)
+        return (windows[:, 0, :] if univariate else windows), contact_index
 
     def _context(self) -> str:
         if self.mode == "fixed":

@@ -20,9 +20,7 @@ from sklearn.utils.validation import column_or_1d
 from skorch import NeuralNet
 
 from .._random import seed_from
-from ..classifier import DEFAULT_COMPONENTS, ContactClassifier
-from ..voting import MajorityVote
-from ..windows import ContactWindows
+from ..classifier import ContactClassifier
 from .pruning import PruningCallback, register_trial
 from .spaces import MODELS, check_space, default_space, suggest
 from .storage import (
@@ -123,14 +121,10 @@ def _network_prefix(estimator) -> str | None:
     """Parameter prefix of the skorch network in ``estimator`` ('' or 'estimator__'), if any."""
     if isinstance(estimator, NeuralNet):
         return ""
-    if isinstance(estimator, ContactClassifier):
-        network = estimator.get_params(deep=False)["estimator"]
-        if network is None:
-            network = DEFAULT_COMPONENTS["estimator"]
-        if isinstance(network, NeuralNet) or (
-            isinstance(network, type) and issubclass(network, NeuralNet)
-        ):
-            return "estimator__"
+    if isinstance(estimator, ContactClassifier) and isinstance(
+        estimator.component("estimator"), NeuralNet
+    ):
+        return "estimator__"
     return None
 
 
@@ -294,14 +288,12 @@ class TrialObjective:
         """Why the voting windows of ``model`` do not fit the segments, or None."""
         if not isinstance(model, ContactClassifier):
             return None
-        components = model.get_params(deep=False)
-        windows = components["windows"] or ContactWindows()
-        vote = components["vote"] or MajorityVote()
-        _, n_predictions, stride = vote.check_params()
-        windows.n_windows()  # invalid geometry is a user error: raise it
+        _, n_predictions, stride = model.component("vote").check_params()
+        windows = model.component("windows")
+        windows.schedule()  # invalid geometry is a user error: raise it
         try:
-            windows.window_view(self.X[:1], n_predictions, stride,
-                                context=f"vote.n_predictions={n_predictions}")
+            windows.schedule(n_windows=n_predictions, step=stride).check(
+                self.X.shape[-1], f"vote.n_predictions={n_predictions}")
         except ValueError as error:
             return str(error)
         return None
@@ -519,8 +511,7 @@ def _describe(trial, label):
 
 def _infer_space(estimator):
     if isinstance(estimator, ContactClassifier):
-        network = estimator.get_params(deep=False)["estimator"]
-        network_class = DEFAULT_COMPONENTS["estimator"] if network is None else type(network)
+        network_class = type(estimator.component("estimator"))
         for model, model_class in MODELS.items():
             if network_class is model_class:
                 return default_space(model)
