@@ -1,8 +1,10 @@
-"""Looking at contact data: signals around the onset, by class (matplotlib, optional)."""
+"""Every figure of the package (matplotlib, optional): contact signals around the onset by
+class, and the paper's figures — confusion matrix, accuracy over preprocessing and voting."""
 
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 
 #: Colour of each of the paper's classes; other labels get matplotlib's cycle.
 CLASS_COLOURS = {"human": "tab:green", "pvc": "tab:blue", "aluminium": "tab:red"}
@@ -99,3 +101,162 @@ def plot_contacts(contacts, *, features=None, window_ms=(-185, 15), baseline_ms=
     axes[0, 0].set_xlim(*xlim_ms)
     fig.tight_layout()
     return fig
+
+
+# -- the paper's figures ------------------------------------------------------------
+def _axes(ax, figsize):
+    plt = _pyplot()
+    if ax is None:
+        _, ax = plt.subplots(figsize=figsize, layout="constrained")
+    return ax
+
+
+def plot_confusion_matrix(confusion: pd.DataFrame, *, normalize=True, ax=None, title=None):
+    """Draw a confusion matrix (:func:`skcontact.evaluation.confusion_table`) as a heat map.
+
+    Parameters
+    ----------
+    confusion : DataFrame
+        Counts, rows true class, columns predicted class.
+    normalize : bool, default=True
+        Colour by the fraction of each true class; cells show count and percentage.
+    ax : matplotlib Axes or None
+    title : str or None
+
+    Returns
+    -------
+    matplotlib Axes
+
+    Examples
+    --------
+    >>> from skcontact.evaluation import confusion_table
+    >>> from skcontact.plotting import plot_confusion_matrix
+    >>> ax = plot_confusion_matrix(confusion_table(["a", "b", "b"], ["a", "b", "a"]))
+    >>> ax.get_xlabel()
+    'predicted'
+    """
+    ax = _axes(ax, (4.2, 3.6))
+    counts = confusion.to_numpy(dtype=float)
+    totals = counts.sum(axis=1, keepdims=True)
+    share = np.divide(counts, totals, out=np.zeros_like(counts), where=totals > 0)
+    image = ax.imshow(share if normalize else counts, cmap="Blues",
+                      vmin=0, vmax=1 if normalize else None)
+    for i in range(counts.shape[0]):
+        for j in range(counts.shape[1]):
+            text = f"{counts[i, j]:g}\n{share[i, j]:.0%}" if normalize else f"{counts[i, j]:g}"
+            dark = (share if normalize else counts / max(counts.max(), 1))[i, j] > 0.5
+            ax.text(j, i, text, ha="center", va="center", fontsize=9,
+                    color="white" if dark else "black")
+    ax.set_xticks(range(counts.shape[1]), [str(c) for c in confusion.columns])
+    ax.set_yticks(range(counts.shape[0]), [str(c) for c in confusion.index])
+    ax.set_xlabel("predicted")
+    ax.set_ylabel("true")
+    ax.figure.colorbar(image, ax=ax, fraction=0.046)
+    if title:
+        ax.set_title(title)
+    return ax
+
+
+def _mean_spread(frame: pd.DataFrame, keys: list[str], value: str) -> pd.DataFrame:
+    grouped = frame.groupby(keys, dropna=False, sort=True)[value]
+    return pd.DataFrame({"mean": grouped.mean(), "std": grouped.std(ddof=0)}).reset_index()
+
+
+def plot_preprocessing(results: pd.DataFrame, *, value="accuracy", ax=None, title=None):
+    """Accuracy across preprocessing parameters, like the paper's per-model figure.
+
+    One line per window scheme — fixed, sliding Δstep = 1, sliding Δstep = 4 … — over
+    Δoffset; with several rows per configuration (seeds) the line is their mean and the
+    error bars their standard deviation.
+
+    Parameters
+    ----------
+    results : DataFrame
+        Columns ``mode`` ("fixed"/"sliding"), ``offset_ms``, ``step`` (ignored for fixed)
+        and ``value``.
+    value : str, default="accuracy"
+    ax : matplotlib Axes or None
+    title : str or None
+
+    Returns
+    -------
+    matplotlib Axes
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> from skcontact.plotting import plot_preprocessing
+    >>> results = pd.DataFrame({"mode": ["fixed", "sliding", "sliding"],
+    ...                         "offset_ms": [15, 15, 15], "step": [None, 1, 4],
+    ...                         "accuracy": [0.6, 0.8, 0.75]})
+    >>> [t.get_text() for t in plot_preprocessing(results).get_legend().get_texts()]
+    ['fixed', 'sliding, Δstep = 1', 'sliding, Δstep = 4']
+    """
+    ax = _axes(ax, (5.0, 3.4))
+    frame = results.copy()
+    frame["scheme"] = [
+        "fixed" if mode == "fixed" else f"sliding, Δstep = {int(step)}"
+        for mode, step in zip(frame["mode"], frame["step"], strict=True)
+    ]
+    summary = _mean_spread(frame, ["scheme", "offset_ms"], value)
+    for scheme, rows in summary.groupby("scheme", sort=True):
+        ax.errorbar(rows["offset_ms"], rows["mean"], yerr=rows["std"].fillna(0.0),
+                    marker="o", capsize=3, linestyle="--" if scheme == "fixed" else "-",
+                    label=scheme)
+    ax.set_xlabel("Δoffset (ms)")
+    ax.set_ylabel(value)
+    ax.set_xticks(sorted(frame["offset_ms"].unique()))
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    if title:
+        ax.set_title(title)
+    return ax
+
+
+def plot_voting(results: pd.DataFrame, *, value="accuracy", ax=None, title=None):
+    """Accuracy across voting parameters: soft (SV) and hard (HV) voting over N_p.
+
+    Parameters
+    ----------
+    results : DataFrame
+        Columns ``kind``, ``n_predictions``, ``value`` and optionally ``model`` (one line
+        per model and rule); several rows per point (seeds) give mean and std error bars.
+    value : str, default="accuracy"
+    ax : matplotlib Axes or None
+    title : str or None
+
+    Returns
+    -------
+    matplotlib Axes
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> from skcontact.plotting import plot_voting
+    >>> results = pd.DataFrame({"kind": ["hard", "hard", "soft", "soft"],
+    ...                         "n_predictions": [8, 15, 8, 15],
+    ...                         "accuracy": [0.8, 0.85, 0.78, 0.84]})
+    >>> [t.get_text() for t in plot_voting(results).get_legend().get_texts()]
+    ['HV', 'SV']
+    """
+    ax = _axes(ax, (5.0, 3.4))
+    frame = results.copy()
+    if "model" not in frame:
+        frame["model"] = ""
+    summary = _mean_spread(frame, ["model", "kind", "n_predictions"], value)
+    colours = {}
+    for (model, kind), rows in summary.groupby(["model", "kind"], sort=True):
+        colour = colours.setdefault(model, f"C{len(colours)}")
+        rule = "HV" if kind == "hard" else "SV"
+        ax.errorbar(rows["n_predictions"], rows["mean"], yerr=rows["std"].fillna(0.0),
+                    marker="o" if kind == "hard" else "s", capsize=3, color=colour,
+                    linestyle="-" if kind == "hard" else ":",
+                    label=f"{model} {rule}".strip())
+    ax.set_xlabel("N_p (predictions voted on)")
+    ax.set_ylabel(value)
+    ax.set_xticks(sorted(frame["n_predictions"].unique()))
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, ncol=2)
+    if title:
+        ax.set_title(title)
+    return ax

@@ -460,12 +460,8 @@ def _write_paper(out, command, settings, train, test, grid_table, votes, cv_tabl
     import numpy as np
     import pandas as pd
 
-    from ..evaluation import (
-        confusion_table,
-        plot_confusion_matrix,
-        plot_preprocessing,
-        plot_voting,
-    )
+    from ..evaluation import confusion_table
+    from ..plotting import plot_confusion_matrix, plot_preprocessing, plot_voting
 
     labels = np.unique(train.y)
     written = []

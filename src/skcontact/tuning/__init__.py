@@ -23,17 +23,15 @@ except ImportError:  # pragma: no cover - depends on the installation
         "skcontact.tuning needs Optuna: pip install '.[tune]' in skcontact's source folder"
     ) from None
 
+from ..paper import MODELS, PAPER_PIPELINES, paper_pipeline
 from .export import export_best, load_pipeline, pipeline_config
 from .pruning import PruningCallback, register_trial
 from .spaces import (
     CONVTRAN_SPACE,
-    MODELS,
-    PAPER_PIPELINES,
     RNN_SPACE,
     VOTE_SPACE,
     WINDOWS_SPACE,
     default_space,
-    paper_pipeline,
     param_distributions,
     param_grid,
     suggest,

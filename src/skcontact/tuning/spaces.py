@@ -24,13 +24,7 @@ from optuna.distributions import (
 )
 from scipy import stats
 
-from ..classifier import ContactClassifier
-from ..networks import ConvTranClassifier, GRUClassifier, LSTMClassifier
-from ..voting import MajorityVote
-from ..windows import ContactWindows
-
-#: Model name (as the CLI's ``--model`` spells it) -> window-level network class.
-MODELS = {"gru": GRUClassifier, "lstm": LSTMClassifier, "convtran": ConvTranClassifier}
+from ..paper import check_model
 
 #: The paper's grid for the recurrent networks (Table: GRU 3 x 40, LSTM 2 x 48 were best).
 RNN_SPACE = {
@@ -69,21 +63,6 @@ VOTE_SPACE = {
 
 _NETWORK_SPACES = {"gru": RNN_SPACE, "lstm": RNN_SPACE, "convtran": CONVTRAN_SPACE}
 
-#: The paper's best pre-processing and voting per model (its Table of best models).
-PAPER_PIPELINES = {
-    "gru": {"windows__offset_ms": 50, "windows__step": 4, "vote__n_predictions": 15},
-    "lstm": {"windows__offset_ms": 5, "windows__step": 4, "vote__n_predictions": 8},
-    "convtran": {"windows__offset_ms": 15, "windows__step": 1, "vote__n_predictions": 15},
-}
-
-
-def check_model(model: str) -> str:
-    """Return ``model`` if it names a network of :data:`MODELS`, else raise ValueError."""
-    if model not in MODELS:
-        raise ValueError(f"model must be one of {sorted(MODELS)}, got {model!r}")
-    return model
-
-
 def default_space(model: str, *, windows: bool = True, vote: bool = True) -> dict:
     """The default joint search space of ``model``: network, windowing and voting.
 
@@ -114,38 +93,6 @@ def default_space(model: str, *, windows: bool = True, vote: bool = True) -> dic
     if vote:
         space.update(VOTE_SPACE)
     return space
-
-
-def paper_pipeline(model: str, **estimator_params) -> ContactClassifier:
-    """The paper's best pipeline for ``model``: its network, window geometry and vote.
-
-    Parameters
-    ----------
-    model : {"gru", "lstm", "convtran"}
-        The window-level network (with the paper's best hyperparameters, the network
-        classes' defaults).
-    **estimator_params
-        Set on the network, e.g. ``max_epochs=30, verbose=0``.
-
-    Returns
-    -------
-    ContactClassifier
-        Unfitted; sliding windows and hard voting, as in the paper's best models.
-
-    Examples
-    --------
-    >>> clf = paper_pipeline("gru", max_epochs=30)
-    >>> clf.windows.offset_ms, clf.windows.step, clf.vote.n_predictions
-    (50, 4, 15)
-    >>> clf.get_params()["estimator__module__hidden_size"]
-    40
-    """
-    pipeline = ContactClassifier(
-        windows=ContactWindows(mode="sliding"),
-        estimator=MODELS[check_model(model)](**estimator_params),
-        vote=MajorityVote(kind="hard"),
-    )
-    return pipeline.set_params(**PAPER_PIPELINES[model])
 
 
 def check_space(space) -> dict:

@@ -15,14 +15,14 @@ import numpy as np
 import optuna
 from sklearn.base import clone
 from sklearn.metrics import check_scoring
-from sklearn.model_selection import StratifiedGroupKFold
-from sklearn.utils.validation import column_or_1d
 from skorch import NeuralNet
 
 from .._random import seed_from
 from ..classifier import ContactClassifier
+from ..evaluation.model_selection import check_contact_arrays, cv_splits
+from ..paper import MODELS
 from .pruning import PruningCallback, register_trial
-from .spaces import MODELS, check_space, default_space, suggest
+from .spaces import check_space, default_space, suggest
 from .storage import (
     GRACE_PERIOD,
     HEARTBEAT_INTERVAL,
@@ -62,61 +62,7 @@ def default_pruner():
             optuna.pruners.MedianPruner(n_startup_trials=10, n_warmup_steps=10), patience=10)
 
 
-# -- grouped cross-validation --------------------------------------------------------------
-def _check_data(X, y, groups):
-    """Arrays of matching length (the estimator validates their contents when it fits)."""
-    X = np.asarray(X)
-    y = column_or_1d(y, warn=True)
-    if len(y) != len(X):
-        raise ValueError(f"X holds {len(X)} contacts but y holds {len(y)} labels")
-    if groups is not None:
-        groups = column_or_1d(groups)
-        if len(groups) != len(X):
-            raise ValueError(f"groups holds {len(groups)} entries but X holds {len(X)} contacts")
-    return X, y, groups
-
-
-def cv_splits(X, y, groups=None, cv=5) -> list:
-    """Train/test index pairs of a grouped cross-validation (by recording).
-
-    Parameters
-    ----------
-    X, y : arrays of n_contacts
-    groups : array-like of shape (n_contacts,) or None
-        Recording of each contact. Required unless ``cv`` is a splitter object.
-    cv : int or cross-validation splitter, default=5
-        An int means :class:`~sklearn.model_selection.StratifiedGroupKFold` with that many
-        folds: whole recordings per fold, classes balanced across folds, no shuffling
-        (every trial sees the same folds).
-
-    Returns
-    -------
-    list of (train, test) index arrays
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> groups = np.repeat(np.arange(6), 3)
-    >>> splits = cv_splits(np.zeros((18, 1, 5)), np.tile([0, 1], 9), groups, cv=3)
-    >>> [np.unique(groups[test]).size for _, test in splits]
-    [2, 2, 2]
-    """
-    X, y, groups = _check_data(X, y, groups)  # lengths checked here, with their names
-    if isinstance(cv, (int, np.integer)) and not isinstance(cv, bool):
-        if groups is None:
-            raise ValueError(
-                "groups (the recording of each contact) is required for the grouped "
-                "cross-validation; pass groups=..., or a splitter as cv=... to choose the "
-                "folds yourself"
-            )
-        if cv < 2:
-            raise ValueError(f"cv must be at least 2 folds, got {cv!r}")
-        cv = StratifiedGroupKFold(n_splits=int(cv))
-    if not hasattr(cv, "split"):
-        raise ValueError(f"cv must be an int or a splitter with a split method, got {cv!r}")
-    return list(cv.split(X, y, groups))
-
-
+# -- grouped cross-validation ----------------------------------------------------------
 def _network_prefix(estimator) -> str | None:
     """Parameter prefix of the skorch network in ``estimator`` ('' or 'estimator__'), if any."""
     if isinstance(estimator, NeuralNet):
@@ -167,7 +113,7 @@ def cv_score(estimator, X, y, groups=None, *, cv=5, scoring=None) -> np.ndarray:
     >>> cv_score(DummyClassifier(), X, y, groups=np.arange(8) // 2, cv=2)
     array([0.75, 0.75])
     """
-    X, y, groups = _check_data(X, y, groups)
+    X, y, groups = check_contact_arrays(X, y, groups)
     scorer = check_scoring(estimator, scoring=scoring)
     scores = []
     for train, test in cv_splits(X, y, groups, cv):
@@ -226,7 +172,7 @@ class TrialObjective:
         prune=True, monitor="valid_acc",
     ):
         self.estimator = estimator
-        self.X, self.y, self.groups = _check_data(X, y, groups)
+        self.X, self.y, self.groups = check_contact_arrays(X, y, groups)
         self.space = check_space(space)
         self.splits = cv_splits(self.X, self.y, self.groups, cv)
         self.scoring = scoring
@@ -711,7 +657,7 @@ def _result(study, estimator, X, y, groups, refit, start):
     best_params = dict(chosen.params)
     best_estimator = None
     if refit:
-        X, y, groups = _check_data(X, y, groups)
+        X, y, groups = check_contact_arrays(X, y, groups)
         best_estimator = _fit(clone(estimator).set_params(**best_params), X, y, groups)
     if len(study.directions) == 1:
         front = [chosen]

@@ -1,0 +1,76 @@
+"""Evaluation of contact classifiers: per-contact scores, latency, model selection.
+
+Everything here scores *contacts* (one voted decision per contact), never windows, and
+every split holds out whole recordings:
+
+* :mod:`~skcontact.evaluation.metrics` — :func:`evaluate_contacts` (accuracy, per-class
+  precision / recall / F1, confusion matrix, decision latency), :func:`per_class_table`,
+  :func:`confusion_table`, :func:`voting_table` (accuracy across voting rules and N_p from
+  one pass of window predictions), :func:`revoted`, :func:`max_n_predictions`;
+* :mod:`~skcontact.evaluation.latency` — :func:`model_time_ms` (one window prediction) and
+  :func:`decision_latency` (``offset + (N_p - 1) · stride + model time``);
+* :mod:`~skcontact.evaluation.model_selection` — :func:`recording_cv`,
+  :func:`recording_folds`, :func:`cv_splits`, :func:`cross_validate_contacts`: the one
+  grouped cross-validation of the package (tuning uses it too).
+
+The paper's constants and grid are in :mod:`skcontact.paper`, the figures in
+:mod:`skcontact.plotting` (the old names here still work, with a DeprecationWarning).
+"""
+
+from __future__ import annotations
+
+import importlib
+import warnings
+
+from ..paper import PAPER_N_PREDICTIONS, PAPER_OFFSETS_MS, PAPER_STEPS, paper_grid
+from .latency import decision_latency, model_time_ms
+from .metrics import (
+    ContactEvaluation,
+    confusion_table,
+    evaluate_contacts,
+    max_n_predictions,
+    per_class_table,
+    revoted,
+    voting_table,
+)
+from .model_selection import (
+    check_contact_arrays,
+    cross_validate_contacts,
+    cv_splits,
+    recording_cv,
+    recording_folds,
+)
+
+__all__ = [
+    "PAPER_N_PREDICTIONS",
+    "PAPER_OFFSETS_MS",
+    "PAPER_STEPS",
+    "ContactEvaluation",
+    "check_contact_arrays",
+    "confusion_table",
+    "cross_validate_contacts",
+    "cv_splits",
+    "decision_latency",
+    "evaluate_contacts",
+    "max_n_predictions",
+    "model_time_ms",
+    "paper_grid",
+    "per_class_table",
+    "recording_cv",
+    "recording_folds",
+    "revoted",
+    "voting_table",
+]
+
+#: Names that moved to :mod:`skcontact.plotting` (deprecated here; removed in 0.3).
+_MOVED = ("plot_confusion_matrix", "plot_preprocessing", "plot_voting")
+
+
+def __getattr__(name: str):
+    if name in _MOVED:
+        warnings.warn(
+            f"skcontact.evaluation.{name} moved to skcontact.plotting.{name}; the old name "
+            "will be removed in skcontact 0.3", DeprecationWarning, stacklevel=2,
+        )
+        return getattr(importlib.import_module("skcontact.plotting"), name)
+    raise AttributeError(f"module 'skcontact.evaluation' has no attribute {name!r}")
