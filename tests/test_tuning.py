@@ -321,7 +321,8 @@ def test_export_writes_params_that_rebuild_the_pipeline(contacts, tmp_path):
     np.testing.assert_array_equal(fitted.predict(X), result.best_estimator.predict(X))
     refit = rebuilt.fit(X, y, groups=groups)
     np.testing.assert_array_equal(refit.predict(X), result.best_estimator.predict(X))
-    with pytest.raises(ValueError, match="skcontact and scikit-learn only"):
+    with pytest.raises(ValueError, match="refusing to import .os.system.: files may name "
+                                         "classes of skcontact, sklearn only"):
         load_pipeline({**document, "estimator": "os.system"})
 
 

@@ -17,12 +17,9 @@ warning; a truncated or altered file fails with a :class:`ModelFileError`.
 from __future__ import annotations
 
 import hashlib
-import importlib
 import inspect
 import io
 import json
-import os
-import tempfile
 import warnings
 import zipfile
 import zlib
@@ -33,13 +30,15 @@ import torch
 from sklearn.base import clone
 from skorch import NeuralNet
 
+from ._io import atomic_write, class_name, import_class
+
 FORMAT = "skcontact-model"
 #: Version written; 2 adds the fitted windows and vote (version 1 files still load, with
 #: the components their configuration names, or the defaults).
 FORMAT_VERSION = 2
 READABLE_VERSIONS = (1, 2)
 _CONFIG, _WEIGHTS = "config.json", "weights.pt"
-_IMPORTABLE = ("skcontact.", "skorch.", "torch.", "sklearn.")
+_IMPORTABLE = ("skcontact", "skorch", "torch", "sklearn")
 
 
 class ModelFileError(ValueError):
@@ -70,10 +69,6 @@ _ARCHIVE_ERRORS = (
 
 
 # -- values <-> JSON --------------------------------------------------------------------
-def _dotted(cls) -> str:
-    return f"{cls.__module__}.{cls.__qualname__}"
-
-
 def _allowed_bases() -> tuple[type, ...]:
     """The kinds of class a model file may name: estimators, callbacks, splits, modules,
     losses, optimizers, schedulers and data sets/loaders. Functions (``torch.save``,
@@ -90,22 +85,8 @@ def _allowed_bases() -> tuple[type, ...]:
 
 
 def _import(path: str):
-    if not isinstance(path, str) or not path.startswith(_IMPORTABLE):
-        raise ModelFileError(
-            f"refusing to import {path!r}: model files may name classes of "
-            f"{', '.join(p.rstrip('.') for p in _IMPORTABLE)} only"
-        )
-    module, _, name = path.rpartition(".")
-    try:
-        found = getattr(importlib.import_module(module), name)
-    except (ImportError, AttributeError, ValueError) as error:
-        raise ModelFileError(f"cannot import {path!r}: {error}") from None
-    if not (inspect.isclass(found) and issubclass(found, _allowed_bases())):
-        raise ModelFileError(
-            f"refusing {path!r}: model files may name estimator, callback, module, loss, "
-            "optimizer, scheduler and data classes only"
-        )
-    return found
+    return import_class(path, packages=_IMPORTABLE, bases=_allowed_bases(),
+                        error=ModelFileError)
 
 
 def _encode(value, where: str):
@@ -119,16 +100,16 @@ def _encode(value, where: str):
     if isinstance(value, tuple):
         return {"tuple": [_encode(v, f"{where}[{i}]") for i, v in enumerate(value)]}
     if isinstance(value, type):
-        return {"class": _dotted(value)}
+        return {"class": class_name(value)}
     if hasattr(value, "get_params"):
         params = value.get_params(deep=False)
-        return {"object": _dotted(type(value)),
+        return {"object": class_name(type(value)),
                 "params": {k: _encode(v, f"{where}__{k}") for k, v in params.items()}}
     init = inspect.signature(type(value)).parameters
     attributes = getattr(value, "__dict__", None)
     if attributes is not None and set(init) <= set(attributes):
         # plain objects rebuilt from their constructor arguments (e.g. skorch's ValidSplit)
-        return {"object": _dotted(type(value)),
+        return {"object": class_name(type(value)),
                 "params": {k: _encode(attributes[k], f"{where}__{k}") for k in init}}
     raise TypeError(
         f"cannot save parameter {where}: {type(value).__name__} values are not supported "
@@ -229,15 +210,9 @@ def save(model, path) -> Path:
         "weights_sha256": hashlib.sha256(weights).hexdigest(),
     }
     path = Path(path)
-    handle, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(handle, "wb") as f, zipfile.ZipFile(f, "w", zipfile.ZIP_DEFLATED) as z:
-            z.writestr(_CONFIG, json.dumps(config, indent=1))
-            z.writestr(_WEIGHTS, weights)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_write(path) as f, zipfile.ZipFile(f, "w", zipfile.ZIP_DEFLATED) as archive:
+        archive.writestr(_CONFIG, json.dumps(config, indent=1))
+        archive.writestr(_WEIGHTS, weights)
     return path
 
 

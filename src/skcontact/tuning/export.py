@@ -15,17 +15,14 @@ loaded: load only files you made yourself.
 
 from __future__ import annotations
 
-import importlib
-import inspect
 import json
-import os
-import tempfile
 from pathlib import Path
 
 import joblib
 import numpy as np
 from skorch import NeuralNet
 
+from .._io import atomic_write, class_name, import_class
 from ..classifier import ContactClassifier
 from ..persistence import save
 from .storage import trial_counts
@@ -36,45 +33,10 @@ MODEL_FILE = "best_model.skc"
 PICKLE_FILE = "best_model.joblib"
 
 
-def _dotted(cls) -> str:
-    module = cls.__module__
-    if module.startswith("skcontact."):
-        # the public name when the package exports it (skcontact.GRUClassifier)
-        package = importlib.import_module("skcontact")
-        if getattr(package, cls.__name__, None) is cls:
-            module = "skcontact"
-    return f"{module}.{cls.__qualname__}"
-
-
 def _import(path: str):
     from sklearn.base import BaseEstimator
 
-    if not isinstance(path, str) or not path.startswith(("skcontact.", "sklearn.")):
-        raise ValueError(
-            f"load_pipeline imports classes of skcontact and scikit-learn only, got {path!r}"
-        )
-    module, _, name = path.rpartition(".")
-    try:
-        found = getattr(importlib.import_module(module), name)
-    except (ImportError, AttributeError, ValueError) as error:
-        raise ValueError(f"load_pipeline cannot import {path!r}: {error}") from None
-    # estimator classes only: a function named here (e.g. a command's main) would run
-    if not (inspect.isclass(found) and issubclass(found, BaseEstimator)):
-        raise ValueError(f"load_pipeline imports estimator classes only, got {path!r}")
-    return found
-
-
-def _write_atomically(path: Path, write) -> Path:
-    """``write(temporary_path)``, then rename it to ``path``: never a half-written file."""
-    handle, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(handle)
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    return import_class(path, packages=("skcontact", "sklearn"), bases=(BaseEstimator,))
 
 
 def _plain(value):
@@ -134,7 +96,7 @@ def pipeline_config(estimator) -> dict:
     top = estimator.get_params(deep=False)
     for name, value in top.items():
         if hasattr(value, "get_params") and not isinstance(value, type):
-            components[name] = _dotted(type(value))
+            components[name] = class_name(type(value))
             _non_default_params(value, f"{name}__", params, skipped)
     defaults = type(estimator)().get_params(deep=False)
     for name, value in top.items():
@@ -145,7 +107,7 @@ def pipeline_config(estimator) -> dict:
         except TypeError:
             skipped.append(name)
     return {
-        "estimator": _dotted(type(estimator)),
+        "estimator": class_name(type(estimator)),
         "components": components,
         "params": params,
         "not_exported": skipped,
@@ -248,10 +210,13 @@ def export_best(result, directory) -> dict:
         model_path = save(estimator, directory / MODEL_FILE)
         document["model_file"] = {"name": MODEL_FILE, "load_with": "skcontact.load"}
     else:
-        model_path = _write_atomically(
-            directory / PICKLE_FILE, lambda tmp: joblib.dump(estimator, tmp))
+        model_path = directory / PICKLE_FILE
+        with atomic_write(model_path) as f:
+            joblib.dump(estimator, f)
         document["model_file"] = {"name": PICKLE_FILE,
                                   "load_with": "joblib.load (a pickle: trusted files only)"}
     text = json.dumps(document, indent=2) + "\n"
-    params_path = _write_atomically(directory / PARAMS_FILE, lambda tmp: Path(tmp).write_text(text))
+    params_path = directory / PARAMS_FILE
+    with atomic_write(params_path, "w") as f:
+        f.write(text)
     return {"params": params_path, "model": model_path}
