@@ -6,6 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from .datasets.channels import N_JOINTS, feature_channels
+
 #: Colour of each of the paper's classes; other labels get matplotlib's cycle.
 CLASS_COLOURS = {"human": "tab:green", "pvc": "tab:blue", "aluminium": "tab:red"}
 
@@ -80,17 +82,17 @@ def plot_contacts(contacts, *, features=None, window_ms=(-185, 15), baseline_ms=
     }
     fig, axes = plt.subplots(2, len(features), figsize=figsize, sharex=True, squeeze=False)
     for col, feature in enumerate(features):
-        start = 7 * contacts.features.index(feature)
+        channels = feature_channels(contacts.features, feature)
         for label in labels:
             members = np.flatnonzero(contacts.y == label)
-            x = contacts.X[members, start : start + 7].astype(np.float64)
+            x = contacts.X[members, channels].astype(np.float64)
             chosen = x[min(example, len(x) - 1)]
             axes[0, col].plot(t, chosen.T, color=colours[label], lw=1, alpha=0.8)
             change = np.linalg.norm(x - x[:, :, base : base + 1], axis=1)
             q1, median, q3 = np.percentile(change, [25, 50, 75], axis=0)
             axes[1, col].plot(t, median, color=colours[label], label=f"{label} ({len(x)})")
             axes[1, col].fill_between(t, q1, q3, color=colours[label], alpha=0.2)
-        axes[0, col].set_title(f"{feature}: one contact per class, 7 joints")
+        axes[0, col].set_title(f"{feature}: one contact per class, {N_JOINTS} joints")
         axes[1, col].set_title(f"|change of {feature}| (median, quartiles)")
         axes[1, col].set_xlabel("time from onset (ms)")
         for ax in axes[:, col]:

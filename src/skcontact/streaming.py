@@ -20,7 +20,7 @@ from sklearn.base import clone
 from sklearn.utils.validation import check_is_fitted
 
 from ._validation import check_choice
-from .datasets.contacts import FEATURES
+from .datasets.channels import DEFAULT_FEATURES, ERRORS, N_JOINTS, check_features
 from .export import make_backend
 from .options import ON_BAD_SAMPLE
 
@@ -32,7 +32,6 @@ FLAGS = ("shape", "nan", "time", "gap")
 COMPUTE_LOG = 4096
 
 _WAITING, _CLASSIFYING, _DECIDED = "waiting", "classifying", "decided"
-_N_JOINTS = 7
 
 
 @dataclass(frozen=True)
@@ -211,14 +210,14 @@ class StreamingClassifier:
         backend="torch",
         n_threads=1,
         on_bad_sample="hold",
-        features=("tau_J", "e", "de"),
+        features=DEFAULT_FEATURES,
         time_tolerance=0.5,
         max_contact_ms=10_000.0,
     ):
         check_is_fitted(classifier, "estimator_")
         self.classifier = classifier
         self.on_bad_sample = check_choice(on_bad_sample, "on_bad_sample", ON_BAD_SAMPLE)
-        self.features = _check_features(features)
+        self.features = check_features(features)
         if not 0 <= time_tolerance < 1:
             raise ValueError(f"time_tolerance must be in [0, 1), got {time_tolerance!r}")
         self.time_tolerance = float(time_tolerance)
@@ -384,14 +383,13 @@ class StreamingClassifier:
 
     def _read_raw(self, sample) -> None:
         for i, name in enumerate(self.features):
-            out = self._row[i * _N_JOINTS : (i + 1) * _N_JOINTS]
-            if name == "e":
-                a, b = sample["q_d"], sample["q"]
-            elif name == "de":
-                a, b = sample["dq_d"], sample["dq"]
+            out = self._row[i * N_JOINTS : (i + 1) * N_JOINTS]
+            if name in ERRORS:
+                desired, measured = ERRORS[name]
+                a, b = sample[desired], sample[measured]
             else:
                 a, b = sample[name], None
-            if np.shape(a) != (_N_JOINTS,) or (b is not None and np.shape(b) != (_N_JOINTS,)):
+            if np.shape(a) != (N_JOINTS,) or (b is not None and np.shape(b) != (N_JOINTS,)):
                 raise ValueError(name)
             if b is None:
                 np.copyto(out, a)
@@ -399,9 +397,9 @@ class StreamingClassifier:
                 np.subtract(a, b, out=out)
 
     def _check_raw(self) -> None:
-        if _N_JOINTS * len(self.features) != self.n_channels:
+        if N_JOINTS * len(self.features) != self.n_channels:
             raise ValueError(
-                f"features={self.features} make {_N_JOINTS * len(self.features)} channels, but "
+                f"features={self.features} make {N_JOINTS * len(self.features)} channels, but "
                 f"the classifier expects {self.n_channels}: raw samples need matching features"
             )
 
@@ -606,11 +604,3 @@ class StreamingClassifier:
                     decisions.append(decision)
                     break
         return decisions
-
-
-def _check_features(features) -> tuple[str, ...]:
-    features = (features,) if isinstance(features, str) else tuple(features)
-    unknown = [f for f in features if f not in FEATURES]
-    if not features or unknown:
-        raise ValueError(f"features must be a non-empty sequence of {FEATURES}; unknown: {unknown}")
-    return features

@@ -7,7 +7,8 @@ from .builtin import (
     read_contact_set,
     write_contact_set,
 )
-from .contacts import FEATURES, SAMPLING_RATE, ContactSet, extract_contacts, sample_recordings
+from .channels import FEATURES, N_JOINTS, channel_names
+from .contacts import SAMPLING_RATE, ContactSet, extract_contacts, sample_recordings
 from .labelling import (
     MATCH_TOLERANCE,
     MAX_CONTACTS,
@@ -39,6 +40,7 @@ __all__ = [
     "MATCH_TOLERANCE",
     "MAX_CONTACTS",
     "MAX_GAP",
+    "N_JOINTS",
     "REFERENCE_BOUNDS",
     "SAMPLING_RATE",
     "SIGNALS",
@@ -47,6 +49,7 @@ __all__ = [
     "ContactSetFileError",
     "Recording",
     "RecordingFormatError",
+    "channel_names",
     "contact_intervals",
     "contact_mask",
     "extract_contacts",

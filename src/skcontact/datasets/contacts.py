@@ -9,16 +9,16 @@ from typing import ClassVar
 import numpy as np
 import pandas as pd
 
+from .channels import FEATURES, N_JOINTS, channel_names, check_features
 from .labelling import MATCH_TOLERANCE, MAX_CONTACTS, MAX_GAP, label_contacts
-from .recording import N_JOINTS, SIGNALS, Recording
+from .recording import Recording
 
-__all__ = ["FEATURES", "SAMPLING_RATE", "ContactSet", "extract_contacts", "sample_recordings"]
+__all__ = [
+    "FEATURES", "SAMPLING_RATE", "ContactSet", "extract_contacts", "sample_recordings",
+]
 
 #: Sampling rate (Hz) that contact segments assume.
 SAMPLING_RATE = 200.0
-
-#: Feature blocks :func:`extract_contacts` can take, each 7 channels (joints 1..7).
-FEATURES = (*SIGNALS, "e", "de")
 
 # how far a recording's median sampling rate may lie from SAMPLING_RATE (relative)
 _RATE_TOLERANCE = 0.05
@@ -79,7 +79,7 @@ class ContactSet:
     sampling_rate: ClassVar[float] = SAMPLING_RATE
 
     def __post_init__(self):
-        features = _check_features(self.features)
+        features = check_features(self.features)
         object.__setattr__(self, "features", features)
         X = np.asarray(self.X, dtype=np.float32)
         if X.ndim != 3 or X.shape[1] != N_JOINTS * len(features):
@@ -134,7 +134,7 @@ class ContactSet:
     @property
     def channel_names(self) -> tuple[str, ...]:
         """Name of each channel, e.g. ``"tau_J_1"`` ... ``"de_7"``."""
-        return tuple(f"{f}_{j}" for f in self.features for j in range(1, N_JOINTS + 1))
+        return channel_names(self.features)
 
     def subset(self, index) -> ContactSet:
         """The contacts selected by a boolean mask, integer indices or a slice.
@@ -329,7 +329,7 @@ def extract_contacts(
         recordings = [recordings]
     _check_count("before", before)
     _check_count("after", after)
-    features = _check_features(features)
+    features = check_features(features)
     segments, kept, dropped = [], [], []
     for r, rec in enumerate(recordings):
         if not isinstance(rec, Recording):
@@ -386,18 +386,6 @@ def _frame(rows, columns) -> pd.DataFrame:
 def _check_count(name: str, value) -> None:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
         raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
-
-
-def _check_features(features) -> tuple[str, ...]:
-    features = (features,) if isinstance(features, str) else tuple(features)
-    unknown = [f for f in features if f not in FEATURES]
-    if not features or unknown:
-        raise ValueError(
-            f"features must be a non-empty sequence of {FEATURES}; unknown: {unknown}"
-        )
-    if len(set(features)) != len(features):
-        raise ValueError(f"features must not repeat a name, got {features}")
-    return features
 
 
 def _check_sampling(rec: Recording, r: int) -> None:

@@ -7,13 +7,10 @@ from typing import Any
 
 import numpy as np
 
-#: Joint signals a :class:`Recording` holds, each of shape (n_samples, 7).
-SIGNALS = ("tau_J", "tau_J_d", "q", "q_d", "dq", "dq_d", "tau_ext")
+from .channels import FEATURES, N_JOINTS, SIGNALS
 
 #: Classes of the paper's set-up. Any other label strings are allowed.
 CLASSES = ("aluminium", "human", "pvc")
-
-N_JOINTS = 7
 
 
 @dataclass(frozen=True, eq=False)
@@ -117,11 +114,9 @@ class Recording:
 
     def feature(self, name: str) -> np.ndarray:
         """Return one feature block by name: a signal of :data:`SIGNALS`, ``"e"`` or ``"de"``."""
-        if name in ("e", "de", *SIGNALS):
+        if name in FEATURES:
             return getattr(self, name)
-        raise ValueError(
-            f"unknown feature {name!r}; expected one of {(*SIGNALS, 'e', 'de')}"
-        )
+        raise ValueError(f"unknown feature {name!r}; expected one of {FEATURES}")
 
     def equals(self, other: Recording, *, atol: float = 0.0) -> bool:
         """Whether two recordings hold the same samples, sensor rows and labels."""
