@@ -25,6 +25,11 @@ def splits():
     return load_panda_contacts("train"), load_panda_contacts("test")
 
 
+@pytest.fixture(scope="module")
+def benchmark():
+    return load_panda_contacts("benchmark")
+
+
 def test_paper_proportions(splits):
     train, test = splits
     # 3 contacts per recording but where the paper's duration rule drops one (as in the
@@ -69,19 +74,19 @@ def test_bad_contact_set_file(tmp_path):
         read_contact_set(path)
 
 
-def test_a_shipped_recording_regenerates(splits):
+@pytest.mark.parametrize(("split", "recording"), [("test", 7), ("benchmark", 123)])
+def test_a_shipped_recording_regenerates(splits, benchmark, split, recording):
     """Bit for bit on the platform the files record; within the stated tolerance elsewhere
     (another MuJoCo, NumPy or CPU rounds differently: CI resolves the newest versions)."""
     pytest.importorskip("mujoco")
     from skcontact.simulation import plan_split, simulate_recording
 
-    test = splits[1]
-    info = panda_contacts_info("test")
-    plan = plan_split("test", random_state=info["seed"])
-    recording = 7
+    shipped_set = splits[1] if split == "test" else benchmark
+    info = panda_contacts_info(split)
+    plan = plan_split(split, random_state=info["seed"])
     regenerated = extract_contacts([simulate_recording(**plan[recording])])
-    shipped = test.X[test.groups == recording]
-    assert regenerated.y.tolist() == test.y[test.groups == recording].tolist()
+    shipped = shipped_set.X[shipped_set.groups == recording]
+    assert regenerated.y.tolist() == shipped_set.y[shipped_set.groups == recording].tolist()
     assert regenerated.X.shape == shipped.shape
     recorded = {key: info[key] for key in simulation_platform()}
     if simulation_platform() == recorded:
@@ -91,8 +96,87 @@ def test_a_shipped_recording_regenerates(splits):
         assert np.all(np.abs(regenerated.X - shipped) <= REGENERATION_TOLERANCE * scale)
 
 
+def test_the_benchmark_split_is_large_balanced_and_on_other_placements(splits, benchmark):
+    assert len(np.unique(benchmark.groups)) >= 300 and len(benchmark) >= 800
+    assert benchmark.X.shape[1:] == (21, 100) and np.all(np.isfinite(benchmark.X))
+    recordings = benchmark.meta.groupby("recording")[["label", "motion"]].first()
+    assert set(recordings["label"].value_counts()) == {100}  # 100 recordings per class
+    assert set(recordings["motion"].value_counts()) == {60}  # 20 setups x 3 classes
+    counts = benchmark.meta["label"].value_counts()
+    assert set(counts.index) == {"aluminium", "human", "pvc"} and counts.min() >= 250
+    # placements in neither the training nor the test split, by name and by value
+    setups = set(benchmark.meta["setup"])
+    assert all(name.startswith("bm") for name in setups)
+    assert not setups & (set(splits[0].meta["setup"]) | set(splits[1].meta["setup"]))
+
+
+def test_the_benchmark_catalogue_is_disjoint_from_the_others():
+    pytest.importorskip("mujoco")
+    from skcontact.simulation import CATALOG, MOTIONS, catalog
+
+    for motion in MOTIONS:
+        rows = CATALOG["benchmark"][motion]
+        assert len(rows) == len(set(rows)) == 20
+        assert not set(rows) & (set(CATALOG["train"][motion]) | set(CATALOG["test"][motion]))
+        names = [set(catalog(motion, split)) for split in CATALOG]
+        assert sum(len(n) for n in names) == len(set().union(*names))  # no name twice
+        assert not set().union(*names) & set(MOTIONS)  # no setup named like a motion
+
+
+def test_the_benchmark_plan():
+    pytest.importorskip("mujoco")
+    from skcontact.simulation import MOTIONS, plan_split
+
+    plan = plan_split("benchmark", SEED)
+    assert len(plan) == 300 and plan == plan_split("benchmark", SEED)
+    cells = {(p["motion"], p["setup"], p["label"]) for p in plan}
+    assert len(cells) == 300  # every benchmark setup with every class, once
+    assert {p["motion"] for p in plan} == set(MOTIONS)
+    seeds = {p["random_state"] for p in plan}
+    others = {p["random_state"] for split in ("train", "test") for p in plan_split(split, SEED)}
+    assert len(seeds) == 300 and not seeds & others  # its own stream
+    # shuffled: the labels neither come sorted nor cycle in the order of the plan
+    labels = [p["label"] for p in plan]
+    assert labels != sorted(labels) and labels != labels[:3] * 100
+
+
+def test_one_split_builds_alone(tmp_path, monkeypatch):
+    """``--split`` builds only the named split (the simulation itself is stubbed here)."""
+    from skcontact.datasets import builtin
+
+    built = []
+    monkeypatch.setattr(
+        builtin, "build_panda_contacts",
+        lambda out, *, splits, n_jobs: built.append(splits) or [_tiny_file(tmp_path)],
+    )
+    assert builtin.main(["--split", "benchmark", "--out", str(tmp_path)]) == 0
+    assert built == [["benchmark"]]
+    built.clear()
+    builtin.main(["--out", str(tmp_path)])
+    assert built == [[split] for split in builtin.SPLITS]
+    with pytest.raises(SystemExit):
+        builtin.main(["--split", "validation"])
+    with pytest.raises(SystemExit):
+        builtin.main(["--spl", "test"])  # no abbreviated options
+
+
+def _tiny_file(folder):
+    path = folder / "tiny.npz"
+    path.write_bytes(b"x")
+    return path
+
+
+def test_build_rejects_unknown_splits(tmp_path):
+    from skcontact.datasets.builtin import build_panda_contacts
+
+    with pytest.raises(ValueError, match="split must be one of"):
+        build_panda_contacts(tmp_path, splits=["validation"])
+    with pytest.raises(ValueError, match="splits must name at least one"):
+        build_panda_contacts(tmp_path, splits=[])
+
+
 def test_the_files_record_how_they_were_made():
-    for split in ("train", "test"):
+    for split in ("train", "test", "benchmark"):
         info = panda_contacts_info(split)
         assert info["split"] == split and info["version"] == DATASET_VERSION
         assert info["seed"] == SEED and info["features"] == ["tau_J", "e", "de"]
@@ -100,11 +184,11 @@ def test_the_files_record_how_they_were_made():
         assert info["mujoco_version"].split(".")[0].isdigit()
 
 
-@pytest.mark.parametrize("split", ["train", "test"])
-def test_group_k_fold_keeps_every_class_in_every_training_fold(splits, split):
+@pytest.mark.parametrize("split", ["train", "test", "benchmark"])
+def test_group_k_fold_keeps_every_class_in_every_training_fold(splits, benchmark, split):
     """Recordings are not numbered by a cycle of the labels (GroupKFold(3) then held all
     recordings of one class in one fold, and every training fold missed a class)."""
-    contacts = splits[0] if split == "train" else splits[1]
+    contacts = {"train": splits[0], "test": splits[1], "benchmark": benchmark}[split]
     classes = set(contacts.y)
     for k in range(2, 11):
         for train, _ in GroupKFold(k).split(contacts.X, contacts.y, contacts.groups):

@@ -1,14 +1,17 @@
-"""The built-in data set: simulated Panda contacts in the paper's proportions.
+"""The built-in data set: simulated Panda contacts in the paper's proportions, and a benchmark.
 
 85 training and 40 test recordings of the MuJoCo simulator (:mod:`skcontact.simulation`),
 3 contacts each (253 and 119 kept by the paper's labelling rules), classes human /
 aluminium / pvc, five motions with 4-6 object placements per motion (other placements in
-the test split). The contact segments ship inside the
-package (``skcontact/datasets/data/panda_contacts_<split>.npz``), so loading needs neither
+the test split); and a benchmark split of 300 recordings (100 per class, 20 further
+placements per motion, in neither of the others) for intervals narrow enough to rank
+methods. The contact segments ship inside the package
+(``skcontact/datasets/data/panda_contacts_<split>.npz``), so loading needs neither
 MuJoCo nor a network connection; :func:`build_panda_contacts` regenerates them
-bit-for-bit from the simulator::
+bit-for-bit from the simulator (``--split`` builds one split)::
 
     python -m skcontact.datasets.builtin --out src/skcontact/datasets/data
+    python -m skcontact.datasets.builtin --split benchmark
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ import argparse
 import contextlib
 import json
 import platform
+import time
 from importlib import resources
 from pathlib import Path
 
@@ -35,7 +39,9 @@ DATASET_VERSION = 2
 REGENERATION_TOLERANCE = 1e-4
 #: Seed the shipped files were simulated with (the splits draw separate streams from it).
 SEED = 0
-SPLITS = ("train", "test")
+#: The built-in splits: ``train`` to fit and tune, ``test`` the paper-sized held-out set,
+#: ``benchmark`` a large held-out set for ranking methods.
+SPLITS = ("train", "test", "benchmark")
 _PREFIX = "panda_contacts"
 
 
@@ -54,9 +60,15 @@ def load_panda_contacts(split: str = "train") -> ContactSet:
 
     Parameters
     ----------
-    split : {"train", "test"}, default="train"
-        The 85 training recordings (253 contacts) or the 40 test recordings (119 contacts):
-        3 contacts per recording, except where the paper's duration rule dropped one.
+    split : {"train", "test", "benchmark"}, default="train"
+        ``"train"``: the 85 training recordings (253 contacts), to fit and tune on;
+        ``"test"``: the 40 test recordings (119 contacts) on other placements, the paper's
+        held-out set; ``"benchmark"``: 300 recordings (100 per class, on 100 placements in
+        neither of the others; 887 contacts), a held-out set large enough to rank methods
+        (95 % intervals of an accuracy, resampling recordings with
+        :func:`skcontact.statistics.bootstrap_accuracy`, measured ±0.04-0.05 wide on it
+        against ±0.13-0.14 on the test split). 3 contacts per recording, except where the
+        paper's duration rule dropped some.
 
     Returns
     -------
@@ -73,6 +85,8 @@ def load_panda_contacts(split: str = "train") -> ContactSet:
     ((253, 21, 100), ['aluminium', 'human', 'pvc'])
     >>> len(set(train.groups)), train.onset_index
     (85, 40)
+    >>> len(set(load_panda_contacts("benchmark").groups))
+    300
     """
     with _shipped_file(split) as path:
         return read_contact_set(path)
@@ -83,7 +97,7 @@ def panda_contacts_info(split: str = "train") -> dict:
 
     Parameters
     ----------
-    split : {"train", "test"}, default="train"
+    split : {"train", "test", "benchmark"}, default="train"
 
     Returns
     -------
@@ -285,23 +299,53 @@ def _cpu() -> str:
     return " ".join([model, *simd])
 
 
-def build_panda_contacts(out_dir, *, n_jobs: int = -1, progress: bool = True) -> list[Path]:
-    """Simulate both splits and write the built-in data files into ``out_dir``.
+def build_panda_contacts(
+    out_dir, *, splits=SPLITS, n_jobs: int = -1, progress: bool = True
+) -> list[Path]:
+    """Simulate the splits and write the built-in data files into ``out_dir``.
 
     Deterministic: the same package version and :func:`simulation_platform` (MuJoCo and
     NumPy versions, CPU) give identical arrays whatever ``n_jobs`` is (each recording has
     its own seed); the files record that platform (:func:`panda_contacts_info`). Another
     platform gives the same arrays up to float rounding (:data:`REGENERATION_TOLERANCE`;
     seen here: MuJoCo 4.0.1 against 4.1.0, and two CPU models, differ in about 1 value in
-    4,000, by at most 1.1e-8 of the channel's magnitude). Needs MuJoCo
-    (``pip install ".[sim]"``); about 2-5 minutes on 2 cores.
+    4,000, by at most 1.1e-8 of the channel's magnitude). Each split draws from its own
+    random streams, so building one split alone gives the same file as building all.
+    Needs MuJoCo (``pip install ".[sim]"``); on 2 shared cores about 2-5 minutes for
+    train and test, about 10 for the benchmark.
+
+    Parameters
+    ----------
+    out_dir : str or path-like
+        Folder to write ``panda_contacts_<split>.npz`` into (created if missing).
+    splits : sequence of str, default=SPLITS
+        Which of :data:`SPLITS` to build.
+    n_jobs : int, default=-1
+        Parallel workers (-1: all cores).
+    progress : bool, default=True
+        Show a progress bar on stderr.
+
+    Returns
+    -------
+    list of Path
+        The files written, one per split.
+
+    Examples
+    --------
+    >>> build_panda_contacts("/tmp/panda-data", splits=["test"])  # doctest: +SKIP
+    [PosixPath('/tmp/panda-data/panda_contacts_test.npz')]
     """
     from ..simulation import simulate_split
 
+    splits = [splits] if isinstance(splits, str) else list(splits)
+    if not splits:
+        raise ValueError(f"splits must name at least one of {SPLITS}, got none")
+    for split in splits:
+        _check_split(split)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []
-    for split in SPLITS:
+    for split in splits:
         recordings = simulate_split(split, random_state=SEED, n_jobs=n_jobs, progress=progress)
         contacts = extract_contacts(recordings)
         written.append(write_contact_set(
@@ -312,14 +356,27 @@ def build_panda_contacts(out_dir, *, n_jobs: int = -1, progress: bool = True) ->
 
 
 def main(argv=None) -> int:
+    """Rebuild the built-in data files: ``python -m skcontact.datasets.builtin``.
+
+    Examples
+    --------
+    >>> main(["--split", "test", "--out", "/tmp/panda-data"])  # doctest: +SKIP
+    test: wrote /tmp/panda-data/panda_contacts_test.npz (0.97 MB) in 95 s
+    0
+    """
     parser = argparse.ArgumentParser(description="Rebuild the built-in data set.",
                                      allow_abbrev=False)
     parser.add_argument("--out", default=str(Path(__file__).parent / "data"),
                         help="output folder (default: the package's data folder)")
+    parser.add_argument("--split", action="append", choices=SPLITS, dest="splits",
+                        help="split to build; repeat for several (default: all)")
     parser.add_argument("--n-jobs", type=int, default=-1)
     args = parser.parse_args(argv)
-    for path in build_panda_contacts(args.out, n_jobs=args.n_jobs):
-        print(f"wrote {path} ({path.stat().st_size / 1e6:.2f} MB)")
+    for split in args.splits or SPLITS:
+        start = time.perf_counter()
+        (path,) = build_panda_contacts(args.out, splits=[split], n_jobs=args.n_jobs)
+        print(f"{split}: wrote {path} ({path.stat().st_size / 1e6:.2f} MB) in "
+              f"{time.perf_counter() - start:.0f} s")
     return 0
 
 

@@ -6,9 +6,9 @@ impedance controller keeps pushing because the desired trajectory runs on throug
 object until the motion turns back. A *setup* fixes where the object stands relative to the
 motion: which link is hit, where along it, at which point of the motion, from which
 direction and with which orientation of the object. Each motion has a catalogue of
-training setups (``"s1"``, ``"s2"``, ...) and of test setups (``"t1"``, ...) drawn
-independently, so that test placements differ from training placements while the motions
-are the same.
+training setups (``"s1"``, ``"s2"``, ...), of test setups (``"t1"``, ...) and of benchmark
+setups (``"bm1"``, ...) drawn independently, so that test and benchmark placements differ
+from training placements (and from each other) while the motions are the same.
 """
 
 from __future__ import annotations
@@ -144,9 +144,15 @@ class Setup:
         return asdict(self)
 
 
+#: Prefix of the setup names of each catalogue (``"s1"``, ``"t1"``, ``"bm1"``): "b" alone
+#: would give a setup ``"b11"``, the name of a motion.
+SETUP_PREFIXES = {"train": "s", "test": "t", "benchmark": "bm"}
+
 #: Setup catalogues: split -> motion -> rows of :class:`Setup` fields. Drawn once with
-#: ``draw_setups(motion, n, [20250605, k, split])`` (k: motion index, split: 0 train / 1 test)
-#: and frozen, so that a setup name always means the same placement.
+#: ``draw_setups(motion, n, [20250605, k, split], accept=screen_setup)`` (k: motion index,
+#: split: 0 train / 1 test / 2 benchmark; ``screen_setup`` of the rigid-joint simulator of
+#: commit f8fc86c, which screened all three, see :func:`catalog`) and frozen, so that a
+#: setup name always means the same placement.
 CATALOG = {
     "train": {
         "a2": (
@@ -215,6 +221,118 @@ CATALOG = {
             ("link3_c0", 0.747, 0.702, -0.345, 0.179, -0.235),
             ("link3_c0", 0.244, 0.69, -0.037, -0.232, -0.167),
             ("link3_c0", 0.515, 0.689, 0.25, -0.15, -0.027),
+        ),
+    },
+    "benchmark": {
+        "a2": (
+            ("link5_c0", 0.846, 0.684, -0.161, -0.122, 0.109),
+            ("link5_c0", 0.776, 0.724, -0.33, 0.484, 0.217),
+            ("link5_c0", 0.705, 0.7, -0.187, -0.153, 0.143),
+            ("link5_c0", 0.735, 0.753, -0.348, -0.02, -0.174),
+            ("link5_c0", 0.674, 0.772, -0.333, 0.258, -0.174),
+            ("link5_c0", 0.772, 0.7, -0.136, 0.044, 0.15),
+            ("link5_c0", 0.76, 0.711, -0.343, 0.65, -0.084),
+            ("link5_c0", 0.686, 0.683, -0.32, 0.162, 0.189),
+            ("link5_c0", 0.837, 0.746, 0.334, 0.265, 0.1),
+            ("link5_c0", 0.815, 0.756, -0.07, 0.588, -0.26),
+            ("link5_c0", 0.796, 0.725, 0.13, 0.228, 0.108),
+            ("link5_c0", 0.77, 0.701, -0.231, 0.011, -0.294),
+            ("link5_c0", 0.773, 0.77, -0.142, -0.094, 0.11),
+            ("link5_c0", 0.738, 0.7, -0.234, 0.673, 0.072),
+            ("link5_c0", 0.781, 0.693, -0.105, 0.045, 0.271),
+            ("link5_c0", 0.796, 0.743, 0.259, 0.789, 0.103),
+            ("link5_c0", 0.779, 0.686, -0.134, -0.192, 0.092),
+            ("link5_c0", 0.78, 0.708, -0.295, 0.574, 0.174),
+            ("link5_c0", 0.633, 0.743, -0.279, 0.227, 0.19),
+            ("link5_c0", 0.726, 0.69, -0.291, 0.286, 0.171),
+        ),
+        "a4": (
+            ("link7_c0", 0.284, 0.77, -0.13, -0.12, -0.022),
+            ("link7_c0", 0.24, 0.782, 0.051, -0.532, -0.137),
+            ("link7_c0", 0.243, 0.806, 0.174, -0.038, -0.029),
+            ("link7_c0", 0.243, 0.713, 0.185, 0.023, -0.135),
+            ("link7_c0", 0.364, 0.735, 0.141, -0.667, -0.108),
+            ("link7_c0", 0.68, 0.8, -0.258, -0.622, -0.163),
+            ("link7_c0", 0.392, 0.744, 0.155, -0.74, 0.253),
+            ("link7_c0", 0.779, 0.702, 0.13, 0.18, 0.161),
+            ("link7_c0", 0.582, 0.753, 0.061, 0.485, -0.129),
+            ("link7_c0", 0.797, 0.733, 0.029, 0.551, 0.276),
+            ("link7_c0", 0.188, 0.772, 0.207, -0.236, -0.288),
+            ("link7_c0", 0.552, 0.698, -0.329, -0.119, 0.079),
+            ("link7_c0", 0.612, 0.751, -0.23, -0.67, -0.062),
+            ("link7_c0", 0.249, 0.758, 0.027, -0.669, -0.033),
+            ("link7_c0", 0.25, 0.76, -0.304, 0.003, -0.128),
+            ("link7_c0", 0.731, 0.779, -0.074, 0.434, -0.055),
+            ("link7_c0", 0.547, 0.783, 0.105, -0.505, 0.227),
+            ("link7_c0", 0.443, 0.77, 0.091, 0.114, 0.23),
+            ("link7_c0", 0.545, 0.792, -0.12, -0.141, -0.015),
+            ("link7_c0", 0.501, 0.73, 0.139, 0.63, -0.191),
+        ),
+        "b11": (
+            ("hand_c0", 0.714, 0.77, 0.134, -0.231, -0.218),
+            ("hand_c0", 0.632, 0.732, 0.241, 0.768, -0.238),
+            ("hand_c0", 0.832, 0.803, 0.273, -0.339, -0.268),
+            ("hand_c0", 0.67, 0.716, 0.169, 0.503, -0.09),
+            ("hand_c0", 0.571, 0.77, 0.218, -0.173, -0.111),
+            ("hand_c0", 0.678, 0.786, 0.253, 0.352, -0.197),
+            ("hand_c0", 0.785, 0.725, 0.011, 0.182, -0.262),
+            ("hand_c0", 0.759, 0.773, 0.218, -0.586, 0.234),
+            ("hand_c0", 0.683, 0.738, 0.174, -0.119, -0.232),
+            ("hand_c0", 0.81, 0.797, 0.028, 0.685, 0.259),
+            ("hand_c0", 0.269, 0.697, 0.095, -0.208, 0.057),
+            ("hand_c0", 0.805, 0.731, 0.158, -0.18, -0.246),
+            ("hand_c0", 0.804, 0.796, -0.11, 0.641, 0.078),
+            ("hand_c0", 0.673, 0.774, 0.274, -0.511, 0.058),
+            ("hand_c0", 0.377, 0.688, 0.159, -0.447, 0.248),
+            ("hand_c0", 0.499, 0.728, 0.295, 0.177, 0.001),
+            ("hand_c0", 0.527, 0.748, 0.215, 0.656, -0.049),
+            ("hand_c0", 0.46, 0.742, 0.345, -0.13, 0.202),
+            ("hand_c0", 0.629, 0.72, 0.299, 0.496, 0.11),
+            ("hand_c0", 0.601, 0.719, 0.143, 0.598, 0.085),
+        ),
+        "c3": (
+            ("link5_c0", 0.506, 0.728, -0.259, 0.543, 0.126),
+            ("link5_c0", 0.818, 0.778, -0.213, 0.419, -0.0),
+            ("link5_c0", 0.828, 0.708, 0.327, 0.632, 0.008),
+            ("link5_c0", 0.76, 0.695, -0.149, 0.393, -0.116),
+            ("link5_c0", 0.749, 0.791, 0.073, 0.402, 0.258),
+            ("link5_c0", 0.749, 0.752, -0.31, 0.293, -0.201),
+            ("link5_c0", 0.814, 0.681, 0.225, -0.199, -0.117),
+            ("link5_c0", 0.788, 0.77, -0.183, 0.09, -0.101),
+            ("link5_c0", 0.432, 0.746, -0.298, -0.572, 0.254),
+            ("link5_c0", 0.56, 0.758, -0.29, -0.109, 0.21),
+            ("link5_c0", 0.682, 0.79, -0.061, 0.352, 0.243),
+            ("link5_c0", 0.735, 0.735, -0.182, 0.478, -0.213),
+            ("link5_c0", 0.716, 0.813, -0.217, -0.451, 0.007),
+            ("link5_c0", 0.478, 0.734, -0.259, -0.513, 0.295),
+            ("link5_c0", 0.826, 0.682, 0.178, -0.065, 0.109),
+            ("link5_c0", 0.682, 0.694, -0.179, 0.782, -0.205),
+            ("link5_c0", 0.69, 0.786, -0.316, -0.111, 0.131),
+            ("link5_c0", 0.828, 0.706, -0.249, 0.712, -0.099),
+            ("link5_c0", 0.691, 0.689, -0.191, -0.343, -0.146),
+            ("link5_c0", 0.456, 0.726, -0.233, -0.067, 0.17),
+        ),
+        "c4": (
+            ("link3_c0", 0.279, 0.706, -0.139, -0.565, 0.14),
+            ("link3_c0", 0.712, 0.759, 0.28, 0.329, -0.013),
+            ("link3_c0", 0.228, 0.768, -0.118, 0.062, -0.178),
+            ("link3_c0", 0.241, 0.734, 0.096, 0.275, 0.022),
+            ("link3_c0", 0.782, 0.74, -0.072, -0.199, -0.055),
+            ("link3_c0", 0.504, 0.742, -0.12, 0.13, -0.152),
+            ("link3_c0", 0.192, 0.704, -0.033, 0.12, -0.178),
+            ("link3_c0", 0.599, 0.764, -0.072, -0.503, -0.133),
+            ("link3_c0", 0.539, 0.702, 0.125, 0.346, 0.064),
+            ("link3_c0", 0.224, 0.746, 0.223, 0.73, 0.068),
+            ("link3_c0", 0.208, 0.767, 0.001, -0.676, -0.024),
+            ("link3_c0", 0.423, 0.759, -0.308, -0.554, 0.145),
+            ("link3_c0", 0.313, 0.69, 0.009, 0.142, -0.083),
+            ("link3_c0", 0.322, 0.701, -0.128, 0.757, -0.142),
+            ("link3_c0", 0.35, 0.775, 0.084, 0.607, 0.083),
+            ("link3_c0", 0.302, 0.704, -0.331, 0.342, 0.117),
+            ("link3_c0", 0.542, 0.706, -0.275, -0.357, 0.083),
+            ("link3_c0", 0.766, 0.736, -0.24, -0.017, -0.127),
+            ("link3_c0", 0.75, 0.743, -0.256, 0.452, -0.172),
+            ("link3_c0", 0.82, 0.687, 0.349, 0.404, 0.068),
         ),
     },
 }
@@ -527,13 +645,19 @@ def draw_setups(motion, n: int, random_state=None, *, accept=None) -> list[Setup
 
 
 def catalog(motion, split: str = "train") -> dict[str, Setup]:
-    """The named setups of a motion: ``"s1"``... for training, ``"t1"``... for testing.
+    """The named setups of a motion: ``"s1"``... training, ``"t1"``... test, ``"bm1"``...
+    benchmark.
+
+    The three catalogues were drawn independently (:data:`CATALOG`), so no placement is in
+    two of them: 4-6 training setups per motion (25 in all, the paper's proportions), 4 test
+    setups (20) and 20 benchmark setups (100), the latter for a test set large enough to
+    rank methods (``plan_split("benchmark")``).
 
     Parameters
     ----------
     motion : str or Motion
         Motion name.
-    split : {"train", "test"}
+    split : {"train", "test", "benchmark"}
         Which catalogue.
 
     Returns
@@ -544,16 +668,27 @@ def catalog(motion, split: str = "train") -> dict[str, Setup]:
     --------
     >>> sorted(catalog("a2", "test"))
     ['t1', 't2', 't3', 't4']
+    >>> len(catalog("a2", "benchmark")), list(catalog("a2", "benchmark"))[:2]
+    (20, ['bm1', 'bm2'])
     """
     m = check_motion(motion)
     if split not in CATALOG:
         raise ValueError(f"split must be one of {tuple(CATALOG)}, got {split!r}")
-    prefix = "s" if split == "train" else "t"
+    prefix = SETUP_PREFIXES[split]
     return {f"{prefix}{j + 1}": Setup(*row) for j, row in enumerate(CATALOG[split][m.name])}
 
 
 def resolve_setup(motion, setup) -> tuple[str, Setup]:
-    """Name and :class:`Setup` for a catalogue name, a :class:`Setup` or a dict of its fields."""
+    """Name and :class:`Setup` for a catalogue name, a :class:`Setup` or a dict of its fields.
+
+    Examples
+    --------
+    >>> name, setup = resolve_setup("c4", "bm3")
+    >>> name, setup == catalog("c4", "benchmark")["bm3"]
+    ('bm3', True)
+    >>> resolve_setup("c4", setup.to_dict())[0]
+    'custom'
+    """
     m = check_motion(motion)
     if isinstance(setup, Setup):
         return "custom", setup
@@ -566,9 +701,13 @@ def resolve_setup(motion, setup) -> tuple[str, Setup]:
         named = catalog(m, split)
         if setup in named:
             return setup, named[setup]
-    names = [*catalog(m, "train"), *catalog(m, "test")]
+    names = ", ".join(
+        f"{SETUP_PREFIXES[split]}1-{SETUP_PREFIXES[split]}{len(CATALOG[split][m.name])}"
+        for split in CATALOG
+    )
     raise ValueError(
-        f"setup must be a Setup or one of motion {m.name!r}'s setups {names}, got {setup!r}"
+        f"setup must be a Setup, a dict of its fields or one of motion {m.name!r}'s setups "
+        f"({names}), got {setup!r}"
     )
 
 

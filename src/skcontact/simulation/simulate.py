@@ -188,8 +188,8 @@ def make_scenario(
         One of :data:`~skcontact.simulation.protocol.MOTIONS` (``"a2"``, ``"a4"``,
         ``"b11"``, ``"c3"``, ``"c4"``).
     setup : str or Setup
-        A setup name of the motion's catalogues (``"s1"``..., ``"t1"``...) or a
-        :class:`~skcontact.simulation.protocol.Setup`.
+        A setup name of the motion's catalogues (``"s1"``..., ``"t1"``..., ``"bm1"``...)
+        or a :class:`~skcontact.simulation.protocol.Setup`.
     label : {"human", "pvc", "aluminium"}
         Object class.
     random_state : int, numpy.random.SeedSequence, numpy.random.Generator or None
@@ -460,7 +460,8 @@ def simulate_recording(
         Motion.
     setup : str or Setup
         A setup name of the motion (``"s1"``... training placements, ``"t1"``... test
-        placements, see :func:`~skcontact.simulation.protocol.catalog`) or a
+        placements, ``"bm1"``... benchmark placements, see
+        :func:`~skcontact.simulation.protocol.catalog`) or a
         :class:`~skcontact.simulation.protocol.Setup`.
     label : {"human", "pvc", "aluminium"}
         Object class.
@@ -591,7 +592,7 @@ def simulate_recordings(
         Motions to use; None uses all five.
     labels : sequence of str, default=("aluminium", "human", "pvc")
         Classes.
-    split : {"train", "test"}, default="train"
+    split : {"train", "test", "benchmark"}, default="train"
         Which setup catalogue to place the objects from.
     random_state : int, numpy.random.SeedSequence, numpy.random.Generator or None
         Seed of the whole set.
@@ -641,20 +642,29 @@ def simulate_recordings(
     return _run_specs(specs, n_jobs, progress, "simulating")
 
 
+#: Index of each split's random streams (plan, recording seeds and order) under a seed.
+SPLIT_STREAMS = {"train": 0, "test": 1, "benchmark": 2}
+
+
 def plan_split(split: str, random_state=None) -> list[dict]:
-    """The paper's data set plan: 85 training or 40 test recordings.
+    """The data set plan of one split: 85 training, 40 test or 300 benchmark recordings.
 
     Training: every motion with each of its training setups (4-6 per motion, 25 in all)
     and every class (75 recordings), plus 10 repeats spread over classes and setups. Test:
     the 20 test setups (other placements, same motions), two classes each in turn (40
-    recordings, 13-14 per class). The recordings come in a seeded, shuffled order (the
-    position is the recording id of the built-in set): listed as built, the labels would
-    cycle with period 3, and ``GroupKFold(3)`` would put all recordings of a class in one
-    fold.
+    recordings, 13-14 per class). These two are the paper's proportions. Benchmark: the
+    100 benchmark setups (20 per motion, placements in neither of the others) with every
+    class (300 recordings, 100 per class), a held-out set large enough to rank methods.
+    The recordings come in a seeded, shuffled order (the position is the recording id of
+    the built-in set): listed as built, the labels would cycle with period 3, and
+    ``GroupKFold(3)`` would put all recordings of a class in one fold.
+
+    Each split draws from its own streams of ``random_state`` (index 0 train, 1 test,
+    2 benchmark: :data:`SPLIT_STREAMS`), so adding a split changes no other.
 
     Parameters
     ----------
-    split : {"train", "test"}
+    split : {"train", "test", "benchmark"}
         Which part.
     random_state : int, numpy.random.SeedSequence, numpy.random.Generator or None
         Seed of the plan (the repeats) and of the recordings' seeds.
@@ -670,27 +680,33 @@ def plan_split(split: str, random_state=None) -> list[dict]:
     >>> plan = plan_split("test", random_state=0)
     >>> len(plan), sorted({p["label"] for p in plan})
     (40, ['aluminium', 'human', 'pvc'])
+    >>> bench = plan_split("benchmark", random_state=0)
+    >>> len(bench), sorted({p["setup"][:2] for p in bench})
+    (300, ['bm'])
     """
     if split not in protocol.CATALOG:
         raise ValueError(f"split must be one of {tuple(protocol.CATALOG)}, got {split!r}")
     seed = _as_seed(random_state)
-    rng = np.random.default_rng([seed, 0 if split == "train" else 1])
+    stream = SPLIT_STREAMS[split]
     labels = list(objects.LABELS)
     pairs = [(m, s) for m in protocol.MOTIONS for s in protocol.catalog(m, split)]
     plan = []
     if split == "train":
+        rng = np.random.default_rng([seed, stream])
         plan = [(m, s, label) for m, s in pairs for label in labels]
         extra = rng.choice(len(pairs), size=10, replace=False)
         plan += [(*pairs[j], labels[i % 3]) for i, j in enumerate(extra)]
-    else:
+    elif split == "test":
         for j, (m, s) in enumerate(pairs):
             plan += [(m, s, label) for label in labels if label != labels[j % 3]]
-    seeds = _child_seeds([seed, 0 if split == "train" else 1], len(plan))
+    else:
+        plan = [(m, s, label) for m, s in pairs for label in labels]
+    seeds = _child_seeds([seed, stream], len(plan))
     specs = [
         {"motion": m, "setup": s, "label": label, "random_state": sd}
         for (m, s, label), sd in zip(plan, seeds, strict=True)
     ]
-    order = np.random.default_rng([seed, 0 if split == "train" else 1, 2]).permutation(len(specs))
+    order = np.random.default_rng([seed, stream, 2]).permutation(len(specs))
     return [specs[i] for i in order]
 
 
@@ -702,14 +718,14 @@ def simulate_split(
     n_jobs: int = -1,
     progress: bool = True,
 ) -> list[Recording]:
-    """Simulate the paper's training (85 recordings) or test (40 recordings) set.
+    """Simulate the training (85 recordings), test (40) or benchmark (300) set.
 
-    See :func:`plan_split` for the plan. Use different ``random_state`` values for the two
-    splits' noise; their placements differ whatever the seeds.
+    See :func:`plan_split` for the plans. The splits' placements differ whatever the seeds,
+    and each split draws its noise from its own stream of ``random_state``.
 
     Parameters
     ----------
-    split : {"train", "test"}
+    split : {"train", "test", "benchmark"}
         Which part.
     random_state : int, numpy.random.SeedSequence, numpy.random.Generator or None
         Seed.
