@@ -118,7 +118,9 @@ def test_sigkill_mid_trial_loses_no_completed_trial_and_the_study_resumes(tmp_pa
     assert len(finished) == 3 and len(after) == 4
 
 
-def test_three_worker_processes_share_one_study_with_exactly_the_requested_trials(tmp_path):
+def test_three_worker_processes_share_one_study(tmp_path):
+    """Each worker stops once the study holds the trials asked for (Optuna's
+    MaxTrialsCallback): the study ends with them, plus at most one per other worker."""
     X, y, groups = make_contacts(n_recordings=12, per_recording=3, n_channels=3)
     storage = f"sqlite:///{tmp_path / 'shared.db'}"
     result = tune(tiny_pipeline(max_epochs=10), X, y, groups, space=SPACE, n_trials=6, cv=2,
@@ -126,9 +128,9 @@ def test_three_worker_processes_share_one_study_with_exactly_the_requested_trial
                   pruner=NOP, progress=False, refit=False)
     trials = result.study.get_trials()
     workers = {t.user_attrs["worker"] for t in trials}
-    assert [t.number for t in trials] == list(range(6)), states(result.study)
+    assert 6 <= len(trials) <= 6 + 2, states(result.study)
     assert all(t.state.name in ("COMPLETE", "PRUNED") for t in trials)
-    assert len({t.params["estimator__lr"] for t in trials}) == 6  # distinct samplers
+    assert len({t.params["estimator__lr"] for t in trials}) == len(trials)  # distinct samplers
     assert len(workers) >= 2, workers
 
 
@@ -143,10 +145,13 @@ def test_postgresql_study_shared_by_two_workers_then_resumed():
     try:
         shared = tune(tiny_pipeline(max_epochs=10), X, y, groups, n_trials=4, n_workers=2,
                       **settings)
-        assert [t.number for t in shared.study.get_trials()] == [0, 1, 2, 3]
-        resumed = tune(tiny_pipeline(max_epochs=10), X, y, groups, n_trials=5, **settings)
+        shared_trials = len(shared.study.get_trials())
+        assert 4 <= shared_trials <= 4 + 1
+        resumed = tune(tiny_pipeline(max_epochs=10), X, y, groups, n_trials=shared_trials + 1,
+                       **settings)
         trials = resumed.study.get_trials()
-        assert len(trials) == 5 and all(t.state.name in ("COMPLETE", "PRUNED") for t in trials)
+        assert len(trials) == shared_trials + 1  # one worker: exactly the missing trial
+        assert all(t.state.name in ("COMPLETE", "PRUNED") for t in trials)
         assert np.isfinite(resumed.study.best_value)
     finally:
         optuna.delete_study(study_name=name, storage=POSTGRES_URL)

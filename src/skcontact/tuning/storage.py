@@ -5,11 +5,10 @@
   :class:`optuna.storages.RDBStorage` with a heartbeat: a worker killed mid-trial (even by
   SIGKILL) leaves a trial whose heartbeat stops, and the next worker to look marks it
   failed after ``grace_period`` seconds. Completed trials are committed as they finish.
-* Several workers share one study through its storage. Before creating a trial a worker
-  holds a *claim lock* while it counts the study's trials, so a study stops at exactly the
-  requested number: a file lock next to a SQLite database (workers on one machine), a
-  PostgreSQL advisory lock (workers on many machines). Other storages have no claim lock;
-  concurrent workers may then overshoot by at most ``n_workers - 1`` trials.
+* Several workers share one study through its storage (a SQLite file for workers on one
+  machine, PostgreSQL or another server for workers on many); each stops once the study
+  holds enough finished trials (Optuna's ``MaxTrialsCallback``), so concurrent workers may
+  overshoot by at most ``n_workers - 1`` trials.
 * A storage that cannot be opened or read — a damaged SQLite file, rows that are not what
   Optuna wrote — raises :class:`StudyStorageError` naming the storage; an existing SQLite
   file is checked with ``PRAGMA quick_check`` before it is used.
@@ -22,7 +21,6 @@ import json
 import os
 import sqlite3
 import warnings
-import zlib
 
 import optuna
 import sqlalchemy
@@ -180,86 +178,9 @@ def open_study(storage, study_name=None, *, directions=("maximize",), sampler=No
     return study
 
 
-def heartbeat_enabled(storage) -> bool:
-    """Whether ``storage`` marks the trials of dead workers failed (RDB with heartbeat)."""
-    return isinstance(storage, RDBStorage) and storage.get_heartbeat_interval() is not None
-
-
-def fail_stale_trials(study) -> None:
-    """Mark failed the running trials whose heartbeat stopped (no-op without heartbeats)."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
-        optuna.storages.fail_stale_trials(study)
-
-
 def _sqlite_path(url: str) -> str | None:
     database = sqlalchemy.engine.make_url(url).database
     return None if not database or database == ":memory:" else os.path.abspath(database)
-
-
-class ClaimLock:
-    """Mutual exclusion of the workers of one study while they count and create trials.
-
-    ``acquire`` blocks until this worker holds the lock; ``release`` may be called more
-    than once (the objective releases it as soon as its trial exists). Picklable: the
-    lock itself is opened lazily in each process.
-
-    Parameters
-    ----------
-    url : str or None
-        The study's storage URL (None or a storage without a lock: no-op).
-    study_name : str
-    """
-
-    def __init__(self, url, study_name):
-        self.url = url
-        self.study_name = study_name
-        self._held = None
-
-    def __getstate__(self):
-        return {"url": self.url, "study_name": self.study_name, "_held": None}
-
-    def acquire(self) -> None:
-        if self._held is not None:
-            return
-        url = self.url or ""
-        if url.startswith("sqlite") and _sqlite_path(url) is not None:
-            import fcntl  # POSIX only; imported here so the module loads everywhere
-
-            handle = open(f"{_sqlite_path(url)}.lock", "a")  # held until release()
-            fcntl.flock(handle, fcntl.LOCK_EX)
-            self._held = ("file", handle)
-        elif url.startswith(("postgresql", "postgres")):
-            engine = sqlalchemy.create_engine(url, poolclass=sqlalchemy.pool.NullPool)
-            connection = engine.connect()
-            key = zlib.crc32(f"skcontact-claim:{self.study_name}".encode())
-            connection.execute(sqlalchemy.text("SELECT pg_advisory_lock(:key)"), {"key": key})
-            self._held = ("postgresql", (engine, connection, key))
-        else:
-            self._held = ("none", None)
-
-    def release(self) -> None:
-        if self._held is None:
-            return
-        kind, handle = self._held
-        self._held = None
-        if kind == "file":
-            import fcntl
-
-            fcntl.flock(handle, fcntl.LOCK_UN)
-            handle.close()
-        elif kind == "postgresql":
-            engine, connection, key = handle
-            connection.execute(sqlalchemy.text("SELECT pg_advisory_unlock(:key)"), {"key": key})
-            connection.close()
-            engine.dispose()
-
-    def __enter__(self):
-        self.acquire()
-        return self
-
-    def __exit__(self, *exc_info):
-        self.release()
 
 
 def trial_counts(study) -> dict:

@@ -26,9 +26,6 @@ from .spaces import check_space, default_space, suggest
 from .storage import (
     GRACE_PERIOD,
     HEARTBEAT_INTERVAL,
-    ClaimLock,
-    fail_stale_trials,
-    heartbeat_enabled,
     make_storage,
     open_study,
     quiet_optuna,
@@ -246,41 +243,29 @@ class TrialObjective:
 
 
 # -- workers ----------------------------------------------------------------------------------
-class _ReleasingObjective:
-    """The objective, releasing the claim lock as soon as its trial exists."""
-
-    def __init__(self, objective, claim):
-        self.objective = objective
-        self.claim = claim
-
-    def __call__(self, trial):
-        self.claim.release()
-        return self.objective(trial)
-
-
-def _work(study, objective, n_trials, claim, *, heartbeat, deadline=None, callbacks=()):
+def _work(study, objective, n_trials, *, deadline=None, callbacks=()):
     """Run trials until the study holds ``n_trials`` complete or pruned trials.
 
-    A worker counts the trials and creates its next one while it holds the claim lock, so
-    concurrent workers do not overshoot. When the running trials of other workers would
-    fill the quota, a worker waits for them (with heartbeats: one of them may be dead and
-    marked failed later, and then needs a replacement).
+    Optuna's own mechanisms: ``MaxTrialsCallback`` stops this worker once the study (all
+    workers) holds enough finished trials, the storage's heartbeat marks the trials of
+    dead workers failed when the next trial starts. Concurrent workers may therefore end
+    the study with up to ``n_workers - 1`` trials more than asked (they do not wait for
+    each other); a single worker runs exactly the missing ones.
     """
-    releasing = _ReleasingObjective(objective, claim)
-    while deadline is None or time.time() < deadline:
-        with claim:
-            if heartbeat:
-                fail_stale_trials(study)
-            counts = trial_counts(study)
-            finished = counts["COMPLETE"] + counts["PRUNED"]
-            if finished >= n_trials or (finished + counts["RUNNING"] >= n_trials
-                                        and not heartbeat):
-                return
-            run = finished + counts["RUNNING"] < n_trials
-            if run:
-                study.optimize(releasing, n_trials=1, callbacks=list(callbacks))
-        if not run:
-            time.sleep(1.0)
+    finished = _n_finished(study)
+    if finished >= n_trials:
+        return
+    timeout = None if deadline is None else max(0.0, deadline - time.time())
+    stop = optuna.study.MaxTrialsCallback(n_trials, states=_FINISHED)
+    study.optimize(objective, n_trials=n_trials - finished, timeout=timeout,
+                   callbacks=[stop, *callbacks])
+
+
+_FINISHED = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED)
+
+
+def _n_finished(study) -> int:
+    return len(study.get_trials(deepcopy=False, states=_FINISHED))
 
 
 def _sampler(sampler, random_state, offset):
@@ -305,8 +290,7 @@ def _worker_main(spec):
             sampler=_sampler(sampler, spec["random_state"], spec["seed_offset"]),
             pruner=spec["pruner"],
         )
-        _work(study, spec["objective"], spec["n_trials"], spec["claim"],
-              heartbeat=heartbeat_enabled(storage), deadline=spec["deadline"])
+        _work(study, spec["objective"], spec["n_trials"], deadline=spec["deadline"])
 
 
 class _Progress:
@@ -506,7 +490,9 @@ def tune(
         ``{parameter: optuna distribution}``; None means
         :func:`~skcontact.tuning.default_space` of the estimator's network.
     n_trials : int, default=20
-        Complete or pruned trials the study should hold when ``tune`` returns.
+        Complete or pruned trials the study should hold when ``tune`` returns (with
+        several workers, possibly up to ``n_workers - 1`` more: they do not wait for each
+        other).
     cv : int or splitter, default=5
         Folds (``StratifiedGroupKFold``, see :func:`cv_splits`) or a splitter.
     scoring : str, callable or None
@@ -624,19 +610,16 @@ def tune(
         existing = len(study.get_trials(deepcopy=False))
         if existing and sampler is None:
             study.sampler = _sampler(None, random_state, existing)
-        claim = ClaimLock(storage if isinstance(storage, str) else None, study.study_name)
         bar = _Progress(study, n_trials, progress)
         try:
             if n_workers == 1:
-                _work(study, objective, n_trials, claim,
-                      heartbeat=heartbeat_enabled(storage_object), deadline=deadline,
-                      callbacks=[bar.refresh])
+                _work(study, objective, n_trials, deadline=deadline, callbacks=[bar.refresh])
             else:
                 spec = {
                     "storage": storage if isinstance(storage, str) else storage_object,
                     "heartbeat_interval": heartbeat_interval, "grace_period": grace_period,
                     "study_name": study.study_name, "objective": objective,
-                    "n_trials": n_trials, "claim": claim, "sampler": sampler,
+                    "n_trials": n_trials, "sampler": sampler,
                     "pruner": pruner, "random_state": random_state, "seed_offset": existing,
                     "deadline": deadline,
                 }
