@@ -16,8 +16,8 @@ on one):
 * ``"estimator"``: the classifier's own ``predict_proba`` — any estimator, slow.
 
 The real-time case is one window at a time on one thread: ``n_threads`` (default 1) sets
-onnxruntime's session threads and PyTorch's intra-op threads (``torch.set_num_threads``,
-which is process-wide).
+onnxruntime's session threads, and PyTorch's intra-op threads around each call (restored
+after it: the rest of the process keeps its setting, see :mod:`skcontact.threads`).
 """
 
 from __future__ import annotations
@@ -33,6 +33,7 @@ import torch
 
 from ._validation import check_choice, check_int
 from .options import BACKENDS
+from .threads import check_threads, torch_threads
 
 
 def _network(model):
@@ -219,10 +220,6 @@ def _export_onnx(module, example, names, dynamo) -> bytes:
     return program.model_proto.SerializeToString()
 
 
-def _check_threads(n_threads) -> int | None:
-    return None if n_threads is None else check_int(n_threads, "n_threads", minimum=1)
-
-
 class TorchBackend:
     """Eager PyTorch inference: ``backend(x)`` -> probabilities (float32 numpy).
 
@@ -231,8 +228,8 @@ class TorchBackend:
     model : fitted network or ContactClassifier
         See :func:`probability_module`.
     n_threads : int or None, default=1
-        PyTorch intra-op threads, set process-wide with ``torch.set_num_threads``; None
-        leaves them alone.
+        PyTorch intra-op threads during each call (set around it and restored, see
+        :mod:`skcontact.threads`); None leaves them alone.
 
     Examples
     --------
@@ -248,16 +245,14 @@ class TorchBackend:
     name = "torch"
 
     def __init__(self, model, n_threads=1):
-        n_threads = _check_threads(n_threads)
+        self.n_threads = check_threads(n_threads)
         self.module = self._build(model)
-        if n_threads is not None:
-            torch.set_num_threads(n_threads)
 
     def _build(self, model):
         return probability_module(model)
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
-        with torch.inference_mode():
+        with torch_threads(self.n_threads), torch.inference_mode():
             return self.module(torch.from_numpy(x)).numpy()
 
 
@@ -316,7 +311,7 @@ class OnnxRuntimeBackend:
             raise ImportError(
                 'the onnxruntime backend needs onnxruntime: pip install ".[export]"'
             ) from error
-        n_threads = _check_threads(n_threads)
+        n_threads = check_threads(n_threads)
         if isinstance(model, (bytes, str, os.PathLike)):
             data = model if isinstance(model, bytes) else os.fspath(model)
         else:

@@ -152,7 +152,7 @@ class StreamingClassifier:
         ``(1, n_channels, length)`` is used as it is (e.g. an
         :class:`~skcontact.export.OnnxRuntimeBackend` built from a saved file).
     n_threads : int or None, default=1
-        Inference threads (PyTorch's are set process-wide); None leaves them alone.
+        Inference threads during each prediction (restored after it); None leaves them.
     on_bad_sample : {"skip", "hold", "abstain"}, default="hold"
         Policy for bad samples and gaps, see above.
     features : sequence of str, default=("tau_J", "e", "de")

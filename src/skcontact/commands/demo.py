@@ -31,6 +31,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, default=Path("skcontact-demo"),
                         help="folder for the two figures, confusion_matrix.png and signals.png "
                              "(default ./skcontact-demo)")
+    parser.add_argument("--threads", type=int, default=None,
+                        help="torch threads for training (default: torch's choice, every core "
+                             "of an idle machine; on a busy one, 1 can be faster)")
     parser.add_argument("--quick", action="store_true",
                         help="a few recordings and 2 epochs: checks the installation")
 
@@ -42,6 +45,7 @@ def run(args) -> int:
     from ..classifier import ContactClassifier
     from ..datasets import load_panda_contacts
     from ..networks import ConvTranClassifier
+    from ..threads import check_threads, torch_threads
 
     if args.epochs < 1:
         raise ValueError(f"--epochs must be >= 1, got {args.epochs}")
@@ -65,12 +69,13 @@ def run(args) -> int:
         "pipeline: ConvTran (E=8, 1 head), sliding windows Δoffset 15 ms, Δstep 1, hard vote "
         f"N_p=15; lr {args.lr:g}, at most {epochs} epochs"
     )
-    start = time.perf_counter()
-    clf.fit(train.X, train.y, groups=train.groups)
-    fit_s = time.perf_counter() - start
-    start = time.perf_counter()
-    predicted = clf.predict(test.X)
-    predict_s = time.perf_counter() - start
+    with torch_threads(check_threads(args.threads, "--threads")):
+        start = time.perf_counter()
+        clf.fit(train.X, train.y, groups=train.groups)
+        fit_s = time.perf_counter() - start
+        start = time.perf_counter()
+        predicted = clf.predict(test.X)
+        predict_s = time.perf_counter() - start
     accuracy = float(np.mean(predicted == test.y))
     labels = clf.classes_.tolist()
     print(f"\ntrained on {clf.n_training_windows_} windows in {fit_s:.0f} s "

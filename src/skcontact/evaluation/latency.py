@@ -5,10 +5,10 @@ from __future__ import annotations
 import time
 
 import numpy as np
-import torch
 from sklearn.utils.validation import check_is_fitted
 
 from .._validation import check_int
+from ..threads import check_threads, torch_threads
 
 
 def _decision_window(clf, X) -> np.ndarray:
@@ -54,19 +54,14 @@ def model_time_ms(clf, X, n_repeats=50, warmup=5, threads=1) -> float:
     window = _decision_window(clf, X)
     estimator = clf.estimator_
     method = getattr(estimator, "predict_proba", None) or estimator.predict
-    previous = torch.get_num_threads()
-    if threads is not None:
-        torch.set_num_threads(check_int(threads, "threads", minimum=1))
-    try:
+    times = []
+    with torch_threads(check_threads(threads, "threads")):
         for _ in range(warmup):
             method(window)
-        times = []
         for _ in range(n_repeats):
             start = time.perf_counter()
             method(window)
             times.append(time.perf_counter() - start)
-    finally:
-        torch.set_num_threads(previous)
     return float(np.median(times) * 1000.0)
 
 

@@ -21,6 +21,7 @@ from .._random import seed_from
 from ..classifier import ContactClassifier
 from ..evaluation.model_selection import check_contact_arrays, cv_splits
 from ..paper import MODELS
+from ..threads import check_threads, threads_per_worker, torch_threads
 from .pruning import PruningCallback, register_trial
 from .spaces import check_space, default_space, suggest
 from .storage import (
@@ -322,26 +323,12 @@ class _Progress:
             self.bar.close()
 
 
-@contextlib.contextmanager
-def _torch_threads(n_threads):
-    """Use ``n_threads`` torch threads inside the block (None: leave them)."""
-    import torch
-
-    previous = torch.get_num_threads()
-    if n_threads is not None:
-        torch.set_num_threads(int(n_threads))
-    try:
-        yield
-    finally:
-        torch.set_num_threads(previous)
-
-
 def _run_workers(spec, n_workers, progress, n_threads):
     context = multiprocessing.get_context("spawn")
-    torch_threads = n_threads or max(1, (os.cpu_count() or 1) // n_workers)
+    threads = n_threads or threads_per_worker(n_workers)
     processes = []
     for worker in range(n_workers):
-        worker_spec = dict(spec, torch_threads=torch_threads,
+        worker_spec = dict(spec, torch_threads=threads,
                            seed_offset=spec["seed_offset"] + 7919 * (worker + 1))
         process = context.Process(target=_worker_main, args=(worker_spec,),
                                   name=f"skcontact-tune-{worker}")
@@ -575,8 +562,7 @@ def tune(
         raise ValueError(f"n_trials must be a positive int, got {n_trials!r}")
     if not isinstance(n_workers, (int, np.integer)) or n_workers < 1:
         raise ValueError(f"n_workers must be a positive int, got {n_workers!r}")
-    if n_threads is not None and (not isinstance(n_threads, (int, np.integer)) or n_threads < 1):
-        raise ValueError(f"n_threads must be a positive int or None, got {n_threads!r}")
+    check_threads(n_threads)
     if multi_objective and not isinstance(pruner, (type(None), optuna.pruners.NopPruner)):
         raise ValueError("multi_objective=True cannot prune (Optuna prunes single-objective "
                          f"trials only): pass pruner=None, got {pruner!r}")
@@ -598,7 +584,7 @@ def tune(
                          "storage='sqlite:///study.db'")
     directions = ["maximize", "minimize"] if multi_objective else ["maximize"]
     deadline = None if timeout is None else time.time() + float(timeout)
-    with quiet_optuna(), _torch_threads(n_threads):
+    with quiet_optuna(), torch_threads(n_threads):
         study = open_study(storage_object, study_name, directions=directions,
                            sampler=_sampler(sampler, random_state, 0), pruner=pruner)
         if [d.name.lower() for d in study.directions] != directions:
