@@ -1,8 +1,5 @@
 """MkDocs hooks of the skcontact site (``hooks:`` in ``mkdocs.yml``).
 
-* Pages named in the nav but not written yet (pages of other issues) are left out of the
-  nav, and links to them from other pages become plain text, instead of failing the
-  strict build; both come back by themselves once the page exists.
 * ``benchmarks/results/`` is embedded where a page says so, always from the committed
   files, so that the site shows the results as they are now:
 
@@ -30,7 +27,6 @@ import ast
 import io
 import logging
 import os
-import posixpath
 import re
 from contextlib import redirect_stdout
 from pathlib import Path
@@ -57,43 +53,6 @@ RESULT_LINK = re.compile(
 )
 EXAMPLE_LINK = re.compile(r"\]\((?:\.\./)+examples/(?P<stem>[\w-]+)\.py\)")
 FENCE = re.compile(r"^\s*(```|~~~)")
-PAGE_LINK = re.compile(r"\[(?P<text>[^\]]+)\]\((?P<target>[\w./-]+\.md)(?P<anchor>#[^)\s]*)?\)")
-
-#: nav pages that do not exist (yet), filled by on_config
-MISSING: set[str] = set()
-
-
-# -- nav ---------------------------------------------------------------------------------
-def on_config(config, **kwargs):
-    docs = Path(config["docs_dir"])
-
-    def keep(entries):
-        kept = []
-        for entry in entries:
-            if isinstance(entry, dict):
-                (title, value), = entry.items()
-                if isinstance(value, list):
-                    value = keep(value)
-                    if value:
-                        kept.append({title: value})
-                elif _is_missing_page(docs, value):
-                    log.info("nav: %s (%s) is not written yet, left out", title, value)
-                    MISSING.add(value)
-                else:
-                    kept.append(entry)
-            elif not _is_missing_page(docs, entry):
-                kept.append(entry)
-        return kept
-
-    MISSING.clear()
-    if config.get("nav"):
-        config["nav"] = keep(config["nav"])
-    return config
-
-
-def _is_missing_page(docs: Path, value) -> bool:
-    return isinstance(value, str) and value.endswith(".md") and not (docs / value).is_file()
-
 
 # -- files -------------------------------------------------------------------------------
 def on_files(files, config, **kwargs):
@@ -118,13 +77,6 @@ def on_page_markdown(markdown, page, config, files, **kwargs):
         return f"]({up}{SITE_RESULTS}/{name}{anchor})"
 
     markdown = RESULT_LINK.sub(results_link, markdown)
-    here = posixpath.dirname(page.file.src_uri)
-
-    def unwritten(match):
-        target = posixpath.normpath(posixpath.join(here, match["target"]))
-        return match["text"] if target in MISSING else match[0]
-
-    markdown = PAGE_LINK.sub(unwritten, markdown)
     markdown = EXAMPLE_LINK.sub(lambda m: f"]({up}examples.md#{m['stem']})", markdown)
 
     def expand(match):

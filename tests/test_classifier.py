@@ -18,24 +18,7 @@ from skcontact import (
     MajorityVote,
 )
 from synthetic_contacts import make_contacts
-
-
-def small_gru(**params):
-    settings = {"module__hidden_size": 8, "module__num_layers": 1, "max_epochs": 8,
-                "verbose": 0}
-    settings.update(params)
-    return GRUClassifier(**settings)
-
-
-def small_pipeline(**params):
-    settings = {
-        "windows": ContactWindows(offset_ms=15, step=4),
-        "estimator": small_gru(),
-        "vote": MajorityVote(n_predictions=5),
-        "random_state": 0,
-    }
-    settings.update(params)
-    return ContactClassifier(**settings)
+from tiny_models import sliding_pipeline, tiny_gru
 
 
 def flatten(X):
@@ -82,12 +65,12 @@ def test_nested_set_params_materialises_only_this_instances_default():
     b = ContactClassifier()
     assert b.windows is None and b.component("windows").offset_ms == 15
     # a direct and a nested parameter in one call: the nested one applies to the new value
-    c = ContactClassifier().set_params(estimator=small_gru(), estimator__lr=0.5)
+    c = ContactClassifier().set_params(estimator=tiny_gru(), estimator__lr=0.5)
     assert isinstance(c.estimator, GRUClassifier) and c.estimator.lr == 0.5
 
 
 def test_clone_keeps_nested_parameters():
-    clf = small_pipeline(vote=MajorityVote(kind="soft", n_predictions=7))
+    clf = sliding_pipeline(vote=MajorityVote(kind="soft", n_predictions=7))
     cloned = clone(clf)
     assert cloned.get_params()["vote__n_predictions"] == 7
     assert cloned.vote is not clf.vote
@@ -95,7 +78,7 @@ def test_clone_keeps_nested_parameters():
 
 def test_fit_predict_on_contacts():
     X, y, groups = make_contacts()
-    clf = small_pipeline().fit(X, y, groups=groups)
+    clf = sliding_pipeline().fit(X, y, groups=groups)
     assert clf.classes_.tolist() == ["aluminium", "human", "pvc"]
     assert clf.score(X, y) > 0.8
     proba = clf.predict_proba(X)
@@ -121,7 +104,7 @@ def test_validation_split_is_by_contact_never_by_window(monkeypatch):
 
     original = classifier_module.predefined_split
     monkeypatch.setattr(classifier_module, "predefined_split", spy_split)
-    clf = small_pipeline(validation_fraction=0.25).fit(X, y)
+    clf = sliding_pipeline(validation_fraction=0.25).fit(X, y)
     held_out = clf.validation_contacts_
     assert len(held_out) == 9
     valid_contacts = np.unique(captured["valid"].X[:, 2, :])
@@ -136,7 +119,7 @@ def test_validation_split_is_by_contact_never_by_window(monkeypatch):
 
 def test_validation_split_holds_out_whole_recordings():
     X, y, groups = make_contacts()
-    clf = small_pipeline(validation_fraction=0.25).fit(X, y, groups=groups)
+    clf = sliding_pipeline(validation_fraction=0.25).fit(X, y, groups=groups)
     held_out = np.zeros(len(X), dtype=bool)
     held_out[clf.validation_contacts_] = True
     assert held_out.any()
@@ -145,7 +128,7 @@ def test_validation_split_holds_out_whole_recordings():
 
 def test_no_validation_trains_without_early_stopping():
     X, y, _ = make_contacts()
-    clf = small_pipeline(validation_fraction=None).fit(X, y)
+    clf = sliding_pipeline(validation_fraction=None).fit(X, y)
     assert clf.validation_contacts_.size == 0
     assert clf.estimator_.train_split is None
     assert len(clf.estimator_.history) == 8
@@ -182,24 +165,24 @@ def test_voting_windows_end_offset_plus_k_strides_after_onset(offset_ms, n_predi
 def test_estimators_without_predict_proba_vote_hard_only():
     X, y, _ = make_contacts()
     estimator = make_pipeline(FunctionTransformer(flatten), RidgeClassifier())
-    clf = small_pipeline(estimator=estimator).fit(X, y)
+    clf = sliding_pipeline(estimator=estimator).fit(X, y)
     assert clf.score(X, y) > 0.8
     assert np.allclose(clf.predict_proba(X).sum(axis=1), 1)
     with pytest.raises(ValueError, match="vote.kind='soft' needs an estimator with predict_proba"):
-        small_pipeline(estimator=estimator, vote=MajorityVote(kind="soft")).fit(X, y)
+        sliding_pipeline(estimator=estimator, vote=MajorityVote(kind="soft")).fit(X, y)
 
 
 def test_sklearn_estimator_in_the_slot_with_soft_vote():
     X, y, _ = make_contacts()
     estimator = make_pipeline(FunctionTransformer(flatten), LogisticRegression(max_iter=500))
-    clf = small_pipeline(estimator=estimator, vote=MajorityVote(kind="soft", n_predictions=8))
+    clf = sliding_pipeline(estimator=estimator, vote=MajorityVote(kind="soft", n_predictions=8))
     assert clf.fit(X, y).score(X, y) > 0.8
 
 
 def test_random_state_seeds_the_estimator_and_gives_identical_predictions():
     X, y, groups = make_contacts()
-    a = small_pipeline(random_state=7).fit(X, y, groups=groups)
-    b = small_pipeline(random_state=7).fit(X, y, groups=groups)
+    a = sliding_pipeline(random_state=7).fit(X, y, groups=groups)
+    b = sliding_pipeline(random_state=7).fit(X, y, groups=groups)
     assert a.estimator_.random_state == 7
     assert np.array_equal(a.predict_proba_windows(X), b.predict_proba_windows(X))
     assert np.array_equal(a.validation_contacts_, b.validation_contacts_)
@@ -214,7 +197,7 @@ def test_joint_grid_search_over_windows_model_and_vote_with_group_kfold():
         "vote__n_predictions": [3, 5],
     }
     search = GridSearchCV(
-        small_pipeline(estimator=small_gru(max_epochs=3)), grid, cv=GroupKFold(n_splits=2),
+        sliding_pipeline(estimator=tiny_gru(max_epochs=3)), grid, cv=GroupKFold(n_splits=2),
         error_score="raise",
     )
     search.fit(X, y, groups=groups)
@@ -228,7 +211,7 @@ def test_joint_grid_search_over_windows_model_and_vote_with_group_kfold():
 
 def test_vote_needing_more_windows_than_segments_hold_fails_before_training():
     X, y, _ = make_contacts()
-    clf = small_pipeline(vote=MajorityVote(n_predictions=30))  # 15 + 29 * 15 ms > 300 ms
+    clf = sliding_pipeline(vote=MajorityVote(n_predictions=30))  # 15 + 29 * 15 ms > 300 ms
     with pytest.raises(ValueError, match=r"too short after the onset.*vote.n_predictions=30"):
         clf.fit(X, y)
     assert not hasattr(clf, "estimator_")
@@ -236,7 +219,7 @@ def test_vote_needing_more_windows_than_segments_hold_fails_before_training():
 
 def test_input_errors():
     X, y, groups = make_contacts()
-    clf = small_pipeline()
+    clf = sliding_pipeline()
     with pytest.raises(ValueError, match="holds 36 contacts but y holds 35"):
         clf.fit(X, y[:-1])
     with pytest.raises(ValueError, match="groups holds 35 entries but X holds 36"):
@@ -245,7 +228,7 @@ def test_input_errors():
         clf.fit(X, np.full(len(X), "human"))
     with pytest.raises(ValueError, match=r"'validation_fraction' parameter of ContactClassifier "
                                          r"must be a float in the range \[0.0, 1.0\) or None"):
-        small_pipeline(validation_fraction=1.5).fit(X, y)
+        sliding_pipeline(validation_fraction=1.5).fit(X, y)
     with pytest.raises(ValueError, match="single recording"):
         clf.fit(X, y, groups=np.zeros(len(X)))
     bad = X.copy()

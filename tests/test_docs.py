@@ -53,9 +53,13 @@ def test_python_blocks_of_the_pages_parse(page):
         ast.parse(block)  # SyntaxError names the line
 
 
-def test_the_nav_names_existing_pages_or_pages_of_other_issues():
+def test_the_nav_names_existing_pages_only():
     nav = re.findall(r":\s+([\w/.-]+\.md)\s*$", (ROOT / "mkdocs.yml").read_text(), re.M)
     missing = [page for page in nav if not (ROOT / "docs" / page).is_file()]
-    # the hook leaves unwritten pages of other issues out of the nav; nothing else may miss
-    assert set(missing) <= {"baselines.md", "benchmarks.md", "reliability.md", "simulation.md",
-                            "realtime.md", "tuning.md"}, missing
+    assert len(nav) > 20 and missing == []
+
+
+def test_the_site_hooks_do_not_hide_a_missing_page():
+    """A deleted page must fail the strict build: no hook may drop it from the nav."""
+    hooks = (ROOT / "docs" / "hooks.py").read_text()
+    assert "def on_config" not in hooks and "nav" not in re.findall(r"config\[\"(\w+)\"\]", hooks)

@@ -9,10 +9,11 @@ from sklearn.model_selection import PredefinedSplit
 from sktime.classification.model_evaluation import evaluate
 from sktime.utils.estimator_checks import check_estimator
 
-from skcontact import ContactClassifier, ContactWindows, GRUClassifier, MajorityVote
+from skcontact import ContactWindows, MajorityVote
 from skcontact.evaluation import recording_folds
 from skcontact.interop import AsSktimeClassifier
 from synthetic_contacts import make_contacts
+from tiny_models import sliding_pipeline, tiny_gru
 
 #: skorch's ``get_params(deep=True)`` builds its default callbacks afresh on every call,
 #: so sktime's test_set_params sees ``callbacks__print_log`` objects that differ by
@@ -46,14 +47,9 @@ def contacts():
 
 
 def small_contact_classifier():
-    return ContactClassifier(
-        windows=ContactWindows(offset_ms=15, step=6),
-        estimator=GRUClassifier(module__hidden_size=8, module__num_layers=1, max_epochs=8,
-                                lr=0.05, verbose=0),
-        vote=MajorityVote(n_predictions=8),
-        validation_fraction=None,
-        random_state=0,
-    )
+    return sliding_pipeline(windows=ContactWindows(offset_ms=15, step=6),
+                            estimator=tiny_gru(lr=0.05), vote=MajorityVote(n_predictions=8),
+                            validation_fraction=None)
 
 
 def test_sktime_evaluate_accepts_a_contact_classifier_split_by_recording(contacts):

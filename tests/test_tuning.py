@@ -19,7 +19,7 @@ from sklearn.base import clone  # noqa: E402
 from sklearn.model_selection import GridSearchCV, GroupKFold, RandomizedSearchCV  # noqa: E402
 
 import skcontact  # noqa: E402
-from skcontact import ContactClassifier, ContactWindows, GRUClassifier, MajorityVote  # noqa: E402
+from skcontact import GRUClassifier  # noqa: E402
 from skcontact.cli import main  # noqa: E402
 from skcontact.tuning import (  # noqa: E402
     MODELS,
@@ -38,6 +38,7 @@ from skcontact.tuning import (  # noqa: E402
     tune,
 )
 from synthetic_contacts import make_contacts  # noqa: E402
+from tiny_models import fixed_pipeline  # noqa: E402
 
 optuna.logging.set_verbosity(optuna.logging.WARNING)
 
@@ -48,26 +49,6 @@ SMALL_SPACE = {
     "vote__n_predictions": IntDistribution(3, 6),
     "estimator__lr": FloatDistribution(1e-3, 1e-1, log=True),
 }
-
-
-def tiny_pipeline(max_epochs=2, **params):
-    """Fixed windows (one per contact), a 4-unit GRU: a fit takes a fraction of a second."""
-    return ContactClassifier(
-        windows=ContactWindows(mode="fixed", offset_ms=50),
-        estimator=GRUClassifier(module__hidden_size=4, module__num_layers=1,
-                                max_epochs=max_epochs, patience=None, verbose=0),
-        vote=MajorityVote(n_predictions=4),
-        **params,
-    )
-
-
-@pytest.fixture(scope="module", autouse=True)
-def one_torch_thread():
-    """Tiny nets train several times faster on one thread on a shared 2-core machine."""
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
 
 
 @pytest.fixture(scope="module")
@@ -128,9 +109,9 @@ def test_paper_configuration_lies_in_the_default_space(model):
 def test_space_errors_name_the_parameter(contacts):
     X, y, groups = contacts
     with pytest.raises(ValueError, match="non-empty dict"):
-        tune(tiny_pipeline(), X, y, groups, space={}, progress=False)
+        tune(fixed_pipeline(), X, y, groups, space={}, progress=False)
     with pytest.raises(ValueError, match=r"space\['vote__kind'\] must be an optuna"):
-        tune(tiny_pipeline(), X, y, groups, space={"vote__kind": ["hard"]}, progress=False)
+        tune(fixed_pipeline(), X, y, groups, space={"vote__kind": ["hard"]}, progress=False)
     with pytest.raises(ValueError, match="space is required"):
         tune(GRUClassifier(), X, y, groups, progress=False)
 
@@ -154,7 +135,7 @@ def test_pruning_callback_survives_clone_and_pickle_and_reaches_the_nested_net(c
                                 pruner=optuna.pruners.ThresholdPruner(lower=2.0))
     trial = study.ask()
     with register_trial(trial) as key:
-        clf = tiny_pipeline(max_epochs=3, validation_fraction=0.25, random_state=0).set_params(
+        clf = fixed_pipeline(max_epochs=3, validation_fraction=0.25, random_state=0).set_params(
             estimator__callbacks=[("prune", PruningCallback(key, step_offset=6))])
         cloned = clone(clf)
         (name, callback), = cloned.get_params()["estimator__callbacks"]
@@ -172,7 +153,7 @@ def test_a_loss_is_reported_negated_for_a_maximised_study(contacts):
     study = optuna.create_study(direction="maximize", pruner=optuna.pruners.NopPruner())
     trial = study.ask()
     with register_trial(trial) as key:
-        clf = tiny_pipeline(max_epochs=2, random_state=0).set_params(
+        clf = fixed_pipeline(max_epochs=2, random_state=0).set_params(
             estimator__callbacks=[("prune", PruningCallback(key, monitor="valid_loss"))])
         clf.fit(X, y, groups=groups)
     losses = clf.estimator_.history[:, "valid_loss"]
@@ -183,10 +164,10 @@ def test_pruning_callback_errors(contacts):
     X, y, _ = contacts
     net = dict(estimator__callbacks=[("prune", PruningCallback("nowhere#0"))])
     with pytest.raises(RuntimeError, match="no trial is registered under trial_key='nowhere#0'"):
-        tiny_pipeline().set_params(**net).fit(X, y)
+        fixed_pipeline().set_params(**net).fit(X, y)
     trial = optuna.create_study(direction="maximize").ask()
     with register_trial(trial) as key:
-        clf = tiny_pipeline(validation_fraction=None).set_params(
+        clf = fixed_pipeline(validation_fraction=None).set_params(
             estimator__callbacks=[("prune", PruningCallback(key))])
         with pytest.raises(ValueError, match="monitor='valid_acc' is not in the network"):
             clf.fit(X, y)
@@ -197,7 +178,7 @@ def test_pruning_callback_errors(contacts):
 def test_tune_scores_by_grouped_cv_with_routing_on_and_off(contacts, routing):
     X, y, groups = contacts
     with sklearn.config_context(enable_metadata_routing=routing):
-        result = tune(tiny_pipeline(), X, y, groups, space=SMALL_SPACE, n_trials=3, cv=2,
+        result = tune(fixed_pipeline(), X, y, groups, space=SMALL_SPACE, n_trials=3, cv=2,
                       pruner=optuna.pruners.ThresholdPruner(lower=-1.0),  # reports, no prune
                       random_state=0, progress=False)
     trials = result.study.trials
@@ -208,7 +189,7 @@ def test_tune_scores_by_grouped_cv_with_routing_on_and_off(contacts, routing):
         assert sorted(trial.intermediate_values) == [0, 1, 2, 3]  # fold * max_epochs + epoch
     # the same seeds, folds and parameters whatever the routing setting
     expected = cv_score(
-        tiny_pipeline(random_state=0).set_params(**trials[0].params), X, y, groups, cv=2)
+        fixed_pipeline(random_state=0).set_params(**trials[0].params), X, y, groups, cv=2)
     assert trials[0].value == pytest.approx(expected.mean())
     best = result.best_estimator
     assert best.predict(X[:3]).shape == (3,)
@@ -219,12 +200,12 @@ def test_tune_scores_by_grouped_cv_with_routing_on_and_off(contacts, routing):
 def test_trials_behind_are_pruned_and_infeasible_ones_never_train(contacts):
     X, y, groups = contacts
     with pytest.raises(RuntimeError, match="no complete trial"):
-        tune(tiny_pipeline(), X, y, groups, space=SMALL_SPACE, n_trials=2, cv=2,
+        tune(fixed_pipeline(), X, y, groups, space=SMALL_SPACE, n_trials=2, cv=2,
              pruner=optuna.pruners.ThresholdPruner(lower=2.0), progress=False)
     # Δoffset 100 ms + 14 strides of 15 ms = 310 ms > the 300 ms after onset
     space = {"windows__offset_ms": IntDistribution(100, 100),
              "vote__n_predictions": IntDistribution(15, 15)}
-    objective = TrialObjective(tiny_pipeline(), X, y, groups, space, cv=2)
+    objective = TrialObjective(fixed_pipeline(), X, y, groups, space, cv=2)
     study = optuna.create_study(direction="maximize")
     study.optimize(objective, n_trials=1)
     trial = study.trials[0]
@@ -240,7 +221,7 @@ def test_pruning_reports_every_fold_at_its_own_steps(contacts):
         def prune(self, study, trial):
             return trial.last_step >= 3  # fold 1, epoch 0 (3 epochs per fold)
 
-    objective = TrialObjective(tiny_pipeline(max_epochs=3, random_state=0), X, y, groups,
+    objective = TrialObjective(fixed_pipeline(max_epochs=3, random_state=0), X, y, groups,
                                SMALL_SPACE, cv=2)
     study = optuna.create_study(direction="maximize", pruner=SecondFoldPruner())
     study.optimize(objective, n_trials=1)
@@ -254,7 +235,7 @@ def test_multi_objective_reports_the_pareto_front(contacts):
     X, y, groups = contacts
     space = {"windows__offset_ms": IntDistribution(20, 60, step=20),
              "vote__n_predictions": IntDistribution(2, 6)}
-    result = tune(tiny_pipeline(), X, y, groups, space=space, n_trials=4, cv=2,
+    result = tune(fixed_pipeline(), X, y, groups, space=space, n_trials=4, cv=2,
                   multi_objective=True, random_state=0, progress=False, n_threads=2)
     assert torch.get_num_threads() == 1  # n_threads applies inside tune only
     front = result.pareto_front
@@ -268,22 +249,22 @@ def test_multi_objective_reports_the_pareto_front(contacts):
     assert result.best_trial.values[0] == max(t.values[0] for t in front)
     assert "Pareto front" in result.summary()
     with pytest.raises(ValueError, match="cannot prune"):
-        tune(tiny_pipeline(), X, y, groups, space=space, multi_objective=True,
+        tune(fixed_pipeline(), X, y, groups, space=space, multi_objective=True,
              pruner=optuna.pruners.MedianPruner(), progress=False)
 
 
 def test_tune_argument_errors(contacts):
     X, y, groups = contacts
     with pytest.raises(ValueError, match="groups .* is required"):
-        tune(tiny_pipeline(), X, y, space=SMALL_SPACE, progress=False)
+        tune(fixed_pipeline(), X, y, space=SMALL_SPACE, progress=False)
     with pytest.raises(ValueError, match="n_workers > 1 needs a storage"):
-        tune(tiny_pipeline(), X, y, groups, space=SMALL_SPACE, n_workers=2, progress=False)
+        tune(fixed_pipeline(), X, y, groups, space=SMALL_SPACE, n_workers=2, progress=False)
     with pytest.raises(ValueError, match="n_trials must be a positive int"):
-        tune(tiny_pipeline(), X, y, groups, space=SMALL_SPACE, n_trials=0, progress=False)
-    with pytest.raises(ValueError, match="n_threads must be a positive int or None"):
-        tune(tiny_pipeline(), X, y, groups, space=SMALL_SPACE, n_threads=0, progress=False)
+        tune(fixed_pipeline(), X, y, groups, space=SMALL_SPACE, n_trials=0, progress=False)
+    with pytest.raises(ValueError, match="n_threads must be >= 1, got 0"):
+        tune(fixed_pipeline(), X, y, groups, space=SMALL_SPACE, n_threads=0, progress=False)
     with pytest.raises(ValueError, match="storage must be an Optuna RDB URL"):
-        tune(tiny_pipeline(), X, y, groups, space=SMALL_SPACE, storage="study.db",
+        tune(fixed_pipeline(), X, y, groups, space=SMALL_SPACE, storage="study.db",
              progress=False)
 
 
@@ -292,20 +273,20 @@ def test_a_stored_study_resumes_with_only_the_missing_trials(contacts, tmp_path)
     settings = dict(space=SMALL_SPACE, cv=2, storage=f"sqlite:///{tmp_path / 's.db'}",
                     study_name="resume", pruner=optuna.pruners.NopPruner(), random_state=0,
                     progress=False, refit=False)
-    first = tune(tiny_pipeline(), X, y, groups, n_trials=2, **settings).study.trials
-    second = tune(tiny_pipeline(), X, y, groups, n_trials=3, **settings).study.trials
+    first = tune(fixed_pipeline(), X, y, groups, n_trials=2, **settings).study.trials
+    second = tune(fixed_pipeline(), X, y, groups, n_trials=3, **settings).study.trials
     assert len(second) == 3
     assert [(t.params, t.value) for t in second[:2]] == [(t.params, t.value) for t in first]
     assert second[2].params not in [t.params for t in first]
     with pytest.raises(ValueError, match="exists with directions"):
-        tune(tiny_pipeline(), X, y, groups, n_trials=1, multi_objective=True,
+        tune(fixed_pipeline(), X, y, groups, n_trials=1, multi_objective=True,
              **{**settings, "pruner": None})
 
 
 # -- export and CLI ---------------------------------------------------------------------------
 def test_export_writes_params_that_rebuild_the_pipeline(contacts, tmp_path):
     X, y, groups = contacts
-    result = tune(tiny_pipeline(), X, y, groups, space=SMALL_SPACE, n_trials=1, cv=2,
+    result = tune(fixed_pipeline(), X, y, groups, space=SMALL_SPACE, n_trials=1, cv=2,
                   random_state=0, progress=False)
     paths = export_best(result, tmp_path / "best")
     document = json.loads(paths["params"].read_text())
@@ -367,10 +348,10 @@ def test_grid_and_randomized_search_over_the_joint_space(contacts, routing):
     X, y, groups = contacts
     grid = {"windows__offset_ms": [20, 50], "vote__kind": ["hard", "soft"]}
     with sklearn.config_context(enable_metadata_routing=routing):
-        search = GridSearchCV(tiny_pipeline(random_state=0), grid, cv=GroupKFold(n_splits=2),
+        search = GridSearchCV(fixed_pipeline(random_state=0), grid, cv=GroupKFold(n_splits=2),
                               error_score="raise").fit(X, y, groups=groups)
         randomized = RandomizedSearchCV(
-            tiny_pipeline(random_state=0), param_distributions(SMALL_SPACE), n_iter=2,
+            fixed_pipeline(random_state=0), param_distributions(SMALL_SPACE), n_iter=2,
             cv=GroupKFold(n_splits=2), random_state=0, error_score="raise",
         ).fit(X, y, groups=groups)
     for result in (search, randomized):

@@ -10,15 +10,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import torch
 
 optuna = pytest.importorskip("optuna")
 
 from optuna.distributions import FloatDistribution  # noqa: E402
 
-from skcontact import ContactClassifier, ContactWindows, GRUClassifier, MajorityVote  # noqa: E402
 from skcontact.tuning import tune  # noqa: E402
 from synthetic_contacts import make_contacts  # noqa: E402
+from tiny_models import fixed_pipeline  # noqa: E402
 
 optuna.logging.set_verbosity(optuna.logging.WARNING)
 
@@ -35,42 +34,19 @@ import sys
 import torch
 from optuna.distributions import FloatDistribution
 from optuna.pruners import NopPruner
-from skcontact import ContactClassifier, ContactWindows, GRUClassifier, MajorityVote
 from skcontact.tuning import tune
 from synthetic_contacts import make_contacts
+from tiny_models import fixed_pipeline
 
 if __name__ == "__main__":
     torch.set_num_threads(1)
     storage, n_trials, epochs = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
     X, y, groups = make_contacts(n_recordings=12, per_recording=3, n_channels=3)
-    clf = ContactClassifier(
-        windows=ContactWindows(mode="fixed", offset_ms=50),
-        estimator=GRUClassifier(module__hidden_size=4, module__num_layers=1,
-                                max_epochs=epochs, patience=None, verbose=0),
-        vote=MajorityVote(n_predictions=4),
-    )
-    tune(clf, X, y, groups, space={"estimator__lr": FloatDistribution(1e-3, 1e-1, log=True)},
+    space = {"estimator__lr": FloatDistribution(1e-3, 1e-1, log=True)}
+    tune(fixed_pipeline(max_epochs=epochs), X, y, groups, space=space,
          n_trials=n_trials, cv=2, storage=storage, study_name="killed", random_state=0,
          pruner=NopPruner(), progress=False, refit=False, heartbeat_interval=1, grace_period=2)
 """
-
-
-@pytest.fixture(scope="module", autouse=True)
-def one_torch_thread():
-    """Tiny nets train several times faster on one thread on a shared 2-core machine."""
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
-
-
-def tiny_pipeline(max_epochs):
-    return ContactClassifier(
-        windows=ContactWindows(mode="fixed", offset_ms=50),
-        estimator=GRUClassifier(module__hidden_size=4, module__num_layers=1,
-                                max_epochs=max_epochs, patience=None, verbose=0),
-        vote=MajorityVote(n_predictions=4),
-    )
 
 
 def states(study):
@@ -123,7 +99,7 @@ def test_three_worker_processes_share_one_study(tmp_path):
     MaxTrialsCallback): the study ends with them, plus at most one per other worker."""
     X, y, groups = make_contacts(n_recordings=12, per_recording=3, n_channels=3)
     storage = f"sqlite:///{tmp_path / 'shared.db'}"
-    result = tune(tiny_pipeline(max_epochs=10), X, y, groups, space=SPACE, n_trials=6, cv=2,
+    result = tune(fixed_pipeline(max_epochs=10), X, y, groups, space=SPACE, n_trials=6, cv=2,
                   storage=storage, study_name="shared", n_workers=3, random_state=0,
                   pruner=NOP, progress=False, refit=False)
     trials = result.study.get_trials()
@@ -143,11 +119,11 @@ def test_postgresql_study_shared_by_two_workers_then_resumed():
     settings = dict(space=SPACE, cv=2, storage=POSTGRES_URL, study_name=name,
                     random_state=0, pruner=NOP, progress=False, refit=False)
     try:
-        shared = tune(tiny_pipeline(max_epochs=10), X, y, groups, n_trials=4, n_workers=2,
+        shared = tune(fixed_pipeline(max_epochs=10), X, y, groups, n_trials=4, n_workers=2,
                       **settings)
         shared_trials = len(shared.study.get_trials())
         assert 4 <= shared_trials <= 4 + 1
-        resumed = tune(tiny_pipeline(max_epochs=10), X, y, groups, n_trials=shared_trials + 1,
+        resumed = tune(fixed_pipeline(max_epochs=10), X, y, groups, n_trials=shared_trials + 1,
                        **settings)
         trials = resumed.study.get_trials()
         assert len(trials) == shared_trials + 1  # one worker: exactly the missing trial
