@@ -1,0 +1,113 @@
+"""The protocol every benchmark fit follows, and the report helpers the scripts share.
+
+Training to convergence: each network trains with the package's defaults (learning rate,
+batch size, optimiser of its class) until early stopping on the validation recordings
+(10 % of the training recordings, grouped: never a window split) has seen no better
+validation loss for ``PATIENCE`` epochs, best weights restored; ``CAP_EPOCHS`` is a cap that
+no fit should reach (each result row says whether it did). Nothing is tuned on test
+contacts: selection uses validation recordings or grouped cross-validation on the
+training recordings only.
+
+Not a script: ``bench_paper.py``, ``bench_uea.py`` and ``bench_frontier.py`` import it.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+#: Early-stopping patience (epochs without a better validation loss) of every network fit.
+PATIENCE = 20
+#: Epoch cap of every network fit: far above where early stopping ends the fits seen here.
+CAP_EPOCHS = 400
+#: The same, for ``--quick`` smoke runs.
+QUICK_PATIENCE, QUICK_CAP = 1, 2
+
+
+@dataclass
+class Fitted:
+    """One fitted contact classifier and what it cost."""
+
+    clf: object
+    fit_s: float
+    epochs_run: int | None
+    best_epoch: int | None
+
+    @property
+    def capped(self) -> bool:
+        """Whether training stopped at the cap rather than by early stopping."""
+        net = self.clf.estimator_
+        return self.epochs_run is not None and self.epochs_run >= getattr(net, "max_epochs", 0)
+
+
+def network(name: str, seed: int, *, quick: bool = False, **params):
+    """One of the package's networks (``"LSTM"``, ``"GRU"``, ``"ConvTran"``) with its class
+    defaults, trained to convergence under the protocol."""
+    from skcontact import ConvTranClassifier, GRUClassifier, LSTMClassifier
+
+    classes = {"LSTM": LSTMClassifier, "GRU": GRUClassifier, "ConvTran": ConvTranClassifier}
+    settings = {
+        "max_epochs": QUICK_CAP if quick else CAP_EPOCHS,
+        "patience": QUICK_PATIENCE if quick else PATIENCE,
+        "verbose": 0, "random_state": seed,
+    }
+    return classes[name](**{**settings, **params})
+
+
+def fit(clf, data) -> Fitted:
+    """Fit ``clf`` (a ContactClassifier) on a ContactSet, timed, with its epoch counts."""
+    start = time.perf_counter()
+    clf.fit(data.X, data.y, groups=data.groups)
+    fit_s = time.perf_counter() - start
+    history = getattr(clf.estimator_, "history", None)
+    if not history:
+        return Fitted(clf, fit_s, None, None)
+    losses = [row.get("valid_loss", np.inf) for row in history]
+    return Fitted(clf, fit_s, len(history), int(np.argmin(losses)) + 1)
+
+
+def environment(threads: int | None) -> str:
+    """One line about the machine, the library versions and the load (shared machine)."""
+    import sklearn
+    import torch
+
+    load = os.getloadavg()
+    per_fit = "torch's default" if threads is None else str(threads)
+    return (f"{platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}, "
+            f"torch {torch.__version__}, scikit-learn {sklearn.__version__}; torch threads per "
+            f"fit: {per_fit}; load average {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f} "
+            "(1 / 5 / 15 min) when written — the machine is shared, times are wall-clock")
+
+
+def mean_std(values) -> str:
+    """``mean ± std`` of the values (population std), or the single value."""
+    values = np.asarray(values, dtype=float)
+    values = values[np.isfinite(values)]
+    if len(values) == 0:
+        return "n/a"
+    if len(values) == 1:
+        return f"{values[0]:.3f}"
+    return f"{values.mean():.3f} ± {values.std(ddof=0):.3f}"
+
+
+def interval(result) -> str:
+    """A bootstrap result (``skcontact.statistics``) as ``0.812 [0.771, 0.850]``."""
+    return f"{result.estimate:.3f} [{result.ci_low:.3f}, {result.ci_high:.3f}]"
+
+
+def markdown_table(frame) -> str:
+    """A DataFrame as a markdown table (no index)."""
+    return frame.to_markdown(index=False)
+
+
+def save_figure(figure, path):
+    """Save and close a matplotlib figure; returns the path."""
+    import matplotlib.pyplot as plt
+
+    figure.savefig(path, dpi=110)
+    plt.close(figure)
+    return path
