@@ -14,7 +14,7 @@ import argparse
 import time
 from pathlib import Path
 
-from . import QUICK_NOTE
+from . import QUICK_EPOCHS, QUICK_NOTE, quick_subset
 
 #: Demo training budget: the paper trains ConvTran ~175 epochs at lr 1e-4; on 2 CPU cores
 #: the demo takes a higher learning rate and an epoch cap (early stopping still applies).
@@ -35,7 +35,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="torch threads for training (default: torch's choice, every core "
                              "of an idle machine; on a busy one, 1 can be faster)")
     parser.add_argument("--quick", action="store_true",
-                        help="a few recordings and 2 epochs: checks the installation")
+                        help="3 recordings per class and 2 epochs: checks the installation")
 
 
 def run(args) -> int:
@@ -52,8 +52,8 @@ def run(args) -> int:
     train, test = load_panda_contacts("train"), load_panda_contacts("test")
     epochs = args.epochs
     if args.quick:
-        train, test = train.sample_recordings(4, args.seed), test.sample_recordings(2, args.seed)
-        epochs = min(epochs, 2)
+        train, test = quick_subset(train, args.seed), quick_subset(test, args.seed)
+        epochs = min(epochs, QUICK_EPOCHS)
     if args.quick:
         print(QUICK_NOTE)
     print(f"training data: {train}")

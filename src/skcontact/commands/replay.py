@@ -8,11 +8,11 @@ every decision is printed with its latency, then a summary: accuracy, decision-l
 percentiles and per-prediction compute-time percentiles.
 
 The model is a fitted ContactClassifier (--model): a .skc file of skcontact.save (e.g.
-the best_model.skc of ``skcontact tune``; no pickle), or any other file is read with
-joblib (a pickle: load only your own files). Without
---model, the paper's ConvTran pipeline (Δoffset 15 ms, Δstep 4, lr 1e-3) is first fitted
-for --epochs epochs on the built-in training split. The vote options override the model's
-voting rule (early decisions, see skcontact.MajorityVote).
+the best_model.skc of ``skcontact tune``; no pickle), or a file that is not one is read with
+joblib (a pickle: load only your own files). Without --model, the paper's ConvTran pipeline
+(ContactClassifier()'s configuration, skcontact.paper.paper_pipeline("convtran")) is first
+fitted for at most --epochs epochs on the built-in training split. The vote options
+override the model's voting rule (early decisions, see skcontact.MajorityVote).
 """
 
 from __future__ import annotations
@@ -23,8 +23,10 @@ from pathlib import Path
 
 import numpy as np
 
-#: Settings of --quick: few epochs for a fallback model, few recordings or contacts.
-QUICK = {"epochs": 2, "recordings": 3, "contacts": 12}
+from . import QUICK_EPOCHS, QUICK_NOTE, QUICK_RECORDINGS_PER_CLASS, quick_subset
+
+#: Recordings of a raw data set that --quick replays.
+QUICK_RAW_RECORDINGS = 3
 DEFAULT_EPOCHS = 30
 BUILTIN_SPLITS = ("train", "test")
 
@@ -43,7 +45,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "training split")
     parser.add_argument("--epochs", type=int, default=None,
                         help=f"epochs of that fallback fit (default {DEFAULT_EPOCHS}, --quick "
-                             f"{QUICK['epochs']})")
+                             f"{QUICK_EPOCHS})")
     parser.add_argument("--backend", choices=BACKENDS, default=None,
                         help="inference backend (default: onnxruntime if installed, else "
                              "torchscript)")
@@ -65,8 +67,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                       help="predictions before the confidence and priority rules may fire")
     parser.add_argument("--quiet", action="store_true", help="print the summary only")
     parser.add_argument("--quick", action="store_true",
-                        help=f"a smoke test: {QUICK['recordings']} recordings or "
-                             f"{QUICK['contacts']} contacts, a {QUICK['epochs']}-epoch "
+                        help=f"a smoke test: {QUICK_RAW_RECORDINGS} recordings, or the contacts "
+                             f"of {QUICK_RECORDINGS_PER_CLASS} recordings per class, a "
+                             f"{QUICK_EPOCHS}-epoch "
                              "fallback model")
 
 
@@ -91,29 +94,23 @@ def load_builtin(split):
 
 
 def fit_fallback(epochs, quick, quiet=False):
-    """Fit the paper's ConvTran pipeline on the built-in training split (no --model)."""
-    from ..classifier import ContactClassifier
-    from ..networks import ConvTranClassifier
-    from ..windows import ContactWindows
+    """Fit the paper's ConvTran pipeline (``ContactClassifier()``'s configuration) on the
+    built-in training split (no --model)."""
+    from ..paper import paper_pipeline
 
     train = load_builtin("train")
-    X, y = train.X, train.y
     if quick:
-        keep = np.concatenate([np.flatnonzero(y == label)[:6] for label in np.unique(y)])
-        X, y = X[keep], y[keep]
-    model = ContactClassifier(
-        windows=ContactWindows(offset_ms=15, step=4),
-        estimator=ConvTranClassifier(lr=1e-3, max_epochs=epochs, verbose=0 if quiet else 1),
-        random_state=0,
-    )
+        train = quick_subset(train)
+    model = paper_pipeline("convtran", max_epochs=epochs, verbose=0 if quiet else 1)
+    model.set_params(random_state=0)
     if not quiet:
         print(f"no --model: fitting the paper's ConvTran pipeline for at most {epochs} epochs "
-              f"on {len(X)} built-in training contacts")
+              f"on {len(train)} built-in training contacts")
     started = time.perf_counter()
-    model.fit(X, y, groups=None if quick else train.groups)
+    model.fit(train.X, train.y, groups=train.groups)
     epochs_done = len(model.estimator_.history)
-    print(f"model: the paper's ConvTran pipeline fitted for {epochs_done} epochs on {len(X)} "
-          f"built-in training contacts in {time.perf_counter() - started:.1f} s")
+    print(f"model: the paper's ConvTran pipeline fitted for {epochs_done} epochs on "
+          f"{len(train)} built-in training contacts in {time.perf_counter() - started:.1f} s")
     return model
 
 
@@ -167,7 +164,9 @@ def run(args) -> int:
     from ..streaming import StreamingClassifier
 
     epochs = args.epochs if args.epochs is not None else (
-        QUICK["epochs"] if args.quick else DEFAULT_EPOCHS)
+        QUICK_EPOCHS if args.quick else DEFAULT_EPOCHS)
+    if args.quick:
+        print(QUICK_NOTE)
     builtin = args.source in BUILTIN_SPLITS
     if builtin:
         contacts = load_builtin(args.source)
@@ -175,7 +174,7 @@ def run(args) -> int:
     else:
         items = recordings_of(args.source, args.subset)
         if args.quick:
-            items = items[: QUICK["recordings"]]
+            items = items[:QUICK_RAW_RECORDINGS]
     model = load_model(args.model) if args.model else fit_fallback(epochs, args.quick, args.quiet)
     set_vote(model, args)
     backend = args.backend or default_backend()
@@ -189,9 +188,9 @@ def run(args) -> int:
     results, compute, n_samples = [], [], 0
     started = time.perf_counter()
     if builtin:
-        X, y = contacts.X, contacts.y
         if args.quick:
-            X, y = X[: QUICK["contacts"]], y[: QUICK["contacts"]]
+            contacts = quick_subset(contacts)
+        X, y = contacts.X, contacts.y
         for i, decision in enumerate(stream.replay_contacts(X)):
             results.append((decision, y[i]))
             if not args.quiet:

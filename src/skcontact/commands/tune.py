@@ -15,8 +15,10 @@ import argparse
 
 import numpy as np
 
+from . import QUICK_EPOCHS, QUICK_NOTE, QUICK_RECORDINGS_PER_CLASS
+
 #: Settings of --quick: a tiny subset of the data, few epochs and trials.
-QUICK = {"recordings_per_class": 3, "max_epochs": 1, "patience": 1, "cv": 2, "n_trials": 3}
+QUICK = {"max_epochs": QUICK_EPOCHS, "patience": 1, "cv": 2, "n_trials": 3}
 DEFAULTS = {"max_epochs": 50, "patience": 10, "cv": 5, "n_trials": 50}
 
 
@@ -52,7 +54,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="a .npz file with arrays X (n, channels, time), y, groups "
                              "(default: the built-in Panda contact set, training split)")
     parser.add_argument("--quick", action="store_true",
-                        help=f"a tiny subset ({QUICK['recordings_per_class']} recordings per "
+                        help=f"a tiny subset ({QUICK_RECORDINGS_PER_CLASS} recordings per "
                              "class), few epochs and trials: a smoke test")
     parser.add_argument("--output", default=None,
                         help="directory for best_params.json and best_model.skc "
@@ -104,7 +106,8 @@ def run(args) -> int:
     if args.quick:
         from ..datasets import sample_recordings
 
-        keep = sample_recordings(y, groups, QUICK["recordings_per_class"], args.seed)
+        print(QUICK_NOTE)
+        keep = sample_recordings(y, groups, QUICK_RECORDINGS_PER_CLASS, args.seed)
         X, y, groups = X[keep], y[keep], groups[keep]
     study_name = args.study_name or "-".join(
         ["skcontact", args.model] + ["quick"] * args.quick + ["latency"] * args.multi_objective
