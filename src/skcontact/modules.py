@@ -583,12 +583,24 @@ class ConvTranModule(nn.Module):
         W1a = torch.cat([linear.weight.t(), linear.bias[None]])
         return _Folded(center, Wa, W2t, b2, folded_norm, Wqkv, bias, W1a)
 
+    def _fold_inputs(self) -> list[torch.Tensor]:
+        """The parameters and buffers that :meth:`_fold` reads (in eval mode)."""
+        _, conv, norm, _ = self.temporal
+        spatial_conv, spatial_norm, _ = self.spatial
+        attention, linear = self.attention, self.feed_forward[0]
+        tensors = [conv.weight, conv.bias, spatial_conv.weight, spatial_conv.bias,
+                   attention.query.weight, attention.key.weight, attention.value.weight,
+                   attention.relative_bias, attention.relative_index, linear.weight,
+                   linear.bias]
+        for layer in (norm, spatial_norm):
+            tensors += [layer.weight, layer.bias, layer.running_mean, layer.running_var]
+        return [t for t in tensors if t is not None]
+
     def _cached_fold(self) -> _Folded:
-        """:meth:`_fold` in eval mode without autograd, kept while no parameter or buffer
+        """:meth:`_fold` in eval mode without autograd, kept while none of its inputs
         changes (their version counters, storage, dtype and device are compared)."""
         try:
-            key = [(t.data_ptr(), t._version, t.dtype, t.device)
-                   for t in (*self.parameters(), *self.buffers())]
+            key = [(t.data_ptr(), t._version, t.dtype, t.device) for t in self._fold_inputs()]
         except RuntimeError:  # inference tensors have no version counter: no cache
             return self._fold(None)
         cached = self.__dict__.get("_fold_cache")
