@@ -9,6 +9,7 @@ from numbers import Integral
 import mujoco
 import numpy as np
 
+from ..datasets.labelling import MAX_GAP, contact_intervals
 from ..datasets.recording import Recording
 from . import objects, panda, protocol
 from .controller import CONTROL_PERIOD, JointImpedanceController, RobotModel
@@ -19,8 +20,6 @@ TIMESTEP = 2e-4
 RECORD_EVERY = 5
 #: Time constant of the first-order filter of the external-torque estimate (s).
 TAU_EXT_FILTER = 0.005
-#: Gap between sensor rows that ends a contact (s), as in the paper's labelling.
-CONTACT_GAP = 0.05
 #: Rest before the first pass and after the last one (s).
 LEAD = (0.5, 0.7)
 TAIL = 0.3
@@ -288,18 +287,155 @@ def _sensor_rows(force, sensor: SensorModel, rng):
     return np.sort(stamps)
 
 
-def _contacts(rows) -> list[tuple[float, float]]:
-    """(start, end) of each contact: rows closer than :data:`CONTACT_GAP` belong together."""
-    if rows.size == 0:
-        return []
-    breaks = np.flatnonzero(np.diff(rows) > CONTACT_GAP)
-    starts = np.r_[rows[0], rows[breaks + 1]]
-    ends = np.r_[rows[breaks], rows[-1]]
-    return list(zip(starts.tolist(), ends.tolist(), strict=True))
+@dataclass
+class _Scene:
+    """A scenario built for simulation: the MuJoCo model and state, the planned motion,
+    the noise draws and the index arrays of the joints (see :func:`run_scenario`)."""
+
+    scenario: Scenario
+    model: object
+    data: object
+    placement: protocol.Placement
+    diag_a: float
+    q_d: np.ndarray
+    dq_d: np.ndarray
+    pass_starts: np.ndarray
+    noise: dict
+    joints: dict
+
+
+def _build(scenario: Scenario) -> _Scene:
+    """The scene of a scenario: object placed and calibrated, robot at rest at the start."""
+    motion = protocol.MOTIONS[scenario.motion]
+    obj = scenario.obj
+    placement = protocol.place(motion, scenario.setup, protocol.extent_function(obj))
+    xml = panda.scene_xml(objects.object_xml(obj, placement.pos, placement.quat), timestep=TIMESTEP)
+    model = mujoco.MjModel.from_xml_string(xml)
+    data = mujoco.MjData(model)
+    diag_a = _calibrate_contacts(
+        model, data, scenario, motion.path(min(scenario.setup.phase + 0.01, 1.0))
+    )
+    q_d, dq_d, pass_starts = protocol.back_and_forth(
+        motion, leg_duration=scenario.leg_duration, dwell=scenario.dwell, lead=scenario.lead,
+        tail=TAIL, n_passes=scenario.n_passes, dt=CONTROL_PERIOD,
+    )
+    n_ms, sensor = q_d.shape[0], scenario.sensor
+    rng = np.random.default_rng([scenario.seed, 1])
+    noise = {"q": rng.normal(0.0, sensor.q_noise, (n_ms, 7)),
+             "dq": rng.normal(0.0, sensor.dq_noise, (n_ms, 7)),
+             "tau": rng.normal(0.0, 1.0, (n_ms, 7)) * np.asarray(sensor.tau_noise)}
+    noise["tau"] += np.asarray(sensor.tau_offset)
+    joints = {
+        "link": np.array([model.joint(f"joint{i + 1}").qposadr[0] for i in range(7)]),
+        "rotor": np.array([model.joint(name).qposadr[0] for name in panda.ROTORS]),
+        "link_v": np.array([model.joint(f"joint{i + 1}").dofadr[0] for i in range(7)]),
+        "rotor_v": np.array([model.joint(name).dofadr[0] for name in panda.ROTORS]),
+    }
+    # start at rest, the joint springs deflected by the (true) gravity torque
+    data.qpos[:] = 0.0
+    data.qvel[:] = 0.0
+    data.qpos[joints["link"]] = q_d[0]
+    data.qpos[joints["rotor"]] = (
+        q_d[0] + RobotModel()(q_d[0], np.zeros(7))[1] / np.asarray(panda.JOINT_STIFFNESS)
+    )
+    mujoco.mj_forward(model, data)
+    return _Scene(scenario, model, data, placement, diag_a, q_d, dq_d, pass_starts, noise,
+                  joints)
+
+
+def _run(scene: _Scene) -> tuple[dict, np.ndarray]:
+    """The 1 kHz control loop: the robot's 200 Hz signals and the object's normal force."""
+    model, data, noise, joints = scene.model, scene.data, scene.noise, scene.joints
+    link, rotor, link_v, rotor_v = (joints[k] for k in ("link", "rotor", "link_v", "rotor_v"))
+    stiffness = np.asarray(panda.JOINT_STIFFNESS)
+    spring_damping = np.asarray(panda.JOINT_SPRING_DAMPING)
+    # the robot's own model (gravity off by the scenario's factors, Coriolis), link side
+    robot, controller = RobotModel(scene.scenario.gravity_model), JointImpedanceController()
+    alpha = CONTROL_PERIOD / (TAU_EXT_FILTER + CONTROL_PERIOD)
+    n_ms = scene.q_d.shape[0]
+    n_rec = (n_ms + RECORD_EVERY - 1) // RECORD_EVERY
+    out = {name: np.empty((n_rec, 7)) for name in ("tau_J", "tau_J_d", "q", "dq", "tau_ext")}
+    force, tau_ext = np.empty(n_ms), np.zeros(7)
+    qpos, qvel = data.qpos, data.qvel
+    # views (the springs are the model's only tendons, in joint order)
+    assert [model.tendon(name).id for name in panda.SPRINGS] == list(range(7))
+    ten_length, ten_velocity = data.ten_length[:7], data.ten_velocity[:7]
+    for k in range(n_ms):
+        q, dq = qpos[link], qvel[link_v]
+        # the torque sensors: the torque the joint spring-damper transmits to the link
+        tau_j = (stiffness * (qpos[rotor] - q) + spring_damping * (qvel[rotor_v] - dq)
+                 + noise["tau"][k])
+        q_meas, dq_meas = q + noise["q"][k], dq + noise["dq"][k]
+        # external torque estimate: what the link-side model does not explain, filtered
+        # (the spring torque as of the passive forces' evaluation, from the tendon state)
+        transmitted = stiffness * ten_length + spring_damping * ten_velocity
+        residual = data.qfrc_passive[link_v] - transmitted + data.qfrc_constraint[link_v]
+        tau_ext += alpha * (noise["tau"][k] - residual - tau_ext)
+        coriolis, gravity = robot(q_meas, dq_meas)
+        command = controller(q_meas, dq_meas, scene.q_d[k], scene.dq_d[k], coriolis, gravity)
+        if k % RECORD_EVERY == 0:
+            i = k // RECORD_EVERY
+            for name, value in (("tau_J", tau_j), ("tau_J_d", command), ("q", q_meas),
+                                ("dq", dq_meas), ("tau_ext", tau_ext)):
+                out[name][i] = value
+        # the motors: command plus the model's gravity compensation, on the rotors
+        data.ctrl[:] = command + gravity
+        mujoco.mj_step(model, data, round(CONTROL_PERIOD / TIMESTEP))
+        force[k] = data.sensordata[0]
+    unstable = data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0
+    if unstable or not np.all(np.isfinite(data.qpos)):
+        raise RuntimeError(f"simulation diverged for scenario {scene.scenario.to_dict()}")
+    return out, force
+
+
+def _sense(scene: _Scene, force: np.ndarray) -> tuple[np.ndarray, list[dict]]:
+    """The contact sensor's rows, and each contact (the labelling rule's grouping of the
+    rows) with its peak force."""
+    rows = _sensor_rows(force, scene.scenario.sensor,
+                        np.random.default_rng([scene.scenario.seed, 2]))
+    contacts = []
+    for start, end in contact_intervals(rows, MAX_GAP).tolist():
+        span = force[int(start / CONTROL_PERIOD) - 10 : int(end / CONTROL_PERIOD) + 10]
+        contacts.append({"start": start, "end": end, "duration": end - start,
+                         "peak_force": float(span.max()) if span.size else 0.0})
+    return rows, contacts
+
+
+def _assemble(scene: _Scene, out: dict, force, rows, contacts) -> Recording:
+    """The Recording: signals at 200 Hz, sensor rows, the scenario and ground truth."""
+    scenario, placement = scene.scenario, scene.placement
+    motion = protocol.MOTIONS[scenario.motion]
+    placement_info = {
+        "pos": placement.pos.tolist(), "quat": placement.quat.tolist(),
+        "contact_point": placement.point.tolist(), "normal": placement.normal.tolist(),
+        "approach_speed": placement.approach_speed * motion.leg_duration / scenario.leg_duration,
+        "push_depth": placement.push_depth, "diag_a": scene.diag_a,
+    }
+    meta = {
+        "scenario": replace(scenario, placement=placement_info).to_dict(),
+        "contacts": contacts,
+        "pass_starts": scene.pass_starts.tolist(),
+        # the object's normal contact force at 1 kHz (ground truth, not a robot signal)
+        "contact_force": np.round(force, 3).tolist(),
+        "contact_force_rate": 1.0 / CONTROL_PERIOD,
+    }
+    sl = slice(None, None, RECORD_EVERY)
+    return Recording(
+        time=np.arange(len(out["q"])) * (RECORD_EVERY * CONTROL_PERIOD),
+        tau_J=out["tau_J"], tau_J_d=out["tau_J_d"], q=out["q"], q_d=scene.q_d[sl],
+        dq=out["dq"], dq_d=scene.dq_d[sl], tau_ext=out["tau_ext"], sensor_time=rows,
+        label=scenario.label, motion=scenario.motion, setup=scenario.setup_name,
+        source="simulation", meta=meta,
+    )
 
 
 def run_scenario(scenario: Scenario) -> Recording:
     """Simulate a scenario and return its :class:`~skcontact.datasets.Recording`.
+
+    Four steps: build the scene (object placed and calibrated, robot at rest), run the
+    1 kHz control loop, sense (the contact sensor's rows, grouped into contacts by the
+    labelling rule of :func:`~skcontact.datasets.contact_intervals`), assemble the
+    recording.
 
     Parameters
     ----------
@@ -317,132 +453,10 @@ def run_scenario(scenario: Scenario) -> Recording:
     >>> rec.setup, len(rec.meta["contacts"])
     ('t1', 1)
     """
-    motion = protocol.MOTIONS[scenario.motion]
-    obj = scenario.obj
-    placement = protocol.place(motion, scenario.setup, protocol.extent_function(obj))
-    xml = panda.scene_xml(objects.object_xml(obj, placement.pos, placement.quat), timestep=TIMESTEP)
-    model = mujoco.MjModel.from_xml_string(xml)
-    data = mujoco.MjData(model)
-    diag_a = _calibrate_contacts(
-        model, data, scenario, motion.path(min(scenario.setup.phase + 0.01, 1.0))
-    )
-    # the robot's own model (gravity off by the scenario's factors, Coriolis), link side
-    robot = RobotModel(scenario.gravity_model)
-
-    q_d, dq_d, pass_starts = protocol.back_and_forth(
-        motion,
-        leg_duration=scenario.leg_duration,
-        dwell=scenario.dwell,
-        lead=scenario.lead,
-        tail=TAIL,
-        n_passes=scenario.n_passes,
-        dt=CONTROL_PERIOD,
-    )
-    n_ms = q_d.shape[0]
-    sensor = scenario.sensor
-    rng = np.random.default_rng([scenario.seed, 1])
-    noise_q = rng.normal(0.0, sensor.q_noise, (n_ms, 7))
-    noise_dq = rng.normal(0.0, sensor.dq_noise, (n_ms, 7))
-    noise_tau = rng.normal(0.0, 1.0, (n_ms, 7)) * np.asarray(sensor.tau_noise)
-    noise_tau += np.asarray(sensor.tau_offset)
-
-    link = np.array([model.joint(f"joint{i + 1}").qposadr[0] for i in range(7)])
-    rotor = np.array([model.joint(name).qposadr[0] for name in panda.ROTORS])
-    link_v = np.array([model.joint(f"joint{i + 1}").dofadr[0] for i in range(7)])
-    rotor_v = np.array([model.joint(name).dofadr[0] for name in panda.ROTORS])
-    stiffness = np.asarray(panda.JOINT_STIFFNESS)
-    spring_damping = np.asarray(panda.JOINT_SPRING_DAMPING)
-    # start at rest, the joint springs deflected by the (true) gravity torque
-    data.qpos[:] = 0.0
-    data.qvel[:] = 0.0
-    data.qpos[link] = q_d[0]
-    data.qpos[rotor] = q_d[0] + RobotModel()(q_d[0], np.zeros(7))[1] / stiffness
-    mujoco.mj_forward(model, data)
-    controller = JointImpedanceController()
-    alpha = CONTROL_PERIOD / (TAU_EXT_FILTER + CONTROL_PERIOD)
-    n_rec = (n_ms + RECORD_EVERY - 1) // RECORD_EVERY
-    out = {name: np.empty((n_rec, 7)) for name in ("tau_J", "tau_J_d", "q", "dq", "tau_ext")}
-    force = np.empty(n_ms)
-    tau_ext = np.zeros(7)
-    qpos, qvel = data.qpos, data.qvel
-    qfrc_passive, qfrc_constraint = data.qfrc_passive, data.qfrc_constraint
-    # views (the springs are the model's only tendons, in joint order)
-    assert [model.tendon(name).id for name in panda.SPRINGS] == list(range(7))
-    ten_length, ten_velocity = data.ten_length[:7], data.ten_velocity[:7]
-    for k in range(n_ms):
-        q, dq = qpos[link], qvel[link_v]
-        # the torque sensors: the torque the joint spring-damper transmits to the link
-        spring = stiffness * (qpos[rotor] - q) + spring_damping * (qvel[rotor_v] - dq)
-        tau_j = spring + noise_tau[k]
-        q_meas = q + noise_q[k]
-        dq_meas = dq + noise_dq[k]
-        # external torque estimate: what the link-side model does not explain, filtered
-        # (the spring torque as of the passive forces' evaluation, from the tendon state)
-        transmitted = stiffness * ten_length + spring_damping * ten_velocity
-        residual = qfrc_passive[link_v] - transmitted + qfrc_constraint[link_v]
-        tau_ext += alpha * (noise_tau[k] - residual - tau_ext)
-        coriolis, gravity = robot(q_meas, dq_meas)
-        command = controller(q_meas, dq_meas, q_d[k], dq_d[k], coriolis, gravity)
-        if k % RECORD_EVERY == 0:
-            i = k // RECORD_EVERY
-            out["tau_J"][i] = tau_j
-            out["tau_J_d"][i] = command
-            out["q"][i] = q_meas
-            out["dq"][i] = dq_meas
-            out["tau_ext"][i] = tau_ext
-        # the motors: command plus the model's gravity compensation, on the rotors
-        data.ctrl[:] = command + gravity
-        mujoco.mj_step(model, data, round(CONTROL_PERIOD / TIMESTEP))
-        force[k] = data.sensordata[0]
-    unstable = data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0
-    if unstable or not np.all(np.isfinite(data.qpos)):
-        raise RuntimeError(f"simulation diverged for scenario {scenario.to_dict()}")
-
-    rows = _sensor_rows(force, sensor, np.random.default_rng([scenario.seed, 2]))
-    time = np.arange(n_rec) * (RECORD_EVERY * CONTROL_PERIOD)
-    contacts = _contacts(rows)
-    peaks = []
-    for start, end in contacts:
-        span = force[int(start / CONTROL_PERIOD) - 10 : int(end / CONTROL_PERIOD) + 10]
-        peaks.append(float(span.max()) if span.size else 0.0)
-    placement_info = {
-        "pos": placement.pos.tolist(),
-        "quat": placement.quat.tolist(),
-        "contact_point": placement.point.tolist(),
-        "normal": placement.normal.tolist(),
-        "approach_speed": placement.approach_speed * motion.leg_duration / scenario.leg_duration,
-        "push_depth": placement.push_depth,
-        "diag_a": diag_a,
-    }
-    scenario = replace(scenario, placement=placement_info)
-    meta = {
-        "scenario": scenario.to_dict(),
-        "contacts": [
-            {"start": s, "end": e, "duration": e - s, "peak_force": f}
-            for (s, e), f in zip(contacts, peaks, strict=True)
-        ],
-        "pass_starts": pass_starts.tolist(),
-        # the object's normal contact force at 1 kHz (ground truth, not a robot signal)
-        "contact_force": np.round(force, 3).tolist(),
-        "contact_force_rate": 1.0 / CONTROL_PERIOD,
-    }
-    sl = slice(None, None, RECORD_EVERY)
-    return Recording(
-        time=time,
-        tau_J=out["tau_J"],
-        tau_J_d=out["tau_J_d"],
-        q=out["q"],
-        q_d=q_d[sl],
-        dq=out["dq"],
-        dq_d=dq_d[sl],
-        tau_ext=out["tau_ext"],
-        sensor_time=rows,
-        label=scenario.label,
-        motion=scenario.motion,
-        setup=scenario.setup_name,
-        source="simulation",
-        meta=meta,
-    )
+    scene = _build(scenario)
+    out, force = _run(scene)
+    rows, contacts = _sense(scene, force)
+    return _assemble(scene, out, force, rows, contacts)
 
 
 def simulate_recording(
