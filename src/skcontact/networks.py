@@ -24,7 +24,8 @@ from sklearn.metrics import accuracy_score
 from sklearn.utils.validation import check_is_fitted
 from skorch import NeuralNet, NeuralNetClassifier
 from skorch.callbacks import EarlyStopping, EpochScoring, GradientNormClipping
-from skorch.dataset import ValidSplit
+from skorch.dataset import Dataset, ValidSplit
+from torch.utils.data import DataLoader, Sampler, Subset
 
 from ._random import seed_from, seeded
 from ._validation import (
@@ -57,6 +58,106 @@ def _raised_by_early_stopping(interrupt: KeyboardInterrupt) -> bool:
     return frame.f_code.co_name == "on_epoch_end" and isinstance(
         frame.f_locals.get("self"), EarlyStopping
     )
+
+
+# -- data path: whole batches ------------------------------------------------------------
+# skorch's default iteration indexes its Dataset one sample at a time and stacks the
+# samples (default_collate); the networks instead index the window tensor once per batch
+# (one gather per shuffled batch, a view per sequential one), as a plain PyTorch loop does.
+
+#: DataLoader parameters that replace the batching itself: with any of them set by the
+#: user, skorch's own per-sample iteration is used.
+_CUSTOM_BATCHING = frozenset({"sampler", "batch_sampler", "collate_fn"})
+
+
+def _as_tensor(array) -> torch.Tensor:
+    """A torch view of a numpy array (a copy only if torch cannot share its memory)."""
+    if isinstance(array, torch.Tensor):
+        return array
+    array = np.asarray(array)
+    shareable = array.flags.writeable and array.dtype.isnative and all(
+        stride >= 0 for stride in array.strides)
+    return torch.from_numpy(array if shareable else np.array(array))
+
+
+class _WindowDataset(Dataset):
+    """skorch's :class:`~skorch.dataset.Dataset` over arrays ``X`` (and ``y``) that also
+    returns a whole batch at once for an index tensor or a slice.
+
+    The arrays stay what skorch's helpers read (``.X``, ``.y``); torch views of them
+    (``torch.from_numpy``, no copy) serve the batches.
+    """
+
+    def __init__(self, X, y=None, length=None):
+        super().__init__(X, y, length=length)
+        self.X_tensor = _as_tensor(X)
+        self.y_tensor = None if y is None else _as_tensor(y)
+
+    def batch(self, index):
+        """``(X[index], y[index])``; without ``y``, zeros as skorch's Dataset returns."""
+        X = self.X_tensor[index]
+        y = self.y_tensor[index] if self.y_tensor is not None else torch.zeros(len(X), 1)
+        return X, y
+
+
+def _batched(dataset) -> _Rows | None:
+    """The rows of ``dataset`` as whole batches, or None for datasets of other kinds.
+
+    Takes the networks' own datasets, skorch's ValidSplit subsets of them and plain skorch
+    Datasets of arrays (e.g. ``predefined_split(Dataset(X, y))``).
+    """
+    rows = None
+    if isinstance(dataset, Subset) and isinstance(dataset.dataset, _WindowDataset):
+        rows = torch.as_tensor(np.asarray(dataset.indices, dtype=np.int64))
+        dataset = dataset.dataset
+    elif type(dataset) is Dataset and _is_array(dataset.X) and (
+            dataset.y is None or _is_array(dataset.y)):
+        dataset = _WindowDataset(dataset.X, dataset.y)
+    return _Rows(dataset, rows) if isinstance(dataset, _WindowDataset) else None
+
+
+def _is_array(data) -> bool:
+    return isinstance(data, (np.ndarray, torch.Tensor))
+
+
+class _Rows(torch.utils.data.Dataset):
+    """Batches of some rows of a :class:`_WindowDataset` (all of them if ``rows`` is None):
+    ``rows_dataset[batch]`` for an index tensor or a slice into those rows."""
+
+    def __init__(self, dataset: _WindowDataset, rows: torch.Tensor | None):
+        self.dataset, self.rows = dataset, rows
+
+    def __len__(self):
+        return len(self.dataset) if self.rows is None else len(self.rows)
+
+    def __getitem__(self, batch):
+        return self.dataset.batch(batch if self.rows is None else self.rows[batch])
+
+
+class _Batches(Sampler):
+    """Batches of ``range(n)``: index tensors of one random permutation per pass (drawn as
+    :class:`torch.utils.data.RandomSampler` draws it, so the batches are those of
+    ``DataLoader(shuffle=True)``), or consecutive slices."""
+
+    def __init__(self, n, batch_size, shuffle, drop_last, generator=None):
+        self.n, self.batch_size, self.shuffle = n, batch_size, shuffle
+        self.drop_last, self.generator = drop_last, generator
+
+    def __len__(self):
+        full, rest = divmod(self.n, self.batch_size)
+        return full + (1 if rest and not self.drop_last else 0)
+
+    def __iter__(self):
+        order = torch.randperm(self.n, generator=self._generator()) if self.shuffle else None
+        for start in range(0, len(self) * self.batch_size, self.batch_size):
+            stop = min(start + self.batch_size, self.n)
+            yield order[start:stop] if order is not None else slice(start, stop)
+
+    def _generator(self):
+        if self.generator is not None:
+            return self.generator
+        seed = int(torch.empty((), dtype=torch.int64).random_().item())  # as RandomSampler
+        return torch.Generator().manual_seed(seed)
 
 
 class _TimeSeriesNet(NeuralNetClassifier):
@@ -162,6 +263,36 @@ class _TimeSeriesNet(NeuralNetClassifier):
 
     def check_data(self, X, y):
         """Input was validated and labels were encoded by fit/partial_fit already."""
+
+    def get_dataset(self, X, y=None):
+        """A dataset of ``X`` (and ``y``) whose batches are gathered whole (see
+        :meth:`get_iterator`); numpy arrays are shared with torch, not copied."""
+        if (isinstance(X, np.ndarray) and (y is None or isinstance(y, np.ndarray))
+                and self.dataset is Dataset and not self.get_params_for("dataset")):
+            return _WindowDataset(X, y)
+        return super().get_dataset(X, y)
+
+    def get_iterator(self, dataset, training=False):
+        """skorch's iterator, but over whole batches: a shuffled batch is one gather of the
+        window tensor, a sequential one a view.
+
+        ``iterator_train__shuffle``/``drop_last``/``generator``, the other DataLoader
+        parameters and the random stream (``random_state``) act as in skorch's own
+        DataLoader, and the batches are the same ones. skorch's per-sample iteration is used
+        instead for datasets of other kinds, another ``iterator_train``/``iterator_valid``
+        class, or a user-set sampler, batch_sampler or collate_fn.
+        """
+        name = "iterator_train" if training else "iterator_valid"
+        kwargs = self.get_params_for(name)
+        rows = _batched(dataset)
+        if rows is None or getattr(self, name) is not DataLoader or (
+                _CUSTOM_BATCHING & kwargs.keys()):
+            return super().get_iterator(dataset, training=training)
+        batch_size = kwargs.pop("batch_size", self.batch_size)
+        batch_size = len(rows) if batch_size == -1 else batch_size
+        sampler = _Batches(len(rows), max(batch_size, 1), kwargs.pop("shuffle", False),
+                           kwargs.pop("drop_last", False), kwargs.get("generator"))
+        return DataLoader(rows, batch_size=None, sampler=sampler, **kwargs)
 
     def initialize_module(self):
         """Build the module with the channels, length and classes seen at ``fit``."""
