@@ -1,0 +1,323 @@
+"""Training and prediction speed of the networks, per torch thread count.
+
+On the built-in training split's windows (``ContactWindows(offset_ms=15, step=1)``: 14,674
+windows of 21 channels x 40 steps, 3 classes) this measures, for
+
+* ``ConvTran``: :class:`~skcontact.modules.ConvTranModule` as it is ("after");
+* ``ConvTran (before)``: the layer-by-layer formulation it replaced,
+  ``tests/reference_convtran.py`` (same layers, weights and function);
+* ``GRU 3x40`` and ``LSTM 2x48``,
+
+the **training windows/s** of the skcontact classifier (skorch; ``train_split=None``, no
+early stopping, so that both sides do the same work) and of a plain PyTorch loop on the same
+module (one ``randperm`` per epoch, one gather per batch, the same optimizer, learning rate,
+loss, batch size and gradient clipping); the **prediction windows/s** of the module at
+batch 512 and its **latency** at batch 1 (eval mode, ``torch.no_grad``, median of many
+calls); and the **achieved GFLOP/s**: training FLOPs per window times windows/s. FLOPs are
+those of the matmuls and convolutions of one forward + backward pass (elementwise work is
+not counted), counted by ``torch.utils.flop_counter.FlopCounterMode`` on the layer-by-layer
+ConvTran (the same count is used for both ConvTran formulations: the new one recomputes
+some of them) and analytically for the recurrent nets (the counter does not see the fused
+CPU LSTM kernel).
+
+A training measurement is one fit of one warm-up epoch plus ``--epochs`` epochs; its rate
+is the number of windows over the median epoch duration (skorch's ``dur``). Every
+configuration is measured ``--repeats`` times, all configurations interleaved round by
+round, and the medians are reported. The machine may be shared: compare the ratios
+(skorch / plain, after / before) measured in the same run; the 1-minute load average at
+the start and end is recorded.
+
+Reproduce the committed results (``results/training.md``, ``results/training.csv``)::
+
+    python benchmarks/bench_training.py --threads 1 2
+
+``--quick`` runs tiny sizes in seconds (used by ``tests/test_bench_training.py``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import inspect
+import os
+import platform
+import statistics
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch.utils.flop_counter import FlopCounterMode
+
+from skcontact import ContactWindows, ConvTranClassifier, GRUClassifier, LSTMClassifier
+from skcontact.datasets import load_panda_contacts
+from skcontact.threads import torch_threads
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))
+from reference_convtran import ReferenceConvTranModule  # noqa: E402
+
+RESULTS = ROOT / "benchmarks" / "results"
+COLUMNS = [
+    "network", "threads", "skorch_windows_per_s", "plain_windows_per_s",
+    "skorch_over_plain", "predict_windows_per_s_batch512", "predict_latency_ms_batch1",
+    "train_mflop_per_window", "skorch_gflop_per_s", "plain_gflop_per_s",
+]
+
+
+@dataclass(frozen=True)
+class Network:
+    """One benchmarked network: its classifier (paper settings) and its FLOP count."""
+
+    name: str
+    classifier: type
+    params: dict
+
+    def make(self, **params):
+        return self.classifier(**{**self.params, **params})
+
+
+NETWORKS = [
+    Network("ConvTran", ConvTranClassifier, {}),
+    Network("ConvTran (before)", ConvTranClassifier, {"module": ReferenceConvTranModule}),
+    Network("GRU 3x40", GRUClassifier, {}),
+    Network("LSTM 2x48", LSTMClassifier, {}),
+]
+
+
+def load_windows(quick: bool):
+    """The built-in training windows (float32) and their contacts' labels, encoded."""
+    train = load_panda_contacts("train")
+    windows, contact = ContactWindows(offset_ms=15, step=1).transform_with_index(train.X)
+    labels = np.unique(np.asarray(train.y), return_inverse=True)[1][contact]
+    if quick:  # a few windows of every contact
+        keep = np.linspace(0, len(windows) - 1, 96).astype(int)
+        windows, labels = windows[keep], labels[keep]
+    return np.ascontiguousarray(windows, dtype=np.float32), labels.astype(np.int64)
+
+
+# -- training -----------------------------------------------------------------------------
+def skorch_rate(network: Network, X, y, epochs: int):
+    """Training windows/s of the classifier, and the fitted classifier."""
+    net = network.make(max_epochs=1 + epochs, train_split=None, patience=None, verbose=0,
+                       random_state=0)
+    net.fit(X, y)
+    return len(X) / statistics.median(net.history[1:, "dur"]), net
+
+
+def plain_module(net, X, y) -> torch.nn.Module:
+    """A fresh module of ``net``'s class and hyperparameters for the data's shape."""
+    module_class = net.module
+    kwargs = net.get_params_for("module")
+    inferred = {"n_channels": X.shape[1], "n_timepoints": X.shape[2],
+                "n_classes": len(np.unique(y))}
+    accepted = inspect.signature(module_class).parameters
+    return module_class(**kwargs, **{k: v for k, v in inferred.items() if k in accepted})
+
+
+def plain_rate(network: Network, X, y, epochs: int) -> float:
+    """Training windows/s of a plain PyTorch loop on the same module and settings."""
+    net = network.make()
+    torch.manual_seed(0)
+    module = plain_module(net, X, y).train()
+    optimizer = net.optimizer(module.parameters(), lr=net.lr, **net.get_params_for("optimizer"))
+    loss = torch.nn.CrossEntropyLoss()
+    X, y = torch.from_numpy(X), torch.from_numpy(y)
+    durations = []
+    for _ in range(1 + epochs):
+        start = time.perf_counter()
+        order = torch.randperm(len(X))
+        for batch in order.split(net.batch_size):
+            optimizer.zero_grad()
+            loss(module(X[batch]), y[batch]).backward()
+            if net.gradient_clip is not None:
+                torch.nn.utils.clip_grad_norm_(module.parameters(), net.gradient_clip)
+            optimizer.step()
+        durations.append(time.perf_counter() - start)
+    return len(X) / statistics.median(durations[1:])
+
+
+# -- prediction and FLOPs -----------------------------------------------------------------
+def prediction_rates(module: torch.nn.Module, X, calls: int):
+    """Windows/s at batch 512 and the batch-1 latency (ms), eval mode, no autograd."""
+    module.eval()
+    X = torch.from_numpy(X)
+    big, one = X[:512], X[:1]
+
+    def median_time(batch, n):
+        module(batch)
+        times = []
+        for _ in range(n):
+            start = time.perf_counter()
+            module(batch)
+            times.append(time.perf_counter() - start)
+        return statistics.median(times)
+
+    with torch.no_grad():
+        return len(big) / median_time(big, max(3, calls // 20)), 1e3 * median_time(one, calls)
+
+
+def recurrent_flops(rnn: torch.nn.RNNBase, n_timepoints: int) -> float:
+    """Matmul FLOPs of one window through ``rnn``, forward + backward: 2 per multiply-add,
+    backward twice the forward, less the first layer's unneeded input gradient."""
+    gates = {"GRU": 3, "LSTM": 4}[rnn.mode]
+    hidden, forward, first_input = rnn.hidden_size, 0, 0
+    for layer in range(rnn.num_layers):
+        inputs = rnn.input_size if layer == 0 else hidden
+        forward += 2 * gates * hidden * (inputs + hidden) * n_timepoints
+        first_input = first_input or 2 * gates * hidden * inputs * n_timepoints
+    return 3 * forward - first_input
+
+
+def train_flops_per_window(network: Network, X, y) -> float:
+    """Training FLOPs per window (see the module docstring for what is counted)."""
+    net = network.make()
+    module = plain_module(net, X, y).train()
+    if hasattr(module, "rnn"):
+        head = 3 * 2 * module.head.in_features * module.head.out_features
+        return recurrent_flops(module.rnn, X.shape[2]) + head
+    reference = plain_module(network.make(module=ReferenceConvTranModule), X, y).train()
+    batch = torch.from_numpy(X[:64])
+    with FlopCounterMode(display=False) as counter:
+        reference(batch).sum().backward()
+    return counter.get_total_flops() / len(batch)
+
+
+# -- the run ------------------------------------------------------------------------------
+def measure(args, X, y) -> list[dict]:
+    """Every configuration ``args.repeats`` times, interleaved; one row of medians each."""
+    samples: dict[tuple, dict[str, list]] = {}
+    for _ in range(args.repeats):
+        for threads in args.threads:
+            with torch_threads(threads):
+                for network in args.networks:
+                    rates = samples.setdefault((network.name, threads), {})
+                    skorch, net = skorch_rate(network, X, y, args.epochs)
+                    big, latency = prediction_rates(net.module_, X, args.calls)
+                    plain = plain_rate(network, X, y, args.epochs)
+                    for key, value in (("skorch", skorch), ("plain", plain), ("big", big),
+                                       ("latency", latency)):
+                        rates.setdefault(key, []).append(value)
+    flops = {network.name: train_flops_per_window(network, X, y) for network in args.networks}
+    rows = []
+    for (name, threads), rates in samples.items():
+        m = {key: statistics.median(values) for key, values in rates.items()}
+        rows.append({
+            "network": name, "threads": threads,
+            "skorch_windows_per_s": round(m["skorch"], 1),
+            "plain_windows_per_s": round(m["plain"], 1),
+            "skorch_over_plain": round(m["skorch"] / m["plain"], 3),
+            "predict_windows_per_s_batch512": round(m["big"], 1),
+            "predict_latency_ms_batch1": round(m["latency"], 4),
+            "train_mflop_per_window": round(flops[name] / 1e6, 4),
+            "skorch_gflop_per_s": round(flops[name] * m["skorch"] / 1e9, 3),
+            "plain_gflop_per_s": round(flops[name] * m["plain"] / 1e9, 3),
+        })
+    return rows
+
+
+def write_csv(rows, path: Path) -> None:
+    with open(path, "w", newline="") as file:
+        writer = csv.DictWriter(file, fieldnames=COLUMNS)
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def _row(rows, name, threads):
+    return next(r for r in rows if r["network"] == name and r["threads"] == threads)
+
+
+def markdown(rows, args, n_windows, loads) -> str:
+    """The results page: one table per thread count, then ConvTran after / before."""
+    lines = [
+        "# Training speed", "",
+        f"`python benchmarks/bench_training.py {' '.join(args.argv)}`".replace(" `", "`"),
+        "",
+        f"{n_windows:,} training windows (21 x 40), {args.epochs} timed epochs after one "
+        f"warm-up epoch, median of {args.repeats} interleaved repeats; {machine()}; "
+        f"1-minute load average {loads[0]:.2f} at the start, {loads[1]:.2f} at the end "
+        "(a shared machine: compare ratios within this run).", "",
+        "Training: the skcontact classifier (skorch, `train_split=None`, no early stopping) "
+        "and a plain PyTorch loop on the same module and settings, windows/s. Prediction: "
+        "the module in eval mode under `torch.no_grad`. GFLOP/s: matmul and convolution "
+        "FLOPs of forward + backward (FlopCounterMode on the layer-by-layer ConvTran, "
+        "analytic for GRU/LSTM) times training windows/s.", "",
+    ]
+    for threads in args.threads:
+        lines += [f"## {threads} torch thread{'s' if threads > 1 else ''}", "",
+                  "| network | skorch windows/s | plain loop windows/s | skorch / plain "
+                  "| predict windows/s (batch 512) | latency ms (batch 1) | MFLOP/window "
+                  "| GFLOP/s (skorch) |",
+                  "|---|---:|---:|---:|---:|---:|---:|---:|"]
+        for row in (r for r in rows if r["threads"] == threads):
+            lines.append(
+                f"| {row['network']} | {row['skorch_windows_per_s']:,.0f} "
+                f"| {row['plain_windows_per_s']:,.0f} | {row['skorch_over_plain']:.3f} "
+                f"| {row['predict_windows_per_s_batch512']:,.0f} "
+                f"| {row['predict_latency_ms_batch1']:.3f} "
+                f"| {row['train_mflop_per_window']:.2f} | {row['skorch_gflop_per_s']:.2f} |")
+        lines.append("")
+    lines += _convtran_ratios(rows, args)
+    return "\n".join(lines) + "\n"
+
+
+def _convtran_ratios(rows, args) -> list[str]:
+    names = {network.name for network in args.networks}
+    if not {"ConvTran", "ConvTran (before)"} <= names:
+        return []
+    lines = ["## ConvTran: after / before (same run)", "",
+             "| threads | training, skorch | training, plain loop | prediction, batch 512 "
+             "| latency, batch 1 (before / after) |", "|---:|---:|---:|---:|---:|"]
+    for threads in args.threads:
+        new, old = _row(rows, "ConvTran", threads), _row(rows, "ConvTran (before)", threads)
+        speedups = [new[key] / old[key] for key in (
+            "skorch_windows_per_s", "plain_windows_per_s", "predict_windows_per_s_batch512")]
+        speedups.append(old["predict_latency_ms_batch1"] / new["predict_latency_ms_batch1"])
+        lines.append(f"| {threads} | " + " | ".join(f"{x:.2f}x" for x in speedups) + " |")
+    return [*lines, ""]
+
+
+def machine() -> str:
+    return (f"{platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, Python "
+            f"{platform.python_version()}, torch {torch.__version__}")
+
+
+def parse_args(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--threads", type=int, nargs="+", default=[1, 2],
+                        help="torch thread counts to measure (default: 1 2)")
+    parser.add_argument("--epochs", type=int, default=2, help="timed epochs per fit")
+    parser.add_argument("--repeats", type=int, default=3, help="interleaved repeats")
+    parser.add_argument("--calls", type=int, default=200, help="batch-1 calls timed")
+    parser.add_argument("--networks", nargs="+", choices=[n.name for n in NETWORKS],
+                        help="a subset of the networks (default: all)")
+    parser.add_argument("--quick", action="store_true", help="tiny sizes, seconds")
+    parser.add_argument("--out", type=Path, default=RESULTS, help="results folder")
+    args = parser.parse_args(argv)
+    args.argv = list(sys.argv[1:] if argv is None else argv)
+    if min(args.threads) < 1 or args.epochs < 1 or args.repeats < 1 or args.calls < 1:
+        parser.error("--threads, --epochs, --repeats and --calls must be >= 1")
+    chosen = set(args.networks or [n.name for n in NETWORKS])
+    args.networks = [n for n in NETWORKS if n.name in chosen]
+    if args.quick:
+        args.epochs, args.repeats, args.calls = 1, 1, 5
+    return args
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    X, y = load_windows(args.quick)
+    start_load = os.getloadavg()[0]
+    rows = measure(args, X, y)
+    args.out.mkdir(parents=True, exist_ok=True)
+    write_csv(rows, args.out / "training.csv")
+    page = markdown(rows, args, len(X), (start_load, os.getloadavg()[0]))
+    (args.out / "training.md").write_text(page)
+    print(page)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
