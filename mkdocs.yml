@@ -107,6 +107,7 @@ nav:
       - Baselines: baselines.md
       - Benchmarks: benchmarks.md
       - Reliability: reliability.md
+      - Architecture: architecture.md
   - Benchmark results: results.md
   - Examples gallery: examples.md
   - Command line: cli.md
