@@ -16,7 +16,10 @@ PUBLIC_MODULES = (
     "skcontact", "skcontact.datasets", "skcontact.tuning", "skcontact.streaming",
     "skcontact.export", "skcontact.evaluation", "skcontact.plotting", "skcontact.interop",
     "skcontact.baselines", "skcontact.persistence", "skcontact.modules", "skcontact.cli",
-    "skcontact.simulation",
+    "skcontact.simulation", "skcontact.statistics", "skcontact.geometry", "skcontact.paper",
+    "skcontact.threads", "skcontact.options", "skcontact.evaluation.metrics",
+    "skcontact.evaluation.latency", "skcontact.evaluation.model_selection",
+    "skcontact.datasets.channels",
 )  # fmt: skip
 
 

@@ -42,7 +42,13 @@ PAPER_ONLINE_MEAN_MS, PAPER_ONLINE_MAX_MS = 9.91, 28.34
 
 
 def check_model(model: str) -> str:
-    """Return ``model`` if it names a network of :data:`MODELS`, else raise ValueError."""
+    """Return ``model`` if it names a network of :data:`MODELS`, else raise ValueError.
+
+    Examples
+    --------
+    >>> check_model("gru")
+    'gru'
+    """
     if model not in MODELS:
         raise ValueError(f"model must be one of {sorted(MODELS)}, got {model!r}")
     return model

@@ -32,7 +32,13 @@ from ._validation import check_int
 
 
 def check_threads(n_threads, name: str = "n_threads") -> int | None:
-    """``n_threads`` as an int >= 1, or None (leave torch's setting), else ValueError."""
+    """``n_threads`` as an int >= 1, or None (leave torch's setting), else ValueError.
+
+    Examples
+    --------
+    >>> check_threads(2), check_threads(None)
+    (2, None)
+    """
     return None if n_threads is None else check_int(n_threads, name, minimum=1)
 
 
@@ -50,7 +56,15 @@ def threads_per_worker(n_workers: int) -> int:
 @contextlib.contextmanager
 def torch_threads(n_threads):
     """Use ``n_threads`` torch intra-op threads inside the block, then restore the setting
-    (None: leave it as it is)."""
+    (None: leave it as it is).
+
+    Examples
+    --------
+    >>> import torch
+    >>> with torch_threads(1):
+    ...     torch.get_num_threads()
+    1
+    """
     import torch
 
     n_threads = check_threads(n_threads)

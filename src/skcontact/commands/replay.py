@@ -2,8 +2,8 @@
 
 SOURCE is a recording folder of the published raw layout (all_data.txt, true_label.csv,
 meta.json), a data set root holding rawData/ and testData/ (--subset picks one), or a split
-of the built-in simulated contact set, "train" or "test" (contact segments, the contact
-flag set from the onset on). Samples are fed one at a time with their own time stamps;
+of the built-in simulated contact set, "train", "test" or "benchmark" (contact segments,
+the contact flag set from the onset on). Samples are fed one at a time with their own time stamps;
 every decision is printed with its latency, then a summary: accuracy, decision-latency
 percentiles and per-prediction compute-time percentiles.
 
@@ -28,14 +28,13 @@ from . import QUICK_EPOCHS, QUICK_NOTE, QUICK_RECORDINGS_PER_CLASS, quick_subset
 #: Recordings of a raw data set that --quick replays.
 QUICK_RAW_RECORDINGS = 3
 DEFAULT_EPOCHS = 30
-BUILTIN_SPLITS = ("train", "test")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     from ..options import BACKENDS, ON_BAD_SAMPLE
 
-    parser.add_argument("source", help="recording folder, data set root, or built-in split "
-                                       "('train' or 'test')")
+    parser.add_argument("source", help="recording folder, data set root, or a split of the "
+                                       "built-in data set (train, test, benchmark)")
     parser.add_argument("--subset", default="testData",
                         help="subset of a data set root (rawData, testData, testData/online; "
                              "default testData)")
@@ -138,13 +137,20 @@ def default_backend() -> str:
     return "onnxruntime"
 
 
+def builtin_splits() -> tuple[str, ...]:
+    """The split names of the built-in data set (``skcontact.datasets.load_panda_contacts``)."""
+    from ..datasets.builtin import SPLITS
+
+    return SPLITS
+
+
 def recordings_of(source, subset):
     from ..datasets import read_dataset, read_recording
 
     folder = Path(source)
     if not folder.is_dir():
         raise ValueError(f"source {source!r} is neither a folder nor a built-in split "
-                         f"{BUILTIN_SPLITS}")
+                         f"{builtin_splits()}")
     if (folder / "all_data.txt").is_file():
         return [read_recording(folder)]
     return read_dataset(folder, subset)
@@ -167,7 +173,7 @@ def run(args) -> int:
         QUICK_EPOCHS if args.quick else DEFAULT_EPOCHS)
     if args.quick:
         print(QUICK_NOTE)
-    builtin = args.source in BUILTIN_SPLITS
+    builtin = args.source in builtin_splits()
     if builtin:
         contacts = load_builtin(args.source)
         items = None

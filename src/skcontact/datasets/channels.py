@@ -53,12 +53,24 @@ def check_features(features) -> tuple[str, ...]:
 
 
 def channel_names(features) -> tuple[str, ...]:
-    """Name of each channel of ``features``: ``"tau_J_1"`` … ``"de_7"``."""
+    """Name of each channel of ``features``: ``"tau_J_1"`` … ``"de_7"``.
+
+    Examples
+    --------
+    >>> channel_names(("e",))[:2], len(channel_names(DEFAULT_FEATURES))
+    (('e_1', 'e_2'), 21)
+    """
     return tuple(f"{f}_{j}" for f in check_features(features) for j in range(1, N_JOINTS + 1))
 
 
 def feature_channels(features, name: str) -> slice:
-    """The channels of feature ``name`` among the channels of ``features``."""
+    """The channels of feature ``name`` among the channels of ``features``.
+
+    Examples
+    --------
+    >>> feature_channels(("tau_J", "e"), "e")
+    slice(7, 14, None)
+    """
     features = check_features(features)
     if name not in features:
         raise ValueError(f"feature {name!r} is not among the channels' features {features}")
