@@ -55,8 +55,10 @@ class ContactWindows(TransformerMixin, BaseEstimator):
 
     Parameters
     ----------
-    length : int, default=40
-        Window length in samples (200 ms at 200 Hz).
+    length : int or None, default=40
+        Window length in samples (200 ms at 200 Hz). None, with ``mode="fixed"``: the whole
+        prefix — one window from the segment's first sample to ``offset_ms`` after the
+        onset (``onset_index + offset`` samples), all the history a segment holds.
     offset_ms : float, default=15
         Δoffset: time from the onset to the first window's exclusive right end. Must lie on
         the sample grid (a multiple of 5 ms at 200 Hz); may be negative (windows before the
@@ -102,7 +104,7 @@ class ContactWindows(TransformerMixin, BaseEstimator):
         self.onset_index = onset_index
 
     _parameter_constraints: ClassVar[dict] = {
-        "length": [Interval(Integral, 1, None, closed="left")],
+        "length": [Interval(Integral, 1, None, closed="left"), None],
         "offset_ms": [Real],
         "step": [Interval(Integral, 1, None, closed="left")],
         "mode": [StrOptions({"sliding", "fixed"})],
@@ -128,6 +130,15 @@ class ContactWindows(TransformerMixin, BaseEstimator):
         """
         self._validate_params()
         offset = ms_to_samples(self.offset_ms, self.sampling_rate, "offset_ms")
+        length = self.length
+        if length is None:  # the whole prefix: from the segment's start to the window's end
+            if self.mode != "fixed":
+                raise ValueError(
+                    "length=None (one window holding everything from the segment's start to "
+                    "offset_ms after the onset) needs mode='fixed'; sliding windows need an "
+                    "integer length"
+                )
+            length = self.onset_index + offset
         if self.mode == "fixed":
             step_, count = 1, 1
         else:
@@ -139,7 +150,7 @@ class ContactWindows(TransformerMixin, BaseEstimator):
                 )
             step_, count = self.step, (horizon - offset) // self.step + 1
         return WindowSchedule(  # checks the integers (booleans are refused there)
-            length=self.length, offset=offset,
+            length=length, offset=offset,
             step=step_ if step is None else step,
             n_windows=count if n_windows is None else n_windows,
             onset_index=self.onset_index, sampling_rate=float(self.sampling_rate),

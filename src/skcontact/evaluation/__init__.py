@@ -9,6 +9,9 @@ every split holds out whole recordings:
   one pass of window predictions), :func:`revoted`, :func:`max_n_predictions`;
 * :mod:`~skcontact.evaluation.latency` — :func:`model_time_ms` (one window prediction) and
   :func:`decision_latency` (``offset + (N_p - 1) · stride + model time``);
+* :mod:`~skcontact.evaluation.frontier` — accuracy at each decision time after the onset
+  (:func:`truncated_predictions`, :func:`frontier_row` with recording-level intervals),
+  and early deciders' accuracy, decision time and harmonic mean (:func:`early_summary`);
 * :mod:`~skcontact.evaluation.model_selection` — :func:`recording_cv`,
   :func:`recording_folds`, :func:`cv_splits`, :func:`cross_validate_contacts`: the one
   grouped cross-validation of the package (tuning uses it too).
@@ -23,6 +26,15 @@ import importlib
 import warnings
 
 from ..paper import PAPER_N_PREDICTIONS, PAPER_OFFSETS_MS, PAPER_STEPS, paper_grid
+from .frontier import (
+    DECISION_TIMES_MS,
+    HORIZON_MS,
+    early_summary,
+    frontier_row,
+    harmonic_mean,
+    per_class_recall,
+    truncated_predictions,
+)
 from .latency import decision_latency, model_time_ms
 from .metrics import (
     ContactEvaluation,
@@ -42,6 +54,8 @@ from .model_selection import (
 )
 
 __all__ = [
+    "DECISION_TIMES_MS",
+    "HORIZON_MS",
     "PAPER_N_PREDICTIONS",
     "PAPER_OFFSETS_MS",
     "PAPER_STEPS",
@@ -51,14 +65,19 @@ __all__ = [
     "cross_validate_contacts",
     "cv_splits",
     "decision_latency",
+    "early_summary",
     "evaluate_contacts",
+    "frontier_row",
+    "harmonic_mean",
     "max_n_predictions",
     "model_time_ms",
     "paper_grid",
+    "per_class_recall",
     "per_class_table",
     "recording_cv",
     "recording_folds",
     "revoted",
+    "truncated_predictions",
     "voting_table",
 ]
 
