@@ -25,6 +25,7 @@ from skcontact.modules import (
     _FeedForward,
     _random_int16,
 )
+from skcontact.threads import torch_threads
 
 # (n_channels, n_timepoints, emb_size, num_heads, batch): the paper's shape, several heads,
 # a batch that does not fill the last chunk of 16 samples, one channel, batch 1
@@ -240,3 +241,17 @@ def test_tracing_sees_the_layers():
         traced = torch.jit.trace(new, X[:1])
         _assert_close(traced(X), reference.eval()(X), 1e-5, "traced")
     assert "conv" in str(traced.inlined_graph).lower()
+
+
+def test_two_threads_share_bigger_chunks_and_compute_the_same():
+    reference, new = _pair(21, 40, 8, 1, dropout=0.0)
+    exact, _ = _pair(21, 40, 8, 1, dtype=torch.float64, dropout=0.0)
+    X = _series(40, 21, 40)  # chunks of 32 samples: one full, one partial
+    with torch_threads(2):
+        expected, expected_grads, _ = _train_step(reference, X)
+        out, grads, _ = _train_step(new, X)
+    _, exact_grads, _ = _train_step(exact, X.double())
+    _assert_close(out, expected, 1e-5, "train output, 2 threads")
+    for name, grad in expected_grads.items():
+        error, reference_error = (_error(g, exact_grads[name]) for g in (grads[name], grad))
+        assert error <= reference_error + 1e-5, (name, error, reference_error)

@@ -158,9 +158,14 @@ class RelativeAttention(nn.Module):
 #   from 16-bit random integers (torch's bernoulli_ costs ~10 ns per element on a CPU).
 
 #: Samples per chunk of the convolutional embedding, tokens per chunk of the feed-forward
-#: block (chosen by benchmarks/bench_training.py's measurements on a 2-core AVX2 machine).
+#: block, per torch thread (measured best on one thread of a 2-core AVX2 machine; more
+#: threads share bigger chunks, so that each op still gives every thread that much work).
 _EMBED_CHUNK = 16
 _TOKEN_CHUNK = 1024
+
+
+def _chunk(per_thread: int) -> int:
+    return per_thread * max(1, torch.get_num_threads())
 
 _gelu_out = torch.ops.aten.gelu.out
 _gelu_backward_out = torch.ops.aten.gelu_backward.grad_input
@@ -275,9 +280,10 @@ def _embed_chunks(Xt, center, Wa, W2t, length, approximate):
     """(E, B * L) spatial-convolution outputs of GELU(taps @ Wa), chunk by chunk."""
     batch = Xt.shape[0]
     outT = Xt.new_empty(W2t.shape[0], batch * length)
-    buffer = _tap_buffer(Xt, _EMBED_CHUNK, length, Wa.shape[0] - 1)
-    for start in range(0, batch, _EMBED_CHUNK):
-        stop = min(start + _EMBED_CHUNK, batch)
+    chunk = _chunk(_EMBED_CHUNK)
+    buffer = _tap_buffer(Xt, chunk, length, Wa.shape[0] - 1)
+    for start in range(0, batch, chunk):
+        stop = min(start + chunk, batch)
         y = _rows(Xt, start, stop, center, buffer).t() @ Wa
         z = _gelu_out(y, approximate=approximate, out=y).view(-1, W2t.shape[1])
         torch.mm(W2t, z.t(), out=outT[:, start * length : stop * length])
@@ -306,9 +312,10 @@ class _ConvEmbedding(torch.autograd.Function):
         kernel = Wa.shape[0] - 1
         dWa, dW2t = torch.zeros_like(Wa), torch.zeros_like(W2t)
         dXt = torch.zeros_like(Xt) if ctx.needs_input_grad[0] else None
-        buffer = _tap_buffer(Xt, _EMBED_CHUNK, length, kernel)
-        for start in range(0, Xt.shape[0], _EMBED_CHUNK):
-            stop = min(start + _EMBED_CHUNK, Xt.shape[0])
+        chunk = _chunk(_EMBED_CHUNK)
+        buffer = _tap_buffer(Xt, chunk, length, kernel)
+        for start in range(0, Xt.shape[0], chunk):
+            stop = min(start + chunk, Xt.shape[0])
             taps = _rows(Xt, start, stop, center, buffer)
             y = taps.t() @ Wa  # recomputed, as is z: cheaper than keeping them
             z = F.gelu(y, approximate=approximate).view(-1, W2t.shape[1])
@@ -345,8 +352,9 @@ def _feed_forward_chunks(xa, W1a, W2, bits, p):
     """(E, N) outputs of W2 @ dropout(ReLU(xa @ W1a)), chunk by chunk (no output bias)."""
     n_tokens = xa.shape[0]
     outT = xa.new_empty(W2.shape[0], n_tokens)
-    for start in range(0, n_tokens, _TOKEN_CHUNK):
-        stop = start + _TOKEN_CHUNK
+    chunk = _chunk(_TOKEN_CHUNK)
+    for start in range(0, n_tokens, chunk):
+        stop = start + chunk
         hidden = (xa[start:stop] @ W1a).clamp_min_(0)
         if bits is not None:
             hidden.mul_(_keep(bits[start:stop], p, hidden.dtype))
@@ -376,8 +384,9 @@ class _FeedForward(torch.autograd.Function):
         n_tokens, emb = xa.shape[0], W2s.shape[0]
         dW1a, dW2 = torch.zeros_like(W1a), torch.zeros_like(W2s)
         dxT = xa.new_empty(emb, n_tokens)
-        for start in range(0, n_tokens, _TOKEN_CHUNK):
-            stop = start + _TOKEN_CHUNK
+        chunk = _chunk(_TOKEN_CHUNK)
+        for start in range(0, n_tokens, chunk):
+            stop = start + chunk
             xc, dOc = xa[start:stop], dO[start:stop]
             hidden = (xc @ W1a).clamp_min_(0)  # recomputed
             if bits is not None:
