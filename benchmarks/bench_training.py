@@ -20,12 +20,14 @@ ConvTran (the same count is used for both ConvTran formulations: the new one rec
 some of them) and analytically for the recurrent nets (the counter does not see the fused
 CPU LSTM kernel).
 
-A training measurement is one fit of one warm-up epoch plus ``--epochs`` epochs; its rate
-is the number of windows over the median epoch duration (skorch's ``dur``). Every
-configuration is measured ``--repeats`` times, all configurations interleaved round by
-round, and the medians are reported. The machine may be shared: compare the ratios
-(skorch / plain, after / before) measured in the same run; the 1-minute load average at
-the start and end is recorded.
+A training measurement trains the classifier (one warm-up epoch, then ``--epochs`` epochs
+of ``partial_fit``) and the plain loop (likewise) one epoch at a time in turn, so that both
+see the same machine load; a rate is the number of windows over the median epoch time
+(wall clock; ``skorch_over_plain_cpu_time`` compares process CPU time instead, which other
+processes on a shared machine disturb less). Every configuration is measured
+``--repeats`` times, all configurations interleaved round by round, and medians are
+reported. Compare the ratios (skorch / plain, after / before) measured in the same run;
+the 1-minute load average at the start and end is recorded.
 
 Reproduce the committed results (``results/training.md``, ``results/training.csv``)::
 
@@ -62,7 +64,8 @@ from reference_convtran import ReferenceConvTranModule  # noqa: E402
 RESULTS = ROOT / "benchmarks" / "results"
 COLUMNS = [
     "network", "threads", "skorch_windows_per_s", "plain_windows_per_s",
-    "skorch_over_plain", "predict_windows_per_s_batch512", "predict_latency_ms_batch1",
+    "skorch_over_plain", "skorch_over_plain_cpu_time", "predict_windows_per_s_batch512",
+    "predict_latency_ms_batch1",
     "train_mflop_per_window", "skorch_gflop_per_s", "plain_gflop_per_s",
 ]
 
@@ -99,14 +102,6 @@ def load_windows(quick: bool):
 
 
 # -- training -----------------------------------------------------------------------------
-def skorch_rate(network: Network, X, y, epochs: int):
-    """Training windows/s of the classifier, and the fitted classifier."""
-    net = network.make(max_epochs=1 + epochs, train_split=None, patience=None, verbose=0,
-                       random_state=0)
-    net.fit(X, y)
-    return len(X) / statistics.median(net.history[1:, "dur"]), net
-
-
 def plain_module(net, X, y) -> torch.nn.Module:
     """A fresh module of ``net``'s class and hyperparameters for the data's shape."""
     module_class = net.module
@@ -117,26 +112,49 @@ def plain_module(net, X, y) -> torch.nn.Module:
     return module_class(**kwargs, **{k: v for k, v in inferred.items() if k in accepted})
 
 
-def plain_rate(network: Network, X, y, epochs: int) -> float:
-    """Training windows/s of a plain PyTorch loop on the same module and settings."""
-    net = network.make()
-    torch.manual_seed(0)
-    module = plain_module(net, X, y).train()
-    optimizer = net.optimizer(module.parameters(), lr=net.lr, **net.get_params_for("optimizer"))
-    loss = torch.nn.CrossEntropyLoss()
-    X, y = torch.from_numpy(X), torch.from_numpy(y)
-    durations = []
-    for _ in range(1 + epochs):
-        start = time.perf_counter()
-        order = torch.randperm(len(X))
-        for batch in order.split(net.batch_size):
-            optimizer.zero_grad()
-            loss(module(X[batch]), y[batch]).backward()
-            if net.gradient_clip is not None:
-                torch.nn.utils.clip_grad_norm_(module.parameters(), net.gradient_clip)
-            optimizer.step()
-        durations.append(time.perf_counter() - start)
-    return len(X) / statistics.median(durations[1:])
+class PlainLoop:
+    """A plain PyTorch training loop on the classifier's module and settings: one
+    ``randperm`` per epoch, one gather per batch, the same optimizer, learning rate, loss,
+    batch size and gradient clipping."""
+
+    def __init__(self, net, X, y):
+        torch.manual_seed(0)
+        self.module = plain_module(net, X, y).train()
+        self.optimizer = net.optimizer(self.module.parameters(), lr=net.lr,
+                                       **net.get_params_for("optimizer"))
+        self.loss = torch.nn.CrossEntropyLoss()
+        self.clip, self.batch_size = net.gradient_clip, net.batch_size
+        self.X, self.y = torch.from_numpy(X), torch.from_numpy(y)
+
+    def epoch(self) -> None:
+        for batch in torch.randperm(len(self.X)).split(self.batch_size):
+            self.optimizer.zero_grad()
+            self.loss(self.module(self.X[batch]), self.y[batch]).backward()
+            if self.clip is not None:
+                torch.nn.utils.clip_grad_norm_(self.module.parameters(), self.clip)
+            self.optimizer.step()
+
+
+def timed(step) -> tuple[float, float]:
+    """Wall-clock and process CPU seconds of ``step()``."""
+    wall, cpu = time.perf_counter(), time.process_time()
+    step()
+    return time.perf_counter() - wall, time.process_time() - cpu
+
+
+def train_epochs(network: Network, X, y, epochs: int):
+    """Epoch times (wall, CPU) of the classifier and of the plain loop, the two advanced
+    one epoch at a time in turn after a warm-up epoch each; and the fitted classifier."""
+    net = network.make(max_epochs=1, train_split=None, patience=None, verbose=0,
+                       random_state=0)
+    plain = PlainLoop(net, X, y)
+    net.fit(X, y)  # warm-up epochs
+    plain.epoch()
+    times = {"skorch": [], "plain": []}
+    for _ in range(epochs):
+        times["skorch"].append(timed(lambda: net.partial_fit(X, y)))
+        times["plain"].append(timed(plain.epoch))
+    return times, net
 
 
 # -- prediction and FLOPs -----------------------------------------------------------------
@@ -193,29 +211,33 @@ def measure(args, X, y) -> list[dict]:
         for threads in args.threads:
             with torch_threads(threads):
                 for network in args.networks:
-                    rates = samples.setdefault((network.name, threads), {})
-                    skorch, net = skorch_rate(network, X, y, args.epochs)
+                    times, net = train_epochs(network, X, y, args.epochs)
+                    found = samples.setdefault((network.name, threads), {})
+                    for trainer, pairs in times.items():
+                        found.setdefault(trainer, []).extend(wall for wall, _ in pairs)
+                        found.setdefault(f"{trainer}_cpu", []).extend(cpu for _, cpu in pairs)
                     big, latency = prediction_rates(net.module_, X, args.calls)
-                    plain = plain_rate(network, X, y, args.epochs)
-                    for key, value in (("skorch", skorch), ("plain", plain), ("big", big),
-                                       ("latency", latency)):
-                        rates.setdefault(key, []).append(value)
+                    found.setdefault("big", []).append(big)
+                    found.setdefault("latency", []).append(latency)
     flops = {network.name: train_flops_per_window(network, X, y) for network in args.networks}
-    rows = []
-    for (name, threads), rates in samples.items():
-        m = {key: statistics.median(values) for key, values in rates.items()}
-        rows.append({
-            "network": name, "threads": threads,
-            "skorch_windows_per_s": round(m["skorch"], 1),
-            "plain_windows_per_s": round(m["plain"], 1),
-            "skorch_over_plain": round(m["skorch"] / m["plain"], 3),
-            "predict_windows_per_s_batch512": round(m["big"], 1),
-            "predict_latency_ms_batch1": round(m["latency"], 4),
-            "train_mflop_per_window": round(flops[name] / 1e6, 4),
-            "skorch_gflop_per_s": round(flops[name] * m["skorch"] / 1e9, 3),
-            "plain_gflop_per_s": round(flops[name] * m["plain"] / 1e9, 3),
-        })
-    return rows
+    return [_summary(name, threads, found, len(X), flops[name])
+            for (name, threads), found in samples.items()]
+
+
+def _summary(name, threads, found, n_windows, flops) -> dict:
+    m = {key: statistics.median(values) for key, values in found.items()}
+    skorch, plain = n_windows / m["skorch"], n_windows / m["plain"]
+    return {
+        "network": name, "threads": threads,
+        "skorch_windows_per_s": round(skorch, 1), "plain_windows_per_s": round(plain, 1),
+        "skorch_over_plain": round(skorch / plain, 3),
+        "skorch_over_plain_cpu_time": round(m["plain_cpu"] / m["skorch_cpu"], 3),
+        "predict_windows_per_s_batch512": round(m["big"], 1),
+        "predict_latency_ms_batch1": round(m["latency"], 4),
+        "train_mflop_per_window": round(flops / 1e6, 4),
+        "skorch_gflop_per_s": round(flops * skorch / 1e9, 3),
+        "plain_gflop_per_s": round(flops * plain / 1e9, 3),
+    }
 
 
 def write_csv(rows, path: Path) -> None:
@@ -240,7 +262,9 @@ def markdown(rows, args, n_windows, loads) -> str:
         f"1-minute load average {loads[0]:.2f} at the start, {loads[1]:.2f} at the end "
         "(a shared machine: compare ratios within this run).", "",
         "Training: the skcontact classifier (skorch, `train_split=None`, no early stopping) "
-        "and a plain PyTorch loop on the same module and settings, windows/s. Prediction: "
+        "and a plain PyTorch loop on the same module and settings, trained one epoch at a "
+        "time in turn, windows/s (wall clock; the CPU-time column compares process CPU "
+        "seconds per epoch instead). Prediction: "
         "the module in eval mode under `torch.no_grad`. GFLOP/s: matmul and convolution "
         "FLOPs of forward + backward (FlopCounterMode on the layer-by-layer ConvTran, "
         "analytic for GRU/LSTM) times training windows/s.", "",
@@ -248,13 +272,14 @@ def markdown(rows, args, n_windows, loads) -> str:
     for threads in args.threads:
         lines += [f"## {threads} torch thread{'s' if threads > 1 else ''}", "",
                   "| network | skorch windows/s | plain loop windows/s | skorch / plain "
-                  "| predict windows/s (batch 512) | latency ms (batch 1) | MFLOP/window "
-                  "| GFLOP/s (skorch) |",
-                  "|---|---:|---:|---:|---:|---:|---:|---:|"]
+                  "| (CPU time) | predict windows/s (batch 512) | latency ms (batch 1) "
+                  "| MFLOP/window | GFLOP/s (skorch) |",
+                  "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
         for row in (r for r in rows if r["threads"] == threads):
             lines.append(
                 f"| {row['network']} | {row['skorch_windows_per_s']:,.0f} "
                 f"| {row['plain_windows_per_s']:,.0f} | {row['skorch_over_plain']:.3f} "
+                f"| {row['skorch_over_plain_cpu_time']:.3f} "
                 f"| {row['predict_windows_per_s_batch512']:,.0f} "
                 f"| {row['predict_latency_ms_batch1']:.3f} "
                 f"| {row['train_mflop_per_window']:.2f} | {row['skorch_gflop_per_s']:.2f} |")
