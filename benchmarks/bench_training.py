@@ -51,6 +51,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from torch.utils.data import default_collate
 from torch.utils.flop_counter import FlopCounterMode
 
 from skcontact import ContactWindows, ConvTranClassifier, GRUClassifier, LSTMClassifier
@@ -87,6 +88,15 @@ NETWORKS = [
     Network("ConvTran (before)", ConvTranClassifier, {"module": ReferenceConvTranModule}),
     Network("GRU 3x40", GRUClassifier, {}),
     Network("LSTM 2x48", LSTMClassifier, {}),
+]
+#: skorch's own per-sample batches (default_collate), as the networks iterated before they
+#: gathered whole batches; only with --networks
+PER_SAMPLE = {"iterator_train__collate_fn": default_collate,
+              "iterator_valid__collate_fn": default_collate}
+OPTIONAL = [
+    Network(f"{network.name}, per-sample batches", network.classifier,
+            {**network.params, **PER_SAMPLE})
+    for network in NETWORKS
 ]
 
 
@@ -316,8 +326,10 @@ def parse_args(argv=None):
     parser.add_argument("--epochs", type=int, default=2, help="timed epochs per fit")
     parser.add_argument("--repeats", type=int, default=3, help="interleaved repeats")
     parser.add_argument("--calls", type=int, default=200, help="batch-1 calls timed")
-    parser.add_argument("--networks", nargs="+", choices=[n.name for n in NETWORKS],
-                        help="a subset of the networks (default: all)")
+    parser.add_argument("--networks", nargs="+",
+                        choices=[n.name for n in NETWORKS + OPTIONAL],
+                        help="networks to measure (default: the four without "
+                             "'per-sample batches')")
     parser.add_argument("--quick", action="store_true", help="tiny sizes, seconds")
     parser.add_argument("--out", type=Path, default=RESULTS, help="results folder")
     args = parser.parse_args(argv)
@@ -325,7 +337,7 @@ def parse_args(argv=None):
     if min(args.threads) < 1 or args.epochs < 1 or args.repeats < 1 or args.calls < 1:
         parser.error("--threads, --epochs, --repeats and --calls must be >= 1")
     chosen = set(args.networks or [n.name for n in NETWORKS])
-    args.networks = [n for n in NETWORKS if n.name in chosen]
+    args.networks = [n for n in NETWORKS + OPTIONAL if n.name in chosen]
     if args.quick:
         args.epochs, args.repeats, args.calls = 1, 1, 5
     return args
