@@ -1,0 +1,719 @@
+"""The anchors of the accuracy–latency frontier: the methods skcontact must be compared with.
+
+For every decision time ``d`` of :data:`skcontact.evaluation.DECISION_TIMES_MS` (ms after
+the onset) each anchor is fitted on the built-in training split and predicts the built-in
+``benchmark`` split, fed exactly the signal a robot has at ``d``: the whole prefix of each
+contact segment, from its first sample (200 ms before the onset) to ``d`` after it —
+``ContactWindows(mode="fixed", length=None, offset_ms=d)``, ``40 + d / 5`` samples, one
+window per contact, one model per ``d``, decided by
+``ContactClassifier(windows, estimator, vote=MajorityVote(n_predictions=1))``:
+
+* the class-prior floor (scikit-learn ``DummyClassifier(strategy="prior")``);
+* MiniRocket (:class:`skcontact.baselines.MiniRocketClassifier`, the fast path) and
+  MultiRocket (sktime's ``MultiRocketMultivariate`` + the same ridge head,
+  :class:`MultiRocketClassifier` below);
+* sktime's Arsenal, 1-NN DTW (Sakoe-Chiba band 10 %) and a summary-statistics forest
+  (``make_baseline("summary")``);
+* Hydra and MultiRocket-Hydra from aeon (sktime 1.3.0 has neither).
+
+Early classifiers choose their own decision time per contact over the 300 ms horizon,
+through their own early-classification API (``predict``, then ``update_predict`` on ever
+longer prefixes of the contacts still undecided, one classification point every 25 ms
+after the onset): TEASER and the probability-threshold early classifier. sktime 1.3.0's
+classes of those names are broken (checked on every run, reported in the page), so aeon's
+are used. Each is summarised by ``skcontact.evaluation.early_summary``.
+
+aeon is a benchmark-only dependency and downgrades numpy/pandas/numba: install it in a
+separate virtual environment, never in the package's own::
+
+    python3 -m venv .venv-bench && . .venv-bench/bin/activate
+    pip install torch==2.13.0 && pip install -e ".[all,benchmark]"
+    python benchmarks/frontier_anchors.py --jobs 2        # the full run (results/)
+    python benchmarks/frontier_anchors.py --quick --out /tmp/anchors   # about a minute
+
+Without aeon the aeon anchors are skipped with a note. Writes ``frontier_anchors.csv``,
+``early_anchors.csv`` and ``frontier_anchors.md`` into ``--out``. One seed
+(``random_state=0``) for every stochastic anchor: anchors, not the subject of the study.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import platform
+import sys
+import time
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import protocol
+from sklearn.base import BaseEstimator, ClassifierMixin, clone
+from sklearn.utils.validation import check_is_fitted
+
+RESULTS = Path(__file__).resolve().parent / "results"
+FAMILY = "baseline"
+SEED = 0
+#: Leading columns of frontier_anchors.csv (the per-class recall columns follow).
+COLUMNS = ["method", "family", "decision_ms", "accuracy", "ci_low", "ci_high", "n_contacts"]
+#: Columns of early_anchors.csv.
+EARLY_COLUMNS = ["method", "family", "accuracy", "mean_decision_ms", "median_decision_ms",
+                 "harmonic_mean", "n_contacts"]
+ONSET_INDEX = 40  # samples before the onset in every built-in segment (200 ms at 200 Hz)
+SAMPLING_RATE = 200
+#: Where early classifiers may decide: every 25 ms after the onset, up to the horizon.
+EARLY_POINTS_MS = tuple(range(25, 301, 25))
+#: Arsenal's ensemble: sktime's default kernels (2,000 ROCKET kernels per member), 10
+#: members instead of the default 25 — at 25 one decision time took ≈ 6 min (fit 76 s,
+#: predicting the 887 benchmark contacts 266 s, 300 ms prefixes, loaded 2-core machine).
+ARSENAL_ESTIMATORS = 10
+
+
+def prefix_length(decision_ms: float) -> int:
+    """Samples a robot has at ``decision_ms`` after the onset: the segment start to then.
+
+    >>> prefix_length(25), prefix_length(300)
+    (45, 100)
+    """
+    return ONSET_INDEX + round(decision_ms * SAMPLING_RATE / 1000)
+
+
+def decision_ms_of(n_timepoints_seen) -> np.ndarray:
+    """Decision time (ms after the onset) of a decision taken after ``n`` time points.
+
+    >>> decision_ms_of([45, 100]).tolist()
+    [25.0, 300.0]
+    """
+    return (np.asarray(n_timepoints_seen, dtype=float) - ONSET_INDEX) * 1000 / SAMPLING_RATE
+
+
+def _writeable_float64(X) -> np.ndarray:
+    """A writeable, C-ordered float64 copy: window views are read-only, and sktime's and
+    aeon's numba code has no signature for read-only arrays (MultiRocket crashes)."""
+    return np.array(X, dtype=np.float64, order="C", copy=True)
+
+
+def has_aeon() -> bool:
+    return importlib.util.find_spec("aeon") is not None
+
+
+# -- window-level estimators that skcontact.baselines does not have -------------------------
+class MultiRocketClassifier(ClassifierMixin, BaseEstimator):
+    """sktime's ``MultiRocketMultivariate`` transform and a scikit-learn head.
+
+    Written like :class:`skcontact.baselines.MiniRocketClassifier`: the transform fitted
+    on the training series, the head (default: sktime's RocketClassifier head, scaling and
+    a ridge with a CV'd penalty) fitted on its features. sktime's
+    ``RocketClassifier(rocket_transform="multirocket")`` crashes on read-only input, so
+    every array handed to the transform is a writeable float64 copy.
+    """
+
+    def __init__(self, n_kernels=6_250, max_dilations_per_kernel=32, head=None, n_jobs=1,
+                 random_state=None):
+        self.n_kernels = n_kernels
+        self.max_dilations_per_kernel = max_dilations_per_kernel
+        self.head = head
+        self.n_jobs = n_jobs
+        self.random_state = random_state
+
+    def fit(self, X, y):
+        from sktime.transformations.rocket import MultiRocketMultivariate
+
+        from skcontact.baselines import default_minirocket_head
+
+        X = _writeable_float64(X)
+        self.classes_ = np.unique(y)
+        seed = None if self.random_state is None else int(self.random_state)
+        self.transformer_ = MultiRocketMultivariate(
+            num_kernels=self.n_kernels, max_dilations_per_kernel=self.max_dilations_per_kernel,
+            n_jobs=self.n_jobs, random_state=seed,
+        ).fit(X)
+        head = clone(default_minirocket_head() if self.head is None else self.head)
+        self.head_ = head.fit(self.features(X), y)
+        self.input_shape_ = X.shape[1:]
+        return self
+
+    def features(self, X) -> np.ndarray:
+        check_is_fitted(self, "transformer_")
+        return np.asarray(self.transformer_.transform(_writeable_float64(X)), dtype=float)
+
+    def predict(self, X):
+        return self.head_.predict(self.features(X))
+
+
+class AeonClassifier(ClassifierMixin, BaseEstimator):
+    """An aeon classifier in the window-level estimator slot: fitted on a writeable
+    float64 copy of the windows (they are read-only views), labels as given."""
+
+    def __init__(self, estimator=None):
+        self.estimator = estimator
+
+    def fit(self, X, y):
+        self.estimator_ = clone(self.estimator).fit(_writeable_float64(X), np.asarray(y))
+        self.classes_ = np.asarray(self.estimator_.classes_)
+        return self
+
+    def predict(self, X):
+        check_is_fitted(self, "estimator_")
+        return np.asarray(self.estimator_.predict(_writeable_float64(X)))
+
+
+# -- the anchors --------------------------------------------------------------------------
+@dataclass
+class Settings:
+    """What one run does: the full run, or ``--quick``."""
+
+    quick: bool = False
+    decision_ms: tuple = ()
+    anchors: tuple = ()
+    early: tuple = ()
+    threads: int = 1
+    jobs: int = 1
+    per_class: int | None = None  # recordings per class of each split (None: all)
+    notes: list = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class Anchor:
+    """One anchor: its name in the results, what it is, and how to build it."""
+
+    key: str
+    method: str
+    needs: str  # "sklearn", "sktime" or "aeon"
+    description: str
+
+
+ANCHORS = (
+    Anchor("floor", "class-prior floor", "sklearn",
+           "scikit-learn `DummyClassifier(strategy='prior')`: always the training majority"),
+    Anchor("minirocket", "MiniRocket", "sktime",
+           "`skcontact.baselines.MiniRocketClassifier(n_kernels=10_000, "
+           "max_dilations_per_kernel=32)`: sktime's `MiniRocketMultivariate`, its numba kernel "
+           "called directly, `StandardScaler(with_mean=False)` + `RidgeClassifierCV(alphas="
+           "logspace(-3, 3, 10))`"),
+    Anchor("multirocket", "MultiRocket", "sktime",
+           "sktime `MultiRocketMultivariate(num_kernels=6_250, max_dilations_per_kernel=32)` "
+           "(49,728 features: 4 poolings of the series and of its first difference) + the same "
+           "scaler and ridge head, on writeable float64 copies"),
+    Anchor("arsenal", "Arsenal", "sktime",
+           f"sktime `Arsenal(num_kernels=2000, n_estimators={ARSENAL_ESTIMATORS}, "
+           "rocket_transform='rocket')` through `SktimeClassifier`: an ensemble of ROCKET + "
+           "ridge members weighted by their CV accuracy (25 members by default: reduced, "
+           "see the notes)"),
+    Anchor("knn-dtw", "1-NN DTW", "sktime",
+           "sktime `KNeighborsTimeSeriesClassifier(n_neighbors=1, distance='dtw', "
+           "distance_params={'window': 0.1})` through `SktimeClassifier` "
+           "(`make_baseline('knn-dtw')`): multivariate DTW on the raw channels, "
+           "Sakoe-Chiba band 10 % of the length"),
+    Anchor("summary", "summary forest", "sklearn",
+           "`make_baseline('summary')`: `SummaryFeatures` (mean, std, min, max, quartiles of "
+           "each channel) + `RandomForestClassifier(n_estimators=200)`"),
+    Anchor("hydra", "Hydra", "aeon",
+           "aeon `HydraClassifier(n_kernels=8, n_groups=64)` (torch): competing-kernel counts "
+           "of the series and its first difference, sparse scaling, `RidgeClassifierCV`"),
+    Anchor("mr-hydra", "MultiRocket-Hydra", "aeon",
+           "aeon `MultiRocketHydraClassifier(n_kernels=8, n_groups=64)`: Hydra's and "
+           "MultiRocket's (6,250 kernels) features concatenated, `RidgeClassifierCV`"),
+)
+ANCHORS_BY_KEY = {a.key: a for a in ANCHORS}
+#: The cheapest anchors: what ``--quick`` runs.
+QUICK_ANCHORS = ("floor", "summary", "minirocket", "knn-dtw", "hydra")
+
+EARLY = {
+    "teaser": ("TEASER (aeon)",
+               "aeon `TEASER`: one base classifier per classification point and a one-class "
+               "SVM (gamma grid-searched) on its training probabilities that accepts a "
+               "prediction; the number of consecutive accepted, agreeing predictions "
+               "needed (2-5) is tuned on the training split for the harmonic mean"),
+    "teaser-prefix-cv": ("TEASER (aeon, prefix CV)",
+                         "aeon `TEASER` as above, with one change (`prefix_teaser` in the "
+                         "script): the cross-validated training probabilities that train each "
+                         "point's one-class SVM and tune the consecutive count come from the "
+                         "prefixes that point sees; aeon 1.6.0 computes them on the full "
+                         "300 ms series at every point"),
+    "probability-threshold": ("probability threshold (aeon)",
+                              "aeon `ProbabilityThresholdEarlyClassifier(probability_threshold="
+                              "0.85, consecutive_predictions=1)`: one base classifier per "
+                              "classification point; decides once the top class probability "
+                              "is >= 0.85"),
+}
+
+
+def build_estimator(key: str, settings: Settings):
+    """The window-level estimator of one anchor (random_state=0 where stochastic)."""
+    from skcontact.baselines import MiniRocketClassifier, make_baseline
+
+    jobs, threads = settings.jobs, settings.threads
+    if key == "floor":
+        return make_baseline("dummy", random_state=SEED)
+    if key == "minirocket":
+        return MiniRocketClassifier(n_jobs=threads, random_state=SEED)
+    if key == "multirocket":
+        return MultiRocketClassifier(n_jobs=threads, random_state=SEED)
+    if key == "arsenal":
+        from sktime.classification.kernel_based import Arsenal
+
+        from skcontact.baselines import SktimeClassifier
+
+        return SktimeClassifier(
+            Arsenal(num_kernels=2000, n_estimators=ARSENAL_ESTIMATORS, rocket_transform="rocket",
+                    n_jobs=jobs, random_state=SEED),
+            random_state=SEED,
+        )
+    if key == "knn-dtw":
+        return make_baseline("knn-dtw", random_state=SEED, estimator__n_jobs=jobs)
+    if key == "summary":
+        return make_baseline("summary", random_state=SEED, randomforestclassifier__n_jobs=jobs)
+    if key == "hydra":
+        from aeon.classification.convolution_based import HydraClassifier
+
+        return AeonClassifier(HydraClassifier(n_jobs=threads, random_state=SEED))
+    if key == "mr-hydra":
+        from aeon.classification.convolution_based import MultiRocketHydraClassifier
+
+        return AeonClassifier(MultiRocketHydraClassifier(n_jobs=threads, random_state=SEED))
+    raise ValueError(f"unknown anchor {key!r}")
+
+
+def early_base_estimator(settings: Settings):
+    """The base classifier every early classifier builds at each classification point."""
+    from aeon.classification.interval_based import DrCIFClassifier
+
+    return DrCIFClassifier(n_estimators=5 if settings.quick else 25, n_jobs=settings.jobs,
+                           random_state=SEED)
+
+
+EARLY_BASE = ("aeon `DrCIFClassifier(n_estimators=25)` (the probability-threshold "
+              "classifier's default base, DrCIF, with 25 trees instead of 200): aeon's "
+              "defaults took, for ONE fit + prediction of the benchmark on the 300 ms prefixes "
+              "here, 129 + 174 s (DrCIF, 200 trees; accuracy 0.892) and 320 + 141 s (MUSE, "
+              "TEASER's default for multivariate series), and an early classifier fits one per "
+              "classification point (TEASER six: five more for its cross-validated training "
+              "probabilities); DrCIF with 25 trees took 9 + 21 s (accuracy 0.886). The same "
+              "base for all, so that they differ only in their decision rule")
+
+
+def prefix_teaser():
+    """aeon's TEASER with its one-class SVMs trained on the prefixes' probabilities.
+
+    aeon 1.6.0's ``TEASER._fit_estimator`` fits the base classifier of classification point
+    ``i`` on ``X[:, :, :point]`` but gets its cross-validated training probabilities — the
+    one-class SVM's training data, and what the number of consecutive decisions is tuned
+    on — from ``cross_val_predict(estimator, X, ...)`` on the FULL series. This subclass
+    hands ``_fit_estimator`` the prefix, so both come from the series the point sees; the
+    rest is aeon's code.
+    """
+    from aeon.classification.early_classification import TEASER
+
+    class PrefixTEASER(TEASER):
+        def _fit_estimator(self, X, y, i, rng):
+            point = self._classification_points[i]
+            return super()._fit_estimator(X[:, :, :point], y, i, rng)
+
+    return PrefixTEASER
+
+
+def build_early(key: str, settings: Settings, points: list[int]):
+    from aeon.classification.early_classification import (
+        TEASER,
+        ProbabilityThresholdEarlyClassifier,
+    )
+
+    base = early_base_estimator(settings)
+    if key in ("teaser", "teaser-prefix-cv"):
+        cls = TEASER if key == "teaser" else prefix_teaser()
+        return cls(estimator=base, classification_points=points, n_jobs=settings.jobs,
+                   random_state=SEED)
+    return ProbabilityThresholdEarlyClassifier(
+        estimator=base, probability_threshold=0.85, consecutive_predictions=1,
+        classification_points=points, n_jobs=settings.jobs, random_state=SEED,
+    )
+
+
+# -- running ------------------------------------------------------------------------------
+def load_splits(settings: Settings):
+    from skcontact.datasets import load_panda_contacts
+
+    train, bench = load_panda_contacts("train"), load_panda_contacts("benchmark")
+    if settings.per_class is not None:
+        train = train.sample_recordings(settings.per_class, random_state=0)
+        bench = bench.sample_recordings(settings.per_class, random_state=0)
+    return train, bench
+
+
+def run_anchor(anchor: Anchor, d: float, train, bench, settings: Settings):
+    """Fit one anchor on the training prefixes ending at ``d``, predict the benchmark's."""
+    from skcontact import ContactClassifier, ContactWindows, MajorityVote
+    from skcontact.threads import torch_threads
+
+    windows = ContactWindows(mode="fixed", length=None, offset_ms=d)
+    clf = ContactClassifier(windows=windows, estimator=build_estimator(anchor.key, settings),
+                            vote=MajorityVote(kind="hard", n_predictions=1), random_state=SEED)
+    with torch_threads(settings.threads), warnings.catch_warnings():
+        warnings.simplefilter("ignore", category=FutureWarning)
+        warnings.simplefilter("ignore", category=DeprecationWarning)
+        start = time.perf_counter()
+        clf.fit(train.X, train.y, groups=train.groups)
+        fit_s = time.perf_counter() - start
+        schedule = clf.decision_schedule_
+        assert schedule.length == prefix_length(d) and schedule.n_windows == 1, schedule
+        start = time.perf_counter()
+        y_pred = clf.predict(bench.X)
+        predict_s = time.perf_counter() - start
+    return y_pred, fit_s, predict_s
+
+
+def stream_decisions(clf, X, points) -> tuple[np.ndarray, np.ndarray]:
+    """Each contact's label and the number of time points it was decided after.
+
+    The early-classification API as a robot would use it: ``predict`` on the first
+    classification point's prefix, then ``update_predict`` on the next, longer prefix of
+    only the contacts still undecided (order kept), until every contact is decided (the
+    classifier must decide at the last point).
+    """
+    n = len(X)
+    labels = np.empty(n, dtype=object)
+    seen = np.zeros(n, dtype=np.int64)
+    active = np.arange(n)
+    clf.reset_state_info()
+    for k, point in enumerate(points):
+        prefix = _writeable_float64(X[active, :, :point])
+        predicted, decided = clf.predict(prefix) if k == 0 else clf.update_predict(prefix)
+        decided = np.asarray(decided, dtype=bool)
+        labels[active[decided]] = np.asarray(predicted, dtype=object)[decided]
+        seen[active[decided]] = point
+        active = active[~decided]
+        if not active.size:
+            break
+    if active.size:
+        raise RuntimeError(f"{type(clf).__name__} left {active.size} contacts undecided at "
+                           f"the last classification point ({points[-1]} time points)")
+    return labels, seen
+
+
+def run_early(key: str, train, bench, settings: Settings):
+    from skcontact.threads import torch_threads
+
+    points = [prefix_length(d) for d in EARLY_POINTS_MS]
+    horizon = prefix_length(EARLY_POINTS_MS[-1])
+    clf = build_early(key, settings, points)
+    with torch_threads(settings.threads), warnings.catch_warnings():
+        warnings.simplefilter("ignore", category=FutureWarning)
+        start = time.perf_counter()
+        clf.fit(_writeable_float64(train.X[:, :, :horizon]), np.asarray(train.y, dtype=str))
+        fit_s = time.perf_counter() - start
+        start = time.perf_counter()
+        labels, seen = stream_decisions(clf, bench.X[:, :, :horizon], points)
+        predict_s = time.perf_counter() - start
+    return labels, decision_ms_of(seen), fit_s, predict_s
+
+
+def check_sktime_early() -> list[str]:
+    """What sktime's TEASER and ProbabilityThresholdEarlyClassifier do, on tiny data."""
+    try:
+        import sktime
+        from sktime.classification.early_classification import (
+            TEASER,
+            ProbabilityThresholdEarlyClassifier,
+        )
+        from sktime.classification.interval_based import TimeSeriesForestClassifier
+    except ImportError as error:
+        return [f"sktime's early classifiers could not be imported: {error}"]
+    rng = np.random.default_rng(0)
+    X = rng.normal(size=(24, 1, 30))  # univariate: sktime's forest takes no other
+    y = np.repeat(["a", "b", "c"], 8)
+    X[y == "b"] += 1.0
+    found = []
+    for cls in (TEASER, ProbabilityThresholdEarlyClassifier):
+        name = f"sktime {sktime.__version__} `{cls.__name__}`"
+        clf = cls(estimator=TimeSeriesForestClassifier(n_estimators=5, random_state=0),
+                  classification_points=[10, 20, 30], random_state=0)
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                clf.fit(X, y)
+        except Exception as error:  # what is broken is the finding
+            found.append(f"{name}: `fit` raises `{type(error).__name__}: {error}`")
+            continue
+        try:
+            out = clf.predict(X)
+        except Exception as error:
+            found.append(f"{name}: `predict` raises `{type(error).__name__}: {error}`")
+            continue
+        if isinstance(out, tuple) and len(out) == 2:
+            found.append(f"{name}: `predict` returns a (prediction, decision) pair: works")
+        else:
+            found.append(
+                f"{name}: `predict` returns {type(out).__name__} of shape "
+                f"{np.shape(out)} (labels only), not the (prediction, decision) pair of "
+                f"sktime's early-classification API (`BaseEarlyClassifier.predict`): it "
+                f"derives from `{cls.__mro__[1].__name__}` and has "
+                f"{'an' if hasattr(clf, 'update_predict') else 'no'} `update_predict`"
+            )
+    return found
+
+
+def versions() -> str:
+    import numba
+    import pandas
+    import sklearn
+    import torch
+
+    names = {"numpy": np, "pandas": pandas, "numba": numba, "scikit-learn": sklearn,
+             "torch": torch}
+    parts = [f"Python {platform.python_version()}"]
+    parts += [f"{name} {module.__version__}" for name, module in names.items()]
+    for name in ("sktime", "aeon"):
+        spec = importlib.util.find_spec(name)
+        parts.append(f"{name} {__import__(name).__version__}" if spec else f"{name}: absent")
+    return ", ".join(parts)
+
+
+def run(settings: Settings, out: Path) -> list[Path]:
+    import pandas as pd
+
+    from skcontact.datasets import panda_contacts_info
+    from skcontact.evaluation import early_summary, frontier_row
+
+    run_start = time.perf_counter()
+    train, bench = load_splits(settings)
+    print(f"train {train!r}\nbenchmark {bench!r}", flush=True)
+    rows, timings, early_rows = [], [], []
+    for d in settings.decision_ms:
+        for key in settings.anchors:
+            anchor = ANCHORS_BY_KEY[key]
+            y_pred, fit_s, predict_s = run_anchor(anchor, d, train, bench, settings)
+            row = frontier_row(anchor.method, FAMILY, d, bench.y, y_pred, bench.groups)
+            rows.append(row)
+            timings.append({"method": anchor.method, "decision_ms": float(d), "fit_s": fit_s,
+                            "predict_s": predict_s})
+            print(f"{d:5.0f} ms  {anchor.method:20s} accuracy {row['accuracy']:.3f} "
+                  f"[{row['ci_low']:.3f}, {row['ci_high']:.3f}]  fit {fit_s:7.1f} s  "
+                  f"predict {predict_s:7.1f} s", flush=True)
+    early_timings = []
+    for key in settings.early:
+        labels, decided_ms, fit_s, predict_s = run_early(key, train, bench, settings)
+        method = EARLY[key][0]
+        row = early_summary(method, FAMILY, bench.y, labels, decided_ms)
+        early_rows.append(row)
+        early_timings.append({"method": method, "fit_s": fit_s, "predict_s": predict_s})
+        print(f"early {method:26s} accuracy {row['accuracy']:.3f}  mean decision "
+              f"{row['mean_decision_ms']:.0f} ms  harmonic mean {row['harmonic_mean']:.3f}  "
+              f"fit {fit_s:7.1f} s  predict {predict_s:7.1f} s", flush=True)
+
+    frame = pd.DataFrame(rows)
+    recall = sorted(c for c in frame.columns if c.startswith("recall_"))
+    recall = [c for c in ("recall_human",) if c in recall] + [
+        c for c in recall if c != "recall_human"]
+    frame = frame.reindex(columns=COLUMNS + recall)
+    early = pd.DataFrame(early_rows, columns=EARLY_COLUMNS)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = [out / "frontier_anchors.csv", out / "early_anchors.csv", out / "frontier_anchors.md"]
+    frame.to_csv(paths[0], index=False)
+    early.to_csv(paths[1], index=False)
+    info = {s: panda_contacts_info(s)["version"] for s in ("train", "benchmark")}
+    paths[2].write_text(page(settings, frame, pd.DataFrame(timings), early,
+                             pd.DataFrame(early_timings), train, bench, info,
+                             time.perf_counter() - run_start))
+    return paths
+
+
+def _cell(row) -> str:
+    if not np.isfinite(row["accuracy"]):
+        return "n/a"
+    return f"{row['accuracy']:.3f} [{row['ci_low']:.3f}, {row['ci_high']:.3f}]"
+
+
+def page(settings, frame, timings, early, early_timings, train, bench, info, total_s) -> str:
+    import pandas as pd
+
+    command = "python benchmarks/frontier_anchors.py" + (" --quick" if settings.quick else "")
+    if settings.jobs != 1:
+        command += f" --jobs {settings.jobs}"
+    if settings.threads != 1:
+        command += f" --threads {settings.threads}"
+    methods = list(dict.fromkeys(frame["method"]))
+    times = [f"{d:g} ms" for d in settings.decision_ms]
+    if len(frame):
+        table = frame.assign(cell=frame.apply(_cell, axis=1), d=frame.decision_ms.map(
+            lambda d: f"{d:g} ms"))
+        accuracy = table.pivot(index="method", columns="d", values="cell").reindex(
+            index=methods, columns=times).reset_index()
+        human = table.assign(r=table.get("recall_human", np.nan)).pivot(
+            index="method", columns="d", values="r").reindex(index=methods, columns=times)
+        human = human.map(lambda v: "n/a" if pd.isna(v) else f"{v:.3f}").reset_index()
+        cost = timings.assign(cell=timings.apply(
+            lambda r: f"{r.fit_s:.1f} / {r.predict_s:.1f}", axis=1), d=timings.decision_ms.map(
+            lambda d: f"{d:g} ms"))
+        cost = cost.pivot(index="method", columns="d", values="cell").reindex(
+            index=methods, columns=times).reset_index()
+    used = [ANCHORS_BY_KEY[k] for k in settings.anchors]
+    lines = [
+        "# The anchors of the accuracy–latency frontier",
+        "",
+        f"Command: `{command}`. {protocol.environment(settings.threads)}. Total "
+        f"{total_s / 60:.1f} min.",
+        "",
+        f"Libraries: {versions()}.",
+        "",
+        f"Data: fitted on the built-in `train` split only ({len(train)} contacts of "
+        f"{len(np.unique(train.groups))} recordings), scored on the built-in `benchmark` split "
+        f"({len(bench)} contacts of {len(np.unique(bench.groups))} recordings, other object "
+        f"placements); dataset versions train {info['train']}, benchmark "
+        f"{info['benchmark']}."
+        + (f" `--quick`: {settings.per_class} recordings per class of each split "
+           "(`ContactSet.sample_recordings(..., random_state=0)`)." if settings.quick else ""),
+        "",
+        "Input: at decision time d (ms after the onset) every anchor sees exactly what a robot "
+        "has then — the whole prefix of each segment, 200 ms before the onset to d after it "
+        "(`ContactWindows(mode='fixed', length=None, offset_ms=d)`, 40 + d/5 samples of the 21 "
+        "channels tau_J, e, de), one model fitted per d, decided by `ContactClassifier(windows, "
+        "estimator, vote=MajorityVote(kind='hard', n_predictions=1))`. One seed "
+        "(random_state=0) for every stochastic anchor: they are anchors, not the subject of "
+        "the study, so no spread over seeds is reported.",
+        "",
+        "Accuracy [95 % interval] on the benchmark contacts: a bootstrap over recordings "
+        "(`skcontact.evaluation.frontier_row`).",
+        "",
+        "## The anchors",
+        "",
+        protocol.markdown_table(pd.DataFrame(
+            {"method": [a.method for a in used], "what exactly": [a.description for a in used]}))
+        if used else "(none run)",
+        "",
+    ]
+    if len(frame):
+        lines += [
+            "## Accuracy by decision time",
+            "",
+            protocol.markdown_table(accuracy),
+            "",
+            "## Recall of human contacts by decision time",
+            "",
+            protocol.markdown_table(human),
+            "",
+            "(Every class's recall is in `frontier_anchors.csv`.)",
+            "",
+            "## Fit / predict seconds (wall clock, shared machine)",
+            "",
+            f"Fit on the {len(train)} training prefixes / predict the {len(bench)} benchmark "
+            f"prefixes; torch/numba threads {settings.threads}, jobs {settings.jobs}. The "
+            "first numba anchor of a run also pays its compilation.",
+            "",
+            protocol.markdown_table(cost),
+            "",
+        ]
+    lines += [
+        "## Early classifiers: each decides when it is sure",
+        "",
+        "Fed the segments from 200 ms before the onset (index 0) to 300 ms after it (index "
+        "100); classification points every 25 ms after the onset (45, 50, ..., 100 time "
+        "points); each benchmark contact streamed through the early-classification API "
+        "(`predict` on the 25 ms prefix, then `update_predict` on the next prefix of the "
+        "contacts still undecided; everything left is decided at 300 ms). Decision time = "
+        "(time points seen - 40) x 5 ms; harmonic mean of accuracy and 1 - mean decision / "
+        "300 ms (`skcontact.evaluation.early_summary`).",
+        "",
+    ]
+    if not settings.early:
+        lines += ["(none run)", ""]
+    else:
+        lines += [
+            protocol.markdown_table(pd.DataFrame(
+                {"method": [EARLY[k][0] for k in settings.early],
+                 "what exactly": [EARLY[k][1] for k in settings.early]})),
+            "",
+            f"Base classifier of both: {EARLY_BASE}"
+            + (" (`--quick`: 5 trees)." if settings.quick else "."),
+            "",
+            protocol.markdown_table(early.merge(early_timings, on="method").round(3)),
+            "",
+        ]
+    lines += [
+        "## sktime's early classifiers (checked on this run) and what aeon is used for",
+        "",
+        *[f"* {finding}" for finding in check_sktime_early()],
+        "",
+        "Hence the early classifiers are aeon's classes of the same names; aeon also "
+        "provides Hydra and MultiRocket-Hydra, which sktime 1.3.0 does not have. aeon is a "
+        "benchmark-only dependency (the `benchmark` extra), installed in a separate virtual "
+        "environment (`.venv-bench`): it downgrades numpy, pandas and numba.",
+        "",
+    ]
+    if settings.notes:
+        lines += ["## Notes", "", *[f"* {note}" for note in settings.notes], ""]
+    return "\n".join(lines)
+
+
+def settings_from(args) -> Settings:
+    from skcontact.evaluation import DECISION_TIMES_MS
+
+    chosen = Settings(quick=args.quick, threads=args.threads, jobs=args.jobs)
+    if args.quick:
+        chosen.decision_ms, chosen.anchors = (50, 150), QUICK_ANCHORS
+        chosen.early, chosen.per_class = ("probability-threshold",), 3
+    else:
+        chosen.decision_ms, chosen.anchors = DECISION_TIMES_MS, tuple(ANCHORS_BY_KEY)
+        chosen.early = tuple(EARLY)
+    if args.decision_ms:
+        chosen.decision_ms = tuple(args.decision_ms)
+    if args.anchors is not None:
+        chosen.anchors = tuple(a for a in args.anchors if a in ANCHORS_BY_KEY)
+        chosen.early = tuple(a for a in args.anchors if a in EARLY)
+    if not has_aeon():
+        skipped = [a for a in chosen.anchors if ANCHORS_BY_KEY[a].needs == "aeon"]
+        skipped += list(chosen.early)
+        if skipped:
+            note = (f"aeon is not installed: skipped {', '.join(skipped)} (install the "
+                    "`benchmark` extra in a separate virtual environment, see the docstring)")
+            print(note, flush=True)
+            chosen.notes.append(note)
+        chosen.anchors = tuple(a for a in chosen.anchors if ANCHORS_BY_KEY[a].needs != "aeon")
+        chosen.early = ()
+    if "arsenal" in chosen.anchors:
+        chosen.notes.append(
+            f"Arsenal runs {ARSENAL_ESTIMATORS} ensemble members instead of sktime's default "
+            "25: with 25, one decision time (300 ms prefixes) took ≈ 6 min here (fit 76 s, "
+            "predict 266 s)."
+        )
+    return chosen
+
+
+def parse_args(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
+    parser.add_argument("--quick", action="store_true",
+                        help="3 recordings per class of each split, decision times 50 and 150 "
+                             "ms, the cheapest anchors: a smoke test of about a minute")
+    parser.add_argument("--out", type=Path, default=RESULTS,
+                        help="folder for frontier_anchors.{csv,md} and early_anchors.csv "
+                             "(default benchmarks/results)")
+    parser.add_argument("--threads", type=int, default=1,
+                        help="torch and numba threads inside one model (default 1)")
+    parser.add_argument("--jobs", type=int, default=1,
+                        help="parallel jobs of ensembles, neighbours and early classifiers' "
+                             "per-point fits (default 1)")
+    parser.add_argument("--decision-ms", type=float, nargs="+", default=None,
+                        help="decision times to run (default: DECISION_TIMES_MS, --quick 50 150)")
+    parser.add_argument("--anchors", nargs="+", default=None,
+                        choices=[*ANCHORS_BY_KEY, *EARLY],
+                        help="only these anchors / early classifiers")
+    args = parser.parse_args(argv)
+    for name in ("threads", "jobs"):
+        if getattr(args, name) < 1:
+            parser.error(f"--{name} must be >= 1, got {getattr(args, name)}")
+    for d in args.decision_ms or ():
+        if d <= 0 or d > 300 or (d * SAMPLING_RATE / 1000) % 1:
+            parser.error(f"--decision-ms must be multiples of 5 ms in (0, 300], got {d:g}")
+    return args
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    written = run(settings_from(args), args.out)
+    print("wrote " + ", ".join(map(str, written)))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
