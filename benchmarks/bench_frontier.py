@@ -1,0 +1,404 @@
+"""The accuracy–latency frontier: skcontact, the paper's pipelines and the anchors.
+
+Every method is fitted on the built-in training split and scored once on the built-in
+``benchmark`` split (300 recordings, ~900 contacts, object placements of neither training
+nor test), at the decision times of ``skcontact.evaluation.DECISION_TIMES_MS`` (ms after
+the onset; data time, one model time comes on top):
+
+* ``paper`` — the paper's three pipelines (``skcontact.paper.paper_pipeline``), each fitted
+  once; at ``d`` it decides by the vote over its voting windows complete by ``d``
+  (``truncated_predictions``), at its own latency and later by its full vote;
+* ``skcontact`` — at each ``d``, the pipeline that decides exactly at ``d``: sliding windows
+  of 40 samples whose ends lie in the last ``SPAN_MS`` before ``d`` (Δstep 1), a soft vote
+  over all of them (hard for MiniRocket's ridge head); the window classifier — ConvTran,
+  GRU or MiniRocket — is chosen by grouped cross-validation on the training recordings
+  only (3 folds; the benchmark split is looked at once, for the chosen one);
+* ``baseline`` — the anchors of ``frontier_anchors.py`` (run it first, in the benchmark
+  virtualenv with aeon): the class-prior floor, MiniRocket, MultiRocket, Arsenal, 1-NN DTW,
+  a summary-statistics forest, Hydra and MultiRocket-Hydra on the whole prefix up to ``d``.
+
+Early deciders (each contact its own decision time): the default ``ContactClassifier``
+under ``MajorityVote``'s confidence and exact early-stop rules, beside the anchors' TEASER
+and probability-threshold classifiers. Paired comparisons (recording-level paired
+bootstrap on the same benchmark contacts) of the best skcontact pipeline against every
+anchor at every decision time use the anchors' saved predictions.
+
+Writes ``frontier.csv``, ``early.csv``, ``frontier.png`` and ``frontier.md`` (and the
+per-contact predictions ``frontier_predictions.npz``) into ``--out``::
+
+    python benchmarks/frontier_anchors.py --jobs 2     # the anchors (benchmark venv)
+    python benchmarks/bench_frontier.py --jobs 2       # then this (either venv)
+    python benchmarks/bench_frontier.py --quick --out /tmp/f   # smoke test
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import protocol
+
+RESULTS = Path(__file__).resolve().parent / "results"
+#: Window ends of a decide-at-d pipeline lie within this span before d (ms).
+SPAN_MS = 60
+#: Window classifiers the cross-validation chooses among, at every decision time.
+CANDIDATES = ("ConvTran", "GRU", "MiniRocket")
+COLUMNS = ["method", "family", "decision_ms", "accuracy", "ci_low", "ci_high", "n_contacts"]
+EARLY_COLUMNS = ["method", "family", "accuracy", "mean_decision_ms", "median_decision_ms",
+                 "harmonic_mean", "n_contacts"]
+#: Early-decision rules of the default classifier (MajorityVote parameters).
+EARLY_RULES = {
+    "exact early stop": {"early_stop": True},
+    "confidence 0.9": {"confidence": 0.9, "min_predictions": 2},
+    "confidence 0.8": {"confidence": 0.8, "min_predictions": 2},
+    "confidence 0.7": {"confidence": 0.7, "min_predictions": 2},
+}
+
+
+@dataclass
+class Settings:
+    quick: bool = False
+    decision_ms: tuple = (25, 50, 75, 100, 150, 200, 300)
+    candidates: tuple = CANDIDATES
+    folds: int = 3
+    per_class: int | None = None
+    jobs: int = 1
+    threads: int = 1
+    anchors: Path | None = None
+
+
+def settings(args) -> Settings:
+    chosen = Settings(jobs=args.jobs, threads=args.threads, anchors=args.anchors)
+    if args.quick:
+        chosen = replace(chosen, quick=True, decision_ms=(50, 150), candidates=("GRU",
+                         "MiniRocket"), folds=2, per_class=3)
+    return chosen
+
+
+# -- pipelines ------------------------------------------------------------------------------
+def decide_at(d: float, candidate: str, settings: Settings, seed: int = 0):
+    """The pipeline that decides exactly ``d`` ms after the onset: 40-sample windows ending
+    in the last SPAN_MS before ``d`` (Δstep 1), a soft vote over all of them."""
+    from skcontact import ContactClassifier, ContactWindows, MajorityVote
+    from skcontact.baselines import MiniRocketClassifier
+
+    first = max(5, d - SPAN_MS)
+    windows = ContactWindows(offset_ms=first, horizon_ms=d, step=1, length=40)
+    if candidate == "MiniRocket":
+        estimator = MiniRocketClassifier(random_state=seed)
+    else:
+        estimator = protocol.network(candidate, seed, quick=settings.quick)
+    kind = "soft" if hasattr(estimator, "predict_proba") else "hard"  # ridge heads: hard
+    vote = MajorityVote(kind=kind, n_predictions=windows.n_windows(), stride=1)
+    return ContactClassifier(windows=windows, estimator=estimator, vote=vote, random_state=seed)
+
+
+def _fold_score(d, candidate, data, fit_idx, held_idx, settings) -> dict:
+    from skcontact.threads import torch_threads
+
+    with torch_threads(settings.threads):
+        clf = decide_at(d, candidate, settings)
+        held = data.subset(held_idx)
+        fitted = protocol.fit(clf, data.subset(fit_idx))
+        correct = int(np.sum(fitted.clf.predict(held.X) == held.y))
+    return {"decision_ms": d, "candidate": candidate, "correct": correct, "n": len(held_idx),
+            "fit_s": fitted.fit_s}
+
+
+def select(train, settings: Settings) -> pd.DataFrame:
+    """Out-of-fold accuracy of every candidate at every decision time (training only)."""
+    from joblib import Parallel, delayed
+
+    from skcontact.evaluation import recording_cv
+
+    folds = list(recording_cv(settings.folds, random_state=0).split(
+        train.X, train.y, train.groups))
+    jobs = [(d, c, f, h) for d in settings.decision_ms for c in settings.candidates
+            for f, h in folds]
+    rows = Parallel(n_jobs=settings.jobs)(
+        delayed(_fold_score)(d, c, train, f, h, settings) for d, c, f, h in jobs)
+    table = pd.DataFrame(rows).groupby(["decision_ms", "candidate"], as_index=False).sum()
+    table["cv_accuracy"] = table.correct / table.n
+    for row in table.itertuples():
+        print(f"cv {row.decision_ms:5.0f} ms {row.candidate:10s} {row.cv_accuracy:.3f}",
+              flush=True)
+    return table
+
+
+def _fit_predict(clf, train, bench, settings):
+    from skcontact.threads import torch_threads
+
+    with torch_threads(settings.threads):
+        fitted = protocol.fit(clf, train)
+    return fitted.clf, fitted.clf.predict(bench.X), fitted.fit_s
+
+
+# -- the three families ------------------------------------------------------------------------
+def paper_family(train, bench, settings):
+    """The paper's pipelines, fitted once, decided by each budget's truncated vote."""
+    from joblib import Parallel, delayed
+
+    from skcontact.evaluation import frontier_row, truncated_predictions
+    from skcontact.paper import MODELS, paper_pipeline
+
+    names = {"gru": "GRU", "lstm": "LSTM", "convtran": "ConvTran"}
+    pipelines = [paper_pipeline(m, **_protocol_params(settings)).set_params(random_state=0)
+                 for m in MODELS]
+    fitted = Parallel(n_jobs=settings.jobs)(
+        delayed(_fit_predict)(p, train, bench, settings) for p in pipelines)
+    rows, predictions, models = [], {}, {}
+    for model, (clf, _, fit_s) in zip(MODELS, fitted, strict=True):
+        method = f"paper {names[model]} (λ {clf.decision_latency_ms():.0f} ms)"
+        models[model] = clf
+        for d, y_pred in truncated_predictions(clf, bench.X, settings.decision_ms).items():
+            rows.append(frontier_row(method, "paper", d, bench.y, y_pred, bench.groups))
+            predictions[method, d] = y_pred
+        print(f"paper {model}: fitted in {fit_s:.0f} s", flush=True)
+    return rows, predictions, models
+
+
+def _protocol_params(settings) -> dict:
+    quick = settings.quick
+    return {"max_epochs": protocol.QUICK_CAP if quick else protocol.CAP_EPOCHS,
+            "patience": protocol.QUICK_PATIENCE if quick else protocol.PATIENCE,
+            "verbose": 0}
+
+
+def skcontact_family(train, bench, cv, settings):
+    """At each decision time the CV-chosen decide-at-d pipeline, fitted on all training
+    recordings and scored once on the benchmark split."""
+    from joblib import Parallel, delayed
+
+    from skcontact.evaluation import frontier_row
+
+    best = cv.sort_values(["cv_accuracy", "candidate"], ascending=[False, True]).groupby(
+        "decision_ms", sort=True).head(1).sort_values("decision_ms")
+    chosen = list(best.itertuples())
+    fitted = Parallel(n_jobs=settings.jobs)(
+        delayed(_fit_predict)(decide_at(r.decision_ms, r.candidate, settings), train, bench,
+                              settings) for r in chosen)
+    rows, predictions = [], {}
+    for row, (_, y_pred, fit_s) in zip(chosen, fitted, strict=True):
+        result = frontier_row("skcontact (CV-chosen)", "skcontact", row.decision_ms, bench.y,
+                              y_pred, bench.groups)
+        result.update(chosen=row.candidate, cv_accuracy=row.cv_accuracy, fit_s=fit_s)
+        rows.append(result)
+        predictions["skcontact (CV-chosen)", row.decision_ms] = y_pred
+        print(f"skcontact {row.decision_ms:5.0f} ms: {row.candidate} benchmark "
+              f"{result['accuracy']:.3f} [{result['ci_low']:.3f}, {result['ci_high']:.3f}]",
+              flush=True)
+    return rows, predictions
+
+
+def early_family(model, bench) -> list[dict]:
+    """The default classifier's early-decision rules: each contact's decision time."""
+    from skcontact.evaluation import early_summary, revoted
+
+    rows = []
+    for name, rule in EARLY_RULES.items():
+        clf = revoted(model)
+        clf.vote_ = clf.vote_.set_params(**rule)
+        y_pred, _, latency = clf.predict_with_latency(bench.X)
+        rows.append(early_summary(f"ConvTran, {name}", "skcontact", bench.y, y_pred, latency))
+    return rows
+
+
+# -- anchors, comparisons, report -------------------------------------------------------------
+def load_anchors(folder: Path | None, decision_ms):
+    """The anchors' rows and per-contact predictions written by frontier_anchors.py (empty
+    when they were not run), restricted to the decision times of this run."""
+    if folder is None or not (folder / "frontier_anchors.csv").is_file():
+        return pd.DataFrame(columns=COLUMNS), {}, pd.DataFrame(columns=EARLY_COLUMNS)
+    rows = pd.read_csv(folder / "frontier_anchors.csv")
+    rows = rows[rows.decision_ms.isin([float(d) for d in decision_ms])]
+    early = pd.read_csv(folder / "early_anchors.csv")
+    predictions = {}
+    saved = folder / "frontier_anchors_predictions.npz"
+    if saved.is_file():
+        with np.load(saved, allow_pickle=False) as data:
+            for key in data.files:
+                method, _, d = key.rpartition("@")
+                predictions[method, float(d)] = data[key]
+    return rows, predictions, early
+
+
+def comparisons(bench, ours: dict, anchors: dict) -> pd.DataFrame:
+    """skcontact's CV-chosen pipeline against each anchor and paper pipeline, paired on the
+    same benchmark contacts at every decision time."""
+    from skcontact.statistics import paired_bootstrap
+
+    table = []
+    for (method, d), theirs in sorted(anchors.items(), key=lambda item: (item[0][1],
+                                                                          item[0][0])):
+        mine = ours.get(("skcontact (CV-chosen)", d))
+        if mine is None or theirs is None:
+            continue
+        paired = paired_bootstrap(bench.y, mine, theirs, bench.groups, random_state=0)
+        table.append({"decision_ms": d, "against": method, "skcontact": paired.accuracy_a,
+                      "it": paired.accuracy_b, "difference": paired.difference,
+                      "ci_low": paired.ci_low, "ci_high": paired.ci_high,
+                      "p_value": paired.p_value})
+    return pd.DataFrame(table)
+
+
+def plot(frontier: pd.DataFrame, path: Path) -> Path:
+    import matplotlib.pyplot as plt
+
+    figure, ax = plt.subplots(figsize=(7.5, 4.6), layout="constrained")
+    styles = {"skcontact": ("-", 2.4), "paper": ("--", 1.4), "baseline": (":", 1.2)}
+    for (family, method), rows in frontier.groupby(["family", "method"], sort=True):
+        rows = rows.dropna(subset=["accuracy"]).sort_values("decision_ms")
+        line, width = styles.get(family, ("-", 1.0))
+        ax.plot(rows.decision_ms, rows.accuracy, line, lw=width, marker="o", ms=3,
+                label=method)
+        if family == "skcontact":
+            ax.fill_between(rows.decision_ms, rows.ci_low, rows.ci_high, alpha=0.2)
+    ax.set_xlabel("decision time after the onset (ms, data time)")
+    ax.set_ylabel("accuracy on the benchmark split")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, ncol=2, loc="lower right")
+    return protocol.save_figure(figure, path)
+
+
+def _cell(row) -> str:
+    if not np.isfinite(row.accuracy):
+        return "—"
+    return f"{row.accuracy:.3f} [{row.ci_low:.3f}, {row.ci_high:.3f}]"
+
+
+def verdicts(pairs: pd.DataFrame) -> list[str]:
+    """One line per decision time: where skcontact wins, ties or loses, and by how much."""
+    lines = []
+    for d, rows in pairs.groupby("decision_ms", sort=True):
+        losses = rows[rows.ci_high < 0]
+        wins = rows[rows.ci_low > 0]
+        ties = rows[(rows.ci_low <= 0) & (rows.ci_high >= 0)]
+        text = f"- {d:.0f} ms: above {len(wins)}, not separable from {len(ties)}"
+        if len(ties):
+            text += " (" + ", ".join(ties.against) + ")"
+        text += f", below {len(losses)}"
+        if len(losses):
+            text += " (" + ", ".join(f"{r.against} by {-r.difference:.3f} "
+                                      f"[{-r.ci_high:.3f}, {-r.ci_low:.3f}]"
+                                      for r in losses.itertuples()) + ")"
+        lines.append(text + ".")
+    return lines
+
+
+def page(settings, frontier, cv, pairs, early, train, bench, total_s) -> str:
+    table = frontier.assign(cell=[_cell(r) for r in frontier.itertuples()]).pivot_table(
+        index="method", columns="decision_ms", values="cell", aggfunc="first", sort=False)
+    table.columns = [f"{c:.0f} ms" for c in table.columns]
+    chosen = cv.loc[cv.groupby("decision_ms").cv_accuracy.idxmax()]
+    human = frontier[frontier.family == "skcontact"][["decision_ms", "recall_human"]]
+    return "\n".join([
+        "# The accuracy–latency frontier on the benchmark split",
+        "",
+        f"Command: `python benchmarks/bench_frontier.py{' --quick' if settings.quick else ''}`."
+        f" {protocol.environment(settings.threads)}. Total {total_s / 60:.0f} min.",
+        "",
+        f"Fitted on the training split ({len(train)} contacts of {len(set(train.groups))} "
+        f"recordings), scored once on the benchmark split ({len(bench)} contacts of "
+        f"{len(set(bench.groups))} recordings, other object placements). Accuracy with its "
+        "95 % interval (bootstrap over recordings). Decision time = the last sample used, "
+        "ms after the onset; a real loop adds one model time (0.1–1 ms here).",
+        "",
+        "## Accuracy at each decision time",
+        "",
+        protocol.markdown_table(table.reset_index()),
+        "",
+        "![frontier](frontier.png)",
+        "",
+        "## skcontact against every other method, paired on the same contacts",
+        "",
+        "Difference skcontact − it with its 95 % paired-bootstrap interval (recordings "
+        "resampled jointly). 'Not separable': the interval contains 0.",
+        "",
+        *verdicts(pairs),
+        "",
+        "## What the cross-validation chose (training recordings only)",
+        "",
+        protocol.markdown_table(chosen[["decision_ms", "candidate", "cv_accuracy"]].round(3)),
+        "",
+        "Recall of `human` of the chosen pipeline (benchmark): "
+        + ", ".join(f"{r.decision_ms:.0f} ms {r.recall_human:.3f}" for r in human.itertuples())
+        + ".",
+        "",
+        "## Early deciders (each contact its own decision time, over the 300 ms horizon)",
+        "",
+        protocol.markdown_table(early.round(3)),
+        "",
+    ])
+
+
+def run(settings: Settings, out: Path) -> list[Path]:
+    from skcontact.datasets import load_panda_contacts
+
+    start = time.perf_counter()
+    train, bench = load_panda_contacts("train"), load_panda_contacts("benchmark")
+    if settings.per_class:
+        train = train.sample_recordings(settings.per_class, random_state=0)
+        bench = bench.sample_recordings(settings.per_class, random_state=0)
+    print(f"train {train!r}\nbenchmark {bench!r}", flush=True)
+    paper_rows, predictions, models = paper_family(train, bench, settings)
+    cv = select(train, settings)
+    ours, ours_predictions = skcontact_family(train, bench, cv, settings)
+    predictions.update(ours_predictions)
+    anchor_rows, anchor_predictions, anchor_early = load_anchors(settings.anchors,
+                                                                 settings.decision_ms)
+    others = {k: v for k, v in predictions.items() if k[0] != "skcontact (CV-chosen)"}
+    pairs = comparisons(bench, ours_predictions, {**others, **anchor_predictions})
+    frontier = pd.concat([pd.DataFrame(ours), pd.DataFrame(paper_rows), anchor_rows],
+                         ignore_index=True)
+    recall = [c for c in frontier.columns if c.startswith("recall_")]
+    frontier = frontier.reindex(columns=COLUMNS + sorted(recall, key=lambda c: c != "recall_human"))
+    numeric = [c for c in frontier.columns if c not in ("method", "family")]
+    frontier[numeric] = frontier[numeric].apply(pd.to_numeric)
+    early = pd.concat([pd.DataFrame(early_family(models["convtran"], bench)), anchor_early],
+                      ignore_index=True)[EARLY_COLUMNS]
+    out.mkdir(parents=True, exist_ok=True)
+    paths = [out / "frontier.csv", out / "early.csv", out / "frontier_cv.csv",
+             out / "frontier_comparisons.csv"]
+    for path, frame in zip(paths, (frontier, early, cv, pairs), strict=True):
+        frame.to_csv(path, index=False)
+    np.savez_compressed(out / "frontier_predictions.npz", y_true=bench.y.astype(str),
+                        groups=bench.groups, **{f"{m}@{d:g}": np.asarray(p).astype(str)
+                                                for (m, d), p in predictions.items()
+                                                if p is not None})
+    paths += [out / "frontier_predictions.npz", plot(frontier, out / "frontier.png")]
+    md = out / "frontier.md"
+    md.write_text(page(settings, frontier, cv, pairs, early, train, bench,
+                       time.perf_counter() - start))
+    return [*paths, md]
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
+    parser.add_argument("--quick", action="store_true",
+                        help="two decision times, a few recordings, tiny fits: a smoke test")
+    parser.add_argument("--out", type=Path, default=RESULTS,
+                        help="folder for the results (default benchmarks/results)")
+    parser.add_argument("--anchors", type=Path, default=RESULTS,
+                        help="folder of frontier_anchors.py's results (default "
+                             "benchmarks/results)")
+    parser.add_argument("--jobs", type=int, default=1, help="fits at once (default 1)")
+    parser.add_argument("--threads", type=int, default=1, help="torch threads per fit")
+    args = parser.parse_args(argv)
+    for name in ("jobs", "threads"):
+        if getattr(args, name) < 1:
+            parser.error(f"--{name} must be >= 1, got {getattr(args, name)}")
+    import matplotlib
+
+    matplotlib.use("Agg")
+    written = run(settings(args), args.out)
+    print("frontier: wrote " + ", ".join(map(str, written)))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
