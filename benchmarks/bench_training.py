@@ -89,14 +89,39 @@ NETWORKS = [
     Network("GRU 3x40", GRUClassifier, {}),
     Network("LSTM 2x48", LSTMClassifier, {}),
 ]
-#: skorch's own per-sample batches (default_collate), as the networks iterated before they
-#: gathered whole batches; only with --networks
+
+
+class ChannelsLastReference(ReferenceConvTranModule):
+    """The layer-by-layer ConvTran with its convolutions in channels_last memory format."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.to(memory_format=torch.channels_last)
+
+    def forward(self, X):
+        series = X.unsqueeze(1).contiguous(memory_format=torch.channels_last)
+        tokens = self.spatial(self.temporal(series)).squeeze(2).transpose(1, 2)
+        encoded = self.position_dropout(tokens + self.position)
+        x = self.norm_attention(tokens + self.attention(encoded))
+        x = self.norm_feed_forward(x + self.feed_forward(x))
+        return self.head(x.mean(dim=1))
+
+
+#: Variants measured only when named with --networks: skorch's own per-sample batches
+#: (default_collate: how the networks iterated before they gathered whole batches), the
+#: layer-by-layer ConvTran in channels_last format, and torch.compile (skorch's
+#: ``compile=True``; the plain loop compiles its module too; the fast ConvTran compiles
+#: as its layers, see ConvTranModule.forward_layers).
 PER_SAMPLE = {"iterator_train__collate_fn": default_collate,
               "iterator_valid__collate_fn": default_collate}
 OPTIONAL = [
-    Network(f"{network.name}, per-sample batches", network.classifier,
-            {**network.params, **PER_SAMPLE})
-    for network in NETWORKS
+    *(Network(f"{network.name}, per-sample batches", network.classifier,
+              {**network.params, **PER_SAMPLE}) for network in NETWORKS),
+    Network("ConvTran (before), channels_last", ConvTranClassifier,
+            {"module": ChannelsLastReference}),
+    Network("ConvTran (before), torch.compile", ConvTranClassifier,
+            {"module": ReferenceConvTranModule, "compile": True}),
+    Network("ConvTran, torch.compile", ConvTranClassifier, {"compile": True}),
 ]
 
 
@@ -129,9 +154,10 @@ class PlainLoop:
 
     def __init__(self, net, X, y):
         torch.manual_seed(0)
-        self.module = plain_module(net, X, y).train()
-        self.optimizer = net.optimizer(self.module.parameters(), lr=net.lr,
+        module = plain_module(net, X, y).train()
+        self.optimizer = net.optimizer(module.parameters(), lr=net.lr,
                                        **net.get_params_for("optimizer"))
+        self.module = torch.compile(module) if net.compile else module
         self.loss = torch.nn.CrossEntropyLoss()
         self.clip, self.batch_size = net.gradient_clip, net.batch_size
         self.X, self.y = torch.from_numpy(X), torch.from_numpy(y)
@@ -201,12 +227,13 @@ def recurrent_flops(rnn: torch.nn.RNNBase, n_timepoints: int) -> float:
 
 def train_flops_per_window(network: Network, X, y) -> float:
     """Training FLOPs per window (see the module docstring for what is counted)."""
-    net = network.make()
+    net = network.make(compile=False)
     module = plain_module(net, X, y).train()
     if hasattr(module, "rnn"):
         head = 3 * 2 * module.head.in_features * module.head.out_features
         return recurrent_flops(module.rnn, X.shape[2]) + head
-    reference = plain_module(network.make(module=ReferenceConvTranModule), X, y).train()
+    reference = plain_module(network.make(module=ReferenceConvTranModule, compile=False), X,
+                             y).train()
     batch = torch.from_numpy(X[:64])
     with FlopCounterMode(display=False) as counter:
         reference(batch).sum().backward()
@@ -214,24 +241,37 @@ def train_flops_per_window(network: Network, X, y) -> float:
 
 
 # -- the run ------------------------------------------------------------------------------
-def measure(args, X, y) -> list[dict]:
-    """Every configuration ``args.repeats`` times, interleaved; one row of medians each."""
+def measure(args, X, y, report) -> None:
+    """Every configuration ``args.repeats`` times, interleaved; after each round, calls
+    ``report(rows, rounds)`` with one row of medians per configuration so far."""
+    flops = {network.name: train_flops_per_window(network, X, y) for network in args.networks}
     samples: dict[tuple, dict[str, list]] = {}
-    for _ in range(args.repeats):
+    for rounds in range(1, args.repeats + 1):
         for threads in args.threads:
             with torch_threads(threads):
                 for network in args.networks:
-                    times, net = train_epochs(network, X, y, args.epochs)
                     found = samples.setdefault((network.name, threads), {})
-                    for trainer, pairs in times.items():
-                        found.setdefault(trainer, []).extend(wall for wall, _ in pairs)
-                        found.setdefault(f"{trainer}_cpu", []).extend(cpu for _, cpu in pairs)
-                    big, latency = prediction_rates(net.module_, X, args.calls)
-                    found.setdefault("big", []).append(big)
-                    found.setdefault("latency", []).append(latency)
-    flops = {network.name: train_flops_per_window(network, X, y) for network in args.networks}
-    return [_summary(name, threads, found, len(X), flops[name])
-            for (name, threads), found in samples.items()]
+                    _measure_once(network, threads, X, y, args, found)
+        report([_summary(name, threads, found, len(X), flops[name])
+                for (name, threads), found in samples.items()], rounds)
+
+
+def _measure_once(network, threads, X, y, args, found) -> None:
+    times, net = train_epochs(network, X, y, args.epochs)
+    for trainer, pairs in times.items():
+        found.setdefault(trainer, []).extend(wall for wall, _ in pairs)
+        found.setdefault(f"{trainer}_cpu", []).extend(cpu for _, cpu in pairs)
+    big, latency = prediction_rates(net.module_, X, args.calls)
+    found.setdefault("big", []).append(big)
+    found.setdefault("latency", []).append(latency)
+    _progress(network.name, threads, times, len(X))
+
+
+def _progress(name, threads, times, n_windows) -> None:
+    rates = {trainer: n_windows / statistics.median(wall for wall, _ in pairs)
+             for trainer, pairs in times.items()}
+    print(f"{name}, {threads} thread(s): skorch {rates['skorch']:.0f}, plain "
+          f"{rates['plain']:.0f} windows/s (load {os.getloadavg()[0]:.2f})", file=sys.stderr)
 
 
 def _summary(name, threads, found, n_windows, flops) -> dict:
@@ -261,14 +301,15 @@ def _row(rows, name, threads):
     return next(r for r in rows if r["network"] == name and r["threads"] == threads)
 
 
-def markdown(rows, args, n_windows, loads) -> str:
+def markdown(rows, args, n_windows, loads, rounds) -> str:
     """The results page: one table per thread count, then ConvTran after / before."""
     lines = [
         "# Training speed", "",
         f"`python benchmarks/bench_training.py {' '.join(args.argv)}`".replace(" `", "`"),
         "",
-        f"{n_windows:,} training windows (21 x 40), {args.epochs} timed epochs after one "
-        f"warm-up epoch, median of {args.repeats} interleaved repeats; {machine()}; "
+        f"{n_windows:,} training windows (21 x 40), {args.epochs} timed epoch(s) after one "
+        f"warm-up epoch per fit, medians over {rounds} of {args.repeats} interleaved "
+        f"repeats; {machine()}; "
         f"1-minute load average {loads[0]:.2f} at the start, {loads[1]:.2f} at the end "
         "(a shared machine: compare ratios within this run).", "",
         "Training: the skcontact classifier (skorch, `train_split=None`, no early stopping) "
@@ -347,12 +388,16 @@ def main(argv=None) -> int:
     args = parse_args(argv)
     X, y = load_windows(args.quick)
     start_load = os.getloadavg()[0]
-    rows = measure(args, X, y)
     args.out.mkdir(parents=True, exist_ok=True)
-    write_csv(rows, args.out / "training.csv")
-    page = markdown(rows, args, len(X), (start_load, os.getloadavg()[0]))
-    (args.out / "training.md").write_text(page)
-    print(page)
+
+    def report(rows, rounds):  # written after every round: a long run leaves results
+        write_csv(rows, args.out / "training.csv")
+        page = markdown(rows, args, len(X), (start_load, os.getloadavg()[0]), rounds)
+        (args.out / "training.md").write_text(page)
+        if rounds == args.repeats:
+            print(page)
+
+    measure(args, X, y, report)
     return 0
 
 
