@@ -278,20 +278,27 @@ def build_estimator(key: str, settings: Settings):
 
 def early_base_estimator(settings: Settings):
     """The base classifier every early classifier builds at each classification point."""
-    from aeon.classification.interval_based import DrCIFClassifier
+    from aeon.classification.interval_based import TimeSeriesForestClassifier
 
-    return DrCIFClassifier(n_estimators=5 if settings.quick else 25, n_jobs=settings.jobs,
-                           random_state=SEED)
+    return TimeSeriesForestClassifier(n_estimators=5 if settings.quick else 50,
+                                      n_jobs=settings.jobs, random_state=SEED)
 
 
-EARLY_BASE = ("aeon `DrCIFClassifier(n_estimators=25)` (the probability-threshold "
-              "classifier's default base, DrCIF, with 25 trees instead of 200): aeon's "
-              "defaults took, for ONE fit + prediction of the benchmark on the 300 ms prefixes "
-              "here, 129 + 174 s (DrCIF, 200 trees; accuracy 0.892) and 320 + 141 s (MUSE, "
-              "TEASER's default for multivariate series), and an early classifier fits one per "
-              "classification point (TEASER six: five more for its cross-validated training "
-              "probabilities); DrCIF with 25 trees took 9 + 21 s (accuracy 0.886). The same "
-              "base for all, so that they differ only in their decision rule")
+EARLY_BASE = (
+    "aeon `TimeSeriesForestClassifier(n_estimators=50)` (mean, std and slope of random "
+    "intervals of every channel, a forest of 50 trees; probabilities = tree votes), the same "
+    "base for all, so that they differ only in their decision rule. Why not aeon's "
+    "defaults (measured while developing this script, on the 300 ms prefixes, an earlier "
+    "dataset version and a machine loaded 5-8 times over its 2 cores): one fit + one "
+    "prediction of the benchmark took 129 + 174 s with DrCIF of 200 trees (the "
+    "probability-threshold default; accuracy 0.892) and 320 + 141 s with MUSE (TEASER's "
+    "multivariate default; 0.902), and an early classifier fits one base per classification "
+    "point (12 here; TEASER 6 per point: 5 more for its cross-validated training "
+    "probabilities). Even DrCIF with 25 trees made the probability-threshold classifier "
+    "alone take 403 s to fit and 501 s to predict; the 50-tree forest took 3.8 + 2.0 s per "
+    "fit + prediction (accuracy 0.781 at 300 ms), so these early anchors are limited by a "
+    "weaker base than the window anchors'"
+)
 
 
 def prefix_teaser():
@@ -624,7 +631,7 @@ def page(settings, frame, timings, early, early_timings, train, bench, info, tot
                 {"method": [EARLY[k][0] for k in settings.early],
                  "what exactly": [EARLY[k][1] for k in settings.early]})),
             "",
-            f"Base classifier of both: {EARLY_BASE}"
+            f"Base classifier of every early classifier: {EARLY_BASE}"
             + (" (`--quick`: 5 trees)." if settings.quick else "."),
             "",
             protocol.markdown_table(early.merge(early_timings, on="method").round(3)),
@@ -674,8 +681,30 @@ def settings_from(args) -> Settings:
     if "arsenal" in chosen.anchors:
         chosen.notes.append(
             f"Arsenal runs {ARSENAL_ESTIMATORS} ensemble members instead of sktime's default "
-            "25: with 25, one decision time (300 ms prefixes) took ≈ 6 min here (fit 76 s, "
-            "predict 266 s)."
+            "25: with 25, one decision time (300 ms prefixes) took ≈ 6 min while this script "
+            "was developed (fit 76 s, predict 266 s; earlier dataset version, loaded machine)."
+        )
+    if "knn-dtw" in chosen.anchors:
+        chosen.notes.append(
+            "1-NN DTW compares the raw channels, as `make_baseline('knn-dtw')` does: no "
+            "per-channel scaling, so the joint torques (the largest values) dominate the "
+            "distance."
+        )
+    if any(key.startswith("teaser") for key in chosen.early):
+        chosen.notes.append(
+            "aeon 1.6.0's `TEASER._fit_estimator` fits point i's base classifier on the prefix "
+            "`X[:, :, :point]` but computes the cross-validated training probabilities (the "
+            "one-class SVM's training data, and what the consecutive count is tuned on) with "
+            "`cross_val_predict(estimator, X, ...)` on the FULL series; `TEASER (aeon)` is aeon's "
+            "class as it is, `TEASER (aeon, prefix CV)` hands `_fit_estimator` the prefix. Its "
+            "internal 5-fold CV splits contacts, not recordings."
+        )
+    if chosen.early:
+        chosen.notes.append(
+            "aeon breaks ties between equally probable classes at random (seeded per call), "
+            "so a batch `predict` on the full series can differ from the stream used here on "
+            "tied contacts; with ties broken deterministically both gave the same decisions "
+            "and times (checked on the --quick subset)."
         )
     return chosen
 
