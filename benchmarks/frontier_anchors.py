@@ -32,7 +32,9 @@ separate virtual environment, never in the package's own::
     python benchmarks/frontier_anchors.py --quick --out /tmp/anchors   # about a minute
 
 Without aeon the aeon anchors are skipped with a note. Writes ``frontier_anchors.csv``,
-``early_anchors.csv`` and ``frontier_anchors.md`` into ``--out``. One seed
+``early_anchors.csv``, ``frontier_anchors.md`` and the per-contact predictions
+``frontier_anchors_predictions.npz`` (``"method@d"`` -> labels in benchmark order, for
+``bench_frontier.py``'s paired comparisons) into ``--out``. One seed
 (``random_state=0``) for every stochastic anchor: anchors, not the subject of the study.
 """
 
@@ -486,13 +488,14 @@ def run(settings: Settings, out: Path) -> list[Path]:
     run_start = time.perf_counter()
     train, bench = load_splits(settings)
     print(f"train {train!r}\nbenchmark {bench!r}", flush=True)
-    rows, timings, early_rows = [], [], []
+    rows, timings, early_rows, predictions = [], [], [], {}
     for d in settings.decision_ms:
         for key in settings.anchors:
             anchor = ANCHORS_BY_KEY[key]
             y_pred, fit_s, predict_s = run_anchor(anchor, d, train, bench, settings)
             row = frontier_row(anchor.method, FAMILY, d, bench.y, y_pred, bench.groups)
             rows.append(row)
+            predictions[f"{anchor.method}@{d:g}"] = np.asarray(y_pred).astype(str)
             timings.append({"method": anchor.method, "decision_ms": float(d), "fit_s": fit_s,
                             "predict_s": predict_s})
             print(f"{d:5.0f} ms  {anchor.method:20s} accuracy {row['accuracy']:.3f} "
@@ -516,9 +519,13 @@ def run(settings: Settings, out: Path) -> list[Path]:
     frame = frame.reindex(columns=COLUMNS + recall)
     early = pd.DataFrame(early_rows, columns=EARLY_COLUMNS)
     out.mkdir(parents=True, exist_ok=True)
-    paths = [out / "frontier_anchors.csv", out / "early_anchors.csv", out / "frontier_anchors.md"]
+    paths = [out / "frontier_anchors.csv", out / "early_anchors.csv", out / "frontier_anchors.md",
+             out / "frontier_anchors_predictions.npz"]
     frame.to_csv(paths[0], index=False)
     early.to_csv(paths[1], index=False)
+    # per-contact labels (benchmark order), "method@d" -> array: bench_frontier.py pairs its
+    # pipelines with the anchors on the same contacts
+    np.savez_compressed(paths[3], **predictions)
     info = {s: panda_contacts_info(s)["version"] for s in ("train", "benchmark")}
     paths[2].write_text(page(settings, frame, pd.DataFrame(timings), early,
                              pd.DataFrame(early_timings), train, bench, info,

@@ -45,6 +45,12 @@ def test_quick_run_writes_the_frontier_table(quick_run):
     assert np.all(np.isnan(accuracy) | ((accuracy >= 0) & (accuracy <= 1)))
     finite = frame.dropna(subset=["accuracy"])
     assert np.all((finite.ci_low <= finite.accuracy) & (finite.accuracy <= finite.ci_high))
+    with np.load(out / "frontier_anchors_predictions.npz", allow_pickle=False) as saved:
+        keys = sorted(saved.files)
+        lengths = {len(saved[key]) for key in keys}
+    expected = [f"{m}@{d:g}" for m, d in zip(frame.method, frame.decision_ms, strict=True)]
+    assert keys == sorted(expected)
+    assert lengths == set(frame["n_contacts"])
 
 
 @pytest.mark.slow
