@@ -32,15 +32,18 @@ def benchmark():
 
 def test_paper_proportions(splits):
     train, test = splits
-    # 3 contacts per recording but where the paper's duration rule drops one (as in the
-    # paper's own set: 253-254 of 255 usable)
-    assert train.X.shape == (253, 21, 100) and test.X.shape == (119, 21, 100)
+    # 3 contacts per recording, as the paper kept of each of its 85 + 40 recordings
+    assert train.X.shape == (255, 21, 100) and test.X.shape == (120, 21, 100)
     assert train.X.dtype == np.float32 and np.all(np.isfinite(train.X))
     assert len(np.unique(train.groups)) == 85 and len(np.unique(test.groups)) == 40
     for part in splits:
         per_recording = np.bincount(part.groups)
         assert per_recording.max() == 3 and per_recording.min() >= 1
         assert len(part.dropped) > 0 and set(part.dropped["recording"]) <= set(part.groups)
+    assert train.meta["label"].value_counts().to_dict() == {"aluminium": 87, "human": 84,
+                                                            "pvc": 84}
+    assert test.meta["label"].value_counts().to_dict() == {"pvc": 42, "aluminium": 39,
+                                                           "human": 39}
     for part in splits:
         assert set(part.y) == {"aluminium", "human", "pvc"}
         assert set(part.meta["motion"]) == {"a2", "a4", "b11", "c3", "c4"}
@@ -49,6 +52,18 @@ def test_paper_proportions(splits):
     # test placements differ from training placements
     assert not set(train.meta["setup"]) & set(test.meta["setup"])
     assert train.onset_index == 40 and train.channel_names[0] == "tau_J_1"
+
+
+@pytest.mark.parametrize("split", ["train", "test", "benchmark"])
+def test_no_recording_bounces(splits, benchmark, split):
+    """One sensor contact per pass, none of them a short bounce (data set version 2: the
+    arm bounced off the aluminium profile on every forearm pass, and the duration rule
+    then kept the 3-35 ms bounces and dropped the sustained pushes)."""
+    contacts = {"train": splits[0], "test": splits[1], "benchmark": benchmark}[split]
+    every = np.concatenate([contacts.meta["recording"], contacts.dropped["recording"]])
+    assert set(np.bincount(every.astype(int))) == {4}  # 4 passes, 4 sensor contacts
+    assert contacts.meta["duration"].min() > 0.1 and contacts.dropped["duration"].min() > 0.1
+    assert set(np.bincount(contacts.groups)) == {3}
 
 
 def test_loading_is_deterministic_and_unknown_split_is_rejected(splits):

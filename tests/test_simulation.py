@@ -185,6 +185,38 @@ def test_plan_split():
     assert plan_split("train", 0) == train
 
 
+def test_contact_damping_refers_to_the_arm_s_effective_mass():
+    """The damping ratio is taken for the arm's mass at the contact (data set version 3):
+    the forearm is heavier than the hand, and the recorded placement says which mass."""
+    from skcontact.simulation import objects, protocol
+    from skcontact.simulation.simulate import arm_effective_mass
+
+    masses = {}
+    for motion, geom in (("a2", "link5_c0"), ("b11", "hand_c0")):
+        setup = catalog(motion)["s1"]
+        assert setup.geom == geom
+        where = protocol.place(MOTIONS[motion], setup,
+                               protocol.extent_function(sample_object("pvc", 0)))
+        q = MOTIONS[motion].path(setup.phase + 0.01)
+        masses[motion] = arm_effective_mass(q, geom, where.point, where.normal)
+    assert 20 < masses["a2"] < 30 and 3 < masses["b11"] < 5
+    # critical damping for that mass; MuJoCo's normalisation stays 1 / efc_diagA
+    s, b = objects.contact_solref(1e6, 0.7, 1.0, mass=25.0)
+    assert np.isclose(-s, 0.98e6) and np.isclose(-b, 0.98 * 2 * 0.7 * np.sqrt(25e6))
+    assert objects.contact_solref(1e6, 0.7, 0.04) == objects.contact_solref(1e6, 0.7, 0.04, 25)
+    with pytest.raises(ValueError, match="mass must be"):
+        objects.contact_solref(1e6, 0.7, 1.0, mass=0.0)
+
+
+def test_the_arm_does_not_bounce_off_the_profile_on_a_forearm_motion():
+    """Data set version 2 bounced on every such pass (a 3-35 ms contact, > 50 ms clear)."""
+    rec = simulate_recording("a2", "s1", "aluminium", random_state=1, n_passes=1)
+    (contact,) = rec.meta["contacts"]
+    assert contact["duration"] > 0.3
+    placement = rec.meta["scenario"]["placement"]
+    assert placement["arm_mass"] > 10 / placement["diag_a"]  # the arm, not the profile
+
+
 def test_parameter_ranges():
     """Contact stiffness overlaps between neighbours; mounts follow the fixtures."""
     r = PARAMETER_RANGES

@@ -1,7 +1,7 @@
 """The built-in data set: simulated Panda contacts in the paper's proportions, and a benchmark.
 
 85 training and 40 test recordings of the MuJoCo simulator (:mod:`skcontact.simulation`),
-3 contacts each (253 and 119 kept by the paper's labelling rules), classes human /
+3 contacts each (255 and 120 kept by the paper's labelling rules), classes human /
 aluminium / pvc, five motions with 4-6 object placements per motion (other placements in
 the test split); and a benchmark split of 300 recordings (100 per class, 20 further
 placements per motion, in neither of the others) for intervals narrow enough to rank
@@ -31,8 +31,11 @@ from .._io import NPZ_READ_ERRORS
 from .contacts import ContactSet, extract_contacts
 
 #: Version of the built-in data set; bumped whenever its content changes (2: recordings
-#: numbered in a shuffled order, the MuJoCo version recorded).
-DATASET_VERSION = 2
+#: numbered in a shuffled order, the MuJoCo version recorded; 3: the contacts' damping
+#: ratios refer to the arm's effective mass at the contact, the aluminium profile's impact
+#: is nearly inelastic and engages over 2-3 mm, so the arm no longer bounces off it on
+#: the forearm motions; same plans, seeds and recording order).
+DATASET_VERSION = 3
 #: How far arrays regenerated on another platform than the one recorded in the files
 #: (:func:`simulation_platform`) may differ from the shipped ones, relative to each
 #: channel's largest magnitude (float rounding; the same platform regenerates bit for bit).
@@ -61,14 +64,16 @@ def load_panda_contacts(split: str = "train") -> ContactSet:
     Parameters
     ----------
     split : {"train", "test", "benchmark"}, default="train"
-        ``"train"``: the 85 training recordings (253 contacts), to fit and tune on;
-        ``"test"``: the 40 test recordings (119 contacts) on other placements, the paper's
+        ``"train"``: the 85 training recordings (255 contacts), to fit and tune on;
+        ``"test"``: the 40 test recordings (120 contacts) on other placements, the paper's
         held-out set; ``"benchmark"``: 300 recordings (100 per class, on 100 placements in
-        neither of the others; 887 contacts), a held-out set large enough to rank methods
+        neither of the others; 900 contacts), a held-out set large enough to rank methods
         (95 % intervals of an accuracy, resampling recordings with
         :func:`skcontact.statistics.bootstrap_accuracy`, measured ±0.04-0.05 wide on it
-        against ±0.13-0.14 on the test split). 3 contacts per recording, except where the
-        paper's duration rule dropped some.
+        against ±0.12-0.13 on the test split, for a logistic regression and an ExtraTrees
+        on one window per contact). 3 contacts per recording: each recording's 4 passes
+        give 4 sensor contacts, and the paper's rules keep the first 3 (data set version
+        2, whose arm bounced off the aluminium profile, lost some to the duration rule).
 
     Returns
     -------
@@ -82,7 +87,7 @@ def load_panda_contacts(split: str = "train") -> ContactSet:
     --------
     >>> train = load_panda_contacts("train")
     >>> train.X.shape, sorted(set(train.y))
-    ((253, 21, 100), ['aluminium', 'human', 'pvc'])
+    ((255, 21, 100), ['aluminium', 'human', 'pvc'])
     >>> len(set(train.groups)), train.onset_index
     (85, 40)
     >>> len(set(load_panda_contacts("benchmark").groups))
@@ -110,7 +115,7 @@ def panda_contacts_info(split: str = "train") -> dict:
     --------
     >>> info = panda_contacts_info("test")
     >>> info["split"], info["version"], info["seed"]
-    ('test', 2, 0)
+    ('test', 3, 0)
     """
     with _shipped_file(split) as path, np.load(path, allow_pickle=False) as data:
         return json.loads(str(data["header"]))
@@ -311,8 +316,9 @@ def build_panda_contacts(
     seen here: MuJoCo 4.0.1 against 4.1.0, and two CPU models, differ in about 1 value in
     4,000, by at most 1.1e-8 of the channel's magnitude). Each split draws from its own
     random streams, so building one split alone gives the same file as building all.
-    Needs MuJoCo (``pip install ".[sim]"``); on 2 shared cores about 2-5 minutes for
-    train and test, about 10 for the benchmark.
+    Needs MuJoCo (``pip install ".[sim]"``); on 2 shared cores (version 3, MuJoCo 4.1.0,
+    load averages 5-9) 3 and 1.5 minutes for train and test, 25 for the benchmark
+    (about 12 CPU minutes for all three).
 
     Parameters
     ----------

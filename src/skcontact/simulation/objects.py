@@ -15,7 +15,16 @@ fixtures ("static objects that were fixed in place"):
   damped mount, so it rings against it.
 - ``"aluminium"``: an aluminium profile with a square section bolted into a profile frame:
   very stiff contact and a stiff, lightly damped mount (the profile's bending between the
-  frame's uprights): a spike of a few milliseconds, a bounce and re-contact.
+  frame's uprights): a sharp, nearly inelastic impact (the arm does not bounce off it),
+  then the profile rings on its mount.
+
+The contact's damping is a ratio of critical damping for the *arm's* effective mass at the
+contact (the links and rotors that an impact stops: 4 kg at the hand to 53 kg at the
+elbow on the training setups), not for the contact's own inverse-inertia diagonal
+(``1 / efc_diagA``, about the object's mass): see :func:`contact_solref`. With the
+object's mass the arm's impact was nearly undamped and the arm bounced off the aluminium
+profile on the forearm motions (built-in data set version 2;
+``benchmarks/results/contact_durations.md``).
 
 The ranges overlap between classes where the fixtures allow it (see
 :data:`PARAMETER_RANGES`): a stiff PVC tube is as stiff as a compliant aluminium contact,
@@ -34,7 +43,8 @@ import numpy as np
 D_MAX = 0.02
 #: Impedance at zero penetration, as a fraction of :data:`D_MAX` (start of the ramp): tissue
 #: engages from almost nothing (spring and damper grow with penetration, as in a
-#: Hunt-Crossley contact), the rigid objects from a third of their stiffness.
+#: Hunt-Crossley contact), the rigid objects from a third of it (MuJoCo's damping grows
+#: with the impedance, its stiffness with its square: 30 % and 9 % at first touch).
 D_MIN_RATIO = {"human": 0.02, "pvc": 0.3, "aluminium": 0.3}
 
 #: Engagement depth of the dummy's bone under the tissue (m).
@@ -72,8 +82,13 @@ PARAMETER_RANGES: dict[str, dict[str, tuple[float, float, str]]] = {
         "half_length": (0.10, 0.16, "lin"),
         "mass": (0.5, 2.0, "lin"),  # effective (modal) mass of profile and brackets
         "stiffness": (3e5, 2.5e6, "log"),  # Hertzian line contact in series with the link
-        "damping_ratio": (0.15, 0.45, "lin"),
-        "ramp": (2.0e-5, 2.0e-4, "lin"),
+        # of the arm's effective mass: a nearly inelastic impact, as reported for Panda
+        # impacts on rigid surfaces
+        "damping_ratio": (0.5, 0.9, "lin"),
+        # the sensor film and the link's cover: spring and damper grow over the first
+        # 2-3 mm (a full damper from first touch makes kN force spikes; over 1-2 mm the
+        # arm still bounces off on some forearm impacts)
+        "ramp": (2.0e-3, 3.0e-3, "lin"),
         "friction": (0.20, 0.45, "lin"),
         "mount_stiffness": (5e5, 5e6, "log"),  # bending of a bolted-in profile
         "mount_damping_ratio": (0.02, 0.08, "lin"),  # bolted aluminium structure
@@ -106,7 +121,11 @@ class ObjectParams:
         Contact stiffness (N/m) of the surface (the tissue for a human).
     damping_ratio : float
         Contact damping as a fraction of critical damping of the contact stiffness with the
-        effective mass at the contact (0.2: restitution ≈ 0.5; 0.5: ≈ 0.16).
+        arm's effective mass at the planned contact, along the contact normal (for a linear
+        spring-damper 0.2: restitution ≈ 0.5; 0.5: ≈ 0.16; 0.7: ≈ 0.05; the engagement
+        ramp lowers it further). Before version 3 of the built-in data the mass was that
+        of the contact, ``1 / efc_diagA`` (about the object's), and the same ratio damped
+        the arm's impact 2-6 times less.
     ramp : float
         Penetration over which the contact engages (m), from :data:`D_MIN_RATIO` of the
         stiffness at first touch to all of it.
@@ -196,13 +215,18 @@ def sample_object(label: str, random_state=None) -> ObjectParams:
     return ObjectParams(label=label, shape=SHAPES[label], **values)
 
 
-def contact_solref(stiffness: float, damping_ratio: float, diag_a: float) -> tuple[float, float]:
+def contact_solref(
+    stiffness: float, damping_ratio: float, diag_a: float, mass: float | None = None
+) -> tuple[float, float]:
     """MuJoCo direct ``solref`` for a contact of given stiffness and damping ratio.
 
     MuJoCo's direct form is normalised by the contact's inverse effective mass ``diagA``
     (the contact row of ``J M^-1 J^T``): with impedance ``d`` the contact force is
     ``(s r + b v) / ((1 - d) diagA)`` for penetration ``r`` and approach speed ``v``. The
-    damping is ``2 ζ sqrt(k m)`` with the effective mass ``m = 1 / diagA``.
+    damping is ``2 ζ sqrt(k m)``. The simulator passes the arm's effective mass at the
+    contact as ``m`` (:func:`skcontact.simulation.simulate.arm_effective_mass`): ``diagA``
+    takes the object and the arm's link side together and comes out at about the lighter
+    one's mass, the object's, while the mass that an impact stops is the arm's.
 
     Parameters
     ----------
@@ -211,7 +235,10 @@ def contact_solref(stiffness: float, damping_ratio: float, diag_a: float) -> tup
     damping_ratio : float
         Fraction of critical damping.
     diag_a : float
-        Inverse effective mass of the contact normal (1/kg).
+        Inverse effective mass of the contact normal (1/kg), MuJoCo's normalisation.
+    mass : float or None, default=None
+        Mass (kg) the damping ratio refers to; None takes ``1 / diag_a`` (the mass of the
+        contact itself, as before version 3 of the built-in data).
 
     Returns
     -------
@@ -222,9 +249,14 @@ def contact_solref(stiffness: float, damping_ratio: float, diag_a: float) -> tup
     --------
     >>> [round(float(v), 1) for v in contact_solref(1e5, 0.5, 0.5)]
     [-49000.0, -219.1]
+    >>> [round(float(v), 1) for v in contact_solref(1e5, 0.5, 0.5, mass=8.0)]  # 4x the mass
+    [-49000.0, -438.3]
     """
+    mass = 1.0 / diag_a if mass is None else mass
+    if not (np.isfinite(mass) and mass > 0):
+        raise ValueError(f"mass must be a positive number of kg, got {mass!r}")
     scale = (1.0 - D_MAX) * diag_a
-    damping = 2.0 * damping_ratio * np.sqrt(stiffness / diag_a)
+    damping = 2.0 * damping_ratio * np.sqrt(stiffness * mass)
     return (float(-stiffness * scale), float(-damping * scale))
 
 

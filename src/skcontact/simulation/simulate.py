@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import sys
 from dataclasses import dataclass, field, replace
 from numbers import Integral
@@ -244,8 +245,69 @@ def make_scenario(
     )
 
 
-def _calibrate_contacts(model, data, scenario: Scenario, q_touch):
-    """Set the object's contact ``solref`` from its stiffness and damping in SI units."""
+@functools.lru_cache(maxsize=1)
+def _rigid_arm():
+    """The arm with rigid joints (rotor inertia as armature), compiled once per process."""
+    return mujoco.MjModel.from_xml_string(panda.scene_xml(elastic=False))
+
+
+def arm_effective_mass(q, geom: str, point, normal) -> float:
+    """The arm's effective mass at a point of one of its links along a direction (kg).
+
+    ``1 / (nᵀ J M⁻¹ Jᵀ n)``, with ``M`` the joint-space inertia of the rigid-joint model
+    (links, hand and the rotors' reflected inertia as armature) at ``q`` and ``J`` the
+    Jacobian of ``point`` on the link of ``geom``: the mass of the links and rotors moving
+    together that an impact at that point along ``normal`` has to stop (an approximation:
+    the rotors sit on the joint springs, whose 50-64 Hz mode is about as fast as a 15-40 ms
+    impact; the impact pulses of data set version 2 implied masses of this order). It is
+    the mass the contacts' damping ratios refer to (:func:`objects.contact_solref`).
+
+    Parameters
+    ----------
+    q : array-like of shape (7,)
+        Joint positions (rad).
+    geom : str
+        A link geom of the arm, e.g. ``"link5_c0"``: the point moves with its body.
+    point : array-like of shape (3,)
+        The point in the world frame (m).
+    normal : array-like of shape (3,)
+        Unit direction in the world frame.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> from skcontact.simulation import MOTIONS, catalog, protocol, sample_object
+    >>> motion, setup = MOTIONS["a2"], catalog("a2")["s1"]          # the forearm hits
+    >>> extent = protocol.extent_function(sample_object("pvc", random_state=0))
+    >>> where = protocol.place(motion, setup, extent)
+    >>> q = motion.path(setup.phase + 0.01)
+    >>> round(arm_effective_mass(q, setup.geom, where.point, where.normal))
+    26
+    """
+    model = _rigid_arm()
+    data = mujoco.MjData(model)
+    data.qpos[:7] = q
+    mujoco.mj_forward(model, data)
+    jacobian = np.zeros((3, model.nv))
+    body = int(model.geom(geom).bodyid[0])
+    where = np.asarray(point, dtype=float).reshape(3, 1)
+    mujoco.mj_jac(model, data, jacobian, None, where, body)
+    inertia = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, inertia)  # the dense M (d.qM before MuJoCo 4)
+    row = np.asarray(normal, dtype=float) @ jacobian
+    return float(1.0 / (row @ np.linalg.solve(inertia, row)))
+
+
+def _calibrate_contacts(model, data, scenario: Scenario, q_touch, placement):
+    """Set the object's contact ``solref`` from its stiffness and damping in SI units.
+
+    The stiffness is normalised by the planned contact's ``efc_diagA``; the damping ratio
+    refers to the arm's effective mass at the planned contact point along the contact
+    normal (:func:`arm_effective_mass`). Returns ``(diag_a, arm_mass)``.
+    """
     data.qpos[:] = 0.0
     data.qpos[:7] = q_touch
     mujoco.mj_forward(model, data)
@@ -258,12 +320,18 @@ def _calibrate_contacts(model, data, scenario: Scenario, q_touch):
             break
     if diag_a is None:
         raise RuntimeError(f"planned contact not found for scenario {scenario.to_dict()}")
+    arm_mass = arm_effective_mass(q_touch, scenario.setup.geom, placement.point,
+                                  placement.normal)
     p = scenario.obj
-    model.geom_solref[surface] = objects.contact_solref(p.stiffness, p.damping_ratio, diag_a)
+    model.geom_solref[surface] = objects.contact_solref(
+        p.stiffness, p.damping_ratio, diag_a, mass=arm_mass
+    )
     if p.tissue_thickness > 0:
         bone = model.geom("object_bone").id
-        model.geom_solref[bone] = objects.contact_solref(p.bone_stiffness, p.damping_ratio, diag_a)
-    return diag_a
+        model.geom_solref[bone] = objects.contact_solref(
+            p.bone_stiffness, p.damping_ratio, diag_a, mass=arm_mass
+        )
+    return diag_a, arm_mass
 
 
 def _efc_diag(data):
@@ -297,6 +365,7 @@ class _Scene:
     data: object
     placement: protocol.Placement
     diag_a: float
+    arm_mass: float
     q_d: np.ndarray
     dq_d: np.ndarray
     pass_starts: np.ndarray
@@ -312,8 +381,8 @@ def _build(scenario: Scenario) -> _Scene:
     xml = panda.scene_xml(objects.object_xml(obj, placement.pos, placement.quat), timestep=TIMESTEP)
     model = mujoco.MjModel.from_xml_string(xml)
     data = mujoco.MjData(model)
-    diag_a = _calibrate_contacts(
-        model, data, scenario, motion.path(min(scenario.setup.phase + 0.01, 1.0))
+    diag_a, arm_mass = _calibrate_contacts(
+        model, data, scenario, motion.path(min(scenario.setup.phase + 0.01, 1.0)), placement
     )
     q_d, dq_d, pass_starts = protocol.back_and_forth(
         motion, leg_duration=scenario.leg_duration, dwell=scenario.dwell, lead=scenario.lead,
@@ -339,8 +408,8 @@ def _build(scenario: Scenario) -> _Scene:
         q_d[0] + RobotModel()(q_d[0], np.zeros(7))[1] / np.asarray(panda.JOINT_STIFFNESS)
     )
     mujoco.mj_forward(model, data)
-    return _Scene(scenario, model, data, placement, diag_a, q_d, dq_d, pass_starts, noise,
-                  joints)
+    return _Scene(scenario, model, data, placement, diag_a, arm_mass, q_d, dq_d, pass_starts,
+                  noise, joints)
 
 
 def _run(scene: _Scene) -> tuple[dict, np.ndarray]:
@@ -410,6 +479,7 @@ def _assemble(scene: _Scene, out: dict, force, rows, contacts) -> Recording:
         "contact_point": placement.point.tolist(), "normal": placement.normal.tolist(),
         "approach_speed": placement.approach_speed * motion.leg_duration / scenario.leg_duration,
         "push_depth": placement.push_depth, "diag_a": scene.diag_a,
+        "arm_mass": scene.arm_mass,
     }
     meta = {
         "scenario": replace(scenario, placement=placement_info).to_dict(),
