@@ -1,16 +1,23 @@
-"""Contact durations of the built-in simulated set, and where its short bounces come from.
+"""Contact durations of the built-in simulated set, and whether the arm bounces.
 
 Part 1 reads the shipped files (no MuJoCo): the duration of every sensor contact (kept and
 dropped by the paper's labelling rules) per split and class, the short contacts (< 50 ms,
 the sensor gap that ends a contact) and what the duration rule did with them. Part 2
-(``--simulate``, needs MuJoCo, about 2-3 minutes on 2 cores) re-runs one pass against the
-aluminium profile on the forearm motions, where the bounces are, with the simulator as
-built and with parameters changed in memory (the simulator's files stay as they are; as
-built and the candidate fix also on the other motions and classes), and measures the
-physical contact from the object's 1 kHz normal force::
+(``--simulate``, needs MuJoCo, a few minutes on 2 cores) runs one pass against objects of
+every class on every motion's training setups with the simulator as built, and variants
+of it changed in memory (the simulator's files stay as they are): the aluminium profile's
+engagement ramp and damping ratio, the damping taken for the contact's own mass
+``1 / efc_diagA`` instead of the arm's, and the former model (data set version 2: that
+mass and the former aluminium ranges), and measures the physical contact from the
+object's 1 kHz normal force. Part 3 (``--plans``) runs every aluminium recording of the
+forearm motions in the three plans (4 passes) as built and with a shorter ramp; part 4
+(``--screen``) runs ``screen_setup`` on every catalogued placement::
 
-    python benchmarks/contact_durations.py --simulate --n-jobs 2 \\
+    python benchmarks/contact_durations.py --simulate --plans --screen --n-jobs 2 \\
         --out benchmarks/results/contact_durations.md
+
+Sections that a run does not compute are kept from the former results file, and so is
+everything from its hand-written ``## Findings`` on.
 """
 
 from __future__ import annotations
@@ -24,38 +31,41 @@ import numpy as np
 import pandas as pd
 
 from skcontact.datasets import load_panda_contacts
-from skcontact.datasets.builtin import SPLITS
+from skcontact.datasets.builtin import SEED, SPLITS
 
 TITLE = "# Contact durations of the simulated set, and its bounces"
 #: Heading of the hand-written part of the results file, which a rerun keeps, and the
-#: start of the simulated part's heading, which a rerun without ``--simulate`` keeps.
+#: starts of the simulated and screening parts' headings, which a rerun without
+#: ``--simulate`` / ``--screen`` keeps.
 FINDINGS = "## Findings"
 SIMULATED = "## One pass"
+SCREENED = "## Screening"
+PLANS = "## Every forearm aluminium recording"
 #: A sensor contact shorter than this is a bounce (the gap that ends a contact, s).
 BOUNCE = 0.05
 #: Simulated variants: name -> changes of the object's parameters (``object``: set,
-#: ``by_label``: set for one class, ``scale``: multiply), of the joint springs' damping
-#: ratio (``spring``, as built 0.2), of the controller's torque rate limit (``rate``, Nm per
-#: ms, as built 1: Franka's example controllers), and ``arm_contact`` / ``arm_mount``: the
-#: contact's / mount's damping ratio taken relative to the arm's effective mass.
+#: ``by_label``: set for one class, ``scale``: multiply, ``ranges``: a class's parameter
+#: drawn from another range, the same draw mapped onto it), and ``contact_mass``: the
+#: contact's damping ratio taken for the mass ``1 / efc_diagA`` of the contact (about the
+#: object's) instead of the arm's effective mass.
 VARIANTS = {
     "as built": {},
-    "contact damping ratio x3": {"scale": {"damping_ratio": 3.0}},
-    "contact damping ratio x6": {"scale": {"damping_ratio": 6.0}},
-    "mount damping ratio 0.3": {"object": {"mount_damping_ratio": 0.3}},
-    "joint spring damping ratio 1.0": {"spring": 1.0},
-    "no torque rate limit": {"rate": 1e9},
-    "contact damping scaled with the arm's mass": {"arm_contact": True},
-    "contact and mount damping scaled with the arm's mass": {"arm_contact": True,
-                                                             "arm_mount": True},
-    "scaled with the arm's mass, aluminium 0.7": {
-        "arm_contact": True, "by_label": {"aluminium": {"damping_ratio": 0.7}}},
-    "scaled with the arm's mass, aluminium 0.7 engaging over 2 mm": {
-        "arm_contact": True,
-        "by_label": {"aluminium": {"damping_ratio": 0.7, "ramp": 2e-3}}},
+    "aluminium engaging over 1 mm": {"by_label": {"aluminium": {"ramp": 1e-3}}},
+    "aluminium engaging over 2 mm": {"by_label": {"aluminium": {"ramp": 2e-3}}},
+    "aluminium engaging over 1.5-2.5 mm": {
+        "ranges": {"aluminium": {"ramp": (1.5e-3, 2.5e-3)}}},
+    "aluminium damping ratio 0.5": {"by_label": {"aluminium": {"damping_ratio": 0.5}}},
+    "aluminium damping ratio 0.9": {"by_label": {"aluminium": {"damping_ratio": 0.9}}},
+    "damping for the contact's mass 1 / efc_diagA": {"contact_mass": True},
+    # the aluminium ranges of data set version 2, their ratio for 1 / efc_diagA
+    "former model (data set version 2)": {
+        "contact_mass": True,
+        "ranges": {"aluminium": {"damping_ratio": (0.15, 0.45), "ramp": (2.0e-5, 2.0e-4)}}},
 }
-#: The candidate fix, also run on the other motions and classes as a control.
-FIX = "scaled with the arm's mass, aluminium 0.7 engaging over 2 mm"
+#: Variants also run on the other motions and against the other classes.
+EVERYWHERE = ("as built", "former model (data set version 2)")
+#: Variants run on every forearm-motion aluminium recording of the three plans (``--plans``).
+PLANNED = ("as built", "aluminium engaging over 1.5-2.5 mm")
 
 
 def sensor_contacts(split: str) -> pd.DataFrame:
@@ -120,102 +130,101 @@ def bounce_table(table: pd.DataFrame) -> str:
             f"| {int(reference_short.sum())} | {int(short.sum())} / {int((~short).sum())} "
             f"| {len(sustained_dropped)} |"
         )
+    if len(lines) == 2:
+        return f"No recording has a sensor contact shorter than {BOUNCE * 1e3:.0f} ms."
     return "\n".join(lines)
 
 
 # ------------------------------------------------------------------------ simulation
 
 
-def run_variant(variant, motion: str, setup: str, seed: int, label: str = "aluminium"):
-    """Scenario and recording of one pass against an object under a variant (a name of
-    :data:`VARIANTS` or such a dict of changes)."""
-    from functools import partial
+def _redrawn(obj, ranges: dict) -> dict:
+    """The parameters the same draw gives from other ranges (name -> (low, high))."""
+    from skcontact.simulation import PARAMETER_RANGES
 
-    import skcontact.simulation.simulate as simulate
-    from skcontact.simulation import make_scenario, objects, panda, run_scenario
-    from skcontact.simulation.controller import JointImpedanceController
+    values = {}
+    for name, (low, high) in ranges.items():
+        now_low, now_high, _ = PARAMETER_RANGES[obj.label][name]
+        u = (getattr(obj, name) - now_low) / (now_high - now_low)
+        values[name] = low + u * (high - low)
+    return values
+
+
+def run_variant(variant, motion: str, setup: str, seed: int, label: str = "aluminium",
+                n_passes: int = 1):
+    """Scenario and recording of ``n_passes`` passes against an object under a variant (a
+    name of :data:`VARIANTS` or such a dict of changes)."""
+    from skcontact.simulation import make_scenario, run_scenario
 
     change = VARIANTS[variant] if isinstance(variant, str) else variant
-    scenario = make_scenario(motion, setup, label, random_state=seed, n_passes=1)
-    values = {**change.get("object", {}), **change.get("by_label", {}).get(label, {})}
+    scenario = make_scenario(motion, setup, label, random_state=seed, n_passes=n_passes)
+    values = _redrawn(scenario.obj, change.get("ranges", {}).get(label, {}))
+    values.update(change.get("object", {}))
+    values.update(change.get("by_label", {}).get(label, {}))
     for name, factor in change.get("scale", {}).items():
         values[name] = getattr(scenario.obj, name) * factor
-    if change.get("arm_contact") or change.get("arm_mount"):
-        # c = 2 zeta sqrt(k m_arm) instead of 2 zeta sqrt(k / efc_diagA) (contact) and
-        # 2 zeta sqrt(k m_object) (mount)
-        arm = effective_masses(scenario)["arm_mass_kg"]
-        contact = effective_masses(scenario)["contact_mass_kg"]
+    if change.get("contact_mass"):
+        # 2 zeta sqrt(k / efc_diagA) instead of 2 zeta sqrt(k m_arm)
+        masses = effective_masses(scenario)
         ratio = values.get("damping_ratio", scenario.obj.damping_ratio)
-        if change.get("arm_contact"):
-            values["damping_ratio"] = ratio * np.sqrt(arm / contact)
-        if change.get("arm_mount"):
-            mount = values.get("mount_damping_ratio", scenario.obj.mount_damping_ratio)
-            values["mount_damping_ratio"] = mount * np.sqrt(arm / scenario.obj.mass)
+        values["damping_ratio"] = ratio * np.sqrt(masses["contact_mass_kg"]
+                                                  / masses["arm_mass_kg"])
     scenario = replace(scenario, obj=replace(scenario.obj, **values))
-    saved = panda.JOINT_SPRING_DAMPING, simulate.JointImpedanceController
-    saved_start = dict(objects.D_MIN_RATIO)
-    objects.D_MIN_RATIO.update(change.get("engage_from", {}))
-    if "spring" in change:
-        panda.JOINT_SPRING_DAMPING = tuple(
-            2 * change["spring"] * float(np.sqrt(k * b))
-            for k, b in zip(panda.JOINT_STIFFNESS, panda.JOINT_ARMATURE, strict=True)
-        )
-    if "rate" in change:
-        simulate.JointImpedanceController = partial(
-            JointImpedanceController, max_torque_step=change["rate"]
-        )
-    try:
-        return scenario, run_scenario(scenario)
-    finally:
-        panda.JOINT_SPRING_DAMPING, simulate.JointImpedanceController = saved
-        objects.D_MIN_RATIO.update(saved_start)
+    return scenario, run_scenario(scenario)
 
 
 def effective_masses(scenario) -> dict:
     """Effective masses at a scenario's planned contact, along the contact normal (kg).
 
     ``contact_mass``: ``1 / efc_diagA`` of the contact in the simulated (elastic-joint)
-    model, which the contact's damping is scaled with: the reduced mass of the object on
-    its mount and the arm's link side, about the object's own mass (it is the lighter).
+    model, MuJoCo's normalisation of the contact: the reduced mass of the object on its
+    mount and the arm's link side, about the object's own mass (it is the lighter).
     ``arm_mass``: the arm's links and rotors moving together (the rigid-joint model, rotor
-    inertia as armature), what a contact lasting tens of milliseconds stops.
+    inertia as armature), what a contact lasting tens of milliseconds stops, and what the
+    simulator's damping ratios refer to (``simulate.arm_effective_mass``).
     """
     import mujoco
 
-    import skcontact.simulation.simulate as simulate
     from skcontact.simulation import objects, panda, protocol
+    from skcontact.simulation.simulate import arm_effective_mass
 
     motion = protocol.MOTIONS[scenario.motion]
     placement = protocol.place(motion, scenario.setup, protocol.extent_function(scenario.obj))
     q = motion.path(min(scenario.setup.phase + 0.01, 1.0))
     xml = panda.scene_xml(objects.object_xml(scenario.obj, placement.pos, placement.quat))
     model = mujoco.MjModel.from_xml_string(xml)
-    diag_a = simulate._calibrate_contacts(model, mujoco.MjData(model), scenario, q)
-    arm, data = protocol._arm_model()
+    data = mujoco.MjData(model)
     data.qpos[:7] = q
-    mujoco.mj_forward(arm, data)
-    jacobian = np.zeros((3, arm.nv))
-    body = int(arm.geom(scenario.setup.geom).bodyid[0])
-    mujoco.mj_jac(arm, data, jacobian, None, placement.point.reshape(3, 1), body)
-    inertia = np.zeros((arm.nv, arm.nv))
-    mujoco.mj_fullM(arm, data, inertia)
-    normal = placement.normal @ jacobian
+    mujoco.mj_forward(model, data)
+    surface = model.geom("object_surface").id
+    diag = getattr(data, "efc_diagA", None)
+    diag = data.efc_diagApprox if diag is None else diag
+    diag_a = next(float(diag[c.efc_address]) for c in data.contact[: data.ncon]
+                  if surface in (c.geom1, c.geom2) and c.efc_address >= 0)
     return {"contact_mass_kg": 1 / diag_a,
-            "arm_mass_kg": float(1 / (normal @ np.linalg.solve(inertia, normal)))}
+            "arm_mass_kg": arm_effective_mass(q, scenario.setup.geom, placement.point,
+                                              placement.normal)}
 
 
 def normal_speed(scenario, rec) -> np.ndarray:
     """Speed of the planned contact point along the contact normal at 200 Hz (m/s)."""
-    from skcontact.simulation import protocol
+    import mujoco
 
-    arm, data = protocol._arm_model()
+    from skcontact.simulation import panda
+
+    arm = mujoco.MjModel.from_xml_string(panda.scene_xml(elastic=False))
+    data = mujoco.MjData(arm)
     placement = rec.meta["scenario"]["placement"]
     normal = np.asarray(placement["normal"])
-    along = scenario.setup.along
+    gid = arm.geom(scenario.setup.geom).id
+    half = float(arm.geom_size[gid, 1])
     heights = []
     for q in rec.q:
-        center, axis, half, _ = protocol._capsule(arm, data, scenario.setup.geom, q)
-        heights.append((center + (2 * along - 1) * half * axis) @ normal)
+        data.qpos[:7] = q
+        mujoco.mj_kinematics(arm, data)
+        axis = data.geom_xmat[gid].reshape(3, 3)[:, 2]
+        point = data.geom_xpos[gid] + (2 * scenario.setup.along - 1) * half * axis
+        heights.append(point @ normal)
     return np.gradient(np.asarray(heights), rec.time)
 
 
@@ -258,40 +267,49 @@ def impact(scenario, rec) -> dict:
 
 
 def one_pass(variant, motion: str, setup: str, seed: int, label: str = "aluminium") -> dict:
-    """:func:`impact` of one pass under a variant, with what was run."""
-    scenario, rec = run_variant(variant, motion, setup, seed, label)
+    """:func:`impact` of one pass under a variant, with what was run (``diverged``: the
+    simulator raised its divergence error)."""
     name = variant if isinstance(variant, str) else repr(variant)
-    return {"variant": name, "label": label, "motion": motion, "setup": setup, "seed": seed,
-            **impact(scenario, rec)}
+    row = {"variant": name, "label": label, "motion": motion, "setup": setup, "seed": seed}
+    try:
+        scenario, rec = run_variant(variant, motion, setup, seed, label)
+    except RuntimeError as error:
+        if "diverged" not in str(error):
+            raise
+        return {**row, "diverged": True}
+    return {**row, "diverged": False, **impact(scenario, rec)}
 
 
-#: Motions whose contacts bounce as built (the forearm hits the object), and the others.
+#: Motions whose contacts bounced in data set version 2 (the forearm hits the object), and
+#: the others.
 FOREARM, OTHERS = ("a2", "c3"), ("a4", "b11", "c4")
 
 
 def simulate(n_seeds: int, n_jobs: int) -> pd.DataFrame:
     """Every variant against the aluminium profile on the forearm motions' training setups;
-    as built and :data:`FIX` on the other motions too, and against the other classes
-    (``n_seeds`` objects per setup, another on every setup; one for the other classes)."""
+    :data:`EVERYWHERE` on the other motions too and against the other classes (``n_seeds``
+    objects per setup and class, another on every setup)."""
     from joblib import Parallel, delayed
 
     from skcontact.simulation import MOTIONS, catalog
 
-    # another object on every setup: seed = motion, setup and draw
+    # another object on every setup: seed = motion, setup and draw (the aluminium seeds,
+    # and the first of the other classes', are those of the version-2 measurement)
     jobs = [
         (variant, motion, setup, 100 * m + n_seeds * j + k, "aluminium")
         for variant in VARIANTS
         for m, motion in enumerate(MOTIONS)
-        if variant in ("as built", FIX) or motion in FOREARM
+        if variant in EVERYWHERE or motion in FOREARM
         for j, setup in enumerate(catalog(motion, "train"))
         for k in range(n_seeds)
     ]
     jobs += [
-        (variant, motion, setup, 100 * m + j, label)
-        for variant in ("as built", FIX)
+        (variant, motion, setup, 100 * m + j + 1000 * k, label)
+        for variant in EVERYWHERE
         for label in ("human", "pvc")
         for m, motion in enumerate(MOTIONS)
         for j, setup in enumerate(catalog(motion, "train"))
+        for k in range(n_seeds)
     ]
     rows = Parallel(n_jobs=n_jobs)(delayed(one_pass)(*job) for job in jobs)
     runs = pd.DataFrame(rows)
@@ -300,24 +318,107 @@ def simulate(n_seeds: int, n_jobs: int) -> pd.DataFrame:
     return runs
 
 
+def _flights(rec) -> np.ndarray:
+    """Every time the arm is clear of the object between two touches within 300 ms (s)."""
+    force = np.asarray(rec.meta["contact_force"])
+    gaps = np.diff(np.flatnonzero(force > 0)) - 1
+    return gaps[(gaps > 0) & (gaps < 300)] * 1e-3
+
+
+def _planned_one(variant, split: str, recording: int, spec: dict) -> dict:
+    _, rec = run_variant(variant, spec["motion"], spec["setup"], spec["random_state"],
+                         spec["label"], n_passes=4)
+    flights = _flights(rec)
+    return {"variant": variant, "split": split, "recording": recording,
+            "motion": spec["motion"], "sensor_contacts": len(rec.meta["contacts"]),
+            "shortest_s": min(c["duration"] for c in rec.meta["contacts"]),
+            "flights_over_30ms": int((flights > 0.03).sum()),
+            "longest_flight_s": float(flights.max()) if flights.size else 0.0}
+
+
+def planned(n_jobs: int) -> pd.DataFrame:
+    """:data:`PLANNED` on every aluminium recording of the forearm motions in the three
+    plans (4 passes each, the recordings' own seeds)."""
+    from joblib import Parallel, delayed
+
+    from skcontact.simulation import plan_split
+
+    jobs = [(variant, split, i, spec) for variant in PLANNED for split in SPLITS
+            for i, spec in enumerate(plan_split(split, SEED))
+            if spec["motion"] in FOREARM and spec["label"] == "aluminium"]
+    return pd.DataFrame(Parallel(n_jobs=n_jobs)(delayed(_planned_one)(*job) for job in jobs))
+
+
+def planned_table(rows: pd.DataFrame) -> str:
+    """Markdown: per variant and split, recordings whose passes split, and the flights."""
+    lines = [
+        "| variant | split | recordings | with > 4 sensor contacts | shortest sensor contact, "
+        "ms | passes with a flight > 30 ms | longest flight, ms |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for (variant, split), part in rows.groupby(["variant", "split"], sort=False):
+        lines.append(
+            f"| {variant} | {split} | {len(part)} | {int((part['sensor_contacts'] > 4).sum())} "
+            f"| {part['shortest_s'].min() * 1e3:.0f} | {int(part['flights_over_30ms'].sum())} "
+            f"| {part['longest_flight_s'].max() * 1e3:.0f} |"
+        )
+    return "\n".join(lines)
+
+
+def _screen_one(motion: str, split: str, name: str) -> dict:
+    from skcontact.simulation import catalog, screen_setup
+
+    return {"motion": motion, "split": split, "setup": name,
+            "accepted": bool(screen_setup(motion, catalog(motion, split)[name]))}
+
+
+def screen(n_jobs: int) -> pd.DataFrame:
+    """``screen_setup`` (one pass against 2 PVC tubes and 2 aluminium profiles, each one
+    clean sensor contact of 0.1 s or more) on every catalogued placement."""
+    from joblib import Parallel, delayed
+
+    from skcontact.simulation import CATALOG, MOTIONS, catalog
+
+    jobs = [(motion, split, name) for split in CATALOG for motion in MOTIONS
+            for name in catalog(motion, split)]
+    return pd.DataFrame(Parallel(n_jobs=n_jobs)(delayed(_screen_one)(*job) for job in jobs))
+
+
+def screen_table(screened: pd.DataFrame) -> str:
+    """Markdown: accepted placements per motion and split."""
+    splits = list(dict.fromkeys(screened["split"]))
+    lines = ["| motion | " + " | ".join(splits) + " |",
+             "| --- |" + " --- |" * len(splits)]
+    for motion, part in screened.groupby("motion", sort=False):
+        cells = []
+        for split in splits:
+            accepted = part.loc[part["split"] == split, "accepted"]
+            cells.append(f"{int(accepted.sum())} of {len(accepted)}")
+        lines.append(f"| {motion} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def simulation_table(runs: pd.DataFrame) -> str:
     """Markdown: per variant, how often a pass bounces, and how the impact looks."""
     lines = [
-        "| variant | object | motions | passes | > 1 sensor contact | arm leaves > 50 ms "
-        "| arm leaves at all | longest flight, ms: median [10 %, 90 %] "
-        "| restitution at the contact point | first impact, ms | peak force, N |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| variant | object | motions | passes | diverged | > 1 sensor contact "
+        "| arm leaves > 50 ms | arm leaves at all "
+        "| longest flight, ms: median [10 %, 90 %] (max) "
+        "| restitution at the contact point | first impact, ms | peak force, N: median (max) |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     groups = runs.groupby(["variant", "label", "motions"], sort=False)
-    for (variant, label, motions), part in groups:
+    for (variant, label, motions), every in groups:
+        part = every[~every["diverged"].astype(bool)]
         flights = part["flight_s"]
         lines.append(
-            f"| {variant} | {label} | {motions} | {len(part)} "
+            f"| {variant} | {label} | {motions} | {len(every)} | {len(every) - len(part)} "
             f"| {int((part['sensor_contacts'] > 1).sum())} "
             f"| {int((flights > BOUNCE).sum())} | {int((flights > 0).sum())} "
-            f"| {_quantiles(flights)} | {_ratio_quantiles(part['restitution'])} "
+            f"| {_quantiles(flights)} ({flights.max() * 1e3:.0f}) "
+            f"| {_ratio_quantiles(part['restitution'])} "
             f"| {_quantiles(part['first_impact_s'][flights > 0])} "
-            f"| {part['peak_force_n'].median():.0f} |"
+            f"| {part['peak_force_n'].median():.0f} ({part['peak_force_n'].max():.0f}) |"
         )
     return "\n".join(lines)
 
@@ -349,12 +450,31 @@ def _ratio_quantiles(values, digits=2) -> str:
     return f"{q50:.{digits}f} [{q10:.{digits}f}, {q90:.{digits}f}]"
 
 
+def _kept_sections(old: str) -> dict:
+    """The former file's generated sections (above its findings), by heading."""
+    head = old.split("\n" + FINDINGS, 1)[0]
+    sections = {}
+    for chunk in ("\n" + head).split("\n## ")[1:]:
+        heading = "## " + chunk.splitlines()[0]
+        sections[heading] = "## " + chunk.rstrip()
+    return sections
+
+
+def _previous(sections: dict, prefix: str) -> list[str]:
+    return [text for heading, text in sections.items() if heading.startswith(prefix)]
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
     parser.add_argument("--out", default="benchmarks/results/contact_durations.md")
     parser.add_argument("--simulate", action="store_true",
                         help="run the simulated variants too (needs MuJoCo)")
-    parser.add_argument("--n-seeds", type=int, default=3, help="objects per setup and variant")
+    parser.add_argument("--plans", action="store_true",
+                        help="run the forearm aluminium recordings of the plans (needs MuJoCo)")
+    parser.add_argument("--screen", action="store_true",
+                        help="screen every catalogued placement (needs MuJoCo)")
+    parser.add_argument("--n-seeds", type=int, default=3,
+                        help="objects per setup, class and variant")
     parser.add_argument("--n-jobs", type=int, default=-1)
     parser.add_argument("--runs", default=None, help="also write the simulated passes (CSV)")
     args = parser.parse_args(argv)
@@ -363,6 +483,8 @@ def main(argv=None) -> int:
                               key=lambda c: c.map(SPLITS.index) if c.name == "split" else c)
     parts = ["## Sensor contacts per split and class", duration_table(table),
              "## Recordings with bounces", bounce_table(table)]
+    out = Path(args.out)
+    old = _kept_sections(out.read_text(encoding="utf-8")) if out.exists() else {}
     if args.simulate:
         start = time.perf_counter()
         runs = simulate(args.n_seeds, args.n_jobs)
@@ -370,20 +492,33 @@ def main(argv=None) -> int:
             runs.to_csv(args.runs, index=False)
         parts += [
             f"{SIMULATED} against an object on the training setups "
-            f"({args.n_seeds} aluminium objects per setup, 1 of the other classes; "
+            f"({args.n_seeds} objects per setup and class; "
             f"{time.perf_counter() - start:.0f} s)",
             simulation_table(runs),
             "Masses at the contact (aluminium, as built; median [10 %, 90 %]):",
-            mass_table(runs),
+            mass_table(runs[~runs["diverged"].astype(bool)]),
         ]
-    out = Path(args.out)
-    old = out.read_text(encoding="utf-8") if out.exists() else ""
-    if not args.simulate and SIMULATED in old:  # keep the simulated tables of a former run
-        parts.append(SIMULATED + old.split(SIMULATED, 1)[1].split(FINDINGS, 1)[0].rstrip())
+    else:  # keep the simulated tables of a former run
+        parts += _previous(old, SIMULATED)
+    if args.plans:
+        start = time.perf_counter()
+        rows = planned(args.n_jobs)
+        parts += [f"{PLANS} of the three plans, 4 passes, the recordings' own seeds "
+                  f"({time.perf_counter() - start:.0f} s)", planned_table(rows)]
+    else:
+        parts += _previous(old, PLANS)
+    if args.screen:
+        start = time.perf_counter()
+        screened = screen(args.n_jobs)
+        parts += [f"{SCREENED}: accepted placements per motion and split "
+                  f"({time.perf_counter() - start:.0f} s)", screen_table(screened)]
+    else:
+        parts += _previous(old, SCREENED)
     text = f"{TITLE}\n\n" + "\n\n".join(parts) + "\n"
-    # the findings are written by hand below the tables: keep them
-    if FINDINGS in old:
-        text += "\n" + FINDINGS + old.split(FINDINGS, 1)[1]
+    # the findings (and the record before the fix) are written by hand below: keep them
+    previous = out.read_text(encoding="utf-8") if out.exists() else ""
+    if "\n" + FINDINGS in previous:
+        text += "\n" + FINDINGS + previous.split("\n" + FINDINGS, 1)[1]
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(text, encoding="utf-8")
     print(text)

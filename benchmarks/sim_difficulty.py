@@ -11,10 +11,16 @@ classes apart, and an ExtraTrees on the same windows. ``--network`` adds the pap
 (3×40) through :class:`skcontact.ContactClassifier` (sliding windows Δo = 15 ms, Δstep = 4,
 hard vote over 15 predictions).
 
+``--builtin`` reads the shipped train and test files instead of simulating them (the same
+contacts: the built-in set is this seed's split, regenerated bit for bit by the
+simulator). A hand-written ``## Context`` section of the former report is kept.
+
 Run::
 
     python benchmarks/sim_difficulty.py --n-jobs 2 --cache /tmp/sim_split.pkl --network \
         --figure docs/img/sim_signals.png --out benchmarks/results/simulation_difficulty.md
+    python benchmarks/sim_difficulty.py --builtin --network \
+        --out benchmarks/results/simulation_difficulty.md
 """
 
 from __future__ import annotations
@@ -31,8 +37,7 @@ from sklearn.metrics import confusion_matrix
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
 
-from skcontact.datasets import extract_contacts
-from skcontact.simulation import simulate_split
+from skcontact.datasets import extract_contacts, load_panda_contacts
 
 OFFSET = 3  # samples after onset at the window's exclusive right end (15 ms)
 WINDOW = 40
@@ -43,6 +48,8 @@ def build(seed: int, n_jobs: int, cache: Path | None):
     if cache is not None and cache.exists():
         with cache.open("rb") as f:
             return pickle.load(f), None
+    from skcontact.simulation import simulate_split
+
     t0 = time.perf_counter()
     train = simulate_split("train", random_state=seed, n_jobs=n_jobs)
     test = simulate_split("test", random_state=seed, n_jobs=n_jobs)
@@ -94,7 +101,19 @@ def network_score(cs_train, cs_test, seed):
     )
 
 
+#: Heading of the report's hand-written part, which a rerun keeps.
+CONTEXT = "## Context"
+
+
 def contact_stats(recs, cs):
+    """Sensor contacts per recording, every sensor contact's duration (s) and the kept
+    contacts per recording, from the recordings (or, ``recs=None``, from the contact set's
+    kept and dropped contacts)."""
+    if recs is None:
+        every = np.concatenate([cs.meta["recording"], cs.dropped["recording"]]).astype(int)
+        n_sensor = np.bincount(every).tolist()
+        durations = np.concatenate([cs.meta["duration"], cs.dropped["duration"]])
+        return n_sensor, durations, np.bincount(cs.groups, minlength=len(n_sensor))
     n_sensor = [len(r.meta["contacts"]) for r in recs]
     durations = np.concatenate([[c["duration"] for c in r.meta["contacts"]] for r in recs])
     kept = np.bincount(cs.groups, minlength=len(recs))
@@ -154,16 +173,26 @@ def main(argv=None):
     parser.add_argument("--out", type=Path, default=None, help="write a markdown report")
     parser.add_argument("--figure", type=Path, default=None, help="save a signal figure")
     parser.add_argument("--network", action="store_true", help="also fit the paper's GRU")
+    parser.add_argument("--builtin", action="store_true",
+                        help="read the shipped train and test files instead of simulating")
     args = parser.parse_args(argv)
 
-    (train, test), elapsed = build(args.seed, args.n_jobs, args.cache)
-    cs_train, cs_test = extract_contacts(train), extract_contacts(test)
+    if args.builtin:
+        if args.seed != 0:
+            parser.error("--builtin holds the splits of seed 0")
+        train = test = elapsed = None
+        cs_train, cs_test = load_panda_contacts("train"), load_panda_contacts("test")
+    else:
+        (train, test), elapsed = build(args.seed, args.n_jobs, args.cache)
+        cs_train, cs_test = extract_contacts(train), extract_contacts(test)
     onset = cs_train.onset_index
+    n_train, n_test = len(set(cs_train.groups)), len(set(cs_test.groups))
     lines = [
         f"# Simulated data set: difficulty (seed {args.seed})",
         "",
-        f"- recordings: {len(train)} train, {len(test)} test"
-        + (f"; built in {elapsed:.1f} s with n_jobs={args.n_jobs}" if elapsed else ""),
+        f"- recordings: {n_train} train, {n_test} test"
+        + (f"; built in {elapsed:.1f} s with n_jobs={args.n_jobs}" if elapsed else "")
+        + ("; read from the shipped files (`--builtin`)" if args.builtin else ""),
         f"- contacts kept by the paper's rules: {len(cs_train)} train, {len(cs_test)} test",
     ]
     for name, recs, cs in (("train", train, cs_train), ("test", test, cs_test)):
@@ -224,6 +253,7 @@ def main(argv=None):
     lines += [
         "",
         "Reproduce: `python benchmarks/sim_difficulty.py --n-jobs 2"
+        + (" --builtin" if args.builtin else "")
         + (" --network" if args.network else "")
         + " --out benchmarks/results/simulation_difficulty.md` (2 shared CPU cores; the build "
         "and fit times depend on the load).",
@@ -231,6 +261,9 @@ def main(argv=None):
     text = "\n".join(lines) + "\n"
     print(text)
     if args.out is not None:
+        old = args.out.read_text() if args.out.exists() else ""
+        if "\n" + CONTEXT in old:  # the hand-written context below the figures: keep it
+            text += "\n" + CONTEXT + old.split("\n" + CONTEXT, 1)[1]
         args.out.write_text(text)
     if args.figure is not None:
         figure(cs_train, args.figure)
