@@ -290,8 +290,9 @@ EARLY_BASE = (
     "aeon `TimeSeriesForestClassifier(n_estimators=50)` (mean, std and slope of random "
     "intervals of every channel, a forest of 50 trees; probabilities = tree votes), the same "
     "base for all, so that they differ only in their decision rule. Why not aeon's "
-    "defaults (measured while developing this script, on the 300 ms prefixes, an earlier "
-    "dataset version and a machine loaded 5-8 times over its 2 cores): one fit + one "
+    "defaults (measured while developing this script, on the 300 ms prefixes, while the "
+    "data set was being regenerated — earlier versions — on a machine loaded 5-8 times over "
+    "its 2 cores): one fit + one "
     "prediction of the benchmark took 129 + 174 s with DrCIF of 200 trees (the "
     "probability-threshold default; accuracy 0.892) and 320 + 141 s with MUSE (TEASER's "
     "multivariate default; 0.902), and an early classifier fits one base per classification "
@@ -454,8 +455,8 @@ def check_sktime_early() -> list[str]:
             found.append(f"{name}: `predict` returns a (prediction, decision) pair: works")
         else:
             found.append(
-                f"{name}: `predict` returns {type(out).__name__} of shape "
-                f"{np.shape(out)} (labels only), not the (prediction, decision) pair of "
+                f"{name}: `predict` on {len(X)} series returns {type(out).__name__} of "
+                f"shape {np.shape(out)} (labels only), not the (prediction, decision) pair of "
                 f"sktime's early-classification API (`BaseEarlyClassifier.predict`): it "
                 f"derives from `{cls.__mro__[1].__name__}` and has "
                 f"{'an' if hasattr(clf, 'update_predict') else 'no'} `update_predict`"
@@ -694,8 +695,9 @@ def settings_from(args) -> Settings:
     if "knn-dtw" in chosen.anchors:
         chosen.notes.append(
             "1-NN DTW compares the raw channels, as `make_baseline('knn-dtw')` does: no "
-            "per-channel scaling, so the joint torques (the largest values) dominate the "
-            "distance."
+            "per-channel scaling, so the joint torques dominate the distance (on the training "
+            "split their standard deviations are 1.2-18, those of e 0.004-0.03 and of de "
+            "0.02-0.17)."
         )
     if any(key.startswith("teaser") for key in chosen.early):
         chosen.notes.append(
