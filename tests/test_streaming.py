@@ -176,7 +176,7 @@ def test_offline_equals_online_on_the_builtin_test_split(builtin_fitted, rules):
     clf = with_vote(builtin_fitted, **rules)
     labels, n_used, latency = clf.predict_with_latency(test.X)
     decisions = StreamingClassifier(clf).replay_contacts(test.X)
-    assert len(decisions) == len(test) == 119  # every contact of the built-in test split
+    assert len(decisions) == len(test) == 120  # every contact of the built-in test split
     assert [d.label for d in decisions] == labels.tolist()
     assert [d.n_predictions for d in decisions] == n_used.tolist()
     assert np.allclose([d.latency_ms - d.compute_ms for d in decisions], latency)
