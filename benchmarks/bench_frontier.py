@@ -10,9 +10,10 @@ the onset; data time, one model time comes on top):
   (``truncated_predictions``), at its own latency and later by its full vote;
 * ``skcontact`` — at each ``d``, the pipeline that decides exactly at ``d``: sliding windows
   of 40 samples whose ends lie in the last ``SPAN_MS`` before ``d`` (Δstep 1), a soft vote
-  over all of them (hard for MiniRocket's ridge head); the window classifier — ConvTran,
-  GRU or MiniRocket — is chosen by grouped cross-validation on the training recordings
-  only (3 folds; the benchmark split is looked at once, for the chosen one);
+  over all of them (hard for the ROCKET models' ridge head); the window classifier —
+  ConvTran, GRU, MiniRocket or MultiRocket — is chosen by grouped cross-validation on the
+  training recordings only (3 folds; the benchmark split is looked at once, for the
+  chosen one);
 * ``baseline`` — the anchors of ``frontier_anchors.py`` (run it first, in the benchmark
   virtualenv with aeon): the class-prior floor, MiniRocket, MultiRocket, Arsenal, 1-NN DTW,
   a summary-statistics forest, Hydra and MultiRocket-Hydra on the whole prefix up to ``d``.
@@ -47,7 +48,7 @@ RESULTS = Path(__file__).resolve().parent / "results"
 #: Window ends of a decide-at-d pipeline lie within this span before d (ms).
 SPAN_MS = 60
 #: Window classifiers the cross-validation chooses among, at every decision time.
-CANDIDATES = ("ConvTran", "GRU", "MiniRocket")
+CANDIDATES = ("ConvTran", "GRU", "MiniRocket", "MultiRocket")
 COLUMNS = ["method", "family", "decision_ms", "accuracy", "ci_low", "ci_high", "n_contacts"]
 EARLY_COLUMNS = ["method", "family", "accuracy", "mean_decision_ms", "median_decision_ms",
                  "harmonic_mean", "n_contacts"]
@@ -85,12 +86,13 @@ def decide_at(d: float, candidate: str, settings: Settings, seed: int = 0):
     """The pipeline that decides exactly ``d`` ms after the onset: 40-sample windows ending
     in the last SPAN_MS before ``d`` (Δstep 1), a soft vote over all of them."""
     from skcontact import ContactClassifier, ContactWindows, MajorityVote
-    from skcontact.baselines import MiniRocketClassifier
+    from skcontact.baselines import MiniRocketClassifier, MultiRocketClassifier
 
     first = max(5, d - SPAN_MS)
     windows = ContactWindows(offset_ms=first, horizon_ms=d, step=1, length=40)
-    if candidate == "MiniRocket":
-        estimator = MiniRocketClassifier(random_state=seed)
+    if candidate in ("MiniRocket", "MultiRocket"):
+        rocket = MiniRocketClassifier if candidate == "MiniRocket" else MultiRocketClassifier
+        estimator = rocket(random_state=seed)
     else:
         estimator = protocol.network(candidate, seed, quick=settings.quick)
     kind = "soft" if hasattr(estimator, "predict_proba") else "hard"  # ridge heads: hard

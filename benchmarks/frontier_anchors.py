@@ -11,7 +11,7 @@ window per contact, one model per ``d``, decided by
 * the class-prior floor (scikit-learn ``DummyClassifier(strategy="prior")``);
 * MiniRocket (:class:`skcontact.baselines.MiniRocketClassifier`, the fast path) and
   MultiRocket (sktime's ``MultiRocketMultivariate`` + the same ridge head,
-  :class:`MultiRocketClassifier` below);
+  :class:`skcontact.baselines.MultiRocketClassifier`);
 * sktime's Arsenal, 1-NN DTW (Sakoe-Chiba band 10 %) and a summary-statistics forest
   (``make_baseline("summary")``);
 * Hydra and MultiRocket-Hydra from aeon (sktime 1.3.0 has neither).
@@ -100,50 +100,7 @@ def has_aeon() -> bool:
     return importlib.util.find_spec("aeon") is not None
 
 
-# -- window-level estimators that skcontact.baselines does not have -------------------------
-class MultiRocketClassifier(ClassifierMixin, BaseEstimator):
-    """sktime's ``MultiRocketMultivariate`` transform and a scikit-learn head.
-
-    Written like :class:`skcontact.baselines.MiniRocketClassifier`: the transform fitted
-    on the training series, the head (default: sktime's RocketClassifier head, scaling and
-    a ridge with a CV'd penalty) fitted on its features. sktime's
-    ``RocketClassifier(rocket_transform="multirocket")`` crashes on read-only input, so
-    every array handed to the transform is a writeable float64 copy.
-    """
-
-    def __init__(self, n_kernels=6_250, max_dilations_per_kernel=32, head=None, n_jobs=1,
-                 random_state=None):
-        self.n_kernels = n_kernels
-        self.max_dilations_per_kernel = max_dilations_per_kernel
-        self.head = head
-        self.n_jobs = n_jobs
-        self.random_state = random_state
-
-    def fit(self, X, y):
-        from sktime.transformations.rocket import MultiRocketMultivariate
-
-        from skcontact.baselines import default_minirocket_head
-
-        X = _writeable_float64(X)
-        self.classes_ = np.unique(y)
-        seed = None if self.random_state is None else int(self.random_state)
-        self.transformer_ = MultiRocketMultivariate(
-            num_kernels=self.n_kernels, max_dilations_per_kernel=self.max_dilations_per_kernel,
-            n_jobs=self.n_jobs, random_state=seed,
-        ).fit(X)
-        head = clone(default_minirocket_head() if self.head is None else self.head)
-        self.head_ = head.fit(self.features(X), y)
-        self.input_shape_ = X.shape[1:]
-        return self
-
-    def features(self, X) -> np.ndarray:
-        check_is_fitted(self, "transformer_")
-        return np.asarray(self.transformer_.transform(_writeable_float64(X)), dtype=float)
-
-    def predict(self, X):
-        return self.head_.predict(self.features(X))
-
-
+# -- window-level estimators that skcontact.baselines does not have (aeon's) ---------------
 class AeonClassifier(ClassifierMixin, BaseEstimator):
     """An aeon classifier in the window-level estimator slot: fitted on a writeable
     float64 copy of the windows (they are read-only views), labels as given."""
@@ -252,6 +209,8 @@ def build_estimator(key: str, settings: Settings):
     if key == "minirocket":
         return MiniRocketClassifier(n_jobs=threads, random_state=SEED)
     if key == "multirocket":
+        from skcontact.baselines import MultiRocketClassifier
+
         return MultiRocketClassifier(n_jobs=threads, random_state=SEED)
     if key == "arsenal":
         from sktime.classification.kernel_based import Arsenal

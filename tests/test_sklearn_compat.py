@@ -50,12 +50,13 @@ ESTIMATORS = [
 if importlib.util.find_spec("sktime") is not None:  # the baselines need the sktime extra
     from sktime.classification.distance_based import KNeighborsTimeSeriesClassifier
 
-    from skcontact.baselines import MiniRocketClassifier, SktimeClassifier
+    from skcontact.baselines import MiniRocketClassifier, MultiRocketClassifier, SktimeClassifier
 
     ESTIMATORS += [
         SktimeClassifier(KNeighborsTimeSeriesClassifier(distance="euclidean"), random_state=0),
         MiniRocketClassifier(n_kernels=84, random_state=0),
         MiniRocketClassifier(n_kernels=84, head=LogisticRegression(), random_state=0),
+        MultiRocketClassifier(n_kernels=84, random_state=0),
     ]
 
 

@@ -233,7 +233,84 @@ def default_minirocket_head():
     )
 
 
-class MiniRocketClassifier(_WindowClassifier):
+class _RocketFeatureClassifier(_WindowClassifier):
+    """A random-kernel transform fitted on the training series, a scikit-learn head on
+    its features (MiniRocket, MultiRocket); subclasses say how to build the transform
+    and compute the features."""
+
+    def __init__(
+        self, n_kernels=10_000, max_dilations_per_kernel=32, head=None, n_jobs=1,
+        random_state=None,
+    ):
+        self.n_kernels = n_kernels
+        self.max_dilations_per_kernel = max_dilations_per_kernel
+        self.head = head
+        self.n_jobs = n_jobs
+        self.random_state = random_state
+
+    def fit(self, X, y):
+        """Fit the transform on ``X``, then the head on its features.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_channels, n_timepoints)
+            2-D input is read as univariate series.
+        y : array-like of shape (n_samples,)
+
+        Returns
+        -------
+        self
+        """
+        _require_sktime(type(self).__name__)
+        n_kernels = check_int(self.n_kernels, "n_kernels", minimum=1)
+        dilations = check_int(
+            self.max_dilations_per_kernel, "max_dilations_per_kernel", minimum=1
+        )
+        n_jobs = check_int(self.n_jobs, "n_jobs")
+        if n_jobs == 0 or n_jobs < -1:
+            raise ValueError(f"n_jobs must be a positive number of threads or -1, got {n_jobs}")
+        X3, n_features, _ = check_series(X)
+        _encode_labels(self, X3, y)
+        y = column_or_1d(y)
+        seed = seed_from(self.random_state)
+        kernel_seed = None if seed is None else int(seed % 2**31)
+        self.transformer_ = self._transformer(n_kernels, dilations, kernel_seed).fit(
+            self._prepared(X3))
+        head = clone(default_minirocket_head() if self.head is None else self.head)
+        if "random_state" in head.get_params(deep=False) and head.random_state is None:
+            head.set_params(random_state=seed)
+        self.n_features_in_ = int(n_features)
+        self.input_shape_ = tuple(X3.shape[1:])
+        self.head_ = head.fit(self._features(X3), y)
+        return self
+
+    @staticmethod
+    def _prepared(X3, dtype=np.float32) -> np.ndarray:
+        """Writeable, C-ordered copy-if-needed, zero-padded to >= 9 time points (the
+        kernels' length)."""
+        if X3.shape[2] < 9:
+            padded = np.zeros((*X3.shape[:2], 9), dtype=dtype)
+            padded[:, :, : X3.shape[2]] = X3
+            return padded
+        return np.require(X3, dtype=dtype, requirements=["C", "W"])
+
+    def features(self, X) -> np.ndarray:
+        """The transform's features of ``X``, shape (n_samples, n_features)."""
+        return self._features(_check_predict_X(self, X))
+
+    @available_if(_head_has_proba)
+    def predict_proba(self, X):
+        """The head's class probabilities (only with a head that has ``predict_proba``)."""
+        features = self.features(X)  # checks that the classifier is fitted
+        return self.head_.predict_proba(features)
+
+    def predict(self, X):
+        """The head's label per sample."""
+        features = self.features(X)  # checks that the classifier is fitted
+        return self.head_.predict(features)
+
+
+class MiniRocketClassifier(_RocketFeatureClassifier):
     """MiniRocket features (sktime's multivariate transform) and a scikit-learn head.
 
     Fitting uses sktime's ``MiniRocketMultivariate``; the features of new series come from
@@ -282,65 +359,12 @@ class MiniRocketClassifier(_WindowClassifier):
     (True, (2, 336))
     """
 
-    def __init__(
-        self, n_kernels=10_000, max_dilations_per_kernel=32, head=None, n_jobs=1,
-        random_state=None,
-    ):
-        self.n_kernels = n_kernels
-        self.max_dilations_per_kernel = max_dilations_per_kernel
-        self.head = head
-        self.n_jobs = n_jobs
-        self.random_state = random_state
-
-    @staticmethod
-    def _padded(X3) -> np.ndarray:
-        """Writeable, C-ordered float32 copy-if-needed, zero-padded to >= 9 time points."""
-        if X3.shape[2] < 9:
-            padded = np.zeros((*X3.shape[:2], 9), dtype=np.float32)
-            padded[:, :, : X3.shape[2]] = X3
-            return padded
-        return np.require(X3, dtype=np.float32, requirements=["C", "W"])
-
-    def fit(self, X, y):
-        """Fit the transform's dilations and biases on ``X``, then the head on its features.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_channels, n_timepoints)
-            2-D input is read as univariate series.
-        y : array-like of shape (n_samples,)
-
-        Returns
-        -------
-        self
-        """
-        _require_sktime("MiniRocketClassifier")
+    def _transformer(self, n_kernels, dilations, seed):
         from sktime.transformations.rocket import MiniRocketMultivariate
 
-        n_kernels = check_int(self.n_kernels, "n_kernels", minimum=1)
-        dilations = check_int(
-            self.max_dilations_per_kernel, "max_dilations_per_kernel", minimum=1
-        )
-        n_jobs = check_int(self.n_jobs, "n_jobs")
-        if n_jobs == 0 or n_jobs < -1:
-            raise ValueError(f"n_jobs must be a positive number of threads or -1, got {n_jobs}")
-        X3, n_features, _ = check_series(X)
-        _encode_labels(self, X3, y)
-        y = column_or_1d(y)
-        seed = seed_from(self.random_state)
-        self.transformer_ = MiniRocketMultivariate(
-            num_kernels=n_kernels,
-            max_dilations_per_kernel=dilations,
-            n_jobs=1,
-            random_state=None if seed is None else int(seed % 2**31),
-        ).fit(self._padded(X3))
-        head = clone(default_minirocket_head() if self.head is None else self.head)
-        if "random_state" in head.get_params(deep=False) and head.random_state is None:
-            head.set_params(random_state=seed)
-        self.n_features_in_ = int(n_features)
-        self.input_shape_ = tuple(X3.shape[1:])
-        self.head_ = head.fit(self._features(X3), y)
-        return self
+        return MiniRocketMultivariate(num_kernels=n_kernels,
+                                      max_dilations_per_kernel=dilations, n_jobs=1,
+                                      random_state=seed)
 
     def _features(self, X3) -> np.ndarray:
         from numba import config, get_num_threads, set_num_threads
@@ -355,24 +379,78 @@ class MiniRocketClassifier(_WindowClassifier):
         previous = get_num_threads()
         set_num_threads(threads)
         try:
-            return _transform_multi(self._padded(X3), parameters)
+            return _transform_multi(self._prepared(X3), parameters)
         finally:
             set_num_threads(previous)
 
-    def features(self, X) -> np.ndarray:
-        """MiniRocket features of ``X``, shape (n_samples, n_kernels rounded to 84)."""
-        return self._features(_check_predict_X(self, X))
 
-    @available_if(_head_has_proba)
-    def predict_proba(self, X):
-        """The head's class probabilities (only with a head that has ``predict_proba``)."""
-        features = self.features(X)
-        return self.head_.predict_proba(features)
+class MultiRocketClassifier(_RocketFeatureClassifier):
+    """MultiRocket features (sktime's multivariate transform) and a scikit-learn head.
 
-    def predict(self, X):
-        """The head's label per sample."""
-        features = self.features(X)
-        return self.head_.predict(features)
+    MultiRocket (Tan et al. 2022) adds to MiniRocket's kernels the first difference of
+    each series and four pooling operators per kernel (proportion of positive values, mean
+    of positive values, mean and longest stretch of positive values): about 8 features
+    per kernel, ~50,000 for the default 6,250 kernels. The transform is sktime's
+    ``MultiRocketMultivariate`` (fitted and applied on writeable float64 copies: sktime's
+    ``RocketClassifier(rocket_transform="multirocket")`` fails on the read-only window
+    views skcontact hands its estimators); the head is :func:`default_minirocket_head`.
+
+    Parameters
+    ----------
+    n_kernels : int, default=6_250
+        Kernels of the transform (sktime rounds to a multiple of 84).
+    max_dilations_per_kernel : int, default=32
+    head : classifier or None, default=None
+        As for :class:`MiniRocketClassifier`.
+    n_jobs : int, default=1
+        Threads of the transform (-1: all).
+    random_state : int, RandomState or None
+
+    Attributes
+    ----------
+    transformer_ : sktime MultiRocketMultivariate
+    head_ : classifier
+    classes_, n_features_in_, input_shape_
+        As for :class:`SktimeClassifier`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from skcontact.baselines import MultiRocketClassifier
+    >>> rng = np.random.default_rng(0)
+    >>> X = rng.normal(size=(40, 3, 30)).astype("float32")
+    >>> y = np.where(X[:, 0, 10:].mean(axis=1) > 0, "a", "b")
+    >>> clf = MultiRocketClassifier(n_kernels=84, random_state=0).fit(X, y)
+    >>> bool((clf.predict(X) == y).mean() > 0.9), clf.features(X[:2]).shape[0]
+    (True, 2)
+    """
+
+    def __init__(
+        self, n_kernels=6_250, max_dilations_per_kernel=32, head=None, n_jobs=1,
+        random_state=None,
+    ):
+        super().__init__(n_kernels, max_dilations_per_kernel, head, n_jobs, random_state)
+
+    def _transformer(self, n_kernels, dilations, seed):
+        from sktime.transformations.rocket import MultiRocketMultivariate
+
+        return MultiRocketMultivariate(num_kernels=n_kernels,
+                                       max_dilations_per_kernel=dilations,
+                                       n_jobs=self.n_jobs, random_state=seed)
+
+    def _prepared(self, X3):
+        return super()._prepared(X3, dtype=np.float64)
+
+    def _features(self, X3) -> np.ndarray:
+        # the numba kernels have no signature for read-only parameters (e.g. after
+        # unpickling from a memory map): make them writeable copies first
+        transformer = self.transformer_
+        for name in ("parameter", "parameter1"):
+            fitted = getattr(transformer, name, None)
+            if isinstance(fitted, tuple):
+                setattr(transformer, name,
+                        tuple(np.require(p, requirements=["W"]) for p in fitted))
+        return np.asarray(transformer.transform(self._prepared(X3)), dtype=np.float64)
 
 
 class SummaryFeatures(TransformerMixin, BaseEstimator):
@@ -439,6 +517,7 @@ class SummaryFeatures(TransformerMixin, BaseEstimator):
 BASELINES = {
     "dummy": "scikit-learn DummyClassifier(strategy='prior'): the class-prior floor",
     "minirocket": "MiniRocketClassifier: sktime's MiniRocket transform + ridge, fast path",
+    "multirocket": "MultiRocketClassifier: sktime's MultiRocket transform + ridge",
     "minirocket-sktime": "sktime RocketClassifier(rocket_transform='minirocket') as is",
     "arsenal": "sktime Arsenal: an ensemble of ROCKET ridge classifiers (probabilities)",
     "knn-dtw": "sktime 1-NN with DTW (Sakoe-Chiba band of 10 %)",
@@ -482,6 +561,8 @@ def make_baseline(name: str, *, random_state=None, **params):
         estimator = DummyClassifier(strategy="prior", random_state=random_state)
     elif name == "minirocket":
         estimator = MiniRocketClassifier(random_state=random_state)
+    elif name == "multirocket":
+        estimator = MultiRocketClassifier(random_state=random_state)
     elif name == "summary":
         estimator = make_pipeline(
             SummaryFeatures(), RandomForestClassifier(n_estimators=200, random_state=random_state)
