@@ -46,7 +46,7 @@ import protocol
 
 RESULTS = Path(__file__).resolve().parent / "results"
 #: Window ends of a decide-at-d pipeline lie within this span before d (ms).
-SPAN_MS = 60
+SPAN_MS = 40
 #: Window classifiers the cross-validation chooses among, at every decision time.
 CANDIDATES = ("ConvTran", "GRU", "MiniRocket", "MultiRocket")
 COLUMNS = ["method", "family", "decision_ms", "accuracy", "ci_low", "ci_high", "n_contacts"]

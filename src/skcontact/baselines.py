@@ -233,6 +233,10 @@ def default_minirocket_head():
     )
 
 
+#: Samples whose random-kernel features are computed at once when predicting.
+FEATURE_CHUNK = 1024
+
+
 class _RocketFeatureClassifier(_WindowClassifier):
     """A random-kernel transform fitted on the training series, a scikit-learn head on
     its features (MiniRocket, MultiRocket); subclasses say how to build the transform
@@ -298,16 +302,22 @@ class _RocketFeatureClassifier(_WindowClassifier):
         """The transform's features of ``X``, shape (n_samples, n_features)."""
         return self._features(_check_predict_X(self, X))
 
+    def _in_chunks(self, method: str, X) -> np.ndarray:
+        """The head's ``method`` on the features of ``X``, :data:`FEATURE_CHUNK` samples at a
+        time (MultiRocket's features of 10,000 windows would take 4 GB at once)."""
+        X3 = _check_predict_X(self, X)
+        head = getattr(self.head_, method)
+        return np.concatenate([head(self._features(X3[i : i + FEATURE_CHUNK]))
+                               for i in range(0, len(X3), FEATURE_CHUNK)])
+
     @available_if(_head_has_proba)
     def predict_proba(self, X):
         """The head's class probabilities (only with a head that has ``predict_proba``)."""
-        features = self.features(X)  # checks that the classifier is fitted
-        return self.head_.predict_proba(features)
+        return self._in_chunks("predict_proba", X)
 
     def predict(self, X):
         """The head's label per sample."""
-        features = self.features(X)  # checks that the classifier is fitted
-        return self.head_.predict(features)
+        return self._in_chunks("predict", X)
 
 
 class MiniRocketClassifier(_RocketFeatureClassifier):
