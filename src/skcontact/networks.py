@@ -16,14 +16,17 @@ addition they
 
 from __future__ import annotations
 
+import contextlib
 import inspect
+import re
+import sys
 
 import numpy as np
 import torch
 from sklearn.metrics import accuracy_score
 from sklearn.utils.validation import check_is_fitted
 from skorch import NeuralNet, NeuralNetClassifier
-from skorch.callbacks import EarlyStopping, EpochScoring, GradientNormClipping
+from skorch.callbacks import EarlyStopping, EpochScoring, GradientNormClipping, PrintLog
 from skorch.dataset import Dataset, ValidSplit
 from torch.utils.data import DataLoader, Sampler, Subset
 
@@ -47,17 +50,63 @@ def _encoded_accuracy(net, X, y):
     return accuracy_score(np.asarray(y), net.predict_proba(X).argmax(axis=1))
 
 
-def _raised_by_early_stopping(interrupt: KeyboardInterrupt) -> bool:
-    """Whether skorch's EarlyStopping raised this KeyboardInterrupt (its way to stop)."""
-    tb = interrupt.__traceback__
-    if tb is None:
-        return False
-    while tb.tb_next is not None:
-        tb = tb.tb_next
-    frame = tb.tb_frame
-    return frame.f_code.co_name == "on_epoch_end" and isinstance(
-        frame.f_locals.get("self"), EarlyStopping
-    )
+class StopEarly(EarlyStopping):
+    """skorch's :class:`~skorch.callbacks.EarlyStopping`, noting on the net that it ended
+    the training (skorch stops by raising KeyboardInterrupt, like a user's Ctrl-C).
+
+    Examples
+    --------
+    >>> StopEarly(patience=5).patience
+    5
+    """
+
+    def on_train_begin(self, net, **kwargs):
+        net.stopped_early_ = False
+        return super().on_train_begin(net, **kwargs)
+
+    def on_epoch_end(self, net, **kwargs):
+        try:
+            super().on_epoch_end(net, **kwargs)
+        except KeyboardInterrupt:
+            net.stopped_early_ = True
+            raise
+
+
+_ANSI = re.compile(r"\x1b\[[0-9;]*m")
+
+
+class EpochLog(PrintLog):
+    """skorch's table of the losses per epoch, coloured only on a terminal: written to a
+    file or a pipe it is plain text.
+
+    Examples
+    --------
+    >>> EpochLog().floatfmt
+    '.4f'
+    """
+
+    def format_row(self, row, key, color):
+        text = super().format_row(row, key, color)
+        return text if _is_terminal() else _ANSI.sub("", text)
+
+
+def _is_terminal() -> bool:
+    isatty = getattr(sys.stdout, "isatty", None)
+    return bool(isatty and isatty())
+
+
+def resolve_device(device):
+    """The torch device a network trains on: ``"auto"`` is CUDA when available, else the
+    CPU; anything else is returned as it is.
+
+    Examples
+    --------
+    >>> resolve_device("cpu"), resolve_device("auto") in ("cpu", "cuda")
+    ('cpu', True)
+    """
+    if isinstance(device, str) and device == "auto":
+        return "cuda" if torch.cuda.is_available() else "cpu"
+    return device
 
 
 # -- data path: whole batches ------------------------------------------------------------
@@ -172,6 +221,7 @@ class _TimeSeriesNet(NeuralNetClassifier):
         patience=20,
         gradient_clip=None,
         random_state=None,
+        mixed_precision=False,
         iterator_train__shuffle=True,
         **kwargs,
     ):
@@ -185,6 +235,62 @@ class _TimeSeriesNet(NeuralNetClassifier):
         self.patience = patience
         self.gradient_clip = gradient_clip
         self.random_state = random_state
+        self.mixed_precision = mixed_precision
+
+    # -- device -------------------------------------------------------------------------
+    @contextlib.contextmanager
+    def on_device(self):
+        """Inside the block ``device="auto"`` is the device it resolves to
+        (:func:`resolve_device`), for skorch's code that reads ``self.device``; the
+        parameter itself stays ``"auto"`` (``get_params``, ``clone``, model files)."""
+        requested = self.device
+        resolved = resolve_device(requested)
+        if resolved is requested:
+            yield resolved
+            return
+        self.device = resolved
+        try:
+            yield resolved
+        finally:
+            self.device = requested
+
+    def initialize(self):
+        """skorch's ``initialize``, on the resolved device."""
+        if not isinstance(self.mixed_precision, (bool, np.bool_)):
+            raise ValueError(
+                f"mixed_precision must be True or False, got {self.mixed_precision!r}")
+        with self.on_device():
+            return super().initialize()
+
+    def initialize_for(self, input_shape, classes, n_features_in=None):
+        """Initialise an untrained net for series of ``input_shape`` (n_channels,
+        n_timepoints) and these ``classes``, as ``fit`` would before its first epoch —
+        e.g. to load saved weights into it (:func:`skcontact.load`).
+
+        Returns
+        -------
+        self
+
+        Examples
+        --------
+        >>> net = GRUClassifier(module__hidden_size=4).initialize_for((3, 20), ["a", "b"])
+        >>> net.module_.head.out_features, net.classes_.tolist()
+        (2, ['a', 'b'])
+        """
+        self.input_shape_ = tuple(int(n) for n in input_shape)
+        self.n_features_in_ = int(self.input_shape_[0] if n_features_in is None
+                                  else n_features_in)
+        self.classes_inferred_ = np.asarray(classes)
+        check_two_classes(self.classes_inferred_)
+        return self.initialize()
+
+    def infer(self, x, **fit_params):
+        """The module's forward pass; with ``mixed_precision`` on a CUDA device, under
+        bfloat16 autocast (logits returned as float32). On the CPU it has no effect."""
+        if not (self.mixed_precision and str(self.device).startswith("cuda")):
+            return super().infer(x, **fit_params)
+        with torch.autocast("cuda", dtype=torch.bfloat16):
+            return super().infer(x, **fit_params).float()
 
     # -- callbacks ----------------------------------------------------------------------
     def _get_param_names(self):
@@ -193,15 +299,16 @@ class _TimeSeriesNet(NeuralNetClassifier):
 
     @property
     def _default_callbacks(self):
-        callbacks = [
-            (name, EpochScoring(_encoded_accuracy, name="valid_acc", lower_is_better=False))
-            if name == "valid_acc"
-            else (name, callback)
-            for name, callback in super()._default_callbacks
-        ]
+        replacements = {
+            "valid_acc": EpochScoring(_encoded_accuracy, name="valid_acc",
+                                      lower_is_better=False),
+            "print_log": EpochLog(),
+        }
+        callbacks = [(name, replacements.get(name, callback))
+                     for name, callback in super()._default_callbacks]
         if self.patience is not None and self.train_split is not None:
             callbacks.append(
-                ("early_stopping", EarlyStopping(
+                ("early_stopping", StopEarly(
                     monitor="valid_loss", patience=self.patience, load_best=True
                 ))
             )
@@ -364,20 +471,20 @@ class _TimeSeriesNet(NeuralNetClassifier):
         skorch catches KeyboardInterrupt in ``partial_fit``, runs its ``on_train_end``
         callbacks (early stopping restores the best weights) and returns as if training
         had finished; :meth:`fit` and :meth:`partial_fit` raise it again, so that an
-        interrupted fit never looks like a finished one. skorch's own
-        :class:`~skorch.callbacks.EarlyStopping` stops training by raising
-        KeyboardInterrupt too: that one is a normal end of training.
+        interrupted fit never looks like a finished one. Early stopping
+        (:class:`StopEarly`) stops training by raising KeyboardInterrupt too, and notes it
+        on the net (``stopped_early_``): that one is a normal end of training.
         """
         try:
             return super().fit_loop(X, y, **fit_params)
-        except KeyboardInterrupt as interrupt:
-            self.interrupted_ = not _raised_by_early_stopping(interrupt)
+        except KeyboardInterrupt:
+            self.interrupted_ = not getattr(self, "stopped_early_", False)
             raise
 
     def _train(self, X, y, reset: bool, **fit_params) -> None:
         """Initialise if ``reset``, train, and re-raise an interrupt once skorch is done."""
         self.interrupted_ = False
-        with seeded(seed_from(self.random_state, self._epochs_done(reset))):
+        with seeded(seed_from(self.random_state, self._epochs_done(reset))), self.on_device():
             if reset:
                 self.initialize()
             NeuralNet.partial_fit(self, X, y, **fit_params)
@@ -395,7 +502,8 @@ class _TimeSeriesNet(NeuralNetClassifier):
         """Class probabilities, shape (n_samples, n_classes), columns in ``classes_`` order."""
         if not isinstance(X, torch.utils.data.Dataset):  # skorch's own validation data
             X = self._check_X(X, reset=False)
-        return super().predict_proba(X)
+        with self.on_device():
+            return super().predict_proba(X)
 
     def predict(self, X):
         """Most probable class label per sample (ties: first in ``classes_``)."""
@@ -427,21 +535,25 @@ _COMMON_DOC = """
         ``criterion`` (cross-entropy on logits), ``train_split`` (default: a stratified
         10 % validation split of the samples; :class:`~skcontact.ContactClassifier`
         replaces it by a split by contact), ``callbacks``, ``verbose`` (1, the default,
-        prints a table of the losses per epoch; 0 prints nothing), ``device``
-        (``"cpu"``; e.g. ``"cuda"``), ``warm_start`` (keep training the fitted weights
-        on the next ``fit``), ``classes``, ``iterator_train__shuffle`` (True) ...
+        prints a table of the losses per epoch, coloured on a terminal only; 0 prints
+        nothing), ``device`` (``"cpu"``; ``"cuda"``, or ``"auto"``: CUDA when available),
+        ``warm_start`` (keep training the fitted weights on the next ``fit``),
+        ``classes``, ``iterator_train__shuffle`` (True) ...
+    mixed_precision : bool, default=False
+        On a CUDA device, run the forward passes under bfloat16 autocast (faster on
+        recent GPUs; the weights stay float32). No effect on the CPU.
 """
 
 
-class GRUClassifier(_TimeSeriesNet):
-    __doc__ = (
-        """Stacked GRU classifier (paper's best: 3 layers x 40 units, dropout 0.4, AdamW,
-    lr 0.01) — :class:`~skcontact.modules.GRUModule` as a skorch classifier.
+def _recurrent_doc(name: str, layers: int, units: int, example: str) -> str:
+    return (
+        f"""Stacked {name} classifier (paper's best: {layers} layers x {units} units, dropout
+    0.4, AdamW, lr 0.01) — :class:`~skcontact.modules.{name}Module` as a skorch classifier.
 
     Parameters
     ----------
     module__hidden_size, module__num_layers, module__dropout
-        Units per layer, layers, dropout between layers.
+        Units per layer ({units}), layers ({layers}), dropout between layers (0.4).
     optimizer, lr, max_epochs, batch_size
         Training settings (AdamW, 0.01, 200, 128).
 """
@@ -449,7 +561,43 @@ class GRUClassifier(_TimeSeriesNet):
         + """
     Examples
     --------
-    >>> import numpy as np
+"""
+        + example
+    )
+
+
+class _RecurrentNet(_TimeSeriesNet):
+    """What the GRU and LSTM classifiers share: a stacked recurrent module read at its
+    last step, the paper's training settings for both (AdamW, lr 0.01, dropout 0.4)."""
+
+    def __init__(
+        self,
+        module,
+        *,
+        module__hidden_size,
+        module__num_layers,
+        module__dropout=0.4,
+        optimizer=torch.optim.AdamW,
+        lr=0.01,
+        max_epochs=200,
+        batch_size=128,
+        **kwargs,
+    ):
+        super().__init__(
+            module,
+            module__hidden_size=module__hidden_size,
+            module__num_layers=module__num_layers,
+            module__dropout=module__dropout,
+            optimizer=optimizer,
+            lr=lr,
+            max_epochs=max_epochs,
+            batch_size=batch_size,
+            **kwargs,
+        )
+
+
+class GRUClassifier(_RecurrentNet):
+    __doc__ = _recurrent_doc("GRU", 3, 40, """    >>> import numpy as np
     >>> rng = np.random.default_rng(0)
     >>> X = rng.normal(size=(40, 3, 20)).astype("float32")
     >>> y = np.where(X[:, 0].mean(axis=1) > 0, "up", "down")
@@ -458,85 +606,28 @@ class GRUClassifier(_TimeSeriesNet):
     (2,)
     >>> net.classes_.tolist()
     ['down', 'up']
-    """
-    )
+    """)
 
-    def __init__(
-        self,
-        module=GRUModule,
-        *,
-        module__hidden_size=40,
-        module__num_layers=3,
-        module__dropout=0.4,
-        optimizer=torch.optim.AdamW,
-        lr=0.01,
-        max_epochs=200,
-        batch_size=128,
-        **kwargs,
-    ):
-        super().__init__(
-            module,
-            module__hidden_size=module__hidden_size,
-            module__num_layers=module__num_layers,
-            module__dropout=module__dropout,
-            optimizer=optimizer,
-            lr=lr,
-            max_epochs=max_epochs,
-            batch_size=batch_size,
-            **kwargs,
-        )
+    def __init__(self, module=GRUModule, *, module__hidden_size=40, module__num_layers=3,
+                 **kwargs):
+        super().__init__(module, module__hidden_size=module__hidden_size,
+                         module__num_layers=module__num_layers, **kwargs)
 
 
-class LSTMClassifier(_TimeSeriesNet):
-    __doc__ = (
-        """Stacked LSTM classifier (paper's best: 2 layers x 48 units, dropout 0.4, AdamW,
-    lr 0.01) — :class:`~skcontact.modules.LSTMModule` as a skorch classifier.
-
-    Parameters
-    ----------
-    module__hidden_size, module__num_layers, module__dropout
-        Units per layer, layers, dropout between layers.
-    optimizer, lr, max_epochs, batch_size
-        Training settings (AdamW, 0.01, 200, 128).
-"""
-        + _COMMON_DOC
-        + """
-    Examples
-    --------
-    >>> import numpy as np
+class LSTMClassifier(_RecurrentNet):
+    __doc__ = _recurrent_doc("LSTM", 2, 48, """    >>> import numpy as np
     >>> rng = np.random.default_rng(0)
     >>> X = rng.normal(size=(40, 3, 20)).astype("float32")
     >>> y = (X[:, 0].mean(axis=1) > 0).astype(int)
     >>> net = LSTMClassifier(max_epochs=3, verbose=0, random_state=0).fit(X, y)
     >>> net.predict_proba(X[:2]).shape
     (2, 2)
-    """
-    )
+    """)
 
-    def __init__(
-        self,
-        module=LSTMModule,
-        *,
-        module__hidden_size=48,
-        module__num_layers=2,
-        module__dropout=0.4,
-        optimizer=torch.optim.AdamW,
-        lr=0.01,
-        max_epochs=200,
-        batch_size=128,
-        **kwargs,
-    ):
-        super().__init__(
-            module,
-            module__hidden_size=module__hidden_size,
-            module__num_layers=module__num_layers,
-            module__dropout=module__dropout,
-            optimizer=optimizer,
-            lr=lr,
-            max_epochs=max_epochs,
-            batch_size=batch_size,
-            **kwargs,
-        )
+    def __init__(self, module=LSTMModule, *, module__hidden_size=48, module__num_layers=2,
+                 **kwargs):
+        super().__init__(module, module__hidden_size=module__hidden_size,
+                         module__num_layers=module__num_layers, **kwargs)
 
 
 class ConvTranClassifier(_TimeSeriesNet):

@@ -31,6 +31,7 @@ from sklearn.base import clone
 from skorch import NeuralNet
 
 from ._io import atomic_write, class_name, import_class
+from .networks import resolve_device
 
 FORMAT = "skcontact-model"
 #: Version written; 2 adds the fitted windows and vote (version 1 files still load, with
@@ -370,12 +371,17 @@ def _rebuild(config, weights: bytes):
     fitted = config["fitted"]
     model = _decode(config["model"])
     net = _decode(fitted["estimator"])
-    net.classes_inferred_ = _unarray(fitted["estimator_classes_"])
-    net.input_shape_ = tuple(fitted["estimator_input_shape_"])
-    net.n_features_in_ = int(fitted["estimator_n_features_in_"])
-    net.initialize()
+    if str(resolve_device(net.device)).startswith("cuda") and not torch.cuda.is_available():
+        warnings.warn(
+            f"the model was saved for device={net.device!r}, which this machine does not "
+            "have: loaded on the CPU (device='cpu')", UserWarning, stacklevel=3,
+        )
+        net.set_params(device="cpu")
+    net.initialize_for(fitted["estimator_input_shape_"], _unarray(fitted["estimator_classes_"]),
+                       fitted["estimator_n_features_in_"])
     try:
-        state = torch.load(io.BytesIO(weights), weights_only=True, map_location=net.device)
+        state = torch.load(io.BytesIO(weights), weights_only=True,
+                           map_location=resolve_device(net.device))
     except Exception as error:  # torch raises UnpicklingError and others for unsafe data
         raise ModelFileError(
             f"the weights are not plain tensors and were refused ({_describe(error)})"
