@@ -238,3 +238,19 @@ def test_cpu_default_and_device_parameter():
     X, y = toy_windows()
     net = quick(GRUClassifier, device="cpu").fit(X, y)
     assert next(net.module_.parameters()).device.type == "cpu"
+
+
+def test_the_epoch_table_is_plain_text_off_a_terminal(capsys, monkeypatch):
+    X, y = toy_windows()
+    quick(GRUClassifier, verbose=1).fit(X, y)
+    plain = capsys.readouterr().out
+    assert "train_loss" in plain and "\x1b[" not in plain  # captured: not a terminal
+    monkeypatch.setattr("skcontact.networks._is_terminal", lambda: True)
+    quick(GRUClassifier, verbose=1).fit(X, y)
+    assert "\x1b[" in capsys.readouterr().out  # a terminal keeps skorch's colours
+
+
+def test_early_stopping_ends_training_normally_and_says_so():
+    X, y = toy_windows()
+    net = quick(GRUClassifier, max_epochs=50, patience=1, lr=1e-6).fit(X, y)
+    assert net.stopped_early_ and not net.interrupted_ and len(net.history) < 50
