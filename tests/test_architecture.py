@@ -2,6 +2,7 @@
 function grows past a screen."""
 
 import ast
+import functools
 from pathlib import Path
 
 import pytest
@@ -32,12 +33,23 @@ def _names_defined_in(tree) -> set[str]:
     return names
 
 
-def private_uses(path) -> list[str]:
+@functools.cache
+def _package_names() -> frozenset[str]:
+    """Every private name some module of the package defines."""
+    names = set()
+    for module in MODULES:
+        names |= {n for n in _names_defined_in(_tree(module)) if _is_private(n)}
+    return frozenset(names)
+
+
+def private_uses(path, package_names=None) -> list[str]:
     """Uses in ``path`` of another module's private names: imported from a skcontact module,
-    or read as an attribute that this module does not define (``self``/``cls``/``super()``
-    attributes are the class's own)."""
+    or read as an attribute that another module of the package defines and this one does
+    not (``self``/``cls``/``super()`` attributes are the class's own; private names of
+    other libraries are their business)."""
     tree = _tree(path)
     own = _names_defined_in(tree)
+    package = _package_names() if package_names is None else package_names
     found = []
     for node in ast.walk(tree):
         if isinstance(node, ast.ImportFrom) and (node.level or (node.module or "").startswith(
@@ -50,7 +62,7 @@ def private_uses(path) -> list[str]:
                 continue
             if isinstance(value, ast.Call) and getattr(value.func, "id", None) == "super":
                 continue
-            if node.attr not in own:
+            if node.attr in package and node.attr not in own:
                 found.append(f"{path.name}:{node.lineno}: {ast.unparse(node)}")
     return found
 
@@ -90,7 +102,7 @@ def test_the_checks_catch_what_they_are_for(tmp_path):
         "def f(clf):\n    return clf._window_proba\n"
         f"def g():\n{body}\n"
     )
-    assert [use.split(": ", 1)[1] for use in private_uses(bad)] == [
-        "imports _SOFT_SLACK", "clf._window_proba"]
+    uses = private_uses(bad, package_names={"_SOFT_SLACK", "_window_proba"})
+    assert [use.split(": ", 1)[1] for use in uses] == ["imports _SOFT_SLACK", "clf._window_proba"]
     assert [entry.split(": ", 1)[1] for entry in long_functions(bad)] == [
         f"g ({MAX_BODY_LINES + 1} lines)"]
