@@ -9,7 +9,6 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-import numpy as np
 import torch
 import torch.nn.functional as F
 from torch import nn
@@ -156,9 +155,7 @@ class RelativeAttention(nn.Module):
 #   backward pass recomputes a chunk's activations instead of keeping them (the
 #   (batch, 4E, C, L) activations of 512 windows take 55 MB each);
 # * the feed-forward block runs over chunks of tokens the same way, and dropout masks come
-#   from 16-bit random integers (torch's bernoulli_ took ~10 ns per element on the 2-core
-#   machine of benchmarks/results/training.md, a 512-window batch's feed-forward mask
-#   alone ~50 ms).
+#   from 16-bit random integers (torch's bernoulli_ costs ~10 ns per element on a CPU).
 
 #: Samples per chunk of the convolutional embedding, tokens per chunk of the feed-forward
 #: block, per torch thread (measured best on one thread of a 2-core AVX2 machine; more
@@ -167,12 +164,11 @@ _EMBED_CHUNK = 16
 _TOKEN_CHUNK = 1024
 
 
-_gelu_out = torch.ops.aten.gelu.out
-_gelu_backward_out = torch.ops.aten.gelu_backward.grad_input
-
-
 def _chunk(per_thread: int) -> int:
     return per_thread * max(1, torch.get_num_threads())
+
+_gelu_out = torch.ops.aten.gelu.out
+_gelu_backward_out = torch.ops.aten.gelu_backward.grad_input
 
 
 def _exporting() -> bool:
@@ -185,15 +181,10 @@ def _exporting() -> bool:
 
 
 def _random_int16(n: int, like: torch.Tensor) -> torch.Tensor:
-    """``n`` uniform 16-bit integers (int16), 64 random bits per four values, reproducible
-    under ``torch.manual_seed``: on the CPU from numpy's PCG64 seeded by torch's default
-    generator (~3x faster than torch's own ``random_``), elsewhere from torch's."""
+    """``n`` uniform 16-bit integers (int16) from torch's default generator on ``like``'s
+    device: 64 random bits per four values."""
     words = torch.empty((n + 3) // 4, dtype=torch.int64, device=like.device)
-    if like.device.type != "cpu":
-        return words.random_(-(2**63), None).view(torch.int16)[:n]
-    seed = int(words[:1].random_(-(2**63), None).item()) % 2**64
-    bits = np.random.Generator(np.random.PCG64(seed)).bit_generator.random_raw(len(words))
-    return torch.from_numpy(bits.view(np.int16)[:n])
+    return words.random_(-(2**63), None).view(torch.int16)[:n]
 
 
 def _keep(bits: torch.Tensor, p: float, dtype: torch.dtype) -> torch.Tensor:
@@ -265,10 +256,9 @@ def _norm_affine(norm: nn.modules.batchnorm._BatchNorm, mean, var, count: int):
 
 
 def _rows(Xt, start, stop, center, buffer):
-    """The taps of samples ``start:stop`` of the padded, transposed series ``Xt``
-    (B, L + pad, C), as a (K + 1, rows) matrix written into ``buffer``: one column per
-    (sample, step, channel), in that order, holding the K taps minus ``center`` and a 1
-    (the bias's input)."""
+    """Taps of samples ``start:stop`` of the padded, transposed series ``Xt`` (B, L + pad,
+    C) as a (K + 1, rows) matrix, rows in (sample, step, channel) order: row r holds tap k
+    of its row minus ``center[k]``, and a last row of ones (the bias)."""
     kernel = buffer.shape[0] - 1
     length = buffer.shape[2]
     taps = Xt[start:stop].unfold(1, kernel, 1)[:, :length].permute(3, 0, 1, 2)
