@@ -361,7 +361,7 @@ def machine() -> str:
 
 
 def parse_args(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], allow_abbrev=False)
     parser.add_argument("--threads", type=int, nargs="+", default=[1, 2],
                         help="torch thread counts to measure (default: 1 2)")
     parser.add_argument("--epochs", type=int, default=2, help="timed epochs per fit")

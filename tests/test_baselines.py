@@ -19,6 +19,7 @@ from skcontact.baselines import (
     SummaryFeatures,
     make_baseline,
 )
+from skcontact.threads import torch_threads
 from synthetic_contacts import make_contacts
 
 
@@ -159,3 +160,13 @@ def test_summary_and_dummy_baselines_fit(windows):
     summary = make_baseline("summary", random_state=0, randomforestclassifier__n_estimators=10)
     assert np.mean(summary.fit(W, y).predict(W) == y) > 0.9
     assert make_baseline("dummy").fit(W, y).predict_proba(W[:2]).shape == (2, 3)
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_random_kernel_features_leave_torch_threads_alone(threads):
+    # numba's OpenMP layer shares torch's runtime: its set_num_threads used to leave torch
+    # with numba's default (every core) after a MiniRocket fit
+    X = np.random.default_rng(0).normal(size=(12, 3, 30))
+    with torch_threads(threads):
+        MiniRocketClassifier(random_state=0).fit(X, np.arange(12) % 2).predict(X)
+        assert torch.get_num_threads() == threads

@@ -21,6 +21,7 @@ from skcontact.export import (
     make_backend,
     probability_module,
 )
+from skcontact.threads import torch_threads
 
 TOLERANCE = 1e-5
 
@@ -121,14 +122,15 @@ def test_backends_by_name(contact_classifier, windows):
     assert isinstance(make_backend("estimator", contact_classifier), EstimatorBackend)
 
 
-def test_single_thread_is_the_default():
-    before = torch.get_num_threads()
-    try:
-        TorchBackend(LSTMClassifier(**QUICK).fit(
-            np.zeros((8, 2, 5), np.float32), np.arange(8) % 2))
-        assert torch.get_num_threads() == 1
-    finally:
-        torch.set_num_threads(before)
+def test_one_thread_during_each_call_by_default_and_restored_after():
+    net = LSTMClassifier(**QUICK).fit(np.zeros((8, 2, 5), np.float32), np.arange(8) % 2)
+    backend = TorchBackend(net)
+    seen = []
+    backend.module.register_forward_pre_hook(lambda *_: seen.append(torch.get_num_threads()))
+    with torch_threads(2):
+        backend(np.zeros((1, 2, 5), np.float32))
+        assert torch.get_num_threads() == 2  # the caller's setting, restored
+    assert seen == [1]
 
 
 def test_errors_name_the_problem():

@@ -235,9 +235,10 @@ def test_multi_objective_reports_the_pareto_front(contacts):
     X, y, groups = contacts
     space = {"windows__offset_ms": IntDistribution(20, 60, step=20),
              "vote__n_predictions": IntDistribution(2, 6)}
+    before = torch.get_num_threads()
     result = tune(fixed_pipeline(), X, y, groups, space=space, n_trials=4, cv=2,
                   multi_objective=True, random_state=0, progress=False, n_threads=2)
-    assert torch.get_num_threads() == 1  # n_threads applies inside tune only
+    assert torch.get_num_threads() == before  # n_threads applies inside tune only
     front = result.pareto_front
     assert front and [t.values[1] for t in front] == sorted(t.values[1] for t in front)
     for trial in result.study.trials:

@@ -41,6 +41,7 @@ from ._validation import (
     check_two_classes,
     known_label_accuracy,
 )
+from .threads import torch_threads
 
 SKTIME_HINT = "install the optional extra: pip install '.[sktime]' in skcontact's source folder"
 
@@ -237,6 +238,13 @@ def default_minirocket_head():
 FEATURE_CHUNK = 1024
 
 
+def _torch_threads_kept():
+    """A block after which torch's thread count is what it was before: the random-kernel
+    transforms set numba's thread count, and numba's "omp" threading layer shares one
+    OpenMP runtime with torch, so that would change torch's as well."""
+    return torch_threads(None)
+
+
 class _RocketFeatureClassifier(_WindowClassifier):
     """A random-kernel transform fitted on the training series, a scikit-learn head on
     its features (MiniRocket, MultiRocket); subclasses say how to build the transform
@@ -278,14 +286,16 @@ class _RocketFeatureClassifier(_WindowClassifier):
         y = column_or_1d(y)
         seed = seed_from(self.random_state)
         kernel_seed = None if seed is None else int(seed % 2**31)
-        self.transformer_ = self._transformer(n_kernels, dilations, kernel_seed).fit(
-            self._prepared(X3))
         head = clone(default_minirocket_head() if self.head is None else self.head)
         if "random_state" in head.get_params(deep=False) and head.random_state is None:
             head.set_params(random_state=seed)
+        with _torch_threads_kept():
+            self.transformer_ = self._transformer(n_kernels, dilations, kernel_seed).fit(
+                self._prepared(X3))
+            features = self._features(X3)
         self.n_features_in_ = int(n_features)
         self.input_shape_ = tuple(X3.shape[1:])
-        self.head_ = head.fit(self._features(X3), y)
+        self.head_ = head.fit(features, y)
         return self
 
     @staticmethod
@@ -300,15 +310,18 @@ class _RocketFeatureClassifier(_WindowClassifier):
 
     def features(self, X) -> np.ndarray:
         """The transform's features of ``X``, shape (n_samples, n_features)."""
-        return self._features(_check_predict_X(self, X))
+        X3 = _check_predict_X(self, X)
+        with _torch_threads_kept():
+            return self._features(X3)
 
     def _in_chunks(self, method: str, X) -> np.ndarray:
         """The head's ``method`` on the features of ``X``, :data:`FEATURE_CHUNK` samples at a
         time (MultiRocket's features of 10,000 windows would take 4 GB at once)."""
         X3 = _check_predict_X(self, X)
         head = getattr(self.head_, method)
-        return np.concatenate([head(self._features(X3[i : i + FEATURE_CHUNK]))
-                               for i in range(0, len(X3), FEATURE_CHUNK)])
+        with _torch_threads_kept():
+            return np.concatenate([head(self._features(X3[i : i + FEATURE_CHUNK]))
+                                   for i in range(0, len(X3), FEATURE_CHUNK)])
 
     @available_if(_head_has_proba)
     def predict_proba(self, X):
