@@ -8,12 +8,16 @@ the onset; data time, one model time comes on top):
 * ``paper`` — the paper's three pipelines (``skcontact.paper.paper_pipeline``), each fitted
   once; at ``d`` it decides by the vote over its voting windows complete by ``d``
   (``truncated_predictions``), at its own latency and later by its full vote;
-* ``skcontact`` — at each ``d``, the pipeline that decides exactly at ``d``: sliding windows
-  of 40 samples whose ends lie in the last ``SPAN_MS`` before ``d`` (Δstep 1), a soft vote
-  over all of them (hard for the ROCKET models' ridge head); the window classifier —
-  ConvTran, GRU, MiniRocket or MultiRocket — is chosen by grouped cross-validation on the
-  training recordings only (3 folds; the benchmark split is looked at once, for the
-  chosen one);
+* ``skcontact`` — at each ``d``, the best pipeline that has decided by ``d``: candidates
+  decide exactly at some ``d' <= d`` of the grid, either by sliding windows of 40 samples
+  whose ends lie in the last ``SPAN_MS`` before ``d'`` (Δstep 1) and a soft vote over all
+  of them (hard for the ROCKET models' ridge head), with ConvTran, GRU, MiniRocket or
+  MultiRocket as the window classifier, or by one window holding the whole prefix up to
+  ``d'`` (``ContactWindows(length=None)``) with MultiRocket; the candidate and ``d'`` are
+  chosen by grouped cross-validation on the training recordings only (3 folds; the
+  benchmark split is looked at once, for the chosen one). A decision available at ``d'``
+  is available at every later ``d``, so the curve cannot fall because windows of a fixed
+  length slide past the impact;
 * ``baseline`` — the anchors of ``frontier_anchors.py`` (run it first, in the benchmark
   virtualenv with aeon): the class-prior floor, MiniRocket, MultiRocket, Arsenal, 1-NN DTW,
   a summary-statistics forest, Hydra and MultiRocket-Hydra on the whole prefix up to ``d``.
@@ -47,8 +51,10 @@ import protocol
 RESULTS = Path(__file__).resolve().parent / "results"
 #: Window ends of a decide-at-d pipeline lie within this span before d (ms).
 SPAN_MS = 40
-#: Window classifiers the cross-validation chooses among, at every decision time.
-CANDIDATES = ("ConvTran", "GRU", "MiniRocket", "MultiRocket")
+#: Candidates the cross-validation chooses among, at every decision time: a window
+#: classifier on sliding 40-sample windows, or "<classifier> prefix" on the whole prefix.
+CANDIDATES = ("ConvTran", "GRU", "MiniRocket", "MultiRocket", "MultiRocket prefix")
+PREFIX = " prefix"
 COLUMNS = ["method", "family", "decision_ms", "accuracy", "ci_low", "ci_high", "n_contacts"]
 EARLY_COLUMNS = ["method", "family", "accuracy", "mean_decision_ms", "median_decision_ms",
                  "harmonic_mean", "n_contacts"]
@@ -77,24 +83,29 @@ def settings(args) -> Settings:
     chosen = Settings(jobs=args.jobs, threads=args.threads, anchors=args.anchors)
     if args.quick:
         chosen = replace(chosen, quick=True, decision_ms=(50, 150), candidates=("GRU",
-                         "MiniRocket"), folds=2, per_class=3)
+                         "MiniRocket", "MultiRocket prefix"), folds=2, per_class=3)
     return chosen
 
 
 # -- pipelines ------------------------------------------------------------------------------
 def decide_at(d: float, candidate: str, settings: Settings, seed: int = 0):
     """The pipeline that decides exactly ``d`` ms after the onset: 40-sample windows ending
-    in the last SPAN_MS before ``d`` (Δstep 1), a soft vote over all of them."""
+    in the last SPAN_MS before ``d`` (Δstep 1) and a vote over all of them, or, for a
+    "... prefix" candidate, one window from the segment's start to ``d``."""
     from skcontact import ContactClassifier, ContactWindows, MajorityVote
     from skcontact.baselines import MiniRocketClassifier, MultiRocketClassifier
 
-    first = max(5, d - SPAN_MS)
-    windows = ContactWindows(offset_ms=first, horizon_ms=d, step=1, length=40)
-    if candidate in ("MiniRocket", "MultiRocket"):
-        rocket = MiniRocketClassifier if candidate == "MiniRocket" else MultiRocketClassifier
+    name = candidate.removesuffix(PREFIX)
+    if candidate.endswith(PREFIX):
+        windows = ContactWindows(mode="fixed", offset_ms=d, length=None)
+    else:
+        windows = ContactWindows(offset_ms=max(5, d - SPAN_MS), horizon_ms=d, step=1,
+                                 length=40)
+    if name in ("MiniRocket", "MultiRocket"):
+        rocket = MiniRocketClassifier if name == "MiniRocket" else MultiRocketClassifier
         estimator = rocket(random_state=seed)
     else:
-        estimator = protocol.network(candidate, seed, quick=settings.quick)
+        estimator = protocol.network(name, seed, quick=settings.quick)
     kind = "soft" if hasattr(estimator, "predict_proba") else "hard"  # ridge heads: hard
     vote = MajorityVote(kind=kind, n_predictions=windows.n_windows(), stride=1)
     return ContactClassifier(windows=windows, estimator=estimator, vote=vote, random_state=seed)
@@ -178,23 +189,38 @@ def skcontact_family(train, bench, cv, settings):
 
     from skcontact.evaluation import frontier_row
 
-    best = cv.sort_values(["cv_accuracy", "candidate"], ascending=[False, True]).groupby(
-        "decision_ms", sort=True).head(1).sort_values("decision_ms")
-    chosen = list(best.itertuples())
+    best = choose(cv)
+    pipelines = sorted({(r.decides_at, r.candidate) for r in best.itertuples()})
     fitted = Parallel(n_jobs=settings.jobs)(
-        delayed(_fit_predict)(decide_at(r.decision_ms, r.candidate, settings), train, bench,
-                              settings) for r in chosen)
+        delayed(_fit_predict)(decide_at(at, candidate, settings), train, bench, settings)
+        for at, candidate in pipelines)
+    fitted = dict(zip(pipelines, fitted, strict=True))
     rows, predictions = [], {}
-    for row, (_, y_pred, fit_s) in zip(chosen, fitted, strict=True):
+    for row in best.itertuples():
+        _, y_pred, fit_s = fitted[row.decides_at, row.candidate]
         result = frontier_row("skcontact (CV-chosen)", "skcontact", row.decision_ms, bench.y,
                               y_pred, bench.groups)
-        result.update(chosen=row.candidate, cv_accuracy=row.cv_accuracy, fit_s=fit_s)
+        result.update(chosen=row.candidate, decides_at_ms=row.decides_at,
+                      cv_accuracy=row.cv_accuracy, fit_s=fit_s)
         rows.append(result)
         predictions["skcontact (CV-chosen)", row.decision_ms] = y_pred
-        print(f"skcontact {row.decision_ms:5.0f} ms: {row.candidate} benchmark "
-              f"{result['accuracy']:.3f} [{result['ci_low']:.3f}, {result['ci_high']:.3f}]",
-              flush=True)
+        print(f"skcontact {row.decision_ms:5.0f} ms: {row.candidate} deciding at "
+              f"{row.decides_at:.0f} ms, benchmark {result['accuracy']:.3f} "
+              f"[{result['ci_low']:.3f}, {result['ci_high']:.3f}]", flush=True)
     return rows, predictions
+
+
+def choose(cv: pd.DataFrame) -> pd.DataFrame:
+    """Per decision time ``d`` of ``cv``, the (candidate, ``decides_at`` <= ``d``) of the
+    best cross-validated accuracy; ties go to the earlier decision, then the name."""
+    rows = []
+    for d in sorted(cv.decision_ms.unique()):
+        ready = cv[cv.decision_ms <= d].sort_values(
+            ["cv_accuracy", "decision_ms", "candidate"], ascending=[False, True, True])
+        best = ready.iloc[0]
+        rows.append({"decision_ms": d, "candidate": best.candidate,
+                     "decides_at": best.decision_ms, "cv_accuracy": best.cv_accuracy})
+    return pd.DataFrame(rows)
 
 
 def early_family(model, bench) -> list[dict]:
@@ -296,7 +322,7 @@ def page(settings, frontier, cv, pairs, early, train, bench, total_s) -> str:
     table = frontier.assign(cell=[_cell(r) for r in frontier.itertuples()]).pivot_table(
         index="method", columns="decision_ms", values="cell", aggfunc="first", sort=False)
     table.columns = [f"{c:.0f} ms" for c in table.columns]
-    chosen = cv.loc[cv.groupby("decision_ms").cv_accuracy.idxmax()]
+    chosen = choose(cv)
     human = frontier[frontier.family == "skcontact"][["decision_ms", "recall_human"]]
     return "\n".join([
         "# The accuracy–latency frontier on the benchmark split",
@@ -325,7 +351,7 @@ def page(settings, frontier, cv, pairs, early, train, bench, total_s) -> str:
         "",
         "## What the cross-validation chose (training recordings only)",
         "",
-        protocol.markdown_table(chosen[["decision_ms", "candidate", "cv_accuracy"]].round(3)),
+        protocol.markdown_table(chosen.round(3)),
         "",
         "Recall of `human` of the chosen pipeline (benchmark): "
         + ", ".join(f"{r.decision_ms:.0f} ms {r.recall_human:.3f}" for r in human.itertuples())

@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 
 pytest.importorskip("sktime")
@@ -36,3 +37,21 @@ def test_quick_frontier_writes_the_tables_the_figure_and_the_page(tmp_path):
         assert "y_true" in data.files and any("@" in key for key in data.files)
     assert (tmp_path / "frontier.png").stat().st_size > 10_000
     assert "## Accuracy at each decision time" in (tmp_path / "frontier.md").read_text()
+
+
+def test_a_decision_made_by_d_prime_counts_at_every_later_decision_time():
+    sys.path.insert(0, str(SCRIPT.parent))
+    try:
+        import bench_frontier
+    finally:
+        sys.path.remove(str(SCRIPT.parent))
+    cv = pd.DataFrame({
+        "decision_ms": [50, 50, 100, 100, 200, 200],
+        "candidate": ["A", "B", "A", "B", "A", "B"],
+        "cv_accuracy": [0.6, 0.5, 0.8, 0.7, 0.8, 0.4],  # windows slide past the impact at 200
+    })
+    chosen = bench_frontier.choose(cv)
+    assert chosen.decision_ms.tolist() == [50, 100, 200]
+    assert chosen.candidate.tolist() == ["A", "A", "A"]
+    assert chosen.decides_at.tolist() == [50, 100, 100]  # the tie goes to the earlier one
+    assert chosen.cv_accuracy.tolist() == [0.6, 0.8, 0.8]

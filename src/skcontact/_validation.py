@@ -188,3 +188,24 @@ def known_label_accuracy(estimator, X, y, sample_weight=None, unit: str = "sampl
     if len(y) != len(y_pred):
         raise ValueError(f"X holds {len(y_pred)} {unit} but y holds {len(y)} labels")
     return float(accuracy_score(y, y_pred, sample_weight=sample_weight))
+
+
+class WindowClassifierMixin:
+    """What every window classifier shares (the sktime / random-kernel baselines and the
+    skorch networks): ``score`` that counts labels unseen at fit as wrong, and tags
+    (non-deterministic without ``random_state``, no NaN). Fitted classifiers hold
+    ``input_shape_``; put the mixin before the scikit-learn or skorch base."""
+
+    def score(self, X, y, sample_weight=None) -> float:
+        """Accuracy on ``X``, ``y``; labels never seen at fit count as wrong
+        (with a UserWarning), as in scikit-learn."""
+        from sklearn.utils.validation import check_is_fitted
+
+        check_is_fitted(self, "input_shape_")
+        return known_label_accuracy(self, X, y, sample_weight)
+
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        tags.non_deterministic = self.random_state is None
+        tags.input_tags.allow_nan = False
+        return tags

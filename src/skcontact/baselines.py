@@ -34,12 +34,12 @@ from sklearn.utils.validation import check_is_fitted, column_or_1d
 
 from ._random import seed_from, seeded
 from ._validation import (
+    WindowClassifierMixin,
     check_int,
     check_labels,
     check_like_fit,
     check_series,
     check_two_classes,
-    known_label_accuracy,
 )
 from .threads import torch_threads
 
@@ -74,21 +74,8 @@ def _sktime_has_proba(self) -> bool:
     return bool(get_tag("capability:predict_proba", False)) if get_tag else False
 
 
-class _WindowClassifier(ClassifierMixin, BaseEstimator):
-    """What the window classifiers share: ``score`` that counts unseen labels as wrong, and
-    tags (non-deterministic without ``random_state``, no NaN)."""
-
-    def score(self, X, y, sample_weight=None) -> float:
-        """Accuracy on ``X``, ``y``; labels never seen at fit count as wrong
-        (with a UserWarning), as in scikit-learn."""
-        check_is_fitted(self, "input_shape_")
-        return known_label_accuracy(self, X, y, sample_weight)
-
-    def __sklearn_tags__(self):
-        tags = super().__sklearn_tags__()
-        tags.non_deterministic = self.random_state is None
-        tags.input_tags.allow_nan = False
-        return tags
+class _WindowClassifier(WindowClassifierMixin, ClassifierMixin, BaseEstimator):
+    """The base of the baselines' window classifiers (see WindowClassifierMixin)."""
 
 
 class SktimeClassifier(_WindowClassifier):

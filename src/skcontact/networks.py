@@ -32,11 +32,11 @@ from torch.utils.data import DataLoader, Sampler, Subset
 
 from ._random import seed_from, seeded
 from ._validation import (
+    WindowClassifierMixin,
     check_labels,
     check_like_fit,
     check_series,
     check_two_classes,
-    known_label_accuracy,
 )
 from .modules import ConvTranModule, GRUModule, LSTMModule
 
@@ -209,7 +209,7 @@ class _Batches(Sampler):
         return torch.Generator().manual_seed(seed)
 
 
-class _TimeSeriesNet(NeuralNetClassifier):
+class _TimeSeriesNet(WindowClassifierMixin, NeuralNetClassifier):
     """Shared behaviour of the skcontact networks (see the module docstring)."""
 
     def __init__(
@@ -510,16 +510,6 @@ class _TimeSeriesNet(NeuralNetClassifier):
         proba = self.predict_proba(X)
         return self.classes_[proba.argmax(axis=1)]
 
-    def score(self, X, y, sample_weight=None) -> float:
-        """Accuracy on ``X``, ``y``; labels never seen at fit raise ValueError."""
-        check_is_fitted(self, "input_shape_")
-        return known_label_accuracy(self, X, y, sample_weight)
-
-    def __sklearn_tags__(self):
-        tags = super().__sklearn_tags__()
-        tags.non_deterministic = self.random_state is None
-        tags.input_tags.allow_nan = False
-        return tags
 
 
 _COMMON_DOC = """
