@@ -5,7 +5,7 @@ import sys
 
 import pytest
 
-from skcontact import __version__
+from skcontact import ContactClassifier, __version__
 from skcontact.cli import main
 
 
@@ -30,6 +30,10 @@ def test_demo_quick_trains_evaluates_and_saves_figures(tmp_path, capsys):
     assert "test accuracy:" in out and "confusion matrix" in out and "precision" in out
     assert (tmp_path / "confusion_matrix.png").stat().st_size > 5_000
     assert (tmp_path / "signals.png").stat().st_size > 10_000
+    # the pipeline is ContactClassifier()'s default, only the epochs capped by --quick
+    net = ContactClassifier().component("estimator")
+    assert (f"lr {net.lr:g}, batch {net.batch_size}, at most 2 epochs, early stopping "
+            f"after {net.patience} ") in out
 
 
 def test_console_script_is_installed():

@@ -7,6 +7,8 @@ import matplotlib
 import numpy as np
 import pandas as pd
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from sklearn.linear_model import LogisticRegression, RidgeClassifier
 from sklearn.metrics import classification_report
 from sklearn.pipeline import make_pipeline
@@ -14,6 +16,7 @@ from sklearn.preprocessing import FunctionTransformer
 
 from skcontact import ContactClassifier, ContactWindows, MajorityVote
 from skcontact.evaluation import (
+    RepeatedRecordingCV,
     confusion_table,
     cross_validate_contacts,
     decision_latency,
@@ -156,6 +159,49 @@ def test_cross_validation_holds_out_whole_recordings(data):
         assert not set(groups[train]) & set(groups[test])
     with pytest.raises(ValueError, match="groups"):
         cross_validate_contacts(clf, X, y, None)
+
+
+@given(n_recordings=st.integers(6, 30), n_splits=st.integers(2, 3),
+       n_repeats=st.integers(1, 4), seed=st.integers(0, 2**31 - 1))
+@settings(max_examples=40, deadline=None)
+def test_repeated_recording_cv_partitions_every_repeat(n_recordings, n_splits, n_repeats,
+                                                       seed):
+    groups = np.repeat(np.arange(n_recordings), 3)
+    y = groups % 2
+    cv = RepeatedRecordingCV(n_splits, n_repeats, random_state=seed)
+    folds = list(cv.split(groups, y, groups))
+    assert len(folds) == cv.get_n_splits() == n_splits * n_repeats
+    for repeat in range(n_repeats):
+        tests = [test for _, test in folds[repeat * n_splits:(repeat + 1) * n_splits]]
+        assert sorted(np.concatenate(tests)) == list(range(len(groups)))
+    for train, test in folds:
+        assert not set(groups[train]) & set(groups[test])
+    again = list(RepeatedRecordingCV(n_splits, n_repeats, random_state=seed).split(
+        groups, y, groups))
+    assert all(np.array_equal(a[1], b[1]) for a, b in zip(folds, again, strict=True))
+
+
+def test_repeats_shuffle_the_recordings_differently():
+    groups = np.repeat(np.arange(30), 2)
+    folds = list(RepeatedRecordingCV(3, 2, random_state=0).split(groups, groups % 3, groups))
+    first = {frozenset(groups[test]) for _, test in folds[:3]}
+    second = {frozenset(groups[test]) for _, test in folds[3:]}
+    assert first != second
+    with pytest.raises(ValueError, match="groups"):
+        next(RepeatedRecordingCV().split(groups, groups, None))
+    with pytest.raises(ValueError, match="n_repeats"):
+        RepeatedRecordingCV(3, 0).get_n_splits()
+
+
+def test_repeated_cross_validation_numbers_the_repeats(data):
+    (X, y, groups), _ = data
+    clf = ContactClassifier(windows=ContactWindows(step=4), estimator=linear(),
+                            vote=MajorityVote(n_predictions=8), random_state=0)
+    scores = cross_validate_contacts(clf, X, y, groups, cv=2, n_repeats=2)
+    assert scores.repeat.tolist() == [0, 0, 1, 1]
+    assert scores.test_score.between(0, 1).all()
+    with pytest.raises(ValueError, match="n_repeats needs an int cv"):
+        cross_validate_contacts(clf, X, y, groups, cv=recording_cv(2), n_repeats=2)
 
 
 def test_paper_grid_configures_a_contact_classifier():

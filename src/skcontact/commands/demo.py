@@ -16,17 +16,14 @@ from pathlib import Path
 
 from . import QUICK_EPOCHS, QUICK_NOTE, quick_subset
 
-#: Demo training budget: the paper trains ConvTran ~175 epochs at lr 1e-4; on 2 CPU cores
-#: the demo takes a higher learning rate and an epoch cap (early stopping still applies).
-DEMO_LR = 1e-3
-DEMO_EPOCHS = 25
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--epochs", type=int, default=DEMO_EPOCHS,
-                        help=f"most training epochs (default {DEMO_EPOCHS})")
-    parser.add_argument("--lr", type=float, default=DEMO_LR,
-                        help=f"learning rate (default {DEMO_LR:g}; the paper: 1e-4)")
+    parser.add_argument("--epochs", type=int, default=None,
+                        help="most training epochs (default: the network's cap; early "
+                             "stopping ends the fit before it)")
+    parser.add_argument("--lr", type=float, default=None,
+                        help="learning rate (default: ConvTranClassifier's; the paper's is "
+                             "1e-4)")
     parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     parser.add_argument("--out", type=Path, default=Path("skcontact-demo"),
                         help="folder for the two figures, confusion_matrix.png and signals.png "
@@ -44,16 +41,17 @@ def run(args) -> int:
 
     from ..classifier import ContactClassifier
     from ..datasets import load_panda_contacts
-    from ..networks import ConvTranClassifier
     from ..threads import check_threads, torch_threads
 
-    if args.epochs < 1:
+    if args.epochs is not None and args.epochs < 1:
         raise ValueError(f"--epochs must be >= 1, got {args.epochs}")
+    if args.lr is not None and not args.lr > 0:
+        raise ValueError(f"--lr must be > 0, got {args.lr}")
     train, test = load_panda_contacts("train"), load_panda_contacts("test")
-    epochs = args.epochs
+    overrides = {"max_epochs": args.epochs, "lr": args.lr}
     if args.quick:
         train, test = quick_subset(train, args.seed), quick_subset(test, args.seed)
-        epochs = min(epochs, QUICK_EPOCHS)
+        overrides["max_epochs"] = min(args.epochs or QUICK_EPOCHS, QUICK_EPOCHS)
     if args.quick:
         print(QUICK_NOTE)
     print(f"training data: {train}")
@@ -61,13 +59,14 @@ def run(args) -> int:
     print("(dropped: contacts found in the recordings but not kept by the paper's rules — at "
           "most 3 per recording, each lasting 0.85-1.2 x the recording's first; "
           "ContactSet.dropped lists each with its reason)")
-    clf = ContactClassifier(
-        estimator=ConvTranClassifier(lr=args.lr, max_epochs=epochs, verbose=1),
-        random_state=args.seed,
-    )
+    clf = ContactClassifier(random_state=args.seed)  # the default pipeline, seeded
+    clf.set_params(**{f"estimator__{k}": v for k, v in overrides.items() if v is not None})
+    net = clf.component("estimator")
     print(
-        "pipeline: ConvTran (E=8, 1 head), sliding windows Δoffset 15 ms, Δstep 1, hard vote "
-        f"N_p=15; lr {args.lr:g}, at most {epochs} epochs"
+        "pipeline: ContactClassifier() — ConvTran (E=8, 1 head), sliding windows Δoffset "
+        f"15 ms, Δstep 1, hard vote N_p=15; lr {net.lr:g}, batch {net.batch_size}, at most "
+        f"{net.max_epochs} epochs, early stopping after {net.patience} without a better "
+        f"validation loss; seed {args.seed}"
     )
     with torch_threads(check_threads(args.threads, "--threads")):
         start = time.perf_counter()

@@ -13,8 +13,9 @@ every split holds out whole recordings:
   (:func:`truncated_predictions`, :func:`frontier_row` with recording-level intervals),
   and early deciders' accuracy, decision time and harmonic mean (:func:`early_summary`);
 * :mod:`~skcontact.evaluation.model_selection` — :func:`recording_cv`,
-  :func:`recording_folds`, :func:`cv_splits`, :func:`cross_validate_contacts`: the one
-  grouped cross-validation of the package (tuning uses it too).
+  :class:`RepeatedRecordingCV`, :func:`recording_folds`, :func:`cv_splits`,
+  :func:`cross_validate_contacts`: the one grouped cross-validation of the package (tuning
+  uses it too).
 
 The paper's constants and grid are in :mod:`skcontact.paper`, the figures in
 :mod:`skcontact.plotting` (the old names here still work, with a DeprecationWarning).
@@ -46,6 +47,7 @@ from .metrics import (
     voting_table,
 )
 from .model_selection import (
+    RepeatedRecordingCV,
     check_contact_arrays,
     cross_validate_contacts,
     cv_splits,
@@ -60,6 +62,7 @@ __all__ = [
     "PAPER_OFFSETS_MS",
     "PAPER_STEPS",
     "ContactEvaluation",
+    "RepeatedRecordingCV",
     "check_contact_arrays",
     "confusion_table",
     "cross_validate_contacts",

@@ -7,6 +7,7 @@ import pandas as pd
 from sklearn.model_selection import StratifiedGroupKFold, cross_validate
 from sklearn.utils.validation import column_or_1d
 
+from .._random import seed_from
 from .._validation import check_int
 
 
@@ -30,6 +31,67 @@ def recording_cv(n_splits=5, random_state=None) -> StratifiedGroupKFold:
         shuffle=random_state is not None,
         random_state=random_state,
     )
+
+
+class RepeatedRecordingCV:
+    """Repeated grouped cross-validation: :func:`recording_cv` ``n_repeats`` times, the
+    recordings shuffled differently each time.
+
+    One k-fold split of a few dozen recordings is one draw of many: its accuracy varies
+    with which recordings land together. Repeating with other shuffles and averaging
+    tells a real difference between two configurations from that luck. Folds come
+    repeat by repeat (``n_splits`` each); every fold holds out whole recordings,
+    stratified by class.
+
+    Parameters
+    ----------
+    n_splits : int, default=5
+        Folds per repeat (>= 2).
+    n_repeats : int, default=3
+        Repeats (>= 1).
+    random_state : int, numpy.random.Generator or None, default=0
+        Seed of the shuffles (None: unseeded).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from skcontact.evaluation import RepeatedRecordingCV
+    >>> groups = np.repeat(np.arange(12), 2); y = groups % 3
+    >>> cv = RepeatedRecordingCV(n_splits=3, n_repeats=2, random_state=0)
+    >>> cv.get_n_splits()
+    6
+    >>> folds = list(cv.split(groups, y, groups))
+    >>> all(not set(groups[train]) & set(groups[test]) for train, test in folds)
+    True
+    >>> [sorted(np.concatenate([test for _, test in folds[3 * r: 3 * r + 3]])) == list(
+    ...     range(24)) for r in (0, 1)]  # each repeat's test folds cover every contact once
+    [True, True]
+    """
+
+    def __init__(self, n_splits=5, n_repeats=3, random_state=0):
+        self.n_splits = n_splits
+        self.n_repeats = n_repeats
+        self.random_state = random_state
+
+    def get_n_splits(self, X=None, y=None, groups=None) -> int:
+        """Number of folds over all repeats."""
+        return check_int(self.n_splits, "n_splits", minimum=2) * check_int(
+            self.n_repeats, "n_repeats", minimum=1)
+
+    def split(self, X, y, groups):
+        """Train / test indices of every fold of every repeat (``groups`` required)."""
+        if groups is None:
+            raise ValueError("groups (the recording of each contact) is required: contacts of "
+                             "one recording must not land on both sides of a split")
+        n_repeats = check_int(self.n_repeats, "n_repeats", minimum=1)
+        rng = np.random.default_rng(seed_from(self.random_state))
+        for _ in range(n_repeats):
+            splitter = recording_cv(self.n_splits, int(rng.integers(2**31)))
+            yield from splitter.split(X, y, groups)
+
+    def __repr__(self) -> str:
+        return (f"RepeatedRecordingCV(n_splits={self.n_splits}, n_repeats={self.n_repeats}, "
+                f"random_state={self.random_state!r})")
 
 
 def recording_folds(y, groups, n_splits=5, random_state=None) -> np.ndarray:
@@ -60,7 +122,8 @@ def recording_folds(y, groups, n_splits=5, random_state=None) -> np.ndarray:
 
 
 def cross_validate_contacts(
-    clf, X, y, groups, *, cv=5, scoring="accuracy", random_state=None, n_jobs=None
+    clf, X, y, groups, *, cv=5, scoring="accuracy", random_state=None, n_jobs=None,
+    n_repeats=1,
 ) -> pd.DataFrame:
     """Cross-validate a contact classifier with folds that hold out whole recordings.
 
@@ -79,11 +142,14 @@ def cross_validate_contacts(
     random_state : int or None
         Shuffles the recordings before building folds (with an int ``cv``).
     n_jobs : int or None
+    n_repeats : int, default=1
+        With an int ``cv``: repeat it with other shuffles (:class:`RepeatedRecordingCV`,
+        seeded by ``random_state``, 0 when None).
 
     Returns
     -------
     DataFrame
-        One row per fold: ``test_score``, ``fit_time``, ``score_time``.
+        One row per fold: ``repeat``, ``test_score``, ``fit_time``, ``score_time``.
 
     Examples
     --------
@@ -102,12 +168,24 @@ def cross_validate_contacts(
         raise ValueError("groups (the recording of each contact) is required: contacts of "
                          "one recording must not land on both sides of a split")
     groups = column_or_1d(groups)
-    splitter = recording_cv(cv, random_state) if isinstance(cv, int) else cv
-    result = cross_validate(
+    n_repeats = check_int(n_repeats, "n_repeats", minimum=1)
+    if not isinstance(cv, int):
+        if n_repeats != 1:
+            raise ValueError("n_repeats needs an int cv (the number of folds); a splitter "
+                             "given as cv repeats itself, e.g. RepeatedRecordingCV")
+        splitter = cv
+    elif n_repeats == 1:
+        splitter = recording_cv(cv, random_state)
+    else:
+        splitter = RepeatedRecordingCV(cv, n_repeats, 0 if random_state is None else
+                                       random_state)
+    result = pd.DataFrame(cross_validate(
         clf, X, y, groups=groups, cv=splitter, scoring=scoring, n_jobs=n_jobs,
         params={"groups": groups},
-    )
-    return pd.DataFrame(result)
+    ))
+    per_repeat = len(result) // n_repeats
+    result.insert(0, "repeat", np.arange(len(result)) // per_repeat)
+    return result
 
 
 def check_contact_arrays(X, y, groups=None):
