@@ -49,7 +49,7 @@ def test_defaults_are_the_papers_best_pipeline():
     windows, vote, net = (clf.component(name) for name in ("windows", "vote", "estimator"))
     assert windows.mode == "sliding" and (windows.offset_ms, windows.step) == (15, 1)
     assert (vote.kind, vote.n_predictions, vote.stride) == ("hard", 15, 3)
-    assert net.module__emb_size == 8 and net.lr == 1e-4
+    assert net.module__emb_size == 8 and net.lr == 3e-3
     assert clf.component("windows") is not windows  # a new default each time
     with pytest.raises(ValueError, match="name must be one of"):
         clf.component("scaler")

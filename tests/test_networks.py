@@ -7,6 +7,7 @@ from sklearn.base import clone
 
 from skcontact import ConvTranClassifier, GRUClassifier, LSTMClassifier
 from skcontact.modules import ConvTranModule, GRUModule, LSTMModule, tape_encoding
+from skcontact.paper import PAPER_CONVTRAN_TRAINING
 
 NETWORKS = [GRUClassifier, LSTMClassifier, ConvTranClassifier]
 
@@ -48,7 +49,9 @@ def test_module_defaults_are_the_papers_best_models():
     assert (lstm.rnn.num_layers, lstm.rnn.hidden_size, lstm.rnn.dropout) == (2, 48, 0.4)
     assert LSTMModule(21, 3, num_layers=1).rnn.dropout == 0.0  # dropout between layers only
     net = ConvTranClassifier()
-    assert net.lr == 1e-4 and net.batch_size == 512 and net.gradient_clip == 4.0
+    assert net.lr == 3e-3 and net.batch_size == 256 and net.gradient_clip == 4.0
+    paper = ConvTranClassifier(**PAPER_CONVTRAN_TRAINING)
+    assert (paper.lr, paper.batch_size) == (1e-4, 512)  # the paper's, one argument away
     assert net.optimizer is torch.optim.RAdam
     assert net.optimizer__weight_decay == 0.2 and net.optimizer__decoupled_weight_decay
     assert GRUClassifier().optimizer is torch.optim.AdamW and GRUClassifier().lr == 0.01

@@ -625,16 +625,21 @@ class ConvTranClassifier(_TimeSeriesNet):
         """ConvTran transformer classifier (tAPE + eRPE), the paper's best model —
     :class:`~skcontact.modules.ConvTranModule` as a skorch classifier.
 
-    Defaults are the paper's: E = 8, 1 head, FFN 256, dropout 0.2, RAdam with decoupled
-    weight decay 0.2, lr 1e-4, batch 512, gradient norm clipped at 4.0 (10,458 parameters
-    on 21 channels x 40 steps x 3 classes).
+    The architecture and optimiser are the paper's: E = 8, 1 head, FFN 256, dropout 0.2,
+    RAdam with decoupled weight decay 0.2, gradient norm clipped at 4.0 (10,458
+    parameters on 21 channels x 40 steps x 3 classes). The learning rate and batch size
+    default to 3e-3 and 256 instead of the paper's 1e-4 and 512: inside
+    ``ContactClassifier()`` on the built-in data they converge 2.4x faster (median 114 s
+    against 276 s on 2 cores) to the same test accuracy (0.744 +- 0.017 against 0.736 +-
+    0.046 over 3 seeds; ``benchmarks/results/defaults.md``). The paper's training:
+    ``ConvTranClassifier(**skcontact.paper.PAPER_CONVTRAN_TRAINING)``.
 
     Parameters
     ----------
     module__emb_size, module__num_heads, module__dim_ff, module__dropout
         Embedding size E (even), attention heads (dividing E), feed-forward width, dropout.
     optimizer, lr, max_epochs, batch_size
-        Training settings (RAdam, 1e-4, 200, 512).
+        Training settings (RAdam, 3e-3, 200, 256).
     optimizer__weight_decay, optimizer__decoupled_weight_decay
         L2 regularisation, decoupled as in AdamW (0.2, True).
 """
@@ -664,9 +669,9 @@ class ConvTranClassifier(_TimeSeriesNet):
         optimizer=torch.optim.RAdam,
         optimizer__weight_decay=0.2,
         optimizer__decoupled_weight_decay=True,
-        lr=1e-4,
+        lr=3e-3,
         max_epochs=200,
-        batch_size=512,
+        batch_size=256,
         gradient_clip=4.0,
         **kwargs,
     ):

@@ -30,6 +30,11 @@ PAPER_PIPELINES = {
     "convtran": {"windows__offset_ms": 15, "windows__step": 1, "vote__n_predictions": 15},
 }
 
+#: The paper's ConvTran training settings (the package's default is lr 3e-3, batch 256:
+#: the same accuracy, converged 2.4x faster; see ConvTranClassifier):
+#: ``ConvTranClassifier(**PAPER_CONVTRAN_TRAINING)``.
+PAPER_CONVTRAN_TRAINING = {"lr": 1e-4, "batch_size": 512}
+
 #: The paper's voting comparison: hard and soft voting over N_p predictions.
 PAPER_N_PREDICTIONS = (8, 10, 12, 15)
 #: The paper's preprocessing grid: Δoffset (ms) and Δstep (samples).
