@@ -25,7 +25,7 @@ from skcontact.evaluation import per_class_table
 
 def main(quick: bool = False):
     train, test = load_panda_contacts("train"), load_panda_contacts("test")
-    epochs = 30
+    epochs = 200  # ConvTranClassifier's cap: early stopping ends the fit well before it
     if quick:  # 2 recordings per class, 1 epoch: checks that everything runs
         torch.set_num_threads(1)
         train = train.sample_recordings(2, random_state=0)
@@ -36,9 +36,9 @@ def main(quick: bool = False):
 
     clf = ContactClassifier(
         windows=ContactWindows(offset_ms=15, step=4),  # the paper's best: step 1 (4x slower)
-        # the paper trains 175 epochs at lr 1e-4, batch 512; lr 1e-3, batch 128 get there
-        # in far fewer epochs on a laptop
-        estimator=ConvTranClassifier(lr=1e-3, batch_size=128, max_epochs=epochs, verbose=1),
+        # the package's training defaults (lr 3e-3, batch 256) converge 2.4x faster than
+        # the paper's lr 1e-4, batch 512 (benchmarks/results/defaults.md)
+        estimator=ConvTranClassifier(max_epochs=epochs, verbose=1),
         random_state=0,
     )
     start = time.perf_counter()
