@@ -94,8 +94,10 @@ NETWORKS = [
 class ChannelsLastReference(ReferenceConvTranModule):
     """The layer-by-layer ConvTran with its convolutions in channels_last memory format."""
 
-    def __init__(self, *args, **kwargs):
-        super().__init__(*args, **kwargs)
+    def __init__(self, n_channels, n_timepoints, n_classes, emb_size=8, num_heads=1,
+                 dim_ff=256, dropout=0.2):
+        super().__init__(n_channels, n_timepoints, n_classes, emb_size, num_heads, dim_ff,
+                         dropout)
         self.to(memory_format=torch.channels_last)
 
     def forward(self, X):

@@ -116,3 +116,11 @@ def test_iterator_parameters_and_other_datasets():
                         iterator_train__batch_size=4)
     sizes = [len(xb) for xb, _ in net.get_iterator(net.get_dataset(X, y), training=True)]
     assert sizes == [4, 4, 2]
+
+
+def test_every_network_and_variant_builds_its_plain_module(bench):
+    X = np.zeros((6, 3, 16), np.float32)
+    y = np.arange(6) % 3
+    for network in bench.NETWORKS + bench.OPTIONAL:
+        module = bench.plain_module(network.make(), X, y)
+        assert module(torch.from_numpy(X)).shape == (6, 3), network.name
