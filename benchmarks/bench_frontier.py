@@ -39,6 +39,7 @@ per-contact predictions ``frontier_predictions.npz``) into ``--out``::
 from __future__ import annotations
 
 import argparse
+import shlex
 import sys
 import time
 from dataclasses import dataclass, replace
@@ -80,7 +81,8 @@ class Settings:
 
 
 def settings(args) -> Settings:
-    chosen = Settings(jobs=args.jobs, threads=args.threads, anchors=args.anchors)
+    chosen = Settings(jobs=args.jobs, threads=args.threads, anchors=args.anchors,
+                      candidates=tuple(args.candidates or CANDIDATES))
     if args.quick:
         chosen = replace(chosen, quick=True, decision_ms=(50, 150), candidates=("GRU",
                          "MiniRocket", "MultiRocket prefix"), folds=2, per_class=3)
@@ -318,6 +320,12 @@ def verdicts(pairs: pd.DataFrame) -> list[str]:
     return lines
 
 
+def _candidates_option(settings) -> str:
+    if settings.quick or settings.candidates == CANDIDATES:
+        return ""
+    return " --candidates " + shlex.join(settings.candidates)
+
+
 def page(settings, frontier, cv, pairs, early, train, bench, total_s) -> str:
     table = frontier.assign(cell=[_cell(r) for r in frontier.itertuples()]).pivot_table(
         index="method", columns="decision_ms", values="cell", aggfunc="first", sort=False)
@@ -327,7 +335,9 @@ def page(settings, frontier, cv, pairs, early, train, bench, total_s) -> str:
     return "\n".join([
         "# The accuracy–latency frontier on the benchmark split",
         "",
-        f"Command: `python benchmarks/bench_frontier.py{' --quick' if settings.quick else ''}`."
+        f"Command: `python benchmarks/bench_frontier.py{' --quick' if settings.quick else ''}"
+        f"{' --jobs ' + str(settings.jobs) if settings.jobs > 1 else ''}"
+        f"{_candidates_option(settings)}`."
         f" {protocol.environment(settings.threads)}. Total {total_s / 60:.0f} min.",
         "",
         f"Fitted on the training split ({len(train)} contacts of {len(set(train.groups))} "
@@ -416,6 +426,8 @@ def main(argv=None) -> int:
                              "benchmarks/results)")
     parser.add_argument("--jobs", type=int, default=1, help="fits at once (default 1)")
     parser.add_argument("--threads", type=int, default=1, help="torch threads per fit")
+    parser.add_argument("--candidates", nargs="+", choices=CANDIDATES, default=None,
+                        help="the candidates the CV chooses among (default: all)")
     args = parser.parse_args(argv)
     for name in ("jobs", "threads"):
         if getattr(args, name) < 1:
