@@ -115,6 +115,7 @@ nav:
       - Overview: api/index.md
       - Pipeline: api/pipeline.md
       - Networks: api/networks.md
+      - Training options: api/training.md
       - Data sets: api/datasets.md
       - Simulation: api/simulation.md
       - Real time and export: api/realtime.md

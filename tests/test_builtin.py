@@ -13,6 +13,7 @@ from skcontact.datasets import (
 )
 from skcontact.datasets.builtin import (
     DATASET_VERSION,
+    OTHER_MUJOCO_MIN_CORRELATION,
     REGENERATION_TOLERANCE,
     SEED,
     panda_contacts_info,
@@ -91,8 +92,9 @@ def test_bad_contact_set_file(tmp_path):
 
 @pytest.mark.parametrize(("split", "recording"), [("test", 7), ("benchmark", 123)])
 def test_a_shipped_recording_regenerates(splits, benchmark, split, recording):
-    """Bit for bit on the platform the files record; within the stated tolerance elsewhere
-    (another MuJoCo, NumPy or CPU rounds differently: CI resolves the newest versions)."""
+    """Bit for bit on the platform the files record; within the stated rounding tolerance
+    on another NumPy or CPU, or MuJoCo patch release; the same contacts, closely correlated,
+    under another MuJoCo minor version (its physics differs: CI resolves the newest)."""
     pytest.importorskip("mujoco")
     from skcontact.simulation import plan_split, simulate_recording
 
@@ -103,12 +105,21 @@ def test_a_shipped_recording_regenerates(splits, benchmark, split, recording):
     shipped = shipped_set.X[shipped_set.groups == recording]
     assert regenerated.y.tolist() == shipped_set.y[shipped_set.groups == recording].tolist()
     assert regenerated.X.shape == shipped.shape
-    recorded = {key: info[key] for key in simulation_platform()}
-    if simulation_platform() == recorded:
+    shipped_meta = shipped_set.meta[shipped_set.groups == recording]
+    np.testing.assert_allclose(regenerated.meta["onset_time"], shipped_meta["onset_time"],
+                               atol=1.01 / 200)  # within a sample at 200 Hz
+    platform = simulation_platform()
+    recorded = {key: info[key] for key in platform}
+    minor = [v["mujoco_version"].split(".")[:2] for v in (platform, recorded)]
+    if platform == recorded:
         assert np.array_equal(regenerated.X, shipped)
-    else:
+    elif minor[0] == minor[1]:
         scale = np.abs(shipped).max(axis=(0, 2), keepdims=True)
         assert np.all(np.abs(regenerated.X - shipped) <= REGENERATION_TOLERANCE * scale)
+    else:
+        for channel in range(shipped.shape[1]):
+            r = np.corrcoef(regenerated.X[:, channel].ravel(), shipped[:, channel].ravel())
+            assert r[0, 1] >= OTHER_MUJOCO_MIN_CORRELATION, shipped_set.channel_names[channel]
 
 
 def test_the_benchmark_split_is_large_balanced_and_on_other_placements(splits, benchmark):

@@ -19,7 +19,8 @@ PUBLIC_MODULES = (
     "skcontact.simulation", "skcontact.statistics", "skcontact.geometry", "skcontact.paper",
     "skcontact.threads", "skcontact.options", "skcontact.evaluation.metrics",
     "skcontact.evaluation.latency", "skcontact.evaluation.model_selection",
-    "skcontact.datasets.channels",
+    "skcontact.datasets.channels", "skcontact.preprocessing", "skcontact.augmentation",
+    "skcontact.ensemble",
 )  # fmt: skip
 
 

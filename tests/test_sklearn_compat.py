@@ -16,7 +16,10 @@ from skcontact import (
     LSTMClassifier,
     MajorityVote,
 )
+from skcontact.augmentation import AugmentedClassifier
 from skcontact.baselines import SummaryFeatures
+from skcontact.ensemble import SeedEnsemble
+from skcontact.preprocessing import ChannelScaler
 
 SKORCH_INIT = (
     "skorch's NeuralNet.__init__ sets history_, initialized_ and virtual_params_; the "
@@ -27,6 +30,7 @@ SKORCH_INIT = (
 # configurations below are sized so that the checks' data holds their windows.
 ESTIMATORS = [
     SummaryFeatures(),
+    ChannelScaler(),
     ContactWindows(length=1, offset_ms=1, onset_index=0, mode="fixed", sampling_rate=1000),
     MajorityVote(),  # fit checks X (read as window probabilities) and learns nothing
     GRUClassifier(module__hidden_size=8, module__num_layers=1, max_epochs=20, lr=0.05,
@@ -57,6 +61,10 @@ if importlib.util.find_spec("sktime") is not None:  # the baselines need the skt
         MiniRocketClassifier(n_kernels=84, random_state=0),
         MiniRocketClassifier(n_kernels=84, head=LogisticRegression(), random_state=0),
         MultiRocketClassifier(n_kernels=84, random_state=0),
+        SeedEnsemble(MiniRocketClassifier(n_kernels=84, head=LogisticRegression()),
+                     n_members=2, random_state=0),
+        AugmentedClassifier(MiniRocketClassifier(n_kernels=84, random_state=0), noise=0.05,
+                            onset_index=1, random_state=0),
     ]
 
 
@@ -68,6 +76,13 @@ def expected_failures(estimator):
             "check_fit2d_1feature": (
                 "a 1-feature 2-D input is a series of 1 time point, too short for the "
                 "2-sample window; the error says so in terms of time points and windows"
+            ),
+        }
+    if isinstance(estimator, AugmentedClassifier):
+        return {
+            "check_fit2d_1feature": (
+                "a 1-feature 2-D input is a series of 1 time point: no sample before the "
+                "onset to scale around; the error says so in terms of time points"
             ),
         }
     return {}

@@ -40,6 +40,12 @@ DATASET_VERSION = 3
 #: (:func:`simulation_platform`) may differ from the shipped ones, relative to each
 #: channel's largest magnitude (float rounding; the same platform regenerates bit for bit).
 REGENERATION_TOLERANCE = 1e-4
+#: Under another MuJoCo minor version than the files record, the physics itself differs
+#: (not only the rounding): the same plans give the same contacts (labels, onsets), whose
+#: signals correlate, channel by channel, at least this much with the shipped ones. Seen
+#: here (2026-12-21, MuJoCo 4.2.0 against the files' 4.1.0, 13 recordings): 0.911-0.9999,
+#: deviations up to 0.85 of a channel's largest magnitude in the velocity errors.
+OTHER_MUJOCO_MIN_CORRELATION = 0.9
 #: Seed the shipped files were simulated with (the splits draw separate streams from it).
 SEED = 0
 #: The built-in splits: ``train`` to fit and tune, ``test`` the paper-sized held-out set,
@@ -314,7 +320,9 @@ def build_panda_contacts(
     its own seed); the files record that platform (:func:`panda_contacts_info`). Another
     platform gives the same arrays up to float rounding (:data:`REGENERATION_TOLERANCE`;
     seen here: MuJoCo 4.0.1 against 4.1.0, and two CPU models, differ in about 1 value in
-    4,000, by at most 1.1e-8 of the channel's magnitude). Each split draws from its own
+    4,000, by at most 1.1e-8 of the channel's magnitude); another MuJoCo minor version
+    simulates other signals for the same contacts (:data:`OTHER_MUJOCO_MIN_CORRELATION`:
+    the shipped files are MuJoCo 4.1.0's). Each split draws from its own
     random streams, so building one split alone gives the same file as building all.
     Needs MuJoCo (``pip install ".[sim]"``); on 2 shared cores (version 3, MuJoCo 4.1.0,
     load averages 5-9) 3 and 1.5 minutes for train and test, 25 for the benchmark

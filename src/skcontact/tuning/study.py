@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import contextlib
-import inspect
 import multiprocessing
 import os
 import socket
@@ -17,6 +16,7 @@ from sklearn.base import clone
 from sklearn.metrics import check_scoring
 from skorch import NeuralNet
 
+from .._groups import fit_with_groups
 from .._random import seed_from
 from ..classifier import ContactClassifier
 from ..evaluation.model_selection import check_contact_arrays, cv_splits
@@ -72,12 +72,6 @@ def _network_prefix(estimator) -> str | None:
     return None
 
 
-def _fit(model, X, y, groups):
-    if groups is not None and "groups" in inspect.signature(model.fit).parameters:
-        return model.fit(X, y, groups=groups)
-    return model.fit(X, y)
-
-
 def cv_score(estimator, X, y, groups=None, *, cv=5, scoring=None) -> np.ndarray:
     """Scores of ``estimator`` in each fold of the grouped cross-validation of :func:`tune`.
 
@@ -115,7 +109,7 @@ def cv_score(estimator, X, y, groups=None, *, cv=5, scoring=None) -> np.ndarray:
     scorer = check_scoring(estimator, scoring=scoring)
     scores = []
     for train, test in cv_splits(X, y, groups, cv):
-        model = _fit(clone(estimator), X[train], y[train], _take(groups, train))
+        model = fit_with_groups(clone(estimator), X[train], y[train], _take(groups, train))
         scores.append(float(scorer(model, X[test], y[test])))
     return np.asarray(scores)
 
@@ -204,7 +198,9 @@ class TrialObjective:
                 if prefix is not None:
                     self._add_pruning(fold_model, prefix, key, fold)
                 try:
-                    _fit(fold_model, self.X[train], self.y[train], _take(self.groups, train))
+                    fit_with_groups(
+                        fold_model, self.X[train], self.y[train], _take(self.groups, train)
+                    )
                 except optuna.TrialPruned:
                     trial.set_user_attr("pruned_in_fold", fold)
                     trial.set_user_attr("cv_scores", scores)
@@ -627,7 +623,7 @@ def _result(study, estimator, X, y, groups, refit, start):
     best_estimator = None
     if refit:
         X, y, groups = check_contact_arrays(X, y, groups)
-        best_estimator = _fit(clone(estimator).set_params(**best_params), X, y, groups)
+        best_estimator = fit_with_groups(clone(estimator).set_params(**best_params), X, y, groups)
     if len(study.directions) == 1:
         front = [chosen]
     else:
