@@ -11,9 +11,11 @@ the onset; data time, one model time comes on top):
 * ``skcontact`` — at each ``d``, the best pipeline that has decided by ``d``: candidates
   decide exactly at some ``d' <= d`` of the grid, either by sliding windows of 40 samples
   whose ends lie in the last ``SPAN_MS`` before ``d'`` (Δstep 1) and a soft vote over all
-  of them (hard for the ROCKET models' ridge head), with ConvTran, GRU, MiniRocket or
-  MultiRocket as the window classifier, or by one window holding the whole prefix up to
-  ``d'`` (``ContactWindows(length=None)``) with MultiRocket; the candidate and ``d'`` are
+  of them (hard for the ridge heads of the ROCKET models and Hydra), with ConvTran, GRU,
+  MiniRocket, MultiRocket or Hydra (``skcontact.hydra``) as the window classifier, or by
+  one window holding the whole prefix up to ``d'`` (``ContactWindows(length=None)``) with
+  MultiRocket or Hydra; a candidate "<base> + <option>" adds a training option (channel
+  scaling, augmentation, a seed ensemble: ``with_option``); the candidate and ``d'`` are
   chosen by grouped cross-validation on the training recordings only (3 folds; the
   benchmark split is looked at once, for the chosen one). A decision available at ``d'``
   is available at every later ``d``, so the curve cannot fall because windows of a fixed
@@ -54,8 +56,19 @@ RESULTS = Path(__file__).resolve().parent / "results"
 SPAN_MS = 40
 #: Candidates the cross-validation chooses among, at every decision time: a window
 #: classifier on sliding 40-sample windows, or "<classifier> prefix" on the whole prefix.
-CANDIDATES = ("ConvTran", "GRU", "MiniRocket", "MultiRocket", "MultiRocket prefix")
+BASES = ("ConvTran", "GRU", "MiniRocket", "MultiRocket", "MultiRocket prefix", "Hydra",
+         "Hydra prefix")
 PREFIX = " prefix"
+#: Training options a candidate may carry ("<base> + <option>"; bench_options.py measures
+#: them): per-channel scaling before the pipeline, augmented training contacts, and a seed
+#: ensemble of the pipeline.
+OPTIONS = ("channel scaling", "augmented", "seed ensemble")
+OPTION_SEP = " + "
+AUGMENTATION = {"n_copies": 2, "noise": 0.05, "amplitude": 0.1, "shift": 2}
+ENSEMBLE_MEMBERS = 5
+CANDIDATES = BASES
+#: Every name --candidates accepts.
+CHOICES = (*BASES, *(f"{b}{OPTION_SEP}{o}" for b in BASES for o in OPTIONS))
 COLUMNS = ["method", "family", "decision_ms", "accuracy", "ci_low", "ci_high", "n_contacts"]
 EARLY_COLUMNS = ["method", "family", "accuracy", "mean_decision_ms", "median_decision_ms",
                  "harmonic_mean", "n_contacts"]
@@ -84,8 +97,11 @@ def settings(args) -> Settings:
     chosen = Settings(jobs=args.jobs, threads=args.threads, anchors=args.anchors,
                       candidates=tuple(args.candidates or CANDIDATES))
     if args.quick:
+        # the anchors' saved predictions cover the whole benchmark split, not --quick's few
+        # recordings: a smoke test leaves them out
         chosen = replace(chosen, quick=True, decision_ms=(50, 150), candidates=("GRU",
-                         "MiniRocket", "MultiRocket prefix"), folds=2, per_class=3)
+                         "MiniRocket", "MultiRocket prefix"), folds=2, per_class=3,
+                         anchors=None)
     return chosen
 
 
@@ -93,9 +109,35 @@ def settings(args) -> Settings:
 def decide_at(d: float, candidate: str, settings: Settings, seed: int = 0):
     """The pipeline that decides exactly ``d`` ms after the onset: 40-sample windows ending
     in the last SPAN_MS before ``d`` (Δstep 1) and a vote over all of them, or, for a
-    "... prefix" candidate, one window from the segment's start to ``d``."""
+    "... prefix" candidate, one window from the segment's start to ``d``; a
+    "<base> + <option>" candidate adds a training option (:func:`with_option`)."""
+    base, _, option = candidate.partition(OPTION_SEP)
+    pipeline = _base_pipeline(d, base, settings, seed)
+    return with_option(pipeline, option, settings, seed) if option else pipeline
+
+
+def with_option(pipeline, option: str, settings: Settings, seed: int = 0):
+    """``pipeline`` with one of OPTIONS, as the package's estimators build it."""
+    from sklearn.pipeline import make_pipeline
+
+    from skcontact.augmentation import AugmentedClassifier
+    from skcontact.ensemble import SeedEnsemble
+    from skcontact.preprocessing import ChannelScaler
+
+    if option == "channel scaling":
+        return make_pipeline(ChannelScaler(), pipeline)
+    if option == "augmented":
+        return AugmentedClassifier(pipeline, random_state=seed, **AUGMENTATION)
+    if option == "seed ensemble":
+        members = 2 if settings.quick else ENSEMBLE_MEMBERS
+        return SeedEnsemble(pipeline, n_members=members, random_state=seed)
+    raise ValueError(f"option must be one of {OPTIONS}, got {option!r}")
+
+
+def _base_pipeline(d: float, candidate: str, settings: Settings, seed: int):
     from skcontact import ContactClassifier, ContactWindows, MajorityVote
     from skcontact.baselines import MiniRocketClassifier, MultiRocketClassifier
+    from skcontact.hydra import HydraClassifier
 
     name = candidate.removesuffix(PREFIX)
     if candidate.endswith(PREFIX):
@@ -106,6 +148,8 @@ def decide_at(d: float, candidate: str, settings: Settings, seed: int = 0):
     if name in ("MiniRocket", "MultiRocket"):
         rocket = MiniRocketClassifier if name == "MiniRocket" else MultiRocketClassifier
         estimator = rocket(random_state=seed)
+    elif name == "Hydra":
+        estimator = HydraClassifier(random_state=seed)
     else:
         estimator = protocol.network(name, seed, quick=settings.quick)
     kind = "soft" if hasattr(estimator, "predict_proba") else "hard"  # ridge heads: hard
@@ -426,7 +470,7 @@ def main(argv=None) -> int:
                              "benchmarks/results)")
     parser.add_argument("--jobs", type=int, default=1, help="fits at once (default 1)")
     parser.add_argument("--threads", type=int, default=1, help="torch threads per fit")
-    parser.add_argument("--candidates", nargs="+", choices=CANDIDATES, default=None,
+    parser.add_argument("--candidates", nargs="+", choices=CHOICES, default=None,
                         help="the candidates the CV chooses among (default: all)")
     args = parser.parse_args(argv)
     for name in ("jobs", "threads"):

@@ -43,13 +43,11 @@ import protocol
 
 RESULTS = Path(__file__).resolve().parent / "results"
 BASES = ("MultiRocket prefix", "GRU")
-OPTIONS = ("none", "channel scaling", "augmented", "seed ensemble")
+OPTIONS = ("none", *bench_frontier.OPTIONS)
 #: Options measured per base by default: a GRU fit to convergence takes 1-2 min here, so
 #: its 5-member seed ensemble (5 fits per fold) is left out unless asked for.
 DEFAULT_OPTIONS = {"MultiRocket prefix": OPTIONS,
                    "GRU": ("none", "channel scaling", "augmented")}
-AUGMENTATION = {"n_copies": 2, "noise": 0.05, "amplitude": 0.1, "shift": 2}
-ENSEMBLE_MEMBERS = 5
 
 
 @dataclass
@@ -74,38 +72,16 @@ def settings(args) -> Settings:
     return chosen
 
 
-def configured(base: str, option: str, d: float, settings: Settings):
-    """The pipeline ``base`` deciding at ``d``, with ``option``; and its fit keyword."""
-    from sklearn.pipeline import make_pipeline
-
-    from skcontact.augmentation import AugmentedClassifier
-    from skcontact.ensemble import SeedEnsemble
-    from skcontact.preprocessing import ChannelScaler
-
-    frontier_settings = bench_frontier.Settings(quick=settings.quick)
-    pipeline = bench_frontier.decide_at(d, base, frontier_settings)
-    if option == "channel scaling":
-        return make_pipeline(ChannelScaler(), pipeline), "contactclassifier__groups"
-    if option == "augmented":
-        return AugmentedClassifier(pipeline, random_state=0, **AUGMENTATION), "groups"
-    if option == "seed ensemble":
-        n = 2 if settings.quick else ENSEMBLE_MEMBERS
-        return SeedEnsemble(pipeline, n_members=n, random_state=0), "groups"
-    return pipeline, "groups"
-
-
 def _fold(d, base, option, repeat, fit_idx, held_idx, data, settings) -> dict:
     from skcontact.threads import torch_threads
 
+    candidate = base if option == "none" else f"{base}{bench_frontier.OPTION_SEP}{option}"
     with torch_threads(settings.threads):
-        clf, groups_key = configured(base, option, d, settings)
-        fitted = data.subset(fit_idx)
-        start = time.perf_counter()
-        clf.fit(fitted.X, fitted.y, **{groups_key: fitted.groups})
-        fit_s = time.perf_counter() - start
-        predicted = clf.predict(data.X[held_idx])
+        clf = bench_frontier.decide_at(d, candidate, bench_frontier.Settings(quick=settings.quick))
+        fitted = protocol.fit(clf, data.subset(fit_idx))
+        predicted = fitted.clf.predict(data.X[held_idx])
     return {"decision_ms": d, "base": base, "option": option, "repeat": repeat,
-            "index": held_idx, "predicted": predicted, "fit_s": fit_s}
+            "index": held_idx, "predicted": predicted, "fit_s": fitted.fit_s}
 
 
 def cross_validated(train, settings: Settings) -> list[dict]:
@@ -183,8 +159,8 @@ def page(settings, per_repeat, pairs, train, total_s) -> str:
         "predictions per row. Accuracy with its 95 % bootstrap interval over recordings; "
         "the difference to the same base without the option, paired on the same "
         "contacts. Augmentation: "
-        + ", ".join(f"{k}={v}" for k, v in AUGMENTATION.items())
-        + f"; seed ensemble: {ENSEMBLE_MEMBERS} members (2 in --quick).", "",
+        + ", ".join(f"{k}={v}" for k, v in bench_frontier.AUGMENTATION.items())
+        + f"; seed ensemble: {bench_frontier.ENSEMBLE_MEMBERS} members (2 in --quick).", "",
         protocol.markdown_table(shown[columns]), ""])
 
 

@@ -59,11 +59,16 @@ def network(name: str, seed: int, *, quick: bool = False, **params):
 
 
 def fit(clf, data) -> Fitted:
-    """Fit ``clf`` (a ContactClassifier) on a ContactSet, timed, with its epoch counts."""
+    """Fit ``clf`` on a ContactSet, timed, with its epoch counts (of a ContactClassifier's
+    network; None for other classifiers). The recordings reach a ContactClassifier, also
+    as the last step of a scikit-learn Pipeline."""
+    from sklearn.pipeline import Pipeline
+
+    key = f"{clf.steps[-1][0]}__groups" if isinstance(clf, Pipeline) else "groups"
     start = time.perf_counter()
-    clf.fit(data.X, data.y, groups=data.groups)
+    clf.fit(data.X, data.y, **{key: data.groups})
     fit_s = time.perf_counter() - start
-    history = getattr(clf.estimator_, "history", None)
+    history = getattr(getattr(clf, "estimator_", None), "history", None)
     if not history:
         return Fitted(clf, fit_s, None, None)
     losses = [row.get("valid_loss", np.inf) for row in history]

@@ -13,7 +13,9 @@ from skcontact.cli import main
 
 @pytest.mark.slow
 def test_quick_benchmark_writes_every_table_and_figure(tmp_path):
-    assert main(["benchmark", "--quick", "--out", str(tmp_path)]) == 0
+    # the frontier and options parts run end to end in test_bench_frontier / _options
+    for part in ("paper", "uea"):
+        assert main(["benchmark", "--quick", "--part", part, "--out", str(tmp_path)]) == 0
     for name in ("paper.md", "paper_grid.csv", "paper_best_models.csv", "paper_baselines.csv",
                  "paper_per_class.csv", "paper_voting.csv", "paper_comparisons.csv",
                  "paper_preprocessing.png", "paper_voting.png", "paper_confusion.png",
@@ -41,3 +43,34 @@ def test_benchmark_without_a_source_checkout_says_where_to_run_it(tmp_path, caps
     assert main(["benchmark", "--quick", "--benchmarks", str(tmp_path)]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "source folder" in err and "--benchmarks" in err
+
+
+@pytest.mark.parametrize(("part", "script"), [("frontier", "bench_frontier.py"),
+                                              ("options", "bench_options.py")])
+def test_frontier_and_options_parts_run_their_script_with_the_options(part, script, tmp_path,
+                                                                      monkeypatch):
+    import subprocess
+
+    commands = []
+
+    class Done:
+        returncode = 0
+
+    monkeypatch.setattr(subprocess, "run", lambda command, check: commands.append(command)
+                        or Done())
+    assert main(["benchmark", "--part", part, "--jobs", "2", "--out", str(tmp_path)]) == 0
+    (command,) = commands
+    assert command[1].endswith(f"benchmarks/{script}")
+    assert command[2:] == ["--out", str(tmp_path), "--threads", "1", "--jobs", "2"]
+    commands.clear()
+    assert main(["benchmark", "--quick", "--seeds", "2", "--out", str(tmp_path)]) == 0
+    assert [c[1].rsplit("/", 1)[-1] for c in commands] == [
+        "bench_paper.py", "bench_uea.py", "bench_frontier.py", "bench_options.py"]
+    assert [("--seeds" in c, "--jobs" in c, "--quick" in c) for c in commands] == [
+        (True, True, True), (True, False, True), (False, True, True), (False, True, True)]
+
+
+def test_seeds_are_refused_for_parts_that_take_none(capsys):
+    assert main(["benchmark", "--part", "frontier", "--seeds", "3"]) == 2
+    assert "--seeds applies to the paper and uea parts, not to frontier" in (
+        capsys.readouterr().err)

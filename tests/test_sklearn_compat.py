@@ -19,6 +19,7 @@ from skcontact import (
 from skcontact.augmentation import AugmentedClassifier
 from skcontact.baselines import SummaryFeatures
 from skcontact.ensemble import SeedEnsemble
+from skcontact.hydra import HydraClassifier
 from skcontact.preprocessing import ChannelScaler
 
 SKORCH_INIT = (
@@ -31,6 +32,7 @@ SKORCH_INIT = (
 ESTIMATORS = [
     SummaryFeatures(),
     ChannelScaler(),
+    HydraClassifier(n_groups=4, random_state=0),
     ContactWindows(length=1, offset_ms=1, onset_index=0, mode="fixed", sampling_rate=1000),
     MajorityVote(),  # fit checks X (read as window probabilities) and learns nothing
     GRUClassifier(module__hidden_size=8, module__num_layers=1, max_epochs=20, lr=0.05,
@@ -76,6 +78,13 @@ def expected_failures(estimator):
             "check_fit2d_1feature": (
                 "a 1-feature 2-D input is a series of 1 time point, too short for the "
                 "2-sample window; the error says so in terms of time points and windows"
+            ),
+        }
+    if isinstance(estimator, HydraClassifier):
+        return {
+            "check_fit2d_1feature": (
+                "a 1-feature 2-D input is a series of 1 time point: no first difference to "
+                "convolve; the error says so in terms of time points"
             ),
         }
     if isinstance(estimator, AugmentedClassifier):

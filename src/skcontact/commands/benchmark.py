@@ -2,8 +2,11 @@
 
 The protocols live in the repository's benchmarks/ folder, beside their committed results
 (benchmarks/results/): bench_paper.py (the paper's experiments on the built-in data set,
-trained to convergence, beside sktime baselines) and bench_uea.py (the networks on sktime's
-UEA data sets). This command finds that folder — --benchmarks, else ./benchmarks, else the
+trained to convergence, beside sktime baselines), bench_uea.py (the networks on sktime's
+UEA data sets), bench_frontier.py (accuracy at every decision time on the benchmark split,
+against the anchors saved in benchmarks/results) and bench_options.py (what per-channel
+scaling, augmentation and seed ensembles buy, by cross-validation on the training split).
+This command finds that folder — --benchmarks, else ./benchmarks, else the
 one beside an editable install — and runs the chosen parts one after the other, each in
 its own Python process, with the options below. It needs a source checkout: an installed
 wheel holds no benchmark scripts.
@@ -16,8 +19,13 @@ import subprocess
 import sys
 from pathlib import Path
 
-#: Part name -> (script in benchmarks/, accepts --jobs)
-PARTS = {"paper": ("bench_paper.py", True), "uea": ("bench_uea.py", False)}
+#: Part name -> (script in benchmarks/, accepts --jobs, accepts --seeds)
+PARTS = {
+    "paper": ("bench_paper.py", True, True),
+    "uea": ("bench_uea.py", False, True),
+    "frontier": ("bench_frontier.py", True, False),
+    "options": ("bench_options.py", True, False),
+}
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -30,9 +38,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "./skcontact-benchmark; the committed ones are in "
                              "benchmarks/results)")
     parser.add_argument("--seeds", type=int, default=None,
-                        help="seeds of the final fits (default: each script's, 3)")
+                        help="seeds of the final fits (paper and uea parts; default: each "
+                             "script's, 3)")
     parser.add_argument("--jobs", type=int, default=1,
-                        help="fits run at once, in separate processes (paper part; default 1)")
+                        help="fits run at once, in separate processes (paper, frontier and "
+                             "options parts; default 1)")
     parser.add_argument("--threads", type=int, default=1,
                         help="torch threads per fit (default 1: comparable timings on a "
                              "shared machine)")
@@ -47,7 +57,7 @@ def find_benchmarks(given: Path | None) -> Path:
     source = Path(skcontact.__file__).resolve().parents[2] / "benchmarks"
     candidates = [given] if given is not None else [Path.cwd() / "benchmarks", source]
     for folder in candidates:
-        if all((folder / script).is_file() for script, _ in PARTS.values()):
+        if all((folder / script).is_file() for script, _, _ in PARTS.values()):
             return folder
     where = f"--benchmarks {given}" if given is not None else "./benchmarks"
     raise ValueError(
@@ -62,14 +72,16 @@ def run(args) -> int:
         value = getattr(args, name)
         if value is not None and value < 1:
             raise ValueError(f"--{name} must be >= 1, got {value}")
-    folder = find_benchmarks(args.benchmarks)
     parts = list(PARTS) if args.part == "all" else [args.part]
+    if args.seeds is not None and not any(PARTS[part][2] for part in parts):
+        raise ValueError(f"--seeds applies to the paper and uea parts, not to {args.part}")
+    folder = find_benchmarks(args.benchmarks)
     for part in parts:
-        script, takes_jobs = PARTS[part]
+        script, takes_jobs, takes_seeds = PARTS[part]
         command = [sys.executable, str(folder / script), "--out", str(args.out),
                    "--threads", str(args.threads)]
         command += ["--quick"] * args.quick
-        command += [] if args.seeds is None else ["--seeds", str(args.seeds)]
+        command += ["--seeds", str(args.seeds)] if takes_seeds and args.seeds else []
         command += ["--jobs", str(args.jobs)] if takes_jobs else []
         print(f"skcontact benchmark: {part}: {' '.join(command[1:])}", flush=True)
         status = subprocess.run(command, check=False).returncode

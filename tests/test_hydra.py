@@ -1,0 +1,76 @@
+"""HydraClassifier: the counts' invariants, seeding, errors, and use inside ContactClassifier."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from skcontact import ContactClassifier, ContactWindows, MajorityVote
+from skcontact.hydra import KERNEL_LENGTH, HydraClassifier, hydra_dilations
+from synthetic_contacts import make_contacts
+
+
+def _fitted(X, y=None, **params):
+    y = np.arange(len(X)) % 2 if y is None else y
+    return HydraClassifier(random_state=0, **params).fit(X, y)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(2, 4), st.integers(1, 5), st.integers(2, 80), st.integers(0, 2**16),
+       st.sampled_from([2, 4, 8]), st.sampled_from([2, 4]))
+def test_every_time_point_has_one_loser_per_group(n, n_channels, n_timepoints, seed,
+                                                  n_groups, n_kernels):
+    X = np.random.default_rng(seed).normal(size=(n, n_channels, n_timepoints))
+    clf = _fitted(X, n_groups=n_groups, n_kernels=n_kernels)
+    features = clf.features(X)
+    n_dilations = len(hydra_dilations(n_timepoints))
+    assert features.shape == (n, 2 * n_groups * n_kernels * n_dilations)
+    # per dilation and representation: wins (half × k), then losses (half × k)
+    blocks = features.reshape(n, n_dilations, 2, 2, n_groups // 2, n_kernels)
+    losses = blocks[:, :, :, 1].sum(-1)  # (n, dilations, series/difference, groups)
+    np.testing.assert_array_equal(losses[:, :, 0], n_timepoints)
+    np.testing.assert_array_equal(losses[:, :, 1], n_timepoints - 1)
+
+
+def test_dilations_grow_until_the_dilated_kernel_fills_the_series():
+    for n_timepoints in (2, 9, 17, 40, 100, 300):
+        dilations = hydra_dilations(n_timepoints)
+        assert dilations[0] == 1 and np.all(np.diff(np.log2(dilations)) == 1)
+        assert (KERNEL_LENGTH - 1) * dilations[-1] <= max(n_timepoints - 1, 8)
+        assert (KERNEL_LENGTH - 1) * dilations[-1] * 2 > n_timepoints - 1
+
+
+def test_kernels_have_zero_mean_and_unit_absolute_sum_and_follow_the_seed():
+    X, y, _ = make_contacts(n_recordings=6, per_recording=2)
+    clf = HydraClassifier(random_state=3).fit(X, y)
+    for weights in clf.kernels_:
+        np.testing.assert_allclose(weights.sum(-1), 0, atol=1e-6)
+        np.testing.assert_allclose(np.abs(weights).sum(-1), 1, rtol=1e-5)
+    same = HydraClassifier(random_state=3).fit(X, y)
+    other = HydraClassifier(random_state=4).fit(X, y)
+    np.testing.assert_array_equal(clf.features(X), same.features(X))
+    assert not np.array_equal(clf.features(X), other.features(X))
+    assert all(c.shape == (2, 32, 2) for c in clf.channels_)  # 4 channels: 2 per group
+
+
+def test_hydra_learns_the_synthetic_contacts_inside_a_contact_classifier():
+    X, y, groups = make_contacts(n_recordings=12, per_recording=3)
+    clf = ContactClassifier(windows=ContactWindows(mode="fixed", offset_ms=50, length=None),
+                            estimator=HydraClassifier(), vote=MajorityVote(kind="hard",
+                                                                           n_predictions=1),
+                            random_state=0).fit(X[::2], y[::2], groups=groups[::2])
+    assert clf.score(X[1::2], y[1::2]) > 0.9
+
+
+def test_hydra_names_bad_parameters_and_inputs():
+    X, y, _ = make_contacts(n_recordings=3, per_recording=2)
+    with pytest.raises(ValueError, match="n_groups must be even"):
+        HydraClassifier(n_groups=5).fit(X, y)
+    with pytest.raises(ValueError, match="n_kernels"):
+        HydraClassifier(n_kernels=1).fit(X, y)
+    with pytest.raises(ValueError, match="1 time point: Hydra needs at least 2"):
+        HydraClassifier().fit(X[:, :, :1], y)
+    clf = HydraClassifier(random_state=0).fit(X, y)
+    with pytest.raises(ValueError, match="was fitted on"):
+        clf.predict(X[:, :, :50])
+    assert not hasattr(clf, "predict_proba")
