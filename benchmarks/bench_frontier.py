@@ -25,8 +25,9 @@ the onset; data time, one model time comes on top):
   a summary-statistics forest, Hydra and MultiRocket-Hydra on the whole prefix up to ``d``.
 
 Early deciders (each contact its own decision time): the default ``ContactClassifier``
-under ``MajorityVote``'s confidence and exact early-stop rules, beside the anchors' TEASER
-and probability-threshold classifiers. Paired comparisons (recording-level paired
+under ``MajorityVote``'s confidence and exact early-stop rules, and under the confidence
+exit calibrated on the training recordings (``calibrate_confidence``), beside the
+anchors' TEASER and probability-threshold classifiers. Paired comparisons (recording-level paired
 bootstrap on the same benchmark contacts) of the best skcontact pipeline against every
 anchor at every decision time use the anchors' saved predictions.
 
@@ -269,12 +270,38 @@ def choose(cv: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def early_family(model, bench) -> list[dict]:
+#: Accuracy the calibrated exit may lose against the full vote (out of fold, training).
+EXIT_MAX_DROP = 0.02
+
+
+def calibrated_rule(train, settings) -> tuple[str, dict]:
+    """The confidence exit of the paper's ConvTran pipeline chosen by grouped CV on the
+    training recordings (``calibrate_confidence``: earliest mean decision within
+    EXIT_MAX_DROP of the full vote's accuracy)."""
+    from skcontact.evaluation import calibrate_confidence
+    from skcontact.paper import paper_pipeline
+
+    pipeline = paper_pipeline("convtran", **_protocol_params(settings)).set_params(
+        random_state=0)
+    found = calibrate_confidence(pipeline, train.X, train.y, train.groups,
+                                 max_drop=EXIT_MAX_DROP, cv=settings.folds,
+                                 n_jobs=settings.jobs)
+    print("calibrated exit (training CV):\n" + found.table.round(3).to_string(), flush=True)
+    if found.confidence is None:
+        return "calibrated exit: none kept the accuracy", {}
+    rule = {key.removeprefix("vote__"): value for key, value in found.vote_params().items()}
+    return f"calibrated exit {found.confidence:g}", rule
+
+
+def early_family(model, bench, calibrated=None) -> list[dict]:
     """The default classifier's early-decision rules: each contact's decision time."""
     from skcontact.evaluation import early_summary, revoted
 
     rows = []
-    for name, rule in EARLY_RULES.items():
+    rules = dict(EARLY_RULES)
+    if calibrated is not None:
+        rules[calibrated[0]] = calibrated[1]
+    for name, rule in rules.items():
         clf = revoted(model)
         clf.vote_ = clf.vote_.set_params(**rule)
         y_pred, _, latency = clf.predict_with_latency(bench.X)
@@ -413,6 +440,11 @@ def page(settings, frontier, cv, pairs, early, train, bench, total_s) -> str:
         "",
         "## Early deciders (each contact its own decision time, over the 300 ms horizon)",
         "",
+        "The paper's ConvTran pipeline (fitted once) under MajorityVote's early rules; the "
+        "calibrated exit is the confidence threshold that `calibrate_confidence` chose by "
+        f"{settings.folds}-fold grouped CV on the training recordings (earliest mean decision "
+        f"within {EXIT_MAX_DROP} of the full vote's out-of-fold accuracy).",
+        "",
         protocol.markdown_table(early.round(3)),
         "",
     ])
@@ -441,7 +473,9 @@ def run(settings: Settings, out: Path) -> list[Path]:
     frontier = frontier.reindex(columns=COLUMNS + sorted(recall, key=lambda c: c != "recall_human"))
     numeric = [c for c in frontier.columns if c not in ("method", "family")]
     frontier[numeric] = frontier[numeric].apply(pd.to_numeric)
-    early = pd.concat([pd.DataFrame(early_family(models["convtran"], bench)), anchor_early],
+    calibrated = calibrated_rule(train, settings)
+    early = pd.concat([pd.DataFrame(early_family(models["convtran"], bench, calibrated)),
+                       anchor_early],
                       ignore_index=True)[EARLY_COLUMNS]
     out.mkdir(parents=True, exist_ok=True)
     paths = [out / "frontier.csv", out / "early.csv", out / "frontier_cv.csv",

@@ -20,7 +20,7 @@ PUBLIC_MODULES = (
     "skcontact.threads", "skcontact.options", "skcontact.evaluation.metrics",
     "skcontact.evaluation.latency", "skcontact.evaluation.model_selection",
     "skcontact.datasets.channels", "skcontact.preprocessing", "skcontact.augmentation",
-    "skcontact.ensemble", "skcontact.hydra",
+    "skcontact.ensemble", "skcontact.hydra", "skcontact.evaluation.exits",
 )  # fmt: skip
 
 

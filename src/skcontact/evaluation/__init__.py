@@ -12,6 +12,8 @@ every split holds out whole recordings:
 * :mod:`~skcontact.evaluation.frontier` — accuracy at each decision time after the onset
   (:func:`truncated_predictions`, :func:`frontier_row` with recording-level intervals),
   and early deciders' accuracy, decision time and harmonic mean (:func:`early_summary`);
+* :mod:`~skcontact.evaluation.exits` — :func:`calibrate_confidence`: the confidence exit
+  of the earliest decisions that keep a target accuracy, chosen by grouped CV;
 * :mod:`~skcontact.evaluation.model_selection` — :func:`recording_cv`,
   :class:`RepeatedRecordingCV`, :func:`recording_folds`, :func:`cv_splits`,
   :func:`cross_validate_contacts`: the one grouped cross-validation of the package (tuning
@@ -27,6 +29,7 @@ import importlib
 import warnings
 
 from ..paper import PAPER_N_PREDICTIONS, PAPER_OFFSETS_MS, PAPER_STEPS, paper_grid
+from .exits import CONFIDENCE_GRID, ExitCalibration, calibrate_confidence
 from .frontier import (
     DECISION_TIMES_MS,
     HORIZON_MS,
@@ -56,13 +59,16 @@ from .model_selection import (
 )
 
 __all__ = [
+    "CONFIDENCE_GRID",
     "DECISION_TIMES_MS",
     "HORIZON_MS",
     "PAPER_N_PREDICTIONS",
     "PAPER_OFFSETS_MS",
     "PAPER_STEPS",
     "ContactEvaluation",
+    "ExitCalibration",
     "RepeatedRecordingCV",
+    "calibrate_confidence",
     "check_contact_arrays",
     "confusion_table",
     "cross_validate_contacts",
