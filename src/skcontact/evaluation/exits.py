@@ -43,6 +43,14 @@ class ExitCalibration:
         One row per threshold: ``confidence, accuracy, ci_low, ci_high, recall_<class>``
         (human first), ``mean_decision_ms, median_decision_ms, n_contacts``; plus the row
         ``confidence = NaN`` of the plain vote (no exit).
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> from skcontact import ContactClassifier
+    >>> found = ExitCalibration(0.8, 0.9, pd.DataFrame())
+    >>> ContactClassifier().set_params(**found.vote_params()).vote.confidence
+    0.8
     """
 
     confidence: float | None
