@@ -10,7 +10,7 @@ the onset; data time, one model time comes on top):
   (``truncated_predictions``), at its own latency and later by its full vote;
 * ``skcontact`` — at each ``d``, the best pipeline that has decided by ``d``: candidates
   decide exactly at some ``d' <= d`` of the grid, either by sliding windows of 40 samples
-  whose ends lie in the last ``SPAN_MS`` before ``d'`` (Δstep 1) and a soft vote over all
+  whose ends lie in the last 40 ms before ``d'`` (Δstep 1) and a soft vote over all
   of them (hard for the ridge heads of the ROCKET models and Hydra), with ConvTran, GRU,
   MiniRocket, MultiRocket or Hydra (``skcontact.hydra``) as the window classifier, or by
   one window holding the whole prefix up to ``d'`` (``ContactWindows(length=None)``) with
@@ -53,8 +53,6 @@ import pandas as pd
 import protocol
 
 RESULTS = Path(__file__).resolve().parent / "results"
-#: Window ends of a decide-at-d pipeline lie within this span before d (ms).
-SPAN_MS = 40
 #: Candidates the cross-validation chooses among, at every decision time: a window
 #: classifier on sliding 40-sample windows, or "<classifier> prefix" on the whole prefix.
 BASES = ("ConvTran", "GRU", "MiniRocket", "MultiRocket", "MultiRocket prefix", "Hydra",
@@ -109,9 +107,10 @@ def settings(args) -> Settings:
 # -- pipelines ------------------------------------------------------------------------------
 def decide_at(d: float, candidate: str, settings: Settings, seed: int = 0):
     """The pipeline that decides exactly ``d`` ms after the onset: 40-sample windows ending
-    in the last SPAN_MS before ``d`` (Δstep 1) and a vote over all of them, or, for a
-    "... prefix" candidate, one window from the segment's start to ``d``; a
-    "<base> + <option>" candidate adds a training option (:func:`with_option`)."""
+    in the last 40 ms before ``d`` (Δstep 1) and a vote over all of them, or, for a
+    "... prefix" candidate, one window from the segment's start to ``d``
+    (``skcontact.budgets.decide_at``); a "<base> + <option>" candidate adds a training
+    option (:func:`with_option`)."""
     base, _, option = candidate.partition(OPTION_SEP)
     pipeline = _base_pipeline(d, base, settings, seed)
     return with_option(pipeline, option, settings, seed) if option else pipeline
@@ -136,16 +135,11 @@ def with_option(pipeline, option: str, settings: Settings, seed: int = 0):
 
 
 def _base_pipeline(d: float, candidate: str, settings: Settings, seed: int):
-    from skcontact import ContactClassifier, ContactWindows, MajorityVote
     from skcontact.baselines import MiniRocketClassifier, MultiRocketClassifier
+    from skcontact.budgets import decide_at as package_decide_at
     from skcontact.hydra import HydraClassifier
 
     name = candidate.removesuffix(PREFIX)
-    if candidate.endswith(PREFIX):
-        windows = ContactWindows(mode="fixed", offset_ms=d, length=None)
-    else:
-        windows = ContactWindows(offset_ms=max(5, d - SPAN_MS), horizon_ms=d, step=1,
-                                 length=40)
     if name in ("MiniRocket", "MultiRocket"):
         rocket = MiniRocketClassifier if name == "MiniRocket" else MultiRocketClassifier
         estimator = rocket(random_state=seed)
@@ -153,9 +147,8 @@ def _base_pipeline(d: float, candidate: str, settings: Settings, seed: int):
         estimator = HydraClassifier(random_state=seed)
     else:
         estimator = protocol.network(name, seed, quick=settings.quick)
-    kind = "soft" if hasattr(estimator, "predict_proba") else "hard"  # ridge heads: hard
-    vote = MajorityVote(kind=kind, n_predictions=windows.n_windows(), stride=1)
-    return ContactClassifier(windows=windows, estimator=estimator, vote=vote, random_state=seed)
+    return package_decide_at(d, estimator, prefix=candidate.endswith(PREFIX),
+                             random_state=seed)
 
 
 def _fold_score(d, candidate, data, fit_idx, held_idx, settings) -> dict:

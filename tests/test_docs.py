@@ -21,6 +21,7 @@ PUBLIC_MODULES = (
     "skcontact.evaluation.latency", "skcontact.evaluation.model_selection",
     "skcontact.datasets.channels", "skcontact.preprocessing", "skcontact.augmentation",
     "skcontact.ensemble", "skcontact.hydra", "skcontact.evaluation.exits",
+    "skcontact.budgets",
 )  # fmt: skip
 
 
