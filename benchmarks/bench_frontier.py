@@ -65,7 +65,12 @@ OPTIONS = ("channel scaling", "augmented", "seed ensemble")
 OPTION_SEP = " + "
 AUGMENTATION = {"n_copies": 2, "noise": 0.05, "amplitude": 0.1, "shift": 2}
 ENSEMBLE_MEMBERS = 5
-CANDIDATES = BASES
+#: The candidates of the committed run: every base but the GRU (never chosen, at most 0.60
+#: cross-validated where the ROCKET models reached 0.63-0.88, and the costliest fit after
+#: ConvTran), and the options that may help the prefix models.
+CANDIDATES = ("ConvTran", "MiniRocket", "MultiRocket", "MultiRocket prefix", "Hydra",
+              "Hydra prefix", "MultiRocket prefix + augmented",
+              "MultiRocket prefix + seed ensemble", "Hydra prefix + seed ensemble")
 #: Every name --candidates accepts.
 CHOICES = (*BASES, *(f"{b}{OPTION_SEP}{o}" for b in BASES for o in OPTIONS))
 COLUMNS = ["method", "family", "decision_ms", "accuracy", "ci_low", "ci_high", "n_contacts"]

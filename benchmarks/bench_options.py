@@ -7,6 +7,7 @@ once. Every option is applied to two base pipelines of the frontier, each decidi
 at ``d`` ms after the onset (``bench_frontier.decide_at``):
 
 * ``MultiRocket prefix`` — one window from the segment's start to ``d``, MultiRocket;
+* ``Hydra prefix`` — the same window, ``skcontact.hydra.HydraClassifier``;
 * ``GRU`` — 40-sample windows ending in the last 40 ms before ``d``, soft vote, trained to
   convergence under the benchmark protocol (grouped validation recordings).
 
@@ -17,7 +18,7 @@ Options (package estimators, searchable like any parameter):
 * ``augmented`` — ``AugmentedClassifier(pipeline, n_copies=2, noise=0.05, amplitude=0.1,
   shift=2)``: two perturbed copies of every training contact;
 * ``seed ensemble`` — ``SeedEnsemble(pipeline, n_members=5)``, probabilities averaged
-  (MultiRocket prefix only by default: five GRU fits per fold cost 5-10 min here).
+  (not for the GRU by default: five GRU fits per fold cost 5-10 min here).
 
 Every option is compared with its base on the same out-of-fold contacts (paired bootstrap
 over recordings, the repeats pooled: a recording's contacts are resampled together).
@@ -42,11 +43,11 @@ import pandas as pd
 import protocol
 
 RESULTS = Path(__file__).resolve().parent / "results"
-BASES = ("MultiRocket prefix", "GRU")
+BASES = ("MultiRocket prefix", "Hydra prefix", "GRU")
 OPTIONS = ("none", *bench_frontier.OPTIONS)
 #: Options measured per base by default: a GRU fit to convergence takes 1-2 min here, so
 #: its 5-member seed ensemble (5 fits per fold) is left out unless asked for.
-DEFAULT_OPTIONS = {"MultiRocket prefix": OPTIONS,
+DEFAULT_OPTIONS = {"MultiRocket prefix": OPTIONS, "Hydra prefix": OPTIONS,
                    "GRU": ("none", "channel scaling", "augmented")}
 
 

@@ -24,10 +24,12 @@ def test_quick_options_write_a_row_per_configuration_and_the_paired_page(tmp_pat
     assert configurations == {
         ("MultiRocket prefix", "none"), ("MultiRocket prefix", "channel scaling"),
         ("MultiRocket prefix", "augmented"), ("MultiRocket prefix", "seed ensemble"),
+        ("Hydra prefix", "none"), ("Hydra prefix", "channel scaling"),
+        ("Hydra prefix", "augmented"), ("Hydra prefix", "seed ensemble"),
         ("GRU", "none"), ("GRU", "channel scaling"), ("GRU", "augmented")}
     assert rows.accuracy.between(0, 1).all() and (rows.n_contacts == 27).all()
     page = (tmp_path / "options.md").read_text()
-    assert page.count("| —") == 2  # the two bases: no difference to themselves
+    assert page.count("| —") == 3  # the three bases: no difference to themselves
     assert "option − none [95 % CI]" in page
 
 

@@ -240,6 +240,23 @@ def test_seed_ensemble_averages_members_seeded_in_turn():
                                   ensemble.classes_[expected.argmax(axis=1)])
 
 
+def test_seed_ensemble_reseeds_nested_estimators_with_seeds_of_their_own():
+    pytest.importorskip("sktime")
+    from skcontact import ContactClassifier, ContactWindows, MajorityVote
+    from skcontact.baselines import MiniRocketClassifier
+
+    X, y, groups = make_contacts(n_recordings=6, per_recording=2)
+    pipeline = ContactClassifier(
+        windows=ContactWindows(mode="fixed", offset_ms=50, length=None),
+        estimator=MiniRocketClassifier(n_kernels=84, random_state=7),
+        vote=MajorityVote(kind="hard", n_predictions=1), random_state=7)
+    ensemble = SeedEnsemble(pipeline, n_members=2, random_state=0).fit(X, y, groups=groups)
+    first, second = (m.estimator_.features(X[:, :, :50]) for m in ensemble.members_)
+    assert [m.estimator.random_state for m in ensemble.members_] == [0, 1]
+    assert [m.random_state for m in ensemble.members_] == [0, 1]
+    assert not np.array_equal(first, second)  # other kernels' biases
+
+
 def test_seed_ensemble_of_one_is_the_classifier_with_that_seed():
     X, y, groups = make_contacts(n_recordings=6, per_recording=2)
     single = fixed_pipeline(random_state=3).fit(X, y, groups=groups)

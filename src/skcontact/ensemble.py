@@ -17,9 +17,10 @@ from ._validation import HasMethods, Interval
 class SeedEnsemble(ClassifierMixin, BaseEstimator):
     """Average the class probabilities of one classifier fitted with ``n_members`` seeds.
 
-    Member ``i`` is a clone of ``classifier`` with ``random_state`` set to
-    ``random_state + i`` (weights, shuffling, the validation split of a network; the random
-    kernels of a ROCKET model), all fitted on the same contacts. :meth:`predict_proba` is the
+    Member ``i`` is a clone of ``classifier`` with every ``random_state`` parameter in it,
+    nested ones included (``estimator__random_state``, …), set to ``random_state + i``:
+    weights, shuffling and validation split of a network, the random kernels of a ROCKET
+    or Hydra model; all members are fitted on the same contacts. :meth:`predict_proba` is the
     members' mean, :meth:`predict` its arg-max: the seed-to-seed spread of one fit averages
     out, at ``n_members`` times the cost of fitting and predicting.
 
@@ -36,7 +37,7 @@ class SeedEnsemble(ClassifierMixin, BaseEstimator):
     Attributes
     ----------
     members_ : list of estimators
-        The fitted members, member ``i`` seeded ``random_state + i``.
+        The fitted members, every random_state of member ``i`` set to ``random_state + i``.
     classes_ : ndarray
     n_features_in_ : int
         The members' (when they have one).
@@ -51,11 +52,13 @@ class SeedEnsemble(ClassifierMixin, BaseEstimator):
     >>> X[y == "b", :, 40:] += 2.0
     >>> ensemble = SeedEnsemble(
     ...     ContactClassifier(windows=ContactWindows(mode="fixed", offset_ms=50),
-    ...                       estimator=MiniRocketClassifier(n_kernels=84),
+    ...                       estimator=MiniRocketClassifier(n_kernels=84, random_state=7),
     ...                       vote=MajorityVote(kind="hard", n_predictions=1)),
     ...     n_members=3, random_state=0).fit(X, y)
-    >>> [m.random_state for m in ensemble.members_], ensemble.predict_proba(X).shape
-    ([0, 1, 2], (12, 2))
+    >>> [m.estimator.random_state for m in ensemble.members_]   # nested seeds too
+    [0, 1, 2]
+    >>> ensemble.predict_proba(X).shape
+    (12, 2)
     >>> ensemble.score(X, y)
     1.0
     """
@@ -100,16 +103,22 @@ class SeedEnsemble(ClassifierMixin, BaseEstimator):
                 "a seed ensemble needs one to seed its members"
             )
         self.members_ = [
-            fit_with_groups(
-                clone(self.classifier).set_params(random_state=seed_from(self.random_state, i)),
-                X, y, groups,
-            )
-            for i in range(self.n_members)
+            fit_with_groups(self._member(i), X, y, groups) for i in range(self.n_members)
         ]
         self.classes_ = self.members_[0].classes_
         if hasattr(self.members_[0], "n_features_in_"):
             self.n_features_in_ = self.members_[0].n_features_in_
         return self
+
+    def _member(self, i: int):
+        """A clone of ``classifier`` with every ``random_state`` in it, nested ones
+        included, set to member ``i``'s seed (a nested estimator with a seed of its own,
+        e.g. the kernels of a ROCKET model, would otherwise be the same in every member)."""
+        member = clone(self.classifier)
+        seed = seed_from(self.random_state, i)
+        keys = [k for k in member.get_params(deep=True)
+                if k == "random_state" or k.endswith("__random_state")]
+        return member.set_params(**dict.fromkeys(keys, seed))
 
     def predict_proba(self, X):
         """The members' mean class probabilities, columns in ``classes_`` order."""
