@@ -96,6 +96,7 @@ nav:
       - Pretrain on simulation, fine-tune on real data: howto/sim-to-real.md
       - Tune with Optuna and GridSearchCV: howto/tune.md
       - Compare against sktime baselines: howto/baselines.md
+      - Decide within a time budget: howto/decision-time.md
       - Deploy in a real-time loop: howto/realtime.md
       - Export TorchScript and ONNX: howto/export.md
       - Save and load a model: howto/persistence.md

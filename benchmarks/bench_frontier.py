@@ -15,11 +15,11 @@ the onset; data time, one model time comes on top):
   MiniRocket, MultiRocket or Hydra (``skcontact.hydra``) as the window classifier, or by
   one window holding the whole prefix up to ``d'`` (``ContactWindows(length=None)``) with
   MultiRocket or Hydra; a candidate "<base> + <option>" adds a training option (channel
-  scaling, augmentation, a seed ensemble: ``with_option``); the candidate and ``d'`` are
-  chosen by grouped cross-validation on the training recordings only (3 folds; the
-  benchmark split is looked at once, for the chosen one). A decision available at ``d'``
-  is available at every later ``d``, so the curve cannot fall because windows of a fixed
-  length slide past the impact;
+  scaling, augmentation, a seed ensemble: ``skcontact.budgets.with_option``); the
+  candidate and ``d'`` are chosen by grouped cross-validation on the training recordings
+  only (3 folds; the benchmark split is looked at once, for the chosen one). A decision
+  available at ``d'`` is available at every later ``d``, so the curve cannot fall because
+  windows of a fixed length slide past the impact;
 * ``baseline`` — the anchors of ``frontier_anchors.py`` (run it first, in the benchmark
   virtualenv with aeon): the class-prior floor, MiniRocket, MultiRocket, Arsenal, 1-NN DTW,
   a summary-statistics forest, Hydra and MultiRocket-Hydra on the whole prefix up to ``d``.
@@ -59,12 +59,9 @@ BASES = ("ConvTran", "GRU", "MiniRocket", "MultiRocket", "MultiRocket prefix", "
          "Hydra prefix")
 PREFIX = " prefix"
 #: Training options a candidate may carry ("<base> + <option>"; bench_options.py measures
-#: them): per-channel scaling before the pipeline, augmented training contacts, and a seed
-#: ensemble of the pipeline.
+#: them): skcontact.budgets.TRAINING_OPTIONS, built by skcontact.budgets.with_option.
 OPTIONS = ("channel scaling", "augmented", "seed ensemble")
 OPTION_SEP = " + "
-AUGMENTATION = {"n_copies": 2, "noise": 0.05, "amplitude": 0.1, "shift": 2}
-ENSEMBLE_MEMBERS = 5
 #: The candidates of the committed run: every base but the GRU (never chosen, at most 0.60
 #: cross-validated where the ROCKET models reached 0.63-0.88, and the costliest fit after
 #: ConvTran), and the options that may help the prefix models.
@@ -115,41 +112,24 @@ def decide_at(d: float, candidate: str, settings: Settings, seed: int = 0):
     in the last 40 ms before ``d`` (Δstep 1) and a vote over all of them, or, for a
     "... prefix" candidate, one window from the segment's start to ``d``
     (``skcontact.budgets.decide_at``); a "<base> + <option>" candidate adds a training
-    option (:func:`with_option`)."""
+    option (``skcontact.budgets.with_option``)."""
+    from skcontact.budgets import ENSEMBLE_MEMBERS, with_option
+
     base, _, option = candidate.partition(OPTION_SEP)
     pipeline = _base_pipeline(d, base, settings, seed)
-    return with_option(pipeline, option, settings, seed) if option else pipeline
-
-
-def with_option(pipeline, option: str, settings: Settings, seed: int = 0):
-    """``pipeline`` with one of OPTIONS, as the package's estimators build it."""
-    from sklearn.pipeline import make_pipeline
-
-    from skcontact.augmentation import AugmentedClassifier
-    from skcontact.ensemble import SeedEnsemble
-    from skcontact.preprocessing import ChannelScaler
-
-    if option == "channel scaling":
-        return make_pipeline(ChannelScaler(), pipeline)
-    if option == "augmented":
-        return AugmentedClassifier(pipeline, random_state=seed, **AUGMENTATION)
-    if option == "seed ensemble":
-        members = 2 if settings.quick else ENSEMBLE_MEMBERS
-        return SeedEnsemble(pipeline, n_members=members, random_state=seed)
-    raise ValueError(f"option must be one of {OPTIONS}, got {option!r}")
+    if not option:
+        return pipeline
+    members = 2 if settings.quick else ENSEMBLE_MEMBERS
+    return with_option(pipeline, option, random_state=seed, n_members=members)
 
 
 def _base_pipeline(d: float, candidate: str, settings: Settings, seed: int):
-    from skcontact.baselines import MiniRocketClassifier, MultiRocketClassifier
+    from skcontact.budgets import WINDOW_CLASSIFIERS, window_classifier
     from skcontact.budgets import decide_at as package_decide_at
-    from skcontact.hydra import HydraClassifier
 
     name = candidate.removesuffix(PREFIX)
-    if name in ("MiniRocket", "MultiRocket"):
-        rocket = MiniRocketClassifier if name == "MiniRocket" else MultiRocketClassifier
-        estimator = rocket(random_state=seed)
-    elif name == "Hydra":
-        estimator = HydraClassifier(random_state=seed)
+    if name in WINDOW_CLASSIFIERS:
+        estimator = window_classifier(name, random_state=seed)
     else:
         estimator = protocol.network(name, seed, quick=settings.quick)
     return package_decide_at(d, estimator, prefix=candidate.endswith(PREFIX),

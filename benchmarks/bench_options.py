@@ -136,6 +136,8 @@ def tables(folds: list[dict], train) -> tuple[pd.DataFrame, pd.DataFrame]:
 
 
 def page(settings, per_repeat, pairs, train, total_s) -> str:
+    from skcontact.budgets import AUGMENTATION, ENSEMBLE_MEMBERS
+
     shown = pairs.copy()
     shown["accuracy [95 % CI]"] = [f"{r.accuracy:.3f} [{r.ci_low:.3f}, {r.ci_high:.3f}]"
                                    for r in shown.itertuples()]
@@ -160,8 +162,8 @@ def page(settings, per_repeat, pairs, train, total_s) -> str:
         "predictions per row. Accuracy with its 95 % bootstrap interval over recordings; "
         "the difference to the same base without the option, paired on the same "
         "contacts. Augmentation: "
-        + ", ".join(f"{k}={v}" for k, v in bench_frontier.AUGMENTATION.items())
-        + f"; seed ensemble: {bench_frontier.ENSEMBLE_MEMBERS} members (2 in --quick).", "",
+        + ", ".join(f"{k}={v}" for k, v in AUGMENTATION.items())
+        + f"; seed ensemble: {ENSEMBLE_MEMBERS} members (2 in --quick).", "",
         protocol.markdown_table(shown[columns]), ""])
 
 

@@ -45,3 +45,45 @@ def test_a_prefix_window_starts_at_the_segments_first_sample():
     windows = clf.component("windows")
     assert windows.length is None and windows.mode == "fixed"
     assert clf.windows_.transform(X).shape == (len(X), X.shape[1], 40 + 15)
+
+
+def test_every_budget_has_a_recommendation_built_as_its_row_says():
+    pytest.importorskip("sktime")
+    from skcontact.augmentation import AugmentedClassifier
+    from skcontact.budgets import RECOMMENDED, recommended_classifier
+    from skcontact.ensemble import SeedEnsemble
+
+    wrappers = {None: type(None), "augmented": AugmentedClassifier,
+                "seed ensemble": SeedEnsemble}
+    for budget, row in RECOMMENDED.items():
+        clf = recommended_classifier(budget, random_state=0)
+        inner = clf if row.option is None else clf.classifier
+        if row.option is not None:
+            assert isinstance(clf, wrappers[row.option])
+        assert row.decides_at_ms <= budget
+        assert inner.decision_latency_ms() == row.decides_at_ms
+        assert (inner.component("windows").length is None) == row.prefix
+        assert type(inner.component("estimator")).__name__ == (
+            f"{row.window_classifier}Classifier")
+    assert repr(recommended_classifier(1000)) == repr(recommended_classifier(300))
+
+
+def test_a_budget_below_the_frontier_is_refused_with_the_way_out():
+    from skcontact.budgets import recommended_classifier
+
+    with pytest.raises(ValueError, match="budget_ms must be at least 25 ms.*decide_at"):
+        recommended_classifier(20)
+
+
+def test_options_and_window_classifiers_by_name():
+    from sklearn.pipeline import Pipeline
+
+    from skcontact.budgets import window_classifier, with_option
+
+    base = decide_at(50, _forest())
+    assert isinstance(with_option(base, "channel scaling"), Pipeline)
+    assert with_option(base, "seed ensemble", n_members=3, random_state=1).n_members == 3
+    with pytest.raises(ValueError, match="option must be one of"):
+        with_option(base, "dropout")
+    with pytest.raises(ValueError, match="name must be one of"):
+        window_classifier("LSTM")

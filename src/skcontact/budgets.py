@@ -5,9 +5,13 @@ sets a budget ``d`` ms: :func:`decide_at` builds the :class:`~skcontact.ContactC
 that reads nothing after ``onset + d`` and decides exactly then, either from one window
 holding the whole prefix of the segment up to ``d`` (``prefix=True``) or by a vote over
 every ``window_length``-sample window that ends in the last ``span_ms`` before ``d``.
+:func:`with_option` adds a training option; :func:`recommended_classifier` returns what
+the accuracy–latency frontier recommends for a budget (:data:`RECOMMENDED`).
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 from .classifier import ContactClassifier
 from .voting import MajorityVote
@@ -67,3 +71,137 @@ def decide_at(decision_ms, estimator, *, prefix=False, span_ms=SPAN_MS,
     vote = MajorityVote(kind=kind, n_predictions=windows.n_windows(), stride=1)
     return ContactClassifier(windows=windows, estimator=estimator, vote=vote,
                              random_state=random_state)
+
+
+#: Window classifiers :func:`window_classifier` builds by name (ROCKET models need sktime).
+WINDOW_CLASSIFIERS = ("MiniRocket", "MultiRocket", "Hydra")
+#: Training options :func:`with_option` adds.
+TRAINING_OPTIONS = ("channel scaling", "augmented", "seed ensemble")
+#: The augmentation of ``with_option(..., "augmented")``.
+AUGMENTATION = {"n_copies": 2, "noise": 0.05, "amplitude": 0.1, "shift": 2}
+#: Members of ``with_option(..., "seed ensemble")``.
+ENSEMBLE_MEMBERS = 5
+
+
+def window_classifier(name: str, *, random_state=None):
+    """A window classifier by name, with its defaults: ``"MiniRocket"``,
+    ``"MultiRocket"`` (:mod:`skcontact.baselines`, need sktime) or ``"Hydra"``
+    (:class:`~skcontact.hydra.HydraClassifier`).
+
+    Examples
+    --------
+    >>> type(window_classifier("Hydra", random_state=0)).__name__
+    'HydraClassifier'
+    """
+    if name == "Hydra":
+        from .hydra import HydraClassifier
+
+        return HydraClassifier(random_state=random_state)
+    if name in ("MiniRocket", "MultiRocket"):
+        from . import baselines
+
+        return getattr(baselines, f"{name}Classifier")(random_state=random_state)
+    raise ValueError(f"name must be one of {WINDOW_CLASSIFIERS}, got {name!r}")
+
+
+def with_option(classifier, option: str, *, random_state=None, n_members=ENSEMBLE_MEMBERS):
+    """``classifier`` with one training option of :data:`TRAINING_OPTIONS`.
+
+    ``"channel scaling"``: ``make_pipeline(ChannelScaler(), classifier)`` (fit it with
+    ``contactclassifier__groups=``); ``"augmented"``: an
+    :class:`~skcontact.augmentation.AugmentedClassifier` with :data:`AUGMENTATION`;
+    ``"seed ensemble"``: a :class:`~skcontact.ensemble.SeedEnsemble` of ``n_members``.
+
+    Examples
+    --------
+    >>> from sklearn.dummy import DummyClassifier
+    >>> type(with_option(decide_at(50, DummyClassifier()), "seed ensemble")).__name__
+    'SeedEnsemble'
+    """
+    if option == "channel scaling":
+        from sklearn.pipeline import make_pipeline
+
+        from .preprocessing import ChannelScaler
+
+        return make_pipeline(ChannelScaler(), classifier)
+    if option == "augmented":
+        from .augmentation import AugmentedClassifier
+
+        return AugmentedClassifier(classifier, random_state=random_state, **AUGMENTATION)
+    if option == "seed ensemble":
+        from .ensemble import SeedEnsemble
+
+        return SeedEnsemble(classifier, n_members=n_members, random_state=random_state)
+    raise ValueError(f"option must be one of {TRAINING_OPTIONS}, got {option!r}")
+
+
+@dataclass(frozen=True)
+class Recommendation:
+    """One row of :data:`RECOMMENDED`: what to fit for a decision-time budget.
+
+    Examples
+    --------
+    >>> RECOMMENDED[100]
+    Recommendation(decides_at_ms=100, window_classifier='Hydra', prefix=True, option=None)
+    """
+
+    decides_at_ms: float
+    window_classifier: str
+    prefix: bool
+    option: str | None
+
+
+#: The configuration per decision-time budget (ms): what grouped cross-validation on the
+#: built-in training split chose among the frontier's candidates
+#: (``benchmarks/bench_frontier.py``, 2026-12-21; its benchmark accuracy and human recall
+#: are in ``benchmarks/results/recommended.md``). A budget of 300 ms decides at 200 ms:
+#: nothing later scored better.
+RECOMMENDED = {
+    25: Recommendation(25, "MultiRocket", True, "augmented"),
+    50: Recommendation(50, "MultiRocket", True, "augmented"),
+    75: Recommendation(75, "Hydra", True, "seed ensemble"),
+    100: Recommendation(100, "Hydra", True, None),
+    150: Recommendation(150, "Hydra", False, None),
+    200: Recommendation(200, "Hydra", True, None),
+    300: Recommendation(200, "Hydra", True, None),
+}
+
+
+def recommended_classifier(budget_ms, *, random_state=None):
+    """The recommended classifier for a decision-time budget, unfitted.
+
+    The row of :data:`RECOMMENDED` of the largest budget not above ``budget_ms``, built
+    with :func:`decide_at`, :func:`window_classifier` and :func:`with_option`. A plain
+    :class:`~skcontact.ContactClassifier` where the row has no option; an
+    :class:`~skcontact.augmentation.AugmentedClassifier` (its ``classifier_`` streams)
+    or a :class:`~skcontact.ensemble.SeedEnsemble` (five fits; it does not stream)
+    otherwise. Fit it with ``groups=`` (each contact's recording).
+
+    Parameters
+    ----------
+    budget_ms : float
+        How long after the onset the decision may come, at least 25 ms.
+    random_state : int or None
+
+    Examples
+    --------
+    >>> clf = recommended_classifier(120, random_state=0)   # the 100 ms row
+    >>> type(clf.component("estimator")).__name__, clf.decision_latency_ms()
+    ('HydraClassifier', 100.0)
+    >>> type(recommended_classifier(50)).__name__
+    'AugmentedClassifier'
+    """
+    eligible = [budget for budget in RECOMMENDED if budget <= budget_ms]
+    if not eligible:
+        raise ValueError(
+            f"budget_ms must be at least {min(RECOMMENDED)} ms (the frontier's first "
+            f"decision time), got {budget_ms!r}: build a classifier for an earlier "
+            "decision with decide_at"
+        )
+    row = RECOMMENDED[max(eligible)]
+    estimator = window_classifier(row.window_classifier, random_state=random_state)
+    classifier = decide_at(row.decides_at_ms, estimator, prefix=row.prefix,
+                           random_state=random_state)
+    if row.option is None:
+        return classifier
+    return with_option(classifier, row.option, random_state=random_state)

@@ -207,7 +207,7 @@ class HydraClassifier(WindowClassifierMixin, ClassifierMixin, BaseEstimator):
                         padding=(KERNEL_LENGTH - 1) * int(dilation) // 2, groups=half,
                     ).view(n, half, k, -1)
                     largest, winner = response.max(2)
-                    loser = response.argmin(2)
+                    loser = response.min(2).indices  # argmin(2): the same, 20x slower
                     wins = torch.zeros(n, half, k).scatter_add_(-1, winner, largest)
                     losses = torch.zeros(n, half, k).scatter_add_(
                         -1, loser, torch.ones_like(loser, dtype=torch.float32))

@@ -1,0 +1,133 @@
+"""What the recommended configuration of each decision-time budget costs, and scores.
+
+For every budget of ``skcontact.budgets.RECOMMENDED``: ``recommended_classifier(budget,
+random_state=0)`` fitted on the built-in training split (timed), one contact's decision
+timed (median of repeated single-contact ``predict`` calls, one torch thread), and its
+predictions on the benchmark split compared with those the frontier run saved for the
+same configuration (``frontier_predictions.npz``): the accuracy, interval and human recall
+below are the frontier's, looked at once. Writes ``recommended.csv`` and
+``recommended.md``::
+
+    python benchmarks/bench_recommended.py
+    python benchmarks/bench_recommended.py --quick --out /tmp/r   # smoke test
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import protocol
+
+RESULTS = Path(__file__).resolve().parent / "results"
+FRONTIER_METHOD = "skcontact (CV-chosen)"
+
+
+def describe(budget) -> str:
+    """The configuration of a budget in words (window classifier, windows, option)."""
+    from skcontact.budgets import RECOMMENDED
+
+    row = RECOMMENDED[budget]
+    windows = "whole prefix" if row.prefix else "sliding 40-sample windows, last 40 ms"
+    option = f" + {row.option}" if row.option else ""
+    return f"{row.window_classifier}, {windows}{option}"
+
+
+def measure(budget, train, bench, n_repeats) -> dict:
+    from skcontact.budgets import RECOMMENDED, recommended_classifier
+    from skcontact.threads import torch_threads
+
+    with torch_threads(1):
+        fitted = protocol.fit(recommended_classifier(budget, random_state=0), train)
+        clf = fitted.clf
+        clf.predict(bench.X[:1])  # warm-up
+        times = []
+        for i in range(n_repeats):
+            start = time.perf_counter()
+            clf.predict(bench.X[i % len(bench.X)][None])
+            times.append(time.perf_counter() - start)
+        predicted = clf.predict(bench.X)
+    return {"budget_ms": budget, "configuration": describe(budget),
+            "decides_at_ms": RECOMMENDED[budget].decides_at_ms, "fit_s": fitted.fit_s,
+            "decision_ms_compute": 1000 * float(np.median(times)), "predicted": predicted}
+
+
+def table(rows, bench, folder: Path) -> pd.DataFrame:
+    """The measured rows beside the frontier's scores of the same configuration."""
+    frontier = pd.read_csv(folder / "frontier.csv")
+    ours = frontier[frontier.method == FRONTIER_METHOD].set_index("decision_ms")
+    saved = np.load(folder / "frontier_predictions.npz", allow_pickle=False)
+    out = []
+    for row in rows:
+        budget = row.pop("budget_ms")
+        predicted = row.pop("predicted").astype(str)
+        key = f"{FRONTIER_METHOD}@{budget:g}"
+        same = key in saved.files and np.array_equal(saved[key], predicted)
+        scored = ours.loc[float(budget)] if same else None
+        out.append({"budget_ms": budget, **row, "same_predictions_as_frontier": same,
+                    "accuracy": np.nan if scored is None else scored.accuracy,
+                    "ci_low": np.nan if scored is None else scored.ci_low,
+                    "ci_high": np.nan if scored is None else scored.ci_high,
+                    "recall_human": np.nan if scored is None else scored.recall_human,
+                    "n_contacts": len(bench.y)})
+    return pd.DataFrame(out)
+
+
+def page(frame, total_s, quick) -> str:
+    shown = frame.copy()
+    shown["benchmark accuracy [95 % CI]"] = [
+        "—" if np.isnan(r.accuracy) else f"{r.accuracy:.3f} [{r.ci_low:.3f}, {r.ci_high:.3f}]"
+        for r in shown.itertuples()]
+    shown["human recall"] = ["—" if np.isnan(r) else f"{r:.3f}" for r in shown.recall_human]
+    shown["fit (s)"] = [f"{r:.1f}" for r in shown.fit_s]
+    shown["one decision (ms)"] = [f"{r:.2f}" for r in shown.decision_ms_compute]
+    columns = ["budget_ms", "configuration", "decides_at_ms", "benchmark accuracy [95 % CI]",
+               "human recall", "fit (s)", "one decision (ms)", "same_predictions_as_frontier"]
+    return "\n".join([
+        "# The recommended configuration per decision-time budget", "",
+        f"Command: `python benchmarks/bench_recommended.py{' --quick' if quick else ''}`. "
+        f"{protocol.environment(1)}. Total {total_s / 60:.1f} min.", "",
+        "`skcontact.budgets.recommended_classifier(budget, random_state=0)`: the candidate "
+        "that grouped cross-validation on the training split chose at that budget in the "
+        "frontier run. Fitted here on the 255 training contacts (fit time), one contact "
+        "decided at a time (median compute time, one torch thread; it comes on top of the "
+        "decision time). Accuracy, interval and human recall are the frontier run's on the "
+        "900 benchmark contacts, shown when this run's predictions are the same.", "",
+        protocol.markdown_table(shown[columns]), ""])
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
+    parser.add_argument("--quick", action="store_true", help="two budgets, few contacts")
+    parser.add_argument("--out", type=Path, default=RESULTS, help="results folder")
+    parser.add_argument("--frontier", type=Path, default=RESULTS,
+                        help="folder of the frontier run (default benchmarks/results)")
+    args = parser.parse_args(argv)
+    from skcontact.budgets import RECOMMENDED
+    from skcontact.datasets import load_panda_contacts
+
+    start = time.perf_counter()
+    train, bench = load_panda_contacts("train"), load_panda_contacts("benchmark")
+    budgets = list(RECOMMENDED)
+    if args.quick:
+        train, budgets = train.sample_recordings(3, random_state=0), [100, 150]
+    rows = []
+    for budget in budgets:
+        rows.append(measure(budget, train, bench, n_repeats=5 if args.quick else 50))
+        print(f"{budget} ms: {rows[-1]['configuration']}: fit {rows[-1]['fit_s']:.1f} s, "
+              f"one decision {rows[-1]['decision_ms_compute']:.2f} ms", flush=True)
+    frame = table(rows, bench, args.frontier)
+    args.out.mkdir(parents=True, exist_ok=True)
+    frame.to_csv(args.out / "recommended.csv", index=False)
+    (args.out / "recommended.md").write_text(
+        page(frame, time.perf_counter() - start, args.quick))
+    print(f"recommended: wrote {args.out / 'recommended.csv'}, {args.out / 'recommended.md'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
