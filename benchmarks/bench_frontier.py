@@ -52,15 +52,16 @@ import numpy as np
 import pandas as pd
 import protocol
 
+from skcontact.options import TRAINING_OPTIONS
+
 RESULTS = Path(__file__).resolve().parent / "results"
 #: Candidates the cross-validation chooses among, at every decision time: a window
 #: classifier on sliding 40-sample windows, or "<classifier> prefix" on the whole prefix.
 BASES = ("ConvTran", "GRU", "MiniRocket", "MultiRocket", "MultiRocket prefix", "Hydra",
          "Hydra prefix")
 PREFIX = " prefix"
-#: Training options a candidate may carry ("<base> + <option>"; bench_options.py measures
-#: them): skcontact.budgets.TRAINING_OPTIONS, built by skcontact.budgets.with_option.
-OPTIONS = ("channel scaling", "augmented", "seed ensemble")
+#: A candidate "<base> + <option>" carries a training option (bench_options.py measures
+#: them), built by skcontact.budgets.with_option.
 OPTION_SEP = " + "
 #: The candidates of the committed run: every base but the GRU (never chosen, at most 0.60
 #: cross-validated where the ROCKET models reached 0.63-0.88, and the costliest fit after
@@ -69,7 +70,7 @@ CANDIDATES = ("ConvTran", "MiniRocket", "MultiRocket", "MultiRocket prefix", "Hy
               "Hydra prefix", "MultiRocket prefix + augmented",
               "MultiRocket prefix + seed ensemble", "Hydra prefix + seed ensemble")
 #: Every name --candidates accepts.
-CHOICES = (*BASES, *(f"{b}{OPTION_SEP}{o}" for b in BASES for o in OPTIONS))
+CHOICES = (*BASES, *(f"{b}{OPTION_SEP}{o}" for b in BASES for o in TRAINING_OPTIONS))
 COLUMNS = ["method", "family", "decision_ms", "accuracy", "ci_low", "ci_high", "n_contacts"]
 EARLY_COLUMNS = ["method", "family", "accuracy", "mean_decision_ms", "median_decision_ms",
                  "harmonic_mean", "n_contacts"]
@@ -124,8 +125,9 @@ def decide_at(d: float, candidate: str, settings: Settings, seed: int = 0):
 
 
 def _base_pipeline(d: float, candidate: str, settings: Settings, seed: int):
-    from skcontact.budgets import WINDOW_CLASSIFIERS, window_classifier
     from skcontact.budgets import decide_at as package_decide_at
+    from skcontact.budgets import window_classifier
+    from skcontact.options import WINDOW_CLASSIFIERS
 
     name = candidate.removesuffix(PREFIX)
     if name in WINDOW_CLASSIFIERS:

@@ -42,9 +42,11 @@ import numpy as np
 import pandas as pd
 import protocol
 
+from skcontact.options import TRAINING_OPTIONS
+
 RESULTS = Path(__file__).resolve().parent / "results"
 BASES = ("MultiRocket prefix", "Hydra prefix", "GRU")
-OPTIONS = ("none", *bench_frontier.OPTIONS)
+OPTIONS = ("none", *TRAINING_OPTIONS)
 #: Options measured per base by default: a GRU fit to convergence takes 1-2 min here, so
 #: its 5-member seed ensemble (5 fits per fold) is left out unless asked for.
 DEFAULT_OPTIONS = {"MultiRocket prefix": OPTIONS, "Hydra prefix": OPTIONS,

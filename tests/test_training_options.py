@@ -269,5 +269,8 @@ def test_seed_ensemble_needs_a_seedable_classifier():
     X, y, _ = make_contacts(n_recordings=3, per_recording=1)
     with pytest.raises(ValueError, match="NoSeedClassifier has no random_state parameter"):
         SeedEnsemble(NoSeedClassifier(), n_members=2).fit(X, y)
+    nested = make_pipeline(ChannelScaler(), RecordingClassifier())  # the seed is nested
+    fitted = SeedEnsemble(nested, n_members=2, random_state=5).fit(X, y)
+    assert [m[-1].random_state for m in fitted.members_] == [5, 6]
     unseeded = SeedEnsemble(RecordingClassifier(), n_members=2).fit(X, y)
     assert [m.random_state for m in unseeded.members_] == [None, None]

@@ -32,14 +32,13 @@ from sklearn.utils import check_random_state
 from sklearn.utils.metaestimators import available_if
 from sklearn.utils.validation import check_is_fitted, column_or_1d
 
+from ._heads import check_predict_input, encode_labels, fresh_head, head_has_proba
 from ._random import seed_from, seeded
 from ._validation import (
     WindowClassifierMixin,
     check_int,
-    check_labels,
     check_like_fit,
     check_series,
-    check_two_classes,
 )
 from .threads import torch_threads
 
@@ -52,19 +51,6 @@ def _require_sktime(what: str):
     except ImportError as error:  # pragma: no cover - depends on the environment
         raise ImportError(f"{what} needs sktime; {SKTIME_HINT}") from error
     return sktime
-
-
-def _encode_labels(estimator, X3, y):
-    """Validate ``y`` against ``X3``, set ``classes_`` and return the class index per sample."""
-    estimator.classes_, codes = np.unique(check_labels(y, len(X3)), return_inverse=True)
-    check_two_classes(estimator.classes_)
-    return codes
-
-
-def _check_predict_X(estimator, X) -> np.ndarray:
-    """Validate prediction input against the shape seen at fit."""
-    check_is_fitted(estimator, "input_shape_")
-    return check_like_fit(estimator, X, shape=True)[0]
 
 
 def _sktime_has_proba(self) -> bool:
@@ -163,7 +149,7 @@ class SktimeClassifier(_WindowClassifier):
         self
         """
         X3, n_features, _ = check_series(X)
-        codes = _encode_labels(self, X3, y)
+        codes = encode_labels(self, X3, y)
         order = (
             check_random_state(self.random_state).permutation(len(X3))
             if self.shuffle
@@ -183,7 +169,7 @@ class SktimeClassifier(_WindowClassifier):
         return self
 
     def _sktime_input(self, X) -> np.ndarray:
-        X3 = _check_predict_X(self, X)
+        X3 = check_predict_input(self, X)
         return np.require(X3, dtype=np.float64, requirements=["C", "W"])
 
     @available_if(_sktime_has_proba)
@@ -201,10 +187,6 @@ class SktimeClassifier(_WindowClassifier):
         X = self._sktime_input(X)
         codes = np.asarray(self.estimator_.predict(X), dtype=int)
         return self.classes_[codes]
-
-
-def _head_has_proba(self) -> bool:
-    return self.head is not None and hasattr(self.head, "predict_proba")
 
 
 def default_minirocket_head():
@@ -269,13 +251,11 @@ class _RocketFeatureClassifier(_WindowClassifier):
         if n_jobs == 0 or n_jobs < -1:
             raise ValueError(f"n_jobs must be a positive number of threads or -1, got {n_jobs}")
         X3, n_features, _ = check_series(X)
-        _encode_labels(self, X3, y)
+        encode_labels(self, X3, y)
         y = column_or_1d(y)
         seed = seed_from(self.random_state)
         kernel_seed = None if seed is None else int(seed % 2**31)
-        head = clone(default_minirocket_head() if self.head is None else self.head)
-        if "random_state" in head.get_params(deep=False) and head.random_state is None:
-            head.set_params(random_state=seed)
+        head = fresh_head(self.head, default_minirocket_head, seed)
         with _torch_threads_kept():
             self.transformer_ = self._transformer(n_kernels, dilations, kernel_seed).fit(
                 self._prepared(X3))
@@ -297,20 +277,20 @@ class _RocketFeatureClassifier(_WindowClassifier):
 
     def features(self, X) -> np.ndarray:
         """The transform's features of ``X``, shape (n_samples, n_features)."""
-        X3 = _check_predict_X(self, X)
+        X3 = check_predict_input(self, X)
         with _torch_threads_kept():
             return self._features(X3)
 
     def _in_chunks(self, method: str, X) -> np.ndarray:
         """The head's ``method`` on the features of ``X``, :data:`FEATURE_CHUNK` samples at a
         time (MultiRocket's features of 10,000 windows would take 4 GB at once)."""
-        X3 = _check_predict_X(self, X)
+        X3 = check_predict_input(self, X)
         head = getattr(self.head_, method)
         with _torch_threads_kept():
             return np.concatenate([head(self._features(X3[i : i + FEATURE_CHUNK]))
                                    for i in range(0, len(X3), FEATURE_CHUNK)])
 
-    @available_if(_head_has_proba)
+    @available_if(head_has_proba)
     def predict_proba(self, X):
         """The head's class probabilities (only with a head that has ``predict_proba``)."""
         return self._in_chunks("predict_proba", X)

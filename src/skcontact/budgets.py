@@ -14,6 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .classifier import ContactClassifier
+from .options import TRAINING_OPTIONS, WINDOW_CLASSIFIERS
 from .voting import MajorityVote
 from .windows import ContactWindows
 
@@ -73,10 +74,6 @@ def decide_at(decision_ms, estimator, *, prefix=False, span_ms=SPAN_MS,
                              random_state=random_state)
 
 
-#: Window classifiers :func:`window_classifier` builds by name (ROCKET models need sktime).
-WINDOW_CLASSIFIERS = ("MiniRocket", "MultiRocket", "Hydra")
-#: Training options :func:`with_option` adds.
-TRAINING_OPTIONS = ("channel scaling", "augmented", "seed ensemble")
 #: The augmentation of ``with_option(..., "augmented")``.
 AUGMENTATION = {"n_copies": 2, "noise": 0.05, "amplitude": 0.1, "shift": 2}
 #: Members of ``with_option(..., "seed ensemble")``.
@@ -105,7 +102,7 @@ def window_classifier(name: str, *, random_state=None):
 
 
 def with_option(classifier, option: str, *, random_state=None, n_members=ENSEMBLE_MEMBERS):
-    """``classifier`` with one training option of :data:`TRAINING_OPTIONS`.
+    """``classifier`` with one training option of :data:`skcontact.options.TRAINING_OPTIONS`.
 
     ``"channel scaling"``: ``make_pipeline(ChannelScaler(), classifier)`` (fit it with
     ``contactclassifier__groups=``); ``"augmented"``: an

@@ -14,6 +14,14 @@ from ._random import seed_from
 from ._validation import HasMethods, Interval
 
 
+def _seed_keys(classifier) -> list[str]:
+    """Every ``random_state`` parameter of ``classifier``, nested ones included (a nested
+    estimator with a seed of its own, e.g. a ROCKET model's kernels, would otherwise be the
+    same in every member)."""
+    return [key for key in classifier.get_params(deep=True)
+            if key == "random_state" or key.endswith("__random_state")]
+
+
 class SeedEnsemble(ClassifierMixin, BaseEstimator):
     """Average the class probabilities of one classifier fitted with ``n_members`` seeds.
 
@@ -93,32 +101,28 @@ class SeedEnsemble(ClassifierMixin, BaseEstimator):
         Raises
         ------
         ValueError
-            If ``classifier`` has no ``random_state`` parameter (its members would all be
-            the same fit).
+            If ``classifier`` has no ``random_state`` parameter, nested ones included (its
+            members would all be the same fit).
         """
         self._validate_params()
-        if "random_state" not in self.classifier.get_params(deep=False):
+        keys = _seed_keys(self.classifier)
+        if not keys:
             raise ValueError(
-                f"classifier {type(self.classifier).__name__} has no random_state parameter: "
-                "a seed ensemble needs one to seed its members"
+                f"classifier {type(self.classifier).__name__} has no random_state parameter, "
+                "nested ones included: a seed ensemble needs one to seed its members"
             )
         self.members_ = [
-            fit_with_groups(self._member(i), X, y, groups) for i in range(self.n_members)
+            fit_with_groups(
+                clone(self.classifier).set_params(
+                    **dict.fromkeys(keys, seed_from(self.random_state, i))),
+                X, y, groups,
+            )
+            for i in range(self.n_members)
         ]
         self.classes_ = self.members_[0].classes_
         if hasattr(self.members_[0], "n_features_in_"):
             self.n_features_in_ = self.members_[0].n_features_in_
         return self
-
-    def _member(self, i: int):
-        """A clone of ``classifier`` with every ``random_state`` in it, nested ones
-        included, set to member ``i``'s seed (a nested estimator with a seed of its own,
-        e.g. the kernels of a ROCKET model, would otherwise be the same in every member)."""
-        member = clone(self.classifier)
-        seed = seed_from(self.random_state, i)
-        keys = [k for k in member.get_params(deep=True)
-                if k == "random_state" or k.endswith("__random_state")]
-        return member.set_params(**dict.fromkeys(keys, seed))
 
     def predict_proba(self, X):
         """The members' mean class probabilities, columns in ``classes_`` order."""

@@ -7,23 +7,16 @@ from typing import ClassVar
 
 import numpy as np
 import torch
-from sklearn.base import BaseEstimator, ClassifierMixin, clone
+from sklearn.base import BaseEstimator, ClassifierMixin
 from sklearn.linear_model import RidgeClassifierCV
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import FunctionTransformer, StandardScaler
 from sklearn.utils.metaestimators import available_if
-from sklearn.utils.validation import check_is_fitted
+from sklearn.utils.validation import column_or_1d
 
+from ._heads import check_predict_input, encode_labels, fresh_head, head_has_proba
 from ._random import seed_from
-from ._validation import (
-    HasMethods,
-    Interval,
-    WindowClassifierMixin,
-    check_labels,
-    check_like_fit,
-    check_series,
-    check_two_classes,
-)
+from ._validation import HasMethods, Interval, WindowClassifierMixin, check_series
 
 #: Length of every Hydra kernel (time points before dilation).
 KERNEL_LENGTH = 9
@@ -61,10 +54,6 @@ def default_hydra_head():
         FunctionTransformer(_signed_sqrt), StandardScaler(),
         RidgeClassifierCV(alphas=np.logspace(-3, 3, 10)),
     )
-
-
-def _head_has_proba(self) -> bool:
-    return self.head is not None and hasattr(self.head, "predict_proba")
 
 
 class HydraClassifier(WindowClassifierMixin, ClassifierMixin, BaseEstimator):
@@ -156,17 +145,13 @@ class HydraClassifier(WindowClassifierMixin, ClassifierMixin, BaseEstimator):
                 f"X holds series of {X3.shape[2]} time point: Hydra needs at least 2 (it "
                 "also convolves the first difference)"
             )
-        y = check_labels(y, len(X3))
-        self.classes_ = np.unique(y)
-        check_two_classes(self.classes_)
+        encode_labels(self, X3, y)
         seed = seed_from(self.random_state)
         self._draw_kernels(X3.shape[1], X3.shape[2], seed)
-        head = clone(default_hydra_head() if self.head is None else self.head)
-        if "random_state" in head.get_params(deep=False) and head.random_state is None:
-            head.set_params(random_state=seed)
+        head = fresh_head(self.head, default_hydra_head, seed)
         self.n_features_in_ = int(n_features)
         self.input_shape_ = tuple(X3.shape[1:])
-        self.head_ = head.fit(self._features(X3), y)
+        self.head_ = head.fit(self._features(X3), column_or_1d(y))
         return self
 
     def _draw_kernels(self, n_channels: int, n_timepoints: int, seed) -> None:
@@ -216,10 +201,9 @@ class HydraClassifier(WindowClassifierMixin, ClassifierMixin, BaseEstimator):
 
     def features(self, X) -> np.ndarray:
         """Hydra's counts for ``X``, shape (n_samples, 2 × n_groups × n_kernels × dilations)."""
-        check_is_fitted(self, "input_shape_")
-        return self._features(check_like_fit(self, X, shape=True)[0])
+        return self._features(check_predict_input(self, X))
 
-    @available_if(_head_has_proba)
+    @available_if(head_has_proba)
     def predict_proba(self, X):
         """The head's class probabilities (only with a head that has ``predict_proba``)."""
         features = self.features(X)

@@ -18,3 +18,9 @@ BACKENDS = ("estimator", "torch", "torchscript", "onnxruntime")
 #: What a :class:`~skcontact.streaming.StreamingClassifier` does with a bad sample (NaN/inf,
 #: wrong shape, bad time stamp) or a time gap.
 ON_BAD_SAMPLE = ("skip", "hold", "abstain")
+
+#: Window classifiers :func:`skcontact.budgets.window_classifier` builds by name.
+WINDOW_CLASSIFIERS = ("MiniRocket", "MultiRocket", "Hydra")
+
+#: Training options :func:`skcontact.budgets.with_option` adds to a contact classifier.
+TRAINING_OPTIONS = ("channel scaling", "augmented", "seed ensemble")
