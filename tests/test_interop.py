@@ -15,29 +15,16 @@ from skcontact.interop import AsSktimeClassifier
 from synthetic_contacts import make_contacts
 from tiny_models import sliding_pipeline, tiny_gru
 
-#: skorch's ``get_params(deep=True)`` builds its default callbacks afresh on every call,
-#: so sktime's test_set_params sees ``callbacks__print_log`` objects that differ by
-#: identity (set_params itself works; sklearn's own checks compare shallow params only).
-SKORCH_CALLBACKS = "test_set_params"
-
-
 def failures(results):
     return {name: result for name, result in results.items() if result != "PASSED"}
 
 
-def test_sktime_check_estimator_on_a_contact_classifier_with_a_network():
-    params = AsSktimeClassifier.get_test_params()[0]
-    results = check_estimator(
-        AsSktimeClassifier(**params), tests_to_exclude=[SKORCH_CALLBACKS], verbose=False
-    )
-    assert len(results) > 50
-    assert failures(results) == {}
-
-
-def test_sktime_check_estimator_on_a_contact_classifier_with_an_sktime_baseline():
-    params = AsSktimeClassifier.get_test_params()[1]
-    results = check_estimator(AsSktimeClassifier(**params), verbose=False)
-    assert any(name.startswith("test_set_params") for name in results)
+def test_sktime_check_estimator_passes_on_every_test_parameter_set():
+    """sktime's own suite over all of ``get_test_params`` (networks, an sktime baseline,
+    MiniRocket), ``test_set_params`` included: skorch's callbacks round trip."""
+    results = check_estimator(AsSktimeClassifier, verbose=False)
+    assert len(results) > 300
+    assert sum(name.startswith("test_set_params[") for name in results) == 4
     assert failures(results) == {}
 
 

@@ -222,16 +222,18 @@ def test_select_contacts_property(durations, lower, extra, max_contacts, skip):
     if not eligible:
         assert kept == []
         return
-    ref = durations[eligible[0]]
+    # durations as the intervals hold them (2k + d - 2k need not round back to d)
+    seen = intervals[:, 1] - intervals[:, 0]
+    ref = seen[eligible[0]]
 
     def within(i):
-        return lower * ref - 1e-9 <= durations[i] <= upper * ref + 1e-9
+        return lower * ref - 1e-9 <= seen[i] <= upper * ref + 1e-9
 
     # the reference is kept, whatever the bounds; later contacts must lie within them
     candidates = eligible[:1] + [i for i in eligible[1:] if within(i)]
     assert kept == candidates[: max_contacts or None]
     for i in set(eligible[1:]) - set(candidates):
-        assert reasons[i].startswith(f"duration {durations[i]:.3f} s outside")
+        assert reasons[i].startswith(f"duration {seen[i]:.3f} s outside")
     for i in set(candidates) - set(kept):
         assert reasons[i] == f"beyond max_contacts={max_contacts}"
 

@@ -257,3 +257,45 @@ def test_early_stopping_ends_training_normally_and_says_so():
     X, y = toy_windows()
     net = quick(GRUClassifier, max_epochs=50, patience=1, lr=1e-6).fit(X, y)
     assert net.stopped_early_ and not net.interrupted_ and len(net.history) < 50
+
+
+@pytest.mark.parametrize("cls", NETWORKS)
+def test_set_params_of_get_params_round_trips_with_the_callbacks_in_use(cls):
+    net = quick(cls)
+    params = net.get_params()
+    net.set_params(**params)
+    again = net.get_params()
+    assert again.keys() == params.keys()
+    assert all(again[name] is params[name] for name in params if name.startswith("callbacks__")
+               and "__" not in name[len("callbacks__"):])
+    net.set_params(callbacks__print_log__floatfmt=".2f")
+    assert net.get_params()["callbacks__print_log__floatfmt"] == ".2f"  # skorch alone: .4f
+    X, y = toy_windows()
+    net.fit(X, y)
+    assert net.get_params()["callbacks__print_log__floatfmt"] == ".2f"
+    assert dict(net.callbacks_)["print_log"].floatfmt == ".2f"
+
+
+#: How far a window's probabilities may move with the windows that share its batch: BLAS
+#: kernels (and ConvTran's chunks of samples) sum in an order that depends on the matrix
+#: sizes and the CPU's instruction set; measured <= 1.8e-7 for every network (default,
+#: AVX2 and AVX-512 kernels, 1 and 2 threads).
+BATCH_ROUNDING_BOUND = 1e-5
+
+
+@pytest.mark.parametrize("cls", NETWORKS)
+def test_probabilities_do_not_depend_on_batch_companions_beyond_rounding(cls):
+    X, y = toy_windows(n=70, n_channels=3, n_timepoints=9)  # > one ConvTran chunk (16)
+    net = quick(cls, batch_size=64, max_epochs=4).fit(X, y)
+    reference = net.predict_proba(X)
+    order = np.random.default_rng(0).permutation(len(X))
+    views = {
+        "permuted": net.predict_proba(X[order])[np.argsort(order)],
+        "one by one": np.concatenate([net.predict_proba(X[i : i + 1]) for i in range(len(X))]),
+        "batches of 7": net.set_params(batch_size=7).predict_proba(X),
+    }
+    top2 = np.sort(reference, axis=1)[:, -2:]
+    clear = top2[:, 1] - top2[:, 0] > 2 * BATCH_ROUNDING_BOUND
+    for name, proba in views.items():
+        assert np.abs(proba - reference).max() <= BATCH_ROUNDING_BOUND, name
+        assert np.array_equal(proba[clear].argmax(1), reference[clear].argmax(1)), name

@@ -26,6 +26,14 @@ SKORCH_INIT = (
     "skorch's NeuralNet.__init__ sets history_, initialized_ and virtual_params_; the "
     "networks inherit skorch's constructor to keep all of skorch's features"
 )
+BATCH_ROUNDING = (
+    "float32 torch networks: a window's probabilities depend, by about one float32 ulp "
+    "(measured <= 1.8e-7, bounded at 1e-5 by test_networks.py::"
+    "test_probabilities_do_not_depend_on_batch_companions_beyond_rounding), on which windows "
+    "share its batch and where it sits: the BLAS kernels torch calls (and ConvTran's "
+    "chunks) sum in an order that depends on the matrix sizes and the CPU's instruction set "
+    "(seen with the AVX-512 kernels); the check asks for rtol 1e-7"
+)
 # scikit-learn's checks feed tabular 2-D data (n_samples, n_features); skcontact reads 2-D
 # input as univariate series (n_samples, n_timepoints), the sktime convention. The
 # configurations below are sized so that the checks' data holds their windows.
@@ -72,9 +80,11 @@ if importlib.util.find_spec("sktime") is not None:  # the baselines need the skt
 
 def expected_failures(estimator):
     if isinstance(estimator, (GRUClassifier, LSTMClassifier, ConvTranClassifier)):
-        return {"check_no_attributes_set_in_init": SKORCH_INIT}
+        return {"check_no_attributes_set_in_init": SKORCH_INIT,
+                "check_methods_sample_order_invariance": BATCH_ROUNDING}
     if isinstance(estimator, ContactClassifier):
         return {
+            "check_methods_sample_order_invariance": BATCH_ROUNDING,
             "check_fit2d_1feature": (
                 "a 1-feature 2-D input is a series of 1 time point, too short for the "
                 "2-sample window; the error says so in terms of time points and windows"

@@ -293,6 +293,27 @@ class _TimeSeriesNet(WindowClassifierMixin, NeuralNetClassifier):
             return super().infer(x, **fit_params).float()
 
     # -- callbacks ----------------------------------------------------------------------
+    def get_params(self, deep=True, **kwargs):
+        """skorch's parameters, with the callback settings that ``set_params`` made.
+
+        skorch reports its default callbacks as new objects with default settings on every
+        call, even after ``set_params(callbacks__print_log__floatfmt=...)`` or
+        ``set_params(callbacks__valid_acc=obj)``: ``set_params(**get_params())`` then did
+        not round trip (sktime's ``test_set_params``). The values set are reported (a
+        callback set as an object: its own parameters too).
+        """
+        params = super().get_params(deep=deep, **kwargs)
+        if not deep:
+            return params
+        configured = {key: value for key, value in vars(self).items()
+                      if key.startswith("callbacks__")}
+        for key, callback in configured.items():
+            if key.count("__") == 1 and callback is not None:
+                params.update({f"{key}__{name}": value
+                               for name, value in callback.get_params().items()})
+        params.update(configured)
+        return params
+
     def _get_param_names(self):
         # skorch lists its private ``_params_to_validate``; parameters are public names
         return [name for name in super()._get_param_names() if not name.startswith("_")]
