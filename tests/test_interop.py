@@ -15,6 +15,7 @@ from skcontact.interop import AsSktimeClassifier
 from synthetic_contacts import make_contacts
 from tiny_models import sliding_pipeline, tiny_gru
 
+
 def failures(results):
     return {name: result for name, result in results.items() if result != "PASSED"}
 
