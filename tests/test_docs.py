@@ -21,7 +21,7 @@ PUBLIC_MODULES = (
     "skcontact.evaluation.latency", "skcontact.evaluation.model_selection",
     "skcontact.datasets.channels", "skcontact.preprocessing", "skcontact.augmentation",
     "skcontact.ensemble", "skcontact.hydra", "skcontact.evaluation.exits",
-    "skcontact.budgets",
+    "skcontact.budgets", "skcontact.datasets.rosbag",
 )  # fmt: skip
 
 

@@ -17,7 +17,7 @@ import sys
 COMMANDS: dict[str, tuple[str, str]] = {
     "demo": ("demo", "train the paper's best pipeline on the built-in data and test it"),
     "tune": ("tune", "tune windowing, network and voting jointly with an Optuna study"),
-    "replay": ("replay", "replay recordings through the streaming classifier at 200 Hz"),
+    "replay": ("replay", "replay recordings or ROS bags through the streaming classifier"),
     "benchmark": ("benchmark", "reproduce the paper's experiments beside sktime baselines"),
 }
 

@@ -1,11 +1,21 @@
 """Replay recordings through the streaming classifier on a simulated 200 Hz clock.
 
 SOURCE is a recording folder of the published raw layout (all_data.txt, true_label.csv,
-meta.json), a data set root holding rawData/ and testData/ (--subset picks one), or a split
-of the built-in simulated contact set, "train", "test" or "benchmark" (contact segments,
-the contact flag set from the onset on). Samples are fed one at a time with their own time stamps;
-every decision is printed with its latency, then a summary: accuracy, decision-latency
-percentiles and per-prediction compute-time percentiles.
+meta.json), a data set root holding rawData/ and testData/ (--subset picks one), a ROS bag
+(a ROS 1 .bag file or a ROS 2 bag folder, sqlite3 or MCAP; needs the ros extra), or a
+split of the built-in simulated contact set, "train", "test" or "benchmark" (contact
+segments, the contact flag set from the onset on). Samples are fed one at a time with
+their own time stamps; every decision is printed with its latency, then a summary:
+accuracy, decision-latency percentiles and per-prediction compute-time percentiles.
+--out writes the decisions to a CSV file as well.
+
+A bag is read with skcontact.datasets.read_rosbag: --state-topic names the robot-state
+topic (franka_msgs FrankaState or FrankaRobotState), --contact-topic a std_msgs/Bool
+contact sensor or --labels-csv a CSV of onsets (columns onset, optionally end and label),
+--label what was touched in the run. The state is resampled to the model's rate; samples
+inside gaps longer than --max-gap-ms are NaN, and decisions that read them carry the flag
+"nan". Each decision line gives its time and its onset's, in seconds since the bag's first
+state message.
 
 The model is a fitted ContactClassifier (--model): a .skc file of skcontact.save (e.g.
 the best_model.skc of ``skcontact tune``; no pickle), or a file that is not one is read with
@@ -33,8 +43,9 @@ DEFAULT_EPOCHS = 30
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     from ..options import BACKENDS, ON_BAD_SAMPLE
 
-    parser.add_argument("source", help="recording folder, data set root, or a split of the "
-                                       "built-in data set (train, test, benchmark)")
+    parser.add_argument("source", help="recording folder, data set root, ROS bag (.bag file "
+                                       "or ROS 2 bag folder), or a split of the built-in "
+                                       "data set (train, test, benchmark)")
     parser.add_argument("--subset", default="testData",
                         help="subset of a data set root (rawData, testData, testData/online; "
                              "default testData)")
@@ -64,7 +75,27 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     vote.add_argument("--priority-threshold", type=float, default=None)
     vote.add_argument("--min-predictions", type=int, default=None,
                       help="predictions before the confidence and priority rules may fire")
-    parser.add_argument("--quiet", action="store_true", help="print the summary only")
+    bag = parser.add_argument_group("ROS bags (skcontact.datasets.read_rosbag)")
+    bag.add_argument("--state-topic", default=None,
+                     help="robot-state topic of the bag (required for a bag), e.g. "
+                          "/franka_state_controller/franka_states")
+    bag.add_argument("--contact-topic", default=None,
+                     help="std_msgs/Bool topic, true while the contact sensor is pressed")
+    bag.add_argument("--labels-csv", default=None,
+                     help="instead of --contact-topic: CSV of contact onsets (columns onset, "
+                          "optionally end and label; s since the first state message)")
+    bag.add_argument("--label", default=None,
+                     help="what the robot touched in the run (the truth), unless "
+                          "--labels-csv gives it")
+    bag.add_argument("--max-gap-ms", type=float, default=None,
+                     help="longest interval between state messages to interpolate across "
+                          "(default: read_rosbag's MAX_GAP_MS)")
+    parser.add_argument("--out", default=None,
+                        help="also write the decisions to this CSV file")
+    parser.add_argument("--no-progress", action="store_true",
+                        help="no progress bar while reading a bag")
+    parser.add_argument("--quiet", action="store_true",
+                        help="print the summary only (no progress bar)")
     parser.add_argument("--quick", action="store_true",
                         help=f"a smoke test: {QUICK_RAW_RECORDINGS} recordings, or the contacts "
                              f"of {QUICK_RECORDINGS_PER_CLASS} recordings per class, a "
@@ -166,6 +197,66 @@ def describe(decision, truth, where) -> str:
             f"{flags}{mark}")
 
 
+def is_bag_source(args) -> bool:
+    """Whether SOURCE is to be read as a ROS bag (it looks like one, or --state-topic)."""
+    from ..datasets import is_rosbag
+
+    return args.state_topic is not None or is_rosbag(args.source)
+
+
+def check_out(path):
+    """--out as a Path whose folder exists (checked before anything runs), or None."""
+    if path is None:
+        return None
+    path = Path(path)
+    if not path.parent.is_dir():
+        raise ValueError(f"--out {path}: folder {path.parent} does not exist")
+    if path.is_dir():
+        raise ValueError(f"--out {path}: is a folder, expected a CSV file name")
+    return path
+
+
+def read_bag(args, period_ms: float):
+    """The bag as a recording at the model's rate, with one line about its resampling."""
+    from ..datasets import read_rosbag, rosbag_topics
+    from ..datasets.rosbag import MAX_GAP_MS, ResampleReport
+
+    if args.state_topic is None:
+        topics = ", ".join(f"{t} ({m})" for t, m in rosbag_topics(args.source).items())
+        raise ValueError(f"--state-topic is required for a bag; {args.source} has: {topics}")
+    recording = read_rosbag(
+        args.source, state_topic=args.state_topic, contact_topic=args.contact_topic,
+        labels=args.labels_csv, label=args.label, sampling_rate=1000.0 / period_ms,
+        max_gap_ms=MAX_GAP_MS if args.max_gap_ms is None else args.max_gap_ms,
+        progress=not (args.quiet or args.no_progress),
+    )
+    print(f"bag {recording.source}: {ResampleReport.of(recording).summary()}; "
+          f"{recording.sensor_time.size} contact rows; times in s since the first state "
+          f"message (ROS time {recording.meta['time_origin_ns']} ns)")
+    return recording
+
+
+def load_sources(args):
+    """(built-in contacts or None, recordings or None, model or None), in the order that
+    reports a bad source before a bad model, and reads a bag at the model's rate."""
+    from ..datasets import SAMPLING_RATE
+
+    contacts = items = None
+    bag = args.source not in builtin_splits() and is_bag_source(args)
+    if args.source in builtin_splits():
+        contacts = load_builtin(args.source)
+    elif not bag:
+        items = recordings_of(args.source, args.subset)
+        if args.quick:
+            items = items[:QUICK_RAW_RECORDINGS]
+    model = load_model(args.model) if args.model else None
+    if bag:
+        period_ms = (model.decision_schedule_.period_ms if model is not None
+                     else 1000.0 / SAMPLING_RATE)
+        items = [read_bag(args, period_ms)]
+    return contacts, items, model
+
+
 def run(args) -> int:
     from ..streaming import StreamingClassifier
 
@@ -173,15 +264,10 @@ def run(args) -> int:
         QUICK_EPOCHS if args.quick else DEFAULT_EPOCHS)
     if args.quick:
         print(QUICK_NOTE)
-    builtin = args.source in builtin_splits()
-    if builtin:
-        contacts = load_builtin(args.source)
-        items = None
-    else:
-        items = recordings_of(args.source, args.subset)
-        if args.quick:
-            items = items[:QUICK_RAW_RECORDINGS]
-    model = load_model(args.model) if args.model else fit_fallback(epochs, args.quick, args.quiet)
+    out = check_out(args.out)
+    contacts, items, model = load_sources(args)
+    if model is None:
+        model = fit_fallback(epochs, args.quick, args.quiet)
     set_vote(model, args)
     backend = args.backend or default_backend()
     stream = StreamingClassifier(model, backend=backend, n_threads=args.threads,
@@ -191,14 +277,15 @@ def run(args) -> int:
           f"confidence={vote.confidence}, priority_class={vote.priority_class!r}; backend "
           f"{backend}, {args.threads} thread(s); on_bad_sample={args.on_bad_sample}")
 
-    results, compute, n_samples = [], [], 0
+    results, rows, compute, n_samples = [], [], [], 0
     started = time.perf_counter()
-    if builtin:
+    if contacts is not None:
         if args.quick:
             contacts = quick_subset(contacts)
         X, y = contacts.X, contacts.y
         for i, decision in enumerate(stream.replay_contacts(X)):
             results.append((decision, y[i]))
+            rows.append(decision_row(decision, y[i], args.source, i))
             if not args.quiet:
                 print(describe(decision, y[i], f"contact {i:>3}"))
         n_samples = sum(d.decided_sample + 1 for d, _ in results)  # each stops at its decision
@@ -207,15 +294,59 @@ def run(args) -> int:
         for r, recording in enumerate(items):
             for decision in stream.replay(recording):
                 results.append((decision, recording.label))
+                rows.append(decision_row(decision, recording.label, recording.source, r,
+                                         recording))
                 if not args.quiet:
-                    at = recording.time[decision.onset_sample]
-                    print(describe(decision, recording.label,
-                                   f"recording {r:>3} t={at:9.3f} s"))
+                    print(describe(decision, recording.label, where(decision, recording, r)))
             n_samples += recording.n_samples
             compute.append(stream.compute_times_ms())
     elapsed = time.perf_counter() - started
     print(summary(results, np.concatenate(compute), n_samples, elapsed, stream.period_ms))
+    if out is not None:
+        write_decisions(rows, out)
+        print(f"decisions written to {out}")
     return 0
+
+
+def where(decision, recording, r) -> str:
+    """Where a decision of a recording lies: its onset's time, and for a bag its own."""
+    onset = recording.time[decision.onset_sample]
+    if "time_origin_ns" not in recording.meta:
+        return f"recording {r:>3} t={onset:9.3f} s"
+    decided = recording.time[min(decision.decided_sample, recording.n_samples - 1)]
+    return f"t={decided:9.3f} s  onset {onset:9.3f} s"
+
+
+#: Columns of the --out CSV: one row per decision.
+DECISION_COLUMNS = (
+    "source", "recording", "onset_time_s", "decision_time_s", "onset_ros_time_ns", "truth",
+    "label", "n_predictions", "latency_ms", "compute_ms", "flags", "reason",
+)  # fmt: skip
+
+
+def decision_row(decision, truth, source, index, recording=None) -> tuple:
+    """One --out row; the times only for decisions of a recording (not of a segment)."""
+    onset = decided = ros = ""
+    if recording is not None:
+        onset = float(recording.time[decision.onset_sample])
+        decided = float(recording.time[min(decision.decided_sample, recording.n_samples - 1)])
+        if "time_origin_ns" in recording.meta:
+            ros = recording.meta["time_origin_ns"] + round(onset * 1e9)
+    label = "" if decision.abstained else decision.label
+    return (source, index, onset, decided, ros, truth, label, decision.n_predictions,
+            round(decision.latency_ms, 3), round(decision.compute_ms, 4),
+            ";".join(decision.flags), decision.reason or "")
+
+
+def write_decisions(rows, path) -> None:
+    import csv
+
+    from .._io import atomic_write
+
+    with atomic_write(path, "w") as f:
+        writer = csv.writer(f, lineterminator="\n")
+        writer.writerow(DECISION_COLUMNS)
+        writer.writerows(rows)
 
 
 def summary(results, compute, n_samples, elapsed, period_ms) -> str:
@@ -237,6 +368,7 @@ def summary(results, compute, n_samples, elapsed, period_ms) -> str:
                      "predictions)".format(*np.percentile(compute, [50, 99, 100]),
                                            compute.size))
     simulated = n_samples * period_ms / 1000.0
-    lines.append(f"replayed {n_samples} samples ({simulated:.1f} s at 200 Hz) in "
+    rate = 1000.0 / period_ms
+    lines.append(f"replayed {n_samples} samples ({simulated:.1f} s at {rate:g} Hz) in "
                  f"{elapsed:.1f} s ({simulated / max(elapsed, 1e-9):.0f}x real time)")
     return "\n".join(lines)

@@ -1,4 +1,4 @@
-"""Recordings, the published raw layout, contact extraction and the built-in data set."""
+"""Recordings, the published raw layout, ROS bags, contact extraction and the built-in data set."""
 
 from .builtin import (
     ContactSetFileError,
@@ -31,6 +31,18 @@ from .raw import (
     write_recording,
 )
 from .recording import CLASSES, SIGNALS, Recording
+from .rosbag import (
+    MAX_GAP_MS,
+    STATE_LAYOUTS,
+    ResampleReport,
+    RosbagError,
+    RosbagNotFoundError,
+    StateLayout,
+    is_rosbag,
+    read_rosbag,
+    rosbag_topics,
+    write_rosbag,
+)
 
 __all__ = [
     "CLASSES",
@@ -40,19 +52,26 @@ __all__ = [
     "MATCH_TOLERANCE",
     "MAX_CONTACTS",
     "MAX_GAP",
+    "MAX_GAP_MS",
     "N_JOINTS",
     "REFERENCE_BOUNDS",
     "SAMPLING_RATE",
     "SIGNALS",
+    "STATE_LAYOUTS",
     "SUBSETS",
     "ContactSet",
     "ContactSetFileError",
     "Recording",
     "RecordingFormatError",
+    "ResampleReport",
+    "RosbagError",
+    "RosbagNotFoundError",
+    "StateLayout",
     "channel_names",
     "contact_intervals",
     "contact_mask",
     "extract_contacts",
+    "is_rosbag",
     "label_contacts",
     "load_panda_contacts",
     "onset_indices",
@@ -60,9 +79,12 @@ __all__ = [
     "read_contact_set",
     "read_dataset",
     "read_recording",
+    "read_rosbag",
+    "rosbag_topics",
     "sample_recordings",
     "select_contacts",
     "start_threshold",
     "write_contact_set",
     "write_recording",
+    "write_rosbag",
 ]

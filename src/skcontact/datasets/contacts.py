@@ -275,8 +275,10 @@ def extract_contacts(
 
     Contacts and onsets follow the paper's rules (:func:`~skcontact.datasets.label_contacts`,
     with each recording's ``meta`` for the duration bounds and start time). A kept contact
-    whose segment would run past the recording's start or end is dropped too. Every dropped
-    contact is listed in :attr:`ContactSet.dropped` with its reason.
+    whose segment would run past the recording's start or end, or holds a NaN or inf value
+    of the features (a gap :func:`~skcontact.datasets.read_rosbag` flagged, say), is
+    dropped too. Every dropped contact is listed in :attr:`ContactSet.dropped` with its
+    reason.
 
     Parameters
     ----------
@@ -351,12 +353,15 @@ def extract_contacts(
                 reason = f"needs {before} samples before onset, has {onset}"
             elif reason is None and rec.n_samples - onset < after:
                 reason = f"needs {after} samples from onset on, has {rec.n_samples - onset}"
+            if reason is None:
+                if signals is None:
+                    signals = np.concatenate([rec.feature(f) for f in features], axis=1)
+                segment = signals[onset - before : onset + after]
+                reason = _non_finite(segment, onset - before)
             if reason is not None:
                 dropped.append((r, rec.source, rec.label, c.contact, c.start, c.duration, reason))
                 continue
-            if signals is None:
-                signals = np.concatenate([rec.feature(f) for f in features], axis=1)
-            segments.append(signals[onset - before : onset + after].T)
+            segments.append(segment.T)
             kept.append(
                 (r, rec.source, rec.motion, rec.setup, rec.label, c.contact, c.onset_time,
                  onset, c.start, c.end, c.duration)
@@ -381,6 +386,16 @@ def _frame(rows, columns) -> pd.DataFrame:
     frame = pd.DataFrame(rows, columns=list(columns))
     ints = {c: np.int64 for c in ("recording", "contact", "onset_index") if c in columns}
     return frame.astype(ints)
+
+
+def _non_finite(segment: np.ndarray, first: int) -> str | None:
+    """Why a segment cannot be kept if it holds NaN or inf (e.g. a gap a reader flagged)."""
+    bad = ~np.isfinite(segment).all(axis=1)
+    if not bad.any():
+        return None
+    where = np.flatnonzero(bad) + first
+    return (f"segment holds non-finite values (NaN/inf) at {where.size} sample(s), "
+            f"{where[0]}-{where[-1]} (a gap in the recording?)")
 
 
 def _check_count(name: str, value) -> None:
