@@ -7,6 +7,7 @@ import sqlite3
 import numpy as np
 import pytest
 
+import rosbag_helpers
 from skcontact.datasets import (
     SAMPLING_RATE,
     SIGNALS,
@@ -46,18 +47,9 @@ def source():
 
 
 def publish(rec: Recording, *, drop=(GAP_START, GAP_MS), seed=0) -> Recording:
-    """``rec`` as a 1 kHz publisher sends it: samples interpolated at jittered times (the
-    first and last on the source's own), those within ``drop`` (start s, length ms) lost."""
-    rng = np.random.default_rng(seed)
-    n = round((rec.time[-1] - rec.time[0]) * PUBLISH_RATE) + 1
-    time = rec.time[0] + np.arange(n) / PUBLISH_RATE
-    time[1:-1] += rng.uniform(-JITTER_MS, JITTER_MS, n - 2) / 1000.0
-    if drop is not None:
-        start, length = drop
-        time = time[(time < start) | (time > start + length / 1000.0)]
-    signals = {s: np.column_stack([np.interp(time, rec.time, x) for x in getattr(rec, s).T])
-               for s in SIGNALS}
-    return Recording(time=time, **signals, sensor_time=rec.sensor_time, label=rec.label)
+    """``rec`` published at 1 kHz with jitter, the messages within ``drop`` lost."""
+    return rosbag_helpers.publish(rec, rate=PUBLISH_RATE, jitter_ms=JITTER_MS, drop=drop,
+                                  seed=seed)
 
 
 @pytest.fixture(scope="module")

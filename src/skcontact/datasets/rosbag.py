@@ -988,7 +988,8 @@ def write_rosbag(
         Samples to publish; its signals go into the layout's fields (fields the layout
         lacks are left out, the other fields of the message are zero).
     path : str or path-like
-        A ``.bag`` file for the ROS 1 layout, else a ROS 2 bag folder; must not exist.
+        A ``.bag`` file for the ROS 1 layout, else a ROS 2 bag folder; must not exist (its
+        parent folders are created).
     layout : str, default="franka_ros2"
         A :attr:`StateLayout.name` of :data:`STATE_LAYOUTS`.
     storage : {"sqlite3", "mcap"}, default="sqlite3"
@@ -1041,6 +1042,7 @@ def write_rosbag(
     stamps = origin + np.rint(recording.time * 1e9).astype(np.int64)
     store = rosbag_typestore(layout)
     topic = state_topic or spec.topic
+    path.parent.mkdir(parents=True, exist_ok=True)
     streams = [(topic, spec.msgtype, _state_stream(recording, spec, store, stamps, zero_stamps))]
     if contact_topic is not None:
         rows = origin + np.rint(recording.sensor_time * 1e9).astype(np.int64)
