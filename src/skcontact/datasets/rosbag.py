@@ -9,19 +9,14 @@ clock (:data:`~skcontact.datasets.SAMPLING_RATE`, 200 Hz).
 **Message types.** Each state type is read through one field layout
 (:data:`STATE_LAYOUTS`): the field path of every joint signal.
 
-======================================================  ========================================
-type                                                    fields read
-======================================================  ========================================
-``franka_msgs/msg/FrankaState`` (franka_ros, ROS 1)      ``tau_J``, ``tau_J_d``, ``q``, ``q_d``,
-                                                        ``dq``, ``dq_d``, ``tau_ext_hat_filtered``
-``franka_msgs/msg/FrankaRobotState``, flat form         the same in lower case (``tau_j``, ...)
-(franka_ros2 v0.1.0-v0.1.9)
-``franka_msgs/msg/FrankaRobotState``, nested form       ``measured_joint_state`` and
-(franka_ros2 from v0.1.10)                              ``desired_joint_state`` (``position``,
-                                                        ``velocity``, ``effort``),
-                                                        ``tau_ext_hat_filtered.effort``
-``sensor_msgs/msg/JointState``                          refused: it has no desired trajectory
-======================================================  ========================================
+* ``franka_msgs/msg/FrankaState`` (franka_ros, ROS 1): ``tau_J``, ``tau_J_d``, ``q``,
+  ``q_d``, ``dq``, ``dq_d``, ``tau_ext_hat_filtered``;
+* ``franka_msgs/msg/FrankaRobotState``, flat form (franka_ros2 v0.1.0-v0.1.9): the same in
+  lower case (``tau_j``, ...);
+* ``franka_msgs/msg/FrankaRobotState``, nested form (franka_ros2 from v0.1.10):
+  ``measured_joint_state`` and ``desired_joint_state`` (``sensor_msgs/JointState``:
+  ``position``, ``velocity``, ``effort``) and ``tau_ext_hat_filtered.effort``;
+* ``sensor_msgs/msg/JointState``: refused, it has no desired trajectory (``q_d``, ``dq_d``).
 
 The definitions of the Franka types ship with the package (``skcontact/datasets/msg/``) and
 are used when a bag does not carry them (rosbag2 sqlite3 bags before ROS 2 Iron); the two
