@@ -35,7 +35,7 @@ GAP_START, GAP_MS = 2.7515, 12.0
 CONTACT_GAP = (4.0515, 12.0)
 #: Resampling tolerance, as a fraction of each channel's largest second difference on the
 #: 200 Hz grid: linear interpolation between 1 kHz messages that straddle a grid sample
-#: cuts that corner by at most (jitter / 5 ms) of it (2 %); measured up to 1.9 %.
+#: cuts that corner by at most (jitter / 5 ms) of it (2 %); measured up to 1.8 % (3 seeds).
 TOLERANCE = 0.02
 STATE_TOPIC = {s.name: s.topic for s in STATE_LAYOUTS}
 
@@ -100,7 +100,11 @@ def test_a_bag_reads_back_as_the_run_it_was_published_from(source, published, tm
     bag = write_rosbag(published, tmp_path / file_name, layout=layout, storage=storage,
                        latency_ms=LATENCY_MS, zero_stamps=zero)
     if bare:
+        from rosbags.highlevel import AnyReader, AnyReaderError
+
         remove_definitions(bag)
+        with pytest.raises(AnyReaderError, match="no type definitions"):
+            AnyReader([bag]).open()  # rosbags alone cannot read it: the shipped ones must
     back = read_rosbag(bag, state_topic=STATE_TOPIC[layout], contact_topic="/contact",
                        label="human")
     assert_same_run(back, source)

@@ -603,10 +603,13 @@ def _deserializer(reader, bag: Path, connections, msgtype: str):
     first message (both FrankaRobotState forms are named alike)."""
     if msgtype in reader.typestore.fielddefs:
         stores = [reader.typestore]
-    else:
+    else:  # the shipped definitions, then the standard types (the bag carries others only)
         ros = 2 if reader.is2 else 1
         stores = [rosbag_typestore(s.name) for s in STATE_LAYOUTS
                   if s.msgtype == msgtype and s.definitions and s.ros == ros]
+        Stores, get_typestore, _ = _typesys()
+        standard = get_typestore(Stores.LATEST if reader.is2 else Stores.ROS1_NOETIC)
+        stores += [standard] if msgtype in standard.fielddefs else []
     _, _, first = next(reader.messages(connections=connections))
     for store in stores:
         decode = store.deserialize_cdr if reader.is2 else store.deserialize_ros1
@@ -856,7 +859,7 @@ def read_rosbag(
     labels : str, path-like or None, default=None
         Instead of ``contact_topic``: a CSV of contact onsets (see :func:`read_labels`);
         each ``onset``-``end`` span becomes sensor rows every 1 ms, an onset without an
-        end one row.
+        end one row. Without either, the recording has no sensor rows (no contacts).
     label : str or None, default=None
         What the robot touched in this run; None takes the CSV's ``label`` column if it
         gives one label.
