@@ -152,22 +152,22 @@ def _tiny_recording():
 
 
 def _tiny_model():
-    import torch
-
     from skcontact import ContactClassifier, ContactWindows, GRUClassifier, MajorityVote
+    from skcontact.threads import torch_threads
 
-    torch.set_num_threads(1)
     rng = np.random.default_rng(0)
     X = rng.normal(size=(8, 2, 20)).astype(np.float32)
     y = np.tile(["human", "pvc"], 4)
-    return ContactClassifier(
+    classifier = ContactClassifier(
         windows=ContactWindows(length=8, offset_ms=0, step=4, horizon_ms=8,
                                sampling_rate=1000, onset_index=8),
         estimator=GRUClassifier(module__hidden_size=3, module__num_layers=1, max_epochs=1,
                                 verbose=0),
         vote=MajorityVote(n_predictions=2, stride=4), validation_fraction=None,
         random_state=0,
-    ).fit(X, y)
+    )
+    with torch_threads(1):  # the caller's thread count is left as it was
+        return classifier.fit(X, y)
 
 
 def _tiny_contact_set():

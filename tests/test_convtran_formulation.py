@@ -121,9 +121,13 @@ def _error(actual, expected):
 @pytest.mark.parametrize("shape", SHAPES, ids=str)
 def test_train_outputs_gradients_and_running_statistics_equal_the_reference(shape, dtype):
     """Float32 gradients: the reference's own rounding error (against float64) reaches
-    8e-5 on the paper's shape, so the new module's error must be within 1e-5 of the
-    reference's; everything else within TOLERANCE of the reference itself."""
+    8e-5 on the paper's shape. A weight's gradient sums one term per (sample, step,
+    channel), in an order that depends on the chunk size (so on torch's thread count) and
+    the BLAS kernels: the new module's error must be within 4 eps sqrt(terms) of the
+    reference's (8.7e-5 on the paper's shape; 1.4e-5 measured with 2 threads). Everything
+    else within TOLERANCE of the reference itself."""
     *sizes, batch = shape
+    summation = 4 * torch.finfo(torch.float32).eps * (batch * sizes[0] * sizes[1]) ** 0.5
     reference, new = _pair(*sizes, dtype=dtype, dropout=0.0)
     exact, _ = _pair(*sizes, dtype=torch.float64, dropout=0.0)
     X = _series(batch, sizes[0], sizes[1], dtype)
@@ -140,7 +144,7 @@ def test_train_outputs_gradients_and_running_statistics_equal_the_reference(shap
                 _assert_close(grads[name], grad, tol, f"gradient of {name}")
             else:
                 error, reference_error = (_error(g, exact_grads[name]) for g in (grads[name], grad))
-                assert error <= reference_error + tol, (name, error, reference_error)
+                assert error <= reference_error + summation, (name, error, reference_error)
         for name, value in expected_state.items():
             if name.endswith("num_batches_tracked"):
                 assert int(state[name]) == int(value) == step + 1
