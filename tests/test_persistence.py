@@ -101,6 +101,24 @@ def test_a_file_of_format_1_still_loads_with_the_same_predictions():
         "format_version"] == 1
 
 
+@pytest.mark.filterwarnings("ignore:.*was written with:UserWarning")  # a newer torch later
+def test_a_file_of_format_2_written_before_the_package_tree_moved_still_loads():
+    """tests/data/model_format2.skc was written before issue 19 moved the modules (it names
+    ``skcontact.modules.ConvTranModule``; tests/data/make_model_format2.py made it): it
+    loads with the predictions recorded beside it."""
+    from pathlib import Path
+
+    data = Path(__file__).parent / "data"
+    config = json.loads(zipfile.ZipFile(data / "model_format2.skc").read("config.json"))
+    assert config["format_version"] == 2
+    assert "skcontact.modules.ConvTranModule" in json.dumps(config)
+    loaded = skcontact.load(data / "model_format2.skc")
+    expected = np.load(data / "model_format2_expected.npz")
+    np.testing.assert_allclose(loaded.predict_proba(expected["X"]), expected["proba"],
+                               rtol=1e-5, atol=1e-6)
+    assert loaded.decision_latency_ms() == float(expected["latency"])
+
+
 def test_loaded_model_keeps_training(tmp_path, gru_model):
     clf, X = gru_model
     loaded = skcontact.load(skcontact.save(clf, tmp_path / "m.skc"))
