@@ -125,3 +125,4 @@ nav:
       - Baselines and sktime: api/baselines.md
       - Evaluation and plots: api/evaluation.md
       - Persistence: api/persistence.md
+      - Safety (human-recall guarantee): api/safety.md

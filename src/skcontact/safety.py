@@ -1,0 +1,300 @@
+"""A calibrated lower bound on the recall of one class: "never miss a human".
+
+:class:`RecallGuarantee` wraps a fitted contact classifier and chooses, on calibration
+recordings it never saw, the threshold on the classifier's probability of
+``target_class`` above which a contact is called ``target_class``. The threshold is the
+strictest one of a fixed grid that Learn-then-Test (Angelopoulos et al. 2021; MAPIE's
+Hoeffding-Bentkus p-values and fixed-sequence testing) certifies:
+
+    on a new recording from the same robot and setups, the expected fraction of its
+    ``target_class`` contacts that are missed is at most 1 - ``recall``, with probability
+    at least ``confidence`` over the draw of the calibration recordings.
+
+Recordings are the unit: the contacts of one recording share the robot's state, the object
+and its placement and are not independent, so each calibration recording contributes one
+loss, the fraction of its ``target_class`` contacts missed. When recordings hold the same
+number of such contacts (three in the built-in data), that is the contact-level recall.
+The statement assumes that the calibration recordings and the new ones are drawn
+independently from the same distribution: it says nothing about another robot, motion or
+sensor (check it there with new calibration recordings).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+from sklearn.base import BaseEstimator, ClassifierMixin, MetaEstimatorMixin, clone
+from sklearn.frozen import FrozenEstimator
+from sklearn.utils.validation import check_is_fitted
+
+#: The thresholds tested, from the safest (0: every contact is called the target class) on.
+DEFAULT_THRESHOLDS = np.linspace(0.0, 1.0, 201)
+
+
+def required_recordings(recall: float, confidence: float) -> int:
+    """The fewest calibration recordings of the target class that can certify ``recall``
+    with ``confidence``: with no miss at all, n >= log(1 - confidence) / log(recall).
+
+    Examples
+    --------
+    >>> required_recordings(0.9, 0.9), required_recordings(0.99, 0.95)
+    (22, 299)
+    """
+    _check_level("recall", recall)
+    _check_level("confidence", confidence)
+    return math.ceil(math.log(1.0 - confidence) / math.log(recall) - 1e-12)
+
+
+def recall_p_values(miss_rates, n_recordings: int, recall: float, binary: bool) -> np.ndarray:
+    """Hoeffding-Bentkus p-values (MAPIE's) of "the miss rate exceeds 1 - ``recall``", one
+    per empirical miss rate (the mean over ``n_recordings`` of each recording's fraction of
+    target contacts missed). ``binary`` when every recording holds one such contact: the
+    tighter Bentkus bound for binary losses then holds.
+
+    Examples
+    --------
+    >>> round(float(recall_p_values([0.0], 22, 0.9, binary=True)[0]), 4)  # 0.9 ** 22
+    0.0985
+    """
+    compute_hoeffding_bentkus_p_value = _mapie("methods").compute_hoeffding_bentkus_p_value
+    # MAPIE's Bentkus term takes ceil(n * rate): 7 misses in 100 give 7.000000000000001
+    # and so the tail of 8. The counts are integers: round n * rate to 1e-9 first.
+    n = int(n_recordings)
+    rates = np.maximum(np.round(np.asarray(miss_rates, dtype=float) * n, 9) / n - 1e-12, 0.0)
+    return compute_hoeffding_bentkus_p_value(rates, n, 1.0 - recall, binary=binary)[:, 0]
+
+
+def _mapie(module=None):
+    """``mapie.risk_control`` (or one of its modules), or an ImportError naming the extra."""
+    import importlib
+
+    name = "mapie.risk_control" + (f".{module}" if module else "")
+    try:
+        return importlib.import_module(name)
+    except ImportError as error:
+        raise ImportError("skcontact.safety needs MAPIE; install the optional extra: "
+                          "pip install '.[safety]' in skcontact's source folder") from error
+
+
+def _check_level(name, value):
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)) or not (
+        0.0 < value < 1.0
+    ):
+        raise ValueError(f"{name} must be a number strictly between 0 and 1, got {value!r}")
+
+
+class RecallGuarantee(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
+    """A contact classifier whose recall of ``target_class`` is certified on calibration
+    recordings (see the module's docstring for the statement and what it assumes).
+
+    Parameters
+    ----------
+    estimator : classifier
+        A fitted contact classifier wrapped in :class:`sklearn.frozen.FrozenEstimator`
+        (``fit`` then only calibrates), or an unfitted one with ``cv``.
+    target_class : label, default="human"
+        The class whose recall is guaranteed.
+    recall : float, default=0.95
+        The guaranteed recall 1 - alpha, in (0, 1).
+    confidence : float, default=0.9
+        The probability 1 - delta over the calibration recordings, in (0, 1).
+    cv : splitter, float or None, default=None
+        For an unfitted ``estimator``: a grouped splitter (its first split; the estimator
+        is fitted on the training recordings and calibrated on the others), or the
+        fraction of recordings to calibrate on (a seeded ``GroupShuffleSplit``). The
+        guarantee then holds for the classifier fitted on the training part. None: the
+        estimator must be frozen.
+    thresholds : array-like or None, default=None
+        The thresholds tested, ascending from 0 (fixed before the calibration data are
+        seen, as Learn-then-Test requires); None: 0, 0.005, ..., 1.
+    random_state : int or None, default=None
+        Seeds the split when ``cv`` is a fraction.
+
+    Attributes
+    ----------
+    estimator_ : classifier
+        The fitted classifier (frozen or fitted here).
+    classes_ : ndarray
+        Its classes.
+    threshold_ : float
+        The probability of ``target_class`` from which a contact is called it.
+    n_calibration_recordings_, n_calibration_contacts_ : int
+        Calibration recordings and contacts of ``target_class``.
+    calibration_recall_ : float
+        The recall on those contacts at ``threshold_`` (recording-averaged).
+    recall_bound_ : float
+        The lower confidence bound (level ``confidence``) on the recall at
+        ``threshold_``; at least ``recall``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sklearn.frozen import FrozenEstimator
+    >>> from sklearn.linear_model import LogisticRegression
+    >>> rng = np.random.default_rng(0)
+    >>> y = np.tile(["human", "pvc"], 150)
+    >>> X = rng.normal(size=(300, 2)) + 2.0 * (y == "human")[:, None]
+    >>> clf = LogisticRegression().fit(X[:100], y[:100])
+    >>> guard = RecallGuarantee(FrozenEstimator(clf), recall=0.9, confidence=0.9)
+    >>> guard = guard.fit(X[100:], y[100:], groups=np.arange(200))
+    >>> bool(guard.recall_bound_ >= 0.9), guard.n_calibration_recordings_
+    (True, 100)
+    >>> bool(np.mean(guard.predict(X[y == "human"]) == "human") > 0.9)
+    True
+    """
+
+    def __init__(self, estimator, *, target_class="human", recall=0.95, confidence=0.9,
+                 cv=None, thresholds=None, random_state=None):
+        self.estimator = estimator
+        self.target_class = target_class
+        self.recall = recall
+        self.confidence = confidence
+        self.cv = cv
+        self.thresholds = thresholds
+        self.random_state = random_state
+
+    def fit(self, X, y, groups=None):
+        """Calibrate the threshold on ``X, y`` (recordings ``groups``); with ``cv``, fit
+        the estimator on part of the recordings first.
+
+        Raises ``ValueError`` when the calibration recordings of ``target_class`` are
+        too few for ``recall`` and ``confidence`` (the message names how many are needed).
+        """
+        _check_level("recall", self.recall)
+        _check_level("confidence", self.confidence)
+        X, y = np.asarray(X), np.asarray(y)
+        if len(X) != len(y):
+            raise ValueError(f"X has {len(X)} contacts and y {len(y)} labels")
+        if groups is None:
+            warnings.warn(
+                "RecallGuarantee.fit without groups treats every contact as its own "
+                "recording: the guarantee then assumes independent contacts", UserWarning,
+                stacklevel=2)
+            groups = np.arange(len(y))
+        groups = np.asarray(groups)
+        if len(groups) != len(y):
+            raise ValueError(f"groups has {len(groups)} entries for {len(y)} contacts")
+        thresholds = self._thresholds()
+        estimator, calibration = self._fitted_estimator(X, y, groups)
+        self.estimator_ = estimator
+        self.classes_ = np.asarray(estimator.classes_)
+        column = self._target_column()
+        X_cal = X[calibration] if calibration is not None else X
+        y_cal = y if calibration is None else y[calibration]
+        g_cal = groups if calibration is None else groups[calibration]
+        is_target = y_cal == self.target_class
+        units, unit_of = np.unique(g_cal[is_target], return_inverse=True)
+        needed = required_recordings(self.recall, self.confidence)
+        if len(units) < needed:
+            raise ValueError(
+                f"calibration data hold {len(units)} recordings with {self.target_class!r} "
+                f"contacts; recall={self.recall} with confidence={self.confidence} needs at "
+                f"least {needed} (with no miss at all)")
+        scores = np.asarray(estimator.predict_proba(X_cal[is_target]))[:, column]
+        if len(np.unique(scores)) <= 2:
+            warnings.warn(
+                f"the estimator's probabilities of {self.target_class!r} take at most two "
+                "values on the calibration contacts (one-hot, e.g. a ridge head or a vote "
+                "over one window): a threshold can only choose between its argmax and "
+                "calling every contact the target class", UserWarning, stacklevel=2)
+        missed = scores[None, :] < thresholds[:, None]  # (n_thresholds, n_contacts)
+        per_unit = np.stack([np.bincount(unit_of, weights=row, minlength=len(units))
+                             for row in missed]) / np.bincount(unit_of)
+        risks = per_unit.mean(axis=1)
+        binary = bool(np.all(np.bincount(unit_of) == 1))
+        p_values = recall_p_values(risks, len(units), self.recall, binary)
+        chosen = _fixed_sequence(p_values, 1.0 - self.confidence)
+        self.threshold_ = float(thresholds[chosen])
+        self.n_calibration_recordings_ = len(units)
+        self.n_calibration_contacts_ = int(is_target.sum())
+        self.calibration_recall_ = float(1.0 - risks[chosen])
+        self.recall_bound_ = _recall_bound(risks[chosen], len(units), self.confidence,
+                                           binary)
+        return self
+
+    def predict(self, X):
+        """``target_class`` where its probability reaches ``threshold_``, else the most
+        probable other class."""
+        check_is_fitted(self, "threshold_")
+        proba = np.asarray(self.estimator_.predict_proba(X), dtype=float)
+        column = self._target_column()
+        others = proba.copy()
+        others[:, column] = -np.inf
+        labels = self.classes_[others.argmax(axis=1)]
+        labels[proba[:, column] >= self.threshold_] = self.target_class
+        return labels
+
+    def predict_proba(self, X):
+        """The estimator's probabilities (the threshold changes decisions only)."""
+        check_is_fitted(self, "threshold_")
+        return self.estimator_.predict_proba(X)
+
+    def _thresholds(self) -> np.ndarray:
+        grid = DEFAULT_THRESHOLDS if self.thresholds is None else np.asarray(
+            self.thresholds, dtype=float)
+        if grid.ndim != 1 or len(grid) == 0 or grid[0] != 0.0 or np.any(np.diff(grid) <= 0):
+            raise ValueError("thresholds must be a 1-D ascending sequence starting at 0, "
+                             f"got {self.thresholds!r}")
+        return grid
+
+    def _target_column(self) -> int:
+        matches = np.flatnonzero(self.classes_ == self.target_class)
+        if len(matches) == 0:
+            raise ValueError(f"target_class={self.target_class!r} is not among the "
+                             f"estimator's classes {self.classes_.tolist()}")
+        return int(matches[0])
+
+    def _fitted_estimator(self, X, y, groups):
+        if isinstance(self.estimator, FrozenEstimator):
+            if self.cv is not None:
+                raise ValueError("cv must be None for a FrozenEstimator (it is fitted "
+                                 "already: fit only calibrates)")
+            return self.estimator, None
+        if self.cv is None:
+            raise ValueError(
+                "estimator must be a fitted classifier wrapped in sklearn.frozen."
+                "FrozenEstimator, or give cv (a grouped splitter or a fraction of recordings "
+                f"to calibrate on); got {type(self.estimator).__name__} with cv=None")
+        train, calibration = self._split(X, y, groups)
+        estimator = clone(self.estimator)
+        try:
+            estimator.fit(X[train], y[train], groups=groups[train])
+        except TypeError:
+            estimator.fit(X[train], y[train])
+        return estimator, calibration
+
+    def _split(self, X, y, groups):
+        from sklearn.model_selection import GroupShuffleSplit
+
+        cv = self.cv
+        if isinstance(cv, float):
+            if not 0.0 < cv < 1.0:
+                raise ValueError(f"cv as a fraction must be in (0, 1), got {cv!r}")
+            cv = GroupShuffleSplit(n_splits=1, test_size=cv, random_state=self.random_state)
+        if not hasattr(cv, "split"):
+            raise ValueError(f"cv must be None, a fraction or a splitter, got {cv!r}")
+        train, calibration = next(iter(cv.split(X, y, groups)))
+        if np.intersect1d(groups[train], groups[calibration]).size:
+            raise ValueError("cv must keep each recording on one side (a grouped splitter)")
+        return train, calibration
+
+
+def _fixed_sequence(p_values: np.ndarray, delta: float) -> int:
+    """The last index that fixed-sequence testing (from index 0 on) rejects at ``delta``."""
+    valid = _mapie().control_fwer(p_values, delta, fwer_method="fixed_sequence")
+    if len(valid) == 0:  # index 0 holds no miss; only too few recordings get here
+        raise ValueError("no threshold certifies the recall: too few calibration recordings")
+    return int(np.max(valid))
+
+
+def _recall_bound(risk: float, n_units: int, confidence: float, binary: bool) -> float:
+    """1 - the smallest miss rate a whose p-value at ``risk`` is <= 1 - ``confidence``
+    (bisection; p-values decrease as a grows)."""
+    low, high = float(risk), 1.0
+    for _ in range(60):
+        middle = (low + high) / 2
+        p = recall_p_values([risk], n_units, 1.0 - middle, binary)
+        low, high = (low, middle) if p[0] <= 1.0 - confidence else (middle, high)
+    return 1.0 - high
