@@ -30,7 +30,7 @@ CANDIDATES = ((1e-4, 512), (1e-3, 512), (1e-3, 128), (3e-3, 256))
 
 def fit_one(lr, batch_size, seed, train, test, quick, threads):
     from skcontact import ContactClassifier, ConvTranClassifier
-    from skcontact.threads import torch_threads
+    from skcontact.utils import torch_threads
 
     net = ConvTranClassifier(lr=lr, batch_size=batch_size, verbose=0,
                              **({"max_epochs": 2, "patience": 1} if quick else {}))
@@ -45,7 +45,7 @@ def fit_one(lr, batch_size, seed, train, test, quick, threads):
 
 
 def summary(rows, test) -> pd.DataFrame:
-    from skcontact.statistics import bootstrap_accuracy
+    from skcontact.evaluation.statistics import bootstrap_accuracy
 
     frame = pd.DataFrame(rows)
     out = []

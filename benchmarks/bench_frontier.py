@@ -139,7 +139,7 @@ def _base_pipeline(d: float, candidate: str, settings: Settings, seed: int):
 
 
 def _fold_score(d, candidate, data, fit_idx, held_idx, settings) -> dict:
-    from skcontact.threads import torch_threads
+    from skcontact.utils import torch_threads
 
     with torch_threads(settings.threads):
         clf = decide_at(d, candidate, settings)
@@ -171,7 +171,7 @@ def select(train, settings: Settings) -> pd.DataFrame:
 
 
 def _fit_predict(clf, train, bench, settings):
-    from skcontact.threads import torch_threads
+    from skcontact.utils import torch_threads
 
     with torch_threads(settings.threads):
         fitted = protocol.fit(clf, train)
@@ -311,7 +311,7 @@ def load_anchors(folder: Path | None, decision_ms):
 def comparisons(bench, ours: dict, anchors: dict) -> pd.DataFrame:
     """skcontact's CV-chosen pipeline against each anchor and paper pipeline, paired on the
     same benchmark contacts at every decision time."""
-    from skcontact.statistics import paired_bootstrap
+    from skcontact.evaluation.statistics import paired_bootstrap
 
     table = []
     for (method, d), theirs in sorted(anchors.items(), key=lambda item: (item[0][1],

@@ -7,7 +7,7 @@ once. Every option is applied to two base pipelines of the frontier, each decidi
 at ``d`` ms after the onset (``bench_frontier.decide_at``):
 
 * ``MultiRocket prefix`` — one window from the segment's start to ``d``, MultiRocket;
-* ``Hydra prefix`` — the same window, ``skcontact.hydra.HydraClassifier``;
+* ``Hydra prefix`` — the same window, ``skcontact.classifiers.convolution_based.HydraClassifier``;
 * ``GRU`` — 40-sample windows ending in the last 40 ms before ``d``, soft vote, trained to
   convergence under the benchmark protocol (grouped validation recordings).
 
@@ -76,7 +76,7 @@ def settings(args) -> Settings:
 
 
 def _fold(d, base, option, repeat, fit_idx, held_idx, data, settings) -> dict:
-    from skcontact.threads import torch_threads
+    from skcontact.utils import torch_threads
 
     candidate = base if option == "none" else f"{base}{bench_frontier.OPTION_SEP}{option}"
     with torch_threads(settings.threads):
@@ -105,7 +105,7 @@ def cross_validated(train, settings: Settings) -> list[dict]:
 
 def tables(folds: list[dict], train) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Per-repeat accuracies and fit times; paired differences option − base."""
-    from skcontact.statistics import bootstrap_accuracy, paired_bootstrap
+    from skcontact.evaluation.statistics import bootstrap_accuracy, paired_bootstrap
 
     frame = pd.DataFrame(folds)
     keys = ["decision_ms", "base", "option"]

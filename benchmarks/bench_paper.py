@@ -90,8 +90,8 @@ def pipeline(model: str, config: dict, data, settings: Settings, seed: int):
     """A ContactClassifier on ``config``'s windows with a network or a baseline; hard vote
     over as many predictions (at most 15) as the segments hold."""
     from skcontact import ContactClassifier, ContactWindows, MajorityVote
-    from skcontact.baselines import make_baseline
     from skcontact.evaluation import max_n_predictions
+    from skcontact.registry import make_baseline
 
     if model in MODELS:
         estimator = protocol.network(model, seed, quick=settings.quick)
@@ -105,7 +105,7 @@ def pipeline(model: str, config: dict, data, settings: Settings, seed: int):
 
 
 def _fit_one(model, config, data, settings, seed):
-    from skcontact.threads import torch_threads
+    from skcontact.utils import torch_threads
 
     with torch_threads(settings.threads):
         return protocol.fit(pipeline(model, config, data, settings, seed), data)
@@ -271,7 +271,7 @@ def baseline_stage(train, test, config, names, settings) -> list[dict]:
 # -- report -------------------------------------------------------------------------------
 def intervals(rows, test) -> pd.DataFrame:
     """Per model: seed-0 test accuracy with its 95 % recording-bootstrap interval."""
-    from skcontact.statistics import bootstrap_accuracy
+    from skcontact.evaluation.statistics import bootstrap_accuracy
 
     table = []
     for row in rows:
@@ -285,7 +285,7 @@ def intervals(rows, test) -> pd.DataFrame:
 
 def comparisons(best_model, final_rows, base_rows, test) -> pd.DataFrame:
     """The best network against every other model, paired on the same test contacts."""
-    from skcontact.statistics import mcnemar, paired_bootstrap
+    from skcontact.evaluation.statistics import mcnemar, paired_bootstrap
 
     first = final_rows[0]["seed"]
     best = next(r for r in final_rows if r["model"] == best_model and r["seed"] == first)
@@ -330,7 +330,11 @@ def summarise(rows) -> pd.DataFrame:
 def figures(out, grid_scored, voting, confusion, best_model, selected, n_seeds) -> list[Path]:
     import matplotlib.pyplot as plt
 
-    from skcontact.plotting import plot_confusion_matrix, plot_preprocessing, plot_voting
+    from skcontact.evaluation.plotting import (
+        plot_confusion_matrix,
+        plot_preprocessing,
+        plot_voting,
+    )
 
     figure, axes = plt.subplots(1, len(MODELS), figsize=(4.6 * len(MODELS), 3.6),
                                 layout="constrained", sharey=True, squeeze=False)

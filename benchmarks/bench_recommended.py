@@ -39,7 +39,7 @@ def describe(budget) -> str:
 
 def measure(budget, train, bench, n_repeats) -> dict:
     from skcontact.budgets import RECOMMENDED, recommended_classifier
-    from skcontact.threads import torch_threads
+    from skcontact.utils import torch_threads
 
     with torch_threads(1):
         fitted = protocol.fit(recommended_classifier(budget, random_state=0), train)

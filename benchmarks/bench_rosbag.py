@@ -116,7 +116,7 @@ def pipeline_part(per_class: int, tmp: Path) -> list[tuple]:
     from sklearn.preprocessing import StandardScaler
 
     from skcontact import ContactClassifier, ContactWindows, MajorityVote
-    from skcontact.baselines import MiniRocketClassifier
+    from skcontact.classifiers.convolution_based import MiniRocketClassifier
     from skcontact.cli import main
     from skcontact.evaluation import calibrate_confidence
     from skcontact.simulation import simulate_recordings

@@ -8,7 +8,7 @@ machine is quiet:
   (skorch ``predict_proba``, eager torch, TorchScript, onnxruntime with either exporter),
   measured in one run with the configurations interleaved round by round. Two figures per
   configuration: the model call alone, and a whole prediction inside
-  :class:`~skcontact.streaming.StreamingClassifier` (window copy, model, vote) while it
+  :class:`~skcontact.deployment.StreamingClassifier` (window copy, model, vote) while it
   is fed a stream with contacts. -> ``results/streaming_compute.{md,csv}``, with
   ``--fifo`` ``results/streaming_compute_fifo.{md,csv}``
 * ``latency``: the paper's ConvTran pipeline fitted on the built-in training split, then
@@ -56,8 +56,7 @@ from skcontact import (
     LSTMClassifier,
     MajorityVote,
 )
-from skcontact.export import OnnxRuntimeBackend, make_backend
-from skcontact.streaming import StreamingClassifier
+from skcontact.deployment import OnnxRuntimeBackend, StreamingClassifier, make_backend
 
 RESULTS = Path(__file__).parent / "results"
 PAPER_MEAN_MS, PAPER_MAX_MS = 9.91, 28.34  # the paper's published online log

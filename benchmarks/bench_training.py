@@ -3,7 +3,7 @@
 On the built-in training split's windows (``ContactWindows(offset_ms=15, step=1)``: 14,674
 windows of 21 channels x 40 steps, 3 classes) this measures, for
 
-* ``ConvTran``: :class:`~skcontact.modules.ConvTranModule` as it is ("after");
+* ``ConvTran``: :class:`~skcontact.architectures.ConvTranModule` as it is ("after");
 * ``ConvTran (before)``: the layer-by-layer formulation it replaced,
   ``tests/reference_convtran.py`` (same layers, weights and function);
 * ``GRU 3x40`` and ``LSTM 2x48``,
@@ -56,7 +56,7 @@ from torch.utils.flop_counter import FlopCounterMode
 
 from skcontact import ContactWindows, ConvTranClassifier, GRUClassifier, LSTMClassifier
 from skcontact.datasets import load_panda_contacts
-from skcontact.threads import torch_threads
+from skcontact.utils import torch_threads
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))

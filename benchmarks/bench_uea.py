@@ -90,7 +90,8 @@ def uea_models(settings: Settings, seed: int) -> dict:
     from sktime.classification.deep_learning.convtran import ConvTranClassifierTorch
 
     from skcontact import ConvTranClassifier, GRUClassifier, LSTMClassifier
-    from skcontact.baselines import MiniRocketClassifier, SktimeClassifier
+    from skcontact.classifiers.adapters import SktimeClassifier
+    from skcontact.classifiers.convolution_based import MiniRocketClassifier
 
     epochs = settings.epochs
     common = {"train_split": None, "verbose": 0, "random_state": seed, "batch_size": 16,
@@ -119,7 +120,7 @@ def run(settings: Settings, out: Path) -> list[Path]:
     import numpy as np
     import pandas as pd
 
-    from skcontact.threads import torch_threads
+    from skcontact.utils import torch_threads
 
     run_start = time.perf_counter()
     rows = []

@@ -96,7 +96,7 @@ def speed(name, X, y, device, mixed) -> float:
 
 def end_to_end(train, test) -> str:
     from skcontact import ContactClassifier, ConvTranClassifier
-    from skcontact.export import probability_module
+    from skcontact.deployment import probability_module
 
     clf = ContactClassifier(estimator=ConvTranClassifier(max_epochs=5, verbose=0,
                                                          device="cuda"), random_state=0)

@@ -9,9 +9,10 @@ window per contact, one model per ``d``, decided by
 ``ContactClassifier(windows, estimator, vote=MajorityVote(n_predictions=1))``:
 
 * the class-prior floor (scikit-learn ``DummyClassifier(strategy="prior")``);
-* MiniRocket (:class:`skcontact.baselines.MiniRocketClassifier`, the fast path) and
+* MiniRocket (:class:`skcontact.classifiers.convolution_based.MiniRocketClassifier`, the
+  fast path) and
   MultiRocket (sktime's ``MultiRocketMultivariate`` + the same ridge head,
-  :class:`skcontact.baselines.MultiRocketClassifier`);
+  :class:`skcontact.classifiers.convolution_based.MultiRocketClassifier`);
 * sktime's Arsenal, 1-NN DTW (Sakoe-Chiba band 10 %) and a summary-statistics forest
   (``make_baseline("summary")``);
 * Hydra and MultiRocket-Hydra from aeon (sktime 1.3.0 has neither).
@@ -147,7 +148,7 @@ ANCHORS = (
     Anchor("floor", "class-prior floor", "sklearn",
            "scikit-learn `DummyClassifier(strategy='prior')`: always the training majority"),
     Anchor("minirocket", "MiniRocket", "sktime",
-           "`skcontact.baselines.MiniRocketClassifier(n_kernels=10_000, "
+           "`skcontact.classifiers.convolution_based.MiniRocketClassifier(n_kernels=10_000, "
            "max_dilations_per_kernel=32)`: sktime's `MiniRocketMultivariate`, its numba kernel "
            "called directly, `StandardScaler(with_mean=False)` + `RidgeClassifierCV(alphas="
            "logspace(-3, 3, 10))`"),
@@ -201,7 +202,8 @@ EARLY = {
 
 def build_estimator(key: str, settings: Settings):
     """The window-level estimator of one anchor (random_state=0 where stochastic)."""
-    from skcontact.baselines import MiniRocketClassifier, make_baseline
+    from skcontact.classifiers.convolution_based import MiniRocketClassifier
+    from skcontact.registry import make_baseline
 
     jobs, threads = settings.jobs, settings.threads
     if key == "floor":
@@ -209,13 +211,13 @@ def build_estimator(key: str, settings: Settings):
     if key == "minirocket":
         return MiniRocketClassifier(n_jobs=threads, random_state=SEED)
     if key == "multirocket":
-        from skcontact.baselines import MultiRocketClassifier
+        from skcontact.classifiers.convolution_based import MultiRocketClassifier
 
         return MultiRocketClassifier(n_jobs=threads, random_state=SEED)
     if key == "arsenal":
         from sktime.classification.kernel_based import Arsenal
 
-        from skcontact.baselines import SktimeClassifier
+        from skcontact.classifiers.adapters import SktimeClassifier
 
         return SktimeClassifier(
             Arsenal(num_kernels=2000, n_estimators=ARSENAL_ESTIMATORS, rocket_transform="rocket",
@@ -314,7 +316,7 @@ def load_splits(settings: Settings):
 def run_anchor(anchor: Anchor, d: float, train, bench, settings: Settings):
     """Fit one anchor on the training prefixes ending at ``d``, predict the benchmark's."""
     from skcontact import ContactClassifier, ContactWindows, MajorityVote
-    from skcontact.threads import torch_threads
+    from skcontact.utils import torch_threads
 
     windows = ContactWindows(mode="fixed", length=None, offset_ms=d)
     clf = ContactClassifier(windows=windows, estimator=build_estimator(anchor.key, settings),
@@ -362,7 +364,7 @@ def stream_decisions(clf, X, points) -> tuple[np.ndarray, np.ndarray]:
 
 
 def run_early(key: str, train, bench, settings: Settings):
-    from skcontact.threads import torch_threads
+    from skcontact.utils import torch_threads
 
     points = [prefix_length(d) for d in EARLY_POINTS_MS]
     horizon = prefix_length(EARLY_POINTS_MS[-1])

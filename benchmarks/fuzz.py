@@ -10,7 +10,7 @@ Four targets, each starting from a valid file that skcontact wrote itself:
     :func:`skcontact.load` on a saved model (``.skc``): byte mutations of the whole file,
     and structure-aware ones — the inner ``config.json`` or ``weights.pt`` mutated and the
     archive rebuilt (for the weights with their checksum recomputed, so that the mutation
-    reaches ``torch.load``). Documented: :class:`~skcontact.persistence.ModelFileError`.
+    reaches ``torch.load``). Documented: :class:`~skcontact.deployment.ModelFileError`.
 ``npz``
     :func:`skcontact.datasets.read_contact_set` on a contact-set ``.npz``: byte mutations
     of the file, and of one inner ``.npy`` member with the archive rebuilt.
@@ -153,7 +153,7 @@ def _tiny_recording():
 
 def _tiny_model():
     from skcontact import ContactClassifier, ContactWindows, GRUClassifier, MajorityVote
-    from skcontact.threads import torch_threads
+    from skcontact.utils import torch_threads
 
     rng = np.random.default_rng(0)
     X = rng.normal(size=(8, 2, 20)).astype(np.float32)
@@ -326,7 +326,7 @@ def _open_study(path: Path) -> None:
 
 def targets() -> dict[str, Target]:
     from skcontact.datasets import ContactSetFileError, RecordingFormatError
-    from skcontact.persistence import ModelFileError
+    from skcontact.deployment import ModelFileError
     from skcontact.tuning.storage import StudyStorageError
 
     return {

@@ -1,6 +1,6 @@
 """Soak test of the streaming classifier: an hour of 200 Hz samples with injected faults.
 
-A :class:`~skcontact.streaming.StreamingClassifier` (``on_bad_sample="hold"``, the default)
+A :class:`~skcontact.deployment.StreamingClassifier` (``on_bad_sample="hold"``, the default)
 is fed 720,000 samples — one hour at 200 Hz — built from the built-in test contacts
 (:func:`~skcontact.datasets.load_panda_contacts`): each contact segment (40 samples before
 the onset, 60 from it on, the contact flag on from the onset) follows a quiet stretch of
@@ -164,7 +164,7 @@ def run_soak(classifier, X, n_samples: int, seed: int = 0, report_every: int = 6
              progress: bool = False, max_contact_ms: float = 10_000.0,
              stuck_every: int = 100) -> SoakResult:
     """Stream ``n_samples`` samples with faults through a StreamingClassifier."""
-    from skcontact.streaming import StreamingClassifier
+    from skcontact.deployment import StreamingClassifier
 
     expected = classifier.predict(X)
     stream = StreamingClassifier(classifier, on_bad_sample="hold",

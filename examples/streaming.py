@@ -17,13 +17,13 @@ import numpy as np
 from own_arrays import fabricate_contacts
 
 from skcontact import ContactClassifier, ContactWindows, GRUClassifier, MajorityVote
-from skcontact.streaming import StreamingClassifier
+from skcontact.deployment import StreamingClassifier
 
 
 def fastest_backend(clf, quick):
     """onnxruntime when installed (``pip install ".[export]"``), else TorchScript."""
     try:
-        from skcontact.export import OnnxRuntimeBackend
+        from skcontact.deployment import OnnxRuntimeBackend
 
         # the legacy exporter exports in well under a second; the default dynamo exporter
         # takes seconds but gives a slightly faster ConvTran

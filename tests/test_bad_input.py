@@ -72,13 +72,13 @@ class Subject:
 def _sktime_classifier():
     from sktime.classification.distance_based import KNeighborsTimeSeriesClassifier
 
-    from skcontact.baselines import SktimeClassifier
+    from skcontact.classifiers.adapters import SktimeClassifier
 
     return SktimeClassifier(KNeighborsTimeSeriesClassifier(distance="euclidean"), random_state=0)
 
 
 def _minirocket():
-    from skcontact.baselines import MiniRocketClassifier
+    from skcontact.classifiers.convolution_based import MiniRocketClassifier
 
     return MiniRocketClassifier(n_kernels=84, random_state=0)
 

@@ -18,7 +18,7 @@ from torch.utils.data import DataLoader, default_collate
 from torch.utils.flop_counter import FlopCounterMode
 
 from skcontact import ConvTranClassifier, GRUClassifier
-from skcontact.modules import GRUModule, LSTMModule
+from skcontact.architectures import GRUModule, LSTMModule
 
 SCRIPT = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_training.py"
 

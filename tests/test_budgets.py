@@ -7,8 +7,8 @@ from sklearn.ensemble import RandomForestClassifier
 from sklearn.linear_model import RidgeClassifier
 from sklearn.pipeline import make_pipeline
 
-from skcontact.baselines import SummaryFeatures
 from skcontact.budgets import decide_at
+from skcontact.classifiers.feature_based import SummaryFeatures
 from synthetic_contacts import make_contacts
 
 
@@ -49,9 +49,8 @@ def test_a_prefix_window_starts_at_the_segments_first_sample():
 
 def test_every_budget_has_a_recommendation_built_as_its_row_says():
     pytest.importorskip("sktime")
-    from skcontact.augmentation import AugmentedClassifier
     from skcontact.budgets import RECOMMENDED, recommended_classifier
-    from skcontact.ensemble import SeedEnsemble
+    from skcontact.options import AugmentedClassifier, SeedEnsemble
 
     wrappers = {None: type(None), "augmented": AugmentedClassifier,
                 "seed ensemble": SeedEnsemble}

@@ -18,14 +18,14 @@ import pytest
 import torch
 
 from reference_convtran import ReferenceConvTranModule
-from skcontact.modules import (
+from skcontact.architectures._convtran import (
     ConvTranModule,
     _ConvEmbedding,
     _dropout,
     _FeedForward,
     _random_int16,
 )
-from skcontact.threads import torch_threads
+from skcontact.utils import torch_threads
 
 # (n_channels, n_timepoints, emb_size, num_heads, batch): the paper's shape, several heads,
 # a batch that does not fill the last chunk of 16 samples, one channel, batch 1

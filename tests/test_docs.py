@@ -13,15 +13,16 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: The public API: the names these modules export (``__all__``), or define.
 PUBLIC_MODULES = (
-    "skcontact", "skcontact.datasets", "skcontact.tuning", "skcontact.streaming",
-    "skcontact.export", "skcontact.evaluation", "skcontact.plotting", "skcontact.interop",
-    "skcontact.baselines", "skcontact.persistence", "skcontact.modules", "skcontact.cli",
-    "skcontact.simulation", "skcontact.statistics", "skcontact.geometry", "skcontact.paper",
-    "skcontact.threads", "skcontact.options", "skcontact.evaluation.metrics",
+    "skcontact", "skcontact.datasets", "skcontact.tuning", "skcontact.deployment",
+    "skcontact.evaluation", "skcontact.evaluation.plotting", "skcontact.evaluation.statistics",
+    "skcontact.classifiers", "skcontact.classifiers.deep_learning",
+    "skcontact.classifiers.convolution_based", "skcontact.classifiers.feature_based",
+    "skcontact.classifiers.adapters", "skcontact.architectures", "skcontact.registry",
+    "skcontact.cli", "skcontact.simulation", "skcontact.geometry", "skcontact.paper",
+    "skcontact.options", "skcontact.evaluation.metrics",
     "skcontact.evaluation.latency", "skcontact.evaluation.model_selection",
-    "skcontact.datasets.channels", "skcontact.preprocessing", "skcontact.augmentation",
-    "skcontact.ensemble", "skcontact.hydra", "skcontact.evaluation.exits",
-    "skcontact.budgets", "skcontact.datasets.rosbag",
+    "skcontact.datasets.channels", "skcontact.evaluation.exits",
+    "skcontact.budgets", "skcontact.datasets.rosbag", "skcontact.safety",
 )  # fmt: skip
 
 

@@ -232,7 +232,8 @@ def test_plots_draw_means_and_spreads():
 def test_optional_dependencies_are_imported_lazily():
     """``import skcontact`` and these modules need neither sktime nor matplotlib."""
     code = (
-        "import sys, skcontact, skcontact.evaluation, skcontact.baselines; "
+        "import sys, skcontact, skcontact.evaluation, skcontact.registry, "
+        "skcontact.classifiers.convolution_based, skcontact.classifiers.adapters; "
         "assert 'matplotlib' not in sys.modules and 'sktime' not in sys.modules"
     )
     subprocess.run([sys.executable, "-c", code], check=True)

@@ -7,7 +7,7 @@ from sklearn.linear_model import LogisticRegression
 from sklearn.pipeline import make_pipeline
 
 from skcontact import ContactClassifier, ContactWindows, MajorityVote
-from skcontact.baselines import SummaryFeatures
+from skcontact.classifiers.feature_based import SummaryFeatures
 from skcontact.evaluation import calibrate_confidence, cv_splits
 
 

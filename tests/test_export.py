@@ -11,8 +11,7 @@ from skcontact import (
     GRUClassifier,
     LSTMClassifier,
 )
-from skcontact.export import (
-    BACKENDS,
+from skcontact.deployment import (
     EstimatorBackend,
     TorchBackend,
     TorchScriptBackend,
@@ -21,7 +20,8 @@ from skcontact.export import (
     make_backend,
     probability_module,
 )
-from skcontact.threads import torch_threads
+from skcontact.options import BACKENDS
+from skcontact.utils import torch_threads
 
 TOLERANCE = 1e-5
 
@@ -91,7 +91,7 @@ def test_torchscript_parity_and_round_trip(net, windows, tmp_path):
 def test_onnx_parity_legacy_exporter(net, windows, tmp_path):
     ort = pytest.importorskip("onnxruntime")
     onnx = pytest.importorskip("onnx")
-    from skcontact.export import OnnxRuntimeBackend
+    from skcontact.deployment import OnnxRuntimeBackend
 
     X = windows[0]
     path = tmp_path / "model.onnx"

@@ -209,7 +209,7 @@ def stream_classifier():
 @pytest.mark.parametrize("policy", ["hold", "skip", "abstain"])
 @pytest.mark.parametrize("jump_s", [0.0, -0.01, -10.0])
 def test_a_repeated_or_backward_stamp_flags_one_sample_only(stream_classifier, policy, jump_s):
-    from skcontact.streaming import StreamingClassifier
+    from skcontact.deployment import StreamingClassifier
 
     clf, X = stream_classifier
     stream = StreamingClassifier(clf, on_bad_sample=policy)
@@ -226,7 +226,7 @@ def test_a_repeated_or_backward_stamp_flags_one_sample_only(stream_classifier, p
 
 
 def test_a_stuck_contact_flag_is_reported(stream_classifier):
-    from skcontact.streaming import StreamingClassifier
+    from skcontact.deployment import StreamingClassifier
 
     clf, X = stream_classifier
     stream = StreamingClassifier(clf, max_contact_ms=500)

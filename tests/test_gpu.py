@@ -11,8 +11,8 @@ import torch
 
 import skcontact
 from skcontact import ContactClassifier, ContactWindows, MajorityVote
-from skcontact.export import probability_module
-from skcontact.networks import resolve_device
+from skcontact.classifiers.deep_learning import resolve_device
+from skcontact.deployment import probability_module
 from synthetic_contacts import make_contacts
 from tiny_models import tiny_gru
 

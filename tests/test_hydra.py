@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from skcontact import ContactClassifier, ContactWindows, MajorityVote
-from skcontact.hydra import KERNEL_LENGTH, HydraClassifier, hydra_dilations
+from skcontact.classifiers.convolution_based import KERNEL_LENGTH, HydraClassifier, hydra_dilations
 from synthetic_contacts import make_contacts
 
 

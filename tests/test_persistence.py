@@ -21,7 +21,7 @@ from skcontact import (
     GRUClassifier,
     MajorityVote,
 )
-from skcontact.persistence import ModelFileError
+from skcontact.deployment import ModelFileError
 from synthetic_contacts import make_contacts
 
 

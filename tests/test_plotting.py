@@ -7,7 +7,7 @@ import pytest
 matplotlib.use("Agg")
 
 from skcontact.datasets import load_panda_contacts
-from skcontact.plotting import plot_contacts
+from skcontact.evaluation.plotting import plot_contacts
 
 
 def test_plot_contacts_draws_each_class_and_feature(tmp_path):

@@ -16,11 +16,9 @@ from skcontact import (
     LSTMClassifier,
     MajorityVote,
 )
-from skcontact.augmentation import AugmentedClassifier
-from skcontact.baselines import SummaryFeatures
-from skcontact.ensemble import SeedEnsemble
-from skcontact.hydra import HydraClassifier
-from skcontact.preprocessing import ChannelScaler
+from skcontact.classifiers.convolution_based import HydraClassifier
+from skcontact.classifiers.feature_based import SummaryFeatures
+from skcontact.options import AugmentedClassifier, ChannelScaler, SeedEnsemble
 
 SKORCH_INIT = (
     "skorch's NeuralNet.__init__ sets history_, initialized_ and virtual_params_; the "
@@ -64,7 +62,8 @@ ESTIMATORS = [
 if importlib.util.find_spec("sktime") is not None:  # the baselines need the sktime extra
     from sktime.classification.distance_based import KNeighborsTimeSeriesClassifier
 
-    from skcontact.baselines import MiniRocketClassifier, MultiRocketClassifier, SktimeClassifier
+    from skcontact.classifiers.adapters import SktimeClassifier
+    from skcontact.classifiers.convolution_based import MiniRocketClassifier, MultiRocketClassifier
 
     ESTIMATORS += [
         SktimeClassifier(KNeighborsTimeSeriesClassifier(distance="euclidean"), random_state=0),

@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from skcontact.statistics import (
+from skcontact.evaluation.statistics import (
     bootstrap_accuracy,
     bootstrap_recall,
     mcnemar,

@@ -11,8 +11,7 @@ import skcontact
 from datasets_helpers import DT, press
 from skcontact import ContactClassifier, ContactWindows, GRUClassifier, MajorityVote
 from skcontact.datasets import Recording, extract_contacts
-from skcontact.export import make_backend
-from skcontact.streaming import Decision, StreamingClassifier
+from skcontact.deployment import Decision, StreamingClassifier, make_backend
 from synthetic_contacts import make_contacts
 
 RULES = [
@@ -204,7 +203,7 @@ def test_other_backends_give_the_same_decisions(fitted, data):
     expected = [d.label for d in StreamingClassifier(fitted).replay_contacts(X)]
     backends = ["torchscript", "estimator"]
     try:
-        from skcontact.export import OnnxRuntimeBackend
+        from skcontact.deployment import OnnxRuntimeBackend
 
         backends.append(OnnxRuntimeBackend(fitted, dynamo=False))
     except ImportError:

@@ -8,9 +8,7 @@ from sklearn.base import BaseEstimator, ClassifierMixin, clone
 from sklearn.model_selection import GridSearchCV, StratifiedGroupKFold
 from sklearn.pipeline import make_pipeline
 
-from skcontact.augmentation import AugmentedClassifier, augment_contacts
-from skcontact.ensemble import SeedEnsemble
-from skcontact.preprocessing import ChannelScaler
+from skcontact.options import AugmentedClassifier, ChannelScaler, SeedEnsemble, augment_contacts
 from synthetic_contacts import make_contacts
 from tiny_models import fixed_pipeline
 
@@ -243,7 +241,7 @@ def test_seed_ensemble_averages_members_seeded_in_turn():
 def test_seed_ensemble_reseeds_nested_estimators_with_seeds_of_their_own():
     pytest.importorskip("sktime")
     from skcontact import ContactClassifier, ContactWindows, MajorityVote
-    from skcontact.baselines import MiniRocketClassifier
+    from skcontact.classifiers.convolution_based import MiniRocketClassifier
 
     X, y, groups = make_contacts(n_recordings=6, per_recording=2)
     pipeline = ContactClassifier(

@@ -20,12 +20,12 @@ __version__ = "0.1.0"
 _SOURCES = {
     "ContactClassifier": "classifier",
     "ContactWindows": "windows",
-    "ConvTranClassifier": "networks",
-    "GRUClassifier": "networks",
-    "LSTMClassifier": "networks",
+    "ConvTranClassifier": "classifiers.deep_learning",
+    "GRUClassifier": "classifiers.deep_learning",
+    "LSTMClassifier": "classifiers.deep_learning",
     "MajorityVote": "voting",
-    "load": "persistence",
-    "save": "persistence",
+    "load": "deployment",
+    "save": "deployment",
 }
 
 __all__ = [
@@ -42,8 +42,8 @@ __all__ = [
 
 if TYPE_CHECKING:  # static analysers and documentation tools see the plain imports
     from .classifier import ContactClassifier
-    from .networks import ConvTranClassifier, GRUClassifier, LSTMClassifier
-    from .persistence import load, save
+    from .classifiers.deep_learning import ConvTranClassifier, GRUClassifier, LSTMClassifier
+    from .deployment import load, save
     from .voting import MajorityVote
     from .windows import ContactWindows
 

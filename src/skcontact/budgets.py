@@ -33,9 +33,10 @@ def decide_at(decision_ms, estimator, *, prefix=False, span_ms=SPAN_MS,
     decision_ms : float
         The budget: the last sample read is ``decision_ms`` after the onset.
     estimator : classifier
-        The window classifier (a network, :class:`~skcontact.baselines.MultiRocketClassifier`,
-        :class:`~skcontact.hydra.HydraClassifier`, …). With ``predict_proba`` the vote is
-        soft, without it hard.
+        The window classifier (a network,
+        :class:`~skcontact.classifiers.convolution_based.MultiRocketClassifier`,
+        :class:`~skcontact.classifiers.convolution_based.HydraClassifier`, …). With
+        ``predict_proba`` the vote is soft, without it hard.
     prefix : bool, default=False
         One window from the segment's first sample to ``decision_ms`` (the pre-onset
         samples included) instead of sliding windows.
@@ -53,7 +54,7 @@ def decide_at(decision_ms, estimator, *, prefix=False, span_ms=SPAN_MS,
 
     Examples
     --------
-    >>> from skcontact.baselines import SummaryFeatures
+    >>> from skcontact.classifiers.feature_based import SummaryFeatures
     >>> from sklearn.pipeline import make_pipeline
     >>> from sklearn.ensemble import RandomForestClassifier
     >>> forest = make_pipeline(SummaryFeatures(), RandomForestClassifier(random_state=0))
@@ -82,8 +83,8 @@ ENSEMBLE_MEMBERS = 5
 
 def window_classifier(name: str, *, random_state=None):
     """A window classifier by name, with its defaults: ``"MiniRocket"``,
-    ``"MultiRocket"`` (:mod:`skcontact.baselines`, need sktime) or ``"Hydra"``
-    (:class:`~skcontact.hydra.HydraClassifier`).
+    ``"MultiRocket"`` (:mod:`skcontact.classifiers.convolution_based`, need sktime) or ``"Hydra"``
+    (:class:`~skcontact.classifiers.convolution_based.HydraClassifier`).
 
     Examples
     --------
@@ -91,13 +92,13 @@ def window_classifier(name: str, *, random_state=None):
     'HydraClassifier'
     """
     if name == "Hydra":
-        from .hydra import HydraClassifier
+        from .classifiers.convolution_based import HydraClassifier
 
         return HydraClassifier(random_state=random_state)
     if name in ("MiniRocket", "MultiRocket"):
-        from . import baselines
+        from . import classifiers
 
-        return getattr(baselines, f"{name}Classifier")(random_state=random_state)
+        return getattr(classifiers, f"{name}Classifier")(random_state=random_state)
     raise ValueError(f"name must be one of {WINDOW_CLASSIFIERS}, got {name!r}")
 
 
@@ -106,8 +107,8 @@ def with_option(classifier, option: str, *, random_state=None, n_members=ENSEMBL
 
     ``"channel scaling"``: ``make_pipeline(ChannelScaler(), classifier)`` (fit it with
     ``contactclassifier__groups=``); ``"augmented"``: an
-    :class:`~skcontact.augmentation.AugmentedClassifier` with :data:`AUGMENTATION`;
-    ``"seed ensemble"``: a :class:`~skcontact.ensemble.SeedEnsemble` of ``n_members``.
+    :class:`~skcontact.options.AugmentedClassifier` with :data:`AUGMENTATION`;
+    ``"seed ensemble"``: a :class:`~skcontact.options.SeedEnsemble` of ``n_members``.
 
     Examples
     --------
@@ -118,15 +119,15 @@ def with_option(classifier, option: str, *, random_state=None, n_members=ENSEMBL
     if option == "channel scaling":
         from sklearn.pipeline import make_pipeline
 
-        from .preprocessing import ChannelScaler
+        from .options import ChannelScaler
 
         return make_pipeline(ChannelScaler(), classifier)
     if option == "augmented":
-        from .augmentation import AugmentedClassifier
+        from .options import AugmentedClassifier
 
         return AugmentedClassifier(classifier, random_state=random_state, **AUGMENTATION)
     if option == "seed ensemble":
-        from .ensemble import SeedEnsemble
+        from .options import SeedEnsemble
 
         return SeedEnsemble(classifier, n_members=n_members, random_state=random_state)
     raise ValueError(f"option must be one of {TRAINING_OPTIONS}, got {option!r}")
@@ -170,8 +171,8 @@ def recommended_classifier(budget_ms, *, random_state=None):
     The row of :data:`RECOMMENDED` of the largest budget not above ``budget_ms``, built
     with :func:`decide_at`, :func:`window_classifier` and :func:`with_option`. A plain
     :class:`~skcontact.ContactClassifier` where the row has no option; an
-    :class:`~skcontact.augmentation.AugmentedClassifier` (its ``classifier_`` streams)
-    or a :class:`~skcontact.ensemble.SeedEnsemble` (five fits; it does not stream)
+    :class:`~skcontact.options.AugmentedClassifier` (its ``classifier_`` streams)
+    or a :class:`~skcontact.options.SeedEnsemble` (five fits; it does not stream)
     otherwise. Fit it with ``groups=`` (each contact's recording).
 
     Parameters

@@ -13,8 +13,8 @@ from skorch import NeuralNet
 from skorch.dataset import Dataset
 from skorch.helper import predefined_split
 
-from ._random import seed_from
-from ._validation import (
+from .classifiers.deep_learning import ConvTranClassifier
+from .utils import (
     HasMethods,
     Interval,
     check_labels,
@@ -22,8 +22,8 @@ from ._validation import (
     check_series,
     check_two_classes,
     known_label_accuracy,
+    seed_from,
 )
-from .networks import ConvTranClassifier
 from .voting import MajorityVote
 from .windows import ContactWindows
 
@@ -181,7 +181,7 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
         ------
         ValueError
             If ``X`` is not a finite, non-empty array of segments (see
-            :func:`~skcontact._validation.check_series`), the segments are too short for
+            :func:`~skcontact.utils.check_series`), the segments are too short for
             the training or the voting windows (the message names the parameters that ask
             for them), ``y`` or ``groups`` do not hold one entry per contact, ``y`` holds a
             single class, or a component's parameter is invalid.
@@ -328,7 +328,7 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
 
         Window k of a contact ends (exclusively) ``offset_ms + k * stride`` samples after
         the onset (``decision_schedule_``): what :meth:`predict` classifies and votes on,
-        and what a :class:`~skcontact.streaming.StreamingClassifier` predicts on online.
+        and what a :class:`~skcontact.deployment.StreamingClassifier` predicts on online.
 
         Returns
         -------

@@ -8,7 +8,7 @@ samples after the onset, each next one ``step`` samples later. The same object d
   horizon), from :meth:`ContactWindows.schedule() <skcontact.ContactWindows.schedule>`;
 * the voting windows of a :class:`~skcontact.ContactClassifier` (``step`` = the vote's
   stride, ``n_windows`` = N_p), its fitted ``decision_schedule_``: what ``predict`` reads
-  offline, what :class:`~skcontact.streaming.StreamingClassifier` predicts on online, and
+  offline, what :class:`~skcontact.deployment.StreamingClassifier` predicts on online, and
   when each decision is due (:meth:`WindowSchedule.latency_ms`).
 
 It is a plain value (frozen, validated when built): cutting and checking never re-read

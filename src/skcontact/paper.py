@@ -16,7 +16,7 @@ Examples
 from __future__ import annotations
 
 from .classifier import ContactClassifier
-from .networks import ConvTranClassifier, GRUClassifier, LSTMClassifier
+from .classifiers.deep_learning import ConvTranClassifier, GRUClassifier, LSTMClassifier
 from .voting import MajorityVote
 from .windows import ContactWindows
 

@@ -4,7 +4,7 @@ Besides the paper's full vote over ``n_predictions`` windows, :class:`MajorityVo
 three optional *early-decision* rules; :meth:`MajorityVote.decide_sequential` applies them
 to predictions in time order and says how many predictions each decision used, the same way
 offline (:meth:`~skcontact.ContactClassifier.predict`) and online
-(:class:`~skcontact.streaming.StreamingClassifier`).
+(:class:`~skcontact.deployment.StreamingClassifier`).
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from typing import ClassVar, NamedTuple
 import numpy as np
 from sklearn.base import BaseEstimator
 
-from ._validation import Interval, StrOptions, check_series
+from .utils import Interval, StrOptions, check_series
 
 # The exact early stop of a soft vote stops only when the leader's lead over every other
 # class exceeds the remaining predictions by this much, so that rounding in the running
@@ -194,7 +194,7 @@ class MajorityVote(BaseEstimator):
         """A :class:`SequentialVote` of this rule, fed one prediction at a time.
 
         What :meth:`decide_sequential` runs offline and what
-        :class:`~skcontact.streaming.StreamingClassifier` runs online, so that both apply
+        :class:`~skcontact.deployment.StreamingClassifier` runs online, so that both apply
         the same arithmetic.
 
         Examples

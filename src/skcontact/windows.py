@@ -8,8 +8,8 @@ from typing import ClassVar
 import numpy as np
 from sklearn.base import BaseEstimator, TransformerMixin
 
-from ._validation import Interval, StrOptions, check_like_fit, check_series
 from .geometry import WindowSchedule
+from .utils import Interval, StrOptions, check_like_fit, check_series
 
 
 def ms_to_samples(value_ms, sampling_rate, name: str) -> int:

@@ -1,7 +1,8 @@
 """Writes tests/data/model_format2.skc and model_format2_expected.npz: a format-2 model
 file written before the package tree was reorganised (issue 19), whose class paths name
-the modules of that time (``skcontact.modules.ConvTranModule``). tests/test_persistence.py loads it with the current
-package and compares the predictions recorded beside it.
+the modules of that time (``skcontact.modules.ConvTranModule``).
+tests/test_persistence.py loads it with the current package and compares the
+predictions recorded beside it.
 
 Made with (from the repository root, at commit 07435e9)::
 

@@ -41,7 +41,7 @@ def run(args) -> int:
 
     from ..classifier import ContactClassifier
     from ..datasets import load_panda_contacts
-    from ..threads import check_threads, torch_threads
+    from ..utils import check_threads, torch_threads
 
     if args.epochs is not None and args.epochs < 1:
         raise ValueError(f"--epochs must be >= 1, got {args.epochs}")
@@ -102,7 +102,7 @@ def _save_figures(test, predicted, labels, out: Path) -> list[Path]:
     matplotlib.use("Agg")
     from sklearn.metrics import ConfusionMatrixDisplay
 
-    from ..plotting import plot_contacts
+    from ..evaluation.plotting import plot_contacts
 
     out.mkdir(parents=True, exist_ok=True)
     signals = out / "signals.png"

@@ -105,7 +105,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def load_model(path):
     """A fitted ContactClassifier from a .skc file, else from a joblib pickle."""
-    from ..persistence import load
+    from ..deployment import load
 
     if not Path(path).is_file():
         raise ValueError(f"--model {path}: no such file")
@@ -258,7 +258,7 @@ def load_sources(args):
 
 
 def run(args) -> int:
-    from ..streaming import StreamingClassifier
+    from ..deployment import StreamingClassifier
 
     epochs = args.epochs if args.epochs is not None else (
         QUICK_EPOCHS if args.quick else DEFAULT_EPOCHS)
@@ -341,7 +341,7 @@ def decision_row(decision, truth, source, index, recording=None) -> tuple:
 def write_decisions(rows, path) -> None:
     import csv
 
-    from .._io import atomic_write
+    from ..utils import atomic_write
 
     with atomic_write(path, "w") as f:
         writer = csv.writer(f, lineterminator="\n")

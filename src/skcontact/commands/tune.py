@@ -69,7 +69,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def load_data(path):
     """``X, y, groups`` from a .npz file, or the built-in set's training split."""
     if path is not None:
-        from .._io import NPZ_READ_ERRORS
+        from ..utils import NPZ_READ_ERRORS
 
         try:
             with np.load(path, allow_pickle=False) as data:

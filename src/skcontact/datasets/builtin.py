@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .._io import NPZ_READ_ERRORS
+from ..utils import NPZ_READ_ERRORS
 from .contacts import ContactSet, extract_contacts
 
 #: Version of the built-in data set; bumped whenever its content changes (2: recordings
@@ -75,7 +75,7 @@ def load_panda_contacts(split: str = "train") -> ContactSet:
         held-out set; ``"benchmark"``: 300 recordings (100 per class, on 100 placements in
         neither of the others; 900 contacts), a held-out set large enough to rank methods
         (95 % intervals of an accuracy, resampling recordings with
-        :func:`skcontact.statistics.bootstrap_accuracy`, measured ±0.04-0.05 wide on it
+        :func:`skcontact.evaluation.statistics.bootstrap_accuracy`, measured ±0.04-0.05 wide on it
         against ±0.12-0.13 on the test split, for a logistic regression and an ExtraTrees
         on one window per contact). 3 contacts per recording: each recording's 4 passes
         give 4 sensor contacts, and the paper's rules keep the first 3 (data set version

@@ -30,7 +30,7 @@ message on. Where two consecutive messages lie more than ``max_gap_ms`` apart, t
 samples strictly between them are *not* interpolated: every signal is NaN there. The
 recording keeps its uniform grid, so sample indices stay times; downstream,
 :func:`~skcontact.datasets.extract_contacts` drops a contact whose segment holds such a
-sample (with its reason) and :class:`~skcontact.streaming.StreamingClassifier` flags those
+sample (with its reason) and :class:`~skcontact.deployment.StreamingClassifier` flags those
 samples ``"nan"`` and applies its ``on_bad_sample`` policy. What was read, resampled and
 flagged is in the recording's ``meta["resample"]`` (:class:`ResampleReport`).
 

@@ -90,15 +90,15 @@ __all__ = [
     "voting_table",
 ]
 
-#: Names that moved to :mod:`skcontact.plotting` (deprecated here; removed in 0.3).
+#: Names that moved to :mod:`skcontact.evaluation.plotting` (deprecated here; removed in 0.3).
 _MOVED = ("plot_confusion_matrix", "plot_preprocessing", "plot_voting")
 
 
 def __getattr__(name: str):
     if name in _MOVED:
         warnings.warn(
-            f"skcontact.evaluation.{name} moved to skcontact.plotting.{name}; the old name "
-            "will be removed in skcontact 0.3", DeprecationWarning, stacklevel=2,
+            f"skcontact.evaluation.{name} moved to skcontact.evaluation.plotting.{name}; the "
+            "old name will be removed in skcontact 0.3", DeprecationWarning, stacklevel=2,
         )
-        return getattr(importlib.import_module("skcontact.plotting"), name)
+        return getattr(importlib.import_module("skcontact.evaluation.plotting"), name)
     raise AttributeError(f"module 'skcontact.evaluation' has no attribute {name!r}")

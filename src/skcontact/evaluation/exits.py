@@ -18,11 +18,11 @@ import pandas as pd
 from joblib import Parallel, delayed
 from sklearn.base import clone
 
-from .._groups import fit_with_groups
-from ..statistics import bootstrap_accuracy
+from ..utils import fit_with_groups
 from ..voting import MajorityVote
 from .frontier import per_class_recall
 from .model_selection import check_contact_arrays, cv_splits
+from .statistics import bootstrap_accuracy
 
 #: Thresholds :func:`calibrate_confidence` tries by default.
 CONFIDENCE_GRID = (0.5, 0.6, 0.7, 0.75, 0.8, 0.85, 0.9, 0.95, 0.99)
@@ -106,7 +106,7 @@ def calibrate_confidence(
     >>> from sklearn.linear_model import LogisticRegression
     >>> from sklearn.pipeline import make_pipeline
     >>> from skcontact import ContactClassifier, ContactWindows, MajorityVote
-    >>> from skcontact.baselines import SummaryFeatures
+    >>> from skcontact.classifiers.feature_based import SummaryFeatures
     >>> rng = np.random.default_rng(0)
     >>> X = rng.normal(size=(60, 2, 100)).astype("float32"); y = np.tile(["a", "b"], 30)
     >>> X[y == "b", :, 40:] += 1.5

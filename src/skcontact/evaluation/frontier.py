@@ -23,8 +23,8 @@ from __future__ import annotations
 import numpy as np
 from sklearn.utils.validation import check_is_fitted, column_or_1d
 
-from ..statistics import bootstrap_accuracy
 from ..voting import MajorityVote
+from .statistics import bootstrap_accuracy
 
 #: Decision times of the frontier (ms after the onset).
 DECISION_TIMES_MS = (25, 50, 75, 100, 150, 200, 300)

@@ -7,8 +7,7 @@ import time
 import numpy as np
 from sklearn.utils.validation import check_is_fitted
 
-from .._validation import check_int
-from ..threads import check_threads, torch_threads
+from ..utils import check_int, check_threads, torch_threads
 
 
 def _decision_window(clf, X) -> np.ndarray:

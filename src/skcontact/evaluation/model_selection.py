@@ -7,8 +7,7 @@ import pandas as pd
 from sklearn.model_selection import StratifiedGroupKFold, cross_validate
 from sklearn.utils.validation import column_or_1d
 
-from .._random import seed_from
-from .._validation import check_int
+from ..utils import check_int, seed_from
 
 
 def recording_cv(n_splits=5, random_state=None) -> StratifiedGroupKFold:

@@ -22,9 +22,9 @@ import joblib
 import numpy as np
 from skorch import NeuralNet
 
-from .._io import atomic_write, class_name, import_class
 from ..classifier import ContactClassifier
-from ..persistence import save
+from ..deployment import save
+from ..utils import atomic_write, class_name, import_class
 from .storage import trial_counts
 
 #: Names of the parameter file and of the fitted model written by :func:`export_best`.

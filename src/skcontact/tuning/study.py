@@ -16,12 +16,10 @@ from sklearn.base import clone
 from sklearn.metrics import check_scoring
 from skorch import NeuralNet
 
-from .._groups import fit_with_groups
-from .._random import seed_from
 from ..classifier import ContactClassifier
 from ..evaluation.model_selection import check_contact_arrays, cv_splits
 from ..paper import MODELS
-from ..threads import check_threads, threads_per_worker, torch_threads
+from ..utils import check_threads, fit_with_groups, seed_from, threads_per_worker, torch_threads
 from .pruning import PruningCallback, register_trial
 from .spaces import check_space, default_space, suggest
 from .storage import (

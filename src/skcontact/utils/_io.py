@@ -13,6 +13,8 @@ import zipfile
 import zlib
 from pathlib import Path
 
+from ._moved import current_path
+
 #: What numpy and zipfile raise for a damaged ``.npz`` archive or array (MemoryError: a
 #: damaged array header announcing an absurd shape; TokenError / SyntaxError: a damaged
 #: array header's text; EOFError: an empty file).
@@ -53,19 +55,30 @@ def atomic_write(path, mode: str = "wb"):
 
 def class_name(cls) -> str:
     """The dotted name a file stores for a class: skcontact's public name where the
-    package exports it (``skcontact.GRUClassifier``), else module and qualified name.
+    package exports it (``skcontact.GRUClassifier``), else the public package that exports
+    it (``skcontact.architectures.ConvTranModule``, not the private module that defines
+    it), else module and qualified name.
 
     Examples
     --------
     >>> from skcontact.windows import ContactWindows
+    >>> from skcontact.architectures import ConvTranModule
     >>> class_name(ContactWindows), class_name(zipfile.ZipFile)
     ('skcontact.ContactWindows', 'zipfile.ZipFile')
+    >>> class_name(ConvTranModule)
+    'skcontact.architectures.ConvTranModule'
     """
     module = cls.__module__
     if module.startswith("skcontact."):
-        package = importlib.import_module("skcontact")
-        if getattr(package, cls.__name__, None) is cls:
-            module = "skcontact"
+        if getattr(importlib.import_module("skcontact"), cls.__name__, None) is cls:
+            return f"skcontact.{cls.__qualname__}"
+        parts = module.split(".")
+        while len(parts) > 1 and parts[-1].startswith("_"):
+            parts.pop()
+            package = importlib.import_module(".".join(parts))
+            if getattr(package, cls.__name__, None) is cls:
+                module = package.__name__
+                break
     return f"{module}.{cls.__qualname__}"
 
 
@@ -73,7 +86,9 @@ def import_class(path, *, packages: tuple[str, ...], bases: tuple[type, ...], er
     """The class a file names, if it lies in ``packages`` and derives from ``bases``.
 
     Nothing else is imported: a function (``os.system``, a command's ``main``) or a class
-    of another kind could act when a file is loaded.
+    of another kind could act when a file is loaded. A path of skcontact's flat layout
+    (before issue 19, e.g. ``skcontact.modules.ConvTranModule``) is read at the class's
+    new place (:data:`~skcontact.utils.CLASS_PATH_ALIASES`).
 
     Parameters
     ----------
@@ -91,6 +106,9 @@ def import_class(path, *, packages: tuple[str, ...], bases: tuple[type, ...], er
     >>> from sklearn.base import BaseEstimator
     >>> import_class("skcontact.ContactWindows", packages=("skcontact",), bases=(BaseEstimator,))
     <class 'skcontact.windows.ContactWindows'>
+    >>> import_class("skcontact.modules.GRUModule", packages=("skcontact",),
+    ...              bases=(object,))
+    <class 'skcontact.architectures._recurrent.GRUModule'>
     >>> import_class("os.system", packages=("skcontact",), bases=(BaseEstimator,))
     Traceback (most recent call last):
     ...
@@ -100,7 +118,7 @@ def import_class(path, *, packages: tuple[str, ...], bases: tuple[type, ...], er
         raise error(
             f"refusing to import {path!r}: files may name classes of {', '.join(packages)} only"
         )
-    module, _, name = path.rpartition(".")
+    module, _, name = current_path(path).rpartition(".")
     try:
         found = getattr(importlib.import_module(module), name)
     except (ImportError, AttributeError, ValueError) as exc:

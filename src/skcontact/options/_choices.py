@@ -11,11 +11,11 @@ Examples
 ('onnxruntime', ('skip', 'hold', 'abstain'))
 """
 
-#: Names of the inference backends of :func:`skcontact.export.make_backend`, fastest last
+#: Names of the inference backends of :func:`skcontact.deployment.make_backend`, fastest last
 #: on this kind of machine.
 BACKENDS = ("estimator", "torch", "torchscript", "onnxruntime")
 
-#: What a :class:`~skcontact.streaming.StreamingClassifier` does with a bad sample (NaN/inf,
+#: What a :class:`~skcontact.deployment.StreamingClassifier` does with a bad sample (NaN/inf,
 #: wrong shape, bad time stamp) or a time gap.
 ON_BAD_SAMPLE = ("skip", "hold", "abstain")
 

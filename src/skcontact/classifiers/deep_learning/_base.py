@@ -1,0 +1,578 @@
+"""The skorch base of the package's networks, its callbacks and its batched data path.
+
+:class:`TimeSeriesNet` is the :class:`skorch.NeuralNetClassifier` subclass the networks
+(:class:`~skcontact.classifiers.deep_learning.GRUClassifier`, ``LSTMClassifier``,
+``ConvTranClassifier``) derive from: every skorch feature (callbacks, history,
+``warm_start``, ``partial_fit``, ``device``, ``set_params(callbacks__...)``) works, and in
+addition they
+
+* take float arrays ``(n_samples, n_channels, n_timepoints)`` (2-D input is read as
+  univariate series) and infer channels, length and classes at ``fit``;
+* take labels of any type (strings included) and predict them back;
+* list their module hyperparameters (``module__hidden_size``, ``module__emb_size``, ...)
+  in ``get_params`` so that searches can tune them;
+* stop early on the validation loss and restore the best weights (``patience``);
+* train reproducibly for an integer ``random_state``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import inspect
+import re
+import sys
+
+import numpy as np
+import torch
+from sklearn.metrics import accuracy_score
+from sklearn.utils.validation import check_is_fitted
+from skorch import NeuralNet, NeuralNetClassifier
+from skorch.callbacks import EarlyStopping, EpochScoring, GradientNormClipping, PrintLog
+from skorch.dataset import Dataset, ValidSplit
+from torch.utils.data import DataLoader, Sampler, Subset
+
+from ...utils import (
+    WindowClassifierMixin,
+    check_labels,
+    check_like_fit,
+    check_series,
+    check_two_classes,
+    seed_from,
+    seeded,
+)
+
+#: Default early-stopping validation split of a standalone network: 10 % of the samples,
+#: stratified. (ContactClassifier replaces it with a split by contact.)
+DEFAULT_TRAIN_SPLIT = ValidSplit(0.1, stratified=True)
+
+
+def _encoded_accuracy(net, X, y):
+    """Validation accuracy on skorch's internal (encoded) labels."""
+    return accuracy_score(np.asarray(y), net.predict_proba(X).argmax(axis=1))
+
+
+class StopEarly(EarlyStopping):
+    """skorch's :class:`~skorch.callbacks.EarlyStopping`, noting on the net that it ended
+    the training (skorch stops by raising KeyboardInterrupt, like a user's Ctrl-C).
+
+    Examples
+    --------
+    >>> StopEarly(patience=5).patience
+    5
+    """
+
+    def on_train_begin(self, net, **kwargs):
+        net.stopped_early_ = False
+        return super().on_train_begin(net, **kwargs)
+
+    def on_epoch_end(self, net, **kwargs):
+        try:
+            super().on_epoch_end(net, **kwargs)
+        except KeyboardInterrupt:
+            net.stopped_early_ = True
+            raise
+
+
+_ANSI = re.compile(r"\x1b\[[0-9;]*m")
+
+
+class EpochLog(PrintLog):
+    """skorch's table of the losses per epoch, coloured only on a terminal: written to a
+    file or a pipe it is plain text.
+
+    Examples
+    --------
+    >>> EpochLog().floatfmt
+    '.4f'
+    """
+
+    def format_row(self, row, key, color):
+        text = super().format_row(row, key, color)
+        return text if _is_terminal() else _ANSI.sub("", text)
+
+
+def _is_terminal() -> bool:
+    isatty = getattr(sys.stdout, "isatty", None)
+    return bool(isatty and isatty())
+
+
+def resolve_device(device):
+    """The torch device a network trains on: ``"auto"`` is CUDA when available, else the
+    CPU; anything else is returned as it is.
+
+    Examples
+    --------
+    >>> resolve_device("cpu"), resolve_device("auto") in ("cpu", "cuda")
+    ('cpu', True)
+    """
+    if isinstance(device, str) and device == "auto":
+        return "cuda" if torch.cuda.is_available() else "cpu"
+    return device
+
+
+# -- data path: whole batches ------------------------------------------------------------
+# skorch's default iteration indexes its Dataset one sample at a time and stacks the
+# samples (default_collate); the networks instead index the window tensor once per batch
+# (one gather per shuffled batch, a view per sequential one), as a plain PyTorch loop does.
+
+#: DataLoader parameters that replace the batching itself: with any of them set by the
+#: user, skorch's own per-sample iteration is used.
+_CUSTOM_BATCHING = frozenset({"sampler", "batch_sampler", "collate_fn"})
+
+
+def _as_tensor(array) -> torch.Tensor:
+    """A torch view of a numpy array (a copy only if torch cannot share its memory)."""
+    if isinstance(array, torch.Tensor):
+        return array
+    array = np.asarray(array)
+    shareable = array.flags.writeable and array.dtype.isnative and all(
+        stride >= 0 for stride in array.strides)
+    return torch.from_numpy(array if shareable else np.array(array))
+
+
+class _WindowDataset(Dataset):
+    """skorch's :class:`~skorch.dataset.Dataset` over arrays ``X`` (and ``y``) that also
+    returns a whole batch at once for an index tensor or a slice.
+
+    The arrays stay what skorch's helpers read (``.X``, ``.y``); torch views of them
+    (``torch.from_numpy``, no copy) serve the batches.
+    """
+
+    def __init__(self, X, y=None, length=None):
+        super().__init__(X, y, length=length)
+        self.X_tensor = _as_tensor(X)
+        self.y_tensor = None if y is None else _as_tensor(y)
+
+    def batch(self, index):
+        """``(X[index], y[index])``; without ``y``, zeros as skorch's Dataset returns."""
+        X = self.X_tensor[index]
+        y = self.y_tensor[index] if self.y_tensor is not None else torch.zeros(len(X), 1)
+        return X, y
+
+
+def _batched(dataset) -> _Rows | None:
+    """The rows of ``dataset`` as whole batches, or None for datasets of other kinds.
+
+    Takes the networks' own datasets, skorch's ValidSplit subsets of them and plain skorch
+    Datasets of arrays (e.g. ``predefined_split(Dataset(X, y))``).
+    """
+    rows = None
+    if isinstance(dataset, Subset) and isinstance(dataset.dataset, _WindowDataset):
+        rows = torch.as_tensor(np.asarray(dataset.indices, dtype=np.int64))
+        dataset = dataset.dataset
+    elif type(dataset) is Dataset and _is_array(dataset.X) and (
+            dataset.y is None or _is_array(dataset.y)):
+        dataset = _WindowDataset(dataset.X, dataset.y)
+    return _Rows(dataset, rows) if isinstance(dataset, _WindowDataset) else None
+
+
+def _is_array(data) -> bool:
+    return isinstance(data, (np.ndarray, torch.Tensor))
+
+
+class _Rows(torch.utils.data.Dataset):
+    """Batches of some rows of a :class:`_WindowDataset` (all of them if ``rows`` is None):
+    ``rows_dataset[batch]`` for an index tensor or a slice into those rows."""
+
+    def __init__(self, dataset: _WindowDataset, rows: torch.Tensor | None):
+        self.dataset, self.rows = dataset, rows
+
+    def __len__(self):
+        return len(self.dataset) if self.rows is None else len(self.rows)
+
+    def __getitem__(self, batch):
+        return self.dataset.batch(batch if self.rows is None else self.rows[batch])
+
+
+class _Batches(Sampler):
+    """Batches of ``range(n)``: index tensors of one random permutation per pass (drawn as
+    :class:`torch.utils.data.RandomSampler` draws it, so the batches are those of
+    ``DataLoader(shuffle=True)``), or consecutive slices."""
+
+    def __init__(self, n, batch_size, shuffle, drop_last, generator=None):
+        self.n, self.batch_size, self.shuffle = n, batch_size, shuffle
+        self.drop_last, self.generator = drop_last, generator
+
+    def __len__(self):
+        full, rest = divmod(self.n, self.batch_size)
+        return full + (1 if rest and not self.drop_last else 0)
+
+    def __iter__(self):
+        order = torch.randperm(self.n, generator=self._generator()) if self.shuffle else None
+        for start in range(0, len(self) * self.batch_size, self.batch_size):
+            stop = min(start + self.batch_size, self.n)
+            yield order[start:stop] if order is not None else slice(start, stop)
+
+    def _generator(self):
+        if self.generator is not None:
+            return self.generator
+        seed = int(torch.empty((), dtype=torch.int64).random_().item())  # as RandomSampler
+        return torch.Generator().manual_seed(seed)
+
+
+class TimeSeriesNet(WindowClassifierMixin, NeuralNetClassifier):
+    """The skorch base of the package's networks (see the module docstring): derive a
+    network from it with its module's hyperparameters as ``module__*`` arguments.
+
+    Parameters
+    ----------
+    module : type of torch.nn.Module
+        Takes ``n_channels`` and ``n_classes`` (set at fit) and maps
+        ``(batch, n_channels, n_timepoints)`` to logits ``(batch, n_classes)``.
+    criterion, train_split, patience, gradient_clip, random_state, mixed_precision
+        As for the networks (:data:`NETWORK_PARAMETERS_DOC`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from skcontact.architectures import GRUModule
+    >>> net = TimeSeriesNet(GRUModule, module__hidden_size=4, module__num_layers=1,
+    ...                     max_epochs=2, verbose=0, random_state=0)
+    >>> X = np.random.default_rng(0).normal(size=(20, 2, 10)).astype("float32")
+    >>> net.fit(X, np.tile(["a", "b"], 10)).predict(X[:3]).shape
+    (3,)
+    """
+
+    def __init__(
+        self,
+        module,
+        *,
+        criterion=torch.nn.CrossEntropyLoss,
+        train_split=DEFAULT_TRAIN_SPLIT,
+        patience=20,
+        gradient_clip=None,
+        random_state=None,
+        mixed_precision=False,
+        iterator_train__shuffle=True,
+        **kwargs,
+    ):
+        super().__init__(
+            module,
+            criterion=criterion,
+            train_split=train_split,
+            iterator_train__shuffle=iterator_train__shuffle,
+            **kwargs,
+        )
+        self.patience = patience
+        self.gradient_clip = gradient_clip
+        self.random_state = random_state
+        self.mixed_precision = mixed_precision
+
+    # -- device -------------------------------------------------------------------------
+    @contextlib.contextmanager
+    def on_device(self):
+        """Inside the block ``device="auto"`` is the device it resolves to
+        (:func:`resolve_device`), for skorch's code that reads ``self.device``; the
+        parameter itself stays ``"auto"`` (``get_params``, ``clone``, model files)."""
+        requested = self.device
+        resolved = resolve_device(requested)
+        if resolved is requested:
+            yield resolved
+            return
+        self.device = resolved
+        try:
+            yield resolved
+        finally:
+            self.device = requested
+
+    def initialize(self):
+        """skorch's ``initialize``, on the resolved device."""
+        if not isinstance(self.mixed_precision, (bool, np.bool_)):
+            raise ValueError(
+                f"mixed_precision must be True or False, got {self.mixed_precision!r}")
+        with self.on_device():
+            return super().initialize()
+
+    def initialize_for(self, input_shape, classes, n_features_in=None):
+        """Initialise an untrained net for series of ``input_shape`` (n_channels,
+        n_timepoints) and these ``classes``, as ``fit`` would before its first epoch —
+        e.g. to load saved weights into it (:func:`skcontact.load`).
+
+        Returns
+        -------
+        self
+
+        Examples
+        --------
+        >>> from skcontact import GRUClassifier
+        >>> net = GRUClassifier(module__hidden_size=4).initialize_for((3, 20), ["a", "b"])
+        >>> net.module_.head.out_features, net.classes_.tolist()
+        (2, ['a', 'b'])
+        """
+        self.input_shape_ = tuple(int(n) for n in input_shape)
+        self.n_features_in_ = int(self.input_shape_[0] if n_features_in is None
+                                  else n_features_in)
+        self.classes_inferred_ = np.asarray(classes)
+        check_two_classes(self.classes_inferred_)
+        return self.initialize()
+
+    def infer(self, x, **fit_params):
+        """The module's forward pass; with ``mixed_precision`` on a CUDA device, under
+        bfloat16 autocast (logits returned as float32). On the CPU it has no effect."""
+        if not (self.mixed_precision and str(self.device).startswith("cuda")):
+            return super().infer(x, **fit_params)
+        with torch.autocast("cuda", dtype=torch.bfloat16):
+            return super().infer(x, **fit_params).float()
+
+    # -- callbacks ----------------------------------------------------------------------
+    def get_params(self, deep=True, **kwargs):
+        """skorch's parameters, with the callback settings that ``set_params`` made.
+
+        skorch reports its default callbacks as new objects with default settings on every
+        call, even after ``set_params(callbacks__print_log__floatfmt=...)`` or
+        ``set_params(callbacks__valid_acc=obj)``: ``set_params(**get_params())`` then did
+        not round trip (sktime's ``test_set_params``). The values set are reported (a
+        callback set as an object: its own parameters too).
+        """
+        params = super().get_params(deep=deep, **kwargs)
+        if not deep:
+            return params
+        configured = {key: value for key, value in vars(self).items()
+                      if key.startswith("callbacks__")}
+        for key, callback in configured.items():
+            if key.count("__") == 1 and callback is not None:
+                params.update({f"{key}__{name}": value
+                               for name, value in callback.get_params().items()})
+        params.update(configured)
+        return params
+
+    def _get_param_names(self):
+        # skorch lists its private ``_params_to_validate``; parameters are public names
+        return [name for name in super()._get_param_names() if not name.startswith("_")]
+
+    @property
+    def _default_callbacks(self):
+        replacements = {
+            "valid_acc": EpochScoring(_encoded_accuracy, name="valid_acc",
+                                      lower_is_better=False),
+            "print_log": EpochLog(),
+        }
+        callbacks = [(name, replacements.get(name, callback))
+                     for name, callback in super()._default_callbacks]
+        if self.patience is not None and self.train_split is not None:
+            callbacks.append(
+                ("early_stopping", StopEarly(
+                    monitor="valid_loss", patience=self.patience, load_best=True
+                ))
+            )
+        if self.gradient_clip is not None:
+            callbacks.append(
+                ("gradient_clip", GradientNormClipping(gradient_clip_value=self.gradient_clip))
+            )
+        return callbacks
+
+    # -- input handling -----------------------------------------------------------------
+    def _check_X(self, X, *, reset: bool) -> np.ndarray:
+        if reset:
+            X3, n_features, _ = check_series(X)
+            self.n_features_in_ = int(n_features)
+            self.input_shape_ = tuple(X3.shape[1:])
+        else:
+            check_is_fitted(self, "input_shape_")
+            X3, _, _ = check_like_fit(self, X, shape=True)
+        # torch cannot wrap read-only arrays (e.g. zero-copy window views) nor arrays with
+        # negative strides (e.g. X[:, :, ::-1]): copy those
+        copy = not X3.flags.writeable or any(stride < 0 for stride in X3.strides)
+        return X3.astype(np.float32, copy=copy)
+
+    def _encode_y(self, y, n_samples: int, *, reset: bool) -> np.ndarray:
+        y = check_labels(y, n_samples)
+        if reset:
+            classes = np.asarray(self.classes) if self.classes is not None else np.unique(y)
+            if self.classes is None:
+                check_two_classes(classes)
+            self.classes_inferred_ = classes
+        classes = self.classes_
+        order = np.argsort(classes, kind="stable")
+        position = np.searchsorted(classes, y, sorter=order)
+        position = np.clip(position, 0, len(classes) - 1)
+        codes = order[position]
+        unknown = classes[codes] != y
+        if np.any(unknown):
+            raise ValueError(
+                f"y contains labels {np.unique(y[unknown]).tolist()} not among the classes "
+                f"{classes.tolist()} of {type(self).__name__}"
+            )
+        return codes.astype(np.int64)
+
+    def _check_fit_params(self, fit_params):
+        """Extra fit arrays reach the module's forward: refuse those it does not take."""
+        if not fit_params:
+            return
+        module_class = (
+            type(self.module) if isinstance(self.module, torch.nn.Module) else self.module
+        )
+        accepted = inspect.signature(module_class.forward).parameters
+        takes_any = any(p.kind is p.VAR_KEYWORD for p in accepted.values())
+        unknown = sorted(k for k in fit_params if not takes_any and k not in accepted)
+        if unknown:
+            raise TypeError(
+                f"{type(self).__name__}.fit got fit parameters {unknown} that "
+                f"{module_class.__name__}.forward does not take (sample_weight is not supported)"
+            )
+
+    def check_data(self, X, y):
+        """Input was validated and labels were encoded by fit/partial_fit already."""
+
+    def get_dataset(self, X, y=None):
+        """A dataset of ``X`` (and ``y``) whose batches are gathered whole (see
+        :meth:`get_iterator`); numpy arrays are shared with torch, not copied."""
+        if (isinstance(X, np.ndarray) and (y is None or isinstance(y, np.ndarray))
+                and self.dataset is Dataset and not self.get_params_for("dataset")):
+            return _WindowDataset(X, y)
+        return super().get_dataset(X, y)
+
+    def get_iterator(self, dataset, training=False):
+        """skorch's iterator, but over whole batches: a shuffled batch is one gather of the
+        window tensor, a sequential one a view.
+
+        ``iterator_train__shuffle``/``drop_last``/``generator``, the other DataLoader
+        parameters and the random stream (``random_state``) act as in skorch's own
+        DataLoader, and the batches are the same ones. skorch's per-sample iteration is used
+        instead for datasets of other kinds, another ``iterator_train``/``iterator_valid``
+        class, or a user-set sampler, batch_sampler or collate_fn.
+        """
+        name = "iterator_train" if training else "iterator_valid"
+        kwargs = self.get_params_for(name)
+        rows = _batched(dataset)
+        if rows is None or getattr(self, name) is not DataLoader or (
+                _CUSTOM_BATCHING & kwargs.keys()):
+            return super().get_iterator(dataset, training=training)
+        batch_size = kwargs.pop("batch_size", self.batch_size)
+        batch_size = len(rows) if batch_size == -1 else batch_size
+        sampler = _Batches(len(rows), max(batch_size, 1), kwargs.pop("shuffle", False),
+                           kwargs.pop("drop_last", False), kwargs.get("generator"))
+        return DataLoader(rows, batch_size=None, sampler=sampler, **kwargs)
+
+    def initialize_module(self):
+        """Build the module with the channels, length and classes seen at ``fit``."""
+        kwargs = self.get_params_for("module")
+        module_class = (
+            type(self.module) if isinstance(self.module, torch.nn.Module) else self.module
+        )
+        accepted = inspect.signature(module_class).parameters
+        n_channels, n_timepoints = self.input_shape_
+        inferred = {
+            "n_channels": n_channels,
+            "n_timepoints": n_timepoints,
+            "n_classes": len(self.classes_),
+        }
+        kwargs.update({k: v for k, v in inferred.items() if k in accepted})
+        self.module_ = self.initialized_instance(self.module, kwargs)
+        return self
+
+    # -- training and prediction --------------------------------------------------------
+    def fit(self, X, y, **fit_params):
+        """Initialise (unless ``warm_start``) and train on series ``X`` with labels ``y``.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_channels, n_timepoints)
+        y : array-like of shape (n_samples,)
+            Class labels of any type.
+        **fit_params
+            Passed to skorch (extra arrays reach the module's ``forward``).
+
+        Returns
+        -------
+        self
+
+        Raises
+        ------
+        ValueError
+            If ``X`` is not a finite, non-empty 2-D/3-D numeric array (see
+            :func:`~skcontact.utils.check_series`), ``y`` does not hold one label per
+            sample or holds a single class, or (``warm_start``) the series differ in shape
+            from the first fit's.
+        TypeError
+            If ``X`` holds non-numbers, or a fit parameter is not taken by the module.
+        KeyboardInterrupt
+            Re-raised after skorch's end-of-training callbacks when training is
+            interrupted (skorch itself would swallow it). The net stays usable with the
+            weights reached so far, the best epoch's under early stopping, and
+            ``interrupted_`` is True.
+        """
+        self._check_fit_params(fit_params)
+        reset = not self.warm_start or not self.initialized_
+        X = self._check_X(X, reset=reset)
+        y = self._encode_y(y, len(X), reset=reset)
+        self._train(X, y, reset, **fit_params)
+        return self
+
+    def partial_fit(self, X, y=None, classes=None, **fit_params):
+        """Train further for ``max_epochs`` on ``X``, ``y`` (initialising on first call)."""
+        self._check_fit_params(fit_params)
+        reset = not self.initialized_
+        X = self._check_X(X, reset=reset)
+        y = self._encode_y(y, len(X), reset=reset)
+        self._train(X, y, reset, classes=classes, **fit_params)
+        return self
+
+    def fit_loop(self, X, y=None, **fit_params):
+        """skorch's training loop; a KeyboardInterrupt is noted, then passed to skorch.
+
+        skorch catches KeyboardInterrupt in ``partial_fit``, runs its ``on_train_end``
+        callbacks (early stopping restores the best weights) and returns as if training
+        had finished; :meth:`fit` and :meth:`partial_fit` raise it again, so that an
+        interrupted fit never looks like a finished one. Early stopping
+        (:class:`StopEarly`) stops training by raising KeyboardInterrupt too, and notes it
+        on the net (``stopped_early_``): that one is a normal end of training.
+        """
+        try:
+            return super().fit_loop(X, y, **fit_params)
+        except KeyboardInterrupt:
+            self.interrupted_ = not getattr(self, "stopped_early_", False)
+            raise
+
+    def _train(self, X, y, reset: bool, **fit_params) -> None:
+        """Initialise if ``reset``, train, and re-raise an interrupt once skorch is done."""
+        self.interrupted_ = False
+        with seeded(seed_from(self.random_state, self._epochs_done(reset))), self.on_device():
+            if reset:
+                self.initialize()
+            NeuralNet.partial_fit(self, X, y, **fit_params)
+        if self.interrupted_:
+            raise KeyboardInterrupt(
+                f"{type(self).__name__} training interrupted after {len(self.history_)} "
+                "epoch(s); the net is usable and holds the weights skorch's callbacks left "
+                "(the best epoch's with early stopping), see interrupted_"
+            )
+
+    def _epochs_done(self, reset: bool) -> int:
+        return 0 if reset or self.history_ is None else len(self.history_)
+
+    def predict_proba(self, X):
+        """Class probabilities, shape (n_samples, n_classes), columns in ``classes_`` order."""
+        if not isinstance(X, torch.utils.data.Dataset):  # skorch's own validation data
+            X = self._check_X(X, reset=False)
+        with self.on_device():
+            return super().predict_proba(X)
+
+    def predict(self, X):
+        """Most probable class label per sample (ties: first in ``classes_``)."""
+        proba = self.predict_proba(X)
+        return self.classes_[proba.argmax(axis=1)]
+
+
+#: The parameters every network of the package documents (appended to their docstrings).
+NETWORK_PARAMETERS_DOC = """
+    patience : int or None
+        Early stopping on the validation loss with the best weights restored at the end;
+        None (or ``train_split=None``) trains for ``max_epochs``.
+    gradient_clip : float or None
+        Clip the gradient norm to this value.
+    random_state : int, RandomState or None
+        Seeds weight initialisation, shuffling, dropout and the validation split.
+    **kwargs
+        Any other parameter of skorch's :class:`skorch.NeuralNetClassifier`: ``module``,
+        ``criterion`` (cross-entropy on logits), ``train_split`` (default: a stratified
+        10 % validation split of the samples; :class:`~skcontact.ContactClassifier`
+        replaces it by a split by contact), ``callbacks``, ``verbose`` (1, the default,
+        prints a table of the losses per epoch, coloured on a terminal only; 0 prints
+        nothing), ``device`` (``"cpu"``; ``"cuda"``, or ``"auto"``: CUDA when available),
+        ``warm_start`` (keep training the fitted weights on the next ``fit``),
+        ``classes``, ``iterator_train__shuffle`` (True) ...
+    mixed_precision : bool, default=False
+        On a CUDA device, run the forward passes under bfloat16 autocast (faster on
+        recent GPUs; the weights stay float32). No effect on the CPU.
+"""

@@ -1,0 +1,403 @@
+"""Export fitted networks (TorchScript, ONNX) and run them fast: inference backends.
+
+Every exported model takes a float32 batch ``(batch, n_channels, n_timepoints)`` and returns
+class *probabilities* ``(batch, n_classes)`` (the network's softmax, as ``predict_proba``),
+with columns in the network's ``classes_`` order.
+
+Backends are callables ``backend(x) -> probabilities`` on float32 numpy arrays, built from a
+fitted :class:`~skcontact.LSTMClassifier`, :class:`~skcontact.GRUClassifier`,
+:class:`~skcontact.ConvTranClassifier` (or a :class:`~skcontact.ContactClassifier` built
+on one):
+
+* ``"torch"``: the module itself (eager PyTorch);
+* ``"torchscript"``: traced, frozen and optimised for inference by TorchScript;
+* ``"onnxruntime"``: exported to ONNX and run by onnxruntime (``pip install
+  ".[export]"`` in skcontact's source folder);
+* ``"estimator"``: the classifier's own ``predict_proba`` — any estimator, slow.
+
+The real-time case is one window at a time on one thread: ``n_threads`` (default 1) sets
+onnxruntime's session threads, and PyTorch's intra-op threads around each call (restored
+after it: the rest of the process keeps its setting, see :mod:`skcontact.threads`).
+"""
+
+from __future__ import annotations
+
+import copy
+import io
+import logging
+import os
+import warnings
+
+import numpy as np
+import torch
+
+from ..options import BACKENDS
+from ..utils import check_choice, check_int, check_threads, torch_threads
+
+
+def _network(model):
+    """The fitted skorch network of ``model`` (a network or a ContactClassifier)."""
+    from ..classifier import ContactClassifier
+
+    net = model.estimator_ if isinstance(model, ContactClassifier) and hasattr(
+        model, "estimator_") else model
+    if not (hasattr(net, "module_") and hasattr(net, "input_shape_")):
+        raise TypeError(
+            f"model must be a fitted LSTMClassifier, GRUClassifier or ConvTranClassifier, or "
+            f"a fitted ContactClassifier built on one; got {type(model).__name__}"
+            + (f" with estimator {type(net).__name__}" if net is not model else "")
+        )
+    return net
+
+
+class _Probabilities(torch.nn.Module):
+    """A network's module followed by the softmax that ``predict_proba`` applies."""
+
+    def __init__(self, module):
+        super().__init__()
+        self.module = module
+
+    def forward(self, x):
+        return torch.softmax(self.module(x), dim=-1)
+
+
+def probability_module(model) -> torch.nn.Module:
+    """A copy of a fitted network's module, in eval mode, that outputs probabilities.
+
+    Parameters
+    ----------
+    model : fitted network or ContactClassifier
+        LSTMClassifier, GRUClassifier, ConvTranClassifier, or a ContactClassifier on one.
+
+    Returns
+    -------
+    torch.nn.Module
+        ``(batch, n_channels, n_timepoints)`` float32 -> ``(batch, n_classes)``
+        probabilities, on the CPU.
+
+    Examples
+    --------
+    >>> import numpy as np, torch
+    >>> from skcontact import LSTMClassifier
+    >>> X = np.random.default_rng(0).normal(size=(20, 3, 10)).astype("float32")
+    >>> net = LSTMClassifier(module__hidden_size=4, max_epochs=1, verbose=0).fit(
+    ...     X, np.arange(20) % 2)
+    >>> module = probability_module(net)
+    >>> with torch.no_grad():
+    ...     p = module(torch.from_numpy(X[:2])).numpy()
+    >>> bool(np.allclose(p, net.predict_proba(X[:2]), atol=1e-6))
+    True
+    """
+    net = _network(model)
+    module = _Probabilities(copy.deepcopy(net.module_)).to("cpu")
+    return module.eval()
+
+
+def _example(net) -> torch.Tensor:
+    return torch.zeros((1, *net.input_shape_), dtype=torch.float32)
+
+
+def export_torchscript(model, path=None, *, optimize: bool = True):
+    """Trace a fitted network into TorchScript (probabilities out), optionally save it.
+
+    Parameters
+    ----------
+    model : fitted network or ContactClassifier
+        See :func:`probability_module`.
+    path : str or path-like, optional
+        Where to save the frozen module (``torch.jit.save``; load it with
+        ``torch.jit.load``). The file never holds the inference-optimised module, which is
+        specific to this machine and process (PyTorch cannot always reload it).
+    optimize : bool, default=True
+        Freeze and optimise for inference (``torch.jit.optimize_for_inference``: constant
+        folding, batch-norm folding); otherwise the frozen trace.
+
+    Returns
+    -------
+    torch.jit.ScriptModule
+        Any batch size works; the series shape is the training one.
+
+    Examples
+    --------
+    >>> import numpy as np, torch
+    >>> from skcontact import GRUClassifier
+    >>> X = np.random.default_rng(0).normal(size=(20, 3, 10)).astype("float32")
+    >>> net = GRUClassifier(module__hidden_size=4, max_epochs=1, verbose=0).fit(
+    ...     X, np.arange(20) % 2)
+    >>> scripted = export_torchscript(net)
+    >>> with torch.no_grad():
+    ...     scripted(torch.from_numpy(X[:5])).shape
+    torch.Size([5, 2])
+    """
+    net = _network(model)
+    module = probability_module(net)
+    with torch.no_grad(), warnings.catch_warnings():
+        # tracing the recurrent modules warns about batch-size-dependent shapes it records
+        # dynamically anyway
+        warnings.simplefilter("ignore", torch.jit.TracerWarning)
+        # PyTorch 2.13 deprecates TorchScript as a whole; it still works and is asked for
+        warnings.simplefilter("ignore", DeprecationWarning)
+        frozen = torch.jit.freeze(torch.jit.trace(module, _example(net)))
+        if path is not None:
+            torch.jit.save(frozen, os.fspath(path))
+        return torch.jit.optimize_for_inference(frozen) if optimize else frozen
+
+
+def export_onnx(model, path=None, *, dynamo: bool = True, opset_version: int | None = None):
+    """Export a fitted network to ONNX (input ``"x"``, output ``"proba"``, any batch size).
+
+    Parameters
+    ----------
+    model : fitted network or ContactClassifier
+        See :func:`probability_module`.
+    path : str or path-like, optional
+        Where to write the ``.onnx`` file.
+    dynamo : bool, default=True
+        Use PyTorch's ``torch.export``-based exporter (needs ``onnxscript``; slower to
+        export, faster models for ConvTran); False uses the legacy TorchScript-based
+        exporter, which PyTorch deprecates but which exports in well under a second.
+    opset_version : int or None
+        ONNX opset; None takes the exporter's default.
+
+    Returns
+    -------
+    bytes
+        The serialised ONNX model (what ``onnxruntime.InferenceSession`` takes).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from skcontact import LSTMClassifier
+    >>> X = np.random.default_rng(0).normal(size=(20, 3, 10)).astype("float32")
+    >>> net = LSTMClassifier(module__hidden_size=4, max_epochs=1, verbose=0).fit(
+    ...     X, np.arange(20) % 2)
+    >>> data = export_onnx(net, dynamo=False)
+    >>> import onnxruntime
+    >>> session = onnxruntime.InferenceSession(data, providers=["CPUExecutionProvider"])
+    >>> session.run(None, {"x": X[:4]})[0].shape
+    (4, 2)
+    """
+    net = _network(model)
+    module = probability_module(net)
+    example = (_example(net),)
+    names = {"input_names": ["x"], "output_names": ["proba"]}
+    if opset_version is not None:
+        names["opset_version"] = check_int(opset_version, "opset_version", minimum=7)
+    exporter_log = logging.getLogger("torch.onnx")
+    level = exporter_log.level
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # exporter chatter (deprecations, RNN batch notes)
+        exporter_log.setLevel(logging.ERROR)  # "torchvision is not installed" notes
+        try:
+            data = _export_onnx(module, example, names, dynamo)
+        finally:
+            exporter_log.setLevel(level)
+    if path is not None:
+        with open(path, "wb") as file:
+            file.write(data)
+    return data
+
+
+def _export_onnx(module, example, names, dynamo) -> bytes:
+    if not dynamo:
+        buffer = io.BytesIO()
+        torch.onnx.export(
+            module, example, buffer, dynamo=False,
+            dynamic_axes={"x": {0: "batch"}, "proba": {0: "batch"}}, **names,
+        )
+        return buffer.getvalue()
+    try:
+        import onnxscript  # noqa: F401
+    except ImportError as error:
+        raise ImportError(
+            'export_onnx(dynamo=True) needs onnxscript: pip install ".[export]" (or '
+            "pass dynamo=False)"
+        ) from error
+    program = torch.onnx.export(
+        module, example, dynamo=True, dynamic_shapes=({0: "batch"},), verbose=False, **names
+    )
+    return program.model_proto.SerializeToString()
+
+
+class TorchBackend:
+    """Eager PyTorch inference: ``backend(x)`` -> probabilities (float32 numpy).
+
+    Parameters
+    ----------
+    model : fitted network or ContactClassifier
+        See :func:`probability_module`.
+    n_threads : int or None, default=1
+        PyTorch intra-op threads during each call (set around it and restored, see
+        :mod:`skcontact.threads`); None leaves them alone.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from skcontact import LSTMClassifier
+    >>> X = np.random.default_rng(0).normal(size=(20, 3, 10)).astype("float32")
+    >>> net = LSTMClassifier(module__hidden_size=4, max_epochs=1, verbose=0).fit(
+    ...     X, np.arange(20) % 2)
+    >>> TorchBackend(net, n_threads=None)(X[:1]).shape
+    (1, 2)
+    """
+
+    name = "torch"
+
+    def __init__(self, model, n_threads=1):
+        self.n_threads = check_threads(n_threads)
+        self.module = self._build(model)
+
+    def _build(self, model):
+        return probability_module(model)
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        with torch_threads(self.n_threads), torch.inference_mode():
+            return self.module(torch.from_numpy(x)).numpy()
+
+
+class TorchScriptBackend(TorchBackend):
+    """TorchScript inference (:func:`export_torchscript`, optimised); see
+    :class:`TorchBackend` for the parameters.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from skcontact import GRUClassifier
+    >>> X = np.random.default_rng(0).normal(size=(20, 3, 10)).astype("float32")
+    >>> net = GRUClassifier(module__hidden_size=4, max_epochs=1, verbose=0).fit(
+    ...     X, np.arange(20) % 2)
+    >>> TorchScriptBackend(net, n_threads=None)(X[:3]).shape
+    (3, 2)
+    """
+
+    name = "torchscript"
+
+    def _build(self, model):
+        return export_torchscript(model)
+
+
+class OnnxRuntimeBackend:
+    """onnxruntime inference of an exported network: ``backend(x)`` -> probabilities.
+
+    Parameters
+    ----------
+    model : fitted network, ContactClassifier, bytes or path
+        A model to export (:func:`export_onnx`), or an exported ONNX model (its bytes or
+        the path of a ``.onnx`` file) with input ``"x"``.
+    n_threads : int or None, default=1
+        onnxruntime intra-op threads (inter-op: 1, sequential execution); None leaves
+        onnxruntime's default (one per core).
+    dynamo : bool, default=True
+        Exporter, when ``model`` is a network (see :func:`export_onnx`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from skcontact import ConvTranClassifier
+    >>> X = np.random.default_rng(0).normal(size=(20, 3, 10)).astype("float32")
+    >>> net = ConvTranClassifier(max_epochs=1, verbose=0).fit(X, np.arange(20) % 2)
+    >>> backend = OnnxRuntimeBackend(net, dynamo=False)
+    >>> bool(np.allclose(backend(X[:2]), net.predict_proba(X[:2]), atol=1e-5))
+    True
+    """
+
+    name = "onnxruntime"
+
+    def __init__(self, model, n_threads=1, *, dynamo: bool = True):
+        try:
+            import onnxruntime
+        except ImportError as error:
+            raise ImportError(
+                'the onnxruntime backend needs onnxruntime: pip install ".[export]"'
+            ) from error
+        n_threads = check_threads(n_threads)
+        if isinstance(model, (bytes, str, os.PathLike)):
+            data = model if isinstance(model, bytes) else os.fspath(model)
+        else:
+            data = export_onnx(model, dynamo=dynamo)
+        options = onnxruntime.SessionOptions()
+        if n_threads is not None:
+            options.intra_op_num_threads = n_threads
+        options.inter_op_num_threads = 1
+        options.execution_mode = onnxruntime.ExecutionMode.ORT_SEQUENTIAL
+        options.graph_optimization_level = onnxruntime.GraphOptimizationLevel.ORT_ENABLE_ALL
+        self.session = onnxruntime.InferenceSession(
+            data, options, providers=["CPUExecutionProvider"]
+        )
+        self._input = self.session.get_inputs()[0].name
+        self._outputs = [self.session.get_outputs()[0].name]
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        return self.session.run(self._outputs, {self._input: x})[0]
+
+
+class EstimatorBackend:
+    """A ContactClassifier's own window estimator (``predict_proba``, columns aligned with
+    ``classes_``): works for any estimator, the reference for the others; slow.
+
+    Parameters
+    ----------
+    classifier : fitted ContactClassifier
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from skcontact import ContactClassifier, ContactWindows, GRUClassifier, MajorityVote
+    >>> X = np.random.default_rng(0).normal(size=(12, 3, 60)).astype("float32")
+    >>> clf = ContactClassifier(
+    ...     windows=ContactWindows(length=10, step=4, horizon_ms=50, onset_index=20),
+    ...     estimator=GRUClassifier(module__hidden_size=4, max_epochs=1, verbose=0),
+    ...     vote=MajorityVote(n_predictions=3), random_state=0,
+    ... ).fit(X, np.arange(12) % 2)
+    >>> EstimatorBackend(clf)(X[:2, :, :10]).shape
+    (2, 2)
+    """
+
+    name = "estimator"
+
+    def __init__(self, classifier):
+        from ..classifier import ContactClassifier
+
+        if not (isinstance(classifier, ContactClassifier) and hasattr(classifier, "estimator_")):
+            raise TypeError(
+                "the 'estimator' backend needs a fitted ContactClassifier, got "
+                f"{type(classifier).__name__}"
+            )
+        self.classifier = classifier
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        return self.classifier.window_proba(x)
+
+
+def make_backend(backend, classifier, n_threads=1):
+    """Build an inference backend by name for a fitted ContactClassifier.
+
+    Parameters
+    ----------
+    backend : {"torch", "torchscript", "onnxruntime", "estimator"} or callable
+        A name of :data:`BACKENDS`, or a backend already built (any callable
+        ``x -> probabilities``), returned as it is.
+    classifier : fitted ContactClassifier
+    n_threads : int or None, default=1
+        Inference threads (see the backends).
+
+    Returns
+    -------
+    callable
+        ``backend(x)``: float32 ``(batch, n_channels, length)`` -> probabilities
+        ``(batch, n_classes)``.
+
+    Examples
+    --------
+    >>> uniform = lambda x: np.full((len(x), 3), 1 / 3, dtype=np.float32)
+    >>> make_backend(uniform, None) is uniform       # a backend of your own passes through
+    True
+    """
+    if callable(backend):
+        return backend
+    name = check_choice(backend, "backend", BACKENDS)
+    if name == "estimator":
+        return EstimatorBackend(classifier)
+    if name == "onnxruntime":
+        return OnnxRuntimeBackend(classifier, n_threads)
+    return (TorchBackend if name == "torch" else TorchScriptBackend)(classifier, n_threads)

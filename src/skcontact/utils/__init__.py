@@ -1,0 +1,94 @@
+"""Utilities the families share: input checks, seeding, groups, threads, files, extras.
+
+Each name is imported on first use (``from skcontact.utils import check_series``), so that
+a light module (the command line's ``--help``, the options registry) reading one of them
+does not load torch.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from ._lazy import lazy_exports
+
+#: public name -> private module of this package that defines it
+_SOURCES = {
+    **dict.fromkeys(("takes_groups", "fit_with_groups"), "._groups"),
+    **dict.fromkeys(("seed_from", "seeded"), "._random"),
+    **dict.fromkeys(("check_series", "check_int", "check_choice", "check_like_fit",
+                     "check_labels", "check_two_classes", "known_label_accuracy",
+                     "WindowClassifierMixin", "HasMethods", "Interval", "StrOptions"),
+                    "._validation"),
+    **dict.fromkeys(("NPZ_READ_ERRORS", "atomic_write", "class_name", "import_class"),
+                    "._io"),
+    **dict.fromkeys(("check_threads", "threads_per_worker", "torch_threads"), "._threads"),
+    **dict.fromkeys(("SKTIME_HINT", "EXTRA_MODULES", "require_extra", "require_sktime"),
+                    "._extras"),
+    **dict.fromkeys(("MOVED", "CLASS_PATH_ALIASES", "current_path", "moved_module"),
+                    "._moved"),
+    **dict.fromkeys(("encode_labels", "check_predict_input", "head_has_proba", "fresh_head"),
+                    "._heads"),
+    "lazy_exports": "._lazy",
+}
+
+__all__ = [
+    "CLASS_PATH_ALIASES",
+    "EXTRA_MODULES",
+    "MOVED",
+    "NPZ_READ_ERRORS",
+    "SKTIME_HINT",
+    "HasMethods",
+    "Interval",
+    "StrOptions",
+    "WindowClassifierMixin",
+    "atomic_write",
+    "check_choice",
+    "check_int",
+    "check_labels",
+    "check_like_fit",
+    "check_predict_input",
+    "check_series",
+    "check_threads",
+    "check_two_classes",
+    "class_name",
+    "current_path",
+    "encode_labels",
+    "fit_with_groups",
+    "fresh_head",
+    "head_has_proba",
+    "import_class",
+    "known_label_accuracy",
+    "lazy_exports",
+    "moved_module",
+    "require_extra",
+    "require_sktime",
+    "seed_from",
+    "seeded",
+    "takes_groups",
+    "threads_per_worker",
+    "torch_threads",
+]
+
+if TYPE_CHECKING:  # static analysers and documentation tools see the plain imports
+    from ._extras import EXTRA_MODULES, SKTIME_HINT, require_extra, require_sktime
+    from ._groups import fit_with_groups, takes_groups
+    from ._heads import check_predict_input, encode_labels, fresh_head, head_has_proba
+    from ._io import NPZ_READ_ERRORS, atomic_write, class_name, import_class
+    from ._moved import CLASS_PATH_ALIASES, MOVED, current_path, moved_module
+    from ._random import seed_from, seeded
+    from ._threads import check_threads, threads_per_worker, torch_threads
+    from ._validation import (
+        HasMethods,
+        Interval,
+        StrOptions,
+        WindowClassifierMixin,
+        check_choice,
+        check_int,
+        check_labels,
+        check_like_fit,
+        check_series,
+        check_two_classes,
+        known_label_accuracy,
+    )
+
+__getattr__, __dir__ = lazy_exports(__name__, _SOURCES)
