@@ -19,7 +19,7 @@ torch.set_num_threads(TORCH_THREADS)
 #: Fits each of sktime's numba-compiled ROCKET transforms once, so that numba writes its
 #: on-disk cache (about 35 s per transform on a fresh install) before any test needs it.
 _COMPILE = (
-    "import numpy as np; from skcontact.baselines import {name} as C; "
+    "import numpy as np; from skcontact.classifiers.convolution_based import {name} as C; "
     "X = np.random.default_rng(0).normal(size=(12, 3, 40)).astype(np.float32); "
     "C(n_kernels=84, random_state=0).fit(X, np.arange(12) % 2).predict(X)"
 )
