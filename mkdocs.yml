@@ -101,6 +101,7 @@ nav:
       - Deploy in a real-time loop: howto/realtime.md
       - Export TorchScript and ONNX: howto/export.md
       - Save and load a model: howto/persistence.md
+      - Guarantee human recall: howto/recall-guarantee.md
       - Training progress and the command line: howto/progress.md
   - In depth:
       - The simulator: simulation.md

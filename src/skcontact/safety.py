@@ -29,8 +29,10 @@ from sklearn.base import BaseEstimator, ClassifierMixin, MetaEstimatorMixin, clo
 from sklearn.frozen import FrozenEstimator
 from sklearn.utils.validation import check_is_fitted
 
-#: The thresholds tested, from the safest (0: every contact is called the target class) on.
-DEFAULT_THRESHOLDS = np.linspace(0.0, 1.0, 201)
+#: The thresholds tested, from the safest (0: every contact is called the target class) on:
+#: 0, then 240 geometrically spaced from 1e-6 to 1 (a classifier that misses the target
+#: class gives some of its contacts probabilities far below 0.005).
+DEFAULT_THRESHOLDS = np.concatenate([[0.0], np.geomspace(1e-6, 1.0, 240)])
 
 
 def required_recordings(recall: float, confidence: float) -> int:
@@ -108,7 +110,7 @@ class RecallGuarantee(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         estimator must be frozen.
     thresholds : array-like or None, default=None
         The thresholds tested, ascending from 0 (fixed before the calibration data are
-        seen, as Learn-then-Test requires); None: 0, 0.005, ..., 1.
+        seen, as Learn-then-Test requires); None: :data:`DEFAULT_THRESHOLDS`.
     random_state : int or None, default=None
         Seeds the split when ``cv`` is a fraction.
 
