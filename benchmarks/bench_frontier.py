@@ -12,7 +12,8 @@ the onset; data time, one model time comes on top):
   decide exactly at some ``d' <= d`` of the grid, either by sliding windows of 40 samples
   whose ends lie in the last 40 ms before ``d'`` (Δstep 1) and a soft vote over all
   of them (hard for the ridge heads of the ROCKET models and Hydra), with ConvTran, GRU,
-  MiniRocket, MultiRocket or Hydra (``skcontact.hydra``) as the window classifier, or by
+  MiniRocket, MultiRocket or Hydra (``skcontact.classifiers.convolution_based``) as the
+  window classifier, or by
   one window holding the whole prefix up to ``d'`` (``ContactWindows(length=None)``) with
   MultiRocket or Hydra; a candidate "<base> + <option>" adds a training option (channel
   scaling, augmentation, a seed ensemble: ``skcontact.budgets.with_option``); the

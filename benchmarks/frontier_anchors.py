@@ -101,7 +101,7 @@ def has_aeon() -> bool:
     return importlib.util.find_spec("aeon") is not None
 
 
-# -- window-level estimators that skcontact.baselines does not have (aeon's) ---------------
+# -- window-level estimators that skcontact.registry does not have (aeon's) ----------------
 class AeonClassifier(ClassifierMixin, BaseEstimator):
     """An aeon classifier in the window-level estimator slot: fitted on a writeable
     float64 copy of the windows (they are read-only views), labels as given."""
@@ -202,18 +202,13 @@ EARLY = {
 
 def build_estimator(key: str, settings: Settings):
     """The window-level estimator of one anchor (random_state=0 where stochastic)."""
-    from skcontact.classifiers.convolution_based import MiniRocketClassifier
-    from skcontact.registry import make_baseline
+    from skcontact.registry import make, make_baseline
 
     jobs, threads = settings.jobs, settings.threads
     if key == "floor":
         return make_baseline("dummy", random_state=SEED)
-    if key == "minirocket":
-        return MiniRocketClassifier(n_jobs=threads, random_state=SEED)
-    if key == "multirocket":
-        from skcontact.classifiers.convolution_based import MultiRocketClassifier
-
-        return MultiRocketClassifier(n_jobs=threads, random_state=SEED)
+    if key in ("minirocket", "multirocket"):
+        return make(key, random_state=SEED, n_jobs=threads)
     if key == "arsenal":
         from sktime.classification.kernel_based import Arsenal
 

@@ -47,15 +47,14 @@ class Fitted:
 def network(name: str, seed: int, *, quick: bool = False, **params):
     """One of the package's networks (``"LSTM"``, ``"GRU"``, ``"ConvTran"``) with its class
     defaults, trained to convergence under the protocol."""
-    from skcontact import ConvTranClassifier, GRUClassifier, LSTMClassifier
+    from skcontact import registry
 
-    classes = {"LSTM": LSTMClassifier, "GRU": GRUClassifier, "ConvTran": ConvTranClassifier}
     settings = {
         "max_epochs": QUICK_CAP if quick else CAP_EPOCHS,
         "patience": QUICK_PATIENCE if quick else PATIENCE,
-        "verbose": 0, "random_state": seed,
+        "verbose": 0,
     }
-    return classes[name](**{**settings, **params})
+    return registry.make(name, role="paper", random_state=seed, **{**settings, **params})
 
 
 def fit(clf, data) -> Fitted:
@@ -100,7 +99,7 @@ def mean_std(values) -> str:
 
 
 def interval(result) -> str:
-    """A bootstrap result (``skcontact.statistics``) as ``0.812 [0.771, 0.850]``."""
+    """A bootstrap result (``skcontact.evaluation.statistics``) as ``0.812 [0.771, 0.850]``."""
     return f"{result.estimate:.3f} [{result.ci_low:.3f}, {result.ci_high:.3f}]"
 
 

@@ -5,7 +5,7 @@ uses the names of an earlier one, as in a user's session), each timed on the wal
 their output is kept. Then the search snippet runs again with ``n_jobs=1`` instead of the
 README's ``n_jobs=2``: the ratio of the two wall times shows whether two parallel fits
 oversubscribe the cores (each joblib worker gets ``cores // n_jobs`` torch threads, see
-``skcontact.threads``), and the workers report their torch thread count.
+``skcontact.utils``), and the workers report their torch thread count.
 
 Writes ``results/readme_snippets.md``::
 

@@ -1,5 +1,7 @@
-"""The package's seams, read from its source: modules talk through public names, and no
-function grows past a screen."""
+"""The package's seams, read from its source: modules talk through public names, no
+function grows past a screen, and the tree keeps its promises (issue 19): a family of
+classifiers does not import another, a private module is imported only inside its own
+package, nothing imports a deprecated path, and the deprecated modules stay thin shims."""
 
 import ast
 import functools
@@ -106,3 +108,124 @@ def test_the_checks_catch_what_they_are_for(tmp_path):
     assert [use.split(": ", 1)[1] for use in uses] == ["imports _SOFT_SLACK", "clf._window_proba"]
     assert [entry.split(": ", 1)[1] for entry in long_functions(bad)] == [
         f"g ({MAX_BODY_LINES + 1} lines)"]
+
+
+# -- the tree (issue 19) ----------------------------------------------------------------
+FAMILIES = ("deep_learning", "convolution_based", "feature_based", "adapters")
+
+
+def _module_name(path) -> str:
+    parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def imported_modules(path, module=None) -> list[tuple[int, str]]:
+    """The skcontact modules ``path`` (module ``module``: by default read from the path)
+    imports, relative imports resolved, with lines; ``from X import name`` counts as
+    importing ``X`` and ``X.name``."""
+    module = module or _module_name(path)
+    package = module if path.name == "__init__.py" else module.rpartition(".")[0]
+    found = []
+    for node in ast.walk(_tree(path)):
+        if isinstance(node, ast.Import):
+            found += [(node.lineno, alias.name) for alias in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")[: len(package.split(".")) - node.level + 1]
+                target = ".".join(base + ([node.module] if node.module else []))
+            else:
+                target = node.module or ""
+            found.append((node.lineno, target))
+            found += [(node.lineno, f"{target}.{alias.name}") for alias in node.names]
+    return [(line, name) for line, name in found if name.split(".")[0] == "skcontact"]
+
+
+def _family(module: str) -> str | None:
+    parts = module.split(".")
+    if len(parts) > 2 and parts[1] == "classifiers" and parts[2] in FAMILIES:
+        return parts[2]
+    return None
+
+
+def _deprecated_modules() -> set[str]:
+    from skcontact.utils import MOVED
+
+    return set(MOVED)
+
+
+SHIMS = sorted(PACKAGE / f"{name.split('.')[1]}.py" for name in _deprecated_modules())
+NOT_SHIMS = [p for p in MODULES if p not in SHIMS]
+
+
+@pytest.mark.parametrize("path", NOT_SHIMS, ids=[str(p.relative_to(PACKAGE)) for p in NOT_SHIMS])
+def test_a_family_of_classifiers_does_not_import_another(path):
+    own = _family(_module_name(path))
+    if own is None:
+        return
+    assert [f"{path.name}:{line}: {name}" for line, name in imported_modules(path)
+            if _family(name) not in (None, own)] == []
+
+
+@pytest.mark.parametrize("path", NOT_SHIMS, ids=[str(p.relative_to(PACKAGE)) for p in NOT_SHIMS])
+def test_modules_import_private_modules_of_their_own_package_only(path):
+    """``skcontact.deployment`` reads estimators through public names (``skcontact``,
+    ``skcontact.classifiers.deep_learning``), never ``..._base``; so does every module."""
+    package = _module_name(path)
+    if path.name != "__init__.py":
+        package = package.rpartition(".")[0]
+    bad = []
+    for line, name in imported_modules(path):
+        parts = name.split(".")
+        for i, part in enumerate(parts[1:], start=1):
+            if _is_private(part) and ".".join(parts[:i]) != package:
+                bad.append(f"{path.name}:{line}: {name}")
+                break
+    assert bad == []
+
+
+OUTSIDE = sorted(p for folder in ("benchmarks", "examples") for p in
+                 (PACKAGE.parents[1] / folder).rglob("*.py"))
+READERS = NOT_SHIMS + OUTSIDE
+
+
+@pytest.mark.parametrize("path", READERS, ids=[str(p.relative_to(PACKAGE.parents[1]))
+                                                for p in READERS])
+def test_no_module_outside_a_shim_imports_a_deprecated_path(path):
+    old = _deprecated_modules()
+    found = []
+    for node in ast.walk(_tree(path)):
+        if isinstance(node, ast.ImportFrom) and not node.level:
+            names = [node.module or ""]
+        elif isinstance(node, ast.Import):
+            names = [alias.name for alias in node.names]
+        else:
+            continue
+        found += [f"{path.name}:{node.lineno}: {n}" for n in names if n in old]
+    if path.is_relative_to(PACKAGE):
+        found += [f"{path.name}:{line}: {name}" for line, name in imported_modules(path)
+                  if name in old]
+    assert found == []
+
+
+@pytest.mark.parametrize("path", SHIMS, ids=[p.name for p in SHIMS])
+def test_a_deprecated_module_is_a_thin_shim(path):
+    """Only a docstring, the import of ``moved_module`` and its two functions."""
+    body = _tree(path).body
+    assert isinstance(body[0], ast.Expr) and "Deprecated" in body[0].value.value
+    assert [ast.unparse(node) for node in body[1:]] == [
+        "from .utils import moved_module",
+        "__getattr__, __dir__ = moved_module(__name__)",
+    ]
+
+
+def test_the_tree_checks_catch_what_they_are_for(tmp_path):
+    """A family importing another, a private module of another package, an old path."""
+    probe = tmp_path / "_probe.py"
+    probe.write_text("from ..deep_learning._base import TimeSeriesNet\n"
+                     "from skcontact.networks import GRUClassifier\n")
+    names = [name for _, name in
+             imported_modules(probe, "skcontact.classifiers.feature_based._probe")]
+    assert "skcontact.classifiers.deep_learning._base" in names
+    assert _family("skcontact.classifiers.deep_learning._base") == "deep_learning"
+    assert _family("skcontact.classifiers.feature_based._probe") == "feature_based"
+    assert "skcontact.networks" in names and "skcontact.networks" in _deprecated_modules()

@@ -1,4 +1,5 @@
-"""Confidence intervals and paired tests resampling whole recordings (skcontact.statistics)."""
+"""Confidence intervals and paired tests resampling whole recordings
+(skcontact.evaluation.statistics)."""
 
 from __future__ import annotations
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from . import registry
 from .classifier import ContactClassifier
 from .options import TRAINING_OPTIONS, WINDOW_CLASSIFIERS
 from .voting import MajorityVote
@@ -83,23 +84,20 @@ ENSEMBLE_MEMBERS = 5
 
 def window_classifier(name: str, *, random_state=None):
     """A window classifier by name, with its defaults: ``"MiniRocket"``,
-    ``"MultiRocket"`` (:mod:`skcontact.classifiers.convolution_based`, need sktime) or ``"Hydra"``
-    (:class:`~skcontact.classifiers.convolution_based.HydraClassifier`).
+    ``"MultiRocket"`` (:mod:`skcontact.classifiers.convolution_based`, need sktime) or
+    ``"Hydra"`` (:class:`~skcontact.classifiers.convolution_based.HydraClassifier`); any
+    case, through the ``"budget"`` role of :mod:`skcontact.registry`.
 
     Examples
     --------
     >>> type(window_classifier("Hydra", random_state=0)).__name__
     'HydraClassifier'
     """
-    if name == "Hydra":
-        from .classifiers.convolution_based import HydraClassifier
-
-        return HydraClassifier(random_state=random_state)
-    if name in ("MiniRocket", "MultiRocket"):
-        from . import classifiers
-
-        return getattr(classifiers, f"{name}Classifier")(random_state=random_state)
-    raise ValueError(f"name must be one of {WINDOW_CLASSIFIERS}, got {name!r}")
+    try:
+        found = registry.spec(name, role="budget")
+    except ValueError:
+        raise ValueError(f"name must be one of {WINDOW_CLASSIFIERS}, got {name!r}") from None
+    return found.make(random_state=random_state)
 
 
 def with_option(classifier, option: str, *, random_state=None, n_members=ENSEMBLE_MEMBERS):

@@ -9,7 +9,6 @@ import numpy as np
 from sklearn.base import BaseEstimator, ClassifierMixin, clone
 from sklearn.model_selection import GroupShuffleSplit, ShuffleSplit, StratifiedShuffleSplit
 from sklearn.utils.validation import check_is_fitted, column_or_1d
-from skorch import NeuralNet
 from skorch.dataset import Dataset
 from skorch.helper import predefined_split
 
@@ -23,6 +22,7 @@ from .utils import (
     check_two_classes,
     known_label_accuracy,
     seed_from,
+    uses_validation_split,
 )
 from .voting import MajorityVote
 from .windows import ContactWindows
@@ -44,9 +44,11 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
     overlapping windows of one contact across folds.
 
     **fit** cuts the training windows of every contact with ``windows`` (fixed or sliding),
-    gives each window its contact's label and fits ``estimator`` on them. For skorch
-    networks, the validation data used for early stopping is a split *by contact* (by
-    recording when ``groups`` are given), never by window.
+    gives each window its contact's label and fits ``estimator`` on them. For an estimator
+    that uses a validation split (the skorch networks:
+    :func:`skcontact.utils.uses_validation_split`), the validation data used for early
+    stopping is a split *by contact* (by recording when ``groups`` are given), never by
+    window.
 
     **predict** reads, per contact, ``vote.n_predictions`` windows whose exclusive right
     ends lie at ``onset + offset_ms + k * vote.stride`` samples (k = 0 … N_p - 1) — the
@@ -285,7 +287,7 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
         params = estimator.get_params(deep=False)
         if "random_state" in params and params["random_state"] is None:
             estimator.set_params(random_state=seed_from(self.random_state))
-        if isinstance(estimator, NeuralNet):
+        if uses_validation_split(estimator):
             # the net's labels are the contact classifier's class indices; all of them,
             # even if a class ends up only in the validation contacts
             estimator.set_params(classes=list(range(len(self.classes_))))
@@ -298,7 +300,7 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
         n = len(y_index)
         mask = np.zeros(n, dtype=bool)
         fraction = self.validation_fraction
-        if not fraction or not isinstance(self.estimator_, NeuralNet):
+        if not fraction or not uses_validation_split(self.estimator_):
             return mask
         seed = seed_from(self.random_state)
         if groups is not None:

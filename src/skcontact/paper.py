@@ -15,13 +15,14 @@ Examples
 
 from __future__ import annotations
 
+from . import registry
 from .classifier import ContactClassifier
-from .classifiers.deep_learning import ConvTranClassifier, GRUClassifier, LSTMClassifier
 from .voting import MajorityVote
 from .windows import ContactWindows
 
-#: Model name (as the command line's ``--model`` spells it) -> window-level network class.
-MODELS = {"gru": GRUClassifier, "lstm": LSTMClassifier, "convtran": ConvTranClassifier}
+#: Model name (as the command line's ``--model`` spells it) -> window-level network class:
+#: the ``"paper"`` role of :mod:`skcontact.registry`.
+MODELS = {name: registry.spec(name).estimator_class() for name in registry.names("paper")}
 
 #: The paper's best pre-processing and voting per model (its table of best models).
 PAPER_PIPELINES = {
@@ -47,16 +48,19 @@ PAPER_ONLINE_MEAN_MS, PAPER_ONLINE_MAX_MS = 9.91, 28.34
 
 
 def check_model(model: str) -> str:
-    """Return ``model`` if it names a network of :data:`MODELS`, else raise ValueError.
+    """The canonical name of a network of :data:`MODELS` (any case, or an alias such as
+    ``"GRUClassifier"``: :func:`skcontact.registry.spec`), else ValueError.
 
     Examples
     --------
-    >>> check_model("gru")
-    'gru'
+    >>> check_model("gru"), check_model("ConvTran")
+    ('gru', 'convtran')
     """
-    if model not in MODELS:
-        raise ValueError(f"model must be one of {sorted(MODELS)}, got {model!r}")
-    return model
+    try:
+        return registry.spec(model, role="paper").name
+    except ValueError:
+        raise ValueError(
+            f"model must be one of {sorted(MODELS)} (any case), got {model!r}") from None
 
 
 def paper_pipeline(model: str, **estimator_params) -> ContactClassifier:
@@ -84,9 +88,10 @@ def paper_pipeline(model: str, **estimator_params) -> ContactClassifier:
     >>> clf.get_params()["estimator__module__hidden_size"]
     40
     """
+    model = check_model(model)
     pipeline = ContactClassifier(
         windows=ContactWindows(mode="sliding"),
-        estimator=MODELS[check_model(model)](**estimator_params),
+        estimator=MODELS[model](**estimator_params),
         vote=MajorityVote(kind="hard"),
     )
     return pipeline.set_params(**PAPER_PIPELINES[model])

@@ -1,88 +1,260 @@
-"""Window classifiers by name: the benchmark baselines and how to build them.
+"""One registry of the window classifiers by name: what each is, its family, the extra it
+needs, and how to build it.
 
-:data:`BASELINES` names the baselines the benchmarks compare the paper's networks with
-(a :class:`~sklearn.dummy.DummyClassifier` floor, MiniRocket, MultiRocket, sktime's
-classifiers, summary features); :func:`make_baseline` builds one. sktime is imported only
-when a baseline that needs it is built.
+Every window classifier the package offers by name — the paper's networks, the window
+classifiers of the decision-time budgets, the benchmark baselines — is one
+:class:`EstimatorSpec` in :data:`ESTIMATORS`. Names are case-insensitive and have aliases
+(``"gru"``, ``"GRU"``, ``"GRUClassifier"``); :func:`spec` finds one, :func:`make` builds
+it, :func:`names` lists those of a role:
+
+* ``"paper"`` — the paper's networks (:data:`skcontact.paper.MODELS`, ``skcontact tune
+  --model``, the tuning spaces);
+* ``"budget"`` — the window classifiers of :func:`skcontact.budgets.window_classifier`
+  (:data:`skcontact.options.WINDOW_CLASSIFIERS`);
+* ``"baseline"`` — the benchmark baselines (:data:`BASELINES`, :func:`make_baseline`).
+
+This module imports nothing heavy: a factory imports its estimator's module (and the
+extra it needs) when it is called, so the command line's ``--help`` can list the names.
+
+Examples
+--------
+>>> from skcontact import registry
+>>> registry.spec("GRU").name, registry.spec("gru").family
+('gru', 'deep_learning')
+>>> registry.names("paper")
+('gru', 'lstm', 'convtran')
+>>> registry.make("minirocket", random_state=0, n_kernels=84)
+MiniRocketClassifier(n_kernels=84, random_state=0)
 """
 
 from __future__ import annotations
 
-from .utils import require_sktime
+import importlib
+from dataclasses import dataclass, field
 
-#: Baselines by name: a one-line description of each (see :func:`make_baseline`).
-BASELINES = {
-    "dummy": "scikit-learn DummyClassifier(strategy='prior'): the class-prior floor",
-    "minirocket": "MiniRocketClassifier: sktime's MiniRocket transform + ridge, fast path",
-    "multirocket": "MultiRocketClassifier: sktime's MultiRocket transform + ridge",
-    "minirocket-sktime": "sktime RocketClassifier(rocket_transform='minirocket') as is",
-    "arsenal": "sktime Arsenal: an ensemble of ROCKET ridge classifiers (probabilities)",
-    "knn-dtw": "sktime 1-NN with DTW (Sakoe-Chiba band of 10 %)",
-    "summary": "SummaryFeatures + random forest (200 trees): sktime's SummaryClassifier, fast",
-    "summary-sktime": "sktime SummaryClassifier as is (slow on many windows)",
-    "convtran-sktime": "sktime ConvTranClassifierTorch, set up like ConvTranClassifier",
-}
+from .utils import require_extra
 
 
-def make_baseline(name: str, *, random_state=None, **params):
-    """Build one of the benchmark baselines for the window-level estimator slot.
+@dataclass(frozen=True)
+class EstimatorSpec:
+    """One window classifier by name.
 
     Parameters
     ----------
     name : str
-        A key of :data:`BASELINES`.
-    random_state : int, RandomState or None
-        Seed of the baseline (every one of them takes it).
-    **params
-        Parameters set on the built estimator (``set_params``), e.g.
-        ``estimator__num_epochs=50`` for ``"convtran-sktime"``.
-
-    Returns
-    -------
-    estimator
-        A scikit-learn classifier taking ``(n, n_channels, length)`` windows.
+        Canonical name (lower case), the key of :data:`ESTIMATORS`.
+    display : str
+        How tables and the budgets name it (``"MiniRocket"``, ``"GRU"``).
+    family : str
+        ``"deep_learning"``, ``"convolution_based"``, ``"feature_based"``, ``"adapters"``
+        (an sktime classifier through :class:`~skcontact.classifiers.adapters.SktimeClassifier`)
+        or ``"dummy"``.
+    factory : str
+        ``"module:Class"``, built as ``Class(random_state=...)``, or ``"module:function"``,
+        called as ``function(spec, random_state)``; imported when called.
+    description : str
+        One line.
+    aliases : tuple of str
+        Other names (matched case-insensitively, as is ``name``).
+    extra : str or None
+        The optional extra it needs (``"sktime"``), None for none.
+    roles : frozenset of str
+        ``"paper"``, ``"budget"``, ``"baseline"``.
 
     Examples
     --------
-    >>> from skcontact.registry import make_baseline
-    >>> make_baseline("dummy")
+    >>> spec("hydra").extra is None, spec("MultiRocket").extra
+    (True, 'sktime')
+    """
+
+    name: str
+    display: str
+    family: str
+    factory: str
+    description: str
+    aliases: tuple[str, ...] = ()
+    extra: str | None = None
+    roles: frozenset[str] = field(default_factory=frozenset)
+
+    def estimator_class(self):
+        """The class the factory names (only for a ``module:Class`` factory).
+
+        Examples
+        --------
+        >>> spec("lstm").estimator_class().__name__
+        'LSTMClassifier'
+        """
+        module, _, attr = self.factory.partition(":")
+        found = getattr(importlib.import_module(module), attr)
+        if not isinstance(found, type):
+            raise TypeError(f"{self.name!r} is built by a function, not a class")
+        return found
+
+    def make(self, *, random_state=None, **params):
+        """A fresh estimator with ``random_state`` and ``params`` (``set_params``).
+
+        Examples
+        --------
+        >>> spec("dummy").make(random_state=0)
+        DummyClassifier(random_state=0)
+        """
+        if self.extra is not None:
+            require_extra(self.extra, f"the {self.display!r} window classifier")
+        module, _, attr = self.factory.partition(":")
+        factory = getattr(importlib.import_module(module), attr)
+        estimator = (factory(random_state=random_state) if isinstance(factory, type)
+                     else factory(self, random_state))
+        return estimator.set_params(**params)
+
+
+def _spec(name, display, family, factory, description, *, aliases=(), extra=None,
+          roles=("baseline",)):
+    return EstimatorSpec(name, display, family, factory, description, tuple(aliases), extra,
+                         frozenset(roles))
+
+
+_DEEP = "skcontact.classifiers.deep_learning"
+_CONV = "skcontact.classifiers.convolution_based"
+_HERE = "skcontact.registry"
+
+#: Every window classifier by canonical name (see :class:`EstimatorSpec`).
+ESTIMATORS = {s.name: s for s in (
+    _spec("gru", "GRU", "deep_learning", f"{_DEEP}:GRUClassifier",
+          "GRUClassifier: the paper's stacked GRU (3 x 40)", aliases=("GRUClassifier",),
+          roles=("paper",)),
+    _spec("lstm", "LSTM", "deep_learning", f"{_DEEP}:LSTMClassifier",
+          "LSTMClassifier: the paper's stacked LSTM (2 x 48)", aliases=("LSTMClassifier",),
+          roles=("paper",)),
+    _spec("convtran", "ConvTran", "deep_learning", f"{_DEEP}:ConvTranClassifier",
+          "ConvTranClassifier: the paper's best model (tAPE + eRPE)",
+          aliases=("ConvTranClassifier",), roles=("paper",)),
+    _spec("dummy", "Dummy", "dummy", f"{_HERE}:build_dummy",
+          "scikit-learn DummyClassifier(strategy='prior'): the class-prior floor",
+          aliases=("floor",)),
+    _spec("minirocket", "MiniRocket", "convolution_based", f"{_CONV}:MiniRocketClassifier",
+          "MiniRocketClassifier: sktime's MiniRocket transform + ridge, fast path",
+          aliases=("MiniRocketClassifier",), extra="sktime", roles=("budget", "baseline")),
+    _spec("multirocket", "MultiRocket", "convolution_based", f"{_CONV}:MultiRocketClassifier",
+          "MultiRocketClassifier: sktime's MultiRocket transform + ridge",
+          aliases=("MultiRocketClassifier",), extra="sktime", roles=("budget", "baseline")),
+    _spec("hydra", "Hydra", "convolution_based", f"{_CONV}:HydraClassifier",
+          "HydraClassifier: competing convolutional kernels + ridge, in torch",
+          aliases=("HydraClassifier",), roles=("budget",)),
+    _spec("minirocket-sktime", "MiniRocket (sktime)", "adapters", f"{_HERE}:build_sktime",
+          "sktime RocketClassifier(rocket_transform='minirocket') as is", extra="sktime"),
+    _spec("arsenal", "Arsenal", "adapters", f"{_HERE}:build_sktime",
+          "sktime Arsenal: an ensemble of ROCKET ridge classifiers (probabilities)",
+          extra="sktime"),
+    _spec("knn-dtw", "1-NN DTW", "adapters", f"{_HERE}:build_sktime",
+          "sktime 1-NN with DTW (Sakoe-Chiba band of 10 %)", extra="sktime"),
+    _spec("summary", "Summary", "feature_based", f"{_HERE}:build_summary",
+          "SummaryFeatures + random forest (200 trees): sktime's SummaryClassifier, fast"),
+    _spec("summary-sktime", "Summary (sktime)", "adapters", f"{_HERE}:build_sktime",
+          "sktime SummaryClassifier as is (slow on many windows)", extra="sktime"),
+    _spec("convtran-sktime", "ConvTran (sktime)", "adapters", f"{_HERE}:build_sktime",
+          "sktime ConvTranClassifierTorch, set up like ConvTranClassifier", extra="sktime"),
+)}
+
+_LOOKUP = {key.lower(): s for s in ESTIMATORS.values() for key in (s.name, s.display, *s.aliases)}
+
+
+def spec(name: str, *, role: str | None = None) -> EstimatorSpec:
+    """The :class:`EstimatorSpec` a name or alias (any case) names, of ``role`` if given.
+
+    Examples
+    --------
+    >>> spec("ConvTranClassifier").name
+    'convtran'
+    >>> spec("hydra", role="paper")
+    Traceback (most recent call last):
+    ...
+    ValueError: name must be one of ['convtran', 'gru', 'lstm'] (any case), got 'hydra'
+    """
+    found = _LOOKUP.get(name.lower()) if isinstance(name, str) else None
+    if found is None or (role is not None and role not in found.roles):
+        raise ValueError(f"name must be one of {sorted(names(role))} (any case), got {name!r}")
+    return found
+
+
+def names(role: str | None = None) -> tuple[str, ...]:
+    """Canonical names, in the registry's order, of ``role`` (all when None).
+
+    Examples
+    --------
+    >>> names("budget")
+    ('minirocket', 'multirocket', 'hydra')
+    """
+    return tuple(n for n, s in ESTIMATORS.items() if role is None or role in s.roles)
+
+
+def make(name: str, *, random_state=None, role: str | None = None, **params):
+    """Build the window classifier ``name`` names (any case, or an alias).
+
+    Parameters
+    ----------
+    name : str
+        A name of :data:`ESTIMATORS` or an alias.
+    random_state : int, RandomState or None
+        Its seed (every one takes it).
+    role : str or None
+        Refuse names outside this role.
+    **params
+        Set on the built estimator (``set_params``).
+
+    Examples
+    --------
+    >>> net = make("GRU", random_state=0, max_epochs=2)
+    >>> type(net).__name__, net.max_epochs, net.random_state
+    ('GRUClassifier', 2, 0)
+    """
+    return spec(name, role=role).make(random_state=random_state, **params)
+
+
+def build_dummy(spec: EstimatorSpec, random_state=None):
+    """The class-prior floor.
+
+    Examples
+    --------
+    >>> build_dummy(ESTIMATORS["dummy"])
     DummyClassifier()
-    >>> make_baseline("dummy", random_state=0)
-    DummyClassifier(random_state=0)
-    >>> make_baseline("minirocket", random_state=0, n_kernels=840)
-    MiniRocketClassifier(n_kernels=840, random_state=0)
     """
     from sklearn.dummy import DummyClassifier
+
+    return DummyClassifier(strategy="prior", random_state=random_state)
+
+
+def build_summary(spec: EstimatorSpec, random_state=None):
+    """SummaryFeatures and a random forest of 200 trees.
+
+    Examples
+    --------
+    >>> build_summary(ESTIMATORS["summary"], 0).steps[0][0]
+    'summaryfeatures'
+    """
     from sklearn.ensemble import RandomForestClassifier
     from sklearn.pipeline import make_pipeline
 
-    from .classifiers import (
-        MiniRocketClassifier,
-        MultiRocketClassifier,
-        SktimeClassifier,
-        SummaryFeatures,
-    )
+    from .classifiers.feature_based import SummaryFeatures
 
-    if name not in BASELINES:
-        raise ValueError(f"name must be one of {sorted(BASELINES)}, got {name!r}")
-    if name == "dummy":
-        estimator = DummyClassifier(strategy="prior", random_state=random_state)
-    elif name == "minirocket":
-        estimator = MiniRocketClassifier(random_state=random_state)
-    elif name == "multirocket":
-        estimator = MultiRocketClassifier(random_state=random_state)
-    elif name == "summary":
-        estimator = make_pipeline(
-            SummaryFeatures(), RandomForestClassifier(n_estimators=200, random_state=random_state)
-        )
-    else:
-        estimator = SktimeClassifier(_sktime_baseline(name), random_state=random_state,
-                                     has_proba=True if name == "convtran-sktime" else None)
-    return estimator.set_params(**params)
+    return make_pipeline(SummaryFeatures(),
+                         RandomForestClassifier(n_estimators=200, random_state=random_state))
 
 
-def _sktime_baseline(name: str):
-    require_sktime(f"the {name!r} baseline")
+def build_sktime(spec: EstimatorSpec, random_state=None):
+    """One of sktime's classifiers as a window classifier (sktime needed).
+
+    Examples
+    --------
+    >>> build_sktime(ESTIMATORS["knn-dtw"], 0).estimator.distance
+    'dtw'
+    """
+    from .classifiers.adapters import SktimeClassifier
+
+    return SktimeClassifier(_sktime_estimator(spec.name), random_state=random_state,
+                            has_proba=True if spec.name == "convtran-sktime" else None)
+
+
+def _sktime_estimator(name: str):
     if name == "minirocket-sktime":
         from sktime.classification.kernel_based import RocketClassifier
 
@@ -112,3 +284,38 @@ def _sktime_baseline(name: str):
                                              "decoupled_weight_decay": True},
         callbacks=None, lr=1e-4, random_state=None,
     )
+
+
+#: Baselines by name: a one-line description of each (see :func:`make_baseline`).
+BASELINES = {name: ESTIMATORS[name].description for name in names("baseline")}
+
+
+def make_baseline(name: str, *, random_state=None, **params):
+    """Build one of the benchmark baselines for the window-level estimator slot.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`BASELINES` (any case).
+    random_state : int, RandomState or None
+        Seed of the baseline (every one of them takes it).
+    **params
+        Parameters set on the built estimator (``set_params``), e.g.
+        ``estimator__num_epochs=50`` for ``"convtran-sktime"``.
+
+    Returns
+    -------
+    estimator
+        A scikit-learn classifier taking ``(n, n_channels, length)`` windows.
+
+    Examples
+    --------
+    >>> from skcontact.registry import make_baseline
+    >>> make_baseline("dummy")
+    DummyClassifier()
+    >>> make_baseline("dummy", random_state=0)
+    DummyClassifier(random_state=0)
+    >>> make_baseline("MiniRocket", random_state=0, n_kernels=840)
+    MiniRocketClassifier(n_kernels=840, random_state=0)
+    """
+    return make(name, random_state=random_state, role="baseline", **params)

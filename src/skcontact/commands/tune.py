@@ -22,9 +22,23 @@ QUICK = {"max_epochs": QUICK_EPOCHS, "patience": 1, "cv": 2, "n_trials": 3}
 DEFAULTS = {"max_epochs": 50, "patience": 10, "cv": 5, "n_trials": 50}
 
 
+def _model_name(text: str) -> str:
+    """--model's value as the registry names it (``GRU`` -> ``gru``); unknown names are
+    left for argparse's choices to refuse."""
+    from .. import registry
+
+    try:
+        return registry.spec(text, role="paper").name
+    except ValueError:
+        return text
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--model", choices=["gru", "lstm", "convtran"], default="convtran",
-                        help="window-level network (default: convtran)")
+    from .. import registry
+
+    parser.add_argument("--model", choices=registry.names("paper"), default="convtran",
+                        type=_model_name,
+                        help="window-level network, any case (default: convtran)")
     parser.add_argument("--n-trials", type=int, default=None,
                         help="complete or pruned trials the study should hold "
                              f"(default {DEFAULTS['n_trials']}, --quick {QUICK['n_trials']})")

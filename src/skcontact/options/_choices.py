@@ -11,6 +11,8 @@ Examples
 ('onnxruntime', ('skip', 'hold', 'abstain'))
 """
 
+from ..registry import ESTIMATORS, names
+
 #: Names of the inference backends of :func:`skcontact.deployment.make_backend`, fastest last
 #: on this kind of machine.
 BACKENDS = ("estimator", "torch", "torchscript", "onnxruntime")
@@ -19,8 +21,9 @@ BACKENDS = ("estimator", "torch", "torchscript", "onnxruntime")
 #: wrong shape, bad time stamp) or a time gap.
 ON_BAD_SAMPLE = ("skip", "hold", "abstain")
 
-#: Window classifiers :func:`skcontact.budgets.window_classifier` builds by name.
-WINDOW_CLASSIFIERS = ("MiniRocket", "MultiRocket", "Hydra")
+#: Window classifiers :func:`skcontact.budgets.window_classifier` builds by name: the
+#: ``"budget"`` role of :mod:`skcontact.registry`, as tables spell them.
+WINDOW_CLASSIFIERS = tuple(ESTIMATORS[name].display for name in names("budget"))
 
 #: Training options :func:`skcontact.budgets.with_option` adds to a contact classifier.
 TRAINING_OPTIONS = ("channel scaling", "augmented", "seed ensemble")

@@ -14,12 +14,18 @@ import numpy as np
 import optuna
 from sklearn.base import clone
 from sklearn.metrics import check_scoring
-from skorch import NeuralNet
 
 from ..classifier import ContactClassifier
 from ..evaluation.model_selection import check_contact_arrays, cv_splits
 from ..paper import MODELS
-from ..utils import check_threads, fit_with_groups, seed_from, threads_per_worker, torch_threads
+from ..utils import (
+    check_threads,
+    fit_with_groups,
+    seed_from,
+    threads_per_worker,
+    torch_threads,
+    uses_validation_split,
+)
 from .pruning import PruningCallback, register_trial
 from .spaces import check_space, default_space, suggest
 from .storage import (
@@ -61,10 +67,10 @@ def default_pruner():
 # -- grouped cross-validation ----------------------------------------------------------
 def _network_prefix(estimator) -> str | None:
     """Parameter prefix of the skorch network in ``estimator`` ('' or 'estimator__'), if any."""
-    if isinstance(estimator, NeuralNet):
+    if uses_validation_split(estimator):
         return ""
-    if isinstance(estimator, ContactClassifier) and isinstance(
-        estimator.component("estimator"), NeuralNet
+    if isinstance(estimator, ContactClassifier) and uses_validation_split(
+        estimator.component("estimator")
     ):
         return "estimator__"
     return None

@@ -29,6 +29,7 @@ _SOURCES = {
     **dict.fromkeys(("encode_labels", "check_predict_input", "head_has_proba", "fresh_head"),
                     "._heads"),
     "lazy_exports": "._lazy",
+    "uses_validation_split": "._capabilities",
 }
 
 __all__ = [
@@ -67,9 +68,11 @@ __all__ = [
     "takes_groups",
     "threads_per_worker",
     "torch_threads",
+    "uses_validation_split",
 ]
 
 if TYPE_CHECKING:  # static analysers and documentation tools see the plain imports
+    from ._capabilities import uses_validation_split
     from ._extras import EXTRA_MODULES, SKTIME_HINT, require_extra, require_sktime
     from ._groups import fit_with_groups, takes_groups
     from ._heads import check_predict_input, encode_labels, fresh_head, head_has_proba

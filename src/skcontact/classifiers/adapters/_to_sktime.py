@@ -137,11 +137,10 @@ class AsSktimeClassifier(BaseClassifier):
         """
         from sktime.classification.distance_based import KNeighborsTimeSeriesClassifier
 
+        from ... import registry
         from ...classifier import ContactClassifier
         from ...voting import MajorityVote
         from ...windows import ContactWindows
-        from ..convolution_based import MiniRocketClassifier
-        from ..deep_learning import GRUClassifier, LSTMClassifier
         from ._from_sktime import SktimeClassifier
 
         small = {"module__hidden_size": 4, "module__num_layers": 1, "max_epochs": 2,
@@ -150,7 +149,7 @@ class AsSktimeClassifier(BaseClassifier):
                                  sampling_rate=1000, onset_index=8)
         return [
             {"estimator": ContactClassifier(
-                windows=windows, estimator=GRUClassifier(**small),
+                windows=windows, estimator=registry.make("gru", **small),
                 vote=MajorityVote(kind="soft", n_predictions=3, stride=2),
                 validation_fraction=None, random_state=0,
             )},
@@ -162,6 +161,6 @@ class AsSktimeClassifier(BaseClassifier):
                 vote=MajorityVote(kind="hard", n_predictions=3, stride=2),
                 random_state=0,
             )},
-            {"estimator": LSTMClassifier(train_split=None, **small)},
-            {"estimator": MiniRocketClassifier(n_kernels=84, random_state=0)},
+            {"estimator": registry.make("lstm", train_split=None, **small)},
+            {"estimator": registry.make("minirocket", n_kernels=84, random_state=0)},
         ]

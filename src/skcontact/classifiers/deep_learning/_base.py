@@ -258,6 +258,19 @@ class TimeSeriesNet(WindowClassifierMixin, NeuralNetClassifier):
         self.random_state = random_state
         self.mixed_precision = mixed_precision
 
+    def uses_validation_split(self) -> bool:
+        """True: the net stops early on a validation split set through ``train_split``
+        and takes its labels through ``classes`` (see
+        :func:`skcontact.utils.uses_validation_split`).
+
+        Examples
+        --------
+        >>> from skcontact import ConvTranClassifier
+        >>> ConvTranClassifier().uses_validation_split()
+        True
+        """
+        return True
+
     # -- device -------------------------------------------------------------------------
     @contextlib.contextmanager
     def on_device(self):
