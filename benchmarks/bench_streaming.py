@@ -47,6 +47,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from protocol import rss_kb
 
 from skcontact import (
     ContactClassifier,
@@ -471,16 +472,6 @@ def run_latency(args) -> None:
 
 
 # -- memory -------------------------------------------------------------------------------
-def rss_kb() -> tuple[int, int]:
-    fields = {}
-    with open("/proc/self/status") as status:
-        for line in status:
-            key, _, value = line.partition(":")
-            if key in ("VmRSS", "VmHWM"):
-                fields[key] = int(value.split()[0])
-    return fields["VmRSS"], fields["VmHWM"]
-
-
 def run_memory(args) -> None:
     n_samples = 50_000 if args.quick else args.samples
     chunk, cycle = 10_000, 400

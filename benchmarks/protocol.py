@@ -8,7 +8,8 @@ no fit should reach (each result row says whether it did). Nothing is tuned on t
 contacts: selection uses validation recordings or grouped cross-validation on the
 training recordings only.
 
-Not a script: ``bench_paper.py``, ``bench_uea.py`` and ``bench_frontier.py`` import it.
+Not a script: ``bench_paper.py``, ``bench_uea.py``, ``bench_frontier.py``,
+``bench_streaming.py`` and ``soak_streaming.py`` import it.
 """
 
 from __future__ import annotations
@@ -115,3 +116,14 @@ def save_figure(figure, path):
     figure.savefig(path, dpi=110)
     plt.close(figure)
     return path
+
+
+def rss_kb() -> tuple[int, int]:
+    """(VmRSS, VmHWM) of this process in kB."""
+    fields = {}
+    with open("/proc/self/status") as status:
+        for line in status:
+            key, _, value = line.partition(":")
+            if key in ("VmRSS", "VmHWM"):
+                fields[key] = int(value.split()[0])
+    return fields["VmRSS"], fields["VmHWM"]

@@ -45,22 +45,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from protocol import rss_kb
 
 RESULTS = Path(__file__).parent / "results" / "soak.md"
 PERIOD = 0.005
 STUCK_SAMPLES = 2500  # 12.5 s with the flag on: longer than max_contact_ms = 10 s
 FAULTS = ("nan", "drop", "duplicate")
-
-
-def rss_kb() -> tuple[int, int]:
-    """(VmRSS, VmHWM) of this process in kB."""
-    fields = {}
-    with open("/proc/self/status") as status:
-        for line in status:
-            key, _, value = line.partition(":")
-            if key in ("VmRSS", "VmHWM"):
-                fields[key] = int(value.split()[0])
-    return fields["VmRSS"], fields["VmHWM"]
 
 
 def train_classifier(quick: bool = False, random_state: int = 0):
