@@ -72,7 +72,7 @@ def main(argv=None):
     from skcontact import ContactClassifier
     from skcontact.datasets import load_panda_contacts
 
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
     parser.add_argument("--out", type=Path, default=Path("benchmarks/results"))
     parser.add_argument("--model", type=Path, default=None,
                         help="a joblib file: reuse the fitted classifier if it exists, else "
