@@ -2,6 +2,7 @@
 by repeated calibration draws, the decision rule, the estimator contract and its errors."""
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -24,6 +25,9 @@ class ScoreColumn(ClassifierMixin, BaseEstimator):
     def fit(self, X, y=None):
         self.classes_ = np.asarray(self.classes)
         return self
+
+    def predict(self, X):
+        return self.classes_[self.predict_proba(X).argmax(axis=1)]
 
     def predict_proba(self, X):
         X = np.asarray(X, dtype=float)
@@ -80,7 +84,9 @@ def _recordings(rng, n_recordings, per_recording=3, mu=1.5):
 
 
 def _true_recall(threshold, mu=1.5):
-    """P(score >= threshold) for a new contact of a new recording under _recordings."""
+    """P(human decided) for a new contact of a new recording under _recordings: its score
+    reaches the threshold, or it is the argmax anyway (score > 1/3)."""
+    threshold = min(threshold, 1 / 3)
     if threshold <= 0:
         return 1.0
     if threshold >= 1:
@@ -106,12 +112,14 @@ def test_over_300_calibration_draws_the_true_recall_falls_short_at_most_delta(re
     assert np.median(thresholds) > 0.1  # informative, not "always call it human"
 
 
-def test_the_decision_is_the_target_from_the_threshold_on_else_the_best_other_class():
+def test_the_decision_is_the_target_from_the_threshold_on_else_the_estimators_own():
     X, y, groups = _recordings(np.random.default_rng(1), 40)
     guard = RecallGuarantee(frozen(), recall=0.9, confidence=0.9).fit(X, y, groups=groups)
     t = guard.threshold_
-    probe = np.array([[t, 0.7, 0.2], [t - 1e-3, 0.1, 0.3], [t - 1e-3, 0.3, 0.1]])
-    assert guard.predict(probe).tolist() == ["human", "aluminium", "pvc"]
+    assert 0 < t < 1 / 3
+    probe = np.array([[t, 0.7, 0.2], [t - 1e-3, 0.1, 0.3], [t - 1e-3, 0.3, 0.1],
+                      [t - 1e-3, 0.01, 0.01]])  # the last: below t, the argmax anyway
+    assert guard.predict(probe).tolist() == ["human", "aluminium", "pvc", "human"]
     np.testing.assert_array_equal(guard.predict_proba(probe), probe)
     assert guard.n_calibration_recordings_ == 40 and guard.n_calibration_contacts_ == 120
 
@@ -167,3 +175,62 @@ def test_without_groups_it_warns_that_contacts_are_taken_as_independent():
     X, y, _ = _recordings(np.random.default_rng(6), 30)
     with pytest.warns(UserWarning, match="assumes independent contacts"):
         RecallGuarantee(frozen(), recall=0.9).fit(X, y)
+
+
+@pytest.fixture(scope="module")
+def guarded_builtin():
+    """A soft-vote GRU pipeline fitted on 10 built-in training recordings, guaranteed on
+    the benchmark split's first 150 recordings."""
+    from skcontact import ContactClassifier, ContactWindows, GRUClassifier, MajorityVote
+    from skcontact.datasets import load_panda_contacts
+
+    train, calibration = load_panda_contacts("train"), load_panda_contacts("benchmark")
+    train = train.subset(np.isin(train.groups, np.unique(train.groups)[::8]))
+    calibration = calibration.subset(np.isin(calibration.groups,
+                                             np.unique(calibration.groups)[:150]))
+    clf = ContactClassifier(
+        windows=ContactWindows(offset_ms=15, step=4), vote=MajorityVote(kind="soft"),
+        estimator=GRUClassifier(module__hidden_size=8, module__num_layers=1, max_epochs=8,
+                                verbose=0),
+        random_state=0,
+    ).fit(train.X, train.y, groups=train.groups)
+    guard = RecallGuarantee(FrozenEstimator(clf), recall=0.9, confidence=0.8)
+    return guard.fit(calibration.X, calibration.y, groups=calibration.groups)
+
+
+def test_offline_online_and_saved_decisions_are_the_guarded_ones(guarded_builtin, tmp_path):
+    from skcontact import load, save
+    from skcontact.datasets import load_panda_contacts
+    from skcontact.deployment import StreamingClassifier
+
+    test = load_panda_contacts("test")
+    guard = guarded_builtin
+    expected = guard.predict(test.X)
+    assert 0 < guard.threshold_ < 1 and (expected == "human").mean() > (
+        guard.estimator_.predict(test.X) == "human").mean()  # the threshold adds humans
+    guarded = guard.as_contact_classifier()
+    np.testing.assert_array_equal(guarded.predict(test.X), expected)
+    streamed = StreamingClassifier(guarded).replay_contacts(test.X)
+    assert [d.label for d in streamed] == expected.tolist()
+    save(guarded, tmp_path / "guarded.skc")
+    np.testing.assert_array_equal(load(tmp_path / "guarded.skc").predict(test.X), expected)
+
+
+def test_as_contact_classifier_refuses_a_hard_vote_or_another_estimator(guarded_builtin):
+    import copy
+
+    from skcontact.datasets import load_panda_contacts
+
+    hard = copy.deepcopy(guarded_builtin.estimator_.estimator)
+    hard.vote_.set_params(kind="hard")
+    test = load_panda_contacts("test")
+    guard = RecallGuarantee(FrozenEstimator(hard), recall=0.8, confidence=0.8)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # few distinct hard-vote fractions
+        guard.fit(test.X, test.y, groups=test.groups)
+    with pytest.raises(ValueError, match="needs a soft vote"):
+        guard.as_contact_classifier()
+    X, y, groups = _recordings(np.random.default_rng(7), 30)
+    stub = RecallGuarantee(frozen(), recall=0.9).fit(X, y, groups=groups)
+    with pytest.raises(TypeError, match="needs a ContactClassifier"):
+        stub.as_contact_classifier()

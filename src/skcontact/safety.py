@@ -194,14 +194,17 @@ class RecallGuarantee(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
                 f"calibration data hold {len(units)} recordings with {self.target_class!r} "
                 f"contacts; recall={self.recall} with confidence={self.confidence} needs at "
                 f"least {needed} (with no miss at all)")
-        scores = np.asarray(estimator.predict_proba(X_cal[is_target]))[:, column]
+        X_target = X_cal[is_target]
+        scores = np.asarray(estimator.predict_proba(X_target))[:, column]
+        own = np.asarray(estimator.predict(X_target)) == self.target_class
         if len(np.unique(scores)) <= 2:
             warnings.warn(
                 f"the estimator's probabilities of {self.target_class!r} take at most two "
                 "values on the calibration contacts (one-hot, e.g. a ridge head or a vote "
                 "over one window): a threshold can only choose between its argmax and "
                 "calling every contact the target class", UserWarning, stacklevel=2)
-        missed = scores[None, :] < thresholds[:, None]  # (n_thresholds, n_contacts)
+        # missed: below the threshold and not the estimator's own decision either
+        missed = (scores[None, :] < thresholds[:, None]) & ~own[None, :]
         per_unit = np.stack([np.bincount(unit_of, weights=row, minlength=len(units))
                              for row in missed]) / np.bincount(unit_of)
         risks = per_unit.mean(axis=1)
@@ -217,16 +220,49 @@ class RecallGuarantee(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         return self
 
     def predict(self, X):
-        """``target_class`` where its probability reaches ``threshold_``, else the most
-        probable other class."""
+        """``target_class`` where its probability reaches ``threshold_``, else the
+        estimator's own decision (the threshold only ever adds ``target_class``)."""
         check_is_fitted(self, "threshold_")
         proba = np.asarray(self.estimator_.predict_proba(X), dtype=float)
-        column = self._target_column()
-        others = proba.copy()
-        others[:, column] = -np.inf
-        labels = self.classes_[others.argmax(axis=1)]
-        labels[proba[:, column] >= self.threshold_] = self.target_class
+        labels = np.asarray(self.estimator_.predict(X)).copy()
+        labels[proba[:, self._target_column()] >= self.threshold_] = self.target_class
         return labels
+
+    def as_contact_classifier(self):
+        """The guarded decision as a plain :class:`~skcontact.ContactClassifier`, for
+        :func:`skcontact.save`, :class:`~skcontact.StreamingClassifier` and export.
+
+        A copy of the calibrated soft-vote ``ContactClassifier`` whose vote decides
+        ``target_class`` when its mean probability over all N_p predictions reaches
+        ``threshold_`` (``priority_class``, ``priority_threshold``, ``min_predictions =
+        n_predictions``): the same decisions as :meth:`predict`, sample by sample in a
+        stream. Needs a soft vote without other early-decision rules (a hard vote's
+        vote fractions are not the posterior the vote's priority rule reads) and a
+        threshold above 0 (at 0 every contact is ``target_class``).
+        """
+        import copy
+
+        from .classifier import ContactClassifier
+
+        check_is_fitted(self, "threshold_")
+        inner = getattr(self.estimator_, "estimator", self.estimator_)
+        if not isinstance(inner, ContactClassifier):
+            raise TypeError("as_contact_classifier needs a ContactClassifier inside the "
+                            f"guarantee, got {type(inner).__name__}")
+        vote = inner.vote_
+        if vote.kind != "soft" or vote.check_rules(len(inner.classes_), inner.classes_).active:
+            raise ValueError(
+                "as_contact_classifier needs a soft vote without early-decision rules "
+                f"(got kind={vote.kind!r}, early_stop={vote.early_stop}, "
+                f"confidence={vote.confidence}, priority_class={vote.priority_class!r})")
+        if self.threshold_ <= 0:
+            raise ValueError("threshold_ is 0: the guarantee calls every contact "
+                             f"{self.target_class!r}, no classifier decides that")
+        guarded = copy.deepcopy(inner)
+        guarded.vote_.set_params(priority_class=self.target_class,
+                                 priority_threshold=self.threshold_,
+                                 min_predictions=vote.n_predictions)
+        return guarded
 
     def predict_proba(self, X):
         """The estimator's probabilities (the threshold changes decisions only)."""
