@@ -19,7 +19,7 @@ PUBLIC_MODULES = (
     "skcontact.classifiers.convolution_based", "skcontact.classifiers.feature_based",
     "skcontact.classifiers.adapters", "skcontact.architectures", "skcontact.registry",
     "skcontact.cli", "skcontact.simulation", "skcontact.geometry", "skcontact.paper",
-    "skcontact.options", "skcontact.evaluation.metrics",
+    "skcontact.options", "skcontact.utils", "skcontact.evaluation.metrics",
     "skcontact.evaluation.latency", "skcontact.evaluation.model_selection",
     "skcontact.datasets.channels", "skcontact.evaluation.exits",
     "skcontact.budgets", "skcontact.datasets.rosbag", "skcontact.safety",
@@ -36,7 +36,8 @@ def public_objects():
         ]
         for attr in names:
             obj = getattr(module, attr)
-            if inspect.isclass(obj) or inspect.isfunction(obj):
+            if (inspect.isclass(obj) or inspect.isfunction(obj)) and obj.__module__.startswith(
+                    "skcontact"):  # not the re-exported names of other libraries
                 seen.setdefault(f"{obj.__module__}.{obj.__qualname__}", obj)
     return sorted(seen.items())
 

@@ -6,7 +6,15 @@ import inspect
 
 
 def takes_groups(estimator) -> bool:
-    """Whether ``estimator.fit`` has a ``groups`` parameter."""
+    """Whether ``estimator.fit`` has a ``groups`` parameter.
+
+    Examples
+    --------
+    >>> from sklearn.dummy import DummyClassifier
+    >>> from skcontact import ContactClassifier
+    >>> takes_groups(ContactClassifier()), takes_groups(DummyClassifier())
+    (True, False)
+    """
     return "groups" in inspect.signature(estimator.fit).parameters
 
 
@@ -15,6 +23,12 @@ def fit_with_groups(estimator, X, y, groups=None):
 
     Groups reach a :class:`~skcontact.ContactClassifier` (its grouped validation split)
     whatever scikit-learn's metadata-routing setting; None passes nothing.
+
+    Examples
+    --------
+    >>> from sklearn.dummy import DummyClassifier
+    >>> fit_with_groups(DummyClassifier(), [[0], [1]], [0, 1], groups=["a", "b"]).classes_
+    array([0, 1])
     """
     if groups is not None and takes_groups(estimator):
         return estimator.fit(X, y, groups=groups)

@@ -10,7 +10,13 @@ from sklearn.utils import check_random_state
 
 
 def seed_from(random_state, offset: int = 0) -> int | None:
-    """An int seed from ``random_state`` (None stays None; a RandomState is drawn from)."""
+    """An int seed from ``random_state`` (None stays None; a RandomState is drawn from).
+
+    Examples
+    --------
+    >>> seed_from(7), seed_from(7, offset=1), seed_from(None)
+    (7, 8, None)
+    """
     if random_state is None:
         return None
     if isinstance(random_state, (int, np.integer)) and not isinstance(random_state, bool):
@@ -25,6 +31,16 @@ def seeded(seed: int | None):
     Code that draws from the global generators (skorch's shuffling and validation split,
     dropout, weight initialisation) becomes reproducible without leaking the seed into the
     caller's random streams. ``seed=None`` leaves everything untouched.
+
+    Examples
+    --------
+    >>> import torch
+    >>> with seeded(0):
+    ...     a = torch.rand(1)
+    >>> with seeded(0):
+    ...     b = torch.rand(1)
+    >>> bool(a == b)
+    True
     """
     if seed is None:
         yield

@@ -42,6 +42,12 @@ def check_series(
     ValueError
         If ``X`` is not rectangular, holds NaN, inf or complex numbers, is empty (no
         samples, channels or time points), or has fewer than 2 or more than 3 dimensions.
+
+    Examples
+    --------
+    >>> X, n_features, univariate = check_series([[[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]]])
+    >>> X.shape, n_features, univariate
+    ((1, 2, 3), 2, False)
     """
     if X is None:
         raise TypeError(
@@ -104,7 +110,17 @@ def check_series(
 
 
 def check_int(value, name: str, *, minimum: int | None = None) -> int:
-    """Return ``value`` as int if it is integral (and ``>= minimum``), else raise ValueError."""
+    """Return ``value`` as int if it is integral (and ``>= minimum``), else raise ValueError.
+
+    Examples
+    --------
+    >>> check_int(3, "n_kernels", minimum=1)
+    3
+    >>> check_int(0, "n_kernels", minimum=1)
+    Traceback (most recent call last):
+    ...
+    ValueError: n_kernels must be >= 1, got 0
+    """
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         raise ValueError(f"{name} must be an integer, got {value!r}")
     if minimum is not None and value < minimum:
@@ -113,7 +129,13 @@ def check_int(value, name: str, *, minimum: int | None = None) -> int:
 
 
 def check_choice(value, name: str, choices: tuple[str, ...]) -> str:
-    """Return ``value`` if it is one of ``choices``, else raise ValueError."""
+    """Return ``value`` if it is one of ``choices``, else raise ValueError.
+
+    Examples
+    --------
+    >>> check_choice("hard", "kind", ("hard", "soft"))
+    'hard'
+    """
     if value not in choices:
         raise ValueError(f"{name} must be one of {choices}, got {value!r}")
     return value
@@ -123,6 +145,15 @@ def check_like_fit(estimator, X, *, shape: bool = False) -> tuple[np.ndarray, in
     """:func:`check_series`, then the channel count (and with ``shape`` the whole series
     shape) compared with what ``estimator`` saw at fit (``n_features_in_``,
     ``input_shape_``); an estimator without ``n_features_in_`` accepts any.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sklearn.dummy import DummyClassifier
+    >>> clf = DummyClassifier()
+    >>> clf.n_features_in_ = 2
+    >>> check_like_fit(clf, np.zeros((4, 2, 10)))[1]
+    2
     """
     X3, n_features, univariate = check_series(X)
     name = type(estimator).__name__
@@ -142,7 +173,13 @@ def check_like_fit(estimator, X, *, shape: bool = False) -> tuple[np.ndarray, in
 
 
 def check_labels(y, n_samples: int, unit: str = "samples") -> np.ndarray:
-    """``y`` as a 1-D array of classification targets, one per sample of ``X``."""
+    """``y`` as a 1-D array of classification targets, one per sample of ``X``.
+
+    Examples
+    --------
+    >>> check_labels(["a", "b"], 2).tolist()
+    ['a', 'b']
+    """
     from sklearn.utils.multiclass import check_classification_targets
     from sklearn.utils.validation import column_or_1d
 
@@ -154,7 +191,15 @@ def check_labels(y, n_samples: int, unit: str = "samples") -> np.ndarray:
 
 
 def check_two_classes(classes) -> None:
-    """ValueError unless ``classes`` holds at least two classes."""
+    """ValueError unless ``classes`` holds at least two classes.
+
+    Examples
+    --------
+    >>> check_two_classes(["a"])
+    Traceback (most recent call last):
+    ...
+    ValueError: y holds only 1 class ['a']: classification needs at least 2 classes
+    """
     if len(classes) < 2:
         raise ValueError(
             f"y holds only 1 class {np.asarray(classes).tolist()}: classification needs at "
@@ -168,6 +213,13 @@ def known_label_accuracy(estimator, X, y, sample_weight=None, unit: str = "sampl
     Labels never seen at fit count as wrong predictions, as in scikit-learn's ``score``
     (so that ``cross_validate`` and searches get a number, not NaN), with a UserWarning
     naming them. The caller checks that ``estimator`` is fitted.
+
+    Examples
+    --------
+    >>> from sklearn.dummy import DummyClassifier
+    >>> clf = DummyClassifier(strategy="most_frequent").fit([[0], [0], [0]], [1, 1, 0])
+    >>> known_label_accuracy(clf, [[0], [0]], [1, 0])
+    0.5
     """
     import warnings
 
@@ -194,7 +246,17 @@ class WindowClassifierMixin:
     """What every window classifier shares (the sktime / random-kernel baselines and the
     skorch networks): ``score`` that counts labels unseen at fit as wrong, and tags
     (non-deterministic without ``random_state``, no NaN). Fitted classifiers hold
-    ``input_shape_``; put the mixin before the scikit-learn or skorch base."""
+    ``input_shape_``; put the mixin before the scikit-learn or skorch base.
+
+    Examples
+    --------
+    >>> from sklearn.base import BaseEstimator, ClassifierMixin
+    >>> class Constant(WindowClassifierMixin, ClassifierMixin, BaseEstimator):
+    ...     def __init__(self, random_state=None):
+    ...         self.random_state = random_state
+    >>> Constant().__sklearn_tags__().non_deterministic
+    True
+    """
 
     def score(self, X, y, sample_weight=None) -> float:
         """Accuracy on ``X``, ``y``; labels never seen at fit count as wrong
