@@ -347,8 +347,12 @@ def test_per_sample_updates_do_not_allocate(fitted, data):
         grown = tracemalloc.get_traced_memory()[0] - start
     finally:
         tracemalloc.stop()
-    # Python scalars only (about 230 bytes); one more 21-channel array would add >= 280
-    assert max(peaks) < 400
+    # Python scalars only (about 230 bytes); one more 21-channel array would add >= 280 to
+    # every update. tracemalloc also sees the process's other threads (pytest-xdist's
+    # channel), which allocate now and then: a single update of 2,028 bytes was seen under
+    # load. So: no more than 5 of the 2,000 updates above the bound.
+    assert sum(peak >= 400 for peak in peaks) <= 5, sorted(peaks)[-10:]
+    assert np.median(peaks) < 400
     assert grown < 50_000
 
 
