@@ -62,11 +62,10 @@ def fit(clf, data) -> Fitted:
     """Fit ``clf`` on a ContactSet, timed, with its epoch counts (of a ContactClassifier's
     network; None for other classifiers). The recordings reach a ContactClassifier, also
     as the last step of a scikit-learn Pipeline."""
-    from sklearn.pipeline import Pipeline
+    from skcontact.utils import fit_with_groups
 
-    key = f"{clf.steps[-1][0]}__groups" if isinstance(clf, Pipeline) else "groups"
     start = time.perf_counter()
-    clf.fit(data.X, data.y, **{key: data.groups})
+    fit_with_groups(clf, data.X, data.y, data.groups)
     fit_s = time.perf_counter() - start
     history = getattr(getattr(clf, "estimator_", None), "history", None)
     if not history:

@@ -272,3 +272,22 @@ def test_seed_ensemble_needs_a_seedable_classifier():
     assert [m[-1].random_state for m in fitted.members_] == [5, 6]
     unseeded = SeedEnsemble(RecordingClassifier(), n_members=2).fit(X, y)
     assert [m.random_state for m in unseeded.members_] == [None, None]
+
+
+def test_fit_with_groups_routes_recordings_to_a_pipelines_last_step():
+    from sklearn.base import BaseEstimator, ClassifierMixin
+    from sklearn.pipeline import make_pipeline
+
+    from skcontact.options import ChannelScaler
+    from skcontact.utils import fit_with_groups
+
+    class Seen(ClassifierMixin, BaseEstimator):
+        def fit(self, X, y, groups=None):
+            self.groups_ = groups
+            return self
+
+    X = np.random.default_rng(0).normal(size=(6, 2, 5))
+    y, groups = np.array([0, 1] * 3), np.array([0, 0, 1, 1, 2, 2])
+    pipe = fit_with_groups(make_pipeline(ChannelScaler(), Seen()), X, y, groups)
+    np.testing.assert_array_equal(pipe[-1].groups_, groups)
+    assert fit_with_groups(make_pipeline(ChannelScaler(), Seen()), X, y)[-1].groups_ is None

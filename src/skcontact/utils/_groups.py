@@ -22,7 +22,8 @@ def fit_with_groups(estimator, X, y, groups=None):
     """``estimator.fit(X, y, groups=groups)`` when it takes groups, else ``fit(X, y)``.
 
     Groups reach a :class:`~skcontact.ContactClassifier` (its grouped validation split)
-    whatever scikit-learn's metadata-routing setting; None passes nothing.
+    whatever scikit-learn's metadata-routing setting, also as the last step of a
+    scikit-learn ``Pipeline`` (e.g. after a ``ChannelScaler``); None passes nothing.
 
     Examples
     --------
@@ -32,4 +33,16 @@ def fit_with_groups(estimator, X, y, groups=None):
     """
     if groups is not None and takes_groups(estimator):
         return estimator.fit(X, y, groups=groups)
+    last = _last_step(estimator)
+    if groups is not None and last is not None and takes_groups(last[1]):
+        return estimator.fit(X, y, **{f"{last[0]}__groups": groups})
     return estimator.fit(X, y)
+
+
+def _last_step(estimator):
+    """``(name, step)`` of a scikit-learn Pipeline's final step, else None."""
+    from sklearn.pipeline import Pipeline
+
+    if isinstance(estimator, Pipeline) and estimator.steps[-1][1] not in (None, "passthrough"):
+        return estimator.steps[-1]
+    return None
