@@ -53,6 +53,7 @@ import numpy as np
 import pandas as pd
 import protocol
 
+from skcontact.evaluation import choose_per_decision_time
 from skcontact.options import TRAINING_OPTIONS
 
 RESULTS = Path(__file__).resolve().parent / "results"
@@ -217,7 +218,7 @@ def skcontact_family(train, bench, cv, settings):
 
     from skcontact.evaluation import frontier_row
 
-    best = choose(cv)
+    best = choose_per_decision_time(cv)
     pipelines = sorted({(r.decides_at, r.candidate) for r in best.itertuples()})
     fitted = Parallel(n_jobs=settings.jobs)(
         delayed(_fit_predict)(decide_at(at, candidate, settings), train, bench, settings)
@@ -236,19 +237,6 @@ def skcontact_family(train, bench, cv, settings):
               f"{row.decides_at:.0f} ms, benchmark {result['accuracy']:.3f} "
               f"[{result['ci_low']:.3f}, {result['ci_high']:.3f}]", flush=True)
     return rows, predictions
-
-
-def choose(cv: pd.DataFrame) -> pd.DataFrame:
-    """Per decision time ``d`` of ``cv``, the (candidate, ``decides_at`` <= ``d``) of the
-    best cross-validated accuracy; ties go to the earlier decision, then the name."""
-    rows = []
-    for d in sorted(cv.decision_ms.unique()):
-        ready = cv[cv.decision_ms <= d].sort_values(
-            ["cv_accuracy", "decision_ms", "candidate"], ascending=[False, True, True])
-        best = ready.iloc[0]
-        rows.append({"decision_ms": d, "candidate": best.candidate,
-                     "decides_at": best.decision_ms, "cv_accuracy": best.cv_accuracy})
-    return pd.DataFrame(rows)
 
 
 #: Accuracy the calibrated exit may lose against the full vote (out of fold, training).
@@ -382,7 +370,7 @@ def page(settings, frontier, cv, pairs, early, train, bench, total_s) -> str:
     table = frontier.assign(cell=[_cell(r) for r in frontier.itertuples()]).pivot_table(
         index="method", columns="decision_ms", values="cell", aggfunc="first", sort=False)
     table.columns = [f"{c:.0f} ms" for c in table.columns]
-    chosen = choose(cv)
+    chosen = choose_per_decision_time(cv)
     human = frontier[frontier.family == "skcontact"][["decision_ms", "recall_human"]]
     return "\n".join([
         "# The accuracy–latency frontier on the benchmark split",

@@ -40,17 +40,14 @@ def test_quick_frontier_writes_the_tables_the_figure_and_the_page(tmp_path):
 
 
 def test_a_decision_made_by_d_prime_counts_at_every_later_decision_time():
-    sys.path.insert(0, str(SCRIPT.parent))
-    try:
-        import bench_frontier
-    finally:
-        sys.path.remove(str(SCRIPT.parent))
+    from skcontact.evaluation import choose_per_decision_time
+
     cv = pd.DataFrame({
         "decision_ms": [50, 50, 100, 100, 200, 200],
         "candidate": ["A", "B", "A", "B", "A", "B"],
         "cv_accuracy": [0.6, 0.5, 0.8, 0.7, 0.8, 0.4],  # windows slide past the impact at 200
     })
-    chosen = bench_frontier.choose(cv)
+    chosen = choose_per_decision_time(cv)
     assert chosen.decision_ms.tolist() == [50, 100, 200]
     assert chosen.candidate.tolist() == ["A", "A", "A"]
     assert chosen.decides_at.tolist() == [50, 100, 100]  # the tie goes to the earlier one

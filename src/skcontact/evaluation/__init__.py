@@ -33,6 +33,7 @@ from .exits import CONFIDENCE_GRID, ExitCalibration, calibrate_confidence
 from .frontier import (
     DECISION_TIMES_MS,
     HORIZON_MS,
+    choose_per_decision_time,
     early_summary,
     frontier_row,
     harmonic_mean,
@@ -70,6 +71,7 @@ __all__ = [
     "RepeatedRecordingCV",
     "calibrate_confidence",
     "check_contact_arrays",
+    "choose_per_decision_time",
     "confusion_table",
     "cross_validate_contacts",
     "cv_splits",

@@ -121,6 +121,46 @@ def frontier_row(method, family, decision_ms, y_true, y_pred, groups, *, random_
     return row
 
 
+def choose_per_decision_time(cv):
+    """Per decision time ``d`` of a cross-validation table, the candidate and the decision
+    time ``decides_at`` <= ``d`` of the best cross-validated accuracy: a decision made by
+    ``d'`` is still there at every later ``d``. Ties go to the earlier decision, then the
+    name.
+
+    Parameters
+    ----------
+    cv : pandas.DataFrame
+        Columns ``decision_ms``, ``candidate``, ``cv_accuracy``: one row per candidate and
+        decision time, scored on training recordings only.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``decision_ms, candidate, decides_at, cv_accuracy``, one row per decision time.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> cv = pd.DataFrame({"decision_ms": [50, 50, 100, 100], "candidate": ["A", "B"] * 2,
+    ...                    "cv_accuracy": [0.6, 0.7, 0.65, 0.5]})
+    >>> choose_per_decision_time(cv).values.tolist()
+    [[50, 'B', 50, 0.7], [100, 'B', 50, 0.7]]
+    """
+    import pandas as pd
+
+    missing = {"decision_ms", "candidate", "cv_accuracy"} - set(cv.columns)
+    if missing:
+        raise ValueError(f"cv needs the columns {sorted(missing)}; it has {list(cv.columns)}")
+    rows = []
+    for d in sorted(cv.decision_ms.unique()):
+        ready = cv[cv.decision_ms <= d].sort_values(
+            ["cv_accuracy", "decision_ms", "candidate"], ascending=[False, True, True])
+        best = ready.iloc[0]
+        rows.append({"decision_ms": d, "candidate": best.candidate,
+                     "decides_at": best.decision_ms, "cv_accuracy": best.cv_accuracy})
+    return pd.DataFrame(rows)
+
+
 def harmonic_mean(accuracy: float, earliness: float) -> float:
     """sktime's accuracy–earliness harmonic mean ``2 a (1 - e) / (a + 1 - e)`` (0 if both
     terms are 0); earliness is the decision time as a fraction of the horizon.
