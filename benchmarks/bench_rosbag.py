@@ -46,7 +46,7 @@ from skcontact.datasets import (
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(Path(__file__).parent))
-from bench_parse import plausible_recording  # noqa: E402
+from protocol import plausible_recording  # noqa: E402
 
 from rosbag_helpers import publish  # noqa: E402
 

@@ -126,3 +126,28 @@ def rss_kb() -> tuple[int, int]:
             if key in ("VmRSS", "VmHWM"):
                 fields[key] = int(value.split()[0])
     return fields["VmRSS"], fields["VmHWM"]
+
+
+def plausible_recording(n_samples: int, seed: int = 0):
+    """Smooth joint motions tracked by an impedance controller, with three presses."""
+    from skcontact.datasets import Recording
+
+    rng = np.random.default_rng(seed)
+    t = 685_000.0 + np.arange(n_samples) * 0.005 + rng.normal(0, 2e-5, n_samples)
+    phase = rng.uniform(0, 2 * np.pi, 7)
+    amplitude = rng.uniform(0.2, 0.8, 7)
+    w = 2 * np.pi / 8.0  # one motion cycle every 8 s
+    s = t - t[0]
+    q_d = amplitude * np.sin(w * s[:, None] + phase)
+    dq_d = amplitude * w * np.cos(w * s[:, None] + phase)
+    q = q_d - rng.normal(0, 2e-4, (n_samples, 7))
+    dq = dq_d - rng.normal(0, 2e-3, (n_samples, 7))
+    gravity = np.array([0.0, -20.0, 0.5, 15.0, 0.8, 2.0, 0.05])
+    tau_J = gravity * np.cos(q) + rng.normal(0, 0.05, (n_samples, 7))
+    tau_J_d = tau_J + rng.normal(0, 0.02, (n_samples, 7))
+    tau_ext = rng.normal(0, 0.3, (n_samples, 7))
+    presses = [t[0] + k * s[-1] / 4 + np.arange(0, 0.25, 0.001) for k in (1, 2, 3)]
+    return Recording(
+        time=t, tau_J=tau_J, tau_J_d=tau_J_d, q=q, q_d=q_d, dq=dq, dq_d=dq_d, tau_ext=tau_ext,
+        sensor_time=np.concatenate(presses), label="human", motion="a2", setup="bench",
+    )  # fmt: skip
