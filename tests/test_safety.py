@@ -144,8 +144,15 @@ def test_with_cv_it_fits_on_some_recordings_and_calibrates_on_the_others():
     X = rng.normal(size=(600, 2)) + 2.0 * (y == "human")[:, None]
     guard = RecallGuarantee(LogisticRegression(), recall=0.9, confidence=0.9, cv=0.5,
                             random_state=0).fit(X, y, groups=groups)
-    assert guard.n_calibration_recordings_ + 0 <= 100 and guard.n_calibration_recordings_ > 30
+    from sklearn.model_selection import GroupShuffleSplit
+
+    train, calibration = next(GroupShuffleSplit(n_splits=1, test_size=0.5, random_state=0)
+                              .split(X, y, groups))
+    human_calibration = np.unique(groups[calibration][y[calibration] == "human"])
+    assert guard.n_calibration_recordings_ == len(human_calibration) > 30
     assert guard.n_calibration_contacts_ == 3 * guard.n_calibration_recordings_
+    np.testing.assert_allclose(  # fitted on the training recordings only
+        guard.estimator_.coef_, clone(LogisticRegression()).fit(X[train], y[train]).coef_)
     again = clone(guard).fit(X, y, groups=groups)
     assert again.threshold_ == guard.threshold_  # seeded split
 

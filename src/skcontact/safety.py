@@ -29,6 +29,8 @@ from sklearn.base import BaseEstimator, ClassifierMixin, MetaEstimatorMixin, clo
 from sklearn.frozen import FrozenEstimator
 from sklearn.utils.validation import check_is_fitted
 
+from .utils import fit_with_groups, require_extra
+
 #: The thresholds tested, from the safest (0: every contact is called the target class) on:
 #: 0, then 240 geometrically spaced from 1e-6 to 1 (a classifier that misses the target
 #: class gives some of its contacts probabilities far below 0.005).
@@ -72,12 +74,8 @@ def _mapie(module=None):
     """``mapie.risk_control`` (or one of its modules), or an ImportError naming the extra."""
     import importlib
 
-    name = "mapie.risk_control" + (f".{module}" if module else "")
-    try:
-        return importlib.import_module(name)
-    except ImportError as error:
-        raise ImportError("skcontact.safety needs MAPIE; install the optional extra: "
-                          "pip install '.[safety]' in skcontact's source folder") from error
+    require_extra("safety", "skcontact.safety")
+    return importlib.import_module("mapie.risk_control" + (f".{module}" if module else ""))
 
 
 def _check_level(name, value):
@@ -296,11 +294,7 @@ class RecallGuarantee(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
                 "FrozenEstimator, or give cv (a grouped splitter or a fraction of recordings "
                 f"to calibrate on); got {type(self.estimator).__name__} with cv=None")
         train, calibration = self._split(X, y, groups)
-        estimator = clone(self.estimator)
-        try:
-            estimator.fit(X[train], y[train], groups=groups[train])
-        except TypeError:
-            estimator.fit(X[train], y[train])
+        estimator = fit_with_groups(clone(self.estimator), X[train], y[train], groups[train])
         return estimator, calibration
 
     def _split(self, X, y, groups):

@@ -57,6 +57,7 @@ from typing import Any
 
 import numpy as np
 
+from ..utils import require_extra
 from .channels import N_JOINTS, SIGNALS
 from .contacts import SAMPLING_RATE
 from .recording import Recording
@@ -273,12 +274,9 @@ def _layout_named(name: str) -> StateLayout:
 
 
 def _typesys():
-    try:
-        from rosbags.typesys import Stores, get_types_from_msg, get_typestore
-    except ImportError:
-        raise ImportError(
-            "reading ROS bags needs the rosbags library: pip install 'skcontact[ros]'"
-        ) from None
+    require_extra("ros", "reading ROS bags")
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
     return Stores, get_typestore, get_types_from_msg
 
 
