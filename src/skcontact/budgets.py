@@ -146,6 +146,18 @@ class Recommendation:
     prefix: bool
     option: str | None
 
+    def describe(self) -> str:
+        """One line saying what the row fits.
+
+        Examples
+        --------
+        >>> RECOMMENDED[75].describe()
+        'Hydra on the whole prefix, seed ensemble, deciding at 75 ms'
+        """
+        how = "the whole prefix" if self.prefix else f"sliding {WINDOW_LENGTH}-sample windows"
+        option = f", {self.option}" if self.option else ""
+        return f"{self.window_classifier} on {how}{option}, deciding at {self.decides_at_ms:g} ms"
+
 
 #: The configuration per decision-time budget (ms): what grouped cross-validation on the
 #: built-in training split chose among the frontier's candidates
@@ -163,10 +175,29 @@ RECOMMENDED = {
 }
 
 
+def recommendation(budget_ms) -> Recommendation:
+    """The row of :data:`RECOMMENDED` for a budget: that of the largest budget not above
+    ``budget_ms``.
+
+    Examples
+    --------
+    >>> recommendation(120).describe()
+    'Hydra on the whole prefix, deciding at 100 ms'
+    """
+    eligible = [budget for budget in RECOMMENDED if budget <= budget_ms]
+    if not eligible:
+        raise ValueError(
+            f"budget_ms must be at least {min(RECOMMENDED)} ms (the frontier's first "
+            f"decision time), got {budget_ms!r}: build a classifier for an earlier "
+            "decision with decide_at"
+        )
+    return RECOMMENDED[max(eligible)]
+
+
 def recommended_classifier(budget_ms, *, random_state=None):
     """The recommended classifier for a decision-time budget, unfitted.
 
-    The row of :data:`RECOMMENDED` of the largest budget not above ``budget_ms``, built
+    The row :func:`recommendation` gives, built
     with :func:`decide_at`, :func:`window_classifier` and :func:`with_option`. A plain
     :class:`~skcontact.ContactClassifier` where the row has no option; an
     :class:`~skcontact.options.AugmentedClassifier` (its ``classifier_`` streams)
@@ -187,14 +218,7 @@ def recommended_classifier(budget_ms, *, random_state=None):
     >>> type(recommended_classifier(50)).__name__
     'AugmentedClassifier'
     """
-    eligible = [budget for budget in RECOMMENDED if budget <= budget_ms]
-    if not eligible:
-        raise ValueError(
-            f"budget_ms must be at least {min(RECOMMENDED)} ms (the frontier's first "
-            f"decision time), got {budget_ms!r}: build a classifier for an earlier "
-            "decision with decide_at"
-        )
-    row = RECOMMENDED[max(eligible)]
+    row = recommendation(budget_ms)
     estimator = window_classifier(row.window_classifier, random_state=random_state)
     classifier = decide_at(row.decides_at_ms, estimator, prefix=row.prefix,
                            random_state=random_state)
