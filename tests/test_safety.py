@@ -241,3 +241,30 @@ def test_as_contact_classifier_refuses_a_hard_vote_or_another_estimator(guarded_
     stub = RecallGuarantee(frozen(), recall=0.9).fit(X, y, groups=groups)
     with pytest.raises(TypeError, match="needs a ContactClassifier"):
         stub.as_contact_classifier()
+
+
+def test_calibrate_threshold_from_scores_is_what_the_guarantee_fits():
+    """The public calibration on precomputed scores (used for repeated draws) gives the
+    fitted guarantee's threshold and bound, and checks its inputs."""
+    from skcontact.safety import calibrate_threshold
+
+    rng = np.random.default_rng(3)
+    score = rng.beta(4, 1, size=180)
+    X = np.column_stack([score, 1 - score])
+    y = np.repeat(["human", "pvc"], 90)
+    groups = np.repeat(np.arange(60), 3)
+    guard = RecallGuarantee(frozen(("human", "pvc")), recall=0.9, confidence=0.9).fit(
+        X, y, groups=groups)
+    human = y == "human"
+    result = calibrate_threshold(score[human], score[human] >= 0.5, groups[human],
+                                 recall=0.9, confidence=0.9)
+    assert (result.threshold, result.recall_bound, result.n_recordings) == (
+        guard.threshold_, guard.recall_bound_, guard.n_calibration_recordings_)
+    assert result.n_contacts == 90 and result.calibration_recall == guard.calibration_recall_
+    with pytest.raises(ValueError, match="1-D of one length"):
+        calibrate_threshold(score[:5], score[:4] > 0.5, np.arange(5), recall=0.9)
+    with pytest.raises(ValueError, match="finite"):
+        calibrate_threshold(np.full(30, np.nan), np.zeros(30, bool), np.arange(30), recall=0.9)
+    with pytest.raises(ValueError, match="needs at least 22"):
+        calibrate_threshold(score[:21], score[:21] > 0.5, np.arange(21), recall=0.9,
+                            confidence=0.9)

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import math
 import warnings
+from dataclasses import dataclass
 
 import numpy as np
 from sklearn.base import BaseEstimator, ClassifierMixin, MetaEstimatorMixin, clone
@@ -83,6 +84,130 @@ def _check_level(name, value):
         0.0 < value < 1.0
     ):
         raise ValueError(f"{name} must be a number strictly between 0 and 1, got {value!r}")
+
+
+@dataclass(frozen=True)
+class RecallCalibration:
+    """What :func:`calibrate_threshold` chose, and on what.
+
+    Attributes
+    ----------
+    threshold : float
+        The probability of the target class from which a contact is called it.
+    calibration_recall : float
+        The recording-averaged recall on the calibration contacts at ``threshold``.
+    recall_bound : float
+        Its lower confidence bound (at least the requested recall).
+    n_recordings, n_contacts : int
+        Calibration recordings and contacts of the target class.
+    """
+
+    threshold: float
+    calibration_recall: float
+    recall_bound: float
+    n_recordings: int
+    n_contacts: int
+
+
+def calibrate_threshold(scores, decided, recordings, *, recall=0.95, confidence=0.9,
+                        thresholds=None, target_class="human") -> RecallCalibration:
+    """The strictest threshold of a fixed grid that Learn-then-Test certifies, from the
+    scores of the calibration contacts of the target class (what
+    :meth:`RecallGuarantee.fit` does after predicting; also for repeated calibrations
+    from scores computed once).
+
+    A contact is missed at threshold λ when its score is below λ and the classifier's own
+    decision is not the target class either; each recording's loss is the fraction of its
+    target contacts missed.
+
+    Parameters
+    ----------
+    scores : array-like of shape (n_contacts,)
+        The classifier's probability of the target class, per target contact.
+    decided : array-like of bool of shape (n_contacts,)
+        Whether the classifier's own decision is the target class.
+    recordings : array-like of shape (n_contacts,)
+        Recording of each contact (the unit of the guarantee).
+    recall, confidence : float
+        1 - alpha and 1 - delta, in (0, 1).
+    thresholds : array-like or None
+        Ascending from 0; None: :data:`DEFAULT_THRESHOLDS`.
+    target_class : label, default="human"
+        Named in the refusal only.
+
+    Returns
+    -------
+    RecallCalibration
+
+    Raises
+    ------
+    ValueError
+        When the recordings are fewer than :func:`required_recordings` (naming how many
+        are needed), or the arrays do not match.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> scores = np.linspace(0.05, 1.0, 40)            # 40 recordings, one contact each
+    >>> result = calibrate_threshold(scores, scores > 0.5, np.arange(40), recall=0.9,
+    ...                              confidence=0.9)
+    >>> result.n_recordings, result.calibration_recall, result.recall_bound >= 0.9
+    (40, 0.975, True)
+    >>> bool(0.05 < result.threshold < 0.1)          # the lowest score is missed
+    True
+    """
+    _check_level("recall", recall)
+    _check_level("confidence", confidence)
+    scores = np.asarray(scores, dtype=float)
+    decided = np.asarray(decided, dtype=bool)
+    recordings = np.asarray(recordings)
+    if not (scores.ndim == 1 and scores.shape == decided.shape == recordings.shape):
+        raise ValueError(
+            f"scores, decided and recordings must be 1-D of one length, got shapes "
+            f"{scores.shape}, {decided.shape} and {recordings.shape}")
+    if not np.all(np.isfinite(scores)):
+        raise ValueError("scores must be finite probabilities")
+    units, unit_of = np.unique(recordings, return_inverse=True)
+    _check_enough(len(units), recall, confidence, target_class)
+    grid = check_thresholds(thresholds)
+    missed = (scores[None, :] < grid[:, None]) & ~decided[None, :]
+    sizes = np.bincount(unit_of)
+    per_unit = np.stack([np.bincount(unit_of, weights=row, minlength=len(units))
+                         for row in missed]) / sizes
+    risks = per_unit.mean(axis=1)
+    binary = bool(np.all(sizes == 1))
+    chosen = _fixed_sequence(recall_p_values(risks, len(units), recall, binary),
+                             1.0 - confidence)
+    return RecallCalibration(
+        threshold=float(grid[chosen]), calibration_recall=float(1.0 - risks[chosen]),
+        recall_bound=_recall_bound(risks[chosen], len(units), confidence, binary),
+        n_recordings=len(units), n_contacts=len(scores),
+    )
+
+
+def check_thresholds(thresholds) -> np.ndarray:
+    """``thresholds`` as a validated grid (1-D, ascending, from 0); None:
+    :data:`DEFAULT_THRESHOLDS`.
+
+    Examples
+    --------
+    >>> check_thresholds([0, 0.5, 0.9]).tolist()
+    [0.0, 0.5, 0.9]
+    """
+    grid = DEFAULT_THRESHOLDS if thresholds is None else np.asarray(thresholds, dtype=float)
+    if grid.ndim != 1 or len(grid) == 0 or grid[0] != 0.0 or np.any(np.diff(grid) <= 0):
+        raise ValueError("thresholds must be a 1-D ascending sequence starting at 0, "
+                         f"got {thresholds!r}")
+    return grid
+
+
+def _check_enough(n_recordings, recall, confidence, target_class) -> None:
+    needed = required_recordings(recall, confidence)
+    if n_recordings < needed:
+        raise ValueError(
+            f"calibration data hold {n_recordings} recordings with {target_class!r} "
+            f"contacts; recall={recall} with confidence={confidence} needs at least "
+            f"{needed} (with no miss at all)")
 
 
 class RecallGuarantee(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
@@ -176,7 +301,7 @@ class RecallGuarantee(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         groups = np.asarray(groups)
         if len(groups) != len(y):
             raise ValueError(f"groups has {len(groups)} entries for {len(y)} contacts")
-        thresholds = self._thresholds()
+        thresholds = check_thresholds(self.thresholds)
         estimator, calibration = self._fitted_estimator(X, y, groups)
         self.estimator_ = estimator
         self.classes_ = np.asarray(estimator.classes_)
@@ -185,13 +310,8 @@ class RecallGuarantee(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         y_cal = y if calibration is None else y[calibration]
         g_cal = groups if calibration is None else groups[calibration]
         is_target = y_cal == self.target_class
-        units, unit_of = np.unique(g_cal[is_target], return_inverse=True)
-        needed = required_recordings(self.recall, self.confidence)
-        if len(units) < needed:
-            raise ValueError(
-                f"calibration data hold {len(units)} recordings with {self.target_class!r} "
-                f"contacts; recall={self.recall} with confidence={self.confidence} needs at "
-                f"least {needed} (with no miss at all)")
+        _check_enough(np.unique(g_cal[is_target]).size, self.recall, self.confidence,
+                      self.target_class)
         X_target = X_cal[is_target]
         scores = np.asarray(estimator.predict_proba(X_target))[:, column]
         own = np.asarray(estimator.predict(X_target)) == self.target_class
@@ -201,20 +321,13 @@ class RecallGuarantee(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
                 "values on the calibration contacts (one-hot, e.g. a ridge head or a vote "
                 "over one window): a threshold can only choose between its argmax and "
                 "calling every contact the target class", UserWarning, stacklevel=2)
-        # missed: below the threshold and not the estimator's own decision either
-        missed = (scores[None, :] < thresholds[:, None]) & ~own[None, :]
-        per_unit = np.stack([np.bincount(unit_of, weights=row, minlength=len(units))
-                             for row in missed]) / np.bincount(unit_of)
-        risks = per_unit.mean(axis=1)
-        binary = bool(np.all(np.bincount(unit_of) == 1))
-        p_values = recall_p_values(risks, len(units), self.recall, binary)
-        chosen = _fixed_sequence(p_values, 1.0 - self.confidence)
-        self.threshold_ = float(thresholds[chosen])
-        self.n_calibration_recordings_ = len(units)
-        self.n_calibration_contacts_ = int(is_target.sum())
-        self.calibration_recall_ = float(1.0 - risks[chosen])
-        self.recall_bound_ = _recall_bound(risks[chosen], len(units), self.confidence,
-                                           binary)
+        result = calibrate_threshold(scores, own, g_cal[is_target], recall=self.recall,
+                                     confidence=self.confidence, thresholds=thresholds)
+        self.threshold_ = result.threshold
+        self.n_calibration_recordings_ = result.n_recordings
+        self.n_calibration_contacts_ = result.n_contacts
+        self.calibration_recall_ = result.calibration_recall
+        self.recall_bound_ = result.recall_bound
         return self
 
     def predict(self, X):
@@ -266,14 +379,6 @@ class RecallGuarantee(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         """The estimator's probabilities (the threshold changes decisions only)."""
         check_is_fitted(self, "threshold_")
         return self.estimator_.predict_proba(X)
-
-    def _thresholds(self) -> np.ndarray:
-        grid = DEFAULT_THRESHOLDS if self.thresholds is None else np.asarray(
-            self.thresholds, dtype=float)
-        if grid.ndim != 1 or len(grid) == 0 or grid[0] != 0.0 or np.any(np.diff(grid) <= 0):
-            raise ValueError("thresholds must be a 1-D ascending sequence starting at 0, "
-                             f"got {self.thresholds!r}")
-        return grid
 
     def _target_column(self) -> int:
         matches = np.flatnonzero(self.classes_ == self.target_class)
