@@ -1,19 +1,34 @@
 """Convolution-based window classifiers: random or competing kernels and a linear head.
 
 :class:`MiniRocketClassifier` and :class:`MultiRocketClassifier` (sktime's transforms, the
-``sktime`` extra), :class:`HydraClassifier` (competing kernels, in torch). Their heads are
-scikit-learn classifiers (a ridge with a cross-validated penalty by default).
+``sktime`` extra), :class:`HydraClassifier` (competing kernels, in torch), all
+:class:`FeatureHeadClassifier`: a transform, a scikit-learn head on its features (a ridge
+with a cross-validated penalty by default), a torch inference module
+(:meth:`FeatureHeadClassifier.inference_module`) and a pickle-free fitted state
+(:meth:`FeatureHeadClassifier.fitted_state`).
 """
 
+from ._base import FEATURE_CHUNK, STATE_FORMAT, FeatureHeadClassifier, InferenceModule
+from ._head import (
+    LINEAR_HEADS,
+    TRUSTED_HEAD_TYPES,
+    DecisionOutput,
+    SignedSqrt,
+    dump_head,
+    head_layers,
+    head_output,
+    load_head,
+    signed_sqrt,
+)
 from ._hydra import (
     KERNEL_LENGTH,
     MAX_CHANNELS_PER_GROUP,
     HydraClassifier,
+    HydraFeatures,
     default_hydra_head,
     hydra_dilations,
 )
 from ._rocket import (
-    FEATURE_CHUNK,
     MiniRocketClassifier,
     MultiRocketClassifier,
     default_minirocket_head,
@@ -22,11 +37,24 @@ from ._rocket import (
 __all__ = [
     "FEATURE_CHUNK",
     "KERNEL_LENGTH",
+    "LINEAR_HEADS",
     "MAX_CHANNELS_PER_GROUP",
+    "STATE_FORMAT",
+    "TRUSTED_HEAD_TYPES",
+    "DecisionOutput",
+    "FeatureHeadClassifier",
     "HydraClassifier",
+    "HydraFeatures",
+    "InferenceModule",
     "MiniRocketClassifier",
     "MultiRocketClassifier",
+    "SignedSqrt",
     "default_hydra_head",
     "default_minirocket_head",
+    "dump_head",
+    "head_layers",
+    "head_output",
     "hydra_dilations",
+    "load_head",
+    "signed_sqrt",
 ]

@@ -7,24 +7,13 @@ from typing import ClassVar
 
 import numpy as np
 import torch
-from sklearn.base import BaseEstimator, ClassifierMixin
 from sklearn.linear_model import RidgeClassifierCV
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import FunctionTransformer, StandardScaler
-from sklearn.utils.metaestimators import available_if
-from sklearn.utils.validation import column_or_1d
 
-from ...utils import (
-    HasMethods,
-    Interval,
-    WindowClassifierMixin,
-    check_predict_input,
-    check_series,
-    encode_labels,
-    fresh_head,
-    head_has_proba,
-    seed_from,
-)
+from ...utils import Interval
+from ._base import FeatureHeadClassifier
+from ._head import signed_sqrt
 
 #: Length of every Hydra kernel (time points before dilation).
 KERNEL_LENGTH = 9
@@ -45,10 +34,6 @@ def hydra_dilations(n_timepoints: int) -> np.ndarray:
     return 2 ** np.arange(top + 1)
 
 
-def _signed_sqrt(features):
-    return np.sign(features) * np.sqrt(np.abs(features))
-
-
 def default_hydra_head():
     """The head on Hydra's counts: signed square root, standardisation, a ridge with a
     cross-validated penalty (as the ROCKET models' head, no ``predict_proba``).
@@ -59,12 +44,69 @@ def default_hydra_head():
     ['FunctionTransformer', 'StandardScaler', 'RidgeClassifierCV']
     """
     return make_pipeline(
-        FunctionTransformer(_signed_sqrt), StandardScaler(),
+        FunctionTransformer(signed_sqrt), StandardScaler(),
         RidgeClassifierCV(alphas=np.logspace(-3, 3, 10)),
     )
 
 
-class HydraClassifier(WindowClassifierMixin, ClassifierMixin, BaseEstimator):
+class HydraFeatures(torch.nn.Module):
+    """Hydra's transform in torch: float32 ``(batch, n_channels, n_timepoints)`` to the
+    counts ``(batch, 2 × n_groups × n_kernels × dilations)``.
+
+    :class:`HydraClassifier` computes its features with it and its inference module
+    holds it (it traces and exports to ONNX, opset 16 or later: the counts are summed
+    with ScatterElements' addition).
+
+    Parameters
+    ----------
+    dilations : sequence of int
+    kernels : sequence of ndarray
+        Per dilation, weights ``(2, n_groups // 2 * n_kernels, 1, 9)`` (series, first
+        difference).
+    channels : sequence of ndarray
+        Per dilation, the channels each group sums, ``(2, n_groups // 2, c)``.
+
+    Examples
+    --------
+    >>> import numpy as np, torch
+    >>> kernels = [np.random.default_rng(0).normal(size=(2, 4, 1, 9)).astype("float32")]
+    >>> module = HydraFeatures([1], kernels, [np.array([[[0, 1]], [[1, 0]]])])
+    >>> module(torch.zeros(3, 2, 12)).shape  # 1 group of 4 kernels per representation
+    torch.Size([3, 16])
+    """
+
+    def __init__(self, dilations, kernels, channels):
+        super().__init__()
+        self.dilations = [int(d) for d in dilations]
+        for i, (weights, chosen) in enumerate(zip(kernels, channels, strict=True)):
+            self.register_buffer(f"kernels{i}", torch.tensor(np.asarray(weights, np.float32)))
+            self.register_buffer(f"channels{i}", torch.tensor(np.asarray(chosen, np.int64)))
+        self.n_groups = int(np.asarray(channels[0]).shape[1])
+
+    def forward(self, x):
+        representations = (x, x[:, :, 1:] - x[:, :, :-1])
+        n, half = x.shape[0], self.n_groups
+        features = []
+        for i, dilation in enumerate(self.dilations):
+            kernels, channels = getattr(self, f"kernels{i}"), getattr(self, f"channels{i}")
+            for r, series in enumerate(representations):
+                summed = series[:, channels[r]].sum(2)  # (n, groups, time)
+                response = torch.nn.functional.conv1d(
+                    summed, kernels[r], dilation=dilation,
+                    padding=(KERNEL_LENGTH - 1) * dilation // 2, groups=half,
+                )
+                k = kernels.shape[1] // half
+                response = response.reshape(n, half, k, -1)
+                largest, winner = response.max(2)
+                loser = response.min(2).indices  # argmin(2): the same, 20x slower
+                wins = response.new_zeros((n, half, k)).scatter_add(-1, winner, largest)
+                losses = torch.zeros_like(wins).scatter_add(
+                    -1, loser, torch.ones_like(largest))
+                features += [wins.reshape(n, -1), losses.reshape(n, -1)]
+        return torch.cat(features, dim=1)
+
+
+class HydraClassifier(FeatureHeadClassifier):
     """Hydra features — kernels competing within groups, their wins counted — and a head.
 
     The method of Dempster, Schmidt and Webb (2023), implemented here in torch (sktime 1.3
@@ -116,10 +158,9 @@ class HydraClassifier(WindowClassifierMixin, ClassifierMixin, BaseEstimator):
     """
 
     _parameter_constraints: ClassVar[dict] = {
+        **FeatureHeadClassifier._parameter_constraints,
         "n_kernels": [Interval(Integral, 2, None, closed="left")],
         "n_groups": [Interval(Integral, 2, None, closed="left")],
-        "head": [HasMethods(["fit", "predict"]), None],
-        "random_state": ["random_state"],
     }
 
     def __init__(self, n_kernels=8, n_groups=64, head=None, random_state=None):
@@ -128,41 +169,25 @@ class HydraClassifier(WindowClassifierMixin, ClassifierMixin, BaseEstimator):
         self.head = head
         self.random_state = random_state
 
-    def fit(self, X, y):
-        """Draw the kernels for the series length of ``X``; fit the head on the features.
+    _default_head = staticmethod(default_hydra_head)
 
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_channels, n_timepoints)
-            2-D input is read as univariate series.
-        y : array-like of shape (n_samples,)
-
-        Returns
-        -------
-        self
-        """
-        self._validate_params()
+    def _check_parameters(self) -> None:
         if self.n_groups % 2:
             raise ValueError(
                 f"n_groups must be even (half of the groups see the first difference), "
                 f"got {self.n_groups}"
             )
-        X3, n_features, _ = check_series(X)
+
+    def _check_fit_input(self, X3) -> None:
         if X3.shape[2] < 2:
             raise ValueError(
                 f"X holds series of {X3.shape[2]} time point: Hydra needs at least 2 (it "
                 "also convolves the first difference)"
             )
-        encode_labels(self, X3, y)
-        seed = seed_from(self.random_state)
-        self._draw_kernels(X3.shape[1], X3.shape[2], seed)
-        head = fresh_head(self.head, default_hydra_head, seed)
-        self.n_features_in_ = int(n_features)
-        self.input_shape_ = tuple(X3.shape[1:])
-        self.head_ = head.fit(self._features(X3), column_or_1d(y))
-        return self
 
-    def _draw_kernels(self, n_channels: int, n_timepoints: int, seed) -> None:
+    def _fit_transform(self, X3, seed) -> None:
+        """Draw the kernels and channel subsets for the series shape of ``X3``."""
+        n_channels, n_timepoints = X3.shape[1:]
         generator = torch.Generator()
         if seed is None:
             generator.seed()
@@ -184,40 +209,28 @@ class HydraClassifier(WindowClassifierMixin, ClassifierMixin, BaseEstimator):
             self.kernels_.append(weights.numpy())
             self.channels_.append(channels.numpy())
 
+    def _feature_module(self) -> HydraFeatures:
+        return HydraFeatures(self.dilations_, self.kernels_, self.channels_)
+
     def _features(self, X3) -> np.ndarray:
         x = torch.as_tensor(np.ascontiguousarray(X3, dtype=np.float32))
-        representations = (x, torch.diff(x, dim=2))
-        n, half, k = len(x), self.n_groups // 2, self.n_kernels
-        features = []
-        with torch.no_grad():
-            for dilation, kernels, channels in zip(self.dilations_, self.kernels_,
-                                                   self.channels_, strict=True):
-                for series, weights, chosen in zip(representations, kernels, channels,
-                                                   strict=True):
-                    summed = series[:, torch.as_tensor(chosen)].sum(2)  # (n, groups, time)
-                    response = torch.nn.functional.conv1d(
-                        summed, torch.as_tensor(weights), dilation=int(dilation),
-                        padding=(KERNEL_LENGTH - 1) * int(dilation) // 2, groups=half,
-                    ).view(n, half, k, -1)
-                    largest, winner = response.max(2)
-                    loser = response.min(2).indices  # argmin(2): the same, 20x slower
-                    wins = torch.zeros(n, half, k).scatter_add_(-1, winner, largest)
-                    losses = torch.zeros(n, half, k).scatter_add_(
-                        -1, loser, torch.ones_like(loser, dtype=torch.float32))
-                    features += [wins.reshape(n, -1), losses.reshape(n, -1)]
-        return torch.cat(features, dim=1).numpy().astype(np.float64)
+        with torch.inference_mode():
+            return self._feature_module()(x).numpy().astype(np.float64)
 
     def features(self, X) -> np.ndarray:
         """Hydra's counts for ``X``, shape (n_samples, 2 × n_groups × n_kernels × dilations)."""
-        return self._features(check_predict_input(self, X))
+        return super().features(X)
 
-    @available_if(head_has_proba)
-    def predict_proba(self, X):
-        """The head's class probabilities (only with a head that has ``predict_proba``)."""
-        features = self.features(X)
-        return self.head_.predict_proba(features)
+    def _transform_state(self):
+        arrays = {"dilations": np.asarray(self.dilations_)}
+        for i, (kernels, channels) in enumerate(zip(self.kernels_, self.channels_,
+                                                    strict=True)):
+            arrays[f"kernels{i}"], arrays[f"channels{i}"] = kernels, channels
+        return {"n_dilations": len(self.dilations_)}, arrays
 
-    def predict(self, X):
-        """The head's label per sample."""
-        features = self.features(X)
-        return self.head_.predict(features)
+    def _restore_transform(self, meta, arrays) -> None:
+        self.dilations_ = np.asarray(arrays["dilations"])
+        self.kernels_ = [np.asarray(arrays[f"kernels{i}"], dtype=np.float32)
+                         for i in range(meta["n_dilations"])]
+        self.channels_ = [np.asarray(arrays[f"channels{i}"])
+                          for i in range(meta["n_dilations"])]

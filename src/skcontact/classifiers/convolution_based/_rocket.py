@@ -10,26 +10,17 @@ and three more pooling operators. sktime (and numba) are an optional extra
 
 from __future__ import annotations
 
+from numbers import Integral
+from typing import ClassVar
+
 import numpy as np
-from sklearn.base import BaseEstimator, ClassifierMixin
 from sklearn.linear_model import RidgeClassifierCV
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
-from sklearn.utils.metaestimators import available_if
-from sklearn.utils.validation import column_or_1d
+from sklearn.utils._param_validation import Options
 
-from ...utils import (
-    WindowClassifierMixin,
-    check_int,
-    check_predict_input,
-    check_series,
-    encode_labels,
-    fresh_head,
-    head_has_proba,
-    require_sktime,
-    seed_from,
-    torch_threads,
-)
+from ...utils import Interval, require_sktime
+from ._base import FeatureHeadClassifier
 
 
 def default_minirocket_head():
@@ -46,21 +37,18 @@ def default_minirocket_head():
     )
 
 
-#: Samples whose random-kernel features are computed at once when predicting.
-FEATURE_CHUNK = 1024
-
-
-def _torch_threads_kept():
-    """A block after which torch's thread count is what it was before: the random-kernel
-    transforms set numba's thread count, and numba's "omp" threading layer shares one
-    OpenMP runtime with torch, so that would change torch's as well."""
-    return torch_threads(None)
-
-
-class _RocketFeatureClassifier(WindowClassifierMixin, ClassifierMixin, BaseEstimator):
+class _RocketFeatureClassifier(FeatureHeadClassifier):
     """A random-kernel transform fitted on the training series, a scikit-learn head on
     its features (MiniRocket, MultiRocket); subclasses say how to build the transform
     and compute the features."""
+
+    _parameter_constraints: ClassVar[dict] = {
+        **FeatureHeadClassifier._parameter_constraints,
+        "n_kernels": [Interval(Integral, 1, None, closed="left")],
+        "max_dilations_per_kernel": [Interval(Integral, 1, None, closed="left")],
+        "n_jobs": [Interval(Integral, 1, None, closed="left"), Options(Integral, {-1})],
+    }
+    _default_head = staticmethod(default_minirocket_head)
 
     def __init__(
         self, n_kernels=10_000, max_dilations_per_kernel=32, head=None, n_jobs=1,
@@ -72,41 +60,14 @@ class _RocketFeatureClassifier(WindowClassifierMixin, ClassifierMixin, BaseEstim
         self.n_jobs = n_jobs
         self.random_state = random_state
 
-    def fit(self, X, y):
-        """Fit the transform on ``X``, then the head on its features.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_channels, n_timepoints)
-            2-D input is read as univariate series.
-        y : array-like of shape (n_samples,)
-
-        Returns
-        -------
-        self
-        """
+    def _check_parameters(self) -> None:
         require_sktime(type(self).__name__)
-        n_kernels = check_int(self.n_kernels, "n_kernels", minimum=1)
-        dilations = check_int(
-            self.max_dilations_per_kernel, "max_dilations_per_kernel", minimum=1
-        )
-        n_jobs = check_int(self.n_jobs, "n_jobs")
-        if n_jobs == 0 or n_jobs < -1:
-            raise ValueError(f"n_jobs must be a positive number of threads or -1, got {n_jobs}")
-        X3, n_features, _ = check_series(X)
-        encode_labels(self, X3, y)
-        y = column_or_1d(y)
-        seed = seed_from(self.random_state)
+
+    def _fit_transform(self, X3, seed) -> None:
         kernel_seed = None if seed is None else int(seed % 2**31)
-        head = fresh_head(self.head, default_minirocket_head, seed)
-        with _torch_threads_kept():
-            self.transformer_ = self._transformer(n_kernels, dilations, kernel_seed).fit(
-                self._prepared(X3))
-            features = self._features(X3)
-        self.n_features_in_ = int(n_features)
-        self.input_shape_ = tuple(X3.shape[1:])
-        self.head_ = head.fit(features, y)
-        return self
+        self.transformer_ = self._transformer(
+            self.n_kernels, self.max_dilations_per_kernel, kernel_seed
+        ).fit(self._prepared(X3))
 
     @staticmethod
     def _prepared(X3, dtype=np.float32) -> np.ndarray:
@@ -117,30 +78,6 @@ class _RocketFeatureClassifier(WindowClassifierMixin, ClassifierMixin, BaseEstim
             padded[:, :, : X3.shape[2]] = X3
             return padded
         return np.require(X3, dtype=dtype, requirements=["C", "W"])
-
-    def features(self, X) -> np.ndarray:
-        """The transform's features of ``X``, shape (n_samples, n_features)."""
-        X3 = check_predict_input(self, X)
-        with _torch_threads_kept():
-            return self._features(X3)
-
-    def _in_chunks(self, method: str, X) -> np.ndarray:
-        """The head's ``method`` on the features of ``X``, :data:`FEATURE_CHUNK` samples at a
-        time (MultiRocket's features of 10,000 windows would take 4 GB at once)."""
-        X3 = check_predict_input(self, X)
-        head = getattr(self.head_, method)
-        with _torch_threads_kept():
-            return np.concatenate([head(self._features(X3[i : i + FEATURE_CHUNK]))
-                                   for i in range(0, len(X3), FEATURE_CHUNK)])
-
-    @available_if(head_has_proba)
-    def predict_proba(self, X):
-        """The head's class probabilities (only with a head that has ``predict_proba``)."""
-        return self._in_chunks("predict_proba", X)
-
-    def predict(self, X):
-        """The head's label per sample."""
-        return self._in_chunks("predict", X)
 
 
 class MiniRocketClassifier(_RocketFeatureClassifier):
