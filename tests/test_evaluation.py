@@ -2,6 +2,7 @@
 
 import subprocess
 import sys
+import time
 
 import matplotlib
 import numpy as np
@@ -22,6 +23,7 @@ from skcontact.evaluation import (
     decision_latency,
     evaluate_contacts,
     max_n_predictions,
+    median_call_ms,
     model_time_ms,
     paper_grid,
     per_class_table,
@@ -125,6 +127,17 @@ def test_latency_is_data_time_plus_model_time(data, fitted):
     latency = decision_latency(fitted, X, n_repeats=5)
     assert latency["data_ms"] == 15 + 14 * 15
     assert latency["latency_ms"] == pytest.approx(latency["data_ms"] + latency["model_ms"])
+
+
+def test_median_call_ms_cycles_inputs_after_warmup_and_refuses_none():
+    seen = []
+    assert 0 <= median_call_ms(seen.append, ["a", "b", "c"], n_repeats=5, warmup=2) < 1000
+    assert seen == ["a", "a", "a", "b", "c", "a", "b"]
+    assert median_call_ms(time.sleep, [0.02], n_repeats=3, warmup=0) >= 20
+    with pytest.raises(ValueError, match="inputs must hold at least one"):
+        median_call_ms(seen.append, [])
+    with pytest.raises(ValueError, match="n_repeats"):
+        median_call_ms(seen.append, [1], n_repeats=0)
 
 
 def test_evaluate_contacts(data, fitted):

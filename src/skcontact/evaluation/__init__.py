@@ -7,8 +7,9 @@ every split holds out whole recordings:
   precision / recall / F1, confusion matrix, decision latency), :func:`per_class_table`,
   :func:`confusion_table`, :func:`voting_table` (accuracy across voting rules and N_p from
   one pass of window predictions), :func:`revoted`, :func:`max_n_predictions`;
-* :mod:`~skcontact.evaluation.latency` — :func:`model_time_ms` (one window prediction) and
-  :func:`decision_latency` (``offset + (N_p - 1) · stride + model time``);
+* :mod:`~skcontact.evaluation.latency` — :func:`model_time_ms` (one window prediction),
+  :func:`decision_latency` (``offset + (N_p - 1) · stride + model time``) and
+  :func:`median_call_ms` (the median of repeated calls, how both time a call);
 * :mod:`~skcontact.evaluation.frontier` — accuracy at each decision time after the onset
   (:func:`truncated_predictions`, :func:`frontier_row` with recording-level intervals),
   and early deciders' accuracy, decision time and harmonic mean (:func:`early_summary`);
@@ -40,7 +41,7 @@ from .frontier import (
     per_class_recall,
     truncated_predictions,
 )
-from .latency import decision_latency, model_time_ms
+from .latency import decision_latency, median_call_ms, model_time_ms
 from .metrics import (
     ContactEvaluation,
     confusion_table,
@@ -81,6 +82,7 @@ __all__ = [
     "frontier_row",
     "harmonic_mean",
     "max_n_predictions",
+    "median_call_ms",
     "model_time_ms",
     "paper_grid",
     "per_class_recall",

@@ -15,6 +15,51 @@ def _decision_window(clf, X) -> np.ndarray:
     return np.array(clf.decision_windows(np.asarray(X)[:1])[0, :1])
 
 
+def median_call_ms(function, inputs, n_repeats=50, warmup=5, threads=None) -> float:
+    """Median wall time of ``function(input)`` over repeated calls, in ms.
+
+    Call ``k`` (from 0) takes ``inputs[k % len(inputs)]``; the ``warmup`` untimed calls
+    before take ``inputs[0]``. One way to time a call, for :func:`model_time_ms` and the
+    benchmarks alike.
+
+    Parameters
+    ----------
+    function : callable
+        Called with one argument.
+    inputs : sequence
+        The arguments, cycled through (one element: the same input every call).
+    n_repeats : int, default=50
+        Timed calls; the median is returned.
+    warmup : int, default=5
+        Untimed calls first (lazy initialisation, caches, JIT).
+    threads : int or None, default=None
+        torch threads during the measurement (restored afterwards); None leaves them.
+
+    Examples
+    --------
+    >>> from skcontact.evaluation import median_call_ms
+    >>> seen = []
+    >>> median_call_ms(seen.append, [1, 2, 3], n_repeats=4, warmup=1) < 100
+    True
+    >>> seen
+    [1, 1, 2, 3, 1]
+    """
+    n_repeats = check_int(n_repeats, "n_repeats", minimum=1)
+    warmup = check_int(warmup, "warmup", minimum=0)
+    if len(inputs) == 0:
+        raise ValueError("inputs must hold at least one argument for function, got none")
+    times = []
+    with torch_threads(check_threads(threads, "threads")):
+        for _ in range(warmup):
+            function(inputs[0])
+        for k in range(n_repeats):
+            argument = inputs[k % len(inputs)]
+            start = time.perf_counter()
+            function(argument)
+            times.append(time.perf_counter() - start)
+    return float(np.median(times) * 1000.0)
+
+
 def model_time_ms(clf, X, n_repeats=50, warmup=5, threads=1) -> float:
     """Median wall time of one window prediction (batch of 1), in ms.
 
@@ -48,20 +93,9 @@ def model_time_ms(clf, X, n_repeats=50, warmup=5, threads=1) -> float:
     True
     """
     check_is_fitted(clf, "estimator_")
-    n_repeats = check_int(n_repeats, "n_repeats", minimum=1)
-    warmup = check_int(warmup, "warmup", minimum=0)
-    window = _decision_window(clf, X)
     estimator = clf.estimator_
     method = getattr(estimator, "predict_proba", None) or estimator.predict
-    times = []
-    with torch_threads(check_threads(threads, "threads")):
-        for _ in range(warmup):
-            method(window)
-        for _ in range(n_repeats):
-            start = time.perf_counter()
-            method(window)
-            times.append(time.perf_counter() - start)
-    return float(np.median(times) * 1000.0)
+    return median_call_ms(method, [_decision_window(clf, X)], n_repeats, warmup, threads)
 
 
 def decision_latency(clf, X, n_repeats=50) -> dict:
