@@ -23,6 +23,7 @@ PUBLIC_MODULES = (
     "skcontact.evaluation.latency", "skcontact.evaluation.model_selection",
     "skcontact.datasets.channels", "skcontact.evaluation.exits",
     "skcontact.budgets", "skcontact.datasets.rosbag", "skcontact.safety",
+    "skcontact.evaluation.shift", "skcontact.simulation.robot", "skcontact.simulation.generated",
 )  # fmt: skip
 
 

@@ -15,6 +15,9 @@ every split holds out whole recordings:
   and early deciders' accuracy, decision time and harmonic mean (:func:`early_summary`);
 * :mod:`~skcontact.evaluation.exits` — :func:`calibrate_confidence`: the confidence exit
   of the earliest decisions that keep a target accuracy, chosen by grouped CV;
+* :mod:`~skcontact.evaluation.shift` — distribution shift: :class:`LeaveOneMotionOut`
+  (a splitter), :func:`motion_holdout` (fit without a motion, score it) and
+  :func:`channel_shift` (how far a shift moves each channel; a drift check);
 * :mod:`~skcontact.evaluation.model_selection` — :func:`recording_cv`,
   :class:`RepeatedRecordingCV`, :func:`recording_folds`, :func:`cv_splits`,
   :func:`cross_validate_contacts`: the one grouped cross-validation of the package (tuning
@@ -59,6 +62,7 @@ from .model_selection import (
     recording_cv,
     recording_folds,
 )
+from .shift import LeaveOneMotionOut, MotionHoldout, channel_shift, motion_holdout
 
 __all__ = [
     "CONFIDENCE_GRID",
@@ -69,8 +73,11 @@ __all__ = [
     "PAPER_STEPS",
     "ContactEvaluation",
     "ExitCalibration",
+    "LeaveOneMotionOut",
+    "MotionHoldout",
     "RepeatedRecordingCV",
     "calibrate_confidence",
+    "channel_shift",
     "check_contact_arrays",
     "choose_per_decision_time",
     "confusion_table",
@@ -84,6 +91,7 @@ __all__ = [
     "max_n_predictions",
     "median_call_ms",
     "model_time_ms",
+    "motion_holdout",
     "paper_grid",
     "per_class_recall",
     "per_class_table",

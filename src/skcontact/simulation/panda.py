@@ -121,6 +121,9 @@ def panda_body_xml(
     arm_class: str = "arm",
     hand: bool = True,
     elastic: bool = False,
+    friction=JOINT_FRICTION,
+    damping=JOINT_DAMPING,
+    payload: float = 0.0,
 ) -> str:
     """Return the MJCF ``<body>`` tree of the arm (links 1-7 and the hand).
 
@@ -138,6 +141,10 @@ def panda_body_xml(
     elastic : bool, default=False
         Whether the joints are elastic: the link-side joints then carry no rotor inertia
         (it moves to the rotors of :func:`rotor_xml`) and no gravity compensation.
+    friction, damping : sequence of 7 floats, default=JOINT_FRICTION, JOINT_DAMPING
+        The joints' Coulomb friction (Nm) and viscous damping (Nm s/rad).
+    payload : float, default=0.0
+        Point-like mass (kg) on the hand 10 cm beyond the flange (none at 0).
 
     Returns
     -------
@@ -169,7 +176,7 @@ def panda_body_xml(
             )
         lines.append(
             f'<joint name="joint{i + 1}" range="{lo} {hi}" '
-            f'frictionloss="{JOINT_FRICTION[i]}" damping="{JOINT_DAMPING[i]}" {drive}/>'
+            f'frictionloss="{friction[i]}" damping="{damping[i]}" {drive}/>'
         )
         for j, (p0, p1, r) in enumerate(LINK_CAPSULES[i]):
             lines.append(
@@ -194,6 +201,11 @@ def panda_body_xml(
             f'<geom name="hand_c1" class="{arm_class}" type="box" pos="0 0 0.09" '
             f'size="0.01 0.04 0.02"/>'
         )
+        if payload > 0:
+            lines.append(
+                f'<body name="payload" pos="0 0 0.1"><inertial pos="0 0 0" mass="{payload}" '
+                f'diaginertia="1e-4 1e-4 1e-4"/></body>'
+            )
         lines.append("</body>")
     lines.extend("</body>" for _ in range(7))
     return "\n".join(lines)
@@ -238,6 +250,9 @@ def scene_xml(
     gravcomp: float | np.ndarray = 1.0,
     timestep: float = 2e-4,
     elastic: bool = True,
+    friction=JOINT_FRICTION,
+    damping=JOINT_DAMPING,
+    payload: float = 0.0,
 ) -> str:
     """Return a complete MJCF scene: the Panda on its base, one object, motors, sensors.
 
@@ -261,6 +276,9 @@ def scene_xml(
         Physics time step (s).
     elastic : bool, default=True
         Elastic joints (motor-side rotors and joint springs) or rigid joints.
+    friction, damping, payload
+        The joints' friction and damping and a payload on the hand, see
+        :func:`panda_body_xml` (:class:`~skcontact.simulation.RobotParams` scales them).
 
     Returns
     -------
@@ -282,6 +300,8 @@ def scene_xml(
         for i, lim in enumerate(TORQUE_LIMITS)
     )
     sensor = '<sensor><touch name="pad" site="object_pad"/></sensor>' if object_xml else ""
+    body = panda_body_xml(gravcomp=gravcomp, elastic=elastic, friction=friction,
+                          damping=damping, payload=payload)
     return f"""<mujoco model="panda_contact">
 <compiler angle="radian" autolimits="true"/>
 <option timestep="{timestep}" cone="elliptic" integrator="implicitfast"/>
@@ -293,7 +313,7 @@ def scene_xml(
 <worldbody>
 <geom name="floor" type="plane" size="2 2 0.1" contype="0" conaffinity="0"/>
 <geom name="link0_c0" class="arm" type="capsule" fromto="-0.04 0 0.02 -0.04 0 0.14" size="0.09"/>
-{panda_body_xml(gravcomp=gravcomp, elastic=elastic)}
+{body}
 {object_xml}
 {rotor_xml() if elastic else ""}
 </worldbody>

@@ -644,6 +644,59 @@ def draw_setups(motion, n: int, random_state=None, *, accept=None) -> list[Setup
     return setups
 
 
+def catalogued_setups() -> set[Setup]:
+    """Every placement of the named catalogues (train, test and benchmark, all motions).
+
+    Examples
+    --------
+    >>> len(catalogued_setups())                    # 25 train + 20 test + 100 benchmark
+    145
+    """
+    return {Setup(*row) for split in CATALOG.values() for rows in split.values()
+            for row in rows}
+
+
+def disjoint_setups(motion, n: int, random_state=None, *, exclude=()) -> list[Setup]:
+    """Draw ``n`` setups of a motion that are none of the catalogues' nor of ``exclude``.
+
+    The setups of :func:`draw_setups` (each usable with every object class), minus any
+    equal to a catalogued placement (:func:`catalogued_setups`) or to one in ``exclude``;
+    such a draw is replaced by the next one of the same stream. Fields are continuous
+    draws rounded to 3 decimals, so an exact repeat is rare; this makes it impossible.
+    Setup ``j`` depends only on the draws before it, so more setups extend fewer.
+
+    Parameters
+    ----------
+    motion : str or Motion
+    n : int
+        Number of setups (>= 1).
+    random_state : int, sequence of int, numpy.random.Generator or None
+    exclude : iterable of Setup
+        Further placements to avoid (another generated set's).
+
+    Returns
+    -------
+    list of Setup
+
+    Examples
+    --------
+    >>> setups = disjoint_setups("a2", 2, random_state=[7, 0])  # doctest: +SKIP
+    >>> set(setups) & catalogued_setups()  # doctest: +SKIP
+    set()
+    """
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+        raise ValueError(f"n must be an int >= 1, got {n!r}")
+    taken = catalogued_setups() | set(exclude)
+    rng = np.random.default_rng(random_state)
+    out = []
+    while len(out) < n:
+        for setup in draw_setups(motion, n - len(out), rng):
+            if setup not in taken:
+                taken.add(setup)
+                out.append(setup)
+    return out
+
+
 def catalog(motion, split: str = "train") -> dict[str, Setup]:
     """The named setups of a motion: ``"s1"``... training, ``"t1"``... test, ``"bm1"``...
     benchmark.

@@ -13,7 +13,14 @@ import numpy as np
 from ..datasets.labelling import MAX_GAP, contact_intervals
 from ..datasets.recording import Recording
 from . import objects, panda, protocol
-from .controller import CONTROL_PERIOD, JointImpedanceController, RobotModel
+from .controller import (
+    CONTROL_PERIOD,
+    DAMPING,
+    STIFFNESS,
+    JointImpedanceController,
+    RobotModel,
+)
+from .robot import RobotParams, check_robot, record_ticks
 
 #: Physics time step (s): five steps per control period.
 TIMESTEP = 2e-4
@@ -103,6 +110,8 @@ class Scenario:
         Contact sensor and measurement noise.
     seed : int
         Seed of the run's noise (and of the draws above when made by :func:`make_scenario`).
+    robot : RobotParams
+        How the robot differs from the nominal one (default: not at all).
 
     Examples
     --------
@@ -128,10 +137,13 @@ class Scenario:
     gravity_model: tuple
     sensor: SensorModel
     seed: int
+    robot: RobotParams = field(default_factory=RobotParams)
     placement: dict = field(default_factory=dict, compare=False)
 
     def to_dict(self) -> dict:
-        """A JSON-friendly description (stored in :attr:`Recording.meta`)."""
+        """A JSON-friendly description (stored in :attr:`Recording.meta`); ``"robot"`` only
+        for a robot other than the nominal one."""
+        robot = {} if self.robot.is_nominal else {"robot": self.robot.to_dict()}
         return {
             "motion": self.motion,
             "setup": self.setup_name,
@@ -147,6 +159,7 @@ class Scenario:
                 k: (list(v) if isinstance(v, tuple) else v) for k, v in self.sensor.__dict__.items()
             },
             "seed": self.seed,
+            **robot,
             "placement": self.placement,
         }
 
@@ -178,7 +191,8 @@ def _check_n_passes(n_passes) -> int:
 
 
 def make_scenario(
-    motion, setup, label, random_state=None, *, n_passes: int = 4, leg_duration=None
+    motion, setup, label, random_state=None, *, n_passes: int = 4, leg_duration=None,
+    robot=None,
 ) -> Scenario:
     """Draw the scenario of one recording: object instance, placement, timing, sensor.
 
@@ -200,6 +214,11 @@ def make_scenario(
         Duration of one leg (s); None takes the motion's (the paper repeats the same
         predefined motions, so the approach speed at the contact varies only with where
         the object stands along the path).
+    robot : RobotParams, dict or None
+        The robot (:class:`~skcontact.simulation.RobotParams`, e.g.
+        :data:`~skcontact.simulation.ROBOT_B`); None: the nominal one. It draws nothing
+        random here, so the same seed gives the same object, placement and timing on
+        every robot.
 
     Returns
     -------
@@ -214,6 +233,7 @@ def make_scenario(
     m = protocol.check_motion(motion)
     setup_name, base = protocol.resolve_setup(m, setup)
     objects.check_label(label)
+    robot = check_robot(robot)
     n_passes = _check_n_passes(n_passes)
     if leg_duration is not None and not (np.isfinite(leg_duration) and leg_duration > 0.2):
         raise ValueError(f"leg_duration must be a number of seconds > 0.2, got {leg_duration!r}")
@@ -242,6 +262,7 @@ def make_scenario(
         gravity_model=tuple(float(v) for v in np.clip(1 + rng.normal(0, 0.02, 8), 0.94, 1.06)),
         sensor=SensorModel.sample(rng),
         seed=seed,
+        robot=robot,
     )
 
 
@@ -371,6 +392,7 @@ class _Scene:
     pass_starts: np.ndarray
     noise: dict
     joints: dict
+    ticks: np.ndarray
 
 
 def _build(scenario: Scenario) -> _Scene:
@@ -378,7 +400,14 @@ def _build(scenario: Scenario) -> _Scene:
     motion = protocol.MOTIONS[scenario.motion]
     obj = scenario.obj
     placement = protocol.place(motion, scenario.setup, protocol.extent_function(obj))
-    xml = panda.scene_xml(objects.object_xml(obj, placement.pos, placement.quat), timestep=TIMESTEP)
+    robot = scenario.robot
+    # (factors of 1 and a zero bias change no value: the nominal robot is bit for bit the same)
+    xml = panda.scene_xml(
+        objects.object_xml(obj, placement.pos, placement.quat), timestep=TIMESTEP,
+        friction=tuple(v * robot.friction_scale for v in panda.JOINT_FRICTION),
+        damping=tuple(v * robot.damping_scale for v in panda.JOINT_DAMPING),
+        payload=robot.payload,
+    )
     model = mujoco.MjModel.from_xml_string(xml)
     data = mujoco.MjData(model)
     diag_a, arm_mass = _calibrate_contacts(
@@ -392,8 +421,9 @@ def _build(scenario: Scenario) -> _Scene:
     rng = np.random.default_rng([scenario.seed, 1])
     noise = {"q": rng.normal(0.0, sensor.q_noise, (n_ms, 7)),
              "dq": rng.normal(0.0, sensor.dq_noise, (n_ms, 7)),
-             "tau": rng.normal(0.0, 1.0, (n_ms, 7)) * np.asarray(sensor.tau_noise)}
-    noise["tau"] += np.asarray(sensor.tau_offset)
+             "tau": rng.normal(0.0, 1.0, (n_ms, 7))
+             * (np.asarray(sensor.tau_noise) * robot.tau_noise_scale)}
+    noise["tau"] += np.asarray(sensor.tau_offset) + np.asarray(robot.tau_bias)
     joints = {
         "link": np.array([model.joint(f"joint{i + 1}").qposadr[0] for i in range(7)]),
         "rotor": np.array([model.joint(name).qposadr[0] for name in panda.ROTORS]),
@@ -408,8 +438,9 @@ def _build(scenario: Scenario) -> _Scene:
         q_d[0] + RobotModel()(q_d[0], np.zeros(7))[1] / np.asarray(panda.JOINT_STIFFNESS)
     )
     mujoco.mj_forward(model, data)
+    ticks = record_ticks(n_ms, RECORD_EVERY, robot, scenario.seed)
     return _Scene(scenario, model, data, placement, diag_a, arm_mass, q_d, dq_d, pass_starts,
-                  noise, joints)
+                  noise, joints, ticks)
 
 
 def _run(scene: _Scene) -> tuple[dict, np.ndarray]:
@@ -419,10 +450,16 @@ def _run(scene: _Scene) -> tuple[dict, np.ndarray]:
     stiffness = np.asarray(panda.JOINT_STIFFNESS)
     spring_damping = np.asarray(panda.JOINT_SPRING_DAMPING)
     # the robot's own model (gravity off by the scenario's factors, Coriolis), link side
-    robot, controller = RobotModel(scene.scenario.gravity_model), JointImpedanceController()
+    params = scene.scenario.robot
+    robot = RobotModel(scene.scenario.gravity_model)
+    controller = JointImpedanceController(stiffness=STIFFNESS * params.stiffness_gain,
+                                          damping=DAMPING * params.damping_gain)
+    quantum = params.tau_quantum
     alpha = CONTROL_PERIOD / (TAU_EXT_FILTER + CONTROL_PERIOD)
     n_ms = scene.q_d.shape[0]
-    n_rec = (n_ms + RECORD_EVERY - 1) // RECORD_EVERY
+    n_rec = scene.ticks.size
+    slot = np.full(n_ms, -1)
+    slot[scene.ticks] = np.arange(n_rec)
     out = {name: np.empty((n_rec, 7)) for name in ("tau_J", "tau_J_d", "q", "dq", "tau_ext")}
     force, tau_ext = np.empty(n_ms), np.zeros(7)
     qpos, qvel = data.qpos, data.qvel
@@ -442,8 +479,10 @@ def _run(scene: _Scene) -> tuple[dict, np.ndarray]:
         tau_ext += alpha * (noise["tau"][k] - residual - tau_ext)
         coriolis, gravity = robot(q_meas, dq_meas)
         command = controller(q_meas, dq_meas, scene.q_d[k], scene.dq_d[k], coriolis, gravity)
-        if k % RECORD_EVERY == 0:
-            i = k // RECORD_EVERY
+        i = slot[k]
+        if i >= 0:
+            if quantum > 0:
+                tau_j = np.round(tau_j / quantum) * quantum
             for name, value in (("tau_J", tau_j), ("tau_J_d", command), ("q", q_meas),
                                 ("dq", dq_meas), ("tau_ext", tau_ext)):
                 out[name][i] = value
@@ -489,7 +528,7 @@ def _assemble(scene: _Scene, out: dict, force, rows, contacts) -> Recording:
         "contact_force": np.round(force, 3).tolist(),
         "contact_force_rate": 1.0 / CONTROL_PERIOD,
     }
-    sl = slice(None, None, RECORD_EVERY)
+    sl = scene.ticks
     return Recording(
         time=np.arange(len(out["q"])) * (RECORD_EVERY * CONTROL_PERIOD),
         tau_J=out["tau_J"], tau_J_d=out["tau_J_d"], q=out["q"], q_d=scene.q_d[sl],
@@ -530,7 +569,8 @@ def run_scenario(scenario: Scenario) -> Recording:
 
 
 def simulate_recording(
-    motion, setup, label, random_state=None, *, n_passes: int = 4, leg_duration=None
+    motion, setup, label, random_state=None, *, n_passes: int = 4, leg_duration=None,
+    robot=None,
 ) -> Recording:
     """Simulate one recording of the paper's protocol.
 
@@ -556,6 +596,9 @@ def simulate_recording(
         Number of passes, i.e. of contacts.
     leg_duration : float or None
         Duration of one leg of the motion (s); None takes the motion's nominal duration.
+    robot : RobotParams, dict or None
+        The robot (see :func:`make_scenario`); None: the nominal one, as in every shipped
+        split.
 
     Returns
     -------
@@ -570,7 +613,8 @@ def simulate_recording(
     ('pvc', 7, 1)
     """
     scenario = make_scenario(
-        motion, setup, label, random_state, n_passes=n_passes, leg_duration=leg_duration
+        motion, setup, label, random_state, n_passes=n_passes, leg_duration=leg_duration,
+        robot=robot,
     )
     rec = run_scenario(scenario)
     # the arguments that regenerate this recording: simulate_recording(**rec.meta["call"])
@@ -584,6 +628,8 @@ def simulate_recording(
         "n_passes": scenario.n_passes,
         "leg_duration": leg_duration,
     }
+    if not scenario.robot.is_nominal:
+        rec.meta["call"]["robot"] = scenario.robot.to_dict()
     return rec
 
 
@@ -792,6 +838,88 @@ def plan_split(split: str, random_state=None) -> list[dict]:
     ]
     order = np.random.default_rng([seed, stream, 2]).permutation(len(specs))
     return [specs[i] for i in order]
+
+
+#: Seed stream index of the generated plans' setups and recordings (after SPLIT_STREAMS').
+GENERATED_STREAM = 3
+
+
+def plan_generated(n_recordings: int, random_state=None, *, robot=None, exclude=(),
+                   motions=None) -> list[dict]:
+    """A plan of ``n_recordings`` recordings on newly drawn placements.
+
+    Setups are drawn per motion by :func:`~skcontact.simulation.protocol.disjoint_setups`
+    (never a catalogued placement, nor one of ``exclude``); block ``j`` holds setup ``j``
+    of every motion with every class, and the recordings come block after block, so that
+    any first ``n`` recordings are balanced over motions and classes to within one block
+    (15 recordings for the five motions). Setup ``j`` and the seed of recording ``i``
+    depend only on ``random_state`` and their position: a larger plan extends a smaller
+    one, and nested training sets are the plan's prefixes.
+
+    Parameters
+    ----------
+    n_recordings : int
+        Number of recordings (>= 1).
+    random_state : int or None
+        Seed of the setups (stream ``[seed, 3, k]`` for motion ``k``) and of the
+        recordings' seeds (stream ``[seed, 3]``).
+    robot : RobotParams, dict or None
+        Set on every recording (None: the nominal robot).
+    exclude : iterable of Setup
+        Placements to avoid besides the catalogues' (another plan's setups).
+    motions : sequence of str or None
+        Motions (None: the five).
+
+    Returns
+    -------
+    list of dict
+        Keyword arguments of :func:`simulate_recording`; ``setup`` is a dict of
+        :class:`~skcontact.simulation.protocol.Setup` fields (recordings' ``setup`` is then
+        ``"custom"``).
+
+    Examples
+    --------
+    >>> plan = plan_generated(20, random_state=5)  # doctest: +SKIP
+    >>> len(plan), plan[:15] == plan_generated(15, random_state=5)  # doctest: +SKIP
+    (20, True)
+    """
+    if isinstance(n_recordings, bool) or not isinstance(n_recordings, Integral) \
+            or n_recordings < 1:
+        raise ValueError(f"n_recordings must be an int >= 1, got {n_recordings!r}")
+    seed = _as_seed(random_state)
+    motions = list(protocol.MOTIONS) if motions is None else list(motions)
+    labels = list(objects.LABELS)
+    per_block = len(motions) * len(labels)
+    n_blocks = -(-int(n_recordings) // per_block)
+    exclude = list(exclude)
+    setups = {m: protocol.disjoint_setups(m, n_blocks, [seed, GENERATED_STREAM, k],
+                                          exclude=exclude)
+              for k, m in enumerate(motions)}
+    plan = [(m, setups[m][j], label) for j in range(n_blocks) for m in motions
+            for label in labels][:n_recordings]
+    seeds = _child_seeds([seed, GENERATED_STREAM], len(plan))
+    robot = check_robot(robot)
+    extra = {} if robot.is_nominal else {"robot": robot.to_dict()}
+    return [{"motion": m, "setup": setup.to_dict(), "label": label, "random_state": sd, **extra}
+            for (m, setup, label), sd in zip(plan, seeds, strict=True)]
+
+
+def simulate_plan(plan, *, n_passes: int = 4, n_jobs: int = -1, progress: bool = True,
+                  desc: str = "simulating") -> list[Recording]:
+    """Simulate a plan (a list of :func:`simulate_recording` keyword arguments) in parallel.
+
+    The recordings are those of calling :func:`simulate_recording` on each entry in turn,
+    whatever ``n_jobs``.
+
+    Examples
+    --------
+    >>> plan = [{"motion": "a2", "setup": "s1", "label": "pvc", "random_state": 0}]
+    >>> [r.label for r in simulate_plan(plan, n_passes=1, n_jobs=1, progress=False)]
+    ['pvc']
+    """
+    n_passes = _check_n_passes(n_passes)
+    return _run_specs([{**spec, "n_passes": n_passes} for spec in plan], n_jobs, progress,
+                      desc)
 
 
 def simulate_split(

@@ -1,0 +1,403 @@
+"""Generalisation under shift, and accuracy against the amount of training data (issue 23).
+
+Protocols (``skcontact.evaluation.shift``), every fit on recordings never scored:
+
+* ``in-distribution`` — fitted on the built-in training split (85 recordings, 255
+  contacts), scored on the benchmark split (300 recordings, 900 contacts; the same five
+  motions and robot, other placements);
+* ``leave-one-motion-out`` — per motion, fitted on the training split without it and
+  scored on the benchmark contacts of that motion (``motion_holdout``); the five models'
+  unseen-motion predictions pooled over the 900 contacts;
+* ``robot-b`` — the in-distribution models scored on 300 recordings of robot B
+  (``skcontact.simulation.ROBOT_B``, new placements: ``skcontact.simulation.generated``).
+
+Methods at 50 / 100 / 200 ms: the package's recommended practice
+(``skcontact.budgets.recommended_classifier``, family ``skcontact``), Hydra and
+MultiRocket on the whole prefix (``baseline``), the paper's ConvTran pipeline fitted once
+and decided by its truncated vote (``paper``), networks trained to convergence under
+``protocol.py``. Intervals: 95 % recording-bootstrap (``frontier_row``).
+
+Scaling: the same window classifiers fitted on the first 85 / 170 / 340 / 680 / 1,360
+recordings of the generated scaling plan (nominal robot, new placements) and scored on the
+benchmark split; networks at the sizes ``--network-sizes`` names.
+
+    python benchmarks/bench_generalisation.py --step generate --jobs 2   # cached
+    python benchmarks/bench_generalisation.py --step shift
+    python benchmarks/bench_generalisation.py --step scaling
+    python benchmarks/bench_generalisation.py --step report --out benchmarks/results
+
+Each step caches its rows in ``benchmarks/.cache/rows_*.csv`` and skips what is there.
+"""
+
+from __future__ import annotations
+
+import argparse
+import pickle
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import protocol
+
+#: Where the generated sets, fitted models and result rows are cached (gitignored).
+CACHE = Path(__file__).parent / ".cache"
+
+DECISIONS = (50, 100, 200)
+WINDOW_METHODS = ("recommended", "Hydra", "MultiRocket")
+COLUMNS = ["protocol", "method", "family", "decision_ms", "train_contacts", "accuracy",
+           "ci_low", "ci_high", "n_contacts"]
+ROWS = CACHE / "rows"
+MODELS = CACHE / "models"
+
+
+def generated(name, n=None):
+    """A generated set's contacts from the cache (``skcontact.simulation.generated``)."""
+    from skcontact.simulation.generated import ROBOT_B_RECORDINGS, load_generated
+
+    return load_generated(name, ROBOT_B_RECORDINGS if n is None else n, CACHE)
+
+
+def recommended_name(d) -> str:
+    from skcontact.budgets import RECOMMENDED
+
+    row = RECOMMENDED[d]
+    geometry = "whole prefix" if row.prefix else "sliding windows"
+    option = f" + {row.option}" if row.option else ""
+    return f"recommended: {row.window_classifier}, {geometry}{option}"
+
+
+def window_pipeline(method: str, d: int, seed: int = 0):
+    """(name, family, unfitted classifier) of a window method deciding at ``d`` ms."""
+    from skcontact.budgets import decide_at, recommended_classifier, window_classifier
+
+    if method == "recommended":
+        return recommended_name(d), "skcontact", recommended_classifier(d, random_state=seed)
+    estimator = window_classifier(method, random_state=seed)
+    return (f"{method}, whole prefix", "baseline",
+            decide_at(d, estimator, prefix=True, random_state=seed))
+
+
+def paper_network(model: str, seed: int = 0):
+    from skcontact.paper import paper_pipeline
+
+    params = {"max_epochs": protocol.CAP_EPOCHS, "patience": protocol.PATIENCE, "verbose": 0}
+    return paper_pipeline(model, **params).set_params(random_state=seed)
+
+
+def row(protocol_name, method, family, d, train_contacts, data, y_pred) -> dict:
+    from skcontact.evaluation import frontier_row
+
+    out = frontier_row(method, family, d, data.y, y_pred, data.groups)
+    out.update(protocol=protocol_name, train_contacts=int(train_contacts))
+    return {k: out[k] for k in COLUMNS}
+
+
+def cached_rows(name: str, compute) -> pd.DataFrame:
+    """Rows from ``ROWS/name.csv``, or computed by ``compute()`` and written there."""
+    path = ROWS / f"{name}.csv"
+    if path.exists():
+        return pd.read_csv(path)
+    start = time.perf_counter()
+    frame = pd.DataFrame(compute(), columns=COLUMNS)
+    ROWS.mkdir(parents=True, exist_ok=True)
+    frame.to_csv(path, index=False)
+    print(f"{name}: {len(frame)} rows in {time.perf_counter() - start:.0f} s", flush=True)
+    for r in frame.itertuples():
+        print(f"  {r.protocol:22s} {r.method:45s} {r.decision_ms:4.0f} ms "
+              f"{r.accuracy:.3f} [{r.ci_low:.3f}, {r.ci_high:.3f}]", flush=True)
+    return frame
+
+
+def fitted_model(key: str, make, train):
+    """A classifier fitted on ``train`` (pickled in ``MODELS`` once fitted)."""
+    from skcontact.utils import torch_threads
+
+    path = MODELS / f"{key}.pkl"
+    if path.exists():
+        with path.open("rb") as f:
+            return pickle.load(f)
+    with torch_threads(1):
+        fitted = protocol.fit(make(), train)
+    print(f"fitted {key} in {fitted.fit_s:.0f} s (epochs {fitted.epochs_run}, best "
+          f"{fitted.best_epoch})", flush=True)
+    MODELS.mkdir(parents=True, exist_ok=True)
+    with path.open("wb") as f:
+        pickle.dump(fitted.clf, f)
+    return fitted.clf
+
+
+def predictions(clf, X, d, network: bool):
+    from skcontact.evaluation import truncated_predictions
+
+    return truncated_predictions(clf, X, (d,))[d] if network else clf.predict(X)
+
+
+# -- the shift protocols ------------------------------------------------------------------
+def in_distribution_and_robot_b(train, bench, robot_b, methods):
+    """Rows of in-distribution and (with ``robot_b``) robot-B, same fitted models."""
+    rows = []
+    for method in methods:
+        network = method in ("ConvTran", "GRU")
+        for d in DECISIONS:
+            if network:
+                name, family = f"paper {method} (truncated vote)", "paper"
+                clf = fitted_model(f"in-dist_{method}", lambda m=method: paper_network(
+                    m.lower()), train)
+            else:
+                name, family, _ = window_pipeline(method, d)
+                clf = fitted_model(f"in-dist_{method}_{d}",
+                                   lambda m=method, d=d: window_pipeline(m, d)[2], train)
+            rows.append(row("in-distribution", name, family, d, len(train), bench,
+                            predictions(clf, bench.X, d, network)))
+            if robot_b is not None:
+                rows.append(row("robot-b", name, family, d, len(train), robot_b,
+                                predictions(clf, robot_b.X, d, network)))
+    return rows
+
+
+def leave_one_motion_out(train, bench, methods, per_motion: list):
+    from skcontact.evaluation import motion_holdout, truncated_predictions
+    from skcontact.utils import torch_threads
+
+    rows = []
+    for method in methods:
+        network = method in ("ConvTran", "GRU")
+        todo = [(None, None)] if network else [(d, None) for d in DECISIONS]
+        for d, _ in todo:
+            if network:
+                make, name, family = paper_network(method.lower()), \
+                    f"paper {method} (truncated vote)", "paper"
+            else:
+                name, family, make = window_pipeline(method, d)
+            with torch_threads(1):
+                result = motion_holdout(make, train, bench)
+            n_train = round(result.per_motion.train_contacts.mean())
+            motions = bench.meta["motion"].to_numpy()
+            for dd in (DECISIONS if network else (d,)):
+                if network:
+                    pred = np.empty(len(bench), dtype=object)
+                    for motion, clf in result.estimators.items():
+                        held = motions == motion
+                        pred[held] = truncated_predictions(clf, bench.X[held], (dd,))[dd]
+                else:
+                    pred = result.unseen_pred
+                rows.append(row("leave-one-motion-out", name, family, dd, n_train, bench, pred))
+                seen = result.per_motion.assign(method=name, decision_ms=dd)
+                if not network:
+                    per_motion.append(seen)
+    return rows
+
+
+def shift_step(methods):
+    from skcontact.datasets import load_panda_contacts
+
+    train, bench = load_panda_contacts("train"), load_panda_contacts("benchmark")
+    try:
+        robot_b = generated("robot-b")
+    except FileNotFoundError:
+        robot_b = None
+        print("robot-b not generated yet: in-distribution only", flush=True)
+    for method in methods:
+        tag = "" if robot_b is not None else "_no-robot-b"
+        cached_rows(f"in-dist{tag}_{method}",
+                    lambda m=method: in_distribution_and_robot_b(train, bench, robot_b, [m]))
+        per_motion = []
+        cached_rows(f"lomo_{method}", lambda m=method, pm=per_motion: leave_one_motion_out(
+            train, bench, [m], pm))
+        if per_motion:
+            pd.concat(per_motion).to_csv(ROWS / f"lomo-per-motion_{method}.csv", index=False)
+
+
+# -- scaling ------------------------------------------------------------------------------
+def scaling_step(methods, sizes):
+    from skcontact.datasets import load_panda_contacts
+
+    bench = load_panda_contacts("benchmark")
+    for n in sizes:
+        try:
+            train = generated("scaling", n)
+        except FileNotFoundError as missing:
+            print(f"scaling {n}: {missing}", flush=True)
+            break
+        for method in methods:
+            network = method in ("ConvTran", "GRU")
+
+            def compute(m=method, n=n, train=train, network=network):
+                out = []
+                for d in DECISIONS:
+                    if network:
+                        name, family = f"paper {m} (truncated vote)", "paper"
+                        clf = fitted_model(f"scaling{n}_{m}", lambda: paper_network(
+                            m.lower()), train)
+                    else:
+                        name, family, _ = window_pipeline(m, d)
+                        clf = fitted_model(f"scaling{n}_{m}_{d}",
+                                           lambda d=d: window_pipeline(m, d)[2], train)
+                    out.append(row(f"in-distribution, {n} generated recordings", name,
+                                   family, d, len(train), bench,
+                                   predictions(clf, bench.X, d, network)))
+                return out
+
+            cached_rows(f"scaling{n:04d}_{method}", compute)
+
+
+# -- signal shift -------------------------------------------------------------------------
+def signal_shift_table() -> pd.DataFrame:
+    """Per channel: robot B against the benchmark split (whole segments and pre-onset
+    samples), and each motion against the other four (benchmark split)."""
+    from skcontact.datasets import load_panda_contacts
+    from skcontact.evaluation import channel_shift
+
+    bench = load_panda_contacts("benchmark")
+    names = bench.channel_names
+    out = pd.DataFrame({"channel": names})
+    try:
+        robot_b = generated("robot-b")
+        table = channel_shift(bench.X, robot_b.X, names)
+        pre = channel_shift(bench.X[:, :, :bench.onset_index],
+                            robot_b.X[:, :, :bench.onset_index], names)
+        out = out.assign(mean_ref=table.mean_ref, std_ref=table.std_ref,
+                         mean_robot_b=table.mean_other, std_robot_b=table.std_other,
+                         robot_b_mean_shift=table.mean_shift,
+                         robot_b_std_ratio=table.std_ratio,
+                         robot_b_pre_onset_mean_shift=pre.mean_shift,
+                         robot_b_pre_onset_std_ratio=pre.std_ratio)
+    except FileNotFoundError:
+        pass
+    motions = bench.meta["motion"].to_numpy()
+    shifts, ratios = [], []
+    for motion in np.unique(motions):
+        t = channel_shift(bench.X[motions != motion], bench.X[motions == motion], names)
+        shifts.append(t.mean_shift.abs().to_numpy())
+        ratios.append(t.std_ratio.to_numpy())
+    return out.assign(unseen_motion_abs_mean_shift=np.mean(shifts, axis=0),
+                      unseen_motion_std_ratio=np.mean(ratios, axis=0))
+
+
+# -- report -------------------------------------------------------------------------------
+def collect(prefix: str) -> pd.DataFrame:
+    frames = [pd.read_csv(p) for p in sorted(ROWS.glob(f"{prefix}*.csv"))]
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=COLUMNS)
+
+
+def scaling_figure(scaling: pd.DataFrame, path: Path) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(DECISIONS), figsize=(12, 3.8), sharey=True)
+    for ax, d in zip(axes, DECISIONS, strict=True):
+        part = scaling[scaling.decision_ms == d]
+        for method, rows in part.groupby("method"):
+            rows = rows.sort_values("train_contacts")
+            ax.errorbar(rows.train_contacts, rows.accuracy,
+                        yerr=[rows.accuracy - rows.ci_low, rows.ci_high - rows.accuracy],
+                        marker="o", capsize=3, label=method)
+        ax.axhline(0.95, color="grey", ls=":", lw=1)
+        ax.set_xscale("log")
+        ax.set_title(f"decision at {d} ms")
+        ax.set_xlabel("training contacts (generated)")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("benchmark accuracy (900 contacts, 95 % CI)")
+    axes[-1].legend(fontsize=7, loc="lower right")
+    fig.tight_layout()
+    return protocol.save_figure(fig, path)
+
+
+def report(out: Path) -> None:
+    table = pd.concat([collect("in-dist_"), collect("lomo_")], ignore_index=True)
+    table = table.drop_duplicates(["protocol", "method", "decision_ms"], keep="last")
+    scaling = collect("scaling")
+    if len(scaling):
+        best = scaling[scaling.train_contacts == scaling.train_contacts.max()]
+        table = pd.concat([table, best], ignore_index=True)
+    order = {"in-distribution": 0, "leave-one-motion-out": 1, "robot-b": 2}
+    table = table.assign(_o=table.protocol.map(order).fillna(3)).sort_values(
+        ["_o", "protocol", "decision_ms", "family", "method"]).drop(columns="_o")
+    table[COLUMNS].to_csv(out / "generalisation.csv", index=False)
+    if len(scaling):
+        scaling.sort_values(["method", "decision_ms", "train_contacts"]).to_csv(
+            out / "scaling.csv", index=False)
+        scaling_figure(scaling, out / "scaling.png")
+    signals = signal_shift_table()
+    signals.to_csv(out / "signal_shift.csv", index=False)
+    per_motion = collect("lomo-per-motion_")
+    with (out / "generalisation.md").open("w") as f:
+        f.write(page(table, scaling, signals, per_motion))
+
+
+def _fmt(frame) -> pd.DataFrame:
+    shown = frame.copy()
+    shown["accuracy [95 % CI]"] = [f"{r.accuracy:.3f} [{r.ci_low:.3f}, {r.ci_high:.3f}]"
+                                   for r in frame.itertuples()]
+    return shown[["protocol", "method", "family", "decision_ms", "train_contacts",
+                  "accuracy [95 % CI]", "n_contacts"]]
+
+
+def page(table, scaling, signals, per_motion) -> str:
+    lines = ["# Generalisation under shift, and data scaling (issue 23)", "",
+             "Commands: `python benchmarks/bench_generalisation.py --step generate --jobs 2` "
+             "(simulates and caches the robot-B and scaling sets in `benchmarks/.cache/`, "
+             "`skcontact.simulation.generated`), then `python "
+             "benchmarks/bench_generalisation.py --step shift`, `--step scaling`, `--step "
+             "report --out benchmarks/results`. " + protocol.environment(1), "",
+             "Every fit on recordings never scored; networks trained to convergence "
+             f"(early stopping, patience {protocol.PATIENCE}, cap {protocol.CAP_EPOCHS}); "
+             "intervals: 95 % bootstrap over recordings. Nothing was tuned on these "
+             "contacts: the recommended configuration is the frontier's (grouped CV on the "
+             "training split), robot B's parameters were fixed before any score.", "",
+             "## Generalisation table", "", protocol.markdown_table(_fmt(table)), ""]
+    if len(per_motion):
+        lines += ["## Leave-one-motion-out, per motion (benchmark contacts)", "",
+                  "Unseen: the held-out motion's contacts; seen: the other four motions' "
+                  "contacts, by the same model.", "",
+                  protocol.markdown_table(per_motion[["method", "decision_ms", "motion",
+                                                      "unseen_accuracy", "seen_accuracy",
+                                                      "n_unseen", "train_contacts"]].round(3)),
+                  ""]
+    if len(scaling):
+        lines += ["## Data scaling (benchmark split, 900 contacts)", "",
+                  "Training sets: the first n recordings of the generated scaling plan "
+                  "(nominal robot, placements in no built-in split), balanced over motions "
+                  "and classes. Figure: `scaling.png`.", "",
+                  protocol.markdown_table(_fmt(scaling.sort_values(
+                      ["decision_ms", "method", "train_contacts"]))), ""]
+    lines += ["## How far each shift moves the signals", "",
+              "Per channel (`skcontact.evaluation.channel_shift`, over contacts and the 100 "
+              "samples of each segment): robot B against the benchmark split (nominal robot), "
+              "the change of the mean in the benchmark's standard deviations and the ratio of "
+              "spreads, over whole segments and over the 40 pre-onset (free-motion) samples; "
+              "and each motion against the other four (benchmark split), |mean shift| and "
+              "spread ratio averaged over the five motions.", "",
+              protocol.markdown_table(signals.round(3)), ""]
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
+    parser.add_argument("--step", choices=("generate", "shift", "scaling", "report"),
+                        required=True)
+    parser.add_argument("--jobs", type=int, default=2, help="simulation workers (generate)")
+    parser.add_argument("--methods", nargs="+", default=[*WINDOW_METHODS, "ConvTran"])
+    parser.add_argument("--sizes", nargs="+", type=int, default=[85, 170, 340, 680, 1360],
+                        help="scaling training sets (recordings; the generated plan's "
+                             "prefixes, skcontact.simulation.generated.SIZES)")
+    parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
+    args = parser.parse_args(argv)
+    if args.step == "generate":
+        from skcontact.simulation.generated import generate
+
+        generate(CACHE, n_jobs=args.jobs)
+    elif args.step == "shift":
+        shift_step(args.methods)
+    elif args.step == "scaling":
+        scaling_step(args.methods, args.sizes)
+    else:
+        report(args.out)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

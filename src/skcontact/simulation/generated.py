@@ -1,0 +1,181 @@
+"""The generated contact sets of the shift and scaling protocols, simulated once and cached.
+
+Two plans on newly drawn placements (:func:`~skcontact.simulation.plan_generated`):
+
+* ``"robot-b"``: :data:`ROBOT_B_RECORDINGS` recordings of
+  :data:`~skcontact.simulation.ROBOT_B` (20 placements per motion, every class), plan seed
+  :data:`ROBOT_B_SEED`;
+* ``"scaling"``: ``SIZES[-1]`` recordings of the nominal robot (91 placements per motion),
+  plan seed :data:`SCALING_SEED`; the training sets of :data:`SIZES` recordings are its
+  prefixes, balanced over motions and classes.
+
+Disjointness: every generated setup is drawn by
+:func:`~skcontact.simulation.disjoint_setups`, which refuses any placement of the built-in
+catalogues (train, test, benchmark); the robot-B plan also excludes every setup of the
+scaling plan; :func:`generated_plans` re-checks both. Each recording is, as always, built
+slightly off its setup (:meth:`~skcontact.simulation.Setup.jittered`).
+
+:func:`generate` simulates the chunks not cached yet into a folder (a progress bar per
+chunk); :func:`load_generated` reads a plan's first ``n`` recordings' contacts back.
+"""
+
+from __future__ import annotations
+
+import itertools
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+#: Plan seeds of the generated sets.
+SCALING_SEED, ROBOT_B_SEED = 1, 2
+#: Training-set sizes of the scaling protocol (recordings): the scaling plan's prefixes.
+SIZES = (85, 170, 340, 680, 1360)
+#: Recordings of the robot-B split.
+ROBOT_B_RECORDINGS = 300
+#: The generated plans.
+PLANS = ("robot-b", "scaling")
+
+
+def _setups(plan) -> set:
+    from .protocol import Setup
+
+    return {(p["motion"], Setup(**p["setup"])) for p in plan}
+
+
+def generated_plans() -> dict:
+    """The two plans (lists of :func:`~skcontact.simulation.simulate_recording` keyword
+    arguments), their disjointness from the catalogues and from each other checked.
+
+    Examples
+    --------
+    >>> plans = generated_plans()  # doctest: +SKIP
+    >>> {name: len(plan) for name, plan in plans.items()}  # doctest: +SKIP
+    {'scaling': 1360, 'robot-b': 300}
+    """
+    from .protocol import catalogued_setups
+    from .robot import ROBOT_B
+    from .simulate import plan_generated
+
+    scaling = plan_generated(SIZES[-1], SCALING_SEED)
+    taken = [s for _, s in _setups(scaling)]
+    robot_b = plan_generated(ROBOT_B_RECORDINGS, ROBOT_B_SEED, robot=ROBOT_B, exclude=taken)
+    catalogued = catalogued_setups()
+    a, b = _setups(scaling), _setups(robot_b)
+    if {s for _, s in a} & catalogued or {s for _, s in b} & catalogued or a & b:
+        raise RuntimeError("a generated placement repeats another: the plans are not disjoint")
+    return {"scaling": scaling, "robot-b": robot_b}
+
+
+def chunks() -> list[tuple[str, int, int]]:
+    """``(plan, first, last)`` of every cached chunk, in generation order (robot B first,
+    then the scaling plan in the steps of :data:`SIZES`).
+
+    Examples
+    --------
+    >>> chunks()[:3]
+    [('robot-b', 0, 300), ('scaling', 0, 85), ('scaling', 85, 170)]
+    """
+    return [("robot-b", 0, ROBOT_B_RECORDINGS)] + [
+        ("scaling", lo, hi) for lo, hi in itertools.pairwise((0, *SIZES))]
+
+
+def chunk_path(folder, name: str, first: int, last: int) -> Path:
+    """The cache file of one chunk.
+
+    Examples
+    --------
+    >>> chunk_path("cache", "scaling", 85, 170).name
+    'scaling_0085-0170.npz'
+    """
+    return Path(folder) / f"{name}_{first:04d}-{last:04d}.npz"
+
+
+def load_generated(name: str, n: int, folder):
+    """The contacts of the first ``n`` recordings of a generated plan, from the cache.
+
+    Parameters
+    ----------
+    name : {"robot-b", "scaling"}
+    n : int
+        Recordings (the plan's first ``n``; recording ids are plan positions).
+    folder : path-like
+        The cache folder :func:`generate` wrote.
+
+    Returns
+    -------
+    ContactSet
+
+    Raises
+    ------
+    FileNotFoundError
+        If a chunk the first ``n`` recordings need is not generated yet.
+
+    Examples
+    --------
+    >>> load_generated("scaling", 85, "benchmarks/.cache")  # doctest: +SKIP
+    ContactSet(n_contacts=255, ...)
+    """
+    from ..datasets import ContactSet, read_contact_set
+
+    if name not in PLANS:
+        raise ValueError(f"name must be one of {PLANS}, got {name!r}")
+    parts, ids = [], []
+    for plan, lo, hi in chunks():
+        if plan != name or lo >= n:
+            continue
+        path = chunk_path(folder, plan, lo, hi)
+        if not path.exists():
+            raise FileNotFoundError(f"{path} is not generated yet (skcontact.simulation."
+                                    "generated.generate writes it)")
+        part = read_contact_set(path)
+        parts.append(part)
+        ids.append(part.meta["recording"].to_numpy() + lo)
+    if not parts:
+        raise ValueError(f"n must be >= 1, got {n!r}")
+    data = ContactSet.concat(parts) if len(parts) > 1 else parts[0]
+    data.meta["recording"] = np.concatenate(ids)
+    return data.subset(np.flatnonzero(data.groups < n))
+
+
+def generate(folder, *, n_jobs: int = -1, progress: bool = True, plans=PLANS) -> list[Path]:
+    """Simulate and cache every chunk of ``plans`` not in ``folder`` yet.
+
+    About 1.4 CPU seconds per recording (4 passes); each chunk is written when done, so an
+    interrupted run resumes at the next chunk.
+
+    Returns
+    -------
+    list of Path
+        The chunks written by this call.
+
+    Examples
+    --------
+    >>> generate("benchmarks/.cache", n_jobs=2)  # doctest: +SKIP
+    """
+    from ..datasets import extract_contacts, write_contact_set
+    from ..datasets.builtin import simulation_platform
+    from .simulate import simulate_plan
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    all_plans, written = None, []
+    for name, lo, hi in chunks():
+        path = chunk_path(folder, name, lo, hi)
+        if name not in plans or path.exists():
+            continue
+        all_plans = all_plans or generated_plans()
+        start = time.perf_counter()
+        recordings = simulate_plan(all_plans[name][lo:hi], n_jobs=n_jobs, progress=progress,
+                                   desc=f"{name} {lo}-{hi}")
+        contacts = extract_contacts(recordings)
+        bounced = sum(len(r.meta["contacts"]) > r.meta["scenario"]["n_passes"]
+                      for r in recordings)
+        write_contact_set(contacts, path, plan=name, first=lo, last=hi,
+                          bounced_recordings=int(bounced), **simulation_platform())
+        print(f"{name} {lo}-{hi}: {len(contacts)} contacts of {hi - lo} recordings "
+              f"({bounced} with more sensor contacts than passes) in "
+              f"{time.perf_counter() - start:.0f} s -> {path}", file=sys.stderr, flush=True)
+        written.append(path)
+    return written
