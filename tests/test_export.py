@@ -134,13 +134,16 @@ def test_one_thread_during_each_call_by_default_and_restored_after():
 
 
 def test_errors_name_the_problem():
-    with pytest.raises(TypeError, match="must be a fitted LSTMClassifier"):
+    from sklearn.exceptions import NotFittedError
+
+    with pytest.raises(TypeError, match="export_onnx cannot export object: object has no "
+                                        "deployment plan"):
         export_onnx(object())
-    with pytest.raises(TypeError, match="must be a fitted LSTMClassifier"):
+    with pytest.raises(NotFittedError):
         export_torchscript(LSTMClassifier())
     with pytest.raises(ValueError, match="backend must be one of"):
         make_backend("tensorrt", None)
-    with pytest.raises(TypeError, match="needs a fitted ContactClassifier"):
+    with pytest.raises(TypeError, match="LSTMClassifier has no deployment plan"):
         EstimatorBackend(LSTMClassifier())
     with pytest.raises(ValueError, match="n_threads must be >= 1"):
         TorchBackend(LSTMClassifier(), n_threads=0)

@@ -126,14 +126,29 @@ def test_loaded_model_keeps_training(tmp_path, gru_model):
     assert len(loaded.estimator_.history) == len(clf.estimator_.history) + 3
 
 
-def rewrite(path, *, config=None, weights=None):
+def rewrite(path, *, config=None, members=None):
+    """Rewrite a model file: ``config`` maps the old configuration to the new one,
+    ``members`` replaces archive members by name."""
     with zipfile.ZipFile(path) as z:
-        old_config, old_weights = json.loads(z.read("config.json")), z.read("weights.pt")
-    config = config(old_config) if config else old_config
-    weights = weights if weights is not None else old_weights
+        old = {name: z.read(name) for name in z.namelist()}
+    old_config = json.loads(old.pop("config.json"))
+    new_config = config(old_config) if config else old_config
+    old.update(members or {})
     with zipfile.ZipFile(path, "w") as z:
-        z.writestr("config.json", json.dumps(config))
-        z.writestr("weights.pt", weights)
+        z.writestr("config.json", json.dumps(new_config))
+        for name, data in old.items():
+            z.writestr(name, data)
+
+
+def test_the_file_holds_json_and_plain_arrays_only(tmp_path, gru_model):
+    path = skcontact.save(gru_model[0], tmp_path / "m.skc")
+    with zipfile.ZipFile(path) as z:
+        names = z.namelist()
+        config = json.loads(z.read("config.json"))
+    assert config["format_version"] == skcontact.deployment.FORMAT_VERSION == 3
+    assert names[0] == "config.json" and all(n.endswith(".npy") for n in names[1:])
+    assert sorted(config["arrays"].values()) == sorted(names[1:])
+    assert any(name.startswith("estimator_/") for name in config["arrays"])
 
 
 def test_other_version_warns(tmp_path, gru_model):
@@ -149,7 +164,7 @@ def test_truncated_and_altered_files_fail_clearly(tmp_path, gru_model):
     (tmp_path / "cut.skc").write_bytes(data[: len(data) // 2])
     with pytest.raises(ModelFileError, match="cut.skc is not a readable skcontact model"):
         skcontact.load(tmp_path / "cut.skc")
-    rewrite(path, weights=b"x" * 100)
+    rewrite(path, members={"arrays/0.npy": b"x" * 100})
     with pytest.raises(ModelFileError, match="do not match their checksum"):
         skcontact.load(path)
     with pytest.raises(FileNotFoundError):
@@ -166,13 +181,45 @@ class Payload:
         return (open, (str(self.target), "w"))
 
 
-def test_a_pickle_that_would_run_code_is_refused(tmp_path, gru_model):
+def test_an_array_that_would_run_code_is_refused(tmp_path, gru_model):
     path = skcontact.save(gru_model[0], tmp_path / "m.skc")
+    target = tmp_path / "pwned"
+    buffer = io.BytesIO()
+    np.save(buffer, np.array([Payload(target)], dtype=object), allow_pickle=True)
+    evil = buffer.getvalue()
+
+    def swap(config):
+        config["arrays_sha256"] = _digest(path, {"arrays/0.npy": evil})
+        return config
+
+    rewrite(path, config=swap, members={"arrays/0.npy": evil})
+    with pytest.raises(ModelFileError, match="not a plain array and was refused"):
+        skcontact.load(path)
+    assert not target.exists()
+
+
+def _digest(path, replaced):
+    """The arrays checksum of ``path`` once ``replaced`` members are swapped in."""
+    with zipfile.ZipFile(path) as z:
+        members = {n: z.read(n) for n in z.namelist() if n != "config.json"}
+    members.update(replaced)
+    digest = hashlib.sha256()
+    for name in sorted(members):
+        digest.update(name.encode() + b"\0" + hashlib.sha256(members[name]).digest())
+    return digest.hexdigest()
+
+
+@pytest.mark.filterwarnings("ignore:.*was written with:UserWarning")
+def test_a_format_2_file_whose_weights_would_run_code_is_refused(tmp_path):
+    from pathlib import Path
+    from shutil import copyfile
+
+    path = copyfile(Path(__file__).parent / "data" / "model_format2.skc", tmp_path / "m.skc")
     target = tmp_path / "pwned"
     buffer = io.BytesIO()
     torch.save({"weight": Payload(target)}, buffer, pickle_module=pickle)
     evil = buffer.getvalue()
-    rewrite(path, weights=evil,
+    rewrite(path, members={"weights.pt": evil},
             config=lambda c: {**c, "weights_sha256": hashlib.sha256(evil).hexdigest()})
     with pytest.raises(ModelFileError, match="not plain tensors and were refused"):
         skcontact.load(path)
@@ -183,7 +230,7 @@ def test_configuration_may_only_name_known_packages(tmp_path, gru_model):
     path = skcontact.save(gru_model[0], tmp_path / "m.skc")
 
     def hijack(config):
-        config["model"]["params"]["vote"] = {"object": "os.system", "params": {}}
+        config["model"]["estimator"]["params"]["vote"] = {"object": "os.system", "params": {}}
         return config
 
     rewrite(path, config=hijack)
@@ -192,13 +239,37 @@ def test_configuration_may_only_name_known_packages(tmp_path, gru_model):
 
 
 def test_what_cannot_be_saved(tmp_path):
-    with pytest.raises(TypeError, match="fitted ContactClassifier"):
+    from sklearn.exceptions import NotFittedError
+
+    with pytest.raises(NotFittedError):
         skcontact.save(ContactClassifier(), tmp_path / "m.skc")
+    with pytest.raises(TypeError, match="LogisticRegression has no deployment plan"):
+        skcontact.save(LogisticRegression(), tmp_path / "m.skc")
     flatten = FunctionTransformer(lambda X: X.reshape(len(X), -1))
     clf, _ = fitted(make_pipeline(flatten, LogisticRegression()))
-    with pytest.raises(TypeError, match="skorch networks only"):
+    with pytest.raises(TypeError, match="cannot save ContactClassifier without pickle: "
+                                        "estimator_ is a Pipeline, which has no fitted_state"):
         skcontact.save(clf, tmp_path / "m.skc")
     assert list(tmp_path.iterdir()) == []
+
+
+def flat(X):
+    """Windows as rows (a module-level function: joblib pickles it by name)."""
+    return X.reshape(len(X), -1)
+
+
+def test_what_has_no_pickle_free_format_loads_from_a_trusted_joblib_file(tmp_path):
+    import joblib
+
+    clf, X = fitted(make_pipeline(FunctionTransformer(flat), LogisticRegression()))
+    joblib.dump(clf, tmp_path / "m.joblib")
+    with pytest.raises(ModelFileError, match="not a readable skcontact model"):
+        skcontact.load(tmp_path / "m.joblib")
+    loaded = skcontact.load(tmp_path / "m.joblib", allow_pickle=True)
+    assert np.array_equal(loaded.predict(X), clf.predict(X))
+    joblib.dump(LogisticRegression(), tmp_path / "other.joblib")
+    with pytest.raises(ModelFileError, match="holds a LogisticRegression, not a contact"):
+        skcontact.load(tmp_path / "other.joblib", allow_pickle=True)
 
 
 def test_an_interrupted_save_leaves_no_file(tmp_path, gru_model, monkeypatch):

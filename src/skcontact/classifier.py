@@ -14,13 +14,18 @@ from skorch.helper import predefined_split
 
 from .classifiers.deep_learning import ConvTranClassifier
 from .utils import (
+    MODEL_CODEC,
     HasMethods,
     Interval,
+    arrays_under,
     check_labels,
     check_like_fit,
     check_series,
     check_two_classes,
+    estimator_state,
     known_label_accuracy,
+    nest_arrays,
+    restore_estimator,
     seed_from,
     uses_validation_split,
 )
@@ -256,6 +261,91 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
         self.n_training_windows_ = int(n_training_windows)
         self.validation_contacts_ = np.asarray(validation_contacts, dtype=np.int64)
         return self
+
+    # -- the deployment contract (docs/architecture.md) -------------------------------
+    def deployment_plan(self):
+        """What deployment needs: a :class:`~skcontact.deployment.DeploymentPlan` of the
+        classes, channels, ``decision_schedule_``, ``vote_``, :meth:`window_proba` and the
+        window estimator's ``inference_module()`` (when it has one).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from sklearn.dummy import DummyClassifier
+        >>> X, y = np.zeros((4, 3, 100), dtype="float32"), ["a", "b", "b", "b"]
+        >>> plan = ContactClassifier(estimator=DummyClassifier()).fit(X, y).deployment_plan()
+        >>> plan.classes.tolist(), plan.input_shape, plan.vote.n_predictions
+        (['a', 'b'], (3, 40), 15)
+        """
+        check_is_fitted(self, "estimator_")
+        from .deployment import DeploymentPlan, window_module_of
+
+        owner = f"{type(self).__name__}({type(self.estimator_).__name__})"
+        n_classes = len(self.classes_)
+        columns = np.asarray(getattr(self.estimator_, "classes_", np.arange(n_classes)))
+        aligned = len(columns) == n_classes and np.array_equal(columns, np.arange(n_classes))
+        return DeploymentPlan(
+            owner=owner, classes=self.classes_, n_features_in=int(self.n_features_in_),
+            schedule=self.decision_schedule_, vote=self.vote_, window_proba=self.window_proba,
+            window_module=lambda: window_module_of(self.estimator_, owner),
+            check_segments=self.check_segments,
+            window_columns=None if aligned else columns.astype(np.int64),
+        )
+
+    def fitted_state(self) -> tuple[dict, dict]:
+        """The fitted classifier as JSON data and named arrays (no pickle): the fitted
+        windows, vote, classes and shapes, and the window estimator's own
+        ``fitted_state()`` (:func:`skcontact.utils.estimator_state`). Read back by
+        :meth:`restore_fitted_state` on a clone; :func:`skcontact.save` writes it.
+
+        Raises
+        ------
+        TypeError
+            If the window estimator has no ``fitted_state``, naming it.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from sklearn.base import clone
+        >>> from skcontact import GRUClassifier, ContactWindows
+        >>> X = np.random.default_rng(0).normal(size=(8, 2, 100)).astype("float32")
+        >>> clf = ContactClassifier(windows=ContactWindows(step=10), random_state=0,
+        ...     estimator=GRUClassifier(module__hidden_size=4, max_epochs=1, verbose=0)
+        ...     ).fit(X, np.tile(["a", "b"], 4))
+        >>> meta, arrays = clf.fitted_state()
+        >>> copy = clone(clf).restore_fitted_state(meta, arrays)
+        >>> bool(np.array_equal(copy.predict_proba(X), clf.predict_proba(X)))
+        True
+        """
+        check_is_fitted(self, "estimator_")
+        estimator, arrays = estimator_state(self.estimator_, "estimator_")
+        meta = {
+            "windows_": MODEL_CODEC.encode(self.windows_, "windows_"),
+            "vote_": MODEL_CODEC.encode(self.vote_, "vote_"),
+            "classes_": MODEL_CODEC.array(self.classes_),
+            "n_features_in_": int(self.n_features_in_),
+            "n_training_windows_": int(self.n_training_windows_),
+            "validation_contacts_": self.validation_contacts_.tolist(),
+            "estimator_": estimator,
+        }
+        return meta, nest_arrays("estimator_", arrays)
+
+    def restore_fitted_state(self, meta: dict, arrays: dict):
+        """Make this (unfitted) classifier the one :meth:`fitted_state` described.
+
+        Returns
+        -------
+        self
+        """
+        return self.restore_fitted(
+            classes=MODEL_CODEC.unarray(meta["classes_"]),
+            n_features_in=meta["n_features_in_"],
+            windows=MODEL_CODEC.decode(meta["windows_"]),
+            vote=MODEL_CODEC.decode(meta["vote_"]),
+            estimator=restore_estimator(meta["estimator_"], arrays_under("estimator_", arrays)),
+            n_training_windows=meta["n_training_windows_"],
+            validation_contacts=meta["validation_contacts_"],
+        )
 
     def _fit_estimator(self, windows, y_index, contact, groups) -> None:
         """Fit ``estimator_`` on the windows, holding out validation contacts for a net."""

@@ -1,14 +1,20 @@
-"""Export fitted networks (TorchScript, ONNX) and run them fast: inference backends.
+"""Export fitted models (TorchScript, ONNX) and run them fast: inference backends.
 
 Every exported model takes a float32 batch ``(batch, n_channels, n_timepoints)`` and returns
-class *probabilities* ``(batch, n_classes)`` (the network's softmax, as ``predict_proba``),
-with columns in the network's ``classes_`` order.
+class *probabilities* ``(batch, n_classes)`` (as ``predict_proba``; one-hot votes for a
+head without it), with columns in ``classes_`` order. What is exported is asked of the
+model (:mod:`skcontact.deployment`'s contract): a window classifier's
+``inference_module()``, or a contact classifier's :func:`deployment_plan` — a
+ContactClassifier on any window classifier that has one (the networks, Hydra, MiniRocket,
+MultiRocket), an AugmentedClassifier, a SeedEnsemble (the members' mean), a ChannelScaler
+pipeline (the scaling folded in).
 
-Backends are callables ``backend(x) -> probabilities`` on float32 numpy arrays, built from a
-fitted :class:`~skcontact.LSTMClassifier`, :class:`~skcontact.GRUClassifier`,
-:class:`~skcontact.ConvTranClassifier` (or a :class:`~skcontact.ContactClassifier` built
-on one):
+Backends are callables ``backend(x) -> probabilities`` on float32 numpy arrays, built from
+such a model:
 
+* ``"auto"`` (the streaming default): ``"onnxruntime"`` when installed, else ``"torch"``;
+  the ``"estimator"`` backend, with a warning naming the reason, for a model without a
+  window module (a forest on summary features, an sktime classifier);
 * ``"torch"``: the module itself (eager PyTorch);
 * ``"torchscript"``: traced, frozen and optimised for inference by TorchScript;
 * ``"onnxruntime"``: exported to ONNX and run by onnxruntime (``pip install
@@ -22,7 +28,6 @@ after it: the rest of the process keeps its setting, see :mod:`skcontact.threads
 
 from __future__ import annotations
 
-import copy
 import io
 import logging
 import os
@@ -33,47 +38,46 @@ import torch
 
 from ..options import BACKENDS
 from ..utils import check_choice, check_int, check_threads, torch_threads
+from ._contract import deployment_plan
+
+#: The ONNX exporter :func:`make_backend` uses when it exports a model itself: the
+#: TorchScript-based one (``dynamo=False``), which every window module of the package
+#: exports with, in well under a second (its models are as fast, streaming_compute.md).
+AUTO_DYNAMO = False
 
 
-def _network(model):
-    """The fitted skorch network of ``model`` (a network or a ContactClassifier)."""
-    from ..classifier import ContactClassifier
-
-    net = model.estimator_ if isinstance(model, ContactClassifier) and hasattr(
-        model, "estimator_") else model
-    if not (hasattr(net, "module_") and hasattr(net, "input_shape_")):
-        raise TypeError(
-            f"model must be a fitted LSTMClassifier, GRUClassifier or ConvTranClassifier, or "
-            f"a fitted ContactClassifier built on one; got {type(model).__name__}"
-            + (f" with estimator {type(net).__name__}" if net is not model else "")
-        )
-    return net
-
-
-class _Probabilities(torch.nn.Module):
-    """A network's module followed by the softmax that ``predict_proba`` applies."""
-
-    def __init__(self, module):
-        super().__init__()
-        self.module = module
-
-    def forward(self, x):
-        return torch.softmax(self.module(x), dim=-1)
+def _module_and_shape(model) -> tuple[torch.nn.Module, tuple[int, int]]:
+    """The window module of ``model`` (a window classifier's ``inference_module()``, else
+    its deployment plan's) and the shape of one window, or TypeError naming why not."""
+    method = getattr(model, "inference_module", None)
+    if callable(method):
+        return method(), tuple(model.input_shape_)
+    plan = deployment_plan(model)
+    return plan.module(), plan.input_shape
 
 
 def probability_module(model) -> torch.nn.Module:
-    """A copy of a fitted network's module, in eval mode, that outputs probabilities.
+    """A new torch module, eval mode, CPU, computing a fitted model's window probabilities.
 
     Parameters
     ----------
-    model : fitted network or ContactClassifier
-        LSTMClassifier, GRUClassifier, ConvTranClassifier, or a ContactClassifier on one.
+    model : fitted window classifier, contact classifier or DeploymentPlan
+        A window classifier with ``inference_module()`` (the networks, Hydra, MiniRocket,
+        MultiRocket), or anything :func:`deployment_plan` takes (ContactClassifier,
+        AugmentedClassifier, SeedEnsemble, a ChannelScaler pipeline): then the module of
+        its voting windows, scaling folded in, columns in ``classes_`` order.
 
     Returns
     -------
     torch.nn.Module
         ``(batch, n_channels, n_timepoints)`` float32 -> ``(batch, n_classes)``
         probabilities, on the CPU.
+
+    Raises
+    ------
+    TypeError
+        If the model has no such module (e.g. a forest on summary features), naming it
+        and why.
 
     Examples
     --------
@@ -88,13 +92,16 @@ def probability_module(model) -> torch.nn.Module:
     >>> bool(np.allclose(p, net.predict_proba(X[:2]), atol=1e-6))
     True
     """
-    net = _network(model)
-    module = _Probabilities(copy.deepcopy(net.module_)).to("cpu")
-    return module.eval()
+    return _module_and_shape(model)[0].to("cpu").eval()
 
 
-def _example(net) -> torch.Tensor:
-    return torch.zeros((1, *net.input_shape_), dtype=torch.float32)
+def _exportable(model, what: str):
+    """(module, example input) of ``model``, or TypeError naming it and why not."""
+    try:
+        module, shape = _module_and_shape(model)
+    except TypeError as error:
+        raise TypeError(f"{what} cannot export {type(model).__name__}: {error}") from None
+    return module.to("cpu").eval(), torch.zeros((1, *shape), dtype=torch.float32)
 
 
 def export_torchscript(model, path=None, *, optimize: bool = True):
@@ -102,7 +109,7 @@ def export_torchscript(model, path=None, *, optimize: bool = True):
 
     Parameters
     ----------
-    model : fitted network or ContactClassifier
+    model : fitted window classifier, contact classifier or DeploymentPlan
         See :func:`probability_module`.
     path : str or path-like, optional
         Where to save the frozen module (``torch.jit.save``; load it with
@@ -129,15 +136,14 @@ def export_torchscript(model, path=None, *, optimize: bool = True):
     ...     scripted(torch.from_numpy(X[:5])).shape
     torch.Size([5, 2])
     """
-    net = _network(model)
-    module = probability_module(net)
+    module, example = _exportable(model, "export_torchscript")
     with torch.no_grad(), warnings.catch_warnings():
         # tracing the recurrent modules warns about batch-size-dependent shapes it records
         # dynamically anyway
         warnings.simplefilter("ignore", torch.jit.TracerWarning)
         # PyTorch 2.13 deprecates TorchScript as a whole; it still works and is asked for
         warnings.simplefilter("ignore", DeprecationWarning)
-        frozen = torch.jit.freeze(torch.jit.trace(module, _example(net)))
+        frozen = torch.jit.freeze(torch.jit.trace(module, example))
         if path is not None:
             torch.jit.save(frozen, os.fspath(path))
         return torch.jit.optimize_for_inference(frozen) if optimize else frozen
@@ -148,7 +154,7 @@ def export_onnx(model, path=None, *, dynamo: bool = True, opset_version: int | N
 
     Parameters
     ----------
-    model : fitted network or ContactClassifier
+    model : fitted window classifier, contact classifier or DeploymentPlan
         See :func:`probability_module`.
     path : str or path-like, optional
         Where to write the ``.onnx`` file.
@@ -177,9 +183,8 @@ def export_onnx(model, path=None, *, dynamo: bool = True, opset_version: int | N
     >>> session.run(None, {"x": X[:4]})[0].shape
     (4, 2)
     """
-    net = _network(model)
-    module = probability_module(net)
-    example = (_example(net),)
+    module, example = _exportable(model, "export_onnx")
+    example = (example,)
     names = {"input_names": ["x"], "output_names": ["proba"]}
     if opset_version is not None:
         names["opset_version"] = check_int(opset_version, "opset_version", minimum=7)
@@ -224,7 +229,7 @@ class TorchBackend:
 
     Parameters
     ----------
-    model : fitted network or ContactClassifier
+    model : fitted window classifier, contact classifier or DeploymentPlan
         See :func:`probability_module`.
     n_threads : int or None, default=1
         PyTorch intra-op threads during each call (set around it and restored, see
@@ -281,7 +286,7 @@ class OnnxRuntimeBackend:
 
     Parameters
     ----------
-    model : fitted network, ContactClassifier, bytes or path
+    model : fitted model (see :func:`probability_module`), bytes or path
         A model to export (:func:`export_onnx`), or an exported ONNX model (its bytes or
         the path of a ``.onnx`` file) with input ``"x"``.
     n_threads : int or None, default=1
@@ -332,12 +337,14 @@ class OnnxRuntimeBackend:
 
 
 class EstimatorBackend:
-    """A ContactClassifier's own window estimator (``predict_proba``, columns aligned with
-    ``classes_``): works for any estimator, the reference for the others; slow.
+    """A fitted model's own window probabilities (its estimators' ``predict_proba`` or
+    one-hot ``predict``, columns in ``classes_`` order): works for any contact classifier,
+    the reference for the others; slow.
 
     Parameters
     ----------
-    classifier : fitted ContactClassifier
+    classifier : fitted contact classifier or DeploymentPlan
+        Anything :func:`deployment_plan` takes.
 
     Examples
     --------
@@ -356,28 +363,41 @@ class EstimatorBackend:
     name = "estimator"
 
     def __init__(self, classifier):
-        from ..classifier import ContactClassifier
-
-        if not (isinstance(classifier, ContactClassifier) and hasattr(classifier, "estimator_")):
-            raise TypeError(
-                "the 'estimator' backend needs a fitted ContactClassifier, got "
-                f"{type(classifier).__name__}"
-            )
         self.classifier = classifier
+        self.plan = deployment_plan(classifier)
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
-        return self.classifier.window_proba(x)
+        return self.plan.window_proba(x)
+
+
+def fastest_backend() -> str:
+    """The fastest backend this installation has for a model with a window module:
+    ``"onnxruntime"`` when onnxruntime imports, else ``"torch"`` (what ``"auto"`` picks).
+
+    Examples
+    --------
+    >>> fastest_backend() in ("onnxruntime", "torch")
+    True
+    """
+    try:
+        import onnxruntime  # noqa: F401
+    except ImportError:
+        return "torch"
+    return "onnxruntime"
 
 
 def make_backend(backend, classifier, n_threads=1):
-    """Build an inference backend by name for a fitted ContactClassifier.
+    """Build an inference backend by name for a fitted contact classifier.
 
     Parameters
     ----------
-    backend : {"torch", "torchscript", "onnxruntime", "estimator"} or callable
+    backend : {"auto", "torch", "torchscript", "onnxruntime", "estimator"} or callable
         A name of :data:`BACKENDS`, or a backend already built (any callable
-        ``x -> probabilities``), returned as it is.
-    classifier : fitted ContactClassifier
+        ``x -> probabilities``), returned as it is. ``"auto"``: :func:`fastest_backend`
+        when the model has a window module (:meth:`DeploymentPlan.module`), else the
+        ``"estimator"`` backend, with a warning naming the reason.
+    classifier : fitted contact classifier or DeploymentPlan
+        Anything :func:`deployment_plan` takes.
     n_threads : int or None, default=1
         Inference threads (see the backends).
 
@@ -386,6 +406,17 @@ def make_backend(backend, classifier, n_threads=1):
     callable
         ``backend(x)``: float32 ``(batch, n_channels, length)`` -> probabilities
         ``(batch, n_classes)``.
+
+    Raises
+    ------
+    TypeError
+        If a backend other than "auto" and "estimator" is named for a model without a
+        window module (the message names the model and why).
+
+    Warns
+    -----
+    UserWarning
+        ``"auto"`` for a model without a window module: the estimator backend is used.
 
     Examples
     --------
@@ -396,8 +427,18 @@ def make_backend(backend, classifier, n_threads=1):
     if callable(backend):
         return backend
     name = check_choice(backend, "backend", BACKENDS)
+    plan = deployment_plan(classifier)
     if name == "estimator":
-        return EstimatorBackend(classifier)
+        return EstimatorBackend(plan)
+    if name == "auto":
+        reason = plan.unavailable_reason()
+        if reason is not None:
+            warnings.warn(
+                f"{plan.owner} streams with the estimator backend (slow): {reason}",
+                UserWarning, stacklevel=2,
+            )
+            return EstimatorBackend(plan)
+        name = fastest_backend()
     if name == "onnxruntime":
-        return OnnxRuntimeBackend(classifier, n_threads)
-    return (TorchBackend if name == "torch" else TorchScriptBackend)(classifier, n_threads)
+        return OnnxRuntimeBackend(plan, n_threads, dynamo=AUTO_DYNAMO)
+    return (TorchBackend if name == "torch" else TorchScriptBackend)(plan, n_threads)

@@ -1,23 +1,26 @@
 """Saving and loading fitted contact classifiers without pickle.
 
-:func:`save` writes one file, a zip archive holding
+:func:`save` writes one file (format 3), a zip archive holding
 
-* ``config.json`` — the classifier's parameters (windows, network, voting), the fitted
-  attributes (classes, shapes, training history), the skcontact / torch versions, and the
-  SHA-256 of the weights;
-* ``weights.pt`` — the network's ``state_dict``, plain tensors only.
+* ``config.json`` — the model's class and parameters and its fitted state as each
+  estimator gives it (``fitted_state()``, the deployment contract: windows, vote, classes,
+  shapes, a network's training history, a wrapper's members), the skcontact / torch
+  versions, and the SHA-256 of the arrays;
+* ``arrays/*.npy`` — the named arrays of those states (weights, kernels, heads), plain
+  numeric or string arrays only.
 
-:func:`load` rebuilds the classifier from the JSON (importing classes only from
-``skcontact``, ``skorch``, ``torch`` and ``sklearn``) and reads the weights with
-``torch.load(weights_only=True)``, which refuses any pickle that would run code. Nothing
-from the file is executed. A file written by another skcontact version loads with a
-warning; a truncated or altered file fails with a :class:`ModelFileError`.
+:func:`load` rebuilds the model from the JSON (importing classes only from ``skcontact``,
+``skorch``, ``torch`` and ``sklearn``, through the package's one codec,
+:data:`skcontact.utils.MODEL_CODEC`) and reads the arrays with ``allow_pickle=False``.
+Nothing from the file is executed. Files of formats 1 and 2 (a skorch network's
+``weights.pt``, read with ``torch.load(weights_only=True)``) still load. A file written by
+another skcontact version loads with a warning; a truncated or altered file fails with a
+:class:`ModelFileError`.
 """
 
 from __future__ import annotations
 
 import hashlib
-import inspect
 import io
 import json
 import warnings
@@ -28,18 +31,25 @@ from pathlib import Path
 import numpy as np
 import torch
 from sklearn.base import clone
-from skorch import NeuralNet
 
-from ..classifiers.deep_learning import resolve_device
-from ..utils import atomic_write, class_name, import_class
+from ..utils import (
+    MODEL_CODEC,
+    NPZ_READ_ERRORS,
+    arrays_under,
+    atomic_write,
+    estimator_state,
+    nest_arrays,
+    restore_estimator,
+)
+from ._contract import deployment_plan
 
 FORMAT = "skcontact-model"
-#: Version written; 2 adds the fitted windows and vote (version 1 files still load, with
+#: Version written; 2 added the fitted windows and vote, 3 the estimators' own states as
+#: JSON and plain arrays, for every contact classifier (version 1 files still load, with
 #: the components their configuration names, or the defaults).
-FORMAT_VERSION = 2
-READABLE_VERSIONS = (1, 2)
+FORMAT_VERSION = 3
+READABLE_VERSIONS = (1, 2, 3)
 _CONFIG, _WEIGHTS = "config.json", "weights.pt"
-_IMPORTABLE = ("skcontact", "skorch", "torch", "sklearn")
 
 
 class ModelFileError(ValueError):
@@ -69,89 +79,61 @@ _ARCHIVE_ERRORS = (
 )
 
 
-# -- values <-> JSON --------------------------------------------------------------------
-def _allowed_bases() -> tuple[type, ...]:
-    """The kinds of class a model file may name: estimators, callbacks, splits, modules,
-    losses, optimizers, schedulers and data sets/loaders. Functions (``torch.save``,
-    ``torch.hub.load`` ...) and other classes are refused: they could act on load."""
-    from sklearn.base import BaseEstimator
-    from skorch.callbacks import Callback
-    from skorch.dataset import ValidSplit
+# -- the estimator's state <-> JSON and arrays ----------------------------------------
+def _model_state(model) -> tuple[dict, dict]:
+    """(JSON node, arrays) of a fitted model: its own ``fitted_state`` (the contract), or
+    for a scikit-learn Pipeline its steps' one by one."""
+    from sklearn.pipeline import Pipeline
 
-    return (
-        BaseEstimator, Callback, ValidSplit, torch.nn.Module, torch.optim.Optimizer,
-        torch.optim.lr_scheduler.LRScheduler, torch.utils.data.Dataset,
-        torch.utils.data.DataLoader,
-    )
-
-
-def _import(path: str):
-    return import_class(path, packages=_IMPORTABLE, bases=_allowed_bases(),
-                        error=ModelFileError)
+    if isinstance(model, Pipeline):
+        params = {k: v for k, v in model.get_params(deep=False).items() if k != "steps"}
+        steps, arrays = [], {}
+        for i, (name, step) in enumerate(model.steps):
+            meta, step_arrays = estimator_state(step, f"step {name!r}")
+            steps.append([name, meta])
+            arrays.update(nest_arrays(f"step{i}", step_arrays))
+        return {"pipeline": MODEL_CODEC.encode(params, "pipeline"), "steps": steps}, arrays
+    return estimator_state(model, "model")
 
 
-def _encode(value, where: str):
-    """JSON data for a parameter value, or TypeError naming the parameter."""
-    if isinstance(value, np.generic):
-        value = value.item()
-    if value is None or isinstance(value, (bool, int, float, str)):
-        return value
-    if isinstance(value, list):
-        return [_encode(v, f"{where}[{i}]") for i, v in enumerate(value)]
-    if isinstance(value, tuple):
-        return {"tuple": [_encode(v, f"{where}[{i}]") for i, v in enumerate(value)]}
-    if isinstance(value, type):
-        return {"class": class_name(value)}
-    if hasattr(value, "get_params"):
-        params = value.get_params(deep=False)
-        return {"object": class_name(type(value)),
-                "params": {k: _encode(v, f"{where}__{k}") for k, v in params.items()}}
-    init = inspect.signature(type(value)).parameters
-    attributes = getattr(value, "__dict__", None)
-    if attributes is not None and set(init) <= set(attributes):
-        # plain objects rebuilt from their constructor arguments (e.g. skorch's ValidSplit)
-        return {"object": class_name(type(value)),
-                "params": {k: _encode(attributes[k], f"{where}__{k}") for k in init}}
-    raise TypeError(
-        f"cannot save parameter {where}: {type(value).__name__} values are not supported "
-        "(use classes, numbers, strings, lists and estimators)"
-    )
+def _restore_model(node: dict, arrays: dict):
+    if "pipeline" in node:
+        from sklearn.pipeline import Pipeline
+
+        steps = [(name, restore_estimator(meta, arrays_under(f"step{i}", arrays)))
+                 for i, (name, meta) in enumerate(node["steps"])]
+        return Pipeline(steps, **MODEL_CODEC.decode(node["pipeline"]))
+    return restore_estimator(node, arrays)
 
 
-def _decode(data):
-    if isinstance(data, list):
-        return [_decode(v) for v in data]
-    if not isinstance(data, dict):
-        return data
-    if "tuple" in data:
-        return tuple(_decode(v) for v in data["tuple"])
-    if "class" in data:
-        return _import(data["class"])
-    if "object" in data:
-        params = {k: _decode(v) for k, v in data["params"].items()}
-        return _import(data["object"])(**params)
-    raise ModelFileError(f"unexpected entry {sorted(data)} in the model configuration")
+def _array_bytes(array) -> bytes:
+    buffer = io.BytesIO()
+    np.lib.format.write_array(buffer, np.ascontiguousarray(array), allow_pickle=False)
+    return buffer.getvalue()
 
 
-def _array(values) -> dict:
-    values = np.asarray(values)
-    return {"values": values.tolist(), "dtype": values.dtype.str}
-
-
-def _unarray(data) -> np.ndarray:
-    return np.asarray(data["values"], dtype=np.dtype(data["dtype"]))
+def _arrays_digest(members: dict[str, bytes]) -> str:
+    digest = hashlib.sha256()
+    for name in sorted(members):
+        digest.update(name.encode() + b"\0" + hashlib.sha256(members[name]).digest())
+    return digest.hexdigest()
 
 
 # -- save -------------------------------------------------------------------------------
 def save(model, path) -> Path:
-    """Save a fitted :class:`~skcontact.ContactClassifier` whose estimator is a skorch net.
+    """Save a fitted contact classifier without pickle: JSON and plain arrays.
 
     Parameters
     ----------
-    model : ContactClassifier
-        Fitted, with one of the skcontact networks (or another skorch classifier) as
-        ``estimator``. Other estimators have no pickle-free format: use joblib for those,
-        and load such files only from sources you trust.
+    model : fitted estimator
+        Any estimator that owns its fitted state (``fitted_state()`` /
+        ``restore_fitted_state``, the deployment contract): a
+        :class:`~skcontact.ContactClassifier` on a network, Hydra, MiniRocket or
+        MultiRocket, an :class:`~skcontact.options.AugmentedClassifier`, a
+        :class:`~skcontact.options.SeedEnsemble`, or a scikit-learn ``Pipeline`` of such
+        steps (a :class:`~skcontact.options.ChannelScaler` and a contact classifier).
+        Others (a forest on summary features, an sktime classifier) have no pickle-free
+        format: save those with joblib and load them only from sources you trust.
     path : str or Path
         File to write (conventionally ``*.skc``); written to a temporary file first and
         renamed, so an interrupted save never leaves a half-written model.
@@ -159,6 +141,13 @@ def save(model, path) -> Path:
     Returns
     -------
     Path
+
+    Raises
+    ------
+    TypeError
+        If ``model`` (or an estimator inside it) has no pickle-free state, naming it.
+    sklearn.exceptions.NotFittedError
+        If it is not fitted.
 
     Examples
     --------
@@ -176,72 +165,50 @@ def save(model, path) -> Path:
     True
     """
     from .. import __version__
-    from ..classifier import ContactClassifier
 
-    if not isinstance(model, ContactClassifier) or not hasattr(model, "estimator_"):
-        raise TypeError("save expects a fitted ContactClassifier")
-    net = model.estimator_
-    if not isinstance(net, NeuralNet):
-        raise TypeError(
-            f"save stores skorch networks only; the estimator is {type(net).__name__} "
-            "(save it with joblib and load such files only from sources you trust)"
-        )
-    weights = io.BytesIO()
-    torch.save({k: v.detach().cpu() for k, v in net.module_.state_dict().items()}, weights)
-    weights = weights.getvalue()
+    deployment_plan(model)  # NotFittedError / TypeError for what deployment cannot run
+    try:
+        node, arrays = _model_state(model)
+    except TypeError as error:
+        raise TypeError(f"cannot save {type(model).__name__} without pickle: {error}") from None
+    members = {f"arrays/{i}.npy": _array_bytes(arrays[name])
+               for i, name in enumerate(sorted(arrays))}
     config = {
         "format": FORMAT,
         "format_version": FORMAT_VERSION,
         "skcontact_version": __version__,
         "torch_version": torch.__version__,
-        "model": _encode(clone(model), "model"),
-        "fitted": {
-            "windows_": _encode(model.windows_, "windows_"),
-            "vote_": _encode(model.vote_, "vote_"),
-            "classes_": _array(model.classes_),
-            "n_features_in_": model.n_features_in_,
-            "n_training_windows_": model.n_training_windows_,
-            "validation_contacts_": model.validation_contacts_.tolist(),
-            "estimator": _encode(clone(net), "estimator_"),
-            "estimator_classes_": _array(net.classes_),
-            "estimator_input_shape_": list(net.input_shape_),
-            "estimator_n_features_in_": net.n_features_in_,
-            "history": _jsonable_history(net),
-        },
-        "weights_sha256": hashlib.sha256(weights).hexdigest(),
+        "model": node,
+        "arrays": {name: f"arrays/{i}.npy" for i, name in enumerate(sorted(arrays))},
+        "arrays_sha256": _arrays_digest(members),
     }
     path = Path(path)
     with atomic_write(path) as f, zipfile.ZipFile(f, "w", zipfile.ZIP_DEFLATED) as archive:
         archive.writestr(_CONFIG, json.dumps(config, indent=1))
-        archive.writestr(_WEIGHTS, weights)
+        for member, data in members.items():
+            archive.writestr(member, data)
     return path
-
-
-def _jsonable_history(net) -> list:
-    """The training history's per-epoch scalars (batch details dropped)."""
-    rows = []
-    for epoch in net.history_ or []:
-        rows.append({k: v for k, v in epoch.items()
-                     if k != "batches" and isinstance(v, (bool, int, float, str))})
-    return rows
 
 
 # -- load -------------------------------------------------------------------------------
 def load(path, *, allow_pickle: bool = False):
-    """Load a classifier written by :func:`save`; predictions are identical.
+    """Load a model written by :func:`save`; predictions are identical.
 
     Parameters
     ----------
     path : str or Path
     allow_pickle : bool, default=False
         Also read a file that is not a ``.skc`` archive as a joblib pickle of a fitted
-        :class:`~skcontact.ContactClassifier` (e.g. one with an sktime baseline, which has
-        no pickle-free format). A pickle can run any code: load only your own files.
+        contact classifier (anything :func:`~skcontact.deployment.deployment_plan` takes,
+        e.g. a ContactClassifier with an sktime baseline, which has no pickle-free
+        format). A pickle can run any code: load only your own files.
 
     Returns
     -------
-    ContactClassifier
-        Fitted. ``estimator_.history`` holds the per-epoch scores of the original fit.
+    estimator
+        Fitted, of the class that was saved (a network's ``history`` holds the per-epoch
+        scores of the original fit). Files of formats 1 and 2 (networks in a
+        ContactClassifier) still load.
 
     Raises
     ------
@@ -249,8 +216,8 @@ def load(path, *, allow_pickle: bool = False):
         If ``path`` is not a file.
     ModelFileError
         If the file is not a skcontact model (with ``allow_pickle``: nor a readable pickle
-        of a fitted ContactClassifier), is truncated or altered, names classes outside
-        skcontact / skorch / torch / sklearn, or holds anything but plain tensors.
+        of a fitted contact classifier), is truncated or altered, names classes outside
+        skcontact / skorch / torch / sklearn, or holds anything but plain arrays.
 
     Warns
     -----
@@ -273,8 +240,6 @@ def load(path, *, allow_pickle: bool = False):
     >>> bool((loaded.predict(X) == clf.predict(X)).all())
     True
     """
-    from .. import __version__
-
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"no model file {path}")
@@ -284,17 +249,35 @@ def load(path, *, allow_pickle: bool = False):
     try:
         with zipfile.ZipFile(path) as archive:
             member = _CONFIG
-            config = archive.read(_CONFIG)
-            member = _WEIGHTS
-            weights = archive.read(_WEIGHTS)
-        member = _CONFIG
-        config = json.loads(config)
-    except FileNotFoundError:
+            config = json.loads(archive.read(_CONFIG))
+            _check_config(path, config)
+            names = ([_WEIGHTS] if config["format_version"] < 3
+                     else list(config["arrays"].values()))
+            data = {}
+            for member in names:
+                data[member] = archive.read(member)
+    except (FileNotFoundError, ModelFileError):
         raise
     except _ARCHIVE_ERRORS as error:
         raise ModelFileError(
             f"{path} is not a readable skcontact model file ({member}: {_describe(error)})"
         ) from None
+    try:
+        if config["format_version"] < 3:
+            return _rebuild_format2(path, config, data[_WEIGHTS])
+        return _restore_model(config["model"], _read_arrays(path, config, data))
+    except ModelFileError as error:
+        raise ModelFileError(f"{path}: {error}") from None
+    except _CONFIG_ERRORS as error:
+        raise ModelFileError(
+            f"{path}: invalid model configuration in {_CONFIG} ({_describe(error)})"
+        ) from None
+
+
+def _check_config(path: Path, config) -> None:
+    """ModelFileError unless ``config`` is a readable skcontact model's; version warnings."""
+    from .. import __version__
+
     if not isinstance(config, dict) or config.get("format") != FORMAT:
         raise ModelFileError(f"{path} is not a skcontact model file (format field missing)")
     if config.get("format_version") not in READABLE_VERSIONS:
@@ -303,22 +286,29 @@ def load(path, *, allow_pickle: bool = False):
             f"reads versions {', '.join(map(str, READABLE_VERSIONS))} (save it again with the "
             "skcontact that wrote it, or a newer one that reads both)"
         )
-    if hashlib.sha256(weights).hexdigest() != config.get("weights_sha256"):
-        raise ModelFileError(f"{path}: the weights do not match their checksum (altered file)")
     for name, current in (("skcontact_version", __version__), ("torch_version", torch.__version__)):
         if config.get(name) != current:
             warnings.warn(
                 f"{path} was written with {name.split('_')[0]} {config.get(name)}, this is "
-                f"{current}; check its predictions", UserWarning, stacklevel=2,
+                f"{current}; check its predictions", UserWarning, stacklevel=3,
             )
-    try:
-        return _rebuild(config, weights)
-    except ModelFileError as error:
-        raise ModelFileError(f"{path}: {error}") from None
-    except _CONFIG_ERRORS as error:
-        raise ModelFileError(
-            f"{path}: invalid model configuration in {_CONFIG} ({_describe(error)})"
-        ) from None
+
+
+def _read_arrays(path: Path, config: dict, data: dict[str, bytes]) -> dict[str, np.ndarray]:
+    """The named arrays of a format-3 file, checked against their checksum; plain arrays
+    only (``allow_pickle=False``: an object array is refused)."""
+    if _arrays_digest(data) != config.get("arrays_sha256"):
+        raise ModelFileError("the arrays do not match their checksum (altered file)")
+    arrays = {}
+    for name, member in config["arrays"].items():
+        try:
+            arrays[name] = np.lib.format.read_array(io.BytesIO(data[member]),
+                                                    allow_pickle=False)
+        except NPZ_READ_ERRORS as error:
+            raise ModelFileError(
+                f"array {name!r} is not a plain array and was refused ({_describe(error)})"
+            ) from None
+    return arrays
 
 
 def _is_zip(path: Path) -> bool:
@@ -328,12 +318,9 @@ def _is_zip(path: Path) -> bool:
 
 
 def _load_pickle(path: Path):
-    """A fitted ContactClassifier from a joblib pickle, or ModelFileError."""
+    """A fitted contact classifier from a joblib pickle, or ModelFileError."""
     import joblib
     from sklearn.exceptions import NotFittedError
-    from sklearn.utils.validation import check_is_fitted
-
-    from ..classifier import ContactClassifier
 
     try:
         model = joblib.load(path)
@@ -342,14 +329,15 @@ def _load_pickle(path: Path):
             f"{path} is neither a skcontact model file (.skc) nor a readable joblib pickle "
             f"({_describe(error)})"
         ) from None
-    if not isinstance(model, ContactClassifier):
-        raise ModelFileError(
-            f"{path} holds a {type(model).__name__}, not a ContactClassifier"
-        )
     try:
-        check_is_fitted(model, "estimator_")
+        deployment_plan(model)
     except NotFittedError:
-        raise ModelFileError(f"{path} holds a ContactClassifier that is not fitted") from None
+        raise ModelFileError(
+            f"{path} holds a {type(model).__name__} that is not fitted") from None
+    except (TypeError, ValueError) as error:
+        raise ModelFileError(
+            f"{path} holds a {type(model).__name__}, not a contact classifier ({error})"
+        ) from None
     return model
 
 
@@ -367,37 +355,32 @@ def _describe(error: BaseException) -> str:
     return f"{type(error).__name__}: {first_line[:300]}"
 
 
-def _rebuild(config, weights: bytes):
-    fitted = config["fitted"]
-    model = _decode(config["model"])
-    net = _decode(fitted["estimator"])
-    if str(resolve_device(net.device)).startswith("cuda") and not torch.cuda.is_available():
-        warnings.warn(
-            f"the model was saved for device={net.device!r}, which this machine does not "
-            "have: loaded on the CPU (device='cpu')", UserWarning, stacklevel=3,
-        )
-        net.set_params(device="cpu")
-    net.initialize_for(fitted["estimator_input_shape_"], _unarray(fitted["estimator_classes_"]),
-                       fitted["estimator_n_features_in_"])
+# -- formats 1 and 2: a skorch network in a ContactClassifier, weights.pt ---------------
+def _rebuild_format2(path: Path, config: dict, weights: bytes):
+    if hashlib.sha256(weights).hexdigest() != config.get("weights_sha256"):
+        raise ModelFileError("the weights do not match their checksum (altered file)")
     try:
-        state = torch.load(io.BytesIO(weights), weights_only=True,
-                           map_location=resolve_device(net.device))
+        state = torch.load(io.BytesIO(weights), weights_only=True, map_location="cpu")
     except Exception as error:  # torch raises UnpicklingError and others for unsafe data
         raise ModelFileError(
             f"the weights are not plain tensors and were refused ({_describe(error)})"
         ) from None
-    net.module_.load_state_dict(state)
-    for epoch in fitted["history"]:
-        net.history_.new_epoch()
-        for key, value in epoch.items():
-            net.history_.record(key, value)
+    fitted = config["fitted"]
+    model = MODEL_CODEC.decode(config["model"])
+    net = MODEL_CODEC.decode(fitted["estimator"]).restore_fitted_state(
+        {"classes_": fitted["estimator_classes_"],
+         "input_shape_": fitted["estimator_input_shape_"],
+         "n_features_in_": fitted["estimator_n_features_in_"], "history": fitted["history"]},
+        {k: v.numpy() for k, v in state.items()},
+    )
     # format 1 stored no fitted windows and vote: its model's own (or default) components
     windows, vote = (
-        (_decode(fitted["windows_"]), _decode(fitted["vote_"])) if "windows_" in fitted
+        (MODEL_CODEC.decode(fitted["windows_"]), MODEL_CODEC.decode(fitted["vote_"]))
+        if "windows_" in fitted
         else (clone(model.component("windows")), clone(model.component("vote")))
     )
     return model.restore_fitted(
-        classes=_unarray(fitted["classes_"]), n_features_in=fitted["n_features_in_"],
+        classes=MODEL_CODEC.unarray(fitted["classes_"]), n_features_in=fitted["n_features_in_"],
         windows=windows, vote=vote, estimator=net,
         n_training_windows=fitted["n_training_windows_"],
         validation_contacts=fitted["validation_contacts_"],

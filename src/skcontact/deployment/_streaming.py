@@ -1,11 +1,13 @@
-"""Run a fitted ContactClassifier in a real-time loop, one 200 Hz sample at a time.
+"""Run a fitted contact classifier in a real-time loop, one 200 Hz sample at a time.
 
 :class:`StreamingClassifier` keeps the last samples in a ring buffer, watches the contact
-flag, predicts on the voting windows of a :class:`~skcontact.ContactClassifier` as their
-last sample arrives (every ``vote.stride`` samples after ``offset_ms``), votes with the
-classifier's own :class:`~skcontact.MajorityVote` rule (early decisions included) and
-returns a :class:`Decision` as soon as the vote decides. Its windows and votes are those of
-``ContactClassifier.predict``, so replaying a recording gives the offline decisions.
+flag, predicts on the voting windows of a contact classifier (its
+:func:`~skcontact.deployment.deployment_plan`: a :class:`~skcontact.ContactClassifier`,
+an AugmentedClassifier, a SeedEnsemble, a ChannelScaler pipeline) as their last sample
+arrives (every ``vote.stride`` samples after ``offset_ms``), votes with the classifier's own
+:class:`~skcontact.MajorityVote` rule (early decisions included) and returns a
+:class:`Decision` as soon as the vote decides. Its windows and votes are those of the
+classifier's ``predict``, so replaying a recording gives the offline decisions.
 """
 
 from __future__ import annotations
@@ -17,11 +19,11 @@ from dataclasses import dataclass
 
 import numpy as np
 from sklearn.base import clone
-from sklearn.utils.validation import check_is_fitted
 
 from ..datasets.channels import DEFAULT_FEATURES, ERRORS, N_JOINTS, check_features
 from ..options import ON_BAD_SAMPLE
 from ..utils import check_choice
+from ._contract import deployment_plan
 from ._export import make_backend
 
 #: Reasons a sample is flagged: wrong shape, non-finite value, time stamp not after the
@@ -102,7 +104,7 @@ class Decision:
 
 
 class StreamingClassifier:
-    """A fitted :class:`~skcontact.ContactClassifier` fed one sample at a time.
+    """A fitted contact classifier fed one sample at a time.
 
     Call :meth:`update` with every robot sample (200 Hz) and its contact flag. The onset is
     the first sample whose flag is set; window k of the contact (k = 0 … N_p - 1) ends
@@ -142,13 +144,21 @@ class StreamingClassifier:
 
     Parameters
     ----------
-    classifier : fitted ContactClassifier
-        Its ``windows_`` give the geometry (length, offset, sampling rate), ``vote_`` the
-        vote, ``estimator_`` the model.
-    backend : {"torch", "torchscript", "onnxruntime", "estimator"} or callable, default="torch"
-        Inference backend (:mod:`skcontact.export`): eager PyTorch, TorchScript,
-        onnxruntime (fastest; needs the ``export`` extra), or the estimator's own
-        ``predict_proba`` (any estimator). A callable ``x -> probabilities`` on float32
+    classifier : fitted contact classifier or DeploymentPlan
+        A :class:`~skcontact.ContactClassifier`, an
+        :class:`~skcontact.options.AugmentedClassifier`, a
+        :class:`~skcontact.options.SeedEnsemble` (the members' mean), a pipeline of
+        :class:`~skcontact.options.ChannelScaler` and one of these (the stream takes raw
+        samples: the scaling is folded into the model) — anything
+        :func:`~skcontact.deployment.deployment_plan` takes. Its plan gives the geometry
+        (length, offset, sampling rate), the vote and the model.
+    backend : {"auto", "torch", "torchscript", "onnxruntime", "estimator"} or callable, \
+default="auto"
+        Inference backend (:func:`~skcontact.deployment.make_backend`): "auto" is the
+        fastest this installation has (onnxruntime when installed, else eager PyTorch),
+        or the estimator's own ``predict_proba`` with a warning naming the reason for a
+        model without a window module (a forest on summary features, an sktime
+        classifier). A callable ``x -> probabilities`` on float32
         ``(1, n_channels, length)`` is used as it is (e.g. an
         :class:`~skcontact.deployment.OnnxRuntimeBackend` built from a saved file).
     n_threads : int or None, default=1
@@ -207,15 +217,16 @@ class StreamingClassifier:
         self,
         classifier,
         *,
-        backend="torch",
+        backend="auto",
         n_threads=1,
         on_bad_sample="hold",
         features=DEFAULT_FEATURES,
         time_tolerance=0.5,
         max_contact_ms=10_000.0,
     ):
-        check_is_fitted(classifier, "estimator_")
+        plan = deployment_plan(classifier)
         self.classifier = classifier
+        self.plan = plan
         self.on_bad_sample = check_choice(on_bad_sample, "on_bad_sample", ON_BAD_SAMPLE)
         self.features = check_features(features)
         if not 0 <= time_tolerance < 1:
@@ -229,16 +240,16 @@ class StreamingClassifier:
 
         # the classifier's decision schedule and a copy of its vote: changing
         # ``classifier.vote_`` later needs a new stream
-        schedule = classifier.decision_schedule_
+        schedule = plan.schedule
         self.length, self.offset = schedule.length, schedule.offset
         self.n_predictions, self.stride = schedule.n_windows, schedule.step
-        self.classes_ = classifier.classes_
-        self.n_channels = int(classifier.n_features_in_)
+        self.classes_ = plan.classes
+        self.n_channels = int(plan.n_features_in)
         self.period_ms = schedule.period_ms
         self._stuck_after = (
             -1 if max_contact_ms is None else max(1, math.ceil(max_contact_ms / self.period_ms))
         )
-        self._vote = clone(classifier.vote_).sequential(
+        self._vote = clone(plan.vote).sequential(
             1, self.n_predictions, len(self.classes_), self.classes_
         )
 
@@ -265,7 +276,7 @@ class StreamingClassifier:
 
         self._log = np.zeros(COMPUTE_LOG)
         self._logged = 0
-        self.backend = make_backend(backend, classifier, n_threads)
+        self.backend = make_backend(backend, plan, n_threads)
         for _ in range(3):  # first calls initialise lazily; keep that out of the loop
             self.backend(self._x)
         self.reset()
@@ -582,17 +593,17 @@ class StreamingClassifier:
         Parameters
         ----------
         X : array-like of shape (n_contacts, n_channels, n_timepoints)
-            Contact segments as :class:`~skcontact.ContactClassifier` takes them (onset at
-            ``windows.onset_index``).
+            Contact segments as the classifier takes them (onset at the schedule's
+            ``onset_index``).
 
         Returns
         -------
         list of Decision
             One per contact, in order.
         """
-        X3 = self.classifier.check_segments(X)
+        X3 = self.plan.check_segments(X)
         # the segments must hold every voting window, as offline (clear error otherwise)
-        schedule = self.classifier.decision_schedule_
+        schedule = self.plan.schedule
         schedule.check(X3.shape[-1], "the classifier's voting windows")
         onset = schedule.onset_index
         decisions = []

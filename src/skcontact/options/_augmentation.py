@@ -11,7 +11,15 @@ from sklearn.utils import check_random_state
 from sklearn.utils.metaestimators import available_if
 from sklearn.utils.validation import check_is_fitted, column_or_1d
 
-from ..utils import HasMethods, Interval, check_labels, check_series, fit_with_groups
+from ..utils import (
+    HasMethods,
+    Interval,
+    check_labels,
+    check_series,
+    estimator_state,
+    fit_with_groups,
+    restore_estimator,
+)
 
 
 def augment_contacts(
@@ -234,11 +242,14 @@ class AugmentedClassifier(ClassifierMixin, BaseEstimator):
             random_state=self.random_state,
         )
         self.classifier_ = fit_with_groups(clone(self.classifier), X_aug, y_aug, groups_aug)
+        self.n_training_contacts_ = len(X_aug)
+        self._take_classifier_attributes()
+        return self
+
+    def _take_classifier_attributes(self) -> None:
         self.classes_ = self.classifier_.classes_
         if hasattr(self.classifier_, "n_features_in_"):
             self.n_features_in_ = self.classifier_.n_features_in_
-        self.n_training_contacts_ = len(X_aug)
-        return self
 
     def predict(self, X):
         """The fitted classifier's predictions for the contacts ``X``."""
@@ -250,3 +261,38 @@ class AugmentedClassifier(ClassifierMixin, BaseEstimator):
         """The fitted classifier's class probabilities (when it has them)."""
         check_is_fitted(self, "classifier_")
         return self.classifier_.predict_proba(X)
+
+    # -- the deployment contract (docs/architecture.md) -------------------------------
+    def deployment_plan(self):
+        """The fitted classifier's :class:`~skcontact.deployment.DeploymentPlan`
+        (augmentation acts at fit only).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from sklearn.dummy import DummyClassifier
+        >>> from skcontact import ContactClassifier
+        >>> X, y = np.zeros((4, 3, 100), dtype="float32"), ["a", "b", "b", "b"]
+        >>> clf = AugmentedClassifier(ContactClassifier(estimator=DummyClassifier()),
+        ...                           noise=0.1, random_state=0).fit(X, y)
+        >>> clf.deployment_plan().owner
+        'ContactClassifier(DummyClassifier)'
+        """
+        check_is_fitted(self, "classifier_")
+        from ..deployment import deployment_plan
+
+        return deployment_plan(self.classifier_)
+
+    def fitted_state(self) -> tuple[dict, dict]:
+        """The fitted classifier's own state (:func:`skcontact.utils.estimator_state`)
+        and the count of training contacts; no pickle."""
+        check_is_fitted(self, "classifier_")
+        meta, arrays = estimator_state(self.classifier_, "classifier_")
+        return {"classifier_": meta, "n_training_contacts_": self.n_training_contacts_}, arrays
+
+    def restore_fitted_state(self, meta: dict, arrays: dict):
+        """Make this classifier the one :meth:`fitted_state` described; returns self."""
+        self.classifier_ = restore_estimator(meta["classifier_"], arrays)
+        self.n_training_contacts_ = int(meta["n_training_contacts_"])
+        self._take_classifier_attributes()
+        return self

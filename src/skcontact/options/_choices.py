@@ -13,9 +13,10 @@ Examples
 
 from ..registry import ESTIMATORS, names
 
-#: Names of the inference backends of :func:`skcontact.deployment.make_backend`, fastest last
-#: on this kind of machine.
-BACKENDS = ("estimator", "torch", "torchscript", "onnxruntime")
+#: Names of the inference backends of :func:`skcontact.deployment.make_backend`: "auto"
+#: (the fastest installed for the model, see :func:`skcontact.deployment.fastest_backend`),
+#: then the others, fastest last on this kind of machine.
+BACKENDS = ("auto", "estimator", "torch", "torchscript", "onnxruntime")
 
 #: What a :class:`~skcontact.deployment.StreamingClassifier` does with a bad sample (NaN/inf,
 #: wrong shape, bad time stamp) or a time gap.

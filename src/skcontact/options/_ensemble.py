@@ -9,7 +9,16 @@ import numpy as np
 from sklearn.base import BaseEstimator, ClassifierMixin, clone
 from sklearn.utils.validation import check_is_fitted
 
-from ..utils import HasMethods, Interval, fit_with_groups, seed_from
+from ..utils import (
+    HasMethods,
+    Interval,
+    arrays_under,
+    estimator_state,
+    fit_with_groups,
+    nest_arrays,
+    restore_estimator,
+    seed_from,
+)
 
 
 def _seed_keys(classifier) -> list[str]:
@@ -117,10 +126,13 @@ class SeedEnsemble(ClassifierMixin, BaseEstimator):
             )
             for i in range(self.n_members)
         ]
+        self._take_member_attributes()
+        return self
+
+    def _take_member_attributes(self) -> None:
         self.classes_ = self.members_[0].classes_
         if hasattr(self.members_[0], "n_features_in_"):
             self.n_features_in_ = self.members_[0].n_features_in_
-        return self
 
     def predict_proba(self, X):
         """The members' mean class probabilities, columns in ``classes_`` order."""
@@ -131,3 +143,49 @@ class SeedEnsemble(ClassifierMixin, BaseEstimator):
         """The class of highest mean probability (ties: the first in ``classes_``)."""
         check_is_fitted(self, "members_")
         return self.classes_[np.argmax(self.predict_proba(X), axis=1)]
+
+    # -- the deployment contract (docs/architecture.md) -------------------------------
+    def deployment_plan(self):
+        """The members' mean as one :class:`~skcontact.deployment.DeploymentPlan`
+        (:func:`skcontact.deployment.mean_plan`): their window modules averaged (one-hot
+        votes for hard-voting members) under a soft vote, which decides as
+        :meth:`predict` does.
+
+        Raises
+        ------
+        ValueError
+            If the members differ in decision schedule or have early-decision rules.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from sklearn.dummy import DummyClassifier
+        >>> from skcontact import ContactClassifier
+        >>> X, y = np.zeros((4, 3, 100), dtype="float32"), ["a", "b", "b", "b"]
+        >>> ensemble = SeedEnsemble(ContactClassifier(estimator=DummyClassifier()),
+        ...                         n_members=2, random_state=0).fit(X, y)
+        >>> ensemble.deployment_plan().owner
+        'SeedEnsemble(ContactClassifier(DummyClassifier) x 2)'
+        """
+        check_is_fitted(self, "members_")
+        from ..deployment import deployment_plan, mean_plan
+
+        return mean_plan([deployment_plan(m) for m in self.members_], type(self).__name__)
+
+    def fitted_state(self) -> tuple[dict, dict]:
+        """The members' own fitted states (:func:`skcontact.utils.estimator_state`) and
+        the classes, as JSON data and arrays; no pickle."""
+        check_is_fitted(self, "members_")
+        metas, arrays = [], {}
+        for i, member in enumerate(self.members_):
+            meta, member_arrays = estimator_state(member, f"members_[{i}]")
+            metas.append(meta)
+            arrays.update(nest_arrays(f"member{i}", member_arrays))
+        return {"members_": metas}, arrays
+
+    def restore_fitted_state(self, meta: dict, arrays: dict):
+        """Make this ensemble the one :meth:`fitted_state` described; returns self."""
+        self.members_ = [restore_estimator(member, arrays_under(f"member{i}", arrays))
+                         for i, member in enumerate(meta["members_"])]
+        self._take_member_attributes()
+        return self

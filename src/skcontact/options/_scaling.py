@@ -26,9 +26,10 @@ class ChannelScaler(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
 
     and pass ``contactclassifier__groups=groups`` to the pipeline's ``fit``. The paper found
     such normalisation hurt on its recordings; ``benchmarks/results/options.md`` measures
-    it on the simulated data. A fitted pipeline is not a ``ContactClassifier``:
-    :func:`skcontact.save` and :class:`~skcontact.deployment.StreamingClassifier` take the
-    classifier alone, so scale the stream's samples yourself with ``mean_`` and ``scale_``.
+    it on the simulated data. A fitted pipeline saves, exports and streams as it is
+    (:func:`skcontact.save`, :class:`~skcontact.deployment.StreamingClassifier`): its
+    :meth:`inference_module` is folded before the window model, so the stream takes the
+    raw samples.
 
     Parameters
     ----------
@@ -114,7 +115,57 @@ class ChannelScaler(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
         )
         return restored[:, 0, :] if univariate else restored
 
+    # -- the deployment contract (docs/architecture.md) -------------------------------
+    def inference_module(self):
+        """The fitted scaling as a torch module (float32, eval, CPU): ``(x - mean_) /
+        scale_`` per channel of ``(batch, n_channels, n_timepoints)``, as :meth:`transform`
+        computes it on float32 input. Deployment folds it before the window model of a
+        pipeline (:func:`skcontact.deployment.deployment_plan`).
+
+        Examples
+        --------
+        >>> import numpy as np, torch
+        >>> X = np.random.default_rng(0).normal(size=(4, 2, 5)).astype("float32")
+        >>> scaler = ChannelScaler().fit(X)
+        >>> with torch.no_grad():
+        ...     out = scaler.inference_module()(torch.from_numpy(X)).numpy()
+        >>> bool(np.array_equal(out, scaler.transform(X)))
+        True
+        """
+        check_is_fitted(self, "scale_")
+        return _channel_affine(self.mean_, self.scale_).eval()
+
+    def fitted_state(self) -> tuple[dict, dict]:
+        """``({"n_features_in_": ...}, {"mean_": ..., "scale_": ...})``: no pickle."""
+        check_is_fitted(self, "scale_")
+        return {"n_features_in_": int(self.n_features_in_)}, {
+            "mean_": np.asarray(self.mean_), "scale_": np.asarray(self.scale_)}
+
+    def restore_fitted_state(self, meta: dict, arrays: dict):
+        """Make this scaler the one :meth:`fitted_state` described; returns self."""
+        self.n_features_in_ = int(meta["n_features_in_"])
+        self.mean_ = np.asarray(arrays["mean_"], dtype=np.float64)
+        self.scale_ = np.asarray(arrays["scale_"], dtype=np.float64)
+        return self
+
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()
         tags.transformer_tags.preserves_dtype = ["float64", "float32"]
         return tags
+
+
+def _channel_affine(mean, scale):
+    """A torch module ``(x - mean) / scale`` per channel, float32 (built on first use:
+    importing this module does not load torch)."""
+    import torch
+
+    class ChannelAffine(torch.nn.Module):
+        def __init__(self):
+            super().__init__()
+            self.register_buffer("mean", torch.as_tensor(mean, dtype=torch.float32)[:, None])
+            self.register_buffer("scale", torch.as_tensor(scale, dtype=torch.float32)[:, None])
+
+        def forward(self, x):
+            return (x - self.mean) / self.scale
+
+    return ChannelAffine()

@@ -7,10 +7,11 @@ without unpickling anything::
     ContactClassifier(windows=ContactWindows(), estimator=GRUClassifier(),
                       vote=MajorityVote()).set_params(**params)
 
-The refitted model goes to ``best_model.skc`` (:func:`skcontact.save`: JSON and torch
-state dict, no pickle; read it with :func:`skcontact.load`) when it is a ContactClassifier
-around a skorch network, else to ``best_model.joblib`` — a pickle, which runs code when
-loaded: load only files you made yourself.
+The refitted model goes to ``best_model.skc`` (:func:`skcontact.save`: JSON and plain
+arrays, no pickle; read it with :func:`skcontact.load`) when skcontact.save takes it (a
+contact classifier whose estimators own a pickle-free state), else to
+``best_model.joblib`` — a pickle, which runs code when loaded: load only files you made
+yourself.
 """
 
 from __future__ import annotations
@@ -19,12 +20,10 @@ import json
 from pathlib import Path
 
 import joblib
-import numpy as np
-from skorch import NeuralNet
+from sklearn.base import BaseEstimator
 
-from ..classifier import ContactClassifier
 from ..deployment import save
-from ..utils import atomic_write, class_name, import_class
+from ..utils import JsonCodec, atomic_write, class_name
 from .storage import trial_counts
 
 #: Names of the parameter file and of the fitted model written by :func:`export_best`.
@@ -33,21 +32,19 @@ MODEL_FILE = "best_model.skc"
 PICKLE_FILE = "best_model.joblib"
 
 
-def _import(path: str):
-    from sklearn.base import BaseEstimator
+#: The package's one JSON codec (:class:`skcontact.utils.JsonCodec`, also that of model
+#: files), allowing estimator classes of skcontact and scikit-learn only.
+CODEC = JsonCodec(packages=("skcontact", "sklearn"), bases=(BaseEstimator,))
 
-    return import_class(path, packages=("skcontact", "sklearn"), bases=(BaseEstimator,))
 
-
-def _plain(value):
-    """``value`` as JSON data, or raise TypeError."""
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, (list, tuple)):
-        return [_plain(item) for item in value]
-    if value is None or isinstance(value, (bool, int, float, str)):
-        return value
-    raise TypeError(type(value).__name__)
+def _plain(value, where: str):
+    """``value`` as JSON data that :data:`CODEC` reads back, or raise TypeError."""
+    data = CODEC.encode(value, where)
+    try:
+        CODEC.decode(data)
+    except (ValueError, TypeError) as error:
+        raise TypeError(f"{where}: {error}") from None
+    return data
 
 
 def _same(a, b) -> bool:
@@ -70,7 +67,7 @@ def _non_default_params(obj, prefix, params, skipped):
         if name in defaults and _same(value, defaults[name]):
             continue
         try:
-            params[prefix + name] = _plain(value)
+            params[prefix + name] = _plain(value, prefix + name)
         except TypeError:
             skipped.append(prefix + name)
 
@@ -103,7 +100,7 @@ def pipeline_config(estimator) -> dict:
         if name in components or _same(value, defaults.get(name)):
             continue
         try:
-            params[name] = _plain(value)
+            params[name] = _plain(value, name)
         except TypeError:
             skipped.append(name)
     return {
@@ -143,9 +140,10 @@ def load_pipeline(config):
     if isinstance(config, (str, Path)):
         config = json.loads(Path(config).read_text())
     try:
-        estimator_class = _import(config["estimator"])
-        components = {name: _import(path)() for name, path in config["components"].items()}
-        params = config["params"]
+        estimator_class = CODEC.import_class(config["estimator"])
+        components = {name: CODEC.import_class(path)()
+                      for name, path in config["components"].items()}
+        params = {name: CODEC.decode(value) for name, value in config["params"].items()}
     except (KeyError, TypeError) as error:
         raise ValueError(
             "config must hold 'estimator', 'components' and 'params' as written by "
@@ -170,7 +168,7 @@ def export_best(result, directory) -> dict:
     -------
     dict
         ``{"params": Path, "model": Path}``; the model is ``best_model.skc``
-        (:func:`skcontact.load`) for a ContactClassifier around a skorch network, else
+        (:func:`skcontact.load`) when :func:`skcontact.save` takes it, else
         ``best_model.joblib`` (:func:`joblib.load`, trusted files only).
 
     Examples
@@ -204,12 +202,13 @@ def export_best(result, directory) -> dict:
         "cv_scores": trial.user_attrs.get("cv_scores"),
         "latency_ms": trial.user_attrs.get("latency_ms"),
         "trial_counts": {k: v for k, v in trial_counts(result.study).items() if v},
-        "tuned_params": {name: _plain(value) for name, value in result.best_params.items()},
+        "tuned_params": {name: _plain(value, name)
+                         for name, value in result.best_params.items()},
     }
-    if isinstance(estimator, ContactClassifier) and isinstance(estimator.estimator_, NeuralNet):
+    try:
         model_path = save(estimator, directory / MODEL_FILE)
         document["model_file"] = {"name": MODEL_FILE, "load_with": "skcontact.load"}
-    else:
+    except TypeError:  # no pickle-free state (or not a contact classifier)
         model_path = directory / PICKLE_FILE
         with atomic_write(model_path) as f:
             joblib.dump(estimator, f)

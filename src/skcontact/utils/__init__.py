@@ -28,6 +28,8 @@ _SOURCES = {
                     "._moved"),
     **dict.fromkeys(("encode_labels", "check_predict_input", "head_has_proba", "fresh_head"),
                     "._heads"),
+    **dict.fromkeys(("JsonCodec", "MODEL_CODEC", "estimator_state", "restore_estimator",
+                     "nest_arrays", "arrays_under"), "._codec"),
     "lazy_exports": "._lazy",
     "uses_validation_split": "._capabilities",
 }
@@ -35,13 +37,16 @@ _SOURCES = {
 __all__ = [
     "CLASS_PATH_ALIASES",
     "EXTRA_MODULES",
+    "MODEL_CODEC",
     "MOVED",
     "NPZ_READ_ERRORS",
     "SKTIME_HINT",
     "HasMethods",
     "Interval",
+    "JsonCodec",
     "StrOptions",
     "WindowClassifierMixin",
+    "arrays_under",
     "atomic_write",
     "check_choice",
     "check_int",
@@ -54,6 +59,7 @@ __all__ = [
     "class_name",
     "current_path",
     "encode_labels",
+    "estimator_state",
     "fit_with_groups",
     "fresh_head",
     "head_has_proba",
@@ -61,8 +67,10 @@ __all__ = [
     "known_label_accuracy",
     "lazy_exports",
     "moved_module",
+    "nest_arrays",
     "require_extra",
     "require_sktime",
+    "restore_estimator",
     "seed_from",
     "seeded",
     "takes_groups",
@@ -73,6 +81,14 @@ __all__ = [
 
 if TYPE_CHECKING:  # static analysers and documentation tools see the plain imports
     from ._capabilities import uses_validation_split
+    from ._codec import (
+        MODEL_CODEC,
+        JsonCodec,
+        arrays_under,
+        estimator_state,
+        nest_arrays,
+        restore_estimator,
+    )
     from ._extras import EXTRA_MODULES, SKTIME_HINT, require_extra, require_sktime
     from ._groups import fit_with_groups, takes_groups
     from ._heads import check_predict_input, encode_labels, fresh_head, head_has_proba

@@ -18,9 +18,11 @@ addition they
 from __future__ import annotations
 
 import contextlib
+import copy
 import inspect
 import re
 import sys
+import warnings
 
 import numpy as np
 import torch
@@ -32,6 +34,7 @@ from skorch.dataset import Dataset, ValidSplit
 from torch.utils.data import DataLoader, Sampler, Subset
 
 from ...utils import (
+    MODEL_CODEC,
     WindowClassifierMixin,
     check_labels,
     check_like_fit,
@@ -565,6 +568,97 @@ class TimeSeriesNet(WindowClassifierMixin, NeuralNetClassifier):
         """Most probable class label per sample (ties: first in ``classes_``)."""
         proba = self.predict_proba(X)
         return self.classes_[proba.argmax(axis=1)]
+
+    # -- the deployment contract (docs/architecture.md) -------------------------------
+    def inference_module(self) -> torch.nn.Module:
+        """A copy of the fitted module followed by the softmax of :meth:`predict_proba`,
+        in eval mode, on the CPU: float32 ``(batch, n_channels, n_timepoints)`` ->
+        ``(batch, n_classes)`` probabilities in ``classes_`` order.
+
+        Examples
+        --------
+        >>> import numpy as np, torch
+        >>> from skcontact import GRUClassifier
+        >>> X = np.random.default_rng(0).normal(size=(20, 2, 8)).astype("float32")
+        >>> net = GRUClassifier(module__hidden_size=4, max_epochs=1, verbose=0).fit(
+        ...     X, np.arange(20) % 2)
+        >>> with torch.no_grad():
+        ...     p = net.inference_module()(torch.from_numpy(X)).numpy()
+        >>> bool(np.allclose(p, net.predict_proba(X), atol=1e-6))
+        True
+        """
+        check_is_fitted(self, "module_")
+        return _Probabilities(copy.deepcopy(self.module_)).to("cpu").eval()
+
+    def fitted_state(self) -> tuple[dict, dict]:
+        """The fitted net as JSON data (classes, input shape, channels, the per-epoch
+        scalars of the history) and arrays (the module's ``state_dict``), no pickle.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from sklearn.base import clone
+        >>> from skcontact import GRUClassifier
+        >>> X = np.random.default_rng(0).normal(size=(20, 2, 8)).astype("float32")
+        >>> net = GRUClassifier(module__hidden_size=4, max_epochs=2, verbose=0).fit(
+        ...     X, np.arange(20) % 2)
+        >>> meta, arrays = net.fitted_state()
+        >>> meta["input_shape_"], len(meta["history"])
+        ([2, 8], 2)
+        >>> copy = clone(net).restore_fitted_state(meta, arrays)
+        >>> bool(np.array_equal(copy.predict_proba(X), net.predict_proba(X)))
+        True
+        """
+        check_is_fitted(self, "module_")
+        meta = {
+            "classes_": MODEL_CODEC.array(self.classes_),
+            "input_shape_": [int(n) for n in self.input_shape_],
+            "n_features_in_": int(self.n_features_in_),
+            "history": [
+                {k: v for k, v in epoch.items()
+                 if k != "batches" and isinstance(v, (bool, int, float, str))}
+                for epoch in self.history_ or []
+            ],
+        }
+        arrays = {k: v.detach().cpu().numpy() for k, v in self.module_.state_dict().items()}
+        return meta, arrays
+
+    def restore_fitted_state(self, meta: dict, arrays: dict):
+        """Make this (unfitted) net the one :meth:`fitted_state` described: initialised for
+        its input shape and classes, the weights loaded, the history replayed. A net saved
+        for a CUDA device loads on the CPU (with a warning) where there is none.
+
+        Returns
+        -------
+        self
+        """
+        if str(resolve_device(self.device)).startswith("cuda") and not torch.cuda.is_available():
+            warnings.warn(
+                f"the model was saved for device={self.device!r}, which this machine does "
+                "not have: loaded on the CPU (device='cpu')", UserWarning, stacklevel=2,
+            )
+            self.set_params(device="cpu")
+        self.initialize_for(meta["input_shape_"], MODEL_CODEC.unarray(meta["classes_"]),
+                            meta["n_features_in_"])
+        device = resolve_device(self.device)
+        self.module_.load_state_dict(
+            {k: torch.as_tensor(np.asarray(v)).to(device) for k, v in arrays.items()})
+        for epoch in meta["history"]:
+            self.history_.new_epoch()
+            for key, value in epoch.items():
+                self.history_.record(key, value)
+        return self
+
+
+class _Probabilities(torch.nn.Module):
+    """A network's module followed by the softmax that ``predict_proba`` applies."""
+
+    def __init__(self, module):
+        super().__init__()
+        self.module = module
+
+    def forward(self, x):
+        return torch.softmax(self.module(x), dim=-1)
 
 
 #: The parameters every network of the package documents (appended to their docstrings).

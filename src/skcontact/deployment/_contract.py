@@ -1,0 +1,336 @@
+"""The deployment contract: what save, export, the backends and streaming ask an estimator.
+
+Two levels (``docs/architecture.md``, "The deployment contract"):
+
+* a **window classifier** (a network, Hydra, MiniRocket, MultiRocket) offers
+  ``inference_module()`` — a new torch module, eval mode, on the CPU, mapping float32
+  ``(batch, n_channels, n_timepoints)`` to ``(batch, n_classes)`` probabilities in its
+  ``classes_`` order (one-hot rows of ``predict``'s decision for a head without
+  ``predict_proba``; TypeError for a head it cannot express) — and ``fitted_state()`` /
+  ``restore_fitted_state(meta, arrays)`` (JSON data and named arrays, no pickle);
+* a **contact classifier** (:class:`~skcontact.ContactClassifier`,
+  :class:`~skcontact.options.AugmentedClassifier`, :class:`~skcontact.options.SeedEnsemble`)
+  offers ``deployment_plan()``: a :class:`DeploymentPlan` (classes, channels, decision
+  schedule, vote, window probabilities, window module) and the same two state methods.
+
+:func:`deployment_plan` reads the plan of any of them, and of a scikit-learn
+:class:`~sklearn.pipeline.Pipeline` whose transformers offer ``inference_module()`` (a
+:class:`~skcontact.options.ChannelScaler`) before a contact classifier. Deployment code
+asks these methods; it never tests for a class.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+import torch
+
+
+class _Chain(torch.nn.Module):
+    """Transformer modules, then a window module (a pipeline's)."""
+
+    def __init__(self, modules):
+        super().__init__()
+        self.steps = torch.nn.ModuleList(modules)
+
+    def forward(self, x):
+        for step in self.steps:
+            x = step(x)
+        return x
+
+
+class _Columns(torch.nn.Module):
+    """A module's probability columns placed at their class indices among ``n_classes``
+    (a window estimator that saw fewer classes than the contact classifier)."""
+
+    def __init__(self, module, columns, n_classes: int):
+        super().__init__()
+        self.module = module
+        placement = torch.zeros(len(columns), n_classes)
+        placement[torch.arange(len(columns)), torch.as_tensor(columns, dtype=torch.long)] = 1
+        self.register_buffer("placement", placement)
+
+    def forward(self, x):
+        return self.module(x) @ self.placement
+
+
+class _OneHot(torch.nn.Module):
+    """One-hot rows of a module's arg-max (first maximum): a hard-voting member's vote."""
+
+    def __init__(self, module, n_classes: int):
+        super().__init__()
+        self.module = module
+        self.register_buffer("eye", torch.eye(n_classes))
+
+    def forward(self, x):
+        return self.eye[self.module(x).argmax(dim=-1)]
+
+
+class _Mean(torch.nn.Module):
+    """The mean of the members' outputs."""
+
+    def __init__(self, modules):
+        super().__init__()
+        self.members = torch.nn.ModuleList(modules)
+
+    def forward(self, x):
+        total = self.members[0](x)
+        for member in self.members[1:]:
+            total = total + member(x)
+        return total / len(self.members)
+
+
+@dataclass(frozen=True, eq=False)
+class DeploymentPlan:
+    """What a fitted contact classifier gives deployment: how it decides, one window at a
+    time, and with what model.
+
+    Attributes
+    ----------
+    owner : str
+        The estimator it describes, for messages (``"ContactClassifier(HydraClassifier)"``).
+    classes : ndarray
+        Contact labels; the columns of every window probability.
+    n_features_in : int
+        Channels per sample.
+    schedule : WindowSchedule
+        The voting windows (length, offset, stride, N_p, onset index, sampling rate).
+    vote : MajorityVote
+        The fitted vote (its early-decision rules included).
+    window_proba : callable
+        ``window_proba(windows)``: float32 ``(n, n_channels, length)`` -> ``(n, n_classes)``
+        window probabilities (or one-hot votes), computed by the estimator itself: the
+        ``"estimator"`` backend.
+    window_module : callable
+        ``window_module()``: a new torch module computing ``window_proba``, or TypeError
+        saying why there is none (use :meth:`module`).
+    check_segments : callable
+        ``check_segments(X)``: contact segments validated for this classifier, 3-D.
+    window_columns : ndarray of int or None
+        Class index of each column of ``window_module()``'s output when it has fewer
+        columns than ``classes`` (None: all, in order).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sklearn.dummy import DummyClassifier
+    >>> from skcontact import ContactClassifier
+    >>> X, y = np.zeros((4, 3, 100), dtype="float32"), ["human", "pvc", "pvc", "pvc"]
+    >>> plan = ContactClassifier(estimator=DummyClassifier()).fit(X, y).deployment_plan()
+    >>> plan.owner, plan.schedule.n_windows, plan.window_proba(X[:1, :, :40]).tolist()
+    ('ContactClassifier(DummyClassifier)', 15, [[0.25, 0.75]])
+    >>> try:
+    ...     plan.module()
+    ... except TypeError as error:
+    ...     print(str(error)[:60])
+    the window estimator DummyClassifier has no inference_module
+    """
+
+    owner: str
+    classes: np.ndarray
+    n_features_in: int
+    schedule: object
+    vote: object
+    window_proba: Callable[[np.ndarray], np.ndarray]
+    window_module: Callable[[], torch.nn.Module]
+    check_segments: Callable[[object], np.ndarray]
+    window_columns: np.ndarray | None = field(default=None)
+
+    def deployment_plan(self) -> DeploymentPlan:
+        """The plan itself: a plan is accepted wherever an estimator is."""
+        return self
+
+    @property
+    def input_shape(self) -> tuple[int, int]:
+        """``(n_channels, length)`` of one voting window."""
+        return (int(self.n_features_in), int(self.schedule.length))
+
+    def module(self) -> torch.nn.Module:
+        """A new torch module, eval mode, on the CPU: float32 windows ``(batch,
+        n_channels, length)`` -> ``(batch, n_classes)`` probabilities in ``classes``
+        order (what :attr:`window_proba` computes).
+
+        Raises
+        ------
+        TypeError
+            If the classifier has no such module, naming it and why.
+        """
+        module = self.window_module()
+        if self.window_columns is not None:
+            module = _Columns(module, self.window_columns, len(self.classes))
+        return module.to("cpu").eval()
+
+    def unavailable_reason(self) -> str | None:
+        """Why :meth:`module` raises (its message), or None when the module exists.
+
+        Builds the module once to find out.
+        """
+        try:
+            self.module()
+        except TypeError as error:
+            return str(error)
+        return None
+
+
+def deployment_plan(model) -> DeploymentPlan:
+    """The :class:`DeploymentPlan` of a fitted contact-level model.
+
+    Parameters
+    ----------
+    model : fitted estimator or DeploymentPlan
+        Anything with ``deployment_plan()`` (:class:`~skcontact.ContactClassifier`,
+        :class:`~skcontact.options.AugmentedClassifier`,
+        :class:`~skcontact.options.SeedEnsemble`, a plan), or a
+        :class:`~sklearn.pipeline.Pipeline` of transformers with ``inference_module()``
+        (e.g. :class:`~skcontact.options.ChannelScaler`; their modules must act on every
+        time point alone, as per-channel scaling does) and such a model as its last step.
+
+    Returns
+    -------
+    DeploymentPlan
+
+    Raises
+    ------
+    TypeError
+        If ``model`` is none of these, naming it (and the pipeline step).
+    sklearn.exceptions.NotFittedError
+        If it is not fitted.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sklearn.pipeline import make_pipeline
+    >>> from sklearn.dummy import DummyClassifier
+    >>> from skcontact import ContactClassifier
+    >>> from skcontact.options import ChannelScaler
+    >>> X, y = np.ones((4, 3, 100), dtype="float32"), ["human", "pvc", "pvc", "pvc"]
+    >>> pipe = make_pipeline(ChannelScaler(), ContactClassifier(estimator=DummyClassifier()))
+    >>> deployment_plan(pipe.fit(X, y)).owner
+    'Pipeline(ChannelScaler, ContactClassifier(DummyClassifier))'
+    """
+    method = getattr(model, "deployment_plan", None)
+    if callable(method):
+        return method()
+    from sklearn.pipeline import Pipeline
+
+    if isinstance(model, Pipeline):
+        return _pipeline_plan(model)
+    raise TypeError(
+        f"{type(model).__name__} has no deployment plan: deployment takes a fitted "
+        "ContactClassifier, AugmentedClassifier, SeedEnsemble, or a Pipeline of "
+        "ChannelScaler(s) and one of these (or any estimator with deployment_plan())"
+    )
+
+
+def _pipeline_plan(pipeline) -> DeploymentPlan:
+    *transformers, (_, last) = [(name, step) for name, step in pipeline.steps
+                                if step not in (None, "passthrough")]
+    for name, step in transformers:
+        if not callable(getattr(step, "inference_module", None)):
+            raise TypeError(
+                f"pipeline step {name!r} ({type(step).__name__}) has no inference_module(): "
+                "deployment folds only transformers that offer one (e.g. ChannelScaler) "
+                "into the window model"
+            )
+    final = deployment_plan(last)
+    steps = [step for _, step in transformers]
+
+    def window_proba(windows):
+        for step in steps:
+            windows = step.transform(windows)
+        return final.window_proba(windows)
+
+    def window_module():
+        return _Chain([*(step.inference_module() for step in steps), final.module()])
+
+    owner = ", ".join([*(type(step).__name__ for step in steps), final.owner])
+    return replace(final, owner=f"Pipeline({owner})", window_proba=window_proba,
+                   window_module=window_module, window_columns=None)
+
+
+def window_module_of(estimator, owner: str) -> torch.nn.Module:
+    """``estimator.inference_module()`` (a window classifier's), or TypeError naming
+    ``owner`` and the estimator when it has none.
+
+    Examples
+    --------
+    >>> from sklearn.dummy import DummyClassifier
+    >>> try:
+    ...     window_module_of(DummyClassifier(), "ContactClassifier")
+    ... except TypeError as error:
+    ...     print(str(error)[:58])
+    the window estimator DummyClassifier has no inference_modu
+    """
+    method = getattr(estimator, "inference_module", None)
+    if not callable(method):
+        raise TypeError(
+            f"the window estimator {type(estimator).__name__} has no inference_module() "
+            f"(in {owner}): only its own predict_proba/predict computes its probabilities"
+        )
+    return method()
+
+
+def mean_plan(plans, owner: str) -> DeploymentPlan:
+    """One plan for the mean of several contact classifiers' scores (a seed ensemble).
+
+    The members' window modules (for hard-voting members their one-hot votes) are averaged
+    and the mean soft-voted: exactly the mean of the members' ``predict_proba`` when they
+    share the decision schedule, the classes, and have no early-decision rules.
+
+    Raises
+    ------
+    ValueError
+        If the members differ in schedule, classes or channels, or a vote has
+        early-decision rules (the mean is then not what the ensemble decides).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sklearn.dummy import DummyClassifier
+    >>> from skcontact import ContactClassifier
+    >>> X, y = np.zeros((4, 3, 100), dtype="float32"), ["human", "pvc", "pvc", "pvc"]
+    >>> plans = [ContactClassifier(estimator=DummyClassifier()).fit(X, y).deployment_plan()
+    ...          for _ in range(2)]
+    >>> plan = mean_plan(plans, "SeedEnsemble")
+    >>> plan.vote.kind, plan.window_proba(X[:1, :, :40]).tolist()   # hard members: one-hot
+    ('soft', [[0.0, 1.0]])
+    """
+    first = plans[0]
+    for i, plan in enumerate(plans):
+        problem = (
+            "another decision schedule" if plan.schedule != first.schedule
+            else "other classes" if not np.array_equal(plan.classes, first.classes)
+            else "other channels" if plan.n_features_in != first.n_features_in
+            else "early-decision rules in its vote" if plan.vote.check_rules(
+                len(plan.classes), plan.classes).active
+            else None
+        )
+        if problem:
+            raise ValueError(
+                f"{owner}: member {i} ({plan.owner}) has {problem}; deployment runs the "
+                "members' mean only for members with one decision schedule and classes and "
+                "no early-decision rules"
+            )
+    n_classes = len(first.classes)
+    eye = np.eye(n_classes)
+
+    def member_proba(plan, windows):
+        proba = plan.window_proba(windows)
+        return eye[np.argmax(proba, axis=1)] if plan.vote.kind == "hard" else proba
+
+    def window_proba(windows):
+        return np.mean([member_proba(plan, windows) for plan in plans], axis=0)
+
+    def window_module():
+        return _Mean([_OneHot(plan.module(), n_classes) if plan.vote.kind == "hard"
+                      else plan.module() for plan in plans])
+
+    from ..voting import MajorityVote
+
+    vote = MajorityVote(kind="soft", n_predictions=first.schedule.n_windows,
+                        stride=first.schedule.step).fit()
+    return replace(first, owner=f"{owner}({first.owner} x {len(plans)})", vote=vote,
+                   window_proba=window_proba, window_module=window_module,
+                   window_columns=None)
