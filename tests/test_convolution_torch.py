@@ -48,6 +48,20 @@ def _estimators():
         "Hydra-ridge": lambda: HydraClassifier(n_kernels=4, n_groups=4,
                                                head=RidgeClassifier(), random_state=2),
     }
+    if HAS_SKTIME:
+        from skcontact.classifiers.convolution_based import (
+            MiniRocketClassifier,
+            MultiRocketClassifier,
+        )
+
+        cases.update({
+            "MiniRocket": lambda: MiniRocketClassifier(n_kernels=168, random_state=0),
+            "MiniRocket-logistic": lambda: MiniRocketClassifier(
+                n_kernels=84, head=_proba_head(), random_state=1),
+            "MultiRocket": lambda: MultiRocketClassifier(n_kernels=84, random_state=0),
+            "MultiRocket-logistic": lambda: MultiRocketClassifier(
+                n_kernels=84, head=_proba_head(), random_state=2),
+        })
     return cases
 
 
@@ -115,6 +129,25 @@ def test_two_class_heads_decide_as_predict(contacts):
                                       estimator.predict(X_test)[clear])
         if head is not None:
             np.testing.assert_allclose(out, estimator.predict_proba(X_test), atol=1e-4)
+
+
+def test_module_features_equal_the_estimators_within_the_stated_tolerance(fitted, contacts):
+    """Within 1e-4 (relative above 1), except where one comparison with a bias flipped:
+    at most 0.5 % of the features, a PPV by one step 1/L of its segment's length L."""
+    name, estimator = fitted
+    X_test = contacts[2]
+    with torch.inference_mode():
+        features = estimator.inference_module().features(torch.from_numpy(X_test)).numpy()
+    expected = estimator.features(X_test)
+    assert features.shape == expected.shape
+    off = np.abs(features - expected) > 1e-4 * np.maximum(1, np.abs(expected))
+    if name.startswith("Hydra"):
+        assert not off.any()
+        return
+    assert off.mean() <= 5e-3
+    n_ppv = expected.shape[1] // (1 if name.startswith("Mini") else 8)
+    ppv_step = np.abs(features - expected)[:, :n_ppv][off[:, :n_ppv]]
+    assert np.all(ppv_step <= 1 / 8 + 1e-6)  # segments of >= 8 points here
 
 
 def test_hydra_estimator_and_module_share_one_feature_computation(contacts):

@@ -33,10 +33,18 @@ from ._rocket import (
     MultiRocketClassifier,
     default_minirocket_head,
 )
+from ._rocket_torch import (
+    KERNEL_TAPS,
+    MiniRocketFeatures,
+    MultiRocketFeatures,
+    RandomKernelResponses,
+    kernel_weights,
+)
 
 __all__ = [
     "FEATURE_CHUNK",
     "KERNEL_LENGTH",
+    "KERNEL_TAPS",
     "LINEAR_HEADS",
     "MAX_CHANNELS_PER_GROUP",
     "STATE_FORMAT",
@@ -47,7 +55,10 @@ __all__ = [
     "HydraFeatures",
     "InferenceModule",
     "MiniRocketClassifier",
+    "MiniRocketFeatures",
     "MultiRocketClassifier",
+    "MultiRocketFeatures",
+    "RandomKernelResponses",
     "SignedSqrt",
     "default_hydra_head",
     "default_minirocket_head",
@@ -55,6 +66,7 @@ __all__ = [
     "head_layers",
     "head_output",
     "hydra_dilations",
+    "kernel_weights",
     "load_head",
     "signed_sqrt",
 ]

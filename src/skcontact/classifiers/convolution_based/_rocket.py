@@ -21,6 +21,7 @@ from sklearn.utils._param_validation import Options
 
 from ...utils import Interval, require_sktime
 from ._base import FeatureHeadClassifier
+from ._rocket_torch import MiniRocketFeatures, MultiRocketFeatures
 
 
 def default_minirocket_head():
@@ -68,6 +69,28 @@ class _RocketFeatureClassifier(FeatureHeadClassifier):
         self.transformer_ = self._transformer(
             self.n_kernels, self.max_dilations_per_kernel, kernel_seed
         ).fit(self._prepared(X3))
+
+    def _transform_state(self):
+        transformer = self.transformer_
+        arrays = {f"{name}/{i}": np.asarray(a)
+                  for name in self._fitted_parameters
+                  for i, a in enumerate(getattr(transformer, name))}
+        meta = {"random_state": transformer.random_state,
+                "num_kernels_": int(transformer.num_kernels_)}
+        return meta, arrays
+
+    def _restore_transform(self, meta, arrays) -> None:
+        """sktime's fitted transformer, rebuilt: its fitted parameter tuples set on a new
+        one with the saved seed, marked fitted."""
+        require_sktime(type(self).__name__)
+        transformer = self._transformer(self.n_kernels, self.max_dilations_per_kernel,
+                                        meta["random_state"])
+        for name in self._fitted_parameters:
+            setattr(transformer, name, tuple(
+                np.array(arrays[f"{name}/{i}"]) for i in range(5)))
+        transformer.num_kernels_ = meta["num_kernels_"]
+        transformer._is_fitted = True  # sktime's flag: fit's parameters are all set
+        self.transformer_ = transformer
 
     @staticmethod
     def _prepared(X3, dtype=np.float32) -> np.ndarray:
@@ -128,6 +151,11 @@ class MiniRocketClassifier(_RocketFeatureClassifier):
     >>> clf.predict(X[:4]).tolist() == y[:4].tolist(), clf.features(X[:2]).shape
     (True, (2, 336))
     """
+
+    _fitted_parameters = ("parameters",)
+
+    def _feature_module(self) -> MiniRocketFeatures:
+        return MiniRocketFeatures(self.transformer_.parameters, *self.input_shape_)
 
     def _transformer(self, n_kernels, dilations, seed):
         from sktime.transformations.rocket import MiniRocketMultivariate
@@ -200,6 +228,13 @@ class MultiRocketClassifier(_RocketFeatureClassifier):
         random_state=None,
     ):
         super().__init__(n_kernels, max_dilations_per_kernel, head, n_jobs, random_state)
+
+    _fitted_parameters = ("parameter", "parameter1")
+
+    def _feature_module(self) -> MultiRocketFeatures:
+        transformer = self.transformer_
+        return MultiRocketFeatures(transformer.parameter, transformer.parameter1,
+                                   *self.input_shape_)
 
     def _transformer(self, n_kernels, dilations, seed):
         from sktime.transformations.rocket import MultiRocketMultivariate
