@@ -17,9 +17,11 @@ inside gaps longer than --max-gap-ms are NaN, and decisions that read them carry
 "nan". Each decision line gives its time and its onset's, in seconds since the bag's first
 state message.
 
-The model is a fitted ContactClassifier (--model): a .skc file of skcontact.save (e.g.
-the best_model.skc of ``skcontact tune``; no pickle), or a file that is not one is read with
-joblib (a pickle: load only your own files). Without --model, the paper's ConvTran pipeline
+The model is a fitted contact classifier (--model): a .skc file of skcontact.save (any
+recommended configuration of skcontact.budgets — a ContactClassifier, an
+AugmentedClassifier, a SeedEnsemble, a ChannelScaler pipeline — or the best_model.skc of
+``skcontact tune``; no pickle), or a file that is not one is read with joblib (a pickle:
+load only your own files). Without --model, the paper's ConvTran pipeline
 (ContactClassifier()'s configuration, skcontact.paper.paper_pipeline("convtran")) is first
 fitted for at most --epochs epochs on the built-in training split. The vote options
 override the model's voting rule (early decisions, see skcontact.MajorityVote).
@@ -50,15 +52,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="subset of a data set root (rawData, testData, testData/online; "
                              "default testData)")
     parser.add_argument("--model", default=None,
-                        help="fitted ContactClassifier (.skc of skcontact.save, else joblib); "
+                        help="fitted contact classifier (.skc of skcontact.save, else joblib); "
                              "default: fit the paper's ConvTran pipeline on the built-in "
                              "training split")
     parser.add_argument("--epochs", type=int, default=None,
                         help=f"epochs of that fallback fit (default {DEFAULT_EPOCHS}, --quick "
                              f"{QUICK_EPOCHS})")
     parser.add_argument("--backend", choices=BACKENDS, default=None,
-                        help="inference backend (default: onnxruntime if installed, else "
-                             "torchscript)")
+                        help="inference backend (default auto: onnxruntime if installed, "
+                             "else torch; the estimator's own for a model without a torch "
+                             "module)")
     parser.add_argument("--threads", type=int, default=1, help="inference threads (default 1)")
     parser.add_argument("--on-bad-sample", choices=ON_BAD_SAMPLE, default="hold",
                         help="policy for NaN, malformed or late samples and gaps (default hold)")
@@ -104,7 +107,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def load_model(path):
-    """A fitted ContactClassifier from a .skc file, else from a joblib pickle."""
+    """A fitted contact classifier from a .skc file, else from a joblib pickle."""
     from ..deployment import load
 
     if not Path(path).is_file():
@@ -144,7 +147,9 @@ def fit_fallback(epochs, quick, quiet=False):
     return model
 
 
-def set_vote(model, args) -> None:
+def set_vote(plan, args) -> None:
+    """The vote options applied to the deployment plan's vote (a ContactClassifier's
+    ``vote_``)."""
     overrides = {
         "n_predictions": args.n_predictions,
         "confidence": args.confidence,
@@ -156,16 +161,8 @@ def set_vote(model, args) -> None:
     if args.early_stop:
         overrides["early_stop"] = True
     if overrides:
-        model.vote_.set_params(**overrides)
-        model.vote_.check_rules(len(model.classes_), model.classes_)
-
-
-def default_backend() -> str:
-    try:
-        import onnxruntime  # noqa: F401
-    except ImportError:
-        return "torchscript"
-    return "onnxruntime"
+        plan.vote.set_params(**overrides)
+        plan.vote.check_rules(len(plan.classes), plan.classes)
 
 
 def builtin_splits() -> tuple[str, ...]:
@@ -251,14 +248,16 @@ def load_sources(args):
             items = items[:QUICK_RAW_RECORDINGS]
     model = load_model(args.model) if args.model else None
     if bag:
-        period_ms = (model.decision_schedule_.period_ms if model is not None
+        from ..deployment import deployment_plan
+
+        period_ms = (deployment_plan(model).schedule.period_ms if model is not None
                      else 1000.0 / SAMPLING_RATE)
         items = [read_bag(args, period_ms)]
     return contacts, items, model
 
 
 def run(args) -> int:
-    from ..deployment import StreamingClassifier
+    from ..deployment import StreamingClassifier, deployment_plan
 
     epochs = args.epochs if args.epochs is not None else (
         QUICK_EPOCHS if args.quick else DEFAULT_EPOCHS)
@@ -268,14 +267,16 @@ def run(args) -> int:
     contacts, items, model = load_sources(args)
     if model is None:
         model = fit_fallback(epochs, args.quick, args.quiet)
-    set_vote(model, args)
-    backend = args.backend or default_backend()
-    stream = StreamingClassifier(model, backend=backend, n_threads=args.threads,
+    plan = deployment_plan(model)
+    set_vote(plan, args)
+    stream = StreamingClassifier(plan, backend=args.backend or "auto", n_threads=args.threads,
                                  on_bad_sample=args.on_bad_sample)
-    vote = model.vote_
+    backend = getattr(stream.backend, "name", "custom")
+    vote = plan.vote
     print(f"vote: {vote.kind}, N_p={vote.n_predictions}, early_stop={vote.early_stop}, "
-          f"confidence={vote.confidence}, priority_class={vote.priority_class!r}; backend "
-          f"{backend}, {args.threads} thread(s); on_bad_sample={args.on_bad_sample}")
+          f"confidence={vote.confidence}, priority_class={vote.priority_class!r}; model "
+          f"{plan.owner}, backend {backend}, {args.threads} thread(s); "
+          f"on_bad_sample={args.on_bad_sample}")
 
     results, rows, compute, n_samples = [], [], [], 0
     started = time.perf_counter()

@@ -439,6 +439,12 @@ def make_backend(backend, classifier, n_threads=1):
             )
             return EstimatorBackend(plan)
         name = fastest_backend()
-    if name == "onnxruntime":
-        return OnnxRuntimeBackend(plan, n_threads, dynamo=AUTO_DYNAMO)
-    return (TorchBackend if name == "torch" else TorchScriptBackend)(plan, n_threads)
+    try:
+        if name == "onnxruntime":
+            return OnnxRuntimeBackend(plan, n_threads, dynamo=AUTO_DYNAMO)
+        return (TorchBackend if name == "torch" else TorchScriptBackend)(plan, n_threads)
+    except TypeError as error:
+        raise TypeError(
+            f"backend {name!r} runs a window module, which {plan.owner} has not ({error}); "
+            "use backend='estimator' or 'auto'"
+        ) from None

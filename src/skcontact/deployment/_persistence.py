@@ -92,7 +92,8 @@ def _model_state(model) -> tuple[dict, dict]:
             meta, step_arrays = estimator_state(step, f"step {name!r}")
             steps.append([name, meta])
             arrays.update(nest_arrays(f"step{i}", step_arrays))
-        return {"pipeline": MODEL_CODEC.encode(params, "pipeline"), "steps": steps}, arrays
+        params = {k: MODEL_CODEC.encode(v, f"Pipeline {k}") for k, v in params.items()}
+        return {"pipeline": params, "steps": steps}, arrays
     return estimator_state(model, "model")
 
 
@@ -102,7 +103,8 @@ def _restore_model(node: dict, arrays: dict):
 
         steps = [(name, restore_estimator(meta, arrays_under(f"step{i}", arrays)))
                  for i, (name, meta) in enumerate(node["steps"])]
-        return Pipeline(steps, **MODEL_CODEC.decode(node["pipeline"]))
+        params = {k: MODEL_CODEC.decode(v) for k, v in node["pipeline"].items()}
+        return Pipeline(steps, **params)
     return restore_estimator(node, arrays)
 
 
