@@ -24,16 +24,56 @@ def test_user_errors_are_one_line_with_status_2(capsys):
     assert err == "skcontact demo: error: --epochs must be >= 1, got 0"
 
 
-def test_demo_quick_trains_evaluates_and_saves_figures(tmp_path, capsys):
+def test_demo_quick_fits_the_recommendation_and_the_paper_pipeline(tmp_path, capsys):
+    import numpy as np
+
+    import skcontact
+    from skcontact.datasets import load_panda_contacts
+
     assert main(["demo", "--quick", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
-    assert "test accuracy:" in out and "confusion matrix" in out and "precision" in out
+    assert ("== the recommendation for a 100 ms budget: Hydra on the whole prefix, deciding "
+            "at 100 ms ==") in out
+    assert "== the paper's best pipeline:" in out
+    assert out.count("test accuracy ") == 2 and "confusion matrix" in out and "precision" in out
+    # human first among the recalls, each with its counts
+    recalls = [line for line in out.splitlines() if line.startswith("recall (measured")]
+    assert len(recalls) == 2 and all(": human " in line for line in recalls)
+    assert out.count("per-decision compute") == 2
+    # streaming reproduces predict (a decision may flip only where an untrained --quick
+    # network's window margin is at float rounding; tests/test_streaming.py checks equality)
+    agreement = [int(part.split("%")[0]) for part in out.split("streamed = offline for ")[1:]]
+    assert len(agreement) == 2 and min(agreement) >= 90
+    for name in ("recommended-100ms.skc", "paper-convtran.skc"):
+        assert f"skcontact replay test --model {tmp_path / name}" in out
     assert (tmp_path / "confusion_matrix.png").stat().st_size > 5_000
     assert (tmp_path / "signals.png").stat().st_size > 10_000
     # the pipeline is ContactClassifier()'s default, only the epochs capped by --quick
     net = ContactClassifier().component("estimator")
     assert (f"lr {net.lr:g}, batch {net.batch_size}, at most 2 epochs, early stopping "
             f"after {net.patience} ") in out
+    # the saved recommendation is the fitted one: it predicts the test contacts as printed
+    test = load_panda_contacts("test")
+    model = skcontact.load(tmp_path / "recommended-100ms.skc")
+    assert model.decision_latency_ms() == 100.0
+    assert np.isin(model.predict(test.X[:6]), model.classes_).all()
+
+
+def test_demo_budget_picks_the_row_and_no_paper_skips_the_network(tmp_path, capsys):
+    assert main(["demo", "--quick", "--no-paper", "--budget", "230", "--out",
+                 str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "a 230 ms budget: Hydra on the whole prefix, deciding at 200 ms" in out
+    assert "the paper's best pipeline" not in out
+    assert not (tmp_path / "paper-convtran.skc").exists()
+    assert (tmp_path / "recommended-200ms.skc").is_file()
+
+
+def test_demo_budget_below_the_first_row_is_a_one_line_error(capsys):
+    assert main(["demo", "--budget", "10"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == ("skcontact demo: error: --budget must be at least 25 ms (the first "
+                   "decision time of skcontact.budgets.RECOMMENDED), got 10")
 
 
 def test_console_script_is_installed():

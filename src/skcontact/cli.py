@@ -15,7 +15,8 @@ import sys
 
 #: command name -> (module in skcontact.commands, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
-    "demo": ("demo", "train the paper's best pipeline on the built-in data and test it"),
+    "demo": ("demo", "fit the recommendation for a decision-time budget and the paper's best "
+             "pipeline on the built-in data, test and save both"),
     "tune": ("tune", "tune windowing, network and voting jointly with an Optuna study"),
     "replay": ("replay", "replay recordings or ROS bags through the streaming classifier"),
     "benchmark": ("benchmark", "reproduce the paper's experiments beside sktime baselines"),

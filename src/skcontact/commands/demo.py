@@ -1,11 +1,23 @@
-"""Train the paper's best pipeline on the built-in training recordings and test it.
+"""Fit the package's recommendation for a decision-time budget and the paper's best
+pipeline on the built-in training recordings, test both, save both as model files.
 
-Loads the built-in simulated data set (85 training and 40 test recordings), fits
-``ContactClassifier()`` — ConvTran (E = 8, 1 head), sliding windows Δoffset = 15 ms,
-Δstep = 1, hard voting over N_p = 15 predictions — on the training recordings with the
-early-stopping validation split by recording, and reports per-contact accuracy, per-class
-precision / recall / F1 and the confusion matrix on the test recordings. Two figures (the
-confusion matrix, and the test classes' signals around onset) are saved to ``--out``.
+Loads the built-in simulated data set (85 training and 40 test recordings) and fits
+
+* the recommendation for ``--budget`` ms (:func:`skcontact.budgets.recommended_classifier`,
+  e.g. Hydra on the whole prefix deciding at 100 ms), and
+* the paper's best pipeline, ``ContactClassifier()`` — ConvTran (E = 8, 1 head), sliding
+  windows Δoffset = 15 ms, Δstep = 1, hard voting over N_p = 15 predictions — with the
+  early-stopping validation split by recording (``--no-paper`` skips it: 3-5 min),
+
+on the training recordings. For each it reports, on the test recordings: per-contact
+accuracy with its 95 % recording-level bootstrap interval, per-class recall (``human``
+first: measured, not guaranteed — :mod:`skcontact.safety` gives a guarantee), the
+decision time, the fit time and the per-decision compute of
+:class:`~skcontact.deployment.StreamingClassifier` (its default backend, one thread); the
+paper's pipeline also gets the full per-class report and confusion matrix. Both are saved
+with :func:`skcontact.save` to ``--out`` with the ``skcontact replay`` command that streams
+them, next to two figures (the paper pipeline's confusion matrix, the test classes'
+signals around onset).
 """
 
 from __future__ import annotations
@@ -16,18 +28,28 @@ from pathlib import Path
 
 from . import QUICK_EPOCHS, QUICK_NOTE, quick_subset
 
+#: The budget (ms) of ``skcontact demo`` without ``--budget``.
+DEFAULT_BUDGET_MS = 100
+#: Test contacts streamed to measure the per-decision compute.
+STREAMED_CONTACTS = 40
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--budget", type=float, default=DEFAULT_BUDGET_MS, metavar="MS",
+                        help="decision-time budget of the recommended configuration, ms "
+                             f"after the onset (default {DEFAULT_BUDGET_MS}; at least 25)")
+    parser.add_argument("--no-paper", action="store_true",
+                        help="skip the paper's pipeline (its fit takes 3-5 min on 2 cores)")
     parser.add_argument("--epochs", type=int, default=None,
-                        help="most training epochs (default: the network's cap; early "
-                             "stopping ends the fit before it)")
+                        help="most training epochs of the paper's network (default: its "
+                             "cap; early stopping ends the fit before it)")
     parser.add_argument("--lr", type=float, default=None,
-                        help="learning rate (default: ConvTranClassifier's; the paper's is "
-                             "1e-4)")
+                        help="learning rate of the paper's network (default: "
+                             "ConvTranClassifier's; the paper's is 1e-4)")
     parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     parser.add_argument("--out", type=Path, default=Path("skcontact-demo"),
-                        help="folder for the two figures, confusion_matrix.png and signals.png "
-                             "(default ./skcontact-demo)")
+                        help="folder for the model files and figures (default "
+                             "./skcontact-demo)")
     parser.add_argument("--threads", type=int, default=None,
                         help="torch threads for training (default: torch's choice, every core "
                              "of an idle machine; on a busy one, 1 can be faster)")
@@ -36,10 +58,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args) -> int:
-    import numpy as np
-    from sklearn.metrics import classification_report, confusion_matrix
-
-    from ..classifier import ContactClassifier
+    from ..budgets import RECOMMENDED, recommendation, recommended_classifier
     from ..datasets import load_panda_contacts
     from ..utils import check_threads, torch_threads
 
@@ -47,41 +66,105 @@ def run(args) -> int:
         raise ValueError(f"--epochs must be >= 1, got {args.epochs}")
     if args.lr is not None and not args.lr > 0:
         raise ValueError(f"--lr must be > 0, got {args.lr}")
+    if not args.budget >= min(RECOMMENDED):
+        raise ValueError(
+            f"--budget must be at least {min(RECOMMENDED)} ms (the first decision time of "
+            f"skcontact.budgets.RECOMMENDED), got {args.budget:g}"
+        )
+    recommended = recommended_classifier(args.budget, random_state=args.seed)
     train, test = load_panda_contacts("train"), load_panda_contacts("test")
-    overrides = {"max_epochs": args.epochs, "lr": args.lr}
     if args.quick:
         train, test = quick_subset(train, args.seed), quick_subset(test, args.seed)
-        overrides["max_epochs"] = min(args.epochs or QUICK_EPOCHS, QUICK_EPOCHS)
-    if args.quick:
         print(QUICK_NOTE)
     print(f"training data: {train}")
     print(f"test data:     {test}")
     print("(dropped: contacts found in the recordings but not kept by the paper's rules — at "
           "most 3 per recording, each lasting 0.85-1.2 x the recording's first; "
           "ContactSet.dropped lists each with its reason)")
-    clf = ContactClassifier(random_state=args.seed)  # the default pipeline, seeded
-    clf.set_params(**{f"estimator__{k}": v for k, v in overrides.items() if v is not None})
-    net = clf.component("estimator")
-    print(
-        "pipeline: ContactClassifier() — ConvTran (E=8, 1 head), sliding windows Δoffset "
-        f"15 ms, Δstep 1, hard vote N_p=15; lr {net.lr:g}, batch {net.batch_size}, at most "
-        f"{net.max_epochs} epochs, early stopping after {net.patience} without a better "
-        f"validation loss; seed {args.seed}"
-    )
+    args.out.mkdir(parents=True, exist_ok=True)
+    row = recommendation(args.budget)
+    name = f"recommended-{row.decides_at_ms:g}ms"
     with torch_threads(check_threads(args.threads, "--threads")):
-        start = time.perf_counter()
-        clf.fit(train.X, train.y, groups=train.groups)
-        fit_s = time.perf_counter() - start
-        start = time.perf_counter()
-        predicted = clf.predict(test.X)
-        predict_s = time.perf_counter() - start
-    accuracy = float(np.mean(predicted == test.y))
+        print(f"\n== the recommendation for a {args.budget:g} ms budget: {row.describe()} ==")
+        _fit_and_report(recommended, train, test, args.out / f"{name}.skc")
+        if not args.no_paper:
+            paper = _paper_pipeline(args)
+            print(f"\n== the paper's best pipeline: {_describe_paper(paper)} ==")
+            predicted = _fit_and_report(paper, train, test, args.out / "paper-convtran.skc")
+            _paper_details(paper, test, predicted, args.out)
+    if args.quick:
+        print("(--quick: an installation check, not a score)")
+    return 0
+
+
+def _paper_pipeline(args):
+    from ..classifier import ContactClassifier
+
+    clf = ContactClassifier(random_state=args.seed)  # the default pipeline, seeded
+    overrides = {"max_epochs": args.epochs, "lr": args.lr}
+    if args.quick:
+        overrides["max_epochs"] = min(args.epochs or QUICK_EPOCHS, QUICK_EPOCHS)
+    clf.set_params(**{f"estimator__{k}": v for k, v in overrides.items() if v is not None})
+    return clf
+
+
+def _describe_paper(clf) -> str:
+    net = clf.component("estimator")
+    return (f"ConvTran (E=8, 1 head), sliding windows Δoffset 15 ms, Δstep 1, hard vote "
+            f"N_p=15; lr {net.lr:g}, batch {net.batch_size}, at most {net.max_epochs} epochs, "
+            f"early stopping after {net.patience} without a better validation loss")
+
+
+def _fit_and_report(model, train, test, path: Path):
+    """Fit, score, stream, save; print each; return the test predictions."""
+    import numpy as np
+
+    from ..deployment import StreamingClassifier, save
+    from ..evaluation.statistics import bootstrap_accuracy
+    from ..utils import fit_with_groups
+
+    start = time.perf_counter()
+    fit_with_groups(model, train.X, train.y, train.groups)
+    fit_s = time.perf_counter() - start
+    predicted = model.predict(test.X)
+    accuracy = bootstrap_accuracy(test.y, predicted, test.groups, random_state=0)
+    print(f"fit {fit_s:.1f} s on {len(train)} contacts")
+    print(f"test accuracy {accuracy.estimate:.3f} [{accuracy.ci_low:.3f}, "
+          f"{accuracy.ci_high:.3f}] (95 % recording-level interval) over {len(test)} "
+          f"contacts of {accuracy.n_groups} recordings")
+    print("recall (measured on these contacts, not guaranteed): " + _recalls(test.y, predicted))
+    stream = StreamingClassifier(model)
+    decisions = stream.replay_contacts(test.X[:STREAMED_CONTACTS])
+    compute = stream.compute_times_ms()
+    agree = np.mean([d.label == p for d, p in zip(decisions, predicted, strict=False)])
+    decided = np.median([d.latency_ms - d.compute_ms for d in decisions])
+    backend = getattr(stream.backend, "name", "custom backend")
+    print(f"decides {decided:.0f} ms after the onset; per-decision compute "
+          f"({backend}, 1 thread, {len(decisions)} streamed contacts): median "
+          f"{np.median(compute):.2f} ms, p99 {np.percentile(compute, 99):.2f} ms; streamed = "
+          f"offline for {agree:.0%} of them")
+    save(model, path)
+    print(f"saved to {path}; stream it: skcontact replay test --model {path}")
+    return predicted
+
+
+def _recalls(y_true, y_pred) -> str:
+    import numpy as np
+
+    labels = sorted(set(y_true), key=lambda label: (label != "human", label))
+    parts = []
+    for label in labels:
+        mask = np.asarray(y_true) == label
+        found = int(np.sum(np.asarray(y_pred)[mask] == label))
+        parts.append(f"{label} {found / mask.sum():.3f} ({found} of {mask.sum()})")
+    return ", ".join(parts)
+
+
+def _paper_details(clf, test, predicted, out: Path) -> None:
+    from sklearn.metrics import classification_report, confusion_matrix
+
     labels = clf.classes_.tolist()
-    print(f"\ntrained on {clf.n_training_windows_} windows in {fit_s:.0f} s "
-          f"({len(clf.estimator_.history)} epochs)")
-    print(f"test accuracy: {accuracy:.3f} over {len(test)} contacts of "
-          f"{len(np.unique(test.groups))} recordings"
-          + (" (--quick: an installation check, not a score)" if args.quick else ""))
+    print(f"({len(clf.estimator_.history)} epochs on {clf.n_training_windows_} windows)")
     print(classification_report(test.y, predicted, labels=labels, digits=3, zero_division=0))
     matrix = confusion_matrix(test.y, predicted, labels=labels)
     print("confusion matrix (rows: true, columns: predicted):")
@@ -89,11 +172,8 @@ def run(args) -> int:
     print(" " * (width + 2) + "  ".join(f"{label:>{width}}" for label in labels))
     for label, row in zip(labels, matrix, strict=True):
         print(f"{label:>{width}}  " + "  ".join(f"{n:>{width}d}" for n in row))
-    print(f"decision latency: {clf.decision_latency_ms():.0f} ms after onset + model time "
-          f"(predicting {len(test)} contacts took {predict_s:.2f} s)")
-    for figure in _save_figures(test, predicted, labels, args.out):
+    for figure in _save_figures(test, predicted, labels, out):
         print(f"figure saved to {figure}")
-    return 0
 
 
 def _save_figures(test, predicted, labels, out: Path) -> list[Path]:
@@ -104,7 +184,6 @@ def _save_figures(test, predicted, labels, out: Path) -> list[Path]:
 
     from ..evaluation.plotting import plot_contacts
 
-    out.mkdir(parents=True, exist_ok=True)
     signals = out / "signals.png"
     plot_contacts(test).savefig(signals, dpi=80)
     display = ConfusionMatrixDisplay.from_predictions(test.y, predicted, labels=labels)
