@@ -32,8 +32,9 @@ def fit_one(lr, batch_size, seed, train, test, quick, threads):
     from skcontact import ContactClassifier, ConvTranClassifier
     from skcontact.utils import torch_threads
 
-    net = ConvTranClassifier(lr=lr, batch_size=batch_size, verbose=0,
-                             **({"max_epochs": 2, "patience": 1} if quick else {}))
+    # the full run: the class's own epochs and patience
+    net = ConvTranClassifier(lr=lr, batch_size=batch_size,
+                             **(protocol.fit_params(quick=True) if quick else {"verbose": 0}))
     clf = ContactClassifier(estimator=net, random_state=seed)
     with torch_threads(threads):
         fitted = protocol.fit(clf, train)
@@ -59,21 +60,21 @@ def summary(rows, test) -> pd.DataFrame:
                                              f"{group.best_epoch.median():.0f}",
                     "cap reached": int(group.capped.sum()),
                     "test accuracy (mean ± std)": protocol.mean_std(group.accuracy),
-                    "pooled [95 % interval]": protocol.interval(pooled),
+                    "pooled [95 % interval]": protocol.interval(pooled.estimate, pooled.ci_low,
+                                                                pooled.ci_high),
                     "seeds": len(group)})
     return pd.DataFrame(out)
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
-    parser.add_argument("--quick", action="store_true", help="2 epochs, 1 seed: a smoke test")
+    parser.add_argument("--quick", action="store_true",
+                        help="2 epochs, 1 seed, a few recordings: a smoke test")
     parser.add_argument("--out", type=Path, default=RESULTS)
     parser.add_argument("--threads", type=int, default=None,
                         help="torch threads (default: torch's, all cores: the default fit)")
     args = parser.parse_args(argv)
-    from skcontact.datasets import load_panda_contacts
-
-    train, test = load_panda_contacts("train"), load_panda_contacts("test")
+    train, test = protocol.load_splits("train", "test", quick=args.quick)
     seeds = (0,) if args.quick else (0, 1, 2)
     start = time.perf_counter()
     rows = []

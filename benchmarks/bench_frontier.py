@@ -46,8 +46,9 @@ import argparse
 import shlex
 import sys
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
 import pandas as pd
@@ -61,10 +62,6 @@ RESULTS = Path(__file__).resolve().parent / "results"
 #: classifier on sliding 40-sample windows, or "<classifier> prefix" on the whole prefix.
 BASES = ("ConvTran", "GRU", "MiniRocket", "MultiRocket", "MultiRocket prefix", "Hydra",
          "Hydra prefix")
-PREFIX = " prefix"
-#: A candidate "<base> + <option>" carries a training option (bench_options.py measures
-#: them), built by skcontact.budgets.with_option.
-OPTION_SEP = " + "
 #: The candidates of the committed run: every base but the GRU (never chosen, at most 0.60
 #: cross-validated where the ROCKET models reached 0.63-0.88, and the costliest fit after
 #: ConvTran), and the options that may help the prefix models.
@@ -72,7 +69,7 @@ CANDIDATES = ("ConvTran", "MiniRocket", "MultiRocket", "MultiRocket prefix", "Hy
               "Hydra prefix", "MultiRocket prefix + augmented",
               "MultiRocket prefix + seed ensemble", "Hydra prefix + seed ensemble")
 #: Every name --candidates accepts.
-CHOICES = (*BASES, *(f"{b}{OPTION_SEP}{o}" for b in BASES for o in TRAINING_OPTIONS))
+CHOICES = (*BASES, *(f"{b}{protocol.OPTION_SEP}{o}" for b in BASES for o in TRAINING_OPTIONS))
 COLUMNS = ["method", "family", "decision_ms", "accuracy", "ci_low", "ci_high", "n_contacts"]
 EARLY_COLUMNS = ["method", "family", "accuracy", "mean_decision_ms", "median_decision_ms",
                  "harmonic_mean", "n_contacts"]
@@ -86,65 +83,22 @@ EARLY_RULES = {
 
 
 @dataclass
-class Settings:
-    quick: bool = False
+class Settings(protocol.Settings):
     decision_ms: tuple = (25, 50, 75, 100, 150, 200, 300)
     candidates: tuple = CANDIDATES
     folds: int = 3
-    per_class: int | None = None
-    jobs: int = 1
-    threads: int = 1
     anchors: Path | None = None
-
-
-def settings(args) -> Settings:
-    chosen = Settings(jobs=args.jobs, threads=args.threads, anchors=args.anchors,
-                      candidates=tuple(args.candidates or CANDIDATES))
-    if args.quick:
-        # the anchors' saved predictions cover the whole benchmark split, not --quick's few
-        # recordings: a smoke test leaves them out
-        chosen = replace(chosen, quick=True, decision_ms=(50, 150), candidates=("GRU",
-                         "MiniRocket", "MultiRocket prefix"), folds=2, per_class=3,
-                         anchors=None)
-    return chosen
-
-
-# -- pipelines ------------------------------------------------------------------------------
-def decide_at(d: float, candidate: str, settings: Settings, seed: int = 0):
-    """The pipeline that decides exactly ``d`` ms after the onset: 40-sample windows ending
-    in the last 40 ms before ``d`` (Δstep 1) and a vote over all of them, or, for a
-    "... prefix" candidate, one window from the segment's start to ``d``
-    (``skcontact.budgets.decide_at``); a "<base> + <option>" candidate adds a training
-    option (``skcontact.budgets.with_option``)."""
-    from skcontact.budgets import ENSEMBLE_MEMBERS, with_option
-
-    base, _, option = candidate.partition(OPTION_SEP)
-    pipeline = _base_pipeline(d, base, settings, seed)
-    if not option:
-        return pipeline
-    members = 2 if settings.quick else ENSEMBLE_MEMBERS
-    return with_option(pipeline, option, random_state=seed, n_members=members)
-
-
-def _base_pipeline(d: float, candidate: str, settings: Settings, seed: int):
-    from skcontact.budgets import decide_at as package_decide_at
-    from skcontact.budgets import window_classifier
-    from skcontact.options import WINDOW_CLASSIFIERS
-
-    name = candidate.removesuffix(PREFIX)
-    if name in WINDOW_CLASSIFIERS:
-        estimator = window_classifier(name, random_state=seed)
-    else:
-        estimator = protocol.network(name, seed, quick=settings.quick)
-    return package_decide_at(d, estimator, prefix=candidate.endswith(PREFIX),
-                             random_state=seed)
+    # the anchors' saved predictions cover the whole benchmark split, not --quick's few
+    # recordings: a smoke test leaves them out
+    QUICK: ClassVar[dict] = {"decision_ms": (50, 150), "folds": 2, "anchors": None,
+                             "candidates": ("GRU", "MiniRocket", "MultiRocket prefix")}
 
 
 def _fold_score(d, candidate, data, fit_idx, held_idx, settings) -> dict:
     from skcontact.utils import torch_threads
 
     with torch_threads(settings.threads):
-        clf = decide_at(d, candidate, settings)
+        clf = protocol.decide_at(d, candidate, quick=settings.quick)
         held = data.subset(held_idx)
         fitted = protocol.fit(clf, data.subset(fit_idx))
         correct = int(np.sum(fitted.clf.predict(held.X) == held.y))
@@ -189,7 +143,7 @@ def paper_family(train, bench, settings):
     from skcontact.paper import MODELS, paper_pipeline
 
     names = {"gru": "GRU", "lstm": "LSTM", "convtran": "ConvTran"}
-    pipelines = [paper_pipeline(m, **_protocol_params(settings)).set_params(random_state=0)
+    pipelines = [paper_pipeline(m, **protocol.fit_params(settings.quick)).set_params(random_state=0)
                  for m in MODELS]
     fitted = Parallel(n_jobs=settings.jobs)(
         delayed(_fit_predict)(p, train, bench, settings) for p in pipelines)
@@ -204,13 +158,6 @@ def paper_family(train, bench, settings):
     return rows, predictions, models
 
 
-def _protocol_params(settings) -> dict:
-    quick = settings.quick
-    return {"max_epochs": protocol.QUICK_CAP if quick else protocol.CAP_EPOCHS,
-            "patience": protocol.QUICK_PATIENCE if quick else protocol.PATIENCE,
-            "verbose": 0}
-
-
 def skcontact_family(train, bench, cv, settings):
     """At each decision time the CV-chosen decide-at-d pipeline, fitted on all training
     recordings and scored once on the benchmark split."""
@@ -221,7 +168,8 @@ def skcontact_family(train, bench, cv, settings):
     best = choose_per_decision_time(cv)
     pipelines = sorted({(r.decides_at, r.candidate) for r in best.itertuples()})
     fitted = Parallel(n_jobs=settings.jobs)(
-        delayed(_fit_predict)(decide_at(at, candidate, settings), train, bench, settings)
+        delayed(_fit_predict)(protocol.decide_at(at, candidate, quick=settings.quick), train,
+                              bench, settings)
         for at, candidate in pipelines)
     fitted = dict(zip(pipelines, fitted, strict=True))
     rows, predictions = [], {}
@@ -234,8 +182,9 @@ def skcontact_family(train, bench, cv, settings):
         rows.append(result)
         predictions["skcontact (CV-chosen)", row.decision_ms] = y_pred
         print(f"skcontact {row.decision_ms:5.0f} ms: {row.candidate} deciding at "
-              f"{row.decides_at:.0f} ms, benchmark {result['accuracy']:.3f} "
-              f"[{result['ci_low']:.3f}, {result['ci_high']:.3f}]", flush=True)
+              f"{row.decides_at:.0f} ms, benchmark "
+              f"{protocol.interval(result['accuracy'], result['ci_low'], result['ci_high'])}",
+              flush=True)
     return rows, predictions
 
 
@@ -250,7 +199,7 @@ def calibrated_rule(train, settings) -> tuple[str, dict]:
     from skcontact.evaluation import calibrate_confidence
     from skcontact.paper import paper_pipeline
 
-    pipeline = paper_pipeline("convtran", **_protocol_params(settings)).set_params(
+    pipeline = paper_pipeline("convtran", **protocol.fit_params(settings.quick)).set_params(
         random_state=0)
     found = calibrate_confidence(pipeline, train.X, train.y, train.groups,
                                  max_drop=EXIT_MAX_DROP, cv=settings.folds,
@@ -335,12 +284,6 @@ def plot(frontier: pd.DataFrame, path: Path) -> Path:
     return protocol.save_figure(figure, path)
 
 
-def _cell(row) -> str:
-    if not np.isfinite(row.accuracy):
-        return "—"
-    return f"{row.accuracy:.3f} [{row.ci_low:.3f}, {row.ci_high:.3f}]"
-
-
 def verdicts(pairs: pd.DataFrame) -> list[str]:
     """One line per decision time: where skcontact wins, ties or loses, and by how much."""
     lines = []
@@ -353,9 +296,9 @@ def verdicts(pairs: pd.DataFrame) -> list[str]:
             text += " (" + ", ".join(ties.against) + ")"
         text += f", below {len(losses)}"
         if len(losses):
-            text += " (" + ", ".join(f"{r.against} by {-r.difference:.3f} "
-                                      f"[{-r.ci_high:.3f}, {-r.ci_low:.3f}]"
-                                      for r in losses.itertuples()) + ")"
+            text += " (" + ", ".join(
+                f"{r.against} by {protocol.interval(-r.difference, -r.ci_high, -r.ci_low)}"
+                for r in losses.itertuples()) + ")"
         lines.append(text + ".")
     return lines
 
@@ -367,7 +310,8 @@ def _candidates_option(settings) -> str:
 
 
 def page(settings, frontier, cv, pairs, early, train, bench, total_s) -> str:
-    table = frontier.assign(cell=[_cell(r) for r in frontier.itertuples()]).pivot_table(
+    table = frontier.assign(cell=[protocol.interval(r.accuracy, r.ci_low, r.ci_high)
+                                  for r in frontier.itertuples()]).pivot_table(
         index="method", columns="decision_ms", values="cell", aggfunc="first", sort=False)
     table.columns = [f"{c:.0f} ms" for c in table.columns]
     chosen = choose_per_decision_time(cv)
@@ -420,13 +364,8 @@ def page(settings, frontier, cv, pairs, early, train, bench, total_s) -> str:
 
 
 def run(settings: Settings, out: Path) -> list[Path]:
-    from skcontact.datasets import load_panda_contacts
-
     start = time.perf_counter()
-    train, bench = load_panda_contacts("train"), load_panda_contacts("benchmark")
-    if settings.per_class:
-        train = train.sample_recordings(settings.per_class, random_state=0)
-        bench = bench.sample_recordings(settings.per_class, random_state=0)
+    train, bench = protocol.load_splits("train", "benchmark", quick=settings.quick)
     print(f"train {train!r}\nbenchmark {bench!r}", flush=True)
     paper_rows, predictions, models = paper_family(train, bench, settings)
     cv = select(train, settings)
@@ -471,18 +410,16 @@ def main(argv=None) -> int:
     parser.add_argument("--anchors", type=Path, default=RESULTS,
                         help="folder of frontier_anchors.py's results (default "
                              "benchmarks/results)")
-    parser.add_argument("--jobs", type=int, default=1, help="fits at once (default 1)")
-    parser.add_argument("--threads", type=int, default=1, help="torch threads per fit")
+    protocol.add_run_options(parser)
     parser.add_argument("--candidates", nargs="+", choices=CHOICES, default=None,
                         help="the candidates the CV chooses among (default: all)")
     args = parser.parse_args(argv)
-    for name in ("jobs", "threads"):
-        if getattr(args, name) < 1:
-            parser.error(f"--{name} must be >= 1, got {getattr(args, name)}")
     import matplotlib
 
     matplotlib.use("Agg")
-    written = run(settings(args), args.out)
+    chosen = Settings.from_args(args, anchors=args.anchors,
+                                candidates=tuple(args.candidates or CANDIDATES))
+    written = run(chosen, args.out)
     print("frontier: wrote " + ", ".join(map(str, written)))
     return 0
 

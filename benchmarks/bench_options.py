@@ -4,7 +4,7 @@ Measured by repeated grouped cross-validation on the built-in *training* split o
 (recordings held out whole, ``RepeatedRecordingCV``): the benchmark split is not looked at
 here — the frontier run (``bench_frontier.py``) scores the chosen configurations on it,
 once. Every option is applied to two base pipelines of the frontier, each deciding exactly
-at ``d`` ms after the onset (``bench_frontier.decide_at``):
+at ``d`` ms after the onset (``protocol.decide_at``, as the frontier's):
 
 * ``MultiRocket prefix`` — one window from the segment's start to ``d``, MultiRocket;
 * ``Hydra prefix`` — the same window, ``skcontact.classifiers.convolution_based.HydraClassifier``;
@@ -34,10 +34,10 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
+from typing import ClassVar
 
-import bench_frontier
 import numpy as np
 import pandas as pd
 import protocol
@@ -54,33 +54,21 @@ DEFAULT_OPTIONS = {"MultiRocket prefix": OPTIONS, "Hydra prefix": OPTIONS,
 
 
 @dataclass
-class Settings:
-    quick: bool = False
+class Settings(protocol.Settings):
     decision_ms: tuple = (50, 100, 200)
     bases: tuple = BASES
     options: tuple | None = None  # None: DEFAULT_OPTIONS of each base
     folds: int = 3
     repeats: int = 2
-    per_class: int | None = None
-    jobs: int = 1
-    threads: int = 1
-
-
-def settings(args) -> Settings:
-    chosen = Settings(jobs=args.jobs, threads=args.threads, bases=tuple(args.bases or BASES),
-                      options=tuple(args.options) if args.options else None)
-    if args.quick:
-        chosen = replace(chosen, quick=True, decision_ms=(50,), folds=2, repeats=1,
-                         per_class=3)
-    return chosen
+    QUICK: ClassVar[dict] = {"decision_ms": (50,), "folds": 2, "repeats": 1}
 
 
 def _fold(d, base, option, repeat, fit_idx, held_idx, data, settings) -> dict:
     from skcontact.utils import torch_threads
 
-    candidate = base if option == "none" else f"{base}{bench_frontier.OPTION_SEP}{option}"
+    candidate = base if option == "none" else f"{base}{protocol.OPTION_SEP}{option}"
     with torch_threads(settings.threads):
-        clf = bench_frontier.decide_at(d, candidate, bench_frontier.Settings(quick=settings.quick))
+        clf = protocol.decide_at(d, candidate, quick=settings.quick)
         fitted = protocol.fit(clf, data.subset(fit_idx))
         predicted = fitted.clf.predict(data.X[held_idx])
     return {"decision_ms": d, "base": base, "option": option, "repeat": repeat,
@@ -141,11 +129,10 @@ def page(settings, per_repeat, pairs, train, total_s) -> str:
     from skcontact.budgets import AUGMENTATION, ENSEMBLE_MEMBERS
 
     shown = pairs.copy()
-    shown["accuracy [95 % CI]"] = [f"{r.accuracy:.3f} [{r.ci_low:.3f}, {r.ci_high:.3f}]"
+    shown["accuracy [95 % CI]"] = [protocol.interval(r.accuracy, r.ci_low, r.ci_high)
                                    for r in shown.itertuples()]
     shown["option − none [95 % CI]"] = [
-        "—" if np.isnan(r.difference) else
-        f"{r.difference:+.3f} [{r.diff_low:+.3f}, {r.diff_high:+.3f}]"
+        protocol.interval(r.difference, r.diff_low, r.diff_high, signed=True)
         for r in shown.itertuples()]
     fit = per_repeat.groupby(["decision_ms", "base", "option"], sort=False).fit_s.median()
     shown["median fit (s)"] = [f"{fit[r.decision_ms, r.base, r.option]:.1f}"
@@ -173,24 +160,17 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
     parser.add_argument("--quick", action="store_true", help="a smoke test: tiny data, 1 d")
     parser.add_argument("--out", type=Path, default=RESULTS, help="results folder")
-    parser.add_argument("--jobs", type=int, default=1, help="fits at once (default 1)")
-    parser.add_argument("--threads", type=int, default=1, help="torch threads per fit")
+    protocol.add_run_options(parser)
     parser.add_argument("--bases", nargs="+", choices=BASES, default=None,
                         help="base pipelines (default: all)")
     parser.add_argument("--options", nargs="+", choices=OPTIONS, default=None,
                         help="options ('none' is the base itself; default: all for "
                              "MultiRocket prefix, all but the seed ensemble for GRU)")
     args = parser.parse_args(argv)
-    for name in ("jobs", "threads"):
-        if getattr(args, name) < 1:
-            parser.error(f"--{name} must be >= 1, got {getattr(args, name)}")
-    chosen = settings(args)
-    from skcontact.datasets import load_panda_contacts
-
+    chosen = Settings.from_args(args, bases=tuple(args.bases or BASES),
+                                options=tuple(args.options) if args.options else None)
     start = time.perf_counter()
-    train = load_panda_contacts("train")
-    if chosen.per_class:
-        train = train.sample_recordings(chosen.per_class, random_state=0)
+    (train,) = protocol.load_splits("train", quick=chosen.quick)
     per_repeat, pairs = tables(cross_validated(train, chosen), train)
     args.out.mkdir(parents=True, exist_ok=True)
     per_repeat.to_csv(args.out / "options.csv", index=False)

@@ -30,8 +30,9 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
 import pandas as pd
@@ -45,38 +46,25 @@ BASELINES = ("dummy", "minirocket", "arsenal", "knn-dtw", "summary", "convtran-s
 
 
 @dataclass
-class Settings:
-    """What one run does (:func:`settings` builds the full and the quick one)."""
+class Settings(protocol.Settings):
+    """What one run does: the full run, or its quick variant."""
 
-    quick: bool = False
     offsets_ms: tuple = (5, 15, 25, 50, 75, 100)
     steps: tuple = (1, 4)
     seeds: tuple = (0, 1, 2)
     shortlist: int = 2
     cv_folds: int = 3
     baselines: tuple = BASELINES
-    per_class_recordings: int | None = None  # quick: a few recordings per class
-    jobs: int = 1
-    threads: int = 1
     baseline_params: dict = field(default_factory=lambda: {
         "arsenal": {"estimator__n_estimators": 5},
         "convtran-sktime": {"estimator__num_epochs": 60, "estimator__lr": 1e-3,
                             "estimator__batch_size": 128},
     })
-
-
-def settings(quick: bool, seeds: int | None, jobs: int, threads: int) -> Settings:
-    chosen = Settings(jobs=jobs, threads=threads)
-    if quick:
-        chosen = replace(
-            chosen, quick=True, offsets_ms=(15,), steps=(4,), seeds=(0, 1), shortlist=1,
-            cv_folds=2, baselines=("dummy", "summary", "convtran-sktime"),
-            per_class_recordings=4,
-            baseline_params={"summary": {"randomforestclassifier__n_estimators": 10},
-                             "convtran-sktime": {"estimator__num_epochs": 1}})
-    if seeds is not None:
-        chosen = replace(chosen, seeds=tuple(range(seeds)))
-    return chosen
+    QUICK: ClassVar[dict] = {
+        "offsets_ms": (15,), "steps": (4,), "seeds": (0, 1), "shortlist": 1, "cv_folds": 2,
+        "baselines": ("dummy", "summary", "convtran-sktime"),
+        "baseline_params": {"summary": {"randomforestclassifier__n_estimators": 10},
+                            "convtran-sktime": {"estimator__num_epochs": 1}}}
 
 
 # -- fits ---------------------------------------------------------------------------------
@@ -278,7 +266,8 @@ def intervals(rows, test) -> pd.DataFrame:
         if row["seed"] != rows[0]["seed"]:
             continue
         ci = bootstrap_accuracy(test.y, row["predicted"], test.groups, random_state=0)
-        table.append({"model": row["model"], "accuracy (seed 0)": protocol.interval(ci),
+        table.append({"model": row["model"], "accuracy (seed 0)":
+                      protocol.interval(ci.estimate, ci.ci_low, ci.ci_high),
                       "n contacts": ci.n_contacts, "n recordings": ci.n_groups})
     return pd.DataFrame(table)
 
@@ -298,8 +287,8 @@ def comparisons(best_model, final_rows, base_rows, test) -> pd.DataFrame:
         exact = mcnemar(test.y, best["predicted"], other["predicted"])
         table.append({
             "against": other["model"],
-            f"{best_model} − it": f"{paired.difference:+.3f} [{paired.ci_low:+.3f}, "
-                                  f"{paired.ci_high:+.3f}]",
+            f"{best_model} − it": protocol.interval(paired.difference, paired.ci_low,
+                                                    paired.ci_high, signed=True),
             "bootstrap p": f"{paired.p_value:.3f}", "McNemar p": f"{exact.p_value:.3f}",
             "only best right": exact.a_only, "only it right": exact.b_only,
         })
@@ -411,9 +400,9 @@ def report(settings, train, test, tables, best_model, total_s) -> str:
         f"{len(test)} contacts of {len(set(test.groups))} recordings (other object "
         "placements). Every network trains with its class defaults until early stopping on "
         "10 % of the training recordings (patience "
-        f"{protocol.QUICK_PATIENCE if settings.quick else protocol.PATIENCE} epochs, best "
+        f"{protocol.fit_params(settings.quick)['patience']} epochs, best "
         "weights restored; cap "
-        f"{protocol.QUICK_CAP if settings.quick else protocol.CAP_EPOCHS} epochs — the "
+        f"{protocol.fit_params(settings.quick)['max_epochs']} epochs — the "
         "'cap reached' column counts fits that hit it).",
         "",
         f"Selection never looks at the test recordings: per model the {settings.shortlist} "
@@ -473,15 +462,11 @@ def report(settings, train, test, tables, best_model, total_s) -> str:
 
 
 def run(settings: Settings, out: Path) -> list[Path]:
-    from skcontact.datasets import load_panda_contacts
     from skcontact.evaluation import confusion_table
     from skcontact.paper import paper_grid
 
     start = time.perf_counter()
-    train, test = load_panda_contacts("train"), load_panda_contacts("test")
-    if settings.per_class_recordings:
-        train = train.sample_recordings(settings.per_class_recordings, random_state=0)
-        test = test.sample_recordings(max(1, settings.per_class_recordings // 2), 0)
+    train, test = protocol.load_splits("train", "test", quick=settings.quick)
     print(f"training data: {train}\ntest data:     {test}", flush=True)
     grid = paper_grid(settings.offsets_ms, settings.steps)
     fitted, grid_table, votes = grid_stage(train, test, grid, settings)
@@ -534,21 +519,15 @@ def main(argv=None) -> int:
                         help="one configuration, a few recordings and epochs: a smoke test")
     parser.add_argument("--out", type=Path, default=RESULTS,
                         help="folder for CSV, PNG and markdown (default benchmarks/results)")
-    parser.add_argument("--seeds", type=int, default=None, help="seeds of the final fits (3)")
-    parser.add_argument("--jobs", type=int, default=1,
-                        help="fits run at once, each in its own process (default 1)")
-    parser.add_argument("--threads", type=int, default=1,
-                        help="torch threads per fit (default 1)")
+    parser.add_argument("--seeds", type=protocol.positive_int, default=None,
+                        help="seeds of the final fits (3)")
+    protocol.add_run_options(parser, jobs="fits run at once, each in its own process")
     args = parser.parse_args(argv)
-    for name in ("seeds", "jobs", "threads"):
-        value = getattr(args, name)
-        if value is not None and value < 1:
-            parser.error(f"--{name} must be >= 1, got {value}")
     import matplotlib
 
     matplotlib.use("Agg")
     start = time.perf_counter()
-    written = run(settings(args.quick, args.seeds, args.jobs, args.threads), args.out)
+    written = run(Settings.from_args(args), args.out)
     print(f"paper: {time.perf_counter() - start:.0f} s; wrote "
           + ", ".join(str(p) for p in written))
     return 0

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import statistics
 import tempfile
 import time
@@ -23,7 +22,7 @@ import tracemalloc
 from pathlib import Path
 
 import numpy as np
-from protocol import plausible_recording
+from protocol import machine, plausible_recording, versions
 
 from skcontact.datasets import SIGNALS, read_recording, write_recording
 from skcontact.datasets.raw import ALL_DATA, BLOCK_LINES
@@ -78,12 +77,11 @@ def main() -> None:
     print("\n".join(f"{k:<{width}}  {v}" for k, v in rows))
     if args.no_save:
         return
-    machine = f"{platform.processor() or platform.machine()}, {os.cpu_count()} CPUs"
     text = [
         "# all_data.txt parse speed",
         "",
         f"`python benchmarks/bench_parse.py --samples {args.samples} --repeats {args.repeats}`"
-        f" on {machine}, Python {platform.python_version()}, numpy {np.__version__}.",
+        f" on {machine()}, {versions('numpy')}.",
         "The unread message fields hold constant full-precision values, so the file has a",
         "realistic size; the read signals are written with `repr` (17 significant digits).",
         "The machine is shared: a load average above its CPU count means other work competed",

@@ -39,21 +39,19 @@ def describe(budget) -> str:
 
 def measure(budget, train, bench, n_repeats) -> dict:
     from skcontact.budgets import RECOMMENDED, recommended_classifier
+    from skcontact.evaluation import median_call_ms
     from skcontact.utils import torch_threads
 
     with torch_threads(1):
         fitted = protocol.fit(recommended_classifier(budget, random_state=0), train)
         clf = fitted.clf
-        clf.predict(bench.X[:1])  # warm-up
-        times = []
-        for i in range(n_repeats):
-            start = time.perf_counter()
-            clf.predict(bench.X[i % len(bench.X)][None])
-            times.append(time.perf_counter() - start)
+        # one contact a call, cycling through the benchmark's; one warm-up call first
+        compute_ms = median_call_ms(clf.predict, bench.X[:, None], n_repeats=n_repeats,
+                                    warmup=1)
         predicted = clf.predict(bench.X)
     return {"budget_ms": budget, "configuration": describe(budget),
             "decides_at_ms": RECOMMENDED[budget].decides_at_ms, "fit_s": fitted.fit_s,
-            "decision_ms_compute": 1000 * float(np.median(times)), "predicted": predicted}
+            "decision_ms_compute": compute_ms, "predicted": predicted}
 
 
 def table(rows, bench, folder: Path) -> pd.DataFrame:
@@ -80,8 +78,7 @@ def table(rows, bench, folder: Path) -> pd.DataFrame:
 def page(frame, total_s, quick) -> str:
     shown = frame.copy()
     shown["benchmark accuracy [95 % CI]"] = [
-        "—" if np.isnan(r.accuracy) else f"{r.accuracy:.3f} [{r.ci_low:.3f}, {r.ci_high:.3f}]"
-        for r in shown.itertuples()]
+        protocol.interval(r.accuracy, r.ci_low, r.ci_high) for r in shown.itertuples()]
     shown["human recall"] = ["—" if np.isnan(r) else f"{r:.3f}" for r in shown.recall_human]
     shown["fit (s)"] = [f"{r:.1f}" for r in shown.fit_s]
     shown["one decision (ms)"] = [f"{r:.2f}" for r in shown.decision_ms_compute]
@@ -108,13 +105,13 @@ def main(argv=None) -> int:
                         help="folder of the frontier run (default benchmarks/results)")
     args = parser.parse_args(argv)
     from skcontact.budgets import RECOMMENDED
-    from skcontact.datasets import load_panda_contacts
 
     start = time.perf_counter()
-    train, bench = load_panda_contacts("train"), load_panda_contacts("benchmark")
-    budgets = list(RECOMMENDED)
-    if args.quick:
-        train, budgets = train.sample_recordings(3, random_state=0), [100, 150]
+    (train,) = protocol.load_splits("train", quick=args.quick)
+    # all of the benchmark split, also with --quick: its predictions are compared with the
+    # frontier run's
+    (bench,) = protocol.load_splits("benchmark")
+    budgets = [100, 150] if args.quick else list(RECOMMENDED)
     rows = []
     for budget in budgets:
         rows.append(measure(budget, train, bench, n_repeats=5 if args.quick else 50))

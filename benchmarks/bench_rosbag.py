@@ -26,14 +26,11 @@ import argparse
 import contextlib
 import io
 import os
-import platform
 import statistics
 import sys
 import tempfile
 import time
 from pathlib import Path
-
-import numpy as np
 
 from skcontact.datasets import (
     STATE_LAYOUTS,
@@ -46,7 +43,7 @@ from skcontact.datasets import (
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(Path(__file__).parent))
-from protocol import plausible_recording  # noqa: E402
+from protocol import machine, plausible_recording, versions  # noqa: E402
 
 from rosbag_helpers import publish  # noqa: E402
 
@@ -203,16 +200,12 @@ def main() -> None:
     print("\n".join(text))
     if args.no_save:
         return
-    machine = f"{platform.machine()}, {os.cpu_count()} CPUs{_cpu_model()}"
-    import rosbags
-
-    version = getattr(rosbags, "__version__", None) or _version("rosbags")
     header = [
         "# Reading ROS bags",
         "",
         f"`python benchmarks/bench_rosbag.py --part {args.part} --seconds {args.seconds:g} "
-        f"--repeats {args.repeats} --per-class {args.per_class}` on one machine ({machine}), "
-        f"Python {platform.python_version()}, numpy {np.__version__}, rosbags {version}. "
+        f"--repeats {args.repeats} --per-class {args.per_class}` on one machine ({machine()}), "
+        f"{versions('numpy', 'rosbags')}. "
         "The machine is shared: a load average above its CPU count means other work "
         f"competed for the CPUs (1-min load average {load_before:.2f} before, "
         f"{load_after:.2f} after).",
@@ -221,20 +214,6 @@ def main() -> None:
     RESULTS.parent.mkdir(parents=True, exist_ok=True)
     RESULTS.write_text("\n".join(header + text))
     print(f"wrote {RESULTS}")
-
-
-def _cpu_model() -> str:
-    with contextlib.suppress(OSError):
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return f", {line.split(':', 1)[1].strip()}"
-    return ""
-
-
-def _version(package: str) -> str:
-    from importlib.metadata import version
-
-    return version(package)
 
 
 if __name__ == "__main__":

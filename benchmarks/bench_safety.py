@@ -18,6 +18,7 @@ from pathlib import Path
 
 import joblib
 import numpy as np
+import protocol
 
 
 def bootstrap(values_by_recording, statistic, n=2000, seed=0):
@@ -70,7 +71,6 @@ def evaluate(vote, model, calibration, test, truth):
 
 def main(argv=None):
     from skcontact import ContactClassifier
-    from skcontact.datasets import load_panda_contacts
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
     parser.add_argument("--out", type=Path, default=Path("benchmarks/results"))
@@ -78,7 +78,7 @@ def main(argv=None):
                         help="a joblib file: reuse the fitted classifier if it exists, else "
                              "write it there")
     args = parser.parse_args(argv)
-    train, calibration, test = (load_panda_contacts(s) for s in ("train", "benchmark", "test"))
+    train, calibration, test = protocol.load_splits("train", "benchmark", "test")
     start = time.perf_counter()
     if args.model is not None and args.model.exists():
         clf = joblib.load(args.model)

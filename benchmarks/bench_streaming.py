@@ -41,13 +41,12 @@ import argparse
 import csv
 import gc
 import os
-import platform
 import time
 from pathlib import Path
 
 import numpy as np
 import torch
-from protocol import rss_kb
+from protocol import load_splits, machine, rss_kb, versions
 
 from skcontact import (
     ContactClassifier,
@@ -58,6 +57,7 @@ from skcontact import (
     MajorityVote,
 )
 from skcontact.deployment import OnnxRuntimeBackend, StreamingClassifier, make_backend
+from skcontact.evaluation import median_call_ms
 
 RESULTS = Path(__file__).parent / "results"
 PAPER_MEAN_MS, PAPER_MAX_MS = 9.91, 28.34  # the paper's published online log
@@ -75,11 +75,6 @@ NO_RULES = {"early_stop": False, "confidence": None, "priority_class": None,
 # -- helpers ------------------------------------------------------------------------------
 def load() -> float:
     return os.getloadavg()[0]
-
-
-def machine() -> str:
-    return (f"{platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, Python "
-            f"{platform.python_version()}, torch {torch.__version__}")
 
 
 def pin(cpu: int | None) -> str:
@@ -237,7 +232,8 @@ def report_compute(configs, rounds, calls, stream_samples, elapsed, load_before,
         "# Streaming classifier: compute time per prediction",
         "",
         f"`python benchmarks/bench_streaming.py --part compute{' --fifo' * args.fifo}"
-        f"{' --quick' * args.quick}` on {machine()}; {args.pinned}, {scheduling(args)}, "
+        f"{' --quick' * args.quick}` on {machine()}, {versions('torch')}; {args.pinned}, "
+        f"{scheduling(args)}, "
         "one thread (torch.set_num_threads(1), onnxruntime "
         "intra_op_num_threads=1), batch 1, a 21 x 40 window, `gc.freeze()` after the set-up. "
         f"{len(configs)} configurations interleaved over {rounds} rounds; per round and "
@@ -258,17 +254,6 @@ def report_compute(configs, rounds, calls, stream_samples, elapsed, load_before,
 
 
 # -- latency ------------------------------------------------------------------------------
-def load_builtin():
-    try:
-        from skcontact.datasets import load_panda_contacts
-    except ImportError:
-        raise SystemExit(
-            "--data builtin: skcontact.datasets.load_panda_contacts is not available in this "
-            "installation (the built-in data set is missing); nothing to measure"
-        ) from None
-    return load_panda_contacts("train"), load_panda_contacts("test")
-
-
 def fit_pipeline(train, args):
     clf = ContactClassifier(
         windows=ContactWindows(offset_ms=15, step=args.step),
@@ -366,7 +351,7 @@ def plot_tradeoff(rows, path) -> None:
 
 def run_latency(args) -> None:
     load_before = load()
-    train, test = load_builtin()
+    train, test = load_splits("train", "test")
     if args.quick:
         keep = np.isin(train.groups, np.unique(train.groups)[::6])
         train, test = train.subset(keep), test.subset(slice(0, 30))
@@ -382,15 +367,8 @@ def run_latency(args) -> None:
 
             joblib.dump((clf, fit_s), args.model_file)
     backend = OnnxRuntimeBackend(clf, 1, dynamo=True)
-    x = np.zeros((1, 21, 40), np.float32)
-    for _ in range(20):
-        backend(x)
-    times = []
-    for _ in range(500):
-        t0 = time.perf_counter_ns()
-        backend(x)
-        times.append(time.perf_counter_ns() - t0)
-    model_ms = float(np.median(times) / 1e6)
+    model_ms = median_call_ms(backend, [np.zeros((1, 21, 40), np.float32)], n_repeats=500,
+                              warmup=20)
     rows = rule_rows(clf, test, model_ms)
     mismatches = {
         name: online_check(clf, test, params, backend)
@@ -438,7 +416,7 @@ def run_latency(args) -> None:
         f"`python benchmarks/bench_streaming.py --part latency --data builtin --epochs "
         f"{args.epochs} --step {args.step} --lr {args.lr} --batch-size {args.batch_size}"
         f"{' --quick' * args.quick}` on "
-        f"{machine()}; {args.pinned}.",
+        f"{machine()}, {versions('torch')}; {args.pinned}.",
         f"ConvTran (E=8, 1 head, FFN 256, the paper's architecture) in the paper's pipeline "
         f"(Δoffset 15 ms, sliding windows Δstep {args.step}, lr {args.lr}, batch "
         f"{args.batch_size}, {args.epochs} epochs keeping the weights of the best validation "
@@ -527,7 +505,8 @@ def report_memory(args, n_samples, cycle, decisions, n_times, times, marks, elap
         "# Streaming classifier: a 1,000,000-sample replay in flat memory",
         "",
         f"`python benchmarks/bench_streaming.py --part memory --samples {n_samples}"
-        f"{' --fifo' * args.fifo}` on {machine()}; {args.pinned}, {scheduling(args)}. "
+        f"{' --fifo' * args.fifo}` on {machine()}, {versions('torch')}; {args.pinned}, "
+        f"{scheduling(args)}. "
         "ConvTran (E=8, 1 head) with the onnxruntime backend "
         f"(one thread), a contact of 80 samples every {cycle} samples ({decisions:,} "
         f"decisions, {n_times:,} predictions), hard vote N_p = 15, time stamps checked. "

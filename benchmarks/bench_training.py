@@ -42,7 +42,6 @@ import argparse
 import csv
 import inspect
 import os
-import platform
 import statistics
 import sys
 import time
@@ -56,10 +55,14 @@ from torch.utils.flop_counter import FlopCounterMode
 
 from skcontact import ContactWindows, ConvTranClassifier, GRUClassifier, LSTMClassifier
 from skcontact.datasets import load_panda_contacts
+from skcontact.evaluation import median_call_ms
 from skcontact.utils import torch_threads
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+from protocol import machine, versions  # noqa: E402
+
 from reference_convtran import ReferenceConvTranModule  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results"
@@ -202,17 +205,9 @@ def prediction_rates(module: torch.nn.Module, X, calls: int):
     X = torch.from_numpy(X)
     big, one = X[:512], X[:1]
 
-    def median_time(batch, n):
-        module(batch)
-        times = []
-        for _ in range(n):
-            start = time.perf_counter()
-            module(batch)
-            times.append(time.perf_counter() - start)
-        return statistics.median(times)
-
     with torch.no_grad():
-        return len(big) / median_time(big, max(3, calls // 20)), 1e3 * median_time(one, calls)
+        big_ms = median_call_ms(module, [big], n_repeats=max(3, calls // 20), warmup=1)
+        return 1e3 * len(big) / big_ms, median_call_ms(module, [one], n_repeats=calls, warmup=1)
 
 
 def recurrent_flops(rnn: torch.nn.RNNBase, n_timepoints: int) -> float:
@@ -311,7 +306,7 @@ def markdown(rows, args, n_windows, loads, rounds) -> str:
         "",
         f"{n_windows:,} training windows (21 x 40), {args.epochs} timed epoch(s) after one "
         f"warm-up epoch per fit, medians over {rounds} of {args.repeats} interleaved "
-        f"repeats; {machine()}; "
+        f"repeats; {machine()}, {versions('torch')}; "
         f"1-minute load average {loads[0]:.2f} at the start, {loads[1]:.2f} at the end "
         "(a shared machine: compare ratios within this run).", "",
         "Training: the skcontact classifier (skorch, `train_split=None`, no early stopping) "
@@ -355,11 +350,6 @@ def _convtran_ratios(rows, args) -> list[str]:
         speedups.append(old["predict_latency_ms_batch1"] / new["predict_latency_ms_batch1"])
         lines.append(f"| {threads} | " + " | ".join(f"{x:.2f}x" for x in speedups) + " |")
     return [*lines, ""]
-
-
-def machine() -> str:
-    return (f"{platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, Python "
-            f"{platform.python_version()}, torch {torch.__version__}")
 
 
 def parse_args(argv=None):

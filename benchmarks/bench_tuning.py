@@ -27,14 +27,11 @@ import time
 from pathlib import Path
 
 import numpy as np
+import protocol
 
 
 def load(quick: bool, seed: int):
-    from skcontact.datasets import load_panda_contacts
-
-    train, test = load_panda_contacts("train"), load_panda_contacts("test")
-    if quick:
-        train, test = train.sample_recordings(3, seed), test.sample_recordings(2, seed)
+    train, test = protocol.load_splits("train", "test", quick=quick, seed=seed)
     return (train.X, train.y, train.groups), (test.X, test.y, test.groups)
 
 

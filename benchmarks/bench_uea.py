@@ -23,6 +23,7 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import ClassVar
 
 import protocol
 
@@ -30,25 +31,15 @@ RESULTS = Path(__file__).resolve().parent / "results"
 
 
 @dataclass
-class Settings:
+class Settings(protocol.Settings):
     """What one run does: the full run, or ``--quick``."""
 
-    quick: bool = False
     sets: tuple = ("BasicMotions", "JapaneseVowels")
     epochs: int = 50
     seeds: tuple = (0, 1, 2)
     minirocket: bool = True
-    threads: int = 1
-
-
-def settings(quick: bool, seeds: int | None, threads: int) -> Settings:
-    chosen = Settings(threads=threads)
-    if quick:
-        chosen = Settings(quick=True, sets=("BasicMotions",), epochs=2, seeds=(0,),
-                          minirocket=False, threads=threads)
-    if seeds is not None:
-        chosen.seeds = tuple(range(seeds))
-    return chosen
+    QUICK: ClassVar[dict] = {"sets": ("BasicMotions",), "epochs": 2, "seeds": (0,),
+                             "minirocket": False}
 
 
 def _pad_end(nested, length: int):
@@ -120,6 +111,7 @@ def run(settings: Settings, out: Path) -> list[Path]:
     import numpy as np
     import pandas as pd
 
+    from skcontact.evaluation import median_call_ms
     from skcontact.utils import torch_threads
 
     run_start = time.perf_counter()
@@ -135,14 +127,10 @@ def run(settings: Settings, out: Path) -> list[Path]:
                 start = time.perf_counter()
                 accuracy = float(np.mean(model.predict(X_test) == y_test))
                 predict_s = time.perf_counter() - start
-                one = []
-                for _ in range(5):
-                    start = time.perf_counter()
-                    model.predict(X_test[:1])
-                    one.append(time.perf_counter() - start)
+                one_ms = median_call_ms(model.predict, [X_test[:1]], n_repeats=5, warmup=0)
                 rows.append({"dataset": dataset, "model": name, "seed": seed,
                              "accuracy": accuracy, "fit_s": fit_s, "predict_s": predict_s,
-                             "predict_one_ms": float(np.median(one) * 1000)})
+                             "predict_one_ms": one_ms})
                 print(f"{dataset:15s} {name:24s} seed {seed}: accuracy {accuracy:.3f}  fit "
                       f"{fit_s:6.1f} s  predict {predict_s:5.2f} s", flush=True)
     results = pd.DataFrame(rows)
@@ -185,16 +173,13 @@ def main(argv=None) -> int:
                         help="BasicMotions, one seed, 2 epochs: a smoke test")
     parser.add_argument("--out", type=Path, default=RESULTS,
                         help="folder for uea.csv and uea.md (default benchmarks/results)")
-    parser.add_argument("--seeds", type=int, default=None, help="seeds per model (3)")
-    parser.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
+    parser.add_argument("--seeds", type=protocol.positive_int, default=None,
+                        help="seeds per model (3)")
+    protocol.add_run_options(parser, jobs=None, threads="torch threads")
     args = parser.parse_args(argv)
-    for name in ("seeds", "threads"):
-        value = getattr(args, name)
-        if value is not None and value < 1:
-            parser.error(f"--{name} must be >= 1, got {value}")
     args.out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
-    written = run(settings(args.quick, args.seeds, args.threads), args.out)
+    written = run(Settings.from_args(args), args.out)
     print(f"uea: {time.perf_counter() - start:.0f} s; wrote " + ", ".join(map(str, written)))
     return 0
 

@@ -43,12 +43,12 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
-import platform
 import sys
 import time
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
 import protocol
@@ -71,6 +71,8 @@ EARLY_POINTS_MS = tuple(range(25, 301, 25))
 #: members instead of the default 25 — at 25 one decision time took ≈ 6 min (fit 76 s,
 #: predicting the 887 benchmark contacts 266 s, 300 ms prefixes, loaded 2-core machine).
 ARSENAL_ESTIMATORS = 10
+#: The libraries whose versions the page names.
+LIBRARIES = ("numpy", "pandas", "numba", "scikit-learn", "torch", "sktime", "aeon")
 
 
 def prefix_length(decision_ms: float) -> int:
@@ -120,20 +122,6 @@ class AeonClassifier(ClassifierMixin, BaseEstimator):
 
 
 # -- the anchors --------------------------------------------------------------------------
-@dataclass
-class Settings:
-    """What one run does: the full run, or ``--quick``."""
-
-    quick: bool = False
-    decision_ms: tuple = ()
-    anchors: tuple = ()
-    early: tuple = ()
-    threads: int = 1
-    jobs: int = 1
-    per_class: int | None = None  # recordings per class of each split (None: all)
-    notes: list = field(default_factory=list)
-
-
 @dataclass(frozen=True)
 class Anchor:
     """One anchor: its name in the results, what it is, and how to build it."""
@@ -198,6 +186,18 @@ EARLY = {
                               "classification point; decides once the top class probability "
                               "is >= 0.85"),
 }
+
+
+@dataclass
+class Settings(protocol.Settings):
+    """What one run does: the full run, or ``--quick``."""
+
+    decision_ms: tuple = ()
+    anchors: tuple = ()
+    early: tuple = ()
+    notes: list = field(default_factory=list)
+    QUICK: ClassVar[dict] = {"decision_ms": (50, 150), "anchors": QUICK_ANCHORS,
+                             "early": ("probability-threshold",)}
 
 
 def build_estimator(key: str, settings: Settings):
@@ -298,16 +298,6 @@ def build_early(key: str, settings: Settings, points: list[int]):
 
 
 # -- running ------------------------------------------------------------------------------
-def load_splits(settings: Settings):
-    from skcontact.datasets import load_panda_contacts
-
-    train, bench = load_panda_contacts("train"), load_panda_contacts("benchmark")
-    if settings.per_class is not None:
-        train = train.sample_recordings(settings.per_class, random_state=0)
-        bench = bench.sample_recordings(settings.per_class, random_state=0)
-    return train, bench
-
-
 def run_anchor(anchor: Anchor, d: float, train, bench, settings: Settings):
     """Fit one anchor on the training prefixes ending at ``d``, predict the benchmark's."""
     from skcontact import ContactClassifier, ContactWindows, MajorityVote
@@ -420,22 +410,6 @@ def check_sktime_early() -> list[str]:
     return found
 
 
-def versions() -> str:
-    import numba
-    import pandas
-    import sklearn
-    import torch
-
-    names = {"numpy": np, "pandas": pandas, "numba": numba, "scikit-learn": sklearn,
-             "torch": torch}
-    parts = [f"Python {platform.python_version()}"]
-    parts += [f"{name} {module.__version__}" for name, module in names.items()]
-    for name in ("sktime", "aeon"):
-        spec = importlib.util.find_spec(name)
-        parts.append(f"{name} {__import__(name).__version__}" if spec else f"{name}: absent")
-    return ", ".join(parts)
-
-
 def run(settings: Settings, out: Path) -> list[Path]:
     import pandas as pd
 
@@ -443,7 +417,7 @@ def run(settings: Settings, out: Path) -> list[Path]:
     from skcontact.evaluation import early_summary, frontier_row
 
     run_start = time.perf_counter()
-    train, bench = load_splits(settings)
+    train, bench = protocol.load_splits("train", "benchmark", quick=settings.quick)
     print(f"train {train!r}\nbenchmark {bench!r}", flush=True)
     rows, timings, early_rows, predictions = [], [], [], {}
     for d in settings.decision_ms:
@@ -455,8 +429,9 @@ def run(settings: Settings, out: Path) -> list[Path]:
             predictions[f"{anchor.method}@{d:g}"] = np.asarray(y_pred).astype(str)
             timings.append({"method": anchor.method, "decision_ms": float(d), "fit_s": fit_s,
                             "predict_s": predict_s})
-            print(f"{d:5.0f} ms  {anchor.method:20s} accuracy {row['accuracy']:.3f} "
-                  f"[{row['ci_low']:.3f}, {row['ci_high']:.3f}]  fit {fit_s:7.1f} s  "
+            print(f"{d:5.0f} ms  {anchor.method:20s} accuracy "
+                  f"{protocol.interval(row['accuracy'], row['ci_low'], row['ci_high'])}  fit "
+                  f"{fit_s:7.1f} s  "
                   f"predict {predict_s:7.1f} s", flush=True)
     early_timings = []
     for key in settings.early:
@@ -490,14 +465,10 @@ def run(settings: Settings, out: Path) -> list[Path]:
     return paths
 
 
-def _cell(row) -> str:
-    if not np.isfinite(row["accuracy"]):
-        return "n/a"
-    return f"{row['accuracy']:.3f} [{row['ci_low']:.3f}, {row['ci_high']:.3f}]"
-
-
 def page(settings, frame, timings, early, early_timings, train, bench, info, total_s) -> str:
     import pandas as pd
+
+    from skcontact.commands import QUICK_RECORDINGS_PER_CLASS as quick_recordings
 
     command = "python benchmarks/frontier_anchors.py" + (" --quick" if settings.quick else "")
     if settings.jobs != 1:
@@ -507,8 +478,8 @@ def page(settings, frame, timings, early, early_timings, train, bench, info, tot
     methods = list(dict.fromkeys(frame["method"]))
     times = [f"{d:g} ms" for d in settings.decision_ms]
     if len(frame):
-        table = frame.assign(cell=frame.apply(_cell, axis=1), d=frame.decision_ms.map(
-            lambda d: f"{d:g} ms"))
+        cells = [protocol.interval(r.accuracy, r.ci_low, r.ci_high) for r in frame.itertuples()]
+        table = frame.assign(cell=cells, d=frame.decision_ms.map(lambda d: f"{d:g} ms"))
         accuracy = table.pivot(index="method", columns="d", values="cell").reindex(
             index=methods, columns=times).reset_index()
         human = table.assign(r=table.get("recall_human", np.nan)).pivot(
@@ -526,15 +497,15 @@ def page(settings, frame, timings, early, early_timings, train, bench, info, tot
         f"Command: `{command}`. {protocol.environment(settings.threads)}. Total "
         f"{total_s / 60:.1f} min.",
         "",
-        f"Libraries: {versions()}.",
+        f"Libraries: {protocol.versions(*LIBRARIES)}.",
         "",
         f"Data: fitted on the built-in `train` split only ({len(train)} contacts of "
         f"{len(np.unique(train.groups))} recordings), scored on the built-in `benchmark` split "
         f"({len(bench)} contacts of {len(np.unique(bench.groups))} recordings, other object "
         f"placements); dataset versions train {info['train']}, benchmark "
         f"{info['benchmark']}."
-        + (f" `--quick`: {settings.per_class} recordings per class of each split "
-           "(`ContactSet.sample_recordings(..., random_state=0)`)." if settings.quick else ""),
+        + (f" `--quick`: {quick_recordings} recordings per class of each split "
+           "(`skcontact.commands.quick_subset`)." if settings.quick else ""),
         "",
         "Input: at decision time d (ms after the onset) every anchor sees exactly what a robot "
         "has then — the whole prefix of each segment, 200 ms before the onset to d after it "
@@ -620,13 +591,8 @@ def page(settings, frame, timings, early, early_timings, train, bench, info, tot
 def settings_from(args) -> Settings:
     from skcontact.evaluation import DECISION_TIMES_MS
 
-    chosen = Settings(quick=args.quick, threads=args.threads, jobs=args.jobs)
-    if args.quick:
-        chosen.decision_ms, chosen.anchors = (50, 150), QUICK_ANCHORS
-        chosen.early, chosen.per_class = ("probability-threshold",), 3
-    else:
-        chosen.decision_ms, chosen.anchors = DECISION_TIMES_MS, tuple(ANCHORS_BY_KEY)
-        chosen.early = tuple(EARLY)
+    chosen = Settings.from_args(args, decision_ms=DECISION_TIMES_MS,
+                                anchors=tuple(ANCHORS_BY_KEY), early=tuple(EARLY))
     if args.decision_ms:
         chosen.decision_ms = tuple(args.decision_ms)
     if args.anchors is not None:
@@ -682,20 +648,15 @@ def parse_args(argv=None):
     parser.add_argument("--out", type=Path, default=RESULTS,
                         help="folder for frontier_anchors.{csv,md} and early_anchors.csv "
                              "(default benchmarks/results)")
-    parser.add_argument("--threads", type=int, default=1,
-                        help="torch and numba threads inside one model (default 1)")
-    parser.add_argument("--jobs", type=int, default=1,
-                        help="parallel jobs of ensembles, neighbours and early classifiers' "
-                             "per-point fits (default 1)")
+    protocol.add_run_options(
+        parser, threads="torch and numba threads inside one model",
+        jobs="parallel jobs of ensembles, neighbours and early classifiers' per-point fits")
     parser.add_argument("--decision-ms", type=float, nargs="+", default=None,
                         help="decision times to run (default: DECISION_TIMES_MS, --quick 50 150)")
     parser.add_argument("--anchors", nargs="+", default=None,
                         choices=[*ANCHORS_BY_KEY, *EARLY],
                         help="only these anchors / early classifiers")
     args = parser.parse_args(argv)
-    for name in ("threads", "jobs"):
-        if getattr(args, name) < 1:
-            parser.error(f"--{name} must be >= 1, got {getattr(args, name)}")
     for d in args.decision_ms or ():
         if d <= 0 or d > 300 or (d * SAMPLING_RATE / 1000) % 1:
             parser.error(f"--decision-ms must be multiples of 5 ms in (0, 300], got {d:g}")

@@ -1,4 +1,4 @@
-"""The protocol every benchmark fit follows, and the report helpers the scripts share.
+"""The protocol every benchmark fit follows, and what the scripts share.
 
 Training to convergence: each network trains with the package's defaults (learning rate,
 batch size, optimiser of its class) until early stopping on the validation recordings
@@ -8,16 +8,30 @@ no fit should reach (each result row says whether it did). Nothing is tuned on t
 contacts: selection uses validation recordings or grouped cross-validation on the
 training recordings only.
 
-Not a script: ``bench_paper.py``, ``bench_uea.py``, ``bench_frontier.py``,
-``bench_streaming.py`` and ``soak_streaming.py`` import it.
+Shared by the scripts (no script imports another one; ``tests/test_architecture.py``
+checks): the built-in splits and ``--quick``'s subset (:func:`load_splits`, the
+package's ``commands.quick_subset``), a run's :class:`Settings` and their quick variant,
+``--jobs`` / ``--threads`` / ``--seeds`` (:func:`add_run_options`, :func:`positive_int`),
+the frontier's candidate pipelines (:func:`decide_at`), the machine and library versions
+(:func:`machine`, :func:`versions`, :func:`environment`), intervals and tables for the
+pages (:func:`interval`, :func:`mean_std`, :func:`markdown_table`, :func:`save_figure`),
+memory (:func:`rss_kb`) and a synthetic recording (:func:`plausible_recording`). A call
+is timed by ``skcontact.evaluation.median_call_ms``.
+
+Not a script: run the ``bench_*.py`` scripts, which import it.
 """
 
 from __future__ import annotations
 
+import argparse
+import contextlib
 import os
 import platform
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from importlib import metadata
+from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
 
@@ -45,17 +59,109 @@ class Fitted:
         return self.epochs_run is not None and self.epochs_run >= getattr(net, "max_epochs", 0)
 
 
+#: A candidate "<base> + <option>" of the frontier carries a training option.
+OPTION_SEP = " + "
+#: A candidate "<window classifier> prefix" classifies one window: the whole prefix.
+PREFIX = " prefix"
+
+
+@dataclass
+class Settings:
+    """What every run has: ``--quick`` or not, fits at once (``--jobs``) and torch threads
+    per fit (``--threads``).
+
+    A script's settings subclass it with their own fields (all with the full run's
+    defaults) and put what ``--quick`` changes in ``QUICK``.
+    """
+
+    quick: bool = False
+    jobs: int = 1
+    threads: int = 1
+    #: The fields ``--quick`` changes, and to what.
+    QUICK: ClassVar[dict] = {}
+
+    @classmethod
+    def from_args(cls, args, **fields):
+        """The run the command line asks for: ``--jobs`` / ``--threads`` where the parser
+        has them, ``fields``, with ``--quick`` the quick variant of that, and seeds
+        ``0 … N-1`` where a ``--seeds N`` is given."""
+        given = {name: getattr(args, name) for name in ("jobs", "threads") if hasattr(args, name)}
+        chosen = cls(**given, **fields)
+        chosen = chosen.quick_variant() if args.quick else chosen
+        seeds = getattr(args, "seeds", None)
+        return chosen if seeds is None else replace(chosen, seeds=tuple(range(seeds)))
+
+    def quick_variant(self):
+        """The same run as a smoke test: ``quick=True`` and the changes in ``QUICK``."""
+        return replace(self, quick=True, **self.QUICK)
+
+
+def positive_int(text: str) -> int:
+    """An argparse ``type``: a whole number >= 1 (``--jobs``, ``--threads``, ``--seeds``)."""
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    return value
+
+
+def add_run_options(parser, *, jobs: str | None = "fits at once",
+                    threads: str = "torch threads per fit") -> None:
+    """``--jobs`` and ``--threads`` (both >= 1, default 1; what :class:`Settings` reads),
+    each with its help text; ``jobs=None``: no ``--jobs``."""
+    if jobs is not None:
+        parser.add_argument("--jobs", type=positive_int, default=1, help=f"{jobs} (default 1)")
+    parser.add_argument("--threads", type=positive_int, default=1,
+                        help=f"{threads} (default 1)")
+
+
+def load_splits(*names: str, quick: bool = False, seed: int = 0) -> tuple:
+    """The built-in splits called ``names`` (``"train"``, ``"benchmark"``, ``"test"``);
+    with ``quick``, each one's ``--quick`` subset (``skcontact.commands.quick_subset``: the
+    same few recordings per class as every command's ``--quick``)."""
+    from skcontact.commands import quick_subset
+    from skcontact.datasets import load_panda_contacts
+
+    splits = tuple(load_panda_contacts(name) for name in names)
+    return tuple(quick_subset(s, seed) for s in splits) if quick else splits
+
+
+def fit_params(quick: bool = False) -> dict:
+    """``max_epochs``, ``patience`` and ``verbose`` of a network fit under the protocol."""
+    return {"max_epochs": QUICK_CAP if quick else CAP_EPOCHS,
+            "patience": QUICK_PATIENCE if quick else PATIENCE, "verbose": 0}
+
+
 def network(name: str, seed: int, *, quick: bool = False, **params):
     """One of the package's networks (``"LSTM"``, ``"GRU"``, ``"ConvTran"``) with its class
     defaults, trained to convergence under the protocol."""
     from skcontact import registry
 
-    settings = {
-        "max_epochs": QUICK_CAP if quick else CAP_EPOCHS,
-        "patience": QUICK_PATIENCE if quick else PATIENCE,
-        "verbose": 0,
-    }
-    return registry.make(name, role="paper", random_state=seed, **{**settings, **params})
+    return registry.make(name, role="paper", random_state=seed,
+                         **{**fit_params(quick), **params})
+
+
+def decide_at(d: float, candidate: str, *, quick: bool = False, seed: int = 0):
+    """The frontier's pipeline that decides exactly ``d`` ms after the onset: 40-sample
+    windows ending in the last 40 ms before ``d`` (Δstep 1) and a vote over all of them,
+    or, for a "... prefix" candidate, one window from the segment's start to ``d``
+    (``skcontact.budgets.decide_at``); a "<base> + <option>" candidate adds a training
+    option (``skcontact.budgets.with_option``; a seed ensemble of 2 members with
+    ``quick``). A network trains under the protocol (:func:`network`)."""
+    from skcontact.budgets import ENSEMBLE_MEMBERS, window_classifier, with_option
+    from skcontact.budgets import decide_at as package_decide_at
+    from skcontact.options import WINDOW_CLASSIFIERS
+
+    base, _, option = candidate.partition(OPTION_SEP)
+    name = base.removesuffix(PREFIX)
+    if name in WINDOW_CLASSIFIERS:
+        estimator = window_classifier(name, random_state=seed)
+    else:
+        estimator = network(name, seed, quick=quick)
+    pipeline = package_decide_at(d, estimator, prefix=base.endswith(PREFIX), random_state=seed)
+    if not option:
+        return pipeline
+    return with_option(pipeline, option, random_state=seed,
+                       n_members=2 if quick else ENSEMBLE_MEMBERS)
 
 
 def fit(clf, data) -> Fitted:
@@ -74,15 +180,34 @@ def fit(clf, data) -> Fitted:
     return Fitted(clf, fit_s, len(history), int(np.argmin(losses)) + 1)
 
 
+def machine() -> str:
+    """The machine in words: architecture, CPU count and, where Linux says, the CPU model."""
+    model = ""
+    with contextlib.suppress(OSError):
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                model = f", {line.split(':', 1)[1].strip()}"
+                break
+    return f"{platform.machine()}, {os.cpu_count()} CPUs{model}"
+
+
+def versions(*packages: str) -> str:
+    """``Python 3.11.9, numpy 2.4.0, …``: Python's version and each installed package's
+    (its distribution name, e.g. ``"scikit-learn"``); ``"aeon: absent"`` for a missing one."""
+    parts = [f"Python {platform.python_version()}"]
+    for package in packages:
+        try:
+            parts.append(f"{package} {metadata.version(package)}")
+        except metadata.PackageNotFoundError:
+            parts.append(f"{package}: absent")
+    return ", ".join(parts)
+
+
 def environment(threads: int | None) -> str:
     """One line about the machine, the library versions and the load (shared machine)."""
-    import sklearn
-    import torch
-
     load = os.getloadavg()
     per_fit = "torch's default" if threads is None else str(threads)
-    return (f"{platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}, "
-            f"torch {torch.__version__}, scikit-learn {sklearn.__version__}; torch threads per "
+    return (f"{machine()}, {versions('torch', 'scikit-learn')}; torch threads per "
             f"fit: {per_fit}; load average {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f} "
             "(1 / 5 / 15 min) when written — the machine is shared, times are wall-clock")
 
@@ -98,9 +223,13 @@ def mean_std(values) -> str:
     return f"{values.mean():.3f} ± {values.std(ddof=0):.3f}"
 
 
-def interval(result) -> str:
-    """A bootstrap result (``skcontact.evaluation.statistics``) as ``0.812 [0.771, 0.850]``."""
-    return f"{result.estimate:.3f} [{result.ci_low:.3f}, {result.ci_high:.3f}]"
+def interval(estimate, low, high, *, signed: bool = False) -> str:
+    """An estimate with its interval, ``0.812 [0.771, 0.850]`` (``signed``: ``+0.012
+    [-0.020, +0.044]``, for a difference); ``—`` where the estimate is not finite."""
+    if not np.isfinite(estimate):
+        return "—"
+    f = "+.3f" if signed else ".3f"
+    return f"{estimate:{f}} [{low:{f}}, {high:{f}}]"
 
 
 def markdown_table(frame) -> str:

@@ -36,8 +36,6 @@ from __future__ import annotations
 
 import argparse
 import gc
-import os
-import platform
 import sys
 import time
 from collections import Counter
@@ -45,7 +43,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from protocol import rss_kb
+from protocol import machine, rss_kb, versions
 
 RESULTS = Path(__file__).parent / "results" / "soak.md"
 PERIOD = 0.005
@@ -249,9 +247,9 @@ def markdown(result: SoakResult, args, train_s: float) -> str:
         "# Streaming soak test: one hour of samples with injected faults",
         "",
         f"`python benchmarks/soak_streaming.py --samples {args.samples} --seed {args.seed}` "
-        f"on {platform.platform()}, Python {platform.python_version()}, {os.cpu_count()} "
-        f"CPUs (a shared, loaded machine). Model: a 1-layer GRU (24 units) trained on the "
-        f"built-in training split in {train_s:.0f} s; soft vote over 8 predictions; "
+        f"on {machine()}, {versions('torch')} (a shared, loaded machine). Model: a 1-layer "
+        f"GRU (24 units) trained on the built-in training split in {train_s:.0f} s; soft vote "
+        "over 8 predictions; "
         f"`on_bad_sample=\"hold\"`, torch backend, 1 thread.",
         "",
         f"{result.n_samples:,} samples of stream time ({result.n_samples / 200 / 60:.1f} "
