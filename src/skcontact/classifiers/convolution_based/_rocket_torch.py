@@ -44,6 +44,13 @@ class RandomKernelResponses(torch.nn.Module):
     ``(n_channels_per_combination, channel_indices, dilations, n_features_per_dilation,
     biases)``, for series of ``n_timepoints``.
 
+    The channel subsets are summed by one matrix product (a kernel's weights are the same
+    on each of its channels), every kernel's dilated response is one gather of shifted
+    copies and a weighted sum, and the comparisons with the biases are laid out
+    ``(batch, kernel, bias, time)``: the counts and sums the poolings need come from one
+    sort of each response (the values above a bias are its largest), LSPV from the
+    best window minimum of each width (see :meth:`longest_stretch`).
+
     Parameters
     ----------
     parameters : tuple of 5 ndarrays
@@ -69,73 +76,105 @@ class RandomKernelResponses(torch.nn.Module):
             raise ValueError(f"pooling must be 'ppv' or 'multi', got {pooling!r}")
         self.pooling = pooling
         self.n_timepoints = int(n_timepoints)
-        self.dilations = [int(d) for d in dilations]
         n_kernels = len(KERNEL_TAPS)
         ends = np.cumsum(per_combination)
         sums = np.zeros((len(per_combination), n_channels), dtype=np.float32)
         for row, (end, count) in enumerate(zip(ends, per_combination, strict=True)):
             sums[row, channel_indices[end - count : end]] = 1
         self.register_buffer("channel_sums", torch.from_numpy(sums))
-        self.register_buffer("kernels", torch.tensor(kernel_weights()[:, None],
-                                                     dtype=torch.float32))
-        # per feature: its response row (dilation, kernel), bias and pooled segment
-        rows, starts = [], []
-        for i, (dilation, n_biases) in enumerate(zip(self.dilations, per_dilation,
-                                                     strict=True)):
+        self._register_taps(np.repeat(dilations, n_kernels))
+        # per (dilation, kernel) row: its biases (padded to the most per row) and segment
+        width = int(per_dilation.max())
+        padded = np.zeros((len(sums), width), dtype=np.float32)
+        keep, start = [], 0
+        for i, n_biases in enumerate(per_dilation.astype(int)):
             for k in range(n_kernels):
-                rows += [i * n_kernels + k] * int(n_biases)
-                starts += [4 * dilation if (i + k) % 2 else 0] * int(n_biases)
-        starts = np.asarray(starts)
+                row = i * n_kernels + k
+                padded[row, :n_biases] = biases[start : start + n_biases]
+                keep += range(row * width, row * width + n_biases)
+                start += n_biases
         t = np.arange(n_timepoints)
-        inside = (t >= starts[:, None]) & (t < n_timepoints - starts[:, None])
-        self.register_buffer("rows", torch.tensor(rows, dtype=torch.int64))
-        self.register_buffer("biases", torch.tensor(biases, dtype=torch.float32)[:, None])
+        starts = np.array([4 * d if (row // n_kernels + row % n_kernels) % 2 else 0
+                           for row, d in enumerate(np.repeat(dilations, n_kernels))])
+        ends = n_timepoints - starts[:, None]
+        inside = (t >= starts[:, None]) & (t < ends)
+        lengths = inside.sum(1)[:, None]
+        self.register_buffer("biases", torch.from_numpy(padded)[:, :, None])
+        self.register_buffer("keep", torch.tensor(keep, dtype=torch.int64))
         self.register_buffer("inside", torch.from_numpy(inside))
-        self.register_buffer("lengths", torch.tensor(np.maximum(inside.sum(1), 1),
+        self.register_buffer("lengths", torch.tensor(np.maximum(lengths, 1),
                                                      dtype=torch.float32))
-        self.register_buffer("index", torch.tensor((t - starts[:, None]) * inside,
-                                                   dtype=torch.float32))
-        self.register_buffer("start", torch.tensor(starts[:, None], dtype=torch.float32))
-        self.register_buffer("time", torch.tensor(t, dtype=torch.float32))
+        self.register_buffer("offsets", torch.tensor((t - starts[:, None]) * inside,
+                                                     dtype=torch.float32))
+        # LSPV looks at the points strictly inside the segment (its first and last do
+        # not count); segments of one point have none of its gaps
+        self.register_buffer("interior", torch.from_numpy(
+            (t > starts[:, None]) & (t < ends - 1)))
+        self.register_buffer("has_gaps", torch.tensor(lengths >= 2, dtype=torch.float32))
+
+    def _register_taps(self, row_dilations) -> None:
+        """Where each row's 9 taps read the zero-padded sums: (rows, time * 9)."""
+        t = np.arange(self.n_timepoints)
+        self.pad = 4 * int(row_dilations.max())
+        taps = np.arange(9) - 4
+        index = self.pad + t[None, :, None] + taps[None, None, :] * row_dilations[:, None, None]
+        self.register_buffer("taps", torch.tensor(index.reshape(len(row_dilations), -1)))
+        self.register_buffer("weights", torch.tensor(
+            np.tile(kernel_weights(), (len(row_dilations) // len(KERNEL_TAPS), 1))[:, None],
+            dtype=torch.float32))
 
     def responses(self, x):
-        """Every kernel's response, per feature: (batch, n_features, n_timepoints)."""
-        summed = torch.matmul(self.channel_sums, x)  # (batch, combinations, time)
-        n_kernels = self.kernels.shape[0]
-        per_dilation = [
-            F.conv1d(summed[:, i * n_kernels : (i + 1) * n_kernels], self.kernels,
-                     dilation=d, padding=4 * d, groups=n_kernels)
-            for i, d in enumerate(self.dilations)]
-        return torch.cat(per_dilation, dim=1).index_select(1, self.rows)
+        """Every (dilation, kernel) row's response: (batch, rows, n_timepoints)."""
+        summed = F.pad(torch.matmul(self.channel_sums, x), (self.pad, self.pad))
+        index = self.taps.expand(x.shape[0], -1, -1)
+        shifted = torch.gather(summed, 2, index).reshape(
+            x.shape[0], self.taps.shape[0], self.n_timepoints, 9)
+        return (shifted * self.weights).sum(-1)
 
     def forward(self, x):
         c = self.responses(x)
-        positive = (c > self.biases) & self.inside
-        count = positive.sum(-1, dtype=torch.float32)
-        ppv = count / self.lengths
+        values = torch.where(self.inside, c, torch.full_like(c, -float("inf")))
+        count = (values.unsqueeze(2) > self.biases).sum(-1, dtype=torch.float32)
+        ppv = count / self.lengths  # (batch, rows, biases)
         if self.pooling == "ppv":
-            return ppv
-        weights = positive.to(torch.float32)
+            return ppv.flatten(1).index_select(1, self.keep)
+        # the values above a bias are the `count` largest: sums from sorted prefix sums
+        ordered, order = torch.sort(values, dim=-1, descending=True)
+        ordered = torch.where(torch.isinf(ordered), torch.zeros_like(ordered), ordered)
+        at = count.to(torch.int64)
+        total = _prefix_sums(ordered).gather(-1, at)
+        index_sum = _prefix_sums(self.offsets.expand_as(c).gather(-1, order)).gather(-1, at)
         some = count > 0
         safe = torch.clamp(count, min=1.0)
-        mpv = torch.where(some, ((c * weights).sum(-1) + self.biases[:, 0] * count) / safe,
+        mpv = torch.where(some, (total + self.biases[..., 0] * count) / safe,
                           torch.zeros_like(count))
-        mipv = torch.where(some, (weights * self.index).sum(-1) / safe,
-                           -torch.ones_like(count))
-        return torch.cat([ppv, self.longest_stretch(c), mpv, mipv], dim=1)
+        mipv = torch.where(some, index_sum / safe, -torch.ones_like(count))
+        pooled = torch.stack([ppv, self.longest_stretch(c), mpv, mipv], 1).flatten(2)
+        return pooled.index_select(2, self.keep).flatten(1)
 
     def longest_stretch(self, c):
         """sktime's LSPV: the longest gap between consecutive points below the bias (the
-        segment's first point counts as one, and its last ends the final gap)."""
-        negative = (c < self.biases) & self.inside
-        last = torch.where(negative, self.time, self.start)  # >= the segment's start
-        step = 1
-        while step < self.n_timepoints:  # the running maximum, doubling (ONNX has no cummax)
-            last = torch.maximum(last, F.pad(last[..., :-step], (step, 0)))
-            step *= 2
-        before = F.pad(last[..., :-1], (1, 0))  # the last such point before t
-        gaps = (self.time - before) * self.inside
-        return gaps.amax(-1)
+        segment's first point counts as one, and its last ends the final gap).
+
+        A gap of ``w + 1`` exists where ``w`` consecutive inner points of the segment all
+        reach the bias, so LSPV = 1 + the number of widths ``w`` whose best window (the
+        largest minimum over ``w`` consecutive inner points) reaches it: one loop over
+        the widths, the same for every bias.
+        """
+        values = torch.where(self.interior, c, torch.full_like(c, -float("inf")))
+        window = values
+        best = [window.amax(-1)]
+        for width in range(2, self.n_timepoints - 1):
+            window = torch.minimum(window[..., :-1], values[..., width - 1 :])
+            best.append(window.amax(-1))
+        best = torch.stack(best, -1).unsqueeze(2)  # (batch, rows, 1, widths)
+        reached = (best >= self.biases).sum(-1, dtype=torch.float32)
+        return (1 + reached) * self.has_gaps
+
+
+def _prefix_sums(x):
+    """Sums of the first 0, 1, …, n values along the last axis: (…, n + 1)."""
+    return F.pad(torch.cumsum(x, dim=-1), (1, 0))
 
 
 class MiniRocketFeatures(torch.nn.Module):
