@@ -1,0 +1,184 @@
+"""Per-decision compute of every recommended configuration in the real-time loop (issue 20).
+
+For every row of :data:`skcontact.budgets.RECOMMENDED` (``recommended_classifier(b,
+random_state=0)`` fitted on the built-in training split with its recordings as groups) and
+the paper's ConvTran pipeline, benchmark contacts are replayed sample by sample through
+:class:`~skcontact.deployment.StreamingClassifier` with each backend — the default
+(``"auto"``: onnxruntime when installed), eager torch, onnxruntime and the estimator's own
+``predict_proba`` / ``predict`` — on one thread. Per backend: the compute time of each
+prediction inside ``update`` (window copy, model, vote) from the stream's compute log
+(median, p99, max), and whether the streamed decisions are ``predict``'s.
+-> ``results/streaming_recommended.{md,csv}``
+
+Fitted models are cached as model files (``skcontact.save``, no pickle) under
+``benchmarks/.cache/`` (gitignored); ``--refit`` fits again. The ConvTran is trained for
+``--epochs`` epochs only: its compute does not depend on its weights (its accuracy column
+is then not the paper's).
+
+Run::
+
+    python benchmarks/bench_streaming_recommended.py                 # 100 contacts
+    python benchmarks/bench_streaming_recommended.py --quick --no-save
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import gc
+import os
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+from protocol import environment, fit
+
+import skcontact
+from skcontact.budgets import RECOMMENDED, recommendation, recommended_classifier
+from skcontact.datasets import load_panda_contacts
+from skcontact.deployment import StreamingClassifier
+from skcontact.paper import paper_pipeline
+
+RESULTS = Path(__file__).parent / "results"
+CACHE = Path(__file__).parent / ".cache"
+#: Backends measured per model; "auto" is StreamingClassifier's default.
+BACKENDS = ("auto", "torch", "onnxruntime", "estimator")
+COLUMNS = ("budget_ms", "configuration", "decides_at_ms", "backend", "runs_on", "median_ms",
+           "p99_ms", "max_ms", "predictions", "contacts", "same_as_predict", "accuracy")
+
+
+def fitted_model(name: str, build, train, args):
+    """The fitted model ``name``, from the cache or fitted (and cached) now."""
+    path = CACHE / f"{name}.skc"
+    if path.is_file() and not args.refit:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)  # another skcontact version
+            return skcontact.load(path), "cached"
+    result = fit(build(), train)
+    CACHE.mkdir(exist_ok=True)
+    skcontact.save(result.clf, path)
+    return result.clf, f"fitted in {result.fit_s:.1f} s"
+
+
+def models(args):
+    """(budget, configuration, decision ms, build) of every row, then the ConvTran."""
+    rows = []
+    for budget in RECOMMENDED:
+        row = recommendation(budget)
+        rows.append((budget, row.describe(), row.decides_at_ms,
+                     lambda b=budget: recommended_classifier(b, random_state=0)))
+    epochs = 1 if args.quick else args.epochs
+    rows.append(("paper", f"the paper's ConvTran pipeline ({epochs} epochs)", 225.0,
+                 lambda: paper_pipeline("convtran", max_epochs=epochs, verbose=0,
+                                        random_state=0)))
+    return rows
+
+
+def measure(model, backend, X, y, expected):
+    """One CSV row's measured part: stream ``X`` through ``backend``."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # the estimator-backend fallback note
+        stream = StreamingClassifier(model, backend=backend, n_threads=1)
+    stream.compute_times_ms()
+    gc.collect()
+    gc.freeze()
+    try:
+        decisions = stream.replay_contacts(X)
+    finally:
+        gc.unfreeze()
+    times = stream.compute_times_ms()
+    labels = np.array([d.label for d in decisions], dtype=object)
+    median, p99, worst = np.percentile(times, [50, 99, 100])
+    return {
+        "runs_on": stream.backend.name, "median_ms": round(float(median), 4),
+        "p99_ms": round(float(p99), 4), "max_ms": round(float(worst), 4),
+        "predictions": len(times), "contacts": len(X),
+        "same_as_predict": f"{int((labels == expected).sum())}/{len(X)}",
+        "accuracy": round(float((labels == y).mean()), 3),
+    }
+
+
+def run(args) -> list[dict]:
+    train = load_panda_contacts("train")
+    bench = load_panda_contacts("benchmark")
+    n = min(args.contacts, len(bench.X))
+    X, y = bench.X[:n], bench.y[:n]
+    built = {}
+    rows = []
+    for budget, configuration, decides_at, build in models(args):
+        key = configuration if budget == "paper" else str(recommendation(budget))
+        if key not in built:
+            name = (f"convtran_{1 if args.quick else args.epochs}_epochs" if budget == "paper"
+                    else f"recommended_{budget}")
+            built[key] = fitted_model(name, build, train, args)
+        model, how = built[key]
+        expected = model.predict(X)
+        print(f"{budget}: {configuration} ({how})", flush=True)
+        for backend in BACKENDS:
+            measured = measure(model, backend, X, y, expected)
+            rows.append({"budget_ms": budget, "configuration": configuration,
+                         "decides_at_ms": decides_at, "backend": backend, **measured})
+            print(f"  {backend:<12} on {measured['runs_on']:<12} median "
+                  f"{measured['median_ms']:.3f} ms  p99 {measured['p99_ms']:.3f} ms  "
+                  f"same as predict {measured['same_as_predict']}", flush=True)
+    return rows
+
+
+def report(rows, args, elapsed, load_before) -> str:
+    lines = [
+        "# Streaming the recommended configurations: compute per decision",
+        "",
+        f"`python benchmarks/bench_streaming_recommended.py --contacts {args.contacts}"
+        f"{' --quick' * args.quick}` — {environment(1)}. 1-minute load average "
+        f"{load_before:.2f} before, {os.getloadavg()[0]:.2f} after; wall time {elapsed:.0f} s.",
+        "",
+        "Every row of `skcontact.budgets.RECOMMENDED`, fitted with "
+        "`recommended_classifier(b, random_state=0)` on the built-in training split "
+        "(recordings as groups), and the paper's ConvTran pipeline; the first "
+        f"{args.contacts} contacts of the benchmark split replayed sample by sample through "
+        "`StreamingClassifier(model, backend=...)` on one thread. Times: each prediction "
+        "inside `update` (window copy, model, vote), from the stream's compute log. "
+        "*runs on*: the backend the name resolved to (`auto` is the default). "
+        "*same as predict*: streamed decisions equal to `model.predict`.",
+        "",
+        "| budget ms | configuration | backend | runs on | median ms | p99 ms | max ms "
+        "| predictions | same as predict | accuracy |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        lines.append(
+            f"| {r['budget_ms']} | {r['configuration']} | {r['backend']} | {r['runs_on']} | "
+            f"{r['median_ms']:.3f} | {r['p99_ms']:.3f} | {r['max_ms']:.3f} | "
+            f"{r['predictions']} | {r['same_as_predict']} | {r['accuracy']:.3f} |")
+    return "\n".join(lines) + "\n"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
+    parser.add_argument("--contacts", type=int, default=100,
+                        help="benchmark contacts replayed (default 100)")
+    parser.add_argument("--epochs", type=int, default=10,
+                        help="epochs of the paper's ConvTran (its compute does not depend "
+                             "on them; default 10)")
+    parser.add_argument("--refit", action="store_true", help="fit again, ignoring the cache")
+    parser.add_argument("--quick", action="store_true", help="10 contacts, a quick look")
+    parser.add_argument("--no-save", action="store_true", help="do not write results")
+    args = parser.parse_args()
+    if args.quick:
+        args.contacts = min(args.contacts, 10)
+    load_before = os.getloadavg()[0]
+    started = time.perf_counter()
+    rows = run(args)
+    text = report(rows, args, time.perf_counter() - started, load_before)
+    print(text)
+    if not args.no_save:
+        (RESULTS / "streaming_recommended.md").write_text(text)
+        with open(RESULTS / "streaming_recommended.csv", "w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=COLUMNS, lineterminator="\n")
+            writer.writeheader()
+            writer.writerows(rows)
+
+
+if __name__ == "__main__":
+    main()
