@@ -200,9 +200,9 @@ def recommended_classifier(budget_ms, *, random_state=None):
     The row :func:`recommendation` gives, built
     with :func:`decide_at`, :func:`window_classifier` and :func:`with_option`. A plain
     :class:`~skcontact.ContactClassifier` where the row has no option; an
-    :class:`~skcontact.options.AugmentedClassifier` (its ``classifier_`` streams)
-    or a :class:`~skcontact.options.SeedEnsemble` (five fits; it does not stream)
-    otherwise. Fit it with ``groups=`` (each contact's recording).
+    :class:`~skcontact.options.AugmentedClassifier` or a
+    :class:`~skcontact.options.SeedEnsemble` (five fits) otherwise; each saves, exports
+    and streams (:mod:`skcontact.deployment`). Fit it with ``groups=`` (each contact's recording).
 
     Parameters
     ----------
