@@ -3,7 +3,8 @@
 :class:`MiniRocketClassifier` and :class:`MultiRocketClassifier` (sktime's transforms, the
 ``sktime`` extra), :class:`HydraClassifier` (competing kernels, in torch), all
 :class:`FeatureHeadClassifier`: a transform, a scikit-learn head on its features (a ridge
-with a cross-validated penalty by default), a torch inference module
+with a cross-validated penalty by default; :func:`with_temperature` gives it graded
+probabilities), a torch inference module
 (:meth:`FeatureHeadClassifier.inference_module`) and a pickle-free fitted state
 (:meth:`FeatureHeadClassifier.fitted_state`).
 """
@@ -11,6 +12,7 @@ with a cross-validated penalty by default), a torch inference module
 from ._base import FEATURE_CHUNK, STATE_FORMAT, FeatureHeadClassifier, InferenceModule
 from ._head import (
     LINEAR_HEADS,
+    TEMPERATURE_FOLDS,
     TRUSTED_HEAD_TYPES,
     DecisionOutput,
     SignedSqrt,
@@ -19,6 +21,7 @@ from ._head import (
     head_output,
     load_head,
     signed_sqrt,
+    with_temperature,
 )
 from ._hydra import (
     KERNEL_LENGTH,
@@ -48,6 +51,7 @@ __all__ = [
     "LINEAR_HEADS",
     "MAX_CHANNELS_PER_GROUP",
     "STATE_FORMAT",
+    "TEMPERATURE_FOLDS",
     "TRUSTED_HEAD_TYPES",
     "DecisionOutput",
     "FeatureHeadClassifier",
@@ -69,4 +73,5 @@ __all__ = [
     "kernel_weights",
     "load_head",
     "signed_sqrt",
+    "with_temperature",
 ]

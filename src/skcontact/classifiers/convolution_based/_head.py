@@ -5,7 +5,10 @@ from __future__ import annotations
 
 import numpy as np
 import torch
+from sklearn.base import clone
+from sklearn.calibration import CalibratedClassifierCV
 from sklearn.linear_model import LogisticRegression, RidgeClassifier, RidgeClassifierCV
+from sklearn.model_selection import StratifiedKFold
 from sklearn.pipeline import Pipeline
 from sklearn.preprocessing import FunctionTransformer, StandardScaler
 
@@ -16,7 +19,72 @@ LINEAR_HEADS = (RidgeClassifier, RidgeClassifierCV, LogisticRegression)
 #: the supported heads (:data:`LINEAR_HEADS` after scalers and :func:`signed_sqrt`) hold.
 #: (skops trusts scikit-learn's estimators and numpy's arrays by default; Hydra's
 #: :func:`signed_sqrt` is the one function to add.)
-TRUSTED_HEAD_TYPES = ("skcontact.classifiers.convolution_based._head.signed_sqrt",)
+TRUSTED_HEAD_TYPES = (
+    "skcontact.classifiers.convolution_based._head.signed_sqrt",
+    # a head of with_temperature: scikit-learn's calibration internals and its folds
+    "sklearn.calibration._CalibratedClassifier",
+    "sklearn.calibration._TemperatureScaling",
+    "sklearn.model_selection._split.StratifiedKFold",
+)
+#: Folds of :func:`with_temperature`'s out-of-fold decision values.
+TEMPERATURE_FOLDS = 5
+
+
+def with_temperature(head, n_folds: int = TEMPERATURE_FOLDS):
+    """``head`` with graded probabilities: its final classifier inside scikit-learn's
+    ``CalibratedClassifierCV(method="temperature", ensemble=False)``.
+
+    The ridge heads of the convolution-based classifiers decide without probabilities
+    (one-hot votes). Wrapped, the final classifier is fitted on all training features and
+    its probabilities are ``softmax(z / T)`` of its decision values ``z`` (two classes:
+    the logistic of ``2 z / T``), the temperature ``T`` minimising the log loss of the
+    decision values of ``n_folds`` out-of-fold fits: the decisions stay those of the
+    unwrapped head, the probabilities rank and can be thresholded, averaged by a soft vote
+    or a seed ensemble. The folds are ``StratifiedKFold(n_folds)`` without shuffling:
+    each class's training windows in their order, split into contiguous blocks, so that
+    the windows a :class:`~skcontact.ContactClassifier` cuts contact by contact (from
+    contacts in recording order, as the built-in splits are) fall into one fold with
+    their contact's other windows, nearly always with their recording's.
+
+    Parameters
+    ----------
+    head : classifier or Pipeline
+        Unfitted; its last step must have ``decision_function`` (e.g.
+        :func:`default_hydra_head`, :func:`default_minirocket_head`).
+    n_folds : int, default=5
+        Folds of the out-of-fold decision values (at least 2).
+
+    Returns
+    -------
+    Pipeline or CalibratedClassifierCV
+        A new head, the given one's steps cloned.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from skcontact.classifiers.convolution_based import HydraClassifier, default_hydra_head
+    >>> rng = np.random.default_rng(0)
+    >>> X = rng.normal(size=(60, 2, 20)).astype("float32")
+    >>> y = np.where(X[:, 0, 5:].mean(axis=1) > 0, "a", "b")
+    >>> clf = HydraClassifier(head=with_temperature(default_hydra_head()), random_state=0)
+    >>> proba = clf.fit(X, y).predict_proba(X[:3])
+    >>> proba.shape, bool(np.allclose(proba.sum(axis=1), 1.0)), bool(0 < proba.min() < 0.5)
+    ((3, 2), True, True)
+    """
+    if isinstance(n_folds, bool) or not isinstance(n_folds, (int, np.integer)) or n_folds < 2:
+        raise ValueError(f"n_folds must be an integer of at least 2, got {n_folds!r}")
+    head = clone(head)
+    final = head.steps[-1][1] if isinstance(head, Pipeline) else head
+    if not hasattr(final, "decision_function"):
+        raise TypeError(
+            f"with_temperature needs a head whose last step has decision_function; "
+            f"{type(final).__name__} has none")
+    calibrated = CalibratedClassifierCV(final, method="temperature", ensemble=False,
+                                        cv=StratifiedKFold(int(n_folds)))
+    if isinstance(head, Pipeline):
+        head.steps[-1] = (head.steps[-1][0], calibrated)
+        return head
+    return calibrated
 
 
 def signed_sqrt(features):
@@ -49,7 +117,8 @@ def _unsupported(step, why: str) -> TypeError:
     return TypeError(
         f"the head's step {step!r} {why}: inference_module supports a head of "
         "StandardScaler / FunctionTransformer(signed_sqrt) steps and a final "
-        f"{' / '.join(t.__name__ for t in LINEAR_HEADS)}; use the estimator backend "
+        f"{' / '.join(t.__name__ for t in LINEAR_HEADS)} (or one in with_temperature's "
+        "CalibratedClassifierCV); use the estimator backend "
         "(the estimator's own predict / predict_proba) for this head"
     )
 
@@ -84,8 +153,7 @@ def head_layers(head) -> tuple[list[torch.nn.Module], LogisticRegression | Ridge
     """
     steps = [step for _, step in head.steps] if isinstance(head, Pipeline) else [head]
     *transforms, last = [s for s in steps if s is not None and s != "passthrough"]
-    if not isinstance(last, LINEAR_HEADS):
-        raise _unsupported(last, "is not a linear model the module can express")
+    linear, factor = _temperature_scaled(last)
     layers = []
     scale = shift = None  # the pending affine map x * scale + shift
     for step in transforms:
@@ -101,15 +169,35 @@ def head_layers(head) -> tuple[list[torch.nn.Module], LogisticRegression | Ridge
             layers.append(SignedSqrt())
         else:
             raise _unsupported(step, "is not a step the module can express")
-    weight = np.atleast_2d(last.coef_).astype(np.float64)
-    bias = np.broadcast_to(np.asarray(last.intercept_, np.float64), weight.shape[:1]).copy()
+    weight = np.atleast_2d(linear.coef_).astype(np.float64) * factor
+    bias = np.broadcast_to(np.asarray(linear.intercept_, np.float64) * factor,
+                           weight.shape[:1]).copy()
     if scale is not None:
         weight, bias = weight * scale, bias + weight @ shift
-    linear = torch.nn.Linear(weight.shape[1], weight.shape[0])
+    layer = torch.nn.Linear(weight.shape[1], weight.shape[0])
     with torch.no_grad():
-        linear.weight.copy_(torch.as_tensor(weight))
-        linear.bias.copy_(torch.as_tensor(bias))
-    return [*layers, linear], last
+        layer.weight.copy_(torch.as_tensor(weight))
+        layer.bias.copy_(torch.as_tensor(bias))
+    layer.requires_grad_(False)  # inference only
+    return [*layers, layer], last
+
+
+def _temperature_scaled(last) -> tuple:
+    """The linear model computing ``last``'s decision values, and the factor that makes
+    them the logits of its probabilities (1 for a plain linear head; for a head of
+    :func:`with_temperature`, 1 / T, and 2 / T for two classes: scikit-learn scales the
+    logits (-z, z), :class:`DecisionOutput` takes the logistic of one column)."""
+    if not isinstance(last, CalibratedClassifierCV):
+        if not isinstance(last, LINEAR_HEADS):
+            raise _unsupported(last, "is not a linear model the module can express")
+        return last, 1.0
+    fitted = getattr(last, "calibrated_classifiers_", [])
+    if last.method != "temperature" or len(fitted) != 1:
+        raise _unsupported(last, "is not a temperature scaling with ensemble=False")
+    inner, (calibrator,) = fitted[0].estimator, fitted[0].calibrators
+    if not isinstance(inner, LINEAR_HEADS):
+        raise _unsupported(inner, "is not a linear model the module can express")
+    return inner, float(calibrator.beta_) * (2.0 if len(last.classes_) == 2 else 1.0)
 
 
 class _Affine(torch.nn.Module):
