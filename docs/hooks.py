@@ -6,6 +6,8 @@
   ``<!-- results: NAME.md | command -->``
       the file's content (its title a section with the anchor ``res-NAME``, its headings
       demoted), or "pending" with the command that writes it when the file is missing;
+      a name with a folder is a path from the repository's root instead
+      (``verification/results/fuzz.md``: the verification scripts' reports);
   ``<!-- results-figure: NAME.png | caption -->``
       the figure, or "pending";
   ``<!-- results-others -->``
@@ -102,14 +104,19 @@ def _slug(name: str) -> str:
     return re.sub(r"[^a-z0-9]+", "-", Path(name).stem.lower()).strip("-")
 
 
+def _shown_path(name: str) -> str:
+    """Where a marker's result file is, from the repository's root."""
+    return name if "/" in name else f"benchmarks/results/{name}"
+
+
 def _pending(name: str, command: str) -> str:
     how = f" It is written by `{command}`." if command else ""
-    return (f'!!! note "Pending"\n    `benchmarks/results/{name}` is not committed yet, so '
+    return (f'!!! note "Pending"\n    `{_shown_path(name)}` is not committed yet, so '
             f"there is nothing to show here.{how}\n")
 
 
 def _result_section(name: str, command: str, up: str) -> str:
-    path = RESULTS / name
+    path = ROOT / _shown_path(name)
     anchor = f"res-{_slug(name)}"
     if not path.is_file():
         return f"### `{name}` (pending) {{#{anchor}}}\n\n{_pending(name, command)}"
@@ -127,7 +134,7 @@ def _result_section(name: str, command: str, up: str) -> str:
     text = "\n".join(body).strip()
     # relative links of the result file point at its neighbours in benchmarks/results/
     text = re.sub(r"(\]\()(?![a-z]+:|/|#|\.\./)([^)\s]+\))", rf"\1{up}{SITE_RESULTS}/\2", text)
-    source = f"*From `benchmarks/results/{name}`*"
+    source = f"*From `{_shown_path(name)}`*"
     return f"### {title} {{#{anchor}}}\n\n{source}\n\n{text}\n"
 
 

@@ -1,7 +1,9 @@
 """The package's seams, read from its source: modules talk through public names, no
 function grows past a screen, and the tree keeps its promises (issue 19): a family of
 classifiers does not import another, a private module is imported only inside its own
-package, nothing imports a deprecated path, and the deprecated modules stay thin shims."""
+package, nothing imports a deprecated path, the deprecated modules stay thin shims, and a
+benchmark or verification script imports no other script (only its folder's shared
+module)."""
 
 import ast
 import functools
@@ -183,7 +185,7 @@ def test_modules_import_private_modules_of_their_own_package_only(path):
     assert bad == []
 
 
-OUTSIDE = sorted(p for folder in ("benchmarks", "examples") for p in
+OUTSIDE = sorted(p for folder in ("benchmarks", "verification", "examples") for p in
                  (PACKAGE.parents[1] / folder).rglob("*.py"))
 READERS = NOT_SHIMS + OUTSIDE
 
@@ -229,3 +231,45 @@ def test_the_tree_checks_catch_what_they_are_for(tmp_path):
     assert _family("skcontact.classifiers.deep_learning._base") == "deep_learning"
     assert _family("skcontact.classifiers.feature_based._probe") == "feature_based"
     assert "skcontact.networks" in names and "skcontact.networks" in _deprecated_modules()
+
+
+#: The scripts' folders, and the shared modules a script of each may import.
+SCRIPT_FOLDERS = {"benchmarks": {"protocol"}, "verification": set()}
+SCRIPTS = sorted(p for folder in SCRIPT_FOLDERS for p in
+                 (PACKAGE.parents[1] / folder).glob("*.py"))
+
+
+def other_scripts_used(path, scripts: set[str]) -> list[str]:
+    """Where ``path`` imports one of ``scripts`` (module names), or names its file
+    (``"bench_x.py"``, as a load by path does)."""
+    found = []
+    for node in ast.walk(_tree(path)):
+        if isinstance(node, ast.Import):
+            names = [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom) and not node.level:
+            names = [node.module or ""]
+        elif isinstance(node, ast.Constant) and isinstance(node.value, str):
+            names = [node.value.removesuffix(".py")] if node.value.endswith(".py") else []
+        else:
+            continue
+        found += [f"{path.name}:{node.lineno}: {n}" for n in names
+                  if n.split(".")[0] in scripts - {path.stem}]
+    return found
+
+
+@pytest.mark.parametrize("path", SCRIPTS, ids=[f"{p.parent.name}/{p.name}" for p in SCRIPTS])
+def test_a_script_imports_no_other_script(path):
+    """Scripts share code through their folder's shared module (``benchmarks/protocol.py``)
+    or the package, never by importing another script."""
+    folders = [(PACKAGE.parents[1] / folder).glob("*.py") for folder in SCRIPT_FOLDERS]
+    scripts = {p.stem for files in folders for p in files}
+    assert other_scripts_used(path, scripts - SCRIPT_FOLDERS[path.parent.name]) == []
+
+
+def test_the_script_check_catches_what_it_is_for(tmp_path):
+    probe = tmp_path / "bench_probe.py"
+    probe.write_text("import protocol\nimport bench_frontier\nfrom fuzz import targets\n"
+                     "path = ROOT / 'bench_paper.py'\n")
+    found = other_scripts_used(probe, {"bench_frontier", "fuzz", "bench_paper", "bench_probe"})
+    assert found == ["bench_probe.py:2: bench_frontier", "bench_probe.py:3: fuzz",
+                     "bench_probe.py:4: bench_paper"]

@@ -184,7 +184,8 @@ def test_every_argument_parser_refuses_abbreviations():
     from pathlib import Path
 
     root = Path(__file__).resolve().parents[1]
-    files = [p for folder in ("src", "examples", "benchmarks", "docs", "tests")
+    files = [p for folder in ("src", "examples", "benchmarks", "verification", "docs",
+                              "tests")
              for p in (root / folder).rglob("*.py")]
     calls = 0
     for path in files:

@@ -1,4 +1,4 @@
-"""A short fuzz campaign over the file readers (the long one: ``benchmarks/fuzz.py``).
+"""A short fuzz campaign over the file readers (the long one: ``verification/fuzz.py``).
 
 Damaged raw recordings, model files, contact-set files and SQLite studies must raise the
 documented exception of their reader — never another one, never hang.
@@ -12,7 +12,7 @@ import pytest
 
 pytest.importorskip("optuna")
 
-FUZZ = Path(__file__).resolve().parents[1] / "benchmarks" / "fuzz.py"
+FUZZ = Path(__file__).resolve().parents[1] / "verification" / "fuzz.py"
 CASES_PER_TARGET = {"raw": 80, "model": 80, "npz": 80, "study": 30}
 
 

@@ -88,3 +88,35 @@ def test_with_temperature_errors_name_the_input():
     head = LogisticRegression()
     wrapped = with_temperature(head, n_folds=3)
     assert wrapped.estimator is not head and wrapped.cv.n_splits == 3
+
+
+def test_graded_copies_keep_parameters_and_wrap_the_default_head():
+    clf = HydraClassifier(n_kernels=4, n_groups=8, random_state=3)
+    graded = clf.graded(n_folds=4)
+    assert clf.head is None and graded.get_params()["n_groups"] == 8
+    assert graded.head[-1].cv.n_splits == 4 and graded.random_state == 3
+
+
+@pytest.mark.parametrize("budget", [25, 75, 100, 150])
+def test_graded_recommendations_vote_softly_on_graded_window_classifiers(budget):
+    from skcontact.budgets import recommended_classifier
+
+    clf = recommended_classifier(budget, random_state=0, graded=True)
+    inner = getattr(clf, "classifier", clf)             # AugmentedClassifier / SeedEnsemble
+    assert inner.component("vote").kind == "soft"
+    assert hasattr(inner.component("estimator"), "predict_proba")
+
+
+def test_a_graded_prefix_recommendation_decides_as_the_plain_one():
+    from skcontact.budgets import recommended_classifier
+    from skcontact.commands import quick_subset
+    from skcontact.datasets import load_panda_contacts
+
+    train = quick_subset(load_panda_contacts("train"))
+    test = quick_subset(load_panda_contacts("test"))
+    plain = recommended_classifier(100, random_state=0).fit(train.X, train.y, groups=train.groups)
+    graded = recommended_classifier(100, random_state=0, graded=True).fit(
+        train.X, train.y, groups=train.groups)
+    np.testing.assert_array_equal(graded.predict(test.X), plain.predict(test.X))
+    proba = graded.predict_proba(test.X)
+    assert len(np.unique(proba.round(6))) > 10        # no longer one-hot

@@ -82,22 +82,29 @@ AUGMENTATION = {"n_copies": 2, "noise": 0.05, "amplitude": 0.1, "shift": 2}
 ENSEMBLE_MEMBERS = 5
 
 
-def window_classifier(name: str, *, random_state=None):
+def window_classifier(name: str, *, random_state=None, graded=False):
     """A window classifier by name, with its defaults: ``"MiniRocket"``,
     ``"MultiRocket"`` (:mod:`skcontact.classifiers.convolution_based`, need sktime) or
     ``"Hydra"`` (:class:`~skcontact.classifiers.convolution_based.HydraClassifier`); any
     case, through the ``"budget"`` role of :mod:`skcontact.registry`.
 
+    ``graded=True`` gives its head graded probabilities
+    (:meth:`~skcontact.classifiers.convolution_based.FeatureHeadClassifier.graded`: a
+    temperature softmax of the ridge's decision values, the same decisions).
+
     Examples
     --------
     >>> type(window_classifier("Hydra", random_state=0)).__name__
     'HydraClassifier'
+    >>> hasattr(window_classifier("Hydra", graded=True), "predict_proba")
+    True
     """
     try:
         found = registry.spec(name, role="budget")
     except ValueError:
         raise ValueError(f"name must be one of {WINDOW_CLASSIFIERS}, got {name!r}") from None
-    return found.make(random_state=random_state)
+    estimator = found.make(random_state=random_state)
+    return estimator.graded() if graded else estimator
 
 
 def with_option(classifier, option: str, *, random_state=None, n_members=ENSEMBLE_MEMBERS):
@@ -194,7 +201,7 @@ def recommendation(budget_ms) -> Recommendation:
     return RECOMMENDED[max(eligible)]
 
 
-def recommended_classifier(budget_ms, *, random_state=None):
+def recommended_classifier(budget_ms, *, random_state=None, graded=False):
     """The recommended classifier for a decision-time budget, unfitted.
 
     The row :func:`recommendation` gives, built
@@ -209,6 +216,11 @@ def recommended_classifier(budget_ms, *, random_state=None):
     budget_ms : float
         How long after the onset the decision may come, at least 25 ms.
     random_state : int or None
+    graded : bool, default=False
+        Graded probabilities (:func:`window_classifier`): the vote is then soft (the
+        mean of the window probabilities; for a prefix row, its one window's), and a
+        threshold on them can move — what :class:`skcontact.safety.RecallGuarantee`
+        calibrates. The plain rows' probabilities are one-hot.
 
     Examples
     --------
@@ -217,9 +229,12 @@ def recommended_classifier(budget_ms, *, random_state=None):
     ('HydraClassifier', 100.0)
     >>> type(recommended_classifier(50)).__name__
     'AugmentedClassifier'
+    >>> recommended_classifier(100, graded=True).component("vote").kind
+    'soft'
     """
     row = recommendation(budget_ms)
-    estimator = window_classifier(row.window_classifier, random_state=random_state)
+    estimator = window_classifier(row.window_classifier, random_state=random_state,
+                                  graded=graded)
     classifier = decide_at(row.decides_at_ms, estimator, prefix=row.prefix,
                            random_state=random_state)
     if row.option is None:

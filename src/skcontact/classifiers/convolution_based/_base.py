@@ -8,7 +8,7 @@ from typing import ClassVar
 
 import numpy as np
 import torch
-from sklearn.base import BaseEstimator, ClassifierMixin
+from sklearn.base import BaseEstimator, ClassifierMixin, clone
 from sklearn.utils.metaestimators import available_if
 from sklearn.utils.validation import check_is_fitted, column_or_1d
 
@@ -23,7 +23,15 @@ from ...utils import (
     seed_from,
     torch_threads,
 )
-from ._head import DecisionOutput, dump_head, head_layers, head_output, load_head
+from ._head import (
+    TEMPERATURE_FOLDS,
+    DecisionOutput,
+    dump_head,
+    head_layers,
+    head_output,
+    load_head,
+    with_temperature,
+)
 
 #: Samples whose features are computed at once when predicting.
 FEATURE_CHUNK = 1024
@@ -158,6 +166,23 @@ class FeatureHeadClassifier(WindowClassifierMixin, ClassifierMixin, BaseEstimato
     def predict(self, X):
         """The head's label per sample."""
         return self._in_chunks("predict", X)
+
+    def graded(self, n_folds: int = TEMPERATURE_FOLDS):
+        """An unfitted copy whose head gives graded probabilities: :func:`with_temperature`
+        of ``head`` (of the default head when None). Its decisions are this classifier's;
+        it has ``predict_proba``, so a vote over it is soft and a threshold can move.
+
+        Examples
+        --------
+        >>> from skcontact.classifiers.convolution_based import HydraClassifier
+        >>> clf = HydraClassifier(random_state=0)
+        >>> hasattr(clf, "predict_proba"), hasattr(clf.graded(), "predict_proba")
+        (False, True)
+        >>> type(clf.graded().head[-1]).__name__
+        'CalibratedClassifierCV'
+        """
+        head = self._default_head() if self.head is None else self.head
+        return clone(self).set_params(head=with_temperature(head, n_folds))
 
     def inference_module(self) -> torch.nn.Module:
         """A new torch module computing this fitted classifier's class probabilities.

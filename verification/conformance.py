@@ -10,12 +10,12 @@
   the exclusions of ``tests/test_interop.py``.
 
 Writes the pass / skip / expected-failure / failure counts per estimator to
-``benchmarks/results/conformance.md``. Slow (several minutes); not part of the tests.
+``verification/results/conformance.md``. Slow (several minutes); not part of the tests.
 
 Run::
 
-    python benchmarks/conformance.py
-    python benchmarks/conformance.py --only sklearn --no-save
+    python verification/conformance.py
+    python verification/conformance.py --only sklearn --no-save
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from collections import Counter
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-RESULTS = ROOT / "benchmarks" / "results" / "conformance.md"
+RESULTS = ROOT / "verification" / "results" / "conformance.md"
 
 
 def _load_test_module(name: str):
@@ -172,7 +172,7 @@ def main(argv=None) -> int:
     lines = [
         "# Conformance: scikit-learn's and sktime's estimator checks",
         "",
-        f"`python benchmarks/conformance.py` with {versions}, skorch, torch "
+        f"`python verification/conformance.py` with {versions}, skorch, torch "
         f"{torch.__version__}, on {platform.platform()}, Python {platform.python_version()}, "
         f"{os.cpu_count()} CPUs; {time.perf_counter() - started:.0f} s.",
         "",

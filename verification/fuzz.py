@@ -8,9 +8,10 @@ Four targets, each starting from a valid file that skcontact wrote itself:
     Documented: :class:`~skcontact.datasets.RecordingFormatError`.
 ``model``
     :func:`skcontact.load` on a saved model (``.skc``): byte mutations of the whole file,
-    and structure-aware ones — the inner ``config.json`` or ``weights.pt`` mutated and the
-    archive rebuilt (for the weights with their checksum recomputed, so that the mutation
-    reaches ``torch.load``). Documented: :class:`~skcontact.deployment.ModelFileError`.
+    and structure-aware ones — the inner ``config.json`` or one ``arrays/*.npy`` member
+    (format 3) mutated and the archive rebuilt (for an array with the arrays' checksum
+    recomputed, so that the mutation reaches numpy's reader).
+    Documented: :class:`~skcontact.deployment.ModelFileError`.
 ``npz``
     :func:`skcontact.datasets.read_contact_set` on a contact-set ``.npz``: byte mutations
     of the file, and of one inner ``.npy`` member with the archive rebuilt.
@@ -37,8 +38,8 @@ undocumented exceptions and no hangs.
 
 Run::
 
-    python benchmarks/fuzz.py                       # 5,000 cases (1,250 per target)
-    python benchmarks/fuzz.py --cases 200 --no-save # quick look
+    python verification/fuzz.py                       # 5,000 cases (1,250 per target)
+    python verification/fuzz.py --cases 200 --no-save # quick look
 """
 
 from __future__ import annotations
@@ -248,8 +249,6 @@ def _open_raw(path: Path) -> None:
 
 
 def _model_case(seed: Path, case_dir: Path, rng) -> Path:
-    import hashlib
-
     path = case_dir / "model.skc"
     roll = rng.random()
     if roll < 0.4:  # the file's bytes
@@ -258,14 +257,26 @@ def _model_case(seed: Path, case_dir: Path, rng) -> Path:
     members = zip_members(seed)
     if roll < 0.85:  # the configuration's JSON text, archive rebuilt
         members["config.json"] = mutate_text(members["config.json"], rng)
-    else:  # the weights, checksum recomputed so that torch.load sees them
-        weights = mutate_bytes(members["weights.pt"], rng)
+    else:  # one array, checksum recomputed so that numpy's reader sees the damage
+        arrays = sorted(name for name in members if name.startswith("arrays/"))
+        name = arrays[rng.integers(len(arrays))]
+        members[name] = mutate_bytes(members[name], rng)
         config = json.loads(members["config.json"])
-        config["weights_sha256"] = hashlib.sha256(weights).hexdigest()
-        members["weights.pt"] = weights
+        config["arrays_sha256"] = _arrays_sha256({n: members[n] for n in arrays})
         members["config.json"] = json.dumps(config).encode()
     path.write_bytes(rezip(members))
     return path
+
+
+def _arrays_sha256(arrays: dict[str, bytes]) -> str:
+    """The arrays' checksum of a format-3 model file, as the format defines it: SHA-256
+    over each member's name, a NUL and the member's own SHA-256, in name order."""
+    import hashlib
+
+    digest = hashlib.sha256()
+    for name in sorted(arrays):
+        digest.update(name.encode() + b"\0" + hashlib.sha256(arrays[name]).digest())
+    return digest.hexdigest()
 
 
 def _open_model(path: Path) -> None:
@@ -512,12 +523,12 @@ def markdown(report: Report, args, wall_s: float) -> str:
     lines = [
         "# Fuzzing the file readers",
         "",
-        f"`python benchmarks/fuzz.py --cases {args.cases} --seed {args.seed} --timeout "
+        f"`python verification/fuzz.py --cases {args.cases} --seed {args.seed} --timeout "
         f"{args.timeout}` ({args.isolation} isolation) on {platform.platform()}, Python "
         f"{platform.python_version()}, {os.cpu_count()} CPUs; {wall_s:.0f} s wall time.",
         "",
         "Each case damages a valid file skcontact wrote (see the docstring of "
-        "`benchmarks/fuzz.py` for the mutations) and opens it with the reader; the outcome is "
+        "`verification/fuzz.py` for the mutations) and opens it with the reader; the outcome is "
         "`ok` (the damaged file was still valid), the documented exception, or a failure "
         "(an undocumented exception, a crash, or a hang past the time limit).",
         "",
