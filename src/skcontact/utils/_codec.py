@@ -173,7 +173,17 @@ def estimator_state(estimator, where: str = "estimator") -> tuple[dict, dict]:
 
 def restore_estimator(meta: dict, arrays: dict):
     """The fitted estimator :func:`estimator_state` described (a clone with its parameters,
-    then ``restore_fitted_state``)."""
+    then ``restore_fitted_state``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from skcontact.options import ChannelScaler
+    >>> meta, arrays = estimator_state(ChannelScaler(with_mean=False).fit(np.ones((2, 3, 4))))
+    >>> restored = restore_estimator(meta, arrays)
+    >>> restored.with_mean, restored.scale_.tolist()
+    (False, [1.0, 1.0, 1.0])
+    """
     estimator = MODEL_CODEC.decode(meta["estimator"])
     return estimator.restore_fitted_state(meta["state"], arrays)
 
@@ -192,7 +202,13 @@ def nest_arrays(prefix: str, arrays: dict) -> dict:
 
 
 def arrays_under(prefix: str, arrays: dict) -> dict:
-    """The arrays :func:`nest_arrays` put under ``prefix/``, without it."""
+    """The arrays :func:`nest_arrays` put under ``prefix/``, without it.
+
+    Examples
+    --------
+    >>> arrays_under("a", {"a/x": 1, "b/x": 2, "a/y/z": 3})
+    {'x': 1, 'y/z': 3}
+    """
     start = f"{prefix}/"
     return {name[len(start):]: value for name, value in arrays.items()
             if name.startswith(start)}
