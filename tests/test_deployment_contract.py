@@ -126,14 +126,22 @@ def test_save_load_gives_identical_predictions_and_replays(fitted, contacts, tmp
     assert main(["replay", "test", "--model", str(path), "--quick", "--quiet"]) == 0
 
 
-def test_a_fitted_wrapper_counts_as_fitted_and_an_unfitted_one_is_refused(contacts):
-    X, y, groups, _ = contacts
+def test_a_fitted_wrapper_counts_as_fitted_and_an_unfitted_one_is_refused(contacts,
+                                                                          tmp_path):
+    import joblib
+
+    X, y, groups, X_test = contacts
     ensemble = CONFIGURATIONS["seed ensemble"]()
     with pytest.raises(NotFittedError):
         StreamingClassifier(ensemble)
+    with pytest.raises(NotFittedError):
+        skcontact.save(ensemble, tmp_path / "m.skc")
     ensemble.set_params(n_members=2).fit(X, y, groups=groups)
     check_is_fitted(ensemble)
     assert StreamingClassifier(ensemble, backend="torch").n_predictions == 1
+    joblib.dump(ensemble, tmp_path / "m.joblib")  # a trusted pickle loads too
+    loaded = skcontact.load(tmp_path / "m.joblib", allow_pickle=True)
+    assert np.array_equal(loaded.predict(X_test), ensemble.predict(X_test))
 
 
 def test_without_a_window_module_streaming_falls_back_export_and_save_refuse(contacts,

@@ -179,6 +179,8 @@ default="auto"
 
     Attributes
     ----------
+    plan : DeploymentPlan
+        What the classifier gave (:func:`~skcontact.deployment.deployment_plan`).
     classes_ : ndarray
         The classifier's labels.
     n_channels, length, offset, stride, n_predictions : int
