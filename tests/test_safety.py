@@ -268,3 +268,57 @@ def test_calibrate_threshold_from_scores_is_what_the_guarantee_fits():
     with pytest.raises(ValueError, match="needs at least 22"):
         calibrate_threshold(score[:21], score[:21] > 0.5, np.arange(21), recall=0.9,
                             confidence=0.9)
+
+
+def test_the_guarantee_itself_saves_streams_and_exports(guarded_builtin, tmp_path):
+    """Save, load, stream and ONNX export take the RecallGuarantee itself (its
+    deployment plan): the guarded decisions on every path."""
+    import onnxruntime  # noqa: F401  (the export extra; installed with the test extra)
+
+    from skcontact import load, save
+    from skcontact.datasets import load_panda_contacts
+    from skcontact.deployment import StreamingClassifier
+
+    test = load_panda_contacts("test")
+    guard = guarded_builtin
+    expected = guard.predict(test.X)
+    loaded = load(save(guard, tmp_path / "guard.skc"))
+    assert isinstance(loaded, RecallGuarantee) and loaded.threshold_ == guard.threshold_
+    assert loaded.recall_bound_ == guard.recall_bound_
+    np.testing.assert_array_equal(loaded.predict(test.X), expected)
+    for backend in ("estimator", "onnxruntime"):
+        streamed = StreamingClassifier(loaded, backend=backend).replay_contacts(test.X[:30])
+        assert [d.label for d in streamed] == expected[:30].tolist()
+    plan = guard.deployment_plan()
+    assert plan.vote.priority_class == "human" and plan.vote.priority_threshold == \
+        guard.threshold_ and plan.owner.startswith("RecallGuarantee(")
+
+
+def test_a_guarded_graded_seed_ensemble_streams_its_guarded_decisions():
+    """The guarantee over a SeedEnsemble of graded Hydra pipelines (no ContactClassifier
+    inside): streaming decides as predict."""
+    from skcontact.budgets import decide_at, with_option
+    from skcontact.classifiers.convolution_based import HydraClassifier
+    from skcontact.datasets import load_panda_contacts
+    from skcontact.deployment import StreamingClassifier
+
+    train, calibration = load_panda_contacts("train"), load_panda_contacts("benchmark")
+    hydra = HydraClassifier(n_kernels=4, n_groups=8, random_state=0).graded()
+    ensemble = with_option(decide_at(100, hydra, prefix=True, random_state=0),
+                           "seed ensemble", random_state=0, n_members=2)
+    ensemble.fit(train.X, train.y, groups=train.groups)
+    guard = RecallGuarantee(FrozenEstimator(ensemble), recall=0.9, confidence=0.8).fit(
+        calibration.X, calibration.y, groups=calibration.groups)
+    assert guard.threshold_ > 0
+    X = calibration.X[:40]
+    streamed = StreamingClassifier(guard, backend="torch").replay_contacts(X)
+    assert [d.label for d in streamed] == guard.predict(X).tolist()
+
+
+def test_deploying_a_hard_vote_guarantee_is_refused(guarded_builtin):
+    import copy
+
+    hard = copy.deepcopy(guarded_builtin)
+    hard.estimator_.estimator.vote_.set_params(kind="hard")
+    with pytest.raises(ValueError, match="soft vote without early-decision rules"):
+        hard.deployment_plan()

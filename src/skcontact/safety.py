@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from sklearn.base import BaseEstimator, ClassifierMixin, MetaEstimatorMixin, clone
@@ -375,6 +375,66 @@ class RecallGuarantee(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
                                  min_predictions=vote.n_predictions)
         return guarded
 
+    def deployment_plan(self):
+        """The guarded decision for :func:`skcontact.save`, streaming and export.
+
+        The estimator's :class:`~skcontact.deployment.DeploymentPlan` (any contact
+        classifier of the package: a ``ContactClassifier``, an ``AugmentedClassifier``, a
+        ``SeedEnsemble``, a ``ChannelScaler`` pipeline) with its soft vote deciding
+        ``target_class`` once the mean probability over all N_p predictions reaches
+        ``threshold_`` (``priority_class``, ``priority_threshold``, ``min_predictions =
+        n_predictions``): the decisions of :meth:`predict`, sample by sample in a
+        :class:`~skcontact.deployment.StreamingClassifier`.
+
+        Raises
+        ------
+        ValueError
+            For a hard vote or one with early-decision rules (its vote fractions are not
+            the probability the threshold was calibrated on), or a threshold of 0 (every
+            contact is ``target_class``: no classifier decides that).
+        """
+        from .deployment import deployment_plan
+
+        check_is_fitted(self, "threshold_")
+        plan = deployment_plan(_unfrozen(self.estimator_))
+        vote = plan.vote
+        if vote.kind != "soft" or vote.check_rules(len(plan.classes), plan.classes).active:
+            raise ValueError(
+                f"the guarantee deploys on a soft vote without early-decision rules; "
+                f"{plan.owner} has kind={vote.kind!r}, early_stop={vote.early_stop}, "
+                f"confidence={vote.confidence}, priority_class={vote.priority_class!r} "
+                "(graded probabilities: skcontact.budgets.recommended_classifier(..., "
+                "graded=True))")
+        if self.threshold_ <= 0:
+            raise ValueError("threshold_ is 0: the guarantee calls every contact "
+                             f"{self.target_class!r}, no classifier decides that")
+        guarded = clone(vote).set_params(priority_class=self.target_class,
+                                         priority_threshold=self.threshold_,
+                                         min_predictions=plan.schedule.n_windows).fit()
+        return replace(plan, owner=f"RecallGuarantee({plan.owner})", vote=guarded)
+
+    def fitted_state(self) -> tuple[dict, dict]:
+        """The estimator's own state (:func:`skcontact.utils.estimator_state`) and the
+        calibration, as JSON data and arrays (no pickle): :func:`skcontact.save`."""
+        from .utils import estimator_state
+
+        check_is_fitted(self, "threshold_")
+        meta, arrays = estimator_state(_unfrozen(self.estimator_), "estimator_")
+        calibration = {name: kind(getattr(self, name)) for name, kind in _CALIBRATION.items()}
+        return {"estimator_": meta, "frozen": isinstance(self.estimator_, FrozenEstimator),
+                "calibration": calibration}, arrays
+
+    def restore_fitted_state(self, meta: dict, arrays: dict):
+        """Make this guarantee the one :meth:`fitted_state` described; returns self."""
+        from .utils import restore_estimator
+
+        estimator = restore_estimator(meta["estimator_"], arrays)
+        self.estimator_ = FrozenEstimator(estimator) if meta["frozen"] else estimator
+        self.classes_ = np.asarray(estimator.classes_)
+        for name, kind in _CALIBRATION.items():
+            setattr(self, name, kind(meta["calibration"][name]))
+        return self
+
     def predict_proba(self, X):
         """The estimator's probabilities (the threshold changes decisions only)."""
         check_is_fitted(self, "threshold_")
@@ -435,3 +495,14 @@ def _recall_bound(risk: float, n_units: int, confidence: float, binary: bool) ->
         p = recall_p_values([risk], n_units, 1.0 - middle, binary)
         low, high = (low, middle) if p[0] <= 1.0 - confidence else (middle, high)
     return 1.0 - high
+
+
+#: The fitted calibration attributes a model file stores.
+_CALIBRATION = {"threshold_": float, "n_calibration_recordings_": int,
+                "n_calibration_contacts_": int, "calibration_recall_": float,
+                "recall_bound_": float}
+
+
+def _unfrozen(estimator):
+    """The classifier inside a FrozenEstimator (the estimator itself otherwise)."""
+    return estimator.estimator if isinstance(estimator, FrozenEstimator) else estimator
