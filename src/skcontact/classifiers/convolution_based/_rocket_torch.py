@@ -134,7 +134,8 @@ class RandomKernelResponses(torch.nn.Module):
     def forward(self, x):
         c = self.responses(x)
         values = torch.where(self.inside, c, torch.full_like(c, -float("inf")))
-        count = (values.unsqueeze(2) > self.biases).sum(-1, dtype=torch.float32)
+        # summing booleans to int64 then casting: twice as fast as summing to float32
+        count = (values.unsqueeze(2) > self.biases).sum(-1).to(torch.float32)
         ppv = count / self.lengths  # (batch, rows, biases)
         if self.pooling == "ppv":
             return ppv.flatten(1).index_select(1, self.keep)
@@ -149,8 +150,9 @@ class RandomKernelResponses(torch.nn.Module):
         mpv = torch.where(some, (total + self.biases[..., 0] * count) / safe,
                           torch.zeros_like(count))
         mipv = torch.where(some, index_sum / safe, -torch.ones_like(count))
-        pooled = torch.stack([ppv, self.longest_stretch(c), mpv, mipv], 1).flatten(2)
-        return pooled.index_select(2, self.keep).flatten(1)
+        pooled = torch.stack([ppv, self.longest_stretch(c), mpv, mipv], 1)
+        kept = pooled.reshape(-1, self.biases.shape[0] * self.biases.shape[1])
+        return kept.index_select(1, self.keep).reshape(x.shape[0], -1)
 
     def longest_stretch(self, c):
         """sktime's LSPV: the longest gap between consecutive points below the bias (the
@@ -168,7 +170,7 @@ class RandomKernelResponses(torch.nn.Module):
             window = torch.minimum(window[..., :-1], values[..., width - 1 :])
             best.append(window.amax(-1))
         best = torch.stack(best, -1).unsqueeze(2)  # (batch, rows, 1, widths)
-        reached = (best >= self.biases).sum(-1, dtype=torch.float32)
+        reached = (best >= self.biases).sum(-1).to(torch.float32)
         return (1 + reached) * self.has_gaps
 
 
