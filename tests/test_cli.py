@@ -215,3 +215,28 @@ def test_help_shows_plain_text_not_markup(capsys):
     out = capsys.readouterr().out
     assert "``" not in out and ":func:" not in out and "ContactClassifier()" in out
     assert "two figures" in out
+
+
+def test_guarantee_quick_calibrates_reports_and_saves_a_streamable_guard(tmp_path, capsys):
+    out_file = tmp_path / "guard.skc"
+    assert main(["guarantee", "--quick", "--recall", "0.9", "--out", str(out_file)]) == 0
+    out = capsys.readouterr().out
+    assert "calibrated on 'benchmark': 100 recordings with 300 'human' contacts" in out
+    assert "expected fraction of its human contacts missed is at most 0.1, with " \
+           "probability at least 0.9" in out
+    assert "argmax (no guarantee) on 'test': human recall" in out
+    assert "guaranteed recall 0.9 on 'test': human recall" in out
+    assert f"skcontact replay test --model {out_file}" in out
+    assert main(["replay", "test", "--quick", "--quiet", "--model", str(out_file)]) == 0
+    assert "model RecallGuarantee(ContactClassifier(HydraClassifier))" in \
+        capsys.readouterr().out
+
+
+@pytest.mark.parametrize(("argv", "message"), [
+    (["--calibration", "test"], "--calibration and --test must be different splits"),
+    (["--calibration", "train"], "must not be the training split"),
+    (["--recall", "0.99", "--confidence", "0.95", "--quick"], "needs at least 299"),
+])
+def test_guarantee_user_errors_are_one_line(argv, message, capsys):
+    assert main(["guarantee", *argv]) == 2
+    assert message in capsys.readouterr().err

@@ -120,3 +120,21 @@ def test_a_graded_prefix_recommendation_decides_as_the_plain_one():
     np.testing.assert_array_equal(graded.predict(test.X), plain.predict(test.X))
     proba = graded.predict_proba(test.X)
     assert len(np.unique(proba.round(6))) > 10        # no longer one-hot
+
+
+def test_a_graded_pipeline_saves_and_loads_without_pickle(tmp_path):
+    """Its head's parameters (the ridge's grid of penalties, an array; the calibration's
+    folds, a splitter; Hydra's SignedSquareRoot) go through the model file's JSON."""
+    from skcontact import load, save
+    from skcontact.budgets import decide_at
+
+    X, y = data(3)
+    X = np.concatenate([X, X[:, :, :16]], axis=2)       # 40 samples: a 30 ms prefix + more
+    clf = decide_at(100, hydra().graded(), prefix=True, random_state=0)
+    clf.set_params(windows__onset_index=10).fit(X, y)
+    loaded = load(save(clf, tmp_path / "graded.skc"))
+    np.testing.assert_array_equal(loaded.predict_proba(X), clf.predict_proba(X))
+    head = loaded.estimator_.head
+    assert type(head[0]).__name__ == "SignedSquareRoot"
+    assert type(head[-1].cv).__name__ == "StratifiedKFold"
+    np.testing.assert_array_equal(head[-1].estimator.alphas, np.logspace(-3, 3, 10))

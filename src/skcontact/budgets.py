@@ -201,15 +201,31 @@ def recommendation(budget_ms) -> Recommendation:
     return RECOMMENDED[max(eligible)]
 
 
-def recommended_classifier(budget_ms, *, random_state=None, graded=False):
+#: What to guarantee human recall on, per decision time (ms) of :data:`RECOMMENDED`, built
+#: with graded probabilities. For now the rows of :data:`RECOMMENDED`; the configuration
+#: with the fewest false alarms at a high human recall is measured by
+#: ``benchmarks/bench_guarantee.py`` (``benchmarks/results/safety.md``).
+FOR_HUMAN_RECALL = {
+    25: Recommendation(25, "MultiRocket", True, "augmented"),
+    50: Recommendation(50, "MultiRocket", True, "augmented"),
+    75: Recommendation(75, "Hydra", True, "seed ensemble"),
+    100: Recommendation(100, "Hydra", True, None),
+    150: Recommendation(150, "Hydra", False, None),
+    200: Recommendation(200, "Hydra", True, None),
+}
+
+
+def recommended_classifier(budget_ms, *, random_state=None, graded=False,
+                           human_recall=None):
     """The recommended classifier for a decision-time budget, unfitted.
 
-    The row :func:`recommendation` gives, built
-    with :func:`decide_at`, :func:`window_classifier` and :func:`with_option`. A plain
+    The row :func:`recommendation` gives, built with :func:`decide_at`,
+    :func:`window_classifier` and :func:`with_option`. A plain
     :class:`~skcontact.ContactClassifier` where the row has no option; an
     :class:`~skcontact.options.AugmentedClassifier` or a
     :class:`~skcontact.options.SeedEnsemble` (five fits) otherwise; each saves, exports
-    and streams (:mod:`skcontact.deployment`). Fit it with ``groups=`` (each contact's recording).
+    and streams (:mod:`skcontact.deployment`). Fit it with ``groups=`` (each contact's
+    recording).
 
     Parameters
     ----------
@@ -221,6 +237,10 @@ def recommended_classifier(budget_ms, *, random_state=None, graded=False):
         mean of the window probabilities; for a prefix row, its one window's), and a
         threshold on them can move — what :class:`skcontact.safety.RecallGuarantee`
         calibrates. The plain rows' probabilities are one-hot.
+    human_recall : float or None, default=None
+        The human recall a :class:`~skcontact.safety.RecallGuarantee` will guarantee:
+        the classifier to fit, freeze and calibrate for it, the row of
+        :data:`FOR_HUMAN_RECALL`, graded.
 
     Examples
     --------
@@ -231,8 +251,16 @@ def recommended_classifier(budget_ms, *, random_state=None, graded=False):
     'AugmentedClassifier'
     >>> recommended_classifier(100, graded=True).component("vote").kind
     'soft'
+    >>> hasattr(recommended_classifier(100, human_recall=0.95).predict_proba, "__call__")
+    True
     """
     row = recommendation(budget_ms)
+    if human_recall is not None:
+        if isinstance(human_recall, bool) or not isinstance(human_recall, (int, float)) or \
+                not 0 < human_recall < 1:
+            raise ValueError(f"human_recall must be a number strictly between 0 and 1 "
+                             f"(or None), got {human_recall!r}")
+        row, graded = FOR_HUMAN_RECALL[row.decides_at_ms], True
     estimator = window_classifier(row.window_classifier, random_state=random_state,
                                   graded=graded)
     classifier = decide_at(row.decides_at_ms, estimator, prefix=row.prefix,

@@ -19,6 +19,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
              "pipeline on the built-in data, test and save both"),
     "tune": ("tune", "tune windowing, network and voting jointly with an Optuna study"),
     "replay": ("replay", "replay recordings or ROS bags through the streaming classifier"),
+    "guarantee": ("guarantee", "calibrate a human-recall guarantee on held-out recordings "
+                  "and report its false alarms"),
     "benchmark": ("benchmark", "reproduce the paper's experiments beside sktime baselines"),
 }
 

@@ -18,7 +18,8 @@ class JsonCodec:
     ``{"tuple": [...]}``, a class as ``{"class": "dotted.path"}``
     (:func:`~skcontact.utils.class_name`) and an object with ``get_params`` (or one rebuilt
     from its constructor arguments, e.g. skorch's ``ValidSplit``) as
-    ``{"object": path, "params": {...}}``; ``decode`` rebuilds them, importing classes only
+    ``{"object": path, "params": {...}}``, a numeric array of at most 10,000 values as
+    ``{"ndarray": ...}`` (:meth:`array`); ``decode`` rebuilds them, importing classes only
     through :func:`~skcontact.utils.import_class` (so old paths of
     :data:`~skcontact.utils.CLASS_PATH_ALIASES` still read). ``array`` / ``unarray`` write a
     small array as JSON values with its dtype.
@@ -69,6 +70,8 @@ class JsonCodec:
             return {"tuple": [self.encode(v, f"{where}[{i}]") for i, v in enumerate(value)]}
         if isinstance(value, type):
             return {"class": class_name(value)}
+        if isinstance(value, np.ndarray) and value.dtype.kind in "biuf" and value.size <= 10_000:
+            return {"ndarray": self.array(value)}  # e.g. a ridge's grid of penalties
         if hasattr(value, "get_params"):
             params = value.get_params(deep=False)
             return {"object": class_name(type(value)),
@@ -94,6 +97,8 @@ class JsonCodec:
             return tuple(self.decode(v) for v in data["tuple"])
         if "class" in data:
             return self.import_class(data["class"])
+        if "ndarray" in data:
+            return self.unarray(data["ndarray"])
         if "object" in data:
             params = {k: self.decode(v) for k, v in data["params"].items()}
             return self.import_class(data["object"])(**params)
@@ -112,16 +117,19 @@ class JsonCodec:
 
 
 def _model_file_bases() -> tuple[type, ...]:
-    """The kinds of class a model file may name: estimators, callbacks, splits, modules,
+    """The kinds of class a model file may name: estimators, cross-validation splitters
+    (a calibrated head's folds), callbacks, splits, modules,
     losses, optimizers, schedulers and data sets/loaders. Functions (``torch.save``,
     ``torch.hub.load`` ...) and other classes are refused: they could act on load."""
     import torch
     from sklearn.base import BaseEstimator
+    from sklearn.model_selection import BaseCrossValidator
     from skorch.callbacks import Callback
     from skorch.dataset import ValidSplit
 
     return (
-        BaseEstimator, Callback, ValidSplit, torch.nn.Module, torch.optim.Optimizer,
+        BaseEstimator, BaseCrossValidator, Callback, ValidSplit, torch.nn.Module,
+        torch.optim.Optimizer,
         torch.optim.lr_scheduler.LRScheduler, torch.utils.data.Dataset,
         torch.utils.data.DataLoader,
     )

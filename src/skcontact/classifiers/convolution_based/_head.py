@@ -5,12 +5,13 @@ from __future__ import annotations
 
 import numpy as np
 import torch
-from sklearn.base import clone
+from sklearn.base import BaseEstimator, OneToOneFeatureMixin, TransformerMixin, clone
 from sklearn.calibration import CalibratedClassifierCV
 from sklearn.linear_model import LogisticRegression, RidgeClassifier, RidgeClassifierCV
 from sklearn.model_selection import StratifiedKFold
 from sklearn.pipeline import Pipeline
 from sklearn.preprocessing import FunctionTransformer, StandardScaler
+from sklearn.utils.validation import check_is_fitted, validate_data
 
 #: Final steps of a head that :func:`head_layers` folds into one linear layer.
 LINEAR_HEADS = (RidgeClassifier, RidgeClassifierCV, LogisticRegression)
@@ -20,6 +21,7 @@ LINEAR_HEADS = (RidgeClassifier, RidgeClassifierCV, LogisticRegression)
 #: (skops trusts scikit-learn's estimators and numpy's arrays by default; Hydra's
 #: :func:`signed_sqrt` is the one function to add.)
 TRUSTED_HEAD_TYPES = (
+    "skcontact.classifiers.convolution_based._head.SignedSquareRoot",
     "skcontact.classifiers.convolution_based._head.signed_sqrt",
     # a head of with_temperature: scikit-learn's calibration internals and its folds
     "sklearn.calibration._CalibratedClassifier",
@@ -99,6 +101,34 @@ def signed_sqrt(features):
     return np.sign(features) * np.sqrt(np.abs(features))
 
 
+class SignedSquareRoot(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
+    """:func:`signed_sqrt` as a stateless scikit-learn transformer: the first step of
+    Hydra's default head. A class rather than ``FunctionTransformer(signed_sqrt)``, so
+    that a model file stores a head holding it by its class, without naming a function.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> SignedSquareRoot().fit_transform(np.array([[-4.0, 9.0]])).tolist()
+    [[-2.0, 3.0]]
+    """
+
+    def fit(self, X, y=None):
+        """Check ``X`` (2-D, finite); nothing is learnt."""
+        validate_data(self, X)
+        return self
+
+    def transform(self, X):
+        """:func:`signed_sqrt` of ``X``."""
+        check_is_fitted(self, "n_features_in_")
+        return signed_sqrt(validate_data(self, X, reset=False))
+
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        tags.requires_fit = False
+        return tags
+
+
 class SignedSqrt(torch.nn.Module):
     """:func:`signed_sqrt` as a torch layer.
 
@@ -161,8 +191,9 @@ def head_layers(head) -> tuple[list[torch.nn.Module], LogisticRegression | Ridge
             a = 1 / step.scale_ if step.with_std else np.ones(step.n_features_in_)
             c = -step.mean_ * a if step.with_mean else np.zeros_like(a)
             scale, shift = (a, c) if scale is None else (scale * a, shift * a + c)
-        elif isinstance(step, FunctionTransformer) and step.func is signed_sqrt \
-                and not step.kw_args:
+        elif isinstance(step, SignedSquareRoot) or (
+                isinstance(step, FunctionTransformer) and step.func is signed_sqrt
+                and not step.kw_args):
             if scale is not None:
                 layers.append(_Affine(scale, shift))
                 scale = shift = None

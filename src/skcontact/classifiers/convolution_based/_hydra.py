@@ -9,11 +9,11 @@ import numpy as np
 import torch
 from sklearn.linear_model import RidgeClassifierCV
 from sklearn.pipeline import make_pipeline
-from sklearn.preprocessing import FunctionTransformer, StandardScaler
+from sklearn.preprocessing import StandardScaler
 
 from ...utils import Interval
 from ._base import FeatureHeadClassifier
-from ._head import signed_sqrt
+from ._head import SignedSquareRoot
 
 #: Length of every Hydra kernel (time points before dilation).
 KERNEL_LENGTH = 9
@@ -41,10 +41,10 @@ def default_hydra_head():
     Examples
     --------
     >>> [type(step).__name__ for step in default_hydra_head()]
-    ['FunctionTransformer', 'StandardScaler', 'RidgeClassifierCV']
+    ['SignedSquareRoot', 'StandardScaler', 'RidgeClassifierCV']
     """
     return make_pipeline(
-        FunctionTransformer(signed_sqrt), StandardScaler(),
+        SignedSquareRoot(), StandardScaler(),
         RidgeClassifierCV(alphas=np.logspace(-3, 3, 10)),
     )
 
