@@ -120,7 +120,7 @@ class RandomKernelResponses(torch.nn.Module):
         index = self.pad + t[None, :, None] + taps[None, None, :] * row_dilations[:, None, None]
         self.register_buffer("taps", torch.tensor(index.reshape(len(row_dilations), -1)))
         self.register_buffer("weights", torch.tensor(
-            np.tile(kernel_weights(), (len(row_dilations) // len(KERNEL_TAPS), 1))[:, None],
+            np.tile(kernel_weights(), (len(row_dilations) // len(KERNEL_TAPS), 1)),
             dtype=torch.float32))
 
     def responses(self, x):
@@ -129,20 +129,20 @@ class RandomKernelResponses(torch.nn.Module):
         index = self.taps.expand(x.shape[0], -1, -1)
         shifted = torch.gather(summed, 2, index).reshape(
             x.shape[0], self.taps.shape[0], self.n_timepoints, 9)
-        return (shifted * self.weights).sum(-1)
+        return torch.einsum("brtk,rk->brt", shifted, self.weights)  # 2x (x * w).sum(-1)
 
     def forward(self, x):
         c = self.responses(x)
         values = torch.where(self.inside, c, torch.full_like(c, -float("inf")))
-        # summing booleans to int64 then casting: twice as fast as summing to float32
-        count = (values.unsqueeze(2) > self.biases).sum(-1).to(torch.float32)
+        # each response sorted, the values above a bias are its `count` largest: the
+        # counts by binary search, the sums from prefix sums
+        ordered, order = torch.sort(values, dim=-1, descending=True)
+        at = _count_passing(ordered, self.biases[..., 0], self.n_timepoints, strict=True)
+        count = at.to(torch.float32)
         ppv = count / self.lengths  # (batch, rows, biases)
         if self.pooling == "ppv":
             return ppv.flatten(1).index_select(1, self.keep)
-        # the values above a bias are the `count` largest: sums from sorted prefix sums
-        ordered, order = torch.sort(values, dim=-1, descending=True)
         ordered = torch.where(torch.isinf(ordered), torch.zeros_like(ordered), ordered)
-        at = count.to(torch.int64)
         total = _prefix_sums(ordered).gather(-1, at)
         index_sum = _prefix_sums(self.offsets.expand_as(c).gather(-1, order)).gather(-1, at)
         some = count > 0
@@ -164,14 +164,36 @@ class RandomKernelResponses(torch.nn.Module):
         the widths, the same for every bias.
         """
         values = torch.where(self.interior, c, torch.full_like(c, -float("inf")))
+        # time first: each step's maximum over starts runs across contiguous rows (twice
+        # as fast as reducing the short last axis)
+        values = values.transpose(1, 2).contiguous()  # (batch, time, rows)
         window = values
-        best = [window.amax(-1)]
+        best = [window.amax(1)]
         for width in range(2, self.n_timepoints - 1):
-            window = torch.minimum(window[..., :-1], values[..., width - 1 :])
-            best.append(window.amax(-1))
-        best = torch.stack(best, -1).unsqueeze(2)  # (batch, rows, 1, widths)
-        reached = (best >= self.biases).sum(-1).to(torch.float32)
-        return (1 + reached) * self.has_gaps
+            window = torch.minimum(window[:, :-1], values[:, width - 1 :])
+            best.append(window.amax(1))
+        best = torch.stack(best, -1)  # (batch, rows, widths), not increasing with the width
+        reached = _count_passing(best, self.biases[..., 0], self.n_timepoints - 2,
+                                 strict=False)
+        return (1 + reached.to(torch.float32)) * self.has_gaps
+
+
+def _count_passing(ordered, thresholds, n: int, *, strict: bool):
+    """How many of each row's first ``n`` values (in descending order) exceed
+    (``strict``) or reach each of its thresholds: a binary search, log2(n) gathers of one
+    value per threshold instead of comparing every value with every threshold.
+
+    ``ordered`` (batch, rows, n), ``thresholds`` (rows, k) -> int64 (batch, rows, k).
+    """
+    count = ordered.new_zeros((ordered.shape[0], *thresholds.shape), dtype=torch.int64)
+    step = 1 << (n.bit_length() - 1) if n > 0 else 0
+    while step:
+        candidate = count + step
+        value = ordered.gather(-1, torch.clamp(candidate - 1, max=n - 1))
+        passes = value > thresholds if strict else value >= thresholds
+        count = torch.where(passes & (candidate <= n), candidate, count)
+        step //= 2
+    return count
 
 
 def _prefix_sums(x):
