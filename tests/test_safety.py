@@ -215,15 +215,13 @@ def test_offline_online_and_saved_decisions_are_the_guarded_ones(guarded_builtin
     expected = guard.predict(test.X)
     assert 0 < guard.threshold_ < 1 and (expected == "human").mean() > (
         guard.estimator_.predict(test.X) == "human").mean()  # the threshold adds humans
-    guarded = guard.as_contact_classifier()
-    np.testing.assert_array_equal(guarded.predict(test.X), expected)
-    streamed = StreamingClassifier(guarded).replay_contacts(test.X)
+    streamed = StreamingClassifier(guard).replay_contacts(test.X)
     assert [d.label for d in streamed] == expected.tolist()
-    save(guarded, tmp_path / "guarded.skc")
+    save(guard, tmp_path / "guarded.skc")
     np.testing.assert_array_equal(load(tmp_path / "guarded.skc").predict(test.X), expected)
 
 
-def test_as_contact_classifier_refuses_a_hard_vote_or_another_estimator(guarded_builtin):
+def test_deploying_refuses_a_hard_vote_or_an_estimator_without_a_plan(guarded_builtin):
     import copy
 
     from skcontact.datasets import load_panda_contacts
@@ -235,12 +233,12 @@ def test_as_contact_classifier_refuses_a_hard_vote_or_another_estimator(guarded_
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)  # few distinct hard-vote fractions
         guard.fit(test.X, test.y, groups=test.groups)
-    with pytest.raises(ValueError, match="needs a soft vote"):
-        guard.as_contact_classifier()
+    with pytest.raises(ValueError, match="soft vote without early-decision rules"):
+        guard.deployment_plan()
     X, y, groups = _recordings(np.random.default_rng(7), 30)
     stub = RecallGuarantee(frozen(), recall=0.9).fit(X, y, groups=groups)
-    with pytest.raises(TypeError, match="needs a ContactClassifier"):
-        stub.as_contact_classifier()
+    with pytest.raises(TypeError, match="ScoreColumn has no deployment plan"):
+        stub.deployment_plan()
 
 
 def test_calibrate_threshold_from_scores_is_what_the_guarantee_fits():
@@ -313,12 +311,3 @@ def test_a_guarded_graded_seed_ensemble_streams_its_guarded_decisions():
     X = calibration.X[:40]
     streamed = StreamingClassifier(guard, backend="torch").replay_contacts(X)
     assert [d.label for d in streamed] == guard.predict(X).tolist()
-
-
-def test_deploying_a_hard_vote_guarantee_is_refused(guarded_builtin):
-    import copy
-
-    hard = copy.deepcopy(guarded_builtin)
-    hard.estimator_.estimator.vote_.set_params(kind="hard")
-    with pytest.raises(ValueError, match="soft vote without early-decision rules"):
-        hard.deployment_plan()

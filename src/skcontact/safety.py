@@ -339,42 +339,6 @@ class RecallGuarantee(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         labels[proba[:, self._target_column()] >= self.threshold_] = self.target_class
         return labels
 
-    def as_contact_classifier(self):
-        """The guarded decision as a plain :class:`~skcontact.ContactClassifier`, for
-        :func:`skcontact.save`, :class:`~skcontact.StreamingClassifier` and export.
-
-        A copy of the calibrated soft-vote ``ContactClassifier`` whose vote decides
-        ``target_class`` when its mean probability over all N_p predictions reaches
-        ``threshold_`` (``priority_class``, ``priority_threshold``, ``min_predictions =
-        n_predictions``): the same decisions as :meth:`predict`, sample by sample in a
-        stream. Needs a soft vote without other early-decision rules (a hard vote's
-        vote fractions are not the posterior the vote's priority rule reads) and a
-        threshold above 0 (at 0 every contact is ``target_class``).
-        """
-        import copy
-
-        from .classifier import ContactClassifier
-
-        check_is_fitted(self, "threshold_")
-        inner = getattr(self.estimator_, "estimator", self.estimator_)
-        if not isinstance(inner, ContactClassifier):
-            raise TypeError("as_contact_classifier needs a ContactClassifier inside the "
-                            f"guarantee, got {type(inner).__name__}")
-        vote = inner.vote_
-        if vote.kind != "soft" or vote.check_rules(len(inner.classes_), inner.classes_).active:
-            raise ValueError(
-                "as_contact_classifier needs a soft vote without early-decision rules "
-                f"(got kind={vote.kind!r}, early_stop={vote.early_stop}, "
-                f"confidence={vote.confidence}, priority_class={vote.priority_class!r})")
-        if self.threshold_ <= 0:
-            raise ValueError("threshold_ is 0: the guarantee calls every contact "
-                             f"{self.target_class!r}, no classifier decides that")
-        guarded = copy.deepcopy(inner)
-        guarded.vote_.set_params(priority_class=self.target_class,
-                                 priority_threshold=self.threshold_,
-                                 min_predictions=vote.n_predictions)
-        return guarded
-
     def deployment_plan(self):
         """The guarded decision for :func:`skcontact.save`, streaming and export.
 
