@@ -40,76 +40,81 @@ def kernel_weights() -> np.ndarray:
 
 
 class RandomKernelResponses(torch.nn.Module):
-    """One representation's pooled features from sktime's fitted parameter tuple
+    """Pooled random-kernel features of one or more representations of a series (the
+    series, its first difference), each from sktime's fitted parameter tuple
     ``(n_channels_per_combination, channel_indices, dilations, n_features_per_dilation,
-    biases)``, for series of ``n_timepoints``.
+    biases)`` for its length, computed together.
 
-    The channel subsets are summed by one matrix product (a kernel's weights are the same
-    on each of its channels), every kernel's dilated response is one gather of shifted
-    copies and a weighted sum, and the comparisons with the biases are laid out
-    ``(batch, kernel, bias, time)``: the counts and sums the poolings need come from one
-    sort of each response (the values above a bias are its largest), LSPV from the
-    best window minimum of each width (see :meth:`longest_stretch`).
+    The channel subsets are summed by one matrix product per representation (a kernel's
+    weights are the same on each of its channels); every (representation, dilation,
+    kernel) row's dilated response is one gather of shifted copies and a weighted sum,
+    over the longest representation's length (a shorter one is zero-padded at the end,
+    its pooled segments ending where it ends). Each response is sorted once: the values
+    above a bias are its largest, so the counts come by binary search and the sums from
+    prefix sums; LSPV from the best window minimum of each width (see
+    :meth:`longest_stretch`).
 
     Parameters
     ----------
-    parameters : tuple of 5 ndarrays
-    n_channels, n_timepoints : int
+    parameters : sequence of tuples of 5 ndarrays
+        One per representation.
+    n_channels : int
+    n_timepoints : sequence of int
+        Each representation's length.
     pooling : {"ppv", "multi"}
-        PPV only (MiniRocket), or PPV, LSPV, MPV, MIPV (MultiRocket's order).
+        PPV only (MiniRocket), or PPV, LSPV, MPV, MIPV (MultiRocket's order). The
+        features come representation by representation, pooling by pooling.
 
     Examples
     --------
     >>> import numpy as np, torch
     >>> parameters = (np.full(84, 1, np.int32), np.zeros(84, np.int32),
     ...               np.array([1], np.int32), np.array([1], np.int32), np.zeros(84, np.float32))
-    >>> module = RandomKernelResponses(parameters, n_channels=1, n_timepoints=12)
+    >>> module = RandomKernelResponses([parameters], n_channels=1, n_timepoints=[12])
     >>> module(torch.zeros(2, 1, 12)).shape   # a constant series: no positive response
     torch.Size([2, 84])
     """
 
-    def __init__(self, parameters, n_channels: int, n_timepoints: int, pooling: str = "ppv"):
+    def __init__(self, parameters, n_channels: int, n_timepoints, pooling: str = "ppv"):
         super().__init__()
-        per_combination, channel_indices, dilations, per_dilation, biases = (
-            np.asarray(p) for p in parameters)
         if pooling not in ("ppv", "multi"):
             raise ValueError(f"pooling must be 'ppv' or 'multi', got {pooling!r}")
+        parameters = [tuple(np.asarray(p) for p in each) for each in parameters]
+        lengths_of = [int(n) for n in n_timepoints]
+        if len(parameters) != len(lengths_of):
+            raise ValueError(
+                f"parameters and n_timepoints must have one entry per representation, got "
+                f"{len(parameters)} and {len(lengths_of)}")
         self.pooling = pooling
-        self.n_timepoints = int(n_timepoints)
-        n_kernels = len(KERNEL_TAPS)
-        ends = np.cumsum(per_combination)
-        sums = np.zeros((len(per_combination), n_channels), dtype=np.float32)
-        for row, (end, count) in enumerate(zip(ends, per_combination, strict=True)):
-            sums[row, channel_indices[end - count : end]] = 1
-        self.register_buffer("channel_sums", torch.from_numpy(sums))
-        self._register_taps(np.repeat(dilations, n_kernels))
-        # per (dilation, kernel) row: its biases (padded to the most per row) and segment
-        width = int(per_dilation.max())
-        padded = np.zeros((len(sums), width), dtype=np.float32)
-        keep, start = [], 0
-        for i, n_biases in enumerate(per_dilation.astype(int)):
-            for k in range(n_kernels):
-                row = i * n_kernels + k
-                padded[row, :n_biases] = biases[start : start + n_biases]
-                keep += range(row * width, row * width + n_biases)
-                start += n_biases
-        t = np.arange(n_timepoints)
-        starts = np.array([4 * d if (row // n_kernels + row % n_kernels) % 2 else 0
-                           for row, d in enumerate(np.repeat(dilations, n_kernels))])
-        ends = n_timepoints - starts[:, None]
-        inside = (t >= starts[:, None]) & (t < ends)
+        self.n_timepoints = max(lengths_of)
+        self.n_rows = []  # rows per representation
+        rows = [_rows(p, n_channels) for p in parameters]
+        for i, layout in enumerate(rows):
+            self.register_buffer(f"channel_sums{i}", torch.from_numpy(layout["sums"]))
+            self.n_rows.append(len(layout["sums"]))
+        row_dilations = np.concatenate([layout["dilations"] for layout in rows])
+        self._register_taps(row_dilations)
+        width = max(layout["biases"].shape[1] for layout in rows)
+        biases = np.concatenate([np.pad(layout["biases"], ((0, 0), (0, width - layout[
+            "biases"].shape[1]))) for layout in rows])
+        starts = np.concatenate([layout["starts"] for layout in rows])[:, None]
+        ends = np.concatenate([np.full(len(layout["starts"]), n)
+                               for layout, n in zip(rows, lengths_of, strict=True)])[:, None]
+        ends = ends - starts
+        t = np.arange(self.n_timepoints)
+        inside = (t >= starts) & (t < ends)
         lengths = inside.sum(1)[:, None]
-        self.register_buffer("biases", torch.from_numpy(padded)[:, :, None])
-        self.register_buffer("keep", torch.tensor(keep, dtype=torch.int64))
+        self.register_buffer("biases", torch.from_numpy(biases.astype(np.float32))[:, :, None])
+        self.register_buffer("keep", torch.tensor(
+            _kept(rows, width, 1 if pooling == "ppv" else 4), dtype=torch.int64))
         self.register_buffer("inside", torch.from_numpy(inside))
         self.register_buffer("lengths", torch.tensor(np.maximum(lengths, 1),
                                                      dtype=torch.float32))
-        self.register_buffer("offsets", torch.tensor((t - starts[:, None]) * inside,
+        self.register_buffer("offsets", torch.tensor((t - starts) * inside,
                                                      dtype=torch.float32))
         # LSPV looks at the points strictly inside the segment (its first and last do
         # not count); segments of one point have none of its gaps
-        self.register_buffer("interior", torch.from_numpy(
-            (t > starts[:, None]) & (t < ends - 1)))
+        self.register_buffer("interior", torch.from_numpy((t > starts) & (t < ends - 1)))
         self.register_buffer("has_gaps", torch.tensor(lengths >= 2, dtype=torch.float32))
 
     def _register_taps(self, row_dilations) -> None:
@@ -123,16 +128,20 @@ class RandomKernelResponses(torch.nn.Module):
             np.tile(kernel_weights(), (len(row_dilations) // len(KERNEL_TAPS), 1)),
             dtype=torch.float32))
 
-    def responses(self, x):
-        """Every (dilation, kernel) row's response: (batch, rows, n_timepoints)."""
-        summed = F.pad(torch.matmul(self.channel_sums, x), (self.pad, self.pad))
-        index = self.taps.expand(x.shape[0], -1, -1)
+    def responses(self, *series):
+        """Every row's response, one series per representation: (batch, rows, time)."""
+        summed = torch.cat([
+            F.pad(torch.matmul(getattr(self, f"channel_sums{i}"), x),
+                  (0, self.n_timepoints - x.shape[-1]))
+            for i, x in enumerate(series)], dim=1)
+        summed = F.pad(summed, (self.pad, self.pad))
+        index = self.taps.expand(summed.shape[0], -1, -1)
         shifted = torch.gather(summed, 2, index).reshape(
-            x.shape[0], self.taps.shape[0], self.n_timepoints, 9)
+            summed.shape[0], self.taps.shape[0], self.n_timepoints, 9)
         return torch.einsum("brtk,rk->brt", shifted, self.weights)  # 2x (x * w).sum(-1)
 
-    def forward(self, x):
-        c = self.responses(x)
+    def forward(self, *series):
+        c = self.responses(*series)
         values = torch.where(self.inside, c, torch.full_like(c, -float("inf")))
         # each response sorted, the values above a bias are its `count` largest: the
         # counts by binary search, the sums from prefix sums
@@ -151,8 +160,7 @@ class RandomKernelResponses(torch.nn.Module):
                           torch.zeros_like(count))
         mipv = torch.where(some, index_sum / safe, -torch.ones_like(count))
         pooled = torch.stack([ppv, self.longest_stretch(c), mpv, mipv], 1)
-        kept = pooled.reshape(-1, self.biases.shape[0] * self.biases.shape[1])
-        return kept.index_select(1, self.keep).reshape(x.shape[0], -1)
+        return pooled.flatten(1).index_select(1, self.keep)
 
     def longest_stretch(self, c):
         """sktime's LSPV: the longest gap between consecutive points below the bias (the
@@ -176,6 +184,41 @@ class RandomKernelResponses(torch.nn.Module):
         reached = _count_passing(best, self.biases[..., 0], self.n_timepoints - 2,
                                  strict=False)
         return (1 + reached.to(torch.float32)) * self.has_gaps
+
+
+def _rows(parameters, n_channels: int) -> dict:
+    """One representation's rows (dilation-major, then kernel): the channels each sums,
+    its dilation, its biases (padded to the most per row) and its pooled segment's start
+    (kernel ``k`` at the ``i``-th dilation skips the padded ends when ``i + k`` is odd)."""
+    per_combination, channel_indices, dilations, per_dilation, biases = parameters
+    n_kernels = len(KERNEL_TAPS)
+    ends = np.cumsum(per_combination)
+    sums = np.zeros((len(per_combination), n_channels), dtype=np.float32)
+    for row, (end, count) in enumerate(zip(ends, per_combination, strict=True)):
+        sums[row, channel_indices[end - count : end]] = 1
+    row_dilations = np.repeat(dilations, n_kernels)
+    padded = np.zeros((len(sums), int(per_dilation.max())), dtype=np.float32)
+    counts = np.repeat(per_dilation.astype(int), n_kernels)
+    for row, start in enumerate(np.concatenate([[0], np.cumsum(counts)[:-1]])):
+        padded[row, : counts[row]] = biases[start : start + counts[row]]
+    index = np.arange(len(sums))
+    starts = np.where((index // n_kernels + index % n_kernels) % 2, 4 * row_dilations, 0)
+    return {"sums": sums, "dilations": row_dilations, "biases": padded, "counts": counts,
+            "starts": starts}
+
+
+def _kept(rows, width: int, n_poolings: int) -> list[int]:
+    """Where each feature sits in the pooled (poolings, all rows, width) values, in the
+    order representation, pooling, row, bias."""
+    total = sum(len(layout["counts"]) for layout in rows) * width
+    keep, first = [], 0
+    for layout in rows:
+        for pooling in range(n_poolings):
+            for row, count in enumerate(layout["counts"]):
+                begin = pooling * total + (first + row) * width
+                keep += range(begin, begin + count)
+        first += len(layout["counts"])
+    return keep
 
 
 def _count_passing(ordered, thresholds, n: int, *, strict: bool):
@@ -220,8 +263,8 @@ class MiniRocketFeatures(torch.nn.Module):
     def __init__(self, parameters, n_channels: int, n_timepoints: int):
         super().__init__()
         self.padding = max(0, 9 - n_timepoints)
-        self.transform = RandomKernelResponses(parameters, n_channels,
-                                               n_timepoints + self.padding)
+        self.transform = RandomKernelResponses([parameters], n_channels,
+                                               [n_timepoints + self.padding])
 
     def forward(self, x):
         if self.padding:
@@ -250,11 +293,10 @@ class MultiRocketFeatures(torch.nn.Module):
         super().__init__()
         self.padding = max(0, 9 - n_timepoints)
         length = n_timepoints + self.padding
-        self.series = RandomKernelResponses(parameter, n_channels, length, "multi")
-        self.difference = RandomKernelResponses(parameter1, n_channels, length - 1, "multi")
+        self.transform = RandomKernelResponses([parameter, parameter1], n_channels,
+                                               [length, length - 1], "multi")
 
     def forward(self, x):
         if self.padding:
             x = F.pad(x, (0, self.padding))
-        return torch.cat([self.series(x), self.difference(x[:, :, 1:] - x[:, :, :-1])],
-                         dim=1)
+        return self.transform(x, x[:, :, 1:] - x[:, :, :-1])
