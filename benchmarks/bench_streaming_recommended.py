@@ -7,7 +7,8 @@ the paper's ConvTran pipeline, benchmark contacts are replayed sample by sample 
 (``"auto"``: onnxruntime when installed), eager torch, onnxruntime and the estimator's own
 ``predict_proba`` / ``predict`` — on one thread. Per backend: the compute time of each
 prediction inside ``update`` (window copy, model, vote) from the stream's compute log
-(median, p99, max), and whether the streamed decisions are ``predict``'s.
+(median, p99, max), the median of the backend's calls alone on one window, and whether the
+streamed decisions are ``predict``'s.
 -> ``results/streaming_recommended.{md,csv}``
 
 Fitted models are cached as model files (``skcontact.save``, no pickle) under
@@ -38,14 +39,18 @@ import skcontact
 from skcontact.budgets import RECOMMENDED, recommendation, recommended_classifier
 from skcontact.datasets import load_panda_contacts
 from skcontact.deployment import StreamingClassifier
+from skcontact.evaluation import median_call_ms
 from skcontact.paper import paper_pipeline
 
 RESULTS = Path(__file__).parent / "results"
 CACHE = Path(__file__).parent / ".cache"
 #: Backends measured per model; "auto" is StreamingClassifier's default.
 BACKENDS = ("auto", "torch", "onnxruntime", "estimator")
-COLUMNS = ("budget_ms", "configuration", "decides_at_ms", "backend", "runs_on", "median_ms",
-           "p99_ms", "max_ms", "predictions", "contacts", "same_as_predict", "accuracy")
+COLUMNS = ("budget_ms", "configuration", "decides_at_ms", "backend", "runs_on",
+           "call_median_ms", "median_ms", "p99_ms", "max_ms", "predictions", "contacts",
+           "same_as_predict", "accuracy")
+#: Timed calls of the backend alone on one window (the *call* column).
+CALLS = 200
 
 
 def fitted_model(name: str, build, train, args):
@@ -90,8 +95,11 @@ def measure(model, backend, X, y, expected):
     times = stream.compute_times_ms()
     labels = np.array([d.label for d in decisions], dtype=object)
     median, p99, worst = np.percentile(times, [50, 99, 100])
+    window = np.ascontiguousarray(stream.plan.schedule.cut(X[:1])[0], dtype=np.float32)
+    call = median_call_ms(stream.backend, [window[:1]], n_repeats=CALLS, threads=1)
     return {
-        "runs_on": stream.backend.name, "median_ms": round(float(median), 4),
+        "runs_on": stream.backend.name, "call_median_ms": round(call, 4),
+        "median_ms": round(float(median), 4),
         "p99_ms": round(float(p99), 4), "max_ms": round(float(worst), 4),
         "predictions": len(times), "contacts": len(X),
         "same_as_predict": f"{int((labels == expected).sum())}/{len(X)}",
@@ -139,17 +147,20 @@ def report(rows, args, elapsed, load_before) -> str:
         f"{args.contacts} contacts of the benchmark split replayed sample by sample through "
         "`StreamingClassifier(model, backend=...)` on one thread. Times: each prediction "
         "inside `update` (window copy, model, vote), from the stream's compute log. "
-        "*runs on*: the backend the name resolved to (`auto` is the default). "
+        "*runs on*: the backend the name resolved to (`auto` is the default). *call*: the "
+        f"median of {CALLS} calls of the backend alone on the first contact's first voting "
+        "window. "
         "*same as predict*: streamed decisions equal to `model.predict`.",
         "",
-        "| budget ms | configuration | backend | runs on | median ms | p99 ms | max ms "
-        "| predictions | same as predict | accuracy |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| budget ms | configuration | backend | runs on | call median ms | median ms "
+        "| p99 ms | max ms | predictions | same as predict | accuracy |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         lines.append(
             f"| {r['budget_ms']} | {r['configuration']} | {r['backend']} | {r['runs_on']} | "
-            f"{r['median_ms']:.3f} | {r['p99_ms']:.3f} | {r['max_ms']:.3f} | "
+            f"{r['call_median_ms']:.3f} | {r['median_ms']:.3f} | {r['p99_ms']:.3f} | "
+            f"{r['max_ms']:.3f} | "
             f"{r['predictions']} | {r['same_as_predict']} | {r['accuracy']:.3f} |")
     return "\n".join(lines) + "\n"
 

@@ -133,6 +133,21 @@ def test_one_thread_during_each_call_by_default_and_restored_after():
     assert seen == [1]
 
 
+def test_the_estimator_backend_runs_on_the_threads_it_is_given(contact_classifier, windows):
+    seen = []
+    net = contact_classifier.estimator_
+    hook = net.module_.register_forward_pre_hook(
+        lambda *_: seen.append(torch.get_num_threads()))
+    try:
+        with torch_threads(2):
+            make_backend("estimator", contact_classifier)(windows[0][:1])  # n_threads=1
+            assert torch.get_num_threads() == 2
+            EstimatorBackend(contact_classifier)(windows[0][:1])  # None: the caller's
+    finally:
+        hook.remove()
+    assert seen == [1, 2]
+
+
 def test_errors_name_the_problem():
     from sklearn.exceptions import NotFittedError
 

@@ -345,6 +345,10 @@ class EstimatorBackend:
     ----------
     classifier : fitted contact classifier or DeploymentPlan
         Anything :func:`deployment_plan` takes.
+    n_threads : int or None, default=None
+        PyTorch intra-op threads during each call (set around it and restored, as for
+        :class:`TorchBackend`: a torch-based estimator such as Hydra otherwise runs on
+        every core); None leaves them alone.
 
     Examples
     --------
@@ -362,12 +366,14 @@ class EstimatorBackend:
 
     name = "estimator"
 
-    def __init__(self, classifier):
+    def __init__(self, classifier, n_threads=None):
+        self.n_threads = check_threads(n_threads)
         self.classifier = classifier
         self.plan = deployment_plan(classifier)
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
-        return self.plan.window_proba(x)
+        with torch_threads(self.n_threads):
+            return self.plan.window_proba(x)
 
 
 def fastest_backend() -> str:
@@ -429,7 +435,7 @@ def make_backend(backend, classifier, n_threads=1):
     name = check_choice(backend, "backend", BACKENDS)
     plan = deployment_plan(classifier)
     if name == "estimator":
-        return EstimatorBackend(plan)
+        return EstimatorBackend(plan, n_threads)
     if name == "auto":
         reason = plan.unavailable_reason()
         if reason is not None:
@@ -437,7 +443,7 @@ def make_backend(backend, classifier, n_threads=1):
                 f"{plan.owner} streams with the estimator backend (slow): {reason}",
                 UserWarning, stacklevel=2,
             )
-            return EstimatorBackend(plan)
+            return EstimatorBackend(plan, n_threads)
         name = fastest_backend()
     try:
         if name == "onnxruntime":
