@@ -237,3 +237,30 @@ def test_a_new_window_classifier_joins_by_its_methods(contacts):
     meta, arrays = model.fitted_state()
     assert sorted(arrays) == ["estimator_/centroids_"]
     assert meta["estimator_"]["state"]["classes_"] == [0, 1, 2]
+
+
+def test_deployment_asks_the_estimator_and_tests_no_estimator_type():
+    """No ``isinstance`` of an estimator class (a scikit-learn Pipeline aside), no
+    ``hasattr`` and no fitted attribute of an estimator read in skcontact.deployment: it
+    asks the contract's methods (a window classifier's ``input_shape_``, the shape its
+    ``inference_module`` takes, is part of the contract)."""
+    import ast
+    from pathlib import Path
+
+    allowed = {"Pipeline", "bytes", "str", "dict", "int", "float", "KeyError", "Mapping",
+               "PathLike"}
+    fitted = {"estimator_", "module_", "members_", "classifier_", "vote_", "windows_",
+              "decision_schedule_", "history_"}
+    found = []
+    for path in sorted((Path(skcontact.__file__).parent / "deployment").glob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if (isinstance(node, ast.Call) and getattr(node.func, "id", None) == "isinstance"):
+                kinds = node.args[1].elts if isinstance(node.args[1], ast.Tuple) else [
+                    node.args[1]]
+                found += [f"{path.name}: isinstance {ast.unparse(k)}" for k in kinds
+                          if ast.unparse(k).rpartition(".")[2] not in allowed]
+            elif isinstance(node, ast.Attribute) and node.attr in fitted:
+                found.append(f"{path.name}: .{node.attr}")
+            elif (isinstance(node, ast.Call) and getattr(node.func, "id", None) == "hasattr"):
+                found.append(f"{path.name}: hasattr {ast.unparse(node.args[1])}")
+    assert found == []
