@@ -100,6 +100,14 @@ class RecallCalibration:
         Its lower confidence bound (at least the requested recall).
     n_recordings, n_contacts : int
         Calibration recordings and contacts of the target class.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> result = calibrate_threshold(np.linspace(0.5, 1.0, 30), np.ones(30, bool),
+    ...                              np.arange(30), recall=0.9, confidence=0.9)
+    >>> result.calibration_recall, result.n_recordings   # the own decisions find all
+    (1.0, 30)
     """
 
     threshold: float
