@@ -67,10 +67,32 @@ def recommended_name(d) -> str:
     return f"recommended: {row.window_classifier}, {geometry}{option}"
 
 
+#: Samples before the onset in the built-in segments.
+BEFORE = 40
+#: A candidate option aimed at shift (measured here, not in the package): each contact's
+#: channels minus their pre-onset (free-motion) mean, which removes the posture's gravity
+#: torque and any sensor bias; only samples before the onset, so nothing after d is read.
+CENTRED = " centred"
+
+
+def pre_onset_centred(X):
+    """Each contact's channels minus their mean over the samples before the onset."""
+    X = np.asarray(X, dtype=np.float32)
+    return X - X[:, :, :BEFORE].mean(axis=2, keepdims=True)
+
+
 def window_pipeline(method: str, d: int, seed: int = 0):
-    """(name, family, unfitted classifier) of a window method deciding at ``d`` ms."""
+    """(name, family, unfitted classifier) of a window method deciding at ``d`` ms; a
+    "<method> centred" is the method after :func:`pre_onset_centred`."""
+    from sklearn.pipeline import make_pipeline
+    from sklearn.preprocessing import FunctionTransformer
+
     from skcontact.budgets import decide_at, recommended_classifier, window_classifier
 
+    if method.endswith(CENTRED):
+        name, family, clf = window_pipeline(method.removesuffix(CENTRED), d, seed)
+        centred = FunctionTransformer(pre_onset_centred)
+        return f"{name}, pre-onset mean removed", family, make_pipeline(centred, clf)
     if method == "recommended":
         return recommended_name(d), "skcontact", recommended_classifier(d, random_state=seed)
     estimator = window_classifier(method, random_state=seed)
@@ -189,7 +211,7 @@ def leave_one_motion_out(train, bench, methods, per_motion: list):
     return rows
 
 
-def shift_step(methods):
+def shift_step(methods, lomo: bool = True):
     from skcontact.datasets import load_panda_contacts
 
     train, bench = load_panda_contacts("train"), load_panda_contacts("benchmark")
@@ -202,11 +224,45 @@ def shift_step(methods):
         tag = "" if robot_b is not None else "_no-robot-b"
         cached_rows(f"in-dist{tag}_{method}",
                     lambda m=method: in_distribution_and_robot_b(train, bench, robot_b, [m]))
+        if not lomo:
+            continue
         per_motion = []
         cached_rows(f"lomo_{method}", lambda m=method, pm=per_motion: leave_one_motion_out(
             train, bench, [m], pm))
         if per_motion:
             pd.concat(per_motion).to_csv(ROWS / f"lomo-per-motion_{method}.csv", index=False)
+
+
+# -- choosing an option aimed at shift, on the training split only -----------------------
+def select_step(methods):
+    """Leave-one-motion-out cross-validation on the built-in training split (never the
+    scored contacts): the accuracy that may choose between a method and its variant."""
+    from sklearn.model_selection import cross_val_predict
+
+    from skcontact.datasets import load_panda_contacts
+    from skcontact.evaluation import LeaveOneMotionOut
+    from skcontact.utils import torch_threads
+
+    train = load_panda_contacts("train")
+    path = ROWS / "select.csv"
+    if path.exists():
+        return pd.read_csv(path)
+    rows = []
+    for method in methods:
+        for d in DECISIONS:
+            name, _, clf = window_pipeline(method, d)
+            route = "contactclassifier__groups" if hasattr(clf, "steps") else "groups"
+            with torch_threads(1):
+                pred = cross_val_predict(clf, train.X, train.y,
+                                         cv=LeaveOneMotionOut(train.meta["motion"]),
+                                         params={route: train.groups})
+            rows.append({"method": name, "decision_ms": d,
+                         "lomo_cv_accuracy": float(np.mean(pred == train.y))})
+            print(f"select {name} {d} ms: {rows[-1]['lomo_cv_accuracy']:.3f}", flush=True)
+    frame = pd.DataFrame(rows)
+    ROWS.mkdir(parents=True, exist_ok=True)
+    frame.to_csv(path, index=False)
+    return frame
 
 
 # -- scaling ------------------------------------------------------------------------------
@@ -242,6 +298,109 @@ def scaling_step(methods, sizes):
             cached_rows(f"scaling{n:04d}_{method}", compute)
 
 
+# -- a few contacts of the robot itself (robot B) ------------------------------------------
+#: Contacts of robot B to fit on (k recordings' worth: k / 3 recordings).
+OWN_K = (15, 30, 90, 255)
+#: Robot-B recordings drawn from for fitting (plan positions below it; 10 placement blocks)
+#: and held out (from it on: 150 recordings on the other 10 blocks' placements).
+OWN_POOL = 150
+OWN_COLUMNS = ["method", "k", "decision_ms", "accuracy", "ci_low", "ci_high", "n_contacts",
+               "draw"]
+
+
+def own_recordings(pool, n_recordings: int, seed: int) -> np.ndarray:
+    """Ids of ``n_recordings`` pool recordings, classes in turn, each class's shuffled."""
+    rng = np.random.default_rng([23, seed])
+    per_recording = pool.meta.groupby("recording")["label"].first()
+    queues = {label: list(rng.permutation(ids.index.to_numpy()))
+              for label, ids in per_recording.groupby(per_recording)}
+    chosen, labels = [], sorted(queues)
+    while len(chosen) < n_recordings:
+        label = labels[len(chosen) % len(labels)]
+        chosen.append(queues[label].pop())
+    return np.asarray(chosen)
+
+
+def own_robot_step(draws: int = 3):
+    """Hydra (whole prefix) on k robot-B contacts alone, and with the 255 built-in
+    training contacts; scored on the 150 held-out robot-B recordings."""
+    from skcontact.datasets import ContactSet, load_panda_contacts
+    from skcontact.evaluation import frontier_row
+    from skcontact.utils import torch_threads
+
+    train, robot_b = load_panda_contacts("train"), generated("robot-b")
+    pool = robot_b.subset(np.flatnonzero(robot_b.groups < OWN_POOL))
+    held = robot_b.subset(np.flatnonzero(robot_b.groups >= OWN_POOL))
+
+    def compute():
+        rows = []
+        for method in ("Hydra",):  # MultiRocket: 10x the fit time, not run here
+            for d in DECISIONS:
+                base = fitted_model(f"in-dist_{method}_{d}",
+                                    lambda m=method, d=d: window_pipeline(m, d)[2], train)
+                r = frontier_row(f"{method}, whole prefix, built-in train only", "baseline", d,
+                                 held.y, base.predict(held.X), held.groups)
+                rows.append({**r, "k": 0, "draw": 0})
+                for k in OWN_K:
+                    for draw in range(draws if k < OWN_K[-1] else 1):
+                        ids = own_recordings(pool, k // 3, draw)
+                        own = pool.subset(np.flatnonzero(np.isin(pool.groups, ids)))
+                        for tag, data in (("robot-B only", own),
+                                          ("built-in train + robot-B",
+                                           ContactSet.concat([train, own]))):
+                            _, _, clf = window_pipeline(method, d)
+                            with torch_threads(1):
+                                protocol.fit(clf, data)
+                            r = frontier_row(f"{method}, whole prefix, {tag} (scratch)",
+                                             "baseline", d, held.y, clf.predict(held.X),
+                                             held.groups)
+                            rows.append({**r, "k": len(own), "draw": draw})
+                print(f"own robot: {method} {d} ms done", flush=True)
+        return [{k: r[k] for k in OWN_COLUMNS} for r in rows]
+
+    path = ROWS / "own-robot.csv"
+    if not path.exists():
+        ROWS.mkdir(parents=True, exist_ok=True)
+        pd.DataFrame(compute(), columns=OWN_COLUMNS).to_csv(path, index=False)
+    paired = ROWS / "own-robot-paired.csv"
+    if not paired.exists():
+        own_robot_pairs(train, pool, held).to_csv(paired, index=False)
+    return pd.read_csv(path)
+
+
+def own_robot_pairs(train, pool, held) -> pd.DataFrame:
+    """Paired bootstrap on the held-out robot-B recordings: the built-in training contacts
+    plus k robot-B contacts (draw 0) against 255 robot-B contacts alone (Hydra)."""
+    from skcontact.datasets import ContactSet
+    from skcontact.evaluation.statistics import paired_bootstrap
+    from skcontact.utils import torch_threads
+
+    def predict(data, d):
+        _, _, clf = window_pipeline("Hydra", d)
+        with torch_threads(1):
+            protocol.fit(clf, data)
+        return clf.predict(held.X)
+
+    def own(k):
+        ids = own_recordings(pool, k // 3, 0)
+        return pool.subset(np.flatnonzero(np.isin(pool.groups, ids)))
+
+    rows = []
+    for d in DECISIONS:
+        reference = predict(own(OWN_K[-1]), d)
+        for k in (0, *OWN_K):
+            data = train if k == 0 else ContactSet.concat([train, own(k)])
+            c = paired_bootstrap(held.y, predict(data, d), reference, held.groups,
+                                 random_state=0)
+            rows.append({"a": f"built-in train + {k} robot-B contacts",
+                         "b": f"robot-B only, {OWN_K[-1]} contacts", "decision_ms": d,
+                         "accuracy_a": c.accuracy_a, "accuracy_b": c.accuracy_b,
+                         "difference": c.difference, "ci_low": c.ci_low,
+                         "ci_high": c.ci_high, "n_contacts": c.n_contacts})
+        print(f"own robot pairs: {d} ms done", flush=True)
+    return pd.DataFrame(rows)
+
+
 # -- signal shift -------------------------------------------------------------------------
 def signal_shift_table() -> pd.DataFrame:
     """Per channel: robot B against the benchmark split (whole segments and pre-onset
@@ -249,14 +408,20 @@ def signal_shift_table() -> pd.DataFrame:
     from skcontact.datasets import load_panda_contacts
     from skcontact.evaluation import channel_shift
 
-    bench = load_panda_contacts("benchmark")
+    bench, train = load_panda_contacts("benchmark"), load_panda_contacts("train")
     names = bench.channel_names
-    out = pd.DataFrame({"channel": names})
+    before = bench.onset_index
+    # no shift: the training split (other placements, same robot) against the benchmark's
+    same = channel_shift(bench.X, train.X, names)
+    same_pre = channel_shift(bench.X[:, :, :before], train.X[:, :, :before], names)
+    out = pd.DataFrame({"channel": names, "no_shift_mean_shift": same.mean_shift,
+                        "no_shift_std_ratio": same.std_ratio,
+                        "no_shift_pre_onset_mean_shift": same_pre.mean_shift,
+                        "no_shift_pre_onset_std_ratio": same_pre.std_ratio})
     try:
         robot_b = generated("robot-b")
         table = channel_shift(bench.X, robot_b.X, names)
-        pre = channel_shift(bench.X[:, :, :bench.onset_index],
-                            robot_b.X[:, :, :bench.onset_index], names)
+        pre = channel_shift(bench.X[:, :, :before], robot_b.X[:, :, :before], names)
         out = out.assign(mean_ref=table.mean_ref, std_ref=table.std_ref,
                          mean_robot_b=table.mean_other, std_robot_b=table.std_other,
                          robot_b_mean_shift=table.mean_shift,
@@ -266,13 +431,17 @@ def signal_shift_table() -> pd.DataFrame:
     except FileNotFoundError:
         pass
     motions = bench.meta["motion"].to_numpy()
-    shifts, ratios = [], []
+    shifts, ratios, pre_shifts = [], [], []
     for motion in np.unique(motions):
-        t = channel_shift(bench.X[motions != motion], bench.X[motions == motion], names)
+        rest, held = bench.X[motions != motion], bench.X[motions == motion]
+        t = channel_shift(rest, held, names)
         shifts.append(t.mean_shift.abs().to_numpy())
         ratios.append(t.std_ratio.to_numpy())
+        pre = channel_shift(rest[:, :, :before], held[:, :, :before], names)
+        pre_shifts.append(pre.mean_shift.abs().to_numpy())
     return out.assign(unseen_motion_abs_mean_shift=np.mean(shifts, axis=0),
-                      unseen_motion_std_ratio=np.mean(ratios, axis=0))
+                      unseen_motion_std_ratio=np.mean(ratios, axis=0),
+                      unseen_motion_pre_onset_abs_mean_shift=np.mean(pre_shifts, axis=0))
 
 
 # -- report -------------------------------------------------------------------------------
@@ -324,8 +493,48 @@ def report(out: Path) -> None:
     signals = signal_shift_table()
     signals.to_csv(out / "signal_shift.csv", index=False)
     per_motion = collect("lomo-per-motion_")
+    own = own_robot_tables(out)
     with (out / "generalisation.md").open("w") as f:
-        f.write(page(table, scaling, signals, per_motion))
+        f.write(page(table, scaling, signals, per_motion) + own)
+
+
+def own_robot_tables(out: Path) -> str:
+    """``finetune.csv`` (draw 0, k as planned) and the page's section on robot-B contacts."""
+    path, paired = ROWS / "own-robot.csv", ROWS / "own-robot-paired.csv"
+    if not path.exists():
+        return ""
+    own = pd.read_csv(path)
+    # a drawn recording may keep 2 contacts (a bounce): k is the planned count
+    own["k_planned"] = [0 if k == 0 else min(OWN_K, key=lambda n, k=k: abs(n - k))
+                        for k in own.k]
+    first = own[own.draw == 0].rename(columns={"k": "k_contacts", "k_planned": "k"})
+    first[["method", "k", "decision_ms", "accuracy", "ci_low", "ci_high", "n_contacts"]
+          ].to_csv(out / "finetune.csv", index=False)
+    spread = own.groupby(["method", "k_planned", "decision_ms"], as_index=False).agg(
+        draws=("accuracy", "size"), mean=("accuracy", "mean"), low=("accuracy", "min"),
+        high=("accuracy", "max"))
+    lines = ["## A few contacts of robot B (`finetune.csv`)", "",
+             f"Hydra on the whole prefix fitted from scratch on k robot-B contacts (k / 3 "
+             f"recordings drawn from robot-B recordings 0-{OWN_POOL - 1}, classes in turn), "
+             "alone or with the 255 built-in training contacts, scored on the "
+             f"{shift_len()} contacts of robot-B recordings {OWN_POOL}-299 (other "
+             "placements). `finetune.csv` holds draw 0 with its recording-bootstrap "
+             "interval; below, the mean and range over the draws (3 for k < 255). No "
+             "pretrained network was fine-tuned: the networks' fits (28 min for one "
+             "ConvTran on 255 contacts under this load) did not fit in the time.", "",
+             protocol.markdown_table(first[["method", "k", "k_contacts", "decision_ms"]]
+                                     .assign(**{"accuracy [95 % CI]": [
+                                         f"{r.accuracy:.3f} [{r.ci_low:.3f}, {r.ci_high:.3f}]"
+                                         for r in first.itertuples()]})), "",
+             protocol.markdown_table(spread.round(3)), ""]
+    if paired.exists():
+        lines += ["Paired bootstrap (the same held-out recordings resampled for both):", "",
+                  protocol.markdown_table(pd.read_csv(paired).round(3)), ""]
+    return "\n".join(lines)
+
+
+def shift_len() -> int:
+    return int((generated("robot-b").groups >= OWN_POOL).sum())
 
 
 def _fmt(frame) -> pd.DataFrame:
@@ -369,6 +578,8 @@ def page(table, scaling, signals, per_motion) -> str:
               "samples of each segment): robot B against the benchmark split (nominal robot), "
               "the change of the mean in the benchmark's standard deviations and the ratio of "
               "spreads, over whole segments and over the 40 pre-onset (free-motion) samples; "
+              "as a no-shift reference, the built-in training split (same robot and motions, "
+              "other placements) against the benchmark split; "
               "and each motion against the other four (benchmark split), |mean shift| and "
               "spread ratio averaged over the five motions.", "",
               protocol.markdown_table(signals.round(3)), ""]
@@ -377,13 +588,16 @@ def page(table, scaling, signals, per_motion) -> str:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
-    parser.add_argument("--step", choices=("generate", "shift", "scaling", "report"),
+    parser.add_argument("--step", choices=("generate", "shift", "select", "scaling",
+                                           "own-robot", "report"),
                         required=True)
     parser.add_argument("--jobs", type=int, default=2, help="simulation workers (generate)")
     parser.add_argument("--methods", nargs="+", default=[*WINDOW_METHODS, "ConvTran"])
     parser.add_argument("--sizes", nargs="+", type=int, default=[85, 170, 340, 680, 1360],
                         help="scaling training sets (recordings; the generated plan's "
                              "prefixes, skcontact.simulation.generated.SIZES)")
+    parser.add_argument("--no-lomo", action="store_true",
+                        help="shift step: in-distribution and robot-b only")
     parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
     args = parser.parse_args(argv)
     if args.step == "generate":
@@ -391,7 +605,11 @@ def main(argv=None) -> int:
 
         generate(CACHE, n_jobs=args.jobs)
     elif args.step == "shift":
-        shift_step(args.methods)
+        shift_step(args.methods, lomo=not args.no_lomo)
+    elif args.step == "select":
+        select_step(args.methods)
+    elif args.step == "own-robot":
+        own_robot_step()
     elif args.step == "scaling":
         scaling_step(args.methods, args.sizes)
     else:
