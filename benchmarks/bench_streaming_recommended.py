@@ -152,6 +152,9 @@ def report(rows, args, elapsed, load_before) -> str:
         "window. "
         "*same as predict*: streamed decisions equal to `model.predict`.",
         "",
+        *(["**Measured under load** (the 1-minute load average exceeded the cores): "
+           "compare backends within this table only; re-measure on idle cores for "
+           "absolute figures.", ""] if load_before > (os.cpu_count() or 1) else []),
         "| budget ms | configuration | backend | runs on | call median ms | median ms "
         "| p99 ms | max ms | predictions | same as predict | accuracy |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
