@@ -92,6 +92,7 @@ nav:
   - How-to guides:
       - Load the published raw data set: howto/raw-data.md
       - Use your own robot's data: howto/own-data.md
+      - Deploy on your robot: howto/deploy-robot.md
       - From a rosbag to a model: howto/rosbag.md
       - Simulate data: howto/simulate.md
       - Pretrain on simulation, fine-tune on real data: howto/sim-to-real.md

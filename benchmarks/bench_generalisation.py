@@ -495,7 +495,30 @@ def report(out: Path) -> None:
     per_motion = collect("lomo-per-motion_")
     own = own_robot_tables(out)
     with (out / "generalisation.md").open("w") as f:
-        f.write(page(table, scaling, signals, per_motion) + own)
+        f.write(page(table, scaling, signals, per_motion) + selection() + own)
+
+
+def selection() -> str:
+    """The page's section on the option aimed at shift, chosen on the training split."""
+    path = ROWS / "select.csv"
+    if not path.exists():
+        return ""
+    frame = pd.read_csv(path)
+    wide = frame.pivot(index="decision_ms", columns="method", values="lomo_cv_accuracy")
+    plain = next(c for c in wide.columns if not c.endswith("removed"))
+    option = next(c for c in wide.columns if c.endswith("removed"))
+    wins = [f"{d:.0f} ms ({wide.loc[d, option] - wide.loc[d, plain]:+.3f})"
+            for d in wide.index]
+    verdict = ", ".join(wins) + " (option minus plain)"
+    return "\n".join([
+        "## An option aimed at shift, chosen on the training split only", "",
+        "Removing each contact's pre-onset mean per channel (posture gravity torque, sensor "
+        "bias) was the one option tried. Leave-one-motion-out cross-validation on the "
+        "built-in training split (`--step select`; never the scored contacts) decides "
+        "whether it is kept:", "", protocol.markdown_table(frame.round(3)), "",
+        f"Cross-validated change: {verdict}; not kept where it loses or gains less "
+        "than 0.01 (within a fold's noise). The rows 'pre-onset mean removed' of the "
+        "table above are shown for the record, not as a choice.", ""])
 
 
 def own_robot_tables(out: Path) -> str:
