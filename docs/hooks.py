@@ -132,8 +132,11 @@ def _result_section(name: str, command: str, up: str) -> str:
             line = "##" + line
         body.append(line)
     text = "\n".join(body).strip()
-    # relative links of the result file point at its neighbours in benchmarks/results/
+    # relative links of the result file point at its neighbours in benchmarks/results/:
+    # another result page is a section of this page, a figure or table a site file
     text = re.sub(r"(\]\()(?![a-z]+:|/|#|\.\./)([^)\s]+\))", rf"\1{up}{SITE_RESULTS}/\2", text)
+    text = re.sub(rf"\]\({re.escape(up + SITE_RESULTS)}/([^)\s#/]+)\.md\)",
+                  lambda m: f"]({up}results.md#res-{_slug(m[1])})", text)
     source = f"*From `{_shown_path(name)}`*"
     return f"### {title} {{#{anchor}}}\n\n{source}\n\n{text}\n"
 
