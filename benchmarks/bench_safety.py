@@ -1,119 +1,434 @@
-"""The human-recall guarantee on the built-in data, one measured configuration (issue 21).
+"""The human-recall guarantee at every decision time (issue 21): chosen, calibrated,
+measured, and checked by repeated calibration draws.
 
-The paper's pipeline (``ContactClassifier(random_state=0)``, soft probabilities) is fitted
-on the training split, calibrated by :class:`skcontact.safety.RecallGuarantee` on the
-benchmark split's recordings (never used to fit) and scored on the test split (never used
-to fit or calibrate): realised human recall with a recording-bootstrap interval, the
-object contacts called human (false alarms) and accuracy, against the plain argmax.
+For each decision time of ``skcontact.budgets.RECOMMENDED`` (25-200 ms; the 300 ms budget
+decides at 200 ms):
 
-    python benchmarks/bench_safety.py --out benchmarks/results
+1. **Candidates**, fitted on the training split (groups = recordings): the recommendation
+   as shipped (one-hot probabilities: ``plain``), the same with graded probabilities
+   (``recommended_classifier(b, graded=True)``: a temperature softmax of the ridge's
+   decision values), Hydra on the prefix graded, and a five-seed ensemble of that.
+2. **The choice** (``recommended_classifier(b, human_recall=...)``), on the training split
+   only: 5-fold grouped cross-validation, the graded candidate with the fewest false
+   alarms (object contacts called human) at an out-of-fold human recall of 0.95.
+3. **The guarantee**: ``RecallGuarantee(FrozenEstimator(clf), recall=r, confidence=0.9)``
+   calibrated on the benchmark split (300 recordings, 100 with human contacts), scored on
+   the test split (40 recordings, 39 human contacts; never used to fit, choose or
+   calibrate), r = 0.90 / 0.95 / 0.98, beside the plain argmax and the priority rule.
+4. **The check**: 200 random draws of calibration recordings — two thirds of each class's
+   recordings of the pooled benchmark and test splits (340 recordings) — each calibrated
+   and scored on the held-out third.
+
+    python benchmarks/bench_safety.py              # writes benchmarks/results/safety.*
+    python benchmarks/bench_safety.py --quick      # smoke test: 100 ms only, 10 draws
 """
 
 from __future__ import annotations
 
 import argparse
-import copy
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import ClassVar
 
 import joblib
 import numpy as np
+import pandas as pd
 import protocol
 
-
-def bootstrap(values_by_recording, statistic, n=2000, seed=0):
-    """95 % interval of ``statistic`` over recordings drawn with replacement."""
-    rng = np.random.default_rng(seed)
-    keys = list(values_by_recording)
-    stats = []
-    for _ in range(n):
-        drawn = rng.choice(len(keys), len(keys))
-        stats.append(statistic(np.concatenate([values_by_recording[keys[i]] for i in drawn])))
-    return np.percentile(stats, [2.5, 97.5])
-
-
-def rates(labels, truth):
-    human = truth == "human"
-    return (np.mean(labels[human] == "human"), np.mean(labels[~human] == "human"),
-            np.mean(labels == truth))
+#: The guaranteed recalls 1 - alpha, and the confidence 1 - delta of every guarantee.
+RECALLS = (0.90, 0.95, 0.98)
+CONFIDENCE = 0.9
+#: Out-of-fold human recall at which the candidates' false alarms are compared.
+CHOICE_RECALL = 0.95
+#: Calibration share of each class's recordings in a draw of the check.
+CALIBRATION_SHARE = 2 / 3
+#: One-sided normal quantile of the held-out recall's own sampling noise (95 %).
+NOISE_Z = 1.645
+CACHE = Path(__file__).parent / ".cache" / "safety"
 
 
-def evaluate(vote, model, calibration, test, truth):
-    """Rows for the plain argmax and each guaranteed recall of one fitted ``model``."""
+@dataclass
+class Settings(protocol.Settings):
+    """The run: draws of the check, CV folds of the choice, ensemble members."""
+
+    draws: int = 200
+    folds: int = 5
+    members: int = 5
+    #: --quick: one decision time (100 ms, Hydra), the whole splits (the temperature's
+    #: 5 folds need 5 windows per class), 10 draws
+    QUICK: ClassVar[dict] = {"draws": 10, "folds": 2, "members": 2}
+
+
+@dataclass
+class Scores:
+    """A fitted candidate's contact-level P(human) and own decisions on a split."""
+
+    p_human: np.ndarray
+    own: np.ndarray                       # the classifier's own label per contact
+    proba: np.ndarray = field(repr=False)  # all columns, classes_ order
+    classes: np.ndarray = field(repr=False)
+
+
+def candidates(decision_ms, budget, settings):
+    """name -> unfitted contact classifier, for one decision time."""
+    from skcontact.budgets import (
+        decide_at,
+        recommendation,
+        recommended_classifier,
+        window_classifier,
+        with_option,
+    )
+
+    row = recommendation(budget)
+    found = {
+        "plain": recommended_classifier(budget, random_state=0),
+        "graded": recommended_classifier(budget, random_state=0, graded=True),
+    }
+    hydra = decide_at(decision_ms, window_classifier("Hydra", random_state=0, graded=True),
+                      prefix=True, random_state=0)
+    if not (row.window_classifier == "Hydra" and row.prefix and row.option is None):
+        found["Hydra prefix, graded"] = hydra
+    if not (row.window_classifier == "Hydra" and row.prefix and row.option == "seed ensemble"):
+        found["Hydra prefix, graded, seed ensemble"] = with_option(
+            hydra, "seed ensemble", random_state=0, n_members=settings.members)
+    return found
+
+
+def fitted(name, clf, train, decision_ms, settings):
+    """``clf`` fitted on ``train`` (cached in :data:`CACHE` for full runs)."""
+    path = CACHE / f"{decision_ms:g}ms-{name.replace(', ', '-').replace(' ', '_')}.joblib"
+    if not settings.quick and path.exists():
+        return joblib.load(path)
+    start = time.perf_counter()
+    protocol.fit(clf, train)
+    print(f"  fitted {name} at {decision_ms:g} ms in {time.perf_counter() - start:.0f} s",
+          flush=True)
+    if not settings.quick:
+        CACHE.mkdir(parents=True, exist_ok=True)
+        joblib.dump(clf, path)
+    return clf
+
+
+def scores(clf, data) -> Scores:
+    proba = np.asarray(clf.predict_proba(data.X), dtype=float)
+    classes = np.asarray(clf.classes_)
+    return Scores(proba[:, list(classes).index("human")], np.asarray(clf.predict(data.X)),
+                  proba, classes)
+
+
+def false_alarms_at_recall(p_human, own, y, recall) -> float:
+    """Object contacts called human at the lowest threshold reaching ``recall``
+    (contact level; a contact is called human when its P(human) reaches the threshold
+    or its own decision is human)."""
+    human = y == "human"
+    candidates_ = np.unique(np.concatenate([[0.0], p_human]))[::-1]
+    for threshold in candidates_:
+        called = (p_human >= threshold) | (own == "human")
+        if called[human].mean() >= recall:
+            return float(called[~human].mean())
+    return 1.0
+
+
+def choose(decision_ms, budget, train, settings) -> tuple[str, dict]:
+    """The graded candidate with the fewest out-of-fold false alarms at
+    :data:`CHOICE_RECALL` (5-fold grouped CV on the training split)."""
+    from sklearn.base import clone
+
+    from skcontact.evaluation import recording_cv
+
+    proxies = {}
+    y = np.asarray(train.y)
+    for name, clf in candidates(decision_ms, budget, settings).items():
+        if name == "plain":
+            continue
+        path = CACHE / f"oof-{decision_ms:g}ms-{name.replace(', ', '-').replace(' ', '_')}.npz"
+        if not settings.quick and path.exists():
+            saved = np.load(path, allow_pickle=False)
+            p_human, own = saved["p_human"], saved["own"]
+        else:
+            p_human, own = np.zeros(len(y)), np.empty(len(y), dtype=object)
+            cv = recording_cv(n_splits=settings.folds, random_state=0)
+            for fit_rows, held in cv.split(train.X, y, train.groups):
+                fold = clone(clf)
+                protocol.fit(fold, train.subset(fit_rows))
+                held_scores = scores(fold, train.subset(held))
+                p_human[held], own[held] = held_scores.p_human, held_scores.own
+            own = own.astype(str)
+            if not settings.quick:
+                CACHE.mkdir(parents=True, exist_ok=True)
+                np.savez(path, p_human=p_human, own=own)
+        proxies[name] = false_alarms_at_recall(p_human, own, y, CHOICE_RECALL)
+        print(f"  CV {decision_ms:g} ms {name}: out-of-fold false alarms at recall "
+              f"{CHOICE_RECALL}: {proxies[name]:.3f}", flush=True)
+    return min(proxies, key=lambda name: (proxies[name], name != "graded")), proxies
+
+
+def rates(called_human, y, groups, *, seed=0) -> dict:
+    """Human recall, false alarms and accuracy-free counts with recording intervals."""
+    from skcontact.evaluation.statistics import bootstrap_recall
+
+    human = y == "human"
+    recall = bootstrap_recall(y, np.where(called_human, "human", "other"), groups,
+                              label="human", random_state=seed)
+    alarm_truth = np.where(human, "h", "alarm")
+    alarm_pred = np.where(called_human, "alarm", "none")
+    alarms = bootstrap_recall(alarm_truth[~human], alarm_pred[~human], groups[~human],
+                              label="alarm", random_state=seed)
+    return {"human_recall": recall.estimate, "recall_low": recall.ci_low,
+            "recall_high": recall.ci_high, "false_alarms": alarms.estimate,
+            "alarms_low": alarms.ci_low, "alarms_high": alarms.ci_high,
+            "n_human": int(human.sum()), "n_objects": int((~human).sum())}
+
+
+def guarantee_rows(decision_ms, name, clf, calibration, test) -> list[dict]:
+    """Argmax, priority rule and each guaranteed recall, calibrated on ``calibration``."""
+    import copy
+    import warnings
+
     from sklearn.frozen import FrozenEstimator
 
+    from skcontact.evaluation.statistics import bootstrap_accuracy
     from skcontact.safety import RecallGuarantee
 
-    rows = [(f"{vote}: argmax", *rates(model.predict(test.X), truth), np.nan, np.nan)]
-    for recall in (0.90, 0.95, 0.98):
-        guard = RecallGuarantee(FrozenEstimator(model), recall=recall, confidence=0.9)
+    y, groups = np.asarray(test.y), np.asarray(test.groups)
+    rows = []
+
+    def row(decision, labels, **extra):
+        accuracy = bootstrap_accuracy(y, labels, groups, random_state=0)
+        rows.append({"decision_ms": decision_ms, "method": name, "decision": decision,
+                     **rates(labels == "human", y, groups),
+                     "accuracy": accuracy.estimate, "accuracy_low": accuracy.ci_low,
+                     "accuracy_high": accuracy.ci_high, **extra})
+
+    row("argmax", np.asarray(clf.predict(test.X)))
+    priority = copy.deepcopy(clf)
+    inner = getattr(priority, "classifier_", None) or priority
+    if hasattr(inner, "vote_") and inner.vote_.kind == "soft":
+        inner.vote_.set_params(priority_class="human", priority_threshold=0.5)
+        row("priority rule (P(human) >= 0.5)", np.asarray(priority.predict(test.X)))
+    for recall in RECALLS:
+        guard = RecallGuarantee(FrozenEstimator(clf), recall=recall, confidence=CONFIDENCE)
         try:
-            guard.fit(calibration.X, calibration.y, groups=calibration.groups)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", UserWarning)  # one-hot: reported below
+                guard.fit(calibration.X, calibration.y, groups=calibration.groups)
         except ValueError as refusal:
-            print(f"{vote}, recall {recall}: refused: {refusal}")
-            rows.append((f"{vote}: recall {recall} refused ({refusal})", *[np.nan] * 5))
+            rows.append({"decision_ms": decision_ms, "method": name,
+                         "decision": f"recall {recall}: refused ({refusal})"})
             continue
-        labels = guard.predict(test.X)
-        rows.append((f"{vote}: guaranteed recall {recall}", *rates(labels, truth),
-                     guard.threshold_, guard.recall_bound_))
-        by_rec = {}
-        for g in np.unique(test.groups):
-            m = np.asarray(test.groups) == g
-            by_rec[g] = np.column_stack([labels[m] == "human", truth[m] == "human"])
-        low, high = bootstrap(by_rec, lambda a: a[a[:, 1] == 1, 0].mean()
-                              if a[:, 1].any() else np.nan)
-        print(f"{vote}, recall {recall}: threshold {guard.threshold_:.3g}, bound "
-              f"{guard.recall_bound_:.3f}, test human recall {rows[-1][1]:.3f} "
-              f"[{low:.3f}, {high:.3f}], false alarms {rows[-1][2]:.3f}, "
-              f"calibration recordings {guard.n_calibration_recordings_}")
+        row(f"guaranteed recall {recall}", np.asarray(guard.predict(test.X)),
+            threshold=guard.threshold_, recall_bound=guard.recall_bound_,
+            calibration_recordings=guard.n_calibration_recordings_)
     return rows
 
 
+def draws_check(decision_ms, name, pool_scores, y, groups, settings) -> list[dict]:
+    """Repeated calibration: how often the held-out recall falls below the guarantee."""
+    from skcontact.safety import calibrate_threshold
+
+    rng = np.random.default_rng(0)
+    recordings = pd.Series(y).groupby(groups).first()
+    human = y == "human"
+    out = []
+    for recall in RECALLS:
+        realised, alarms, refused = [], [], 0
+        for _ in range(settings.draws):
+            chosen = np.concatenate([
+                rng.choice(ids.index.to_numpy(), round(CALIBRATION_SHARE * len(ids)),
+                           replace=False)
+                for _, ids in recordings.groupby(recordings)])
+            cal = np.isin(groups, chosen)
+            try:
+                result = calibrate_threshold(
+                    pool_scores.p_human[cal & human], pool_scores.own[cal & human] == "human",
+                    groups[cal & human], recall=recall, confidence=CONFIDENCE)
+            except ValueError:
+                refused += 1
+                continue
+            called = (pool_scores.p_human >= result.threshold) | (pool_scores.own == "human")
+            held_human = ~cal & human
+            realised.append(called[held_human].mean())
+            alarms.append(called[~cal & ~human].mean())
+        held_recordings = len(np.unique(groups[~np.isin(groups, chosen) & human]))
+        margin = NOISE_Z * np.sqrt(recall * (1 - recall) / max(held_recordings, 1))
+        realised, alarms = np.asarray(realised), np.asarray(alarms)
+        out.append({
+            "decision_ms": decision_ms, "method": name, "recall": recall,
+            "confidence": CONFIDENCE, "draws": settings.draws, "refused": refused,
+            "held_out_human_recordings": held_recordings,
+            "below_target": float(np.mean(realised < recall)) if len(realised) else np.nan,
+            "below_target_minus_noise": (float(np.mean(realised < recall - margin))
+                                         if len(realised) else np.nan),
+            "noise_margin": margin,
+            "median_recall": float(np.median(realised)) if len(realised) else np.nan,
+            "median_false_alarms": float(np.median(alarms)) if len(alarms) else np.nan,
+            "false_alarms_p05": float(np.quantile(alarms, 0.05)) if len(alarms) else np.nan,
+            "false_alarms_p95": float(np.quantile(alarms, 0.95)) if len(alarms) else np.nan,
+        })
+    return out
+
+
+def graded_quality(decision_ms, plain, graded, data) -> dict:
+    """What graded probabilities change: accuracy, log loss and the top-label
+    calibration error (10 bins) of the contact-level probabilities."""
+    from sklearn.metrics import log_loss
+
+    y = np.asarray(data.y)
+    out = {"decision_ms": decision_ms}
+    for name, s in (("plain", plain), ("graded", graded)):
+        proba = np.clip(s.proba, 1e-15, 1.0)
+        proba = proba / proba.sum(axis=1, keepdims=True)
+        top = proba.max(axis=1)
+        correct = s.classes[proba.argmax(axis=1)] == y
+        bins = np.minimum((top * 10).astype(int), 9)
+        ece = sum(abs(correct[bins == b].mean() - top[bins == b].mean()) * (bins == b).mean()
+                  for b in np.unique(bins))
+        out |= {f"{name}_accuracy": float(np.mean(s.own == y)),
+                f"{name}_log_loss": float(log_loss(y, proba, labels=s.classes)),
+                f"{name}_ece": float(ece),
+                f"{name}_distinct_p_human": len(np.unique(s.p_human.round(6)))}
+    return out
+
+
+def figure(curves, checks, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    for decision_ms, (alarm_curve, recall_curve) in sorted(curves.items()):
+        line, = ax.plot(alarm_curve, recall_curve, label=f"{decision_ms:g} ms")
+        for check in checks:
+            if check["decision_ms"] == decision_ms and np.isfinite(check["median_recall"]):
+                ax.plot(check["median_false_alarms"], check["median_recall"], "o",
+                        color=line.get_color(), markersize=4 + 40 * (check["recall"] - 0.9))
+    ax.set_xlabel("false alarms (object contacts called human)")
+    ax.set_ylabel("human recall")
+    ax.set_ylim(0.6, 1.01)
+    ax.set_title("Human recall vs false alarms, chosen classifier per decision time\n"
+                 "(lines: threshold swept on the pooled held-out splits; dots: guaranteed "
+                 "0.90 / 0.95, median of the draws)", fontsize=8)
+    ax.legend(title="decides at", fontsize=8)
+    return protocol.save_figure(fig, path)
+
+
+def curve(s: Scores, y):
+    human = y == "human"
+    thresholds = np.unique(np.concatenate([[0.0], s.p_human, [1.01]]))
+    called = (s.p_human[None, :] >= thresholds[:, None]) | (s.own == "human")[None, :]
+    return called[:, ~human].mean(axis=1), called[:, human].mean(axis=1)
+
+
+def concat(a: Scores, b: Scores) -> Scores:
+    return Scores(np.concatenate([a.p_human, b.p_human]), np.concatenate([a.own, b.own]),
+                  np.concatenate([a.proba, b.proba]), a.classes)
+
+
 def main(argv=None):
-    from skcontact import ContactClassifier
+    from skcontact.budgets import RECOMMENDED
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
-    parser.add_argument("--out", type=Path, default=Path("benchmarks/results"))
-    parser.add_argument("--model", type=Path, default=None,
-                        help="a joblib file: reuse the fitted classifier if it exists, else "
-                             "write it there")
+    parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
+    parser.add_argument("--quick", action="store_true",
+                        help="a smoke test: 100 ms only, 2 folds, 2 members, 10 draws")
     args = parser.parse_args(argv)
+    settings = Settings.from_args(args)
     train, calibration, test = protocol.load_splits("train", "benchmark", "test")
-    start = time.perf_counter()
-    if args.model is not None and args.model.exists():
-        clf = joblib.load(args.model)
-        fitted = f"loaded from {args.model.name} (fitted by an earlier run of this script)"
-    else:
-        clf = ContactClassifier(random_state=0).fit(train.X, train.y, groups=train.groups)
-        fitted = f"fitted in {time.perf_counter() - start:.0f} s"
-        if args.model is not None:
-            joblib.dump(clf, args.model)
-    truth = np.asarray(test.y)
-    soft = copy.deepcopy(clf)
-    soft.vote_.set_params(kind="soft")  # the same windows' mean probabilities
-    rows = []
-    for vote, model in (("hard vote (default)", clf), ("soft vote", soft)):
-        rows += evaluate(vote, model, calibration, test, truth)
-    lines = ["# Human-recall guarantee: the paper's pipeline", "",
-             f"`ContactClassifier(random_state=0)` on the training split, {fitted}; "
-             "calibrated by `RecallGuarantee(FrozenEstimator(clf), recall=r, confidence=0.9)` "
-             "on the benchmark split's 300 recordings (100 with human contacts); scored on the "
-             "test split "
-             f"({len(truth)} contacts, {int((truth == 'human').sum())} human). "
-             "Command: `python benchmarks/bench_safety.py`.", "",
-             "| decision | human recall | false alarms (objects called human) | accuracy "
-             "| threshold | certified recall bound |", "|---|---|---|---|---|---|"]
-    for name, rec, fa, acc, thr, bound in rows:
-        lines.append(f"| {name} | {rec:.3f} | {fa:.3f} | {acc:.3f} | {thr:.3g} | {bound:.3f} |")
-    human = calibration.y == "human"
-    for vote, model in (("hard vote", clf), ("soft vote", soft)):
-        scores = model.predict_proba(calibration.X[human])[:, list(clf.classes_).index("human")]
-        lines += ["", f"{vote}: P(human) of the calibration split's human contacts, quantiles "
-                  "5/10/25/50 %: " + ", ".join(f"{q:.2g}" for q in
-                                              np.quantile(scores, [0.05, 0.1, 0.25, 0.5]))]
-    args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "safety.md").write_text("\n".join(lines) + "\n")
-    print("\n".join(lines))
+    pool_y = np.concatenate([calibration.y, test.y]).astype(str)
+    pool_groups = np.concatenate([np.char.add("bm", np.asarray(calibration.groups, str)),
+                                  np.char.add("t", np.asarray(test.groups, str))])
+    budgets = {}
+    for budget, row in RECOMMENDED.items():
+        if row.decides_at_ms == 100 or not settings.quick:
+            budgets.setdefault(row.decides_at_ms, budget)
+    rows, checks, quality, choices, curves = [], [], [], [], {}
+    for decision_ms, budget in budgets.items():
+        print(f"decision at {decision_ms:g} ms", flush=True)
+        chosen, proxies = choose(decision_ms, budget, train, settings)
+        choices.append({"decision_ms": decision_ms, "chosen": chosen,
+                        **{f"cv_false_alarms[{k}]": v for k, v in proxies.items()}})
+        models = {name: fitted(name, clf, train, decision_ms, settings)
+                  for name, clf in candidates(decision_ms, budget, settings).items()}
+        plain_scores = scores(models["plain"], calibration)
+        graded_scores = scores(models["graded"], calibration)
+        quality.append(graded_quality(decision_ms, plain_scores, graded_scores, calibration))
+        for name, clf in models.items():
+            rows += guarantee_rows(decision_ms, name, clf, calibration, test)
+        pool = concat(scores(models[chosen], calibration), scores(models[chosen], test))
+        checks += draws_check(decision_ms, chosen, pool, pool_y, pool_groups, settings)
+        curves[decision_ms] = curve(pool, pool_y)
+    write(args.out, settings, rows, checks, quality, choices, curves)
+
+
+def write(out: Path, settings, rows, checks, quality, choices, curves):
+    out.mkdir(parents=True, exist_ok=True)
+    suffix = "_quick" if settings.quick else ""
+    table, checks_table = pd.DataFrame(rows), pd.DataFrame(checks)
+    quality_table, choice_table = pd.DataFrame(quality), pd.DataFrame(choices)
+    table.to_csv(out / f"safety{suffix}.csv", index=False)
+    checks_table.to_csv(out / f"safety_draws{suffix}.csv", index=False)
+    quality_table.to_csv(out / f"safety_graded{suffix}.csv", index=False)
+    choice_table.to_csv(out / f"safety_choice{suffix}.csv", index=False)
+    figure(curves, checks, out / f"safety{suffix}.png")
+    (out / f"safety{suffix}.md").write_text(report(settings, table, checks_table,
+                                                   quality_table, choice_table, suffix))
+
+
+def report(settings, table, checks, quality, choices, suffix) -> str:
+    """The markdown page: the choice, the guarantee per decision time, the check."""
+    chosen = dict(zip(choices["decision_ms"], choices["chosen"], strict=True))
+    lines = [
+        "# Human-recall guarantee at every decision time", "",
+        f"`python benchmarks/bench_safety.py{' --quick' if settings.quick else ''}` "
+        f"({protocol.environment(None)}). Candidates fitted on the training split; the "
+        "choice by 5-fold grouped CV on the training split only; guarantees "
+        f"`RecallGuarantee(FrozenEstimator(clf), recall=r, confidence={CONFIDENCE})` "
+        "calibrated on the benchmark split (300 recordings, 100 with human contacts) and "
+        "scored on the test split (40 recordings; 39 human and 81 object contacts), never "
+        "used to fit, choose or calibrate. Intervals: 95 % recording bootstrap. False "
+        "alarms: object contacts called human.", "",
+        "## Graded probabilities (issue 21 item 0)", "",
+        "Contact-level probabilities on the benchmark split (900 contacts): the rows as "
+        "shipped (plain: ridge heads, one-hot) against the same with "
+        "`recommended_classifier(b, graded=True)` (temperature softmax of the ridge's "
+        "decision values, `with_temperature`). ECE: top-label calibration error, 10 bins.",
+        "", protocol.markdown_table(quality.round(3)), "",
+        f"## The choice (`FOR_HUMAN_RECALL`): out-of-fold false alarms at recall "
+        f"{CHOICE_RECALL}", "", protocol.markdown_table(choices.round(3)), "",
+        "## The guarantee on the test split, chosen configuration", "",
+        "| decides at | decision | human recall | false alarms | accuracy | threshold | "
+        "certified bound |", "|---|---|---|---|---|---|---|",
+    ]
+    for _, r in table.iterrows():
+        if r["method"] not in (chosen[r["decision_ms"]], "plain"):
+            continue
+        name = f"{r['method']}: {r['decision']}"
+        if pd.isna(r.get("human_recall")):
+            lines.append(f"| {r['decision_ms']:g} ms | {name} | | | | | |")
+            continue
+        lines.append(
+            f"| {r['decision_ms']:g} ms | {name} | "
+            f"{protocol.interval(r['human_recall'], r['recall_low'], r['recall_high'])} | "
+            f"{protocol.interval(r['false_alarms'], r['alarms_low'], r['alarms_high'])} | "
+            f"{protocol.interval(r['accuracy'], r['accuracy_low'], r['accuracy_high'])} | "
+            f"{r.get('threshold', np.nan):.3g} | {r.get('recall_bound', np.nan):.3f} |")
+    lines += [
+        "", f"Every candidate's rows: `safety{suffix}.csv`.", "",
+        f"## The check: {settings.draws} calibration draws", "",
+        "Each draw calibrates on two thirds of each class's recordings of the pooled "
+        "benchmark and test splits (340 recordings; 75 with human contacts) and scores the "
+        "other third (38). `below_target`: share of draws whose held-out recall falls "
+        "below the guaranteed level; the guarantee bounds the share whose *true* recall "
+        f"does by δ = {1 - CONFIDENCE:.1f}, and a held-out third of 38 recordings has "
+        "sampling noise of its own: `below_target_minus_noise` counts the draws below "
+        f"the level minus {NOISE_Z} standard errors of that noise (the one-sided 95 % "
+        "margin, `noise_margin`), which should stay at most about δ.", "",
+        protocol.markdown_table(checks.round(3)), "",
+        f"![human recall vs false alarms](safety{suffix}.png)", "",
+    ]
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":

@@ -138,3 +138,19 @@ def test_a_graded_pipeline_saves_and_loads_without_pickle(tmp_path):
     assert type(head[0]).__name__ == "SignedSquareRoot"
     assert type(head[-1].cv).__name__ == "StratifiedKFold"
     np.testing.assert_array_equal(head[-1].estimator.alphas, np.logspace(-3, 3, 10))
+
+
+def test_recommended_for_human_recall_is_the_measured_choice_graded():
+    from skcontact.budgets import FOR_HUMAN_RECALL, RECOMMENDED, recommended_classifier
+
+    assert set(FOR_HUMAN_RECALL) == {row.decides_at_ms for row in RECOMMENDED.values()}
+    at25 = recommended_classifier(30, random_state=0, human_recall=0.95)
+    assert type(at25).__name__ == "SeedEnsemble"
+    assert type(at25.classifier.component("estimator")).__name__ == "HydraClassifier"
+    assert at25.classifier.component("vote").kind == "soft"
+    at100 = recommended_classifier(120, random_state=0, human_recall=0.9)
+    assert at100.decision_latency_ms() == 100.0 and hasattr(
+        at100.component("estimator"), "predict_proba")
+    for bad in (0.0, 1.0, True, "0.95"):
+        with pytest.raises(ValueError, match="human_recall must be a number strictly"):
+            recommended_classifier(100, human_recall=bad)

@@ -202,16 +202,15 @@ def recommendation(budget_ms) -> Recommendation:
 
 
 #: What to guarantee human recall on, per decision time (ms) of :data:`RECOMMENDED`, built
-#: with graded probabilities. For now the rows of :data:`RECOMMENDED`; the configuration
-#: with the fewest false alarms at a high human recall is measured by
-#: ``benchmarks/bench_guarantee.py`` (``benchmarks/results/safety.md``).
+#: with graded probabilities: of the row itself, Hydra on the prefix and a five-seed
+#: ensemble of it, the one with the fewest false alarms (object contacts called human)
+#: at an out-of-fold human recall of 0.95 in 5-fold grouped cross-validation on the
+#: built-in training split (``benchmarks/bench_safety.py``, 2026-12-21; the guaranteed
+#: recalls, their false alarms and the repeated-calibration check are in
+#: ``benchmarks/results/safety.md``). Only at 25 ms is that not the row itself.
 FOR_HUMAN_RECALL = {
-    25: Recommendation(25, "MultiRocket", True, "augmented"),
-    50: Recommendation(50, "MultiRocket", True, "augmented"),
-    75: Recommendation(75, "Hydra", True, "seed ensemble"),
-    100: Recommendation(100, "Hydra", True, None),
-    150: Recommendation(150, "Hydra", False, None),
-    200: Recommendation(200, "Hydra", True, None),
+    **{d: RECOMMENDED[d] for d in (50, 75, 100, 150, 200)},
+    25: Recommendation(25, "Hydra", True, "seed ensemble"),
 }
 
 
