@@ -461,16 +461,21 @@ def scaling_figure(scaling: pd.DataFrame, path: Path) -> Path:
         part = scaling[scaling.decision_ms == d]
         for method, rows in part.groupby("method"):
             rows = rows.sort_values("train_contacts")
+            recommended = method.startswith("recommended")
             ax.errorbar(rows.train_contacts, rows.accuracy,
                         yerr=[rows.accuracy - rows.ci_low, rows.ci_high - rows.accuracy],
-                        marker="o", capsize=3, label=method)
+                        marker="s" if recommended else "o", capsize=3, label=method,
+                        ls="--" if recommended else "-", alpha=0.8)
         ax.axhline(0.95, color="grey", ls=":", lw=1)
         ax.set_xscale("log")
+        ticks = sorted(part.train_contacts.unique())
+        ax.set_xticks(ticks, [str(t) for t in ticks])
+        ax.minorticks_off()
+        ax.legend(fontsize=6, loc="lower right")
         ax.set_title(f"decision at {d} ms")
         ax.set_xlabel("training contacts (generated)")
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("benchmark accuracy (900 contacts, 95 % CI)")
-    axes[-1].legend(fontsize=7, loc="lower right")
     fig.tight_layout()
     return protocol.save_figure(fig, path)
 
