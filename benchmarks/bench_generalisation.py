@@ -178,7 +178,8 @@ def in_distribution_and_robot_b(train, bench, robot_b, methods):
     return rows
 
 
-def leave_one_motion_out(train, bench, methods, per_motion: list):
+def leave_one_motion_out(train, bench, methods, per_motion: list,
+                         protocol_name: str = "leave-one-motion-out"):
     from skcontact.evaluation import motion_holdout, truncated_predictions
     from skcontact.utils import torch_threads
 
@@ -204,7 +205,7 @@ def leave_one_motion_out(train, bench, methods, per_motion: list):
                         pred[held] = truncated_predictions(clf, bench.X[held], (dd,))[dd]
                 else:
                     pred = result.unseen_pred
-                rows.append(row("leave-one-motion-out", name, family, dd, n_train, bench, pred))
+                rows.append(row(protocol_name, name, family, dd, n_train, bench, pred))
                 seen = result.per_motion.assign(method=name, decision_ms=dd)
                 if not network:
                     per_motion.append(seen)
@@ -263,6 +264,22 @@ def select_step(methods):
     ROWS.mkdir(parents=True, exist_ok=True)
     frame.to_csv(path, index=False)
     return frame
+
+
+# -- does volume close the unseen-motion gap? ----------------------------------------------
+def lomo_volume_step(methods, n: int):
+    """Leave-one-motion-out with the first ``n`` generated recordings as training set."""
+    from skcontact.datasets import load_panda_contacts
+
+    bench, train = load_panda_contacts("benchmark"), generated("scaling", n)
+    name = f"leave-one-motion-out, {n} generated recordings"
+    for method in methods:
+        per_motion = []
+        cached_rows(f"lomo{n:04d}_{method}", lambda m=method, pm=per_motion:
+                    leave_one_motion_out(train, bench, [m], pm, name))
+        if per_motion:
+            pd.concat(per_motion).to_csv(ROWS / f"lomo-per-motion{n:04d}_{method}.csv",
+                                         index=False)
 
 
 # -- scaling ------------------------------------------------------------------------------
@@ -481,7 +498,8 @@ def scaling_figure(scaling: pd.DataFrame, path: Path) -> Path:
 
 
 def report(out: Path) -> None:
-    table = pd.concat([collect("in-dist_"), collect("lomo_")], ignore_index=True)
+    table = pd.concat([collect("in-dist_"), collect("lomo_"), collect("lomo0")],
+                      ignore_index=True)
     table = table.drop_duplicates(["protocol", "method", "decision_ms"], keep="last")
     scaling = collect("scaling")
     if len(scaling):
@@ -617,7 +635,7 @@ def page(table, scaling, signals, per_motion) -> str:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
     parser.add_argument("--step", choices=("generate", "shift", "select", "scaling",
-                                           "own-robot", "report"),
+                                           "lomo-volume", "own-robot", "report"),
                         required=True)
     parser.add_argument("--jobs", type=int, default=2, help="simulation workers (generate)")
     parser.add_argument("--methods", nargs="+", default=[*WINDOW_METHODS, "ConvTran"])
@@ -634,6 +652,8 @@ def main(argv=None) -> int:
         generate(CACHE, n_jobs=args.jobs)
     elif args.step == "shift":
         shift_step(args.methods, lomo=not args.no_lomo)
+    elif args.step == "lomo-volume":
+        lomo_volume_step(args.methods, max(args.sizes))
     elif args.step == "select":
         select_step(args.methods)
     elif args.step == "own-robot":
