@@ -50,13 +50,15 @@ def test_a_model_saved_for_a_gpu_loads_on_a_cpu_with_a_warning(tmp_path, monkeyp
     clf = pipeline().fit(X, y, groups=groups)
     path = skcontact.save(clf, tmp_path / "model.skc")
     with zipfile.ZipFile(path) as archive:
-        config = json.loads(archive.read("config.json"))
-        weights = archive.read("weights.pt")
-    config["fitted"]["estimator"]["params"]["device"] = "cuda"  # as written on a GPU machine
+        members = {name: archive.read(name) for name in archive.namelist()}
+    config = json.loads(members.pop("config.json"))
+    # the fitted network's configuration (model format 3), as written on a GPU machine
+    config["model"]["state"]["estimator_"]["estimator"]["params"]["device"] = "cuda"
     gpu_file = tmp_path / "gpu.skc"
     with zipfile.ZipFile(gpu_file, "w") as archive:
         archive.writestr("config.json", json.dumps(config))
-        archive.writestr("weights.pt", weights)
+        for name, data in members.items():  # the weights, as saved
+            archive.writestr(name, data)
     monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
     with pytest.warns(UserWarning, match="saved for device='cuda'.*loaded on the CPU"):
         loaded = skcontact.load(gpu_file)
