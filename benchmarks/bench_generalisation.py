@@ -518,7 +518,7 @@ def report(out: Path) -> None:
     per_motion = collect("lomo-per-motion_")
     own = own_robot_tables(out)
     with (out / "generalisation.md").open("w") as f:
-        f.write(page(table, scaling, signals, per_motion) + selection() + own)
+        f.write("\n".join([page(table, scaling, signals, per_motion), selection(), own]))
 
 
 def selection() -> str:
