@@ -326,6 +326,71 @@ def concat(a: Scores, b: Scores) -> Scores:
                   np.concatenate([a.proba, b.proba]), a.classes)
 
 
+def generated_calibration(n_recordings, out: Path) -> None:
+    """The guarantee calibrated on ``n_recordings`` generated recordings (more human
+    recordings than the benchmark split's 100), scored on the benchmark and test splits:
+    each model's scores computed once, then :func:`skcontact.safety.calibrate_threshold`
+    (what ``RecallGuarantee.fit`` runs) per recall."""
+    from skcontact.budgets import RECOMMENDED
+    from skcontact.evaluation.statistics import bootstrap_accuracy
+    from skcontact.safety import calibrate_threshold
+    from skcontact.simulation.generated import load_generated
+
+    calibration = load_generated("scaling", n_recordings, CACHE.parent)
+    (train,) = protocol.load_splits("train")  # only if a fitted model is not cached
+    held_out = dict(zip(("benchmark", "test"), protocol.load_splits("benchmark", "test"),
+                        strict=True))
+    choices = pd.read_csv(out / "safety_choice.csv")
+    human = np.asarray(calibration.y) == "human"
+    rows = []
+    for decision_ms, chosen in zip(choices["decision_ms"], choices["chosen"], strict=True):
+        budget = next(b for b, r in RECOMMENDED.items() if r.decides_at_ms == decision_ms)
+        clf = fitted(chosen, candidates(decision_ms, budget, Settings())[chosen], train,
+                     decision_ms, Settings())
+        cal = scores(clf, calibration.subset(np.flatnonzero(human)))
+        held = {split: scores(clf, data) for split, data in held_out.items()}
+        for recall in RECALLS:
+            result = calibrate_threshold(cal.p_human, cal.own == "human",
+                                         calibration.groups[human], recall=recall,
+                                         confidence=CONFIDENCE)
+            for split, data in held_out.items():
+                y, groups = np.asarray(data.y), np.asarray(data.groups)
+                s = held[split]
+                labels = np.where(s.p_human >= result.threshold, "human", s.own)
+                accuracy = bootstrap_accuracy(y, labels, groups, random_state=0)
+                rows.append({"decision_ms": decision_ms, "method": chosen, "recall": recall,
+                             "scored_on": split, "threshold": result.threshold,
+                             "recall_bound": result.recall_bound,
+                             "calibration_recordings": result.n_recordings,
+                             **rates(labels == "human", y, groups),
+                             "accuracy": accuracy.estimate})
+            print(f"  {decision_ms:g} ms, recall {recall}: threshold {result.threshold:.3g}",
+                  flush=True)
+    table = pd.DataFrame(rows)
+    table.to_csv(out / "safety_generated.csv", index=False)
+    lines = [
+        f"# The guarantee calibrated on {n_recordings} generated recordings", "",
+        f"`python benchmarks/bench_safety.py --generated {n_recordings}` "
+        f"({protocol.environment(None)}). The chosen configurations of `safety.md` "
+        "(fitted on the training split), calibrated by `RecallGuarantee(..., "
+        f"confidence={CONFIDENCE})` on the first {n_recordings} recordings of the "
+        "simulator's generated `scaling` plan (`skcontact.simulation.generated`: placements "
+        "in no built-in split; "
+        f"{calibration.y.tolist().count('human')} human contacts of "
+        f"{len(np.unique(calibration.groups[np.asarray(calibration.y) == 'human']))} "
+        "recordings), scored on the benchmark and test splits (neither used to fit, choose "
+        "or calibrate). Intervals: 95 % recording bootstrap.", "",
+        "| decides at | guaranteed | scored on | human recall | false alarms | accuracy | "
+        "threshold |", "|---|---|---|---|---|---|---|"]
+    for _, r in table.iterrows():
+        lines.append(
+            f"| {r['decision_ms']:g} ms | {r['recall']} | {r['scored_on']} | "
+            f"{protocol.interval(r['human_recall'], r['recall_low'], r['recall_high'])} | "
+            f"{protocol.interval(r['false_alarms'], r['alarms_low'], r['alarms_high'])} | "
+            f"{r['accuracy']:.3f} | {r['threshold']:.3g} |")
+    (out / "safety_generated.md").write_text("\n".join(lines) + "\n")
+
+
 def main(argv=None):
     from skcontact.budgets import RECOMMENDED
 
@@ -333,7 +398,15 @@ def main(argv=None):
     parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
     parser.add_argument("--quick", action="store_true",
                         help="a smoke test: 100 ms only, 2 folds, 2 members, 10 draws")
+    parser.add_argument("--generated", type=protocol.positive_int, default=None, metavar="N",
+                        help="only calibrate the chosen configurations (fitted by a full "
+                             "run) on the first N recordings of the simulator's generated "
+                             "'scaling' plan (skcontact.simulation.generated, placements "
+                             "in no built-in split) and score them on the benchmark and test "
+                             "splits: safety_generated.md / .csv")
     args = parser.parse_args(argv)
+    if args.generated:
+        return generated_calibration(args.generated, args.out)
     settings = Settings.from_args(args)
     train, calibration, test = protocol.load_splits("train", "benchmark", "test")
     pool_y = np.concatenate([calibration.y, test.y]).astype(str)
