@@ -349,7 +349,7 @@ def page(settings, frontier, cv, pairs, early, train, bench, total_s) -> str:
         "",
         "Recall of `human` of the chosen pipeline (benchmark): "
         + ", ".join(f"{r.decision_ms:.0f} ms {r.recall_human:.3f}" for r in human.itertuples())
-        + ".",
+        + ". " + protocol.RECALL_NOTE,
         "",
         "## Early deciders (each contact its own decision time, over the 300 ms horizon)",
         "",

@@ -94,7 +94,7 @@ def page(frame, total_s, quick) -> str:
         "decided at a time (median compute time, one torch thread; it comes on top of the "
         "decision time). Accuracy, interval and human recall are the frontier run's on the "
         "900 benchmark contacts, shown when this run's predictions are the same.", "",
-        protocol.markdown_table(shown[columns]), ""])
+        protocol.markdown_table(shown[columns]), "", protocol.RECALL_NOTE, ""])
 
 
 def main(argv=None) -> int:

@@ -43,6 +43,15 @@ CAP_EPOCHS = 400
 QUICK_PATIENCE, QUICK_CAP = 1, 2
 
 
+#: Said wherever a benchmark page reports a ``human`` recall (issue 21).
+RECALL_NOTE = (
+    "These `human` recalls are measured on the benchmark contacts, not guaranteed on new "
+    "ones; `skcontact.safety.RecallGuarantee` (with `recommended_classifier(b, "
+    "human_recall=r)`) certifies a level on held-out recordings, at the price in false "
+    "alarms that `safety.md` measures."
+)
+
+
 @dataclass
 class Fitted:
     """One fitted contact classifier and what it cost."""
