@@ -342,13 +342,22 @@ def generated_calibration(n_recordings, out: Path) -> None:
                         strict=True))
     choices = pd.read_csv(out / "safety_choice.csv")
     human = np.asarray(calibration.y) == "human"
-    rows = []
+    # the repeated-calibration check on the pooled generated, benchmark and test recordings
+    pool_y = np.concatenate([calibration.y, *(d.y for d in held_out.values())]).astype(str)
+    pool_groups = np.concatenate([
+        np.char.add(prefix, np.asarray(d.groups, str))
+        for prefix, d in zip(("g", "bm", "t"), (calibration, *held_out.values()), strict=True)])
+    rows, checks = [], []
     for decision_ms, chosen in zip(choices["decision_ms"], choices["chosen"], strict=True):
         budget = next(b for b, r in RECOMMENDED.items() if r.decides_at_ms == decision_ms)
         clf = fitted(chosen, candidates(decision_ms, budget, Settings())[chosen], train,
                      decision_ms, Settings())
-        cal = scores(clf, calibration.subset(np.flatnonzero(human)))
+        generated = scores(clf, calibration)
+        cal = Scores(generated.p_human[human], generated.own[human], generated.proba[human],
+                     generated.classes)
         held = {split: scores(clf, data) for split, data in held_out.items()}
+        pool = concat(generated, concat(held["benchmark"], held["test"]))
+        checks += draws_check(decision_ms, chosen, pool, pool_y, pool_groups, Settings())
         for recall in RECALLS:
             result = calibrate_threshold(cal.p_human, cal.own == "human",
                                          calibration.groups[human], recall=recall,
@@ -368,6 +377,8 @@ def generated_calibration(n_recordings, out: Path) -> None:
                   flush=True)
     table = pd.DataFrame(rows)
     table.to_csv(out / "safety_generated.csv", index=False)
+    checks_table = pd.DataFrame(checks)
+    checks_table.to_csv(out / "safety_generated_draws.csv", index=False)
     lines = [
         f"# The guarantee calibrated on {n_recordings} generated recordings", "",
         f"`python benchmarks/bench_safety.py --generated {n_recordings}` "
@@ -388,6 +399,12 @@ def generated_calibration(n_recordings, out: Path) -> None:
             f"{protocol.interval(r['human_recall'], r['recall_low'], r['recall_high'])} | "
             f"{protocol.interval(r['false_alarms'], r['alarms_low'], r['alarms_high'])} | "
             f"{r['accuracy']:.3f} | {r['threshold']:.3g} |")
+    lines += [
+        "", f"## The check: {Settings().draws} calibration draws of the pooled recordings", "",
+        f"The generated, benchmark and test recordings pooled ({len(np.unique(pool_groups))} "
+        "recordings); each draw calibrates on two thirds of each class's recordings and "
+        "scores the other third; columns as in `safety.md`'s check.", "",
+        protocol.markdown_table(checks_table.round(3))]
     (out / "safety_generated.md").write_text("\n".join(lines) + "\n")
 
 
