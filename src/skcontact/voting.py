@@ -295,13 +295,7 @@ class MajorityVote(BaseEstimator):
             If ``proba`` holds non-numbers.
         """
         kind, _, _ = self.check_params()
-        proba = self._check_proba(proba)
-        if kind == "soft":
-            return proba.mean(axis=1)
-        n_classes = proba.shape[2]
-        votes = proba.argmax(axis=2)  # first maximum wins a window's own tie
-        counts = np.stack([(votes == k).sum(axis=1) for k in range(n_classes)], axis=1)
-        return counts / proba.shape[1]
+        return _aggregate(kind, self._check_proba(proba))
 
     def decide(self, proba) -> np.ndarray:
         """Index of the winning class per contact (ties: lowest index). See :meth:`aggregate`."""
@@ -354,6 +348,17 @@ class MajorityVote(BaseEstimator):
         tags = super().__sklearn_tags__()
         tags.requires_fit = False
         return tags
+
+
+def _aggregate(kind: str, proba: np.ndarray) -> np.ndarray:
+    """:meth:`MajorityVote.aggregate`'s arithmetic on checked probabilities (the
+    sequential vote validated them once, at construction, and calls this per prediction)."""
+    if kind == "soft":
+        return proba.mean(axis=1)
+    n_classes = proba.shape[2]
+    votes = proba.argmax(axis=2)  # first maximum wins a window's own tie
+    counts = np.stack([(votes == k).sum(axis=1) for k in range(n_classes)], axis=1)
+    return counts / proba.shape[1]
 
 
 class SequentialVote:
@@ -413,7 +418,7 @@ class SequentialVote:
         undecided = self.decision < 0
         choice = self._early_choice(n)
         if n == self.n_votes:
-            full = self.vote.aggregate(self.proba).argmax(axis=1)
+            full = _aggregate(self.kind, self.proba).argmax(axis=1)
             choice = np.where(choice >= 0, choice, full)
         new = undecided & (choice >= 0)
         self.decision[new] = choice[new]
@@ -422,7 +427,7 @@ class SequentialVote:
     def scores(self, contact: int = 0) -> np.ndarray:
         """Vote scores (:meth:`MajorityVote.aggregate`) over the predictions used."""
         used = int(self.n_used[contact]) if self.decision[contact] >= 0 else self.n
-        return self.vote.aggregate(self.proba[contact : contact + 1, :used])[0]
+        return _aggregate(self.kind, self.proba[contact : contact + 1, :used])[0]
 
     def _early_choice(self, n: int) -> np.ndarray:
         """Class chosen by rules 1-3 after ``n`` predictions, -1 where none fires."""
