@@ -114,7 +114,8 @@ def test_backends_by_name(contact_classifier, windows):
             pytest.importorskip("onnxruntime")
             pytest.importorskip("onnxscript")
         backend = make_backend(name, contact_classifier, n_threads=None)
-        for x in (batch[:1], batch):
+        one_window = getattr(backend, "name", None) == "onnxruntime"  # exported for batch 1
+        for x in (batch[:1],) if one_window else (batch[:1], batch):
             assert np.abs(backend(x) - expected[: len(x)]).max() <= TOLERANCE, name
     assert isinstance(make_backend("torch", contact_classifier, None), TorchBackend)
     assert isinstance(make_backend("torchscript", contact_classifier, None),
@@ -162,3 +163,15 @@ def test_errors_name_the_problem():
         EstimatorBackend(LSTMClassifier())
     with pytest.raises(ValueError, match="n_threads must be >= 1"):
         TorchBackend(LSTMClassifier(), n_threads=0)
+
+
+def test_fixed_batch_export_is_the_same_model_and_refuses_other_batches(net, windows):
+    X = windows[0]
+    ort = pytest.importorskip("onnxruntime")
+    fixed = export_onnx(net, dynamo=False, batch_size=1)
+    session = ort.InferenceSession(fixed, providers=["CPUExecutionProvider"])
+    assert np.abs(session.run(None, {"x": X[:1]})[0] - reference(net, X[:1])).max() <= TOLERANCE
+    with pytest.raises(Exception, match="(?i)dim|shape"):
+        session.run(None, {"x": X[:2]})
+    with pytest.raises(ValueError, match="batch_size"):
+        export_onnx(net, dynamo=False, batch_size=0)

@@ -149,8 +149,9 @@ def export_torchscript(model, path=None, *, optimize: bool = True):
         return torch.jit.optimize_for_inference(frozen) if optimize else frozen
 
 
-def export_onnx(model, path=None, *, dynamo: bool = True, opset_version: int | None = None):
-    """Export a fitted network to ONNX (input ``"x"``, output ``"proba"``, any batch size).
+def export_onnx(model, path=None, *, dynamo: bool = True, opset_version: int | None = None,
+                batch_size: int | None = None):
+    """Export a fitted network to ONNX (input ``"x"``, output ``"proba"``).
 
     Parameters
     ----------
@@ -164,6 +165,10 @@ def export_onnx(model, path=None, *, dynamo: bool = True, opset_version: int | N
         exporter, which PyTorch deprecates but which exports in well under a second.
     opset_version : int or None
         ONNX opset; None takes the exporter's default.
+    batch_size : int or None, default=None
+        None: any batch size. A number fixes it: a shorter graph (no shape arithmetic,
+        constants folded), faster per call — what the streaming backends use (1); the
+        model then refuses other batch sizes.
 
     Returns
     -------
@@ -184,6 +189,9 @@ def export_onnx(model, path=None, *, dynamo: bool = True, opset_version: int | N
     (4, 2)
     """
     module, example = _exportable(model, "export_onnx")
+    if batch_size is not None:
+        batch_size = check_int(batch_size, "batch_size", minimum=1)
+        example = example.expand(batch_size, *example.shape[1:]).contiguous()
     example = (example,)
     names = {"input_names": ["x"], "output_names": ["proba"]}
     if opset_version is not None:
@@ -194,7 +202,7 @@ def export_onnx(model, path=None, *, dynamo: bool = True, opset_version: int | N
         warnings.simplefilter("ignore")  # exporter chatter (deprecations, RNN batch notes)
         exporter_log.setLevel(logging.ERROR)  # "torchvision is not installed" notes
         try:
-            data = _export_onnx(module, example, names, dynamo)
+            data = _export_onnx(module, example, names, dynamo, batch_size is None)
         finally:
             exporter_log.setLevel(level)
     if path is not None:
@@ -203,13 +211,11 @@ def export_onnx(model, path=None, *, dynamo: bool = True, opset_version: int | N
     return data
 
 
-def _export_onnx(module, example, names, dynamo) -> bytes:
+def _export_onnx(module, example, names, dynamo, any_batch) -> bytes:
     if not dynamo:
         buffer = io.BytesIO()
-        torch.onnx.export(
-            module, example, buffer, dynamo=False,
-            dynamic_axes={"x": {0: "batch"}, "proba": {0: "batch"}}, **names,
-        )
+        axes = {"x": {0: "batch"}, "proba": {0: "batch"}} if any_batch else None
+        torch.onnx.export(module, example, buffer, dynamo=False, dynamic_axes=axes, **names)
         return buffer.getvalue()
     try:
         import onnxscript  # noqa: F401
@@ -219,7 +225,8 @@ def _export_onnx(module, example, names, dynamo) -> bytes:
             "pass dynamo=False)"
         ) from error
     program = torch.onnx.export(
-        module, example, dynamo=True, dynamic_shapes=({0: "batch"},), verbose=False, **names
+        module, example, dynamo=True, dynamic_shapes=({0: "batch"},) if any_batch else None,
+        verbose=False, **names,
     )
     return program.model_proto.SerializeToString()
 
@@ -294,6 +301,9 @@ class OnnxRuntimeBackend:
         onnxruntime's default (one per core).
     dynamo : bool, default=True
         Exporter, when ``model`` is a network (see :func:`export_onnx`).
+    batch_size : int or None, default=None
+        The batch size to export for (see :func:`export_onnx`), when ``model`` is a
+        network: :func:`make_backend` exports for 1, as the streaming classifier calls.
 
     Examples
     --------
@@ -308,7 +318,7 @@ class OnnxRuntimeBackend:
 
     name = "onnxruntime"
 
-    def __init__(self, model, n_threads=1, *, dynamo: bool = True):
+    def __init__(self, model, n_threads=1, *, dynamo: bool = True, batch_size=None):
         try:
             import onnxruntime
         except ImportError as error:
@@ -319,7 +329,7 @@ class OnnxRuntimeBackend:
         if isinstance(model, (bytes, str, os.PathLike)):
             data = model if isinstance(model, bytes) else os.fspath(model)
         else:
-            data = export_onnx(model, dynamo=dynamo)
+            data = export_onnx(model, dynamo=dynamo, batch_size=batch_size)
         options = onnxruntime.SessionOptions()
         if n_threads is not None:
             options.intra_op_num_threads = n_threads
@@ -411,7 +421,9 @@ def make_backend(backend, classifier, n_threads=1):
     -------
     callable
         ``backend(x)``: float32 ``(batch, n_channels, length)`` -> probabilities
-        ``(batch, n_classes)``.
+        ``(batch, n_classes)``. The ``"onnxruntime"`` backend is exported for one window
+        per call (``batch_size=1``, as :class:`StreamingClassifier` calls it; a shorter,
+        faster graph); build :class:`OnnxRuntimeBackend` yourself for batches.
 
     Raises
     ------
@@ -447,7 +459,7 @@ def make_backend(backend, classifier, n_threads=1):
         name = fastest_backend()
     try:
         if name == "onnxruntime":
-            return OnnxRuntimeBackend(plan, n_threads, dynamo=AUTO_DYNAMO)
+            return OnnxRuntimeBackend(plan, n_threads, dynamo=AUTO_DYNAMO, batch_size=1)
         return (TorchBackend if name == "torch" else TorchScriptBackend)(plan, n_threads)
     except TypeError as error:
         raise TypeError(
