@@ -4,7 +4,9 @@
 on a grouped validation split, seeding, the batched data path) with the callbacks
 :class:`StopEarly` and :class:`EpochLog`; :class:`GRUClassifier` and
 :class:`LSTMClassifier` are the paper's recurrent networks, :class:`ConvTranClassifier`
-its best model. Their torch modules are in :mod:`skcontact.architectures`.
+its best model. Their torch modules are in :mod:`skcontact.architectures`. Their
+``init_from`` starts training from pretrained weights (:class:`PretrainedWeights`; the
+shipped ones: :func:`pretrained_path`).
 """
 
 from ._base import (
@@ -16,16 +18,21 @@ from ._base import (
     resolve_device,
 )
 from ._convtran import ConvTranClassifier
+from ._pretrained import PRETRAINED_MODELS, PretrainedWeights, network_of, pretrained_path
 from ._recurrent import GRUClassifier, LSTMClassifier
 
 __all__ = [
     "DEFAULT_TRAIN_SPLIT",
     "NETWORK_PARAMETERS_DOC",
+    "PRETRAINED_MODELS",
     "ConvTranClassifier",
     "EpochLog",
     "GRUClassifier",
     "LSTMClassifier",
+    "PretrainedWeights",
     "StopEarly",
     "TimeSeriesNet",
+    "network_of",
+    "pretrained_path",
     "resolve_device",
 ]

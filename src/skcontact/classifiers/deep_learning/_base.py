@@ -43,6 +43,7 @@ from ...utils import (
     seed_from,
     seeded,
 )
+from ._pretrained import as_weights
 
 #: Default early-stopping validation split of a standalone network: 10 % of the samples,
 #: stratified. (ContactClassifier replaces it with a split by contact.)
@@ -222,7 +223,7 @@ class TimeSeriesNet(WindowClassifierMixin, NeuralNetClassifier):
     module : type of torch.nn.Module
         Takes ``n_channels`` and ``n_classes`` (set at fit) and maps
         ``(batch, n_channels, n_timepoints)`` to logits ``(batch, n_classes)``.
-    criterion, train_split, patience, gradient_clip, random_state, mixed_precision
+    criterion, train_split, patience, gradient_clip, random_state, mixed_precision, init_from
         As for the networks (:data:`NETWORK_PARAMETERS_DOC`).
 
     Examples
@@ -246,6 +247,7 @@ class TimeSeriesNet(WindowClassifierMixin, NeuralNetClassifier):
         gradient_clip=None,
         random_state=None,
         mixed_precision=False,
+        init_from=None,
         iterator_train__shuffle=True,
         **kwargs,
     ):
@@ -260,6 +262,7 @@ class TimeSeriesNet(WindowClassifierMixin, NeuralNetClassifier):
         self.gradient_clip = gradient_clip
         self.random_state = random_state
         self.mixed_precision = mixed_precision
+        self.init_from = init_from
 
     def uses_validation_split(self) -> bool:
         """True: the net stops early on a validation split set through ``train_split``
@@ -546,6 +549,7 @@ class TimeSeriesNet(WindowClassifierMixin, NeuralNetClassifier):
         with seeded(seed_from(self.random_state, self._epochs_done(reset))), self.on_device():
             if reset:
                 self.initialize()
+                self._start_from_pretrained()
             NeuralNet.partial_fit(self, X, y, **fit_params)
         if self.interrupted_:
             raise KeyboardInterrupt(
@@ -553,6 +557,11 @@ class TimeSeriesNet(WindowClassifierMixin, NeuralNetClassifier):
                 "epoch(s); the net is usable and holds the weights skorch's callbacks left "
                 "(the best epoch's with early stopping), see interrupted_"
             )
+
+    def _start_from_pretrained(self) -> None:
+        """Copy ``init_from``'s weights into the module just initialised (if set)."""
+        if self.init_from is not None:
+            as_weights(self.init_from).load_into(self)
 
     def _epochs_done(self, reset: bool) -> int:
         return 0 if reset or self.history_ is None else len(self.history_)
@@ -682,4 +691,16 @@ NETWORK_PARAMETERS_DOC = """
     mixed_precision : bool, default=False
         On a CUDA device, run the forward passes under bfloat16 autocast (faster on
         recent GPUs; the weights stay float32). No effect on the CPU.
+    init_from : str, path-like, PretrainedWeights or None, default=None
+        Fine-tuning: every ``fit`` that initialises the net (not ``warm_start``'s later
+        ones) starts from these weights instead of a random draw — the path of a model
+        file (:func:`skcontact.save`) holding a fitted network of the same module,
+        module hyperparameters, input shape and classes (the network, a contact
+        classifier on one, or a ``Pipeline`` ending with one), e.g.
+        :func:`~skcontact.classifiers.deep_learning.pretrained_path`, or
+        :class:`~skcontact.classifiers.deep_learning.PretrainedWeights` ``.of(model)``;
+        a ValueError naming ``init_from`` says what differs. ``clone``, searches and
+        model files keep it (a model file stores a path as it is; a fitted model loads
+        without reading it). Freeze layers with skorch's own
+        ``callbacks=[skorch.callbacks.Freezer(["temporal.*", ...])]``.
 """
