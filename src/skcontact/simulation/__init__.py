@@ -40,6 +40,7 @@ from .robot import ROBOT_B, RobotParams
 from .simulate import (
     Scenario,
     SensorModel,
+    SimulationDiverged,
     make_scenario,
     plan_generated,
     plan_split,
@@ -64,6 +65,7 @@ __all__ = [
     "Scenario",
     "SensorModel",
     "Setup",
+    "SimulationDiverged",
     "catalog",
     "catalogued_setups",
     "disjoint_setups",

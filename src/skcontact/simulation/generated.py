@@ -143,7 +143,9 @@ def generate(folder, *, n_jobs: int = -1, progress: bool = True, plans=PLANS) ->
     """Simulate and cache every chunk of ``plans`` not in ``folder`` yet.
 
     About 1.4 CPU seconds per recording (4 passes); each chunk is written when done, so an
-    interrupted run resumes at the next chunk.
+    interrupted run resumes at the next chunk. A recording whose simulation diverges in
+    MuJoCo is left out with a warning (the chunk's metadata lists its plan position as
+    ``diverged_positions``); the others keep their plan positions as recording ids.
 
     Returns
     -------
@@ -167,15 +169,24 @@ def generate(folder, *, n_jobs: int = -1, progress: bool = True, plans=PLANS) ->
             continue
         all_plans = all_plans or generated_plans()
         start = time.perf_counter()
-        recordings = simulate_plan(all_plans[name][lo:hi], n_jobs=n_jobs, progress=progress,
-                                   desc=f"{name} {lo}-{hi}")
+        simulated = simulate_plan(all_plans[name][lo:hi], n_jobs=n_jobs, progress=progress,
+                                  desc=f"{name} {lo}-{hi}", skip_diverged=True)
+        kept = np.array([i for i, r in enumerate(simulated) if r is not None], dtype=int)
+        recordings = [simulated[i] for i in kept]
         contacts = extract_contacts(recordings)
+        # recording ids stay plan positions (within the chunk) where one diverged
+        for table in (contacts.meta, contacts.dropped):
+            if len(table):
+                table["recording"] = kept[table["recording"].to_numpy(dtype=np.int64)]
         bounced = sum(len(r.meta["contacts"]) > r.meta["scenario"]["n_passes"]
                       for r in recordings)
+        diverged = sorted(set(range(hi - lo)) - set(kept.tolist()))
         write_contact_set(contacts, path, plan=name, first=lo, last=hi,
-                          bounced_recordings=int(bounced), **simulation_platform())
-        print(f"{name} {lo}-{hi}: {len(contacts)} contacts of {hi - lo} recordings "
-              f"({bounced} with more sensor contacts than passes) in "
+                          bounced_recordings=int(bounced),
+                          diverged_positions=[lo + i for i in diverged], **simulation_platform())
+        print(f"{name} {lo}-{hi}: {len(contacts)} contacts of {len(recordings)} recordings "
+              f"({bounced} with more sensor contacts than passes; {len(diverged)} diverged "
+              f"and left out: plan positions {[lo + i for i in diverged]}) in "
               f"{time.perf_counter() - start:.0f} s -> {path}", file=sys.stderr, flush=True)
         written.append(path)
     return written

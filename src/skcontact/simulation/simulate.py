@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 import sys
+import warnings
 from dataclasses import dataclass, field, replace
 from numbers import Integral
 
@@ -162,6 +163,12 @@ class Scenario:
             **robot,
             "placement": self.placement,
         }
+
+
+
+class SimulationDiverged(RuntimeError):
+    """MuJoCo's integration of a recording became unstable (bad accelerations or
+    non-finite positions): the recording has no valid signals."""
 
 
 def _as_seed(random_state) -> int:
@@ -492,7 +499,7 @@ def _run(scene: _Scene) -> tuple[dict, np.ndarray]:
         force[k] = data.sensordata[0]
     unstable = data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0
     if unstable or not np.all(np.isfinite(data.qpos)):
-        raise RuntimeError(f"simulation diverged for scenario {scene.scenario.to_dict()}")
+        raise SimulationDiverged(f"simulation diverged for scenario {scene.scenario.to_dict()}")
     return out, force
 
 
@@ -675,10 +682,19 @@ def _child_seeds(entropy, n: int) -> list[int]:
     return [_as_seed(child) for child in np.random.SeedSequence(entropy).spawn(n)]
 
 
-def _run_specs(specs, n_jobs, progress, desc) -> list[Recording]:
+def _recording_or_none(**spec) -> Recording | None:
+    """:func:`simulate_recording`, or None where the simulation diverged."""
+    try:
+        return simulate_recording(**spec)
+    except SimulationDiverged:
+        return None
+
+
+def _run_specs(specs, n_jobs, progress, desc, skip_diverged=False) -> list:
     from joblib import Parallel, delayed
 
-    tasks = (delayed(simulate_recording)(**spec) for spec in specs)
+    run = _recording_or_none if skip_diverged else simulate_recording
+    tasks = (delayed(run)(**spec) for spec in specs)
     results = Parallel(n_jobs=n_jobs, return_as="generator")(tasks)
     if progress:
         try:
@@ -905,11 +921,13 @@ def plan_generated(n_recordings: int, random_state=None, *, robot=None, exclude=
 
 
 def simulate_plan(plan, *, n_passes: int = 4, n_jobs: int = -1, progress: bool = True,
-                  desc: str = "simulating") -> list[Recording]:
+                  desc: str = "simulating", skip_diverged: bool = False) -> list:
     """Simulate a plan (a list of :func:`simulate_recording` keyword arguments) in parallel.
 
     The recordings are those of calling :func:`simulate_recording` on each entry in turn,
-    whatever ``n_jobs``.
+    whatever ``n_jobs``. A recording whose simulation diverges raises
+    :class:`SimulationDiverged`; with ``skip_diverged=True`` it is None in the list
+    instead (one plan position per entry either way) and a warning names it.
 
     Examples
     --------
@@ -918,8 +936,16 @@ def simulate_plan(plan, *, n_passes: int = 4, n_jobs: int = -1, progress: bool =
     ['pvc']
     """
     n_passes = _check_n_passes(n_passes)
-    return _run_specs([{**spec, "n_passes": n_passes} for spec in plan], n_jobs, progress,
-                      desc)
+    recordings = _run_specs([{**spec, "n_passes": n_passes} for spec in plan], n_jobs,
+                            progress, desc, skip_diverged)
+    for position, recording in enumerate(recordings):
+        if recording is None:
+            spec = plan[position]
+            warnings.warn(
+                f"{desc}: plan position {position} ({spec.get('motion')}, "
+                f"{spec.get('label')}) diverged in MuJoCo and is left out",
+                UserWarning, stacklevel=2)
+    return recordings
 
 
 def simulate_split(
