@@ -94,38 +94,6 @@ class Settings(protocol.Settings):
                              "candidates": ("GRU", "MiniRocket", "MultiRocket prefix")}
 
 
-def _fold_score(d, candidate, data, fit_idx, held_idx, settings) -> dict:
-    from skcontact.utils import torch_threads
-
-    with torch_threads(settings.threads):
-        clf = protocol.decide_at(d, candidate, quick=settings.quick)
-        held = data.subset(held_idx)
-        fitted = protocol.fit(clf, data.subset(fit_idx))
-        correct = int(np.sum(fitted.clf.predict(held.X) == held.y))
-    return {"decision_ms": d, "candidate": candidate, "correct": correct, "n": len(held_idx),
-            "fit_s": fitted.fit_s}
-
-
-def select(train, settings: Settings) -> pd.DataFrame:
-    """Out-of-fold accuracy of every candidate at every decision time (training only)."""
-    from joblib import Parallel, delayed
-
-    from skcontact.evaluation import recording_cv
-
-    folds = list(recording_cv(settings.folds, random_state=0).split(
-        train.X, train.y, train.groups))
-    jobs = [(d, c, f, h) for d in settings.decision_ms for c in settings.candidates
-            for f, h in folds]
-    rows = Parallel(n_jobs=settings.jobs)(
-        delayed(_fold_score)(d, c, train, f, h, settings) for d, c, f, h in jobs)
-    table = pd.DataFrame(rows).groupby(["decision_ms", "candidate"], as_index=False).sum()
-    table["cv_accuracy"] = table.correct / table.n
-    for row in table.itertuples():
-        print(f"cv {row.decision_ms:5.0f} ms {row.candidate:10s} {row.cv_accuracy:.3f}",
-              flush=True)
-    return table
-
-
 def _fit_predict(clf, train, bench, settings):
     from skcontact.utils import torch_threads
 
@@ -368,7 +336,8 @@ def run(settings: Settings, out: Path) -> list[Path]:
     train, bench = protocol.load_splits("train", "benchmark", quick=settings.quick)
     print(f"train {train!r}\nbenchmark {bench!r}", flush=True)
     paper_rows, predictions, models = paper_family(train, bench, settings)
-    cv = select(train, settings)
+    cv = protocol.cross_validated(train, settings.decision_ms, settings.candidates,
+                                  settings, folds=settings.folds)
     ours, ours_predictions = skcontact_family(train, bench, cv, settings)
     predictions.update(ours_predictions)
     anchor_rows, anchor_predictions, anchor_early = load_anchors(settings.anchors,

@@ -1,11 +1,11 @@
 """What the recommended configuration of each decision-time budget costs, and scores.
 
-For every budget of ``skcontact.budgets.RECOMMENDED``: ``recommended_classifier(budget,
-random_state=0)`` fitted on the built-in training split (timed), one contact's decision
-timed (median of repeated single-contact ``predict`` calls, one torch thread), and its
-predictions on the benchmark split compared with those the frontier run saved for the
-same configuration (``frontier_predictions.npz``): the accuracy, interval and human recall
-below are the frontier's, looked at once. Writes ``recommended.csv`` and
+For every budget of ``skcontact.budgets.RECOMMENDED`` (the rows within the compute cap,
+chosen by ``bench_deployable.py``): ``recommended_classifier(budget, random_state=0)``
+fitted on the built-in training split (timed), one contact's decision timed (median of
+repeated single-contact ``predict`` calls, one torch thread: the estimator itself; the
+streamed compute is ``bench_streaming_recommended.py``'s), and scored once on the 900
+benchmark contacts (95 % recording-level interval). Writes ``recommended.csv`` and
 ``recommended.md``::
 
     python benchmarks/bench_recommended.py
@@ -24,7 +24,6 @@ import pandas as pd
 import protocol
 
 RESULTS = Path(__file__).resolve().parent / "results"
-FRONTIER_METHOD = "skcontact (CV-chosen)"
 
 
 def describe(budget) -> str:
@@ -54,24 +53,17 @@ def measure(budget, train, bench, n_repeats) -> dict:
             "decision_ms_compute": compute_ms, "predicted": predicted}
 
 
-def table(rows, bench, folder: Path) -> pd.DataFrame:
-    """The measured rows beside the frontier's scores of the same configuration."""
-    frontier = pd.read_csv(folder / "frontier.csv")
-    ours = frontier[frontier.method == FRONTIER_METHOD].set_index("decision_ms")
-    saved = np.load(folder / "frontier_predictions.npz", allow_pickle=False)
+def table(rows, bench) -> pd.DataFrame:
+    """The measured rows with their benchmark scores."""
+    from skcontact.evaluation import frontier_row
+
     out = []
     for row in rows:
-        budget = row.pop("budget_ms")
-        predicted = row.pop("predicted").astype(str)
-        key = f"{FRONTIER_METHOD}@{budget:g}"
-        same = key in saved.files and np.array_equal(saved[key], predicted)
-        scored = ours.loc[float(budget)] if same else None
-        out.append({"budget_ms": budget, **row, "same_predictions_as_frontier": same,
-                    "accuracy": np.nan if scored is None else scored.accuracy,
-                    "ci_low": np.nan if scored is None else scored.ci_low,
-                    "ci_high": np.nan if scored is None else scored.ci_high,
-                    "recall_human": np.nan if scored is None else scored.recall_human,
-                    "n_contacts": len(bench.y)})
+        predicted = row.pop("predicted")
+        scored = frontier_row(row["configuration"], "skcontact", row["decides_at_ms"],
+                              bench.y, predicted, bench.groups)
+        out.append({**row, **{k: scored[k] for k in ("accuracy", "ci_low", "ci_high",
+                                                     "recall_human", "n_contacts")}})
     return pd.DataFrame(out)
 
 
@@ -83,17 +75,18 @@ def page(frame, total_s, quick) -> str:
     shown["fit (s)"] = [f"{r:.1f}" for r in shown.fit_s]
     shown["one decision (ms)"] = [f"{r:.2f}" for r in shown.decision_ms_compute]
     columns = ["budget_ms", "configuration", "decides_at_ms", "benchmark accuracy [95 % CI]",
-               "human recall", "fit (s)", "one decision (ms)", "same_predictions_as_frontier"]
+               "human recall", "fit (s)", "one decision (ms)"]
     return "\n".join([
         "# The recommended configuration per decision-time budget", "",
         f"Command: `python benchmarks/bench_recommended.py{' --quick' if quick else ''}`. "
         f"{protocol.environment(1)}. Total {total_s / 60:.1f} min.", "",
         "`skcontact.budgets.recommended_classifier(budget, random_state=0)`: the candidate "
-        "that grouped cross-validation on the training split chose at that budget in the "
-        "frontier run. Fitted here on the 255 training contacts (fit time), one contact "
-        "decided at a time (median compute time, one torch thread; it comes on top of the "
-        "decision time). Accuracy, interval and human recall are the frontier run's on the "
-        "900 benchmark contacts, shown when this run's predictions are the same.", "",
+        "that grouped cross-validation on the training split chose at that budget among "
+        "those within `COMPUTE_CAP_MS` of streamed compute per decision (`deployable.md`). "
+        "Fitted here on the 255 training contacts (fit time), one contact decided at a "
+        "time by the estimator's `predict` (median, one torch thread; the streaming "
+        "backends are faster, `streaming_recommended.md`), scored once on the 900 "
+        "benchmark contacts (95 % recording-level bootstrap interval).", "",
         protocol.markdown_table(shown[columns]), "", protocol.RECALL_NOTE, ""])
 
 
@@ -101,23 +94,19 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
     parser.add_argument("--quick", action="store_true", help="two budgets, few contacts")
     parser.add_argument("--out", type=Path, default=RESULTS, help="results folder")
-    parser.add_argument("--frontier", type=Path, default=RESULTS,
-                        help="folder of the frontier run (default benchmarks/results)")
     args = parser.parse_args(argv)
     from skcontact.budgets import RECOMMENDED
 
     start = time.perf_counter()
     (train,) = protocol.load_splits("train", quick=args.quick)
-    # all of the benchmark split, also with --quick: its predictions are compared with the
-    # frontier run's
-    (bench,) = protocol.load_splits("benchmark")
+    (bench,) = protocol.load_splits("benchmark", quick=args.quick)
     budgets = [100, 150] if args.quick else list(RECOMMENDED)
     rows = []
     for budget in budgets:
         rows.append(measure(budget, train, bench, n_repeats=5 if args.quick else 50))
         print(f"{budget} ms: {rows[-1]['configuration']}: fit {rows[-1]['fit_s']:.1f} s, "
               f"one decision {rows[-1]['decision_ms_compute']:.2f} ms", flush=True)
-    frame = table(rows, bench, args.frontier)
+    frame = table(rows, bench)
     args.out.mkdir(parents=True, exist_ok=True)
     frame.to_csv(args.out / "recommended.csv", index=False)
     (args.out / "recommended.md").write_text(

@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import gc
 import os
 import time
 import warnings
@@ -38,8 +37,7 @@ from protocol import environment, fit
 import skcontact
 from skcontact.budgets import RECOMMENDED, recommendation, recommended_classifier
 from skcontact.datasets import load_panda_contacts
-from skcontact.deployment import StreamingClassifier
-from skcontact.evaluation import median_call_ms
+from skcontact.evaluation import median_call_ms, streamed_compute
 from skcontact.paper import paper_pipeline
 
 RESULTS = Path(__file__).parent / "results"
@@ -84,26 +82,17 @@ def measure(model, backend, X, y, expected):
     """One CSV row's measured part: stream ``X`` through ``backend``."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)  # the estimator-backend fallback note
-        stream = StreamingClassifier(model, backend=backend, n_threads=1)
-    stream.compute_times_ms()
-    gc.collect()
-    gc.freeze()
-    try:
-        decisions = stream.replay_contacts(X)
-    finally:
-        gc.unfreeze()
-    times = stream.compute_times_ms()
-    labels = np.array([d.label for d in decisions], dtype=object)
-    median, p99, worst = np.percentile(times, [50, 99, 100])
+        run = streamed_compute(model, X, backend=backend, n_threads=1)
+    stream = run.stream
+    median, p99, worst = run.percentiles()
     window = np.ascontiguousarray(stream.plan.schedule.cut(X[:1])[0], dtype=np.float32)
     call = median_call_ms(stream.backend, [window[:1]], n_repeats=CALLS, threads=1)
     return {
-        "runs_on": stream.backend.name, "call_median_ms": round(call, 4),
-        "median_ms": round(float(median), 4),
-        "p99_ms": round(float(p99), 4), "max_ms": round(float(worst), 4),
-        "predictions": len(times), "contacts": len(X),
-        "same_as_predict": f"{int((labels == expected).sum())}/{len(X)}",
-        "accuracy": round(float((labels == y).mean()), 3),
+        "runs_on": run.backend, "call_median_ms": round(call, 4),
+        "median_ms": round(median, 4), "p99_ms": round(p99, 4), "max_ms": round(worst, 4),
+        "predictions": len(run.times_ms), "contacts": len(X),
+        "same_as_predict": f"{int((run.labels == expected).sum())}/{len(X)}",
+        "accuracy": round(float((run.labels == y).mean()), 3),
     }
 
 

@@ -173,6 +173,39 @@ def decide_at(d: float, candidate: str, *, quick: bool = False, seed: int = 0):
                        n_members=2 if quick else ENSEMBLE_MEMBERS)
 
 
+def _fold_score(d, candidate, data, fit_idx, held_idx, settings) -> dict:
+    from skcontact.utils import torch_threads
+
+    with torch_threads(settings.threads):
+        clf = decide_at(d, candidate, quick=settings.quick)
+        held = data.subset(held_idx)
+        fitted = fit(clf, data.subset(fit_idx))
+        correct = int(np.sum(fitted.clf.predict(held.X) == held.y))
+    return {"decision_ms": d, "candidate": candidate, "correct": correct, "n": len(held_idx),
+            "fit_s": fitted.fit_s}
+
+
+def cross_validated(train, decision_ms, candidates, settings, *, folds: int = 3):
+    """Out-of-fold accuracy of every candidate (:func:`decide_at` names) at every decision
+    time, on the training recordings only (``recording_cv(folds, random_state=0)``, the
+    frontier's folds): ``decision_ms, candidate, correct, n, fit_s, cv_accuracy``."""
+    import pandas as pd
+    from joblib import Parallel, delayed
+
+    from skcontact.evaluation import recording_cv
+
+    splits = list(recording_cv(folds, random_state=0).split(train.X, train.y, train.groups))
+    jobs = [(d, c, f, h) for d in decision_ms for c in candidates for f, h in splits]
+    rows = Parallel(n_jobs=settings.jobs)(
+        delayed(_fold_score)(d, c, train, f, h, settings) for d, c, f, h in jobs)
+    table = pd.DataFrame(rows).groupby(["decision_ms", "candidate"], as_index=False).sum()
+    table["cv_accuracy"] = table.correct / table.n
+    for row in table.itertuples():
+        print(f"cv {row.decision_ms:5.0f} ms {row.candidate:10s} {row.cv_accuracy:.3f}",
+              flush=True)
+    return table
+
+
 def fit(clf, data) -> Fitted:
     """Fit ``clf`` on a ContactSet, timed, with its epoch counts (of a ContactClassifier's
     network; None for other classifiers). The recordings reach a ContactClassifier, also

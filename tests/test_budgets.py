@@ -49,13 +49,14 @@ def test_a_prefix_window_starts_at_the_segments_first_sample():
 
 def test_every_budget_has_a_recommendation_built_as_its_row_says():
     pytest.importorskip("sktime")
-    from skcontact.budgets import RECOMMENDED, recommended_classifier
+    from skcontact.budgets import RECOMMENDED, UNCAPPED, recommended_classifier
     from skcontact.options import AugmentedClassifier, SeedEnsemble
 
     wrappers = {None: type(None), "augmented": AugmentedClassifier,
                 "seed ensemble": SeedEnsemble}
-    for budget, row in RECOMMENDED.items():
-        clf = recommended_classifier(budget, random_state=0)
+    for (budget, row), capped in [*((item, True) for item in RECOMMENDED.items()),
+                                  *((item, False) for item in UNCAPPED.items())]:
+        clf = recommended_classifier(budget, random_state=0, capped=capped)
         inner = clf if row.option is None else clf.classifier
         if row.option is not None:
             assert isinstance(clf, wrappers[row.option])
@@ -86,3 +87,15 @@ def test_options_and_window_classifiers_by_name():
         with_option(base, "dropout")
     with pytest.raises(ValueError, match="name must be one of"):
         window_classifier("LSTM")
+
+
+def test_the_capped_rows_are_the_deployable_choice_and_differ_where_measured():
+    from skcontact.budgets import COMPUTE_CAP_MS, RECOMMENDED, UNCAPPED, recommendation
+
+    assert COMPUTE_CAP_MS == 1.0 and set(RECOMMENDED) == set(UNCAPPED)
+    # within the cap: no MultiRocket (10-14 ms per decision), no seed ensemble (3-4 ms)
+    assert {r.window_classifier for r in RECOMMENDED.values()} == {"Hydra"}
+    assert all(r.option != "seed ensemble" for r in RECOMMENDED.values())
+    assert recommendation(100) == recommendation(100, capped=False)
+    assert recommendation(250).decides_at_ms == 150
+    assert recommendation(250, capped=False).decides_at_ms == 200

@@ -141,9 +141,11 @@ def test_a_graded_pipeline_saves_and_loads_without_pickle(tmp_path):
 
 
 def test_recommended_for_human_recall_is_the_measured_choice_graded():
-    from skcontact.budgets import FOR_HUMAN_RECALL, RECOMMENDED, recommended_classifier
+    from skcontact.budgets import FOR_HUMAN_RECALL, UNCAPPED, recommended_classifier
 
-    assert set(FOR_HUMAN_RECALL) == {row.decides_at_ms for row in RECOMMENDED.values()}
+    assert set(FOR_HUMAN_RECALL) == {row.decides_at_ms for row in UNCAPPED.values()}
+    at200 = recommended_classifier(250, random_state=0, human_recall=0.95)  # UNCAPPED's 200
+    assert at200.decision_latency_ms() == 200.0
     at25 = recommended_classifier(30, random_state=0, human_recall=0.95)
     assert type(at25).__name__ == "SeedEnsemble"
     assert type(at25.classifier.component("estimator")).__name__ == "HydraClassifier"

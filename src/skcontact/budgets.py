@@ -6,7 +6,9 @@ that reads nothing after ``onset + d`` and decides exactly then, either from one
 holding the whole prefix of the segment up to ``d`` (``prefix=True``) or by a vote over
 every ``window_length``-sample window that ends in the last ``span_ms`` before ``d``.
 :func:`with_option` adds a training option; :func:`recommended_classifier` returns what
-the accuracy–latency frontier recommends for a budget (:data:`RECOMMENDED`).
+the accuracy–latency frontier recommends for a budget: :data:`RECOMMENDED`, within
+:data:`COMPUTE_CAP_MS` of compute per decision in the real-time loop, or
+:data:`UNCAPPED`, the most accurate whatever its compute.
 """
 
 from __future__ import annotations
@@ -140,7 +142,7 @@ def with_option(classifier, option: str, *, random_state=None, n_members=ENSEMBL
 
 @dataclass(frozen=True)
 class Recommendation:
-    """One row of :data:`RECOMMENDED`: what to fit for a decision-time budget.
+    """One row of :data:`RECOMMENDED` or :data:`UNCAPPED`: what to fit for a budget.
 
     Examples
     --------
@@ -158,7 +160,7 @@ class Recommendation:
 
         Examples
         --------
-        >>> RECOMMENDED[75].describe()
+        >>> UNCAPPED[75].describe()
         'Hydra on the whole prefix, seed ensemble, deciding at 75 ms'
         """
         how = "the whole prefix" if self.prefix else f"sliding {WINDOW_LENGTH}-sample windows"
@@ -166,12 +168,19 @@ class Recommendation:
         return f"{self.window_classifier} on {how}{option}, deciding at {self.decides_at_ms:g} ms"
 
 
-#: The configuration per decision-time budget (ms): what grouped cross-validation on the
-#: built-in training split chose among the frontier's candidates
-#: (``benchmarks/bench_frontier.py``, 2026-12-21; its benchmark accuracy and human recall
-#: are in ``benchmarks/results/recommended.md``). A budget of 300 ms decides at 200 ms:
-#: nothing later scored better.
-RECOMMENDED = {
+#: Per-decision compute a recommended configuration may take in the real-time loop (ms):
+#: the 99th percentile of its predictions' compute streamed through
+#: :class:`~skcontact.deployment.StreamingClassifier` with the default backend on one
+#: thread (``benchmarks/bench_deployable.py``).
+COMPUTE_CAP_MS = 1.0
+
+#: The configuration per decision-time budget (ms) when compute does not count: what
+#: grouped cross-validation on the built-in training split chose among the frontier's
+#: candidates (``benchmarks/bench_frontier.py``, 2026-12-21). The MultiRocket rows and the
+#: seed ensemble take 3-14 ms per decision in the real-time loop, over
+#: :data:`COMPUTE_CAP_MS` (``benchmarks/results/deployable.md``); a budget of 300 ms
+#: decides at 200 ms: nothing later scored better.
+UNCAPPED = {
     25: Recommendation(25, "MultiRocket", True, "augmented"),
     50: Recommendation(50, "MultiRocket", True, "augmented"),
     75: Recommendation(75, "Hydra", True, "seed ensemble"),
@@ -181,44 +190,69 @@ RECOMMENDED = {
     300: Recommendation(200, "Hydra", True, None),
 }
 
+#: The configuration per decision-time budget (ms): the same cross-validation's best
+#: candidate among those whose streamed per-decision compute stays within
+#: :data:`COMPUTE_CAP_MS` (``benchmarks/bench_deployable.py``, 2026-12-22, which adds
+#: "Hydra prefix + augmented" to the frontier's candidates; the choices, their compute and
+#: their benchmark accuracy are in ``benchmarks/results/deployable.md``). At 100 and
+#: 150 ms it is :data:`UNCAPPED`'s row; budgets of 200 ms and more decide at 150 ms, as
+#: Hydra on the 200 ms prefix takes 1.3-1.5 ms.
+RECOMMENDED = {
+    25: Recommendation(25, "Hydra", True, "augmented"),
+    50: Recommendation(50, "Hydra", True, None),
+    75: Recommendation(75, "Hydra", True, "augmented"),
+    100: Recommendation(100, "Hydra", True, None),
+    150: Recommendation(150, "Hydra", False, None),
+    200: Recommendation(150, "Hydra", False, None),
+    300: Recommendation(150, "Hydra", False, None),
+}
 
-def recommendation(budget_ms) -> Recommendation:
-    """The row of :data:`RECOMMENDED` for a budget: that of the largest budget not above
-    ``budget_ms``.
+
+def recommendation(budget_ms, *, capped: bool = True) -> Recommendation:
+    """The row of :data:`RECOMMENDED` (``capped=False``: :data:`UNCAPPED`) for a budget:
+    that of the largest budget not above ``budget_ms``.
 
     Examples
     --------
     >>> recommendation(120).describe()
     'Hydra on the whole prefix, deciding at 100 ms'
+    >>> recommendation(50).describe()
+    'Hydra on the whole prefix, deciding at 50 ms'
+    >>> recommendation(50, capped=False).describe()
+    'MultiRocket on the whole prefix, augmented, deciding at 50 ms'
     """
-    eligible = [budget for budget in RECOMMENDED if budget <= budget_ms]
+    table = RECOMMENDED if capped else UNCAPPED
+    eligible = [budget for budget in table if budget <= budget_ms]
     if not eligible:
         raise ValueError(
-            f"budget_ms must be at least {min(RECOMMENDED)} ms (the frontier's first "
+            f"budget_ms must be at least {min(table)} ms (the frontier's first "
             f"decision time), got {budget_ms!r}: build a classifier for an earlier "
             "decision with decide_at"
         )
-    return RECOMMENDED[max(eligible)]
+    return table[max(eligible)]
 
 
-#: What to guarantee human recall on, per decision time (ms) of :data:`RECOMMENDED`, built
+#: What to guarantee human recall on, per decision time (ms) of :data:`UNCAPPED`, built
 #: with graded probabilities: of the row itself, Hydra on the prefix and a five-seed
 #: ensemble of it, the one with the fewest false alarms (object contacts called human)
 #: at an out-of-fold human recall of 0.95 in 5-fold grouped cross-validation on the
 #: built-in training split (``benchmarks/bench_safety.py``, 2026-12-21; the guaranteed
 #: recalls, their false alarms and the repeated-calibration check are in
-#: ``benchmarks/results/safety.md``). Only at 25 ms is that not the row itself.
+#: ``benchmarks/results/safety.md``). Only at 25 ms is that not the row itself. Chosen for
+#: false alarms, not compute: the 25 and 75 ms seed ensembles and the 50 ms MultiRocket
+#: take 3-14 ms per decision (``benchmarks/results/deployable.md``).
 FOR_HUMAN_RECALL = {
-    **{d: RECOMMENDED[d] for d in (50, 75, 100, 150, 200)},
+    **{d: UNCAPPED[d] for d in (50, 75, 100, 150, 200)},
     25: Recommendation(25, "Hydra", True, "seed ensemble"),
 }
 
 
 def recommended_classifier(budget_ms, *, random_state=None, graded=False,
-                           human_recall=None):
+                           human_recall=None, capped=True):
     """The recommended classifier for a decision-time budget, unfitted.
 
-    The row :func:`recommendation` gives, built with :func:`decide_at`,
+    The row :func:`recommendation` gives (of :data:`RECOMMENDED`, within the compute cap;
+    ``capped=False``: of :data:`UNCAPPED`), built with :func:`decide_at`,
     :func:`window_classifier` and :func:`with_option`. A plain
     :class:`~skcontact.ContactClassifier` where the row has no option; an
     :class:`~skcontact.options.AugmentedClassifier` or a
@@ -239,21 +273,27 @@ def recommended_classifier(budget_ms, *, random_state=None, graded=False,
     human_recall : float or None, default=None
         The human recall a :class:`~skcontact.safety.RecallGuarantee` will guarantee:
         the classifier to fit, freeze and calibrate for it, the row of
-        :data:`FOR_HUMAN_RECALL`, graded.
+        :data:`FOR_HUMAN_RECALL` at :data:`UNCAPPED`'s decision time for the budget,
+        graded (``capped`` does not apply).
+    capped : bool, default=True
+        The row within :data:`COMPUTE_CAP_MS` per decision (:data:`RECOMMENDED`), or the
+        most accurate one whatever its compute (:data:`UNCAPPED`).
 
     Examples
     --------
     >>> clf = recommended_classifier(120, random_state=0)   # the 100 ms row
     >>> type(clf.component("estimator")).__name__, clf.decision_latency_ms()
     ('HydraClassifier', 100.0)
-    >>> type(recommended_classifier(50)).__name__
-    'AugmentedClassifier'
+    >>> type(recommended_classifier(25)).__name__, type(recommended_classifier(75)).__name__
+    ('AugmentedClassifier', 'AugmentedClassifier')
+    >>> type(recommended_classifier(75, capped=False)).__name__     # 5 fits, ~3 ms/decision
+    'SeedEnsemble'
     >>> recommended_classifier(100, graded=True).component("vote").kind
     'soft'
     >>> hasattr(recommended_classifier(100, human_recall=0.95).predict_proba, "__call__")
     True
     """
-    row = recommendation(budget_ms)
+    row = recommendation(budget_ms, capped=capped and human_recall is None)
     if human_recall is not None:
         if isinstance(human_recall, bool) or not isinstance(human_recall, (int, float)) or \
                 not 0 < human_recall < 1:

@@ -9,7 +9,8 @@ every split holds out whole recordings:
   one pass of window predictions), :func:`revoted`, :func:`max_n_predictions`;
 * :mod:`~skcontact.evaluation.latency` — :func:`model_time_ms` (one window prediction),
   :func:`decision_latency` (``offset + (N_p - 1) · stride + model time``) and
-  :func:`median_call_ms` (the median of repeated calls, how both time a call);
+  :func:`median_call_ms` (the median of repeated calls, how both time a call),
+  :func:`streamed_compute` (every prediction's compute in a streaming replay);
 * :mod:`~skcontact.evaluation.frontier` — accuracy at each decision time after the onset
   (:func:`truncated_predictions`, :func:`frontier_row` with recording-level intervals),
   and early deciders' accuracy, decision time and harmonic mean (:func:`early_summary`);
@@ -44,7 +45,13 @@ from .frontier import (
     per_class_recall,
     truncated_predictions,
 )
-from .latency import decision_latency, median_call_ms, model_time_ms
+from .latency import (
+    StreamedCompute,
+    decision_latency,
+    median_call_ms,
+    model_time_ms,
+    streamed_compute,
+)
 from .metrics import (
     ContactEvaluation,
     confusion_table,
@@ -76,6 +83,7 @@ __all__ = [
     "LeaveOneMotionOut",
     "MotionHoldout",
     "RepeatedRecordingCV",
+    "StreamedCompute",
     "calibrate_confidence",
     "channel_shift",
     "check_contact_arrays",
@@ -98,6 +106,7 @@ __all__ = [
     "recording_cv",
     "recording_folds",
     "revoted",
+    "streamed_compute",
     "truncated_predictions",
     "voting_table",
 ]

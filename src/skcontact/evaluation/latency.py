@@ -1,8 +1,11 @@
-"""Decision latency: the time one window prediction takes, and onset to decision."""
+"""Decision latency: the time one window prediction takes, onset to decision, and the
+compute of each prediction in a streaming replay."""
 
 from __future__ import annotations
 
+import gc
 import time
+from dataclasses import dataclass
 
 import numpy as np
 from sklearn.utils.validation import check_is_fitted
@@ -125,3 +128,75 @@ def decision_latency(clf, X, n_repeats=50) -> dict:
     data_ms = clf.decision_latency_ms()
     model_ms = model_time_ms(clf, X, n_repeats=n_repeats)
     return {"data_ms": data_ms, "model_ms": model_ms, "latency_ms": data_ms + model_ms}
+
+
+@dataclass(frozen=True)
+class StreamedCompute:
+    """What :func:`streamed_compute` measured: the compute time of every prediction of a
+    :class:`~skcontact.deployment.StreamingClassifier` replaying contacts, its decisions,
+    the backend it ran on and the stream itself.
+
+    Examples
+    --------
+    >>> run = StreamedCompute(np.array([0.2, 0.3, 0.9]), np.array(["a"]), "torch", None)
+    >>> [round(v, 2) for v in run.percentiles((50, 100))]
+    [0.3, 0.9]
+    """
+
+    times_ms: np.ndarray
+    labels: np.ndarray
+    backend: str
+    stream: object
+
+    def percentiles(self, q=(50, 99, 100)) -> tuple[float, ...]:
+        """Percentiles ``q`` of the per-prediction compute times, in ms."""
+        return tuple(float(v) for v in np.percentile(self.times_ms, q))
+
+
+def streamed_compute(model, X, backend="auto", n_threads=1) -> StreamedCompute:
+    """Replay contacts sample by sample through a streaming classifier and time it.
+
+    Every prediction inside ``update`` is timed (window copy, backend call, vote: the
+    stream's compute log), with Python's garbage collector frozen meanwhile, as a
+    real-time loop would run it; the stream is built (and its backend exported) before.
+
+    Parameters
+    ----------
+    model : fitted contact classifier
+        Anything :class:`~skcontact.deployment.StreamingClassifier` takes.
+    X : array-like of shape (n_contacts, n_channels, n_timepoints)
+        Contact segments, replayed one after the other.
+    backend : str or callable, default="auto"
+        The streaming backend (see :func:`~skcontact.deployment.make_backend`).
+    n_threads : int or None, default=1
+        Inference threads.
+
+    Returns
+    -------
+    StreamedCompute
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sklearn.dummy import DummyClassifier
+    >>> from skcontact import ContactClassifier
+    >>> X = np.zeros((4, 3, 100), dtype="float32"); y = ["a", "b", "a", "b"]
+    >>> clf = ContactClassifier(estimator=DummyClassifier()).fit(X, y)
+    >>> run = streamed_compute(clf, X, backend="estimator")
+    >>> [str(v) for v in run.labels], run.backend, len(run.times_ms) == 4 * clf.vote_.n_predictions
+    (['a', 'a', 'a', 'a'], 'estimator', True)
+    """
+    from ..deployment import StreamingClassifier
+
+    stream = StreamingClassifier(model, backend=backend, n_threads=n_threads)
+    stream.compute_times_ms()
+    gc.collect()
+    gc.freeze()
+    try:
+        decisions = stream.replay_contacts(X)
+    finally:
+        gc.unfreeze()
+    labels = np.array([d.label for d in decisions], dtype=object)
+    return StreamedCompute(stream.compute_times_ms(), labels,
+                           getattr(stream.backend, "name", type(stream.backend).__name__),
+                           stream)

@@ -168,7 +168,15 @@ class Scenario:
 
 class SimulationDiverged(RuntimeError):
     """MuJoCo's integration of a recording became unstable (bad accelerations or
-    non-finite positions): the recording has no valid signals."""
+    non-finite positions): the recording has no valid signals.
+
+    :func:`simulate_plan` with ``skip_diverged=True`` leaves such recordings out.
+
+    Examples
+    --------
+    >>> issubclass(SimulationDiverged, RuntimeError)
+    True
+    """
 
 
 def _as_seed(random_state) -> int:
