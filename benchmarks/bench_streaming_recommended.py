@@ -27,6 +27,7 @@ from __future__ import annotations
 import argparse
 import csv
 import os
+import re
 import time
 import warnings
 from pathlib import Path
@@ -44,24 +45,28 @@ RESULTS = Path(__file__).parent / "results"
 CACHE = Path(__file__).parent / ".cache"
 #: Backends measured per model; "auto" is StreamingClassifier's default.
 BACKENDS = ("auto", "torch", "onnxruntime", "estimator")
-COLUMNS = ("budget_ms", "configuration", "decides_at_ms", "backend", "runs_on",
+COLUMNS = ("budget_ms", "configuration", "decides_at_ms", "file_round_trip", "backend",
+           "runs_on",
            "call_median_ms", "median_ms", "p99_ms", "max_ms", "predictions", "contacts",
            "same_as_predict", "accuracy")
 #: Timed calls of the backend alone on one window (the *call* column).
 CALLS = 200
 
 
-def fitted_model(name: str, build, train, args):
-    """The fitted model ``name``, from the cache or fitted (and cached) now."""
+def fitted_model(name: str, build, train, args, X):
+    """The fitted model ``name`` (from the cache, or fitted now and cached) and how; a
+    model fitted now is read back from its file, and its predictions on ``X`` compared."""
     path = CACHE / f"{name}.skc"
     if path.is_file() and not args.refit:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)  # another skcontact version
-            return skcontact.load(path), "cached"
+            return skcontact.load(path), "cached", "not checked (cached)"
     result = fit(build(), train)
     CACHE.mkdir(exist_ok=True)
     skcontact.save(result.clf, path)
-    return result.clf, f"fitted in {result.fit_s:.1f} s"
+    loaded = skcontact.load(path)
+    same = int((loaded.predict(X) == result.clf.predict(X)).sum())
+    return loaded, f"fitted in {result.fit_s:.1f} s", f"{same}/{len(X)}"
 
 
 def models(args):
@@ -107,15 +112,16 @@ def run(args) -> list[dict]:
         key = configuration if budget == "paper" else str(recommendation(budget))
         if key not in built:
             name = (f"convtran_{1 if args.quick else args.epochs}_epochs" if budget == "paper"
-                    else f"recommended_{budget}")
-            built[key] = fitted_model(name, build, train, args)
-        model, how = built[key]
+                    else "recommended_" + re.sub(r"[^a-z0-9]+", "_", key.lower()))
+            built[key] = fitted_model(name, build, train, args, X)
+        model, how, round_trip = built[key]
         expected = model.predict(X)
-        print(f"{budget}: {configuration} ({how})", flush=True)
+        print(f"{budget}: {configuration} ({how}; file round trip {round_trip})", flush=True)
         for backend in BACKENDS:
             measured = measure(model, backend, X, y, expected)
             rows.append({"budget_ms": budget, "configuration": configuration,
-                         "decides_at_ms": decides_at, "backend": backend, **measured})
+                         "decides_at_ms": decides_at, "backend": backend,
+                         "file_round_trip": round_trip, **measured})
             print(f"  {backend:<12} on {measured['runs_on']:<12} median "
                   f"{measured['median_ms']:.3f} ms  p99 {measured['p99_ms']:.3f} ms  "
                   f"same as predict {measured['same_as_predict']}", flush=True)
@@ -139,18 +145,21 @@ def report(rows, args, elapsed, load_before) -> str:
         "*runs on*: the backend the name resolved to (`auto` is the default). *call*: the "
         f"median of {CALLS} calls of the backend alone on the first contact's first voting "
         "window. "
-        "*same as predict*: streamed decisions equal to `model.predict`.",
+        "*same as predict*: streamed decisions equal to `model.predict`. *file round "
+        "trip*: the model read back from its `.skc` file (no pickle) predicts as the "
+        "fitted one on the replayed contacts; every backend streams the model read back.",
         "",
         *(["**Measured under load** (the 1-minute load average exceeded the cores): "
            "compare backends within this table only; re-measure on idle cores for "
            "absolute figures.", ""] if load_before > (os.cpu_count() or 1) else []),
-        "| budget ms | configuration | backend | runs on | call median ms | median ms "
-        "| p99 ms | max ms | predictions | same as predict | accuracy |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| budget ms | configuration | file round trip | backend | runs on | call median ms "
+        "| median ms | p99 ms | max ms | predictions | same as predict | accuracy |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         lines.append(
-            f"| {r['budget_ms']} | {r['configuration']} | {r['backend']} | {r['runs_on']} | "
+            f"| {r['budget_ms']} | {r['configuration']} | {r['file_round_trip']} | "
+            f"{r['backend']} | {r['runs_on']} | "
             f"{r['call_median_ms']:.3f} | {r['median_ms']:.3f} | {r['p99_ms']:.3f} | "
             f"{r['max_ms']:.3f} | "
             f"{r['predictions']} | {r['same_as_predict']} | {r['accuracy']:.3f} |")
