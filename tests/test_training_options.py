@@ -147,6 +147,22 @@ def test_noise_is_relative_to_each_channels_spread():
     np.testing.assert_allclose(added, 0.1 * X.std(axis=(0, 2)), rtol=0.02)
 
 
+def test_bias_offsets_each_channel_by_a_constant_within_its_spread():
+    rng = np.random.default_rng(0)
+    X = rng.normal(scale=[[100.0], [0.01]], size=(300, 2, 50))
+    Xa, _, _ = augment_contacts(X, np.zeros(300), onset_index=10, bias=0.5, random_state=0)
+    offset = Xa[300:] - X
+    np.testing.assert_allclose(offset, offset[:, :, :1] * np.ones((1, 1, 50)), atol=1e-9)
+    reach = np.abs(offset[:, :, 0]).max(axis=0) / X.std(axis=(0, 2))
+    assert np.all(reach <= 0.5) and np.all(reach > 0.45)   # uniform in [-0.5, 0.5] sd
+    plain = augment_contacts(X, np.zeros(300), onset_index=10, noise=0.1, random_state=0)[0]
+    both = augment_contacts(X, np.zeros(300), onset_index=10, noise=0.1, bias=0.0,
+                            random_state=0)[0]
+    np.testing.assert_array_equal(plain, both)           # bias=0 draws nothing
+    with pytest.raises(ValueError, match="bias must be a float >= 0"):
+        augment_contacts(X, np.zeros(300), onset_index=10, bias=-1.0)
+
+
 def test_augmentation_is_seeded_and_keeps_dtype_groups_and_2d_input():
     X, y, groups = make_contacts(n_recordings=4, per_recording=2)
     options = {"onset_index": 40, "n_copies": 2, "noise": 0.1, "amplitude": 0.2, "shift": 3}

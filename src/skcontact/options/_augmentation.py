@@ -1,4 +1,5 @@
-"""Training-time augmentation of contact segments: noise, amplitude scaling, onset shift."""
+"""Training-time augmentation of contact segments: noise, amplitude scaling, channel bias,
+onset shift."""
 
 from __future__ import annotations
 
@@ -24,7 +25,7 @@ from ..utils import (
 
 def augment_contacts(
     X, y, groups=None, *, onset_index, n_copies=1, noise=0.0, amplitude=0.0, shift=0,
-    random_state=None,
+    bias=0.0, random_state=None,
 ):
     """The contacts ``X`` followed by ``n_copies`` perturbed copies of each.
 
@@ -37,6 +38,9 @@ def augment_contacts(
     * **amplitude-scaled** per channel around its pre-onset level ``b`` (the mean of the
       samples before ``onset_index``): ``b + f (x - b)`` with ``f`` uniform in
       ``[1 - amplitude, 1 + amplitude]`` — a firmer or softer contact on the same posture;
+    * **offset** per channel by ``u · bias`` times the channel's standard deviation over
+      all of ``X``, ``u`` uniform in ``[-1, 1]`` — a torque-sensor bias, another payload
+      or posture (another arm shifts its channels' levels, ``evaluation.channel_shift``);
     * **noised**: Gaussian noise of standard deviation ``noise`` times each channel's
       standard deviation over all of ``X`` (channels keep their units).
 
@@ -59,6 +63,9 @@ def augment_contacts(
         Relative noise level and amplitude range (``amplitude < 1``).
     shift : int, default=0
         Largest onset shift, in samples.
+    bias : float, default=0
+        Largest channel offset, in channel standard deviations (0: none; the draws of the
+        other perturbations are the same with or without it).
     random_state : int, RandomState or None
         Seeds every draw; same seed, same copies.
 
@@ -84,7 +91,7 @@ def augment_contacts(
     if len(groups) != len(X3):
         raise ValueError(f"groups holds {len(groups)} entries but X holds {len(X3)} contacts")
     n_timepoints = X3.shape[-1]
-    _check_augmentation(onset_index, n_copies, noise, amplitude, shift, n_timepoints)
+    _check_augmentation(onset_index, n_copies, noise, amplitude, shift, n_timepoints, bias)
     rng = check_random_state(random_state)
     spread = X3.std(axis=(0, 2), dtype=np.float64)[None, :, None]
     copies = [X3]
@@ -94,6 +101,8 @@ def augment_contacts(
             level = copy[:, :, :onset_index].mean(axis=2, keepdims=True)
             factor = rng.uniform(1 - amplitude, 1 + amplitude, size=(*copy.shape[:2], 1))
             copy = level + factor * (copy - level)
+        if bias:
+            copy = copy + bias * spread * rng.uniform(-1, 1, size=(*copy.shape[:2], 1))
         if noise:
             copy = copy + noise * spread * rng.standard_normal(copy.shape)
         copies.append(copy.astype(X3.dtype, copy=False))
@@ -104,7 +113,8 @@ def augment_contacts(
     return X_augmented, np.tile(y, repeat), np.tile(groups, repeat)
 
 
-def _check_augmentation(onset_index, n_copies, noise, amplitude, shift, n_timepoints):
+def _check_augmentation(onset_index, n_copies, noise, amplitude, shift, n_timepoints,
+                        bias=0.0):
     if n_timepoints < 2:
         raise ValueError(
             f"X holds segments of {n_timepoints} time point: augmentation needs at least one "
@@ -120,6 +130,7 @@ def _check_augmentation(onset_index, n_copies, noise, amplitude, shift, n_timepo
          "a float in [0, 1)"),
         ("shift", shift, isinstance(shift, Integral) and 0 <= shift < n_timepoints,
          f"an int in [0, {n_timepoints - 1}]"),
+        ("bias", bias, isinstance(bias, Real) and bias >= 0, "a float >= 0"),
     )
     for name, value, ok, expected in checks:
         if not ok or isinstance(value, bool):
@@ -146,9 +157,9 @@ class AugmentedClassifier(ClassifierMixin, BaseEstimator):
     ----------
     classifier : estimator
         A contact classifier, usually a :class:`~skcontact.ContactClassifier`.
-    n_copies, noise, amplitude, shift :
+    n_copies, noise, amplitude, shift, bias :
         As in :func:`augment_contacts`. The defaults perturb nothing but add one copy of
-        every contact; set at least one of ``noise``, ``amplitude``, ``shift``.
+        every contact; set at least one of ``noise``, ``amplitude``, ``shift``, ``bias``.
     onset_index : int or None, default=None
         Onset sample of the segments. None: the classifier's
         ``component("windows").onset_index`` (a :class:`~skcontact.ContactClassifier`'s);
@@ -193,13 +204,14 @@ class AugmentedClassifier(ClassifierMixin, BaseEstimator):
         "noise": [Interval(Real, 0, None, closed="left")],
         "amplitude": [Interval(Real, 0, 1, closed="left")],
         "shift": [Interval(Integral, 0, None, closed="left")],
+        "bias": [Interval(Real, 0, None, closed="left")],
         "onset_index": [Interval(Integral, 1, None, closed="left"), None],
         "random_state": ["random_state"],
     }
 
     def __init__(
         self, classifier, n_copies=1, noise=0.0, amplitude=0.0, shift=0, onset_index=None,
-        random_state=None,
+        random_state=None, bias=0.0,
     ):
         self.classifier = classifier
         self.n_copies = n_copies
@@ -208,6 +220,7 @@ class AugmentedClassifier(ClassifierMixin, BaseEstimator):
         self.shift = shift
         self.onset_index = onset_index
         self.random_state = random_state
+        self.bias = bias
 
     def _onset_index(self) -> int:
         if self.onset_index is not None:
@@ -238,7 +251,7 @@ class AugmentedClassifier(ClassifierMixin, BaseEstimator):
         self._validate_params()
         X_aug, y_aug, groups_aug = augment_contacts(
             X, y, groups, onset_index=self._onset_index(), n_copies=self.n_copies,
-            noise=self.noise, amplitude=self.amplitude, shift=self.shift,
+            noise=self.noise, amplitude=self.amplitude, shift=self.shift, bias=self.bias,
             random_state=self.random_state,
         )
         self.classifier_ = fit_with_groups(clone(self.classifier), X_aug, y_aug, groups_aug)
