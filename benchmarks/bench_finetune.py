@@ -375,12 +375,18 @@ def cost_table(runs_table):
         capped=("capped", "sum")).reset_index().round(1)
 
 
+#: The references the page's tables show (``finetune_paired.csv`` has them all): ConvTran
+#: from scratch at batch 256 predicts one class and is left out of them.
+SHOWN = (METHODS["scratch, batch 16"], METHODS["Hydra"], METHODS["MultiRocket"])
+
+
 def paired_table(paired):
     """Same-k comparisons: one row per (a, b), the differences a - b per k."""
     import pandas as pd
 
-    same = paired[paired.k_a == paired.k_b].copy()
-    same = pd.concat([same, paired[paired.k_b == 0]])
+    shown = paired.b.isin(SHOWN[:2])
+    same = pd.concat([paired[(paired.k_a == paired.k_b) & shown], paired[paired.k_b == 0]])
+    same = same.copy()
     same["cell"] = [protocol.interval(r.difference, r.ci_low, r.ci_high, signed=True)
                     for r in same.itertuples()]
     wide = same.pivot_table(index=["a", "b"], columns="k_a", values="cell", aggfunc="first",
@@ -391,7 +397,7 @@ def paired_table(paired):
 
 def goal_table(paired):
     """The goal: the methods using the simulation at k = 30 against 255 from scratch."""
-    goal = paired[(paired.k_a == 30) & (paired.k_b == K[-1])]
+    goal = paired[(paired.k_a == 30) & (paired.k_b == K[-1]) & paired.b.isin(SHOWN)]
     return goal.assign(**{
         "k = 30": goal.accuracy_a.round(3), "255 from scratch": goal.accuracy_b.round(3),
         "difference [95 % CI]": [
@@ -404,7 +410,11 @@ def goal_table(paired):
 
 def page(runs_table, paired, n_held: int) -> str:
     """``finetune.md``."""
+    import skcontact
+
     info = json.loads(cached_model().with_suffix(".json").read_text())
+    history = skcontact.load(cached_model()).estimator_.history
+    best = history[info["best_epoch"] - 1]
     ended = ("the cap reached" if info["capped"] else
              f"stopped by early stopping ({info['patience']} epochs without a better "
              "validation loss)")
@@ -422,7 +432,9 @@ def page(runs_table, paired, n_held: int) -> str:
         "`scaling` plan (nominal simulated Panda), early stopping on 10 % of the recordings "
         f"(patience {info['patience']}, cap {info['cap_epochs']}): "
         f"**{info['fit_s']:.0f} s**, {info['epochs_run']} epochs, best epoch "
-        f"{info['best_epoch']}, {ended}. "
+        f"{info['best_epoch']}, {ended}; at the best epoch, validation loss "
+        f"{best['valid_loss']:.3f} and accuracy {best['valid_acc']:.3f} (one window per "
+        "contact, the held-out nominal recordings). "
         f"{info['environment']}.", "",
         "## Accuracy on robot B's held-out recordings", "",
         "k robot-B contacts (k / 3 recordings of robot-B recordings 0-149, classes in turn; "
@@ -430,13 +442,21 @@ def page(runs_table, paired, n_held: int) -> str:
         "in brackets the range over 3 draws (1 draw at k = 255). Fine-tuning = `init_from` "
         "the pretrained model, then the same protocol as every fit (early stopping on 10 % "
         "of the k contacts' recordings, patience 20, cap 400). The variants were fixed "
-        "before any was scored and all are shown.", "",
+        "before any was scored and all are shown, but the batch-16 ones: ConvTran's batch "
+        "of 256 is one optimiser step per epoch on <= 255 windows, and the batch-256 fits "
+        "from scratch stopped early predicting one class (0.336); the batch-16 variants "
+        "were added for that reason. k is the planned count: a drawn recording whose "
+        "object bounced keeps 2 contacts (89 and 254 in some draws; `finetune_runs.csv` "
+        "has the counts, fit times and epochs of every fit).", "",
         protocol.markdown_table(accuracy_table(runs_table)), "",
         "Fit cost (wall-clock, one torch thread, 2 shared cores under load):", "",
         protocol.markdown_table(cost_table(runs_table)), "",
         "## Paired comparisons (draw 0)", "",
         "Both methods' predictions on the same bootstrap resamples of the held-out "
-        "recordings (`skcontact.evaluation.statistics.paired_bootstrap`); difference = a - b.",
+        "recordings (`skcontact.evaluation.statistics.paired_bootstrap`); difference = a - b; "
+        "against ConvTran from scratch (batch 16), Hydra from scratch and the pretrained "
+        "network alone (every pair, MultiRocket and batch 256 included: "
+        "`finetune_paired.csv`).",
         "", protocol.markdown_table(paired_table(paired)), "",
         "## The goal: with the simulation, k = 30 at least as accurate as 255 from scratch",
         "", protocol.markdown_table(goal_table(paired)), "",

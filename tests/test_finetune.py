@@ -184,8 +184,13 @@ def test_another_module_or_kind_of_value_is_refused(data, pretrained, pretrained
 
 def test_a_contact_classifier_fine_tunes_from_a_contact_classifier_file(
         contacts, pipeline, pretrained_file):
+    from sklearn.pipeline import make_pipeline
+
+    from skcontact.options import ChannelScaler
+
     X, y, groups = contacts
     assert network_of(skcontact.load(pretrained_file)).input_shape_ == (4, 50)
+    assert network_of(make_pipeline(ChannelScaler(), pipeline)) is pipeline.estimator_
     tuned = window_pipeline(tiny_convtran(init_from=pretrained_file, **NO_EPOCHS))
     tuned.fit(X, y, groups=groups)
     assert same(weights(tuned.estimator_), weights(pipeline.estimator_))

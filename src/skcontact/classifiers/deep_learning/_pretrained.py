@@ -82,22 +82,17 @@ def network_of(model):
     >>> network_of(skcontact.load(pretrained_path())).module_.head.out_features
     3
     """
-    seen = model
-    for _ in range(8):
-        if hasattr(seen, "module_") and hasattr(seen, "input_shape_"):
-            return seen
-        if hasattr(seen, "steps"):
-            seen = seen.steps[-1][1]
-        elif hasattr(seen, "estimator_"):
-            seen = seen.estimator_
-        elif hasattr(seen, "classifier_"):
-            seen = seen.classifier_
-        else:
-            break
-    raise TypeError(
-        f"init_from: a {type(model).__name__} holds no fitted network of skcontact (expected "
-        "a fitted network, or a contact classifier or Pipeline ending with one)"
-    )
+    if hasattr(model, "module_") and hasattr(model, "input_shape_"):
+        return model
+    inner = model.steps[-1][1] if hasattr(model, "steps") else None
+    for name in ("estimator_", "classifier_"):
+        inner = getattr(model, name, None) if inner is None else inner
+    if inner is None:
+        raise TypeError(
+            f"init_from: a {type(model).__name__} holds no fitted network of skcontact "
+            "(expected a fitted network, or a contact classifier or Pipeline ending with one)"
+        )
+    return network_of(inner)
 
 
 @dataclass(frozen=True, eq=False)
