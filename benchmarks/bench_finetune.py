@@ -249,8 +249,8 @@ def finetune_step(methods, quick: bool = False) -> None:
     if not zero.exists():
         zero.parent.mkdir(parents=True, exist_ok=True)
         y_pred = skcontact.load(path).predict(held.X).astype(str)
-        np.savez(zero, y_pred=y_pred, k_contacts=0, fit_s=0.0, epochs_run=0, best_epoch=0,
-                 capped=False)
+        np.savez(zero, y_pred=y_pred, k_contacts=0, train_contacts=0, fit_s=0.0, epochs_run=0,
+                 best_epoch=0, capped=False)
     for k in K[:1] if quick else K:
         for draw in range(DRAWS if k < K[-1] else 1):
             for key in methods:
@@ -324,18 +324,18 @@ def paired_rows(held, predicted) -> list[dict]:
     return rows
 
 
-def kept_rows(mine):
-    """The rows of ``finetune.csv`` this script does not recompute (bench_generalisation.py's
-    Hydra stand-ins at 50 / 200 ms and with the built-in training split): a method this
-    script scores is replaced at 100 ms."""
+def kept_rows():
+    """The rows of ``finetune.csv`` this script does not write (bench_generalisation.py's
+    Hydra stand-ins at 50 / 200 ms and with the built-in training split); its own methods'
+    rows at 100 ms are replaced."""
     import pandas as pd
 
     path = RESULTS / "finetune.csv"
     if not path.exists():
         return pd.DataFrame(columns=COLUMNS)
     theirs = pd.read_csv(path)
-    return theirs[~(theirs.method.isin(set(mine.method))
-                    & (theirs.decision_ms == DECISION_MS))]
+    ours = theirs.method.isin({ZERO, *METHODS.values()}) & (theirs.decision_ms == DECISION_MS)
+    return theirs[~ours]
 
 
 def cell(rows) -> str:
@@ -470,7 +470,7 @@ def report_step(out: Path, quick: bool = False) -> None:
     _, held = robot_b()
     runs_table, predicted = collect(held, quick)
     first = runs_table[runs_table.draw == 0]
-    table = pd.concat([kept_rows(first), first[COLUMNS]], ignore_index=True)
+    table = pd.concat([kept_rows(), first[COLUMNS]], ignore_index=True)
     table = table.sort_values(["decision_ms", "k", "method"], kind="stable")
     out.mkdir(parents=True, exist_ok=True)
     table[COLUMNS].to_csv(out / "finetune.csv", index=False)
