@@ -225,6 +225,11 @@ def test_a_fine_tuned_model_saves_and_loads_without_its_pretrained_file(contacts
     loaded = skcontact.load(path)
     assert loaded.estimator_.init_from == str(source)
     np.testing.assert_array_equal(loaded.predict_proba(X), tuned.predict_proba(X))
+    # weights held in memory have no pickle-free file: the error names the parameter
+    held = window_pipeline(tiny_convtran(init_from=PretrainedWeights.of(pipeline),
+                                         max_epochs=1)).fit(X, y, groups=groups)
+    with pytest.raises(TypeError, match="init_from: PretrainedWeights values are not"):
+        skcontact.save(held, tmp_path / "held.skc")
 
 
 def test_the_shipped_pretrained_convtran():

@@ -694,13 +694,14 @@ NETWORK_PARAMETERS_DOC = """
     init_from : str, path-like, PretrainedWeights or None, default=None
         Fine-tuning: every ``fit`` that initialises the net (not ``warm_start``'s later
         ones) starts from these weights instead of a random draw — the path of a model
-        file (:func:`skcontact.save`) holding a fitted network of the same module,
-        module hyperparameters, input shape and classes (the network, a contact
-        classifier on one, or a ``Pipeline`` ending with one), e.g.
-        :func:`~skcontact.classifiers.deep_learning.pretrained_path`, or
-        :class:`~skcontact.classifiers.deep_learning.PretrainedWeights` ``.of(model)``;
-        a ValueError naming ``init_from`` says what differs. ``clone``, searches and
-        model files keep it (a model file stores a path as it is; a fitted model loads
-        without reading it). Freeze layers with skorch's own
-        ``callbacks=[skorch.callbacks.Freezer(["temporal.*", ...])]``.
+        file (:func:`skcontact.save`: a contact classifier, or a ``Pipeline`` ending with
+        one, on a fitted network of the same module, module hyperparameters, input shape
+        and classes), e.g. :func:`~skcontact.classifiers.deep_learning.pretrained_path`,
+        or :class:`~skcontact.classifiers.deep_learning.PretrainedWeights` ``.of(model)``
+        (any fitted model holding one network); a ValueError naming ``init_from`` says
+        what differs. ``clone`` and searches keep it; a model file stores a path as it
+        is (and loads without reading it), while a model with a ``PretrainedWeights``
+        value has no pickle-free file (``skcontact.save``'s TypeError names
+        ``init_from``): pass a path to save the fine-tuned model. Freeze layers with
+        skorch's own ``callbacks=[skorch.callbacks.Freezer(["temporal.*", ...])]``.
 """

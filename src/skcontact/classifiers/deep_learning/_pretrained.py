@@ -95,10 +95,14 @@ def network_of(model):
     return network_of(inner)
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, slots=True)
 class PretrainedWeights:
     """A fitted network's weights (its module's ``state_dict`` as arrays), its module
     class, input shape and classes: a value for ``init_from`` that ``clone`` copies.
+
+    For weights held in memory (e.g. a network just fitted); a model fine-tuned from them
+    has no pickle-free file (:func:`skcontact.save` refuses it, naming ``init_from``):
+    pass the path of a model file where the fine-tuned model is to be saved.
 
     Parameters
     ----------
