@@ -19,8 +19,18 @@ decides at 200 ms):
    recordings of the pooled benchmark and test splits (340 recordings) — each calibrated
    and scored on the held-out third.
 
+With the simulator's generated recordings cached (``python benchmarks/bench_generalisation.py
+--step generate``), ``--generated N`` calibrates the chosen configurations on N of them
+instead, and ``--train-generated N`` fits graded candidates on the training split plus the
+first half of N (``skcontact.safety.generated_fit_and_calibration``), chooses by grouped CV
+on that set alone (false alarms at a guaranteed recall over calibration draws of the
+out-of-fold scores), calibrates on the second half and scores the benchmark and test
+splits, with the check on the calibration, benchmark and test recordings pooled.
+
     python benchmarks/bench_safety.py              # writes benchmarks/results/safety.*
     python benchmarks/bench_safety.py --quick      # smoke test: 100 ms only, 10 draws
+    python benchmarks/bench_safety.py --generated 680        # safety_generated.*
+    python benchmarks/bench_safety.py --train-generated 680  # safety_trained.* (~35 min)
 """
 
 from __future__ import annotations
@@ -95,9 +105,11 @@ def candidates(decision_ms, budget, settings):
     return found
 
 
-def fitted(name, clf, train, decision_ms, settings):
-    """``clf`` fitted on ``train`` (cached in :data:`CACHE` for full runs)."""
-    path = CACHE / f"{decision_ms:g}ms-{name.replace(', ', '-').replace(' ', '_')}.joblib"
+def fitted(name, clf, train, decision_ms, settings, tag=""):
+    """``clf`` fitted on ``train`` (cached in :data:`CACHE` for full runs; ``tag`` names
+    a training set other than the training split)."""
+    path = CACHE / (f"{tag}{decision_ms:g}ms-"
+                    f"{name.replace(', ', '-').replace(' ', '_')}.joblib")
     if not settings.quick and path.exists():
         return joblib.load(path)
     start = time.perf_counter()
@@ -130,34 +142,42 @@ def false_alarms_at_recall(p_human, own, y, recall) -> float:
     return 1.0
 
 
-def choose(decision_ms, budget, train, settings) -> tuple[str, dict]:
-    """The graded candidate with the fewest out-of-fold false alarms at
-    :data:`CHOICE_RECALL` (5-fold grouped CV on the training split)."""
+def out_of_fold(tag, name, clf, data, settings) -> tuple[np.ndarray, np.ndarray]:
+    """Out-of-fold P(human) and own decisions of ``clf`` on ``data`` (grouped
+    ``settings.folds``-fold CV; cached in :data:`CACHE` as ``oof-<tag>-<name>`` for full
+    runs)."""
     from sklearn.base import clone
 
     from skcontact.evaluation import recording_cv
 
+    path = CACHE / f"oof-{tag}-{name.replace(', ', '-').replace(' ', '_')}.npz"
+    if not settings.quick and path.exists():
+        saved = np.load(path, allow_pickle=False)
+        return saved["p_human"], saved["own"]
+    y = np.asarray(data.y)
+    p_human, own = np.zeros(len(y)), np.empty(len(y), dtype=object)
+    cv = recording_cv(n_splits=settings.folds, random_state=0)
+    for fit_rows, held in cv.split(data.X, y, data.groups):
+        fold = clone(clf)
+        protocol.fit(fold, data.subset(fit_rows))
+        held_scores = scores(fold, data.subset(held))
+        p_human[held], own[held] = held_scores.p_human, held_scores.own
+    own = own.astype(str)
+    if not settings.quick:
+        CACHE.mkdir(parents=True, exist_ok=True)
+        np.savez(path, p_human=p_human, own=own)
+    return p_human, own
+
+
+def choose(decision_ms, budget, train, settings) -> tuple[str, dict]:
+    """The graded candidate with the fewest out-of-fold false alarms at
+    :data:`CHOICE_RECALL` (5-fold grouped CV on the training split)."""
     proxies = {}
     y = np.asarray(train.y)
     for name, clf in candidates(decision_ms, budget, settings).items():
         if name == "plain":
             continue
-        path = CACHE / f"oof-{decision_ms:g}ms-{name.replace(', ', '-').replace(' ', '_')}.npz"
-        if not settings.quick and path.exists():
-            saved = np.load(path, allow_pickle=False)
-            p_human, own = saved["p_human"], saved["own"]
-        else:
-            p_human, own = np.zeros(len(y)), np.empty(len(y), dtype=object)
-            cv = recording_cv(n_splits=settings.folds, random_state=0)
-            for fit_rows, held in cv.split(train.X, y, train.groups):
-                fold = clone(clf)
-                protocol.fit(fold, train.subset(fit_rows))
-                held_scores = scores(fold, train.subset(held))
-                p_human[held], own[held] = held_scores.p_human, held_scores.own
-            own = own.astype(str)
-            if not settings.quick:
-                CACHE.mkdir(parents=True, exist_ok=True)
-                np.savez(path, p_human=p_human, own=own)
+        p_human, own = out_of_fold(f"{decision_ms:g}ms", name, clf, train, settings)
         proxies[name] = false_alarms_at_recall(p_human, own, y, CHOICE_RECALL)
         print(f"  CV {decision_ms:g} ms {name}: out-of-fold false alarms at recall "
               f"{CHOICE_RECALL}: {proxies[name]:.3f}", flush=True)
@@ -326,14 +346,41 @@ def concat(a: Scores, b: Scores) -> Scores:
                   np.concatenate([a.proba, b.proba]), a.classes)
 
 
+def calibrated_rows(decision_ms, name, cal: Scores, cal_groups, held: dict, held_out: dict,
+                    recalls=RECALLS) -> list[dict]:
+    """Per guaranteed recall: :func:`skcontact.safety.calibrate_threshold` (what
+    ``RecallGuarantee.fit`` runs) on the calibration human contacts' scores ``cal``, then
+    the guarded decisions scored on each held-out split (``held``: its scores)."""
+    from skcontact.evaluation.statistics import bootstrap_accuracy
+    from skcontact.safety import calibrate_threshold
+
+    rows = []
+    for recall in recalls:
+        result = calibrate_threshold(cal.p_human, cal.own == "human", cal_groups,
+                                     recall=recall, confidence=CONFIDENCE)
+        for split, data in held_out.items():
+            y, groups = np.asarray(data.y), np.asarray(data.groups)
+            s = held[split]
+            labels = np.where(s.p_human >= result.threshold, "human", s.own)
+            accuracy = bootstrap_accuracy(y, labels, groups, random_state=0)
+            rows.append({"decision_ms": decision_ms, "method": name, "recall": recall,
+                         "scored_on": split, "threshold": result.threshold,
+                         "recall_bound": result.recall_bound,
+                         "calibration_recordings": result.n_recordings,
+                         **rates(labels == "human", y, groups),
+                         "accuracy": accuracy.estimate, "accuracy_low": accuracy.ci_low,
+                         "accuracy_high": accuracy.ci_high})
+        print(f"  {decision_ms:g} ms {name}, recall {recall}: threshold "
+              f"{result.threshold:.3g}", flush=True)
+    return rows
+
+
 def generated_calibration(n_recordings, out: Path) -> None:
     """The guarantee calibrated on ``n_recordings`` generated recordings (more human
     recordings than the benchmark split's 100), scored on the benchmark and test splits:
     each model's scores computed once, then :func:`skcontact.safety.calibrate_threshold`
     (what ``RecallGuarantee.fit`` runs) per recall."""
     from skcontact.budgets import RECOMMENDED
-    from skcontact.evaluation.statistics import bootstrap_accuracy
-    from skcontact.safety import calibrate_threshold
     from skcontact.simulation.generated import load_generated
 
     calibration = load_generated("scaling", n_recordings, CACHE.parent)
@@ -343,10 +390,7 @@ def generated_calibration(n_recordings, out: Path) -> None:
     choices = pd.read_csv(out / "safety_choice.csv")
     human = np.asarray(calibration.y) == "human"
     # the repeated-calibration check on the pooled generated, benchmark and test recordings
-    pool_y = np.concatenate([calibration.y, *(d.y for d in held_out.values())]).astype(str)
-    pool_groups = np.concatenate([
-        np.char.add(prefix, np.asarray(d.groups, str))
-        for prefix, d in zip(("g", "bm", "t"), (calibration, *held_out.values()), strict=True)])
+    pool_y, pool_groups = pooled(calibration, *held_out.values())
     rows, checks = [], []
     for decision_ms, chosen in zip(choices["decision_ms"], choices["chosen"], strict=True):
         budget = next(b for b, r in RECOMMENDED.items() if r.decides_at_ms == decision_ms)
@@ -358,23 +402,8 @@ def generated_calibration(n_recordings, out: Path) -> None:
         held = {split: scores(clf, data) for split, data in held_out.items()}
         pool = concat(generated, concat(held["benchmark"], held["test"]))
         checks += draws_check(decision_ms, chosen, pool, pool_y, pool_groups, Settings())
-        for recall in RECALLS:
-            result = calibrate_threshold(cal.p_human, cal.own == "human",
-                                         calibration.groups[human], recall=recall,
-                                         confidence=CONFIDENCE)
-            for split, data in held_out.items():
-                y, groups = np.asarray(data.y), np.asarray(data.groups)
-                s = held[split]
-                labels = np.where(s.p_human >= result.threshold, "human", s.own)
-                accuracy = bootstrap_accuracy(y, labels, groups, random_state=0)
-                rows.append({"decision_ms": decision_ms, "method": chosen, "recall": recall,
-                             "scored_on": split, "threshold": result.threshold,
-                             "recall_bound": result.recall_bound,
-                             "calibration_recordings": result.n_recordings,
-                             **rates(labels == "human", y, groups),
-                             "accuracy": accuracy.estimate})
-            print(f"  {decision_ms:g} ms, recall {recall}: threshold {result.threshold:.3g}",
-                  flush=True)
+        rows += calibrated_rows(decision_ms, chosen, cal, calibration.groups[human], held,
+                                held_out)
     table = pd.DataFrame(rows)
     table.to_csv(out / "safety_generated.csv", index=False)
     checks_table = pd.DataFrame(checks)
@@ -408,6 +437,214 @@ def generated_calibration(n_recordings, out: Path) -> None:
     (out / "safety_generated.md").write_text("\n".join(lines) + "\n")
 
 
+def pooled(*sets) -> tuple[np.ndarray, np.ndarray]:
+    """Labels and recording ids of ``sets`` joined (ids prefixed by the set's position)."""
+    y = np.concatenate([d.y for d in sets]).astype(str)
+    groups = np.concatenate([np.char.add(f"s{i}-", np.asarray(d.groups, str))
+                             for i, d in enumerate(sets)])
+    return y, groups
+
+
+#: ``--train-generated N``: the generated recordings [0, N * TRAIN_SHARE) join the training
+#: split (fit and the choice's CV), the others [N * TRAIN_SHARE, N) calibrate.
+TRAIN_SHARE = 0.5
+#: Weights of the human class in the cost-sensitive candidates' ridge (the classes are
+#: balanced, so 1 is the unweighted ridge).
+HUMAN_WEIGHTS = (2.0, 4.0)
+
+
+def human_weighted(decision_ms, weight, classes):
+    """Hydra on the prefix, graded, its ridge weighting human contacts ``weight`` times
+    (a cost-sensitive head: missing a human costs more in the fit). The window classifier
+    sees the class codes of a ContactClassifier (positions in the sorted ``classes``)."""
+    from skcontact.budgets import decide_at, window_classifier
+    from skcontact.classifiers.convolution_based import default_hydra_head
+
+    code = int(np.flatnonzero(np.unique(classes) == "human")[0])
+    head = default_hydra_head().set_params(ridgeclassifiercv__class_weight={code: weight})
+    hydra = window_classifier("Hydra", random_state=0).set_params(head=head).graded()
+    return decide_at(decision_ms, hydra, prefix=True, random_state=0)
+
+
+#: Decision times (ms) of ``--train-generated`` with MultiRocket candidates (the goal's;
+#: each MultiRocket fit on the larger set takes minutes, an augmented one three times
+#: that): elsewhere only the Hydra ones, so the 50 ms row (augmented MultiRocket) is not
+#: among them.
+MULTIROCKET_AT = (100,)
+
+
+def binary_candidates(decision_ms, settings, classes) -> dict:
+    """``--train-generated``'s candidates, all graded: ``graded``, the row of
+    ``FOR_HUMAN_RECALL`` (what ``recommended_classifier(d, human_recall=r)`` builds; at
+    :data:`MULTIROCKET_AT` or where it is a Hydra), Hydra on the prefix and a seed
+    ensemble of it (where the row is not that already), and ones aimed at the
+    human-vs-object question: cost-sensitive ridges (:data:`HUMAN_WEIGHTS`) and, at
+    :data:`MULTIROCKET_AT`, MultiRocket on the prefix."""
+    from skcontact.budgets import (
+        FOR_HUMAN_RECALL,
+        decide_at,
+        recommended_classifier,
+        window_classifier,
+        with_option,
+    )
+
+    row = FOR_HUMAN_RECALL[decision_ms]
+    found = {}
+    if decision_ms in MULTIROCKET_AT or row.window_classifier == "Hydra":
+        found["graded"] = recommended_classifier(decision_ms, random_state=0,
+                                                 human_recall=CHOICE_RECALL)
+    hydra = decide_at(decision_ms, window_classifier("Hydra", random_state=0, graded=True),
+                      prefix=True, random_state=0)
+    if not (row.window_classifier == "Hydra" and row.prefix and row.option is None):
+        found["Hydra prefix, graded"] = hydra
+    if not (row.window_classifier == "Hydra" and row.prefix and row.option == "seed ensemble"):
+        found["Hydra prefix, graded, seed ensemble"] = with_option(
+            hydra, "seed ensemble", random_state=0, n_members=settings.members)
+    for weight in HUMAN_WEIGHTS:
+        found[f"Hydra prefix, graded, human weight {weight:g}"] = human_weighted(
+            decision_ms, weight, classes)
+    if decision_ms in MULTIROCKET_AT:
+        found["MultiRocket prefix, graded"] = decide_at(
+            decision_ms, window_classifier("MultiRocket", random_state=0, graded=True),
+            prefix=True, random_state=0)
+    return found
+
+
+def choose_trained(decision_ms, found, fit_set, tag, settings) -> tuple[str, list[dict]]:
+    """The candidate with the fewest false alarms at a *guaranteed* recall of
+    :data:`CHOICE_RECALL`, measured on ``fit_set`` only: grouped CV gives out-of-fold
+    scores, then :func:`draws_check`'s calibration draws of those (median false alarms
+    on each draw's held-out third)."""
+    y, groups = np.asarray(fit_set.y).astype(str), np.asarray(fit_set.groups)
+    rows = []
+    for name, clf in found.items():
+        p_human, own = out_of_fold(tag, name, clf, fit_set, settings)
+        oof = Scores(p_human, own, np.empty((0, 0)), np.empty(0))
+        check = next(c for c in draws_check(decision_ms, name, oof, y, groups, settings)
+                     if c["recall"] == CHOICE_RECALL)
+        rows.append({"decision_ms": decision_ms, "candidate": name,
+                     "cv_accuracy": float(np.mean(own == y)),
+                     "cv_false_alarms_at_recall": false_alarms_at_recall(
+                         p_human, own, y, CHOICE_RECALL),
+                     "cv_false_alarms_guaranteed": check["median_false_alarms"],
+                     "cv_guaranteed_p05": check["false_alarms_p05"],
+                     "cv_guaranteed_p95": check["false_alarms_p95"]})
+        print(f"  CV {decision_ms:g} ms {name}: accuracy {rows[-1]['cv_accuracy']:.3f}, "
+              f"false alarms at guaranteed {CHOICE_RECALL}: "
+              f"{check['median_false_alarms']:.3f}", flush=True)
+    best = min(rows, key=lambda r: r["cv_false_alarms_guaranteed"])["candidate"]
+    for row in rows:
+        row["chosen"] = row["candidate"] == best
+    return best, rows
+
+
+def argmax_row(decision_ms, name, s: Scores, data, split) -> dict:
+    """The candidate's own decisions on a held-out split."""
+    from skcontact.evaluation.statistics import bootstrap_accuracy
+
+    y, groups = np.asarray(data.y), np.asarray(data.groups)
+    accuracy = bootstrap_accuracy(y, s.own, groups, random_state=0)
+    return {"decision_ms": decision_ms, "method": name, "recall": np.nan, "scored_on": split,
+            **rates(s.own == "human", y, groups), "accuracy": accuracy.estimate,
+            "accuracy_low": accuracy.ci_low, "accuracy_high": accuracy.ci_high}
+
+
+def trained_on_generated(n_recordings, out: Path, decisions, settings) -> None:
+    """``--train-generated``: every candidate fitted on the training split and the first
+    half of ``n_recordings`` generated recordings, chosen by CV on that set
+    (:func:`choose_trained`), calibrated on the second half, scored on the benchmark and
+    test splits (never used to fit, choose or calibrate); the repeated-calibration check
+    for the chosen one on the calibration, benchmark and test recordings pooled."""
+    import torch
+
+    from skcontact.safety import generated_fit_and_calibration
+
+    torch.set_num_threads(1)  # the machine is shared: one thread per fit
+    fit_set, calibration = generated_fit_and_calibration(CACHE.parent, n_recordings,
+                                                         train_share=TRAIN_SHARE)
+    held_out = dict(zip(("benchmark", "test"), protocol.load_splits("benchmark", "test"),
+                        strict=True))
+    human = np.asarray(calibration.y) == "human"
+    pool_y, pool_groups = pooled(calibration, *held_out.values())
+    tag = f"trained{n_recordings}-"
+    rows, checks, choices = [], [], []
+    for decision_ms in decisions:
+        found = binary_candidates(decision_ms, settings, fit_set.y)
+        chosen, cv_rows = choose_trained(decision_ms, found, fit_set,
+                                         f"{tag}{decision_ms:g}ms", settings)
+        choices += cv_rows
+        for name, clf in found.items():
+            model = fitted(name, clf, fit_set, decision_ms, settings, tag=tag)
+            own = scores(model, calibration)
+            cal = Scores(own.p_human[human], own.own[human], own.proba[human], own.classes)
+            held = {split: scores(model, data) for split, data in held_out.items()}
+            rows += [argmax_row(decision_ms, name, held[split], data, split)
+                     for split, data in held_out.items()]
+            rows += calibrated_rows(decision_ms, name, cal, calibration.groups[human], held,
+                                    held_out)
+            if name in (chosen, "graded"):  # the CV's choice and FOR_HUMAN_RECALL's row
+                pool = concat(own, concat(held["benchmark"], held["test"]))
+                checks += draws_check(decision_ms, name, pool, pool_y, pool_groups, settings)
+    tables = {"": pd.DataFrame(rows), "_draws": pd.DataFrame(checks),
+              "_choice": pd.DataFrame(choices)}
+    for suffix, table in tables.items():
+        table.to_csv(out / f"safety_trained{suffix}.csv", index=False)
+    (out / "safety_trained.md").write_text(
+        trained_report(n_recordings, settings, fit_set, calibration, *tables.values()))
+
+
+def trained_report(n_recordings, settings, fit_set, calibration, table, checks,
+                   choices) -> str:
+    """The markdown page of ``--train-generated``."""
+    first = round(n_recordings * TRAIN_SHARE)
+    human = np.asarray(calibration.y) == "human"
+    chosen = dict(zip(choices.loc[choices["chosen"], "decision_ms"],
+                      choices.loc[choices["chosen"], "candidate"], strict=True))
+    lines = [
+        f"# The guarantee with {n_recordings} generated recordings: half to fit, half to "
+        "calibrate", "",
+        f"`python benchmarks/bench_safety.py --train-generated {n_recordings}` "
+        f"({protocol.environment(1)}). Fitted on the training split and the generated "
+        f"`scaling` recordings [0, {first}) ({len(fit_set)} contacts of "
+        f"{len(np.unique(fit_set.groups))} recordings); calibrated by "
+        f"`calibrate_threshold(..., confidence={CONFIDENCE})` (what `RecallGuarantee.fit` "
+        f"runs) on the generated recordings [{first}, {n_recordings}) "
+        f"({int(human.sum())} human contacts of "
+        f"{len(np.unique(calibration.groups[human]))} recordings); scored on the benchmark "
+        "(900 contacts, 300 recordings) and test (120, 40) splits, never used to fit, "
+        "choose or calibrate. Intervals: 95 % recording bootstrap. False alarms: object "
+        "contacts called human.", "",
+        f"## The choice: {settings.folds}-fold grouped CV on the fit set only", "",
+        f"Out-of-fold accuracy; false alarms at an out-of-fold recall of {CHOICE_RECALL}; "
+        f"and at a *guaranteed* {CHOICE_RECALL}: the median (5th-95th percentile) over "
+        "calibration draws of the out-of-fold scores (two thirds of each class's "
+        "recordings calibrate, the others count the false alarms). The chosen one has the "
+        "fewest of the last.", "",
+        protocol.markdown_table(choices.round(3)), "",
+        "## Guaranteed recall, scored on the held-out splits", "",
+        "| decides at | classifier | decision | scored on | human recall | false alarms | "
+        "accuracy | threshold |", "|---|---|---|---|---|---|---|---|"]
+    order = table.assign(first=[m != chosen[d] for d, m in
+                                zip(table["decision_ms"], table["method"], strict=True)])
+    for _, r in order.sort_values(["decision_ms", "first"], kind="stable").iterrows():
+        decision = ("argmax" if pd.isna(r["recall"]) else f"guaranteed {r['recall']}")
+        name = r["method"] + (" (chosen)" if r["method"] == chosen[r["decision_ms"]] else "")
+        lines.append(
+            f"| {r['decision_ms']:g} ms | {name} | {decision} | {r['scored_on']} | "
+            f"{protocol.interval(r['human_recall'], r['recall_low'], r['recall_high'])} | "
+            f"{protocol.interval(r['false_alarms'], r['alarms_low'], r['alarms_high'])} | "
+            f"{protocol.interval(r['accuracy'], r['accuracy_low'], r['accuracy_high'])} | "
+            f"{r.get('threshold', np.nan):.3g} |")
+    lines += [
+        "", "## The check: calibration draws of the pooled recordings", "",
+        "For the CV's choice and for `graded` (the row of `FOR_HUMAN_RECALL`, what "
+        "`recommended_classifier(b, human_recall=r)` builds).",
+        "", "The calibration, benchmark and test recordings pooled; each draw calibrates on "
+        "two thirds of each class's recordings and scores the other third; columns as in "
+        "`safety.md`'s check.", "", protocol.markdown_table(checks.round(3)), ""]
+    return "\n".join(lines)
+
+
 def main(argv=None):
     from skcontact.budgets import RECOMMENDED
 
@@ -421,10 +658,20 @@ def main(argv=None):
                              "'scaling' plan (skcontact.simulation.generated, placements "
                              "in no built-in split) and score them on the benchmark and test "
                              "splits: safety_generated.md / .csv")
+    parser.add_argument("--train-generated", type=protocol.positive_int, default=None,
+                        metavar="N",
+                        help="fit the candidates on the training split and the first half "
+                             "of N generated 'scaling' recordings, choose by CV on that, "
+                             "calibrate on the second half, score on the benchmark and test "
+                             "splits: safety_trained.md / .csv")
+    parser.add_argument("--decisions", type=float, nargs="+", default=[50.0, 100.0, 200.0],
+                        help="decision times (ms) of --train-generated")
     args = parser.parse_args(argv)
     if args.generated:
         return generated_calibration(args.generated, args.out)
     settings = Settings.from_args(args)
+    if args.train_generated:
+        return trained_on_generated(args.train_generated, args.out, args.decisions, settings)
     train, calibration, test = protocol.load_splits("train", "benchmark", "test")
     pool_y = np.concatenate([calibration.y, test.y]).astype(str)
     pool_groups = np.concatenate([np.char.add("bm", np.asarray(calibration.groups, str)),

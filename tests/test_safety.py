@@ -311,3 +311,47 @@ def test_a_guarded_graded_seed_ensemble_streams_its_guarded_decisions():
     X = calibration.X[:40]
     streamed = StreamingClassifier(guard, backend="torch").replay_contacts(X)
     assert [d.label for d in streamed] == guard.predict(X).tolist()
+
+
+def _fake_generated_chunk(folder, n_recordings):
+    """The first ``n_recordings`` of the built-in test split written as the scaling plan's
+    first chunk (standing in for simulated recordings)."""
+    from skcontact.datasets import load_panda_contacts, write_contact_set
+    from skcontact.simulation.generated import chunk_path
+
+    test = load_panda_contacts("test")
+    part = test.subset(test.groups < n_recordings)
+    write_contact_set(part, chunk_path(folder, "scaling", 0, 85))
+    return part
+
+
+def test_generated_fit_and_calibration_joins_the_first_share_to_train_and_keeps_the_rest(
+        tmp_path):
+    from skcontact.datasets import load_panda_contacts
+    from skcontact.safety import generated_fit_and_calibration
+
+    part = _fake_generated_chunk(tmp_path, 9)
+    train = load_panda_contacts("train")
+    fit_set, calibration = generated_fit_and_calibration(tmp_path, 9, train_share=1 / 3)
+    n_train = len(np.unique(train.groups))
+    first = part.groups < 3
+    assert len(np.unique(fit_set.groups)) == n_train + 3
+    assert np.array_equal(fit_set.X[:len(train)], train.X)
+    assert np.array_equal(fit_set.X[len(train):], part.X[first])
+    assert np.array_equal(calibration.X, part.X[~first])
+    assert sorted(np.unique(calibration.groups).tolist()) == [3, 4, 5, 6, 7, 8]
+    assert calibration.y.tolist() == part.y[~first].tolist()
+
+
+@pytest.mark.parametrize(("kwargs", "error", "match"), [
+    ({"n_recordings": 1}, ValueError, "n_recordings must be an integer of at least 2"),
+    ({"n_recordings": 4, "train_share": 1.5}, ValueError, "train_share must be a number"),
+    ({"n_recordings": 4, "train_share": 0.1}, ValueError, "leaves one part empty"),
+    ({"n_recordings": 200}, FileNotFoundError, "is not generated yet"),
+])
+def test_generated_fit_and_calibration_errors_name_the_input(tmp_path, kwargs, error, match):
+    from skcontact.safety import generated_fit_and_calibration
+
+    _fake_generated_chunk(tmp_path, 4)
+    with pytest.raises(error, match=match):
+        generated_fit_and_calibration(tmp_path, **kwargs)

@@ -17,6 +17,10 @@ number of such contacts (three in the built-in data), that is the contact-level 
 The statement assumes that the calibration recordings and the new ones are drawn
 independently from the same distribution: it says nothing about another robot, motion or
 sensor (check it there with new calibration recordings).
+
+:func:`generated_fit_and_calibration` gives disjoint recordings to fit and to calibrate on
+beside the built-in splits: the training split with half of the simulator's generated
+recordings, and the other half.
 """
 
 from __future__ import annotations
@@ -216,6 +220,81 @@ def _check_enough(n_recordings, recall, confidence, target_class) -> None:
             f"calibration data hold {n_recordings} recordings with {target_class!r} "
             f"contacts; recall={recall} with confidence={confidence} needs at least "
             f"{needed} (with no miss at all)")
+
+
+#: Recordings of the simulator's generated ``scaling`` plan that
+#: :func:`generated_fit_and_calibration` uses by default (those cached by
+#: ``python benchmarks/bench_generalisation.py --step generate``).
+GENERATED_RECORDINGS = 680
+
+
+def generated_fit_and_calibration(folder, n_recordings=GENERATED_RECORDINGS, *,
+                                  train_share=0.5):
+    """Recordings to fit a classifier on and others to calibrate its guarantee on: the
+    built-in training split with the first ``train_share`` of ``n_recordings`` recordings
+    of the simulator's generated ``scaling`` plan, and the rest of them.
+
+    The generated plan's placements are in no built-in split
+    (:mod:`skcontact.simulation.generated`), so the benchmark and test splits stay for
+    reporting; its prefixes are balanced over motions and classes. The wheel does not
+    ship the generated recordings: :func:`skcontact.simulation.generated.generate` (or
+    ``python benchmarks/bench_generalisation.py --step generate``) simulates them into
+    ``folder`` once (about 1.4 CPU seconds per recording).
+
+    Parameters
+    ----------
+    folder : path-like
+        The folder holding the generated chunks.
+    n_recordings : int, default=680
+        The plan's first ``n_recordings`` recordings are used.
+    train_share : float, default=0.5
+        The share of them that joins the training split; the others calibrate.
+
+    Returns
+    -------
+    fit_set, calibration_set : ContactSet
+        Disjoint recordings. The fit set's ids are the training split's, then the
+        generated ones shifted past them (:meth:`ContactSet.concat`); the calibration
+        set's are positions in the plan.
+
+    Raises
+    ------
+    FileNotFoundError
+        If ``folder`` lacks a chunk the first ``n_recordings`` need.
+    ValueError
+        If either part would be empty.
+
+    Examples
+    --------
+    With the generated recordings cached in ``benchmarks/.cache``,
+    ``generated_fit_and_calibration("benchmarks/.cache")`` gives 1,269 contacts of 425
+    recordings to fit and 1,017 of 340 (114 with human contacts) to calibrate. Here, six
+    recordings of the test split stand in for a generated chunk:
+
+    >>> import tempfile
+    >>> from skcontact.datasets import load_panda_contacts, write_contact_set
+    >>> folder, test = tempfile.mkdtemp(), load_panda_contacts("test")
+    >>> _ = write_contact_set(test.subset(test.groups < 6), folder + "/scaling_0000-0085.npz")
+    >>> fit_set, calibration_set = generated_fit_and_calibration(folder, 6)
+    >>> len(np.unique(fit_set.groups)), sorted(np.unique(calibration_set.groups).tolist())
+    (88, [3, 4, 5])
+    """
+    from .datasets import ContactSet, load_panda_contacts
+    from .simulation.generated import load_generated
+
+    if isinstance(n_recordings, bool) or not isinstance(n_recordings, (int, np.integer)) \
+            or n_recordings < 2:
+        raise ValueError(f"n_recordings must be an integer of at least 2, got "
+                         f"{n_recordings!r}")
+    _check_level("train_share", train_share)
+    first = round(n_recordings * train_share)
+    if not 0 < first < n_recordings:
+        raise ValueError(f"train_share={train_share} of {n_recordings} recordings leaves "
+                         "one part empty")
+    generated = load_generated("scaling", int(n_recordings), folder)
+    fit_part = generated.subset(np.flatnonzero(generated.groups < first))
+    fit_set = ContactSet.concat([load_panda_contacts("train"), fit_part])
+    return fit_set, generated.subset(np.flatnonzero(generated.groups >= first))
 
 
 class RecallGuarantee(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
