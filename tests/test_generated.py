@@ -45,3 +45,28 @@ def test_generate_leaves_the_diverged_recording_out_and_keeps_plan_positions(
     labels = data.meta.groupby("recording")["label"].first()
     assert labels[0] == PLAN[0]["label"] and labels[2] == PLAN[2]["label"]
     assert np.load(path)["header"].item().count('"diverged_positions": [1]') == 1
+
+
+def test_random_motions_are_seeded_clear_of_collisions_and_simulate():
+    from skcontact.datasets import extract_contacts
+    from skcontact.simulation.protocol import (
+        GENERATED_GEOMS,
+        MOTIONS,
+        motion_from_dict,
+        path_clearance,
+        random_motions,
+    )
+
+    motions = random_motions(2, random_state=4, prefix="x")
+    assert motions == random_motions(2, random_state=4, prefix="x")
+    assert [m.name for m in motions] == ["x000", "x001"]
+    for m in motions:
+        assert path_clearance(m) > 0 and set(m.geoms) <= set(GENERATED_GEOMS)
+        assert m.name not in MOTIONS and motion_from_dict(m.to_dict()) == m
+    plan = plan_generated(3, 9, motions=motions[:1])
+    [recording] = simulate_plan(plan[:1], n_passes=1, n_jobs=1, progress=False)
+    assert recording.meta["scenario"]["motion"] == "x000"
+    assert motion_from_dict(recording.meta["scenario"]["path"]) == motions[0]
+    assert extract_contacts([recording]).meta["motion"].tolist() == ["x000"]
+    with pytest.raises(ValueError, match="n must be an int >= 1"):
+        random_motions(0)

@@ -1,13 +1,15 @@
 """The generated contact sets of the shift and scaling protocols, simulated once and cached.
 
-Two plans on newly drawn placements (:func:`~skcontact.simulation.plan_generated`):
+Three plans on newly drawn placements (:func:`~skcontact.simulation.plan_generated`):
 
 * ``"robot-b"``: :data:`ROBOT_B_RECORDINGS` recordings of
   :data:`~skcontact.simulation.ROBOT_B` (20 placements per motion, every class), plan seed
   :data:`ROBOT_B_SEED`;
 * ``"scaling"``: ``SIZES[-1]`` recordings of the nominal robot (91 placements per motion),
   plan seed :data:`SCALING_SEED`; the training sets of :data:`SIZES` recordings are its
-  prefixes, balanced over motions and classes.
+  prefixes, balanced over motions and classes;
+* ``"motions"``: :data:`MOTIONS_RECORDINGS` recordings of the nominal robot on
+  :data:`N_NEW_MOTIONS` new motions (:func:`motions_plan`), none of the paper's five.
 
 Disjointness: every generated setup is drawn by
 :func:`~skcontact.simulation.disjoint_setups`, which refuses any placement of the built-in
@@ -29,13 +31,16 @@ from pathlib import Path
 import numpy as np
 
 #: Plan seeds of the generated sets.
-SCALING_SEED, ROBOT_B_SEED = 1, 2
+SCALING_SEED, ROBOT_B_SEED, MOTIONS_SEED = 1, 2, 3
 #: Training-set sizes of the scaling protocol (recordings): the scaling plan's prefixes.
 SIZES = (85, 170, 340, 680, 1360)
 #: Recordings of the robot-B split.
 ROBOT_B_RECORDINGS = 300
+#: New motions (:func:`~skcontact.simulation.protocol.random_motions`) of the "motions"
+#: plan, and its recordings (every class on every motion, blocks of setups).
+N_NEW_MOTIONS, MOTIONS_RECORDINGS = 34, 340
 #: The generated plans.
-PLANS = ("robot-b", "scaling")
+PLANS = ("robot-b", "scaling", "motions")
 
 
 def _setups(plan) -> set:
@@ -65,7 +70,27 @@ def generated_plans() -> dict:
     a, b = _setups(scaling), _setups(robot_b)
     if {s for _, s in a} & catalogued or {s for _, s in b} & catalogued or a & b:
         raise RuntimeError("a generated placement repeats another: the plans are not disjoint")
-    return {"scaling": scaling, "robot-b": robot_b}
+    return {"scaling": scaling, "robot-b": robot_b, "motions": motions_plan()}
+
+
+def motions_plan() -> list[dict]:
+    """The "motions" plan: :data:`MOTIONS_RECORDINGS` recordings of the nominal robot on
+    :data:`N_NEW_MOTIONS` motions none of the paper's (``random_motions(N_NEW_MOTIONS,
+    MOTIONS_SEED)``, named ``m000``…), balanced over motions and classes — training data
+    with variety of motion rather than volume; every contact of the built-in splits is on
+    a motion it never holds.
+
+    Examples
+    --------
+    >>> plan = motions_plan()  # doctest: +SKIP
+    >>> len(plan), len({p["motion"].name for p in plan})  # doctest: +SKIP
+    (340, 34)
+    """
+    from .protocol import random_motions
+    from .simulate import plan_generated
+
+    motions = random_motions(N_NEW_MOTIONS, MOTIONS_SEED, prefix="m")
+    return plan_generated(MOTIONS_RECORDINGS, MOTIONS_SEED, motions=motions)
 
 
 def chunks() -> list[tuple[str, int, int]]:
@@ -78,7 +103,8 @@ def chunks() -> list[tuple[str, int, int]]:
     [('robot-b', 0, 300), ('scaling', 0, 85), ('scaling', 85, 170)]
     """
     return [("robot-b", 0, ROBOT_B_RECORDINGS)] + [
-        ("scaling", lo, hi) for lo, hi in itertools.pairwise((0, *SIZES))]
+        ("scaling", lo, hi) for lo, hi in itertools.pairwise((0, *SIZES))] + [
+        ("motions", 0, MOTIONS_RECORDINGS)]
 
 
 def chunk_path(folder, name: str, first: int, last: int) -> Path:
@@ -97,7 +123,7 @@ def load_generated(name: str, n: int, folder):
 
     Parameters
     ----------
-    name : {"robot-b", "scaling"}
+    name : {"robot-b", "scaling", "motions"}
     n : int
         Recordings (the plan's first ``n``; recording ids are plan positions).
     folder : path-like

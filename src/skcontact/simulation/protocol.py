@@ -66,6 +66,12 @@ class Motion:
         q0, q1 = np.asarray(self.q_start), np.asarray(self.q_end)
         return q0 + np.multiply.outer(s, q1 - q0)
 
+    def to_dict(self) -> dict:
+        """The motion's fields as JSON-friendly lists (``Motion(**d)`` rebuilds it with
+        tuples: see :func:`motion_from_dict`)."""
+        return {"name": self.name, "q_start": list(self.q_start), "q_end": list(self.q_end),
+                "leg_duration": self.leg_duration, "geoms": list(self.geoms)}
+
 
 #: The five motions (names as in the published data set).
 MOTIONS = {
@@ -83,6 +89,147 @@ MOTIONS = {
                (0.21, -0.41, 0.09, -2.48, 0.45, 2.52, 0.62), 1.1, ("link3_c0",)),
     )
 }  # fmt: skip
+
+
+#: Link capsules a generated motion's contacts are planned on (the paper motions' ones).
+GENERATED_GEOMS = ("link3_c0", "link5_c0", "link7_c0", "hand_c0")
+#: Ranges of a drawn setup's along, phase, tilt, cross and roll (:class:`Setup`).
+SETUP_RANGES = ((0.15, 0.68, -0.35, -0.8, -0.3), (0.85, 0.84, 0.35, 0.8, 0.3))
+#: A generated motion plans contacts on a capsule where at least ``MIN_USABLE`` of
+#: ``USABILITY_DRAWS`` random setups suit every object class.
+USABILITY_DRAWS, MIN_USABLE = 30, 5
+#: Smallest clearance (m) between the capsules of two links that are not neighbours, and
+#: between a capsule of link 3 or beyond and the floor, along a generated motion (the
+#: paper's motion a4 brings links 3 and 5 within 7 mm).
+MIN_CLEARANCE = 0.0
+
+
+def motion_from_dict(fields: dict) -> Motion:
+    """The :class:`Motion` of :meth:`Motion.to_dict`'s fields.
+
+    Examples
+    --------
+    >>> motion_from_dict(MOTIONS["a2"].to_dict()) == MOTIONS["a2"]
+    True
+    """
+    return Motion(str(fields["name"]), tuple(float(v) for v in fields["q_start"]),
+                  tuple(float(v) for v in fields["q_end"]), float(fields["leg_duration"]),
+                  tuple(str(g) for g in fields["geoms"]))
+
+
+def _paper_ranges() -> tuple[np.ndarray, np.ndarray, tuple, tuple]:
+    """Per joint, the paper motions' configuration range widened by 0.3 rad (within the
+    limits), and the range of their joint displacements' norms and mean joint speeds."""
+    q = np.array([c for m in MOTIONS.values() for c in (m.q_start, m.q_end)])
+    limits = np.array(panda.JOINT_LIMITS)
+    low = np.maximum(q.min(0) - 0.3, limits[:, 0] + 0.05)
+    high = np.minimum(q.max(0) + 0.3, limits[:, 1] - 0.05)
+    norms = [np.linalg.norm(np.subtract(m.q_end, m.q_start)) for m in MOTIONS.values()]
+    speeds = [n / m.leg_duration for n, m in zip(norms, MOTIONS.values(), strict=True)]
+    return low, high, (min(norms), max(norms)), (min(speeds), max(speeds))
+
+
+def path_clearance(motion: Motion, n_points: int = 21) -> float:
+    """The smallest distance (m) along the outward leg between the capsules of two links
+    that are not neighbours, or between a capsule of link 3 or beyond and the floor
+    (negative: they overlap; MuJoCo ignores both contacts in the simulation, a real arm
+    would not).
+
+    Examples
+    --------
+    >>> round(path_clearance(MOTIONS["a4"]), 3)   # links 3 and 5, 7 mm apart
+    0.007
+    """
+    model = _kinematic_arm()
+    data = mujoco.MjData(model)
+    geoms = [model.geom(i) for i in range(model.ngeom)]
+    arm = [g for g in geoms if g.name != "floor" and g.name != "link0_c0"]
+    floor = next(g.id for g in geoms if g.name == "floor")
+    body = {g.id: int(model.geom_bodyid[g.id]) for g in arm}
+    pairs = [(a.id, b.id) for i, a in enumerate(arm) for b in arm[i + 1:]
+             if abs(body[a.id] - body[b.id]) > 1]
+    pairs += [(floor, g.id) for g in arm if body[g.id] >= 3]
+    fromto = np.zeros(6)
+    smallest = np.inf
+    for q in motion.path(np.linspace(0.0, 1.0, n_points)):
+        data.qpos[:7] = q
+        mujoco.mj_kinematics(model, data)
+        for a, b in pairs:
+            smallest = min(smallest, mujoco.mj_geomDistance(model, data, a, b, 1.0, fromto))
+    return float(smallest)
+
+
+@lru_cache(maxsize=1)
+def _kinematic_arm():
+    return mujoco.MjModel.from_xml_string(panda.scene_xml(elastic=False))
+
+
+def random_motions(n: int, random_state=None, *, prefix: str = "r") -> list[Motion]:
+    """Draw ``n`` new point-to-point motions like the paper's, for variety in training.
+
+    Start and end configurations are uniform in the paper motions' joint ranges widened by
+    0.3 rad (within the joint limits); the displacement's norm and the mean joint speed
+    (its norm over the leg duration) uniform in the ranges of the paper's five motions;
+    contacts may be planned on the paper motions' capsules (:data:`GENERATED_GEOMS`). A
+    draw is kept when no two links that are not neighbours, nor a link and the floor, come
+    closer than :data:`MIN_CLEARANCE` along the path (:func:`path_clearance`); its contacts
+    are planned on the capsules where at least :data:`MIN_USABLE` of
+    :data:`USABILITY_DRAWS` random setups suit every object class (:func:`draw_setups`
+    then finds setups readily), and a motion with none is dropped. Each motion is a
+    :class:`Motion` named ``f"{prefix}{i:03d}"``, usable wherever a motion name is.
+
+    Parameters
+    ----------
+    n : int
+        Motions to draw (>= 1).
+    random_state : int, sequence of int, numpy.random.Generator or None
+    prefix : str, default="r"
+        Names: ``prefix`` and the motion's number.
+
+    Returns
+    -------
+    list of Motion
+
+    Examples
+    --------
+    >>> [m.name for m in random_motions(2, random_state=0)]  # doctest: +SKIP
+    ['r000', 'r001']
+    """
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+        raise ValueError(f"n must be an int >= 1, got {n!r}")
+    rng = np.random.default_rng(random_state)
+    low, high, norms, speeds = _paper_ranges()
+    motions = []
+    while len(motions) < n:
+        start = rng.uniform(low, high)
+        direction = rng.normal(size=7)
+        end = start + direction / np.linalg.norm(direction) * rng.uniform(*norms)
+        if np.any(end < low) or np.any(end > high):
+            continue
+        norm = float(np.linalg.norm(end - start))
+        motion = Motion(f"{prefix}{len(motions):03d}", tuple(np.round(start, 3).tolist()),
+                        tuple(np.round(end, 3).tolist()),
+                        round(norm / rng.uniform(*speeds), 3), GENERATED_GEOMS)
+        if path_clearance(motion) <= MIN_CLEARANCE:
+            continue
+        geoms = _usable_geoms(motion, rng)
+        if geoms:
+            motions.append(replace(motion, geoms=geoms))
+    return motions
+
+
+def _usable_geoms(motion: Motion, rng) -> tuple[str, ...]:
+    """The capsules of ``motion`` where enough random setups suit every object class."""
+    envelopes = _envelopes()
+    usable = []
+    for geom in motion.geoms:
+        hits = sum(
+            all(placement_problem(motion, Setup(geom, *np.round(v, 3).tolist()), p) is None
+                for p in envelopes)
+            for v in rng.uniform(*SETUP_RANGES, size=(USABILITY_DRAWS, 5)))
+        if hits >= MIN_USABLE:
+            usable.append(geom)
+    return tuple(usable)
 
 
 @dataclass(frozen=True)
@@ -632,7 +779,7 @@ def draw_setups(motion, n: int, random_state=None, *, accept=None) -> list[Setup
     for j in range(n):
         # move on to the next capsule when one gives no usable placement
         for attempt in range(tries * len(geoms)):
-            values = rng.uniform([0.15, 0.68, -0.35, -0.8, -0.3], [0.85, 0.84, 0.35, 0.8, 0.3])
+            values = rng.uniform(*SETUP_RANGES)
             setup = Setup(geoms[(j + attempt // tries) % len(geoms)], *np.round(values, 3).tolist())
             if all(placement_problem(m, setup, p) is None for p in envelopes) and (
                 accept is None or accept(m.name, setup)

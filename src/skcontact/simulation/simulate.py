@@ -113,6 +113,9 @@ class Scenario:
         Seed of the run's noise (and of the draws above when made by :func:`make_scenario`).
     robot : RobotParams
         How the robot differs from the nominal one (default: not at all).
+    path : Motion or None
+        The motion itself when it is none of :data:`~skcontact.simulation.MOTIONS` (a
+        generated one); None for a named motion.
 
     Examples
     --------
@@ -140,6 +143,12 @@ class Scenario:
     seed: int
     robot: RobotParams = field(default_factory=RobotParams)
     placement: dict = field(default_factory=dict, compare=False)
+    path: protocol.Motion | None = None
+
+    def motion_definition(self) -> protocol.Motion:
+        """The motion driven: ``path`` for a motion of no catalogue (a generated one,
+        :func:`~skcontact.simulation.protocol.random_motions`), else the named one."""
+        return self.path if self.path is not None else protocol.MOTIONS[self.motion]
 
     def to_dict(self) -> dict:
         """A JSON-friendly description (stored in :attr:`Recording.meta`); ``"robot"`` only
@@ -161,6 +170,7 @@ class Scenario:
             },
             "seed": self.seed,
             **robot,
+            **({} if self.path is None else {"path": self.path.to_dict()}),
             "placement": self.placement,
         }
 
@@ -278,6 +288,7 @@ def make_scenario(
         sensor=SensorModel.sample(rng),
         seed=seed,
         robot=robot,
+        path=None if protocol.MOTIONS.get(m.name) == m else m,
     )
 
 
@@ -412,7 +423,7 @@ class _Scene:
 
 def _build(scenario: Scenario) -> _Scene:
     """The scene of a scenario: object placed and calibrated, robot at rest at the start."""
-    motion = protocol.MOTIONS[scenario.motion]
+    motion = scenario.motion_definition()
     obj = scenario.obj
     placement = protocol.place(motion, scenario.setup, protocol.extent_function(obj))
     robot = scenario.robot
@@ -527,7 +538,7 @@ def _sense(scene: _Scene, force: np.ndarray) -> tuple[np.ndarray, list[dict]]:
 def _assemble(scene: _Scene, out: dict, force, rows, contacts) -> Recording:
     """The Recording: signals at 200 Hz, sensor rows, the scenario and ground truth."""
     scenario, placement = scene.scenario, scene.placement
-    motion = protocol.MOTIONS[scenario.motion]
+    motion = scenario.motion_definition()
     placement_info = {
         "pos": placement.pos.tolist(), "quat": placement.quat.tolist(),
         "contact_point": placement.point.tolist(), "normal": placement.normal.tolist(),
