@@ -1,12 +1,13 @@
 """The human-recall guarantee at every decision time (issue 21): chosen, calibrated,
 measured, and checked by repeated calibration draws.
 
-For each decision time of ``skcontact.budgets.RECOMMENDED`` (25-200 ms; the 300 ms budget
-decides at 200 ms):
+For each decision time of ``skcontact.budgets.UNCAPPED`` (25-200 ms; the 300 ms budget
+decides at 200 ms; the rows the guarantee's ``FOR_HUMAN_RECALL`` was chosen among, before
+the compute cap of ``RECOMMENDED``):
 
 1. **Candidates**, fitted on the training split (groups = recordings): the recommendation
    as shipped (one-hot probabilities: ``plain``), the same with graded probabilities
-   (``recommended_classifier(b, graded=True)``: a temperature softmax of the ridge's
+   (``recommended_classifier(b, graded=True, capped=False)``: a temperature softmax of the ridge's
    decision values), Hydra on the prefix graded, and a five-seed ensemble of that.
 2. **The choice** (``recommended_classifier(b, human_recall=...)``), on the training split
    only: 5-fold grouped cross-validation, the graded candidate with the fewest false
@@ -90,10 +91,10 @@ def candidates(decision_ms, budget, settings):
         with_option,
     )
 
-    row = recommendation(budget)
+    row = recommendation(budget, capped=False)
     found = {
-        "plain": recommended_classifier(budget, random_state=0),
-        "graded": recommended_classifier(budget, random_state=0, graded=True),
+        "plain": recommended_classifier(budget, random_state=0, capped=False),
+        "graded": recommended_classifier(budget, random_state=0, graded=True, capped=False),
     }
     hydra = decide_at(decision_ms, window_classifier("Hydra", random_state=0, graded=True),
                       prefix=True, random_state=0)
@@ -380,7 +381,7 @@ def generated_calibration(n_recordings, out: Path) -> None:
     recordings than the benchmark split's 100), scored on the benchmark and test splits:
     each model's scores computed once, then :func:`skcontact.safety.calibrate_threshold`
     (what ``RecallGuarantee.fit`` runs) per recall."""
-    from skcontact.budgets import RECOMMENDED
+    from skcontact.budgets import UNCAPPED
     from skcontact.simulation.generated import load_generated
 
     calibration = load_generated("scaling", n_recordings, CACHE.parent)
@@ -393,7 +394,7 @@ def generated_calibration(n_recordings, out: Path) -> None:
     pool_y, pool_groups = pooled(calibration, *held_out.values())
     rows, checks = [], []
     for decision_ms, chosen in zip(choices["decision_ms"], choices["chosen"], strict=True):
-        budget = next(b for b, r in RECOMMENDED.items() if r.decides_at_ms == decision_ms)
+        budget = next(b for b, r in UNCAPPED.items() if r.decides_at_ms == decision_ms)
         clf = fitted(chosen, candidates(decision_ms, budget, Settings())[chosen], train,
                      decision_ms, Settings())
         generated = scores(clf, calibration)
@@ -646,7 +647,7 @@ def trained_report(n_recordings, settings, fit_set, calibration, table, checks,
 
 
 def main(argv=None):
-    from skcontact.budgets import RECOMMENDED
+    from skcontact.budgets import UNCAPPED
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
     parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
@@ -677,7 +678,7 @@ def main(argv=None):
     pool_groups = np.concatenate([np.char.add("bm", np.asarray(calibration.groups, str)),
                                   np.char.add("t", np.asarray(test.groups, str))])
     budgets = {}
-    for budget, row in RECOMMENDED.items():
+    for budget, row in UNCAPPED.items():
         if row.decides_at_ms == 100 or not settings.quick:
             budgets.setdefault(row.decides_at_ms, budget)
     rows, checks, quality, choices, curves = [], [], [], [], {}
