@@ -166,20 +166,6 @@ def robot_b():
             data.subset(np.flatnonzero(data.groups >= POOL)))
 
 
-def own_recordings(pool, n_recordings: int, seed: int):
-    """Ids of ``n_recordings`` pool recordings, classes in turn, each class's shuffled:
-    the draws of ``bench_generalisation.py --step own-robot`` (same seeds, same ids)."""
-    rng = np.random.default_rng([23, seed])
-    per_recording = pool.meta.groupby("recording")["label"].first()
-    queues = {label: list(rng.permutation(ids.index.to_numpy()))
-              for label, ids in per_recording.groupby(per_recording)}
-    chosen, labels = [], sorted(queues)
-    while len(chosen) < n_recordings:
-        label = labels[len(chosen) % len(labels)]
-        chosen.append(queues[label].pop())
-    return np.asarray(chosen)
-
-
 def method_classifier(key: str, seed: int, path: Path, quick: bool):
     """The unfitted classifier of a method (a key of METHODS)."""
     from skorch.callbacks import Freezer
@@ -217,7 +203,7 @@ def finetune_run(key, k, draw, pool, held, path, quick):
     out = run_file(key, k, draw, quick)
     if out.exists():
         return out
-    ids = own_recordings(pool, k // 3, draw)
+    ids = protocol.own_recordings(pool, k // 3, draw)
     own = pool.subset(np.flatnonzero(np.isin(pool.groups, ids)))
     data = own
     if key.endswith(GENERATED):

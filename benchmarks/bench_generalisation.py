@@ -59,9 +59,9 @@ def generated(name, n=None):
 
 
 def recommended_name(d) -> str:
-    from skcontact.budgets import RECOMMENDED
+    from skcontact.budgets import UNCAPPED
 
-    row = RECOMMENDED[d]
+    row = UNCAPPED[d]
     geometry = "whole prefix" if row.prefix else "sliding windows"
     option = f" + {row.option}" if row.option else ""
     return f"recommended: {row.window_classifier}, {geometry}{option}"
@@ -81,6 +81,27 @@ def pre_onset_centred(X):
     return X - X[:, :, :BEFORE].mean(axis=2, keepdims=True)
 
 
+#: Candidate options aimed at shift (issue 23, item 4), chosen or not by the select step:
+#: "<method> shift-augmented" fits on two perturbed copies of every contact as well, with
+#: perturbations sized on the measured shifts (signal_shift.csv: robot B moves channel
+#: levels by up to 11 sd, its gains by 0.75-0.8 and its noise x2; a new motion ~1.3 sd) —
+#: channel offsets up to 1 sd, amplitudes +-30 %, noise 0.1 sd, onset +-2 samples;
+#: "<method> tau_J only" reads the 7 joint torques alone (an arm without the desired
+#: trajectory's tracking errors).
+SHIFT_AUGMENTED = " shift-augmented"
+SHIFT_AUGMENTATION = {"n_copies": 2, "noise": 0.1, "amplitude": 0.3, "bias": 1.0, "shift": 2}
+TAU_ONLY = " tau_J only"
+#: Smallest leave-one-motion-out CV gain that keeps an option (a fold's noise is ~0.01).
+SELECT_MARGIN = 0.01
+
+
+def joint_torques_only(X):
+    """The joint-torque channels of the built-in layout (``tau_J`` first, 7 joints)."""
+    from skcontact.datasets.channels import feature_channels
+
+    return np.asarray(X)[:, feature_channels(("tau_J", "e", "de"), "tau_J")]
+
+
 def window_pipeline(method: str, d: int, seed: int = 0):
     """(name, family, unfitted classifier) of a window method deciding at ``d`` ms; a
     "<method> centred" is the method after :func:`pre_onset_centred`."""
@@ -89,6 +110,17 @@ def window_pipeline(method: str, d: int, seed: int = 0):
 
     from skcontact.budgets import decide_at, recommended_classifier, window_classifier
 
+    if method.endswith(SHIFT_AUGMENTED):
+        from skcontact.options import AugmentedClassifier
+
+        name, family, clf = window_pipeline(method.removesuffix(SHIFT_AUGMENTED), d, seed)
+        return (f"{name}, shift-modelled augmentation", family,
+                AugmentedClassifier(clf, onset_index=BEFORE, random_state=seed,
+                                    **SHIFT_AUGMENTATION))
+    if method.endswith(TAU_ONLY):
+        name, family, clf = window_pipeline(method.removesuffix(TAU_ONLY), d, seed)
+        return (f"{name}, joint torques only", family,
+                make_pipeline(FunctionTransformer(joint_torques_only), clf))
     if method.endswith(CENTRED):
         name, family, clf = window_pipeline(method.removesuffix(CENTRED), d, seed)
         centred = FunctionTransformer(pre_onset_centred)
@@ -246,10 +278,12 @@ def select_step(methods):
 
     train = load_panda_contacts("train")
     path = ROWS / "select.csv"
-    if path.exists():
-        return pd.read_csv(path)
-    rows = []
+    done = pd.read_csv(path) if path.exists() else pd.DataFrame(
+        columns=["method", "decision_ms", "lomo_cv_accuracy"])
+    rows = done.to_dict("records")
     for method in methods:
+        if window_pipeline(method, DECISIONS[0])[0] in set(done.method):
+            continue
         for d in DECISIONS:
             name, _, clf = window_pipeline(method, d)
             route = "contactclassifier__groups" if hasattr(clf, "steps") else "groups"
@@ -279,6 +313,39 @@ def lomo_volume_step(methods, n: int):
                     leave_one_motion_out(train, bench, [m], pm, name))
         if per_motion:
             pd.concat(per_motion).to_csv(ROWS / f"lomo-per-motion{n:04d}_{method}.csv",
+                                         index=False)
+
+
+# -- does variety of motion close it? ------------------------------------------------------
+def variety_step(methods):
+    """Training on the generated "motions" set (new motions, none of the paper's): alone,
+    scored on every benchmark contact (all on unseen motions); and added to the built-in
+    training split under leave-one-motion-out on the paper's five motions."""
+    from skcontact.datasets import ContactSet, load_panda_contacts
+    from skcontact.simulation.generated import MOTIONS_RECORDINGS, N_NEW_MOTIONS
+
+    bench, train = load_panda_contacts("benchmark"), load_panda_contacts("train")
+    new = generated("motions", MOTIONS_RECORDINGS)
+    tag = f"{MOTIONS_RECORDINGS} recordings of {N_NEW_MOTIONS} new motions"
+    both = ContactSet.concat([train, new])
+    for method in methods:
+        def alone(m=method):
+            out = []
+            for d in DECISIONS:
+                name, family, _ = window_pipeline(m, d)
+                clf = fitted_model(f"variety_{m}_{d}",
+                                   lambda d=d: window_pipeline(m, d)[2], new)
+                out.append(row(f"unseen motions, trained on {tag} only", name, family, d,
+                               len(new), bench, predictions(clf, bench.X, d, False)))
+            return out
+
+        cached_rows(f"variety_{method}", alone)
+        per_motion = []
+        cached_rows(f"lomo-variety_{method}", lambda m=method, pm=per_motion, data=both:
+                    leave_one_motion_out(data, bench, [m], pm,
+                                         f"leave-one-motion-out, built-in train + {tag}"))
+        if per_motion:
+            pd.concat(per_motion).to_csv(ROWS / f"lomo-per-motion-variety_{method}.csv",
                                          index=False)
 
 
@@ -325,19 +392,6 @@ OWN_COLUMNS = ["method", "k", "decision_ms", "accuracy", "ci_low", "ci_high", "n
                "draw"]
 
 
-def own_recordings(pool, n_recordings: int, seed: int) -> np.ndarray:
-    """Ids of ``n_recordings`` pool recordings, classes in turn, each class's shuffled."""
-    rng = np.random.default_rng([23, seed])
-    per_recording = pool.meta.groupby("recording")["label"].first()
-    queues = {label: list(rng.permutation(ids.index.to_numpy()))
-              for label, ids in per_recording.groupby(per_recording)}
-    chosen, labels = [], sorted(queues)
-    while len(chosen) < n_recordings:
-        label = labels[len(chosen) % len(labels)]
-        chosen.append(queues[label].pop())
-    return np.asarray(chosen)
-
-
 def own_robot_step(draws: int = 3):
     """Hydra (whole prefix) on k robot-B contacts alone, and with the 255 built-in
     training contacts; scored on the 150 held-out robot-B recordings."""
@@ -360,7 +414,7 @@ def own_robot_step(draws: int = 3):
                 rows.append({**r, "k": 0, "draw": 0})
                 for k in OWN_K:
                     for draw in range(draws if k < OWN_K[-1] else 1):
-                        ids = own_recordings(pool, k // 3, draw)
+                        ids = protocol.own_recordings(pool, k // 3, draw)
                         own = pool.subset(np.flatnonzero(np.isin(pool.groups, ids)))
                         for tag, data in (("robot-B only", own),
                                           ("built-in train + robot-B",
@@ -399,7 +453,7 @@ def own_robot_pairs(train, pool, held) -> pd.DataFrame:
         return clf.predict(held.X)
 
     def own(k):
-        ids = own_recordings(pool, k // 3, 0)
+        ids = protocol.own_recordings(pool, k // 3, 0)
         return pool.subset(np.flatnonzero(np.isin(pool.groups, ids)))
 
     rows = []
@@ -498,8 +552,8 @@ def scaling_figure(scaling: pd.DataFrame, path: Path) -> Path:
 
 
 def report(out: Path) -> None:
-    table = pd.concat([collect("in-dist_"), collect("lomo_"), collect("lomo0")],
-                      ignore_index=True)
+    table = pd.concat([collect("in-dist_"), collect("lomo_"), collect("lomo0"),
+                       collect("variety_"), collect("lomo-variety_")], ignore_index=True)
     table = table.drop_duplicates(["protocol", "method", "decision_ms"], keep="last")
     scaling = collect("scaling")
     if len(scaling):
@@ -522,26 +576,28 @@ def report(out: Path) -> None:
 
 
 def selection() -> str:
-    """The page's section on the option aimed at shift, chosen on the training split."""
+    """The page's section on the options aimed at shift, chosen on the training split."""
     path = ROWS / "select.csv"
     if not path.exists():
         return ""
     frame = pd.read_csv(path)
     wide = frame.pivot(index="decision_ms", columns="method", values="lomo_cv_accuracy")
-    plain = next(c for c in wide.columns if not c.endswith("removed"))
-    option = next(c for c in wide.columns if c.endswith("removed"))
-    wins = [f"{d:.0f} ms ({wide.loc[d, option] - wide.loc[d, plain]:+.3f})"
-            for d in wide.index]
-    verdict = ", ".join(wins) + " (option minus plain)"
+    plain = min(wide.columns, key=len)  # the method without an option
+    verdicts = []
+    for option in (c for c in wide.columns if c != plain):
+        change = wide[option] - wide[plain]
+        kept = [f"{d:.0f} ms" for d in wide.index if change[d] >= SELECT_MARGIN]
+        verdicts.append(f"- {option.removeprefix(plain + ', ')}: "
+                        + ", ".join(f"{d:.0f} ms {change[d]:+.3f}" for d in wide.index)
+                        + (f" — kept at {', '.join(kept)}" if kept else " — not kept"))
     return "\n".join([
-        "## An option aimed at shift, chosen on the training split only", "",
-        "Removing each contact's pre-onset mean per channel (posture gravity torque, sensor "
-        "bias) was the one option tried. Leave-one-motion-out cross-validation on the "
-        "built-in training split (`--step select`; never the scored contacts) decides "
-        "whether it is kept:", "", protocol.markdown_table(frame.round(3)), "",
-        f"Cross-validated change: {verdict}; not kept where it loses or gains less "
-        "than 0.01 (within a fold's noise). The rows 'pre-onset mean removed' of the "
-        "table above are shown for the record, not as a choice.", ""])
+        "## Options aimed at shift, chosen on the training split only", "",
+        "Each option is kept at a decision time only where leave-one-motion-out "
+        "cross-validation on the built-in training split (`--step select`; never the scored "
+        f"contacts) gains at least {SELECT_MARGIN} over the plain method (`{plain}`); the "
+        "table above shows every option's scores under every shift for the record, not as "
+        "a choice.", "", protocol.markdown_table(frame.round(3)), "",
+        "Cross-validated change (option minus plain):", "", *verdicts, ""])
 
 
 def own_robot_tables(out: Path) -> str:
@@ -554,8 +610,12 @@ def own_robot_tables(out: Path) -> str:
     own["k_planned"] = [0 if k == 0 else min(OWN_K, key=lambda n, k=k: abs(n - k))
                         for k in own.k]
     first = own[own.draw == 0].rename(columns={"k": "k_contacts", "k_planned": "k"})
-    first[["method", "k", "decision_ms", "accuracy", "ci_low", "ci_high", "n_contacts"]
-          ].to_csv(out / "finetune.csv", index=False)
+    columns = ["method", "k", "decision_ms", "accuracy", "ci_low", "ci_high", "n_contacts"]
+    # finetune.csv is shared with bench_finetune.py: each script replaces its own rows
+    shared = out / "finetune.csv"
+    others = pd.read_csv(shared) if shared.exists() else pd.DataFrame(columns=columns)
+    others = others[~others.method.isin(set(first.method))]
+    pd.concat([others, first[columns]], ignore_index=True).to_csv(shared, index=False)
     spread = own.groupby(["method", "k_planned", "decision_ms"], as_index=False).agg(
         draws=("accuracy", "size"), mean=("accuracy", "mean"), low=("accuracy", "min"),
         high=("accuracy", "max"))
@@ -565,9 +625,9 @@ def own_robot_tables(out: Path) -> str:
              "alone or with the 255 built-in training contacts, scored on the "
              f"{shift_len()} contacts of robot-B recordings {OWN_POOL}-299 (other "
              "placements). `finetune.csv` holds draw 0 with its recording-bootstrap "
-             "interval; below, the mean and range over the draws (3 for k < 255). No "
-             "pretrained network was fine-tuned: the networks' fits (28 min for one "
-             "ConvTran on 255 contacts under this load) did not fit in the time.", "",
+             "interval; below, the mean and range over the draws (3 for k < 255). The "
+             "network pretrained on the generated set and fine-tuned on these contacts "
+             "(`init_from`) is `bench_finetune.py`'s, in `finetune.md`.", "",
              protocol.markdown_table(first[["method", "k", "k_contacts", "decision_ms"]]
                                      .assign(**{"accuracy [95 % CI]": [
                                          f"{r.accuracy:.3f} [{r.ci_low:.3f}, {r.ci_high:.3f}]"
@@ -602,7 +662,9 @@ def page(table, scaling, signals, per_motion) -> str:
              f"(early stopping, patience {protocol.PATIENCE}, cap {protocol.CAP_EPOCHS}); "
              "intervals: 95 % bootstrap over recordings. Nothing was tuned on these "
              "contacts: the recommended configuration is the frontier's (grouped CV on the "
-             "training split), robot B's parameters were fixed before any score.", "",
+             "training split; `skcontact.budgets.UNCAPPED`, the rows of 2026-12-21 before the "
+             "compute cap — at 100 ms the same as `RECOMMENDED`), robot B's parameters were "
+             "fixed before any score.", "",
              "## Generalisation table", "", protocol.markdown_table(_fmt(table)), ""]
     if len(per_motion):
         lines += ["## Leave-one-motion-out, per motion (benchmark contacts)", "",
@@ -635,7 +697,7 @@ def page(table, scaling, signals, per_motion) -> str:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
     parser.add_argument("--step", choices=("generate", "shift", "select", "scaling",
-                                           "lomo-volume", "own-robot", "report"),
+                                           "lomo-volume", "variety", "own-robot", "report"),
                         required=True)
     parser.add_argument("--jobs", type=int, default=2, help="simulation workers (generate)")
     parser.add_argument("--methods", nargs="+", default=[*WINDOW_METHODS, "ConvTran"])
@@ -654,6 +716,8 @@ def main(argv=None) -> int:
         shift_step(args.methods, lomo=not args.no_lomo)
     elif args.step == "lomo-volume":
         lomo_volume_step(args.methods, max(args.sizes))
+    elif args.step == "variety":
+        variety_step(args.methods)
     elif args.step == "select":
         select_step(args.methods)
     elif args.step == "own-robot":

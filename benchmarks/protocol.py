@@ -222,6 +222,21 @@ def fit(clf, data) -> Fitted:
     return Fitted(clf, fit_s, len(history), int(np.argmin(losses)) + 1)
 
 
+def own_recordings(pool, n_recordings: int, seed: int) -> np.ndarray:
+    """Ids of ``n_recordings`` recordings of ``pool`` (a ContactSet), classes in turn, each
+    class's recordings shuffled (stream ``[23, seed]``): the robot-B draws of
+    ``bench_generalisation.py --step own-robot`` and ``bench_finetune.py``."""
+    rng = np.random.default_rng([23, seed])
+    per_recording = pool.meta.groupby("recording")["label"].first()
+    queues = {label: list(rng.permutation(ids.index.to_numpy()))
+              for label, ids in per_recording.groupby(per_recording)}
+    chosen, labels = [], sorted(queues)
+    while len(chosen) < n_recordings:
+        label = labels[len(chosen) % len(labels)]
+        chosen.append(queues[label].pop())
+    return np.asarray(chosen)
+
+
 def machine() -> str:
     """The machine in words: architecture, CPU count and, where Linux says, the CPU model."""
     model = ""
