@@ -236,6 +236,7 @@ def test_guarantee_quick_calibrates_reports_and_saves_a_streamable_guard(tmp_pat
     (["--calibration", "test"], "--calibration and --test must be different splits"),
     (["--calibration", "train"], "must not be the training split"),
     (["--recall", "0.99", "--confidence", "0.95", "--quick"], "needs at least 299"),
+    (["--generated", "no-such-folder"], "is not generated yet"),
 ])
 def test_guarantee_user_errors_are_one_line(argv, message, capsys):
     assert main(["guarantee", *argv]) == 2

@@ -247,6 +247,18 @@ FOR_HUMAN_RECALL = {
 }
 
 
+def guarantee_row(budget_ms) -> Recommendation:
+    """The row of :data:`FOR_HUMAN_RECALL` that ``recommended_classifier(budget_ms,
+    human_recall=...)`` builds: at :data:`UNCAPPED`'s decision time for the budget.
+
+    Examples
+    --------
+    >>> guarantee_row(30).describe()
+    'Hydra on the whole prefix, seed ensemble, deciding at 25 ms'
+    """
+    return FOR_HUMAN_RECALL[recommendation(budget_ms, capped=False).decides_at_ms]
+
+
 def recommended_classifier(budget_ms, *, random_state=None, graded=False,
                            human_recall=None, capped=True):
     """The recommended classifier for a decision-time budget, unfitted.
@@ -299,7 +311,7 @@ def recommended_classifier(budget_ms, *, random_state=None, graded=False,
                 not 0 < human_recall < 1:
             raise ValueError(f"human_recall must be a number strictly between 0 and 1 "
                              f"(or None), got {human_recall!r}")
-        row, graded = FOR_HUMAN_RECALL[row.decides_at_ms], True
+        row, graded = guarantee_row(budget_ms), True
     estimator = window_classifier(row.window_classifier, random_state=random_state,
                                   graded=graded)
     classifier = decide_at(row.decides_at_ms, estimator, prefix=row.prefix,

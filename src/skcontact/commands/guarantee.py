@@ -45,6 +45,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "recordings, 100 of them human)")
     parser.add_argument("--test", default="test",
                         help="built-in split to score on (default test)")
+    parser.add_argument("--generated", type=Path, default=None, metavar="FOLDER",
+                        help="fit on the training split plus half of the simulator's 680 "
+                             "generated 'scaling' recordings cached in FOLDER and calibrate "
+                             "on the other half (skcontact.safety."
+                             "generated_fit_and_calibration; instead of --calibration)")
     parser.add_argument("--out", type=Path, default=None,
                         help="save the guarantee to this .skc file")
     parser.add_argument("--seed", type=int, default=0, help="random seed of the fit")
@@ -62,19 +67,19 @@ def run(args) -> int:
     from ..datasets import load_panda_contacts
     from ..safety import RecallGuarantee
 
-    splits = {args.calibration, args.test}
-    if len(splits) < 2:
+    splits = {args.test} if args.generated else {args.calibration, args.test}
+    if len(splits) < 2 and not args.generated:
         raise ValueError(f"--calibration and --test must be different splits, both are "
                          f"{args.test!r}")
     if args.model is None and "train" in splits:
         raise ValueError("--calibration and --test must not be the training split the "
                          "classifier is fitted on (or pass --model)")
-    calibration = load_panda_contacts(args.calibration)
+    train, calibration = _fit_and_calibration(args)
     test = load_panda_contacts(args.test)
     if args.quick:
         print(QUICK_NOTE)
         test = quick_subset(test, args.seed)
-    model = _model(args)
+    model = _model(args, train)
     guard = RecallGuarantee(FrozenEstimator(model), target_class=args.target_class,
                             recall=args.recall, confidence=args.confidence)
     with warnings.catch_warnings(record=True) as caught:
@@ -82,7 +87,8 @@ def run(args) -> int:
         guard.fit(calibration.X, calibration.y, groups=calibration.groups)
     for warning in caught:
         print(f"warning: {warning.message}")
-    print(f"calibrated on {args.calibration!r}: {guard.n_calibration_recordings_} recordings "
+    where = "generated recordings" if args.generated else repr(args.calibration)
+    print(f"calibrated on {where}: {guard.n_calibration_recordings_} recordings "
           f"with {guard.n_calibration_contacts_} {args.target_class!r} contacts; threshold "
           f"P({args.target_class}) >= {guard.threshold_:.4g}; calibration recall "
           f"{guard.calibration_recall_:.3f}, certified lower bound {guard.recall_bound_:.3f}")
@@ -104,27 +110,39 @@ def run(args) -> int:
     return 0
 
 
-def _model(args):
-    """The classifier to guarantee: --model, or the recommendation fitted here."""
+def _fit_and_calibration(args):
+    """The contacts to fit on (without --model) and to calibrate on."""
+    from ..datasets import load_panda_contacts
+
+    if args.generated is not None:
+        from ..safety import generated_fit_and_calibration
+
+        return generated_fit_and_calibration(args.generated)
+    return load_panda_contacts("train"), load_panda_contacts(args.calibration)
+
+
+def _model(args, train):
+    """The classifier to guarantee: --model, or the recommendation fitted here on
+    ``train``."""
     if args.model is not None:
         from ..deployment import load
 
         if not args.model.is_file():
             raise ValueError(f"--model {args.model}: no such file")
         return load(args.model)
-    from ..budgets import recommendation, recommended_classifier
-    from ..datasets import load_panda_contacts
+    from ..budgets import guarantee_row, recommended_classifier
     from ..utils import fit_with_groups
 
-    train = load_panda_contacts("train")
     if args.quick:
         train = quick_subset(train, args.seed)
     model = recommended_classifier(args.budget, random_state=args.seed,
                                    human_recall=args.recall)
     started = time.perf_counter()
     fit_with_groups(model, train.X, train.y, train.groups)
-    print(f"model: for a {args.budget:g} ms budget, {recommendation(args.budget).describe()}"
-          f" with graded probabilities, fitted on {len(train)} built-in training contacts in "
+    source = "training contacts (built-in and generated)" if args.generated else \
+        "built-in training contacts"
+    print(f"model: for a {args.budget:g} ms budget, {guarantee_row(args.budget).describe()}"
+          f" with graded probabilities, fitted on {len(train)} {source} in "
           f"{time.perf_counter() - started:.1f} s")
     return model
 
