@@ -91,6 +91,8 @@ def pre_onset_centred(X):
 SHIFT_AUGMENTED = " shift-augmented"
 SHIFT_AUGMENTATION = {"n_copies": 2, "noise": 0.1, "amplitude": 0.3, "bias": 1.0, "shift": 2}
 TAU_ONLY = " tau_J only"
+#: Batch size of the networks on the whole prefix (the scaling step's "ConvTran prefix").
+NETWORK_BATCH = 32
 #: Smallest leave-one-motion-out CV gain that keeps an option (a fold's noise is ~0.01).
 SELECT_MARGIN = 0.01
 
@@ -126,7 +128,17 @@ def window_pipeline(method: str, d: int, seed: int = 0):
         centred = FunctionTransformer(pre_onset_centred)
         return f"{name}, pre-onset mean removed", family, make_pipeline(centred, clf)
     if method == "recommended":
-        return recommended_name(d), "skcontact", recommended_classifier(d, random_state=seed)
+        return recommended_name(d), "skcontact", recommended_classifier(
+            d, random_state=seed, capped=False)
+    if method.endswith(protocol.PREFIX):  # a network on the whole prefix, to convergence
+        from skcontact.budgets import decide_at
+
+        base = method.removesuffix(protocol.PREFIX)
+        # batches of NETWORK_BATCH: at the default 256, a few hundred contacts give one or
+        # two steps per epoch and early stopping ends the fit before it learns (one class)
+        net = protocol.network(base, seed, batch_size=NETWORK_BATCH)
+        return (f"{base}, whole prefix (batch {NETWORK_BATCH})", "baseline",
+                decide_at(d, net, prefix=True, random_state=seed))
     estimator = window_classifier(method, random_state=seed)
     return (f"{method}, whole prefix", "baseline",
             decide_at(d, estimator, prefix=True, random_state=seed))
@@ -316,6 +328,18 @@ def lomo_volume_step(methods, n: int):
                                          index=False)
 
 
+def window_rows(method, key, protocol_name, train, bench) -> list[dict]:
+    """Rows of a window method fitted on ``train`` (cached as ``key_<d>``) at every
+    decision time, scored on ``bench``."""
+    out = []
+    for d in DECISIONS:
+        name, family, _ = window_pipeline(method, d)
+        clf = fitted_model(f"{key}_{d}", lambda d=d: window_pipeline(method, d)[2], train)
+        out.append(row(protocol_name, name, family, d, len(train), bench,
+                       predictions(clf, bench.X, d, False)))
+    return out
+
+
 # -- does variety of motion close it? ------------------------------------------------------
 def variety_step(methods):
     """Training on the generated "motions" set (new motions, none of the paper's): alone,
@@ -329,17 +353,11 @@ def variety_step(methods):
     tag = f"{MOTIONS_RECORDINGS} recordings of {N_NEW_MOTIONS} new motions"
     both = ContactSet.concat([train, new])
     for method in methods:
-        def alone(m=method):
-            out = []
-            for d in DECISIONS:
-                name, family, _ = window_pipeline(m, d)
-                clf = fitted_model(f"variety_{m}_{d}",
-                                   lambda d=d: window_pipeline(m, d)[2], new)
-                out.append(row(f"unseen motions, trained on {tag} only", name, family, d,
-                               len(new), bench, predictions(clf, bench.X, d, False)))
-            return out
-
-        cached_rows(f"variety_{method}", alone)
+        for key, label, data in (("variety", f"unseen motions, trained on {tag} only", new),
+                                 ("variety-seen", f"in-distribution, built-in train + {tag}",
+                                  both)):
+            cached_rows(f"{key}_{method}", lambda m=method, k=key, p=label, data=data:
+                        window_rows(m, f"{k}_{m}", p, data, bench))
         per_motion = []
         cached_rows(f"lomo-variety_{method}", lambda m=method, pm=per_motion, data=both:
                     leave_one_motion_out(data, bench, [m], pm,
@@ -553,7 +571,8 @@ def scaling_figure(scaling: pd.DataFrame, path: Path) -> Path:
 
 def report(out: Path) -> None:
     table = pd.concat([collect("in-dist_"), collect("lomo_"), collect("lomo0"),
-                       collect("variety_"), collect("lomo-variety_")], ignore_index=True)
+                       collect("variety_"), collect("variety-seen_"),
+                       collect("lomo-variety_")], ignore_index=True)
     table = table.drop_duplicates(["protocol", "method", "decision_ms"], keep="last")
     scaling = collect("scaling")
     if len(scaling):
