@@ -63,10 +63,12 @@ def test_demo_budget_picks_the_row_and_no_paper_skips_the_network(tmp_path, caps
     assert main(["demo", "--quick", "--no-paper", "--budget", "230", "--out",
                  str(tmp_path)]) == 0
     out = capsys.readouterr().out
-    assert "a 230 ms budget: Hydra on the whole prefix, deciding at 200 ms" in out
+    # within the compute cap, budgets of 200 ms and more decide at 150 ms
+    assert ("a 230 ms budget: Hydra on sliding 40-sample windows, deciding at 150 ms"
+            in out)
     assert "the paper's best pipeline" not in out
     assert not (tmp_path / "paper-convtran.skc").exists()
-    assert (tmp_path / "recommended-200ms.skc").is_file()
+    assert (tmp_path / "recommended-150ms.skc").is_file()
 
 
 def test_demo_budget_below_the_first_row_is_a_one_line_error(capsys):
