@@ -634,7 +634,8 @@ def own_robot_tables(out: Path) -> str:
     shared = out / "finetune.csv"
     others = pd.read_csv(shared) if shared.exists() else pd.DataFrame(columns=columns)
     others = others[~others.method.isin(set(first.method))]
-    pd.concat([others, first[columns]], ignore_index=True).to_csv(shared, index=False)
+    pd.concat([others, first[columns]], ignore_index=True).sort_values(
+        ["decision_ms", "k", "method"], kind="stable").to_csv(shared, index=False)
     spread = own.groupby(["method", "k_planned", "decision_ms"], as_index=False).agg(
         draws=("accuracy", "size"), mean=("accuracy", "mean"), low=("accuracy", "min"),
         high=("accuracy", "max"))
