@@ -119,7 +119,8 @@ def _fit_and_report(model, train, test, path: Path):
     """Fit, score, stream, save; print each; return the test predictions."""
     import numpy as np
 
-    from ..deployment import StreamingClassifier, save
+    from ..deployment import save
+    from ..evaluation import streamed_compute
     from ..evaluation.statistics import bootstrap_accuracy
     from ..utils import fit_with_groups
 
@@ -133,16 +134,13 @@ def _fit_and_report(model, train, test, path: Path):
           f"{accuracy.ci_high:.3f}] (95 % recording-level interval) over {len(test)} "
           f"contacts of {accuracy.n_groups} recordings")
     print("recall (measured on these contacts, not guaranteed): " + _recalls(test.y, predicted))
-    stream = StreamingClassifier(model)
-    decisions = stream.replay_contacts(test.X[:STREAMED_CONTACTS])
-    compute = stream.compute_times_ms()
-    agree = np.mean([d.label == p for d, p in zip(decisions, predicted, strict=False)])
-    decided = np.median([d.latency_ms - d.compute_ms for d in decisions])
-    backend = getattr(stream.backend, "name", "custom backend")
+    run = streamed_compute(model, test.X[:STREAMED_CONTACTS])
+    agree = np.mean(run.labels == np.asarray(predicted)[:len(run.decisions)])
+    decided = np.median([d.latency_ms - d.compute_ms for d in run.decisions])
+    median, p99 = run.percentiles((50, 99))
     print(f"decides {decided:.0f} ms after the onset; per-decision compute "
-          f"({backend}, 1 thread, {len(decisions)} streamed contacts): median "
-          f"{np.median(compute):.2f} ms, p99 {np.percentile(compute, 99):.2f} ms; streamed = "
-          f"offline for {agree:.0%} of them")
+          f"({run.backend}, 1 thread, {len(run.decisions)} streamed contacts): median "
+          f"{median:.2f} ms, p99 {p99:.2f} ms; streamed = offline for {agree:.0%} of them")
     save(model, path)
     print(f"saved to {path}; stream it: skcontact replay test --model {path}")
     return predicted

@@ -133,20 +133,26 @@ def decision_latency(clf, X, n_repeats=50) -> dict:
 @dataclass(frozen=True)
 class StreamedCompute:
     """What :func:`streamed_compute` measured: the compute time of every prediction of a
-    :class:`~skcontact.deployment.StreamingClassifier` replaying contacts, its decisions,
-    the backend it ran on and the stream itself.
+    :class:`~skcontact.deployment.StreamingClassifier` replaying contacts, its
+    :class:`~skcontact.deployment.Decision` per contact, the backend it ran on and the
+    stream itself.
 
     Examples
     --------
-    >>> run = StreamedCompute(np.array([0.2, 0.3, 0.9]), np.array(["a"]), "torch", None)
+    >>> run = StreamedCompute(np.array([0.2, 0.3, 0.9]), [], "torch", None)
     >>> [round(v, 2) for v in run.percentiles((50, 100))]
     [0.3, 0.9]
     """
 
     times_ms: np.ndarray
-    labels: np.ndarray
+    decisions: list
     backend: str
     stream: object
+
+    @property
+    def labels(self) -> np.ndarray:
+        """Each replayed contact's decided label (None where it abstained)."""
+        return np.array([d.label for d in self.decisions], dtype=object)
 
     def percentiles(self, q=(50, 99, 100)) -> tuple[float, ...]:
         """Percentiles ``q`` of the per-prediction compute times, in ms."""
@@ -196,7 +202,6 @@ def streamed_compute(model, X, backend="auto", n_threads=1) -> StreamedCompute:
         decisions = stream.replay_contacts(X)
     finally:
         gc.unfreeze()
-    labels = np.array([d.label for d in decisions], dtype=object)
-    return StreamedCompute(stream.compute_times_ms(), labels,
+    return StreamedCompute(stream.compute_times_ms(), decisions,
                            getattr(stream.backend, "name", type(stream.backend).__name__),
                            stream)
