@@ -26,6 +26,11 @@ Run::
 
     python benchmarks/bench_deployable.py --step cv --jobs 2
     python benchmarks/bench_deployable.py --step choose
+    python benchmarks/bench_deployable.py --step measure --contacts 300 --runs 3
+
+``--step measure`` streams the capped choices again, in fresh runs under default
+scheduling and under SCHED_FIFO (needs the privilege to set it), pinned to one CPU ->
+``results/deployable_measured.{md,csv}``.
 """
 
 from __future__ import annotations
@@ -181,13 +186,74 @@ def page(table: pd.DataFrame, settings, load: tuple, elapsed: float) -> str:
     return "\n".join(lines) + "\n"
 
 
+def measure(settings, runs: int) -> pd.DataFrame:
+    """The capped choices' compute, again: ``runs`` fresh measurements each under default
+    scheduling and under SCHED_FIFO (the process pinned to one CPU for both), as a
+    robot's real-time loop runs (docs/realtime.md)."""
+    from skcontact.utils import torch_threads
+
+    train, bench = protocol.load_splits("train", "benchmark")
+    capped = pd.read_csv(RESULTS / "deployable.csv")
+    capped = capped[capped.choice == "within the cap"]
+    chosen = capped.drop_duplicates(["candidate", "decides_at_ms"])
+    X = bench.X[: settings.contacts]
+    rows = []
+    for r in chosen.itertuples():
+        with torch_threads(1):
+            model, _ = fitted(r.candidate, r.decides_at_ms, train)
+        for run in range(runs):
+            for fifo in (False, True):
+                with protocol.realtime_priority(fifo):
+                    timed = streamed_compute(model, X, n_threads=1)
+                median, p99, worst = timed.percentiles()
+                rows.append({"candidate": r.candidate, "decides_at_ms": r.decides_at_ms,
+                             "budgets": ", ".join(str(b) for b in capped.budget_ms[
+                                 (capped.candidate == r.candidate)
+                                 & (capped.decides_at_ms == r.decides_at_ms)]),
+                             "run": run, "scheduling": "SCHED_FIFO" if fifo else "default",
+                             "median_ms": median, "p99_ms": p99, "max_ms": worst,
+                             "predictions": len(timed.times_ms)})
+                print(f"{r.candidate} at {r.decides_at_ms:g} ms, run {run}, "
+                      f"{rows[-1]['scheduling']}: p99 {p99:.3f} ms", flush=True)
+    return pd.DataFrame(rows)
+
+
+def measured_page(table, settings, pinned, load, elapsed) -> str:
+    wide = table.pivot_table(index=["decides_at_ms", "budgets", "candidate"],
+                             columns="scheduling", values="p99_ms",
+                             aggfunc=["median", "max"]).round(3)
+    wide.columns = [f"p99 {stat} over runs, {sched}" for stat, sched in wide.columns]
+    medians = table.groupby("scheduling").median_ms.median()
+    return "\n".join([
+        "# The recommended rows' compute, measured again", "",
+        f"`python benchmarks/bench_deployable.py --step measure --contacts "
+        f"{settings.contacts} --runs {table.run.nunique()}` — {protocol.environment(1)}; "
+        f"{pinned}. 1-minute load average {load[0]:.2f} before, {load[1]:.2f} after; "
+        f"{elapsed:.0f} s.", "",
+        f"Each `RECOMMENDED` configuration (the capped choices of `deployable.md`), fitted on "
+        f"the training split, streams the first {settings.contacts} benchmark contacts "
+        "through `StreamingClassifier(model)` (default backend, one thread) in "
+        f"{table.run.nunique()} fresh runs under each scheduling: default, and SCHED_FIFO "
+        "priority 10 — as docs/realtime.md runs a robot's loop, other processes on the core "
+        "waiting instead of preempting a prediction. Per run, the 99th percentile of every "
+        "prediction's compute; below, its median and maximum over the runs (ms). Median "
+        f"compute per prediction over all runs: {medians.get('default', float('nan')):.3f} ms "
+        f"default, {medians.get('SCHED_FIFO', float('nan')):.3f} ms SCHED_FIFO.", "",
+        protocol.markdown_table(wide.reset_index()), "",
+        f"Cap: `skcontact.budgets.COMPUTE_CAP_MS` = {COMPUTE_CAP_MS:g} ms.", ""])
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
-    parser.add_argument("--step", choices=("cv", "choose"), required=True)
+    parser.add_argument("--step", choices=("cv", "choose", "measure"), required=True)
     parser.add_argument("--contacts", type=protocol.positive_int, default=100,
                         help="benchmark contacts streamed per compute measurement")
     parser.add_argument("--repeats", type=protocol.positive_int, default=3,
                         help="replays per compute measurement (the median p99 counts)")
+    parser.add_argument("--runs", type=protocol.positive_int, default=3,
+                        help="measure step: fresh measurements per scheduling")
+    parser.add_argument("--cpu", type=int, default=-1,
+                        help="measure step: the CPU to pin to (index; default the last)")
     parser.add_argument("--out", type=Path, default=RESULTS)
     protocol.add_run_options(parser)
     args = parser.parse_args(argv)
@@ -200,6 +266,16 @@ def main(argv=None) -> int:
             CACHE / "cv_new.csv", index=False)
         return 0
     before, start = os.getloadavg()[0], time.perf_counter()
+    if args.step == "measure":
+        pinned = protocol.pin(args.cpu)
+        table = measure(settings, args.runs)
+        args.out.mkdir(parents=True, exist_ok=True)
+        table.to_csv(args.out / "deployable_measured.csv", index=False)
+        (args.out / "deployable_measured.md").write_text(measured_page(
+            table, settings, pinned, (before, os.getloadavg()[0]),
+            time.perf_counter() - start))
+        print((args.out / "deployable_measured.md").read_text())
+        return 0
     table = choose(settings)
     args.out.mkdir(parents=True, exist_ok=True)
     table.to_csv(args.out / "deployable.csv", index=False)

@@ -46,7 +46,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from protocol import load_splits, machine, rss_kb, versions
+from protocol import load_splits, machine, pin, realtime_priority, rss_kb, versions
 
 from skcontact import (
     ContactClassifier,
@@ -75,41 +75,6 @@ NO_RULES = {"early_stop": False, "confidence": None, "priority_class": None,
 # -- helpers ------------------------------------------------------------------------------
 def load() -> float:
     return os.getloadavg()[0]
-
-
-def pin(cpu: int | None) -> str:
-    if cpu is None:
-        return "not pinned to a CPU"
-    cpus = sorted(os.sched_getaffinity(0))
-    chosen = cpus[cpu] if -len(cpus) <= cpu < len(cpus) else cpus[-1]
-    os.sched_setaffinity(0, {chosen})
-    return f"pinned to CPU {chosen}"
-
-
-class realtime_priority:
-    """SCHED_FIFO for the timed loops (``--fifo``), as a robot's real-time loop runs: other
-    processes on the core then wait instead of preempting a prediction.
-
-    A real-time loop idles between samples; a benchmark that never sleeps would run into
-    the kernel's real-time throttling (by default 50 ms off in every second), so under
-    ``--fifo`` the loops sleep 0.2 ms after each timed call and every 10 samples
-    (:meth:`pause`), which keeps the real-time share well under the throttling limit."""
-
-    def __init__(self, enabled: bool):
-        self.enabled = enabled
-
-    def pause(self) -> None:
-        if self.enabled:
-            time.sleep(0.0002)
-
-    def __enter__(self):
-        if self.enabled:
-            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(10))
-        return self
-
-    def __exit__(self, *exc):
-        if self.enabled:
-            os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
 
 
 def scheduling(args) -> str:
