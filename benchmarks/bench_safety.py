@@ -84,11 +84,8 @@ class Scores:
 def candidates(decision_ms, budget, settings):
     """name -> unfitted contact classifier, for one decision time."""
     from skcontact.budgets import (
-        decide_at,
         recommendation,
         recommended_classifier,
-        window_classifier,
-        with_option,
     )
 
     row = recommendation(budget, capped=False)
@@ -96,6 +93,16 @@ def candidates(decision_ms, budget, settings):
         "plain": recommended_classifier(budget, random_state=0, capped=False),
         "graded": recommended_classifier(budget, random_state=0, graded=True, capped=False),
     }
+    found.update(hydra_candidates(decision_ms, row, settings))
+    return found
+
+
+def hydra_candidates(decision_ms, row, settings) -> dict:
+    """Graded Hydra on the prefix and its seed ensemble at ``decision_ms``, each unless
+    ``row`` (a Recommendation) is already that configuration."""
+    from skcontact.budgets import decide_at, window_classifier, with_option
+
+    found = {}
     hydra = decide_at(decision_ms, window_classifier("Hydra", random_state=0, graded=True),
                       prefix=True, random_state=0)
     if not (row.window_classifier == "Hydra" and row.prefix and row.option is None):
@@ -486,7 +493,6 @@ def binary_candidates(decision_ms, settings, classes) -> dict:
         decide_at,
         recommended_classifier,
         window_classifier,
-        with_option,
     )
 
     row = FOR_HUMAN_RECALL[decision_ms]
@@ -494,13 +500,7 @@ def binary_candidates(decision_ms, settings, classes) -> dict:
     if decision_ms in MULTIROCKET_AT or row.window_classifier == "Hydra":
         found["graded"] = recommended_classifier(decision_ms, random_state=0,
                                                  human_recall=CHOICE_RECALL)
-    hydra = decide_at(decision_ms, window_classifier("Hydra", random_state=0, graded=True),
-                      prefix=True, random_state=0)
-    if not (row.window_classifier == "Hydra" and row.prefix and row.option is None):
-        found["Hydra prefix, graded"] = hydra
-    if not (row.window_classifier == "Hydra" and row.prefix and row.option == "seed ensemble"):
-        found["Hydra prefix, graded, seed ensemble"] = with_option(
-            hydra, "seed ensemble", random_state=0, n_members=settings.members)
+    found.update(hydra_candidates(decision_ms, row, settings))
     for weight in HUMAN_WEIGHTS:
         found[f"Hydra prefix, graded, human weight {weight:g}"] = human_weighted(
             decision_ms, weight, classes)
