@@ -52,7 +52,7 @@ def test_random_motions_are_seeded_clear_of_collisions_and_simulate():
     from skcontact.simulation.protocol import (
         GENERATED_GEOMS,
         MOTIONS,
-        motion_from_dict,
+        Motion,
         path_clearance,
         random_motions,
     )
@@ -62,11 +62,11 @@ def test_random_motions_are_seeded_clear_of_collisions_and_simulate():
     assert [m.name for m in motions] == ["x000", "x001"]
     for m in motions:
         assert path_clearance(m) > 0 and set(m.geoms) <= set(GENERATED_GEOMS)
-        assert m.name not in MOTIONS and motion_from_dict(m.to_dict()) == m
+        assert m.name not in MOTIONS and Motion.from_dict(m.to_dict()) == m
     plan = plan_generated(3, 9, motions=motions[:1])
     [recording] = simulate_plan(plan[:1], n_passes=1, n_jobs=1, progress=False)
     assert recording.meta["scenario"]["motion"] == "x000"
-    assert motion_from_dict(recording.meta["scenario"]["path"]) == motions[0]
+    assert Motion.from_dict(recording.meta["scenario"]["path"]) == motions[0]
     assert extract_contacts([recording]).meta["motion"].tolist() == ["x000"]
     with pytest.raises(ValueError, match="n must be an int >= 1"):
         random_motions(0)

@@ -35,6 +35,8 @@ from .protocol import (
     catalogued_setups,
     disjoint_setups,
     draw_setups,
+    path_clearance,
+    random_motions,
 )
 from .robot import ROBOT_B, RobotParams
 from .simulate import (
@@ -71,8 +73,10 @@ __all__ = [
     "disjoint_setups",
     "draw_setups",
     "make_scenario",
+    "path_clearance",
     "plan_generated",
     "plan_split",
+    "random_motions",
     "run_scenario",
     "sample_object",
     "screen_setup",

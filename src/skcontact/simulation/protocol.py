@@ -67,10 +67,23 @@ class Motion:
         return q0 + np.multiply.outer(s, q1 - q0)
 
     def to_dict(self) -> dict:
-        """The motion's fields as JSON-friendly lists (``Motion(**d)`` rebuilds it with
-        tuples: see :func:`motion_from_dict`)."""
+        """The motion's fields, JSON-friendly (what a recording of a generated motion
+        stores as ``meta["scenario"]["path"]``; :meth:`from_dict` reads it back).
+
+        Examples
+        --------
+        >>> Motion.from_dict(MOTIONS["a2"].to_dict()) == MOTIONS["a2"]
+        True
+        """
         return {"name": self.name, "q_start": list(self.q_start), "q_end": list(self.q_end),
                 "leg_duration": self.leg_duration, "geoms": list(self.geoms)}
+
+    @classmethod
+    def from_dict(cls, fields: dict) -> Motion:
+        """The motion of :meth:`to_dict`'s fields."""
+        return cls(str(fields["name"]), tuple(float(v) for v in fields["q_start"]),
+                   tuple(float(v) for v in fields["q_end"]), float(fields["leg_duration"]),
+                   tuple(str(g) for g in fields["geoms"]))
 
 
 #: The five motions (names as in the published data set).
@@ -102,19 +115,6 @@ USABILITY_DRAWS, MIN_USABLE = 30, 5
 #: between a capsule of link 3 or beyond and the floor, along a generated motion (the
 #: paper's motion a4 brings links 3 and 5 within 7 mm).
 MIN_CLEARANCE = 0.0
-
-
-def motion_from_dict(fields: dict) -> Motion:
-    """The :class:`Motion` of :meth:`Motion.to_dict`'s fields.
-
-    Examples
-    --------
-    >>> motion_from_dict(MOTIONS["a2"].to_dict()) == MOTIONS["a2"]
-    True
-    """
-    return Motion(str(fields["name"]), tuple(float(v) for v in fields["q_start"]),
-                  tuple(float(v) for v in fields["q_end"]), float(fields["leg_duration"]),
-                  tuple(str(g) for g in fields["geoms"]))
 
 
 def _paper_ranges() -> tuple[np.ndarray, np.ndarray, tuple, tuple]:
@@ -192,7 +192,7 @@ def random_motions(n: int, random_state=None, *, prefix: str = "r") -> list[Moti
 
     Examples
     --------
-    >>> [m.name for m in random_motions(2, random_state=0)]  # doctest: +SKIP
+    >>> [m.name for m in random_motions(2, random_state=0)]
     ['r000', 'r001']
     """
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
