@@ -305,8 +305,9 @@ def recommended_classifier(budget_ms, *, random_state=None, graded=False,
     >>> hasattr(recommended_classifier(100, human_recall=0.95).predict_proba, "__call__")
     True
     """
-    row = recommendation(budget_ms, capped=capped and human_recall is None)
-    if human_recall is not None:
+    if human_recall is None:
+        row = recommendation(budget_ms, capped=capped)
+    else:
         if isinstance(human_recall, bool) or not isinstance(human_recall, (int, float)) or \
                 not 0 < human_recall < 1:
             raise ValueError(f"human_recall must be a number strictly between 0 and 1 "
