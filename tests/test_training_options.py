@@ -240,6 +240,21 @@ def test_augmented_classifier_parameters_are_searchable_with_groups():
     assert clone(clf).get_params()["classifier__vote__n_predictions"] == 4
 
 
+def test_a_bias_augmented_classifier_saves_loads_and_streams_as_fitted(tmp_path):
+    import skcontact
+    from skcontact.deployment import StreamingClassifier
+
+    X, y, groups = make_contacts(n_recordings=6, per_recording=2)
+    clf = AugmentedClassifier(fixed_pipeline(random_state=0), bias=0.5, random_state=0)
+    clf.fit(X, y, groups=groups)
+    skcontact.save(clf, tmp_path / "m.skc")
+    loaded = skcontact.load(tmp_path / "m.skc")
+    assert loaded.get_params()["bias"] == 0.5
+    np.testing.assert_array_equal(loaded.predict(X), clf.predict(X))
+    streamed = StreamingClassifier(loaded, backend="torch").replay_contacts(X)
+    assert [d.label for d in streamed] == list(clf.predict(X))
+
+
 # -- SeedEnsemble -------------------------------------------------------------------------
 def test_seed_ensemble_averages_members_seeded_in_turn():
     X, y, groups = make_contacts(n_recordings=3, per_recording=2)
