@@ -223,7 +223,7 @@ def in_distribution_and_robot_b(train, bench, robot_b, methods):
 
 
 def leave_one_motion_out(train, bench, methods, per_motion: list,
-                         protocol_name: str = "leave-one-motion-out"):
+                         protocol_name: str = "leave-one-motion-out", n_jobs: int = 1):
     from skcontact.evaluation import motion_holdout, truncated_predictions
     from skcontact.utils import torch_threads
 
@@ -238,7 +238,7 @@ def leave_one_motion_out(train, bench, methods, per_motion: list,
             else:
                 name, family, make = window_pipeline(method, d)
             with torch_threads(1):
-                result = motion_holdout(make, train, bench)
+                result = motion_holdout(make, train, bench, n_jobs=n_jobs)
             n_train = round(result.per_motion.train_contacts.mean())
             motions = bench.meta["motion"].to_numpy()
             for dd in (DECISIONS if network else (d,)):
@@ -256,7 +256,7 @@ def leave_one_motion_out(train, bench, methods, per_motion: list,
     return rows
 
 
-def shift_step(methods, lomo: bool = True):
+def shift_step(methods, lomo: bool = True, n_jobs: int = 1):
     from skcontact.datasets import load_panda_contacts
 
     train, bench = load_panda_contacts("train"), load_panda_contacts("benchmark")
@@ -273,7 +273,7 @@ def shift_step(methods, lomo: bool = True):
             continue
         per_motion = []
         cached_rows(f"lomo_{method}", lambda m=method, pm=per_motion: leave_one_motion_out(
-            train, bench, [m], pm))
+            train, bench, [m], pm, n_jobs=n_jobs))
         if per_motion:
             pd.concat(per_motion).to_csv(ROWS / f"lomo-per-motion_{method}.csv", index=False)
 
@@ -719,7 +719,9 @@ def main(argv=None) -> int:
     parser.add_argument("--step", choices=("generate", "shift", "select", "scaling",
                                            "lomo-volume", "variety", "own-robot", "report"),
                         required=True)
-    parser.add_argument("--jobs", type=int, default=2, help="simulation workers (generate)")
+    parser.add_argument("--jobs", type=int, default=2,
+                        help="simulation workers (generate); motions fitted in parallel "
+                             "under leave-one-motion-out (shift)")
     parser.add_argument("--methods", nargs="+", default=[*WINDOW_METHODS, "ConvTran"])
     parser.add_argument("--sizes", nargs="+", type=int, default=[85, 170, 340, 680, 1360],
                         help="scaling training sets (recordings; the generated plan's "
@@ -733,7 +735,7 @@ def main(argv=None) -> int:
 
         generate(CACHE, n_jobs=args.jobs)
     elif args.step == "shift":
-        shift_step(args.methods, lomo=not args.no_lomo)
+        shift_step(args.methods, lomo=not args.no_lomo, n_jobs=args.jobs)
     elif args.step == "lomo-volume":
         lomo_volume_step(args.methods, max(args.sizes))
     elif args.step == "variety":

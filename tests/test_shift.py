@@ -74,6 +74,15 @@ def test_motion_holdout_predicts_each_motion_by_the_model_without_it():
     assert pooled.ci_low <= pooled.estimate <= pooled.ci_high
 
 
+def test_motion_holdout_in_parallel_gives_the_same_fits():
+    train, test = load_panda_contacts("train"), load_panda_contacts("test")
+    one = motion_holdout(_small_model(), train, test)
+    two = motion_holdout(_small_model(), train, test, n_jobs=2)
+    assert np.array_equal(one.unseen_pred, two.unseen_pred)
+    pd.testing.assert_frame_equal(one.per_motion, two.per_motion)
+    assert list(two.estimators) == list(one.estimators)
+
+
 def test_motion_holdout_refuses_a_test_motion_missing_from_train():
     train, test = load_panda_contacts("train"), load_panda_contacts("test")
     without = train.subset(np.flatnonzero(train.meta["motion"].to_numpy() != "a4"))

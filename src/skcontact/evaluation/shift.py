@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 from sklearn.base import clone
 from sklearn.utils import column_or_1d
+from sklearn.utils.parallel import Parallel, delayed
 
 from .statistics import bootstrap_accuracy
 
@@ -116,7 +117,7 @@ class MotionHoldout:
         return bootstrap_accuracy(y_true, self.unseen_pred, groups, random_state=random_state)
 
 
-def motion_holdout(estimator, train, test) -> MotionHoldout:
+def motion_holdout(estimator, train, test, *, n_jobs=None) -> MotionHoldout:
     """Fit ``estimator`` once per motion on ``train`` without it; score ``test`` by motion.
 
     Parameters
@@ -127,6 +128,9 @@ def motion_holdout(estimator, train, test) -> MotionHoldout:
     train, test : ContactSet
         Contact sets with a ``motion`` column in ``meta``; every motion of ``test`` must be
         in ``train`` (otherwise it is unseen whatever is held out).
+    n_jobs : int or None
+        Motions fitted in parallel (joblib; None is one at a time). The fits and so the
+        result are the same for every ``n_jobs``.
 
     Returns
     -------
@@ -147,8 +151,6 @@ def motion_holdout(estimator, train, test) -> MotionHoldout:
     >>> result.per_motion.motion.tolist(), result.unseen_pred.shape
     (['a2', 'a4', 'b11', 'c3', 'c4'], (120,))
     """
-    from ..utils import fit_with_groups
-
     train_motions = train.meta["motion"].to_numpy(dtype=object)
     test_motions = test.meta["motion"].to_numpy(dtype=object)
     missing = sorted(set(test_motions) - set(train_motions))
@@ -156,12 +158,12 @@ def motion_holdout(estimator, train, test) -> MotionHoldout:
         raise ValueError(f"test holds motions that train lacks: {missing}")
     y_test = np.asarray(test.y, dtype=object)
     unseen_pred = np.empty(len(y_test), dtype=object)
+    motions = np.unique(test_motions)
+    fits = Parallel(n_jobs=n_jobs)(
+        delayed(_fit_without)(estimator, train, train_motions != motion)
+        for motion in motions)
     rows, estimators = [], {}
-    for motion in np.unique(test_motions):
-        keep = np.flatnonzero(train_motions != motion)
-        fitted = clone(estimator)
-        fit_with_groups(fitted, train.X[keep], np.asarray(train.y)[keep],
-                        np.asarray(train.groups)[keep])
+    for motion, (fitted, n_train) in zip(motions, fits, strict=True):
         estimators[motion] = fitted
         pred = np.asarray(fitted.predict(test.X), dtype=object)
         held = test_motions == motion
@@ -170,9 +172,20 @@ def motion_holdout(estimator, train, test) -> MotionHoldout:
                      "unseen_accuracy": float(np.mean(pred[held] == y_test[held])),
                      "seen_accuracy": float(np.mean(pred[~held] == y_test[~held])),
                      "n_unseen": int(held.sum()), "n_seen": int((~held).sum()),
-                     "train_contacts": len(keep)})
+                     "train_contacts": n_train})
     return MotionHoldout(unseen_pred=unseen_pred, per_motion=pd.DataFrame(rows),
                          estimators=estimators)
+
+
+def _fit_without(estimator, train, keep):
+    """A clone of ``estimator`` fitted on ``train``'s contacts where ``keep``, and their count."""
+    from ..utils import fit_with_groups
+
+    keep = np.flatnonzero(keep)
+    fitted = clone(estimator)
+    fit_with_groups(fitted, train.X[keep], np.asarray(train.y)[keep],
+                    np.asarray(train.groups)[keep])
+    return fitted, len(keep)
 
 
 def channel_shift(reference, other, channel_names=None) -> pd.DataFrame:
