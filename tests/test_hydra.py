@@ -32,6 +32,53 @@ def test_every_time_point_has_one_loser_per_group(n, n_channels, n_timepoints, s
     np.testing.assert_array_equal(losses[:, :, 1], n_timepoints - 1)
 
 
+def _reference_features(clf, X):
+    """Hydra's counts one dilation, representation and group at a time, in float64 numpy."""
+    n, k = len(X), clf.n_kernels
+    out = []
+    for dilation, kernels, channels in zip(clf.dilations_, clf.kernels_, clf.channels_,
+                                           strict=True):
+        for r, series in enumerate((X, np.diff(X, axis=2))):
+            pad = (KERNEL_LENGTH - 1) * dilation // 2
+            wins = np.zeros((n, clf.n_groups // 2, k))
+            losses = np.zeros_like(wins)
+            margins = []
+            for g, chosen in enumerate(channels[r]):
+                summed = np.pad(series[:, chosen].sum(1), ((0, 0), (pad, pad)))
+                taps = np.stack([summed[:, j * dilation: j * dilation + series.shape[2]]
+                                 for j in range(KERNEL_LENGTH)], axis=-1)  # (n, t, 9)
+                weights = kernels[r, g * k:(g + 1) * k, 0].astype(np.float64)  # (k, 9)
+                response = taps @ weights.T  # (n, t, k)
+                ordered = np.sort(response, axis=-1)
+                margins.append(min((ordered[..., -1] - ordered[..., -2]).min(),
+                                   (ordered[..., 1] - ordered[..., 0]).min()))
+                for i in range(n):
+                    np.add.at(wins[i, g], response[i].argmax(-1), response[i].max(-1))
+                    np.add.at(losses[i, g], response[i].argmin(-1), 1)
+            assert min(margins) > 1e-4  # no near tie: float32 and float64 decide alike
+            out += [wins.reshape(n, -1), losses.reshape(n, -1)]
+    return np.concatenate(out, axis=1)
+
+
+def test_features_match_a_per_dilation_reference():
+    X = np.random.default_rng(5).normal(size=(3, 5, 40))
+    clf = _fitted(X, n_groups=4, n_kernels=4)
+    features = clf.features(X)
+    expected = _reference_features(clf, X.astype(np.float32).astype(np.float64))
+    n_wins = features.shape[1] // 2
+    np.testing.assert_allclose(features, expected, rtol=1e-4, atol=1e-4)
+    assert features.shape == expected.shape and n_wins > 0
+
+
+def test_ties_go_to_the_first_kernel():
+    # a zero series: every kernel responds 0 at every time point
+    clf = _fitted(np.random.default_rng(0).normal(size=(4, 3, 20)), n_groups=2, n_kernels=4)
+    blocks = clf.features(np.zeros((1, 3, 20))).reshape(-1, 2, 2, 1, 4)  # dil, rep, w/l
+    np.testing.assert_array_equal(blocks[:, :, 0], 0)
+    np.testing.assert_array_equal(blocks[:, 0, 1, 0], [[20, 0, 0, 0]] * len(blocks))
+    np.testing.assert_array_equal(blocks[:, 1, 1, 0], [[19, 0, 0, 0]] * len(blocks))
+
+
 def test_dilations_grow_until_the_dilated_kernel_fills_the_series():
     for n_timepoints in (2, 9, 17, 40, 100, 300):
         dilations = hydra_dilations(n_timepoints)

@@ -78,32 +78,44 @@ class HydraFeatures(torch.nn.Module):
     def __init__(self, dilations, kernels, channels):
         super().__init__()
         self.dilations = [int(d) for d in dilations]
-        for i, (weights, chosen) in enumerate(zip(kernels, channels, strict=True)):
+        for i, weights in enumerate(kernels):
             self.register_buffer(f"kernels{i}", torch.tensor(np.asarray(weights, np.float32)))
-            self.register_buffer(f"channels{i}", torch.tensor(np.asarray(chosen, np.int64)))
-        self.n_groups = int(np.asarray(channels[0]).shape[1])
+        chosen = np.stack([np.asarray(c, np.int64) for c in channels])  # (dilations, 2, ...)
+        if len(chosen) != len(self.dilations) or len(kernels) != len(self.dilations):
+            raise ValueError(
+                f"HydraFeatures needs kernels and channels for each of the "
+                f"{len(self.dilations)} dilations, got {len(kernels)} and {len(chosen)}"
+            )
+        self.n_groups = int(chosen.shape[2])
+        # every dilation's groups of a representation in one gather: (dilations × groups, c)
+        for r in range(2):
+            self.register_buffer(f"groups{r}", torch.tensor(
+                chosen[:, r].reshape(-1, chosen.shape[-1])))
+        self.n_kernels = int(np.asarray(kernels[0]).shape[1]) // self.n_groups
 
     def forward(self, x):
-        representations = (x, x[:, :, 1:] - x[:, :, :-1])
-        n, half = x.shape[0], self.n_groups
+        # the dilations' responses are stacked so that one max, one min and two counts
+        # per representation serve them all (the graph is bound by its number of ops);
+        # each element is computed as with one dilation at a time
+        n, half, k, n_dilations = x.shape[0], self.n_groups, self.n_kernels, len(self.dilations)
         features = []
-        for i, dilation in enumerate(self.dilations):
-            kernels, channels = getattr(self, f"kernels{i}"), getattr(self, f"channels{i}")
-            for r, series in enumerate(representations):
-                summed = series[:, channels[r]].sum(2)  # (n, groups, time)
-                response = torch.nn.functional.conv1d(
-                    summed, kernels[r], dilation=dilation,
-                    padding=(KERNEL_LENGTH - 1) * dilation // 2, groups=half,
-                )
-                k = kernels.shape[1] // half
-                response = response.reshape(n, half, k, -1)
-                largest, winner = response.max(2)
-                loser = response.min(2).indices  # argmin(2): the same, 20x slower
-                wins = response.new_zeros((n, half, k)).scatter_add(-1, winner, largest)
-                losses = torch.zeros_like(wins).scatter_add(
-                    -1, loser, torch.ones_like(largest))
-                features += [wins.reshape(n, -1), losses.reshape(n, -1)]
-        return torch.cat(features, dim=1)
+        for r, series in enumerate((x, x[:, :, 1:] - x[:, :, :-1])):
+            summed = series[:, getattr(self, f"groups{r}")].sum(2)  # (n, dils × groups, t)
+            response = torch.cat([
+                torch.nn.functional.conv1d(
+                    part, getattr(self, f"kernels{i}")[r], dilation=dilation,
+                    padding=(KERNEL_LENGTH - 1) * dilation // 2, groups=half)
+                for i, (dilation, part) in enumerate(zip(self.dilations, summed.split(half, 1),
+                                                         strict=True))
+            ], dim=1).reshape(n, n_dilations * half, k, -1)
+            largest, winner = response.max(2)
+            loser = response.min(2).indices  # argmin(2): the same, 20x slower
+            wins = response.new_zeros((n, n_dilations * half, k)).scatter_add(
+                -1, winner, largest)
+            losses = torch.zeros_like(wins).scatter_add(-1, loser, torch.ones_like(largest))
+            features += [wins.reshape(n, n_dilations, -1), losses.reshape(n, n_dilations, -1)]
+        # per dilation: series wins, losses, then the difference's
+        return torch.cat(features, dim=2).reshape(n, -1)
 
 
 class HydraClassifier(FeatureHeadClassifier):
