@@ -342,29 +342,44 @@ def window_rows(method, key, protocol_name, train, bench) -> list[dict]:
 
 # -- does variety of motion close it? ------------------------------------------------------
 def variety_step(methods):
-    """Training on the generated "motions" set (new motions, none of the paper's): alone,
-    scored on every benchmark contact (all on unseen motions); and added to the built-in
-    training split under leave-one-motion-out on the paper's five motions."""
+    """Training on the generated sets of new motions (none of the paper's): alone, scored
+    on every benchmark contact (all on unseen motions); and added to the built-in training
+    split under leave-one-motion-out on the paper's five motions. Twice: the "motions"
+    plan's 34 new motions, then with the "more-motions" plan's 68 further ones (102)."""
     from skcontact.datasets import ContactSet, load_panda_contacts
-    from skcontact.simulation.generated import MOTIONS_RECORDINGS, N_NEW_MOTIONS
+    from skcontact.simulation.generated import (
+        MORE_MOTIONS_RECORDINGS,
+        MOTIONS_RECORDINGS,
+        N_MORE_MOTIONS,
+        N_NEW_MOTIONS,
+    )
 
     bench, train = load_panda_contacts("benchmark"), load_panda_contacts("train")
     new = generated("motions", MOTIONS_RECORDINGS)
-    tag = f"{MOTIONS_RECORDINGS} recordings of {N_NEW_MOTIONS} new motions"
-    both = ContactSet.concat([train, new])
-    for method in methods:
-        for key, label, data in (("variety", f"unseen motions, trained on {tag} only", new),
-                                 ("variety-seen", f"in-distribution, built-in train + {tag}",
-                                  both)):
-            cached_rows(f"{key}_{method}", lambda m=method, k=key, p=label, data=data:
-                        window_rows(m, f"{k}_{m}", p, data, bench))
-        per_motion = []
-        cached_rows(f"lomo-variety_{method}", lambda m=method, pm=per_motion, data=both:
-                    leave_one_motion_out(data, bench, [m], pm,
-                                         f"leave-one-motion-out, built-in train + {tag}"))
-        if per_motion:
-            pd.concat(per_motion).to_csv(ROWS / f"lomo-per-motion-variety_{method}.csv",
-                                         index=False)
+    sets = [("", f"{MOTIONS_RECORDINGS} recordings of {N_NEW_MOTIONS} new motions", new)]
+    try:
+        more = generated("more-motions", MORE_MOTIONS_RECORDINGS)
+    except FileNotFoundError:
+        print("more-motions not generated yet: 34 new motions only", flush=True)
+    else:
+        sets.append(("102", f"{MOTIONS_RECORDINGS + MORE_MOTIONS_RECORDINGS} recordings of "
+                            f"{N_NEW_MOTIONS + N_MORE_MOTIONS} new motions",
+                     ContactSet.concat([new, more])))
+    for suffix, tag, variety in sets:
+        both = ContactSet.concat([train, variety])
+        for method in methods:
+            for key, label, data in (
+                    (f"variety{suffix}", f"unseen motions, trained on {tag} only", variety),
+                    (f"variety{suffix}-seen", f"in-distribution, built-in train + {tag}", both)):
+                cached_rows(f"{key}_{method}", lambda m=method, k=key, p=label, data=data:
+                            window_rows(m, f"{k}_{m}", p, data, bench))
+            per_motion = []
+            cached_rows(f"lomo-variety{suffix}_{method}",
+                        lambda m=method, pm=per_motion, data=both, t=tag: leave_one_motion_out(
+                            data, bench, [m], pm, f"leave-one-motion-out, built-in train + {t}"))
+            if per_motion:
+                pd.concat(per_motion).to_csv(
+                    ROWS / f"lomo-per-motion-variety{suffix}_{method}.csv", index=False)
 
 
 # -- scaling ------------------------------------------------------------------------------
@@ -572,7 +587,9 @@ def scaling_figure(scaling: pd.DataFrame, path: Path) -> Path:
 def report(out: Path) -> None:
     table = pd.concat([collect("in-dist_"), collect("lomo_"), collect("lomo0"),
                        collect("variety_"), collect("variety-seen_"),
-                       collect("lomo-variety_")], ignore_index=True)
+                       collect("lomo-variety_"), collect("variety102_"),
+                       collect("variety102-seen_"), collect("lomo-variety102_")],
+                      ignore_index=True)
     table = table.drop_duplicates(["protocol", "method", "decision_ms"], keep="last")
     scaling = collect("scaling")
     if len(scaling):

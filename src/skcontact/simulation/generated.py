@@ -9,7 +9,10 @@ Three plans on newly drawn placements (:func:`~skcontact.simulation.plan_generat
   plan seed :data:`SCALING_SEED`; the training sets of :data:`SIZES` recordings are its
   prefixes, balanced over motions and classes;
 * ``"motions"``: :data:`MOTIONS_RECORDINGS` recordings of the nominal robot on
-  :data:`N_NEW_MOTIONS` new motions (:func:`motions_plan`), none of the paper's five.
+  :data:`N_NEW_MOTIONS` new motions (:func:`motions_plan`), none of the paper's five;
+* ``"more-motions"``: :data:`MORE_MOTIONS_RECORDINGS` recordings on
+  :data:`N_MORE_MOTIONS` further new motions (:func:`more_motions_plan`), none of the
+  others.
 
 Disjointness: every generated setup is drawn by
 :func:`~skcontact.simulation.disjoint_setups`, which refuses any placement of the built-in
@@ -31,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 #: Plan seeds of the generated sets.
-SCALING_SEED, ROBOT_B_SEED, MOTIONS_SEED = 1, 2, 3
+SCALING_SEED, ROBOT_B_SEED, MOTIONS_SEED, MORE_MOTIONS_SEED = 1, 2, 3, 4
 #: Training-set sizes of the scaling protocol (recordings): the scaling plan's prefixes.
 SIZES = (85, 170, 340, 680, 1360)
 #: Recordings of the robot-B split.
@@ -39,8 +42,10 @@ ROBOT_B_RECORDINGS = 300
 #: New motions (:func:`~skcontact.simulation.protocol.random_motions`) of the "motions"
 #: plan, and its recordings (every class on every motion, blocks of setups).
 N_NEW_MOTIONS, MOTIONS_RECORDINGS = 34, 340
+#: Further new motions of the "more-motions" plan (named ``n000``…), and its recordings.
+N_MORE_MOTIONS, MORE_MOTIONS_RECORDINGS = 68, 680
 #: The generated plans.
-PLANS = ("robot-b", "scaling", "motions")
+PLANS = ("robot-b", "scaling", "motions", "more-motions")
 
 
 def _setups(plan) -> set:
@@ -70,7 +75,8 @@ def generated_plans() -> dict:
     a, b = _setups(scaling), _setups(robot_b)
     if {s for _, s in a} & catalogued or {s for _, s in b} & catalogued or a & b:
         raise RuntimeError("a generated placement repeats another: the plans are not disjoint")
-    return {"scaling": scaling, "robot-b": robot_b, "motions": motions_plan()}
+    return {"scaling": scaling, "robot-b": robot_b, "motions": motions_plan(),
+            "more-motions": more_motions_plan()}
 
 
 def motions_plan() -> list[dict]:
@@ -86,11 +92,30 @@ def motions_plan() -> list[dict]:
     >>> len(plan), len({p["motion"].name for p in plan})  # doctest: +SKIP
     (340, 34)
     """
+    return _new_motions_plan(N_NEW_MOTIONS, MOTIONS_RECORDINGS, MOTIONS_SEED, "m")
+
+
+def more_motions_plan() -> list[dict]:
+    """The "more-motions" plan: :data:`MORE_MOTIONS_RECORDINGS` recordings on
+    :data:`N_MORE_MOTIONS` further motions (``random_motions(N_MORE_MOTIONS,
+    MORE_MOTIONS_SEED)``, named ``n000``…), balanced as :func:`motions_plan`; with it,
+    the two plans give training data on 102 motions none of the paper's.
+
+    Examples
+    --------
+    >>> plan = more_motions_plan()  # doctest: +SKIP
+    >>> len(plan), len({p["motion"].name for p in plan})  # doctest: +SKIP
+    (680, 68)
+    """
+    return _new_motions_plan(N_MORE_MOTIONS, MORE_MOTIONS_RECORDINGS, MORE_MOTIONS_SEED, "n")
+
+
+def _new_motions_plan(n_motions: int, n_recordings: int, seed: int, prefix: str) -> list:
     from .protocol import random_motions
     from .simulate import plan_generated
 
-    motions = random_motions(N_NEW_MOTIONS, MOTIONS_SEED, prefix="m")
-    return plan_generated(MOTIONS_RECORDINGS, MOTIONS_SEED, motions=motions)
+    motions = random_motions(n_motions, seed, prefix=prefix)
+    return plan_generated(n_recordings, seed, motions=motions)
 
 
 def chunks() -> list[tuple[str, int, int]]:
@@ -104,7 +129,7 @@ def chunks() -> list[tuple[str, int, int]]:
     """
     return [("robot-b", 0, ROBOT_B_RECORDINGS)] + [
         ("scaling", lo, hi) for lo, hi in itertools.pairwise((0, *SIZES))] + [
-        ("motions", 0, MOTIONS_RECORDINGS)]
+        ("motions", 0, MOTIONS_RECORDINGS), ("more-motions", 0, MORE_MOTIONS_RECORDINGS)]
 
 
 def chunk_path(folder, name: str, first: int, last: int) -> Path:
@@ -123,7 +148,7 @@ def load_generated(name: str, n: int, folder):
 
     Parameters
     ----------
-    name : {"robot-b", "scaling", "motions"}
+    name : {"robot-b", "scaling", "motions", "more-motions"}
     n : int
         Recordings (the plan's first ``n``; recording ids are plan positions).
     folder : path-like
