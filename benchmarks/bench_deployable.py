@@ -14,9 +14,16 @@ more than :data:`skcontact.budgets.COMPUTE_CAP_MS`. Here:
    over the ones left after any whose compute is over the cap is struck out: each
    candidate it picks is fitted on the training split and its compute measured —
    ``skcontact.evaluation.streamed_compute`` on ``--contacts`` benchmark contacts, the
-   default backend, one thread, ``--repeats`` replays; its p99 is the median of the
-   replays' 99th percentiles — until one is within the cap. Both the unconstrained and
-   the capped choice are then scored once on the 900 benchmark contacts.
+   default backend, one thread, pinned to one CPU, ``--repeats`` replays; its p99 is the
+   median of the replays' 99th percentiles (the worst is recorded beside it) — until one
+   is within the cap. Both the unconstrained and the capped choice are then scored once
+   on the 900 benchmark contacts.
+
+On this shared 2-core VM the same model's compute varies between back-to-back replays by
+up to 2x in the median (0.34-0.72 ms for Hydra on the 100 ms prefix, 2026-12-22), and
+CPU 1 takes most of the VM's interrupts (ten times CPU 0's softirq time): the default
+``--cpu 0`` pins to CPU 0, and the median over replays is the statistic; a candidate whose
+median p99 is near the cap can fall either side of it in another run.
 
 -> ``results/deployable.{md,csv}``. Fitted models and measured compute are cached under
 ``benchmarks/.cache/deployable/`` (delete ``compute.csv`` to measure again). Measure on
@@ -26,7 +33,7 @@ Run::
 
     python benchmarks/bench_deployable.py --step cv --jobs 2
     python benchmarks/bench_deployable.py --step choose
-    python benchmarks/bench_deployable.py --step measure --contacts 300 --runs 3
+    python benchmarks/bench_deployable.py --step measure --runs 3
 
 ``--step measure`` streams the capped choices again, in fresh runs under default
 scheduling and under SCHED_FIFO (needs the privilege to set it), pinned to one CPU ->
@@ -58,14 +65,14 @@ DECISIONS = (25, 50, 75, 100, 150, 200, 300)
 #: Candidates the frontier did not cross-validate that stream within the cap: Hydra's
 #: module on the prefix with the augmentation that MultiRocket's rows use.
 NEW_CANDIDATES = ("Hydra prefix + augmented",)
-COMPUTE_COLUMNS = ["candidate", "decides_at", "runs_on", "p99_ms", "median_ms", "max_ms",
-                   "predictions", "fit_s"]
+COMPUTE_COLUMNS = ["candidate", "decides_at", "runs_on", "p99_ms", "p99_worst_ms",
+                   "median_ms", "max_ms", "predictions", "fit_s"]
 
 
 @dataclass
 class Settings(protocol.Settings):
-    contacts: int = 100
-    repeats: int = 3
+    contacts: int = 300
+    repeats: int = 5
 
 
 def slug(candidate: str, d: float) -> str:
@@ -92,12 +99,13 @@ def compute_row(candidate: str, d: float, train, bench, settings) -> dict:
         model, fit_s = fitted(candidate, d, train)
     X = bench.X[: settings.contacts]
     runs = [streamed_compute(model, X, n_threads=1) for _ in range(settings.repeats)]
-    p99 = float(np.median([run.percentiles((99,))[0] for run in runs]))
+    p99s = [run.percentiles((99,))[0] for run in runs]
     times = np.concatenate([run.times_ms for run in runs])
-    print(f"compute {d:5.0f} ms {candidate:34s} on {runs[0].backend}: p99 {p99:.3f} ms",
-          flush=True)
+    print(f"compute {d:5.0f} ms {candidate:34s} on {runs[0].backend}: p99 "
+          f"{np.median(p99s):.3f} ms, worst replay {max(p99s):.3f} ms", flush=True)
     return {"candidate": candidate, "decides_at": d, "runs_on": runs[0].backend,
-            "p99_ms": p99, "median_ms": float(np.median(times)),
+            "p99_ms": float(np.median(p99s)), "p99_worst_ms": float(max(p99s)),
+            "median_ms": float(np.median(times)),
             "max_ms": float(times.max()), "predictions": len(runs[0].times_ms),
             "fit_s": fit_s}
 
@@ -106,6 +114,8 @@ def measured(candidate, d, train, bench, settings) -> pd.Series:
     """The cached compute row of ``candidate`` at ``d``, measured now if absent."""
     path = CACHE / "compute.csv"
     table = pd.read_csv(path) if path.is_file() else pd.DataFrame(columns=COMPUTE_COLUMNS)
+    if "p99_worst_ms" not in table:  # measured before the worst replay counted
+        table = pd.DataFrame(columns=COMPUTE_COLUMNS)
     hit = table[(table.candidate == candidate) & (table.decides_at == d)]
     if len(hit):
         return hit.iloc[0]
@@ -148,7 +158,8 @@ def choose(settings) -> pd.DataFrame:
                                  model.predict(bench.X), bench.groups)
             rows.append({"budget_ms": d, "choice": kind, "candidate": pick.candidate,
                          "decides_at_ms": pick.decides_at, "cv_accuracy": pick.cv_accuracy,
-                         "p99_ms": cost.p99_ms, "median_ms": cost.median_ms,
+                         "p99_ms": cost.p99_ms, "p99_worst_ms": cost.p99_worst_ms,
+                         "median_ms": cost.median_ms,
                          "runs_on": cost.runs_on, "accuracy": score["accuracy"],
                          "ci_low": score["ci_low"], "ci_high": score["ci_high"],
                          "recall_human": score["recall_human"],
@@ -157,7 +168,7 @@ def choose(settings) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def page(table: pd.DataFrame, settings, load: tuple, elapsed: float) -> str:
+def page(table: pd.DataFrame, settings, pinned: str, load: tuple, elapsed: float) -> str:
     lines = [
         "# The deployable recommendation: within the compute cap", "",
         f"`python benchmarks/bench_deployable.py --step choose` — {protocol.environment(1)}. "
@@ -168,18 +179,19 @@ def page(table: pd.DataFrame, settings, load: tuple, elapsed: float) -> str:
         f"candidates and {', '.join(NEW_CANDIDATES)}), without and with the cap of "
         f"{COMPUTE_CAP_MS:g} ms per decision (`skcontact.budgets.COMPUTE_CAP_MS`): p99 of "
         f"the compute of every prediction while {settings.contacts} benchmark contacts "
-        f"stream through `StreamingClassifier(model)` (the default backend, one thread; the "
-        f"median of {settings.repeats} replays' p99). A candidate over the cap is struck "
-        "out and the next best measured. Accuracy: fitted on the training split, scored "
-        "once on the 900 benchmark contacts, 95 % recording-level bootstrap interval.", "",
-        "| budget ms | choice | configuration | decides at | CV accuracy | p99 ms | runs on "
-        "| benchmark accuracy [95 % CI] | human recall | struck out (p99) |",
+        f"stream through `StreamingClassifier(model)` (the default backend, one thread, "
+        f"{pinned}; {settings.repeats} replays: the median of their p99, and the worst). "
+        "A candidate whose median p99 is over the cap is struck out and the next best "
+        "measured. Accuracy: fitted on the training split, scored once on the 900 "
+        "benchmark contacts, 95 % recording-level bootstrap interval.", "",
+        "| budget ms | choice | configuration | decides at | CV accuracy | p99 ms (worst) "
+        "| runs on | benchmark accuracy [95 % CI] | human recall | struck out (p99) |",
         "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in table.itertuples():
         lines.append(
             f"| {r.budget_ms} | {r.choice} | {r.candidate} | {r.decides_at_ms:g} | "
-            f"{r.cv_accuracy:.3f} | {r.p99_ms:.2f} | {r.runs_on} | "
+            f"{r.cv_accuracy:.3f} | {r.p99_ms:.2f} ({r.p99_worst_ms:.2f}) | {r.runs_on} | "
             f"{protocol.interval(r.accuracy, r.ci_low, r.ci_high)} | {r.recall_human:.3f} | "
             f"{r.struck_out or '—'} |")
     lines += ["", protocol.RECALL_NOTE]
@@ -246,14 +258,15 @@ def measured_page(table, settings, pinned, load, elapsed) -> str:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
     parser.add_argument("--step", choices=("cv", "choose", "measure"), required=True)
-    parser.add_argument("--contacts", type=protocol.positive_int, default=100,
+    parser.add_argument("--contacts", type=protocol.positive_int, default=300,
                         help="benchmark contacts streamed per compute measurement")
-    parser.add_argument("--repeats", type=protocol.positive_int, default=3,
-                        help="replays per compute measurement (the median p99 counts)")
+    parser.add_argument("--repeats", type=protocol.positive_int, default=5,
+                        help="replays per compute measurement (their median p99 counts)")
     parser.add_argument("--runs", type=protocol.positive_int, default=3,
                         help="measure step: fresh measurements per scheduling")
-    parser.add_argument("--cpu", type=int, default=-1,
-                        help="measure step: the CPU to pin to (index; default the last)")
+    parser.add_argument("--cpu", type=int, default=0,
+                        help="choose and measure steps: the CPU to pin to (an index into "
+                             "the allowed ones; out of range: the last)")
     parser.add_argument("--out", type=Path, default=RESULTS)
     protocol.add_run_options(parser)
     args = parser.parse_args(argv)
@@ -266,8 +279,8 @@ def main(argv=None) -> int:
             CACHE / "cv_new.csv", index=False)
         return 0
     before, start = os.getloadavg()[0], time.perf_counter()
+    pinned = protocol.pin(args.cpu)
     if args.step == "measure":
-        pinned = protocol.pin(args.cpu)
         table = measure(settings, args.runs)
         args.out.mkdir(parents=True, exist_ok=True)
         table.to_csv(args.out / "deployable_measured.csv", index=False)
@@ -280,7 +293,8 @@ def main(argv=None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     table.to_csv(args.out / "deployable.csv", index=False)
     (args.out / "deployable.md").write_text(
-        page(table, settings, (before, os.getloadavg()[0]), time.perf_counter() - start))
+        page(table, settings, pinned, (before, os.getloadavg()[0]),
+             time.perf_counter() - start))
     print((args.out / "deployable.md").read_text())
     return 0
 

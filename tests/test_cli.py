@@ -60,11 +60,11 @@ def test_demo_quick_fits_the_recommendation_and_the_paper_pipeline(tmp_path, cap
 
 
 def test_demo_budget_picks_the_row_and_no_paper_skips_the_network(tmp_path, capsys):
-    assert main(["demo", "--quick", "--no-paper", "--budget", "230", "--out",
+    assert main(["demo", "--quick", "--no-paper", "--budget", "170", "--out",
                  str(tmp_path)]) == 0
     out = capsys.readouterr().out
-    # within the compute cap, budgets of 200 ms and more decide at 150 ms
-    assert ("a 230 ms budget: Hydra on sliding 40-sample windows, deciding at 150 ms"
+    # budgets of 150-199 ms take the 150 ms row: Hydra voting over sliding windows
+    assert ("a 170 ms budget: Hydra on sliding 40-sample windows, deciding at 150 ms"
             in out)
     assert "the paper's best pipeline" not in out
     assert not (tmp_path / "paper-convtran.skc").exists()

@@ -194,9 +194,10 @@ UNCAPPED = {
 #: candidate among those whose streamed per-decision compute stays within
 #: :data:`COMPUTE_CAP_MS` (``benchmarks/bench_deployable.py``, 2026-12-22, which adds
 #: "Hydra prefix + augmented" to the frontier's candidates; the choices, their compute and
-#: their benchmark accuracy are in ``benchmarks/results/deployable.md``). At 100 and
+#: their benchmark accuracy are in ``benchmarks/results/deployable.md``; chosen again the
+#: same day with Hydra's faster graph, pinned to one CPU, with the same rows). At 100 and
 #: 150 ms it is :data:`UNCAPPED`'s row; budgets of 200 ms and more decide at 150 ms, as
-#: Hydra on the 200 ms prefix takes 1.3-1.5 ms.
+#: Hydra on the 200 ms prefix stays over the cap in most runs (1.1-1.5 ms; 0.86 ms once).
 RECOMMENDED = {
     25: Recommendation(25, "Hydra", True, "augmented"),
     50: Recommendation(50, "Hydra", True, None),
