@@ -1,5 +1,7 @@
 """The skorch networks: architectures, parameter counts, labels, reproducibility, errors."""
 
+import warnings
+
 import numpy as np
 import pytest
 import torch
@@ -299,3 +301,16 @@ def test_probabilities_do_not_depend_on_batch_companions_beyond_rounding(cls):
     for name, proba in views.items():
         assert np.abs(proba - reference).max() <= BATCH_ROUNDING_BOUND, name
         assert np.array_equal(proba[clear].argmax(1), reference[clear].argmax(1)), name
+
+
+def test_a_fit_of_few_steps_per_epoch_warns_and_names_a_batch_size():
+    X = np.random.default_rng(0).normal(size=(100, 2, 8)).astype("float32")
+    y = np.arange(100) % 2
+    small = {"module__hidden_size": 4, "max_epochs": 1, "verbose": 0}
+    with pytest.warns(UserWarning, match=r"100 training samples with batch_size=128 make 1 "
+                                         r"optimizer step.*at most 25 \(e\.g\. 25\)"):
+        GRUClassifier(**small).fit(X, y)
+    for batch_size in (25, -1):  # four steps per epoch; the whole set, deliberately
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", UserWarning)
+            GRUClassifier(**small, batch_size=batch_size).fit(X, y)

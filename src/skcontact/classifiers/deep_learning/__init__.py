@@ -11,6 +11,7 @@ shipped ones: :func:`pretrained_path`).
 
 from ._base import (
     DEFAULT_TRAIN_SPLIT,
+    MIN_STEPS_PER_EPOCH,
     NETWORK_PARAMETERS_DOC,
     EpochLog,
     StopEarly,
@@ -23,6 +24,7 @@ from ._recurrent import GRUClassifier, LSTMClassifier
 
 __all__ = [
     "DEFAULT_TRAIN_SPLIT",
+    "MIN_STEPS_PER_EPOCH",
     "NETWORK_PARAMETERS_DOC",
     "PRETRAINED_MODELS",
     "ConvTranClassifier",

@@ -48,6 +48,10 @@ from ._pretrained import as_weights
 #: Default early-stopping validation split of a standalone network: 10 % of the samples,
 #: stratified. (ContactClassifier replaces it with a split by contact.)
 DEFAULT_TRAIN_SPLIT = ValidSplit(0.1, stratified=True)
+#: Fewest optimizer steps per epoch a fit goes without a warning: at the default batch
+#: sizes (256, 128) a few hundred samples — one window per contact on the whole prefix —
+#: made one or two, and the networks learned nothing (issue 23, scaling).
+MIN_STEPS_PER_EPOCH = 4
 
 
 def _encoded_accuracy(net, X, y):
@@ -545,6 +549,7 @@ class TimeSeriesNet(WindowClassifierMixin, NeuralNetClassifier):
 
     def _train(self, X, y, reset: bool, **fit_params) -> None:
         """Initialise if ``reset``, train, and re-raise an interrupt once skorch is done."""
+        self._warn_few_steps(len(X))
         self.interrupted_ = False
         with seeded(seed_from(self.random_state, self._epochs_done(reset))), self.on_device():
             if reset:
@@ -556,6 +561,23 @@ class TimeSeriesNet(WindowClassifierMixin, NeuralNetClassifier):
                 f"{type(self).__name__} training interrupted after {len(self.history_)} "
                 "epoch(s); the net is usable and holds the weights skorch's callbacks left "
                 "(the best epoch's with early stopping), see interrupted_"
+            )
+
+    def _warn_few_steps(self, n_samples: int) -> None:
+        """Warn when an epoch would be fewer than :data:`MIN_STEPS_PER_EPOCH` steps."""
+        batch_size = self.batch_size
+        if batch_size == -1 or batch_size is None:  # the whole set per step: deliberate
+            return
+        steps = -(-n_samples // max(int(batch_size), 1))
+        limit = max(n_samples // MIN_STEPS_PER_EPOCH, 1)
+        if steps < MIN_STEPS_PER_EPOCH:
+            warnings.warn(
+                f"{type(self).__name__}: {n_samples} training samples with batch_size="
+                f"{batch_size} make {steps} optimizer step(s) per epoch, so the net learns "
+                "little per epoch and early stopping may end a fit that learned nothing "
+                "(on the whole prefix, one window per contact, this is the usual case); "
+                f"pass a batch_size of at most {limit} (e.g. {min(32, limit)})",
+                UserWarning, stacklevel=4,
             )
 
     def _start_from_pretrained(self) -> None:
@@ -672,6 +694,10 @@ class _Probabilities(torch.nn.Module):
 
 #: The parameters every network of the package documents (appended to their docstrings).
 NETWORK_PARAMETERS_DOC = """
+    batch_size
+        Samples per optimizer step (-1: all). A fit whose epoch would be fewer than
+        :data:`MIN_STEPS_PER_EPOCH` steps warns and names a batch size that is not (a few
+        hundred contacts with one window each, at the default, are one step per epoch).
     patience : int or None
         Early stopping on the validation loss with the best weights restored at the end;
         None (or ``train_split=None``) trains for ``max_epochs``.
