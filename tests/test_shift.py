@@ -75,9 +75,13 @@ def test_motion_holdout_predicts_each_motion_by_the_model_without_it():
 
 
 def test_motion_holdout_in_parallel_gives_the_same_fits():
+    from skcontact.classifiers.feature_based import SummaryFeatures
+
+    # worker processes unpickle the model: package parts only (not this test module's)
+    model = make_pipeline(SummaryFeatures(), StandardScaler(), LogisticRegression(max_iter=500))
     train, test = load_panda_contacts("train"), load_panda_contacts("test")
-    one = motion_holdout(_small_model(), train, test)
-    two = motion_holdout(_small_model(), train, test, n_jobs=2)
+    one = motion_holdout(model, train, test)
+    two = motion_holdout(model, train, test, n_jobs=2)
     assert np.array_equal(one.unseen_pred, two.unseen_pred)
     pd.testing.assert_frame_equal(one.per_motion, two.per_motion)
     assert list(two.estimators) == list(one.estimators)

@@ -147,14 +147,16 @@ def _fit_and_report(model, train, test, path: Path):
 
 
 def _recalls(y_true, y_pred) -> str:
+    """Each class's recall with its counts, ``human`` first (``per_class_recall``'s order)."""
     import numpy as np
 
-    labels = sorted(set(y_true), key=lambda label: (label != "human", label))
+    from ..evaluation import per_class_recall
+
+    y_true = np.asarray(y_true)
     parts = []
-    for label in labels:
-        mask = np.asarray(y_true) == label
-        found = int(np.sum(np.asarray(y_pred)[mask] == label))
-        parts.append(f"{label} {found / mask.sum():.3f} ({found} of {mask.sum()})")
+    for label, recall in per_class_recall(y_true, y_pred).items():
+        n = int(np.sum(y_true == label))
+        parts.append(f"{label} {recall:.3f} ({round(recall * n)} of {n})")
     return ", ".join(parts)
 
 
