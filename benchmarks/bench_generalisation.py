@@ -223,7 +223,10 @@ def in_distribution_and_robot_b(train, bench, robot_b, methods):
 
 
 def leave_one_motion_out(train, bench, methods, per_motion: list,
-                         protocol_name: str = "leave-one-motion-out", n_jobs: int = 1):
+                         protocol_name: str = "leave-one-motion-out", n_jobs: int = 1,
+                         predictions: dict | None = None):
+    """Rows of each method under leave-one-motion-out (``predictions``, if given, gets
+    the unseen-motion predictions per decision time)."""
     from skcontact.evaluation import motion_holdout, truncated_predictions
     from skcontact.utils import torch_threads
 
@@ -249,6 +252,8 @@ def leave_one_motion_out(train, bench, methods, per_motion: list,
                         pred[held] = truncated_predictions(clf, bench.X[held], (dd,))[dd]
                 else:
                     pred = result.unseen_pred
+                if predictions is not None:
+                    predictions[dd] = pred
                 rows.append(row(protocol_name, name, family, dd, n_train, bench, pred))
                 seen = result.per_motion.assign(method=name, decision_ms=dd)
                 if not network:
@@ -341,7 +346,7 @@ def window_rows(method, key, protocol_name, train, bench) -> list[dict]:
 
 
 # -- does variety of motion close it? ------------------------------------------------------
-def variety_step(methods):
+def variety_step(methods, n_jobs: int = 1):
     """Training on the generated sets of new motions (none of the paper's): alone, scored
     on every benchmark contact (all on unseen motions); and added to the built-in training
     split under leave-one-motion-out on the paper's five motions. Twice: the "motions"
@@ -373,13 +378,38 @@ def variety_step(methods):
                     (f"variety{suffix}-seen", f"in-distribution, built-in train + {tag}", both)):
                 cached_rows(f"{key}_{method}", lambda m=method, k=key, p=label, data=data:
                             window_rows(m, f"{k}_{m}", p, data, bench))
-            per_motion = []
+            per_motion, unseen = [], {}
             cached_rows(f"lomo-variety{suffix}_{method}",
-                        lambda m=method, pm=per_motion, data=both, t=tag: leave_one_motion_out(
-                            data, bench, [m], pm, f"leave-one-motion-out, built-in train + {t}"))
+                        lambda m=method, pm=per_motion, data=both, t=tag, u=unseen:
+                        leave_one_motion_out(data, bench, [m], pm,
+                                             f"leave-one-motion-out, built-in train + {t}",
+                                             n_jobs=n_jobs, predictions=u))
             if per_motion:
                 pd.concat(per_motion).to_csv(
                     ROWS / f"lomo-per-motion-variety{suffix}_{method}.csv", index=False)
+            if unseen:
+                paired_loss(method, f"variety{suffix}-seen_{method}", unseen, both,
+                            bench).to_csv(
+                    ROWS / f"lomo-paired-variety{suffix}_{method}.csv", index=False)
+
+
+def paired_loss(method, seen_key, unseen: dict, train, bench) -> pd.DataFrame:
+    """The unseen-motion loss with a paired interval: ``method`` fitted on ``train`` with
+    every motion seen (cached as ``seen_key``) against the leave-one-motion-out
+    predictions ``unseen`` (per decision time) on the same benchmark contacts, recordings
+    resampled jointly."""
+    from skcontact.evaluation.statistics import paired_bootstrap
+
+    rows = []
+    for d, pred in sorted(unseen.items()):
+        seen = fitted_model(f"{seen_key}_{d}", lambda d=d: window_pipeline(method, d)[2],
+                            train).predict(bench.X)
+        paired = paired_bootstrap(bench.y, seen, pred, bench.groups, random_state=0)
+        rows.append({"method": method, "decision_ms": d, "in_distribution": paired.accuracy_a,
+                     "leave_one_motion_out": paired.accuracy_b, "loss": paired.difference,
+                     "ci_low": paired.ci_low, "ci_high": paired.ci_high,
+                     "n_contacts": paired.n_contacts})
+    return pd.DataFrame(rows)
 
 
 # -- scaling ------------------------------------------------------------------------------
@@ -608,7 +638,30 @@ def report(out: Path) -> None:
     per_motion = collect("lomo-per-motion_")
     own = own_robot_tables(out)
     with (out / "generalisation.md").open("w") as f:
-        f.write("\n".join([page(table, scaling, signals, per_motion), selection(), own]))
+        f.write("\n".join([page(table, scaling, signals, per_motion), paired_losses(),
+                           selection(), own]))
+
+
+def paired_losses() -> str:
+    """The page's section on the unseen-motion loss with paired intervals (variety step)."""
+    paths = sorted(ROWS.glob("lomo-paired-variety*.csv"))
+    if not paths:
+        return ""
+    frames = []
+    for path in paths:
+        suffix = path.stem.removeprefix("lomo-paired-variety").split("_")[0]
+        frames.append(pd.read_csv(path).assign(new_motions=int(suffix or 34)))
+    frame = pd.concat(frames, ignore_index=True)
+    return "\n".join([
+        "## The unseen-motion loss, paired", "",
+        "The built-in training split plus the generated new motions: fitted with every "
+        "motion seen, against leave-one-motion-out on the same data (each benchmark contact "
+        "predicted by the model without its motion), on the same 900 benchmark contacts; "
+        "loss = in-distribution minus leave-one-motion-out accuracy, 95 % paired bootstrap "
+        "interval over recordings (`skcontact.evaluation.statistics.paired_bootstrap`).", "",
+        protocol.markdown_table(frame[["method", "new_motions", "decision_ms",
+                                       "in_distribution", "leave_one_motion_out", "loss",
+                                       "ci_low", "ci_high", "n_contacts"]].round(3)), ""])
 
 
 def selection() -> str:
@@ -738,7 +791,7 @@ def main(argv=None) -> int:
                         required=True)
     parser.add_argument("--jobs", type=int, default=2,
                         help="simulation workers (generate); motions fitted in parallel "
-                             "under leave-one-motion-out (shift)")
+                             "under leave-one-motion-out (shift, variety)")
     parser.add_argument("--methods", nargs="+", default=[*WINDOW_METHODS, "ConvTran"])
     parser.add_argument("--sizes", nargs="+", type=int, default=[85, 170, 340, 680, 1360],
                         help="scaling training sets (recordings; the generated plan's "
@@ -756,7 +809,7 @@ def main(argv=None) -> int:
     elif args.step == "lomo-volume":
         lomo_volume_step(args.methods, max(args.sizes))
     elif args.step == "variety":
-        variety_step(args.methods)
+        variety_step(args.methods, n_jobs=args.jobs)
     elif args.step == "select":
         select_step(args.methods)
     elif args.step == "own-robot":
