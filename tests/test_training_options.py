@@ -155,10 +155,12 @@ def test_bias_offsets_each_channel_by_a_constant_within_its_spread():
     np.testing.assert_allclose(offset, offset[:, :, :1] * np.ones((1, 1, 50)), atol=1e-9)
     reach = np.abs(offset[:, :, 0]).max(axis=0) / X.std(axis=(0, 2))
     assert np.all(reach <= 0.5) and np.all(reach > 0.45)   # uniform in [-0.5, 0.5] sd
+    # bias=0 draws nothing: the noise is the stream's next draw after the (zero) shifts
     plain = augment_contacts(X, np.zeros(300), onset_index=10, noise=0.1, random_state=0)[0]
-    both = augment_contacts(X, np.zeros(300), onset_index=10, noise=0.1, bias=0.0,
-                            random_state=0)[0]
-    np.testing.assert_array_equal(plain, both)           # bias=0 draws nothing
+    rng = np.random.RandomState(0)
+    rng.randint(0, 1, size=300)
+    expected = X + 0.1 * X.std(axis=(0, 2))[None, :, None] * rng.standard_normal(X.shape)
+    np.testing.assert_allclose(plain[300:], expected, rtol=1e-12, atol=1e-12)
     with pytest.raises(ValueError, match="bias must be a float >= 0"):
         augment_contacts(X, np.zeros(300), onset_index=10, bias=-1.0)
 
