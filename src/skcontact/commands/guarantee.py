@@ -68,7 +68,7 @@ def run(args) -> int:
     from ..safety import RecallGuarantee
 
     splits = {args.test} if args.generated else {args.calibration, args.test}
-    if len(splits) < 2 and not args.generated:
+    if not args.generated and args.calibration == args.test:
         raise ValueError(f"--calibration and --test must be different splits, both are "
                          f"{args.test!r}")
     if args.model is None and "train" in splits:
