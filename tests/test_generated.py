@@ -70,3 +70,15 @@ def test_random_motions_are_seeded_clear_of_collisions_and_simulate():
     assert extract_contacts([recording]).meta["motion"].tolist() == ["x000"]
     with pytest.raises(ValueError, match="n must be an int >= 1"):
         random_motions(0)
+
+
+def test_the_divergence_warning_names_a_generated_motion_by_its_name(monkeypatch):
+    from dataclasses import replace
+
+    from skcontact.simulation.protocol import MOTIONS
+
+    motion = replace(MOTIONS["a2"], name="m007")
+    monkeypatch.setattr(sim, "_run_specs", lambda specs, *args: [None] * len(specs))
+    with pytest.warns(UserWarning, match=r"plan position 0 \(m007, human\) diverged"):
+        simulate_plan([{"motion": motion, "label": "human"}], n_jobs=1, progress=False,
+                      skip_diverged=True)

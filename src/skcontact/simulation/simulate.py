@@ -175,7 +175,6 @@ class Scenario:
         }
 
 
-
 class SimulationDiverged(RuntimeError):
     """MuJoCo's integration of a recording became unstable (bad accelerations or
     non-finite positions): the recording has no valid signals.
@@ -960,8 +959,9 @@ def simulate_plan(plan, *, n_passes: int = 4, n_jobs: int = -1, progress: bool =
     for position, recording in enumerate(recordings):
         if recording is None:
             spec = plan[position]
+            motion = getattr(spec.get("motion"), "name", spec.get("motion"))  # or a Motion
             warnings.warn(
-                f"{desc}: plan position {position} ({spec.get('motion')}, "
+                f"{desc}: plan position {position} ({motion}, "
                 f"{spec.get('label')}) diverged in MuJoCo and is left out",
                 UserWarning, stacklevel=2)
     return recordings
