@@ -1,0 +1,593 @@
+// The stream state machine of skcontact.deployment.StreamingClassifier, on a bundle.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <sstream>
+
+#include "json.hpp"
+#include "model.hpp"
+#include "skcontact/runtime.hpp"
+#include "vote.hpp"
+
+namespace skcontact {
+
+namespace {
+
+constexpr const char *kSignals[SKC_N_JOINTS] = {"tau_J", "tau_J_d", "q", "q_d",
+                                                "dq", "dq_d", "tau_ext"};
+constexpr int kSchemaVersion = 1;
+
+// bad-sample reasons, in skc_status.bad_samples order
+enum Reason { kNone = -1, kShape = 0, kNan = 1, kTime = 2, kGap = 3 };
+constexpr unsigned kBits[4] = {SKC_FLAG_SHAPE, SKC_FLAG_NAN, SKC_FLAG_TIME, SKC_FLAG_GAP};
+
+enum State { kWaiting = 0, kClassifying = 1, kDecided = 2 };
+
+std::string read_file(const std::string &path, bool binary) {
+    std::ifstream file(path, binary ? std::ios::binary : std::ios::in);
+    if (!file) throw BundleError("cannot read " + path);
+    return std::string(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
+}
+
+bool file_exists(const std::string &path) { return static_cast<bool>(std::ifstream(path)); }
+
+// manifest accessors that turn json errors into BundleErrors
+struct Reader {
+    const json::Value &root;
+
+    const json::Value &at(const json::Value &value, const char *key, const std::string &path) const {
+        try {
+            return value.at(key, path);
+        } catch (const json::Error &error) {
+            throw BundleError("manifest.json: " + error.message);
+        }
+    }
+    template <typename F>
+    auto get(F f) const -> decltype(f()) {
+        try {
+            return f();
+        } catch (const json::Error &error) {
+            throw BundleError("manifest.json: " + error.message);
+        }
+    }
+    long long integer(const json::Value &v, const char *key, const std::string &path) const {
+        const auto &x = at(v, key, path);
+        return get([&] { return x.integer(path + "." + key); });
+    }
+    double number(const json::Value &v, const char *key, const std::string &path) const {
+        const auto &x = at(v, key, path);
+        return get([&] { return x.number(path + "." + key); });
+    }
+    std::string string(const json::Value &v, const char *key, const std::string &path) const {
+        const auto &x = at(v, key, path);
+        return get([&] { return x.string(path + "." + key); });
+    }
+    bool boolean(const json::Value &v, const char *key, const std::string &path) const {
+        const auto &x = at(v, key, path);
+        return get([&] { return x.boolean(path + "." + key); });
+    }
+};
+
+[[noreturn]] void invalid(const std::string &path, const std::string &message) {
+    throw BundleError("manifest.json: " + path + ": " + message);
+}
+
+int signal_index(const std::string &name, const std::string &path) {
+    for (int i = 0; i < SKC_N_JOINTS; ++i)
+        if (name == kSignals[i]) return i;
+    invalid(path, "unknown signal '" + name +
+                      "' (tau_J, tau_J_d, q, q_d, dq, dq_d or tau_ext expected)");
+}
+
+double elapsed_ms(std::chrono::steady_clock::time_point started) noexcept {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started)
+        .count();
+}
+
+}  // namespace
+
+Policy parse_policy(const std::string &name) {
+    if (name == "skip") return Policy::Skip;
+    if (name == "hold") return Policy::Hold;
+    if (name == "abstain") return Policy::Abstain;
+    throw BundleError("the bad-sample policy must be 'skip', 'hold' or 'abstain', got '" + name +
+                      "'");
+}
+
+const char *policy_name(Policy policy) noexcept {
+    switch (policy) {
+        case Policy::Skip: return "skip";
+        case Policy::Hold: return "hold";
+        case Policy::Abstain: return "abstain";
+    }
+    return "?";
+}
+
+struct Runtime::Impl {
+    // -- what the bundle says ------------------------------------------------------------
+    std::vector<std::string> classes;
+    int n_channels = 0, length = 0, offset = 0, stride = 1, n_predictions = 1, decimation = 1;
+    double period_ms = 5.0;
+    struct Channel {
+        int plus, minus, joint;  // signal indices (minus -1: none), joint 0-6
+    };
+    std::vector<Channel> definition;
+    Policy policy = Policy::Hold;
+    double time_tolerance = 0.5;
+    std::int64_t stuck_after = -1;
+    std::unique_ptr<Node> model;
+    bool realtime_safe = true;
+    std::unique_ptr<SequentialVote> vote;
+
+    // -- buffers (allocated once) -----------------------------------------------------------
+    int capacity = 0;
+    std::int64_t max_fill = 0;
+    std::vector<float> ring, input, output;
+    std::vector<double> row, last_good, held;
+
+    // -- state ------------------------------------------------------------------------------
+    std::int64_t clock = 0;
+    int write = 0;
+    int state = kWaiting;
+    bool has_last_time = false;
+    double last_time = 0.0, last_stamp = 0.0;
+    std::int64_t last_bad = -1;
+    int last_bad_reason = kNone;
+    bool last_contact = false;
+    std::int64_t counts[4] = {0, 0, 0, 0};
+    std::int64_t contact_run = 0, stuck = 0;
+    unsigned last_flag = 0;
+    double last_compute_ms = 0.0, max_ms = 0.0;
+    std::int64_t onset = 0, next_end = 0;
+    unsigned flags = 0;
+
+    Impl(const std::string &dir, const Options &options);
+    void reset() noexcept;
+    bool step(int reason, bool contact, std::optional<double> time, Decision *out) noexcept;
+    int check_time(double time, int reason, std::int64_t *gap) noexcept;
+    void note_bad(int reason, std::int64_t position) noexcept;
+    bool fill(std::int64_t missing, Decision *out) noexcept;
+    bool advance(bool contact, bool rearm, Decision *out) noexcept;
+    void start(std::int64_t position) noexcept;
+    bool predict(Decision *out) noexcept;
+    double account(std::chrono::steady_clock::time_point started) noexcept;
+    void finish(std::chrono::steady_clock::time_point started, int abstain, Decision *out) noexcept;
+};
+
+Runtime::Impl::Impl(const std::string &dir, const Options &options) {
+    const std::string manifest_path = dir + "/manifest.json";
+    json::Value root;
+    try {
+        root = json::Value::parse(read_file(manifest_path, false));
+    } catch (const json::Error &error) {
+        throw BundleError(manifest_path + ": " + error.message);
+    }
+    Reader r{root};
+    if (!root.is_object()) invalid("manifest", "an object expected");
+    if (r.string(root, "schema", "manifest") != "skcontact-bundle")
+        invalid("manifest.schema", "'skcontact-bundle' expected");
+    const long long version = r.integer(root, "schema_version", "manifest");
+    if (version != kSchemaVersion)
+        invalid("manifest.schema_version", "this runtime reads schema version " +
+                                               std::to_string(kSchemaVersion) + ", the bundle has " +
+                                               std::to_string(version));
+
+    for (const auto &name : r.get([&] { return r.at(root, "classes", "manifest").array("manifest.classes"); }))
+        classes.push_back(r.get([&] { return name.string("manifest.classes"); }));
+    if (classes.size() < 2 || classes.size() > SKC_MAX_CLASSES)
+        invalid("manifest.classes", "2 to " + std::to_string(SKC_MAX_CLASSES) + " classes expected, got " +
+                                        std::to_string(classes.size()));
+    const int n_classes = static_cast<int>(classes.size());
+
+    const auto &channels = r.at(root, "channels", "manifest");
+    n_channels = static_cast<int>(r.integer(channels, "n_channels", "manifest.channels"));
+    const auto &entries = r.get([&] {
+        return r.at(channels, "definition", "manifest.channels").array("manifest.channels.definition");
+    });
+    if (n_channels < 1 || entries.size() != std::size_t(n_channels))
+        invalid("manifest.channels.definition", "one entry per channel (" + std::to_string(n_channels) +
+                                                    ") expected, got " + std::to_string(entries.size()));
+    for (std::size_t i = 0; i < entries.size(); ++i) {
+        const std::string path = "manifest.channels.definition[" + std::to_string(i) + "]";
+        Channel channel{};
+        channel.plus = signal_index(r.string(entries[i], "plus", path), path + ".plus");
+        const auto &minus = r.at(entries[i], "minus", path);
+        channel.minus = minus.is_null() ? -1
+                                        : signal_index(r.get([&] { return minus.string(path + ".minus"); }),
+                                                       path + ".minus");
+        const long long joint = r.integer(entries[i], "joint", path);
+        if (joint < 1 || joint > SKC_N_JOINTS) invalid(path + ".joint", "a joint 1-7 expected");
+        channel.joint = static_cast<int>(joint - 1);
+        definition.push_back(channel);
+    }
+
+    const auto &sampling = r.at(root, "sampling", "manifest");
+    period_ms = r.number(sampling, "period_ms", "manifest.sampling");
+    if (!(period_ms > 0) || !std::isfinite(period_ms)) invalid("manifest.sampling.period_ms", "> 0 expected");
+    decimation = static_cast<int>(r.integer(sampling, "decimation", "manifest.sampling"));
+    if (decimation < 1) invalid("manifest.sampling.decimation", ">= 1 expected");
+
+    const auto &onset_rule = r.at(root, "onset", "manifest");
+    if (r.string(onset_rule, "rule", "manifest.onset") != "flag")
+        invalid("manifest.onset.rule", "this runtime knows the onset rule 'flag' only");
+    if (r.string(onset_rule, "rearm", "manifest.onset") != "flag_off")
+        invalid("manifest.onset.rearm", "this runtime knows the re-arming 'flag_off' only");
+
+    const auto &schedule = r.at(root, "schedule", "manifest");
+    length = static_cast<int>(r.integer(schedule, "length", "manifest.schedule"));
+    offset = static_cast<int>(r.integer(schedule, "offset", "manifest.schedule"));
+    stride = static_cast<int>(r.integer(schedule, "step", "manifest.schedule"));
+    n_predictions = static_cast<int>(r.integer(schedule, "n_windows", "manifest.schedule"));
+    if (length < 1 || stride < 1 || n_predictions < 1)
+        invalid("manifest.schedule", "length, step and n_windows >= 1 expected");
+
+    const auto &vote_spec = r.at(root, "vote", "manifest");
+    VoteRules rules;
+    const std::string kind = r.string(vote_spec, "kind", "manifest.vote");
+    if (kind != "hard" && kind != "soft") invalid("manifest.vote.kind", "'hard' or 'soft' expected");
+    rules.hard = kind == "hard";
+    rules.n_votes = static_cast<int>(r.integer(vote_spec, "n_predictions", "manifest.vote"));
+    if (rules.n_votes != n_predictions)
+        invalid("manifest.vote.n_predictions", "equal to schedule.n_windows (" +
+                                                   std::to_string(n_predictions) + ") expected");
+    rules.n_classes = n_classes;
+    rules.early_stop = r.boolean(vote_spec, "early_stop", "manifest.vote");
+    const auto &confidence = r.at(vote_spec, "confidence", "manifest.vote");
+    rules.has_confidence = !confidence.is_null();
+    if (rules.has_confidence) rules.confidence = r.get([&] { return confidence.number("manifest.vote.confidence"); });
+    rules.min_predictions = static_cast<int>(r.integer(vote_spec, "min_predictions", "manifest.vote"));
+    if (rules.min_predictions < 1 || rules.min_predictions > rules.n_votes)
+        invalid("manifest.vote.min_predictions", "1 to n_predictions expected");
+    const auto &priority = r.at(vote_spec, "priority_class", "manifest.vote");
+    if (!priority.is_null()) {
+        rules.priority = static_cast<int>(r.get([&] { return priority.integer("manifest.vote.priority_class"); }));
+        if (rules.priority < 0 || rules.priority >= n_classes)
+            invalid("manifest.vote.priority_class", "a class index in [0, " + std::to_string(n_classes) + ") expected");
+        rules.priority_threshold = r.number(vote_spec, "priority_threshold", "manifest.vote");
+    }
+    vote = std::make_unique<SequentialVote>(rules);
+
+    const auto &bad = r.at(root, "bad_samples", "manifest");
+    policy = options.policy ? *options.policy : parse_policy(r.string(bad, "policy", "manifest.bad_samples"));
+    time_tolerance = r.number(bad, "time_tolerance", "manifest.bad_samples");
+    if (!(time_tolerance >= 0 && time_tolerance < 1))
+        invalid("manifest.bad_samples.time_tolerance", "a number in [0, 1) expected");
+    const auto &max_contact = r.at(bad, "max_contact_ms", "manifest.bad_samples");
+    if (!max_contact.is_null()) {
+        const double ms = r.get([&] { return max_contact.number("manifest.bad_samples.max_contact_ms"); });
+        if (!(ms > 0)) invalid("manifest.bad_samples.max_contact_ms", "> 0 or null expected");
+        stuck_after = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(ms / period_ms)));
+    }
+
+    const auto &model_spec = r.at(root, "model", "manifest");
+    if (r.integer(model_spec, "n_channels", "manifest.model") != n_channels ||
+        r.integer(model_spec, "length", "manifest.model") != length ||
+        r.integer(model_spec, "n_classes", "manifest.model") != n_classes)
+        invalid("manifest.model", "n_channels, length and n_classes must equal channels.n_channels, "
+                                  "schedule.length and the number of classes");
+    const std::string weights_path = dir + "/weights.bin";
+    std::string bytes;
+    if (file_exists(weights_path)) bytes = read_file(weights_path, true);
+    ArrayStore arrays(r.at(model_spec, "arrays", "manifest.model"),
+                      std::vector<unsigned char>(bytes.begin(), bytes.end()), "weights.bin");
+    BuildContext context{arrays, dir, options.torch_threads};
+    model = build_node(r.at(model_spec, "graph", "manifest.model"), "manifest.model.graph",
+                       {n_channels, length}, context);
+    if (model->out_shape != Shape{n_classes})
+        invalid("manifest.model.graph", "outputs " + shape_text(model->out_shape) + ", (" +
+                                            std::to_string(n_classes) + ",) class probabilities expected");
+    realtime_safe = model->realtime_safe();
+
+    // history needed when a window is predicted on: length samples, plus those that arrived
+    // since its end (1 at the onset for offset 0, more for negative offsets)
+    capacity = length + std::max(0, 1 - offset);
+    ring.assign(static_cast<std::size_t>(2 * capacity) * n_channels, 0.0f);
+    input.assign(static_cast<std::size_t>(n_channels) * length, 0.0f);
+    output.assign(n_classes, 0.0f);
+    row.assign(n_channels, 0.0);
+    last_good.assign(n_channels, 0.0);
+    held.assign(n_channels, 0.0);
+    max_fill = capacity + std::max(offset, 0) + std::int64_t(n_predictions - 1) * stride + 1;
+    for (int i = 0; i < 3; ++i) model->forward(input.data(), output.data());  // warm the caches
+    reset();
+}
+
+void Runtime::Impl::reset() noexcept {
+    std::fill(ring.begin(), ring.end(), 0.0f);
+    std::fill(last_good.begin(), last_good.end(), 0.0);
+    clock = 0;
+    write = 0;
+    state = kWaiting;
+    has_last_time = false;
+    last_stamp = std::numeric_limits<double>::quiet_NaN();
+    last_bad = -1;
+    last_bad_reason = kNone;
+    last_contact = false;
+    std::fill(std::begin(counts), std::end(counts), 0);
+    contact_run = 0;
+    stuck = 0;
+    last_flag = 0;
+    last_compute_ms = 0.0;
+    vote->reset();
+}
+
+// StreamingClassifier._check_time: the reason after checking the stamp; *gap missing samples
+int Runtime::Impl::check_time(double time, int reason, std::int64_t *gap) noexcept {
+    *gap = 0;
+    if (!has_last_time) {
+        if (!std::isfinite(time)) return reason != kNone ? reason : kTime;
+        has_last_time = true;
+        last_time = last_stamp = time;
+        return reason;
+    }
+    const double last = last_time;
+    const double steps = (time - last) * 1000.0 / period_ms;
+    if (!(steps >= 1.0 - time_tolerance)) {  // also NaN: a missing or bad stamp
+        const double previous = last_stamp;
+        if (std::isfinite(time)) last_stamp = time;
+        if (std::fabs((time - previous) * 1000.0 / period_ms - 1.0) <= time_tolerance) {
+            // one period after the previous (flagged) stamp: on time, the new time base
+            last_time = time;
+            return reason;
+        }
+        if (policy != Policy::Skip) last_time = last + period_ms / 1000.0;
+        return reason != kNone ? reason : kTime;
+    }
+    last_time = last_stamp = time;
+    if (steps > 1.0 + time_tolerance) {
+        if (!std::isfinite(steps)) {
+            *gap = 1;
+        } else {
+            // Python's round: half to even (the default rounding mode); a huge gap is capped
+            const double rounded = std::nearbyint(std::min(steps, 4.0e18));
+            *gap = std::max<std::int64_t>(static_cast<std::int64_t>(rounded) - 1, 1);
+        }
+    }
+    return reason;
+}
+
+void Runtime::Impl::note_bad(int reason, std::int64_t position) noexcept {
+    last_bad = position;
+    last_bad_reason = reason;
+    if (state == kClassifying) flags |= kBits[reason];
+}
+
+bool Runtime::Impl::step(int reason, bool contact, std::optional<double> time,
+                         Decision *out) noexcept {
+    std::int64_t gap = 0;
+    if (time) reason = check_time(*time, reason, &gap);
+    last_flag = reason != kNone ? kBits[reason] : gap ? SKC_FLAG_GAP : 0u;
+    if (reason != kNone) counts[reason] += 1;
+    if (gap) counts[kGap] += 1;
+    if (contact) {
+        contact_run += 1;
+        if (contact_run == stuck_after) stuck += 1;
+    } else {
+        contact_run = 0;
+    }
+    if (reason != kNone) {
+        if (policy == Policy::Skip) {
+            note_bad(reason, clock);
+            return false;
+        }
+        std::copy(last_good.begin(), last_good.end(), row.begin());
+    }
+    Decision filled;
+    bool from_fill = false;
+    if (gap && policy != Policy::Skip) from_fill = fill(gap, &filled);
+    else if (gap) note_bad(kGap, clock);
+    if (reason != kNone) note_bad(reason, clock);
+    else std::copy(row.begin(), row.end(), last_good.begin());
+    Decision now;
+    if (advance(contact, true, &now)) {
+        if (out) *out = now;
+        return true;
+    }
+    if (from_fill && out) *out = filled;
+    return from_fill;
+}
+
+bool Runtime::Impl::fill(std::int64_t missing, Decision *out) noexcept {
+    bool decided = false;
+    const std::int64_t count = std::min(missing, max_fill);
+    std::copy(row.begin(), row.end(), held.begin());
+    std::copy(last_good.begin(), last_good.end(), row.begin());
+    Decision decision;
+    for (std::int64_t i = 0; i < count; ++i) {
+        note_bad(kGap, clock);
+        if (advance(last_contact, false, &decision)) {
+            *out = decision;
+            decided = true;
+        }
+    }
+    clock += missing - count;
+    write = static_cast<int>(clock % capacity);
+    std::copy(held.begin(), held.end(), row.begin());
+    return decided;
+}
+
+bool Runtime::Impl::advance(bool contact, bool rearm, Decision *out) noexcept {
+    const int w = write;
+    float *slot = ring.data() + std::size_t(w) * n_channels;
+    float *twin = ring.data() + std::size_t(w + capacity) * n_channels;
+    for (int c = 0; c < n_channels; ++c) slot[c] = twin[c] = static_cast<float>(row[c]);
+    const std::int64_t position = clock;
+    clock += 1;
+    write = w + 1 < capacity ? w + 1 : 0;
+    last_contact = contact;
+    if (state == kDecided) {
+        if (rearm && !contact) state = kWaiting;
+        return false;
+    }
+    if (state == kWaiting) {
+        if (!contact) return false;
+        start(position);
+    }
+    bool decided = false;
+    while (state == kClassifying && next_end <= clock) decided = predict(out);
+    return decided;
+}
+
+void Runtime::Impl::start(std::int64_t position) noexcept {
+    state = kClassifying;
+    onset = position;
+    next_end = position + offset;
+    max_ms = 0.0;
+    flags = 0;
+    vote->reset();
+    if (last_bad_reason != kNone && last_bad >= next_end - length) flags |= kBits[last_bad_reason];
+}
+
+bool Runtime::Impl::predict(Decision *out) noexcept {
+    const auto started = std::chrono::steady_clock::now();
+    const std::int64_t end = next_end;
+    next_end = end + stride;
+    if (end - length < 0) {
+        finish(started, SKC_REASON_HISTORY, out);
+        return true;
+    }
+    if (policy == Policy::Abstain && last_bad >= end - length) {
+        finish(started, SKC_REASON_BAD_SAMPLE, out);
+        return true;
+    }
+    // the newest sample sits at write - 1 + capacity in the doubled ring
+    const std::int64_t stop = write + capacity - (clock - end);
+    const float *first = ring.data() + std::size_t(stop - length) * n_channels;
+    for (int t = 0; t < length; ++t) {
+        const float *sample = first + std::size_t(t) * n_channels;
+        for (int c = 0; c < n_channels; ++c) input[std::size_t(c) * length + t] = sample[c];
+    }
+    model->forward(input.data(), output.data());
+    for (float p : output) {
+        if (!std::isfinite(p)) {
+            finish(started, SKC_REASON_NOT_FINITE, out);
+            return true;
+        }
+    }
+    vote->add(output.data());
+    if (vote->decision() < 0) {
+        account(started);
+        return false;
+    }
+    finish(started, SKC_REASON_NONE, out);
+    return true;
+}
+
+double Runtime::Impl::account(std::chrono::steady_clock::time_point started) noexcept {
+    const double elapsed = elapsed_ms(started);
+    last_compute_ms = elapsed;
+    if (elapsed > max_ms) max_ms = elapsed;
+    return elapsed;
+}
+
+void Runtime::Impl::finish(std::chrono::steady_clock::time_point started, int abstain,
+                           Decision *out) noexcept {
+    state = kDecided;
+    Decision d;
+    std::memset(&d, 0, sizeof d);
+    d.n_classes = static_cast<int>(classes.size());
+    if (abstain == SKC_REASON_NONE) {
+        d.class_index = vote->decision();
+        vote->scores(d.proba);
+        d.n_predictions = vote->n_used();
+    } else {
+        d.class_index = -1;
+        d.n_predictions = vote->n();
+    }
+    const double compute = account(started);
+    const std::int64_t decided = clock - 1;
+    d.latency_ms = double(decided + 1 - onset) * period_ms + compute;
+    d.compute_ms = compute;
+    d.max_compute_ms = max_ms;
+    d.onset_sample = onset;
+    d.decided_sample = decided;
+    d.flags = flags;
+    d.reason = abstain;
+    if (out) *out = d;
+}
+
+Runtime::Runtime(const std::string &bundle_dir, const Options &options)
+    : impl_(std::make_unique<Impl>(bundle_dir, options)) {}
+
+Runtime::~Runtime() = default;
+
+bool Runtime::update(const double *channels, std::size_t n_values, bool contact,
+                     std::optional<double> time, Decision *out) noexcept {
+    Impl &s = *impl_;
+    int reason = kNone;
+    if (channels == nullptr || n_values != std::size_t(s.n_channels)) {
+        reason = kShape;
+    } else {
+        bool finite = true;
+        for (int c = 0; c < s.n_channels; ++c) {
+            s.row[c] = channels[c];
+            finite = finite && std::isfinite(channels[c]);
+        }
+        if (!finite) reason = kNan;
+    }
+    return s.step(reason, contact, time, out);
+}
+
+bool Runtime::update(const RobotState &state, bool contact, std::optional<double> time,
+                     Decision *out) noexcept {
+    Impl &s = *impl_;
+    const double *fields[SKC_N_JOINTS] = {state.tau_J, state.tau_J_d, state.q, state.q_d,
+                                          state.dq, state.dq_d, state.tau_ext};
+    int reason = kNone;
+    bool finite = true;
+    for (int c = 0; c < s.n_channels && reason == kNone; ++c) {
+        const Impl::Channel &channel = s.definition[c];
+        const double *plus = fields[channel.plus];
+        const double *minus = channel.minus >= 0 ? fields[channel.minus] : nullptr;
+        if (plus == nullptr || (channel.minus >= 0 && minus == nullptr)) {
+            reason = kShape;
+            break;
+        }
+        const double value = minus ? plus[channel.joint] - minus[channel.joint] : plus[channel.joint];
+        s.row[c] = value;
+        finite = finite && std::isfinite(value);
+    }
+    if (reason == kNone && !finite) reason = kNan;
+    return s.step(reason, contact, time, out);
+}
+
+void Runtime::reset() noexcept { impl_->reset(); }
+
+Status Runtime::status() const noexcept {
+    const Impl &s = *impl_;
+    Status status{};
+    status.state = s.state;
+    status.n_samples = s.clock;
+    status.predictions = s.vote->n();
+    status.last_flag = s.last_flag;
+    for (int i = 0; i < 4; ++i) status.bad_samples[i] = s.counts[i];
+    status.contact_stuck = s.stuck_after > 0 && s.contact_run >= s.stuck_after;
+    status.stuck_contacts = s.stuck;
+    return status;
+}
+
+const std::vector<std::string> &Runtime::classes() const noexcept { return impl_->classes; }
+int Runtime::n_channels() const noexcept { return impl_->n_channels; }
+int Runtime::window_length() const noexcept { return impl_->length; }
+double Runtime::period_ms() const noexcept { return impl_->period_ms; }
+int Runtime::decimation() const noexcept { return impl_->decimation; }
+bool Runtime::realtime_safe() const noexcept { return impl_->realtime_safe; }
+Policy Runtime::policy() const noexcept { return impl_->policy; }
+
+RobotStateDecimator::RobotStateDecimator(Runtime &runtime) noexcept
+    : runtime_(runtime), decimation_(runtime.decimation()) {}
+
+bool RobotStateDecimator::tick(const RobotState &state, bool contact, std::optional<double> time,
+                               Decision *out) noexcept {
+    const bool kept = ticks_ % decimation_ == 0;
+    ticks_ += 1;
+    return kept && runtime_.update(state, contact, time, out);
+}
+
+void RobotStateDecimator::reset() noexcept { ticks_ = 0; }
+
+}  // namespace skcontact
