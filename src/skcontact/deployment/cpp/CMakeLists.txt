@@ -25,7 +25,7 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 # -- libtorch (optional) ---------------------------------------------------------------------
-set(SKCONTACT_HAS_TORCH OFF)
+set(SKCONTACT_HAS_TORCH OFF CACHE INTERNAL "libtorch found and used")
 if(NOT SKCONTACT_WITH_TORCH STREQUAL "OFF")
   find_package(Torch QUIET)
   if(NOT Torch_FOUND)
@@ -47,7 +47,7 @@ if(NOT SKCONTACT_WITH_TORCH STREQUAL "OFF")
     endif()
   endif()
   if(Torch_FOUND)
-    set(SKCONTACT_HAS_TORCH ON)
+    set(SKCONTACT_HAS_TORCH ON CACHE INTERNAL "libtorch found and used")
   elseif(SKCONTACT_WITH_TORCH STREQUAL "ON")
     message(FATAL_ERROR "SKCONTACT_WITH_TORCH=ON but Torch was not found: set CMAKE_PREFIX_PATH to "
                         "$(python -c 'import torch.utils; print(torch.utils.cmake_prefix_path)')")

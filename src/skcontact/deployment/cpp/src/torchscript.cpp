@@ -1,4 +1,5 @@
 // "torchscript" nodes through libtorch (a runtime built with SKCONTACT_WITH_TORCH).
+#include <ATen/Parallel.h>
 #include <torch/script.h>
 
 #include <cmath>
