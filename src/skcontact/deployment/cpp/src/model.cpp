@@ -6,6 +6,14 @@
 
 #include "skcontact/runtime.hpp"
 
+// x86-64 builds get AVX2 copies of the hot loops, picked at load time on CPUs that have it
+// (no FMA: one rounding per operation, as without the clones)
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define SKCONTACT_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define SKCONTACT_VECTOR_CLONES
+#endif
+
 namespace skcontact {
 
 namespace {
@@ -264,16 +272,11 @@ private:
             const float *row = series + chosen[c] * n;
             for (std::size_t t = 0; t < n; ++t) centre[t] += row[t];
         }
-        // each kernel's response, its taps added in order
+        // each kernel's response, its taps added in order (0 + w_0 x_0 + w_1 x_1 + ...)
         for (std::size_t k = 0; k < kernels_; ++k) {
-            const float *w = kernels + k * taps_;
-            float *__restrict response = response_.data() + k * n;
-            for (std::size_t t = 0; t < n; ++t) response[t] = 0.0f;
-            for (std::size_t j = 0; j < taps_; ++j) {
-                const float wj = w[j];
-                const float *__restrict shifted = buffer + j * d;
-                for (std::size_t t = 0; t < n; ++t) response[t] += wj * shifted[t];
-            }
+            float *response = response_.data() + k * n;
+            if (taps_ == 9) convolve<9>(buffer, kernels + k * 9, d, n, response);
+            else convolve_any(buffer, kernels + k * taps_, taps_, d, n, response);
         }
         // the kernels compete at every time point (first maximum / minimum wins)
         float *wins = counts, *losses = counts + groups_ * kernels_;
@@ -294,6 +297,28 @@ private:
             }
             wins[winner] += largest;
             losses[loser] += 1.0f;
+        }
+    }
+
+    // the taps a compile-time constant: the time loop vectorises with the taps unrolled
+    template <int Taps>
+    SKCONTACT_VECTOR_CLONES static void convolve(const float *__restrict x, const float *__restrict w,
+                                                 std::size_t d, std::size_t n,
+                                                 float *__restrict out) noexcept {
+        for (std::size_t t = 0; t < n; ++t) {
+            float total = 0.0f;
+            for (int j = 0; j < Taps; ++j) total += w[j] * x[t + j * d];
+            out[t] = total;
+        }
+    }
+
+    static void convolve_any(const float *__restrict x, const float *__restrict w,
+                             std::size_t taps, std::size_t d, std::size_t n,
+                             float *__restrict out) noexcept {
+        for (std::size_t t = 0; t < n; ++t) {
+            float total = 0.0f;
+            for (std::size_t j = 0; j < taps; ++j) total += w[j] * x[t + j * d];
+            out[t] = total;
         }
     }
 
