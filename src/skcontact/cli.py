@@ -22,6 +22,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "guarantee": ("guarantee", "calibrate a human-recall guarantee on held-out recordings "
                   "and report its false alarms"),
     "benchmark": ("benchmark", "reproduce the paper's experiments beside sktime baselines"),
+    "export": ("export", "write a deployment bundle (manifest, model graph, ONNX, golden "
+               "vectors) for a runtime outside Python"),
 }
 
 

@@ -40,6 +40,10 @@ class _Chain(torch.nn.Module):
             x = step(x)
         return x
 
+    def runtime_node(self, graph, x) -> dict:
+        """The bundle's ``chain`` node (:class:`~skcontact.deployment.RuntimeGraph`)."""
+        return {"op": "chain", "steps": graph.nodes(self.steps, x)}
+
 
 class _Columns(torch.nn.Module):
     """A module's probability columns placed at their class indices among ``n_classes``
@@ -55,6 +59,12 @@ class _Columns(torch.nn.Module):
     def forward(self, x):
         return self.module(x) @ self.placement
 
+    def runtime_node(self, graph, x) -> dict:
+        """A ``chain`` of the module's node and a ``columns`` node."""
+        inner, _ = graph.node(self.module, x)
+        return {"op": "chain", "steps": [
+            inner, {"op": "columns", "placement": graph.array("placement", self.placement)}]}
+
 
 class _OneHot(torch.nn.Module):
     """One-hot rows of a module's arg-max (first maximum): a hard-voting member's vote."""
@@ -66,6 +76,11 @@ class _OneHot(torch.nn.Module):
 
     def forward(self, x):
         return self.eye[self.module(x).argmax(dim=-1)]
+
+    def runtime_node(self, graph, x) -> dict:
+        """The bundle's ``onehot`` node around the module's."""
+        return {"op": "onehot", "inner": graph.node(self.module, x)[0],
+                "n_classes": int(self.eye.shape[0])}
 
 
 class _Mean(torch.nn.Module):
@@ -80,6 +95,10 @@ class _Mean(torch.nn.Module):
         for member in self.members[1:]:
             total = total + member(x)
         return total / len(self.members)
+
+    def runtime_node(self, graph, x) -> dict:
+        """The bundle's ``mean`` node of the members' nodes."""
+        return {"op": "mean", "members": [graph.node(m, x)[0] for m in self.members]}
 
 
 @dataclass(frozen=True, eq=False)
@@ -111,6 +130,10 @@ class DeploymentPlan:
     window_columns : ndarray of int or None
         Class index of each column of ``window_module()``'s output when it has fewer
         columns than ``classes`` (None: all, in order).
+    guarantee : dict or None
+        The recall guarantee the vote's priority rule carries (a
+        :class:`~skcontact.safety.RecallGuarantee`'s ``target_class``, ``recall``,
+        ``confidence``, ``threshold``, ``n_calibration_recordings``), None without one.
 
     Examples
     --------
@@ -137,6 +160,7 @@ class DeploymentPlan:
     window_module: Callable[[], torch.nn.Module]
     check_segments: Callable[[object], np.ndarray]
     window_columns: np.ndarray | None = field(default=None)
+    guarantee: dict | None = field(default=None)
 
     def deployment_plan(self) -> DeploymentPlan:
         """The plan itself: a plan is accepted wherever an estimator is."""

@@ -29,6 +29,7 @@ after it: the rest of the process keeps its setting, see :mod:`skcontact.threads
 from __future__ import annotations
 
 import io
+import json
 import logging
 import os
 import warnings
@@ -46,6 +47,12 @@ from ._contract import deployment_plan
 AUTO_DYNAMO = False
 
 
+class GuaranteeLostWarning(UserWarning):
+    """An exported window model leaves out a decision rule of the model it came from (a
+    recall guarantee's threshold, a vote's priority rule): only the deployment bundle
+    (:func:`~skcontact.deployment.export_bundle`) carries it."""
+
+
 def _module_and_shape(model) -> tuple[torch.nn.Module, tuple[int, int]]:
     """The window module of ``model`` (a window classifier's ``inference_module()``, else
     its deployment plan's) and the shape of one window, or TypeError naming why not."""
@@ -54,6 +61,65 @@ def _module_and_shape(model) -> tuple[torch.nn.Module, tuple[int, int]]:
         return method(), tuple(model.input_shape_)
     plan = deployment_plan(model)
     return plan.module(), plan.input_shape
+
+
+def _plan_or_none(model):
+    """The deployment plan of a contact classifier, None for a window classifier."""
+    if callable(getattr(model, "inference_module", None)):
+        return None
+    return deployment_plan(model)
+
+
+def model_metadata(model) -> dict[str, str]:
+    """What an exported model's metadata says of ``model``: ``classes`` (a JSON list of
+    the labels as strings) and, when its vote has a priority rule, ``priority_class``,
+    ``priority_threshold`` and ``min_predictions`` (and ``guarantee``, JSON, for a
+    :class:`~skcontact.safety.RecallGuarantee`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sklearn.dummy import DummyClassifier
+    >>> from skcontact import ContactClassifier
+    >>> X, y = np.zeros((4, 3, 100), dtype="float32"), ["human", "pvc", "pvc", "pvc"]
+    >>> model_metadata(ContactClassifier(estimator=DummyClassifier()).fit(X, y))
+    {'classes': '["human", "pvc"]'}
+    """
+    plan = _plan_or_none(model)
+    classes = model.classes_ if plan is None else plan.classes
+    meta = {"classes": json.dumps([str(c) for c in classes])}
+    rules = None if plan is None else plan.vote.check_rules(len(plan.classes), plan.classes)
+    if rules is not None and rules.priority is not None:
+        meta.update(priority_class=str(plan.classes[rules.priority]),
+                    priority_threshold=repr(rules.priority_threshold),
+                    min_predictions=str(rules.min_predictions))
+        if plan.guarantee is not None:
+            meta["guarantee"] = json.dumps({k: v if isinstance(v, (int, float)) else str(v)
+                                            for k, v in plan.guarantee.items()})
+    return meta
+
+
+def _warn_lost_rule(model, what: str) -> None:
+    """Warn (:class:`GuaranteeLostWarning`) when ``model``'s vote has a priority rule,
+    which an exported window model leaves out."""
+    try:
+        plan = _plan_or_none(model)
+    except TypeError:  # no plan: the export says so, naming the exporter
+        return
+    rules = None if plan is None else plan.vote.check_rules(len(plan.classes), plan.classes)
+    if rules is None or rules.priority is None:
+        return
+    guarantee = plan.guarantee
+    rule = (f"its recall guarantee (recall {guarantee['recall']} of {guarantee['target_class']!r} "
+            f"at confidence {guarantee['confidence']}, threshold {guarantee['threshold']!r})"
+            if guarantee is not None else "its vote's priority rule")
+    warnings.warn(
+        f"{what}: {plan.owner} decides {str(plan.classes[rules.priority])!r} once the mean "
+        f"probability over its predictions reaches {rules.priority_threshold!r}: {rule}. The "
+        "exported window model gives probabilities only; their arg-max loses that rule (the "
+        "threshold is in the model's metadata). skcontact.deployment.export_bundle writes "
+        "the whole decision (vote, threshold, schedule) for a runtime", GuaranteeLostWarning,
+        stacklevel=3)
 
 
 def probability_module(model) -> torch.nn.Module:
@@ -122,7 +188,15 @@ def export_torchscript(model, path=None, *, optimize: bool = True):
     Returns
     -------
     torch.jit.ScriptModule
-        Any batch size works; the series shape is the training one.
+        Any batch size works; the series shape is the training one. The file holds
+        :func:`model_metadata` as the extra file ``skcontact.json``.
+
+    Warns
+    -----
+    GuaranteeLostWarning
+        For a model whose vote has a priority rule (a
+        :class:`~skcontact.safety.RecallGuarantee`): the window model leaves it out;
+        :func:`~skcontact.deployment.export_bundle` carries it.
 
     Examples
     --------
@@ -136,7 +210,13 @@ def export_torchscript(model, path=None, *, optimize: bool = True):
     ...     scripted(torch.from_numpy(X[:5])).shape
     torch.Size([5, 2])
     """
+    _warn_lost_rule(model, "export_torchscript")
+    return _torchscript(model, path, optimize)
+
+
+def _torchscript(model, path, optimize):
     module, example = _exportable(model, "export_torchscript")
+    extra = {"skcontact.json": json.dumps(model_metadata(model))}
     with torch.no_grad(), warnings.catch_warnings():
         # tracing the recurrent modules warns about batch-size-dependent shapes it records
         # dynamically anyway
@@ -145,7 +225,7 @@ def export_torchscript(model, path=None, *, optimize: bool = True):
         warnings.simplefilter("ignore", DeprecationWarning)
         frozen = torch.jit.freeze(torch.jit.trace(module, example))
         if path is not None:
-            torch.jit.save(frozen, os.fspath(path))
+            torch.jit.save(frozen, os.fspath(path), _extra_files=extra)
         return torch.jit.optimize_for_inference(frozen) if optimize else frozen
 
 
@@ -173,7 +253,16 @@ def export_onnx(model, path=None, *, dynamo: bool = True, opset_version: int | N
     Returns
     -------
     bytes
-        The serialised ONNX model (what ``onnxruntime.InferenceSession`` takes).
+        The serialised ONNX model (what ``onnxruntime.InferenceSession`` takes); its
+        ``metadata_props`` hold :func:`model_metadata` (the class names, and a priority
+        rule's class and threshold).
+
+    Warns
+    -----
+    GuaranteeLostWarning
+        For a model whose vote has a priority rule (a
+        :class:`~skcontact.safety.RecallGuarantee`): the window model leaves it out;
+        :func:`~skcontact.deployment.export_bundle` carries it.
 
     Examples
     --------
@@ -188,6 +277,16 @@ def export_onnx(model, path=None, *, dynamo: bool = True, opset_version: int | N
     >>> session.run(None, {"x": X[:4]})[0].shape
     (4, 2)
     """
+    _warn_lost_rule(model, "export_onnx")
+    data = _onnx(model, dynamo, opset_version, batch_size)
+    if path is not None:
+        with open(path, "wb") as file:
+            file.write(data)
+    return data
+
+
+def _onnx(model, dynamo, opset_version, batch_size) -> bytes:
+    """:func:`export_onnx`'s bytes, without its warning (the streaming backend's)."""
     module, example = _exportable(model, "export_onnx")
     if batch_size is not None:
         batch_size = check_int(batch_size, "batch_size", minimum=1)
@@ -205,10 +304,19 @@ def export_onnx(model, path=None, *, dynamo: bool = True, opset_version: int | N
             data = _export_onnx(module, example, names, dynamo, batch_size is None)
         finally:
             exporter_log.setLevel(level)
-    if path is not None:
-        with open(path, "wb") as file:
-            file.write(data)
-    return data
+    return _with_metadata(data, model_metadata(model))
+
+
+def _with_metadata(data: bytes, meta: dict[str, str]) -> bytes:
+    try:
+        import onnx
+    except ImportError as error:
+        raise ImportError('ONNX export writes the model\'s metadata with onnx: pip install '
+                          '".[export]"') from error
+
+    proto = onnx.load_from_string(data)
+    onnx.helper.set_model_props(proto, meta)
+    return proto.SerializeToString()
 
 
 def _export_onnx(module, example, names, dynamo, any_batch) -> bytes:
@@ -285,7 +393,7 @@ class TorchScriptBackend(TorchBackend):
     name = "torchscript"
 
     def _build(self, model):
-        return export_torchscript(model)
+        return _torchscript(model, None, True)
 
 
 class OnnxRuntimeBackend:
@@ -329,7 +437,7 @@ class OnnxRuntimeBackend:
         if isinstance(model, (bytes, str, os.PathLike)):
             data = model if isinstance(model, bytes) else os.fspath(model)
         else:
-            data = export_onnx(model, dynamo=dynamo, batch_size=batch_size)
+            data = _onnx(model, dynamo, None, batch_size)
         options = onnxruntime.SessionOptions()
         if n_threads is not None:
             options.intra_op_num_threads = n_threads

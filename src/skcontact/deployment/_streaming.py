@@ -572,6 +572,13 @@ default="auto"
         :func:`~skcontact.datasets.extract_contacts` does), the flags its per-sample
         contact mask (:attr:`Recording.contact`), the time stamps its ``time``.
 
+        Parameters
+        ----------
+        recording : Recording or mapping
+            A recording, or a stream as :func:`~skcontact.deployment.read_stream_csv`
+            reads it (``time``, ``contact`` and the signals as arrays; it may hold bad
+            samples, which a Recording cannot).
+
         Returns
         -------
         list of Decision
@@ -579,11 +586,15 @@ default="auto"
             (when no gap was filled), which matches ``extract_contacts(...).meta.onset_index``.
         """
         self._check_raw()
-        channels = np.concatenate([recording.feature(f) for f in self.features], axis=1)
-        contact, stamps = recording.contact, recording.time
+        if isinstance(recording, Mapping):
+            channels = np.concatenate([_feature(recording, f) for f in self.features], axis=1)
+            contact, stamps = np.asarray(recording["contact"]), np.asarray(recording["time"])
+        else:
+            channels = np.concatenate([recording.feature(f) for f in self.features], axis=1)
+            contact, stamps = recording.contact, recording.time
         self.reset()
         decisions = []
-        for i in range(recording.n_samples):
+        for i in range(len(stamps)):
             decision = self.update(channels[i], contact[i], stamps[i])
             if decision is not None:
                 decisions.append(decision)
@@ -617,3 +628,11 @@ default="auto"
                     decisions.append(decision)
                     break
         return decisions
+
+
+def _feature(stream, name: str) -> np.ndarray:
+    """One feature block (n, 7) of a stream's signals: a signal, or a tracking error."""
+    if name in ERRORS:
+        desired, measured = ERRORS[name]
+        return np.asarray(stream[desired], np.float64) - np.asarray(stream[measured], np.float64)
+    return np.asarray(stream[name], np.float64)

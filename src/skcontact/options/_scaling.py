@@ -168,4 +168,9 @@ def _channel_affine(mean, scale):
         def forward(self, x):
             return (x - self.mean) / self.scale
 
+        def runtime_node(self, graph, x) -> dict:
+            """The deployment bundle's ``channel_affine`` node."""
+            return {"op": "channel_affine", "mean": graph.array("channel.mean", self.mean),
+                    "scale": graph.array("channel.scale", self.scale)}
+
     return ChannelAffine()

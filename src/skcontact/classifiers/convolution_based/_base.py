@@ -67,6 +67,12 @@ class InferenceModule(torch.nn.Module):
     def forward(self, x):
         return self.output(self.head(self.features(x)))
 
+    def runtime_node(self, graph, x) -> dict:
+        """The deployment bundle's ``chain`` node: the features, the head's layers, the
+        output (:class:`~skcontact.deployment.RuntimeGraph`; a features module that does
+        not describe itself becomes a ``torchscript`` node)."""
+        return {"op": "chain", "steps": graph.nodes([self.features, *self.head, self.output], x)}
+
 
 class FeatureHeadClassifier(WindowClassifierMixin, ClassifierMixin, BaseEstimator):
     """Base of the convolution-based window classifiers: a transform and a head.

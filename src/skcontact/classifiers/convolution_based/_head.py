@@ -142,6 +142,28 @@ class SignedSqrt(torch.nn.Module):
     def forward(self, x):
         return torch.sign(x) * torch.sqrt(torch.abs(x))
 
+    def runtime_node(self, graph, x) -> dict:
+        """The deployment bundle's ``signed_sqrt`` node
+        (:class:`~skcontact.deployment.RuntimeGraph`)."""
+        return {"op": "signed_sqrt"}
+
+
+class LinearLayer(torch.nn.Linear):
+    """``torch.nn.Linear`` that describes itself to a deployment bundle: the head's folded
+    linear layer (:func:`head_layers`).
+
+    Examples
+    --------
+    >>> import torch
+    >>> LinearLayer(3, 2)(torch.zeros(1, 3)).shape
+    torch.Size([1, 2])
+    """
+
+    def runtime_node(self, graph, x) -> dict:
+        """The bundle's ``linear`` node: ``weight @ v + bias``."""
+        return {"op": "linear", "weight": graph.array("linear.weight", self.weight),
+                "bias": graph.array("linear.bias", self.bias)}
+
 
 def _unsupported(step, why: str) -> TypeError:
     return TypeError(
@@ -205,7 +227,7 @@ def head_layers(head) -> tuple[list[torch.nn.Module], LogisticRegression | Ridge
                            weight.shape[:1]).copy()
     if scale is not None:
         weight, bias = weight * scale, bias + weight @ shift
-    layer = torch.nn.Linear(weight.shape[1], weight.shape[0])
+    layer = LinearLayer(weight.shape[1], weight.shape[0])
     with torch.no_grad():
         layer.weight.copy_(torch.as_tensor(weight))
         layer.bias.copy_(torch.as_tensor(bias))
@@ -242,6 +264,11 @@ class _Affine(torch.nn.Module):
     def forward(self, x):
         return x * self.scale + self.shift
 
+    def runtime_node(self, graph, x) -> dict:
+        """The bundle's ``affine`` node."""
+        return {"op": "affine", "scale": graph.array("affine.scale", self.scale),
+                "shift": graph.array("affine.shift", self.shift)}
+
 
 class DecisionOutput(torch.nn.Module):
     """Decision values to class probabilities: one-hot rows of the decision (``"onehot"``:
@@ -273,6 +300,10 @@ class DecisionOutput(torch.nn.Module):
             p = torch.sigmoid(z)
             return torch.cat([1 - p, p], dim=1)
         return torch.softmax(z, dim=1)
+
+    def runtime_node(self, graph, x) -> dict:
+        """The bundle's ``decision`` node."""
+        return {"op": "decision", "kind": self.kind, "n_classes": int(self.classes.numel())}
 
 
 def head_output(last) -> str:

@@ -117,6 +117,18 @@ class HydraFeatures(torch.nn.Module):
         # per dilation: series wins, losses, then the difference's
         return torch.cat(features, dim=2).reshape(n, -1)
 
+    def runtime_node(self, graph, x) -> dict:
+        """The deployment bundle's ``hydra`` node (:class:`~skcontact.deployment.RuntimeGraph`;
+        ``docs/bundle-schema.md`` spells out the arithmetic)."""
+        return {
+            "op": "hydra", "dilations": list(self.dilations), "n_groups": self.n_groups,
+            "n_kernels": self.n_kernels, "kernel_length": KERNEL_LENGTH,
+            "kernels": [graph.array(f"hydra.kernels{i}", getattr(self, f"kernels{i}"))
+                        for i in range(len(self.dilations))],
+            "groups": [graph.array(f"hydra.groups{r}", getattr(self, f"groups{r}"))
+                       for r in range(2)],
+        }
+
 
 class HydraClassifier(FeatureHeadClassifier):
     """Hydra features — kernels competing within groups, their wins counted — and a head.
