@@ -4,13 +4,15 @@ plan, its golden decisions are the Python stream's, a guarded model keeps its gu
 the exporters warn where they lose it, and the command and the pure-Python reader work."""
 
 import json
+import subprocess
+import sys
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
 from sklearn.frozen import FrozenEstimator
-from synthetic_contacts import make_contacts
 
 from skcontact.budgets import decide_at, with_option
 from skcontact.classifiers.convolution_based import HydraClassifier
@@ -29,8 +31,10 @@ from skcontact.deployment import (
     write_stream_csv,
 )
 from skcontact.safety import RecallGuarantee
+from synthetic_contacts import make_contacts
 
 TOLERANCE = 1e-5
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "bundle_reader.py"
 
 
 # -- a numpy evaluator of the model graph, from the schema page --------------------------
@@ -403,3 +407,15 @@ def test_the_export_command_writes_a_bundle(fitted, tmp_path, capsys):
     assert "manifest.json" in capsys.readouterr().out
     assert main(["export", "--model", str(tmp_path / "none.skc"), "--out",
                  str(tmp_path / "c")]) == 2
+
+
+@pytest.mark.parametrize("name", ["graded", "guarded"])
+def test_the_pure_python_reader_reproduces_the_golden_decisions(name, fitted, guarded,
+                                                                tmp_path):
+    pytest.importorskip("mujoco")
+    model = guarded if name == "guarded" else fitted[name]
+    folder = export_bundle(model, tmp_path / "bundle")
+    result = subprocess.run([sys.executable, str(EXAMPLE), str(folder)], capture_output=True,
+                            text=True, timeout=300)
+    assert result.returncode == 0, result.stdout[-2000:] + result.stderr[-2000:]
+    assert "all golden decisions reproduced: 6/6 entries" in result.stdout

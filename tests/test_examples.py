@@ -33,12 +33,17 @@ PROMISES = {
 }
 
 
+#: Examples that read an input they cannot make themselves, and the test that runs them.
+NEEDS_INPUT = {"bundle_reader": "tests/test_bundle.py runs it on freshly exported bundles"}
+
+
 def test_every_example_has_its_promises():
-    assert sorted(PROMISES) == sorted(script.stem for script in EXAMPLES)
+    assert sorted([*PROMISES, *NEEDS_INPUT]) == sorted(script.stem for script in EXAMPLES)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("script", EXAMPLES, ids=lambda p: p.stem)
+@pytest.mark.parametrize("script", [s for s in EXAMPLES if s.stem not in NEEDS_INPUT],
+                         ids=lambda p: p.stem)
 def test_example_runs_in_quick_mode(script):
     result = subprocess.run(
         [sys.executable, str(script), "--quick"], capture_output=True, text=True, timeout=600
