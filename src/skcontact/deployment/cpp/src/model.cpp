@@ -1,5 +1,6 @@
 #include "model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <utility>
@@ -230,6 +231,10 @@ public:
         difference_.resize(channels_ * (length_ - 1));
         padded_.resize(length_ + widest);
         response_.resize(kernels_ * length_);
+        largest_.resize(length_);
+        smallest_.resize(length_);
+        winner_.resize(length_);
+        loser_.resize(length_);
         in_shape = shape;
         out_shape = {(long long)(dilations_.size() * 4 * groups_ * kernels_)};
     }
@@ -279,24 +284,39 @@ private:
             else convolve_any(buffer, kernels + k * taps_, taps_, d, n, response);
         }
         // the kernels compete at every time point (first maximum / minimum wins)
+        compete(response_.data(), kernels_, n, largest_.data(), smallest_.data(),
+                winner_.data(), loser_.data());
+        // the counts, added in time order (torch's scatter-add)
         float *wins = counts, *losses = counts + groups_ * kernels_;
-        const float *response = response_.data();
         for (std::size_t t = 0; t < n; ++t) {
-            float largest = response[t], smallest = largest;
-            std::size_t winner = 0, loser = 0;
-            for (std::size_t k = 1; k < kernels_; ++k) {
-                const float v = response[k * n + t];
-                if (v > largest) {
-                    largest = v;
-                    winner = k;
-                }
-                if (v < smallest) {
-                    smallest = v;
-                    loser = k;
-                }
+            wins[winner_[t]] += largest_[t];
+            losses[loser_[t]] += 1.0f;
+        }
+    }
+
+    SKCONTACT_VECTOR_CLONES static void compete(const float *__restrict response,
+                                                std::size_t kernels, std::size_t n,
+                                                float *__restrict largest,
+                                                float *__restrict smallest,
+                                                std::int32_t *__restrict winner,
+                                                std::int32_t *__restrict loser) noexcept {
+        for (std::size_t t = 0; t < n; ++t) {
+            largest[t] = smallest[t] = response[t];
+            winner[t] = loser[t] = 0;
+        }
+        for (std::size_t k = 1; k < kernels; ++k) {
+            const float *row = response + k * n;
+            const std::int32_t index = static_cast<std::int32_t>(k);
+            // branch-free selections (masks), so that the loop vectorises as a whole
+            for (std::size_t t = 0; t < n; ++t) {
+                const float v = row[t], high = largest[t], low = smallest[t];
+                const std::int32_t above = -static_cast<std::int32_t>(v > high);
+                const std::int32_t below = -static_cast<std::int32_t>(v < low);
+                largest[t] = std::max(high, v);  // v where v > high: the first maximum stays
+                smallest[t] = std::min(low, v);
+                winner[t] = (index & above) | (winner[t] & ~above);
+                loser[t] = (index & below) | (loser[t] & ~below);
             }
-            wins[winner] += largest;
-            losses[loser] += 1.0f;
         }
     }
 
@@ -327,7 +347,8 @@ private:
     std::vector<std::size_t> dilations_;
     std::vector<float> weights_;  // (dilation, representation, group * kernel, tap)
     std::vector<std::int64_t> channel_index_[2];
-    std::vector<float> difference_, padded_, response_;
+    std::vector<float> difference_, padded_, response_, largest_, smallest_;
+    std::vector<std::int32_t> winner_, loser_;
 };
 
 class SignedSqrt final : public Node {
@@ -336,10 +357,8 @@ public:
 
     void forward(const float *in, float *out) noexcept override {
         const std::size_t n = shape_size(in_shape);
-        for (std::size_t i = 0; i < n; ++i) {
-            const float v = in[i], root = std::sqrt(std::fabs(v));
-            out[i] = v > 0.0f ? root : v < 0.0f ? -root : v * root;  // sign(v) * sqrt(|v|)
-        }
+        // sign(v) * sqrt(|v|): the same value, signed zeros and NaN included
+        for (std::size_t i = 0; i < n; ++i) out[i] = std::copysign(std::sqrt(std::fabs(in[i])), in[i]);
     }
 };
 
@@ -378,12 +397,21 @@ public:
 
     void forward(const float *in, float *out) noexcept override {
         const std::size_t n = static_cast<std::size_t>(in_shape[0]);
-        for (std::size_t o = 0; o < bias_.size(); ++o) {
-            const float *w = weight_.data() + o * n;
-            double total = 0.0;
-            for (std::size_t i = 0; i < n; ++i) total += double(w[i]) * double(in[i]);
-            out[o] = static_cast<float>(total + double(bias_[o]));
-        }
+        for (std::size_t o = 0; o < bias_.size(); ++o)
+            out[o] = static_cast<float>(dot(weight_.data() + o * n, in, n) + double(bias_[o]));
+    }
+
+    // in double, in 8 interleaved partial sums (a fixed order: the same result every call)
+    SKCONTACT_VECTOR_CLONES static double dot(const float *__restrict w,
+                                              const float *__restrict x, std::size_t n) noexcept {
+        double part[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+        std::size_t i = 0;
+        for (; i + 8 <= n; i += 8)
+            for (int j = 0; j < 8; ++j) part[j] += double(w[i + j]) * double(x[i + j]);
+        double total = ((part[0] + part[1]) + (part[2] + part[3])) +
+                       ((part[4] + part[5]) + (part[6] + part[7]));
+        for (; i < n; ++i) total += double(w[i]) * double(x[i]);
+        return total;
     }
 
 private:
