@@ -60,10 +60,11 @@ def cached_model(quick: bool = False) -> Path:
 
 
 def generated(name, n):
-    """A generated set's contacts from the cache."""
-    from skcontact.simulation.generated import load_generated
+    """A generated plan's contacts (the user's cache, simulated on first use);
+    ``"scaling"`` is the ``"training"`` plan."""
+    from skcontact.datasets import load_simulated_contacts
 
-    return load_generated(name, n, CACHE)
+    return load_simulated_contacts({"scaling": "training"}.get(name, name), n)
 
 
 def convtran(seed: int = 0, quick: bool = False, **params):

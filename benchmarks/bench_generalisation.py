@@ -52,10 +52,13 @@ MODELS = CACHE / "models"
 
 
 def generated(name, n=None):
-    """A generated set's contacts from the cache (``skcontact.simulation.generated``)."""
-    from skcontact.simulation.generated import ROBOT_B_RECORDINGS, load_generated
+    """A generated plan's contacts (``skcontact.datasets.load_simulated_contacts``: the
+    user's cache, simulated on first use); ``"scaling"`` is the ``"training"`` plan."""
+    from skcontact.datasets import load_simulated_contacts
+    from skcontact.simulation.generated import ROBOT_B_RECORDINGS
 
-    return load_generated(name, ROBOT_B_RECORDINGS if n is None else n, CACHE)
+    plan = {"scaling": "training"}.get(name, name)
+    return load_simulated_contacts(plan, ROBOT_B_RECORDINGS if n is None else n)
 
 
 def recommended_name(d) -> str:
@@ -354,22 +357,18 @@ def variety_step(methods, n_jobs: int = 1):
     from skcontact.datasets import ContactSet, load_panda_contacts
     from skcontact.simulation.generated import (
         MORE_MOTIONS_RECORDINGS,
-        MOTIONS_RECORDINGS,
         N_MORE_MOTIONS,
         N_NEW_MOTIONS,
     )
+    from skcontact.simulation.generated import NEW_MOTIONS_RECORDINGS as MOTIONS_RECORDINGS
 
     bench, train = load_panda_contacts("benchmark"), load_panda_contacts("train")
-    new = generated("motions", MOTIONS_RECORDINGS)
+    new = generated("new-motions", MOTIONS_RECORDINGS)
     sets = [("", f"{MOTIONS_RECORDINGS} recordings of {N_NEW_MOTIONS} new motions", new)]
-    try:
-        more = generated("more-motions", MORE_MOTIONS_RECORDINGS)
-    except FileNotFoundError:
-        print("more-motions not generated yet: 34 new motions only", flush=True)
-    else:
-        sets.append(("102", f"{MOTIONS_RECORDINGS + MORE_MOTIONS_RECORDINGS} recordings of "
-                            f"{N_NEW_MOTIONS + N_MORE_MOTIONS} new motions",
-                     ContactSet.concat([new, more])))
+    more = generated("more-motions", MORE_MOTIONS_RECORDINGS)
+    sets.append(("102", f"{MOTIONS_RECORDINGS + MORE_MOTIONS_RECORDINGS} recordings of "
+                        f"{N_NEW_MOTIONS + N_MORE_MOTIONS} new motions",
+                 ContactSet.concat([new, more])))
     for suffix, tag, variety in sets:
         both = ContactSet.concat([train, variety])
         for method in methods:
@@ -744,7 +743,7 @@ def _fmt(frame) -> pd.DataFrame:
 def page(table, scaling, signals, per_motion) -> str:
     lines = ["# Generalisation under shift, and data scaling (issue 23)", "",
              "Commands: `python benchmarks/bench_generalisation.py --step generate --jobs 2` "
-             "(simulates and caches the robot-B and scaling sets in `benchmarks/.cache/`, "
+             "(simulates the generated plans into the user's cache, "
              "`skcontact.simulation.generated`), then `python "
              "benchmarks/bench_generalisation.py --step shift`, `--step scaling`, `--step "
              "report --out benchmarks/results`. " + protocol.environment(1), "",
@@ -795,15 +794,17 @@ def main(argv=None) -> int:
     parser.add_argument("--methods", nargs="+", default=[*WINDOW_METHODS, "ConvTran"])
     parser.add_argument("--sizes", nargs="+", type=int, default=[85, 170, 340, 680, 1360],
                         help="scaling training sets (recordings; the generated plan's "
-                             "prefixes, skcontact.simulation.generated.SIZES)")
+                             "prefixes: the 'training' plan's)")
     parser.add_argument("--no-lomo", action="store_true",
                         help="shift step: in-distribution and robot-b only")
     parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
     args = parser.parse_args(argv)
     if args.step == "generate":
-        from skcontact.simulation.generated import generate
+        from skcontact.datasets import load_simulated_contacts
+        from skcontact.simulation.generated import PLANS
 
-        generate(CACHE, n_jobs=args.jobs)
+        for plan in PLANS.values():  # into the user's cache (skcontact simulate does one)
+            load_simulated_contacts(plan.name, plan.size, n_jobs=args.jobs)
     elif args.step == "shift":
         shift_step(args.methods, lomo=not args.no_lomo, n_jobs=args.jobs)
     elif args.step == "lomo-volume":

@@ -389,9 +389,9 @@ def generated_calibration(n_recordings, out: Path) -> None:
     each model's scores computed once, then :func:`skcontact.safety.calibrate_threshold`
     (what ``RecallGuarantee.fit`` runs) per recall."""
     from skcontact.budgets import UNCAPPED
-    from skcontact.simulation.generated import load_generated
+    from skcontact.datasets import load_simulated_contacts
 
-    calibration = load_generated("scaling", n_recordings, CACHE.parent)
+    calibration = load_simulated_contacts("training", n_recordings)
     (train,) = protocol.load_splits("train")  # only if a fitted model is not cached
     held_out = dict(zip(("benchmark", "test"), protocol.load_splits("benchmark", "test"),
                         strict=True))
@@ -558,11 +558,16 @@ def trained_on_generated(n_recordings, out: Path, decisions, settings) -> None:
     for the chosen one on the calibration, benchmark and test recordings pooled."""
     import torch
 
-    from skcontact.safety import generated_fit_and_calibration
+    from skcontact.datasets import ContactSet, load_panda_contacts, load_simulated_contacts
 
     torch.set_num_threads(1)  # the machine is shared: one thread per fit
-    fit_set, calibration = generated_fit_and_calibration(CACHE.parent, n_recordings,
-                                                         train_share=TRAIN_SHARE)
+    # the first TRAIN_SHARE of the "training" plan's recordings join the training split,
+    # the rest calibrate (the protocol of the committed results)
+    simulated = load_simulated_contacts("training", n_recordings)
+    first = round(n_recordings * TRAIN_SHARE)
+    fit_set = ContactSet.concat([load_panda_contacts("train"),
+                                 simulated.subset(np.flatnonzero(simulated.groups < first))])
+    calibration = simulated.subset(np.flatnonzero(simulated.groups >= first))
     held_out = dict(zip(("benchmark", "test"), protocol.load_splits("benchmark", "test"),
                         strict=True))
     human = np.asarray(calibration.y) == "human"

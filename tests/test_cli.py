@@ -173,7 +173,8 @@ def test_abbreviated_options_are_refused(command, option, capsys):
     from skcontact.cli import build_parser
 
     abbreviation = option[:-1]
-    positional = ["test"] if command == "replay" else []
+    positional = {"replay": ["test"],
+                  "simulate": ["--plan", "training", "--recordings", "1"]}.get(command, [])
     with pytest.raises(SystemExit) as exit_info:
         build_parser().parse_args([command, *positional, abbreviation, "1"])
     assert exit_info.value.code == 2
@@ -197,7 +198,8 @@ def test_every_argument_parser_refuses_abbreviations():
     assert calls >= 15
 
 
-@pytest.mark.parametrize("command", [[], ["demo"], ["tune"], ["replay"], ["benchmark"]])
+@pytest.mark.parametrize("command", [[], ["demo"], ["tune"], ["replay"], ["benchmark"],
+                                     ["simulate"], ["guarantee"]])
 def test_help_answers_without_importing_torch_or_scikit_learn(command):
     """``--help`` must answer at once (it used to take 2.6-4.4 s importing torch)."""
     code = ("import sys\nfrom skcontact.cli import main\n"
@@ -238,7 +240,7 @@ def test_guarantee_quick_calibrates_reports_and_saves_a_streamable_guard(tmp_pat
     (["--calibration", "test"], "--calibration and --test must be different splits"),
     (["--calibration", "train"], "must not be the training split"),
     (["--recall", "0.99", "--confidence", "0.95", "--quick"], "needs at least 299"),
-    (["--generated", "no-such-folder"], "is not generated yet"),
+    (["--simulated", "0"], "n_recordings must be an int from 1 to 1360"),
 ])
 def test_guarantee_user_errors_are_one_line(argv, message, capsys):
     assert main(["guarantee", *argv]) == 2

@@ -1,12 +1,9 @@
-"""Generated sets: a recording that diverges in MuJoCo is left out, named, and the others
-keep their plan positions as recording ids."""
+"""Generated plans: a recording that diverges in MuJoCo raises unless skipped, then named;
+random motions are seeded and simulate (the cached sets: test_simulated_dataset.py)."""
 
-import numpy as np
 import pytest
 
-from skcontact.datasets import read_contact_set
 from skcontact.simulation import SimulationDiverged, plan_generated, simulate_plan
-from skcontact.simulation import generated as gen
 from skcontact.simulation import simulate as sim
 
 PLAN = plan_generated(3, 1)
@@ -32,19 +29,6 @@ def test_a_diverged_recording_raises_unless_skipped(diverging_second):
         out = simulate_plan(PLAN[:2], n_passes=1, n_jobs=1, progress=False,
                             skip_diverged=True)
     assert out[1] is None and out[0].label == PLAN[0]["label"]
-
-
-def test_generate_leaves_the_diverged_recording_out_and_keeps_plan_positions(
-        diverging_second, monkeypatch, tmp_path):
-    monkeypatch.setattr(gen, "chunks", lambda: [("scaling", 0, 3)])
-    monkeypatch.setattr(gen, "generated_plans", lambda: {"scaling": PLAN})
-    with pytest.warns(UserWarning, match="diverged"):
-        [path] = gen.generate(tmp_path, n_jobs=1, progress=False, plans=("scaling",))
-    data = read_contact_set(path)
-    assert sorted(set(data.groups.tolist())) == [0, 2]
-    labels = data.meta.groupby("recording")["label"].first()
-    assert labels[0] == PLAN[0]["label"] and labels[2] == PLAN[2]["label"]
-    assert np.load(path)["header"].item().count('"diverged_positions": [1]') == 1
 
 
 def test_random_motions_are_seeded_clear_of_collisions_and_simulate():

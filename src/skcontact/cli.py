@@ -21,6 +21,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "replay": ("replay", "replay recordings or ROS bags through the streaming classifier"),
     "guarantee": ("guarantee", "calibrate a human-recall guarantee on held-out recordings "
                   "and report its false alarms"),
+    "simulate": ("simulate", "simulate a generated plan's recordings into the cache "
+                 "(load_simulated_contacts reads them)"),
     "benchmark": ("benchmark", "reproduce the paper's experiments beside sktime baselines"),
     "export": ("export", "write a deployment bundle (manifest, model graph, ONNX, golden "
                "vectors) for a runtime outside Python"),

@@ -18,9 +18,9 @@ The statement assumes that the calibration recordings and the new ones are drawn
 independently from the same distribution: it says nothing about another robot, motion or
 sensor (check it there with new calibration recordings).
 
-:func:`generated_fit_and_calibration` gives disjoint recordings to fit and to calibrate on
-beside the built-in splits: the training split with half of the simulator's generated
-recordings, and the other half.
+:func:`skcontact.datasets.simulated_fit_and_calibration` gives disjoint recordings to fit
+and to calibrate on beside the built-in splits: the training split with simulated
+"training" recordings, and simulated "calibration" ones.
 """
 
 from __future__ import annotations
@@ -222,81 +222,6 @@ def _check_enough(n_recordings, recall, confidence, target_class) -> None:
             f"{needed} (with no miss at all)")
 
 
-#: Recordings of the simulator's generated ``scaling`` plan that
-#: :func:`generated_fit_and_calibration` uses by default (those cached by
-#: ``python benchmarks/bench_generalisation.py --step generate``).
-GENERATED_RECORDINGS = 680
-
-
-def generated_fit_and_calibration(folder, n_recordings=GENERATED_RECORDINGS, *,
-                                  train_share=0.5):
-    """Recordings to fit a classifier on and others to calibrate its guarantee on: the
-    built-in training split with the first ``train_share`` of ``n_recordings`` recordings
-    of the simulator's generated ``scaling`` plan, and the rest of them.
-
-    The generated plan's placements are in no built-in split
-    (:mod:`skcontact.simulation.generated`), so the benchmark and test splits stay for
-    reporting; its prefixes are balanced over motions and classes. The wheel does not
-    ship the generated recordings: :func:`skcontact.simulation.generated.generate` (or
-    ``python benchmarks/bench_generalisation.py --step generate``) simulates them into
-    ``folder`` once (about 1.4 CPU seconds per recording).
-
-    Parameters
-    ----------
-    folder : path-like
-        The folder holding the generated chunks.
-    n_recordings : int, default=680
-        The plan's first ``n_recordings`` recordings are used.
-    train_share : float, default=0.5
-        The share of them that joins the training split; the others calibrate.
-
-    Returns
-    -------
-    fit_set, calibration_set : ContactSet
-        Disjoint recordings. The fit set's ids are the training split's, then the
-        generated ones shifted past them (:meth:`ContactSet.concat`); the calibration
-        set's are positions in the plan.
-
-    Raises
-    ------
-    FileNotFoundError
-        If ``folder`` lacks a chunk the first ``n_recordings`` need.
-    ValueError
-        If either part would be empty.
-
-    Examples
-    --------
-    With the generated recordings cached in ``benchmarks/.cache``,
-    ``generated_fit_and_calibration("benchmarks/.cache")`` gives 1,269 contacts of 425
-    recordings to fit and 1,017 of 340 (114 with human contacts) to calibrate. Here, six
-    recordings of the test split stand in for a generated chunk:
-
-    >>> import tempfile
-    >>> from skcontact.datasets import load_panda_contacts, write_contact_set
-    >>> folder, test = tempfile.mkdtemp(), load_panda_contacts("test")
-    >>> _ = write_contact_set(test.subset(test.groups < 6), folder + "/scaling_0000-0085.npz")
-    >>> fit_set, calibration_set = generated_fit_and_calibration(folder, 6)
-    >>> len(np.unique(fit_set.groups)), sorted(np.unique(calibration_set.groups).tolist())
-    (88, [3, 4, 5])
-    """
-    from .datasets import ContactSet, load_panda_contacts
-    from .simulation.generated import load_generated
-
-    if isinstance(n_recordings, bool) or not isinstance(n_recordings, (int, np.integer)) \
-            or n_recordings < 2:
-        raise ValueError(f"n_recordings must be an integer of at least 2, got "
-                         f"{n_recordings!r}")
-    _check_level("train_share", train_share)
-    first = round(n_recordings * train_share)
-    if not 0 < first < n_recordings:
-        raise ValueError(f"train_share={train_share} of {n_recordings} recordings leaves "
-                         "one part empty")
-    generated = load_generated("scaling", int(n_recordings), folder)
-    fit_part = generated.subset(np.flatnonzero(generated.groups < first))
-    fit_set = ContactSet.concat([load_panda_contacts("train"), fit_part])
-    return fit_set, generated.subset(np.flatnonzero(generated.groups >= first))
-
-
 class RecallGuarantee(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
     """A contact classifier whose recall of ``target_class`` is certified on calibration
     recordings (see the module's docstring for the statement and what it assumes).
@@ -435,10 +360,7 @@ class RecallGuarantee(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         ``target_class`` once the mean probability over all N_p predictions reaches
         ``threshold_`` (``priority_class``, ``priority_threshold``, ``min_predictions =
         n_predictions``): the decisions of :meth:`predict`, sample by sample in a
-        :class:`~skcontact.deployment.StreamingClassifier`. The plan's ``guarantee``
-        names the target class, recall, confidence, threshold and calibration recordings
-        (what :func:`~skcontact.deployment.export_bundle` writes and the exporters warn
-        about).
+        :class:`~skcontact.deployment.StreamingClassifier`.
 
         Raises
         ------
@@ -465,11 +387,7 @@ class RecallGuarantee(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         guarded = clone(vote).set_params(priority_class=self.target_class,
                                          priority_threshold=self.threshold_,
                                          min_predictions=plan.schedule.n_windows).fit()
-        guarantee = {"target_class": self.target_class, "recall": float(self.recall),
-                     "confidence": float(self.confidence), "threshold": float(self.threshold_),
-                     "n_calibration_recordings": int(self.n_calibration_recordings_)}
-        return replace(plan, owner=f"RecallGuarantee({plan.owner})", vote=guarded,
-                       guarantee=guarantee)
+        return replace(plan, owner=f"RecallGuarantee({plan.owner})", vote=guarded)
 
     def fitted_state(self) -> tuple[dict, dict]:
         """The estimator's own state (:func:`skcontact.utils.estimator_state`) and the

@@ -9,7 +9,9 @@ Loads the built-in simulated data set (85 training and 40 test recordings) and f
   windows Δoffset = 15 ms, Δstep = 1, hard voting over N_p = 15 predictions — with the
   early-stopping validation split by recording (``--no-paper`` skips it: 3-5 min),
 
-on the training recordings. For each it reports, on the test recordings: per-contact
+on the training recordings (``--simulated N`` fits the recommendation again with the
+first N recordings of the simulated "training" plan added, and reports both). For each it
+reports, on the test recordings: per-contact
 accuracy with its 95 % recording-level bootstrap interval, per-class recall (``human``
 first: measured, not guaranteed — :mod:`skcontact.safety` gives a guarantee), the
 decision time, the fit time and the per-decision compute of
@@ -53,6 +55,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--threads", type=int, default=None,
                         help="torch threads for training (default: torch's choice, every core "
                              "of an idle machine; on a busy one, 1 can be faster)")
+    parser.add_argument("--simulated", type=int, default=None, metavar="N",
+                        help="also fit the recommendation on the training recordings plus the "
+                             "first N of the simulated 'training' plan (placements in no "
+                             "built-in split; skcontact.datasets.load_simulated_contacts "
+                             "simulates what the user's cache lacks, about 1.4 CPU s a "
+                             "recording) and report both scores")
     parser.add_argument("--quick", action="store_true",
                         help="3 recordings per class and 2 epochs: checks the installation")
 
@@ -73,8 +81,15 @@ def run(args) -> int:
         )
     recommended = recommended_classifier(args.budget, random_state=args.seed)
     train, test = load_panda_contacts("train"), load_panda_contacts("test")
+    simulated = None
+    if args.simulated is not None:
+        from ..datasets import load_simulated_contacts
+
+        simulated = load_simulated_contacts("training", args.simulated)
     if args.quick:
         train, test = quick_subset(train, args.seed), quick_subset(test, args.seed)
+        if simulated is not None:
+            simulated = quick_subset(simulated, args.seed)
         print(QUICK_NOTE)
     print(f"training data: {train}")
     print(f"test data:     {test}")
@@ -86,7 +101,9 @@ def run(args) -> int:
     name = f"recommended-{row.decides_at_ms:g}ms"
     with torch_threads(check_threads(args.threads, "--threads")):
         print(f"\n== the recommendation for a {args.budget:g} ms budget: {row.describe()} ==")
-        _fit_and_report(recommended, train, test, args.out / f"{name}.skc")
+        predicted = _fit_and_report(recommended, train, test, args.out / f"{name}.skc")
+        if simulated is not None:
+            _with_simulated(args, train, simulated, test, predicted, args.out / name)
         if not args.no_paper:
             paper = _paper_pipeline(args)
             print(f"\n== the paper's best pipeline: {_describe_paper(paper)} ==")
@@ -95,6 +112,24 @@ def run(args) -> int:
     if args.quick:
         print("(--quick: an installation check, not a score)")
     return 0
+
+
+def _with_simulated(args, train, simulated, test, predicted, stem: Path) -> None:
+    """The recommendation fitted again with the simulated recordings; both scores."""
+    import numpy as np
+
+    from ..budgets import recommended_classifier
+    from ..datasets import ContactSet
+
+    n = len(set(simulated.groups.tolist()))
+    print(f"\n== the same, fitted on the built-in training recordings plus {n} simulated "
+          f"'training' recordings ({len(simulated)} contacts) ==")
+    joined = ContactSet.concat([train, simulated])
+    again = _fit_and_report(recommended_classifier(args.budget, random_state=args.seed),
+                            joined, test, stem.with_name(f"{stem.name}-simulated{n}.skc"))
+    y = np.asarray(test.y)
+    print(f"test accuracy without the simulated recordings {np.mean(np.asarray(predicted) == y):.3f}, "
+          f"with them {np.mean(np.asarray(again) == y):.3f}")
 
 
 def _paper_pipeline(args):

@@ -11,7 +11,10 @@ unit; another robot, motion or sensor needs its own calibration).
 
 The classifier is --model (a .skc file of skcontact.save with graded probabilities), or
 else skcontact.budgets.recommended_classifier(--budget, human_recall=--recall) fitted on
-the built-in training split. --out saves the guarantee as a model file (no pickle) that
+the built-in training split. --simulated fits it on the training split plus the simulated
+"training" plan's first N recordings and calibrates on the "calibration" plan's first N
+(placements in no built-in split; simulated on first use into the user's cache). --out
+saves the guarantee as a model file (no pickle) that
 skcontact replay --model streams with the guarded decisions.
 """
 
@@ -45,11 +48,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "recordings, 100 of them human)")
     parser.add_argument("--test", default="test",
                         help="built-in split to score on (default test)")
-    parser.add_argument("--generated", type=Path, default=None, metavar="FOLDER",
-                        help="fit on the training split plus half of the simulator's 680 "
-                             "generated 'scaling' recordings cached in FOLDER and calibrate "
-                             "on the other half (skcontact.safety."
-                             "generated_fit_and_calibration; instead of --calibration)")
+    parser.add_argument("--simulated", type=int, nargs="?", const=True, default=None,
+                        metavar="N",
+                        help="fit on the training split plus the first N recordings of the "
+                             "simulated 'training' plan and calibrate on the first N of the "
+                             "'calibration' plan, instead of --calibration (N defaults to "
+                             "skcontact.datasets.simulated_fit_and_calibration's, 340; what "
+                             "the cache lacks is simulated, about 1.4 CPU s a recording)")
     parser.add_argument("--out", type=Path, default=None,
                         help="save the guarantee to this .skc file")
     parser.add_argument("--seed", type=int, default=0, help="random seed of the fit")
@@ -67,8 +72,9 @@ def run(args) -> int:
     from ..datasets import load_panda_contacts
     from ..safety import RecallGuarantee
 
-    splits = {args.test} if args.generated else {args.calibration, args.test}
-    if not args.generated and args.calibration == args.test:
+    simulated = args.simulated is not None
+    splits = {args.test} if simulated else {args.calibration, args.test}
+    if not simulated and args.calibration == args.test:
         raise ValueError(f"--calibration and --test must be different splits, both are "
                          f"{args.test!r}")
     if args.model is None and "train" in splits:
@@ -87,7 +93,7 @@ def run(args) -> int:
         guard.fit(calibration.X, calibration.y, groups=calibration.groups)
     for warning in caught:
         print(f"warning: {warning.message}")
-    where = "generated recordings" if args.generated else repr(args.calibration)
+    where = "the simulated 'calibration' recordings" if simulated else repr(args.calibration)
     print(f"calibrated on {where}: {guard.n_calibration_recordings_} recordings "
           f"with {guard.n_calibration_contacts_} {args.target_class!r} contacts; threshold "
           f"P({args.target_class}) >= {guard.threshold_:.4g}; calibration recall "
@@ -114,10 +120,12 @@ def _fit_and_calibration(args):
     """The contacts to fit on (without --model) and to calibrate on."""
     from ..datasets import load_panda_contacts
 
-    if args.generated is not None:
-        from ..safety import generated_fit_and_calibration
+    if args.simulated is not None:
+        from ..datasets import simulated_fit_and_calibration
 
-        return generated_fit_and_calibration(args.generated)
+        n = args.simulated
+        sizes = {} if n is True else {"n_training": n, "n_calibration": n}
+        return simulated_fit_and_calibration(**sizes)
     return load_panda_contacts("train"), load_panda_contacts(args.calibration)
 
 
@@ -139,8 +147,8 @@ def _model(args, train):
                                    human_recall=args.recall)
     started = time.perf_counter()
     fit_with_groups(model, train.X, train.y, train.groups)
-    source = "training contacts (built-in and generated)" if args.generated else \
-        "built-in training contacts"
+    source = "training contacts (built-in and simulated)" if args.simulated is not None \
+        else "built-in training contacts"
     print(f"model: for a {args.budget:g} ms budget, {guarantee_row(args.budget).describe()}"
           f" with graded probabilities, fitted on {len(train)} {source} in "
           f"{time.perf_counter() - started:.1f} s")

@@ -1,4 +1,5 @@
-"""Recordings, the published raw layout, ROS bags, contact extraction and the built-in data set."""
+"""Recordings, the published raw layout, ROS bags, contact extraction, the built-in data set
+and the simulated ones made on first use."""
 
 from .builtin import (
     ContactSetFileError,
@@ -43,8 +44,15 @@ from .rosbag import (
     rosbag_topics,
     write_rosbag,
 )
+from .simulated import (
+    CACHE_ENV,
+    load_simulated_contacts,
+    simulated_cache_dir,
+    simulated_fit_and_calibration,
+)
 
 __all__ = [
+    "CACHE_ENV",
     "CLASSES",
     "CONTACT_TYPES",
     "FEATURES",
@@ -74,6 +82,7 @@ __all__ = [
     "is_rosbag",
     "label_contacts",
     "load_panda_contacts",
+    "load_simulated_contacts",
     "onset_indices",
     "panda_contacts_info",
     "read_contact_set",
@@ -83,6 +92,8 @@ __all__ = [
     "rosbag_topics",
     "sample_recordings",
     "select_contacts",
+    "simulated_cache_dir",
+    "simulated_fit_and_calibration",
     "start_threshold",
     "write_contact_set",
     "write_recording",

@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..utils import NPZ_READ_ERRORS
+from ..utils import NPZ_READ_ERRORS, atomic_write
 from .contacts import ContactSet, extract_contacts
 
 #: Version of the built-in data set; bumped whenever its content changes (2: recordings
@@ -144,7 +144,8 @@ def write_contact_set(contacts: ContactSet, path, **attributes) -> Path:
     """Write a ContactSet as a compressed ``.npz`` readable without pickle.
 
     ``attributes`` (JSON-serialisable) are stored beside it, e.g. a version and a seed.
-    Written to a temporary file, then renamed, so a file is never half written.
+    Written to a temporary file of its own, then renamed, so a file is never half written,
+    even when two processes write it at once.
 
     Parameters
     ----------
@@ -181,14 +182,8 @@ def write_contact_set(contacts: ContactSet, path, **attributes) -> Path:
             arrays[f"{prefix}/{column}"] = values
     header = {"features": list(contacts.features), "before": contacts.before, **attributes}
     arrays["header"] = np.array(json.dumps(header, sort_keys=True))
-    tmp = path.with_name(path.name + ".tmp")
-    try:
-        with open(tmp, "wb") as f:
-            np.savez_compressed(f, **arrays)
-        tmp.replace(path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
+    with atomic_write(path) as f:
+        np.savez_compressed(f, **arrays)
     return path
 
 

@@ -48,7 +48,6 @@ import math
 import operator
 import sqlite3
 import struct
-import sys
 from collections.abc import Mapping
 from dataclasses import dataclass
 from importlib import resources
@@ -57,7 +56,7 @@ from typing import Any
 
 import numpy as np
 
-from ..utils import require_extra
+from ..utils import progress_bar, require_extra
 from .channels import N_JOINTS, SIGNALS
 from .contacts import SAMPLING_RATE
 from .recording import Recording
@@ -665,8 +664,7 @@ def _state_messages(reader, bag: Path, topic: str, progress: bool):
     stamps = np.zeros(count, dtype=np.int64)
     bag_time = np.zeros(count, dtype=np.int64)
     messages = reader.messages(connections=connections)
-    if progress:
-        messages = _progress(messages, count, f"reading {topic}")
+    messages = progress_bar(messages, count, f"reading {topic}", enabled=progress, unit="msg")
     k = 0
     for k, (_, timestamp, raw) in enumerate(messages):
         message = decode(raw, msgtype)
@@ -684,14 +682,6 @@ def _state_messages(reader, bag: Path, topic: str, progress: bool):
     n = k + 1
     missing = [s for s in SIGNALS if s not in read]
     return stamps[:n], bag_time[:n], {s: v[:n] for s, v in signals.items()}, layout, missing
-
-
-def _progress(iterable, total: int, desc: str):
-    try:
-        from tqdm.auto import tqdm
-    except ImportError:  # pragma: no cover - tqdm comes with skorch
-        return iterable
-    return tqdm(iterable, total=total, desc=desc, unit="msg", file=sys.stderr)
 
 
 def _contact_times(reader, bag: Path, topic: str) -> np.ndarray:

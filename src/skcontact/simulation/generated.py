@@ -1,243 +1,263 @@
-"""The generated contact sets of the shift and scaling protocols, simulated once and cached.
+"""The simulator's generated plans: recordings on placements in no built-in split.
 
-Three plans on newly drawn placements (:func:`~skcontact.simulation.plan_generated`):
+Each plan (:data:`PLANS`) is a list of :func:`~skcontact.simulation.simulate_recording`
+keyword arguments built by :func:`~skcontact.simulation.plan_generated` from its seed:
 
+* ``"training"``: :data:`TRAINING_RECORDINGS` recordings of the nominal robot on the
+  paper's five motions, to train on (the benchmark scripts' former ``scaling`` plan);
+* ``"calibration"``: :data:`CALIBRATION_RECORDINGS` more of the nominal robot on other
+  placements, to calibrate a guarantee (:class:`~skcontact.safety.RecallGuarantee`) on
+  recordings the classifier never saw;
 * ``"robot-b"``: :data:`ROBOT_B_RECORDINGS` recordings of
-  :data:`~skcontact.simulation.ROBOT_B` (20 placements per motion, every class), plan seed
-  :data:`ROBOT_B_SEED`;
-* ``"scaling"``: ``SIZES[-1]`` recordings of the nominal robot (91 placements per motion),
-  plan seed :data:`SCALING_SEED`; the training sets of :data:`SIZES` recordings are its
-  prefixes, balanced over motions and classes;
-* ``"motions"``: :data:`MOTIONS_RECORDINGS` recordings of the nominal robot on
-  :data:`N_NEW_MOTIONS` new motions (:func:`motions_plan`), none of the paper's five;
+  :data:`~skcontact.simulation.ROBOT_B`, another robot;
+* ``"new-motions"``: :data:`NEW_MOTIONS_RECORDINGS` recordings on :data:`N_NEW_MOTIONS`
+  motions none of the paper's (:func:`~skcontact.simulation.random_motions`, named
+  ``m000``…);
 * ``"more-motions"``: :data:`MORE_MOTIONS_RECORDINGS` recordings on
-  :data:`N_MORE_MOTIONS` further new motions (:func:`more_motions_plan`), none of the
-  others.
+  :data:`N_MORE_MOTIONS` further new motions (named ``n000``…).
 
-Disjointness: every generated setup is drawn by
-:func:`~skcontact.simulation.disjoint_setups`, which refuses any placement of the built-in
-catalogues (train, test, benchmark); the robot-B plan also excludes every setup of the
-scaling plan; :func:`generated_plans` re-checks both. Each recording is, as always, built
-slightly off its setup (:meth:`~skcontact.simulation.Setup.jittered`).
+Any first ``n`` recordings of a plan are balanced over its motions and classes (blocks of
+setups, :func:`~skcontact.simulation.plan_generated`), so a plan's prefixes are nested
+training sets.
 
-:func:`generate` simulates the chunks not cached yet into a folder (a progress bar per
-chunk); :func:`load_generated` reads a plan's first ``n`` recordings' contacts back.
+Disjointness: every setup is drawn by :func:`~skcontact.simulation.disjoint_setups`, which
+refuses any placement of the built-in catalogues (train, test, benchmark); ``robot-b``
+also excludes every setup of ``training``, and ``calibration`` those of ``training`` and
+``robot-b``; :func:`draw_plans` checks it all again.
+
+Drawing the setups and motions takes minutes (:func:`~skcontact.simulation.protocol.
+placement_problem` for each candidate), so they are drawn once and shipped as package data
+(``simulation/data/generated_plans.json``); :func:`generated_plan` builds a plan's first
+``n`` entries from it in milliseconds. ``python -m skcontact.simulation.generated``
+draws them again and rewrites the file (same seeds, same file).
+:func:`skcontact.datasets.load_simulated_contacts` simulates and caches the recordings.
 """
 
 from __future__ import annotations
 
-import itertools
+import argparse
+import json
 import sys
-import time
+from dataclasses import dataclass
+from functools import lru_cache
+from numbers import Integral
 from pathlib import Path
 
-import numpy as np
-
-#: Plan seeds of the generated sets.
-SCALING_SEED, ROBOT_B_SEED, MOTIONS_SEED, MORE_MOTIONS_SEED = 1, 2, 3, 4
-#: Training-set sizes of the scaling protocol (recordings): the scaling plan's prefixes.
-SIZES = (85, 170, 340, 680, 1360)
-#: Recordings of the robot-B split.
-ROBOT_B_RECORDINGS = 300
-#: New motions (:func:`~skcontact.simulation.protocol.random_motions`) of the "motions"
-#: plan, and its recordings (every class on every motion, blocks of setups).
-N_NEW_MOTIONS, MOTIONS_RECORDINGS = 34, 340
-#: Further new motions of the "more-motions" plan (named ``n000``…), and its recordings.
+#: Recordings of each plan.
+TRAINING_RECORDINGS, CALIBRATION_RECORDINGS, ROBOT_B_RECORDINGS = 1360, 680, 300
+#: New motions of the "new-motions" plan and its recordings (every class on every motion).
+N_NEW_MOTIONS, NEW_MOTIONS_RECORDINGS = 34, 340
+#: Further new motions of the "more-motions" plan and its recordings.
 N_MORE_MOTIONS, MORE_MOTIONS_RECORDINGS = 68, 680
-#: The generated plans.
-PLANS = ("robot-b", "scaling", "motions", "more-motions")
+#: The shipped setups and motions (package data).
+PLANS_FILE = Path(__file__).parent / "data" / "generated_plans.json"
 
 
-def _setups(plan) -> set:
-    from .protocol import Setup
+@dataclass(frozen=True)
+class GeneratedPlan:
+    """How one generated plan is drawn.
 
-    return {(p["motion"], Setup(**p["setup"])) for p in plan}
-
-
-def generated_plans() -> dict:
-    """The two plans (lists of :func:`~skcontact.simulation.simulate_recording` keyword
-    arguments), their disjointness from the catalogues and from each other checked.
-
-    Examples
-    --------
-    >>> plans = generated_plans()  # doctest: +SKIP
-    >>> {name: len(plan) for name, plan in plans.items()}  # doctest: +SKIP
-    {'scaling': 1360, 'robot-b': 300}
-    """
-    from .protocol import catalogued_setups
-    from .robot import ROBOT_B
-    from .simulate import plan_generated
-
-    scaling = plan_generated(SIZES[-1], SCALING_SEED)
-    taken = [s for _, s in _setups(scaling)]
-    robot_b = plan_generated(ROBOT_B_RECORDINGS, ROBOT_B_SEED, robot=ROBOT_B, exclude=taken)
-    catalogued = catalogued_setups()
-    a, b = _setups(scaling), _setups(robot_b)
-    if {s for _, s in a} & catalogued or {s for _, s in b} & catalogued or a & b:
-        raise RuntimeError("a generated placement repeats another: the plans are not disjoint")
-    return {"scaling": scaling, "robot-b": robot_b, "motions": motions_plan(),
-            "more-motions": more_motions_plan()}
-
-
-def motions_plan() -> list[dict]:
-    """The "motions" plan: :data:`MOTIONS_RECORDINGS` recordings of the nominal robot on
-    :data:`N_NEW_MOTIONS` motions none of the paper's (``random_motions(N_NEW_MOTIONS,
-    MOTIONS_SEED)``, named ``m000``…), balanced over motions and classes — training data
-    with variety of motion rather than volume; every contact of the built-in splits is on
-    a motion it never holds.
+    Attributes
+    ----------
+    name : str
+        The plan's name.
+    size : int
+        Its recordings.
+    seed : int
+        Seed of its setups, motions and recordings (:func:`plan_generated`'s
+        ``random_state``; :func:`random_motions`'s too).
+    robot : str
+        ``"nominal"`` or ``"robot-b"`` (:data:`~skcontact.simulation.ROBOT_B`).
+    n_motions : int
+        New motions drawn for it (0: the paper's five).
+    prefix : str
+        Names of its new motions (``prefix`` and a number).
+    exclude : tuple of str
+        The plans whose setups it avoids.
+    summary : str
+        What it holds, for a user.
 
     Examples
     --------
-    >>> plan = motions_plan()  # doctest: +SKIP
-    >>> len(plan), len({p["motion"].name for p in plan})  # doctest: +SKIP
-    (340, 34)
+    >>> PLANS["calibration"].exclude
+    ('training', 'robot-b')
     """
-    return _new_motions_plan(N_NEW_MOTIONS, MOTIONS_RECORDINGS, MOTIONS_SEED, "m")
+
+    name: str
+    size: int
+    seed: int
+    robot: str = "nominal"
+    n_motions: int = 0
+    prefix: str = ""
+    exclude: tuple = ()
+    summary: str = ""
 
 
-def more_motions_plan() -> list[dict]:
-    """The "more-motions" plan: :data:`MORE_MOTIONS_RECORDINGS` recordings on
-    :data:`N_MORE_MOTIONS` further motions (``random_motions(N_MORE_MOTIONS,
-    MORE_MOTIONS_SEED)``, named ``n000``…), balanced as :func:`motions_plan`; with it,
-    the two plans give training data on 102 motions none of the paper's.
+#: The generated plans, in drawing order (a plan's exclusions come before it).
+PLANS = {p.name: p for p in (
+    GeneratedPlan("training", TRAINING_RECORDINGS, 1,
+                  summary="nominal robot, the paper's five motions: to train on"),
+    GeneratedPlan("robot-b", ROBOT_B_RECORDINGS, 2, robot="robot-b", exclude=("training",),
+                  summary="another robot (ROBOT_B), the paper's five motions"),
+    GeneratedPlan("new-motions", NEW_MOTIONS_RECORDINGS, 3, n_motions=N_NEW_MOTIONS,
+                  prefix="m", summary=f"nominal robot, {N_NEW_MOTIONS} motions none of "
+                                      "the paper's"),
+    GeneratedPlan("more-motions", MORE_MOTIONS_RECORDINGS, 4, n_motions=N_MORE_MOTIONS,
+                  prefix="n", summary=f"nominal robot, {N_MORE_MOTIONS} further new motions"),
+    GeneratedPlan("calibration", CALIBRATION_RECORDINGS, 5,
+                  exclude=("training", "robot-b"),
+                  summary="nominal robot, the paper's five motions, other placements: to "
+                          "calibrate a guarantee on"),
+)}
+
+
+def check_plan(name) -> GeneratedPlan:
+    """The plan called ``name``, or ValueError listing the plans.
 
     Examples
     --------
-    >>> plan = more_motions_plan()  # doctest: +SKIP
-    >>> len(plan), len({p["motion"].name for p in plan})  # doctest: +SKIP
-    (680, 68)
+    >>> check_plan("training").size
+    1360
     """
-    return _new_motions_plan(N_MORE_MOTIONS, MORE_MOTIONS_RECORDINGS, MORE_MOTIONS_SEED, "n")
+    if name not in PLANS:
+        raise ValueError(f"plan must be one of {tuple(PLANS)}, got {name!r}")
+    return PLANS[name]
 
 
-def _new_motions_plan(n_motions: int, n_recordings: int, seed: int, prefix: str) -> list:
-    from .protocol import random_motions
-    from .simulate import plan_generated
+def _robot(plan: GeneratedPlan):
+    from .robot import ROBOT_B, RobotParams
 
-    motions = random_motions(n_motions, seed, prefix=prefix)
-    return plan_generated(n_recordings, seed, motions=motions)
+    return ROBOT_B if plan.robot == "robot-b" else RobotParams()
 
 
-def chunks() -> list[tuple[str, int, int]]:
-    """``(plan, first, last)`` of every cached chunk, in generation order (robot B first,
-    then the scaling plan in the steps of :data:`SIZES`).
-
-    Examples
-    --------
-    >>> chunks()[:3]
-    [('robot-b', 0, 300), ('scaling', 0, 85), ('scaling', 85, 170)]
-    """
-    return [("robot-b", 0, ROBOT_B_RECORDINGS)] + [
-        ("scaling", lo, hi) for lo, hi in itertools.pairwise((0, *SIZES))] + [
-        ("motions", 0, MOTIONS_RECORDINGS), ("more-motions", 0, MORE_MOTIONS_RECORDINGS)]
-
-
-def chunk_path(folder, name: str, first: int, last: int) -> Path:
-    """The cache file of one chunk.
-
-    Examples
-    --------
-    >>> chunk_path("cache", "scaling", 85, 170).name
-    'scaling_0085-0170.npz'
-    """
-    return Path(folder) / f"{name}_{first:04d}-{last:04d}.npz"
-
-
-def load_generated(name: str, n: int, folder):
-    """The contacts of the first ``n`` recordings of a generated plan, from the cache.
+def generated_plan(name: str, n_recordings: int | None = None) -> list[dict]:
+    """The first ``n_recordings`` entries of a generated plan, from the shipped setups.
 
     Parameters
     ----------
-    name : {"robot-b", "scaling", "motions", "more-motions"}
-    n : int
-        Recordings (the plan's first ``n``; recording ids are plan positions).
-    folder : path-like
-        The cache folder :func:`generate` wrote.
+    name : {"training", "calibration", "robot-b", "new-motions", "more-motions"}
+        The plan (:data:`PLANS`).
+    n_recordings : int or None
+        How many (1 to the plan's size); None: all.
 
     Returns
     -------
-    ContactSet
-
-    Raises
-    ------
-    FileNotFoundError
-        If a chunk the first ``n`` recordings need is not generated yet.
+    list of dict
+        Keyword arguments of :func:`~skcontact.simulation.simulate_recording`, the same as
+        :func:`~skcontact.simulation.plan_generated` on the drawn setups.
 
     Examples
     --------
-    >>> load_generated("scaling", 85, "benchmarks/.cache")  # doctest: +SKIP
-    ContactSet(n_contacts=255, ...)
+    >>> plan = generated_plan("calibration", 4)
+    >>> len(plan), sorted({p["label"] for p in plan[:3]})
+    (4, ['aluminium', 'human', 'pvc'])
+    >>> generated_plan("training", 20)[:15] == generated_plan("training", 15)
+    True
     """
-    from ..datasets import ContactSet, read_contact_set
+    from .protocol import Motion, Setup
+    from .simulate import plan_from_setups
 
-    if name not in PLANS:
-        raise ValueError(f"name must be one of {PLANS}, got {name!r}")
-    parts, ids = [], []
-    for plan, lo, hi in chunks():
-        if plan != name or lo >= n:
-            continue
-        path = chunk_path(folder, plan, lo, hi)
-        if not path.exists():
-            raise FileNotFoundError(f"{path} is not generated yet (skcontact.simulation."
-                                    "generated.generate writes it)")
-        part = read_contact_set(path)
-        parts.append(part)
-        ids.append(part.meta["recording"].to_numpy() + lo)
-    if not parts:
-        raise ValueError(f"n must be >= 1, got {n!r}")
-    data = ContactSet.concat(parts) if len(parts) > 1 else parts[0]
-    data.meta["recording"] = np.concatenate(ids)
-    return data.subset(np.flatnonzero(data.groups < n))
+    plan = check_plan(name)
+    n = plan.size if n_recordings is None else n_recordings
+    if isinstance(n, bool) or not isinstance(n, Integral) or not 1 <= n <= plan.size:
+        raise ValueError(f"n_recordings must be an int from 1 to {plan.size} (the "
+                         f"{name!r} plan's size), got {n_recordings!r}")
+    drawn = _shipped()[name]
+    motions = {m["name"]: Motion.from_dict(m) for m in drawn.get("motions", [])}
+    setups = {motions.get(m, m): [Setup(*row) for row in rows]
+              for m, rows in drawn["setups"].items()}
+    return plan_from_setups(setups, int(n), plan.seed, robot=_robot(plan))
 
 
-def generate(folder, *, n_jobs: int = -1, progress: bool = True, plans=PLANS) -> list[Path]:
-    """Simulate and cache every chunk of ``plans`` not in ``folder`` yet.
+@lru_cache(maxsize=1)
+def _shipped() -> dict:
+    drawn = json.loads(PLANS_FILE.read_text())
+    for name, plan in PLANS.items():
+        if drawn.get(name, {}).get("seed") != plan.seed:
+            raise RuntimeError(f"{PLANS_FILE} does not hold the {name!r} plan of seed "
+                               f"{plan.seed}: rebuild it with python -m "
+                               "skcontact.simulation.generated")
+    return drawn
 
-    About 1.4 CPU seconds per recording (4 passes); each chunk is written when done, so an
-    interrupted run resumes at the next chunk. A recording whose simulation diverges in
-    MuJoCo is left out with a warning (the chunk's metadata lists its plan position as
-    ``diverged_positions``); the others keep their plan positions as recording ids.
+
+def draw_plans(*, verbose: bool = True) -> dict:
+    """Draw every plan's setups (and new motions) from its seed, disjointness checked.
+
+    What :data:`PLANS_FILE` holds; minutes on one core (most of it the new motions).
 
     Returns
     -------
-    list of Path
-        The chunks written by this call.
+    dict
+        Plan name -> ``{"seed", "setups": {motion: rows of Setup fields}, "motions":
+        [Motion fields]}`` (``"motions"`` for plans of new motions only).
 
     Examples
     --------
-    >>> generate("benchmarks/.cache", n_jobs=2)  # doctest: +SKIP
+    >>> drawn = draw_plans()  # doctest: +SKIP
+    >>> drawn["training"]["seed"]  # doctest: +SKIP
+    1
     """
-    from ..datasets import extract_contacts, write_contact_set
-    from ..datasets.builtin import simulation_platform
-    from .simulate import simulate_plan
+    import time
+    from dataclasses import astuple
 
-    folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    all_plans, written = None, []
-    for name, lo, hi in chunks():
-        path = chunk_path(folder, name, lo, hi)
-        if name not in plans or path.exists():
-            continue
-        all_plans = all_plans or generated_plans()
+    from .protocol import MOTIONS, catalogued_setups, disjoint_setups, random_motions
+    from .simulate import setups_per_motion
+
+    drawn, taken = {}, {}
+    for plan in PLANS.values():
         start = time.perf_counter()
-        simulated = simulate_plan(all_plans[name][lo:hi], n_jobs=n_jobs, progress=progress,
-                                  desc=f"{name} {lo}-{hi}", skip_diverged=True)
-        kept = np.array([i for i, r in enumerate(simulated) if r is not None], dtype=int)
-        recordings = [simulated[i] for i in kept]
-        contacts = extract_contacts(recordings)
-        # recording ids stay plan positions (within the chunk) where one diverged
-        for table in (contacts.meta, contacts.dropped):
-            if len(table):
-                table["recording"] = kept[table["recording"].to_numpy(dtype=np.int64)]
-        bounced = sum(len(r.meta["contacts"]) > r.meta["scenario"]["n_passes"]
-                      for r in recordings)
-        diverged = sorted(set(range(hi - lo)) - set(kept.tolist()))
-        write_contact_set(contacts, path, plan=name, first=lo, last=hi,
-                          bounced_recordings=int(bounced),
-                          diverged_positions=[lo + i for i in diverged], **simulation_platform())
-        print(f"{name} {lo}-{hi}: {len(contacts)} contacts of {len(recordings)} recordings "
-              f"({bounced} with more sensor contacts than passes; {len(diverged)} diverged "
-              f"and left out: plan positions {[lo + i for i in diverged]}) in "
-              f"{time.perf_counter() - start:.0f} s -> {path}", file=sys.stderr, flush=True)
-        written.append(path)
-    return written
+        motions = (random_motions(plan.n_motions, plan.seed, prefix=plan.prefix)
+                   if plan.n_motions else list(MOTIONS))
+        exclude = [s for other in plan.exclude for s in taken[other]]
+        n_blocks = setups_per_motion(plan.size, len(motions))
+        setups = {getattr(m, "name", m): disjoint_setups(m, n_blocks, seed, exclude=exclude)
+                  for m, seed in zip(motions, _setup_seeds(plan.seed, len(motions)),
+                                     strict=True)}
+        taken[plan.name] = [s for rows in setups.values() for s in rows]
+        drawn[plan.name] = {"seed": plan.seed,
+                            "setups": {m: [list(astuple(s)) for s in rows]
+                                       for m, rows in setups.items()}}
+        if plan.n_motions:
+            drawn[plan.name]["motions"] = [m.to_dict() for m in motions]
+        if verbose:
+            print(f"{plan.name}: {len(motions)} motions x {n_blocks} setups in "
+                  f"{time.perf_counter() - start:.0f} s", file=sys.stderr, flush=True)
+    catalogued = catalogued_setups()
+    names = list(taken)
+    for i, name in enumerate(names):
+        # placements of new motions are on other paths: only the paper motions' can clash
+        mine = {(m, tuple(r)) for m, rows in drawn[name]["setups"].items() for r in rows}
+        clash = set(taken[name]) & catalogued if not PLANS[name].n_motions else set()
+        for other in names[i + 1:]:
+            clash |= mine & {(m, tuple(r)) for m, rows in drawn[other]["setups"].items()
+                             for r in rows}
+        if clash:
+            raise RuntimeError(f"plan {name!r} repeats a placement of another: {clash}")
+    return drawn
+
+
+def _setup_seeds(seed: int, n_motions: int) -> list:
+    """The setup streams of :func:`~skcontact.simulation.plan_generated`."""
+    from .simulate import GENERATED_STREAM
+
+    return [[seed, GENERATED_STREAM, k] for k in range(n_motions)]
+
+
+def _main(argv=None) -> int:
+    """Draw the plans again and write :data:`PLANS_FILE` (or ``--out``)."""
+    parser = argparse.ArgumentParser(prog="python -m skcontact.simulation.generated",
+                                     description=_main.__doc__, allow_abbrev=False)
+    parser.add_argument("--out", type=Path, default=PLANS_FILE)
+    args = parser.parse_args(argv)
+    from ..utils import atomic_write
+
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_write(args.out, "w") as f:
+        json.dump(draw_plans(), f, separators=(",", ":"))
+        f.write("\n")
+    print(f"wrote {args.out}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(_main())

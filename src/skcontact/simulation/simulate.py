@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import functools
-import sys
 import warnings
 from dataclasses import dataclass, field, replace
 from numbers import Integral
@@ -711,23 +710,12 @@ def _recording_or_none(**spec) -> Recording | None:
 def _run_specs(specs, n_jobs, progress, desc, skip_diverged=False) -> list:
     from joblib import Parallel, delayed
 
+    from ..utils import progress_bar
+
     run = _recording_or_none if skip_diverged else simulate_recording
     tasks = (delayed(run)(**spec) for spec in specs)
     results = Parallel(n_jobs=n_jobs, return_as="generator")(tasks)
-    if progress:
-        try:
-            from tqdm.auto import tqdm
-        except ImportError:  # pragma: no cover - tqdm is a joblib/sklearn companion
-            tqdm = None
-        if tqdm is not None:
-            return list(tqdm(results, total=len(specs), desc=desc, file=sys.stderr))
-        out = []
-        for i, rec in enumerate(results, 1):
-            print(f"\r{desc}: {i}/{len(specs)}", end="", file=sys.stderr, flush=True)
-            out.append(rec)
-        print(file=sys.stderr)
-        return out
-    return list(results)
+    return list(progress_bar(results, len(specs), desc, enabled=progress))
 
 
 def simulate_recordings(
@@ -922,16 +910,61 @@ def plan_generated(n_recordings: int, random_state=None, *, robot=None, exclude=
         raise ValueError(f"n_recordings must be an int >= 1, got {n_recordings!r}")
     seed = _as_seed(random_state)
     motions = list(protocol.MOTIONS) if motions is None else list(motions)
-    labels = list(objects.LABELS)
-    per_block = len(motions) * len(labels)
-    n_blocks = -(-int(n_recordings) // per_block)
+    n_blocks = setups_per_motion(n_recordings, len(motions))
     exclude = list(exclude)
     setups = {m: protocol.disjoint_setups(m, n_blocks, [seed, GENERATED_STREAM, k],
                                           exclude=exclude)
               for k, m in enumerate(motions)}
-    plan = [(m, setups[m][j], label) for j in range(n_blocks) for m in motions
+    return plan_from_setups(setups, n_recordings, seed, robot=robot)
+
+
+def setups_per_motion(n_recordings: int, n_motions: int) -> int:
+    """Blocks (setups per motion) of a :func:`plan_generated` plan of ``n_recordings``:
+    one block holds a setup of every motion with every class.
+
+    Examples
+    --------
+    >>> setups_per_motion(16, 5)          # 15 recordings a block
+    2
+    """
+    return -(-int(n_recordings) // (n_motions * len(objects.LABELS)))
+
+
+def plan_from_setups(setups: dict, n_recordings: int, random_state, *, robot=None) -> list:
+    """The plan of :func:`plan_generated` on setups already drawn: block ``j`` holds setup
+    ``j`` of every motion with every class, block after block, and recording ``i`` gets
+    the ``i``-th seed of stream ``[random_state, 3]``.
+
+    Parameters
+    ----------
+    setups : dict
+        Motion (a name or a :class:`~skcontact.simulation.protocol.Motion`) -> its
+        :class:`~skcontact.simulation.protocol.Setup` list, at least
+        :func:`setups_per_motion` long.
+    n_recordings : int
+    random_state : int
+    robot : RobotParams, dict or None
+
+    Returns
+    -------
+    list of dict
+
+    Examples
+    --------
+    >>> from skcontact.simulation import catalog
+    >>> plan = plan_from_setups({"a2": [catalog("a2")["s1"]]}, 2, 0)
+    >>> [(p["motion"], p["label"]) for p in plan]
+    [('a2', 'aluminium'), ('a2', 'human')]
+    """
+    labels = list(objects.LABELS)
+    n_blocks = setups_per_motion(n_recordings, len(setups))
+    short = [getattr(m, "name", m) for m, rows in setups.items() if len(rows) < n_blocks]
+    if short:
+        raise ValueError(f"{n_recordings} recordings need {n_blocks} setups of every "
+                         f"motion; {short} have fewer")
+    plan = [(m, setups[m][j], label) for j in range(n_blocks) for m in setups
             for label in labels][:n_recordings]
-    seeds = _child_seeds([seed, GENERATED_STREAM], len(plan))
+    seeds = _child_seeds([_as_seed(random_state), GENERATED_STREAM], len(plan))
     robot = check_robot(robot)
     extra = {} if robot.is_nominal else {"robot": robot.to_dict()}
     return [{"motion": m, "setup": setup.to_dict(), "label": label, "random_state": sd, **extra}

@@ -31,6 +31,7 @@ _SOURCES = {
     **dict.fromkeys(("JsonCodec", "MODEL_CODEC", "estimator_state", "restore_estimator",
                      "nest_arrays", "arrays_under"), "._codec"),
     "lazy_exports": "._lazy",
+    "progress_bar": "._progress",
     "uses_validation_split": "._capabilities",
 }
 
@@ -68,6 +69,7 @@ __all__ = [
     "lazy_exports",
     "moved_module",
     "nest_arrays",
+    "progress_bar",
     "require_extra",
     "require_sktime",
     "restore_estimator",
@@ -94,6 +96,7 @@ if TYPE_CHECKING:  # static analysers and documentation tools see the plain impo
     from ._heads import check_predict_input, encode_labels, fresh_head, head_has_proba
     from ._io import NPZ_READ_ERRORS, atomic_write, class_name, import_class
     from ._moved import CLASS_PATH_ALIASES, MOVED, current_path, moved_module
+    from ._progress import progress_bar
     from ._random import seed_from, seeded
     from ._threads import check_threads, threads_per_worker, torch_threads
     from ._validation import (
