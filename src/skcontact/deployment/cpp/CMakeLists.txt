@@ -23,6 +23,11 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+include(GNUInstallDirs)
+# an installed library keeps finding libtorch where it was linked; the installed tool finds
+# the library beside it
+set(CMAKE_INSTALL_RPATH_USE_LINK_PATH ON)
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 # -- libtorch (optional) ---------------------------------------------------------------------
 set(SKCONTACT_HAS_TORCH OFF CACHE INTERNAL "libtorch found and used")
@@ -78,7 +83,7 @@ endif()
 if(SKCONTACT_HAS_TORCH)
   target_link_libraries(skcontact_runtime PRIVATE ${TORCH_LIBRARIES})
 endif()
-set_target_properties(skcontact_runtime PROPERTIES OUTPUT_NAME skcontact_runtime
+set_target_properties(skcontact_runtime PROPERTIES OUTPUT_NAME skcontact_runtime EXPORT_NAME runtime
                       VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 
 if(SKCONTACT_BUILD_TOOLS)
@@ -88,7 +93,6 @@ if(SKCONTACT_BUILD_TOOLS)
 endif()
 
 # -- find_package(skcontact) from the build tree or an installation --------------------------
-include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(TARGETS skcontact_runtime EXPORT skcontactTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -160,6 +160,9 @@ struct Runtime::Impl {
 
 Runtime::Impl::Impl(const std::string &dir, const Options &options) {
     const std::string manifest_path = dir + "/manifest.json";
+    if (!file_exists(manifest_path))
+        throw BundleError("cannot read " + manifest_path + ": a bundle is the folder "
+                          "skcontact.deployment.export_bundle writes (it holds manifest.json)");
     json::Value root;
     try {
         root = json::Value::parse(read_file(manifest_path, false));
