@@ -100,6 +100,7 @@ nav:
       - Compare against sktime baselines: howto/baselines.md
       - Decide within a time budget: howto/decision-time.md
       - Deploy in a real-time loop: howto/realtime.md
+      - Run the classifier in a C++ control loop: howto/cpp-runtime.md
       - Export TorchScript and ONNX: howto/export.md
       - Save and load a model: howto/persistence.md
       - Guarantee human recall: howto/recall-guarantee.md
@@ -112,6 +113,7 @@ nav:
       - Benchmarks: benchmarks.md
       - Reliability: reliability.md
       - Architecture: architecture.md
+      - The deployment bundle: bundle-schema.md
   - Benchmark results: results.md
   - Examples gallery: examples.md
   - Command line: cli.md

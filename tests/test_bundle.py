@@ -47,6 +47,7 @@ def read_arrays(folder):
         count = int(np.prod(spec["shape"], dtype=np.int64))
         assert spec["offset"] % 64 == 0
         arrays[name] = np.frombuffer(data, dtype, count, spec["offset"]).reshape(spec["shape"])
+    arrays["folder"] = folder   # where a torchscript node's file lies
     return manifest, arrays
 
 
@@ -79,6 +80,12 @@ def evaluate(node, x, arrays):
         return np.eye(node["n_classes"])[np.argmax(inner)]
     if op == "decision":
         return decision(node, x)
+    if op == "torchscript":
+        module = torch.jit.load(str(arrays["folder"] / node["file"]))
+        with torch.no_grad():
+            out = module(torch.as_tensor(x, dtype=torch.float32)[None]).numpy()[0]
+        assert list(out.shape) == node["output"]
+        return out.astype(np.float64)
     raise AssertionError(f"unknown op {op}")
 
 
@@ -138,6 +145,8 @@ MODELS = {
                                     random_state=0, n_members=2),
     "scaled": lambda: with_option(decide_at(100, hydra_classifier(True), prefix=True,
                                             random_state=0), "channel scaling"),
+    "augmented": lambda: with_option(decide_at(50, hydra_classifier(), prefix=True,
+                                               random_state=0), "augmented", random_state=0),
 }
 
 
@@ -345,6 +354,25 @@ def test_exporting_the_window_model_of_a_guarded_model_warns(guarded, fitted, tm
 
 
 # -- what is not native, and errors -----------------------------------------------------
+def test_multirocket_features_become_a_torchscript_node_before_a_native_head(contacts,
+                                                                             tmp_path):
+    from skcontact.classifiers.convolution_based import MultiRocketClassifier
+
+    X, y, groups = contacts
+    model = decide_at(50, MultiRocketClassifier(n_kernels=84, random_state=0), prefix=True,
+                      random_state=0).fit(X, y, groups=groups)
+    plan = deployment_plan(model)
+    folder = export_bundle(model, tmp_path / "bundle", golden=[])
+    manifest, arrays = read_arrays(folder)
+    graph = manifest["model"]["graph"]
+    assert [step["op"] for step in graph["steps"]] == ["torchscript", "linear", "decision"]
+    assert graph["steps"][0]["file"] == "model.pt" and not manifest["model"]["realtime_safe"]
+    windows = np.random.default_rng(3).normal(scale=3.0, size=(3, *plan.input_shape))
+    windows = windows.astype(np.float32)
+    got = np.stack([evaluate(graph, w.astype(np.float64), arrays) for w in windows])
+    np.testing.assert_allclose(got, plan.window_proba(windows), atol=TOLERANCE)
+
+
 def test_a_network_becomes_a_torchscript_node(tmp_path):
     from tiny_models import sliding_pipeline
 

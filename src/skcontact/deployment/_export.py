@@ -50,7 +50,16 @@ AUTO_DYNAMO = False
 class GuaranteeLostWarning(UserWarning):
     """An exported window model leaves out a decision rule of the model it came from (a
     recall guarantee's threshold, a vote's priority rule): only the deployment bundle
-    (:func:`~skcontact.deployment.export_bundle`) carries it."""
+    (:func:`~skcontact.deployment.export_bundle`) carries it.
+
+    Examples
+    --------
+    >>> import warnings
+    >>> with warnings.catch_warnings():   # export a guarded model's window model knowingly
+    ...     warnings.simplefilter("ignore", GuaranteeLostWarning)
+    >>> issubclass(GuaranteeLostWarning, UserWarning)
+    True
+    """
 
 
 def _module_and_shape(model) -> tuple[torch.nn.Module, tuple[int, int]]:

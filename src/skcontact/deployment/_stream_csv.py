@@ -116,6 +116,17 @@ def read_stream_csv(path) -> dict[str, np.ndarray]:
     ValueError
         If the header is not :data:`STREAM_COLUMNS`, a row has another number of fields, a
         value is not a number or a contact flag not 0 / 1 (naming the file and line).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> path = Path(tempfile.mkdtemp()) / "s.csv"
+    >>> rows = [",".join(STREAM_COLUMNS), ",".join(["0.005", "1"] + ["0.25"] * 49)]
+    >>> _ = path.write_text("".join(row + chr(10) for row in rows))
+    >>> stream = read_stream_csv(path)
+    >>> stream["time"].tolist(), stream["contact"].tolist(), stream["dq_d"].shape
+    ([0.005], [True], (1, 7))
     """
     path = Path(path)
     with open(path, newline="") as file:
@@ -155,7 +166,17 @@ def decision_columns(n_classes: int) -> tuple[str, ...]:
 def write_decisions_csv(path, decisions, n_classes: int) -> Path:
     """Write :class:`~skcontact.deployment.Decision` objects as a decisions CSV
     (probabilities with :data:`PROBABILITY_DIGITS` significant digits; an abstention has
-    an empty label and empty probabilities, and its reason)."""
+    an empty label and empty probabilities, and its reason).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from skcontact.deployment import Decision
+    >>> d = Decision(None, -1, None, 0, 0.0, 0.0, 0.0, 12, 14, reason="history")
+    >>> path = write_decisions_csv(tempfile.mkdtemp() + "/d.csv", [d], 3)
+    >>> path.read_text().splitlines()[1]
+    '12,14,,0,history,,,'
+    """
     path = Path(path)
     with open(path, "w", newline="") as file:
         writer = csv.writer(file, lineterminator="\n")
