@@ -8,14 +8,16 @@ it is there):
   contact), fitted on the 680 recordings of the generated ``scaling`` plan (nominal robot,
   new placements, ~2,000 contacts) under the protocol (``protocol.py``: early stopping on
   10 % of the recordings, patience ``PATIENCE``, cap ``CAP_EPOCHS``), timed, saved with
-  ``skcontact.save`` and copied into the package
-  (``skcontact.classifiers.deep_learning.pretrained_path()``; delete the cached file to
-  rebuild it);
+  ``skcontact.save`` to ``--pretrained`` (default: the cache; delete the cached file to
+  rebuild it) — never into the installed package: to ship it, copy the file over
+  ``src/skcontact/classifiers/deep_learning/data/convtran_prefix100_generated680.skc``
+  in a source checkout (what ``skcontact.classifiers.deep_learning.pretrained_path()``
+  reads);
 * ``finetune`` — on k = 15 / 30 / 90 / 255 contacts of robot B's pool (recordings < 150
   of the ``robot-b`` plan, k / 3 recordings balanced over classes, 3 draws for k < 255):
   ConvTran initialised from the pretrained weights (``init_from``) and fine-tuned (all
-  layers; at a tenth of the learning rate; the head only, skorch's ``Freezer`` on the
-  other layers; each also with batches of 16), ConvTran from scratch, ConvTran and Hydra
+  layers; at a tenth of the learning rate; the head only, the network's
+  ``trainable="head"``; each also with batches of 16), ConvTran from scratch, ConvTran and Hydra
   from scratch on the 680 generated recordings plus the k contacts, and Hydra /
   MultiRocket on the whole prefix from scratch, each scored on robot B's 150 held-out
   recordings (groups >= 150);
@@ -25,7 +27,7 @@ it is there):
   and epochs), ``finetune_paired.csv`` and ``finetune.md`` with paired-bootstrap
   intervals (recordings as groups).
 
-    python benchmarks/bench_finetune.py --step pretrain
+    python benchmarks/bench_finetune.py --step pretrain [--pretrained FILE]
     python benchmarks/bench_finetune.py --step finetune
     python benchmarks/bench_finetune.py --step report --out benchmarks/results
 
@@ -37,7 +39,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import shutil
 import time
 from pathlib import Path
 
@@ -76,14 +77,13 @@ def convtran(seed: int = 0, quick: bool = False, **params):
     return decide_at(DECISION_MS, net, prefix=True, random_state=seed)
 
 
-def pretrain_step(quick: bool = False) -> Path:
-    """Pretrain on the generated scaling recordings, timed; the model (also copied into
-    the package: ``skcontact.classifiers.deep_learning.pretrained_path()``) and its log."""
+def pretrain_step(quick: bool = False, path: Path | None = None) -> Path:
+    """Pretrain on the generated scaling recordings, timed: the model at ``path``
+    (default :func:`cached_model`) and its log beside it."""
     import skcontact
-    from skcontact.classifiers.deep_learning import pretrained_path
     from skcontact.utils import torch_threads
 
-    path = cached_model(quick)
+    path = cached_model(quick) if path is None else path
     if path.exists():
         return path
     train = generated("scaling", 85 if quick else PRETRAIN_RECORDINGS)
@@ -97,12 +97,10 @@ def pretrain_step(quick: bool = False) -> Path:
             "cap_epochs": int(net.max_epochs), "patience": int(net.patience),
             "parameters": int(sum(p.numel() for p in net.module_.parameters())),
             "environment": protocol.environment(1)}
-    OUT.mkdir(parents=True, exist_ok=True)
+    path.parent.mkdir(parents=True, exist_ok=True)
     skcontact.save(clf, path)
     path.with_suffix(".json").write_text(json.dumps(info, indent=1))
-    if not quick:
-        shutil.copyfile(path, pretrained_path())
-    print(f"pretrained in {fitted.fit_s:.0f} s: {info}", flush=True)
+    print(f"pretrained in {fitted.fit_s:.0f} s: {info}; wrote {path}", flush=True)
     return path
 
 
@@ -113,10 +111,6 @@ K = (15, 30, 90, 255)
 DRAWS = 3
 #: Robot-B recordings drawn from (plan positions below it) and held out (from it on).
 POOL = 150
-#: ConvTran's feature layers (all but the linear head): frozen by skorch's Freezer in the
-#: "head only" fine-tuning.
-FEATURE_LAYERS = ("temporal.*", "spatial.*", "attention.*", "norm_attention.*",
-                  "feed_forward.*", "norm_feed_forward.*")
 PRETRAINED = "ConvTran, whole prefix, pretrained"
 #: Fine-tuning's learning rate in the "lr / 10" variant (ConvTran's default: 3e-3).
 SMALL_LR = 3e-4
@@ -133,6 +127,8 @@ GENERATED = " + generated"
 METHODS = {
     "pretrained, fine-tuned": f"{PRETRAINED} + fine-tuned (all layers)",
     "pretrained, fine-tuned, lr / 10": f"{PRETRAINED} + fine-tuned (all layers, lr 3e-4)",
+    # "Freezer": how the committed runs froze the other layers, the same training as the
+    # network's trainable="head" that the script now uses (tests/test_finetune.py)
     "pretrained, head only": f"{PRETRAINED} + fine-tuned (head only, Freezer)",
     "pretrained, fine-tuned, batch 16": f"{PRETRAINED} + fine-tuned (all layers, batch 16)",
     "pretrained, fine-tuned, lr / 10, batch 16":
@@ -169,8 +165,6 @@ def robot_b():
 
 def method_classifier(key: str, seed: int, path: Path, quick: bool):
     """The unfitted classifier of a method (a key of METHODS)."""
-    from skorch.callbacks import Freezer
-
     from skcontact.budgets import decide_at, window_classifier
 
     params = {"batch_size": SMALL_BATCH} if key.endswith(BATCH_TAG) else {}
@@ -180,8 +174,7 @@ def method_classifier(key: str, seed: int, path: Path, quick: bool):
     if key == "pretrained, fine-tuned, lr / 10":
         return convtran(seed, quick, init_from=str(path), lr=SMALL_LR, **params)
     if key == "pretrained, head only":
-        return convtran(seed, quick, init_from=str(path), **params,
-                        callbacks=[("freeze", Freezer(list(FEATURE_LAYERS)))])
+        return convtran(seed, quick, init_from=str(path), trainable="head", **params)
     if key.startswith("scratch"):
         return convtran(seed, quick, **params)
     name = key.removesuffix(GENERATED)
@@ -474,10 +467,13 @@ def main(argv=None) -> int:
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
     parser.add_argument("--methods", nargs="+", choices=tuple(METHODS), default=tuple(METHODS))
+    parser.add_argument("--pretrained", type=Path, default=None,
+                        help="pretrain step: the model file to write (default: the cache, "
+                             f"{cached_model().relative_to(Path(__file__).parent)})")
     args = parser.parse_args(argv)
     start = time.perf_counter()
     if args.step == "pretrain":
-        pretrain_step(args.quick)
+        pretrain_step(args.quick, args.pretrained)
     elif args.step == "finetune":
         finetune_step(args.methods, args.quick)
     else:

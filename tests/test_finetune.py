@@ -140,6 +140,32 @@ def test_frozen_layers_keep_the_pretrained_weights(data, pretrained, pretrained_
     assert clone(net).get_params()["callbacks"][0][1].patterns == frozen
 
 
+def test_trainable_head_fine_tunes_the_head_alone_as_freezing_the_rest_does(
+        data, pretrained, pretrained_file):
+    X, y, _ = data
+    frozen = ["temporal.*", "spatial.*", "attention.*", "norm_attention.*",
+              "feed_forward.*", "norm_feed_forward.*"]
+    settings = {"init_from": pretrained_file, "max_epochs": 2, "train_split": None,
+                "lr": 0.05}
+    head = tiny_convtran(trainable="head", **settings).fit(X, y)
+    start, tuned = weights(pretrained), weights(head)
+    assert all(torch.equal(tuned[k], start[k]) for k in start if not k.startswith("head."))
+    assert not torch.equal(tuned["head.weight"], start["head.weight"])
+    freezer = tiny_convtran(callbacks=[("freeze", Freezer(frozen))], **settings).fit(X, y)
+    for name, value in weights(freezer).items():  # the same training, another spelling
+        torch.testing.assert_close(tuned[name], value, rtol=1e-5, atol=1e-6)
+    assert clone(head).get_params()["trainable"] == "head"
+    everything = weights(tiny_convtran(**settings).fit(X, y))
+    assert not torch.equal(everything["spatial.0.weight"], start["spatial.0.weight"])
+
+
+def test_trainable_must_be_all_or_head(data):
+    X, y, _ = data
+    with pytest.raises(ValueError, match=r"trainable must be one of \('all', 'head'\), got "
+                                         "'features'"):
+        tiny_convtran(trainable="features").fit(X, y)
+
+
 @pytest.mark.parametrize(
     ("change", "message"),
     [

@@ -6,13 +6,15 @@ on a grouped validation split, seeding, the batched data path) with the callback
 :class:`LSTMClassifier` are the paper's recurrent networks, :class:`ConvTranClassifier`
 its best model. Their torch modules are in :mod:`skcontact.architectures`. Their
 ``init_from`` starts training from pretrained weights (:class:`PretrainedWeights`; the
-shipped ones: :func:`pretrained_path`).
+shipped ones: :func:`pretrained_path`), and ``trainable="head"`` fine-tunes only their
+output layer.
 """
 
 from ._base import (
     DEFAULT_TRAIN_SPLIT,
     MIN_STEPS_PER_EPOCH,
     NETWORK_PARAMETERS_DOC,
+    TRAINABLE,
     EpochLog,
     StopEarly,
     TimeSeriesNet,
@@ -27,6 +29,7 @@ __all__ = [
     "MIN_STEPS_PER_EPOCH",
     "NETWORK_PARAMETERS_DOC",
     "PRETRAINED_MODELS",
+    "TRAINABLE",
     "ConvTranClassifier",
     "EpochLog",
     "GRUClassifier",

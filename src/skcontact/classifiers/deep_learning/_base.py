@@ -52,6 +52,8 @@ DEFAULT_TRAIN_SPLIT = ValidSplit(0.1, stratified=True)
 #: sizes (256, 128) a few hundred samples — one window per contact on the whole prefix —
 #: made one or two, and the networks learned nothing (issue 23, scaling).
 MIN_STEPS_PER_EPOCH = 4
+#: The values of a network's ``trainable``: which weights a fit trains.
+TRAINABLE = ("all", "head")
 
 
 def _encoded_accuracy(net, X, y):
@@ -227,7 +229,9 @@ class TimeSeriesNet(WindowClassifierMixin, NeuralNetClassifier):
     module : type of torch.nn.Module
         Takes ``n_channels`` and ``n_classes`` (set at fit) and maps
         ``(batch, n_channels, n_timepoints)`` to logits ``(batch, n_classes)``.
-    criterion, train_split, patience, gradient_clip, random_state, mixed_precision, init_from
+    criterion, train_split, patience, gradient_clip, random_state, mixed_precision
+        As for the networks (:data:`NETWORK_PARAMETERS_DOC`).
+    init_from, trainable
         As for the networks (:data:`NETWORK_PARAMETERS_DOC`).
 
     Examples
@@ -252,6 +256,7 @@ class TimeSeriesNet(WindowClassifierMixin, NeuralNetClassifier):
         random_state=None,
         mixed_precision=False,
         init_from=None,
+        trainable="all",
         iterator_train__shuffle=True,
         **kwargs,
     ):
@@ -267,6 +272,7 @@ class TimeSeriesNet(WindowClassifierMixin, NeuralNetClassifier):
         self.random_state = random_state
         self.mixed_precision = mixed_precision
         self.init_from = init_from
+        self.trainable = trainable
 
     def uses_validation_split(self) -> bool:
         """True: the net stops early on a validation split set through ``train_split``
@@ -553,8 +559,10 @@ class TimeSeriesNet(WindowClassifierMixin, NeuralNetClassifier):
         self.interrupted_ = False
         with seeded(seed_from(self.random_state, self._epochs_done(reset))), self.on_device():
             if reset:
+                self._check_trainable()
                 self.initialize()
                 self._start_from_pretrained()
+                self._freeze_all_but_trained()
             NeuralNet.partial_fit(self, X, y, **fit_params)
         if self.interrupted_:
             raise KeyboardInterrupt(
@@ -584,6 +592,22 @@ class TimeSeriesNet(WindowClassifierMixin, NeuralNetClassifier):
         """Copy ``init_from``'s weights into the module just initialised (if set)."""
         if self.init_from is not None:
             as_weights(self.init_from).load_into(self)
+
+    def _check_trainable(self) -> None:
+        if self.trainable not in TRAINABLE:
+            raise ValueError(f"trainable must be one of {TRAINABLE}, got {self.trainable!r}")
+
+    def _freeze_all_but_trained(self) -> None:
+        """With ``trainable="head"``, every weight outside the module's ``head`` stops
+        taking gradients (the optimiser then leaves it as initialised or pretrained)."""
+        if self.trainable == "all":
+            return
+        if not isinstance(getattr(self.module_, "head", None), torch.nn.Module):
+            raise ValueError(
+                f'trainable="head" needs a module with a head layer (module_.head), but '
+                f"{type(self.module_).__name__} has none: train it with trainable=\"all\"")
+        for name, weight in self.module_.named_parameters():
+            weight.requires_grad_(name.startswith("head."))
 
     def _epochs_done(self, reset: bool) -> int:
         return 0 if reset or self.history_ is None else len(self.history_)
@@ -728,6 +752,11 @@ NETWORK_PARAMETERS_DOC = """
         what differs. ``clone`` and searches keep it; a model file stores a path as it
         is (and loads without reading it), while a model with a ``PretrainedWeights``
         value has no pickle-free file (``skcontact.save``'s TypeError names
-        ``init_from``): pass a path to save the fine-tuned model. Freeze layers with
-        skorch's own ``callbacks=[skorch.callbacks.Freezer(["temporal.*", ...])]``.
+        ``init_from``): pass a path to save the fine-tuned model.
+    trainable : {"all", "head"}, default="all"
+        Which weights a fit trains. ``"head"``: only the module's output layer
+        (``module_.head``); every other weight stays as initialised — with ``init_from``,
+        the pretrained features: fine-tuning the head on a few contacts, e.g.
+        ``ConvTranClassifier(init_from=pretrained_path(), trainable="head")``. For other
+        subsets, skorch's own ``callbacks=[skorch.callbacks.Freezer([...])]``.
 """

@@ -28,7 +28,7 @@ PRETRAINED_MODELS = {
         "the onset (skcontact.budgets.decide_at(100, ..., prefix=True): one window of 21 "
         "channels x 60 samples, classes aluminium / human / pvc), pretrained on the 680 "
         "recordings (2,031 contacts) of the generated 'scaling' plan (nominal simulated "
-        "Panda); rebuilt by `python benchmarks/bench_finetune.py --step pretrain`",
+        "Panda), under the benchmarks' training protocol (early stopping, patience 20)",
     ),
 }
 
