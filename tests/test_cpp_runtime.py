@@ -1,0 +1,236 @@
+"""The C++ runtime (``skcontact.deployment.cpp_dir()``) decides as the Python stream.
+
+The CMake project is built once per session (or taken from ``SKCONTACT_CPP_BUILD``, where
+CI builds it); bundles of a Hydra ContactClassifier, a recall-guarded Hydra, a seed
+ensemble, a ChannelScaler pipeline and a ConvTran (a TorchScript node) are exported with
+golden streams the package never saw (fresh simulations, one with bad samples), and
+``skcontact-replay`` must reproduce the golden decisions exactly, probabilities within
+1e-5. The allocation-counting test is a ctest test of the same build (run here too).
+"""
+
+import json
+import os
+import shutil
+import subprocess
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+from sklearn.frozen import FrozenEstimator
+
+from skcontact.budgets import decide_at, with_option
+from skcontact.classifiers.convolution_based import (
+    HydraClassifier,
+    default_hydra_head,
+    with_temperature,
+)
+from skcontact.classifiers.deep_learning import ConvTranClassifier
+from skcontact.datasets import load_panda_contacts
+from skcontact.deployment import (
+    StreamingClassifier,
+    cpp_dir,
+    export_bundle,
+    golden_recordings,
+    read_decisions_csv,
+    stream_arrays,
+    with_bad_samples,
+    write_decisions_csv,
+    write_stream_csv,
+)
+from skcontact.safety import RecallGuarantee
+
+TOLERANCE = 1e-5
+REPLAY = "skcontact-replay"
+
+
+# -- the build ---------------------------------------------------------------------------
+def _compiler():
+    return next((c for c in ("c++", "g++", "clang++") if shutil.which(c)), None)
+
+
+@pytest.fixture(scope="session")
+def cpp_build(tmp_path_factory):
+    """The build folder: SKCONTACT_CPP_BUILD's, or one configured and built here."""
+    given = os.environ.get("SKCONTACT_CPP_BUILD")
+    if given:
+        folder = Path(given)
+        assert (folder / REPLAY).is_file(), (
+            f"SKCONTACT_CPP_BUILD={given} holds no {REPLAY}: build it with cmake -S "
+            f"{cpp_dir()} -B {given} && cmake --build {given}")
+        return folder
+    if shutil.which("cmake") is None or _compiler() is None:
+        pytest.skip("the C++ runtime needs cmake and a C++ compiler (c++, g++ or clang++) "
+                    "to build; neither is installed here")
+    folder = tmp_path_factory.mktemp("cpp-build")
+    for command in (["cmake", "-S", str(cpp_dir()), "-B", str(folder)],
+                    ["cmake", "--build", str(folder), "-j", "2"]):
+        done = subprocess.run(command, capture_output=True, text=True)
+        assert done.returncode == 0, f"{' '.join(command)} failed:\n{done.stdout}\n{done.stderr}"
+    return folder
+
+
+def replay(build, *args):
+    return subprocess.run([str(build / REPLAY), *map(str, args)], capture_output=True,
+                          text=True, timeout=300)
+
+
+def has_torchscript(build) -> bool:
+    return "SKCONTACT_HAS_TORCH:INTERNAL=ON" in (build / "CMakeCache.txt").read_text()
+
+
+# -- models and streams ----------------------------------------------------------------
+@pytest.fixture(scope="module")
+def contacts():
+    data = load_panda_contacts("train")
+    rng = np.random.default_rng(0)
+    chosen = np.sort(rng.choice(len(data.y), 160, replace=False))
+    return data.X[chosen], np.asarray(data.y)[chosen], np.asarray(data.groups)[chosen]
+
+
+def hydra(graded=False):
+    head = with_temperature(default_hydra_head()) if graded else None
+    return HydraClassifier(n_kernels=4, n_groups=8, head=head, random_state=0)
+
+
+MODELS = {
+    "hydra": lambda: decide_at(150, hydra(), random_state=0),  # 9 sliding windows, hard
+    "ensemble": lambda: with_option(decide_at(100, hydra(), prefix=True, random_state=0),
+                                    "seed ensemble", random_state=0, n_members=2),
+    "scaled": lambda: with_option(decide_at(75, hydra(True), random_state=0),
+                                  "channel scaling"),
+    "convtran": lambda: decide_at(100, ConvTranClassifier(
+        module__emb_size=4, module__dim_ff=16, max_epochs=2, batch_size=16, lr=1e-2,
+        verbose=0, random_state=0), prefix=True, random_state=0),
+}
+
+
+def fit(model, X, y, groups):
+    key = "contactclassifier__groups" if hasattr(model, "steps") else "groups"
+    return model.fit(X, y, **{key: groups})
+
+
+@pytest.fixture(scope="module")
+def models(contacts):
+    X, y, groups = contacts
+    fitted = {name: fit(make(), X[:100], y[:100], groups[:100]) for name, make in MODELS.items()}
+    base = fit(decide_at(100, hydra(True), prefix=True, random_state=0), X[:100], y[:100],
+               groups[:100])
+    guard = RecallGuarantee(FrozenEstimator(base), recall=0.8, confidence=0.8)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # few calibration recordings
+        fitted["guarded"] = guard.fit(X[100:], y[100:], groups=groups[100:])
+    return fitted
+
+
+@pytest.fixture(scope="module")
+def streams():
+    """Fresh simulated recordings (no data set holds them) and the first with bad samples."""
+    clean = [stream_arrays(r) for r in golden_recordings()]
+    return [*clean, with_bad_samples(clean[0])]
+
+
+@pytest.fixture(scope="module")
+def bundles(models, streams, tmp_path_factory):
+    root = tmp_path_factory.mktemp("bundles")
+    return {name: export_bundle(model, root / name, golden=streams)
+            for name, model in models.items()}
+
+
+def needs_torch(name, build):
+    if name == "convtran" and not has_torchscript(build):
+        pytest.skip("this build of the C++ runtime has no libtorch (Torch not found), which "
+                    "the ConvTran bundle's torchscript node needs")
+
+
+# -- the tests ---------------------------------------------------------------------------
+def parse_lines(stdout, n_classes):
+    """skcontact-replay's decision lines as (onset, decided, label, reason, proba)."""
+    lines = stdout.strip().splitlines()
+    assert lines[-1].startswith("# ")
+    rows = []
+    for line in lines[:-1]:
+        fields = line.split()
+        onset, decided, label = int(fields[0]), int(fields[1]), fields[2]
+        if label == "-":
+            rows.append((onset, decided, None, fields[3].replace("_", " "), None))
+        else:
+            assert len(fields) == 3 + n_classes
+            rows.append((onset, decided, label, None, np.array(fields[3:], dtype=float)))
+    return rows, dict(zip(lines[-1].split()[1::2], lines[-1].split()[2::2], strict=True))
+
+
+def assert_same(rows, golden):
+    assert len(rows) == len(golden)
+    for (onset, decided, label, reason, proba), want in zip(rows, golden, strict=True):
+        assert (onset, decided, label, reason) == (
+            want["onset"], want["decided"], want["label"], want["reason"])
+        if proba is not None:
+            np.testing.assert_allclose(proba, want["proba"], atol=TOLERANCE, rtol=0)
+
+
+@pytest.mark.parametrize("name", ["hydra", "guarded", "ensemble", "scaled", "convtran"])
+def test_the_cpp_runtime_reproduces_the_golden_decisions(name, bundles, cpp_build):
+    needs_torch(name, cpp_build)
+    folder = bundles[name]
+    done = replay(cpp_build, "--check", folder)
+    assert done.returncode == 0, done.stderr
+    manifest_goldens = sorted((folder / "golden").glob("decisions_*.csv"))
+    assert done.stderr.count("equal") == len(manifest_goldens) >= 4
+    # the printed decisions, read back here, are the golden ones too
+    n_classes = len(json.loads((folder / "manifest.json").read_text())["classes"])
+    total = 0
+    for i, stream in enumerate(sorted((folder / "golden").glob("stream_*.csv"))):
+        done = replay(cpp_build, folder, stream)
+        assert done.returncode == 0, done.stderr
+        rows, summary = parse_lines(done.stdout, n_classes)
+        assert_same(rows, read_decisions_csv(folder / "golden" / f"decisions_{i:03d}.csv"))
+        assert float(summary["decision_p99_us"]) > 0 and int(summary["decisions"]) == len(rows)
+        total += len(rows)
+    assert total >= 6  # two contacts per stream, re-armed after each
+
+
+@pytest.mark.parametrize("policy", ["skip", "hold", "abstain"])
+def test_every_bad_sample_policy_decides_as_the_stream(policy, models, streams, bundles,
+                                                       cpp_build, tmp_path):
+    bad = streams[-1]
+    stream_file = write_stream_csv(tmp_path / "bad.csv", bad)
+    want = StreamingClassifier(models["hydra"], on_bad_sample=policy).replay(bad)
+    golden = write_decisions_csv(tmp_path / "decisions.csv", want, 3)
+    done = replay(cpp_build, "--policy", policy, "--golden", golden, bundles["hydra"],
+                  stream_file)
+    assert done.returncode == 0, done.stderr
+    rows, _ = parse_lines(done.stdout, 3)
+    assert [row[0] for row in rows] == [d.onset_sample for d in want]
+    assert [row[2] for row in rows] == [d.label for d in want]
+
+
+def test_a_changed_golden_file_fails_the_comparison(bundles, cpp_build, tmp_path):
+    folder = bundles["scaled"]
+    lines = (folder / "golden" / "decisions_000.csv").read_text().splitlines()
+    header, first, *rest = lines
+    fields = first.split(",")
+    fields[-1] = repr(float(fields[-1]) + 1e-4)  # a probability off by more than 1e-5
+    changed = tmp_path / "changed.csv"
+    changed.write_text("\n".join([header, ",".join(fields), *rest]) + "\n")
+    done = replay(cpp_build, "--golden", changed, folder, folder / "golden" / "stream_000.csv")
+    assert done.returncode == 1 and "MISMATCH" in done.stderr
+
+
+def test_load_errors_name_the_problem(bundles, cpp_build, tmp_path):
+    done = replay(cpp_build, tmp_path / "nowhere", bundles["hydra"] / "golden" / "stream_000.csv")
+    assert done.returncode == 2 and "manifest.json" in done.stderr
+    done = replay(cpp_build, "--policy", "drop", bundles["hydra"],
+                  bundles["hydra"] / "golden" / "stream_000.csv")
+    assert done.returncode == 2 and "'skip', 'hold' or 'abstain'" in done.stderr
+
+
+def test_updates_allocate_nothing(cpp_build, bundles):
+    """The counting-allocator test (a ctest executable) on an exported bundle."""
+    test = cpp_build / "skcontact-test-no-allocation"
+    if not test.is_file():
+        pytest.skip("the build has no tests (SKCONTACT_BUILD_TESTS=OFF)")
+    done = subprocess.run([str(test), str(bundles["guarded"])], capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert done.stdout.count("0 new/delete, 0 malloc/free") == 6
