@@ -132,9 +132,20 @@ def contacts():
     return X * 3.0, y, groups
 
 
-def hydra_classifier(graded=False):
-    clf = HydraClassifier(n_kernels=4, n_groups=8, random_state=0)
+def hydra_classifier(graded=False, **params):
+    clf = HydraClassifier(n_kernels=4, n_groups=8, random_state=0, **params)
     return clf.graded() if graded else clf
+
+
+def scaler_first_head():
+    """A head whose scaler comes before the signed square root: an ``affine`` node."""
+    from sklearn.linear_model import RidgeClassifierCV
+    from sklearn.pipeline import make_pipeline
+    from sklearn.preprocessing import StandardScaler
+
+    from skcontact.classifiers.convolution_based import SignedSquareRoot
+
+    return make_pipeline(StandardScaler(), SignedSquareRoot(), RidgeClassifierCV())
 
 
 MODELS = {
@@ -145,6 +156,8 @@ MODELS = {
                                     random_state=0, n_members=2),
     "scaled": lambda: with_option(decide_at(100, hydra_classifier(True), prefix=True,
                                             random_state=0), "channel scaling"),
+    "affine head": lambda: decide_at(100, hydra_classifier(head=scaler_first_head()),
+                                     prefix=True, random_state=0),
     "augmented": lambda: with_option(decide_at(50, hydra_classifier(), prefix=True,
                                                random_state=0), "augmented", random_state=0),
 }
@@ -202,6 +215,7 @@ def test_the_graph_computes_the_window_model(name, fitted, tmp_path):
     ops = json.dumps(manifest["model"]["graph"])
     assert ('"op": "mean"' in ops) == (name == "ensemble")
     assert ('"op": "channel_affine"' in ops) == (name == "scaled")
+    assert ('"op": "affine"' in ops) == (name == "affine head")
 
 
 def test_the_onnx_model_is_the_window_model_and_names_its_classes(fitted, tmp_path):
