@@ -417,6 +417,10 @@ def test_export_bundle_refuses_what_it_cannot_write(fitted, tmp_path):
         export_bundle(model, tmp_path / "a", golden=[], robot_rate_hz=300)
     with pytest.raises(ValueError, match="on_bad_sample"):
         export_bundle(model, tmp_path / "a", golden=[], on_bad_sample="drop")
+    fast = simulated_like()
+    fast["time"] = fast["time"] / 5
+    with pytest.raises(ValueError, match="golden stream 0 has a median sampling period of 1 ms"):
+        export_bundle(model, tmp_path / "a", golden=[fast])
     (tmp_path / "full").mkdir()
     (tmp_path / "full" / "notes.txt").write_text("mine")
     with pytest.raises(ValueError, match="neither empty nor a bundle"):

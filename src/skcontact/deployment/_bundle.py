@@ -158,11 +158,24 @@ def _model_section(plan, directory: Path) -> dict:
             "graph": graph, "arrays": table, "onnx": "model.onnx"}
 
 
-def _golden_streams(golden, random_state) -> list[tuple[dict, tuple[str, ...], str]]:
+def _given_streams(golden, period_ms: float) -> list[tuple[dict, tuple[str, ...], str]]:
+    streams = []
+    for i, given in enumerate(golden):
+        stream = given if isinstance(given, dict) else stream_arrays(given)
+        steps = np.diff(np.asarray(stream["time"], dtype=np.float64)) * 1000.0
+        median = float(np.nanmedian(steps)) if steps.size else period_ms
+        if not abs(median - period_ms) <= 0.01 * period_ms:
+            raise ValueError(f"golden stream {i} has a median sampling period of {median:g} "
+                             f"ms; the model's is {period_ms:g} ms: give streams at the "
+                             "model's rate")
+        streams.append((stream, (), "given stream"))
+    return streams
+
+
+def _golden_streams(golden, random_state, period_ms) -> list[tuple[dict, tuple[str, ...], str]]:
     """(stream arrays, policies to replay it with, note) of each golden stream."""
     if golden is not None:
-        return [(s if isinstance(s, dict) else stream_arrays(s), (), "given stream")
-                for s in golden]
+        return _given_streams(golden, period_ms)
     try:
         recordings = golden_recordings(random_state)
     except ImportError as error:
@@ -253,8 +266,8 @@ def export_bundle(model, directory, *, golden=None, features=DEFAULT_FEATURES,
         If the model has no window module (naming it and why).
     ValueError
         For features that do not make the model's channels, a robot rate that is no
-        multiple of the model's, a folder that is neither empty nor a bundle, or an
-        invalid stream setting.
+        multiple of the model's, golden streams at another rate than the model's, a
+        folder that is neither empty nor a bundle, or an invalid stream setting.
 
     Examples
     --------
@@ -298,7 +311,7 @@ def export_bundle(model, directory, *, golden=None, features=DEFAULT_FEATURES,
                         "max_contact_ms": None if max_contact_ms is None
                         else float(max_contact_ms)},
     }
-    streams = _golden_streams(golden, random_state)  # before the folder is touched
+    streams = _golden_streams(golden, random_state, plan.schedule.period_ms)  # checked first
     directory = _prepare(directory)
     manifest["model"] = _model_section(plan, directory)
     manifest["golden"] = _write_golden(directory, plan, streams, settings)
