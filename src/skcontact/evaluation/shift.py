@@ -11,7 +11,8 @@
   of a shift, and a drift check on incoming signals.
 
 The *robot-B* protocol (another arm) is a simulated split: see
-:data:`skcontact.simulation.ROBOT_B` and ``benchmarks/shift_data.py``.
+:data:`skcontact.simulation.ROBOT_B` and ``load_simulated_contacts("robot-b", n)``
+(:func:`skcontact.datasets.load_simulated_contacts`).
 """
 
 from __future__ import annotations
