@@ -223,6 +223,20 @@ def test_load_errors_name_the_problem(bundles, cpp_build, tmp_path):
     done = replay(cpp_build, "--policy", "drop", bundles["hydra"],
                   bundles["hydra"] / "golden" / "stream_000.csv")
     assert done.returncode == 2 and "'skip', 'hold' or 'abstain'" in done.stderr
+    broken = tmp_path / "broken"
+    shutil.copytree(bundles["hydra"], broken)
+    manifest = json.loads((broken / "manifest.json").read_text())
+    del manifest["vote"]["kind"]
+    manifest["model"]["graph"]["steps"][0]["n_kernels"] = "four"
+    (broken / "manifest.json").write_text(json.dumps(manifest))
+    done = replay(cpp_build, broken, broken / "golden" / "stream_000.csv")
+    assert done.returncode == 2 and 'manifest.vote: the field "kind" is missing' in done.stderr
+    manifest["vote"]["kind"] = "soft"
+    (broken / "manifest.json").write_text(json.dumps(manifest))
+    done = replay(cpp_build, broken, broken / "golden" / "stream_000.csv")
+    assert done.returncode == 2 and (
+        "manifest.model.graph.steps[0].n_kernels: expected an integer, got a string"
+        in done.stderr)
 
 
 def test_updates_allocate_nothing(cpp_build, bundles):

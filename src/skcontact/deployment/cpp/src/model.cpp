@@ -23,29 +23,18 @@ namespace {
     throw BundleError(path + ": " + message);
 }
 
+// json::Error of these accessors becomes a BundleError where the manifest is read
 const json::Value &field(const json::Value &spec, const char *key, const std::string &path) {
-    try {
-        return spec.at(key, path);
-    } catch (const json::Error &error) {
-        throw BundleError(error.message);
-    }
+    return spec.at(key, path);
 }
 
 long long integer_field(const json::Value &spec, const char *key, const std::string &path) {
-    try {
-        return spec.at(key, path).integer(path + "." + key);
-    } catch (const json::Error &error) {
-        throw BundleError(error.message);
-    }
+    return spec.at(key, path).integer(path + "." + key);
 }
 
 const std::vector<json::Value> &array_field(const json::Value &spec, const char *key,
                                             const std::string &path) {
-    try {
-        return spec.at(key, path).array(path + "." + key);
-    } catch (const json::Error &error) {
-        throw BundleError(error.message);
-    }
+    return spec.at(key, path).array(path + "." + key);
 }
 
 void expect_shape(const Shape &got, const Shape &want, const std::string &path, const char *what) {
@@ -181,12 +170,7 @@ public:
         channels_ = static_cast<std::size_t>(shape[0]);
         length_ = static_cast<std::size_t>(shape[1]);
         for (const auto &d : array_field(spec, "dilations", path)) {
-            long long dilation = 0;
-            try {
-                dilation = d.integer(path + ".dilations");
-            } catch (const json::Error &error) {
-                throw BundleError(error.message);
-            }
+            const long long dilation = d.integer(path + ".dilations");
             if (dilation < 1) bad(path + ".dilations", "dilations must be >= 1");
             dilations_.push_back(static_cast<std::size_t>(dilation));
         }
@@ -425,12 +409,7 @@ public:
     enum class Kind { OneHot, Sigmoid, Softmax };
 
     DecisionNode(const json::Value &spec, const std::string &path, const Shape &shape) {
-        std::string kind;
-        try {
-            kind = spec.at("kind", path).string(path + ".kind");
-        } catch (const json::Error &error) {
-            throw BundleError(error.message);
-        }
+        const std::string kind = spec.at("kind", path).string(path + ".kind");
         classes_ = static_cast<std::size_t>(integer_field(spec, "n_classes", path));
         if (classes_ < 2) bad(path + ".n_classes", "at least 2 expected");
         if (kind == "onehot") kind_ = Kind::OneHot;
@@ -544,32 +523,28 @@ std::string shape_text(const Shape &shape) {
 ArrayStore::ArrayStore(const json::Value &arrays, std::vector<unsigned char> bytes,
                        std::string file)
     : bytes_(std::move(bytes)), file_(std::move(file)) {
-    try {
-        for (const auto &[name, info] : arrays.members("manifest.model.arrays")) {
-            const std::string path = "manifest.model.arrays." + name;
-            Entry entry;
-            entry.dtype = info.at("dtype", path).string(path + ".dtype");
-            if (entry.dtype != "float32" && entry.dtype != "float64" && entry.dtype != "int64")
-                bad(path + ".dtype", "'float32', 'float64' or 'int64' expected, got '" +
-                                         entry.dtype + "'");
-            for (const auto &extent : info.at("shape", path).array(path + ".shape")) {
-                long long n = extent.integer(path + ".shape");
-                if (n < 0) bad(path + ".shape", "negative extent");
-                entry.shape.push_back(n);
-            }
-            long long offset = info.at("offset", path).integer(path + ".offset");
-            if (offset < 0 || offset % 64 != 0)
-                bad(path + ".offset", "a non-negative multiple of 64 expected, got " +
-                                          std::to_string(offset));
-            entry.offset = static_cast<std::size_t>(offset);
-            const std::size_t item = entry.dtype == "float32" ? 4 : 8;
-            if (entry.offset + shape_size(entry.shape) * item > bytes_.size())
-                bad(path, "reaches past the end of " + file_ + " (" +
-                              std::to_string(bytes_.size()) + " bytes)");
-            entries_.emplace_back(name, std::move(entry));
+    for (const auto &[name, info] : arrays.members("manifest.model.arrays")) {
+        const std::string path = "manifest.model.arrays." + name;
+        Entry entry;
+        entry.dtype = info.at("dtype", path).string(path + ".dtype");
+        if (entry.dtype != "float32" && entry.dtype != "float64" && entry.dtype != "int64")
+            bad(path + ".dtype", "'float32', 'float64' or 'int64' expected, got '" +
+                                     entry.dtype + "'");
+        for (const auto &extent : info.at("shape", path).array(path + ".shape")) {
+            long long n = extent.integer(path + ".shape");
+            if (n < 0) bad(path + ".shape", "negative extent");
+            entry.shape.push_back(n);
         }
-    } catch (const json::Error &error) {
-        throw BundleError(error.message);
+        long long offset = info.at("offset", path).integer(path + ".offset");
+        if (offset < 0 || offset % 64 != 0)
+            bad(path + ".offset", "a non-negative multiple of 64 expected, got " +
+                                      std::to_string(offset));
+        entry.offset = static_cast<std::size_t>(offset);
+        const std::size_t item = entry.dtype == "float32" ? 4 : 8;
+        if (entry.offset + shape_size(entry.shape) * item > bytes_.size())
+            bad(path, "reaches past the end of " + file_ + " (" +
+                          std::to_string(bytes_.size()) + " bytes)");
+        entries_.emplace_back(name, std::move(entry));
     }
 }
 
@@ -633,12 +608,7 @@ std::vector<std::int64_t> ArrayStore::integers(const json::Value &ref, const std
 std::unique_ptr<Node> build_node(const json::Value &spec, const std::string &path,
                                  const Shape &in_shape, const BuildContext &context) {
     if (!spec.is_object()) bad(path, "a node (an object with \"op\") expected");
-    std::string op;
-    try {
-        op = spec.at("op", path).string(path + ".op");
-    } catch (const json::Error &error) {
-        throw BundleError(error.message);
-    }
+    const std::string op = spec.at("op", path).string(path + ".op");
     if (op == "chain") return std::make_unique<Chain>(spec, path, in_shape, context);
     if (op == "mean") return std::make_unique<Mean>(spec, path, in_shape, context);
     if (op == "channel_affine") return std::make_unique<ChannelAffine>(spec, path, in_shape, context);

@@ -35,40 +35,22 @@ std::string read_file(const std::string &path, bool binary) {
 
 bool file_exists(const std::string &path) { return static_cast<bool>(std::ifstream(path)); }
 
-// manifest accessors that turn json errors into BundleErrors
+// manifest accessors: a json::Error names the field; the constructor makes it a BundleError
 struct Reader {
-    const json::Value &root;
-
     const json::Value &at(const json::Value &value, const char *key, const std::string &path) const {
-        try {
-            return value.at(key, path);
-        } catch (const json::Error &error) {
-            throw BundleError("manifest.json: " + error.message);
-        }
-    }
-    template <typename F>
-    auto get(F f) const -> decltype(f()) {
-        try {
-            return f();
-        } catch (const json::Error &error) {
-            throw BundleError("manifest.json: " + error.message);
-        }
+        return value.at(key, path);
     }
     long long integer(const json::Value &v, const char *key, const std::string &path) const {
-        const auto &x = at(v, key, path);
-        return get([&] { return x.integer(path + "." + key); });
+        return v.at(key, path).integer(path + "." + key);
     }
     double number(const json::Value &v, const char *key, const std::string &path) const {
-        const auto &x = at(v, key, path);
-        return get([&] { return x.number(path + "." + key); });
+        return v.at(key, path).number(path + "." + key);
     }
     std::string string(const json::Value &v, const char *key, const std::string &path) const {
-        const auto &x = at(v, key, path);
-        return get([&] { return x.string(path + "." + key); });
+        return v.at(key, path).string(path + "." + key);
     }
     bool boolean(const json::Value &v, const char *key, const std::string &path) const {
-        const auto &x = at(v, key, path);
-        return get([&] { return x.boolean(path + "." + key); });
+        return v.at(key, path).boolean(path + "." + key);
     }
 };
 
@@ -146,6 +128,7 @@ struct Runtime::Impl {
     unsigned flags = 0;
 
     Impl(const std::string &dir, const Options &options);
+    void load(const std::string &dir, const Options &options);
     void reset() noexcept;
     bool step(int reason, bool contact, std::optional<double> time, Decision *out) noexcept;
     int check_time(double time, int reason, std::int64_t *gap) noexcept;
@@ -159,6 +142,14 @@ struct Runtime::Impl {
 };
 
 Runtime::Impl::Impl(const std::string &dir, const Options &options) {
+    try {
+        load(dir, options);
+    } catch (const json::Error &error) {  // a field missing or of the wrong type
+        throw BundleError(dir + "/manifest.json: " + error.message);
+    }
+}
+
+void Runtime::Impl::load(const std::string &dir, const Options &options) {
     const std::string manifest_path = dir + "/manifest.json";
     if (!file_exists(manifest_path))
         throw BundleError("cannot read " + manifest_path + ": a bundle is the folder "
@@ -169,7 +160,7 @@ Runtime::Impl::Impl(const std::string &dir, const Options &options) {
     } catch (const json::Error &error) {
         throw BundleError(manifest_path + ": " + error.message);
     }
-    Reader r{root};
+    const Reader r;
     if (!root.is_object()) invalid("manifest", "an object expected");
     if (r.string(root, "schema", "manifest") != "skcontact-bundle")
         invalid("manifest.schema", "'skcontact-bundle' expected");
@@ -179,8 +170,8 @@ Runtime::Impl::Impl(const std::string &dir, const Options &options) {
                                                std::to_string(kSchemaVersion) + ", the bundle has " +
                                                std::to_string(version));
 
-    for (const auto &name : r.get([&] { return r.at(root, "classes", "manifest").array("manifest.classes"); }))
-        classes.push_back(r.get([&] { return name.string("manifest.classes"); }));
+    for (const auto &name : r.at(root, "classes", "manifest").array("manifest.classes"))
+        classes.push_back(name.string("manifest.classes"));
     if (classes.size() < 2 || classes.size() > SKC_MAX_CLASSES)
         invalid("manifest.classes", "2 to " + std::to_string(SKC_MAX_CLASSES) + " classes expected, got " +
                                         std::to_string(classes.size()));
@@ -188,9 +179,8 @@ Runtime::Impl::Impl(const std::string &dir, const Options &options) {
 
     const auto &channels = r.at(root, "channels", "manifest");
     n_channels = static_cast<int>(r.integer(channels, "n_channels", "manifest.channels"));
-    const auto &entries = r.get([&] {
-        return r.at(channels, "definition", "manifest.channels").array("manifest.channels.definition");
-    });
+    const auto &entries =
+        r.at(channels, "definition", "manifest.channels").array("manifest.channels.definition");
     if (n_channels < 1 || entries.size() != std::size_t(n_channels))
         invalid("manifest.channels.definition", "one entry per channel (" + std::to_string(n_channels) +
                                                     ") expected, got " + std::to_string(entries.size()));
@@ -200,7 +190,7 @@ Runtime::Impl::Impl(const std::string &dir, const Options &options) {
         channel.plus = signal_index(r.string(entries[i], "plus", path), path + ".plus");
         const auto &minus = r.at(entries[i], "minus", path);
         channel.minus = minus.is_null() ? -1
-                                        : signal_index(r.get([&] { return minus.string(path + ".minus"); }),
+                                        : signal_index(minus.string(path + ".minus"),
                                                        path + ".minus");
         const long long joint = r.integer(entries[i], "joint", path);
         if (joint < 1 || joint > SKC_N_JOINTS) invalid(path + ".joint", "a joint 1-7 expected");
@@ -241,13 +231,13 @@ Runtime::Impl::Impl(const std::string &dir, const Options &options) {
     rules.early_stop = r.boolean(vote_spec, "early_stop", "manifest.vote");
     const auto &confidence = r.at(vote_spec, "confidence", "manifest.vote");
     rules.has_confidence = !confidence.is_null();
-    if (rules.has_confidence) rules.confidence = r.get([&] { return confidence.number("manifest.vote.confidence"); });
+    if (rules.has_confidence) rules.confidence = confidence.number("manifest.vote.confidence");
     rules.min_predictions = static_cast<int>(r.integer(vote_spec, "min_predictions", "manifest.vote"));
     if (rules.min_predictions < 1 || rules.min_predictions > rules.n_votes)
         invalid("manifest.vote.min_predictions", "1 to n_predictions expected");
     const auto &priority = r.at(vote_spec, "priority_class", "manifest.vote");
     if (!priority.is_null()) {
-        rules.priority = static_cast<int>(r.get([&] { return priority.integer("manifest.vote.priority_class"); }));
+        rules.priority = static_cast<int>(priority.integer("manifest.vote.priority_class"));
         if (rules.priority < 0 || rules.priority >= n_classes)
             invalid("manifest.vote.priority_class", "a class index in [0, " + std::to_string(n_classes) + ") expected");
         rules.priority_threshold = r.number(vote_spec, "priority_threshold", "manifest.vote");
@@ -261,7 +251,7 @@ Runtime::Impl::Impl(const std::string &dir, const Options &options) {
         invalid("manifest.bad_samples.time_tolerance", "a number in [0, 1) expected");
     const auto &max_contact = r.at(bad, "max_contact_ms", "manifest.bad_samples");
     if (!max_contact.is_null()) {
-        const double ms = r.get([&] { return max_contact.number("manifest.bad_samples.max_contact_ms"); });
+        const double ms = max_contact.number("manifest.bad_samples.max_contact_ms");
         if (!(ms > 0)) invalid("manifest.bad_samples.max_contact_ms", "> 0 or null expected");
         stuck_after = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(ms / period_ms)));
     }

@@ -14,12 +14,8 @@ namespace {
 
 Shape read_shape(const json::Value &spec, const char *key, const std::string &path) {
     Shape shape;
-    try {
-        for (const auto &extent : spec.at(key, path).array(path + "." + key))
-            shape.push_back(extent.integer(path + "." + key));
-    } catch (const json::Error &error) {
-        throw BundleError(error.message);
-    }
+    for (const auto &extent : spec.at(key, path).array(path + "." + key))
+        shape.push_back(extent.integer(path + "." + key));
     return shape;
 }
 
@@ -33,12 +29,7 @@ class TorchScriptNode final : public Node {
 public:
     TorchScriptNode(const json::Value &spec, const std::string &path, const Shape &shape,
                     const BuildContext &context) {
-        std::string file;
-        try {
-            file = spec.at("file", path).string(path + ".file");
-        } catch (const json::Error &error) {
-            throw BundleError(error.message);
-        }
+        const std::string file = spec.at("file", path).string(path + ".file");
         const Shape input = read_shape(spec, "input", path);
         const Shape output = read_shape(spec, "output", path);
         if (without_batch(input, shape.size()) != shape)
