@@ -111,12 +111,29 @@ def test_a_diverging_recording_is_named_left_out_and_remembered(monkeypatch, tmp
     np.testing.assert_array_equal(again.X, data.X)
 
 
+def test_two_loaders_filling_one_cache_at_once_agree(one_pass, tmp_path):
+    """Two threads stand in for two processes: each writes its own temporary files and
+    renames them, so no file is half written and both read the same contacts."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    def fill(_):
+        return load_simulated_contacts("calibration", 2, cache=tmp_path, n_jobs=1,
+                                       progress=False)
+
+    with ThreadPoolExecutor(2) as pool:
+        first, second = pool.map(fill, range(2))
+    np.testing.assert_array_equal(first.X, second.X)
+    folder = tmp_path / "simulated-v3" / "calibration"
+    assert sorted(p.name for p in folder.iterdir()) == ["00000.npz", "00001.npz"]
+
+
 def test_the_simulate_command_fills_the_cache(one_pass, tmp_path, capsys):
     argv = ["simulate", "--plan", "robot-b", "--recordings", "1", "--cache", str(tmp_path),
             "--jobs", "1"]
     assert main(argv) == 0
-    out = capsys.readouterr().out
-    assert "'robot-b': 1 contacts of 1 of its first 1 recordings" in out
+    captured = capsys.readouterr()
+    assert "'robot-b': 1 contacts of 1 of its first 1 recordings" in captured.out
+    assert "simulating 1 'robot-b' recordings: 100%" in captured.err  # the progress bar
     assert (tmp_path / "simulated-v3" / "robot-b" / "00000.npz").is_file()
     assert main(["simulate", "--plan", "robot-b", "--recordings", "0", "--cache",
                  str(tmp_path)]) == 2
