@@ -360,7 +360,10 @@ class RecallGuarantee(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         ``target_class`` once the mean probability over all N_p predictions reaches
         ``threshold_`` (``priority_class``, ``priority_threshold``, ``min_predictions =
         n_predictions``): the decisions of :meth:`predict`, sample by sample in a
-        :class:`~skcontact.deployment.StreamingClassifier`.
+        :class:`~skcontact.deployment.StreamingClassifier`. The plan's ``guarantee``
+        names the target class, recall, confidence, threshold and calibration recordings
+        (what :func:`~skcontact.deployment.export_bundle` writes and the exporters warn
+        about).
 
         Raises
         ------
@@ -387,7 +390,11 @@ class RecallGuarantee(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         guarded = clone(vote).set_params(priority_class=self.target_class,
                                          priority_threshold=self.threshold_,
                                          min_predictions=plan.schedule.n_windows).fit()
-        return replace(plan, owner=f"RecallGuarantee({plan.owner})", vote=guarded)
+        guarantee = {"target_class": self.target_class, "recall": float(self.recall),
+                     "confidence": float(self.confidence), "threshold": float(self.threshold_),
+                     "n_calibration_recordings": int(self.n_calibration_recordings_)}
+        return replace(plan, owner=f"RecallGuarantee({plan.owner})", vote=guarded,
+                       guarantee=guarantee)
 
     def fitted_state(self) -> tuple[dict, dict]:
         """The estimator's own state (:func:`skcontact.utils.estimator_state`) and the
