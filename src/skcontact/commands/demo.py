@@ -128,8 +128,9 @@ def _with_simulated(args, train, simulated, test, predicted, stem: Path) -> None
     again = _fit_and_report(recommended_classifier(args.budget, random_state=args.seed),
                             joined, test, stem.with_name(f"{stem.name}-simulated{n}.skc"))
     y = np.asarray(test.y)
-    print(f"test accuracy without the simulated recordings {np.mean(np.asarray(predicted) == y):.3f}, "
-          f"with them {np.mean(np.asarray(again) == y):.3f}")
+    without, with_them = np.mean(np.asarray(predicted) == y), np.mean(np.asarray(again) == y)
+    print(f"test accuracy without the simulated recordings {without:.3f}, with them "
+          f"{with_them:.3f}")
 
 
 def _paper_pipeline(args):

@@ -140,8 +140,8 @@ def load_simulated_contacts(plan: str, n_recordings: int, *, cache=None, n_jobs:
     ValueError
         If ``plan`` or ``n_recordings`` is not one of the above.
     ImportError
-        If recordings must be simulated and MuJoCo is not installed
-        (``pip install "skcontact[sim]"``).
+        If MuJoCo is not installed (``pip install "skcontact[sim]"``; the plans live in
+        :mod:`skcontact.simulation`, reading a filled cache needs it too).
 
     Examples
     --------
