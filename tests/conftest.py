@@ -1,4 +1,5 @@
-"""Test-session settings: torch threads per test process, numba kernels compiled once.
+"""Test-session settings: torch threads per test process, numba kernels compiled once,
+and the ``checkout`` mark of tests that read the source repository beyond the package.
 
 ``pytest -n 2`` runs two worker processes on a 2-core machine; each torch op spreading
 over both cores as well would oversubscribe them and make small training runs many times
@@ -9,9 +10,15 @@ thread count, to check that no test depends on it.
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 import torch
+
+#: The repository root (an unpacked sdist's root when run from one).
+ROOT = Path(__file__).resolve().parents[1]
+#: What the sdist holds besides tests/ (pyproject's sdist include).
+IN_THE_SDIST = "src/, tests/, README.md and pyproject.toml"
 
 TORCH_THREADS = int(os.environ.get("SKCONTACT_TEST_TORCH_THREADS", "1"))
 torch.set_num_threads(TORCH_THREADS)
@@ -26,10 +33,14 @@ _COMPILE = (
 
 
 def pytest_configure(config):
-    """Before xdist starts its workers: compile MiniRocket's and MultiRocket's kernels in
-    two processes side by side. Otherwise every worker and every subprocess that runs one
-    first (examples, benchmark scripts) compiled them again (measured: 9 min 21 s for the
-    suite on a fresh install, a 66 s test and a 123 s one among them)."""
+    """Register the ``checkout`` mark; then, before xdist starts its workers: compile
+    MiniRocket's and MultiRocket's kernels in two processes side by side. Otherwise every
+    worker and every subprocess that runs one first (examples, benchmark scripts) compiled
+    them again (measured: 9 min 21 s for the suite on a fresh install, a 66 s test and a
+    123 s one among them)."""
+    config.addinivalue_line(
+        "markers", "checkout(*paths): reads these paths of the source repository (relative "
+                   "to its root); skipped, saying so, where one is missing (an sdist)")
     if hasattr(config, "workerinput") or config.option.collectonly:
         return
     try:
@@ -54,3 +65,18 @@ def _torch_threads_unchanged(request):
         torch.set_num_threads(TORCH_THREADS)
         pytest.fail(f"{request.node.nodeid} left torch with {leaked} threads "
                     f"(expected {TORCH_THREADS})")
+
+
+def missing_from_checkout(paths) -> list[str]:
+    """Which of ``paths`` (relative to the repository root) are not here."""
+    return [path for path in paths if not (ROOT / path).exists()]
+
+
+def pytest_runtest_setup(item):
+    """Skip a test marked ``checkout(*paths)`` where a path is missing, with the reason."""
+    for mark in item.iter_markers(name="checkout"):
+        missing = missing_from_checkout(mark.args)
+        if missing:
+            verb = "is" if len(missing) == 1 else "are"
+            pytest.skip(f"needs a source checkout of skcontact: {', '.join(missing)} {verb} "
+                        f"not here (an sdist holds {IN_THE_SDIST} only)")

@@ -7,6 +7,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+pytestmark = pytest.mark.checkout("benchmarks")
+
 pytest.importorskip("sktime")
 
 SCRIPT = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_options.py"

@@ -20,6 +20,8 @@ from torch.utils.flop_counter import FlopCounterMode
 from skcontact import ConvTranClassifier, GRUClassifier
 from skcontact.architectures import GRUModule, LSTMModule
 
+pytestmark = pytest.mark.checkout("benchmarks")
+
 SCRIPT = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_training.py"
 
 

@@ -12,6 +12,7 @@ from skcontact.cli import main
 
 
 @pytest.mark.slow
+@pytest.mark.checkout("benchmarks")
 def test_quick_benchmark_writes_every_table_and_figure(tmp_path):
     # the frontier and options parts run end to end in test_bench_frontier / _options
     for part in ("paper", "uea"):
@@ -42,9 +43,11 @@ def test_benchmark_rejects_bad_options(capsys):
 def test_benchmark_without_a_source_checkout_says_where_to_run_it(tmp_path, capsys):
     assert main(["benchmark", "--quick", "--benchmarks", str(tmp_path)]) == 2
     err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "source folder" in err and "--benchmarks" in err
+    assert len(err.splitlines()) == 1 and "needs a source checkout" in err
+    assert "--benchmarks DIR" in err
 
 
+@pytest.mark.checkout("benchmarks")
 @pytest.mark.parametrize(("part", "script"), [("frontier", "bench_frontier.py"),
                                               ("options", "bench_options.py")])
 def test_frontier_and_options_parts_run_their_script_with_the_options(part, script, tmp_path,

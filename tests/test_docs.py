@@ -54,6 +54,7 @@ def test_every_public_object_has_a_runnable_example(path, obj):
 PAGES = sorted((ROOT / "docs").rglob("*.md"))
 
 
+@pytest.mark.checkout("docs")
 @pytest.mark.parametrize("page", PAGES, ids=lambda p: str(p.relative_to(ROOT / "docs")))
 def test_python_blocks_of_the_pages_parse(page):
     text = page.read_text(encoding="utf-8")
@@ -61,12 +62,14 @@ def test_python_blocks_of_the_pages_parse(page):
         ast.parse(block)  # SyntaxError names the line
 
 
+@pytest.mark.checkout("docs", "mkdocs.yml")
 def test_the_nav_names_existing_pages_only():
     nav = re.findall(r":\s+([\w/.-]+\.md)\s*$", (ROOT / "mkdocs.yml").read_text(), re.M)
     missing = [page for page in nav if not (ROOT / "docs" / page).is_file()]
     assert len(nav) > 20 and missing == []
 
 
+@pytest.mark.checkout("docs")
 def test_the_site_hooks_do_not_hide_a_missing_page():
     """A deleted page must fail the strict build: no hook may drop it from the nav."""
     hooks = (ROOT / "docs" / "hooks.py").read_text()

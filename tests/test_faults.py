@@ -256,6 +256,7 @@ def load_soak_module():
     return module
 
 
+@pytest.mark.checkout("benchmarks/soak_streaming.py")
 def test_a_short_soak_reports_every_injected_fault_with_flat_memory(stream_classifier):
     soak = load_soak_module()
     clf, _ = stream_classifier

@@ -10,6 +10,8 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.checkout("verification")
+
 pytest.importorskip("optuna")
 
 FUZZ = Path(__file__).resolve().parents[1] / "verification" / "fuzz.py"

@@ -61,9 +61,10 @@ def find_benchmarks(given: Path | None) -> Path:
             return folder
     where = f"--benchmarks {given}" if given is not None else "./benchmarks"
     raise ValueError(
-        f"no benchmark scripts in {where}: skcontact benchmark runs the scripts of "
-        "skcontact's source folder (benchmarks/bench_*.py), which an installed wheel does "
-        "not hold; run it in the source folder or pass --benchmarks DIR"
+        f"skcontact benchmark needs a source checkout of skcontact (no benchmark scripts in "
+        f"{where}): it runs the scripts of the source folder's benchmarks/ (bench_*.py), "
+        "which an installed package does not hold; run it in the source folder or pass "
+        "--benchmarks DIR"
     )
 
 
