@@ -240,11 +240,11 @@ def test_load_errors_name_the_problem(bundles, cpp_build, tmp_path):
 
 
 def test_updates_allocate_nothing(cpp_build, bundles):
-    """The counting-allocator test (a ctest executable) on an exported bundle."""
+    """The counting-allocator and lock test (a ctest executable) on an exported bundle."""
     test = cpp_build / "skcontact-test-no-allocation"
     if not test.is_file():
         pytest.skip("the build has no tests (SKCONTACT_BUILD_TESTS=OFF)")
     done = subprocess.run([str(test), str(bundles["guarded"])], capture_output=True,
                           text=True, timeout=300)
     assert done.returncode == 0, done.stdout + done.stderr
-    assert done.stdout.count("0 new/delete, 0 malloc/free") == 6
+    assert done.stdout.count("0 new/delete, 0 malloc/free, 0 mutex locks") == 6

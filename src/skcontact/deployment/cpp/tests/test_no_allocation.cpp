@@ -1,7 +1,11 @@
-// After construction, Runtime::update allocates nothing: the global operator new / delete
-// and malloc / calloc / realloc / free of this executable count their calls while the test
-// streams samples (good ones, NaN, repeated and skipped time stamps, gaps, missing fields)
-// through a bundle under every bad-sample policy; the counts must stay 0.
+// After construction, Runtime::update allocates nothing and takes no lock: the global
+// operator new / delete, malloc / calloc / realloc / free and pthread_mutex_lock of this
+// executable count their calls while the test streams samples (good ones, NaN, repeated and
+// skipped time stamps, gaps, missing fields) through a bundle under every bad-sample policy;
+// the counts must stay 0.
+#include <dlfcn.h>
+#include <pthread.h>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -13,7 +17,9 @@
 
 namespace {
 bool counting = false;
-long news = 0, mallocs = 0;
+long news = 0, mallocs = 0, locks = 0;
+using MutexLock = int (*)(pthread_mutex_t *);
+MutexLock real_mutex_lock = nullptr;  // resolved before anything is counted
 }  // namespace
 
 extern "C" {
@@ -37,6 +43,11 @@ void *realloc(void *p, std::size_t n) {
 void free(void *p) {
     if (counting && p) ++mallocs;
     __libc_free(p);
+}
+
+int pthread_mutex_lock(pthread_mutex_t *mutex) {
+    if (counting) ++locks;
+    return real_mutex_lock(mutex);
 }
 }
 
@@ -119,15 +130,23 @@ int main(int argc, char **argv) {
         std::fprintf(stderr, "usage: %s BUNDLE\n", argv[0]);
         return 2;
     }
-    // the counters see allocations (else the test could not fail)
+    real_mutex_lock = reinterpret_cast<MutexLock>(dlsym(RTLD_NEXT, "pthread_mutex_lock"));
+    if (real_mutex_lock == nullptr) {
+        std::fprintf(stderr, "pthread_mutex_lock not found\n");
+        return 2;
+    }
+    // the counters see allocations and locks (else the test could not fail)
+    pthread_mutex_t mutex = PTHREAD_MUTEX_INITIALIZER;
     counting = true;
     std::vector<int> *probe = new std::vector<int>(100);
     delete probe;
     void *raw = std::malloc(10);
     std::free(raw);
+    pthread_mutex_lock(&mutex);
+    pthread_mutex_unlock(&mutex);
     counting = false;
-    expect(news >= 2 && mallocs >= 2, "the counting allocator counts");
-    news = mallocs = 0;
+    expect(news >= 2 && mallocs >= 2 && locks == 1, "the counting allocator and lock count");
+    news = mallocs = locks = 0;
 
     for (const char *policy : {"skip", "hold", "abstain"}) {
         skcontact::Options options;
@@ -141,13 +160,15 @@ int main(int argc, char **argv) {
             return 1;
         }
         for (bool raw : {false, true}) {
-            news = mallocs = 0;
+            news = mallocs = locks = 0;
             const long decisions = stream(runtime, 3000, raw);
-            std::printf("policy %s, %s samples: %ld decisions, %ld new/delete, %ld malloc/free\n",
-                        policy, raw ? "robot state" : "channel", decisions, news, mallocs);
+            std::printf("policy %s, %s samples: %ld decisions, %ld new/delete, %ld malloc/free, "
+                        "%ld mutex locks\n", policy, raw ? "robot state" : "channel", decisions,
+                        news, mallocs, locks);
             expect(decisions >= 10, "the stream decided contacts");
             expect(news == 0, "no operator new / delete in update");
             expect(mallocs == 0, "no malloc / free in update");
+            expect(locks == 0, "no mutex lock in update");
         }
     }
     if (failures) return 1;
