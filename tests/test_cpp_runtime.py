@@ -12,6 +12,7 @@ import json
 import os
 import shutil
 import subprocess
+import sys
 import warnings
 from pathlib import Path
 
@@ -63,7 +64,10 @@ def cpp_build(tmp_path_factory):
         pytest.skip("the C++ runtime needs cmake and a C++ compiler (c++, g++ or clang++) "
                     "to build; neither is installed here")
     folder = tmp_path_factory.mktemp("cpp-build")
-    for command in (["cmake", "-S", str(cpp_dir()), "-B", str(folder)],
+    # libtorch from this interpreter's torch wheel, for the ConvTran bundle's TorchScript node
+    configure = ["cmake", "-S", str(cpp_dir()), "-B", str(folder), "-DSKCONTACT_WITH_TORCH=ON",
+                 f"-DPython3_EXECUTABLE={sys.executable}"]
+    for command in (configure,
                     ["cmake", "--build", str(folder), "-j", "2"]):
         done = subprocess.run(command, capture_output=True, text=True)
         assert done.returncode == 0, f"{' '.join(command)} failed:\n{done.stdout}\n{done.stderr}"
@@ -137,10 +141,10 @@ def bundles(models, streams, tmp_path_factory):
             for name, model in models.items()}
 
 
-def needs_torch(name, build):
-    if name == "convtran" and not has_torchscript(build):
-        pytest.skip("this build of the C++ runtime has no libtorch (Torch not found), which "
-                    "the ConvTran bundle's torchscript node needs")
+def check_torch(name, build):
+    assert name != "convtran" or has_torchscript(build), (
+        f"the C++ build {build} has no libtorch (Torch not found), which the ConvTran "
+        "bundle's torchscript node needs: configure it with -DSKCONTACT_WITH_TORCH=ON")
 
 
 # -- the tests ---------------------------------------------------------------------------
@@ -171,7 +175,7 @@ def assert_same(rows, golden):
 
 @pytest.mark.parametrize("name", ["hydra", "guarded", "ensemble", "scaled", "convtran"])
 def test_the_cpp_runtime_reproduces_the_golden_decisions(name, bundles, cpp_build):
-    needs_torch(name, cpp_build)
+    check_torch(name, cpp_build)
     folder = bundles[name]
     done = replay(cpp_build, "--check", folder)
     assert done.returncode == 0, done.stderr

@@ -19,7 +19,7 @@ namespace {
 bool counting = false;
 long news = 0, mallocs = 0, locks = 0;
 using MutexLock = int (*)(pthread_mutex_t *);
-MutexLock real_mutex_lock = nullptr;  // resolved before anything is counted
+MutexLock real_mutex_lock = nullptr;  // found on first use (libraries lock before main)
 }  // namespace
 
 extern "C" {
@@ -47,6 +47,8 @@ void free(void *p) {
 
 int pthread_mutex_lock(pthread_mutex_t *mutex) {
     if (counting) ++locks;
+    if (real_mutex_lock == nullptr)
+        real_mutex_lock = reinterpret_cast<MutexLock>(dlsym(RTLD_NEXT, "pthread_mutex_lock"));
     return real_mutex_lock(mutex);
 }
 }
@@ -128,11 +130,6 @@ long stream(skcontact::Runtime &runtime, int n, bool raw) {
 int main(int argc, char **argv) {
     if (argc != 2) {
         std::fprintf(stderr, "usage: %s BUNDLE\n", argv[0]);
-        return 2;
-    }
-    real_mutex_lock = reinterpret_cast<MutexLock>(dlsym(RTLD_NEXT, "pthread_mutex_lock"));
-    if (real_mutex_lock == nullptr) {
-        std::fprintf(stderr, "pthread_mutex_lock not found\n");
         return 2;
     }
     // the counters see allocations and locks (else the test could not fail)
