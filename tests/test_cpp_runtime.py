@@ -209,6 +209,19 @@ def test_every_bad_sample_policy_decides_as_the_stream(policy, models, streams, 
     assert [row[2] for row in rows] == [d.label for d in want]
 
 
+def test_a_robot_rate_stream_decides_as_its_decimated_stream(bundles, cpp_build):
+    """Each row fed as the kept tick of five 1 kHz robot states (the other four NaN with the
+    opposite flag) through the decimation helper: the golden decisions, bad samples
+    included."""
+    folder = bundles["guarded"]
+    golden = json.loads((folder / "manifest.json").read_text())["golden"][-1]
+    done = replay(cpp_build, "--robot-rate", "--golden", folder / golden["decisions"], folder,
+                  folder / golden["stream"])
+    assert done.returncode == 0, done.stderr
+    summary = done.stdout.split()
+    assert summary[summary.index("bad_nan") + 1] == "1"  # only the stream's own NaN sample
+
+
 def test_a_changed_golden_file_fails_the_comparison(bundles, cpp_build, tmp_path):
     folder = bundles["scaled"]
     lines = (folder / "golden" / "decisions_000.csv").read_text().splitlines()

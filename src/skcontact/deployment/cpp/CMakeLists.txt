@@ -124,5 +124,9 @@ if(SKCONTACT_BUILD_TESTS)
   add_test(NAME c_api COMMAND skcontact-test-c-api ${_skcontact_bundle})
   if(SKCONTACT_BUILD_TOOLS)
     add_test(NAME golden_replay COMMAND skcontact-replay --check ${_skcontact_bundle})
+    # the bad stream as 1 kHz robot states (the dropped ticks NaN): the same decisions
+    add_test(NAME robot_rate_replay COMMAND skcontact-replay --robot-rate --quiet
+             --golden ${_skcontact_bundle}/golden/decisions_001.csv
+             ${_skcontact_bundle} ${_skcontact_bundle}/golden/stream_001.csv)
   endif()
 endif()

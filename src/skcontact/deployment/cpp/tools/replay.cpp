@@ -8,6 +8,8 @@
 // with underscores for spaces (history, bad_sample_in_window, model_output_not_finite).
 // The last line starts with '#': counts and the wall time of the update calls, in
 // microseconds, that brought a decision (decision_*) and of those that did not (update_*).
+// --robot-rate feeds each row as the kept one of `decimation` robot-rate ticks (the others
+// hold NaN and the opposite flag) through RobotStateDecimator: the decisions must not change.
 #include <algorithm>
 #include <charconv>
 #include <chrono>
@@ -35,7 +37,8 @@ constexpr const char *kSignals[SKC_N_JOINTS] = {"tau_J", "tau_J_d", "q", "q_d",
 [[noreturn]] void usage_error(const std::string &message) {
     std::cerr << "skcontact-replay: " << message << "\n"
               << "usage: skcontact-replay [--policy skip|hold|abstain] [--golden DECISIONS_CSV]\n"
-                 "                        [--tolerance 1e-5] [--repeat N] [--quiet] BUNDLE STREAM\n"
+                 "                        [--tolerance 1e-5] [--repeat N] [--robot-rate] [--quiet]\n"
+                 "                        BUNDLE STREAM\n"
                  "       skcontact-replay --check [--tolerance 1e-5] BUNDLE\n";
     std::exit(2);
 }
@@ -169,29 +172,43 @@ std::vector<Golden> read_decisions(const std::string &path, std::size_t n_classe
 
 struct Replay {
     std::vector<Decision> decisions;  // of the first pass
+    skcontact::Status status{};       // at the end of the first pass
     std::vector<double> decision_us, update_us;
 };
 
-Replay replay(skcontact::Runtime &runtime, const Stream &stream, int repeat) {
+// robot_rate: every row is the kept tick of `decimation` robot states (1 kHz for a 200 Hz
+// model): the others carry NaN values, the opposite contact flag and their own time
+// stamps, and go through RobotStateDecimator, which must drop them.
+Replay replay(skcontact::Runtime &runtime, const Stream &stream, int repeat, bool robot_rate) {
     Replay result;
     result.update_us.reserve(stream.rows * repeat);
     const std::size_t width = SKC_N_JOINTS * SKC_N_JOINTS;
+    const int ticks = robot_rate ? runtime.decimation() : 1;
+    const double tick_s = runtime.period_ms() / 1000.0 / ticks;
+    std::vector<double> dropped(width, std::nan(""));
+    skcontact::RobotStateDecimator decimator(runtime);
     for (int pass = 0; pass < repeat; ++pass) {
         runtime.reset();
+        decimator.reset();
         for (std::size_t i = 0; i < stream.rows; ++i) {
-            const double *v = stream.values.data() + i * width;
-            auto field = [&](int s) { return stream.present[s] ? v + s * SKC_N_JOINTS : nullptr; };
-            const skcontact::RobotState state{field(0), field(1), field(2), field(3),
-                                              field(4), field(5), field(6)};
-            const std::optional<double> time = stream.time[i];
-            Decision decision;
-            const auto started = std::chrono::steady_clock::now();
-            const bool decided = runtime.update(state, stream.contact[i] != 0, time, &decision);
-            const double us = std::chrono::duration<double, std::micro>(
-                                  std::chrono::steady_clock::now() - started).count();
-            (decided ? result.decision_us : result.update_us).push_back(us);
-            if (decided && pass == 0) result.decisions.push_back(decision);
+            for (int k = 0; k < ticks; ++k) {
+                const double *v = k == 0 ? stream.values.data() + i * width : dropped.data();
+                auto field = [&](int s) { return stream.present[s] ? v + s * SKC_N_JOINTS : nullptr; };
+                const skcontact::RobotState state{field(0), field(1), field(2), field(3),
+                                                  field(4), field(5), field(6)};
+                const std::optional<double> time = stream.time[i] + k * tick_s;
+                const bool contact = (stream.contact[i] != 0) == (k == 0);
+                Decision decision;
+                const auto started = std::chrono::steady_clock::now();
+                const bool decided = robot_rate ? decimator.tick(state, contact, time, &decision)
+                                                : runtime.update(state, contact, time, &decision);
+                const double us = std::chrono::duration<double, std::micro>(
+                                      std::chrono::steady_clock::now() - started).count();
+                if (k == 0) (decided ? result.decision_us : result.update_us).push_back(us);
+                if (decided && pass == 0) result.decisions.push_back(decision);
+            }
         }
+        if (pass == 0) result.status = runtime.status();
     }
     return result;
 }
@@ -232,12 +249,17 @@ void print_decisions(const skcontact::Runtime &runtime, const std::vector<Decisi
 void print_summary(const skcontact::Runtime &runtime, const Replay &r, std::size_t rows, int repeat) {
     std::size_t abstained = 0;
     for (const auto &d : r.decisions) abstained += d.class_index < 0;
-    char text[512];
+    const skcontact::Status &s = r.status;
+    char text[768];
     std::snprintf(text, sizeof text,
-                  "# samples %zu passes %d decisions %zu abstentions %zu timed_decisions %zu "
+                  "# samples %zu passes %d decisions %zu abstentions %zu bad_shape %lld bad_nan %lld "
+                  "bad_time %lld bad_gap %lld stuck_contacts %lld timed_decisions %zu "
                   "timed_updates %zu decision_p50_us %.2f decision_p99_us %.2f decision_max_us %.2f "
                   "update_p50_us %.3f update_p99_us %.3f update_max_us %.2f policy %s realtime_safe %d",
-                  rows, repeat, r.decisions.size(), abstained, r.decision_us.size(), r.update_us.size(),
+                  rows, repeat, r.decisions.size(), abstained, (long long)s.bad_samples[0],
+                  (long long)s.bad_samples[1], (long long)s.bad_samples[2],
+                  (long long)s.bad_samples[3], (long long)s.stuck_contacts,
+                  r.decision_us.size(), r.update_us.size(),
                   percentile(r.decision_us, 50), percentile(r.decision_us, 99),
                   r.decision_us.empty() ? std::nan("") : *std::max_element(r.decision_us.begin(), r.decision_us.end()),
                   percentile(r.update_us, 50), percentile(r.update_us, 99),
@@ -305,7 +327,7 @@ int check_bundle(const std::string &dir, double tolerance) {
         const Stream stream = read_stream(dir + "/" + stream_name);
         const auto want = read_decisions(dir + "/" + g.at("decisions", path).string(path + ".decisions"),
                                          runtime.classes().size());
-        const Replay r = replay(runtime, stream, 1);
+        const Replay r = replay(runtime, stream, 1, false);
         all = compare(runtime, r.decisions, want, tolerance, stream_name) && all;
     }
     return all ? 0 : 1;
@@ -318,7 +340,7 @@ int main(int argc, char **argv) {
     std::optional<std::string> policy, golden;
     double tolerance = 1e-5;
     int repeat = 1;
-    bool quiet = false, check = false;
+    bool quiet = false, check = false, robot_rate = false;
     for (int i = 1; i < argc; ++i) {
         const std::string arg = argv[i];
         auto value = [&](const char *name) -> std::string {
@@ -331,6 +353,7 @@ int main(int argc, char **argv) {
         else if (arg == "--repeat") repeat = std::atoi(value("--repeat").c_str());
         else if (arg == "--quiet") quiet = true;
         else if (arg == "--check") check = true;
+        else if (arg == "--robot-rate") robot_rate = true;
         else if (arg == "-h" || arg == "--help") usage_error("help");
         else if (arg.size() > 1 && arg[0] == '-') usage_error("unknown option " + arg);
         else positional.push_back(arg);
@@ -347,7 +370,7 @@ int main(int argc, char **argv) {
         if (policy) options.policy = skcontact::parse_policy(*policy);
         skcontact::Runtime runtime(positional[0], options);
         const Stream stream = read_stream(positional[1]);
-        const Replay r = replay(runtime, stream, repeat);
+        const Replay r = replay(runtime, stream, repeat, robot_rate);
         if (!quiet) print_decisions(runtime, r.decisions);
         print_summary(runtime, r, stream.rows, repeat);
         if (golden) {
