@@ -67,7 +67,4 @@ std::unique_ptr<Node> build_node(const json::Value &spec, const std::string &pat
 std::unique_ptr<Node> build_torchscript_node(const json::Value &spec, const std::string &path,
                                              const Shape &in_shape, const BuildContext &context);
 
-// Whether this build runs "torchscript" nodes.
-bool has_torchscript();
-
 }  // namespace skcontact

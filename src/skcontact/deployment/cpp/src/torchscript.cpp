@@ -76,8 +76,6 @@ private:
 
 }  // namespace
 
-bool has_torchscript() { return true; }
-
 std::unique_ptr<Node> build_torchscript_node(const json::Value &spec, const std::string &path,
                                              const Shape &in_shape, const BuildContext &context) {
     return std::make_unique<TorchScriptNode>(spec, path, in_shape, context);

@@ -4,8 +4,6 @@
 
 namespace skcontact {
 
-bool has_torchscript() { return false; }
-
 std::unique_ptr<Node> build_torchscript_node(const json::Value &, const std::string &path,
                                              const Shape &, const BuildContext &) {
     throw BundleError(
