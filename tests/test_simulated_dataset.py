@@ -11,6 +11,12 @@ from skcontact.simulation import ROBOT_B, Setup, plan_generated
 from skcontact.simulation.generated import PLANS, generated_plan
 
 
+@pytest.fixture(autouse=True)
+def private_cache(monkeypatch, tmp_path):
+    """No test writes to the user's cache: a call without ``cache=`` uses the test's."""
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path / "default-cache"))
+
+
 @pytest.fixture
 def one_pass(monkeypatch):
     """Recordings of one pass (one contact): the same code path, a quarter of the time."""
