@@ -2,11 +2,17 @@
 
 import numpy as np
 import pytest
+import torch
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from skcontact import ContactClassifier, ContactWindows, MajorityVote
-from skcontact.classifiers.convolution_based import KERNEL_LENGTH, HydraClassifier, hydra_dilations
+from skcontact.classifiers.convolution_based import (
+    KERNEL_LENGTH,
+    HydraClassifier,
+    HydraFeatures,
+    hydra_dilations,
+)
 from synthetic_contacts import make_contacts
 
 
@@ -68,6 +74,46 @@ def test_features_match_a_per_dilation_reference():
     n_wins = features.shape[1] // 2
     np.testing.assert_allclose(features, expected, rtol=1e-4, atol=1e-4)
     assert features.shape == expected.shape and n_wins > 0
+
+
+def _conv1d_features(module, x):
+    """HydraFeatures' counts with the formulation it had before the channels-last 2-D
+    convolution: the channel subsets gathered by indexing, a grouped conv1d per dilation."""
+    n, half, k = x.shape[0], module.n_groups, module.n_kernels
+    features = []
+    for r, series in enumerate((x, x[:, :, 1:] - x[:, :, :-1])):
+        summed = series[:, getattr(module, f"groups{r}")].sum(2)
+        response = torch.cat([
+            torch.nn.functional.conv1d(part, getattr(module, f"kernels{i}")[r],
+                                       dilation=d, padding=4 * d, groups=half)
+            for i, (d, part) in enumerate(zip(module.dilations, summed.split(half, 1),
+                                              strict=True))
+        ], dim=1).reshape(n, len(module.dilations) * half, k, -1)
+        largest, winner = response.max(2)
+        loser = response.min(2).indices
+        wins = torch.zeros((*largest.shape[:2], k)).scatter_add(-1, winner, largest)
+        losses = torch.zeros_like(wins).scatter_add(-1, loser, torch.ones_like(largest))
+        features += [wins.reshape(n, len(module.dilations), -1),
+                     losses.reshape(n, len(module.dilations), -1)]
+    return torch.cat(features, dim=2).reshape(n, -1)
+
+
+@pytest.mark.parametrize("n_timepoints", [2, 9, 37, 60])
+def test_features_equal_the_conv1d_formulation(n_timepoints):
+    # small integers and kernels in eighths: every sum is exact whatever its order, so
+    # the two formulations must agree bit for bit, ties (frequent here) included
+    rng = np.random.default_rng(n_timepoints)
+    clf = _fitted(rng.normal(size=(4, 5, n_timepoints)), n_groups=6, n_kernels=4)
+    kernels = [np.round(w * 16) / 8 for w in clf.kernels_]
+    module = HydraFeatures(clf.dilations_, kernels, clf.channels_)
+    x = torch.from_numpy(rng.integers(-8, 9, size=(7, 5, n_timepoints)).astype(np.float32))
+    with torch.inference_mode():
+        np.testing.assert_array_equal(module(x).numpy(), _conv1d_features(module, x).numpy())
+        # random weights and data: the same up to float32 rounding
+        module = clf._feature_module()
+        x = torch.from_numpy(rng.normal(size=(7, 5, n_timepoints)).astype(np.float32))
+        np.testing.assert_allclose(module(x).numpy(), _conv1d_features(module, x).numpy(),
+                                   rtol=1e-5, atol=1e-5)
 
 
 def test_ties_go_to_the_first_kernel():

@@ -100,11 +100,16 @@ class HydraFeatures(torch.nn.Module):
         n, half, k, n_dilations = x.shape[0], self.n_groups, self.n_kernels, len(self.dilations)
         features = []
         for r, series in enumerate((x, x[:, :, 1:] - x[:, :, :-1])):
-            summed = series[:, getattr(self, f"groups{r}")].sum(2)  # (n, dils × groups, t)
+            groups = getattr(self, f"groups{r}")  # (dils × groups, c)
+            summed = series.index_select(1, groups.flatten()).unflatten(
+                1, groups.shape).sum(2)  # (n, dils × groups, t)
+            # a grouped convolution of one channel per group, as a 2-D one on channels-last
+            # input: the same sums of the same products, 3x faster than conv1d's path
+            summed = summed[:, :, None].contiguous(memory_format=torch.channels_last)
             response = torch.cat([
-                torch.nn.functional.conv1d(
-                    part, getattr(self, f"kernels{i}")[r], dilation=dilation,
-                    padding=(KERNEL_LENGTH - 1) * dilation // 2, groups=half)
+                torch.nn.functional.conv2d(
+                    part, getattr(self, f"kernels{i}")[r][:, :, None], dilation=(1, dilation),
+                    padding=(0, (KERNEL_LENGTH - 1) * dilation // 2), groups=half)
                 for i, (dilation, part) in enumerate(zip(self.dilations, summed.split(half, 1),
                                                          strict=True))
             ], dim=1).reshape(n, n_dilations * half, k, -1)
