@@ -9,7 +9,7 @@
 
 // x86-64 builds get AVX2 copies of the hot loops, picked at load time on CPUs that have it
 // (no FMA: one rounding per operation, as without the clones)
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__GLIBC__)
 #define SKCONTACT_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
 #else
 #define SKCONTACT_VECTOR_CLONES
