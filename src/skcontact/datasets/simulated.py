@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..utils import atomic_write
 from .builtin import DATASET_VERSION, read_contact_set, write_contact_set
 from .contacts import ContactSet
 
@@ -187,18 +188,12 @@ def _simulate_into(folder: Path, plan: str, n: int, missing: list, n_jobs, progr
         if contacts is None:
             spec = specs[position]
             motion = getattr(spec["motion"], "name", spec["motion"])
-            with _atomic(_diverged_path(folder, position)) as f:
+            with atomic_write(_diverged_path(folder, position), "w") as f:
                 json.dump({"plan": plan, "position": position, "motion": motion,
                            "label": spec["label"], **platform}, f)
         else:
             write_contact_set(contacts, _recording_path(folder, position), plan=plan,
                               position=position, n_passes=N_PASSES, **platform)
-
-
-def _atomic(path):
-    from ..utils import atomic_write
-
-    return atomic_write(path, "w")
 
 
 def _read(folder: Path, plan: str, n: int) -> ContactSet:

@@ -200,8 +200,8 @@ def draw_plans(*, verbose: bool = True) -> dict:
     import time
     from dataclasses import astuple
 
-    from .protocol import MOTIONS, catalogued_setups, disjoint_setups, random_motions
-    from .simulate import setups_per_motion
+    from .protocol import MOTIONS, catalogued_setups, random_motions
+    from .simulate import draw_generated_setups, setups_per_motion
 
     drawn, taken = {}, {}
     for plan in PLANS.values():
@@ -210,9 +210,8 @@ def draw_plans(*, verbose: bool = True) -> dict:
                    if plan.n_motions else list(MOTIONS))
         exclude = [s for other in plan.exclude for s in taken[other]]
         n_blocks = setups_per_motion(plan.size, len(motions))
-        setups = {getattr(m, "name", m): disjoint_setups(m, n_blocks, seed, exclude=exclude)
-                  for m, seed in zip(motions, _setup_seeds(plan.seed, len(motions)),
-                                     strict=True)}
+        setups = {getattr(m, "name", m): rows for m, rows in
+                  draw_generated_setups(motions, n_blocks, plan.seed, exclude=exclude).items()}
         taken[plan.name] = [s for rows in setups.values() for s in rows]
         drawn[plan.name] = {"seed": plan.seed,
                             "setups": {m: [list(astuple(s)) for s in rows]
@@ -234,13 +233,6 @@ def draw_plans(*, verbose: bool = True) -> dict:
         if clash:
             raise RuntimeError(f"plan {name!r} repeats a placement of another: {clash}")
     return drawn
-
-
-def _setup_seeds(seed: int, n_motions: int) -> list:
-    """The setup streams of :func:`~skcontact.simulation.plan_generated`."""
-    from .simulate import GENERATED_STREAM
-
-    return [[seed, GENERATED_STREAM, k] for k in range(n_motions)]
 
 
 def _main(argv=None) -> int:

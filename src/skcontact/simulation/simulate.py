@@ -910,12 +910,26 @@ def plan_generated(n_recordings: int, random_state=None, *, robot=None, exclude=
         raise ValueError(f"n_recordings must be an int >= 1, got {n_recordings!r}")
     seed = _as_seed(random_state)
     motions = list(protocol.MOTIONS) if motions is None else list(motions)
-    n_blocks = setups_per_motion(n_recordings, len(motions))
-    exclude = list(exclude)
-    setups = {m: protocol.disjoint_setups(m, n_blocks, [seed, GENERATED_STREAM, k],
-                                          exclude=exclude)
-              for k, m in enumerate(motions)}
+    setups = draw_generated_setups(motions, setups_per_motion(n_recordings, len(motions)),
+                                   seed, exclude=exclude)
     return plan_from_setups(setups, n_recordings, seed, robot=robot)
+
+
+def draw_generated_setups(motions, n_blocks: int, random_state, *, exclude=()) -> dict:
+    """The setups of :func:`plan_generated`: ``n_blocks`` per motion, drawn by
+    :func:`~skcontact.simulation.protocol.disjoint_setups` from stream
+    ``[random_state, 3, k]`` for motion ``k``.
+
+    Examples
+    --------
+    >>> setups = draw_generated_setups(["a2"], 1, 5)  # doctest: +SKIP
+    >>> len(setups["a2"])  # doctest: +SKIP
+    1
+    """
+    seed, exclude = _as_seed(random_state), list(exclude)
+    return {m: protocol.disjoint_setups(m, n_blocks, [seed, GENERATED_STREAM, k],
+                                        exclude=exclude)
+            for k, m in enumerate(motions)}
 
 
 def setups_per_motion(n_recordings: int, n_motions: int) -> int:
