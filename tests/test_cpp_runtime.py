@@ -120,6 +120,10 @@ def models(contacts):
     fitted = {name: fit(make(), X[:100], y[:100], groups[:100]) for name, make in MODELS.items()}
     base = fit(decide_at(100, hydra(True), prefix=True, random_state=0), X[:100], y[:100],
                groups[:100])
+    # two classes: a graded head's one decision column through a sigmoid
+    two = np.isin(y, ["human", "pvc"])
+    fitted["binary"] = fit(decide_at(100, hydra(True), prefix=True, random_state=0),
+                           X[two], y[two], groups[two])
     guard = RecallGuarantee(FrozenEstimator(base), recall=0.8, confidence=0.8)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)  # few calibration recordings
@@ -173,7 +177,8 @@ def assert_same(rows, golden):
             np.testing.assert_allclose(proba, want["proba"], atol=TOLERANCE, rtol=0)
 
 
-@pytest.mark.parametrize("name", ["hydra", "guarded", "ensemble", "scaled", "convtran"])
+@pytest.mark.parametrize("name", ["hydra", "guarded", "ensemble", "scaled", "binary",
+                                  "convtran"])
 def test_the_cpp_runtime_reproduces_the_golden_decisions(name, bundles, cpp_build):
     check_torch(name, cpp_build)
     folder = bundles[name]
@@ -183,6 +188,9 @@ def test_the_cpp_runtime_reproduces_the_golden_decisions(name, bundles, cpp_buil
     assert done.stderr.count("equal") == len(manifest_goldens) >= 4
     # the printed decisions, read back here, are the golden ones too
     n_classes = len(json.loads((folder / "manifest.json").read_text())["classes"])
+    if name == "binary":  # the graph is the one this test means to cover
+        assert json.loads((folder / "manifest.json").read_text())["model"]["graph"][
+            "steps"][-1] == {"op": "decision", "kind": "sigmoid", "n_classes": 2}
     total = 0
     for i, stream in enumerate(sorted((folder / "golden").glob("stream_*.csv"))):
         done = replay(cpp_build, folder, stream)
