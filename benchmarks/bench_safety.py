@@ -20,10 +20,10 @@ the compute cap of ``RECOMMENDED``):
    recordings of the pooled benchmark and test splits (340 recordings) — each calibrated
    and scored on the held-out third.
 
-With the simulator's generated recordings cached (``python benchmarks/bench_generalisation.py
---step generate``), ``--generated N`` calibrates the chosen configurations on N of them
-instead, and ``--train-generated N`` fits graded candidates on the training split plus the
-first half of N (``skcontact.safety.generated_fit_and_calibration``), chooses by grouped CV
+With the simulator's "training" plan (``skcontact.datasets.load_simulated_contacts``,
+simulated on first use into the user's cache), ``--generated N`` calibrates the chosen
+configurations on its first N recordings instead, and ``--train-generated N`` fits graded
+candidates on the training split plus the first half of N, chooses by grouped CV
 on that set alone (false alarms at a guaranteed recall over calibration draws of the
 out-of-fold scores), calibrates on the second half and scores the benchmark and test
 splits, with the check on the calibration, benchmark and test recordings pooled.
