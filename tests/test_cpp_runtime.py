@@ -2,7 +2,8 @@
 
 The CMake project is built once per session (or taken from ``SKCONTACT_CPP_BUILD``, where
 CI builds it); bundles of a Hydra ContactClassifier, a recall-guarded Hydra, a seed
-ensemble, a ChannelScaler pipeline and a ConvTran (a TorchScript node) are exported with
+ensemble, a ChannelScaler pipeline, a two-class graded Hydra and a ConvTran (a TorchScript
+node) are exported with
 golden streams the package never saw (fresh simulations, one with bad samples), and
 ``skcontact-replay`` must reproduce the golden decisions exactly, probabilities within
 1e-5. The allocation-counting test is a ctest test of the same build (run here too).
@@ -228,6 +229,43 @@ def test_a_robot_rate_stream_decides_as_its_decimated_stream(bundles, cpp_build)
     assert done.returncode == 0, done.stderr
     summary = done.stdout.split()
     assert summary[summary.index("bad_nan") + 1] == "1"  # only the stream's own NaN sample
+
+
+def add_array(folder, manifest, name, value):
+    """Append a float32 array to the bundle's weights.bin (64-byte aligned); its reference."""
+    weights = bytearray((folder / "weights.bin").read_bytes())
+    weights += b"\0" * (-len(weights) % 64)
+    value = np.ascontiguousarray(value, dtype="<f4")
+    manifest["model"]["arrays"][name] = {"dtype": "float32", "shape": list(value.shape),
+                                         "offset": len(weights)}
+    (folder / "weights.bin").write_bytes(bytes(weights + value.tobytes()))
+    return {"array": name}
+
+
+def test_affine_and_columns_nodes(bundles, cpp_build, tmp_path):
+    """The ``scaled`` bundle's graph with an ``affine`` node (x 2) before its linear layer
+    (weights halved: the same products, exactly) and a ``columns`` node (the identity
+    placement) after its decision: the golden decisions still."""
+    folder = tmp_path / "edited"
+    shutil.copytree(bundles["scaled"], folder)
+    manifest = json.loads((folder / "manifest.json").read_text())
+    graph = manifest["model"]["graph"]
+    chain = graph["steps"][1]["steps"]  # channel_affine, then the Hydra model's chain
+    linear = next(i for i, node in enumerate(chain) if node["op"] == "linear")
+    info = manifest["model"]["arrays"][chain[linear]["weight"]["array"]]
+    weight = np.frombuffer((folder / "weights.bin").read_bytes(), dtype="<f4",
+                           count=int(np.prod(info["shape"])), offset=info["offset"])
+    n_features = info["shape"][1]
+    chain[linear]["weight"] = add_array(folder, manifest, "halved",
+                                        weight.reshape(info["shape"]) * 0.5)
+    chain.insert(linear, {"op": "affine",
+                          "scale": add_array(folder, manifest, "two", np.full(n_features, 2.0)),
+                          "shift": add_array(folder, manifest, "zero", np.zeros(n_features))})
+    chain.append({"op": "columns", "placement": add_array(folder, manifest, "eye", np.eye(3))})
+    (folder / "manifest.json").write_text(json.dumps(manifest))
+    done = replay(cpp_build, "--check", folder)
+    assert done.returncode == 0, done.stderr
+    assert done.stderr.count(", equal") == len(manifest["golden"])
 
 
 def test_a_changed_golden_file_fails_the_comparison(bundles, cpp_build, tmp_path):
