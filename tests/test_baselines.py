@@ -13,7 +13,10 @@ from sktime.classification.kernel_based import RocketClassifier
 
 from skcontact import ContactClassifier, ContactWindows, MajorityVote
 from skcontact.classifiers.adapters import SktimeClassifier
-from skcontact.classifiers.convolution_based import MiniRocketClassifier
+from skcontact.classifiers.convolution_based import (
+    MiniRocketClassifier,
+    MultiRocketClassifier,
+)
 from skcontact.classifiers.feature_based import SummaryFeatures
 from skcontact.registry import BASELINES, make_baseline
 from skcontact.utils import torch_threads
@@ -107,6 +110,21 @@ def test_fast_minirocket_features_equal_sktimes_transform(minirocket, windows):
     theirs = minirocket.transformer_.transform(W[:7].astype(np.float64)).to_numpy()
     np.testing.assert_allclose(ours, theirs, rtol=1e-6)
     assert ours.shape == (7, 168)
+
+
+@pytest.mark.parametrize("n_timepoints", [5, 40])
+def test_multirocket_features_equal_sktimes_transform(windows, n_timepoints):
+    # the numba kernel called directly must give sktime's transform bit for bit (the
+    # same kernel on the same float64 input: short series zero-padded to 9 points)
+    W, y = windows
+    W = W[:, :, :n_timepoints].copy()
+    W[0] = 1.0  # a constant series
+    clf = MultiRocketClassifier(n_kernels=84, random_state=0).fit(W, y)
+    ours = clf.features(W[:7])
+    padded = np.pad(W[:7], ((0, 0), (0, 0), (0, max(0, 9 - n_timepoints))))
+    theirs = clf.transformer_.transform(padded.astype(np.float64)).to_numpy()
+    assert ours.dtype == np.float64 and ours.shape == theirs.shape
+    np.testing.assert_array_equal(ours, theirs)
 
 
 def test_minirocket_predicts_and_needs_a_proba_head_for_soft_voting(minirocket, windows):

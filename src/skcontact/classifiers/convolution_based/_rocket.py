@@ -10,6 +10,7 @@ and three more pooling operators. sktime (and numba) are an optional extra
 
 from __future__ import annotations
 
+from contextlib import contextmanager
 from numbers import Integral
 from typing import ClassVar
 
@@ -92,6 +93,25 @@ class _RocketFeatureClassifier(FeatureHeadClassifier):
         transformer._is_fitted = True  # sktime's flag: fit's parameters are all set
         self.transformer_ = transformer
 
+    @contextmanager
+    def _numba_threads(self):
+        """``n_jobs`` numba threads inside the block (-1: numba's maximum), then the
+        previous setting."""
+        from numba import config, get_num_threads, set_num_threads
+
+        previous = get_num_threads()
+        set_num_threads(config.NUMBA_NUM_THREADS if self.n_jobs == -1 else self.n_jobs)
+        try:
+            yield
+        finally:
+            set_num_threads(previous)
+
+    @staticmethod
+    def _writeable(parameters) -> tuple:
+        """A fitted parameter tuple as writeable arrays: the numba kernels have no
+        signature for read-only ones (e.g. after unpickling from a memory map)."""
+        return tuple(np.require(p, requirements=["W"]) for p in parameters)
+
     @staticmethod
     def _prepared(X3, dtype=np.float32) -> np.ndarray:
         """Writeable, C-ordered copy-if-needed, zero-padded to >= 9 time points (the
@@ -165,21 +185,11 @@ class MiniRocketClassifier(_RocketFeatureClassifier):
                                       random_state=seed)
 
     def _features(self, X3) -> np.ndarray:
-        from numba import config, get_num_threads, set_num_threads
         from sktime.transformations.rocket._minirocket_multi_numba import _transform_multi
 
-        threads = config.NUMBA_NUM_THREADS if self.n_jobs == -1 else self.n_jobs
-        # the numba kernel has no signature for read-only arrays (e.g. after unpickling
-        # from a memory map): hand it writeable ones
-        parameters = tuple(
-            np.require(p, requirements=["W"]) for p in self.transformer_.parameters
-        )
-        previous = get_num_threads()
-        set_num_threads(threads)
-        try:
+        parameters = self._writeable(self.transformer_.parameters)
+        with self._numba_threads():
             return _transform_multi(self._prepared(X3), parameters)
-        finally:
-            set_num_threads(previous)
 
 
 class MultiRocketClassifier(_RocketFeatureClassifier):
@@ -247,12 +257,18 @@ class MultiRocketClassifier(_RocketFeatureClassifier):
         return super()._prepared(X3, dtype=np.float64)
 
     def _features(self, X3) -> np.ndarray:
-        # the numba kernels have no signature for read-only parameters (e.g. after
-        # unpickling from a memory map): make them writeable copies first
+        # the fitted transform's numba kernel called directly, as sktime's ``transform``
+        # calls it (no normalisation, float64 series and first difference, NaN and
+        # infinities to numbers) without its input checks and its data frame: the same
+        # features, half the time of ``transformer_.transform`` for 900 windows
+        from sktime.transformations.rocket._multirocket_multi_numba import _transform
+
         transformer = self.transformer_
-        for name in ("parameter", "parameter1"):
-            fitted = getattr(transformer, name, None)
-            if isinstance(fitted, tuple):
-                setattr(transformer, name,
-                        tuple(np.require(p, requirements=["W"]) for p in fitted))
-        return np.asarray(transformer.transform(self._prepared(X3)), dtype=np.float64)
+        X = self._prepared(X3)
+        with self._numba_threads():
+            features = _transform(X, np.diff(X, 1), self._writeable(transformer.parameter),
+                                  self._writeable(transformer.parameter1),
+                                  transformer.original_implementation)
+        if not np.isfinite(features).all():
+            np.nan_to_num(features, copy=False)
+        return features.astype(np.float64)
