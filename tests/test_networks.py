@@ -303,6 +303,26 @@ def test_probabilities_do_not_depend_on_batch_companions_beyond_rounding(cls):
         assert np.array_equal(proba[clear].argmax(1), reference[clear].argmax(1)), name
 
 
+@pytest.mark.parametrize("cls", NETWORKS)
+def test_chunked_inference_equals_skorchs_batched_evaluation(cls, monkeypatch):
+    # predict_proba runs PREDICT_CHUNK windows per pass under inference_mode: skorch's
+    # batch-by-batch evaluation to float32 rounding, the same decisions where clear
+    from skorch import NeuralNetClassifier
+
+    X, y = toy_windows(n=70, n_channels=3, n_timepoints=9)
+    net = quick(cls, batch_size=16, max_epochs=3).fit(X, y)
+    skorchs = NeuralNetClassifier.predict_proba(net, X.astype(np.float32))
+    monkeypatch.setattr("skcontact.classifiers.deep_learning._base.PREDICT_CHUNK", 32)
+    chunked = net.predict_proba(X)  # three chunks: 32, 32, 6
+    assert chunked.shape == skorchs.shape == (70, len(net.classes_))
+    assert np.abs(chunked - skorchs).max() <= BATCH_ROUNDING_BOUND
+    top2 = np.sort(skorchs, axis=1)[:, -2:]
+    clear = top2[:, 1] - top2[:, 0] > 2 * BATCH_ROUNDING_BOUND
+    assert clear.mean() > 0.5
+    assert np.array_equal(chunked[clear].argmax(1), skorchs[clear].argmax(1))
+    assert np.array_equal(net.predict(X), net.classes_[chunked.argmax(1)])
+
+
 def test_a_fit_of_few_steps_per_epoch_warns_and_names_a_batch_size():
     X = np.random.default_rng(0).normal(size=(100, 2, 8)).astype("float32")
     y = np.arange(100) % 2

@@ -52,6 +52,9 @@ DEFAULT_TRAIN_SPLIT = ValidSplit(0.1, stratified=True)
 #: sizes (256, 128) a few hundred samples — one window per contact on the whole prefix —
 #: made one or two, and the networks learned nothing (issue 23, scaling).
 MIN_STEPS_PER_EPOCH = 4
+#: Windows per forward pass of a network's ``predict_proba`` (memory stays bounded: the
+#: activations of one chunk at a time).
+PREDICT_CHUNK = 1024
 #: The values of a network's ``trainable``: which weights a fit trains.
 TRAINABLE = ("all", "head")
 
@@ -613,11 +616,25 @@ class TimeSeriesNet(WindowClassifierMixin, NeuralNetClassifier):
         return 0 if reset or self.history_ is None else len(self.history_)
 
     def predict_proba(self, X):
-        """Class probabilities, shape (n_samples, n_classes), columns in ``classes_`` order."""
-        if not isinstance(X, torch.utils.data.Dataset):  # skorch's own validation data
-            X = self._check_X(X, reset=False)
-        with self.on_device():
-            return super().predict_proba(X)
+        """Class probabilities, shape (n_samples, n_classes), columns in ``classes_`` order.
+
+        The module in eval mode under :func:`torch.inference_mode`, on
+        :data:`PREDICT_CHUNK` windows per forward pass (skorch's ``predict_proba`` takes
+        ``batch_size`` ones, with autograd's bookkeeping; the two agree to float32
+        rounding, within 1e-5 absolute: a batch's size may change the order of a sum).
+        A torch ``Dataset`` (skorch's own validation data) goes through skorch's.
+        """
+        if isinstance(X, torch.utils.data.Dataset):
+            with self.on_device():
+                return super().predict_proba(X)
+        x = _as_tensor(self._check_X(X, reset=False))
+        self.check_is_fitted()
+        nonlinearity = self._get_predict_nonlinearity()
+        with self.on_device() as device, torch.inference_mode():
+            self._set_training(False)
+            return np.concatenate([
+                nonlinearity(self.infer(x[i : i + PREDICT_CHUNK].to(device))).cpu().numpy()
+                for i in range(0, len(x), PREDICT_CHUNK)])
 
     def predict(self, X):
         """Most probable class label per sample (ties: first in ``classes_``)."""
