@@ -56,20 +56,21 @@ import protocol
 
 from skcontact.evaluation import choose_per_decision_time
 from skcontact.options import TRAINING_OPTIONS
+from skcontact.recommendations import OPTION_SEP, default_candidates
 
 RESULTS = Path(__file__).resolve().parent / "results"
 #: Candidates the cross-validation chooses among, at every decision time: a window
 #: classifier on sliding 40-sample windows, or "<classifier> prefix" on the whole prefix.
 BASES = ("ConvTran", "GRU", "MiniRocket", "MultiRocket", "MultiRocket prefix", "Hydra",
          "Hydra prefix")
-#: The candidates of the committed run: every base but the GRU (never chosen, at most 0.60
-#: cross-validated where the ROCKET models reached 0.63-0.88, and the costliest fit after
-#: ConvTran), and the options that may help the prefix models.
-CANDIDATES = ("ConvTran", "MiniRocket", "MultiRocket", "MultiRocket prefix", "Hydra",
-              "Hydra prefix", "MultiRocket prefix + augmented",
-              "MultiRocket prefix + seed ensemble", "Hydra prefix + seed ensemble")
+#: The candidates: the package's (``skcontact.budgets.default_candidates()``, what
+#: ``choose_recommendations`` chooses among) and ConvTran on sliding windows; not the GRU
+#: (never chosen, at most 0.60 cross-validated where the ROCKET models reached 0.63-0.88,
+#: and the costliest fit after ConvTran). The committed run (2026-12-21) predates
+#: "Hydra prefix + augmented" in the package's list: it had the others.
+CANDIDATES = ("ConvTran", *default_candidates())
 #: Every name --candidates accepts.
-CHOICES = (*BASES, *(f"{b}{protocol.OPTION_SEP}{o}" for b in BASES for o in TRAINING_OPTIONS))
+CHOICES = (*BASES, *(f"{b}{OPTION_SEP}{o}" for b in BASES for o in TRAINING_OPTIONS))
 COLUMNS = ["method", "family", "decision_ms", "accuracy", "ci_low", "ci_high", "n_contacts"]
 EARLY_COLUMNS = ["method", "family", "accuracy", "mean_decision_ms", "median_decision_ms",
                  "harmonic_mean", "n_contacts"]

@@ -40,6 +40,8 @@ import numpy as np
 import pandas as pd
 import protocol
 
+from skcontact.recommendations import PREFIX
+
 #: Where the generated sets, fitted models and result rows are cached (gitignored).
 CACHE = Path(__file__).parent / ".cache"
 
@@ -133,10 +135,10 @@ def window_pipeline(method: str, d: int, seed: int = 0):
     if method == "recommended":
         return recommended_name(d), "skcontact", recommended_classifier(
             d, random_state=seed, capped=False)
-    if method.endswith(protocol.PREFIX):  # a network on the whole prefix, to convergence
+    if method.endswith(PREFIX):  # a network on the whole prefix, to convergence
         from skcontact.budgets import decide_at
 
-        base = method.removesuffix(protocol.PREFIX)
+        base = method.removesuffix(PREFIX)
         # batches of NETWORK_BATCH: at the default 256, a few hundred contacts give one or
         # two steps per epoch and early stopping ends the fit before it learns (one class)
         net = protocol.network(base, seed, batch_size=NETWORK_BATCH)

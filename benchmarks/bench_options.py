@@ -43,6 +43,7 @@ import pandas as pd
 import protocol
 
 from skcontact.options import TRAINING_OPTIONS
+from skcontact.recommendations import OPTION_SEP
 
 RESULTS = Path(__file__).resolve().parent / "results"
 BASES = ("MultiRocket prefix", "Hydra prefix", "GRU")
@@ -66,7 +67,7 @@ class Settings(protocol.Settings):
 def _fold(d, base, option, repeat, fit_idx, held_idx, data, settings) -> dict:
     from skcontact.utils import torch_threads
 
-    candidate = base if option == "none" else f"{base}{protocol.OPTION_SEP}{option}"
+    candidate = base if option == "none" else f"{base}{OPTION_SEP}{option}"
     with torch_threads(settings.threads):
         clf = protocol.decide_at(d, candidate, quick=settings.quick)
         fitted = protocol.fit(clf, data.subset(fit_idx))

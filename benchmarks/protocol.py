@@ -68,12 +68,6 @@ class Fitted:
         return self.epochs_run is not None and self.epochs_run >= getattr(net, "max_epochs", 0)
 
 
-#: A candidate "<base> + <option>" of the frontier carries a training option.
-OPTION_SEP = " + "
-#: A candidate "<window classifier> prefix" classifies one window: the whole prefix.
-PREFIX = " prefix"
-
-
 @dataclass
 class Settings:
     """What every run has: ``--quick`` or not, fits at once (``--jobs``) and torch threads
@@ -150,60 +144,29 @@ def network(name: str, seed: int, *, quick: bool = False, **params):
 
 
 def decide_at(d: float, candidate: str, *, quick: bool = False, seed: int = 0):
-    """The frontier's pipeline that decides exactly ``d`` ms after the onset: 40-sample
-    windows ending in the last 40 ms before ``d`` (Δstep 1) and a vote over all of them,
-    or, for a "... prefix" candidate, one window from the segment's start to ``d``
-    (``skcontact.budgets.decide_at``); a "<base> + <option>" candidate adds a training
-    option (``skcontact.budgets.with_option``; a seed ensemble of 2 members with
-    ``quick``). A network trains under the protocol (:func:`network`)."""
-    from skcontact.budgets import ENSEMBLE_MEMBERS, window_classifier, with_option
-    from skcontact.budgets import decide_at as package_decide_at
-    from skcontact.options import WINDOW_CLASSIFIERS
+    """The frontier's pipeline that decides exactly ``d`` ms after the onset: the package's
+    candidate ``candidate`` (``skcontact.recommendations.Recommendation.from_candidate``,
+    e.g. ``"Hydra prefix + augmented"``; built by its ``build``), a seed ensemble of 2
+    members with ``quick``, a network trained under the protocol (:func:`fit_params`)."""
+    from skcontact.recommendations import Recommendation
 
-    base, _, option = candidate.partition(OPTION_SEP)
-    name = base.removesuffix(PREFIX)
-    if name in WINDOW_CLASSIFIERS:
-        estimator = window_classifier(name, random_state=seed)
-    else:
-        estimator = network(name, seed, quick=quick)
-    pipeline = package_decide_at(d, estimator, prefix=base.endswith(PREFIX), random_state=seed)
-    if not option:
-        return pipeline
-    return with_option(pipeline, option, random_state=seed,
-                       n_members=2 if quick else ENSEMBLE_MEMBERS)
-
-
-def _fold_score(d, candidate, data, fit_idx, held_idx, settings) -> dict:
-    from skcontact.utils import torch_threads
-
-    with torch_threads(settings.threads):
-        clf = decide_at(d, candidate, quick=settings.quick)
-        held = data.subset(held_idx)
-        fitted = fit(clf, data.subset(fit_idx))
-        correct = int(np.sum(fitted.clf.predict(held.X) == held.y))
-    return {"decision_ms": d, "candidate": candidate, "correct": correct, "n": len(held_idx),
-            "fit_s": fitted.fit_s}
+    return Recommendation.from_candidate(candidate, d).build(
+        random_state=seed, n_members=2 if quick else None, network_params=fit_params(quick))
 
 
 def cross_validated(train, decision_ms, candidates, settings, *, folds: int = 3):
     """Out-of-fold accuracy of every candidate (:func:`decide_at` names) at every decision
-    time, on the training recordings only (``recording_cv(folds, random_state=0)``, the
-    frontier's folds): ``decision_ms, candidate, correct, n, fit_s, cv_accuracy``."""
-    import pandas as pd
-    from joblib import Parallel, delayed
+    time, on the training recordings only: the package's
+    ``skcontact.recommendations.cross_validate_candidates`` (``recording_cv(folds,
+    random_state=0)``, the frontier's folds, every fit seeded 0) with the protocol's
+    network fits — ``decision_ms, candidate, correct, n, fit_s, cv_accuracy``."""
+    from skcontact.recommendations import cross_validate_candidates
 
-    from skcontact.evaluation import recording_cv
-
-    splits = list(recording_cv(folds, random_state=0).split(train.X, train.y, train.groups))
-    jobs = [(d, c, f, h) for d in decision_ms for c in candidates for f, h in splits]
-    rows = Parallel(n_jobs=settings.jobs)(
-        delayed(_fold_score)(d, c, train, f, h, settings) for d, c, f, h in jobs)
-    table = pd.DataFrame(rows).groupby(["decision_ms", "candidate"], as_index=False).sum()
-    table["cv_accuracy"] = table.correct / table.n
-    for row in table.itertuples():
-        print(f"cv {row.decision_ms:5.0f} ms {row.candidate:10s} {row.cv_accuracy:.3f}",
-              flush=True)
-    return table
+    return cross_validate_candidates(
+        train.X, train.y, train.groups, decision_ms=decision_ms, candidates=candidates,
+        cv=folds, random_state=0, n_jobs=settings.jobs, n_threads=settings.threads,
+        n_members=2 if settings.quick else None, network_params=fit_params(settings.quick),
+        verbose=True)
 
 
 def fit(clf, data) -> Fitted:

@@ -1,9 +1,6 @@
 """decide_at: classifiers that read nothing after the decision time, and decide then."""
 
-from pathlib import Path
-
 import numpy as np
-import pandas as pd
 import pytest
 from sklearn.dummy import DummyClassifier
 from sklearn.ensemble import RandomForestClassifier
@@ -103,13 +100,4 @@ def test_the_capped_rows_are_the_deployable_choice_and_differ_where_measured():
     assert recommendation(250).decides_at_ms == 150
     assert recommendation(250, capped=False).decides_at_ms == 200
     assert recommendation(75) != recommendation(75, capped=False)
-    # the table is the committed choice of benchmarks/bench_deployable.py
-    results = Path(__file__).resolve().parents[1] / "benchmarks" / "results"
-    chosen = pd.read_csv(results / "deployable.csv").query("choice == 'within the cap'")
-    assert set(chosen.budget_ms) == set(RECOMMENDED)
-    for r in chosen.itertuples():
-        row = RECOMMENDED[r.budget_ms]
-        name = row.window_classifier + (" prefix" if row.prefix else "") + (
-            f" + {row.option}" if row.option else "")
-        assert (name, row.decides_at_ms) == (r.candidate, r.decides_at_ms), r.budget_ms
-        assert r.p99_ms <= COMPUTE_CAP_MS
+    # the stored choice is checked against choose_recommendations in test_recommendations.py

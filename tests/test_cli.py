@@ -174,7 +174,8 @@ def test_abbreviated_options_are_refused(command, option, capsys):
 
     abbreviation = option[:-1]
     positional = {"replay": ["test"],
-                  "simulate": ["--plan", "training", "--recordings", "1"]}.get(command, [])
+                  "simulate": ["--plan", "training", "--recordings", "1"],
+                  "recommend": ["--builtin", "--out", "chosen.json"]}.get(command, [])
     with pytest.raises(SystemExit) as exit_info:
         build_parser().parse_args([command, *positional, abbreviation, "1"])
     assert exit_info.value.code == 2
@@ -199,7 +200,7 @@ def test_every_argument_parser_refuses_abbreviations():
 
 
 @pytest.mark.parametrize("command", [[], ["demo"], ["tune"], ["replay"], ["benchmark"],
-                                     ["simulate"], ["guarantee"]])
+                                     ["simulate"], ["guarantee"], ["recommend"]])
 def test_help_answers_without_importing_torch_or_scikit_learn(command):
     """``--help`` must answer at once (it used to take 2.6-4.4 s importing torch)."""
     code = ("import sys\nfrom skcontact.cli import main\n"

@@ -22,7 +22,8 @@ PUBLIC_MODULES = (
     "skcontact.options", "skcontact.utils", "skcontact.evaluation.metrics",
     "skcontact.evaluation.latency", "skcontact.evaluation.model_selection",
     "skcontact.datasets.channels", "skcontact.evaluation.exits",
-    "skcontact.budgets", "skcontact.datasets.rosbag", "skcontact.safety",
+    "skcontact.budgets", "skcontact.recommendations", "skcontact.datasets.rosbag",
+    "skcontact.safety",
     "skcontact.evaluation.shift", "skcontact.simulation.robot", "skcontact.simulation.generated",
 )  # fmt: skip
 

@@ -8,18 +8,36 @@ every ``window_length``-sample window that ends in the last ``span_ms`` before `
 :func:`with_option` adds a training option; :func:`recommended_classifier` returns what
 the accuracy–latency frontier recommends for a budget: :data:`RECOMMENDED`, within
 :data:`COMPUTE_CAP_MS` of compute per decision in the real-time loop, or
-:data:`UNCAPPED`, the most accurate whatever its compute.
+:data:`UNCAPPED`, the most accurate whatever its compute — both chosen by
+:func:`choose_recommendations` on the built-in training split
+(:data:`RECOMMENDATIONS`). Call it on your own contacts (or run
+``skcontact recommend --data FILE --out FILE``) and pass the result to
+:func:`recommended_classifier` as ``recommendations=``
+(:mod:`skcontact.recommendations` holds the choice and its file format).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 from . import registry
 from .classifier import ContactClassifier
 from .options import TRAINING_OPTIONS, WINDOW_CLASSIFIERS
+from .recommendations import (
+    COMPUTE_CAP_MS,
+    Recommendation,
+    Recommendations,
+    builtin_recommendations,
+    choose_recommendations,
+    default_candidates,
+)
 from .voting import MajorityVote
 from .windows import ContactWindows
+
+__all__ = [
+    "AUGMENTATION", "COMPUTE_CAP_MS", "ENSEMBLE_MEMBERS", "FOR_HUMAN_RECALL", "RECOMMENDATIONS",
+    "RECOMMENDED", "SPAN_MS", "UNCAPPED", "WINDOW_LENGTH", "Recommendation", "Recommendations",
+    "choose_recommendations", "decide_at", "default_candidates", "guarantee_row",
+    "recommendation", "recommended_classifier", "window_classifier", "with_option",
+]
 
 #: Window ends of a sliding decide-at-d pipeline lie within this span before d (ms).
 SPAN_MS = 40
@@ -140,78 +158,25 @@ def with_option(classifier, option: str, *, random_state=None, n_members=ENSEMBL
     raise ValueError(f"option must be one of {TRAINING_OPTIONS}, got {option!r}")
 
 
-@dataclass(frozen=True)
-class Recommendation:
-    """One row of :data:`RECOMMENDED` or :data:`UNCAPPED`: what to fit for a budget.
-
-    Examples
-    --------
-    >>> RECOMMENDED[100]
-    Recommendation(decides_at_ms=100, window_classifier='Hydra', prefix=True, option=None)
-    """
-
-    decides_at_ms: float
-    window_classifier: str
-    prefix: bool
-    option: str | None
-
-    def describe(self) -> str:
-        """One line saying what the row fits.
-
-        Examples
-        --------
-        >>> UNCAPPED[75].describe()
-        'Hydra on the whole prefix, seed ensemble, deciding at 75 ms'
-        """
-        how = "the whole prefix" if self.prefix else f"sliding {WINDOW_LENGTH}-sample windows"
-        option = f", {self.option}" if self.option else ""
-        return f"{self.window_classifier} on {how}{option}, deciding at {self.decides_at_ms:g} ms"
+#: The package's own recommendations: :func:`choose_recommendations` on the built-in
+#: training split (255 contacts of 85 recordings) at its defaults, stored in
+#: ``skcontact/data/recommendations.json`` with the cross-validation table and every
+#: measured compute (:func:`~skcontact.recommendations.builtin_recommendations`).
+RECOMMENDATIONS = builtin_recommendations()
+#: The configuration per decision-time budget (ms) when compute does not count: the best
+#: cross-validated pick of :data:`RECOMMENDATIONS` (``RECOMMENDATIONS.uncapped``).
+UNCAPPED = RECOMMENDATIONS.uncapped
+#: The configuration per decision-time budget (ms): the best cross-validated pick whose
+#: streamed per-decision compute stays within :data:`COMPUTE_CAP_MS`
+#: (``RECOMMENDATIONS.capped``; what was struck out is in
+#: ``RECOMMENDATIONS.struck_out``).
+RECOMMENDED = RECOMMENDATIONS.capped
 
 
-#: Per-decision compute a recommended configuration may take in the real-time loop (ms):
-#: the 99th percentile of its predictions' compute streamed through
-#: :class:`~skcontact.deployment.StreamingClassifier` with the default backend on one
-#: thread (``benchmarks/bench_deployable.py``).
-COMPUTE_CAP_MS = 1.0
-
-#: The configuration per decision-time budget (ms) when compute does not count: what
-#: grouped cross-validation on the built-in training split chose among the frontier's
-#: candidates (``benchmarks/bench_frontier.py``, 2026-12-21). The MultiRocket rows and the
-#: seed ensemble take 3-14 ms per decision in the real-time loop, over
-#: :data:`COMPUTE_CAP_MS` (``benchmarks/results/deployable.md``); a budget of 300 ms
-#: decides at 200 ms: nothing later scored better.
-UNCAPPED = {
-    25: Recommendation(25, "MultiRocket", True, "augmented"),
-    50: Recommendation(50, "MultiRocket", True, "augmented"),
-    75: Recommendation(75, "Hydra", True, "seed ensemble"),
-    100: Recommendation(100, "Hydra", True, None),
-    150: Recommendation(150, "Hydra", False, None),
-    200: Recommendation(200, "Hydra", True, None),
-    300: Recommendation(200, "Hydra", True, None),
-}
-
-#: The configuration per decision-time budget (ms): the same cross-validation's best
-#: candidate among those whose streamed per-decision compute stays within
-#: :data:`COMPUTE_CAP_MS` (``benchmarks/bench_deployable.py``, 2026-12-22, which adds
-#: "Hydra prefix + augmented" to the frontier's candidates; the choices, their compute and
-#: their benchmark accuracy are in ``benchmarks/results/deployable.md``; chosen again the
-#: same day with Hydra's faster graph, pinned to one CPU, with the same rows). At 100 and
-#: 150 ms it is :data:`UNCAPPED`'s row; budgets of 200 ms and more decide at 150 ms, as
-#: Hydra on the 200 ms prefix stays over the cap in most runs (1.1-1.5 ms; 0.86 ms once).
-RECOMMENDED = {
-    25: Recommendation(25, "Hydra", True, "augmented"),
-    50: Recommendation(50, "Hydra", True, None),
-    75: Recommendation(75, "Hydra", True, "augmented"),
-    100: Recommendation(100, "Hydra", True, None),
-    150: Recommendation(150, "Hydra", False, None),
-    200: Recommendation(150, "Hydra", False, None),
-    300: Recommendation(150, "Hydra", False, None),
-}
-
-
-def recommendation(budget_ms, *, capped: bool = True) -> Recommendation:
+def recommendation(budget_ms, *, capped: bool = True, recommendations=None) -> Recommendation:
     """The row of :data:`RECOMMENDED` (``capped=False``: :data:`UNCAPPED`) for a budget:
-    that of the largest budget not above ``budget_ms``.
+    that of the largest budget not above ``budget_ms``; of ``recommendations`` (a
+    :class:`~skcontact.recommendations.Recommendations`) when given.
 
     Examples
     --------
@@ -222,51 +187,49 @@ def recommendation(budget_ms, *, capped: bool = True) -> Recommendation:
     >>> recommendation(50, capped=False).describe()
     'MultiRocket on the whole prefix, augmented, deciding at 50 ms'
     """
-    table = RECOMMENDED if capped else UNCAPPED
-    eligible = [budget for budget in table if budget <= budget_ms]
-    if not eligible:
-        raise ValueError(
-            f"budget_ms must be at least {min(table)} ms (the frontier's first "
-            f"decision time), got {budget_ms!r}: build a classifier for an earlier "
-            "decision with decide_at"
-        )
-    return table[max(eligible)]
+    chosen = RECOMMENDATIONS if recommendations is None else recommendations
+    return chosen.recommendation(budget_ms, capped=capped)
 
 
 #: What to guarantee human recall on, per decision time (ms) of :data:`UNCAPPED`, built
-#: with graded probabilities: of the row itself, Hydra on the prefix and a five-seed
+#: with graded probabilities: among the row itself, Hydra on the prefix and a five-seed
 #: ensemble of it, the one with the fewest false alarms (object contacts called human)
 #: at an out-of-fold human recall of 0.95 in 5-fold grouped cross-validation on the
-#: built-in training split (``benchmarks/bench_safety.py``, 2026-12-21; the guaranteed
-#: recalls, their false alarms and the repeated-calibration check are in
-#: ``benchmarks/results/safety.md``). Only at 25 ms is that not the row itself. Chosen for
-#: false alarms, not compute: the 25 and 75 ms seed ensembles and the 50 ms MultiRocket
-#: take 3-14 ms per decision (``benchmarks/results/deployable.md``).
+#: built-in training split — a choice of its own, by ``benchmarks/bench_safety.py``
+#: (``benchmarks/results/safety.md``), not by :func:`choose_recommendations`. It is the
+#: row itself except at 25 ms. Chosen for false alarms, not compute.
 FOR_HUMAN_RECALL = {
     **{d: UNCAPPED[d] for d in (50, 75, 100, 150, 200)},
     25: Recommendation(25, "Hydra", True, "seed ensemble"),
 }
 
 
-def guarantee_row(budget_ms) -> Recommendation:
-    """The row of :data:`FOR_HUMAN_RECALL` that ``recommended_classifier(budget_ms,
-    human_recall=...)`` builds: at :data:`UNCAPPED`'s decision time for the budget.
+def guarantee_row(budget_ms, *, recommendations=None) -> Recommendation:
+    """The row ``recommended_classifier(budget_ms, human_recall=...)`` builds: of
+    :data:`FOR_HUMAN_RECALL` at :data:`UNCAPPED`'s decision time for the budget; with
+    ``recommendations`` given, their uncapped row (no false-alarm choice was made on
+    them).
 
     Examples
     --------
     >>> guarantee_row(30).describe()
     'Hydra on the whole prefix, seed ensemble, deciding at 25 ms'
+    >>> guarantee_row(30, recommendations=RECOMMENDATIONS).describe()
+    'MultiRocket on the whole prefix, augmented, deciding at 25 ms'
     """
+    if recommendations is not None:
+        return recommendations.recommendation(budget_ms, capped=False)
     return FOR_HUMAN_RECALL[recommendation(budget_ms, capped=False).decides_at_ms]
 
 
 def recommended_classifier(budget_ms, *, random_state=None, graded=False,
-                           human_recall=None, capped=True):
+                           human_recall=None, capped=True, recommendations=None):
     """The recommended classifier for a decision-time budget, unfitted.
 
     The row :func:`recommendation` gives (of :data:`RECOMMENDED`, within the compute cap;
-    ``capped=False``: of :data:`UNCAPPED`), built with :func:`decide_at`,
-    :func:`window_classifier` and :func:`with_option`. A plain
+    ``capped=False``: of :data:`UNCAPPED`; of ``recommendations`` when given), built by
+    :meth:`~skcontact.recommendations.Recommendation.build` (:func:`decide_at`,
+    :func:`window_classifier` and :func:`with_option`). A plain
     :class:`~skcontact.ContactClassifier` where the row has no option; an
     :class:`~skcontact.options.AugmentedClassifier` or a
     :class:`~skcontact.options.SeedEnsemble` (five fits) otherwise; each saves, exports
@@ -286,11 +249,14 @@ def recommended_classifier(budget_ms, *, random_state=None, graded=False,
     human_recall : float or None, default=None
         The human recall a :class:`~skcontact.safety.RecallGuarantee` will guarantee:
         the classifier to fit, freeze and calibrate for it, the row of
-        :data:`FOR_HUMAN_RECALL` at :data:`UNCAPPED`'s decision time for the budget,
-        graded (``capped`` does not apply).
+        :func:`guarantee_row`, graded (``capped`` does not apply).
     capped : bool, default=True
         The row within :data:`COMPUTE_CAP_MS` per decision (:data:`RECOMMENDED`), or the
         most accurate one whatever its compute (:data:`UNCAPPED`).
+    recommendations : Recommendations or None, default=None
+        Your own choice (:func:`choose_recommendations`, or
+        ``Recommendations.load(path)`` of a file ``skcontact recommend`` wrote); None:
+        the package's, :data:`RECOMMENDATIONS`.
 
     Examples
     --------
@@ -307,17 +273,11 @@ def recommended_classifier(budget_ms, *, random_state=None, graded=False,
     True
     """
     if human_recall is None:
-        row = recommendation(budget_ms, capped=capped)
+        row = recommendation(budget_ms, capped=capped, recommendations=recommendations)
     else:
         if isinstance(human_recall, bool) or not isinstance(human_recall, (int, float)) or \
                 not 0 < human_recall < 1:
             raise ValueError(f"human_recall must be a number strictly between 0 and 1 "
                              f"(or None), got {human_recall!r}")
-        row, graded = guarantee_row(budget_ms), True
-    estimator = window_classifier(row.window_classifier, random_state=random_state,
-                                  graded=graded)
-    classifier = decide_at(row.decides_at_ms, estimator, prefix=row.prefix,
-                           random_state=random_state)
-    if row.option is None:
-        return classifier
-    return with_option(classifier, row.option, random_state=random_state)
+        row, graded = guarantee_row(budget_ms, recommendations=recommendations), True
+    return row.build(random_state=random_state, graded=graded)

@@ -23,6 +23,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
                   "and report its false alarms"),
     "simulate": ("simulate", "simulate a generated plan's recordings into the cache "
                  "(load_simulated_contacts reads them)"),
+    "recommend": ("recommend", "choose the configuration per decision-time budget on your "
+                  "own contacts (grouped CV and measured compute)"),
     "benchmark": ("benchmark", "reproduce the paper's experiments beside sktime baselines"),
     "export": ("export", "write a deployment bundle (manifest, model graph, ONNX, golden "
                "vectors) for a runtime outside Python"),
