@@ -212,6 +212,9 @@ def test_the_contacts_are_checked_before_any_fit():
         choose_recommendations(X, ["a", "b"] * 2, None)
     with pytest.raises(ValueError, match="X holds 4 contacts but y holds 3 labels"):
         cross_validate_candidates(X, ["a", "b", "a"], [0, 1, 2])
+    with pytest.raises(ValueError, match="no decision time within the budget 25 ms .*50 ms"):
+        choose_recommendations(X, ["a", "b"] * 2, [0, 1, 2, 3], budgets_ms=(25, 50),
+                               cv_results=_hand_made().cv)
     with pytest.raises(ValueError, match="candidate 'Hydra prefix \\+ dropout'"):
         cross_validate_candidates(X, ["a", "b"] * 2, [0, 1, 2, 3],
                                   candidates=("Hydra prefix + dropout",))

@@ -647,6 +647,9 @@ def choose_recommendations(X, y, groups, *, budgets_ms=BUDGETS_MS, candidates=No
                           verbose)
     capped, uncapped, struck_out = {}, {}, {}
     for budget in budgets_ms:
+        if not (table.decision_ms <= budget).any():
+            raise ValueError(f"the cross-validation has no decision time within the budget "
+                             f"{budget:g} ms (its earliest: {table.decision_ms.min():g} ms)")
         free = choose_per_decision_time(table[table.decision_ms <= budget]).iloc[-1]
         measure(free.candidate, free.decides_at)
         pick, struck = capped_choice(table, budget, measure, compute_cap_ms)
