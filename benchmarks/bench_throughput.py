@@ -1,0 +1,302 @@
+"""Throughput side by side: skcontact's fit, batch predict and one-contact predict against
+aeon's and sktime's same methods, on the same data, with accuracy beside each.
+
+Every method is fitted on the built-in training split (255 contacts) and predicts the
+``benchmark`` split (900 contacts), both cut to the whole prefix up to 100 ms after the
+onset — ``ContactWindows(mode="fixed", length=None, offset_ms=100)``, the first 60 samples
+of each 21-channel segment — the input of the package's 100 ms prefix classifier
+(``recommended_classifier(100)``, a Hydra). The pairs:
+
+* MiniRocket, MultiRocket, Hydra (:mod:`skcontact.classifiers.convolution_based`, default
+  parameters) against aeon's classifiers of those names (default parameters), and aeon's
+  MultiRocket-Hydra (skcontact has none: its row has no ratio);
+* ConvTran (:class:`skcontact.ConvTranClassifier`) against sktime's
+  ``ConvTranClassifierTorch`` at the same size, optimiser, learning rate, batch and epochs
+  as ``bench_uea.py`` sets them, trained ``--epochs`` epochs without a validation split.
+
+Each estimator is called directly (no ``ContactClassifier`` around it): ``fit`` (median
+of ``--repeats`` fits, after an untimed fit on 20 contacts that compiles numba code),
+``predict`` of the 900 contacts (median of ``--repeats``) and of one contact
+(``skcontact.evaluation.median_call_ms``), with one and with two threads (torch, numba,
+BLAS and the estimators' ``n_jobs``). Ratios are the peer's time over ours, both from the
+same run.
+
+aeon, like ``frontier_anchors.py``'s aeon anchors, lives in the benchmark virtual
+environment ``.venv-bench`` (see that script's docstring for how to make it; it downgrades
+numpy, pandas and numba); without aeon its rows are skipped with a note::
+
+    .venv-bench/bin/python benchmarks/bench_throughput.py         # the full run (results/)
+    python benchmarks/bench_throughput.py --quick --out /tmp/tp   # a few seconds, no aeon
+
+Writes ``throughput.csv`` and ``throughput.md`` into ``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import statistics
+import sys
+import time
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import ClassVar
+
+import numpy as np
+import protocol
+
+RESULTS = Path(__file__).resolve().parent / "results"
+SEED = 0
+#: Samples of the whole prefix up to 100 ms: 40 before the onset, 20 after (200 Hz).
+PREFIX_SAMPLES = 60
+#: Columns of throughput.csv.
+COLUMNS = ["method", "library", "threads", "fit_s", "predict_s", "one_ms", "accuracy",
+           "n_train", "n_predict"]
+#: The methods, each with its peer library.
+METHODS = {"MiniRocket": "aeon", "MultiRocket": "aeon", "Hydra": "aeon",
+           "MultiRocket-Hydra": "aeon", "ConvTran": "sktime"}
+#: ConvTran's size and training, ours and sktime's (those of ``bench_uea.py``).
+CONVTRAN = {"emb_size": 16, "num_heads": 8, "lr": 1e-3, "batch_size": 16}
+
+
+@dataclass(frozen=True)
+class Settings:
+    threads: tuple = (1, 2)
+    repeats: int = 3
+    one_repeats: int = 30
+    epochs: int = 10
+    methods: tuple = tuple(METHODS)
+    quick: bool = False
+    QUICK: ClassVar[dict] = {"threads": (1,), "repeats": 1, "one_repeats": 3, "epochs": 1,
+                             "quick": True}
+
+
+def has_aeon() -> bool:
+    return importlib.util.find_spec("aeon") is not None
+
+
+def ours(method: str, threads: int, settings: Settings):
+    """skcontact's estimator of ``method`` (None: skcontact has none)."""
+    from skcontact import ConvTranClassifier
+    from skcontact.classifiers.convolution_based import (
+        HydraClassifier,
+        MiniRocketClassifier,
+        MultiRocketClassifier,
+    )
+
+    small = {"n_kernels": 84} if settings.quick else {}
+    if method == "MiniRocket":
+        return MiniRocketClassifier(n_jobs=threads, random_state=SEED, **small)
+    if method == "MultiRocket":
+        return MultiRocketClassifier(n_jobs=threads, random_state=SEED, **small)
+    if method == "Hydra":
+        return HydraClassifier(random_state=SEED)
+    if method == "ConvTran":
+        return ConvTranClassifier(
+            module__emb_size=CONVTRAN["emb_size"], module__num_heads=CONVTRAN["num_heads"],
+            lr=CONVTRAN["lr"], batch_size=CONVTRAN["batch_size"], max_epochs=settings.epochs,
+            train_split=None, verbose=0, random_state=SEED)
+    return None
+
+
+def peer(method: str, threads: int, settings: Settings):
+    """The peer library's estimator of ``method`` (None: that library is not installed)."""
+    if METHODS[method] == "sktime":
+        from sktime.classification.deep_learning.convtran import ConvTranClassifierTorch
+
+        from skcontact.classifiers.adapters import SktimeClassifier
+
+        return SktimeClassifier(ConvTranClassifierTorch(
+            emb_size=CONVTRAN["emb_size"], num_heads=CONVTRAN["num_heads"], dim_ff=256,
+            dropout=0.2, num_epochs=settings.epochs, batch_size=CONVTRAN["batch_size"],
+            optimizer="RAdam",
+            optimizer_kwargs={"weight_decay": 0.2, "decoupled_weight_decay": True},
+            callbacks=None, lr=CONVTRAN["lr"], random_state=None), has_proba=True,
+            random_state=SEED)
+    if not has_aeon():
+        return None
+    from aeon.classification import convolution_based as aeon
+
+    common = {"n_jobs": threads, "random_state": SEED}
+    if method == "MiniRocket":
+        return aeon.MiniRocketClassifier(**common)
+    if method == "MultiRocket":
+        return aeon.MultiRocketClassifier(**common)
+    if method == "Hydra":
+        return aeon.HydraClassifier(**common)
+    return aeon.MultiRocketHydraClassifier(**common)
+
+
+def timed(function, repeats: int) -> float:
+    """Median wall time of ``function()`` over ``repeats`` calls, in seconds."""
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        function()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def measure(estimator, train, bench, settings: Settings) -> dict:
+    """Fit, batch and one-contact predict times of ``estimator`` and its accuracy."""
+    from sklearn.base import clone
+
+    from skcontact.evaluation import median_call_ms
+
+    clone(estimator).fit(train.X[:20], train.y[:20])  # compiles numba code, warms caches
+    fitted = []
+    fit_s = timed(lambda: fitted.append(clone(estimator).fit(train.X, train.y)),
+                  settings.repeats)
+    model = fitted[-1]
+    predicted = []
+    predict_s = timed(lambda: predicted.append(model.predict(bench.X)), settings.repeats)
+    one_ms = median_call_ms(model.predict, [bench.X[i : i + 1] for i in range(10)],
+                            n_repeats=settings.one_repeats, warmup=2)
+    return {"fit_s": fit_s, "predict_s": predict_s, "one_ms": one_ms,
+            "accuracy": float(np.mean(predicted[-1] == bench.y)),
+            "n_train": len(train.y), "n_predict": len(bench.y)}
+
+
+def prefixes(quick: bool):
+    """The training and benchmark splits cut to the prefix up to 100 ms, as writeable
+    C-ordered float64 arrays (aeon's numba code has no signature for read-only ones)."""
+    train, bench = protocol.load_splits("train", "benchmark", quick=quick, seed=SEED)
+    return tuple(replace(s, X=np.array(s.X[:, :, :PREFIX_SAMPLES], dtype=np.float64,
+                                       order="C"))
+                 for s in (train, bench))
+
+
+def run(settings: Settings, out: Path) -> list[Path]:
+    import pandas as pd
+    from threadpoolctl import threadpool_limits
+
+    from skcontact.utils import torch_threads
+
+    start = time.perf_counter()
+    train, bench = prefixes(settings.quick)
+    rows, notes = [], []
+    if not has_aeon():
+        notes.append("aeon is not installed in this environment: its rows are skipped "
+                     "(run the script with `.venv-bench`'s Python).")
+    for threads in settings.threads:
+        with threadpool_limits(threads), torch_threads(threads):
+            for method in settings.methods:
+                for library, build in (("skcontact", ours), (METHODS[method], peer)):
+                    estimator = build(method, threads, settings)
+                    if estimator is None:
+                        continue
+                    rows.append({"method": method, "library": library, "threads": threads,
+                                 **measure(estimator, train, bench, settings)})
+                    print(f"{threads} thread(s) {method:18s} {library:9s} "
+                          f"fit {rows[-1]['fit_s']:.3f} s, predict {rows[-1]['predict_s']:.3f}"
+                          f" s, one {rows[-1]['one_ms']:.2f} ms, accuracy "
+                          f"{rows[-1]['accuracy']:.3f}", flush=True)
+    frame = pd.DataFrame(rows, columns=COLUMNS)
+    out.mkdir(parents=True, exist_ok=True)
+    csv_path, md_path = out / "throughput.csv", out / "throughput.md"
+    frame.to_csv(csv_path, index=False, float_format="%.6g")
+    md_path.write_text(page(frame, settings, notes, time.perf_counter() - start))
+    return [csv_path, md_path]
+
+
+def ratios(frame):
+    """Per method and thread count: the peer's time over ours (fit, batch, one contact)
+    and both accuracies; NaN where one side is missing."""
+    import pandas as pd
+
+    table = []
+    for (method, threads), group in frame.groupby(["method", "threads"], sort=False):
+        mine = group[group.library == "skcontact"]
+        theirs = group[group.library != "skcontact"]
+        row = {"method": method, "threads": threads,
+               "peer": theirs.library.iloc[0] if len(theirs) else "—"}
+        for column, name in (("fit_s", "fit"), ("predict_s", f"predict {bench_size(frame)}"),
+                             ("one_ms", "one contact")):
+            row[f"{name}: peer / ours"] = (theirs[column].iloc[0] / mine[column].iloc[0]
+                                           if len(mine) and len(theirs) else np.nan)
+        row["accuracy ours / peer"] = (
+            f"{mine.accuracy.iloc[0] if len(mine) else np.nan:.3f} / "
+            f"{theirs.accuracy.iloc[0] if len(theirs) else np.nan:.3f}")
+        table.append(row)
+    return pd.DataFrame(table)
+
+
+def bench_size(frame) -> int:
+    return int(frame.n_predict.iloc[0]) if len(frame) else 0
+
+
+def page(frame, settings: Settings, notes, total_s: float) -> str:
+    lines = [
+        "# Throughput side by side: skcontact against aeon and sktime",
+        "",
+        "Generated by `benchmarks/bench_throughput.py`"
+        + (" (`--quick`: a subset, small kernels, not a result)" if settings.quick else "")
+        + f" in {total_s:.0f} s. {protocol.environment(None)}; "
+        + protocol.versions("numpy", "numba", "sktime", "aeon") + ".",
+        "",
+        f"Data: the built-in training split ({len(frame) and int(frame.n_train.iloc[0])} "
+        f"contacts) and benchmark split ({bench_size(frame)} contacts), each the whole "
+        f"prefix up to 100 ms ({PREFIX_SAMPLES} samples × 21 channels). Fit: median of "
+        f"{settings.repeats} fits; batch predict: median of {settings.repeats} predictions "
+        f"of the {bench_size(frame)} contacts; one contact: median of "
+        f"{settings.one_repeats} calls. ConvTran: {settings.epochs} epochs, batch "
+        f"{CONVTRAN['batch_size']}, no validation split. Ratios > 1: skcontact is faster; "
+        "each ratio's two times come from the same run, one after the other.",
+        "",
+        *[f"*{note}*\n" for note in notes],
+    ]
+    for threads in settings.threads:
+        part = frame[frame.threads == threads]
+        if not len(part):
+            continue
+        shown = part.drop(columns=["threads", "n_train", "n_predict"]).rename(columns={
+            "fit_s": "fit (s)", "predict_s": f"predict {bench_size(frame)} (s)",
+            "one_ms": "one contact (ms)"})
+        lines += [f"## {threads} thread{'s' if threads > 1 else ''}", "",
+                  protocol.markdown_table(shown.round(4)), "",
+                  "Peer's time over ours:", "",
+                  protocol.markdown_table(ratios(part).drop(columns="threads").round(2)), ""]
+    return "\n".join(lines)
+
+
+def settings_from(args) -> Settings:
+    settings = Settings(**Settings.QUICK) if args.quick else Settings()
+    changes = {}
+    if args.threads:
+        changes["threads"] = tuple(args.threads)
+    if args.repeats:
+        changes["repeats"] = args.repeats
+    if args.epochs:
+        changes["epochs"] = args.epochs
+    if args.methods:
+        unknown = sorted(set(args.methods) - set(METHODS))
+        if unknown:
+            raise SystemExit(f"--methods: unknown {unknown}; choose from {list(METHODS)}")
+        changes["methods"] = tuple(args.methods)
+    return replace(settings, **changes)
+
+
+def parse_args(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--quick", action="store_true",
+                        help="a subset of the contacts, small kernels, 1 epoch, 1 thread")
+    parser.add_argument("--threads", type=protocol.positive_int, nargs="+",
+                        help="thread counts to measure (default 1 2)")
+    parser.add_argument("--repeats", type=protocol.positive_int,
+                        help="fits and batch predictions per median (default 3)")
+    parser.add_argument("--epochs", type=protocol.positive_int,
+                        help="ConvTran's training epochs (default 10)")
+    parser.add_argument("--methods", nargs="+", help=f"a subset of {list(METHODS)}")
+    parser.add_argument("--out", type=Path, default=RESULTS)
+    return parser.parse_args(argv)
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    for path in run(settings_from(args), args.out):
+        print(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

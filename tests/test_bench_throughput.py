@@ -1,0 +1,75 @@
+"""``benchmarks/bench_throughput.py --quick`` end to end: its table, its ratios and its page."""
+
+from __future__ import annotations
+
+import csv
+import importlib.util
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+pytestmark = pytest.mark.checkout("benchmarks")
+pytest.importorskip("sktime")
+
+SCRIPT = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_throughput.py"
+
+
+@pytest.fixture(scope="module")
+def bench():
+    sys.path.insert(0, str(SCRIPT.parent))  # the script imports its folder's protocol
+    spec = importlib.util.spec_from_file_location("bench_throughput", SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # dataclasses look their module up
+    try:
+        spec.loader.exec_module(module)
+        yield module
+    finally:
+        del sys.modules[spec.name]
+        sys.path.remove(str(SCRIPT.parent))
+
+
+def test_quick_run_writes_the_table_and_the_page(bench, tmp_path):
+    methods = ["Hydra", "ConvTran"]
+    assert bench.main(["--quick", "--methods", *methods, "--out", str(tmp_path)]) == 0
+    with open(tmp_path / "throughput.csv") as file:
+        reader = csv.DictReader(file)
+        rows = list(reader)
+    assert reader.fieldnames == bench.COLUMNS
+    expected = [("Hydra", "skcontact"), ("ConvTran", "skcontact"), ("ConvTran", "sktime")]
+    if bench.has_aeon():
+        expected.insert(1, ("Hydra", "aeon"))
+    assert [(row["method"], row["library"]) for row in rows] == expected
+    for row in rows:
+        assert row["threads"] == "1"
+        assert all(float(row[c]) > 0 for c in ("fit_s", "predict_s", "one_ms")), row
+        assert 0 <= float(row["accuracy"]) <= 1
+        assert int(row["n_predict"]) > 0 and int(row["n_train"]) > 0
+    page = (tmp_path / "throughput.md").read_text()
+    assert "## 1 thread" in page and "Peer's time over ours" in page
+    assert ("aeon is not installed" in page) != bench.has_aeon()
+
+
+def test_ratios_are_the_peers_time_over_ours_and_missing_without_a_pair(bench):
+    frame = pd.DataFrame([
+        {"method": "Hydra", "library": "skcontact", "threads": 1, "fit_s": 1.0,
+         "predict_s": 2.0, "one_ms": 0.5, "accuracy": 0.9, "n_train": 3, "n_predict": 4},
+        {"method": "Hydra", "library": "aeon", "threads": 1, "fit_s": 3.0,
+         "predict_s": 1.0, "one_ms": 1.0, "accuracy": 0.8, "n_train": 3, "n_predict": 4},
+        {"method": "MultiRocket-Hydra", "library": "aeon", "threads": 1, "fit_s": 3.0,
+         "predict_s": 1.0, "one_ms": 1.0, "accuracy": 0.8, "n_train": 3, "n_predict": 4},
+    ])
+    table = bench.ratios(frame).set_index("method")
+    assert table.loc["Hydra", "fit: peer / ours"] == 3.0
+    assert table.loc["Hydra", "predict 4: peer / ours"] == 0.5
+    assert table.loc["Hydra", "one contact: peer / ours"] == 2.0
+    assert table.loc["Hydra", "accuracy ours / peer"] == "0.900 / 0.800"
+    assert np.isnan(table.loc["MultiRocket-Hydra", "fit: peer / ours"])
+    assert table.loc["MultiRocket-Hydra", "peer"] == "aeon"
+
+
+def test_unknown_methods_are_named(bench):
+    with pytest.raises(SystemExit, match="unknown \\['Rocket'\\]"):
+        bench.settings_from(bench.parse_args(["--methods", "Hydra", "Rocket"]))
