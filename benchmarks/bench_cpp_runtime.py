@@ -236,7 +236,7 @@ def write_markdown(results, args, path) -> None:
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0], allow_abbrev=False)
     parser.add_argument("--budgets", type=int, nargs="*", default=None,
                         help="budgets (ms) to measure; default: every row of both tables")
     parser.add_argument("--runs", type=int, default=3)

@@ -455,6 +455,7 @@ def test_the_export_command_writes_a_bundle(fitted, tmp_path, capsys):
                  str(tmp_path / "c")]) == 2
 
 
+@pytest.mark.checkout("examples")
 @pytest.mark.parametrize("name", ["graded", "guarded"])
 def test_the_pure_python_reader_reproduces_the_golden_decisions(name, fitted, guarded,
                                                                 tmp_path):
