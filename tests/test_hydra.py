@@ -110,10 +110,25 @@ def test_features_equal_the_conv1d_formulation(n_timepoints):
     with torch.inference_mode():
         np.testing.assert_array_equal(module(x).numpy(), _conv1d_features(module, x).numpy())
         # random weights and data: the same up to float32 rounding
-        module = clf._feature_module()
+        module = clf.inference_module().features
         x = torch.from_numpy(rng.normal(size=(7, 5, n_timepoints)).astype(np.float32))
         np.testing.assert_allclose(module(x).numpy(), _conv1d_features(module, x).numpy(),
                                    rtol=1e-5, atol=1e-5)
+
+
+def test_features_of_a_few_windows_at_a_time_equal_all_at_once(monkeypatch):
+    # exact arithmetic (integers, kernels in eighths): the chunks must change nothing
+    rng = np.random.default_rng(1)
+    clf = _fitted(rng.normal(size=(4, 3, 30)), n_groups=4, n_kernels=4)
+    clf.kernels_ = [np.round(w * 16) / 8 for w in clf.kernels_]
+    X = rng.integers(-8, 9, size=(9, 3, 30)).astype(np.float32)
+    with torch.inference_mode():
+        whole = clf.inference_module().features(torch.from_numpy(X)).numpy()
+    per_window = 4 * len(clf.dilations_) * 2 * 4 * 30
+    monkeypatch.setattr("skcontact.classifiers.convolution_based._hydra.RESPONSE_BYTES",
+                        2 * per_window)  # chunks of 2 windows: 2, 2, 2, 2, 1
+    np.testing.assert_array_equal(clf.features(X), whole)
+    assert clf.features(X[:1]).shape == (1, whole.shape[1])
 
 
 def test_ties_go_to_the_first_kernel():
