@@ -166,11 +166,18 @@ class FeatureHeadClassifier(WindowClassifierMixin, ClassifierMixin, BaseEstimato
 
     @available_if(head_has_proba)
     def predict_proba(self, X):
-        """The head's class probabilities (only with a head that has ``predict_proba``)."""
+        """The head's class probabilities (only with a head that has ``predict_proba``).
+
+        The features are computed as at ``fit``, by the fastest implementation the
+        package has for a batch (Hydra: its torch module in inference mode, a few windows
+        at a time; MiniRocket, MultiRocket: the fitted transform's numba kernel), bit for
+        bit those of the formulations they replaced: the probabilities are exactly the
+        head's on them (tolerance 0; :meth:`inference_module`'s float32 head differs).
+        """
         return self._in_chunks("predict_proba", X)
 
     def predict(self, X):
-        """The head's label per sample."""
+        """The head's label per sample (features as for :meth:`predict_proba`)."""
         return self._in_chunks("predict", X)
 
     def graded(self, n_folds: int = TEMPERATURE_FOLDS):
