@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
+import os
 import statistics
 import sys
 import time
@@ -178,6 +179,8 @@ def run(settings: Settings, out: Path) -> list[Path]:
     if not has_aeon():
         notes.append("aeon is not installed in this environment: its rows are skipped "
                      "(run the script with `.venv-bench`'s Python).")
+    out.mkdir(parents=True, exist_ok=True)
+    csv_path, md_path = out / "throughput.csv", out / "throughput.md"
     for threads in settings.threads:
         with threadpool_limits(threads), torch_threads(threads):
             for method in settings.methods:
@@ -191,12 +194,22 @@ def run(settings: Settings, out: Path) -> list[Path]:
                           f"fit {rows[-1]['fit_s']:.3f} s, predict {rows[-1]['predict_s']:.3f}"
                           f" s, one {rows[-1]['one_ms']:.2f} ms, accuracy "
                           f"{rows[-1]['accuracy']:.3f}", flush=True)
-    frame = pd.DataFrame(rows, columns=COLUMNS)
-    out.mkdir(parents=True, exist_ok=True)
-    csv_path, md_path = out / "throughput.csv", out / "throughput.md"
-    frame.to_csv(csv_path, index=False, float_format="%.6g")
-    md_path.write_text(page(frame, settings, notes, time.perf_counter() - start))
+        # written after each thread count: a long run leaves its finished part
+        frame = pd.DataFrame(rows, columns=COLUMNS)
+        frame.to_csv(csv_path, index=False, float_format="%.6g")
+        md_path.write_text(page(frame, settings, notes, time.perf_counter() - start))
     return [csv_path, md_path]
+
+
+def load_note() -> str:
+    """A warning when the machine was busier than its CPUs when the page was written."""
+    load, cpus = os.getloadavg(), os.cpu_count() or 1
+    if max(load) <= cpus / 2:
+        return ""
+    return (f"**Measured under load** (load average {load[0]:.1f} / {load[1]:.1f} / "
+            f"{load[2]:.1f} on {cpus} CPUs): every time is an upper bound and the same call "
+            "varies between runs; compare the ratios, whose two times come from the same "
+            "run one after the other, and re-run on idle cores for absolute figures.")
 
 
 def ratios(frame):
@@ -244,6 +257,7 @@ def page(frame, settings: Settings, notes, total_s: float) -> str:
         "each ratio's two times come from the same run, one after the other.",
         "",
         *[f"*{note}*\n" for note in notes],
+        *([load_note(), ""] if load_note() else []),
     ]
     for threads in settings.threads:
         part = frame[frame.threads == threads]
