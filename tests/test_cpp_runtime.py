@@ -6,7 +6,11 @@ ensemble, a ChannelScaler pipeline, a two-class graded Hydra and a ConvTran (a T
 node) are exported with
 golden streams the package never saw (fresh simulations, one with bad samples), and
 ``skcontact-replay`` must reproduce the golden decisions exactly, probabilities within
-1e-5. The allocation-counting test is a ctest test of the same build (run here too).
+1e-5. So must the package's own configurations, fitted for real on the training split:
+every distinct row of ``skcontact.budgets.RECOMMENDED``, the 100 ms human-recall
+configuration under a ``RecallGuarantee`` calibrated on the benchmark split, and the
+paper's ConvTran (its architecture, windows and vote; one epoch on a few recordings).
+The allocation-counting test is a ctest test of the same build (run here too).
 """
 
 import json
@@ -21,7 +25,8 @@ import numpy as np
 import pytest
 from sklearn.frozen import FrozenEstimator
 
-from skcontact.budgets import decide_at, with_option
+from skcontact import ContactClassifier
+from skcontact.budgets import RECOMMENDED, decide_at, recommended_classifier, with_option
 from skcontact.classifiers.convolution_based import (
     HydraClassifier,
     default_hydra_head,
@@ -178,29 +183,86 @@ def assert_same(rows, golden):
             np.testing.assert_allclose(proba, want["proba"], atol=TOLERANCE, rtol=0)
 
 
-@pytest.mark.parametrize("name", ["hydra", "guarded", "ensemble", "scaled", "binary",
-                                  "convtran"])
-def test_the_cpp_runtime_reproduces_the_golden_decisions(name, bundles, cpp_build):
-    check_torch(name, cpp_build)
-    folder = bundles[name]
-    done = replay(cpp_build, "--check", folder)
+def assert_replays_the_golden_decisions(folder, build):
+    """``--check`` and the printed decision lines of every golden stream: the golden
+    decisions exactly, probabilities within :data:`TOLERANCE`."""
+    done = replay(build, "--check", folder)
     assert done.returncode == 0, done.stderr
     manifest_goldens = sorted((folder / "golden").glob("decisions_*.csv"))
     assert done.stderr.count("equal") == len(manifest_goldens) >= 4
     # the printed decisions, read back here, are the golden ones too
     n_classes = len(json.loads((folder / "manifest.json").read_text())["classes"])
-    if name == "binary":  # the graph is the one this test means to cover
-        assert json.loads((folder / "manifest.json").read_text())["model"]["graph"][
-            "steps"][-1] == {"op": "decision", "kind": "sigmoid", "n_classes": 2}
     total = 0
     for i, stream in enumerate(sorted((folder / "golden").glob("stream_*.csv"))):
-        done = replay(cpp_build, folder, stream)
+        done = replay(build, folder, stream)
         assert done.returncode == 0, done.stderr
         rows, summary = parse_lines(done.stdout, n_classes)
         assert_same(rows, read_decisions_csv(folder / "golden" / f"decisions_{i:03d}.csv"))
         assert float(summary["decision_p99_us"]) > 0 and int(summary["decisions"]) == len(rows)
         total += len(rows)
     assert total >= 6  # two contacts per stream, re-armed after each
+
+
+@pytest.mark.parametrize("name", ["hydra", "guarded", "ensemble", "scaled", "binary",
+                                  "convtran"])
+def test_the_cpp_runtime_reproduces_the_golden_decisions(name, bundles, cpp_build):
+    check_torch(name, cpp_build)
+    if name == "binary":  # the graph is the one this test means to cover
+        assert json.loads((bundles[name] / "manifest.json").read_text())["model"]["graph"][
+            "steps"][-1] == {"op": "decision", "kind": "sigmoid", "n_classes": 2}
+    assert_replays_the_golden_decisions(bundles[name], cpp_build)
+
+
+# -- the package's own configurations, fitted for real ------------------------------------
+#: Each distinct row of RECOMMENDED, named by its smallest budget (several budgets share
+#: the 150 ms row).
+RECOMMENDED_ROWS = {row: budget for budget, row in sorted(RECOMMENDED.items(), reverse=True)}
+#: The paper's ConvTran (architecture, windows and vote of ContactClassifier's defaults)
+#: fitted for one epoch on every RECORDING_STEP-th training recording: training it to
+#: convergence takes minutes, and the pretrained ConvTran the package ships
+#: (pretrained_path()) classifies the whole prefix, not the paper's sliding windows.
+PAPER_CONVTRAN_EPOCHS, RECORDING_STEP = 1, 8
+
+
+def recommended_model(name, train):
+    """A fitted model of the package's own configurations: ``"<budget> ms"`` a
+    RECOMMENDED row; ``"guarded"`` the 100 ms human-recall configuration guaranteeing 0.95,
+    calibrated on the benchmark split (never fitted on); ``"paper convtran"``."""
+    X, y, groups = train.X, np.asarray(train.y), np.asarray(train.groups)
+    if name == "paper convtran":
+        keep = np.isin(groups, np.unique(groups)[::RECORDING_STEP])
+        model = ContactClassifier(random_state=0).set_params(
+            estimator__max_epochs=PAPER_CONVTRAN_EPOCHS, estimator__verbose=0)
+        return model.fit(X[keep], y[keep], groups=groups[keep])
+    if name == "guarded":
+        base = recommended_classifier(100, human_recall=0.95, random_state=0)
+        calibration = load_panda_contacts("benchmark")
+        return RecallGuarantee(FrozenEstimator(base.fit(X, y, groups=groups)),
+                               recall=0.95).fit(calibration.X, calibration.y,
+                                                groups=calibration.groups)
+    return recommended_classifier(float(name.split()[0]), random_state=0).fit(
+        X, y, groups=groups)
+
+
+@pytest.mark.parametrize("name", [*(f"{b} ms" for b in sorted(RECOMMENDED_ROWS.values())),
+                                  "guarded", "paper convtran"])
+def test_the_packages_configurations_replay_equal(name, streams, cpp_build, tmp_path):
+    """Every distinct RECOMMENDED row fitted on the whole training split, a recall-guarded
+    model and the paper's ConvTran: their golden decisions on the fresh simulated streams
+    (one with bad samples) replay equal in C++."""
+    if name == "paper convtran":
+        check_torch("convtran", cpp_build)
+    model = recommended_model(name, load_panda_contacts("train"))
+    folder = export_bundle(model, tmp_path / "bundle", golden=streams)
+    manifest = json.loads((folder / "manifest.json").read_text())
+    if name == "guarded":  # the guarantee's threshold is the bundle's priority rule
+        assert manifest["guarantee"]["target_class"] == "human"
+        vote = manifest["vote"]
+        assert manifest["classes"][vote["priority_class"]] == "human"
+        assert vote["priority_threshold"] == pytest.approx(model.threshold_)
+    if name == "paper convtran":  # the paper's vote: 15 windows of 40 samples
+        assert (manifest["schedule"]["n_windows"], manifest["schedule"]["length"]) == (15, 40)
+    assert_replays_the_golden_decisions(folder, cpp_build)
 
 
 @pytest.mark.parametrize("policy", ["skip", "hold", "abstain"])
