@@ -249,7 +249,8 @@ def recommended_model(name, train):
 def test_the_packages_configurations_replay_equal(name, streams, cpp_build, tmp_path):
     """Every distinct RECOMMENDED row fitted on the whole training split, a recall-guarded
     model and the paper's ConvTran: their golden decisions on the fresh simulated streams
-    (one with bad samples) replay equal in C++."""
+    (one with bad samples, also under the two other bad-sample policies, as the exporter's
+    default golden entries are) replay equal in C++."""
     if name == "paper convtran":
         check_torch("convtran", cpp_build)
     model = recommended_model(name, load_panda_contacts("train"))
@@ -263,6 +264,12 @@ def test_the_packages_configurations_replay_equal(name, streams, cpp_build, tmp_
     if name == "paper convtran":  # the paper's vote: 15 windows of 40 samples
         assert (manifest["schedule"]["n_windows"], manifest["schedule"]["length"]) == (15, 40)
     assert_replays_the_golden_decisions(folder, cpp_build)
+    bad = folder / manifest["golden"][-1]["stream"]
+    for policy in ("skip", "abstain"):  # the bundle's own policy is "hold"
+        want = StreamingClassifier(model, on_bad_sample=policy).replay(streams[-1])
+        golden = write_decisions_csv(tmp_path / f"{policy}.csv", want, len(model.classes_))
+        done = replay(cpp_build, "--policy", policy, "--golden", golden, folder, bad)
+        assert done.returncode == 0 and "equal" in done.stderr, done.stderr
 
 
 @pytest.mark.parametrize("policy", ["skip", "hold", "abstain"])
