@@ -593,11 +593,6 @@ def back_and_forth(motion: Motion, *, leg_duration, dwell, lead, tail, n_passes,
 # ----------------------------------------------------------------------------- placement
 
 
-@lru_cache(maxsize=1)
-def _arm_model():
-    model = mujoco.MjModel.from_xml_string(panda.scene_xml(elastic=False))
-    return model, mujoco.MjData(model)
-
 
 def _capsule(model, data, geom, q):
     data.qpos[:7] = q
@@ -642,7 +637,9 @@ def place(motion, setup: Setup, extent_of) -> Placement:
     ((3,), True)
     """
     motion = check_motion(motion)
-    model, data = _arm_model()
+    # the compiled arm is shared, its state is not: threads may plan at once
+    model = _kinematic_arm()
+    data = mujoco.MjData(model)
     gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, str(setup.geom))
     if not (
         gid >= 0
