@@ -16,10 +16,11 @@ of each 21-channel segment — the input of the package's 100 ms prefix classifi
 
 Each estimator is called directly (no ``ContactClassifier`` around it): ``fit`` (median
 of ``--repeats`` fits, after an untimed fit on 20 contacts that compiles numba code),
-``predict`` of the 900 contacts (median of ``--repeats``) and of one contact
-(``skcontact.evaluation.median_call_ms``), with one and with two threads (torch, numba,
-BLAS and the estimators' ``n_jobs``). Ratios are the peer's time over ours, both from the
-same run.
+``predict`` of the 900 contacts (median of ``--repeats``) and of one contact (median of
+rounds of 10 calls, ``skcontact.evaluation.median_call_ms``), with one and with two
+threads (torch, numba, BLAS and the estimators' ``n_jobs``). Ratios are the peer's time
+over ours from the same run, the two sides' calls interleaved (ours, the peer's, ours,
+...) so that a change of load reaches both.
 
 aeon, like ``frontier_anchors.py``'s aeon anchors, lives in the benchmark virtual
 environment ``.venv-bench`` (see that script's docstring for how to make it; it downgrades
@@ -128,34 +129,49 @@ def peer(method: str, threads: int, settings: Settings):
     return aeon.MultiRocketHydraClassifier(**common)
 
 
-def timed(function, repeats: int) -> float:
-    """Median wall time of ``function()`` over ``repeats`` calls, in seconds."""
-    times = []
+def interleaved(calls: dict, repeats: int) -> dict:
+    """Median wall time of each ``calls[name]()`` over ``repeats`` rounds, in seconds; a
+    round calls each once, in turn, so that a change of the machine's load between
+    rounds reaches every side alike."""
+    times = {name: [] for name in calls}
     for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+        for name, call in calls.items():
+            start = time.perf_counter()
+            call()
+            times[name].append(time.perf_counter() - start)
+    return {name: statistics.median(t) for name, t in times.items()}
 
 
-def measure(estimator, train, bench, settings: Settings) -> dict:
-    """Fit, batch and one-contact predict times of ``estimator`` and its accuracy."""
+def measure(estimators: dict, train, bench, settings: Settings) -> dict:
+    """Per library of ``estimators``: fit, batch and one-contact predict times and the
+    accuracy, each kind of call interleaved across the libraries."""
     from sklearn.base import clone
 
     from skcontact.evaluation import median_call_ms
 
-    clone(estimator).fit(train.X[:20], train.y[:20])  # compiles numba code, warms caches
-    fitted = []
-    fit_s = timed(lambda: fitted.append(clone(estimator).fit(train.X, train.y)),
-                  settings.repeats)
-    model = fitted[-1]
-    predicted = []
-    predict_s = timed(lambda: predicted.append(model.predict(bench.X)), settings.repeats)
-    one_ms = median_call_ms(model.predict, [bench.X[i : i + 1] for i in range(10)],
-                            n_repeats=settings.one_repeats, warmup=2)
-    return {"fit_s": fit_s, "predict_s": predict_s, "one_ms": one_ms,
-            "accuracy": float(np.mean(predicted[-1] == bench.y)),
-            "n_train": len(train.y), "n_predict": len(bench.y)}
+    for estimator in estimators.values():  # compiles numba code, warms caches
+        clone(estimator).fit(train.X[:20], train.y[:20])
+    models, predicted = {}, {}
+
+    def fit(name):
+        return lambda: models.__setitem__(name, clone(estimators[name]).fit(train.X, train.y))
+
+    def predict(name):
+        return lambda: predicted.__setitem__(name, models[name].predict(bench.X))
+
+    fit_s = interleaved({name: fit(name) for name in estimators}, settings.repeats)
+    predict_s = interleaved({name: predict(name) for name in estimators}, settings.repeats)
+    contacts = [bench.X[i : i + 1] for i in range(10)]
+    one_ms = {name: [] for name in estimators}
+    for _ in range(settings.one_repeats // 10 or 1):  # rounds of 10 calls per library
+        for name, model in models.items():
+            one_ms[name].append(median_call_ms(model.predict, contacts, n_repeats=10,
+                                               warmup=1))
+    return {name: {"fit_s": fit_s[name], "predict_s": predict_s[name],
+                   "one_ms": statistics.median(one_ms[name]),
+                   "accuracy": float(np.mean(predicted[name] == bench.y)),
+                   "n_train": len(train.y), "n_predict": len(bench.y)}
+            for name in estimators}
 
 
 def prefixes(quick: bool):
@@ -184,16 +200,15 @@ def run(settings: Settings, out: Path) -> list[Path]:
     for threads in settings.threads:
         with threadpool_limits(threads), torch_threads(threads):
             for method in settings.methods:
-                for library, build in (("skcontact", ours), (METHODS[method], peer)):
-                    estimator = build(method, threads, settings)
-                    if estimator is None:
-                        continue
+                built = {library: build(method, threads, settings)
+                         for library, build in (("skcontact", ours), (METHODS[method], peer))}
+                built = {library: e for library, e in built.items() if e is not None}
+                for library, row in measure(built, train, bench, settings).items():
                     rows.append({"method": method, "library": library, "threads": threads,
-                                 **measure(estimator, train, bench, settings)})
+                                 **row})
                     print(f"{threads} thread(s) {method:18s} {library:9s} "
-                          f"fit {rows[-1]['fit_s']:.3f} s, predict {rows[-1]['predict_s']:.3f}"
-                          f" s, one {rows[-1]['one_ms']:.2f} ms, accuracy "
-                          f"{rows[-1]['accuracy']:.3f}", flush=True)
+                          f"fit {row['fit_s']:.3f} s, predict {row['predict_s']:.3f} s, one "
+                          f"{row['one_ms']:.2f} ms, accuracy {row['accuracy']:.3f}", flush=True)
         # written after each thread count: a long run leaves its finished part
         frame = pd.DataFrame(rows, columns=COLUMNS)
         frame.to_csv(csv_path, index=False, float_format="%.6g")
@@ -251,8 +266,9 @@ def page(frame, settings: Settings, notes, total_s: float) -> str:
         f"contacts) and benchmark split ({bench_size(frame)} contacts), each the whole "
         f"prefix up to 100 ms ({PREFIX_SAMPLES} samples × 21 channels). Fit: median of "
         f"{settings.repeats} fits; batch predict: median of {settings.repeats} predictions "
-        f"of the {bench_size(frame)} contacts; one contact: median of "
-        f"{settings.one_repeats} calls. ConvTran: {settings.epochs} epochs, batch "
+        f"of the {bench_size(frame)} contacts; one contact: median over "
+        f"{max(settings.one_repeats // 10, 1)} rounds of each round's median of 10 calls; "
+        "the two sides' calls interleaved. ConvTran: {settings.epochs} epochs, batch "
         f"{CONVTRAN['batch_size']}, no validation split. Ratios > 1: skcontact is faster; "
         "each ratio's two times come from the same run, one after the other.",
         "",
