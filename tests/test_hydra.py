@@ -13,6 +13,7 @@ from skcontact.classifiers.convolution_based import (
     HydraFeatures,
     hydra_dilations,
 )
+from skcontact.utils import torch_threads
 from synthetic_contacts import make_contacts
 
 
@@ -126,8 +127,11 @@ def test_features_of_a_few_windows_at_a_time_equal_all_at_once(monkeypatch):
         whole = clf.inference_module().features(torch.from_numpy(X)).numpy()
     per_window = 4 * len(clf.dilations_) * 2 * 4 * 30
     monkeypatch.setattr("skcontact.classifiers.convolution_based._hydra.RESPONSE_BYTES",
-                        2 * per_window)  # chunks of 2 windows: 2, 2, 2, 2, 1
-    np.testing.assert_array_equal(clf.features(X), whole)
+                        2 * per_window)  # chunks of 2 windows per thread
+    with torch_threads(1):
+        np.testing.assert_array_equal(clf.features(X), whole)  # 2, 2, 2, 2, 1
+    with torch_threads(2):
+        np.testing.assert_array_equal(clf.features(X), whole)  # 4, 4, 1
     assert clf.features(X[:1]).shape == (1, whole.shape[1])
 
 

@@ -20,7 +20,8 @@ KERNEL_LENGTH = 9
 #: Most channels one group of kernels sums over (multivariate input).
 MAX_CHANNELS_PER_GROUP = 8
 #: Bytes of one representation's responses that :class:`HydraClassifier` computes at
-#: once (windows per :class:`HydraFeatures` call: this over one window's responses).
+#: once per torch thread (windows per :class:`HydraFeatures` call: this times the
+#: threads over one window's responses).
 RESPONSE_BYTES = 4 * 2**20
 
 
@@ -250,7 +251,7 @@ class HydraClassifier(FeatureHeadClassifier):
         # than all windows at once, every window's counts the same
         x = torch.as_tensor(np.ascontiguousarray(X3, dtype=np.float32))
         per_window = 4 * len(self.dilations_) * self.n_groups // 2 * self.n_kernels * x.shape[2]
-        step = max(1, RESPONSE_BYTES // per_window)
+        step = max(1, RESPONSE_BYTES * torch.get_num_threads() // per_window)
         module = self._feature_module()
         with torch.inference_mode():
             return torch.cat([module(x[i : i + step]) for i in range(0, max(len(x), 1), step)]
