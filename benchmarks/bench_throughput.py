@@ -268,7 +268,7 @@ def page(frame, settings: Settings, notes, total_s: float) -> str:
         f"{settings.repeats} fits; batch predict: median of {settings.repeats} predictions "
         f"of the {bench_size(frame)} contacts; one contact: median over "
         f"{max(settings.one_repeats // 10, 1)} rounds of each round's median of 10 calls; "
-        "the two sides' calls interleaved. ConvTran: {settings.epochs} epochs, batch "
+        f"the two sides' calls interleaved. ConvTran: {settings.epochs} epochs, batch "
         f"{CONVTRAN['batch_size']}, no validation split. Ratios > 1: skcontact is faster; "
         "each ratio's two times come from the same run, one after the other.",
         "",
