@@ -307,7 +307,7 @@ def settings_from(args) -> Settings:
 
 
 def parse_args(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], allow_abbrev=False)
     parser.add_argument("--quick", action="store_true",
                         help="a subset of the contacts, small kernels, 1 epoch, 1 thread")
     parser.add_argument("--threads", type=protocol.positive_int, nargs="+",
