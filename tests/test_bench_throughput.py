@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import csv
-import importlib.util
-import sys
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
+
+from script_helpers import loaded_script
 
 pytestmark = pytest.mark.checkout("benchmarks")
 pytest.importorskip("sktime")
@@ -19,16 +19,8 @@ SCRIPT = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_throughput.
 
 @pytest.fixture(scope="module")
 def bench():
-    sys.path.insert(0, str(SCRIPT.parent))  # the script imports its folder's protocol
-    spec = importlib.util.spec_from_file_location("bench_throughput", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses look their module up
-    try:
-        spec.loader.exec_module(module)
+    with loaded_script(SCRIPT, "bench_throughput") as module:
         yield module
-    finally:
-        del sys.modules[spec.name]
-        sys.path.remove(str(SCRIPT.parent))
 
 
 def test_quick_run_writes_the_table_and_the_page(bench, tmp_path):

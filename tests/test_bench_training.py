@@ -5,8 +5,6 @@ own batches (the same fits, bit for bit) with one gather per batch."""
 from __future__ import annotations
 
 import csv
-import importlib.util
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +15,7 @@ from skorch.helper import predefined_split
 from torch.utils.data import DataLoader, default_collate
 from torch.utils.flop_counter import FlopCounterMode
 
+from script_helpers import loaded_script
 from skcontact import ConvTranClassifier, GRUClassifier
 from skcontact.architectures import GRUModule, LSTMModule
 
@@ -27,14 +26,8 @@ SCRIPT = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_training.py
 
 @pytest.fixture(scope="module")
 def bench():
-    spec = importlib.util.spec_from_file_location("bench_training", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses look their module up
-    try:
-        spec.loader.exec_module(module)
+    with loaded_script(SCRIPT, "bench_training") as module:
         yield module
-    finally:
-        del sys.modules[spec.name]
 
 
 def test_quick_run_writes_the_table_and_the_page(bench, tmp_path):

@@ -12,6 +12,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from script_helpers import loaded_script
+
 pytestmark = pytest.mark.checkout("benchmarks")
 
 SCRIPT = Path(__file__).resolve().parents[1] / "benchmarks" / "frontier_anchors.py"
@@ -88,17 +90,9 @@ def test_quick_run_writes_the_early_table_and_the_page(quick_run):
 
 
 def test_decision_times_and_prefix_lengths_convert_both_ways():
-    spec = importlib.util.spec_from_file_location("frontier_anchors", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    sys.path.insert(0, str(SCRIPT.parent))  # the script imports benchmarks/protocol.py
-    sys.modules[spec.name] = module  # dataclasses look their module up
-    try:
-        spec.loader.exec_module(module)
+    with loaded_script(SCRIPT, "frontier_anchors") as module:
         lengths = [module.prefix_length(d) for d in module.EARLY_POINTS_MS]
         assert lengths == list(range(45, 101, 5))
         np.testing.assert_array_equal(module.decision_ms_of(lengths), module.EARLY_POINTS_MS)
         with pytest.raises(SystemExit):
             module.parse_args(["--decision-ms", "12"])  # not on the 5 ms grid
-    finally:
-        del sys.modules[spec.name]
-        sys.path.remove(str(SCRIPT.parent))
