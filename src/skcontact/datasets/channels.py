@@ -16,6 +16,8 @@ slice(14, 21, None)
 
 from __future__ import annotations
 
+import numpy as np
+
 #: Joints of the arm: every signal and feature has one channel per joint.
 N_JOINTS = 7
 
@@ -76,3 +78,20 @@ def feature_channels(features, name: str) -> slice:
         raise ValueError(f"feature {name!r} is not among the channels' features {features}")
     start = N_JOINTS * features.index(name)
     return slice(start, start + N_JOINTS)
+
+
+def feature_block(signals, name: str):
+    """Feature ``name`` of a mapping of signal arrays (n_samples, 7): the signal itself, or
+    for a tracking error of :data:`ERRORS` its desired minus its measured signal, float64.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> signals = {"q_d": np.ones((2, 7)), "q": np.zeros((2, 7))}
+    >>> feature_block(signals, "e")[0, :3].tolist(), feature_block(signals, "q").shape
+    ([1.0, 1.0, 1.0], (2, 7))
+    """
+    if name in ERRORS:
+        desired, measured = ERRORS[name]
+        return np.asarray(signals[desired], np.float64) - np.asarray(signals[measured], np.float64)
+    return np.asarray(signals[name], np.float64)

@@ -20,7 +20,13 @@ from dataclasses import dataclass
 import numpy as np
 from sklearn.base import clone
 
-from ..datasets.channels import DEFAULT_FEATURES, ERRORS, N_JOINTS, check_features
+from ..datasets.channels import (
+    DEFAULT_FEATURES,
+    ERRORS,
+    N_JOINTS,
+    check_features,
+    feature_block,
+)
 from ..options import ON_BAD_SAMPLE
 from ..utils import check_choice
 from ._contract import deployment_plan
@@ -587,7 +593,7 @@ default="auto"
         """
         self._check_raw()
         if isinstance(recording, Mapping):
-            channels = np.concatenate([_feature(recording, f) for f in self.features], axis=1)
+            channels = np.concatenate([feature_block(recording, f) for f in self.features], axis=1)
             contact, stamps = np.asarray(recording["contact"]), np.asarray(recording["time"])
         else:
             channels = np.concatenate([recording.feature(f) for f in self.features], axis=1)
@@ -628,11 +634,3 @@ default="auto"
                     decisions.append(decision)
                     break
         return decisions
-
-
-def _feature(stream, name: str) -> np.ndarray:
-    """One feature block (n, 7) of a stream's signals: a signal, or a tracking error."""
-    if name in ERRORS:
-        desired, measured = ERRORS[name]
-        return np.asarray(stream[desired], np.float64) - np.asarray(stream[measured], np.float64)
-    return np.asarray(stream[name], np.float64)
