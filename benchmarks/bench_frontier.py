@@ -54,8 +54,8 @@ import numpy as np
 import pandas as pd
 import protocol
 
+from skcontact.choices import TRAINING_OPTIONS
 from skcontact.evaluation import choose_per_decision_time
-from skcontact.options import TRAINING_OPTIONS
 from skcontact.recommendations import OPTION_SEP, default_candidates
 
 RESULTS = Path(__file__).resolve().parent / "results"

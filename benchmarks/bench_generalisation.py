@@ -118,7 +118,7 @@ def window_pipeline(method: str, d: int, seed: int = 0):
     from skcontact.budgets import decide_at, recommended_classifier, window_classifier
 
     if method.endswith(SHIFT_AUGMENTED):
-        from skcontact.options import AugmentedClassifier
+        from skcontact.training import AugmentedClassifier
 
         name, family, clf = window_pipeline(method.removesuffix(SHIFT_AUGMENTED), d, seed)
         return (f"{name}, shift-modelled augmentation", family,

@@ -42,7 +42,7 @@ import numpy as np
 import pandas as pd
 import protocol
 
-from skcontact.options import TRAINING_OPTIONS
+from skcontact.choices import TRAINING_OPTIONS
 from skcontact.recommendations import OPTION_SEP
 
 RESULTS = Path(__file__).resolve().parent / "results"

@@ -106,7 +106,7 @@ def peer(method: str, threads: int, settings: Settings):
     if METHODS[method] == "sktime":
         from sktime.classification.deep_learning.convtran import ConvTranClassifierTorch
 
-        from skcontact.classifiers.adapters import SktimeClassifier
+        from skcontact.interop import SktimeClassifier
 
         return SktimeClassifier(ConvTranClassifierTorch(
             emb_size=CONVTRAN["emb_size"], num_heads=CONVTRAN["num_heads"], dim_ff=256,

@@ -81,8 +81,8 @@ def uea_models(settings: Settings, seed: int) -> dict:
     from sktime.classification.deep_learning.convtran import ConvTranClassifierTorch
 
     from skcontact import ConvTranClassifier, GRUClassifier, LSTMClassifier
-    from skcontact.classifiers.adapters import SktimeClassifier
     from skcontact.classifiers.convolution_based import MiniRocketClassifier
+    from skcontact.interop import SktimeClassifier
 
     epochs = settings.epochs
     common = {"train_split": None, "verbose": 0, "random_state": seed, "batch_size": 16,

@@ -212,7 +212,7 @@ def build_estimator(key: str, settings: Settings):
     if key == "arsenal":
         from sktime.classification.kernel_based import Arsenal
 
-        from skcontact.classifiers.adapters import SktimeClassifier
+        from skcontact.interop import SktimeClassifier
 
         return SktimeClassifier(
             Arsenal(num_kernels=2000, n_estimators=ARSENAL_ESTIMATORS, rocket_transform="rocket",
@@ -468,7 +468,7 @@ def run(settings: Settings, out: Path) -> list[Path]:
 def page(settings, frame, timings, early, early_timings, train, bench, info, total_s) -> str:
     import pandas as pd
 
-    from skcontact.commands import QUICK_RECORDINGS_PER_CLASS as quick_recordings
+    from skcontact.cli import QUICK_RECORDINGS_PER_CLASS as quick_recordings
 
     command = "python benchmarks/frontier_anchors.py" + (" --quick" if settings.quick else "")
     if settings.jobs != 1:
@@ -505,7 +505,7 @@ def page(settings, frame, timings, early, early_timings, train, bench, info, tot
         f"placements); dataset versions train {info['train']}, benchmark "
         f"{info['benchmark']}."
         + (f" `--quick`: {quick_recordings} recordings per class of each split "
-           "(`skcontact.commands.quick_subset`)." if settings.quick else ""),
+           "(`skcontact.cli.quick.quick_subset`)." if settings.quick else ""),
         "",
         "Input: at decision time d (ms after the onset) every anchor sees exactly what a robot "
         "has then — the whole prefix of each segment, 200 ms before the onset to d after it "

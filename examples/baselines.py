@@ -23,10 +23,10 @@ from sktime.classification.kernel_based import RocketClassifier
 from sktime.classification.model_evaluation import evaluate
 
 from skcontact import ContactClassifier, ContactWindows, GRUClassifier, MajorityVote
-from skcontact.classifiers.adapters import AsSktimeClassifier, SktimeClassifier
 from skcontact.classifiers.convolution_based import MiniRocketClassifier
 from skcontact.datasets import load_panda_contacts
 from skcontact.evaluation import evaluate_contacts, model_time_ms, recording_folds
+from skcontact.interop import AsSktimeClassifier, SktimeClassifier
 from skcontact.registry import make_baseline
 
 

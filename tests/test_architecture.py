@@ -1,8 +1,9 @@
 """The package's seams, read from its source: modules talk through public names, no
-function grows past a screen, and the tree keeps its promises (issue 19): a family of
-classifiers does not import another, a private module is imported only inside its own
-package, nothing imports a deprecated path, the deprecated modules stay thin shims, and a
-benchmark or verification script imports no other script (only its folder's shared
+function grows past a screen, and the tree keeps its promises (docs/architecture.md):
+imports go one way down the layers, a family of classifiers does not import another, a
+private module is imported only inside its own package, no file outgrows one concern, the
+light modules load no heavy library, no public name is a private one of scikit-learn, and
+a benchmark or verification script imports no other script (only its folder's shared
 module)."""
 
 import ast
@@ -112,8 +113,37 @@ def test_the_checks_catch_what_they_are_for(tmp_path):
         f"g ({MAX_BODY_LINES + 1} lines)"]
 
 
-# -- the tree (issue 19) ----------------------------------------------------------------
-FAMILIES = ("deep_learning", "convolution_based", "feature_based", "adapters")
+# -- the tree ---------------------------------------------------------------------------
+FAMILIES = ("deep_learning", "convolution_based", "feature_based")
+
+#: The package's layers, top first: a module imports (at module level or inside a function)
+#: only modules of its own layer or of the layers below (docs/architecture.md).
+LAYERS = (
+    ("cli",),
+    ("tuning",),
+    ("cascade",),
+    ("presets", "budgets", "recommendations", "paper"),
+    ("safety",),
+    ("interop",),
+    ("training",),
+    ("contact",),
+    ("evaluation",),
+    ("classifiers", "architectures"),
+    ("deployment",),
+    ("voting", "windows"),
+    ("simulation",),
+    ("datasets",),
+    ("registry", "choices"),
+    ("utils", "testing"),
+)
+#: Imports across layers upward that the tree allows: the simulated data sets are the one
+#: module of ``datasets`` that asks ``simulation`` for recordings.
+UPWARD_ALLOWED = {("skcontact.datasets.simulated", "simulation"),
+                  ("skcontact.datasets.builtin", "simulation")}
+#: Scripts under the package tree that are not modules of it (the C++ tests' bundle maker).
+NOT_MODULES = ("deployment/cpp/",)
+PACKAGE_MODULES = [p for p in MODULES
+                   if not str(p.relative_to(PACKAGE)).startswith(NOT_MODULES)]
 
 
 def _module_name(path) -> str:
@@ -149,17 +179,48 @@ def _family(module: str) -> str | None:
     return None
 
 
-def _deprecated_modules() -> set[str]:
-    from skcontact.utils import MOVED
+def layer_of(module: str) -> int | None:
+    """The index in :data:`LAYERS` of ``module``'s top-level part (None: the root package
+    or a name imported from it, such as ``skcontact.__version__``)."""
+    parts = module.split(".")
+    if len(parts) < 2:
+        return None
+    for index, layer in enumerate(LAYERS):
+        if parts[1] in layer:
+            return index
+    return None
 
-    return set(MOVED)
+
+def upward_imports(path, module=None) -> list[str]:
+    """Imports of ``path`` into a layer above its own (and into the top-level package's
+    lazy names, which would hide a cycle), but the allowed ones."""
+    module = module or _module_name(path)
+    own = layer_of(module)
+    found = []
+    for line, name in imported_modules(path, module):
+        target = layer_of(name)
+        if own is None or target is None or target >= own:
+            continue
+        if (module, name.split(".")[1]) in UPWARD_ALLOWED:
+            continue
+        found.append(f"{path.name}:{line}: {name}")
+    return found
 
 
-SHIMS = sorted(PACKAGE / f"{name.split('.')[1]}.py" for name in _deprecated_modules())
-NOT_SHIMS = [p for p in MODULES if p not in SHIMS]
+def test_every_top_level_module_and_package_has_a_layer():
+    tops = {p.relative_to(PACKAGE).parts[0].removesuffix(".py") for p in PACKAGE_MODULES}
+    tops -= {"__init__", "data"}
+    assert sorted(t for t in tops if layer_of(f"skcontact.{t}") is None) == []
 
 
-@pytest.mark.parametrize("path", NOT_SHIMS, ids=[str(p.relative_to(PACKAGE)) for p in NOT_SHIMS])
+@pytest.mark.parametrize("path", PACKAGE_MODULES,
+                         ids=[str(p.relative_to(PACKAGE)) for p in PACKAGE_MODULES])
+def test_imports_go_one_way_down_the_layers(path):
+    assert upward_imports(path) == []
+
+
+@pytest.mark.parametrize("path", PACKAGE_MODULES,
+                         ids=[str(p.relative_to(PACKAGE)) for p in PACKAGE_MODULES])
 def test_a_family_of_classifiers_does_not_import_another(path):
     own = _family(_module_name(path))
     if own is None:
@@ -168,7 +229,8 @@ def test_a_family_of_classifiers_does_not_import_another(path):
             if _family(name) not in (None, own)] == []
 
 
-@pytest.mark.parametrize("path", NOT_SHIMS, ids=[str(p.relative_to(PACKAGE)) for p in NOT_SHIMS])
+@pytest.mark.parametrize("path", PACKAGE_MODULES,
+                         ids=[str(p.relative_to(PACKAGE)) for p in PACKAGE_MODULES])
 def test_modules_import_private_modules_of_their_own_package_only(path):
     """``skcontact.deployment`` reads estimators through public names (``skcontact``,
     ``skcontact.classifiers.deep_learning``), never ``..._base``; so does every module."""
@@ -185,52 +247,71 @@ def test_modules_import_private_modules_of_their_own_package_only(path):
     assert bad == []
 
 
-OUTSIDE = sorted(p for folder in ("benchmarks", "verification", "examples") for p in
-                 (PACKAGE.parents[1] / folder).rglob("*.py"))
-READERS = NOT_SHIMS + OUTSIDE
+MAX_FILE_LINES = 700
 
 
-@pytest.mark.parametrize("path", READERS, ids=[str(p.relative_to(PACKAGE.parents[1]))
-                                                for p in READERS])
-def test_no_module_outside_a_shim_imports_a_deprecated_path(path):
-    old = _deprecated_modules()
-    found = []
-    for node in ast.walk(_tree(path)):
-        if isinstance(node, ast.ImportFrom) and not node.level:
-            names = [node.module or ""]
-        elif isinstance(node, ast.Import):
-            names = [alias.name for alias in node.names]
-        else:
-            continue
-        found += [f"{path.name}:{node.lineno}: {n}" for n in names if n in old]
-    if path.is_relative_to(PACKAGE):
-        found += [f"{path.name}:{line}: {name}" for line, name in imported_modules(path)
-                  if name in old]
-    assert found == []
+@pytest.mark.parametrize("path", PACKAGE_MODULES,
+                         ids=[str(p.relative_to(PACKAGE)) for p in PACKAGE_MODULES])
+def test_no_source_file_holds_more_than_one_concern_s_length(path):
+    n_lines = len(path.read_text().splitlines())
+    assert n_lines <= MAX_FILE_LINES, f"{path.name}: {n_lines} lines, split it by concern"
 
 
-@pytest.mark.parametrize("path", SHIMS, ids=[p.name for p in SHIMS])
-def test_a_deprecated_module_is_a_thin_shim(path):
-    """Only a docstring, the import of ``moved_module`` and its two functions."""
-    body = _tree(path).body
-    assert isinstance(body[0], ast.Expr) and "Deprecated" in body[0].value.value
-    assert [ast.unparse(node) for node in body[1:]] == [
-        "from .utils import moved_module",
-        "__getattr__, __dir__ = moved_module(__name__)",
-    ]
+@pytest.mark.parametrize("module, absent", [
+    ("skcontact.evaluation.statistics", ("torch", "skorch")),
+    ("skcontact.datasets", ("torch", "skorch")),
+    ("skcontact.registry", ("torch", "skorch", "sklearn")),
+    ("skcontact.choices", ("torch", "skorch", "sklearn")),
+    ("skcontact.cli", ("torch", "skorch", "sklearn")),
+])
+def test_light_modules_import_without_the_heavy_libraries(module, absent):
+    import subprocess
+    import sys
+
+    code = (f"import sys, {module}; "
+            f"print(','.join(m for m in {absent!r} if m in sys.modules))")
+    loaded = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                            check=True).stdout.strip()
+    assert loaded == "", f"import {module} loads {loaded}"
+
+
+def _public_names(module: str) -> list[str]:
+    import importlib
+
+    mod = importlib.import_module(module)
+    return list(getattr(mod, "__all__", []))
+
+
+PUBLIC_PACKAGES = ("skcontact", "skcontact.utils", "skcontact.training", "skcontact.safety",
+                   "skcontact.evaluation", "skcontact.deployment", "skcontact.windows",
+                   "skcontact.voting", "skcontact.contact", "skcontact.choices",
+                   "skcontact.registry")
+
+
+@pytest.mark.parametrize("module", PUBLIC_PACKAGES)
+def test_no_public_name_is_a_private_name_of_scikit_learn(module):
+    import importlib
+
+    mod = importlib.import_module(module)
+    leaked = [name for name in _public_names(module)
+              if "._" in getattr(getattr(mod, name), "__module__", "") and
+              getattr(getattr(mod, name), "__module__", "").startswith("sklearn")]
+    assert leaked == []
 
 
 def test_the_tree_checks_catch_what_they_are_for(tmp_path):
-    """A family importing another, a private module of another package, an old path."""
+    """A family importing another, a private module of another package, an upward import."""
     probe = tmp_path / "_probe.py"
     probe.write_text("from ..deep_learning._base import TimeSeriesNet\n"
-                     "from skcontact.networks import GRUClassifier\n")
-    names = [name for _, name in
-             imported_modules(probe, "skcontact.classifiers.feature_based._probe")]
+                     "def f():\n    from ...contact import ContactClassifier\n")
+    module = "skcontact.classifiers.feature_based._probe"
+    names = [name for _, name in imported_modules(probe, module)]
     assert "skcontact.classifiers.deep_learning._base" in names
     assert _family("skcontact.classifiers.deep_learning._base") == "deep_learning"
     assert _family("skcontact.classifiers.feature_based._probe") == "feature_based"
-    assert "skcontact.networks" in names and "skcontact.networks" in _deprecated_modules()
+    assert upward_imports(probe, module) == ["_probe.py:3: skcontact.contact",
+                                             "_probe.py:3: skcontact.contact.ContactClassifier"]
+    assert upward_imports(probe, "skcontact.cli._probe") == []
 
 
 #: The scripts' folders, and the shared modules a script of each may import.

@@ -72,7 +72,7 @@ class Subject:
 def _sktime_classifier():
     from sktime.classification.distance_based import KNeighborsTimeSeriesClassifier
 
-    from skcontact.classifiers.adapters import SktimeClassifier
+    from skcontact.interop import SktimeClassifier
 
     return SktimeClassifier(KNeighborsTimeSeriesClassifier(distance="euclidean"), random_state=0)
 

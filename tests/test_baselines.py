@@ -12,12 +12,12 @@ from sktime.classification.distance_based import KNeighborsTimeSeriesClassifier
 from sktime.classification.kernel_based import RocketClassifier
 
 from skcontact import ContactClassifier, ContactWindows, MajorityVote
-from skcontact.classifiers.adapters import SktimeClassifier
 from skcontact.classifiers.convolution_based import (
     MiniRocketClassifier,
     MultiRocketClassifier,
 )
 from skcontact.classifiers.feature_based import SummaryFeatures
+from skcontact.interop import SktimeClassifier
 from skcontact.registry import BASELINES, make_baseline
 from skcontact.utils import torch_threads
 from synthetic_contacts import make_contacts

@@ -50,7 +50,7 @@ def test_a_prefix_window_starts_at_the_segments_first_sample():
 def test_every_budget_has_a_recommendation_built_as_its_row_says():
     pytest.importorskip("sktime")
     from skcontact.budgets import RECOMMENDED, UNCAPPED, recommended_classifier
-    from skcontact.options import AugmentedClassifier, SeedEnsemble
+    from skcontact.training import AugmentedClassifier, SeedEnsemble
 
     wrappers = {None: type(None), "augmented": AugmentedClassifier,
                 "seed ensemble": SeedEnsemble}

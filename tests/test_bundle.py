@@ -1,6 +1,6 @@
 """The deployment bundle: its model graph computes the window model (checked by a numpy
 evaluator written here, from docs/bundle-schema.md alone), its manifest describes the
-plan, its golden decisions are the Python stream's, a guarded model keeps its guarantee,
+spec, its golden decisions are the Python stream's, a guarded model keeps its guarantee,
 the exporters warn where they lose it, and the command and the pure-Python reader work."""
 
 import json
@@ -21,7 +21,7 @@ from skcontact.deployment import (
     STREAM_COLUMNS,
     GuaranteeLostWarning,
     StreamingClassifier,
-    deployment_plan,
+    deployment_spec,
     export_bundle,
     export_onnx,
     export_torchscript,
@@ -200,18 +200,18 @@ def simulated_like(n=400, onsets=(120, 300), seed=0):
 # -- the graph --------------------------------------------------------------------------
 @pytest.mark.parametrize("name", sorted(MODELS))
 def test_the_graph_computes_the_window_model(name, fitted, tmp_path):
-    plan = deployment_plan(fitted[name])
+    spec = deployment_spec(fitted[name])
     folder = export_bundle(fitted[name], tmp_path / "bundle", golden=[])
     manifest, arrays = read_arrays(folder)
-    windows = np.random.default_rng(1).normal(scale=3.0, size=(6, *plan.input_shape))
+    windows = np.random.default_rng(1).normal(scale=3.0, size=(6, *spec.input_shape))
     windows = windows.astype(np.float32)
     with torch.no_grad():
-        expected = plan.module()(torch.from_numpy(windows)).numpy()
+        expected = spec.module()(torch.from_numpy(windows)).numpy()
     got = np.stack([evaluate(manifest["model"]["graph"], w.astype(np.float64), arrays)
                     for w in windows])
     np.testing.assert_allclose(got, expected, atol=TOLERANCE)
     assert manifest["model"]["realtime_safe"] and not list(folder.glob("*.pt"))
-    assert (manifest["model"]["n_channels"], manifest["model"]["length"]) == plan.input_shape
+    assert (manifest["model"]["n_channels"], manifest["model"]["length"]) == spec.input_shape
     ops = json.dumps(manifest["model"]["graph"])
     assert ('"op": "mean"' in ops) == (name == "ensemble")
     assert ('"op": "channel_affine"' in ops) == (name == "scaled")
@@ -224,13 +224,13 @@ def test_the_onnx_model_is_the_window_model_and_names_its_classes(fitted, tmp_pa
 
     model = fitted["graded"]
     folder = export_bundle(model, tmp_path / "bundle", golden=[])
-    plan = deployment_plan(model)
-    windows = np.random.default_rng(2).normal(scale=3.0, size=(4, *plan.input_shape))
+    spec = deployment_spec(model)
+    windows = np.random.default_rng(2).normal(scale=3.0, size=(4, *spec.input_shape))
     windows = windows.astype(np.float32)
     session = ort.InferenceSession(str(folder / "model.onnx"),
                                    providers=["CPUExecutionProvider"])
     np.testing.assert_allclose(session.run(None, {"x": windows})[0],
-                               plan.window_proba(windows), atol=TOLERANCE)
+                               spec.window_proba(windows), atol=TOLERANCE)
     props = {p.key: p.value for p in onnx.load(folder / "model.onnx").metadata_props}
     assert json.loads(props["classes"]) == ["aluminium", "human", "pvc"]
     assert "priority_threshold" not in props
@@ -238,12 +238,12 @@ def test_the_onnx_model_is_the_window_model_and_names_its_classes(fitted, tmp_pa
 
 def test_the_manifest_describes_the_plan(fitted, tmp_path):
     model = fitted["graded"]
-    plan = deployment_plan(model)
+    spec = deployment_spec(model)
     folder = export_bundle(model, tmp_path / "bundle", golden=[], on_bad_sample="abstain",
                            max_contact_ms=None)
     manifest = json.loads((folder / "manifest.json").read_text())
     assert manifest["schema"] == "skcontact-bundle" and manifest["schema_version"] == 1
-    schedule = plan.schedule
+    schedule = spec.schedule
     assert manifest["schedule"] == {"length": schedule.length, "offset": schedule.offset,
                                     "step": schedule.step, "n_windows": schedule.n_windows,
                                     "onset_index": schedule.onset_index}
@@ -375,16 +375,16 @@ def test_multirocket_features_become_a_torchscript_node_before_a_native_head(con
     X, y, groups = contacts
     model = decide_at(50, MultiRocketClassifier(n_kernels=84, random_state=0), prefix=True,
                       random_state=0).fit(X, y, groups=groups)
-    plan = deployment_plan(model)
+    spec = deployment_spec(model)
     folder = export_bundle(model, tmp_path / "bundle", golden=[])
     manifest, arrays = read_arrays(folder)
     graph = manifest["model"]["graph"]
     assert [step["op"] for step in graph["steps"]] == ["torchscript", "linear", "decision"]
     assert graph["steps"][0]["file"] == "model.pt" and not manifest["model"]["realtime_safe"]
-    windows = np.random.default_rng(3).normal(scale=3.0, size=(3, *plan.input_shape))
+    windows = np.random.default_rng(3).normal(scale=3.0, size=(3, *spec.input_shape))
     windows = windows.astype(np.float32)
     got = np.stack([evaluate(graph, w.astype(np.float64), arrays) for w in windows])
-    np.testing.assert_allclose(got, plan.window_proba(windows), atol=TOLERANCE)
+    np.testing.assert_allclose(got, spec.window_proba(windows), atol=TOLERANCE)
 
 
 def test_a_network_becomes_a_torchscript_node(tmp_path):
@@ -396,12 +396,12 @@ def test_a_network_becomes_a_torchscript_node(tmp_path):
     manifest = json.loads((folder / "manifest.json").read_text())
     node = manifest["model"]["graph"]
     assert node["op"] == "torchscript" and not manifest["model"]["realtime_safe"]
-    plan = deployment_plan(model)
-    assert node["input"] == list(plan.input_shape) and node["output"] == [3]
+    spec = deployment_spec(model)
+    assert node["input"] == list(spec.input_shape) and node["output"] == [3]
     scripted = torch.jit.load(str(folder / node["file"]))
-    window = torch.from_numpy(X[:1, :, :plan.input_shape[1]])
+    window = torch.from_numpy(X[:1, :, :spec.input_shape[1]])
     with torch.no_grad():
-        np.testing.assert_allclose(scripted(window).numpy(), plan.window_proba(window.numpy()),
+        np.testing.assert_allclose(scripted(window).numpy(), spec.window_proba(window.numpy()),
                                    atol=TOLERANCE)
 
 

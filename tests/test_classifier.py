@@ -9,7 +9,7 @@ from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import FunctionTransformer
 from skorch.dataset import ValidSplit
 
-import skcontact.classifier as classifier_module
+import skcontact.contact as classifier_module
 from skcontact import (
     ContactClassifier,
     ContactWindows,

@@ -23,13 +23,13 @@ from skcontact.budgets import decide_at, with_option
 from skcontact.classifiers.convolution_based import HydraClassifier, MultiRocketClassifier
 from skcontact.deployment import (
     StreamingClassifier,
-    deployment_plan,
+    deployment_spec,
     export_onnx,
     export_torchscript,
     make_backend,
-    mean_plan,
+    mean_spec,
 )
-from skcontact.options import ChannelScaler
+from skcontact.training import ChannelScaler
 
 TOLERANCE = 1e-5
 BACKENDS = ("auto", "torch", "torchscript", "onnxruntime", "estimator")
@@ -95,10 +95,10 @@ def test_streamed_decisions_are_predict_for_every_backend(fitted, contacts):
 def test_exported_probabilities_are_the_estimators(fitted, contacts, tmp_path):
     ort = pytest.importorskip("onnxruntime")
     name, model = fitted
-    plan = deployment_plan(model)
-    windows = plan.schedule.cut(plan.check_segments(contacts[3]))
+    spec = deployment_spec(model)
+    windows = spec.schedule.cut(spec.check_segments(contacts[3]))
     windows = np.ascontiguousarray(windows.reshape(-1, *windows.shape[2:]), dtype=np.float32)
-    expected = plan.window_proba(windows)
+    expected = spec.window_proba(windows)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DeprecationWarning)  # TorchScript, torch 2.13
         scripted = export_torchscript(model, tmp_path / "m.pt")
@@ -177,7 +177,7 @@ def test_a_pipeline_step_without_a_module_is_named(contacts):
     pipe.fit(X, y, contactclassifier__groups=groups)
     with pytest.raises(TypeError, match="step 'functiontransformer' \\(FunctionTransformer\\) "
                                         "has no inference_module"):
-        deployment_plan(pipe)
+        deployment_spec(pipe)
 
 
 def test_an_ensemble_of_members_with_early_rules_is_refused(contacts):
@@ -185,7 +185,7 @@ def test_an_ensemble_of_members_with_early_rules_is_refused(contacts):
     members = [CONFIGURATIONS["prefix Hydra"]().fit(X, y, groups=groups) for _ in range(2)]
     members[1].vote_.set_params(early_stop=True)
     with pytest.raises(ValueError, match="member 1 .* has early-decision rules"):
-        mean_plan([deployment_plan(m) for m in members], "SeedEnsemble")
+        mean_spec([deployment_spec(m) for m in members], "SeedEnsemble")
 
 
 class CentroidWindows(ClassifierMixin, BaseEstimator):

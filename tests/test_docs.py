@@ -17,13 +17,13 @@ PUBLIC_MODULES = (
     "skcontact.evaluation", "skcontact.evaluation.plotting", "skcontact.evaluation.statistics",
     "skcontact.classifiers", "skcontact.classifiers.deep_learning",
     "skcontact.classifiers.convolution_based", "skcontact.classifiers.feature_based",
-    "skcontact.classifiers.adapters", "skcontact.architectures", "skcontact.registry",
-    "skcontact.cli", "skcontact.simulation", "skcontact.geometry", "skcontact.paper",
-    "skcontact.options", "skcontact.utils", "skcontact.evaluation.metrics",
+    "skcontact.interop", "skcontact.architectures", "skcontact.registry",
+    "skcontact.cli", "skcontact.simulation", "skcontact.windows", "skcontact.paper",
+    "skcontact.choices", "skcontact.training", "skcontact.utils", "skcontact.evaluation.metrics",
     "skcontact.evaluation.latency", "skcontact.evaluation.model_selection",
     "skcontact.datasets.channels", "skcontact.evaluation.exits",
     "skcontact.budgets", "skcontact.recommendations", "skcontact.datasets.rosbag",
-    "skcontact.safety",
+    "skcontact.safety", "skcontact.contact",
     "skcontact.evaluation.shift", "skcontact.simulation.robot", "skcontact.simulation.generated",
 )  # fmt: skip
 

@@ -25,15 +25,13 @@ from skcontact.evaluation import (
     max_n_predictions,
     median_call_ms,
     model_time_ms,
-    paper_grid,
     per_class_table,
-    plot_confusion_matrix,
-    plot_preprocessing,
-    plot_voting,
     recording_cv,
     revoted,
     voting_table,
 )
+from skcontact.evaluation.plotting import plot_confusion_matrix, plot_preprocessing, plot_voting
+from skcontact.paper import paper_grid
 from synthetic_contacts import make_contacts
 
 matplotlib.use("Agg")
@@ -246,7 +244,7 @@ def test_optional_dependencies_are_imported_lazily():
     """``import skcontact`` and these modules need neither sktime nor matplotlib."""
     code = (
         "import sys, skcontact, skcontact.evaluation, skcontact.registry, "
-        "skcontact.classifiers.convolution_based, skcontact.classifiers.adapters; "
+        "skcontact.classifiers.convolution_based, skcontact.interop; "
         "assert 'matplotlib' not in sys.modules and 'sktime' not in sys.modules"
     )
     subprocess.run([sys.executable, "-c", code], check=True)

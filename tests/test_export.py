@@ -11,6 +11,7 @@ from skcontact import (
     GRUClassifier,
     LSTMClassifier,
 )
+from skcontact.choices import BACKENDS
 from skcontact.deployment import (
     EstimatorBackend,
     TorchBackend,
@@ -20,7 +21,6 @@ from skcontact.deployment import (
     make_backend,
     probability_module,
 )
-from skcontact.options import BACKENDS
 from skcontact.utils import torch_threads
 
 TOLERANCE = 1e-5
@@ -153,13 +153,13 @@ def test_errors_name_the_problem():
     from sklearn.exceptions import NotFittedError
 
     with pytest.raises(TypeError, match="export_onnx cannot export object: object has no "
-                                        "deployment plan"):
+                                        "deployment spec"):
         export_onnx(object())
     with pytest.raises(NotFittedError):
         export_torchscript(LSTMClassifier())
     with pytest.raises(ValueError, match="backend must be one of"):
         make_backend("tensorrt", None)
-    with pytest.raises(TypeError, match="LSTMClassifier has no deployment plan"):
+    with pytest.raises(TypeError, match="LSTMClassifier has no deployment spec"):
         EstimatorBackend(LSTMClassifier())
     with pytest.raises(ValueError, match="n_threads must be >= 1"):
         TorchBackend(LSTMClassifier(), n_threads=0)

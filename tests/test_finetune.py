@@ -212,7 +212,7 @@ def test_a_contact_classifier_fine_tunes_from_a_contact_classifier_file(
         contacts, pipeline, pretrained_file):
     from sklearn.pipeline import make_pipeline
 
-    from skcontact.options import ChannelScaler
+    from skcontact.training import ChannelScaler
 
     X, y, groups = contacts
     assert network_of(skcontact.load(pretrained_file)).input_shape_ == (4, 50)

@@ -10,8 +10,8 @@ from sktime.classification.model_evaluation import evaluate
 from sktime.utils.estimator_checks import check_estimator
 
 from skcontact import ContactWindows, MajorityVote
-from skcontact.classifiers.adapters import AsSktimeClassifier
 from skcontact.evaluation import recording_folds
+from skcontact.interop import AsSktimeClassifier
 from synthetic_contacts import make_contacts
 from tiny_models import sliding_pipeline, tiny_gru
 

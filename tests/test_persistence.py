@@ -3,12 +3,10 @@
 import hashlib
 import io
 import json
-import pickle
 import zipfile
 
 import numpy as np
 import pytest
-import torch
 from sklearn.linear_model import LogisticRegression
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import FunctionTransformer
@@ -66,16 +64,16 @@ def test_the_fitted_windows_and_vote_are_stored_not_the_loading_versions_default
         tmp_path, monkeypatch):
     """A model fitted with the default components keeps them, whatever the defaults of the
     skcontact that loads it."""
-    from skcontact import classifier
+    from skcontact import contact
 
     X, y, groups = make_contacts(n_recordings=9)
     clf = ContactClassifier(
         estimator=GRUClassifier(module__hidden_size=4, max_epochs=1, verbose=0),
         random_state=0).fit(X, y, groups=groups)
     path = skcontact.save(clf, tmp_path / "defaults.skc")
-    monkeypatch.setitem(classifier.DEFAULT_COMPONENTS, "windows",
+    monkeypatch.setitem(contact.DEFAULT_COMPONENTS, "windows",
                         lambda: ContactWindows(offset_ms=50, step=4))
-    monkeypatch.setitem(classifier.DEFAULT_COMPONENTS, "vote",
+    monkeypatch.setitem(contact.DEFAULT_COMPONENTS, "vote",
                         lambda: MajorityVote(kind="soft", n_predictions=8))
     loaded = skcontact.load(path)
     assert loaded.windows is None and loaded.vote is None  # the configuration as given
@@ -85,38 +83,13 @@ def test_the_fitted_windows_and_vote_are_stored_not_the_loading_versions_default
     assert np.array_equal(loaded.predict_proba(X), clf.predict_proba(X))
 
 
-@pytest.mark.filterwarnings("ignore:.*was written with:UserWarning")  # a newer torch later
-def test_a_file_of_format_1_still_loads_with_the_same_predictions():
-    """tests/data/model_format1.skc was written by skcontact's format 1 (before the fitted
-    windows and vote were stored); its predictions were recorded beside it."""
-    from pathlib import Path
-
-    data = Path(__file__).parent / "data"
-    loaded = skcontact.load(data / "model_format1.skc")
-    expected = np.load(data / "model_format1_expected.npz")
-    np.testing.assert_allclose(loaded.predict_proba(expected["X"]), expected["proba"],
-                               rtol=1e-5, atol=1e-6)
-    assert loaded.decision_latency_ms() == float(expected["latency"])
-    assert json.loads(zipfile.ZipFile(data / "model_format1.skc").read("config.json"))[
-        "format_version"] == 1
-
-
-@pytest.mark.filterwarnings("ignore:.*was written with:UserWarning")  # a newer torch later
-def test_a_file_of_format_2_written_before_the_package_tree_moved_still_loads():
-    """tests/data/model_format2.skc was written before issue 19 moved the modules (it names
-    ``skcontact.modules.ConvTranModule``; tests/data/make_model_format2.py made it): it
-    loads with the predictions recorded beside it."""
-    from pathlib import Path
-
-    data = Path(__file__).parent / "data"
-    config = json.loads(zipfile.ZipFile(data / "model_format2.skc").read("config.json"))
-    assert config["format_version"] == 2
-    assert "skcontact.modules.ConvTranModule" in json.dumps(config)
-    loaded = skcontact.load(data / "model_format2.skc")
-    expected = np.load(data / "model_format2_expected.npz")
-    np.testing.assert_allclose(loaded.predict_proba(expected["X"]), expected["proba"],
-                               rtol=1e-5, atol=1e-6)
-    assert loaded.decision_latency_ms() == float(expected["latency"])
+@pytest.mark.parametrize("version", [1, 2])
+def test_a_file_of_an_older_format_is_refused_saying_what_to_do(tmp_path, gru_model, version):
+    path = skcontact.save(gru_model[0], tmp_path / "m.skc")
+    rewrite(path, config=lambda c: {**c, "format_version": version})
+    with pytest.raises(ModelFileError, match=f"format version {version}; this skcontact reads "
+                       "version 3 only .*save them again"):
+        skcontact.load(path)
 
 
 def test_loaded_model_keeps_training(tmp_path, gru_model):
@@ -209,23 +182,6 @@ def _digest(path, replaced):
     return digest.hexdigest()
 
 
-@pytest.mark.filterwarnings("ignore:.*was written with:UserWarning")
-def test_a_format_2_file_whose_weights_would_run_code_is_refused(tmp_path):
-    from pathlib import Path
-    from shutil import copyfile
-
-    path = copyfile(Path(__file__).parent / "data" / "model_format2.skc", tmp_path / "m.skc")
-    target = tmp_path / "pwned"
-    buffer = io.BytesIO()
-    torch.save({"weight": Payload(target)}, buffer, pickle_module=pickle)
-    evil = buffer.getvalue()
-    rewrite(path, members={"weights.pt": evil},
-            config=lambda c: {**c, "weights_sha256": hashlib.sha256(evil).hexdigest()})
-    with pytest.raises(ModelFileError, match="not plain tensors and were refused"):
-        skcontact.load(path)
-    assert not target.exists()
-
-
 def test_configuration_may_only_name_known_packages(tmp_path, gru_model):
     path = skcontact.save(gru_model[0], tmp_path / "m.skc")
 
@@ -243,7 +199,7 @@ def test_what_cannot_be_saved(tmp_path):
 
     with pytest.raises(NotFittedError):
         skcontact.save(ContactClassifier(), tmp_path / "m.skc")
-    with pytest.raises(TypeError, match="LogisticRegression has no deployment plan"):
+    with pytest.raises(TypeError, match="LogisticRegression has no deployment spec"):
         skcontact.save(LogisticRegression(), tmp_path / "m.skc")
     flatten = FunctionTransformer(lambda X: X.reshape(len(X), -1))
     clf, _ = fitted(make_pipeline(flatten, LogisticRegression()))

@@ -10,7 +10,7 @@ from sklearn.dummy import DummyClassifier
 
 from skcontact import ContactClassifier, GRUClassifier, paper
 from skcontact.budgets import window_classifier
-from skcontact.options import WINDOW_CLASSIFIERS
+from skcontact.choices import WINDOW_CLASSIFIERS
 from skcontact.registry import BASELINES, ESTIMATORS, make, make_baseline, names, spec
 from skcontact.utils import EXTRA_MODULES, uses_validation_split
 
@@ -21,7 +21,7 @@ def test_a_name_or_alias_in_any_case_finds_the_same_spec(text):
 
 
 def test_every_spec_is_consistent():
-    families = {"deep_learning", "convolution_based", "feature_based", "adapters", "dummy"}
+    families = {"deep_learning", "convolution_based", "feature_based", "interop", "dummy"}
     keys = [k for s in ESTIMATORS.values()
             for k in {s.name, s.display.lower(), *(a.lower() for a in s.aliases)}]
     assert len(keys) == len(set(keys)), "a name or alias names two estimators"

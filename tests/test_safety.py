@@ -234,11 +234,11 @@ def test_deploying_refuses_a_hard_vote_or_an_estimator_without_a_plan(guarded_bu
         warnings.simplefilter("ignore", UserWarning)  # few distinct hard-vote fractions
         guard.fit(test.X, test.y, groups=test.groups)
     with pytest.raises(ValueError, match="soft vote without early-decision rules"):
-        guard.deployment_plan()
+        guard.deployment_spec()
     X, y, groups = _recordings(np.random.default_rng(7), 30)
     stub = RecallGuarantee(frozen(), recall=0.9).fit(X, y, groups=groups)
-    with pytest.raises(TypeError, match="ScoreColumn has no deployment plan"):
-        stub.deployment_plan()
+    with pytest.raises(TypeError, match="ScoreColumn has no deployment spec"):
+        stub.deployment_spec()
 
 
 def test_calibrate_threshold_from_scores_is_what_the_guarantee_fits():
@@ -270,7 +270,7 @@ def test_calibrate_threshold_from_scores_is_what_the_guarantee_fits():
 
 def test_the_guarantee_itself_saves_streams_and_exports(guarded_builtin, tmp_path):
     """Save, load, stream and ONNX export take the RecallGuarantee itself (its
-    deployment plan): the guarded decisions on every path."""
+    deployment spec): the guarded decisions on every path."""
     import onnxruntime  # noqa: F401  (the export extra; installed with the test extra)
 
     from skcontact import load, save
@@ -287,9 +287,9 @@ def test_the_guarantee_itself_saves_streams_and_exports(guarded_builtin, tmp_pat
     for backend in ("estimator", "onnxruntime"):
         streamed = StreamingClassifier(loaded, backend=backend).replay_contacts(test.X[:30])
         assert [d.label for d in streamed] == expected[:30].tolist()
-    plan = guard.deployment_plan()
-    assert plan.vote.priority_class == "human" and plan.vote.priority_threshold == \
-        guard.threshold_ and plan.owner.startswith("RecallGuarantee(")
+    spec = guard.deployment_spec()
+    assert spec.vote.priority_class == "human" and spec.vote.priority_threshold == \
+        guard.threshold_ and spec.owner.startswith("RecallGuarantee(")
 
 
 def test_a_guarded_graded_seed_ensemble_streams_its_guarded_decisions():

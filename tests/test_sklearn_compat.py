@@ -18,7 +18,7 @@ from skcontact import (
 )
 from skcontact.classifiers.convolution_based import HydraClassifier
 from skcontact.classifiers.feature_based import SummaryFeatures
-from skcontact.options import AugmentedClassifier, ChannelScaler, SeedEnsemble
+from skcontact.training import AugmentedClassifier, ChannelScaler, SeedEnsemble
 
 SKORCH_INIT = (
     "skorch's NeuralNet.__init__ sets history_, initialized_ and virtual_params_; the "
@@ -62,8 +62,8 @@ ESTIMATORS = [
 if importlib.util.find_spec("sktime") is not None:  # the baselines need the sktime extra
     from sktime.classification.distance_based import KNeighborsTimeSeriesClassifier
 
-    from skcontact.classifiers.adapters import SktimeClassifier
     from skcontact.classifiers.convolution_based import MiniRocketClassifier, MultiRocketClassifier
+    from skcontact.interop import SktimeClassifier
 
     ESTIMATORS += [
         SktimeClassifier(KNeighborsTimeSeriesClassifier(distance="euclidean"), random_state=0),

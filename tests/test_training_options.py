@@ -8,7 +8,7 @@ from sklearn.base import BaseEstimator, ClassifierMixin, clone
 from sklearn.model_selection import GridSearchCV, StratifiedGroupKFold
 from sklearn.pipeline import make_pipeline
 
-from skcontact.options import AugmentedClassifier, ChannelScaler, SeedEnsemble, augment_contacts
+from skcontact.training import AugmentedClassifier, ChannelScaler, SeedEnsemble, augment_contacts
 from synthetic_contacts import make_contacts
 from tiny_models import fixed_pipeline
 
@@ -311,7 +311,7 @@ def test_fit_with_groups_routes_recordings_to_a_pipelines_last_step():
     from sklearn.base import BaseEstimator, ClassifierMixin
     from sklearn.pipeline import make_pipeline
 
-    from skcontact.options import ChannelScaler
+    from skcontact.training import ChannelScaler
     from skcontact.utils import fit_with_groups
 
     class Seen(ClassifierMixin, BaseEstimator):

@@ -94,7 +94,7 @@ def run_sktime():
     from skorch import NeuralNet
     from sktime.utils.estimator_checks import check_estimator
 
-    from skcontact.classifiers.adapters import AsSktimeClassifier
+    from skcontact.interop import AsSktimeClassifier
 
     interop = _load_test_module("test_interop")
     excluded_reason = (

@@ -18,7 +18,7 @@ __version__ = "0.1.0"
 
 #: public name -> module of the package that defines it
 _SOURCES = {
-    "ContactClassifier": "classifier",
+    "ContactClassifier": "contact",
     "ContactWindows": "windows",
     "ConvTranClassifier": "classifiers.deep_learning",
     "GRUClassifier": "classifiers.deep_learning",
@@ -41,8 +41,8 @@ __all__ = [
 ]
 
 if TYPE_CHECKING:  # static analysers and documentation tools see the plain imports
-    from .classifier import ContactClassifier
     from .classifiers.deep_learning import ConvTranClassifier, GRUClassifier, LSTMClassifier
+    from .contact import ContactClassifier
     from .deployment import load, save
     from .voting import MajorityVote
     from .windows import ContactWindows

@@ -19,8 +19,8 @@ the accuracy–latency frontier recommends for a budget: :data:`RECOMMENDED`, wi
 from __future__ import annotations
 
 from . import registry
-from .classifier import ContactClassifier
-from .options import TRAINING_OPTIONS, WINDOW_CLASSIFIERS
+from .choices import TRAINING_OPTIONS, WINDOW_CLASSIFIERS
+from .contact import ContactClassifier
 from .recommendations import (
     COMPUTE_CAP_MS,
     Recommendation,
@@ -128,12 +128,12 @@ def window_classifier(name: str, *, random_state=None, graded=False):
 
 
 def with_option(classifier, option: str, *, random_state=None, n_members=ENSEMBLE_MEMBERS):
-    """``classifier`` with one training option of :data:`skcontact.options.TRAINING_OPTIONS`.
+    """``classifier`` with one training option of :data:`skcontact.choices.TRAINING_OPTIONS`.
 
     ``"channel scaling"``: ``make_pipeline(ChannelScaler(), classifier)`` (fit it with
     ``contactclassifier__groups=``); ``"augmented"``: an
-    :class:`~skcontact.options.AugmentedClassifier` with :data:`AUGMENTATION`;
-    ``"seed ensemble"``: a :class:`~skcontact.options.SeedEnsemble` of ``n_members``.
+    :class:`~skcontact.training.AugmentedClassifier` with :data:`AUGMENTATION`;
+    ``"seed ensemble"``: a :class:`~skcontact.training.SeedEnsemble` of ``n_members``.
 
     Examples
     --------
@@ -144,15 +144,15 @@ def with_option(classifier, option: str, *, random_state=None, n_members=ENSEMBL
     if option == "channel scaling":
         from sklearn.pipeline import make_pipeline
 
-        from .options import ChannelScaler
+        from .training import ChannelScaler
 
         return make_pipeline(ChannelScaler(), classifier)
     if option == "augmented":
-        from .options import AugmentedClassifier
+        from .training import AugmentedClassifier
 
         return AugmentedClassifier(classifier, random_state=random_state, **AUGMENTATION)
     if option == "seed ensemble":
-        from .options import SeedEnsemble
+        from .training import SeedEnsemble
 
         return SeedEnsemble(classifier, n_members=n_members, random_state=random_state)
     raise ValueError(f"option must be one of {TRAINING_OPTIONS}, got {option!r}")
@@ -231,8 +231,8 @@ def recommended_classifier(budget_ms, *, random_state=None, graded=False,
     :meth:`~skcontact.recommendations.Recommendation.build` (:func:`decide_at`,
     :func:`window_classifier` and :func:`with_option`). A plain
     :class:`~skcontact.ContactClassifier` where the row has no option; an
-    :class:`~skcontact.options.AugmentedClassifier` or a
-    :class:`~skcontact.options.SeedEnsemble` (five fits) otherwise; each saves, exports
+    :class:`~skcontact.training.AugmentedClassifier` or a
+    :class:`~skcontact.training.SeedEnsemble` (five fits) otherwise; each saves, exports
     and streams (:mod:`skcontact.deployment`). Fit it with ``groups=`` (each contact's
     recording).
 

@@ -16,7 +16,7 @@ Examples
 from __future__ import annotations
 
 from . import registry
-from .classifier import ContactClassifier
+from .contact import ContactClassifier
 from .voting import MajorityVote
 from .windows import ContactWindows
 

@@ -65,7 +65,7 @@ BUILTIN_PATH = Path(__file__).resolve().parent / "data" / "recommendations.json"
 class Recommendation:
     """One row: what to fit for a budget.
 
-    ``window_classifier`` is a name of :data:`skcontact.options.WINDOW_CLASSIFIERS` or a
+    ``window_classifier`` is a name of :data:`skcontact.choices.WINDOW_CLASSIFIERS` or a
     network of :mod:`skcontact.registry`'s ``"paper"`` role (``"ConvTran"``).
 
     Examples
@@ -97,7 +97,7 @@ class Recommendation:
         ValueError: candidate 'Hydra + dropout': the option must be one of (...), got 'dropout'
         """
         from . import registry
-        from .options import TRAINING_OPTIONS, WINDOW_CLASSIFIERS
+        from .choices import TRAINING_OPTIONS, WINDOW_CLASSIFIERS
 
         if not isinstance(candidate, str):
             raise ValueError(f"a candidate must be a name such as 'Hydra prefix', got "
@@ -153,7 +153,7 @@ class Recommendation:
         """
         from . import registry
         from .budgets import ENSEMBLE_MEMBERS, decide_at, window_classifier, with_option
-        from .options import WINDOW_CLASSIFIERS
+        from .choices import WINDOW_CLASSIFIERS
 
         if self.window_classifier in WINDOW_CLASSIFIERS:
             estimator = window_classifier(self.window_classifier, random_state=random_state,

@@ -10,7 +10,7 @@ it, :func:`names` lists those of a role:
 * ``"paper"`` — the paper's networks (:data:`skcontact.paper.MODELS`, ``skcontact tune
   --model``, the tuning spaces);
 * ``"budget"`` — the window classifiers of :func:`skcontact.budgets.window_classifier`
-  (:data:`skcontact.options.WINDOW_CLASSIFIERS`);
+  (:data:`skcontact.choices.WINDOW_CLASSIFIERS`);
 * ``"baseline"`` — the benchmark baselines (:data:`BASELINES`, :func:`make_baseline`).
 
 This module imports nothing heavy: a factory imports its estimator's module (and the
@@ -46,8 +46,8 @@ class EstimatorSpec:
     display : str
         How tables and the budgets name it (``"MiniRocket"``, ``"GRU"``).
     family : str
-        ``"deep_learning"``, ``"convolution_based"``, ``"feature_based"``, ``"adapters"``
-        (an sktime classifier through :class:`~skcontact.classifiers.adapters.SktimeClassifier`)
+        ``"deep_learning"``, ``"convolution_based"``, ``"feature_based"``, ``"interop"``
+        (an sktime classifier through :class:`~skcontact.interop.SktimeClassifier`)
         or ``"dummy"``.
     factory : str
         ``"module:Class"``, built as ``Class(random_state=...)``, or ``"module:function"``,
@@ -116,6 +116,8 @@ def _spec(name, display, family, factory, description, *, aliases=(), extra=None
 _DEEP = "skcontact.classifiers.deep_learning"
 _CONV = "skcontact.classifiers.convolution_based"
 _HERE = "skcontact.registry"
+_SKTIME = "skcontact.interop:build_sktime"
+_SUMMARY = "skcontact.classifiers.feature_based:build_summary"
 
 #: Every window classifier by canonical name (see :class:`EstimatorSpec`).
 ESTIMATORS = {s.name: s for s in (
@@ -140,18 +142,18 @@ ESTIMATORS = {s.name: s for s in (
     _spec("hydra", "Hydra", "convolution_based", f"{_CONV}:HydraClassifier",
           "HydraClassifier: competing convolutional kernels + ridge, in torch",
           aliases=("HydraClassifier",), roles=("budget",)),
-    _spec("minirocket-sktime", "MiniRocket (sktime)", "adapters", f"{_HERE}:build_sktime",
+    _spec("minirocket-sktime", "MiniRocket (sktime)", "interop", _SKTIME,
           "sktime RocketClassifier(rocket_transform='minirocket') as is", extra="sktime"),
-    _spec("arsenal", "Arsenal", "adapters", f"{_HERE}:build_sktime",
+    _spec("arsenal", "Arsenal", "interop", _SKTIME,
           "sktime Arsenal: an ensemble of ROCKET ridge classifiers (probabilities)",
           extra="sktime"),
-    _spec("knn-dtw", "1-NN DTW", "adapters", f"{_HERE}:build_sktime",
+    _spec("knn-dtw", "1-NN DTW", "interop", _SKTIME,
           "sktime 1-NN with DTW (Sakoe-Chiba band of 10 %)", extra="sktime"),
-    _spec("summary", "Summary", "feature_based", f"{_HERE}:build_summary",
+    _spec("summary", "Summary", "feature_based", _SUMMARY,
           "SummaryFeatures + random forest (200 trees): sktime's SummaryClassifier, fast"),
-    _spec("summary-sktime", "Summary (sktime)", "adapters", f"{_HERE}:build_sktime",
+    _spec("summary-sktime", "Summary (sktime)", "interop", _SKTIME,
           "sktime SummaryClassifier as is (slow on many windows)", extra="sktime"),
-    _spec("convtran-sktime", "ConvTran (sktime)", "adapters", f"{_HERE}:build_sktime",
+    _spec("convtran-sktime", "ConvTran (sktime)", "interop", _SKTIME,
           "sktime ConvTranClassifierTorch, set up like ConvTranClassifier", extra="sktime"),
 )}
 
@@ -221,69 +223,6 @@ def build_dummy(spec: EstimatorSpec, random_state=None):
     from sklearn.dummy import DummyClassifier
 
     return DummyClassifier(strategy="prior", random_state=random_state)
-
-
-def build_summary(spec: EstimatorSpec, random_state=None):
-    """SummaryFeatures and a random forest of 200 trees.
-
-    Examples
-    --------
-    >>> build_summary(ESTIMATORS["summary"], 0).steps[0][0]
-    'summaryfeatures'
-    """
-    from sklearn.ensemble import RandomForestClassifier
-    from sklearn.pipeline import make_pipeline
-
-    from .classifiers.feature_based import SummaryFeatures
-
-    return make_pipeline(SummaryFeatures(),
-                         RandomForestClassifier(n_estimators=200, random_state=random_state))
-
-
-def build_sktime(spec: EstimatorSpec, random_state=None):
-    """One of sktime's classifiers as a window classifier (sktime needed).
-
-    Examples
-    --------
-    >>> build_sktime(ESTIMATORS["knn-dtw"], 0).estimator.distance
-    'dtw'
-    """
-    from .classifiers.adapters import SktimeClassifier
-
-    return SktimeClassifier(_sktime_estimator(spec.name), random_state=random_state,
-                            has_proba=True if spec.name == "convtran-sktime" else None)
-
-
-def _sktime_estimator(name: str):
-    if name == "minirocket-sktime":
-        from sktime.classification.kernel_based import RocketClassifier
-
-        return RocketClassifier(rocket_transform="minirocket")
-    if name == "arsenal":
-        from sktime.classification.kernel_based import Arsenal
-
-        return Arsenal(num_kernels=1000, n_estimators=10, rocket_transform="minirocket")
-    if name == "knn-dtw":
-        from sktime.classification.distance_based import KNeighborsTimeSeriesClassifier
-
-        return KNeighborsTimeSeriesClassifier(
-            n_neighbors=1, distance="dtw", distance_params={"window": 0.1}
-        )
-    if name == "summary-sktime":
-        from sklearn.ensemble import RandomForestClassifier
-        from sktime.classification.feature_based import SummaryClassifier
-
-        return SummaryClassifier(estimator=RandomForestClassifier(n_estimators=200))
-    from sktime.classification.deep_learning.convtran import ConvTranClassifierTorch
-
-    # the paper's ConvTran set-up, as far as sktime's class can express it (no gradient
-    # clipping, no early stopping: a fixed number of epochs, no learning-rate schedule)
-    return ConvTranClassifierTorch(
-        emb_size=8, num_heads=1, dim_ff=256, dropout=0.2, num_epochs=100, batch_size=512,
-        optimizer="RAdam", optimizer_kwargs={"weight_decay": 0.2,
-                                             "decoupled_weight_decay": True},
-        callbacks=None, lr=1e-4, random_state=None,
-    )
 
 
 #: Baselines by name: a one-line description of each (see :func:`make_baseline`).

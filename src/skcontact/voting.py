@@ -15,13 +15,18 @@ from typing import ClassVar, NamedTuple
 
 import numpy as np
 from sklearn.base import BaseEstimator
+from sklearn.utils._param_validation import Interval, StrOptions
 
-from .utils import Interval, StrOptions, check_series
+from .utils import check_series
 
 # The exact early stop of a soft vote stops only when the leader's lead over every other
 # class exceeds the remaining predictions by this much, so that rounding in the running
 # sums can never change the outcome.
 _SOFT_SLACK = 1e-9
+
+#: The numbers of predictions N_p the paper's voting table compares (its Table of hard /
+#: soft voting): the default of :func:`skcontact.evaluation.voting_table`.
+PAPER_N_PREDICTIONS = (8, 10, 12, 15)
 
 
 class Rules(NamedTuple):

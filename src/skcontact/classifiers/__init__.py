@@ -3,8 +3,9 @@ and goes into :class:`~skcontact.ContactClassifier` as its ``estimator``.
 
 * :mod:`~skcontact.classifiers.deep_learning` — the skorch networks (GRU, LSTM, ConvTran);
 * :mod:`~skcontact.classifiers.convolution_based` — MiniRocket, MultiRocket, Hydra;
-* :mod:`~skcontact.classifiers.feature_based` — summary features;
-* :mod:`~skcontact.classifiers.adapters` — sktime both ways.
+* :mod:`~skcontact.classifiers.feature_based` — summary features.
+
+sktime's classifiers join through :mod:`skcontact.interop`.
 
 A family does not import another family. Every classifier is also reachable by name
 through :mod:`skcontact.registry`. The names below are imported on first use.
@@ -22,24 +23,20 @@ _FAMILIES = {
     ".convolution_based": ("HydraClassifier", "MiniRocketClassifier",
                            "MultiRocketClassifier"),
     ".feature_based": ("SummaryFeatures",),
-    ".adapters": ("AsSktimeClassifier", "SktimeClassifier"),
 }
 
 __all__ = [
-    "AsSktimeClassifier",
     "ConvTranClassifier",
     "GRUClassifier",
     "HydraClassifier",
     "LSTMClassifier",
     "MiniRocketClassifier",
     "MultiRocketClassifier",
-    "SktimeClassifier",
     "SummaryFeatures",
     "TimeSeriesNet",
 ]
 
 if TYPE_CHECKING:  # static analysers and documentation tools see the plain imports
-    from .adapters import AsSktimeClassifier, SktimeClassifier
     from .convolution_based import HydraClassifier, MiniRocketClassifier, MultiRocketClassifier
     from .deep_learning import ConvTranClassifier, GRUClassifier, LSTMClassifier, TimeSeriesNet
     from .feature_based import SummaryFeatures

@@ -1,6 +1,6 @@
 """Deployment: model files, export, inference backends and the real-time loop.
 
-* :func:`deployment_plan` / :class:`DeploymentPlan` — the contract: what every shipped
+* :func:`deployment_spec` / :class:`DeploymentSpec` — the contract: what every shipped
   contact classifier gives deployment (see ``docs/architecture.md``);
 * :func:`save` / :func:`load` — pickle-free model files (JSON and arrays);
 * :func:`export_torchscript`, :func:`export_onnx`, :func:`make_backend` and the backends
@@ -10,7 +10,7 @@
   for a runtime outside Python (``docs/bundle-schema.md``), :func:`read_stream_csv` /
   :func:`write_stream_csv` its stream files.
 
-Deployment asks estimators for what it needs (``deployment_plan()``,
+Deployment asks estimators for what it needs (``deployment_spec()``,
 ``inference_module()``, ``fitted_state()``); it never tests for a class.
 """
 
@@ -23,7 +23,7 @@ from ._bundle import (
     golden_recordings,
     with_bad_samples,
 )
-from ._contract import DeploymentPlan, deployment_plan, mean_plan, window_module_of
+from ._contract import DeploymentSpec, deployment_spec, mean_spec, window_module_of
 from ._cpp import cpp_dir
 from ._export import (
     AUTO_DYNAMO,
@@ -65,7 +65,7 @@ __all__ = [
     "ROBOT_RATE_HZ",
     "STREAM_COLUMNS",
     "Decision",
-    "DeploymentPlan",
+    "DeploymentSpec",
     "EstimatorBackend",
     "GuaranteeLostWarning",
     "ModelFileError",
@@ -76,7 +76,7 @@ __all__ = [
     "TorchScriptBackend",
     "cpp_dir",
     "decision_columns",
-    "deployment_plan",
+    "deployment_spec",
     "export_bundle",
     "export_onnx",
     "export_torchscript",
@@ -85,7 +85,7 @@ __all__ = [
     "iter_nodes",
     "load",
     "make_backend",
-    "mean_plan",
+    "mean_spec",
     "model_graph",
     "model_metadata",
     "probability_module",

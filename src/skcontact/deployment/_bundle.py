@@ -16,9 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
+from ..choices import ON_BAD_SAMPLE
 from ..datasets.channels import DEFAULT_FEATURES, ERRORS, N_JOINTS, check_features
-from ..options import ON_BAD_SAMPLE
-from ._contract import deployment_plan
+from ._contract import deployment_spec
 from ._export import GuaranteeLostWarning, export_onnx
 from ._graph import iter_nodes, model_graph
 from ._stream_csv import stream_arrays, write_decisions_csv, write_stream_csv
@@ -27,7 +27,7 @@ from ._streaming import StreamingClassifier
 BUNDLE_SCHEMA = "skcontact-bundle"
 #: Version of the manifest's layout (``docs/bundle-schema.md``).
 BUNDLE_SCHEMA_VERSION = 1
-#: Seed of the default golden recordings: no plan of the built-in data sets uses it.
+#: Seed of the default golden recordings: no spec of the built-in data sets uses it.
 GOLDEN_SEED = 20261225
 #: (motion, object class) of each default golden recording, at a setup of no catalogue.
 GOLDEN_RECORDINGS = (("a2", "human"), ("b11", "pvc"), ("c4", "aluminium"))
@@ -121,39 +121,39 @@ def _sampling(schedule, robot_rate_hz) -> dict:
             "robot_rate_hz": float(robot_rate_hz), "decimation": round(decimation)}
 
 
-def _vote(plan) -> dict:
-    vote = plan.vote
-    rules = vote.check_rules(len(plan.classes), plan.classes)
+def _vote(spec) -> dict:
+    vote = spec.vote
+    rules = vote.check_rules(len(spec.classes), spec.classes)
     priority = rules.priority
-    return {"kind": vote.kind, "n_predictions": int(plan.schedule.n_windows),
+    return {"kind": vote.kind, "n_predictions": int(spec.schedule.n_windows),
             "early_stop": rules.early_stop, "confidence": rules.confidence,
             "min_predictions": rules.min_predictions, "priority_class": priority,
             "priority_threshold": None if priority is None else rules.priority_threshold}
 
 
-def _guarantee(plan) -> dict | None:
-    if plan.guarantee is None:
+def _guarantee(spec) -> dict | None:
+    if spec.guarantee is None:
         return None
-    guarantee = dict(plan.guarantee)
+    guarantee = dict(spec.guarantee)
     target = guarantee["target_class"]
-    guarantee["target_index"] = int(np.flatnonzero(plan.classes == target)[0])
+    guarantee["target_index"] = int(np.flatnonzero(spec.classes == target)[0])
     guarantee["target_class"] = str(target)
     return guarantee
 
 
-def _model_section(plan, directory: Path) -> dict:
+def _model_section(spec, directory: Path) -> dict:
     """Write weights.bin, model.onnx and any TorchScript files; the manifest's model."""
-    module = plan.module()
-    graph, built = model_graph(module, plan.input_shape)
+    module = spec.module()
+    graph, built = model_graph(module, spec.input_shape)
     table, weights = built.layout()
     (directory / "weights.bin").write_bytes(weights)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", GuaranteeLostWarning)  # the manifest carries it
-        export_onnx(plan, directory / "model.onnx", dynamo=False)
+        export_onnx(spec, directory / "model.onnx", dynamo=False)
     for file, data in built.scripted.items():
         (directory / file).write_bytes(data)
-    n_channels, length = plan.input_shape
-    return {"n_channels": n_channels, "length": length, "n_classes": len(plan.classes),
+    n_channels, length = spec.input_shape
+    return {"n_channels": n_channels, "length": length, "n_classes": len(spec.classes),
             "realtime_safe": all(n["op"] != "torchscript" for n in iter_nodes(graph)),
             "graph": graph, "arrays": table, "onnx": "model.onnx"}
 
@@ -188,20 +188,20 @@ def _golden_streams(golden, random_state, period_ms) -> list[tuple[dict, tuple[s
                        "time stamp and a 3-sample gap")]
 
 
-def _write_golden(directory: Path, plan, streams, settings: dict) -> list[dict]:
+def _write_golden(directory: Path, spec, streams, settings: dict) -> list[dict]:
     folder = directory / "golden"
     folder.mkdir()
-    first = StreamingClassifier(plan, **settings)
+    first = StreamingClassifier(spec, **settings)
     entries = []
     for s, (stream, policies, note) in enumerate(streams):
         name = f"golden/stream_{s:03d}.csv"
         write_stream_csv(directory / name, stream)
         for policy in policies or (settings["on_bad_sample"],):
-            replayer = StreamingClassifier(plan, **{**settings, "on_bad_sample": policy},
+            replayer = StreamingClassifier(spec, **{**settings, "on_bad_sample": policy},
                                            backend=first.backend)
             decisions = f"golden/decisions_{len(entries):03d}.csv"
             write_decisions_csv(directory / decisions, replayer.replay(stream),
-                                len(plan.classes))
+                                len(spec.classes))
             entries.append({"stream": name, "decisions": decisions, "policy": policy,
                             "note": note})
     return entries
@@ -233,8 +233,8 @@ def export_bundle(model, directory, *, golden=None, features=DEFAULT_FEATURES,
 
     Parameters
     ----------
-    model : fitted contact classifier or DeploymentPlan
-        Anything :func:`deployment_plan` takes whose plan has a window module: a
+    model : fitted contact classifier or DeploymentSpec
+        Anything :func:`deployment_spec` takes whose spec has a window module: a
         ContactClassifier (on a network, Hydra, MiniRocket, MultiRocket), an
         AugmentedClassifier, a SeedEnsemble, a ChannelScaler pipeline, a RecallGuarantee
         (its threshold in the vote's priority rule and the manifest's ``guarantee``).
@@ -288,32 +288,32 @@ def export_bundle(model, directory, *, golden=None, features=DEFAULT_FEATURES,
     """
     from .. import __version__
 
-    plan = deployment_plan(model)
-    reason = plan.unavailable_reason()
+    spec = deployment_spec(model)
+    reason = spec.unavailable_reason()
     if reason is not None:
-        raise TypeError(f"export_bundle cannot export {plan.owner}: {reason}")
+        raise TypeError(f"export_bundle cannot export {spec.owner}: {reason}")
     settings = {"features": check_features(features), "on_bad_sample": on_bad_sample,
                 "time_tolerance": time_tolerance, "max_contact_ms": max_contact_ms}
-    StreamingClassifier(plan, backend=lambda x: x, **settings)  # checks the settings
+    StreamingClassifier(spec, backend=lambda x: x, **settings)  # checks the settings
     manifest = {
         "schema": BUNDLE_SCHEMA, "schema_version": BUNDLE_SCHEMA_VERSION,
-        "skcontact_version": __version__, "owner": plan.owner,
-        "classes": [str(c) for c in plan.classes],
+        "skcontact_version": __version__, "owner": spec.owner,
+        "classes": [str(c) for c in spec.classes],
         "channels": {"features": list(settings["features"]),
-                     "n_channels": int(plan.n_features_in),
-                     "definition": _channel_definition(features, int(plan.n_features_in))},
-        "sampling": _sampling(plan.schedule, robot_rate_hz),
+                     "n_channels": int(spec.n_features_in),
+                     "definition": _channel_definition(features, int(spec.n_features_in))},
+        "sampling": _sampling(spec.schedule, robot_rate_hz),
         "onset": {"rule": "flag", "rearm": "flag_off"},
-        "schedule": {name: int(getattr(plan.schedule, name))
+        "schedule": {name: int(getattr(spec.schedule, name))
                      for name in ("length", "offset", "step", "n_windows", "onset_index")},
-        "vote": _vote(plan), "guarantee": _guarantee(plan),
+        "vote": _vote(spec), "guarantee": _guarantee(spec),
         "bad_samples": {"policy": on_bad_sample, "time_tolerance": float(time_tolerance),
                         "max_contact_ms": None if max_contact_ms is None
                         else float(max_contact_ms)},
     }
-    streams = _golden_streams(golden, random_state, plan.schedule.period_ms)  # checked first
+    streams = _golden_streams(golden, random_state, spec.schedule.period_ms)  # checked first
     directory = _prepare(directory)
-    manifest["model"] = _model_section(plan, directory)
-    manifest["golden"] = _write_golden(directory, plan, streams, settings)
+    manifest["model"] = _model_section(spec, directory)
+    manifest["golden"] = _write_golden(directory, spec, streams, settings)
     (directory / "manifest.json").write_text(json.dumps(manifest, indent=1) + "\n")
     return directory

@@ -9,13 +9,13 @@ Two levels (``docs/architecture.md``, "The deployment contract"):
   ``predict_proba``; TypeError for a head it cannot express) — and ``fitted_state()`` /
   ``restore_fitted_state(meta, arrays)`` (JSON data and named arrays, no pickle);
 * a **contact classifier** (:class:`~skcontact.ContactClassifier`,
-  :class:`~skcontact.options.AugmentedClassifier`, :class:`~skcontact.options.SeedEnsemble`)
-  offers ``deployment_plan()``: a :class:`DeploymentPlan` (classes, channels, decision
+  :class:`~skcontact.training.AugmentedClassifier`, :class:`~skcontact.training.SeedEnsemble`)
+  offers ``deployment_spec()``: a :class:`DeploymentSpec` (classes, channels, decision
   schedule, vote, window probabilities, window module) and the same two state methods.
 
-:func:`deployment_plan` reads the plan of any of them, and of a scikit-learn
+:func:`deployment_spec` reads the spec of any of them, and of a scikit-learn
 :class:`~sklearn.pipeline.Pipeline` whose transformers offer ``inference_module()`` (a
-:class:`~skcontact.options.ChannelScaler`) before a contact classifier. Deployment code
+:class:`~skcontact.training.ChannelScaler`) before a contact classifier. Deployment code
 asks these methods; it never tests for a class.
 """
 
@@ -102,7 +102,7 @@ class _Mean(torch.nn.Module):
 
 
 @dataclass(frozen=True, eq=False)
-class DeploymentPlan:
+class DeploymentSpec:
     """What a fitted contact classifier gives deployment: how it decides, one window at a
     time, and with what model.
 
@@ -141,11 +141,11 @@ class DeploymentPlan:
     >>> from sklearn.dummy import DummyClassifier
     >>> from skcontact import ContactClassifier
     >>> X, y = np.zeros((4, 3, 100), dtype="float32"), ["human", "pvc", "pvc", "pvc"]
-    >>> plan = ContactClassifier(estimator=DummyClassifier()).fit(X, y).deployment_plan()
-    >>> plan.owner, plan.schedule.n_windows, plan.window_proba(X[:1, :, :40]).tolist()
+    >>> spec = ContactClassifier(estimator=DummyClassifier()).fit(X, y).deployment_spec()
+    >>> spec.owner, spec.schedule.n_windows, spec.window_proba(X[:1, :, :40]).tolist()
     ('ContactClassifier(DummyClassifier)', 15, [[0.25, 0.75]])
     >>> try:
-    ...     plan.module()
+    ...     spec.module()
     ... except TypeError as error:
     ...     print(str(error)[:60])
     the window estimator DummyClassifier has no inference_module
@@ -162,8 +162,8 @@ class DeploymentPlan:
     window_columns: np.ndarray | None = field(default=None)
     guarantee: dict | None = field(default=None)
 
-    def deployment_plan(self) -> DeploymentPlan:
-        """The plan itself: a plan is accepted wherever an estimator is."""
+    def deployment_spec(self) -> DeploymentSpec:
+        """The spec itself: a spec is accepted wherever an estimator is."""
         return self
 
     @property
@@ -198,22 +198,22 @@ class DeploymentPlan:
         return None
 
 
-def deployment_plan(model) -> DeploymentPlan:
-    """The :class:`DeploymentPlan` of a fitted contact-level model.
+def deployment_spec(model) -> DeploymentSpec:
+    """The :class:`DeploymentSpec` of a fitted contact-level model.
 
     Parameters
     ----------
-    model : fitted estimator or DeploymentPlan
-        Anything with ``deployment_plan()`` (:class:`~skcontact.ContactClassifier`,
-        :class:`~skcontact.options.AugmentedClassifier`,
-        :class:`~skcontact.options.SeedEnsemble`, a plan), or a
+    model : fitted estimator or DeploymentSpec
+        Anything with ``deployment_spec()`` (:class:`~skcontact.ContactClassifier`,
+        :class:`~skcontact.training.AugmentedClassifier`,
+        :class:`~skcontact.training.SeedEnsemble`, a spec), or a
         :class:`~sklearn.pipeline.Pipeline` of transformers with ``inference_module()``
-        (e.g. :class:`~skcontact.options.ChannelScaler`; their modules must act on every
+        (e.g. :class:`~skcontact.training.ChannelScaler`; their modules must act on every
         time point alone, as per-channel scaling does) and such a model as its last step.
 
     Returns
     -------
-    DeploymentPlan
+    DeploymentSpec
 
     Raises
     ------
@@ -231,24 +231,24 @@ def deployment_plan(model) -> DeploymentPlan:
     >>> from skcontact.options import ChannelScaler
     >>> X, y = np.ones((4, 3, 100), dtype="float32"), ["human", "pvc", "pvc", "pvc"]
     >>> pipe = make_pipeline(ChannelScaler(), ContactClassifier(estimator=DummyClassifier()))
-    >>> deployment_plan(pipe.fit(X, y)).owner
+    >>> deployment_spec(pipe.fit(X, y)).owner
     'Pipeline(ChannelScaler, ContactClassifier(DummyClassifier))'
     """
-    method = getattr(model, "deployment_plan", None)
+    method = getattr(model, "deployment_spec", None)
     if callable(method):
         return method()
     from sklearn.pipeline import Pipeline
 
     if isinstance(model, Pipeline):
-        return _pipeline_plan(model)
+        return _pipeline_spec(model)
     raise TypeError(
-        f"{type(model).__name__} has no deployment plan: deployment takes a fitted "
+        f"{type(model).__name__} has no deployment spec: deployment takes a fitted "
         "ContactClassifier, AugmentedClassifier, SeedEnsemble, or a Pipeline of "
-        "ChannelScaler(s) and one of these (or any estimator with deployment_plan())"
+        "ChannelScaler(s) and one of these (or any estimator with deployment_spec())"
     )
 
 
-def _pipeline_plan(pipeline) -> DeploymentPlan:
+def _pipeline_spec(pipeline) -> DeploymentSpec:
     *transformers, (_, last) = [(name, step) for name, step in pipeline.steps
                                 if step not in (None, "passthrough")]
     for name, step in transformers:
@@ -258,7 +258,7 @@ def _pipeline_plan(pipeline) -> DeploymentPlan:
                 "deployment folds only transformers that offer one (e.g. ChannelScaler) "
                 "into the window model"
             )
-    final = deployment_plan(last)
+    final = deployment_spec(last)
     steps = [step for _, step in transformers]
 
     def window_proba(windows):
@@ -296,8 +296,8 @@ def window_module_of(estimator, owner: str) -> torch.nn.Module:
     return method()
 
 
-def mean_plan(plans, owner: str) -> DeploymentPlan:
-    """One plan for the mean of several contact classifiers' scores (a seed ensemble).
+def mean_spec(specs, owner: str) -> DeploymentSpec:
+    """One spec for the mean of several contact classifiers' scores (a seed ensemble).
 
     The members' window modules (for hard-voting members their one-hot votes) are averaged
     and the mean soft-voted: exactly the mean of the members' ``predict_proba`` when they
@@ -315,46 +315,46 @@ def mean_plan(plans, owner: str) -> DeploymentPlan:
     >>> from sklearn.dummy import DummyClassifier
     >>> from skcontact import ContactClassifier
     >>> X, y = np.zeros((4, 3, 100), dtype="float32"), ["human", "pvc", "pvc", "pvc"]
-    >>> plans = [ContactClassifier(estimator=DummyClassifier()).fit(X, y).deployment_plan()
+    >>> specs = [ContactClassifier(estimator=DummyClassifier()).fit(X, y).deployment_spec()
     ...          for _ in range(2)]
-    >>> plan = mean_plan(plans, "SeedEnsemble")
-    >>> plan.vote.kind, plan.window_proba(X[:1, :, :40]).tolist()   # hard members: one-hot
+    >>> spec = mean_spec(specs, "SeedEnsemble")
+    >>> spec.vote.kind, spec.window_proba(X[:1, :, :40]).tolist()   # hard members: one-hot
     ('soft', [[0.0, 1.0]])
     """
-    first = plans[0]
-    for i, plan in enumerate(plans):
+    first = specs[0]
+    for i, spec in enumerate(specs):
         problem = (
-            "another decision schedule" if plan.schedule != first.schedule
-            else "other classes" if not np.array_equal(plan.classes, first.classes)
-            else "other channels" if plan.n_features_in != first.n_features_in
-            else "early-decision rules in its vote" if plan.vote.check_rules(
-                len(plan.classes), plan.classes).active
+            "another decision schedule" if spec.schedule != first.schedule
+            else "other classes" if not np.array_equal(spec.classes, first.classes)
+            else "other channels" if spec.n_features_in != first.n_features_in
+            else "early-decision rules in its vote" if spec.vote.check_rules(
+                len(spec.classes), spec.classes).active
             else None
         )
         if problem:
             raise ValueError(
-                f"{owner}: member {i} ({plan.owner}) has {problem}; deployment runs the "
+                f"{owner}: member {i} ({spec.owner}) has {problem}; deployment runs the "
                 "members' mean only for members with one decision schedule and classes and "
                 "no early-decision rules"
             )
     n_classes = len(first.classes)
     eye = np.eye(n_classes)
 
-    def member_proba(plan, windows):
-        proba = plan.window_proba(windows)
-        return eye[np.argmax(proba, axis=1)] if plan.vote.kind == "hard" else proba
+    def member_proba(spec, windows):
+        proba = spec.window_proba(windows)
+        return eye[np.argmax(proba, axis=1)] if spec.vote.kind == "hard" else proba
 
     def window_proba(windows):
-        return np.mean([member_proba(plan, windows) for plan in plans], axis=0)
+        return np.mean([member_proba(spec, windows) for spec in specs], axis=0)
 
     def window_module():
-        return _Mean([_OneHot(plan.module(), n_classes) if plan.vote.kind == "hard"
-                      else plan.module() for plan in plans])
+        return _Mean([_OneHot(spec.module(), n_classes) if spec.vote.kind == "hard"
+                      else spec.module() for spec in specs])
 
     from ..voting import MajorityVote
 
     vote = MajorityVote(kind="soft", n_predictions=first.schedule.n_windows,
                         stride=first.schedule.step).fit()
-    return replace(first, owner=f"{owner}({first.owner} x {len(plans)})", vote=vote,
+    return replace(first, owner=f"{owner}({first.owner} x {len(specs)})", vote=vote,
                    window_proba=window_proba, window_module=window_module,
                    window_columns=None)

@@ -4,7 +4,7 @@ Every exported model takes a float32 batch ``(batch, n_channels, n_timepoints)``
 class *probabilities* ``(batch, n_classes)`` (as ``predict_proba``; one-hot votes for a
 head without it), with columns in ``classes_`` order. What is exported is asked of the
 model (:mod:`skcontact.deployment`'s contract): a window classifier's
-``inference_module()``, or a contact classifier's :func:`deployment_plan` — a
+``inference_module()``, or a contact classifier's :func:`deployment_spec` — a
 ContactClassifier on any window classifier that has one (the networks, Hydra, MiniRocket,
 MultiRocket), an AugmentedClassifier, a SeedEnsemble (the members' mean), a ChannelScaler
 pipeline (the scaling folded in).
@@ -37,9 +37,9 @@ import warnings
 import numpy as np
 import torch
 
-from ..options import BACKENDS
+from ..choices import BACKENDS
 from ..utils import check_choice, check_int, check_threads, torch_threads
-from ._contract import deployment_plan
+from ._contract import deployment_spec
 
 #: The ONNX exporter :func:`make_backend` uses when it exports a model itself: the
 #: TorchScript-based one (``dynamo=False``), which every window module of the package
@@ -64,19 +64,19 @@ class GuaranteeLostWarning(UserWarning):
 
 def _module_and_shape(model) -> tuple[torch.nn.Module, tuple[int, int]]:
     """The window module of ``model`` (a window classifier's ``inference_module()``, else
-    its deployment plan's) and the shape of one window, or TypeError naming why not."""
+    its deployment spec's) and the shape of one window, or TypeError naming why not."""
     method = getattr(model, "inference_module", None)
     if callable(method):
         return method(), tuple(model.input_shape_)
-    plan = deployment_plan(model)
-    return plan.module(), plan.input_shape
+    spec = deployment_spec(model)
+    return spec.module(), spec.input_shape
 
 
-def _plan_or_none(model):
-    """The deployment plan of a contact classifier, None for a window classifier."""
+def _spec_or_none(model):
+    """The deployment spec of a contact classifier, None for a window classifier."""
     if callable(getattr(model, "inference_module", None)):
         return None
-    return deployment_plan(model)
+    return deployment_spec(model)
 
 
 def model_metadata(model) -> dict[str, str]:
@@ -94,17 +94,17 @@ def model_metadata(model) -> dict[str, str]:
     >>> model_metadata(ContactClassifier(estimator=DummyClassifier()).fit(X, y))
     {'classes': '["human", "pvc"]'}
     """
-    plan = _plan_or_none(model)
-    classes = model.classes_ if plan is None else plan.classes
+    spec = _spec_or_none(model)
+    classes = model.classes_ if spec is None else spec.classes
     meta = {"classes": json.dumps([str(c) for c in classes])}
-    rules = None if plan is None else plan.vote.check_rules(len(plan.classes), plan.classes)
+    rules = None if spec is None else spec.vote.check_rules(len(spec.classes), spec.classes)
     if rules is not None and rules.priority is not None:
-        meta.update(priority_class=str(plan.classes[rules.priority]),
+        meta.update(priority_class=str(spec.classes[rules.priority]),
                     priority_threshold=repr(rules.priority_threshold),
                     min_predictions=str(rules.min_predictions))
-        if plan.guarantee is not None:
+        if spec.guarantee is not None:
             meta["guarantee"] = json.dumps({k: v if isinstance(v, (int, float)) else str(v)
-                                            for k, v in plan.guarantee.items()})
+                                            for k, v in spec.guarantee.items()})
     return meta
 
 
@@ -112,18 +112,18 @@ def _warn_lost_rule(model, what: str) -> None:
     """Warn (:class:`GuaranteeLostWarning`) when ``model``'s vote has a priority rule,
     which an exported window model leaves out."""
     try:
-        plan = _plan_or_none(model)
-    except TypeError:  # no plan: the export says so, naming the exporter
+        spec = _spec_or_none(model)
+    except TypeError:  # no spec: the export says so, naming the exporter
         return
-    rules = None if plan is None else plan.vote.check_rules(len(plan.classes), plan.classes)
+    rules = None if spec is None else spec.vote.check_rules(len(spec.classes), spec.classes)
     if rules is None or rules.priority is None:
         return
-    guarantee = plan.guarantee
+    guarantee = spec.guarantee
     rule = (f"its recall guarantee (recall {guarantee['recall']} of {guarantee['target_class']!r} "
             f"at confidence {guarantee['confidence']}, threshold {guarantee['threshold']!r})"
             if guarantee is not None else "its vote's priority rule")
     warnings.warn(
-        f"{what}: {plan.owner} decides {str(plan.classes[rules.priority])!r} once the mean "
+        f"{what}: {spec.owner} decides {str(spec.classes[rules.priority])!r} once the mean "
         f"probability over its predictions reaches {rules.priority_threshold!r}: {rule}. The "
         "exported window model gives probabilities only; their arg-max loses that rule (the "
         "threshold is in the model's metadata). skcontact.deployment.export_bundle writes "
@@ -136,9 +136,9 @@ def probability_module(model) -> torch.nn.Module:
 
     Parameters
     ----------
-    model : fitted window classifier, contact classifier or DeploymentPlan
+    model : fitted window classifier, contact classifier or DeploymentSpec
         A window classifier with ``inference_module()`` (the networks, Hydra, MiniRocket,
-        MultiRocket), or anything :func:`deployment_plan` takes (ContactClassifier,
+        MultiRocket), or anything :func:`deployment_spec` takes (ContactClassifier,
         AugmentedClassifier, SeedEnsemble, a ChannelScaler pipeline): then the module of
         its voting windows, scaling folded in, columns in ``classes_`` order.
 
@@ -184,7 +184,7 @@ def export_torchscript(model, path=None, *, optimize: bool = True):
 
     Parameters
     ----------
-    model : fitted window classifier, contact classifier or DeploymentPlan
+    model : fitted window classifier, contact classifier or DeploymentSpec
         See :func:`probability_module`.
     path : str or path-like, optional
         Where to save the frozen module (``torch.jit.save``; load it with
@@ -244,7 +244,7 @@ def export_onnx(model, path=None, *, dynamo: bool = True, opset_version: int | N
 
     Parameters
     ----------
-    model : fitted window classifier, contact classifier or DeploymentPlan
+    model : fitted window classifier, contact classifier or DeploymentSpec
         See :func:`probability_module`.
     path : str or path-like, optional
         Where to write the ``.onnx`` file.
@@ -353,7 +353,7 @@ class TorchBackend:
 
     Parameters
     ----------
-    model : fitted window classifier, contact classifier or DeploymentPlan
+    model : fitted window classifier, contact classifier or DeploymentSpec
         See :func:`probability_module`.
     n_threads : int or None, default=1
         PyTorch intra-op threads during each call (set around it and restored, see
@@ -470,8 +470,8 @@ class EstimatorBackend:
 
     Parameters
     ----------
-    classifier : fitted contact classifier or DeploymentPlan
-        Anything :func:`deployment_plan` takes.
+    classifier : fitted contact classifier or DeploymentSpec
+        Anything :func:`deployment_spec` takes.
     n_threads : int or None, default=None
         PyTorch intra-op threads during each call (set around it and restored, as for
         :class:`TorchBackend`: a torch-based estimator such as Hydra otherwise runs on
@@ -496,11 +496,11 @@ class EstimatorBackend:
     def __init__(self, classifier, n_threads=None):
         self.n_threads = check_threads(n_threads)
         self.classifier = classifier
-        self.plan = deployment_plan(classifier)
+        self.spec = deployment_spec(classifier)
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
         with torch_threads(self.n_threads):
-            return self.plan.window_proba(x)
+            return self.spec.window_proba(x)
 
 
 def fastest_backend() -> str:
@@ -527,10 +527,10 @@ def make_backend(backend, classifier, n_threads=1):
     backend : {"auto", "torch", "torchscript", "onnxruntime", "estimator"} or callable
         A name of :data:`BACKENDS`, or a backend already built (any callable
         ``x -> probabilities``), returned as it is. ``"auto"``: :func:`fastest_backend`
-        when the model has a window module (:meth:`DeploymentPlan.module`), else the
+        when the model has a window module (:meth:`DeploymentSpec.module`), else the
         ``"estimator"`` backend, with a warning naming the reason.
-    classifier : fitted contact classifier or DeploymentPlan
-        Anything :func:`deployment_plan` takes.
+    classifier : fitted contact classifier or DeploymentSpec
+        Anything :func:`deployment_spec` takes.
     n_threads : int or None, default=1
         Inference threads (see the backends).
 
@@ -562,24 +562,24 @@ def make_backend(backend, classifier, n_threads=1):
     if callable(backend):
         return backend
     name = check_choice(backend, "backend", BACKENDS)
-    plan = deployment_plan(classifier)
+    spec = deployment_spec(classifier)
     if name == "estimator":
-        return EstimatorBackend(plan, n_threads)
+        return EstimatorBackend(spec, n_threads)
     if name == "auto":
-        reason = plan.unavailable_reason()
+        reason = spec.unavailable_reason()
         if reason is not None:
             warnings.warn(
-                f"{plan.owner} streams with the estimator backend (slow): {reason}",
+                f"{spec.owner} streams with the estimator backend (slow): {reason}",
                 UserWarning, stacklevel=2,
             )
-            return EstimatorBackend(plan, n_threads)
+            return EstimatorBackend(spec, n_threads)
         name = fastest_backend()
     try:
         if name == "onnxruntime":
-            return OnnxRuntimeBackend(plan, n_threads, dynamo=AUTO_DYNAMO, batch_size=1)
-        return (TorchBackend if name == "torch" else TorchScriptBackend)(plan, n_threads)
+            return OnnxRuntimeBackend(spec, n_threads, dynamo=AUTO_DYNAMO, batch_size=1)
+        return (TorchBackend if name == "torch" else TorchScriptBackend)(spec, n_threads)
     except TypeError as error:
         raise TypeError(
-            f"backend {name!r} runs a window module, which {plan.owner} has not ({error}); "
+            f"backend {name!r} runs a window module, which {spec.owner} has not ({error}); "
             "use backend='estimator' or 'auto'"
         ) from None

@@ -12,10 +12,9 @@
 :func:`load` rebuilds the model from the JSON (importing classes only from ``skcontact``,
 ``skorch``, ``torch`` and ``sklearn``, through the package's one codec,
 :data:`skcontact.utils.MODEL_CODEC`) and reads the arrays with ``allow_pickle=False``.
-Nothing from the file is executed. Files of formats 1 and 2 (a skorch network's
-``weights.pt``, read with ``torch.load(weights_only=True)``) still load. A file written by
-another skcontact version loads with a warning; a truncated or altered file fails with a
-:class:`ModelFileError`.
+Nothing from the file is executed. A file of format 1 or 2 (development versions of 0.1)
+is refused with a message saying so; a file written by another skcontact version loads
+with a warning; a truncated or altered file fails with a :class:`ModelFileError`.
 """
 
 from __future__ import annotations
@@ -30,7 +29,6 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from sklearn.base import clone
 
 from ..utils import (
     MODEL_CODEC,
@@ -41,15 +39,15 @@ from ..utils import (
     nest_arrays,
     restore_estimator,
 )
-from ._contract import deployment_plan
+from ._contract import deployment_spec
 
 FORMAT = "skcontact-model"
 #: Version written; 2 added the fitted windows and vote, 3 the estimators' own states as
 #: JSON and plain arrays, for every contact classifier (version 1 files still load, with
 #: the components their configuration names, or the defaults).
 FORMAT_VERSION = 3
-READABLE_VERSIONS = (1, 2, 3)
-_CONFIG, _WEIGHTS = "config.json", "weights.pt"
+READABLE_VERSIONS = (3,)
+_CONFIG = "config.json"
 
 
 class ModelFileError(ValueError):
@@ -131,9 +129,9 @@ def save(model, path) -> Path:
         Any estimator that owns its fitted state (``fitted_state()`` /
         ``restore_fitted_state``, the deployment contract): a
         :class:`~skcontact.ContactClassifier` on a network, Hydra, MiniRocket or
-        MultiRocket, an :class:`~skcontact.options.AugmentedClassifier`, a
-        :class:`~skcontact.options.SeedEnsemble`, or a scikit-learn ``Pipeline`` of such
-        steps (a :class:`~skcontact.options.ChannelScaler` and a contact classifier).
+        MultiRocket, an :class:`~skcontact.training.AugmentedClassifier`, a
+        :class:`~skcontact.training.SeedEnsemble`, or a scikit-learn ``Pipeline`` of such
+        steps (a :class:`~skcontact.training.ChannelScaler` and a contact classifier).
         Others (a forest on summary features, an sktime classifier) have no pickle-free
         format: save those with joblib and load them only from sources you trust.
     path : str or Path
@@ -168,7 +166,7 @@ def save(model, path) -> Path:
     """
     from .. import __version__
 
-    deployment_plan(model)  # NotFittedError / TypeError for what deployment cannot run
+    deployment_spec(model)  # NotFittedError / TypeError for what deployment cannot run
     try:
         node, arrays = _model_state(model)
     except TypeError as error:
@@ -201,7 +199,7 @@ def load(path, *, allow_pickle: bool = False):
     path : str or Path
     allow_pickle : bool, default=False
         Also read a file that is not a ``.skc`` archive as a joblib pickle of a fitted
-        contact classifier (anything :func:`~skcontact.deployment.deployment_plan` takes,
+        contact classifier (anything :func:`~skcontact.deployment.deployment_spec` takes,
         e.g. a ContactClassifier with an sktime baseline, which has no pickle-free
         format). A pickle can run any code: load only your own files.
 
@@ -209,8 +207,7 @@ def load(path, *, allow_pickle: bool = False):
     -------
     estimator
         Fitted, of the class that was saved (a network's ``history`` holds the per-epoch
-        scores of the original fit). Files of formats 1 and 2 (networks in a
-        ContactClassifier) still load.
+        scores of the original fit).
 
     Raises
     ------
@@ -253,10 +250,8 @@ def load(path, *, allow_pickle: bool = False):
             member = _CONFIG
             config = json.loads(archive.read(_CONFIG))
             _check_config(path, config)
-            names = ([_WEIGHTS] if config["format_version"] < 3
-                     else list(config["arrays"].values()))
             data = {}
-            for member in names:
+            for member in config["arrays"].values():
                 data[member] = archive.read(member)
     except (FileNotFoundError, ModelFileError):
         raise
@@ -265,8 +260,6 @@ def load(path, *, allow_pickle: bool = False):
             f"{path} is not a readable skcontact model file ({member}: {_describe(error)})"
         ) from None
     try:
-        if config["format_version"] < 3:
-            return _rebuild_format2(path, config, data[_WEIGHTS])
         return _restore_model(config["model"], _read_arrays(path, config, data))
     except ModelFileError as error:
         raise ModelFileError(f"{path}: {error}") from None
@@ -285,8 +278,9 @@ def _check_config(path: Path, config) -> None:
     if config.get("format_version") not in READABLE_VERSIONS:
         raise ModelFileError(
             f"{path} has format version {config.get('format_version')!r}; this skcontact "
-            f"reads versions {', '.join(map(str, READABLE_VERSIONS))} (save it again with the "
-            "skcontact that wrote it, or a newer one that reads both)"
+            f"reads version {', '.join(map(str, READABLE_VERSIONS))} only (files of versions 1 "
+            "and 2 come from skcontact 0.1: load them there and save them again with this "
+            "version's skcontact.save)"
         )
     for name, current in (("skcontact_version", __version__), ("torch_version", torch.__version__)):
         if config.get(name) != current:
@@ -332,7 +326,7 @@ def _load_pickle(path: Path):
             f"({_describe(error)})"
         ) from None
     try:
-        deployment_plan(model)
+        deployment_spec(model)
     except NotFittedError:
         raise ModelFileError(
             f"{path} holds a {type(model).__name__} that is not fitted") from None
@@ -355,35 +349,3 @@ def _describe(error: BaseException) -> str:
         return f"missing field or member {error.args[0]!r}"
     first_line = str(error).strip().splitlines()[0] if str(error).strip() else ""
     return f"{type(error).__name__}: {first_line[:300]}"
-
-
-# -- formats 1 and 2: a skorch network in a ContactClassifier, weights.pt ---------------
-def _rebuild_format2(path: Path, config: dict, weights: bytes):
-    if hashlib.sha256(weights).hexdigest() != config.get("weights_sha256"):
-        raise ModelFileError("the weights do not match their checksum (altered file)")
-    try:
-        state = torch.load(io.BytesIO(weights), weights_only=True, map_location="cpu")
-    except Exception as error:  # torch raises UnpicklingError and others for unsafe data
-        raise ModelFileError(
-            f"the weights are not plain tensors and were refused ({_describe(error)})"
-        ) from None
-    fitted = config["fitted"]
-    model = MODEL_CODEC.decode(config["model"])
-    net = MODEL_CODEC.decode(fitted["estimator"]).restore_fitted_state(
-        {"classes_": fitted["estimator_classes_"],
-         "input_shape_": fitted["estimator_input_shape_"],
-         "n_features_in_": fitted["estimator_n_features_in_"], "history": fitted["history"]},
-        {k: v.numpy() for k, v in state.items()},
-    )
-    # format 1 stored no fitted windows and vote: its model's own (or default) components
-    windows, vote = (
-        (MODEL_CODEC.decode(fitted["windows_"]), MODEL_CODEC.decode(fitted["vote_"]))
-        if "windows_" in fitted
-        else (clone(model.component("windows")), clone(model.component("vote")))
-    )
-    return model.restore_fitted(
-        classes=MODEL_CODEC.unarray(fitted["classes_"]), n_features_in=fitted["n_features_in_"],
-        windows=windows, vote=vote, estimator=net,
-        n_training_windows=fitted["n_training_windows_"],
-        validation_contacts=fitted["validation_contacts_"],
-    )

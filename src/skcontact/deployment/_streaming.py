@@ -2,7 +2,7 @@
 
 :class:`StreamingClassifier` keeps the last samples in a ring buffer, watches the contact
 flag, predicts on the voting windows of a contact classifier (its
-:func:`~skcontact.deployment.deployment_plan`: a :class:`~skcontact.ContactClassifier`,
+:func:`~skcontact.deployment.deployment_spec`: a :class:`~skcontact.ContactClassifier`,
 an AugmentedClassifier, a SeedEnsemble, a ChannelScaler pipeline) as their last sample
 arrives (every ``vote.stride`` samples after ``offset_ms``), votes with the classifier's own
 :class:`~skcontact.MajorityVote` rule (early decisions included) and returns a
@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from sklearn.base import clone
 
+from ..choices import ON_BAD_SAMPLE
 from ..datasets.channels import (
     DEFAULT_FEATURES,
     ERRORS,
@@ -27,9 +28,8 @@ from ..datasets.channels import (
     check_features,
     feature_block,
 )
-from ..options import ON_BAD_SAMPLE
 from ..utils import check_choice
-from ._contract import deployment_plan
+from ._contract import deployment_spec
 from ._export import make_backend
 
 #: Reasons a sample is flagged: wrong shape, non-finite value, time stamp not after the
@@ -150,13 +150,13 @@ class StreamingClassifier:
 
     Parameters
     ----------
-    classifier : fitted contact classifier or DeploymentPlan
+    classifier : fitted contact classifier or DeploymentSpec
         A :class:`~skcontact.ContactClassifier`, an
-        :class:`~skcontact.options.AugmentedClassifier`, a
-        :class:`~skcontact.options.SeedEnsemble` (the members' mean), a pipeline of
-        :class:`~skcontact.options.ChannelScaler` and one of these (the stream takes raw
+        :class:`~skcontact.training.AugmentedClassifier`, a
+        :class:`~skcontact.training.SeedEnsemble` (the members' mean), a pipeline of
+        :class:`~skcontact.training.ChannelScaler` and one of these (the stream takes raw
         samples: the scaling is folded into the model) — anything
-        :func:`~skcontact.deployment.deployment_plan` takes. Its plan gives the geometry
+        :func:`~skcontact.deployment.deployment_spec` takes. Its spec gives the geometry
         (length, offset, sampling rate), the vote and the model.
     backend : {"auto", "torch", "torchscript", "onnxruntime", "estimator"} or callable, \
 default="auto"
@@ -185,8 +185,8 @@ default="auto"
 
     Attributes
     ----------
-    plan : DeploymentPlan
-        What the classifier gave (:func:`~skcontact.deployment.deployment_plan`).
+    spec : DeploymentSpec
+        What the classifier gave (:func:`~skcontact.deployment.deployment_spec`).
     classes_ : ndarray
         The classifier's labels.
     n_channels, length, offset, stride, n_predictions : int
@@ -232,9 +232,9 @@ default="auto"
         time_tolerance=0.5,
         max_contact_ms=10_000.0,
     ):
-        plan = deployment_plan(classifier)
+        spec = deployment_spec(classifier)
         self.classifier = classifier
-        self.plan = plan
+        self.spec = spec
         self.on_bad_sample = check_choice(on_bad_sample, "on_bad_sample", ON_BAD_SAMPLE)
         self.features = check_features(features)
         if not 0 <= time_tolerance < 1:
@@ -248,16 +248,16 @@ default="auto"
 
         # the classifier's decision schedule and a copy of its vote: changing
         # ``classifier.vote_`` later needs a new stream
-        schedule = plan.schedule
+        schedule = spec.schedule
         self.length, self.offset = schedule.length, schedule.offset
         self.n_predictions, self.stride = schedule.n_windows, schedule.step
-        self.classes_ = plan.classes
-        self.n_channels = int(plan.n_features_in)
+        self.classes_ = spec.classes
+        self.n_channels = int(spec.n_features_in)
         self.period_ms = schedule.period_ms
         self._stuck_after = (
             -1 if max_contact_ms is None else max(1, math.ceil(max_contact_ms / self.period_ms))
         )
-        self._vote = clone(plan.vote).sequential(
+        self._vote = clone(spec.vote).sequential(
             1, self.n_predictions, len(self.classes_), self.classes_
         )
 
@@ -284,7 +284,7 @@ default="auto"
 
         self._log = np.zeros(COMPUTE_LOG)
         self._logged = 0
-        self.backend = make_backend(backend, plan, n_threads)
+        self.backend = make_backend(backend, spec, n_threads)
         for _ in range(3):  # first calls initialise lazily; keep that out of the loop
             self.backend(self._x)
         self.reset()
@@ -620,9 +620,9 @@ default="auto"
         list of Decision
             One per contact, in order.
         """
-        X3 = self.plan.check_segments(X)
+        X3 = self.spec.check_segments(X)
         # the segments must hold every voting window, as offline (clear error otherwise)
-        schedule = self.plan.schedule
+        schedule = self.spec.schedule
         schedule.check(X3.shape[-1], "the classifier's voting windows")
         onset = schedule.onset_index
         decisions = []

@@ -1,7 +1,8 @@
 """Evaluation of contact classifiers: per-contact scores, latency, model selection.
 
 Everything here scores *contacts* (one voted decision per contact), never windows, and
-every split holds out whole recordings:
+every split holds out whole recordings. Every name is imported on first use, so that
+``import skcontact.evaluation.statistics`` loads numpy and scipy only:
 
 * :mod:`~skcontact.evaluation.metrics` — :func:`evaluate_contacts` (accuracy, per-class
   precision / recall / F1, confusion matrix, decision latency), :func:`per_class_table`,
@@ -24,60 +25,20 @@ every split holds out whole recordings:
   :func:`cross_validate_contacts`: the one grouped cross-validation of the package (tuning
   uses it too).
 
-The paper's constants and grid are in :mod:`skcontact.paper`, the figures in
-:mod:`skcontact.plotting` (the old names here still work, with a DeprecationWarning).
+The paper's constants and grid are in :mod:`skcontact.presets`, the figures in
+:mod:`skcontact.evaluation.plotting`.
 """
 
 from __future__ import annotations
 
-import importlib
-import warnings
+from typing import TYPE_CHECKING
 
-from ..paper import PAPER_N_PREDICTIONS, PAPER_OFFSETS_MS, PAPER_STEPS, paper_grid
-from .exits import CONFIDENCE_GRID, ExitCalibration, calibrate_confidence
-from .frontier import (
-    DECISION_TIMES_MS,
-    HORIZON_MS,
-    choose_per_decision_time,
-    early_summary,
-    frontier_row,
-    harmonic_mean,
-    per_class_recall,
-    truncated_predictions,
-)
-from .latency import (
-    StreamedCompute,
-    decision_latency,
-    median_call_ms,
-    model_time_ms,
-    streamed_compute,
-)
-from .metrics import (
-    ContactEvaluation,
-    confusion_table,
-    evaluate_contacts,
-    max_n_predictions,
-    per_class_table,
-    revoted,
-    voting_table,
-)
-from .model_selection import (
-    RepeatedRecordingCV,
-    check_contact_arrays,
-    cross_validate_contacts,
-    cv_splits,
-    recording_cv,
-    recording_folds,
-)
-from .shift import LeaveOneMotionOut, MotionHoldout, channel_shift, motion_holdout
+from ..utils import lazy_exports
 
 __all__ = [
     "CONFIDENCE_GRID",
     "DECISION_TIMES_MS",
     "HORIZON_MS",
-    "PAPER_N_PREDICTIONS",
-    "PAPER_OFFSETS_MS",
-    "PAPER_STEPS",
     "ContactEvaluation",
     "ExitCalibration",
     "LeaveOneMotionOut",
@@ -100,7 +61,6 @@ __all__ = [
     "median_call_ms",
     "model_time_ms",
     "motion_holdout",
-    "paper_grid",
     "per_class_recall",
     "per_class_table",
     "recording_cv",
@@ -111,15 +71,59 @@ __all__ = [
     "voting_table",
 ]
 
-#: Names that moved to :mod:`skcontact.evaluation.plotting` (deprecated here; removed in 0.3).
-_MOVED = ("plot_confusion_matrix", "plot_preprocessing", "plot_voting")
+if TYPE_CHECKING:  # static analysers and documentation tools see the plain imports
+    from .exits import CONFIDENCE_GRID, ExitCalibration, calibrate_confidence
+    from .frontier import (
+        DECISION_TIMES_MS,
+        HORIZON_MS,
+        choose_per_decision_time,
+        early_summary,
+        frontier_row,
+        harmonic_mean,
+        per_class_recall,
+        truncated_predictions,
+    )
+    from .latency import (
+        StreamedCompute,
+        decision_latency,
+        median_call_ms,
+        model_time_ms,
+        streamed_compute,
+    )
+    from .metrics import (
+        ContactEvaluation,
+        confusion_table,
+        evaluate_contacts,
+        max_n_predictions,
+        per_class_table,
+        revoted,
+        voting_table,
+    )
+    from .model_selection import (
+        RepeatedRecordingCV,
+        check_contact_arrays,
+        cross_validate_contacts,
+        cv_splits,
+        recording_cv,
+        recording_folds,
+    )
+    from .shift import LeaveOneMotionOut, MotionHoldout, channel_shift, motion_holdout
 
+#: public name -> module of this package that defines it
+_SOURCES = {
+    **dict.fromkeys(("CONFIDENCE_GRID", "ExitCalibration", "calibrate_confidence"), ".exits"),
+    **dict.fromkeys(("DECISION_TIMES_MS", "HORIZON_MS", "choose_per_decision_time",
+                     "early_summary", "frontier_row", "harmonic_mean", "per_class_recall",
+                     "truncated_predictions"), ".frontier"),
+    **dict.fromkeys(("StreamedCompute", "decision_latency", "median_call_ms", "model_time_ms",
+                     "streamed_compute"), ".latency"),
+    **dict.fromkeys(("ContactEvaluation", "confusion_table", "evaluate_contacts",
+                     "max_n_predictions", "per_class_table", "revoted", "voting_table"),
+                    ".metrics"),
+    **dict.fromkeys(("RepeatedRecordingCV", "check_contact_arrays", "cross_validate_contacts",
+                     "cv_splits", "recording_cv", "recording_folds"), ".model_selection"),
+    **dict.fromkeys(("LeaveOneMotionOut", "MotionHoldout", "channel_shift", "motion_holdout"),
+                    ".shift"),
+}
 
-def __getattr__(name: str):
-    if name in _MOVED:
-        warnings.warn(
-            f"skcontact.evaluation.{name} moved to skcontact.evaluation.plotting.{name}; the "
-            "old name will be removed in skcontact 0.3", DeprecationWarning, stacklevel=2,
-        )
-        return getattr(importlib.import_module("skcontact.evaluation.plotting"), name)
-    raise AttributeError(f"module 'skcontact.evaluation' has no attribute {name!r}")
+__getattr__, __dir__ = lazy_exports(__name__, _SOURCES)

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 from sklearn.utils.validation import check_is_fitted
 
+from ..deployment import StreamingClassifier
 from ..utils import check_int, check_threads, torch_threads
 
 
@@ -192,8 +193,6 @@ def streamed_compute(model, X, backend="auto", n_threads=1) -> StreamedCompute:
     >>> [str(v) for v in run.labels], run.backend, len(run.times_ms) == 4 * clf.vote_.n_predictions
     (['a', 'a', 'a', 'a'], 'estimator', True)
     """
-    from ..deployment import StreamingClassifier
-
     stream = StreamingClassifier(model, backend=backend, n_threads=n_threads)
     stream.compute_times_ms()
     gc.collect()

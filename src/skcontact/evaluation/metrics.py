@@ -10,9 +10,8 @@ import pandas as pd
 from sklearn.metrics import accuracy_score, confusion_matrix, precision_recall_fscore_support
 from sklearn.utils.validation import check_is_fitted, column_or_1d
 
-from ..paper import PAPER_N_PREDICTIONS
 from ..utils import check_choice, check_int, check_series
-from ..voting import MajorityVote
+from ..voting import PAPER_N_PREDICTIONS, MajorityVote
 from .latency import decision_latency
 
 

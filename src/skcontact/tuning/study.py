@@ -15,7 +15,7 @@ import optuna
 from sklearn.base import clone
 from sklearn.metrics import check_scoring
 
-from ..classifier import ContactClassifier
+from ..contact import ContactClassifier
 from ..evaluation.model_selection import check_contact_arrays, cv_splits
 from ..paper import MODELS
 from ..utils import (

@@ -17,15 +17,13 @@ _SOURCES = {
     **dict.fromkeys(("seed_from", "seeded"), "._random"),
     **dict.fromkeys(("check_series", "check_int", "check_choice", "check_like_fit",
                      "check_labels", "check_two_classes", "known_label_accuracy",
-                     "WindowClassifierMixin", "HasMethods", "Interval", "StrOptions"),
+                     "WindowClassifierMixin"),
                     "._validation"),
     **dict.fromkeys(("NPZ_READ_ERRORS", "atomic_write", "class_name", "import_class"),
                     "._io"),
     **dict.fromkeys(("check_threads", "threads_per_worker", "torch_threads"), "._threads"),
     **dict.fromkeys(("SKTIME_HINT", "EXTRA_MODULES", "require_extra", "require_sktime"),
                     "._extras"),
-    **dict.fromkeys(("MOVED", "CLASS_PATH_ALIASES", "current_path", "moved_module"),
-                    "._moved"),
     **dict.fromkeys(("encode_labels", "check_predict_input", "head_has_proba", "fresh_head"),
                     "._heads"),
     **dict.fromkeys(("JsonCodec", "MODEL_CODEC", "estimator_state", "restore_estimator",
@@ -36,16 +34,11 @@ _SOURCES = {
 }
 
 __all__ = [
-    "CLASS_PATH_ALIASES",
     "EXTRA_MODULES",
     "MODEL_CODEC",
-    "MOVED",
     "NPZ_READ_ERRORS",
     "SKTIME_HINT",
-    "HasMethods",
-    "Interval",
     "JsonCodec",
-    "StrOptions",
     "WindowClassifierMixin",
     "arrays_under",
     "atomic_write",
@@ -58,7 +51,6 @@ __all__ = [
     "check_threads",
     "check_two_classes",
     "class_name",
-    "current_path",
     "encode_labels",
     "estimator_state",
     "fit_with_groups",
@@ -67,7 +59,6 @@ __all__ = [
     "import_class",
     "known_label_accuracy",
     "lazy_exports",
-    "moved_module",
     "nest_arrays",
     "progress_bar",
     "require_extra",
@@ -95,14 +86,10 @@ if TYPE_CHECKING:  # static analysers and documentation tools see the plain impo
     from ._groups import fit_with_groups, takes_groups
     from ._heads import check_predict_input, encode_labels, fresh_head, head_has_proba
     from ._io import NPZ_READ_ERRORS, atomic_write, class_name, import_class
-    from ._moved import CLASS_PATH_ALIASES, MOVED, current_path, moved_module
     from ._progress import progress_bar
     from ._random import seed_from, seeded
     from ._threads import check_threads, threads_per_worker, torch_threads
     from ._validation import (
-        HasMethods,
-        Interval,
-        StrOptions,
         WindowClassifierMixin,
         check_choice,
         check_int,

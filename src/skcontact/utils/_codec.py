@@ -20,8 +20,7 @@ class JsonCodec:
     from its constructor arguments, e.g. skorch's ``ValidSplit``) as
     ``{"object": path, "params": {...}}``, a numeric array of at most 10,000 values as
     ``{"ndarray": ...}`` (:meth:`array`); ``decode`` rebuilds them, importing classes only
-    through :func:`~skcontact.utils.import_class` (so old paths of
-    :data:`~skcontact.utils.CLASS_PATH_ALIASES` still read). ``array`` / ``unarray`` write a
+    through :func:`~skcontact.utils.import_class`. ``array`` / ``unarray`` write a
     small array as JSON values with its dtype.
 
     Parameters
@@ -162,7 +161,7 @@ def estimator_state(estimator, where: str = "estimator") -> tuple[dict, dict]:
     >>> scaler = ChannelScaler().fit(np.arange(12.0).reshape(2, 2, 3))
     >>> meta, arrays = estimator_state(scaler, "scaler")
     >>> meta["estimator"]["object"], sorted(arrays)
-    ('skcontact.options.ChannelScaler', ['mean_', 'scale_'])
+    ('skcontact.training.ChannelScaler', ['mean_', 'scale_'])
     >>> restore_estimator(meta, arrays).mean_.tolist() == scaler.mean_.tolist()
     True
     """

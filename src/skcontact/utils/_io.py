@@ -13,8 +13,6 @@ import zipfile
 import zlib
 from pathlib import Path
 
-from ._moved import current_path
-
 #: What numpy and zipfile raise for a damaged ``.npz`` archive or array (MemoryError: a
 #: damaged array header announcing an absurd shape; TokenError / SyntaxError: a damaged
 #: array header's text; EOFError: an empty file).
@@ -86,9 +84,7 @@ def import_class(path, *, packages: tuple[str, ...], bases: tuple[type, ...], er
     """The class a file names, if it lies in ``packages`` and derives from ``bases``.
 
     Nothing else is imported: a function (``os.system``, a command's ``main``) or a class
-    of another kind could act when a file is loaded. A path of skcontact's flat layout
-    (before issue 19, e.g. ``skcontact.modules.ConvTranModule``) is read at the class's
-    new place (:data:`~skcontact.utils.CLASS_PATH_ALIASES`).
+    of another kind could act when a file is loaded.
 
     Parameters
     ----------
@@ -106,9 +102,6 @@ def import_class(path, *, packages: tuple[str, ...], bases: tuple[type, ...], er
     >>> from sklearn.base import BaseEstimator
     >>> import_class("skcontact.ContactWindows", packages=("skcontact",), bases=(BaseEstimator,))
     <class 'skcontact.windows.ContactWindows'>
-    >>> import_class("skcontact.modules.GRUModule", packages=("skcontact",),
-    ...              bases=(object,))
-    <class 'skcontact.architectures._recurrent.GRUModule'>
     >>> import_class("os.system", packages=("skcontact",), bases=(BaseEstimator,))
     Traceback (most recent call last):
     ...
@@ -118,7 +111,7 @@ def import_class(path, *, packages: tuple[str, ...], bases: tuple[type, ...], er
         raise error(
             f"refusing to import {path!r}: files may name classes of {', '.join(packages)} only"
         )
-    module, _, name = current_path(path).rpartition(".")
+    module, _, name = path.rpartition(".")
     try:
         found = getattr(importlib.import_module(module), name)
     except (ImportError, AttributeError, ValueError) as exc:

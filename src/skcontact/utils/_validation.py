@@ -8,11 +8,6 @@ import numpy as np
 from scipy.sparse import issparse
 from sklearn.utils import check_array
 
-# scikit-learn's declarative parameter constraints (``_parameter_constraints``, checked by
-# ``BaseEstimator._validate_params`` in ``fit``): its estimators' own mechanism, imported
-# from its private module in this one place
-from sklearn.utils._param_validation import HasMethods, Interval, StrOptions  # noqa: F401
-
 
 def check_series(
     X, *, name: str = "X", dtype=(np.float32, np.float64)

@@ -10,8 +10,8 @@ import torch
 from sklearn.linear_model import RidgeClassifierCV
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
+from sklearn.utils._param_validation import Interval
 
-from ...utils import Interval
 from ._base import FeatureHeadClassifier
 from ._head import SignedSquareRoot
 

@@ -18,9 +18,9 @@ import numpy as np
 from sklearn.linear_model import RidgeClassifierCV
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
-from sklearn.utils._param_validation import Options
+from sklearn.utils._param_validation import Interval, Options
 
-from ...utils import Interval, require_sktime
+from ...utils import require_sktime
 from ._base import FeatureHeadClassifier
 from ._rocket_torch import MiniRocketFeatures, MultiRocketFeatures
 
@@ -158,7 +158,7 @@ class MiniRocketClassifier(_RocketFeatureClassifier):
     head_ : classifier
         The fitted head.
     classes_, n_features_in_, input_shape_
-        As for :class:`~skcontact.classifiers.adapters.SktimeClassifier`.
+        As for :class:`~skcontact.interop.SktimeClassifier`.
 
     Examples
     --------
@@ -219,7 +219,7 @@ class MultiRocketClassifier(_RocketFeatureClassifier):
     transformer_ : sktime MultiRocketMultivariate
     head_ : classifier
     classes_, n_features_in_, input_shape_
-        As for :class:`~skcontact.classifiers.adapters.SktimeClassifier`.
+        As for :class:`~skcontact.interop.SktimeClassifier`.
 
     Examples
     --------

@@ -20,6 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ...deployment import load
+
 #: The pretrained models shipped in the package: name -> (file, what it is).
 PRETRAINED_MODELS = {
     "convtran-prefix100": (
@@ -148,8 +150,6 @@ class PretrainedWeights:
     @classmethod
     def read(cls, path) -> PretrainedWeights:
         """The weights of the network in the model file ``path`` (:func:`skcontact.load`)."""
-        from ...deployment import load
-
         return cls.of(load(path), source=str(path))
 
     def check_fits(self, net) -> None:

@@ -67,3 +67,20 @@ class SummaryFeatures(TransformerMixin, BaseEstimator):
         if quantiles.size:
             stats += list(np.quantile(X3, quantiles, axis=2))
         return np.stack(stats, axis=2).reshape(len(X3), -1)
+
+
+def build_summary(spec, random_state=None):
+    """SummaryFeatures and a random forest of 200 trees: the registry's ``"summary"``
+    baseline (``spec`` is its :class:`~skcontact.registry.EstimatorSpec`).
+
+    Examples
+    --------
+    >>> from skcontact.registry import ESTIMATORS
+    >>> build_summary(ESTIMATORS["summary"], 0).steps[0][0]
+    'summaryfeatures'
+    """
+    from sklearn.ensemble import RandomForestClassifier
+    from sklearn.pipeline import make_pipeline
+
+    return make_pipeline(SummaryFeatures(),
+                         RandomForestClassifier(n_estimators=200, random_state=random_state))

@@ -1,0 +1,7 @@
+"""``python -m skcontact.cli``: the ``skcontact`` command."""
+
+import sys
+
+from . import main
+
+sys.exit(main())

@@ -1,0 +1,97 @@
+"""Choose the recommendation per decision-time budget on your own contacts.
+
+Runs skcontact.budgets.choose_recommendations: grouped cross-validation of the frontier's
+candidates (skcontact.budgets.default_candidates, or --candidates) at every budget, then
+per budget the best pick (uncapped) and the best whose streamed compute per decision stays
+within --cap ms (capped), each pick fitted on all the contacts and its compute measured.
+Writes the result as JSON to --out; fit its rows with
+recommended_classifier(budget, recommendations=Recommendations.load(FILE)).
+
+--data is a contact-set file (.npz) of skcontact.datasets.write_contact_set: your
+recordings cut into contacts (skcontact.datasets.extract_contacts, or any ContactSet)
+and written with it. --builtin chooses on the built-in training split instead: what the
+package's own skcontact.budgets.RECOMMENDED is (in a source checkout, copy --out to
+src/skcontact/data/recommendations.json to replace it).
+
+Compute is timing, and timing is noisy: --compute-from FILE takes the compute of every
+pick that FILE recorded instead of measuring it again, so that the cross-validation alone
+(deterministic at --random-state) decides. The full run on the built-in split takes about
+half an hour on two cores.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from .quick import QUICK_NOTE, quick_subset
+
+#: What --quick chooses among, at which budgets, with how many folds.
+QUICK_CANDIDATES = ("Hydra", "Hydra prefix")
+QUICK_BUDGETS = (50, 100)
+QUICK_FOLDS = 2
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from ..recommendations import BUDGETS_MS, COMPUTE_CAP_MS
+
+    source = parser.add_mutually_exclusive_group(required=True)
+    source.add_argument("--data", type=Path, default=None,
+                        help="contact-set file (.npz of skcontact.datasets.write_contact_set)")
+    source.add_argument("--builtin", action="store_true",
+                        help="the built-in training split (the package's own choice)")
+    parser.add_argument("--out", type=Path, required=True,
+                        help="JSON file to write (Recommendations.save)")
+    parser.add_argument("--budgets", type=float, nargs="+", default=list(BUDGETS_MS),
+                        help="budgets in ms, also the decision times cross-validated "
+                             "(default: %(default)s)")
+    parser.add_argument("--candidates", nargs="+", default=None,
+                        help="candidate names such as 'Hydra prefix + augmented' (default: "
+                             "skcontact.budgets.default_candidates())")
+    parser.add_argument("--cap", type=float, default=COMPUTE_CAP_MS,
+                        help="per-decision compute cap, ms (default %(default)s)")
+    parser.add_argument("--cv", type=int, default=3, help="folds (default 3)")
+    parser.add_argument("--random-state", type=int, default=0,
+                        help="seed of the folds and fits (default 0)")
+    parser.add_argument("--jobs", type=int, default=1,
+                        help="cross-validation fits at once (default 1)")
+    parser.add_argument("--compute-from", type=Path, default=None,
+                        help="a recommendations file whose recorded compute is used for "
+                             "the picks it measured")
+    parser.add_argument("--quick", action="store_true",
+                        help=f"a few recordings, candidates {', '.join(QUICK_CANDIDATES)} "
+                             f"at {QUICK_BUDGETS} ms, {QUICK_FOLDS} folds: a smoke test")
+
+
+def run(args) -> int:
+    from ..budgets import choose_recommendations
+    from ..datasets import load_panda_contacts, read_contact_set
+    from ..recommendations import Recommendations
+
+    for name in ("cv", "jobs"):
+        if getattr(args, name) < 1:
+            raise ValueError(f"--{name} must be >= 1, got {getattr(args, name)}")
+    if not args.cap > 0:
+        raise ValueError(f"--cap must be a positive number of ms, got {args.cap:g}")
+    budgets = [int(b) if float(b).is_integer() else b for b in args.budgets]
+    contacts = load_panda_contacts("train") if args.builtin else read_contact_set(args.data)
+    options = {"budgets_ms": budgets, "candidates": args.candidates, "cv": args.cv}
+    if args.quick:
+        print(QUICK_NOTE)
+        contacts = quick_subset(contacts, args.random_state)
+        options = {"budgets_ms": QUICK_BUDGETS, "candidates": QUICK_CANDIDATES,
+                   "cv": QUICK_FOLDS, "n_contacts": 20, "repeats": 2}
+    recorded = None if args.compute_from is None else Recommendations.load(args.compute_from)
+    print(f"choosing on {len(contacts)} contacts of {len(set(contacts.groups))} recordings",
+          flush=True)
+    start = time.perf_counter()
+    chosen = choose_recommendations(
+        contacts.X, contacts.y, contacts.groups, compute_cap_ms=args.cap,
+        random_state=args.random_state, n_jobs=args.jobs, compute_from=recorded,
+        verbose=True, **options)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    chosen.save(args.out)
+    print(chosen.table().to_string(index=False))
+    print(f"wrote {args.out} ({time.perf_counter() - start:.0f} s)")
+    return 0
