@@ -32,20 +32,12 @@ import tempfile
 import time
 from pathlib import Path
 
-from skcontact.datasets import (
-    STATE_LAYOUTS,
-    ResampleReport,
-    extract_contacts,
-    read_rosbag,
-    write_rosbag,
-)
+from skcontact.datasets import STATE_LAYOUTS, ResampleReport, extract_contacts, read_rosbag
+from skcontact.testing import as_published as publish
+from skcontact.testing import write_rosbag
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(Path(__file__).parent))
-from protocol import machine, plausible_recording, versions  # noqa: E402
-
-from rosbag_helpers import publish  # noqa: E402
+from protocol import machine, plausible_recording, versions
 
 RESULTS = Path(__file__).parent / "results" / "rosbag.md"
 TOPIC = {s.name: s.topic for s in STATE_LAYOUTS}
@@ -121,7 +113,7 @@ def pipeline_part(per_class: int, tmp: Path) -> list[tuple]:
     runs, simulate_s = timed(simulate_recordings, per_class, random_state=0, n_jobs=2,
                              progress=False)
     start = time.perf_counter()
-    bags = [write_rosbag(publish(r, seed=i), tmp / f"run{i:02d}", layout="franka_ros2",
+    bags = [write_rosbag(publish(r, random_state=i), tmp / f"run{i:02d}", layout="franka_ros2",
                          storage="mcap") for i, r in enumerate(runs)]
     write_s = time.perf_counter() - start
     seconds = sum(r.time[-1] - r.time[0] for r in runs)

@@ -7,7 +7,6 @@ import sqlite3
 import numpy as np
 import pytest
 
-import rosbag_helpers
 from skcontact.datasets import (
     SAMPLING_RATE,
     SIGNALS,
@@ -17,10 +16,12 @@ from skcontact.datasets import (
     RosbagError,
     RosbagNotFoundError,
     extract_contacts,
+    read_labels,
     read_rosbag,
-    write_rosbag,
+    resample_to_grid,
+    rosbag_topics,
 )
-from skcontact.datasets.rosbag import read_labels, resample_to_grid, rosbag_topics
+from skcontact.testing import as_published, write_rosbag
 
 pytest.importorskip("rosbags")
 simulation = pytest.importorskip("skcontact.simulation")
@@ -48,8 +49,8 @@ def source():
 
 def publish(rec: Recording, *, drop=(GAP_START, GAP_MS), seed=0) -> Recording:
     """``rec`` published at 1 kHz with jitter, the messages within ``drop`` lost."""
-    return rosbag_helpers.publish(rec, rate=PUBLISH_RATE, jitter_ms=JITTER_MS, drop=drop,
-                                  seed=seed)
+    return as_published(rec, rate=PUBLISH_RATE, jitter_ms=JITTER_MS, drop=drop,
+                        random_state=seed)
 
 
 @pytest.fixture(scope="module")

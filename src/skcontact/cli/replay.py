@@ -215,8 +215,7 @@ def check_out(path):
 
 def read_bag(args, period_ms: float):
     """The bag as a recording at the model's rate, with one line about its resampling."""
-    from ..datasets import read_rosbag, rosbag_topics
-    from ..datasets.rosbag import MAX_GAP_MS, ResampleReport
+    from ..datasets import MAX_GAP_MS, ResampleReport, read_rosbag, rosbag_topics
 
     if args.state_topic is None:
         topics = ", ".join(f"{t} ({m})" for t, m in rosbag_topics(args.source).items())

@@ -1,8 +1,7 @@
-"""Recordings, the published raw layout, ROS bags, contact extraction, the built-in data set
-and the simulated ones made on first use."""
+"""Recordings, the published raw layout, ROS bags and labels files, contact extraction, the
+built-in data set and the simulated ones made on first use."""
 
 from .builtin import (
-    ContactSetFileError,
     load_panda_contacts,
     panda_contacts_info,
     read_contact_set,
@@ -10,6 +9,12 @@ from .builtin import (
 )
 from .channels import FEATURES, N_JOINTS, channel_names
 from .contacts import SAMPLING_RATE, ContactSet, extract_contacts, sample_recordings
+from .exceptions import (
+    ContactSetFileError,
+    RecordingFormatError,
+    RosbagError,
+    RosbagNotFoundError,
+)
 from .labelling import (
     MATCH_TOLERANCE,
     MAX_CONTACTS,
@@ -22,28 +27,18 @@ from .labelling import (
     select_contacts,
     start_threshold,
 )
+from .labels import read_labels
 from .raw import (
     CONTACT_TYPES,
     LABELS,
     SUBSETS,
-    RecordingFormatError,
     read_dataset,
     read_recording,
     write_recording,
 )
 from .recording import CLASSES, SIGNALS, Recording
-from .rosbag import (
-    MAX_GAP_MS,
-    STATE_LAYOUTS,
-    ResampleReport,
-    RosbagError,
-    RosbagNotFoundError,
-    StateLayout,
-    is_rosbag,
-    read_rosbag,
-    rosbag_topics,
-    write_rosbag,
-)
+from .resample import MAX_GAP_MS, ResampleReport, resample_to_grid
+from .rosbag import STATE_LAYOUTS, StateLayout, is_rosbag, read_rosbag, rosbag_topics
 from .simulated import (
     CACHE_ENV,
     load_simulated_contacts,
@@ -87,8 +82,10 @@ __all__ = [
     "panda_contacts_info",
     "read_contact_set",
     "read_dataset",
+    "read_labels",
     "read_recording",
     "read_rosbag",
+    "resample_to_grid",
     "rosbag_topics",
     "sample_recordings",
     "select_contacts",
@@ -97,5 +94,4 @@ __all__ = [
     "start_threshold",
     "write_contact_set",
     "write_recording",
-    "write_rosbag",
 ]

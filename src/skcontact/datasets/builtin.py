@@ -29,6 +29,7 @@ import pandas as pd
 
 from ..utils import NPZ_READ_ERRORS, atomic_write
 from .contacts import ContactSet, extract_contacts
+from .exceptions import ContactSetFileError
 
 #: Version of the built-in data set; bumped whenever its content changes (2: recordings
 #: numbered in a shuffled order, the MuJoCo version recorded; 3: the contacts' damping
@@ -185,23 +186,6 @@ def write_contact_set(contacts: ContactSet, path, **attributes) -> Path:
     with atomic_write(path) as f:
         np.savez_compressed(f, **arrays)
     return path
-
-
-class ContactSetFileError(ValueError):
-    """A contact-set file that :func:`read_contact_set` cannot read (names file and field).
-
-    Examples
-    --------
-    >>> import tempfile
-    >>> from pathlib import Path
-    >>> path = Path(tempfile.mkdtemp()) / "broken.npz"
-    >>> _ = path.write_bytes(b"not an archive")
-    >>> try:
-    ...     read_contact_set(path)
-    ... except ValueError as error:  # ContactSetFileError is a ValueError
-    ...     print(type(error).__name__, "is not a readable contact-set file" in str(error))
-    ContactSetFileError True
-    """
 
 
 def read_contact_set(path) -> ContactSet:
