@@ -19,11 +19,12 @@ from skcontact.datasets import (
     LABELS,
     SIGNALS,
     RecordingFormatError,
-    raw,
     read_dataset,
     read_recording,
     write_recording,
 )
+from skcontact.datasets.raw import _read as raw_reading
+from skcontact.datasets.raw import _write as raw_writing
 
 BLOCK = 130
 
@@ -183,7 +184,7 @@ def test_file_may_end_with_or_without_the_closing_line(written, ending):
 def test_many_chunks(tmp_path, monkeypatch):
     rec = random_recording(50, sensor_time=press(685_000.05, 0.1))
     folder = write_recording(rec, tmp_path / "r")
-    monkeypatch.setattr(raw, "_CHUNK_BYTES", 20_000)  # about 2.6 blocks per read
+    monkeypatch.setattr(raw_reading, "_CHUNK_BYTES", 20_000)  # about 2.6 blocks per read
     back = read_recording(folder)
     for name in SIGNALS:
         np.testing.assert_array_equal(getattr(back, name), getattr(rec, name))
@@ -402,7 +403,7 @@ def test_fast_parser_agrees_with_the_line_checker(tmp_path_factory, offset, fiel
     key = lines[line - 1].split(": [")[0]
     body = separator.join(fields) + closing
     edit_line(folder, line, f"{key}: [{body}")
-    problem = raw._line_error(f"{key}: [{body}".encode(), f"{key}: [".encode(), offset - 1)
+    problem = raw_reading._line_error(f"{key}: [{body}".encode(), f"{key}: [".encode(), offset - 1)
     event("valid" if problem is None else "refused")
     if problem is None:
         back = read_recording(folder)
@@ -448,7 +449,7 @@ def test_file_of_less_than_one_block(written):
 
 def test_file_without_line_breaks(written, monkeypatch):
     _, folder = written
-    monkeypatch.setattr(raw, "_CHUNK_BYTES", 20_000)
+    monkeypatch.setattr(raw_reading, "_CHUNK_BYTES", 20_000)
     (folder / "all_data.txt").write_bytes(b"x" * 50_000)
     check_error(folder, "all_data.txt", 1, "no complete 130-line block")
 
@@ -537,5 +538,6 @@ def test_malformed_meta(written, text, line, match):
     check_error(folder, "meta.json", line, match)
 
 
-def test_docstring_examples():
-    assert doctest.testmod(raw, raise_on_error=False).failed == 0
+@pytest.mark.parametrize("module", [raw_reading, raw_writing], ids=["reading", "writing"])
+def test_docstring_examples(module):
+    assert doctest.testmod(module, raise_on_error=False).failed == 0
