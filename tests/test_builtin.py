@@ -16,9 +16,10 @@ from skcontact.datasets.builtin import (
     OTHER_MUJOCO_MIN_CORRELATION,
     REGENERATION_TOLERANCE,
     SEED,
+    SPLITS,
     panda_contacts_info,
-    simulation_platform,
 )
+from skcontact.datasets.simulated import simulation_platform
 
 
 @pytest.fixture(scope="module")
@@ -168,22 +169,22 @@ def test_the_benchmark_plan():
 
 def test_one_split_builds_alone(tmp_path, monkeypatch):
     """``--split`` builds only the named split (the simulation itself is stubbed here)."""
-    from skcontact.datasets import builtin
+    from skcontact.datasets import simulated
 
     built = []
     monkeypatch.setattr(
-        builtin, "build_panda_contacts",
+        simulated, "build_panda_contacts",
         lambda out, *, splits, n_jobs: built.append(splits) or [_tiny_file(tmp_path)],
     )
-    assert builtin.main(["--split", "benchmark", "--out", str(tmp_path)]) == 0
+    assert simulated.main(["--split", "benchmark", "--out", str(tmp_path)]) == 0
     assert built == [["benchmark"]]
     built.clear()
-    builtin.main(["--out", str(tmp_path)])
-    assert built == [[split] for split in builtin.SPLITS]
+    simulated.main(["--out", str(tmp_path)])
+    assert built == [[split] for split in SPLITS]
     with pytest.raises(SystemExit):
-        builtin.main(["--split", "validation"])
+        simulated.main(["--split", "validation"])
     with pytest.raises(SystemExit):
-        builtin.main(["--spl", "test"])  # no abbreviated options
+        simulated.main(["--spl", "test"])  # no abbreviated options
 
 
 def _tiny_file(folder):
@@ -193,7 +194,7 @@ def _tiny_file(folder):
 
 
 def test_build_rejects_unknown_splits(tmp_path):
-    from skcontact.datasets.builtin import build_panda_contacts
+    from skcontact.datasets.simulated import build_panda_contacts
 
     with pytest.raises(ValueError, match="split must be one of"):
         build_panda_contacts(tmp_path, splits=["validation"])

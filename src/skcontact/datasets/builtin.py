@@ -7,20 +7,18 @@ the test split); and a benchmark split of 300 recordings (100 per class, 20 furt
 placements per motion, in neither of the others) for intervals narrow enough to rank
 methods. The contact segments ship inside the package
 (``skcontact/datasets/data/panda_contacts_<split>.npz``), so loading needs neither
-MuJoCo nor a network connection; :func:`build_panda_contacts` regenerates them
-bit-for-bit from the simulator (``--split`` builds one split)::
+MuJoCo nor a network connection;
+:func:`~skcontact.datasets.simulated.build_panda_contacts` regenerates them bit-for-bit
+from the simulator (``--split`` builds one split)::
 
-    python -m skcontact.datasets.builtin --out src/skcontact/datasets/data
-    python -m skcontact.datasets.builtin --split benchmark
+    python -m skcontact.datasets.simulated --out src/skcontact/datasets/data
+    python -m skcontact.datasets.simulated --split benchmark
 """
 
 from __future__ import annotations
 
-import argparse
 import contextlib
 import json
-import platform
-import time
 from importlib import resources
 from pathlib import Path
 
@@ -28,7 +26,7 @@ import numpy as np
 import pandas as pd
 
 from ..utils import NPZ_READ_ERRORS, atomic_write
-from .contacts import ContactSet, extract_contacts
+from .contacts import ContactSet
 from .exceptions import ContactSetFileError
 
 #: Version of the built-in data set; bumped whenever its content changes (2: recordings
@@ -38,8 +36,9 @@ from .exceptions import ContactSetFileError
 #: the forearm motions; same plans, seeds and recording order).
 DATASET_VERSION = 3
 #: How far arrays regenerated on another platform than the one recorded in the files
-#: (:func:`simulation_platform`) may differ from the shipped ones, relative to each
-#: channel's largest magnitude (float rounding; the same platform regenerates bit for bit).
+#: (:func:`~skcontact.datasets.simulated.simulation_platform`) may differ from the shipped
+#: ones, relative to each channel's largest magnitude (float rounding; the same platform
+#: regenerates bit for bit).
 REGENERATION_TOLERANCE = 1e-4
 #: Under another MuJoCo minor version than the files record, the physics itself differs
 #: (not only the rounding): the same plans give the same contacts (labels, onsets), whose
@@ -55,14 +54,22 @@ SPLITS = ("train", "test", "benchmark")
 _PREFIX = "panda_contacts"
 
 
-def _file_name(split: str) -> str:
-    return f"{_PREFIX}_{split}.npz"
+def split_file_name(split: str) -> str:
+    """The name of a split's data file, ``panda_contacts_<split>.npz``.
 
+    Raises
+    ------
+    ValueError
+        If ``split`` is not one of :data:`SPLITS`.
 
-def _check_split(split) -> str:
+    Examples
+    --------
+    >>> split_file_name("test")
+    'panda_contacts_test.npz'
+    """
     if split not in SPLITS:
         raise ValueError(f"split must be one of {SPLITS}, got {split!r}")
-    return split
+    return f"{_PREFIX}_{split}.npz"
 
 
 def load_panda_contacts(split: str = "train") -> ContactSet:
@@ -115,7 +122,8 @@ def panda_contacts_info(split: str = "train") -> dict:
     -------
     dict
         ``version`` (:data:`DATASET_VERSION`), ``seed``, ``split``, ``mujoco_version`` (the
-        MuJoCo that simulated the arrays: :func:`build_panda_contacts` reproduces them bit
+        MuJoCo that simulated the arrays:
+        :func:`~skcontact.datasets.simulated.build_panda_contacts` reproduces them bit
         for bit under that version), ``features`` and ``before``.
 
     Examples
@@ -130,13 +138,12 @@ def panda_contacts_info(split: str = "train") -> dict:
 
 @contextlib.contextmanager
 def _shipped_file(split):
-    _check_split(split)
-    resource = resources.files("skcontact.datasets") / "data" / _file_name(split)
+    resource = resources.files("skcontact.datasets") / "data" / split_file_name(split)
     with resources.as_file(resource) as path:
         if not path.exists():
             raise FileNotFoundError(
                 f"the built-in data file {path} is missing; reinstall skcontact or rebuild it "
-                "with `python -m skcontact.datasets.builtin`"
+                "with `python -m skcontact.datasets.simulated`"
             )
         yield path
 
@@ -247,131 +254,3 @@ def read_contact_set(path) -> ContactSet:
             f"{path} is not a readable contact-set file ({field}): "
             f"{type(error).__name__}: {error}"
         ) from None
-
-
-def simulation_platform() -> dict:
-    """What the simulated arrays' float rounding depends on: MuJoCo, NumPy and the CPU.
-
-    Returns
-    -------
-    dict
-        ``mujoco_version``, ``numpy_version`` and ``cpu`` (model name and vector
-        instruction sets, which pick MuJoCo's and NumPy's kernels).
-
-    Examples
-    --------
-    >>> sorted(simulation_platform())
-    ['cpu', 'mujoco_version', 'numpy_version']
-    """
-    import mujoco
-
-    return {
-        "mujoco_version": mujoco.__version__,
-        "numpy_version": np.__version__,
-        "cpu": _cpu(),
-    }
-
-
-def _cpu() -> str:
-    model, flags = platform.processor() or platform.machine(), set()
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                key, _, value = line.partition(":")
-                if key.strip() == "model name":
-                    model = value.strip()
-                elif key.strip() == "flags":
-                    flags = set(value.split())
-                    break
-    except OSError:
-        pass
-    simd = sorted(flags & {"sse4_2", "avx", "avx2", "fma", "avx512f", "avx512vl", "amx_tile"})
-    return " ".join([model, *simd])
-
-
-def build_panda_contacts(
-    out_dir, *, splits=SPLITS, n_jobs: int = -1, progress: bool = True
-) -> list[Path]:
-    """Simulate the splits and write the built-in data files into ``out_dir``.
-
-    Deterministic: the same package version and :func:`simulation_platform` (MuJoCo and
-    NumPy versions, CPU) give identical arrays whatever ``n_jobs`` is (each recording has
-    its own seed); the files record that platform (:func:`panda_contacts_info`). Another
-    platform gives the same arrays up to float rounding (:data:`REGENERATION_TOLERANCE`;
-    seen here: MuJoCo 4.0.1 against 4.1.0, and two CPU models, differ in about 1 value in
-    4,000, by at most 1.1e-8 of the channel's magnitude); another MuJoCo minor version
-    simulates other signals for the same contacts (:data:`OTHER_MUJOCO_MIN_CORRELATION`:
-    the shipped files are MuJoCo 4.1.0's). Each split draws from its own
-    random streams, so building one split alone gives the same file as building all.
-    Needs MuJoCo (``pip install ".[sim]"``); on 2 shared cores (version 3, MuJoCo 4.1.0,
-    load averages 5-9) 3 and 1.5 minutes for train and test, 25 for the benchmark
-    (about 12 CPU minutes for all three).
-
-    Parameters
-    ----------
-    out_dir : str or path-like
-        Folder to write ``panda_contacts_<split>.npz`` into (created if missing).
-    splits : sequence of str, default=SPLITS
-        Which of :data:`SPLITS` to build.
-    n_jobs : int, default=-1
-        Parallel workers (-1: all cores).
-    progress : bool, default=True
-        Show a progress bar on stderr.
-
-    Returns
-    -------
-    list of Path
-        The files written, one per split.
-
-    Examples
-    --------
-    >>> build_panda_contacts("/tmp/panda-data", splits=["test"])  # doctest: +SKIP
-    [PosixPath('/tmp/panda-data/panda_contacts_test.npz')]
-    """
-    from ..simulation import simulate_split
-
-    splits = [splits] if isinstance(splits, str) else list(splits)
-    if not splits:
-        raise ValueError(f"splits must name at least one of {SPLITS}, got none")
-    for split in splits:
-        _check_split(split)
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    written = []
-    for split in splits:
-        recordings = simulate_split(split, random_state=SEED, n_jobs=n_jobs, progress=progress)
-        contacts = extract_contacts(recordings)
-        written.append(write_contact_set(
-            contacts, out_dir / _file_name(split), version=DATASET_VERSION, seed=SEED,
-            split=split, **simulation_platform(),
-        ))
-    return written
-
-
-def main(argv=None) -> int:
-    """Rebuild the built-in data files: ``python -m skcontact.datasets.builtin``.
-
-    Examples
-    --------
-    >>> main(["--split", "test", "--out", "/tmp/panda-data"])  # doctest: +SKIP
-    test: wrote /tmp/panda-data/panda_contacts_test.npz (0.97 MB) in 95 s
-    0
-    """
-    parser = argparse.ArgumentParser(description="Rebuild the built-in data set.",
-                                     allow_abbrev=False)
-    parser.add_argument("--out", default=str(Path(__file__).parent / "data"),
-                        help="output folder (default: the package's data folder)")
-    parser.add_argument("--split", action="append", choices=SPLITS, dest="splits",
-                        help="split to build; repeat for several (default: all)")
-    parser.add_argument("--n-jobs", type=int, default=-1)
-    args = parser.parse_args(argv)
-    for split in args.splits or SPLITS:
-        start = time.perf_counter()
-        (path,) = build_panda_contacts(args.out, splits=[split], n_jobs=args.n_jobs)
-        print(f"{split}: wrote {path} ({path.stat().st_size / 1e6:.2f} MB) in "
-              f"{time.perf_counter() - start:.0f} s")
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

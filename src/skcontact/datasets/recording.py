@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from .channels import FEATURES, N_JOINTS, SIGNALS
+from .labelling import contact_mask
 
 #: Classes of the paper's set-up. Any other label strings are allowed.
 CLASSES = ("aluminium", "human", "pvc")
@@ -108,8 +109,6 @@ class Recording:
     @property
     def contact(self) -> np.ndarray:
         """Per-sample contact flags by the paper's 20 ms rule (see :func:`contact_mask`)."""
-        from .labelling import contact_mask
-
         return contact_mask(self.time, self.sensor_time)
 
     def feature(self, name: str) -> np.ndarray:

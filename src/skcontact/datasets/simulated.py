@@ -1,4 +1,5 @@
-"""Simulated contact sets, made on first use and cached per user: the generated plans.
+"""Simulated contact sets: the generated plans, made on first use and cached per user, and
+the built-in data set's regeneration.
 
 :func:`load_simulated_contacts` gives the contacts of a generated plan's first ``n``
 recordings (:mod:`skcontact.simulation.generated`: ``"training"``, ``"calibration"``,
@@ -13,21 +14,43 @@ environment variable, or ``cache=``. Each recording is one file, written atomica
 process that asked for it, so an interrupted job resumes where it stopped and two
 processes may fill one cache at once (at worst both simulate a recording; the result is
 the same).
+
+:func:`build_panda_contacts` regenerates the built-in data files
+(:mod:`skcontact.datasets.builtin`) from the simulator, bit for bit on the platform they
+record (:func:`simulation_platform`)::
+
+    python -m skcontact.datasets.simulated --out src/skcontact/datasets/data
+    python -m skcontact.datasets.simulated --split benchmark
+
+This is the one module of :mod:`skcontact.datasets` that asks :mod:`skcontact.simulation`
+(and so MuJoCo, the ``sim`` extra) for anything; it imports it where a recording is
+simulated, so that reading the data sets needs no MuJoCo.
 """
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
+import platform
+import time
 import warnings
 from numbers import Integral
 from pathlib import Path
 
 import numpy as np
 
-from ..utils import atomic_write
-from .builtin import DATASET_VERSION, read_contact_set, write_contact_set
-from .contacts import ContactSet
+from ..utils import atomic_write, progress_bar, require_extra
+from .builtin import (
+    DATASET_VERSION,
+    SEED,
+    SPLITS,
+    load_panda_contacts,
+    read_contact_set,
+    split_file_name,
+    write_contact_set,
+)
+from .contacts import ContactSet, extract_contacts
 
 #: Environment variable naming the cache folder (instead of the user's cache folder).
 CACHE_ENV = "SKCONTACT_CACHE"
@@ -83,8 +106,7 @@ def simulate_contacts(spec: dict, position: int):
     >>> simulate_contacts(spec, 7).groups.tolist()  # doctest: +SKIP
     [7]
     """
-    from ..simulation import SimulationDiverged, simulate_recording
-    from .contacts import extract_contacts
+    from ..simulation import SimulationDiverged, simulate_recording  # needs MuJoCo
 
     try:
         recording = simulate_recording(**spec)
@@ -152,7 +174,7 @@ def load_simulated_contacts(plan: str, n_recordings: int, *, cache=None, n_jobs:
     >>> sorted(set(data.groups.tolist()))  # doctest: +SKIP
     [0, 1]
     """
-    from ..simulation.generated import check_plan
+    from ..simulation.generated import check_plan  # needs MuJoCo (its package's __init__)
 
     size = check_plan(plan).size
     if isinstance(n_recordings, bool) or not isinstance(n_recordings, Integral) \
@@ -171,11 +193,9 @@ def load_simulated_contacts(plan: str, n_recordings: int, *, cache=None, n_jobs:
 
 def _simulate_into(folder: Path, plan: str, n: int, missing: list, n_jobs, progress) -> None:
     """Simulate the plan positions ``missing`` and write each to ``folder`` when done."""
-    from joblib import Parallel, delayed
+    from joblib import Parallel, delayed  # about 0.2 s: loaded when something is simulated
 
-    from ..simulation.generated import generated_plan
-    from ..utils import progress_bar
-    from .builtin import simulation_platform
+    from ..simulation.generated import generated_plan  # needs MuJoCo
 
     specs = generated_plan(plan, n)
     platform = simulation_platform()
@@ -249,9 +269,135 @@ def simulated_fit_and_calibration(n_training: int = DEFAULT_RECORDINGS,
     >>> len(np.unique(fit_set.groups)), len(np.unique(calibration_set.groups))  # doctest: +SKIP
     (425, 340)
     """
-    from .builtin import load_panda_contacts
-
     options = {"cache": cache, "n_jobs": n_jobs, "progress": progress}
     training = load_simulated_contacts("training", n_training, **options)
     calibration = load_simulated_contacts("calibration", n_calibration, **options)
     return ContactSet.concat([load_panda_contacts("train"), training]), calibration
+
+
+def simulation_platform() -> dict:
+    """What the simulated arrays' float rounding depends on: MuJoCo, NumPy and the CPU.
+
+    Returns
+    -------
+    dict
+        ``mujoco_version``, ``numpy_version`` and ``cpu`` (model name and vector
+        instruction sets, which pick MuJoCo's and NumPy's kernels).
+
+    Examples
+    --------
+    >>> sorted(simulation_platform())
+    ['cpu', 'mujoco_version', 'numpy_version']
+    """
+    mujoco = require_extra("sim", "simulation_platform")
+    return {
+        "mujoco_version": mujoco.__version__,
+        "numpy_version": np.__version__,
+        "cpu": _cpu(),
+    }
+
+
+def _cpu() -> str:
+    model, flags = platform.processor() or platform.machine(), set()
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                key, _, value = line.partition(":")
+                if key.strip() == "model name":
+                    model = value.strip()
+                elif key.strip() == "flags":
+                    flags = set(value.split())
+                    break
+    except OSError:
+        pass
+    simd = sorted(flags & {"sse4_2", "avx", "avx2", "fma", "avx512f", "avx512vl", "amx_tile"})
+    return " ".join([model, *simd])
+
+
+def build_panda_contacts(
+    out_dir, *, splits=SPLITS, n_jobs: int = -1, progress: bool = True
+) -> list[Path]:
+    """Simulate the splits and write the built-in data files into ``out_dir``.
+
+    Deterministic: the same package version and :func:`simulation_platform` (MuJoCo and
+    NumPy versions, CPU) give identical arrays whatever ``n_jobs`` is (each recording has
+    its own seed); the files record that platform
+    (:func:`~skcontact.datasets.panda_contacts_info`). Another platform gives the same
+    arrays up to float rounding (:data:`~skcontact.datasets.builtin.REGENERATION_TOLERANCE`;
+    seen here: MuJoCo 4.0.1 against 4.1.0, and two CPU models, differ in about 1 value in
+    4,000, by at most 1.1e-8 of the channel's magnitude); another MuJoCo minor version
+    simulates other signals for the same contacts
+    (:data:`~skcontact.datasets.builtin.OTHER_MUJOCO_MIN_CORRELATION`: the shipped files are
+    MuJoCo 4.1.0's). Each split draws from its own random streams, so building one split
+    alone gives the same file as building all.
+    Needs MuJoCo (``pip install ".[sim]"``); on 2 shared cores (version 3, MuJoCo 4.1.0,
+    load averages 5-9) 3 and 1.5 minutes for train and test, 25 for the benchmark
+    (about 12 CPU minutes for all three).
+
+    Parameters
+    ----------
+    out_dir : str or path-like
+        Folder to write ``panda_contacts_<split>.npz`` into (created if missing).
+    splits : sequence of str, default=SPLITS
+        Which of :data:`~skcontact.datasets.builtin.SPLITS` to build.
+    n_jobs : int, default=-1
+        Parallel workers (-1: all cores).
+    progress : bool, default=True
+        Show a progress bar on stderr.
+
+    Returns
+    -------
+    list of Path
+        The files written, one per split.
+
+    Examples
+    --------
+    >>> build_panda_contacts("/tmp/panda-data", splits=["test"])  # doctest: +SKIP
+    [PosixPath('/tmp/panda-data/panda_contacts_test.npz')]
+    """
+    from ..simulation import simulate_split  # needs MuJoCo, the `sim` extra
+
+    splits = [splits] if isinstance(splits, str) else list(splits)
+    if not splits:
+        raise ValueError(f"splits must name at least one of {SPLITS}, got none")
+    files = [split_file_name(split) for split in splits]
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    for split, file_name in zip(splits, files, strict=True):
+        recordings = simulate_split(split, random_state=SEED, n_jobs=n_jobs, progress=progress)
+        contacts = extract_contacts(recordings)
+        written.append(write_contact_set(
+            contacts, out_dir / file_name, version=DATASET_VERSION, seed=SEED,
+            split=split, **simulation_platform(),
+        ))
+    return written
+
+
+def main(argv=None) -> int:
+    """Rebuild the built-in data files: ``python -m skcontact.datasets.simulated``.
+
+    Examples
+    --------
+    >>> main(["--split", "test", "--out", "/tmp/panda-data"])  # doctest: +SKIP
+    test: wrote /tmp/panda-data/panda_contacts_test.npz (0.97 MB) in 95 s
+    0
+    """
+    parser = argparse.ArgumentParser(description="Rebuild the built-in data set.",
+                                     allow_abbrev=False)
+    parser.add_argument("--out", default=str(Path(__file__).parent / "data"),
+                        help="output folder (default: the package's data folder)")
+    parser.add_argument("--split", action="append", choices=SPLITS, dest="splits",
+                        help="split to build; repeat for several (default: all)")
+    parser.add_argument("--n-jobs", type=int, default=-1)
+    args = parser.parse_args(argv)
+    for split in args.splits or SPLITS:
+        start = time.perf_counter()
+        (path,) = build_panda_contacts(args.out, splits=[split], n_jobs=args.n_jobs)
+        print(f"{split}: wrote {path} ({path.stat().st_size / 1e6:.2f} MB) in "
+              f"{time.perf_counter() - start:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
