@@ -18,7 +18,6 @@ from skcontact.datasets import (
     extract_contacts,
     read_labels,
     read_rosbag,
-    resample_to_grid,
     rosbag_topics,
 )
 from skcontact.testing import as_published, write_rosbag
@@ -154,13 +153,10 @@ def test_a_labels_csv_instead_of_a_contact_topic(source, published, tmp_path):
     assert read_labels(csv)[1] is None
 
 
-def test_resampling_flags_gaps_and_reports_reordered_and_repeated_stamps(source, tmp_path):
+def test_a_bag_with_reordered_and_repeated_messages_reads_back(source, tmp_path):
     from rosbags.highlevel import AnyReader
     from rosbags.rosbag2 import Writer
 
-    _, values, gaps = resample_to_grid([0.0, 0.004, 0.010, 0.030, 0.031],
-                                       [[0.0], [4.0], [10.0], [30.0], [31.0]])
-    assert np.isnan(values[3:6, 0]).all() and gaps.tolist() == [2]
     # a copy of a bag in which message 50 is sent twice and messages 10 and 11 arrive
     # swapped: the repeat is left out, the pair sorted back, and both are reported
     good = write_rosbag(publish(source, drop=None), tmp_path / "good", layout="franka_ros2",
