@@ -130,3 +130,4 @@ nav:
       - Evaluation and plots: api/evaluation.md
       - Persistence: api/persistence.md
       - Safety (human-recall guarantee): api/safety.md
+      - Testing helpers: api/testing.md

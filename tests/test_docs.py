@@ -23,6 +23,8 @@ PUBLIC_MODULES = (
     "skcontact.evaluation.latency", "skcontact.evaluation.model_selection",
     "skcontact.datasets.channels", "skcontact.evaluation.exits",
     "skcontact.budgets", "skcontact.recommendations", "skcontact.datasets.rosbag",
+    "skcontact.datasets.resample", "skcontact.datasets.labels", "skcontact.datasets.exceptions",
+    "skcontact.datasets.raw", "skcontact.datasets.simulated", "skcontact.testing",
     "skcontact.safety", "skcontact.contact",
     "skcontact.evaluation.shift", "skcontact.simulation.robot", "skcontact.simulation.generated",
 )  # fmt: skip

@@ -15,9 +15,12 @@ CONTACT_TYPES = {"human": "soft", "aluminium": "hard", "pvc": "pvc_tube"}
 #: Subsets of a published data set root, relative to it.
 SUBSETS = ("rawData", "testData", "testData/online")
 
-#: The three files of a recording folder: the robot's messages, the contact sensor's rows
-#: and the recording's description.
-ALL_DATA, TRUE_LABEL, META = "all_data.txt", "true_label.csv", "meta.json"
+#: File of a recording folder holding the robot's messages.
+ALL_DATA = "all_data.txt"
+#: File of a recording folder holding the contact sensor's rows.
+TRUE_LABEL = "true_label.csv"
+#: File of a recording folder describing the recording.
+META = "meta.json"
 #: Header of ``true_label.csv``.
 CSV_HEADER = ("time_sec", "time_nsec", "timestamp", "DATA0")
 #: Folders of this name in a subset are skipped.
