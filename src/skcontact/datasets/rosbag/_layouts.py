@@ -175,7 +175,14 @@ def state_layout(name: str) -> StateLayout:
 
 def typesys():
     """``(Stores, get_typestore, get_types_from_msg)`` of ``rosbags.typesys``, or an
-    ImportError saying how to install the ``ros`` extra."""
+    ImportError saying how to install the ``ros`` extra.
+
+    Examples
+    --------
+    >>> Stores, get_typestore, _ = typesys()
+    >>> "std_msgs/msg/Bool" in get_typestore(Stores.LATEST).fielddefs
+    True
+    """
     require_extra("ros", "reading ROS bags")
     from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
@@ -183,7 +190,14 @@ def typesys():
 
 
 def field_paths(store, msgtype: str, prefix: str = "") -> set[str]:
-    """Every dotted field path of ``msgtype`` (sub-messages expanded)."""
+    """Every dotted field path of ``msgtype`` (sub-messages expanded).
+
+    Examples
+    --------
+    >>> paths = field_paths(rosbag_typestore("franka_ros2"), "franka_msgs/msg/FrankaRobotState")
+    >>> "measured_joint_state.effort" in paths, "header.stamp.sec" in paths
+    (True, True)
+    """
     from rosbags.typesys.base import Nodetype
 
     paths = set()
