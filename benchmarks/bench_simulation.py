@@ -27,10 +27,13 @@ import numpy as np
 from mujoco import rollout
 
 from skcontact.simulation import (
+    MOTIONS,
+    back_and_forth,
+    extent_function,
     make_scenario,
     objects,
     panda,
-    protocol,
+    place,
     run_scenario,
     simulate_recording,
     simulate_split,
@@ -40,9 +43,7 @@ from skcontact.simulation.controller import DAMPING, STIFFNESS
 
 def _in_mujoco_model(scenario):
     """The scenario's scene with a PD actuator per rotor instead of the torque motors."""
-    placement = protocol.place(
-        scenario.motion, scenario.setup, protocol.extent_function(scenario.obj)
-    )
+    placement = place(scenario.motion, scenario.setup, extent_function(scenario.obj))
     xml = panda.scene_xml(objects.object_xml(scenario.obj, placement.pos, placement.quat))
     motors = xml[xml.index("<actuator>") : xml.index("</actuator>")]
     servos = "<actuator>" + "".join(
@@ -58,8 +59,8 @@ def _in_mujoco_model(scenario):
 
 def controller_comparison(repeats: int = 3) -> dict:
     scenario = make_scenario("a2", "s1", "aluminium", random_state=0, n_passes=1)
-    motion = protocol.MOTIONS[scenario.motion]
-    q_d, dq_d, _ = protocol.back_and_forth(
+    motion = MOTIONS[scenario.motion]
+    q_d, dq_d, _ = back_and_forth(
         motion, leg_duration=scenario.leg_duration, dwell=scenario.dwell,
         lead=scenario.lead, tail=0.3, n_passes=1, dt=1e-3,
     )  # fmt: skip
@@ -114,7 +115,7 @@ def throughput(n: int = 6) -> tuple[float, float, float]:
     sim = 0.0
     t0, cpu0 = time.perf_counter(), time.process_time()
     for i in range(n):
-        motion = list(protocol.MOTIONS)[i % 5]
+        motion = list(MOTIONS)[i % 5]
         label = objects.LABELS[i % 3]
         rec = simulate_recording(motion, "s1", label, random_state=i)
         sim += rec.time[-1]

@@ -181,15 +181,21 @@ def effective_masses(scenario) -> dict:
     mount and the arm's link side, about the object's own mass (it is the lighter).
     ``arm_mass``: the arm's links and rotors moving together (the rigid-joint model, rotor
     inertia as armature), what a contact lasting tens of milliseconds stops, and what the
-    simulator's damping ratios refer to (``simulate.arm_effective_mass``).
+    simulator's damping ratios refer to (``skcontact.simulation.arm_effective_mass``).
     """
     import mujoco
 
-    from skcontact.simulation import objects, panda, protocol
-    from skcontact.simulation.simulate import arm_effective_mass
+    from skcontact.simulation import (
+        MOTIONS,
+        arm_effective_mass,
+        extent_function,
+        objects,
+        panda,
+        place,
+    )
 
-    motion = protocol.MOTIONS[scenario.motion]
-    placement = protocol.place(motion, scenario.setup, protocol.extent_function(scenario.obj))
+    motion = MOTIONS[scenario.motion]
+    placement = place(motion, scenario.setup, extent_function(scenario.obj))
     q = motion.path(min(scenario.setup.phase + 0.01, 1.0))
     xml = panda.scene_xml(objects.object_xml(scenario.obj, placement.pos, placement.quat))
     model = mujoco.MjModel.from_xml_string(xml)
@@ -291,7 +297,7 @@ def simulate(n_seeds: int, n_jobs: int) -> pd.DataFrame:
     objects per setup and class, another on every setup)."""
     from joblib import Parallel, delayed
 
-    from skcontact.simulation import MOTIONS, catalog
+    from skcontact.simulation import MOTIONS, catalogue
 
     # another object on every setup: seed = motion, setup and draw (the aluminium seeds,
     # and the first of the other classes', are those of the version-2 measurement)
@@ -300,7 +306,7 @@ def simulate(n_seeds: int, n_jobs: int) -> pd.DataFrame:
         for variant in VARIANTS
         for m, motion in enumerate(MOTIONS)
         if variant in EVERYWHERE or motion in FOREARM
-        for j, setup in enumerate(catalog(motion, "train"))
+        for j, setup in enumerate(catalogue(motion, "train"))
         for k in range(n_seeds)
     ]
     jobs += [
@@ -308,7 +314,7 @@ def simulate(n_seeds: int, n_jobs: int) -> pd.DataFrame:
         for variant in EVERYWHERE
         for label in ("human", "pvc")
         for m, motion in enumerate(MOTIONS)
-        for j, setup in enumerate(catalog(motion, "train"))
+        for j, setup in enumerate(catalogue(motion, "train"))
         for k in range(n_seeds)
     ]
     rows = Parallel(n_jobs=n_jobs)(delayed(one_pass)(*job) for job in jobs)
@@ -366,10 +372,10 @@ def planned_table(rows: pd.DataFrame) -> str:
 
 
 def _screen_one(motion: str, split: str, name: str) -> dict:
-    from skcontact.simulation import catalog, screen_setup
+    from skcontact.simulation import catalogue, screen_setup
 
     return {"motion": motion, "split": split, "setup": name,
-            "accepted": bool(screen_setup(motion, catalog(motion, split)[name]))}
+            "accepted": bool(screen_setup(motion, catalogue(motion, split)[name]))}
 
 
 def screen(n_jobs: int) -> pd.DataFrame:
@@ -377,10 +383,10 @@ def screen(n_jobs: int) -> pd.DataFrame:
     clean sensor contact of 0.1 s or more) on every catalogued placement."""
     from joblib import Parallel, delayed
 
-    from skcontact.simulation import CATALOG, MOTIONS, catalog
+    from skcontact.simulation import CATALOGUE, MOTIONS, catalogue
 
-    jobs = [(motion, split, name) for split in CATALOG for motion in MOTIONS
-            for name in catalog(motion, split)]
+    jobs = [(motion, split, name) for split in CATALOGUE for motion in MOTIONS
+            for name in catalogue(motion, split)]
     return pd.DataFrame(Parallel(n_jobs=n_jobs)(delayed(_screen_one)(*job) for job in jobs))
 
 

@@ -138,13 +138,13 @@ def test_the_benchmark_split_is_large_balanced_and_on_other_placements(splits, b
 
 def test_the_benchmark_catalogue_is_disjoint_from_the_others():
     pytest.importorskip("mujoco")
-    from skcontact.simulation import CATALOG, MOTIONS, catalog
+    from skcontact.simulation import CATALOGUE, MOTIONS, catalogue
 
     for motion in MOTIONS:
-        rows = CATALOG["benchmark"][motion]
+        rows = CATALOGUE["benchmark"][motion]
         assert len(rows) == len(set(rows)) == 20
-        assert not set(rows) & (set(CATALOG["train"][motion]) | set(CATALOG["test"][motion]))
-        names = [set(catalog(motion, split)) for split in CATALOG]
+        assert not set(rows) & (set(CATALOGUE["train"][motion]) | set(CATALOGUE["test"][motion]))
+        names = [set(catalogue(motion, split)) for split in CATALOGUE]
         assert sum(len(n) for n in names) == len(set().union(*names))  # no name twice
         assert not set().union(*names) & set(MOTIONS)  # no setup named like a motion
 

@@ -3,8 +3,7 @@ random motions are seeded and simulate (the cached sets: test_simulated_dataset.
 
 import pytest
 
-from skcontact.simulation import SimulationDiverged, plan_generated, simulate_plan
-from skcontact.simulation import simulate as sim
+from skcontact.simulation import SimulationDiverged, plan_generated, runs, simulate_plan
 
 PLAN = plan_generated(3, 1)
 
@@ -12,14 +11,14 @@ PLAN = plan_generated(3, 1)
 @pytest.fixture
 def diverging_second(monkeypatch):
     """simulate_recording diverges for the plan's second entry."""
-    real = sim.simulate_recording
+    real = runs.simulate_recording
 
     def fake(**spec):
         if spec["random_state"] == PLAN[1]["random_state"]:
             raise SimulationDiverged("simulation diverged for scenario (test)")
         return real(**spec)
 
-    monkeypatch.setattr(sim, "simulate_recording", fake)
+    monkeypatch.setattr(runs, "simulate_recording", fake)
 
 
 def test_a_diverged_recording_raises_unless_skipped(diverging_second):
@@ -33,7 +32,7 @@ def test_a_diverged_recording_raises_unless_skipped(diverging_second):
 
 def test_random_motions_are_seeded_clear_of_collisions_and_simulate():
     from skcontact.datasets import extract_contacts
-    from skcontact.simulation.protocol import (
+    from skcontact.simulation import (
         GENERATED_GEOMS,
         MOTIONS,
         Motion,
@@ -59,10 +58,13 @@ def test_random_motions_are_seeded_clear_of_collisions_and_simulate():
 def test_the_divergence_warning_names_a_generated_motion_by_its_name(monkeypatch):
     from dataclasses import replace
 
-    from skcontact.simulation.protocol import MOTIONS
+    from skcontact.simulation import MOTIONS
+
+    def diverging(**spec):
+        raise SimulationDiverged("simulation diverged for scenario (test)")
 
     motion = replace(MOTIONS["a2"], name="m007")
-    monkeypatch.setattr(sim, "_run_specs", lambda specs, *args: [None] * len(specs))
+    monkeypatch.setattr(runs, "simulate_recording", diverging)
     with pytest.warns(UserWarning, match=r"plan position 0 \(m007, human\) diverged"):
         simulate_plan([{"motion": motion, "label": "human"}], n_jobs=1, progress=False,
                       skip_diverged=True)

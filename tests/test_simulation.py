@@ -1,4 +1,4 @@
-"""Tests of skcontact.simulation: the MuJoCo Panda and the data-collection protocol."""
+"""Tests of skcontact.simulation: the MuJoCo Panda and its data collection."""
 
 import json
 import subprocess
@@ -11,11 +11,11 @@ mujoco = pytest.importorskip("mujoco")
 
 from skcontact.datasets import SIGNALS, Recording, contact_mask  # noqa: E402
 from skcontact.simulation import (  # noqa: E402
-    CATALOG,
+    CATALOGUE,
     MOTIONS,
     PARAMETER_RANGES,
     Setup,
-    catalog,
+    catalogue,
     draw_setups,
     panda,
     plan_split,
@@ -178,9 +178,9 @@ def test_plan_split():
         assert {p["motion"] for p in plan} == set(MOTIONS)
         assert len({p["random_state"] for p in plan}) == len(plan)
     for motion in MOTIONS:
-        assert 4 <= len(catalog(motion, "train")) <= 6
-        train_setups = set(CATALOG["train"][motion])
-        assert not train_setups & set(CATALOG["test"][motion])
+        assert 4 <= len(catalogue(motion, "train")) <= 6
+        train_setups = set(CATALOGUE["train"][motion])
+        assert not train_setups & set(CATALOGUE["test"][motion])
     assert {p["setup"][0] for p in train} == {"s"} and {p["setup"][0] for p in test} == {"t"}
     assert plan_split("train", 0) == train
 
@@ -188,15 +188,13 @@ def test_plan_split():
 def test_contact_damping_refers_to_the_arm_s_effective_mass():
     """The damping ratio is taken for the arm's mass at the contact (data set version 3):
     the forearm is heavier than the hand, and the recorded placement says which mass."""
-    from skcontact.simulation import objects, protocol
-    from skcontact.simulation.simulate import arm_effective_mass
+    from skcontact.simulation import arm_effective_mass, extent_function, objects, place
 
     masses = {}
     for motion, geom in (("a2", "link5_c0"), ("b11", "hand_c0")):
-        setup = catalog(motion)["s1"]
+        setup = catalogue(motion)["s1"]
         assert setup.geom == geom
-        where = protocol.place(MOTIONS[motion], setup,
-                               protocol.extent_function(sample_object("pvc", 0)))
+        where = place(MOTIONS[motion], setup, extent_function(sample_object("pvc", 0)))
         q = MOTIONS[motion].path(setup.phase + 0.01)
         masses[motion] = arm_effective_mass(q, geom, where.point, where.normal)
     assert 20 < masses["a2"] < 30 and 3 < masses["b11"] < 5

@@ -6,6 +6,16 @@ joint impedance controller, and repeatedly hits a human forearm dummy, a PVC tub
 an aluminium profile placed in its way; the robot's 200 Hz state and the object's contact
 sensor become :class:`~skcontact.datasets.Recording` objects.
 
+The modules, from the bottom up: ``panda`` (the arm's MJCF), ``objects`` (the objects and
+their contact parameters), ``robot`` (how a robot differs from the nominal one),
+``controller``, ``motions`` (the five motions, their trajectories), ``placement`` (setups,
+the placement solver, drawing setups and new motions), ``catalogue`` (the frozen named
+setups, package data), ``scenario`` (what one recording draws), ``scene`` (its MuJoCo
+scene), ``physics`` (the control loop, the sensor, the recording), ``runs`` (one
+recording, a plan in parallel), ``plans`` (the splits and the generated sets' plans) and
+``generated`` (the shipped generated plans). Import the public names from
+``skcontact.simulation`` itself, not from its modules.
+
 Needs MuJoCo: ``pip install ".[sim]"``.
 
 Examples
@@ -24,56 +34,59 @@ except ImportError as exc:  # pragma: no cover - exercised with a monkeypatched 
         'pip install ".[sim]"'
     ) from exc
 
+from .catalogue import CATALOGUE, catalogue, catalogued_setups, disjoint_setups
 from .controller import JointImpedanceController, RobotModel
+from .motions import MOTIONS, Motion, back_and_forth, path_clearance
 from .objects import PARAMETER_RANGES, ObjectParams, sample_object
-from .protocol import (
-    CATALOG,
-    MOTIONS,
-    Motion,
+from .physics import SimulationDiverged, run_scenario
+from .placement import (
+    GENERATED_GEOMS,
+    Placement,
     Setup,
-    catalog,
-    catalogued_setups,
-    disjoint_setups,
     draw_setups,
-    path_clearance,
+    extent_function,
+    place,
     random_motions,
 )
-from .robot import ROBOT_B, RobotParams
-from .simulate import (
-    Scenario,
-    SensorModel,
-    SimulationDiverged,
-    make_scenario,
+from .plans import (
+    plan_from_setups,
     plan_generated,
     plan_split,
-    run_scenario,
-    screen_setup,
-    simulate_plan,
-    simulate_recording,
     simulate_recordings,
     simulate_split,
 )
+from .robot import ROBOT_B, RobotParams
+from .runs import screen_setup, simulate_plan, simulate_recording
+from .scenario import Scenario, SensorModel, make_scenario
+from .scene import arm_effective_mass
 
 __all__ = [
-    "CATALOG",
+    "CATALOGUE",
+    "GENERATED_GEOMS",
     "MOTIONS",
     "PARAMETER_RANGES",
     "ROBOT_B",
     "JointImpedanceController",
     "Motion",
     "ObjectParams",
+    "Placement",
     "RobotModel",
     "RobotParams",
     "Scenario",
     "SensorModel",
     "Setup",
     "SimulationDiverged",
-    "catalog",
+    "arm_effective_mass",
+    "back_and_forth",
+    "catalogue",
     "catalogued_setups",
     "disjoint_setups",
     "draw_setups",
+    "extent_function",
     "make_scenario",
     "path_clearance",
+    "place",
+    "plan_from_setups",
     "plan_generated",
     "plan_split",
     "random_motions",

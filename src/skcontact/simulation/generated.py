@@ -25,7 +25,7 @@ refuses any placement of the built-in catalogues (train, test, benchmark); ``rob
 also excludes every setup of ``training``, and ``calibration`` those of ``training`` and
 ``robot-b``; :func:`draw_plans` checks it all again.
 
-Drawing the setups and motions takes minutes (:func:`~skcontact.simulation.protocol.
+Drawing the setups and motions takes minutes (:func:`~skcontact.simulation.placement.
 placement_problem` for each candidate), so they are drawn once and shipped as package data
 (``simulation/data/generated_plans.json``); :func:`generated_plan` builds a plan's first
 ``n`` entries from it in milliseconds. ``python -m skcontact.simulation.generated``
@@ -38,10 +38,18 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from dataclasses import dataclass
+import time
+from dataclasses import astuple, dataclass
 from functools import lru_cache
 from numbers import Integral
 from pathlib import Path
+
+from ..utils import atomic_write
+from .catalogue import catalogued_setups
+from .motions import MOTIONS, Motion
+from .placement import Setup, random_motions
+from .plans import draw_generated_setups, plan_from_setups, setups_per_motion
+from .robot import ROBOT_B, RobotParams
 
 #: Recordings of each plan.
 TRAINING_RECORDINGS, CALIBRATION_RECORDINGS, ROBOT_B_RECORDINGS = 1360, 680, 300
@@ -124,9 +132,7 @@ def check_plan(name) -> GeneratedPlan:
     return PLANS[name]
 
 
-def _robot(plan: GeneratedPlan):
-    from .robot import ROBOT_B, RobotParams
-
+def _robot(plan: GeneratedPlan) -> RobotParams:
     return ROBOT_B if plan.robot == "robot-b" else RobotParams()
 
 
@@ -154,9 +160,6 @@ def generated_plan(name: str, n_recordings: int | None = None) -> list[dict]:
     >>> generated_plan("training", 20)[:15] == generated_plan("training", 15)
     True
     """
-    from .protocol import Motion, Setup
-    from .simulate import plan_from_setups
-
     plan = check_plan(name)
     n = plan.size if n_recordings is None else n_recordings
     if isinstance(n, bool) or not isinstance(n, Integral) or not 1 <= n <= plan.size:
@@ -197,12 +200,6 @@ def draw_plans(*, verbose: bool = True) -> dict:
     >>> drawn["training"]["seed"]  # doctest: +SKIP
     1
     """
-    import time
-    from dataclasses import astuple
-
-    from .protocol import MOTIONS, catalogued_setups, random_motions
-    from .simulate import draw_generated_setups, setups_per_motion
-
     drawn, taken = {}, {}
     for plan in PLANS.values():
         start = time.perf_counter()
@@ -241,8 +238,6 @@ def _main(argv=None) -> int:
                                      description=_main.__doc__, allow_abbrev=False)
     parser.add_argument("--out", type=Path, default=PLANS_FILE)
     args = parser.parse_args(argv)
-    from ..utils import atomic_write
-
     args.out.parent.mkdir(parents=True, exist_ok=True)
     with atomic_write(args.out, "w") as f:
         json.dump(draw_plans(), f, separators=(",", ":"))
