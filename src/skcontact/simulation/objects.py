@@ -224,7 +224,7 @@ def contact_solref(
     (the contact row of ``J M^-1 J^T``): with impedance ``d`` the contact force is
     ``(s r + b v) / ((1 - d) diagA)`` for penetration ``r`` and approach speed ``v``. The
     damping is ``2 ζ sqrt(k m)``. The simulator passes the arm's effective mass at the
-    contact as ``m`` (:func:`skcontact.simulation.simulate.arm_effective_mass`): ``diagA``
+    contact as ``m`` (:func:`skcontact.simulation.arm_effective_mass`): ``diagA``
     takes the object and the arm's link side together and comes out at about the lighter
     one's mass, the object's, while the mass that an impact stops is the arm's.
 
