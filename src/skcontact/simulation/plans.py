@@ -25,8 +25,6 @@ from .scenario import as_seed, check_n_passes
 
 #: Index of each split's random streams (plan, recording seeds and order) under a seed.
 SPLIT_STREAMS = {"train": 0, "test": 1, "benchmark": 2}
-
-
 #: Seed stream index of the generated plans' setups and recordings (after SPLIT_STREAMS').
 GENERATED_STREAM = 3
 
