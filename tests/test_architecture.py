@@ -119,7 +119,7 @@ FAMILIES = ("deep_learning", "convolution_based", "feature_based")
 #: The package's layers, top first: a module imports (at module level or inside a function)
 #: only modules of its own layer or of the layers below (docs/architecture.md).
 LAYERS = (
-    ("cli",),
+    ("cli", "testing"),
     ("tuning",),
     ("cascade",),
     ("presets", "budgets", "recommendations", "paper"),
@@ -134,12 +134,11 @@ LAYERS = (
     ("simulation",),
     ("datasets",),
     ("registry", "choices"),
-    ("utils", "testing"),
+    ("utils",),
 )
 #: Imports across layers upward that the tree allows: the simulated data sets are the one
 #: module of ``datasets`` that asks ``simulation`` for recordings.
-UPWARD_ALLOWED = {("skcontact.datasets.simulated", "simulation"),
-                  ("skcontact.datasets.builtin", "simulation")}
+UPWARD_ALLOWED = {("skcontact.datasets.simulated", "simulation")}
 #: Scripts under the package tree that are not modules of it (the C++ tests' bundle maker).
 NOT_MODULES = ("deployment/cpp/",)
 PACKAGE_MODULES = [p for p in MODULES
