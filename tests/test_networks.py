@@ -250,7 +250,7 @@ def test_the_epoch_table_is_plain_text_off_a_terminal(capsys, monkeypatch):
     quick(GRUClassifier, verbose=1).fit(X, y)
     plain = capsys.readouterr().out
     assert "train_loss" in plain and "\x1b[" not in plain  # captured: not a terminal
-    monkeypatch.setattr("skcontact.classifiers.deep_learning._base._is_terminal", lambda: True)
+    monkeypatch.setattr("skcontact.classifiers.deep_learning._callbacks._is_terminal", lambda: True)
     quick(GRUClassifier, verbose=1).fit(X, y)
     assert "\x1b[" in capsys.readouterr().out  # a terminal keeps skorch's colours
 

@@ -16,12 +16,11 @@ from ._base import (
     NETWORK_PARAMETERS_DOC,
     PREDICT_CHUNK,
     TRAINABLE,
-    EpochLog,
-    StopEarly,
     TimeSeriesNet,
-    resolve_device,
 )
+from ._callbacks import EpochLog, StopEarly
 from ._convtran import ConvTranClassifier
+from ._device import resolve_device
 from ._pretrained import PRETRAINED_MODELS, PretrainedWeights, network_of, pretrained_path
 from ._recurrent import GRUClassifier, LSTMClassifier
 

@@ -1,4 +1,4 @@
-"""The skorch base of the package's networks, its callbacks and its batched data path.
+"""The skorch base of the package's networks.
 
 :class:`TimeSeriesNet` is the :class:`skorch.NeuralNetClassifier` subclass the networks
 (:class:`~skcontact.classifiers.deep_learning.GRUClassifier`, ``LSTMClassifier``,
@@ -12,7 +12,10 @@ addition they
 * list their module hyperparameters (``module__hidden_size``, ``module__emb_size``, ...)
   in ``get_params`` so that searches can tune them;
 * stop early on the validation loss and restore the best weights (``patience``);
-* train reproducibly for an integer ``random_state``.
+* train reproducibly for an integer ``random_state``;
+* train and predict on whole batches of the window array (:mod:`._data`).
+
+Their callbacks are in :mod:`._callbacks`, the device they resolve in :mod:`._device`.
 """
 
 from __future__ import annotations
@@ -20,18 +23,15 @@ from __future__ import annotations
 import contextlib
 import copy
 import inspect
-import re
-import sys
 import warnings
 
 import numpy as np
 import torch
-from sklearn.metrics import accuracy_score
 from sklearn.utils.validation import check_is_fitted
 from skorch import NeuralNet, NeuralNetClassifier
-from skorch.callbacks import EarlyStopping, EpochScoring, GradientNormClipping, PrintLog
+from skorch.callbacks import EpochScoring, GradientNormClipping
 from skorch.dataset import Dataset, ValidSplit
-from torch.utils.data import DataLoader, Sampler, Subset
+from torch.utils.data import DataLoader
 
 from ...utils import (
     MODEL_CODEC,
@@ -43,6 +43,9 @@ from ...utils import (
     seed_from,
     seeded,
 )
+from ._callbacks import EpochLog, StopEarly, encoded_accuracy
+from ._data import WindowDataset, as_tensor, batch_loader
+from ._device import resolve_device
 from ._pretrained import as_weights
 
 #: Default early-stopping validation split of a standalone network: 10 % of the samples,
@@ -50,177 +53,13 @@ from ._pretrained import as_weights
 DEFAULT_TRAIN_SPLIT = ValidSplit(0.1, stratified=True)
 #: Fewest optimizer steps per epoch a fit goes without a warning: at the default batch
 #: sizes (256, 128) a few hundred samples — one window per contact on the whole prefix —
-#: made one or two, and the networks learned nothing (issue 23, scaling).
+#: made one or two, and the networks learned nothing.
 MIN_STEPS_PER_EPOCH = 4
 #: Windows per forward pass of a network's ``predict_proba`` (memory stays bounded: the
 #: activations of one chunk at a time).
 PREDICT_CHUNK = 1024
 #: The values of a network's ``trainable``: which weights a fit trains.
 TRAINABLE = ("all", "head")
-
-
-def _encoded_accuracy(net, X, y):
-    """Validation accuracy on skorch's internal (encoded) labels."""
-    return accuracy_score(np.asarray(y), net.predict_proba(X).argmax(axis=1))
-
-
-class StopEarly(EarlyStopping):
-    """skorch's :class:`~skorch.callbacks.EarlyStopping`, noting on the net that it ended
-    the training (skorch stops by raising KeyboardInterrupt, like a user's Ctrl-C).
-
-    Examples
-    --------
-    >>> StopEarly(patience=5).patience
-    5
-    """
-
-    def on_train_begin(self, net, **kwargs):
-        net.stopped_early_ = False
-        return super().on_train_begin(net, **kwargs)
-
-    def on_epoch_end(self, net, **kwargs):
-        try:
-            super().on_epoch_end(net, **kwargs)
-        except KeyboardInterrupt:
-            net.stopped_early_ = True
-            raise
-
-
-_ANSI = re.compile(r"\x1b\[[0-9;]*m")
-
-
-class EpochLog(PrintLog):
-    """skorch's table of the losses per epoch, coloured only on a terminal: written to a
-    file or a pipe it is plain text.
-
-    Examples
-    --------
-    >>> EpochLog().floatfmt
-    '.4f'
-    """
-
-    def format_row(self, row, key, color):
-        text = super().format_row(row, key, color)
-        return text if _is_terminal() else _ANSI.sub("", text)
-
-
-def _is_terminal() -> bool:
-    isatty = getattr(sys.stdout, "isatty", None)
-    return bool(isatty and isatty())
-
-
-def resolve_device(device):
-    """The torch device a network trains on: ``"auto"`` is CUDA when available, else the
-    CPU; anything else is returned as it is.
-
-    Examples
-    --------
-    >>> resolve_device("cpu"), resolve_device("auto") in ("cpu", "cuda")
-    ('cpu', True)
-    """
-    if isinstance(device, str) and device == "auto":
-        return "cuda" if torch.cuda.is_available() else "cpu"
-    return device
-
-
-# -- data path: whole batches ------------------------------------------------------------
-# skorch's default iteration indexes its Dataset one sample at a time and stacks the
-# samples (default_collate); the networks instead index the window tensor once per batch
-# (one gather per shuffled batch, a view per sequential one), as a plain PyTorch loop does.
-
-#: DataLoader parameters that replace the batching itself: with any of them set by the
-#: user, skorch's own per-sample iteration is used.
-_CUSTOM_BATCHING = frozenset({"sampler", "batch_sampler", "collate_fn"})
-
-
-def _as_tensor(array) -> torch.Tensor:
-    """A torch view of a numpy array (a copy only if torch cannot share its memory)."""
-    if isinstance(array, torch.Tensor):
-        return array
-    array = np.asarray(array)
-    shareable = array.flags.writeable and array.dtype.isnative and all(
-        stride >= 0 for stride in array.strides)
-    return torch.from_numpy(array if shareable else np.array(array))
-
-
-class _WindowDataset(Dataset):
-    """skorch's :class:`~skorch.dataset.Dataset` over arrays ``X`` (and ``y``) that also
-    returns a whole batch at once for an index tensor or a slice.
-
-    The arrays stay what skorch's helpers read (``.X``, ``.y``); torch views of them
-    (``torch.from_numpy``, no copy) serve the batches.
-    """
-
-    def __init__(self, X, y=None, length=None):
-        super().__init__(X, y, length=length)
-        self.X_tensor = _as_tensor(X)
-        self.y_tensor = None if y is None else _as_tensor(y)
-
-    def batch(self, index):
-        """``(X[index], y[index])``; without ``y``, zeros as skorch's Dataset returns."""
-        X = self.X_tensor[index]
-        y = self.y_tensor[index] if self.y_tensor is not None else torch.zeros(len(X), 1)
-        return X, y
-
-
-def _batched(dataset) -> _Rows | None:
-    """The rows of ``dataset`` as whole batches, or None for datasets of other kinds.
-
-    Takes the networks' own datasets, skorch's ValidSplit subsets of them and plain skorch
-    Datasets of arrays (e.g. ``predefined_split(Dataset(X, y))``).
-    """
-    rows = None
-    if isinstance(dataset, Subset) and isinstance(dataset.dataset, _WindowDataset):
-        rows = torch.as_tensor(np.asarray(dataset.indices, dtype=np.int64))
-        dataset = dataset.dataset
-    elif type(dataset) is Dataset and _is_array(dataset.X) and (
-            dataset.y is None or _is_array(dataset.y)):
-        dataset = _WindowDataset(dataset.X, dataset.y)
-    return _Rows(dataset, rows) if isinstance(dataset, _WindowDataset) else None
-
-
-def _is_array(data) -> bool:
-    return isinstance(data, (np.ndarray, torch.Tensor))
-
-
-class _Rows(torch.utils.data.Dataset):
-    """Batches of some rows of a :class:`_WindowDataset` (all of them if ``rows`` is None):
-    ``rows_dataset[batch]`` for an index tensor or a slice into those rows."""
-
-    def __init__(self, dataset: _WindowDataset, rows: torch.Tensor | None):
-        self.dataset, self.rows = dataset, rows
-
-    def __len__(self):
-        return len(self.dataset) if self.rows is None else len(self.rows)
-
-    def __getitem__(self, batch):
-        return self.dataset.batch(batch if self.rows is None else self.rows[batch])
-
-
-class _Batches(Sampler):
-    """Batches of ``range(n)``: index tensors of one random permutation per pass (drawn as
-    :class:`torch.utils.data.RandomSampler` draws it, so the batches are those of
-    ``DataLoader(shuffle=True)``), or consecutive slices."""
-
-    def __init__(self, n, batch_size, shuffle, drop_last, generator=None):
-        self.n, self.batch_size, self.shuffle = n, batch_size, shuffle
-        self.drop_last, self.generator = drop_last, generator
-
-    def __len__(self):
-        full, rest = divmod(self.n, self.batch_size)
-        return full + (1 if rest and not self.drop_last else 0)
-
-    def __iter__(self):
-        order = torch.randperm(self.n, generator=self._generator()) if self.shuffle else None
-        for start in range(0, len(self) * self.batch_size, self.batch_size):
-            stop = min(start + self.batch_size, self.n)
-            yield order[start:stop] if order is not None else slice(start, stop)
-
-    def _generator(self):
-        if self.generator is not None:
-            return self.generator
-        seed = int(torch.empty((), dtype=torch.int64).random_().item())  # as RandomSampler
-        return torch.Generator().manual_seed(seed)
 
 
 class TimeSeriesNet(WindowClassifierMixin, NeuralNetClassifier):
@@ -375,7 +214,7 @@ class TimeSeriesNet(WindowClassifierMixin, NeuralNetClassifier):
     @property
     def _default_callbacks(self):
         replacements = {
-            "valid_acc": EpochScoring(_encoded_accuracy, name="valid_acc",
+            "valid_acc": EpochScoring(encoded_accuracy, name="valid_acc",
                                       lower_is_better=False),
             "print_log": EpochLog(),
         }
@@ -451,7 +290,7 @@ class TimeSeriesNet(WindowClassifierMixin, NeuralNetClassifier):
         :meth:`get_iterator`); numpy arrays are shared with torch, not copied."""
         if (isinstance(X, np.ndarray) and (y is None or isinstance(y, np.ndarray))
                 and self.dataset is Dataset and not self.get_params_for("dataset")):
-            return _WindowDataset(X, y)
+            return WindowDataset(X, y)
         return super().get_dataset(X, y)
 
     def get_iterator(self, dataset, training=False):
@@ -465,16 +304,10 @@ class TimeSeriesNet(WindowClassifierMixin, NeuralNetClassifier):
         class, or a user-set sampler, batch_sampler or collate_fn.
         """
         name = "iterator_train" if training else "iterator_valid"
-        kwargs = self.get_params_for(name)
-        rows = _batched(dataset)
-        if rows is None or getattr(self, name) is not DataLoader or (
-                _CUSTOM_BATCHING & kwargs.keys()):
-            return super().get_iterator(dataset, training=training)
-        batch_size = kwargs.pop("batch_size", self.batch_size)
-        batch_size = len(rows) if batch_size == -1 else batch_size
-        sampler = _Batches(len(rows), max(batch_size, 1), kwargs.pop("shuffle", False),
-                           kwargs.pop("drop_last", False), kwargs.get("generator"))
-        return DataLoader(rows, batch_size=None, sampler=sampler, **kwargs)
+        loader = None
+        if getattr(self, name) is DataLoader:
+            loader = batch_loader(dataset, self.batch_size, self.get_params_for(name))
+        return loader if loader is not None else super().get_iterator(dataset, training=training)
 
     def initialize_module(self):
         """Build the module with the channels, length and classes seen at ``fit``."""
@@ -627,7 +460,7 @@ class TimeSeriesNet(WindowClassifierMixin, NeuralNetClassifier):
         if isinstance(X, torch.utils.data.Dataset):
             with self.on_device():
                 return super().predict_proba(X)
-        x = _as_tensor(self._check_X(X, reset=False))
+        x = as_tensor(self._check_X(X, reset=False))
         self.check_is_fitted()
         nonlinearity = self._get_predict_nonlinearity()
         with self.on_device() as device, torch.inference_mode():
