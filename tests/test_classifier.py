@@ -1,15 +1,19 @@
 """ContactClassifier: composition, leakage-free validation, voting windows, joint search."""
 
+import contextlib
+
 import numpy as np
 import pytest
+import skorch.helper
+import torch
 from sklearn.base import BaseEstimator, ClassifierMixin, clone
 from sklearn.linear_model import LogisticRegression, RidgeClassifier
 from sklearn.model_selection import GridSearchCV, GroupKFold
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import FunctionTransformer
+from skorch import NeuralNetClassifier
 from skorch.dataset import ValidSplit
 
-import skcontact.contact as classifier_module
 from skcontact import (
     ContactClassifier,
     ContactWindows,
@@ -17,6 +21,7 @@ from skcontact import (
     GRUClassifier,
     MajorityVote,
 )
+from skcontact.utils import validation_split
 from synthetic_contacts import make_contacts
 from tiny_models import sliding_pipeline, tiny_gru
 
@@ -102,8 +107,8 @@ def test_validation_split_is_by_contact_never_by_window(monkeypatch):
         captured["valid"] = dataset
         return original(dataset)
 
-    original = classifier_module.predefined_split
-    monkeypatch.setattr(classifier_module, "predefined_split", spy_split)
+    original = skorch.helper.predefined_split
+    monkeypatch.setattr(skorch.helper, "predefined_split", spy_split)
     clf = sliding_pipeline(validation_fraction=0.25).fit(X, y)
     held_out = clf.validation_contacts_
     assert len(held_out) == 9
@@ -133,6 +138,56 @@ def test_no_validation_trains_without_early_stopping():
     assert clf.estimator_.train_split is None
     assert len(clf.estimator_.history) == 8
     assert "valid_loss" not in clf.estimator_.history[-1]
+
+
+class ValidatingSpy(SpyEstimator):
+    """A window classifier (no skorch) that uses a validation split: records what the
+    contact classifier hands it."""
+
+    def uses_validation_split(self):
+        return True
+
+    @contextlib.contextmanager
+    def validation_split(self, X_valid, y_valid, *, classes):
+        self.handed_ = (None if X_valid is None else X_valid.shape, list(classes))
+        yield self
+
+
+def test_the_validation_split_is_asked_of_the_estimator():
+    X, y, _ = make_contacts(n_channels=3)
+    clf = ContactClassifier(windows=ContactWindows(offset_ms=15, step=4),
+                            estimator=ValidatingSpy(), validation_fraction=0.25,
+                            random_state=0).fit(X, y)
+    n_windows = ContactWindows(offset_ms=15, step=4).n_windows()
+    assert clf.estimator_.handed_ == ((9 * n_windows, 3, 40), [0, 1, 2])
+    unvalidated = clone(clf).set_params(validation_fraction=None).fit(X, y)
+    assert unvalidated.estimator_.handed_ == (None, [0, 1, 2])
+
+
+class FlatModule(torch.nn.Module):
+    def __init__(self, n_inputs=3 * 40, n_classes=3):
+        super().__init__()
+        self.linear = torch.nn.Linear(n_inputs, n_classes)
+
+    def forward(self, x):
+        return self.linear(x.reshape(len(x), -1))
+
+
+def test_a_skorch_net_of_another_class_gets_the_split_by_contact():
+    X, y, _ = make_contacts(n_channels=3)
+    net = NeuralNetClassifier(FlatModule, criterion=torch.nn.CrossEntropyLoss, max_epochs=2,
+                              batch_size=32, verbose=0)
+    clf = sliding_pipeline(estimator=net, validation_fraction=0.25).fit(X.astype("float32"), y)
+    assert clf.validation_contacts_.size == 9
+    assert "valid_loss" in clf.estimator_.history[-1]
+    assert clf.estimator_.classes == [0, 1, 2]
+    assert isinstance(clf.estimator_.train_split, ValidSplit)  # its own, restored
+
+
+def test_a_validation_split_needs_a_method_or_a_skorch_net():
+    with pytest.raises(TypeError, match="has no validation_split"):
+        with validation_split(SpyEstimator(), None, None, classes=[0, 1]):
+            pass
 
 
 def time_coded_contacts(n=6, n_timepoints=100):

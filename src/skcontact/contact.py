@@ -10,8 +10,6 @@ from sklearn.base import BaseEstimator, ClassifierMixin, clone
 from sklearn.model_selection import GroupShuffleSplit, ShuffleSplit, StratifiedShuffleSplit
 from sklearn.utils._param_validation import HasMethods, Interval
 from sklearn.utils.validation import check_is_fitted, column_or_1d
-from skorch.dataset import Dataset
-from skorch.helper import predefined_split
 
 from .classifiers.deep_learning import ConvTranClassifier
 from .deployment import DeploymentSpec, window_module_of
@@ -28,6 +26,7 @@ from .utils import (
     restore_estimator,
     seed_from,
     uses_validation_split,
+    validation_split,
 )
 from .voting import MajorityVote
 from .windows import ContactWindows
@@ -50,10 +49,10 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
 
     **fit** cuts the training windows of every contact with ``windows`` (fixed or sliding),
     gives each window its contact's label and fits ``estimator`` on them. For an estimator
-    that uses a validation split (the skorch networks:
+    that uses a validation split (the networks:
     :func:`skcontact.utils.uses_validation_split`), the validation data used for early
     stopping is a split *by contact* (by recording when ``groups`` are given), never by
-    window.
+    window, handed to the estimator with :func:`skcontact.utils.validation_split`.
 
     **predict** reads, per contact, ``vote.n_predictions`` windows whose exclusive right
     ends lie at ``onset + offset_ms + k * vote.stride`` samples (k = 0 … N_p - 1) — the
@@ -75,9 +74,9 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
         Voting rule; None means ``MajorityVote()`` (hard, N_p = 15, stride 3).
     validation_fraction : float or None, default=0.1
         Share of the training contacts (of the recordings, with ``groups``) held out as
-        validation data for early stopping of skorch networks. None or 0 trains skorch
-        networks without validation (``train_split=None``, no early stopping). Other
-        estimators always see all training windows.
+        validation data for early stopping of an estimator that uses a validation split
+        (the networks). None or 0 trains them without validation (no early stopping).
+        Other estimators always see all training windows.
     random_state : int, RandomState or None
         Seeds the validation split, and the estimator when its own ``random_state`` is None.
 
@@ -351,19 +350,18 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
         self.validation_contacts_ = np.flatnonzero(valid)
         train = ~valid[contact]
         self.n_training_windows_ = int(train.sum())
-        if not self.validation_contacts_.size:
-            self.estimator_.fit(windows[train], y_index[contact[train]])
+        X, y = windows[train], y_index[contact[train]]
+        if not uses_validation_split(self.estimator_):
+            self.estimator_.fit(X, y)
             return
         held_out = valid[contact]
-        original_split = self.estimator_.train_split
-        validation = Dataset(
-            windows[held_out].astype(np.float32, copy=False), y_index[contact[held_out]]
-        )
-        self.estimator_.set_params(train_split=predefined_split(validation))
-        try:
-            self.estimator_.fit(windows[train], y_index[contact[train]])
-        finally:  # also when interrupted: the fitted net keeps its own split setting
-            self.estimator_.set_params(train_split=original_split)
+        X_valid, y_valid = (
+            (windows[held_out], y_index[contact[held_out]]) if held_out.any() else (None, None))
+        # the estimator's labels are the contact classifier's class indices; all of them,
+        # even if a class ends up only in the validation contacts
+        with validation_split(self.estimator_, X_valid, y_valid,
+                              classes=range(len(self.classes_))):
+            self.estimator_.fit(X, y)
 
     def _prepared_estimator(self):
         estimator = clone(self.component("estimator"))
@@ -375,16 +373,10 @@ class ContactClassifier(ClassifierMixin, BaseEstimator):
         params = estimator.get_params(deep=False)
         if "random_state" in params and params["random_state"] is None:
             estimator.set_params(random_state=seed_from(self.random_state))
-        if uses_validation_split(estimator):
-            # the net's labels are the contact classifier's class indices; all of them,
-            # even if a class ends up only in the validation contacts
-            estimator.set_params(classes=list(range(len(self.classes_))))
-            if not self.validation_fraction:
-                estimator.set_params(train_split=None)
         return estimator
 
     def _validation_contacts(self, y_index, groups) -> np.ndarray:
-        """Boolean mask of the contacts held out for a skorch net's early stopping."""
+        """Boolean mask of the contacts held out for the estimator's early stopping."""
         n = len(y_index)
         mask = np.zeros(n, dtype=bool)
         fraction = self.validation_fraction

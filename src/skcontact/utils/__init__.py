@@ -30,7 +30,8 @@ _SOURCES = {
                      "nest_arrays", "arrays_under"), "._codec"),
     "lazy_exports": "._lazy",
     "progress_bar": "._progress",
-    "uses_validation_split": "._capabilities",
+    **dict.fromkeys(("uses_validation_split", "validation_split", "skorch_validation_split"),
+                    "._capabilities"),
 }
 
 __all__ = [
@@ -66,14 +67,16 @@ __all__ = [
     "restore_estimator",
     "seed_from",
     "seeded",
+    "skorch_validation_split",
     "takes_groups",
     "threads_per_worker",
     "torch_threads",
     "uses_validation_split",
+    "validation_split",
 ]
 
 if TYPE_CHECKING:  # static analysers and documentation tools see the plain imports
-    from ._capabilities import uses_validation_split
+    from ._capabilities import skorch_validation_split, uses_validation_split, validation_split
     from ._codec import (
         MODEL_CODEC,
         JsonCodec,

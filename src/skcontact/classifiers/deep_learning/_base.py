@@ -42,6 +42,7 @@ from ...utils import (
     check_two_classes,
     seed_from,
     seeded,
+    skorch_validation_split,
 )
 from ._callbacks import EpochLog, StopEarly, encoded_accuracy
 from ._data import WindowDataset, as_tensor, batch_loader
@@ -117,9 +118,9 @@ class TimeSeriesNet(WindowClassifierMixin, NeuralNetClassifier):
         self.trainable = trainable
 
     def uses_validation_split(self) -> bool:
-        """True: the net stops early on a validation split set through ``train_split``
-        and takes its labels through ``classes`` (see
-        :func:`skcontact.utils.uses_validation_split`).
+        """True: the net stops early on a validation split and takes the full list of
+        labels for it (see :func:`skcontact.utils.uses_validation_split`); give it both
+        with :meth:`validation_split`.
 
         Examples
         --------
@@ -128,6 +129,38 @@ class TimeSeriesNet(WindowClassifierMixin, NeuralNetClassifier):
         True
         """
         return True
+
+    def validation_split(self, X_valid, y_valid, *, classes):
+        """A context manager inside which fits take their labels from ``classes`` and stop
+        early on the validation windows ``(X_valid, y_valid)`` instead of the net's own
+        ``train_split`` (restored after the block); ``X_valid=None``: no validation,
+        ``train_split=None`` (training for ``max_epochs``). ``classes`` (and a
+        ``train_split=None``) stay set: they describe the fitted net.
+
+        :class:`~skcontact.ContactClassifier` hands its held-out contacts over this way
+        (:func:`skcontact.utils.validation_split`); a skorch net of another class gets
+        the same from :func:`skcontact.utils.skorch_validation_split`.
+
+        Parameters
+        ----------
+        X_valid : array-like of shape (n_valid, n_channels, n_timepoints) or None
+        y_valid : array-like of shape (n_valid,) or None
+            Labels among ``classes``.
+        classes : sequence
+            Every label a fit may see (also one that only the validation windows hold).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from skcontact import GRUClassifier
+        >>> X = np.random.default_rng(0).normal(size=(20, 2, 8)).astype("float32")
+        >>> net = GRUClassifier(module__hidden_size=4, max_epochs=2, batch_size=4, verbose=0)
+        >>> with net.validation_split(X[:6], np.arange(6) % 2, classes=[0, 1]):
+        ...     net = net.fit(X[6:], np.arange(14) % 2)
+        >>> "valid_loss" in net.history[-1], net.train_split is DEFAULT_TRAIN_SPLIT
+        (True, True)
+        """
+        return skorch_validation_split(self, X_valid, y_valid, classes=classes)
 
     # -- device -------------------------------------------------------------------------
     @contextlib.contextmanager
