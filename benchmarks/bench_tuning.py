@@ -40,7 +40,7 @@ def run_study(spec):
     import optuna
     import torch
 
-    from skcontact.tuning import default_space, paper_pipeline, tune
+    from skcontact.tuning import Run, Scoring, StudyStorage, default_space, paper_pipeline, tune
 
     torch.set_num_threads(1)
     (X, y, groups), _ = load(spec["quick"], spec["seed"])
@@ -49,12 +49,14 @@ def run_study(spec):
     start = time.perf_counter()
     result = tune(
         estimator, X, y, groups, space=default_space(spec["model"]),
-        n_trials=spec["n_trials"], cv=spec["cv"], storage=spec["storage"],
-        study_name=spec["name"], random_state=spec["seed"], progress=False, refit=False,
-        # without pruning: report every epoch like the pruned study (same storage writes,
-        # learning curves for the replay below) but never prune
-        pruner=None if spec["pruning"] else optuna.pruners.ThresholdPruner(lower=-1e9),
-        timeout=spec["timeout"], monitor=spec["monitor"],
+        scoring=Scoring(cv=spec["cv"], monitor=spec["monitor"]),
+        storage=StudyStorage(spec["storage"], study_name=spec["name"]),
+        run=Run(n_trials=spec["n_trials"], random_state=spec["seed"], progress=False,
+                # without pruning: report every epoch like the pruned study (same storage
+                # writes, learning curves for the replay below) but never prune
+                pruner=None if spec["pruning"] else optuna.pruners.ThresholdPruner(lower=-1e9),
+                timeout=spec["timeout"]),
+        refit=False,
     )
     wall = time.perf_counter() - start
     trials = []

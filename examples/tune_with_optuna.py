@@ -20,7 +20,16 @@ import torch
 from optuna.distributions import CategoricalDistribution
 
 from skcontact.datasets import load_panda_contacts
-from skcontact.tuning import cv_score, default_space, export_best, paper_pipeline, tune
+from skcontact.tuning import (
+    Run,
+    Scoring,
+    StudyStorage,
+    cv_score,
+    default_space,
+    export_best,
+    paper_pipeline,
+    tune,
+)
 
 
 def main(quick: bool = False, storage: str | None = None):
@@ -38,8 +47,9 @@ def main(quick: bool = False, storage: str | None = None):
     space = {**default_space("lstm"),
              "estimator__batch_size": CategoricalDistribution([64, 128, 256])}
     pipeline = paper_pipeline("lstm", max_epochs=epochs, patience=patience, verbose=0)
-    result = tune(pipeline, X, y, groups, space=space, n_trials=n_trials, cv=cv,
-                  storage=storage, study_name="lstm-joint", random_state=0, progress=False)
+    run = Run(n_trials=n_trials, random_state=0, progress=False)
+    result = tune(pipeline, X, y, groups, space=space, scoring=Scoring(cv=cv),
+                  storage=StudyStorage(storage, study_name="lstm-joint"), run=run)
     print(result.summary())
 
     paper = cv_score(paper_pipeline("lstm", max_epochs=epochs, patience=patience, verbose=0,
@@ -47,9 +57,10 @@ def main(quick: bool = False, storage: str | None = None):
     print(f"paper's LSTM configuration, same folds: {paper.mean():.4f} "
           f"(best trial: {result.best_trial.value:.4f})")
 
-    latency = tune(pipeline, X, y, groups, space=space, n_trials=n_trials, cv=cv,
-                 storage=storage, study_name="lstm-latency", multi_objective=True,
-                 random_state=0, progress=False, refit=False)
+    latency = tune(pipeline, X, y, groups, space=space,
+                   scoring=Scoring(cv=cv, multi_objective=True),
+                   storage=StudyStorage(storage, study_name="lstm-latency"), run=run,
+                   refit=False)
     print("accuracy vs decision latency, Pareto front:")
     for trial in latency.pareto_front:
         print(f"  trial #{trial.number}: accuracy {trial.values[0]:.4f} at "

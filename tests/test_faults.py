@@ -126,7 +126,7 @@ class InterruptOnFit(Callback):
 
 def test_an_interrupted_trial_fails_the_completed_ones_stay_and_the_study_resumes(tmp_path):
     optuna = pytest.importorskip("optuna")
-    from skcontact.tuning import VOTE_SPACE, tune
+    from skcontact.tuning import VOTE_SPACE, Run, Scoring, StudyStorage, tune
 
     X, y, groups = make_contacts(n_recordings=6, per_recording=2)
     storage = f"sqlite:///{tmp_path / 'study.db'}"
@@ -136,17 +136,17 @@ def test_an_interrupted_trial_fails_the_completed_ones_stay_and_the_study_resume
                                 verbose=0, callbacks=[InterruptOnFit(at=3)]),
         validation_fraction=None,
     )
+    run = Run(n_trials=3, random_state=0, progress=False, pruner=optuna.pruners.NopPruner())
     InterruptOnFit.fits = 0
     with pytest.raises(KeyboardInterrupt):  # in the second trial (2 folds per trial)
-        tune(clf, X, y, groups, space=VOTE_SPACE, n_trials=3, cv=2, storage=storage,
-             study_name="s", random_state=0, progress=False, pruner=optuna.pruners.NopPruner())
+        tune(clf, X, y, groups, space=VOTE_SPACE, scoring=Scoring(cv=2),
+             storage=StudyStorage(storage, study_name="s"), run=run)
     study = optuna.load_study(study_name="s", storage=storage)
     assert [t.state.name for t in study.trials] == ["COMPLETE", "FAIL"]
     completed = study.trials[0].value
     InterruptOnFit.fits = -1000  # no more interrupts: resume
-    result = tune(clf, X, y, groups, space=VOTE_SPACE, n_trials=3, cv=2, storage=storage,
-                  study_name="s", random_state=0, progress=False, refit=False,
-                  pruner=optuna.pruners.NopPruner())
+    result = tune(clf, X, y, groups, space=VOTE_SPACE, scoring=Scoring(cv=2),
+                  storage=StudyStorage(storage, study_name="s"), run=run, refit=False)
     states = [t.state.name for t in result.study.trials]
     assert states.count("COMPLETE") == 3 and states[:2] == ["COMPLETE", "FAIL"]
     assert result.study.trials[0].value == completed
@@ -174,13 +174,13 @@ def test_an_interrupted_export_leaves_the_previous_files(tmp_path, monkeypatch):
     import joblib
     from sklearn.dummy import DummyClassifier
 
-    from skcontact.tuning import VOTE_SPACE, export_best, tune
+    from skcontact.tuning import VOTE_SPACE, Run, Scoring, export_best, tune
 
     X, y, groups = make_contacts(n_recordings=6, per_recording=2)
     clf = ContactClassifier(windows=ContactWindows(offset_ms=15, step=8),
                             estimator=DummyClassifier(), vote=MajorityVote(n_predictions=4))
-    result = tune(clf, X, y, groups, space=VOTE_SPACE, n_trials=1, cv=2, random_state=0,
-                  progress=False)
+    result = tune(clf, X, y, groups, space=VOTE_SPACE, scoring=Scoring(cv=2),
+                  run=Run(n_trials=1, random_state=0, progress=False))
     paths = export_best(result, tmp_path)
     before = {name: path.read_bytes() for name, path in paths.items()}
 

@@ -2,6 +2,7 @@
 
 import json
 import pickle
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -25,6 +26,9 @@ from skcontact.tuning import (  # noqa: E402
     MODELS,
     PAPER_PIPELINES,
     PruningCallback,
+    Run,
+    Scoring,
+    StudyStorage,
     TrialObjective,
     cv_score,
     default_space,
@@ -41,6 +45,10 @@ from synthetic_contacts import make_contacts  # noqa: E402
 from tiny_models import fixed_pipeline  # noqa: E402
 
 optuna.logging.set_verbosity(optuna.logging.WARNING)
+
+#: Settings most tests share: two grouped folds; no progress bar.
+TWO_FOLDS = Scoring(cv=2)
+QUIET = Run(progress=False)
 
 #: A cheap joint space: window offset, voting and learning rate.
 SMALL_SPACE = {
@@ -109,11 +117,11 @@ def test_paper_configuration_lies_in_the_default_space(model):
 def test_space_errors_name_the_parameter(contacts):
     X, y, groups = contacts
     with pytest.raises(ValueError, match="non-empty dict"):
-        tune(fixed_pipeline(), X, y, groups, space={}, progress=False)
+        tune(fixed_pipeline(), X, y, groups, space={}, run=QUIET)
     with pytest.raises(ValueError, match=r"space\['vote__kind'\] must be an optuna"):
-        tune(fixed_pipeline(), X, y, groups, space={"vote__kind": ["hard"]}, progress=False)
+        tune(fixed_pipeline(), X, y, groups, space={"vote__kind": ["hard"]}, run=QUIET)
     with pytest.raises(ValueError, match="space is required"):
-        tune(GRUClassifier(), X, y, groups, progress=False)
+        tune(GRUClassifier(), X, y, groups, run=QUIET)
 
 
 def test_grid_and_randomized_views_of_a_space():
@@ -178,9 +186,9 @@ def test_pruning_callback_errors(contacts):
 def test_tune_scores_by_grouped_cv_with_routing_on_and_off(contacts, routing):
     X, y, groups = contacts
     with sklearn.config_context(enable_metadata_routing=routing):
-        result = tune(fixed_pipeline(), X, y, groups, space=SMALL_SPACE, n_trials=3, cv=2,
-                      pruner=optuna.pruners.ThresholdPruner(lower=-1.0),  # reports, no prune
-                      random_state=0, progress=False)
+        result = tune(fixed_pipeline(), X, y, groups, space=SMALL_SPACE, scoring=TWO_FOLDS,
+                      run=Run(n_trials=3, random_state=0, progress=False,
+                              pruner=optuna.pruners.ThresholdPruner(lower=-1.0)))  # no prune
     trials = result.study.trials
     assert [t.state.name for t in trials] == ["COMPLETE"] * 3
     for trial in trials:
@@ -200,12 +208,13 @@ def test_tune_scores_by_grouped_cv_with_routing_on_and_off(contacts, routing):
 def test_trials_behind_are_pruned_and_infeasible_ones_never_train(contacts):
     X, y, groups = contacts
     with pytest.raises(RuntimeError, match="no complete trial"):
-        tune(fixed_pipeline(), X, y, groups, space=SMALL_SPACE, n_trials=2, cv=2,
-             pruner=optuna.pruners.ThresholdPruner(lower=2.0), progress=False)
+        tune(fixed_pipeline(), X, y, groups, space=SMALL_SPACE, scoring=TWO_FOLDS,
+             run=Run(n_trials=2, pruner=optuna.pruners.ThresholdPruner(lower=2.0),
+                     progress=False))
     # Δoffset 100 ms + 14 strides of 15 ms = 310 ms > the 300 ms after onset
     space = {"windows__offset_ms": IntDistribution(100, 100),
              "vote__n_predictions": IntDistribution(15, 15)}
-    objective = TrialObjective(fixed_pipeline(), X, y, groups, space, cv=2)
+    objective = TrialObjective(fixed_pipeline(), X, y, groups, space, scoring=TWO_FOLDS)
     study = optuna.create_study(direction="maximize")
     study.optimize(objective, n_trials=1)
     trial = study.trials[0]
@@ -222,7 +231,7 @@ def test_pruning_reports_every_fold_at_its_own_steps(contacts):
             return trial.last_step >= 3  # fold 1, epoch 0 (3 epochs per fold)
 
     objective = TrialObjective(fixed_pipeline(max_epochs=3, random_state=0), X, y, groups,
-                               SMALL_SPACE, cv=2)
+                               SMALL_SPACE, scoring=TWO_FOLDS)
     study = optuna.create_study(direction="maximize", pruner=SecondFoldPruner())
     study.optimize(objective, n_trials=1)
     trial = study.trials[0]
@@ -236,8 +245,9 @@ def test_multi_objective_reports_the_pareto_front(contacts):
     space = {"windows__offset_ms": IntDistribution(20, 60, step=20),
              "vote__n_predictions": IntDistribution(2, 6)}
     before = torch.get_num_threads()
-    result = tune(fixed_pipeline(), X, y, groups, space=space, n_trials=4, cv=2,
-                  multi_objective=True, random_state=0, progress=False, n_threads=2)
+    result = tune(fixed_pipeline(), X, y, groups, space=space,
+                  scoring=Scoring(cv=2, multi_objective=True),
+                  run=Run(n_trials=4, random_state=0, progress=False, n_threads=2))
     assert torch.get_num_threads() == before  # n_threads applies inside tune only
     front = result.pareto_front
     assert front and [t.values[1] for t in front] == sorted(t.values[1] for t in front)
@@ -250,45 +260,80 @@ def test_multi_objective_reports_the_pareto_front(contacts):
     assert result.best_trial.values[0] == max(t.values[0] for t in front)
     assert "Pareto front" in result.summary()
     with pytest.raises(ValueError, match="cannot prune"):
-        tune(fixed_pipeline(), X, y, groups, space=space, multi_objective=True,
-             pruner=optuna.pruners.MedianPruner(), progress=False)
+        tune(fixed_pipeline(), X, y, groups, space=space,
+             scoring=Scoring(multi_objective=True),
+             run=Run(pruner=optuna.pruners.MedianPruner(), progress=False))
 
 
 def test_tune_argument_errors(contacts):
     X, y, groups = contacts
     with pytest.raises(ValueError, match="groups .* is required"):
-        tune(fixed_pipeline(), X, y, space=SMALL_SPACE, progress=False)
-    with pytest.raises(ValueError, match="n_workers > 1 needs a storage"):
-        tune(fixed_pipeline(), X, y, groups, space=SMALL_SPACE, n_workers=2, progress=False)
-    with pytest.raises(ValueError, match="n_trials must be a positive int"):
-        tune(fixed_pipeline(), X, y, groups, space=SMALL_SPACE, n_trials=0, progress=False)
-    with pytest.raises(ValueError, match="n_threads must be >= 1, got 0"):
-        tune(fixed_pipeline(), X, y, groups, space=SMALL_SPACE, n_threads=0, progress=False)
+        tune(fixed_pipeline(), X, y, space=SMALL_SPACE, run=QUIET)
+    with pytest.raises(ValueError, match=r"Run\(n_workers > 1\) needs a storage"):
+        tune(fixed_pipeline(), X, y, groups, space=SMALL_SPACE,
+             run=Run(n_workers=2, progress=False))
     with pytest.raises(ValueError, match="storage must be an Optuna RDB URL"):
-        tune(fixed_pipeline(), X, y, groups, space=SMALL_SPACE, storage="study.db",
-             progress=False)
+        tune(fixed_pipeline(), X, y, groups, space=SMALL_SPACE,
+             storage=StudyStorage("study.db"), run=QUIET)
+    with pytest.raises(TypeError, match=r"storage must be StudyStorage\(...\) or None, got "
+                                        r"'sqlite:///s.db': try storage=StudyStorage\("):
+        tune(fixed_pipeline(), X, y, groups, space=SMALL_SPACE, storage="sqlite:///s.db")
+    with pytest.raises(TypeError, match="scoring must be Scoring"):
+        tune(fixed_pipeline(), X, y, groups, space=SMALL_SPACE, scoring="accuracy")
+
+
+@pytest.mark.parametrize("settings, message", [
+    (lambda: Run(n_trials=0), r"Run\(n_trials=\) must be a positive int, got 0"),
+    (lambda: Run(n_workers=1.5), r"Run\(n_workers=\) must be a positive int, got 1.5"),
+    (lambda: Run(n_threads=0), r"Run\(n_threads=\) must be >= 1, got 0"),
+    (lambda: Run(timeout="soon"), r"Run\(timeout=\) must be a number of seconds"),
+    (lambda: Scoring(monitor=None), r"Scoring\(monitor=\) must be a history column"),
+    (lambda: Scoring(multi_objective="yes"), r"Scoring\(multi_objective=\) must be True"),
+    (lambda: StudyStorage(study_name=3), r"StudyStorage\(study_name=\) must be a str"),
+    (lambda: StudyStorage(grace_period=0), r"StudyStorage\(grace_period=\) must be >= 1"),
+])
+def test_settings_name_the_wrong_value_when_made(settings, message):
+    with pytest.raises(ValueError, match=message):
+        settings()
+
+
+def test_settings_are_frozen_and_none_means_the_defaults(contacts):
+    with pytest.raises(AttributeError):
+        Run().n_trials = 3
+    assert Scoring().directions == ["maximize"]
+    assert Scoring(multi_objective=True).directions == ["maximize", "minimize"]
+    X, y, groups = contacts
+    space = {"vote__n_predictions": IntDistribution(3, 6)}
+    given = tune(fixed_pipeline(random_state=0), X, y, groups, space=space, scoring=Scoring(),
+                 storage=StudyStorage(), run=Run(n_trials=1, progress=False), refit=False)
+    defaults = tune(fixed_pipeline(random_state=0), X, y, groups, space=space,
+                    run=Run(n_trials=1, progress=False), refit=False)
+    assert given.best_trial.value == defaults.best_trial.value
+    assert len(given.best_trial.user_attrs["cv_scores"]) == 5
 
 
 def test_a_stored_study_resumes_with_only_the_missing_trials(contacts, tmp_path):
     X, y, groups = contacts
-    settings = dict(space=SMALL_SPACE, cv=2, storage=f"sqlite:///{tmp_path / 's.db'}",
-                    study_name="resume", pruner=optuna.pruners.NopPruner(), random_state=0,
-                    progress=False, refit=False)
-    first = tune(fixed_pipeline(), X, y, groups, n_trials=2, **settings).study.trials
-    second = tune(fixed_pipeline(), X, y, groups, n_trials=3, **settings).study.trials
+    settings = dict(space=SMALL_SPACE, scoring=TWO_FOLDS, refit=False,
+                    storage=StudyStorage(f"sqlite:///{tmp_path / 's.db'}", study_name="resume"))
+    run = Run(pruner=optuna.pruners.NopPruner(), random_state=0, progress=False)
+    first = tune(fixed_pipeline(), X, y, groups, run=replace(run, n_trials=2),
+                 **settings).study.trials
+    second = tune(fixed_pipeline(), X, y, groups, run=replace(run, n_trials=3),
+                  **settings).study.trials
     assert len(second) == 3
     assert [(t.params, t.value) for t in second[:2]] == [(t.params, t.value) for t in first]
     assert second[2].params not in [t.params for t in first]
     with pytest.raises(ValueError, match="exists with directions"):
-        tune(fixed_pipeline(), X, y, groups, n_trials=1, multi_objective=True,
-             **{**settings, "pruner": None})
+        tune(fixed_pipeline(), X, y, groups, run=replace(run, n_trials=1, pruner=None),
+             **{**settings, "scoring": Scoring(cv=2, multi_objective=True)})
 
 
 # -- export and CLI ---------------------------------------------------------------------------
 def test_export_writes_params_that_rebuild_the_pipeline(contacts, tmp_path):
     X, y, groups = contacts
-    result = tune(fixed_pipeline(), X, y, groups, space=SMALL_SPACE, n_trials=1, cv=2,
-                  random_state=0, progress=False)
+    result = tune(fixed_pipeline(), X, y, groups, space=SMALL_SPACE, scoring=TWO_FOLDS,
+                  run=Run(n_trials=1, random_state=0, progress=False))
     paths = export_best(result, tmp_path / "best")
     document = json.loads(paths["params"].read_text())
     assert document["tuned_params"] == result.best_params
@@ -314,8 +359,8 @@ def test_export_of_other_estimators_falls_back_to_joblib(contacts, tmp_path):
     X, y, groups = contacts
     flat = X[:, :, 40:60].reshape(len(X), -1)
     result = tune(LogisticRegression(max_iter=200), flat, y, groups,
-                  space={"C": FloatDistribution(0.01, 10, log=True)}, n_trials=2, cv=2,
-                  random_state=0, progress=False)
+                  space={"C": FloatDistribution(0.01, 10, log=True)}, scoring=TWO_FOLDS,
+                  run=Run(n_trials=2, random_state=0, progress=False))
     paths = export_best(result, tmp_path)
     assert paths["model"].name == "best_model.joblib"
     rebuilt = load_pipeline(paths["params"])

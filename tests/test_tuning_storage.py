@@ -6,6 +6,7 @@ import subprocess
 import sys
 import time
 import uuid
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -15,7 +16,7 @@ optuna = pytest.importorskip("optuna")
 
 from optuna.distributions import FloatDistribution  # noqa: E402
 
-from skcontact.tuning import tune  # noqa: E402
+from skcontact.tuning import Run, Scoring, StudyStorage, tune  # noqa: E402
 from synthetic_contacts import make_contacts  # noqa: E402
 from tiny_models import fixed_pipeline  # noqa: E402
 
@@ -34,7 +35,7 @@ import sys
 import torch
 from optuna.distributions import FloatDistribution
 from optuna.pruners import NopPruner
-from skcontact.tuning import tune
+from skcontact.tuning import Run, Scoring, StudyStorage, tune
 from synthetic_contacts import make_contacts
 from tiny_models import fixed_pipeline
 
@@ -43,9 +44,11 @@ if __name__ == "__main__":
     storage, n_trials, epochs = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
     X, y, groups = make_contacts(n_recordings=12, per_recording=3, n_channels=3)
     space = {"estimator__lr": FloatDistribution(1e-3, 1e-1, log=True)}
-    tune(fixed_pipeline(max_epochs=epochs), X, y, groups, space=space,
-         n_trials=n_trials, cv=2, storage=storage, study_name="killed", random_state=0,
-         pruner=NopPruner(), progress=False, refit=False, heartbeat_interval=1, grace_period=2)
+    tune(fixed_pipeline(max_epochs=epochs), X, y, groups, space=space, scoring=Scoring(cv=2),
+         storage=StudyStorage(storage, study_name="killed", heartbeat_interval=1,
+                              grace_period=2),
+         run=Run(n_trials=n_trials, random_state=0, pruner=NopPruner(), progress=False),
+         refit=False)
 """
 
 
@@ -99,9 +102,10 @@ def test_three_worker_processes_share_one_study(tmp_path):
     MaxTrialsCallback): the study ends with them, plus at most one per other worker."""
     X, y, groups = make_contacts(n_recordings=12, per_recording=3, n_channels=3)
     storage = f"sqlite:///{tmp_path / 'shared.db'}"
-    result = tune(fixed_pipeline(max_epochs=10), X, y, groups, space=SPACE, n_trials=6, cv=2,
-                  storage=storage, study_name="shared", n_workers=3, random_state=0,
-                  pruner=NOP, progress=False, refit=False)
+    result = tune(fixed_pipeline(max_epochs=10), X, y, groups, space=SPACE,
+                  scoring=Scoring(cv=2), storage=StudyStorage(storage, study_name="shared"),
+                  run=Run(n_trials=6, n_workers=3, random_state=0, pruner=NOP,
+                          progress=False), refit=False)
     trials = result.study.get_trials()
     workers = {t.user_attrs["worker"] for t in trials}
     assert 6 <= len(trials) <= 6 + 2, states(result.study)
@@ -116,15 +120,16 @@ def test_postgresql_study_shared_by_two_workers_then_resumed():
     pytest.importorskip("psycopg2", reason="the postgres extra (psycopg2-binary) is missing")
     X, y, groups = make_contacts(n_recordings=12, per_recording=3, n_channels=3)
     name = f"skcontact-test-{uuid.uuid4().hex[:12]}"
-    settings = dict(space=SPACE, cv=2, storage=POSTGRES_URL, study_name=name,
-                    random_state=0, pruner=NOP, progress=False, refit=False)
+    settings = dict(space=SPACE, scoring=Scoring(cv=2), refit=False,
+                    storage=StudyStorage(POSTGRES_URL, study_name=name))
+    run = Run(random_state=0, pruner=NOP, progress=False)
     try:
-        shared = tune(fixed_pipeline(max_epochs=10), X, y, groups, n_trials=4, n_workers=2,
-                      **settings)
+        shared = tune(fixed_pipeline(max_epochs=10), X, y, groups,
+                      run=replace(run, n_trials=4, n_workers=2), **settings)
         shared_trials = len(shared.study.get_trials())
         assert 4 <= shared_trials <= 4 + 1
-        resumed = tune(fixed_pipeline(max_epochs=10), X, y, groups, n_trials=shared_trials + 1,
-                       **settings)
+        resumed = tune(fixed_pipeline(max_epochs=10), X, y, groups,
+                       run=replace(run, n_trials=shared_trials + 1), **settings)
         trials = resumed.study.get_trials()
         assert len(trials) == shared_trials + 1  # one worker: exactly the missing trial
         assert all(t.state.name in ("COMPLETE", "PRUNED") for t in trials)

@@ -110,7 +110,15 @@ def load_data(path):
 
 
 def run(args) -> int:
-    from ..tuning import default_space, export_best, paper_pipeline, tune  # needs Optuna
+    from ..tuning import (  # needs Optuna
+        Run,
+        Scoring,
+        StudyStorage,
+        default_space,
+        export_best,
+        paper_pipeline,
+        tune,
+    )
 
     settings = {**(QUICK if args.quick else DEFAULTS)}
     for name in ("n_trials", "cv", "max_epochs", "patience"):
@@ -138,11 +146,12 @@ def run(args) -> int:
                                patience=settings["patience"], verbose=0)
     result = tune(
         estimator, X, y, groups, space=default_space(args.model),
-        n_trials=settings["n_trials"], cv=settings["cv"], storage=args.storage,
-        study_name=study_name, n_workers=args.n_workers,
-        pruner=NopPruner() if args.no_pruning else None,
-        multi_objective=args.multi_objective, timeout=args.timeout, random_state=args.seed,
-        progress=not args.no_progress, n_threads=args.threads,
+        scoring=Scoring(cv=settings["cv"], multi_objective=args.multi_objective),
+        storage=StudyStorage(args.storage, study_name=study_name),
+        run=Run(n_trials=settings["n_trials"], timeout=args.timeout,
+                n_workers=args.n_workers, n_threads=args.threads,
+                pruner=NopPruner() if args.no_pruning else None,
+                progress=not args.no_progress, random_state=args.seed),
     )
     print(result.summary())
     paths = export_best(result, args.output or f"{study_name}-best")

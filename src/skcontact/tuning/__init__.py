@@ -3,7 +3,9 @@
 * :func:`tune` runs (or resumes) a study: each trial is scored by grouped cross-validation
   on recordings, unpromising trials are pruned from the networks' per-epoch validation
   scores, and the best pipeline is refitted. Studies live in any Optuna storage (a SQLite
-  file by default on the command line) and may be shared by many worker processes.
+  file by default on the command line) and may be shared by many worker processes. Its
+  settings come in three groups: :class:`Scoring` (how a trial is scored),
+  :class:`StudyStorage` (where the study lives) and :class:`Run` (how it runs).
 * :func:`default_space` and the ``*_SPACE`` dicts are the default search spaces (at least
   the paper's ranges); :func:`paper_pipeline` is the paper's best configuration;
   :func:`param_grid` and :func:`param_distributions` turn a space into the input of
@@ -26,6 +28,7 @@ except ImportError:  # pragma: no cover - depends on the installation
 from ..paper import MODELS, PAPER_PIPELINES, paper_pipeline
 from .export import export_best, load_pipeline, pipeline_config
 from .pruning import PruningCallback, register_trial
+from .settings import Run, Scoring, StudyStorage
 from .spaces import (
     CONVTRAN_SPACE,
     RNN_SPACE,
@@ -47,6 +50,9 @@ __all__ = [
     "VOTE_SPACE",
     "WINDOWS_SPACE",
     "PruningCallback",
+    "Run",
+    "Scoring",
+    "StudyStorage",
     "TrialObjective",
     "TuningResult",
     "cv_score",

@@ -175,13 +175,13 @@ def export_best(result, directory) -> dict:
     --------
     >>> import json, tempfile, numpy as np
     >>> from skcontact import ContactClassifier, ContactWindows, GRUClassifier
-    >>> from skcontact.tuning import tune, VOTE_SPACE
+    >>> from skcontact.tuning import Run, Scoring, tune, VOTE_SPACE
     >>> X = np.random.default_rng(0).normal(size=(12, 2, 100)).astype("float32")
     >>> y, groups = np.tile(["a", "b"], 6), np.arange(12) // 2
     >>> clf = ContactClassifier(windows=ContactWindows(step=4), estimator=GRUClassifier(
     ...     module__hidden_size=4, module__num_layers=1, max_epochs=1, verbose=0))
-    >>> result = tune(clf, X, y, groups, space=VOTE_SPACE, n_trials=1, cv=2,
-    ...               random_state=0, progress=False)
+    >>> result = tune(clf, X, y, groups, space=VOTE_SPACE, scoring=Scoring(cv=2),
+    ...               run=Run(n_trials=1, random_state=0, progress=False))
     >>> paths = export_best(result, tempfile.mkdtemp())
     >>> sorted(json.loads(paths["params"].read_text())["params"])[:2]
     ['estimator__max_epochs', 'estimator__module__hidden_size']

@@ -19,7 +19,6 @@ from ..contact import ContactClassifier
 from ..evaluation.model_selection import check_contact_arrays, cv_splits
 from ..paper import MODELS
 from ..utils import (
-    check_threads,
     fit_with_groups,
     seed_from,
     threads_per_worker,
@@ -27,15 +26,9 @@ from ..utils import (
     uses_validation_split,
 )
 from .pruning import PruningCallback, register_trial
+from .settings import Run, Scoring, StudyStorage, check_settings
 from .spaces import check_space, default_space, suggest
-from .storage import (
-    GRACE_PERIOD,
-    HEARTBEAT_INTERVAL,
-    make_storage,
-    open_study,
-    quiet_optuna,
-    trial_counts,
-)
+from .storage import make_storage, open_study, quiet_optuna, trial_counts
 
 #: Name of the pruning callback added to the network of every trial.
 PRUNING_CALLBACK = "skcontact_pruning"
@@ -128,11 +121,11 @@ class TrialObjective:
 
     For each fold the network (a skorch net, alone or inside a
     :class:`~skcontact.ContactClassifier`) gets a :class:`PruningCallback` that reports its
-    per-epoch ``monitor`` score at step ``fold * max_epochs + epoch``; the trial is pruned
-    when the study's pruner finds it behind the other trials. Parameter combinations whose
-    voting windows do not fit the contact segments (e.g. Δoffset 100 ms with N_p = 15 on
-    300 ms segments) are pruned before training, with the reason in the trial's
-    ``infeasible`` user attribute.
+    per-epoch ``scoring.monitor`` score at step ``fold * max_epochs + epoch``; the trial is
+    pruned when the study's pruner finds it behind the other trials. Parameter
+    combinations whose voting windows do not fit the contact segments (e.g. Δoffset 100 ms
+    with N_p = 15 on 300 ms segments) are pruned before training, with the reason in the
+    trial's ``infeasible`` user attribute.
 
     Trial user attributes: ``cv_scores`` (per fold), ``latency_ms`` (decision latency of a
     ContactClassifier without model time), ``pruned_in_fold``, ``infeasible`` and
@@ -140,15 +133,14 @@ class TrialObjective:
 
     Parameters
     ----------
-    estimator, X, y, groups, space, cv, scoring
+    estimator, X, y, groups, space
         As in :func:`tune`.
-    multi_objective : bool, default=False
-        Return ``(score, latency_ms)`` instead of the score (no pruning).
+    scoring : Scoring or None, default=None
+        The folds, the scorer, the reported history column and whether the trial returns
+        ``(score, latency_ms)`` instead of the score (multi-objective: no pruning); None
+        means ``Scoring()``.
     prune : bool, default=True
         Attach the pruning callback (single objective only).
-    monitor : str, default="valid_acc"
-        The network history column reported for pruning (a ``*_loss`` column is reported
-        negated, see :class:`PruningCallback`).
 
     Examples
     --------
@@ -158,28 +150,27 @@ class TrialObjective:
     >>> rng = np.random.default_rng(0)
     >>> X, y = rng.normal(size=(20, 3)), np.tile([0, 1], 10)
     >>> objective = TrialObjective(LogisticRegression(), X, y, np.arange(20) // 2,
-    ...                            {"C": FloatDistribution(0.1, 10, log=True)}, cv=2)
+    ...                            {"C": FloatDistribution(0.1, 10, log=True)},
+    ...                            scoring=Scoring(cv=2))
     >>> 0 <= objective(optuna.trial.FixedTrial({"C": 1.0})) <= 1
     True
     """
 
-    def __init__(
-        self, estimator, X, y, groups, space, *, cv=5, scoring=None, multi_objective=False,
-        prune=True, monitor="valid_acc",
-    ):
+    def __init__(self, estimator, X, y, groups, space, *, scoring=None, prune=True):
         self.estimator = estimator
         self.X, self.y, self.groups = check_contact_arrays(X, y, groups)
         self.space = check_space(space)
-        self.splits = cv_splits(self.X, self.y, self.groups, cv)
-        self.scoring = scoring
-        self.multi_objective = multi_objective
-        if multi_objective and not isinstance(estimator, ContactClassifier):
+        scoring = check_settings(scoring, Scoring, "scoring")
+        self.splits = cv_splits(self.X, self.y, self.groups, scoring.cv)
+        self.scoring = scoring.scoring
+        self.multi_objective = scoring.multi_objective
+        if self.multi_objective and not isinstance(estimator, ContactClassifier):
             raise ValueError(
-                "multi_objective=True optimises the decision latency of a ContactClassifier; "
-                f"got a {type(estimator).__name__}"
+                "Scoring(multi_objective=True) optimises the decision latency of a "
+                f"ContactClassifier; got a {type(estimator).__name__}"
             )
-        self.prune = prune and not multi_objective
-        self.monitor = monitor
+        self.prune = prune and not self.multi_objective
+        self.monitor = scoring.monitor
 
     def __call__(self, trial):
         trial.set_user_attr("worker", f"{socket.gethostname()}:{os.getpid()}")
@@ -381,11 +372,12 @@ class TuningResult:
     >>> import numpy as np
     >>> from sklearn.dummy import DummyClassifier
     >>> from skcontact import ContactClassifier
-    >>> from skcontact.tuning import VOTE_SPACE, tune
+    >>> from skcontact.tuning import VOTE_SPACE, Run, Scoring, tune
     >>> X = np.zeros((12, 3, 100), dtype="float32")
     >>> y, groups = np.repeat(["a", "b"], 6), np.repeat(np.arange(6), 2)
     >>> result = tune(ContactClassifier(estimator=DummyClassifier()), X, y, groups,
-    ...               space=VOTE_SPACE, n_trials=2, cv=2, random_state=0, progress=False)
+    ...               space=VOTE_SPACE, scoring=Scoring(cv=2),
+    ...               run=Run(n_trials=2, random_state=0, progress=False))
     >>> len(result.study.trials), result.pareto_front == [result.best_trial]
     (2, True)
     >>> result.best_estimator.vote_.n_predictions == result.best_params["vote__n_predictions"]
@@ -446,11 +438,8 @@ def _default_refit_trial(study):
 
 
 def tune(
-    estimator, X, y, groups=None, *, space=None, n_trials=20, cv=5, scoring=None,
-    storage=None, study_name=None, n_workers=1, sampler=None, pruner=None,
-    monitor="valid_acc", multi_objective=False, refit=True, timeout=None, random_state=None,
-    progress=True, n_threads=None, heartbeat_interval=HEARTBEAT_INTERVAL,
-    grace_period=GRACE_PERIOD,
+    estimator, X, y, groups=None, *, space=None, scoring=None, storage=None, run=None,
+    refit=True,
 ):
     """Tune windowing, network and voting jointly with an Optuna study.
 
@@ -458,71 +447,42 @@ def tune(
     scores it by grouped cross-validation on recordings (:func:`cv_score`'s folds); the
     networks' per-epoch validation accuracy is reported to the trial, and the pruner stops
     trials that fall behind. The study lives in ``storage``: run ``tune`` again with the
-    same ``storage`` and ``study_name`` to resume it (``n_trials`` counts the study's
-    complete and pruned trials, old ones included), or start it from several processes or
-    machines at once. Finally the best parameters are refitted on all contacts.
+    same storage and study name to resume it (``run.n_trials`` counts the study's complete
+    and pruned trials, old ones included), or start it from several processes or machines
+    at once. Finally the best parameters are refitted on all contacts.
+
+    What to search is given as arguments; the other settings come in three groups
+    (:mod:`skcontact.tuning.settings`): how a trial is scored, where the study lives and
+    how it runs.
 
     Parameters
     ----------
     estimator : ContactClassifier or estimator
         The pipeline to tune; components and parameters not in ``space`` stay as given.
-        A ``random_state=None`` is replaced by ``random_state`` so that every trial trains
-        with the same seed.
+        A ``random_state=None`` is replaced by ``run.random_state`` so that every trial
+        trains with the same seed.
     X : array-like of shape (n_contacts, n_channels, n_timepoints)
     y : array-like of shape (n_contacts,)
     groups : array-like of shape (n_contacts,)
         Recording of each contact: the folds and the networks' early-stopping splits hold
-        out whole recordings. Required unless ``cv`` is a splitter.
+        out whole recordings. Required unless ``scoring.cv`` is a splitter.
     space : dict or None
         ``{parameter: optuna distribution}``; None means
         :func:`~skcontact.tuning.default_space` of the estimator's network.
-    n_trials : int, default=20
-        Complete or pruned trials the study should hold when ``tune`` returns (with
-        several workers, possibly up to ``n_workers - 1`` more: they do not wait for each
-        other).
-    cv : int or splitter, default=5
-        Folds (``StratifiedGroupKFold``, see :func:`cv_splits`) or a splitter.
-    scoring : str, callable or None
-        Scorer; None uses the estimator's ``score`` (contact accuracy).
-    storage : str, optuna storage or None
-        None keeps the study in memory. A URL (``sqlite:///study.db``,
-        ``postgresql://...``) gets heartbeats (see :mod:`skcontact.tuning.storage`).
-    study_name : str or None
-        Name of the study in ``storage`` (created if missing, else resumed).
-    n_workers : int, default=1
-        Worker processes sharing the study (needs a storage). Scripts that start workers
-        need the usual ``if __name__ == "__main__":`` guard (processes are spawned).
-    sampler : optuna sampler or None
-        None: ``TPESampler`` seeded from ``random_state`` (and the worker index and the
-        number of trials already in the study, so resumed runs and parallel workers
-        propose distinct trials).
-    pruner : optuna pruner or None
-        None: :func:`default_pruner`; ``optuna.pruners.NopPruner()`` disables pruning
-        (and the per-epoch reports).
-    monitor : str, default="valid_acc"
-        The networks' per-epoch history column reported to the pruner (``valid_loss`` is
-        reported negated, so that higher is better as for the score).
-    multi_objective : bool, default=False
-        Maximise the score and minimise the decision latency
-        (:meth:`~skcontact.ContactClassifier.decision_latency_ms`: Δoffset and N_p);
-        Optuna cannot prune multi-objective trials, so ``pruner`` must be None or a
-        ``NopPruner``.
+    scoring : Scoring or None, default=None
+        How a trial is scored: ``scoring``, ``cv``, ``monitor``, ``multi_objective``
+        (:class:`~skcontact.tuning.Scoring`; None: its defaults, contact accuracy over 5
+        grouped folds).
+    storage : StudyStorage or None, default=None
+        Where the study lives: ``storage``, ``study_name``, ``heartbeat_interval``,
+        ``grace_period`` (:class:`~skcontact.tuning.StudyStorage`; None: in memory).
+    run : Run or None, default=None
+        How it runs: ``n_trials``, ``timeout``, ``n_workers``, ``n_threads``, ``sampler``,
+        ``pruner``, ``progress``, ``random_state`` (:class:`~skcontact.tuning.Run`; None:
+        its defaults, 20 trials in this process).
     refit : bool or callable, default=True
         Refit the best trial on all data; a callable ``refit(study) -> FrozenTrial``
         picks the trial (e.g. a point of the Pareto front).
-    timeout : float or None
-        Stop starting new trials after this many seconds.
-    random_state : int, RandomState or None
-        Seeds the sampler and the estimator (see ``estimator`` and ``sampler``).
-    progress : bool, default=True
-        Show a progress bar (Optuna's per-trial log lines are silenced while tuning).
-    n_threads : int or None
-        Torch threads per worker (and for the refit): None leaves the current setting
-        with one worker and gives each of several workers ``cpu_count // n_workers``.
-        Small networks often train fastest on one thread, much faster on a busy machine.
-    heartbeat_interval, grace_period : int
-        Seconds between heartbeats of a running trial, and of silence after which it is
-        marked failed (a killed worker); only for URL storages.
 
     Returns
     -------
@@ -533,86 +493,99 @@ def tune(
     Raises
     ------
     ~skcontact.tuning.storage.StudyStorageError
-        (a ValueError) If ``storage`` cannot be opened or read, e.g. a damaged SQLite file.
+        (a ValueError) If the storage cannot be opened or read, e.g. a damaged SQLite file.
     ValueError
-        If a parameter is invalid, or the study exists with other directions.
+        If a setting is invalid, several workers have no storage to share, a
+        multi-objective study has a pruner, or the study exists with other directions.
+    TypeError
+        If ``scoring``, ``storage`` or ``run`` is not its group of settings.
 
     Examples
     --------
     >>> import numpy as np
     >>> from skcontact import ContactClassifier, ContactWindows, GRUClassifier
-    >>> from skcontact.tuning import tune, VOTE_SPACE
+    >>> from skcontact.tuning import Run, Scoring, tune, VOTE_SPACE
     >>> rng = np.random.default_rng(0)
     >>> X = rng.normal(size=(24, 4, 100)).astype("float32")
     >>> y, groups = np.repeat(["human", "pvc"], 12), np.repeat(np.arange(8), 3)
     >>> X[y == "pvc", 0, 40:] += 1.0
     >>> clf = ContactClassifier(windows=ContactWindows(step=4), estimator=GRUClassifier(
     ...     module__hidden_size=8, module__num_layers=1, max_epochs=3, verbose=0))
-    >>> result = tune(clf, X, y, groups, space=VOTE_SPACE, n_trials=3, cv=2,
-    ...               random_state=0, progress=False)
+    >>> result = tune(clf, X, y, groups, space=VOTE_SPACE, scoring=Scoring(cv=2),
+    ...               run=Run(n_trials=3, random_state=0, progress=False))
     >>> len(result.study.trials), sorted(result.best_params)
     (3, ['vote__kind', 'vote__n_predictions'])
     >>> result.best_estimator.predict(X[:2]).shape
     (2,)
     """
     start = time.monotonic()
+    scoring = check_settings(scoring, Scoring, "scoring")
+    storage = check_settings(storage, StudyStorage, "storage")
+    run = check_settings(run, Run, "run")
     if space is None:
         space = _infer_space(estimator)
-    if not isinstance(n_trials, (int, np.integer)) or n_trials < 1:
-        raise ValueError(f"n_trials must be a positive int, got {n_trials!r}")
-    if not isinstance(n_workers, (int, np.integer)) or n_workers < 1:
-        raise ValueError(f"n_workers must be a positive int, got {n_workers!r}")
-    check_threads(n_threads)
-    if multi_objective and not isinstance(pruner, (type(None), optuna.pruners.NopPruner)):
-        raise ValueError("multi_objective=True cannot prune (Optuna prunes single-objective "
-                         f"trials only): pass pruner=None, got {pruner!r}")
-    estimator = clone(estimator)
-    if "random_state" in estimator.get_params(deep=False) and (
-        estimator.get_params(deep=False)["random_state"] is None
-    ):
-        estimator.set_params(random_state=random_state)
-    pruner = optuna.pruners.NopPruner() if multi_objective else (pruner or default_pruner())
-    objective = TrialObjective(
-        estimator, X, y, groups, space, cv=cv, scoring=scoring,
-        multi_objective=multi_objective,
-        prune=not isinstance(pruner, optuna.pruners.NopPruner), monitor=monitor,
-    )
-    storage_object = make_storage(storage, heartbeat_interval=heartbeat_interval,
-                                  grace_period=grace_period)
-    if n_workers > 1 and storage_object is None:
-        raise ValueError("n_workers > 1 needs a storage the workers share, e.g. "
-                         "storage='sqlite:///study.db'")
-    directions = ["maximize", "minimize"] if multi_objective else ["maximize"]
-    deadline = None if timeout is None else time.time() + float(timeout)
-    with quiet_optuna(), torch_threads(n_threads):
-        study = open_study(storage_object, study_name, directions=directions,
-                           sampler=_sampler(sampler, random_state, 0), pruner=pruner)
-        if [d.name.lower() for d in study.directions] != directions:
-            raise ValueError(
-                f"study {study.study_name!r} exists with directions "
-                f"{[d.name.lower() for d in study.directions]}, not {directions} "
-                f"(multi_objective={multi_objective}); choose another study_name"
-            )
+    if scoring.multi_objective and not isinstance(
+            run.pruner, (type(None), optuna.pruners.NopPruner)):
+        raise ValueError("Scoring(multi_objective=True) cannot prune (Optuna prunes "
+                         "single-objective trials only): pass Run(pruner=None), got "
+                         f"{run.pruner!r}")
+    estimator = _seeded(clone(estimator), run.random_state)
+    pruner = (optuna.pruners.NopPruner() if scoring.multi_objective
+              else (run.pruner or default_pruner()))
+    objective = TrialObjective(estimator, X, y, groups, space, scoring=scoring,
+                               prune=not isinstance(pruner, optuna.pruners.NopPruner))
+    storage_object = make_storage(storage.storage,
+                                  heartbeat_interval=storage.heartbeat_interval,
+                                  grace_period=storage.grace_period)
+    if run.n_workers > 1 and storage_object is None:
+        raise ValueError("Run(n_workers > 1) needs a storage the workers share, e.g. "
+                         "storage=StudyStorage('sqlite:///study.db')")
+    deadline = None if run.timeout is None else time.time() + float(run.timeout)
+    with quiet_optuna(), torch_threads(run.n_threads):
+        study = open_study(storage_object, storage.study_name, directions=scoring.directions,
+                           sampler=_sampler(run.sampler, run.random_state, 0), pruner=pruner)
+        _check_directions(study, scoring)
         existing = len(study.get_trials(deepcopy=False))
-        if existing and sampler is None:
-            study.sampler = _sampler(None, random_state, existing)
-        bar = _Progress(study, n_trials, progress)
+        if existing and run.sampler is None:
+            study.sampler = _sampler(None, run.random_state, existing)
+        bar = _Progress(study, run.n_trials, run.progress)
         try:
-            if n_workers == 1:
-                _work(study, objective, n_trials, deadline=deadline, callbacks=[bar.refresh])
+            if run.n_workers == 1:
+                _work(study, objective, run.n_trials, deadline=deadline,
+                      callbacks=[bar.refresh])
             else:
                 spec = {
-                    "storage": storage if isinstance(storage, str) else storage_object,
-                    "heartbeat_interval": heartbeat_interval, "grace_period": grace_period,
+                    "storage": (storage.storage if isinstance(storage.storage, str)
+                                else storage_object),
+                    "heartbeat_interval": storage.heartbeat_interval,
+                    "grace_period": storage.grace_period,
                     "study_name": study.study_name, "objective": objective,
-                    "n_trials": n_trials, "sampler": sampler,
-                    "pruner": pruner, "random_state": random_state, "seed_offset": existing,
+                    "n_trials": run.n_trials, "sampler": run.sampler, "pruner": pruner,
+                    "random_state": run.random_state, "seed_offset": existing,
                     "deadline": deadline,
                 }
-                _run_workers(spec, n_workers, bar, n_threads)
+                _run_workers(spec, run.n_workers, bar, run.n_threads)
         finally:
             bar.close()
         return _result(study, estimator, X, y, groups, refit, start)
+
+
+def _seeded(estimator, random_state):
+    """``estimator`` with ``random_state`` where its own is None."""
+    params = estimator.get_params(deep=False)
+    if "random_state" in params and params["random_state"] is None:
+        estimator.set_params(random_state=random_state)
+    return estimator
+
+
+def _check_directions(study, scoring) -> None:
+    directions = [d.name.lower() for d in study.directions]
+    if directions != scoring.directions:
+        raise ValueError(
+            f"study {study.study_name!r} exists with directions {directions}, not "
+            f"{scoring.directions} (Scoring(multi_objective={scoring.multi_objective})); "
+            "choose another study_name"
+        )
 
 
 def _result(study, estimator, X, y, groups, refit, start):
