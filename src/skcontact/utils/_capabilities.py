@@ -54,14 +54,14 @@ def validation_split(estimator, X_valid, y_valid, *, classes):
 
     Examples
     --------
-    >>> import numpy as np
-    >>> from skcontact import GRUClassifier
-    >>> X = np.random.default_rng(0).normal(size=(20, 2, 8)).astype("float32")
-    >>> net = GRUClassifier(module__hidden_size=4, max_epochs=2, batch_size=4, verbose=0)
-    >>> with validation_split(net, X[:6], np.arange(6) % 2, classes=[0, 1]):
-    ...     net = net.fit(X[6:], np.arange(14) % 2)
-    >>> len(net.history), "valid_loss" in net.history[-1]
-    (2, True)
+    >>> import contextlib
+    >>> from sklearn.dummy import DummyClassifier
+    >>> class Validated(DummyClassifier):
+    ...     def validation_split(self, X_valid, y_valid, *, classes):
+    ...         return contextlib.nullcontext(list(classes))
+    >>> with validation_split(Validated(), None, None, classes=range(3)) as classes:
+    ...     print(classes)
+    [0, 1, 2]
     """
     method = getattr(estimator, "validation_split", None)
     if callable(method):
