@@ -468,7 +468,7 @@ def run(settings: Settings, out: Path) -> list[Path]:
 def page(settings, frame, timings, early, early_timings, train, bench, info, total_s) -> str:
     import pandas as pd
 
-    from skcontact.cli import QUICK_RECORDINGS_PER_CLASS as quick_recordings
+    from skcontact.cli.quick import QUICK_RECORDINGS_PER_CLASS as quick_recordings
 
     command = "python benchmarks/frontier_anchors.py" + (" --quick" if settings.quick else "")
     if settings.jobs != 1:

@@ -121,7 +121,7 @@ def load_splits(*names: str, quick: bool = False, seed: int = 0) -> tuple:
     """The built-in splits called ``names`` (``"train"``, ``"benchmark"``, ``"test"``);
     with ``quick``, each one's ``--quick`` subset (``skcontact.cli.quick.quick_subset``: the
     same few recordings per class as every command's ``--quick``)."""
-    from skcontact.cli import quick_subset
+    from skcontact.cli.quick import quick_subset
     from skcontact.datasets import load_panda_contacts
 
     splits = tuple(load_panda_contacts(name) for name in names)

@@ -109,7 +109,7 @@ def test_graded_recommendations_vote_softly_on_graded_window_classifiers(budget)
 
 def test_a_graded_prefix_recommendation_decides_as_the_plain_one():
     from skcontact.budgets import recommended_classifier
-    from skcontact.cli import quick_subset
+    from skcontact.cli.quick import quick_subset
     from skcontact.datasets import load_panda_contacts
 
     train = quick_subset(load_panda_contacts("train"))
