@@ -1,7 +1,7 @@
 """The C++ runtime against the Python stream, same contacts, same run, same machine.
 
-For every distinct row of :data:`skcontact.budgets.RECOMMENDED` and
-:data:`~skcontact.budgets.UNCAPPED` (``recommended_classifier(b, capped=..., random_state=0)``
+For every distinct row of :data:`skcontact.presets.RECOMMENDED` and
+:data:`~skcontact.presets.UNCAPPED` (``recommended_classifier(b, capped=..., random_state=0)``
 fitted on the built-in training split with its recordings as groups), the benchmark
 contacts (the built-in test split) are laid end to end into one stream — each segment's
 ``tau_J`` as ``tau_J``, its tracking errors as ``q_d`` (``q`` = 0) and ``dq_d`` (``dq`` =
@@ -41,7 +41,6 @@ from pathlib import Path
 import numpy as np
 from protocol import environment, fit, pin, realtime_priority
 
-from skcontact.budgets import COMPUTE_CAP_MS, RECOMMENDED, UNCAPPED, recommended_classifier
 from skcontact.datasets import SIGNALS, load_panda_contacts
 from skcontact.deployment import (
     StreamingClassifier,
@@ -50,6 +49,7 @@ from skcontact.deployment import (
     write_decisions_csv,
     write_stream_csv,
 )
+from skcontact.presets import COMPUTE_CAP_MS, RECOMMENDED, UNCAPPED, recommended_classifier
 
 RESULTS = Path(__file__).parent / "results"
 CACHE = Path(__file__).parent / ".cache"

@@ -1,15 +1,15 @@
 """The deployable recommendation: per budget, the best cross-validated candidate whose
 streamed per-decision compute stays within the cap, scored on the benchmark split.
 
-The choice is the package's: ``skcontact.budgets.choose_recommendations`` on the
+The choice is the package's: ``skcontact.presets.choose_recommendations`` on the
 built-in training split (grouped cross-validation of ``default_candidates()`` at every
 budget, 3 folds, seed 0; per budget the best pick, and the best whose compute is within
-``skcontact.budgets.COMPUTE_CAP_MS``, each pick fitted on the training split and its
+``skcontact.presets.COMPUTE_CAP_MS``, each pick fitted on the training split and its
 compute streamed through ``StreamingClassifier``). Here:
 
 1. ``--step choose``: that choice — the cross-validation on ``--jobs`` cores, then this
    process pinned to one CPU (``--cpu``) for the compute — compared with the package's
-   stored ``skcontact.budgets.RECOMMENDATIONS`` (the full check of the stored file; the
+   stored ``skcontact.presets.RECOMMENDATIONS`` (the full check of the stored file; the
    test suite checks a reduced path), both rows per budget then scored once on the 900
    benchmark contacts. ``--recorded-compute`` takes the compute of every pick the stored
    file recorded instead of measuring it again: the cross-validation alone decides.
@@ -24,7 +24,7 @@ CPU 1 takes most of the VM's interrupts (ten times CPU 0's softirq time): the de
 side of it in another run. Measure on idle cores: the page records the load average.
 
 -> ``results/deployable.{md,csv}`` and ``results/deployable_recommendations.json`` (the
-choice, to copy to ``src/skcontact/data/recommendations.json`` when it should replace the
+choice, to copy to ``src/skcontact/presets/data/recommendations.json`` when it should replace the
 package's). Fitted models are cached under ``benchmarks/.cache/deployable/``.
 
 Run::
@@ -47,9 +47,14 @@ import pandas as pd
 import protocol
 
 import skcontact
-from skcontact.budgets import COMPUTE_CAP_MS, RECOMMENDATIONS, choose_recommendations
 from skcontact.evaluation import frontier_row, streamed_compute
-from skcontact.recommendations import Recommendation, cross_validate_candidates
+from skcontact.presets import (
+    COMPUTE_CAP_MS,
+    RECOMMENDATIONS,
+    Recommendation,
+    choose_recommendations,
+    cross_validate_candidates,
+)
 
 RESULTS = Path(__file__).resolve().parent / "results"
 CACHE = Path(__file__).resolve().parent / ".cache" / "deployable"
@@ -118,10 +123,10 @@ def page(chosen, table: pd.DataFrame, settings, pinned: str, load: tuple,
         f"{' --recorded-compute' if recorded else ''}` — {protocol.environment(1)}. "
         f"1-minute load average {load[0]:.2f} before, {load[1]:.2f} after; {elapsed:.0f} s.",
         "",
-        "Per budget, what `skcontact.budgets.choose_recommendations` chose on the "
+        "Per budget, what `skcontact.presets.choose_recommendations` chose on the "
         f"{chosen.settings['n_contacts']} training contacts (grouped cross-validation of "
         f"`default_candidates()`, {chosen.settings['cv']} folds), without and with the cap "
-        f"of {COMPUTE_CAP_MS:g} ms per decision (`skcontact.budgets.COMPUTE_CAP_MS`): "
+        f"of {COMPUTE_CAP_MS:g} ms per decision (`skcontact.presets.COMPUTE_CAP_MS`): "
         f"{compute}. A pick over the cap is struck out and the next best measured. "
         f"The same rows as the package's `RECOMMENDATIONS`: **{'yes' if same else 'no'}**. "
         "Accuracy: fitted on the training split, scored once on the 900 benchmark contacts, "
@@ -193,7 +198,7 @@ def measured_page(table, settings, pinned, load, elapsed) -> str:
         f"compute per prediction over all runs: {medians.get('default', float('nan')):.3f} ms "
         f"default, {medians.get('SCHED_FIFO', float('nan')):.3f} ms SCHED_FIFO.", "",
         protocol.markdown_table(wide.reset_index()), "",
-        f"Cap: `skcontact.budgets.COMPUTE_CAP_MS` = {COMPUTE_CAP_MS:g} ms.", ""])
+        f"Cap: `skcontact.presets.COMPUTE_CAP_MS` = {COMPUTE_CAP_MS:g} ms.", ""])
 
 
 def main(argv=None) -> int:

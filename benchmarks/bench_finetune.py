@@ -4,7 +4,7 @@ Steps (each caches what it computes in ``benchmarks/.cache/finetune/`` and skips
 it is there):
 
 * ``pretrain`` — ConvTran on the whole prefix deciding at 100 ms (the geometry of
-  ``skcontact.budgets.decide_at(100, ..., prefix=True)``: one window of 60 samples per
+  ``skcontact.presets.decide_at(100, ..., prefix=True)``: one window of 60 samples per
   contact), fitted on the 680 recordings of the generated ``scaling`` plan (nominal robot,
   new placements, ~2,000 contacts) under the protocol (``protocol.py``: early stopping on
   10 % of the recordings, patience ``PATIENCE``, cap ``CAP_EPOCHS``), timed, saved with
@@ -71,7 +71,7 @@ def generated(name, n):
 def convtran(seed: int = 0, quick: bool = False, **params):
     """ConvTran on the whole prefix, deciding at ``DECISION_MS``, under the protocol."""
     from skcontact import ConvTranClassifier
-    from skcontact.budgets import decide_at
+    from skcontact.presets import decide_at
 
     net = ConvTranClassifier(random_state=seed, **{**protocol.fit_params(quick), **params})
     return decide_at(DECISION_MS, net, prefix=True, random_state=seed)
@@ -165,7 +165,7 @@ def robot_b():
 
 def method_classifier(key: str, seed: int, path: Path, quick: bool):
     """The unfitted classifier of a method (a key of METHODS)."""
-    from skcontact.budgets import decide_at, window_classifier
+    from skcontact.presets import decide_at, window_classifier
 
     params = {"batch_size": SMALL_BATCH} if key.endswith(BATCH_TAG) else {}
     key = key.removesuffix(BATCH_TAG)
@@ -402,7 +402,7 @@ def page(runs_table, paired, n_held: int) -> str:
         "# Pretrain on simulation, fine-tune on robot B (issue 23)", "",
         "Written by `benchmarks/bench_finetune.py` (see its docstring for the commands). "
         f"Every pipeline decides {DECISION_MS} ms after the onset on the whole prefix (one "
-        "window of 21 channels x 60 samples per contact, `skcontact.budgets.decide_at("
+        "window of 21 channels x 60 samples per contact, `skcontact.presets.decide_at("
         f"{DECISION_MS}, ..., prefix=True)`). Scored on the {n_held} contacts of robot B's "
         f"held-out recordings ({POOL}-299, placements no fit saw); intervals are 95 % "
         "recording-bootstrap intervals; nothing was tuned on these contacts.", "",

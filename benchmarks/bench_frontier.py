@@ -5,7 +5,7 @@ Every method is fitted on the built-in training split and scored once on the bui
 nor test), at the decision times of ``skcontact.evaluation.DECISION_TIMES_MS`` (ms after
 the onset; data time, one model time comes on top):
 
-* ``paper`` — the paper's three pipelines (``skcontact.paper.paper_pipeline``), each fitted
+* ``paper`` — the paper's three pipelines (``skcontact.presets.paper_pipeline``), each fitted
   once; at ``d`` it decides by the vote over its voting windows complete by ``d``
   (``truncated_predictions``), at its own latency and later by its full vote;
 * ``skcontact`` — at each ``d``, the best pipeline that has decided by ``d``: candidates
@@ -16,7 +16,7 @@ the onset; data time, one model time comes on top):
   window classifier, or by
   one window holding the whole prefix up to ``d'`` (``ContactWindows(length=None)``) with
   MultiRocket or Hydra; a candidate "<base> + <option>" adds a training option (channel
-  scaling, augmentation, a seed ensemble: ``skcontact.budgets.with_option``); the
+  scaling, augmentation, a seed ensemble: ``skcontact.presets.with_option``); the
   candidate and ``d'`` are chosen by grouped cross-validation on the training recordings
   only (3 folds; the benchmark split is looked at once, for the chosen one). A decision
   available at ``d'`` is available at every later ``d``, so the curve cannot fall because
@@ -56,14 +56,14 @@ import protocol
 
 from skcontact.choices import TRAINING_OPTIONS
 from skcontact.evaluation import choose_per_decision_time
-from skcontact.recommendations import OPTION_SEP, default_candidates
+from skcontact.presets import OPTION_SEP, default_candidates
 
 RESULTS = Path(__file__).resolve().parent / "results"
 #: Candidates the cross-validation chooses among, at every decision time: a window
 #: classifier on sliding 40-sample windows, or "<classifier> prefix" on the whole prefix.
 BASES = ("ConvTran", "GRU", "MiniRocket", "MultiRocket", "MultiRocket prefix", "Hydra",
          "Hydra prefix")
-#: The candidates: the package's (``skcontact.budgets.default_candidates()``, what
+#: The candidates: the package's (``skcontact.presets.default_candidates()``, what
 #: ``choose_recommendations`` chooses among) and ConvTran on sliding windows; not the GRU
 #: (never chosen, at most 0.60 cross-validated where the ROCKET models reached 0.63-0.88,
 #: and the costliest fit after ConvTran). The committed run (2026-12-21) predates
@@ -109,7 +109,7 @@ def paper_family(train, bench, settings):
     from joblib import Parallel, delayed
 
     from skcontact.evaluation import frontier_row, truncated_predictions
-    from skcontact.paper import MODELS, paper_pipeline
+    from skcontact.presets import MODELS, paper_pipeline
 
     names = {"gru": "GRU", "lstm": "LSTM", "convtran": "ConvTran"}
     pipelines = [paper_pipeline(m, **protocol.fit_params(settings.quick)).set_params(random_state=0)
@@ -166,7 +166,7 @@ def calibrated_rule(train, settings) -> tuple[str, dict]:
     training recordings (``calibrate_confidence``: earliest mean decision within
     EXIT_MAX_DROP of the full vote's accuracy)."""
     from skcontact.evaluation import calibrate_confidence
-    from skcontact.paper import paper_pipeline
+    from skcontact.presets import paper_pipeline
 
     pipeline = paper_pipeline("convtran", **protocol.fit_params(settings.quick)).set_params(
         random_state=0)

@@ -12,7 +12,7 @@ Protocols (``skcontact.evaluation.shift``), every fit on recordings never scored
   (``skcontact.simulation.ROBOT_B``, new placements: ``skcontact.simulation.generated``).
 
 Methods at 50 / 100 / 200 ms: the package's recommended practice
-(``skcontact.budgets.recommended_classifier``, family ``skcontact``), Hydra and
+(``skcontact.presets.recommended_classifier``, family ``skcontact``), Hydra and
 MultiRocket on the whole prefix (``baseline``), the paper's ConvTran pipeline fitted once
 and decided by its truncated vote (``paper``), networks trained to convergence under
 ``protocol.py``. Intervals: 95 % recording-bootstrap (``frontier_row``).
@@ -40,7 +40,7 @@ import numpy as np
 import pandas as pd
 import protocol
 
-from skcontact.recommendations import PREFIX
+from skcontact.presets import PREFIX
 
 #: Where the generated sets, fitted models and result rows are cached (gitignored).
 CACHE = Path(__file__).parent / ".cache"
@@ -64,7 +64,7 @@ def generated(name, n=None):
 
 
 def recommended_name(d) -> str:
-    from skcontact.budgets import UNCAPPED
+    from skcontact.presets import UNCAPPED
 
     row = UNCAPPED[d]
     geometry = "whole prefix" if row.prefix else "sliding windows"
@@ -115,7 +115,7 @@ def window_pipeline(method: str, d: int, seed: int = 0):
     from sklearn.pipeline import make_pipeline
     from sklearn.preprocessing import FunctionTransformer
 
-    from skcontact.budgets import decide_at, recommended_classifier, window_classifier
+    from skcontact.presets import decide_at, recommended_classifier, window_classifier
 
     if method.endswith(SHIFT_AUGMENTED):
         from skcontact.training import AugmentedClassifier
@@ -136,7 +136,7 @@ def window_pipeline(method: str, d: int, seed: int = 0):
         return recommended_name(d), "skcontact", recommended_classifier(
             d, random_state=seed, capped=False)
     if method.endswith(PREFIX):  # a network on the whole prefix, to convergence
-        from skcontact.budgets import decide_at
+        from skcontact.presets import decide_at
 
         base = method.removesuffix(PREFIX)
         # batches of NETWORK_BATCH: at the default 256, a few hundred contacts give one or
@@ -150,7 +150,7 @@ def window_pipeline(method: str, d: int, seed: int = 0):
 
 
 def paper_network(model: str, seed: int = 0):
-    from skcontact.paper import paper_pipeline
+    from skcontact.presets import paper_pipeline
 
     params = {"max_epochs": protocol.CAP_EPOCHS, "patience": protocol.PATIENCE, "verbose": 0}
     return paper_pipeline(model, **params).set_params(random_state=seed)
@@ -753,7 +753,7 @@ def page(table, scaling, signals, per_motion) -> str:
              f"(early stopping, patience {protocol.PATIENCE}, cap {protocol.CAP_EPOCHS}); "
              "intervals: 95 % bootstrap over recordings. Nothing was tuned on these "
              "contacts: the recommended configuration is the frontier's (grouped CV on the "
-             "training split; `skcontact.budgets.UNCAPPED`, the rows of 2026-12-21 before the "
+             "training split; `skcontact.presets.UNCAPPED`, the rows of 2026-12-21 before the "
              "compute cap — at 100 ms the same as `RECOMMENDED`), robot B's parameters were "
              "fixed before any score.", "",
              "## Generalisation table", "", protocol.markdown_table(_fmt(table)), ""]

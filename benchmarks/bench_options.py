@@ -43,7 +43,7 @@ import pandas as pd
 import protocol
 
 from skcontact.choices import TRAINING_OPTIONS
-from skcontact.recommendations import OPTION_SEP
+from skcontact.presets import OPTION_SEP
 
 RESULTS = Path(__file__).resolve().parent / "results"
 BASES = ("MultiRocket prefix", "Hydra prefix", "GRU")
@@ -127,7 +127,7 @@ def tables(folds: list[dict], train) -> tuple[pd.DataFrame, pd.DataFrame]:
 
 
 def page(settings, per_repeat, pairs, train, total_s) -> str:
-    from skcontact.budgets import AUGMENTATION, ENSEMBLE_MEMBERS
+    from skcontact.presets import AUGMENTATION, ENSEMBLE_MEMBERS
 
     shown = pairs.copy()
     shown["accuracy [95 % CI]"] = [protocol.interval(r.accuracy, r.ci_low, r.ci_high)

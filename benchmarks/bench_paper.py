@@ -5,7 +5,7 @@ placements); every network fit follows ``protocol.py`` (the package defaults, ea
 on validation recordings, a cap no fit reaches):
 
 1. the preprocessing grid — fixed vs sliding windows × Δoffset × Δstep (the paper's 18
-   configurations, ``skcontact.paper.paper_grid``) — for LSTM, GRU and ConvTran, seed 0;
+   configurations, ``skcontact.presets.paper_grid``) — for LSTM, GRU and ConvTran, seed 0;
 2. selection without the test recordings: per model the ``--shortlist`` configurations with
    the best validation-recording accuracy are cross-validated by recording on the
    training recordings; the (configuration, voting rule) with the best out-of-fold
@@ -463,7 +463,7 @@ def report(settings, train, test, tables, best_model, total_s) -> str:
 
 def run(settings: Settings, out: Path) -> list[Path]:
     from skcontact.evaluation import confusion_table
-    from skcontact.paper import paper_grid
+    from skcontact.presets import paper_grid
 
     start = time.perf_counter()
     train, test = protocol.load_splits("train", "test", quick=settings.quick)

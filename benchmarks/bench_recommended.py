@@ -1,6 +1,6 @@
 """What the recommended configuration of each decision-time budget costs, and scores.
 
-For every budget of ``skcontact.budgets.RECOMMENDED`` (the rows within the compute cap,
+For every budget of ``skcontact.presets.RECOMMENDED`` (the rows within the compute cap,
 chosen by ``bench_deployable.py``): ``recommended_classifier(budget, random_state=0)``
 fitted on the built-in training split (timed), one contact's decision timed (median of
 repeated single-contact ``predict`` calls, one torch thread: the estimator itself; the
@@ -28,7 +28,7 @@ RESULTS = Path(__file__).resolve().parent / "results"
 
 def describe(budget) -> str:
     """The configuration of a budget in words (window classifier, windows, option)."""
-    from skcontact.budgets import RECOMMENDED
+    from skcontact.presets import RECOMMENDED
 
     row = RECOMMENDED[budget]
     windows = "whole prefix" if row.prefix else "sliding 40-sample windows, last 40 ms"
@@ -37,8 +37,8 @@ def describe(budget) -> str:
 
 
 def measure(budget, train, bench, n_repeats) -> dict:
-    from skcontact.budgets import RECOMMENDED, recommended_classifier
     from skcontact.evaluation import median_call_ms
+    from skcontact.presets import RECOMMENDED, recommended_classifier
     from skcontact.utils import torch_threads
 
     with torch_threads(1):
@@ -80,7 +80,7 @@ def page(frame, total_s, quick) -> str:
         "# The recommended configuration per decision-time budget", "",
         f"Command: `python benchmarks/bench_recommended.py{' --quick' if quick else ''}`. "
         f"{protocol.environment(1)}. Total {total_s / 60:.1f} min.", "",
-        "`skcontact.budgets.recommended_classifier(budget, random_state=0)`: the candidate "
+        "`skcontact.presets.recommended_classifier(budget, random_state=0)`: the candidate "
         "that grouped cross-validation on the training split chose at that budget among "
         "those within `COMPUTE_CAP_MS` of streamed compute per decision (`deployable.md`). "
         "Fitted here on the 255 training contacts (fit time), one contact decided at a "
@@ -95,7 +95,7 @@ def main(argv=None) -> int:
     parser.add_argument("--quick", action="store_true", help="two budgets, few contacts")
     parser.add_argument("--out", type=Path, default=RESULTS, help="results folder")
     args = parser.parse_args(argv)
-    from skcontact.budgets import RECOMMENDED
+    from skcontact.presets import RECOMMENDED
 
     start = time.perf_counter()
     (train,) = protocol.load_splits("train", quick=args.quick)

@@ -1,7 +1,7 @@
 """The human-recall guarantee at every decision time (issue 21): chosen, calibrated,
 measured, and checked by repeated calibration draws.
 
-For each decision time of ``skcontact.budgets.UNCAPPED`` (25-200 ms; the 300 ms budget
+For each decision time of ``skcontact.presets.UNCAPPED`` (25-200 ms; the 300 ms budget
 decides at 200 ms; the rows the guarantee's ``FOR_HUMAN_RECALL`` was chosen among, before
 the compute cap of ``RECOMMENDED``):
 
@@ -83,7 +83,7 @@ class Scores:
 
 def candidates(decision_ms, budget, settings):
     """name -> unfitted contact classifier, for one decision time."""
-    from skcontact.budgets import (
+    from skcontact.presets import (
         recommendation,
         recommended_classifier,
     )
@@ -100,7 +100,7 @@ def candidates(decision_ms, budget, settings):
 def hydra_candidates(decision_ms, row, settings) -> dict:
     """Graded Hydra on the prefix and its seed ensemble at ``decision_ms``, each unless
     ``row`` (a Recommendation) is already that configuration."""
-    from skcontact.budgets import decide_at, window_classifier, with_option
+    from skcontact.presets import decide_at, window_classifier, with_option
 
     found = {}
     hydra = decide_at(decision_ms, window_classifier("Hydra", random_state=0, graded=True),
@@ -388,8 +388,8 @@ def generated_calibration(n_recordings, out: Path) -> None:
     recordings than the benchmark split's 100), scored on the benchmark and test splits:
     each model's scores computed once, then :func:`skcontact.safety.calibrate_threshold`
     (what ``RecallGuarantee.fit`` runs) per recall."""
-    from skcontact.budgets import UNCAPPED
     from skcontact.datasets import load_simulated_contacts
+    from skcontact.presets import UNCAPPED
 
     calibration = load_simulated_contacts("training", n_recordings)
     (train,) = protocol.load_splits("train")  # only if a fitted model is not cached
@@ -465,8 +465,8 @@ def human_weighted(decision_ms, weight, classes):
     """Hydra on the prefix, graded, its ridge weighting human contacts ``weight`` times
     (a cost-sensitive head: missing a human costs more in the fit). The window classifier
     sees the class codes of a ContactClassifier (positions in the sorted ``classes``)."""
-    from skcontact.budgets import decide_at, window_classifier
     from skcontact.classifiers.convolution_based import default_hydra_head
+    from skcontact.presets import decide_at, window_classifier
 
     code = int(np.flatnonzero(np.unique(classes) == "human")[0])
     head = default_hydra_head().set_params(ridgeclassifiercv__class_weight={code: weight})
@@ -488,7 +488,7 @@ def binary_candidates(decision_ms, settings, classes) -> dict:
     ensemble of it (where the row is not that already), and ones aimed at the
     human-vs-object question: cost-sensitive ridges (:data:`HUMAN_WEIGHTS`) and, at
     :data:`MULTIROCKET_AT`, MultiRocket on the prefix."""
-    from skcontact.budgets import (
+    from skcontact.presets import (
         FOR_HUMAN_RECALL,
         decide_at,
         recommended_classifier,
@@ -652,7 +652,7 @@ def trained_report(n_recordings, settings, fit_set, calibration, table, checks,
 
 
 def main(argv=None):
-    from skcontact.budgets import UNCAPPED
+    from skcontact.presets import UNCAPPED
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
     parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results")

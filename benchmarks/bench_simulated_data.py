@@ -50,9 +50,9 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     from sklearn.frozen import FrozenEstimator
 
-    from skcontact.budgets import recommended_classifier
     from skcontact.datasets import ContactSet, load_panda_contacts
     from skcontact.evaluation.statistics import bootstrap_accuracy
+    from skcontact.presets import recommended_classifier
     from skcontact.safety import RecallGuarantee
     from skcontact.utils import fit_with_groups
 

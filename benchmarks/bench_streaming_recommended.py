@@ -1,6 +1,6 @@
 """Per-decision compute of every recommended configuration in the real-time loop (issue 20).
 
-For every row of :data:`skcontact.budgets.RECOMMENDED` (``recommended_classifier(b,
+For every row of :data:`skcontact.presets.RECOMMENDED` (``recommended_classifier(b,
 random_state=0)`` fitted on the built-in training split with its recordings as groups) and
 the paper's ConvTran pipeline, benchmark contacts are replayed sample by sample through
 :class:`~skcontact.deployment.StreamingClassifier` with each backend — the default
@@ -36,10 +36,9 @@ import numpy as np
 from protocol import environment, fit
 
 import skcontact
-from skcontact.budgets import RECOMMENDED, recommendation, recommended_classifier
 from skcontact.datasets import load_panda_contacts
 from skcontact.evaluation import median_call_ms, streamed_compute
-from skcontact.paper import paper_pipeline
+from skcontact.presets import RECOMMENDED, paper_pipeline, recommendation, recommended_classifier
 
 RESULTS = Path(__file__).parent / "results"
 CACHE = Path(__file__).parent / ".cache"
@@ -136,7 +135,7 @@ def report(rows, args, elapsed, load_before) -> str:
         f"{' --quick' * args.quick}` — {environment(1)}. 1-minute load average "
         f"{load_before:.2f} before, {os.getloadavg()[0]:.2f} after; wall time {elapsed:.0f} s.",
         "",
-        "Every row of `skcontact.budgets.RECOMMENDED`, fitted with "
+        "Every row of `skcontact.presets.RECOMMENDED`, fitted with "
         "`recommended_classifier(b, random_state=0)` on the built-in training split "
         "(recordings as groups), and the paper's ConvTran pipeline; the first "
         f"{args.contacts} contacts of the benchmark split replayed sample by sample through "

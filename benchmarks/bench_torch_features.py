@@ -1,7 +1,7 @@
 """The convolution family's torch inference modules against the estimators, full size.
 
 For each recommended decide-at row of a convolution classifier
-(:data:`skcontact.budgets.RECOMMENDED`: MultiRocket prefix at 25 / 50 ms, Hydra prefix at
+(:data:`skcontact.presets.RECOMMENDED`: MultiRocket prefix at 25 / 50 ms, Hydra prefix at
 75 / 100 / 200 ms, Hydra on sliding 40-sample windows at 150 ms; the window classifier
 alone, with its default parameters, without the row's training option), the classifier is
 fitted on the built-in training split's windows and compared on the benchmark split's:
@@ -49,8 +49,8 @@ TOLERANCE = 1e-4
 
 def windows(split, decision_ms, prefix):
     """The split's windows of the decide-at pipeline, and each window's label."""
-    from skcontact.budgets import decide_at
     from skcontact.classifiers.feature_based import SummaryFeatures
+    from skcontact.presets import decide_at
 
     cutter = decide_at(decision_ms, SummaryFeatures(), prefix=prefix).component("windows")
     cutter.set_params(onset_index=split.onset_index)
@@ -117,7 +117,7 @@ def timings(backends: dict, W, n_calls: int) -> dict:
 
 
 def measure(row, train, benchmark, n_calls: int, seed: int):
-    from skcontact.budgets import window_classifier
+    from skcontact.presets import window_classifier
 
     name, classifier, decision_ms, prefix = row
     W_train, y_train = windows(train, decision_ms, prefix)

@@ -145,10 +145,10 @@ def network(name: str, seed: int, *, quick: bool = False, **params):
 
 def decide_at(d: float, candidate: str, *, quick: bool = False, seed: int = 0):
     """The frontier's pipeline that decides exactly ``d`` ms after the onset: the package's
-    candidate ``candidate`` (``skcontact.recommendations.Recommendation.from_candidate``,
+    candidate ``candidate`` (``skcontact.presets.Recommendation.from_candidate``,
     e.g. ``"Hydra prefix + augmented"``; built by its ``build``), a seed ensemble of 2
     members with ``quick``, a network trained under the protocol (:func:`fit_params`)."""
-    from skcontact.recommendations import Recommendation
+    from skcontact.presets import Recommendation
 
     return Recommendation.from_candidate(candidate, d).build(
         random_state=seed, n_members=2 if quick else None, network_params=fit_params(quick))
@@ -157,10 +157,10 @@ def decide_at(d: float, candidate: str, *, quick: bool = False, seed: int = 0):
 def cross_validated(train, decision_ms, candidates, settings, *, folds: int = 3):
     """Out-of-fold accuracy of every candidate (:func:`decide_at` names) at every decision
     time, on the training recordings only: the package's
-    ``skcontact.recommendations.cross_validate_candidates`` (``recording_cv(folds,
+    ``skcontact.presets.cross_validate_candidates`` (``recording_cv(folds,
     random_state=0)``, the frontier's folds, every fit seeded 0) with the protocol's
     network fits — ``decision_ms, candidate, correct, n, fit_s, cv_accuracy``."""
-    from skcontact.recommendations import cross_validate_candidates
+    from skcontact.presets import cross_validate_candidates
 
     return cross_validate_candidates(
         train.X, train.y, train.groups, decision_ms=decision_ms, candidates=candidates,

@@ -7,8 +7,8 @@ from sklearn.ensemble import RandomForestClassifier
 from sklearn.linear_model import RidgeClassifier
 from sklearn.pipeline import make_pipeline
 
-from skcontact.budgets import decide_at
 from skcontact.classifiers.feature_based import SummaryFeatures
+from skcontact.presets import decide_at
 from synthetic_contacts import make_contacts
 
 
@@ -49,7 +49,7 @@ def test_a_prefix_window_starts_at_the_segments_first_sample():
 
 def test_every_budget_has_a_recommendation_built_as_its_row_says():
     pytest.importorskip("sktime")
-    from skcontact.budgets import RECOMMENDED, UNCAPPED, recommended_classifier
+    from skcontact.presets import RECOMMENDED, UNCAPPED, recommended_classifier
     from skcontact.training import AugmentedClassifier, SeedEnsemble
 
     wrappers = {None: type(None), "augmented": AugmentedClassifier,
@@ -69,7 +69,7 @@ def test_every_budget_has_a_recommendation_built_as_its_row_says():
 
 
 def test_a_budget_below_the_frontier_is_refused_with_the_way_out():
-    from skcontact.budgets import recommended_classifier
+    from skcontact.presets import recommended_classifier
 
     with pytest.raises(ValueError, match="budget_ms must be at least 25 ms.*decide_at"):
         recommended_classifier(20)
@@ -78,7 +78,7 @@ def test_a_budget_below_the_frontier_is_refused_with_the_way_out():
 def test_options_and_window_classifiers_by_name():
     from sklearn.pipeline import Pipeline
 
-    from skcontact.budgets import window_classifier, with_option
+    from skcontact.presets import window_classifier, with_option
 
     base = decide_at(50, _forest())
     assert isinstance(with_option(base, "channel scaling"), Pipeline)
@@ -90,7 +90,7 @@ def test_options_and_window_classifiers_by_name():
 
 
 def test_the_capped_rows_are_the_deployable_choice_and_differ_where_measured():
-    from skcontact.budgets import COMPUTE_CAP_MS, RECOMMENDED, UNCAPPED, recommendation
+    from skcontact.presets import COMPUTE_CAP_MS, RECOMMENDED, UNCAPPED, recommendation
 
     assert COMPUTE_CAP_MS == 1.0 and set(RECOMMENDED) == set(UNCAPPED)
     # within the cap: no MultiRocket (10-14 ms per decision), no seed ensemble (3-4 ms)

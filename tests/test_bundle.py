@@ -14,7 +14,6 @@ import pytest
 import torch
 from sklearn.frozen import FrozenEstimator
 
-from skcontact.budgets import decide_at, with_option
 from skcontact.classifiers.convolution_based import HydraClassifier
 from skcontact.datasets import SIGNALS, Recording
 from skcontact.deployment import (
@@ -30,6 +29,7 @@ from skcontact.deployment import (
     with_bad_samples,
     write_stream_csv,
 )
+from skcontact.presets import decide_at, with_option
 from skcontact.safety import RecallGuarantee
 from synthetic_contacts import make_contacts
 

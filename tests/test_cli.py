@@ -75,7 +75,7 @@ def test_demo_budget_below_the_first_row_is_a_one_line_error(capsys):
     assert main(["demo", "--budget", "10"]) == 2
     err = capsys.readouterr().err.strip()
     assert err == ("skcontact demo: error: --budget must be at least 25 ms (the first "
-                   "decision time of skcontact.budgets.RECOMMENDED), got 10")
+                   "decision time of skcontact.presets.RECOMMENDED), got 10")
 
 
 def test_console_script_is_installed():

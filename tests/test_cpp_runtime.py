@@ -7,7 +7,7 @@ node) are exported with
 golden streams the package never saw (fresh simulations, one with bad samples), and
 ``skcontact-replay`` must reproduce the golden decisions exactly, probabilities within
 1e-5. So must the package's own configurations, fitted for real on the training split:
-every distinct row of ``skcontact.budgets.RECOMMENDED``, the 100 ms human-recall
+every distinct row of ``skcontact.presets.RECOMMENDED``, the 100 ms human-recall
 configuration under a ``RecallGuarantee`` calibrated on the benchmark split, and the
 paper's ConvTran (its architecture, windows and vote; one epoch on a few recordings).
 The allocation-counting test is a ctest test of the same build (run here too).
@@ -26,7 +26,6 @@ import pytest
 from sklearn.frozen import FrozenEstimator
 
 from skcontact import ContactClassifier
-from skcontact.budgets import RECOMMENDED, decide_at, recommended_classifier, with_option
 from skcontact.classifiers.convolution_based import (
     HydraClassifier,
     default_hydra_head,
@@ -45,6 +44,7 @@ from skcontact.deployment import (
     write_decisions_csv,
     write_stream_csv,
 )
+from skcontact.presets import RECOMMENDED, decide_at, recommended_classifier, with_option
 from skcontact.safety import RecallGuarantee
 
 TOLERANCE = 1e-5

@@ -19,7 +19,6 @@ from sklearn.utils.validation import check_is_fitted
 
 import skcontact
 from skcontact import GRUClassifier
-from skcontact.budgets import decide_at, with_option
 from skcontact.classifiers.convolution_based import HydraClassifier, MultiRocketClassifier
 from skcontact.deployment import (
     StreamingClassifier,
@@ -29,6 +28,7 @@ from skcontact.deployment import (
     make_backend,
     mean_spec,
 )
+from skcontact.presets import decide_at, with_option
 from skcontact.training import ChannelScaler
 
 TOLERANCE = 1e-5
@@ -50,7 +50,7 @@ def hydra(**params):
     return HydraClassifier(n_groups=8, random_state=0, **params)
 
 
-#: The recommended configuration kinds of skcontact.budgets.RECOMMENDED (small), a
+#: The recommended configuration kinds of skcontact.presets.RECOMMENDED (small), a
 #: ChannelScaler pipeline and a network.
 CONFIGURATIONS = {
     "prefix Hydra": lambda: decide_at(100, hydra(), prefix=True, random_state=0),

@@ -31,7 +31,7 @@ from skcontact.evaluation import (
     voting_table,
 )
 from skcontact.evaluation.plotting import plot_confusion_matrix, plot_preprocessing, plot_voting
-from skcontact.paper import paper_grid
+from skcontact.presets import paper_grid
 from synthetic_contacts import make_contacts
 
 matplotlib.use("Agg")

@@ -274,8 +274,8 @@ def test_the_shipped_pretrained_convtran():
 
 @pytest.mark.slow
 def test_the_shipped_network_fine_tunes_on_the_built_in_contacts():
-    from skcontact.budgets import decide_at
     from skcontact.datasets import load_panda_contacts
+    from skcontact.presets import decide_at
 
     train = load_panda_contacts("train").sample_recordings(2, random_state=0)
     net = ConvTranClassifier(init_from=pretrained_path(), verbose=0, random_state=0,

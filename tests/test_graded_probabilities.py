@@ -99,7 +99,7 @@ def test_graded_copies_keep_parameters_and_wrap_the_default_head():
 
 @pytest.mark.parametrize("budget", [25, 75, 100, 150])
 def test_graded_recommendations_vote_softly_on_graded_window_classifiers(budget):
-    from skcontact.budgets import recommended_classifier
+    from skcontact.presets import recommended_classifier
 
     clf = recommended_classifier(budget, random_state=0, graded=True)
     inner = getattr(clf, "classifier", clf)             # AugmentedClassifier / SeedEnsemble
@@ -108,9 +108,9 @@ def test_graded_recommendations_vote_softly_on_graded_window_classifiers(budget)
 
 
 def test_a_graded_prefix_recommendation_decides_as_the_plain_one():
-    from skcontact.budgets import recommended_classifier
     from skcontact.cli.quick import quick_subset
     from skcontact.datasets import load_panda_contacts
+    from skcontact.presets import recommended_classifier
 
     train = quick_subset(load_panda_contacts("train"))
     test = quick_subset(load_panda_contacts("test"))
@@ -126,7 +126,7 @@ def test_a_graded_pipeline_saves_and_loads_without_pickle(tmp_path):
     """Its head's parameters (the ridge's grid of penalties, an array; the calibration's
     folds, a splitter; Hydra's SignedSquareRoot) go through the model file's JSON."""
     from skcontact import load, save
-    from skcontact.budgets import decide_at
+    from skcontact.presets import decide_at
 
     X, y = data(3)
     X = np.concatenate([X, X[:, :, :16]], axis=2)       # 40 samples: a 30 ms prefix + more
@@ -141,7 +141,7 @@ def test_a_graded_pipeline_saves_and_loads_without_pickle(tmp_path):
 
 
 def test_recommended_for_human_recall_is_the_measured_choice_graded():
-    from skcontact.budgets import FOR_HUMAN_RECALL, UNCAPPED, recommended_classifier
+    from skcontact.presets import FOR_HUMAN_RECALL, UNCAPPED, recommended_classifier
 
     assert set(FOR_HUMAN_RECALL) == {row.decides_at_ms for row in UNCAPPED.values()}
     at200 = recommended_classifier(250, random_state=0, human_recall=0.95)  # UNCAPPED's 200

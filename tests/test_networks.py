@@ -9,7 +9,7 @@ from sklearn.base import clone
 
 from skcontact import ConvTranClassifier, GRUClassifier, LSTMClassifier
 from skcontact.architectures import ConvTranModule, GRUModule, LSTMModule, tape_encoding
-from skcontact.paper import PAPER_CONVTRAN_TRAINING
+from skcontact.presets import PAPER_CONVTRAN_TRAINING
 
 NETWORKS = [GRUClassifier, LSTMClassifier, ConvTranClassifier]
 

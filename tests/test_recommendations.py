@@ -1,7 +1,7 @@
 """choose_recommendations: the frontier's grouped CV and the compute cap on your contacts,
 its Recommendations file, and the package's stored choice checked against the function.
 
-The stored choice (skcontact/data/recommendations.json) is kept stable against timing
+The stored choice (skcontact/presets/data/recommendations.json) is kept stable against timing
 noise by its recorded compute: choosing again from its cross-validation table with its
 recorded compute must give its rows, and a real cross-validation of some of its
 candidates at the same seed must give its out-of-fold counts. The full cross-validation
@@ -15,20 +15,18 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from skcontact.budgets import (
+from skcontact.presets import (
     COMPUTE_CAP_MS,
     RECOMMENDATIONS,
     RECOMMENDED,
     UNCAPPED,
-    choose_recommendations,
-    default_candidates,
-    recommended_classifier,
-)
-from skcontact.recommendations import (
     Recommendation,
     Recommendations,
     capped_choice,
+    choose_recommendations,
     cross_validate_candidates,
+    default_candidates,
+    recommended_classifier,
 )
 
 CV = pd.DataFrame({

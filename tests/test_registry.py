@@ -8,9 +8,9 @@ import pytest
 from sklearn.base import clone
 from sklearn.dummy import DummyClassifier
 
-from skcontact import ContactClassifier, GRUClassifier, paper
-from skcontact.budgets import window_classifier
+from skcontact import ContactClassifier, GRUClassifier
 from skcontact.choices import WINDOW_CLASSIFIERS
+from skcontact.presets import paper, window_classifier
 from skcontact.registry import BASELINES, ESTIMATORS, make, make_baseline, names, spec
 from skcontact.utils import EXTRA_MODULES, uses_validation_split
 

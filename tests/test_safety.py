@@ -295,10 +295,10 @@ def test_the_guarantee_itself_saves_streams_and_exports(guarded_builtin, tmp_pat
 def test_a_guarded_graded_seed_ensemble_streams_its_guarded_decisions():
     """The guarantee over a SeedEnsemble of graded Hydra pipelines (no ContactClassifier
     inside): streaming decides as predict."""
-    from skcontact.budgets import decide_at, with_option
     from skcontact.classifiers.convolution_based import HydraClassifier
     from skcontact.datasets import load_panda_contacts
     from skcontact.deployment import StreamingClassifier
+    from skcontact.presets import decide_at, with_option
 
     train, calibration = load_panda_contacts("train"), load_panda_contacts("benchmark")
     hydra = HydraClassifier(n_kernels=4, n_groups=8, random_state=0).graded()

@@ -7,9 +7,9 @@ classifiers of the decision-time budgets, the benchmark baselines — is one
 (``"gru"``, ``"GRU"``, ``"GRUClassifier"``); :func:`spec` finds one, :func:`make` builds
 it, :func:`names` lists those of a role:
 
-* ``"paper"`` — the paper's networks (:data:`skcontact.paper.MODELS`, ``skcontact tune
+* ``"paper"`` — the paper's networks (:data:`skcontact.presets.MODELS`, ``skcontact tune
   --model``, the tuning spaces);
-* ``"budget"`` — the window classifiers of :func:`skcontact.budgets.window_classifier`
+* ``"budget"`` — the window classifiers of :func:`skcontact.presets.window_classifier`
   (:data:`skcontact.choices.WINDOW_CLASSIFIERS`);
 * ``"baseline"`` — the benchmark baselines (:data:`BASELINES`, :func:`make_baseline`).
 

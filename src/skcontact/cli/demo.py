@@ -3,7 +3,7 @@ pipeline on the built-in training recordings, test both, save both as model file
 
 Loads the built-in simulated data set (85 training and 40 test recordings) and fits
 
-* the recommendation for ``--budget`` ms (:func:`skcontact.budgets.recommended_classifier`,
+* the recommendation for ``--budget`` ms (:func:`skcontact.presets.recommended_classifier`,
   e.g. Hydra on the whole prefix deciding at 100 ms), and
 * the paper's best pipeline, ``ContactClassifier()`` — ConvTran (E = 8, 1 head), sliding
   windows Δoffset = 15 ms, Δstep = 1, hard voting over N_p = 15 predictions — with the
@@ -66,8 +66,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args) -> int:
-    from ..budgets import RECOMMENDED, recommendation, recommended_classifier
     from ..datasets import load_panda_contacts
+    from ..presets import RECOMMENDED, recommendation, recommended_classifier
     from ..utils import check_threads, torch_threads
 
     if args.epochs is not None and args.epochs < 1:
@@ -77,7 +77,7 @@ def run(args) -> int:
     if not args.budget >= min(RECOMMENDED):
         raise ValueError(
             f"--budget must be at least {min(RECOMMENDED)} ms (the first decision time of "
-            f"skcontact.budgets.RECOMMENDED), got {args.budget:g}"
+            f"skcontact.presets.RECOMMENDED), got {args.budget:g}"
         )
     recommended = recommended_classifier(args.budget, random_state=args.seed)
     train, test = load_panda_contacts("train"), load_panda_contacts("test")
@@ -118,8 +118,8 @@ def _with_simulated(args, train, simulated, test, predicted, stem: Path) -> None
     """The recommendation fitted again with the simulated recordings; both scores."""
     import numpy as np
 
-    from ..budgets import recommended_classifier
     from ..datasets import ContactSet
+    from ..presets import recommended_classifier
 
     n = len(set(simulated.groups.tolist()))
     print(f"\n== the same, fitted on the built-in training recordings plus {n} simulated "

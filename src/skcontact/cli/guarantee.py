@@ -10,7 +10,7 @@ at least --confidence over the draw of the calibration recordings (recordings ar
 unit; another robot, motion or sensor needs its own calibration).
 
 The classifier is --model (a .skc file of skcontact.save with graded probabilities), or
-else skcontact.budgets.recommended_classifier(--budget, human_recall=--recall) fitted on
+else skcontact.presets.recommended_classifier(--budget, human_recall=--recall) fitted on
 the built-in training split. --simulated fits it on the training split plus the simulated
 "training" plan's first N recordings and calibrates on the "calibration" plan's first N
 (placements in no built-in split; simulated on first use into the user's cache). --out
@@ -138,7 +138,7 @@ def _model(args, train):
         if not args.model.is_file():
             raise ValueError(f"--model {args.model}: no such file")
         return load(args.model)
-    from ..budgets import guarantee_row, recommended_classifier
+    from ..presets import guarantee_row, recommended_classifier
     from ..utils import fit_with_groups
 
     if args.quick:

@@ -1,7 +1,7 @@
 """Choose the recommendation per decision-time budget on your own contacts.
 
-Runs skcontact.budgets.choose_recommendations: grouped cross-validation of the frontier's
-candidates (skcontact.budgets.default_candidates, or --candidates) at every budget, then
+Runs skcontact.presets.choose_recommendations: grouped cross-validation of the frontier's
+candidates (skcontact.presets.default_candidates, or --candidates) at every budget, then
 per budget the best pick (uncapped) and the best whose streamed compute per decision stays
 within --cap ms (capped), each pick fitted on all the contacts and its compute measured.
 Writes the result as JSON to --out; fit its rows with
@@ -10,8 +10,8 @@ recommended_classifier(budget, recommendations=Recommendations.load(FILE)).
 --data is a contact-set file (.npz) of skcontact.datasets.write_contact_set: your
 recordings cut into contacts (skcontact.datasets.extract_contacts, or any ContactSet)
 and written with it. --builtin chooses on the built-in training split instead: what the
-package's own skcontact.budgets.RECOMMENDED is (in a source checkout, copy --out to
-src/skcontact/data/recommendations.json to replace it).
+package's own skcontact.presets.RECOMMENDED is (in a source checkout, copy --out to
+src/skcontact/presets/data/recommendations.json to replace it).
 
 Compute is timing, and timing is noisy: --compute-from FILE takes the compute of every
 pick that FILE recorded instead of measuring it again, so that the cross-validation alone
@@ -34,7 +34,7 @@ QUICK_FOLDS = 2
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from ..recommendations import BUDGETS_MS, COMPUTE_CAP_MS
+    from ..presets import BUDGETS_MS, COMPUTE_CAP_MS
 
     source = parser.add_mutually_exclusive_group(required=True)
     source.add_argument("--data", type=Path, default=None,
@@ -48,7 +48,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "(default: %(default)s)")
     parser.add_argument("--candidates", nargs="+", default=None,
                         help="candidate names such as 'Hydra prefix + augmented' (default: "
-                             "skcontact.budgets.default_candidates())")
+                             "skcontact.presets.default_candidates())")
     parser.add_argument("--cap", type=float, default=COMPUTE_CAP_MS,
                         help="per-decision compute cap, ms (default %(default)s)")
     parser.add_argument("--cv", type=int, default=3, help="folds (default 3)")
@@ -65,9 +65,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args) -> int:
-    from ..budgets import choose_recommendations
     from ..datasets import load_panda_contacts, read_contact_set
-    from ..recommendations import Recommendations
+    from ..presets import Recommendations, choose_recommendations
 
     for name in ("cv", "jobs"):
         if getattr(args, name) < 1:

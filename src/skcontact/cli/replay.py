@@ -18,11 +18,11 @@ inside gaps longer than --max-gap-ms are NaN, and decisions that read them carry
 state message.
 
 The model is a fitted contact classifier (--model): a .skc file of skcontact.save (any
-recommended configuration of skcontact.budgets — a ContactClassifier, an
+recommended configuration of skcontact.presets — a ContactClassifier, an
 AugmentedClassifier, a SeedEnsemble, a ChannelScaler pipeline — or the best_model.skc of
 ``skcontact tune``; no pickle), or a file that is not one is read with joblib (a pickle:
 load only your own files). Without --model, the paper's ConvTran pipeline
-(ContactClassifier()'s configuration, skcontact.paper.paper_pipeline("convtran")) is first
+(ContactClassifier()'s configuration, skcontact.presets.paper_pipeline("convtran")) is first
 fitted for at most --epochs epochs on the built-in training split. The vote options
 override the model's voting rule (early decisions, see skcontact.MajorityVote).
 """
@@ -129,7 +129,7 @@ def load_builtin(split):
 def fit_fallback(epochs, quick, quiet=False):
     """Fit the paper's ConvTran pipeline (``ContactClassifier()``'s configuration) on the
     built-in training split (no --model)."""
-    from ..paper import paper_pipeline
+    from ..presets import paper_pipeline
 
     train = load_builtin("train")
     if quick:

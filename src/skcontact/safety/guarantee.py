@@ -381,7 +381,7 @@ class RecallGuarantee(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
                 f"the guarantee deploys on a soft vote without early-decision rules; "
                 f"{spec.owner} has kind={vote.kind!r}, early_stop={vote.early_stop}, "
                 f"confidence={vote.confidence}, priority_class={vote.priority_class!r} "
-                "(graded probabilities: skcontact.budgets.recommended_classifier(..., "
+                "(graded probabilities: skcontact.presets.recommended_classifier(..., "
                 "graded=True))")
         if self.threshold_ <= 0:
             raise ValueError("threshold_ is 0: the guarantee calls every contact "

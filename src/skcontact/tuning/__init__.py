@@ -25,7 +25,7 @@ except ImportError:  # pragma: no cover - depends on the installation
         "skcontact.tuning needs Optuna: pip install '.[tune]' in skcontact's source folder"
     ) from None
 
-from ..paper import MODELS, PAPER_PIPELINES, paper_pipeline
+from ..presets import MODELS, PAPER_PIPELINES, paper_pipeline
 from .export import export_best, load_pipeline, pipeline_config
 from .pruning import PruningCallback, register_trial
 from .settings import Run, Scoring, StudyStorage

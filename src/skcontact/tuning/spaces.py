@@ -24,7 +24,7 @@ from optuna.distributions import (
 )
 from scipy import stats
 
-from ..paper import check_model
+from ..presets import check_model
 
 #: The paper's grid for the recurrent networks (Table: GRU 3 x 40, LSTM 2 x 48 were best).
 RNN_SPACE = {

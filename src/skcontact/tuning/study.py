@@ -17,7 +17,7 @@ from sklearn.metrics import check_scoring
 
 from ..contact import ContactClassifier
 from ..evaluation.model_selection import check_contact_arrays, cv_splits
-from ..paper import MODELS
+from ..presets import MODELS
 from ..utils import (
     fit_with_groups,
     seed_from,

@@ -45,7 +45,6 @@ def short_stream(seed: int = 0) -> dict:
 
 
 def main(folder: Path) -> None:
-    from skcontact.budgets import decide_at
     from skcontact.classifiers.convolution_based import (
         HydraClassifier,
         default_hydra_head,
@@ -58,6 +57,7 @@ def main(folder: Path) -> None:
         with_bad_samples,
         write_decisions_csv,
     )
+    from skcontact.presets import decide_at
 
     data = load_panda_contacts("train")
     chosen = np.sort(np.random.default_rng(0).choice(len(data.y), 100, replace=False))

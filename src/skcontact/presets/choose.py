@@ -19,10 +19,10 @@ does:
 
 The result, a :class:`Recommendations`, holds both rows per budget, the whole
 cross-validation table and every compute measurement; it saves to JSON.
-:func:`skcontact.budgets.recommended_classifier` builds from it
-(``recommendations=``); the package's own rows (:data:`skcontact.budgets.RECOMMENDED`)
+:func:`skcontact.presets.recommended_classifier` builds from it
+(``recommendations=``); the package's own rows (:data:`skcontact.presets.RECOMMENDED`)
 are :func:`builtin_recommendations`, this function's output on the built-in training
-split, stored in ``skcontact/data/recommendations.json`` and rebuilt by
+split, stored in ``skcontact/presets/data/recommendations.json`` and rebuilt by
 ``skcontact recommend --builtin``.
 
 Compute is timing, hence noisy: the same model's p99 varies by up to 2x between runs on
@@ -41,6 +41,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
+__all__ = [
+    "BUDGETS_MS", "COMPUTE_CAP_MS", "Recommendation", "Recommendations", "builtin_recommendations",
+    "capped_choice", "choose_recommendations", "cross_validate_candidates", "default_candidates",
+    "measure_compute",
+]
 
 #: Per-decision compute a capped row may take in the real-time loop (ms): the 99th
 #: percentile of its predictions' compute streamed through
@@ -96,8 +102,8 @@ class Recommendation:
         ...
         ValueError: candidate 'Hydra + dropout': the option must be one of (...), got 'dropout'
         """
-        from . import registry
-        from .choices import TRAINING_OPTIONS, WINDOW_CLASSIFIERS
+        from .. import registry
+        from ..choices import TRAINING_OPTIONS, WINDOW_CLASSIFIERS
 
         if not isinstance(candidate, str):
             raise ValueError(f"a candidate must be a name such as 'Hydra prefix', got "
@@ -127,20 +133,20 @@ class Recommendation:
         >>> Recommendation(75, "Hydra", True, "seed ensemble").describe()
         'Hydra on the whole prefix, seed ensemble, deciding at 75 ms'
         """
-        from .budgets import WINDOW_LENGTH
+        from .recommend import WINDOW_LENGTH
 
         how = "the whole prefix" if self.prefix else f"sliding {WINDOW_LENGTH}-sample windows"
         option = f", {self.option}" if self.option else ""
         return f"{self.window_classifier} on {how}{option}, deciding at {self.decides_at_ms:g} ms"
 
     def build(self, *, random_state=None, graded=False, n_members=None, network_params=None):
-        """The unfitted classifier of the row: :func:`~skcontact.budgets.decide_at` with
-        its window classifier (:func:`~skcontact.budgets.window_classifier`, ``graded``
+        """The unfitted classifier of the row: :func:`~skcontact.presets.decide_at` with
+        its window classifier (:func:`~skcontact.presets.window_classifier`, ``graded``
         passed on; a network built by :func:`skcontact.registry.make` with the dict
         ``network_params`` set on it — ``max_epochs``, ``patience``…; the window
         classifiers have no such parameters and leave it), wrapped in its option
-        (:func:`~skcontact.budgets.with_option`, ``n_members`` for a seed ensemble:
-        default :data:`~skcontact.budgets.ENSEMBLE_MEMBERS`).
+        (:func:`~skcontact.presets.with_option`, ``n_members`` for a seed ensemble:
+        default :data:`~skcontact.presets.ENSEMBLE_MEMBERS`).
 
         Examples
         --------
@@ -151,9 +157,9 @@ class Recommendation:
         >>> net.component("estimator").max_epochs
         2
         """
-        from . import registry
-        from .budgets import ENSEMBLE_MEMBERS, decide_at, window_classifier, with_option
-        from .choices import WINDOW_CLASSIFIERS
+        from .. import registry
+        from ..choices import WINDOW_CLASSIFIERS
+        from .recommend import ENSEMBLE_MEMBERS, decide_at, window_classifier, with_option
 
         if self.window_classifier in WINDOW_CLASSIFIERS:
             estimator = window_classifier(self.window_classifier, random_state=random_state,
@@ -192,7 +198,7 @@ def default_candidates() -> tuple[str, ...]:
 
 def _checked(X, y, groups):
     """``X``, ``y``, ``groups`` as arrays of one length, groups required."""
-    from .evaluation import check_contact_arrays
+    from ..evaluation import check_contact_arrays
 
     X, y, groups = check_contact_arrays(X, y, groups)
     if groups is None:
@@ -203,7 +209,7 @@ def _checked(X, y, groups):
 
 def _fold_score(candidate, d, X, y, groups, fit_rows, held, random_state, n_members,
                 network_params, n_threads) -> dict:
-    from .utils import fit_with_groups, torch_threads
+    from ..utils import fit_with_groups, torch_threads
 
     with torch_threads(n_threads):
         clf = Recommendation.from_candidate(candidate, d).build(
@@ -268,7 +274,7 @@ def cross_validate_candidates(X, y, groups, *, decision_ms=BUDGETS_MS, candidate
     import pandas as pd
     from joblib import Parallel, delayed
 
-    from .evaluation import recording_cv
+    from ..evaluation import recording_cv
 
     X, y, groups = _checked(X, y, groups)
     candidates = tuple(default_candidates() if candidates is None else candidates)
@@ -313,8 +319,8 @@ def measure_compute(model, X, *, n_contacts=300, repeats=5, backend="auto") -> d
     >>> cost["runs_on"], cost["predictions"] == 4 * clf.vote_.n_predictions
     ('estimator', True)
     """
-    from .evaluation import streamed_compute
-    from .utils import check_int
+    from ..evaluation import streamed_compute
+    from ..utils import check_int
 
     n_contacts = check_int(n_contacts, "n_contacts", minimum=1)
     repeats = check_int(repeats, "repeats", minimum=1)
@@ -362,7 +368,7 @@ def capped_choice(cv, budget_ms, compute_ms, cap_ms=COMPUTE_CAP_MS):
     >>> (pick.candidate, int(pick.decides_at)), struck
     (('fast', 25), [('slow', 50, 5.0), ('slow', 25, 5.0)])
     """
-    from .evaluation import choose_per_decision_time
+    from ..evaluation import choose_per_decision_time
 
     allowed, struck = cv[cv.decision_ms <= budget_ms], []
     while len(allowed):
@@ -405,7 +411,7 @@ class Recommendations:
 
     Examples
     --------
-    >>> from skcontact.budgets import RECOMMENDATIONS
+    >>> from skcontact.presets import RECOMMENDATIONS
     >>> RECOMMENDATIONS.recommendation(120).describe()
     'Hydra on the whole prefix, deciding at 100 ms'
     >>> RECOMMENDATIONS.recommendation(50, capped=False).candidate
@@ -499,7 +505,7 @@ class Recommendations:
 
         Examples
         --------
-        >>> from skcontact.budgets import RECOMMENDATIONS
+        >>> from skcontact.presets import RECOMMENDATIONS
         >>> back = Recommendations.from_json(RECOMMENDATIONS.to_json())
         >>> back.same_choice(RECOMMENDATIONS), len(back.cv) == len(RECOMMENDATIONS.cv)
         (True, True)
@@ -631,7 +637,7 @@ def choose_recommendations(X, y, groups, *, budgets_ms=BUDGETS_MS, candidates=No
     """
     import pandas as pd
 
-    from .evaluation import choose_per_decision_time
+    from ..evaluation import choose_per_decision_time
 
     start = time.perf_counter()
     X, y, groups = _checked(X, y, groups)
@@ -685,7 +691,7 @@ class _ComputeLog:
         self.verbose, self.rows = verbose, []
 
     def __call__(self, candidate, decides_at) -> float:
-        from .utils import fit_with_groups, torch_threads
+        from ..utils import fit_with_groups, torch_threads
 
         for row in self.rows:
             if (row["candidate"], row["decides_at_ms"]) == (candidate, decides_at):
@@ -716,7 +722,7 @@ class _ComputeLog:
 
 def builtin_recommendations() -> Recommendations:
     """The package's own recommendations: :func:`choose_recommendations` on the built-in
-    training split at its defaults (``skcontact/data/recommendations.json``; rebuilt by
+    training split at its defaults (``skcontact/presets/data/recommendations.json``; rebuilt by
     ``skcontact recommend --builtin --out FILE``, then copied there in a source
     checkout).
 

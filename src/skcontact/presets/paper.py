@@ -15,10 +15,16 @@ Examples
 
 from __future__ import annotations
 
-from . import registry
-from .contact import ContactClassifier
-from .voting import MajorityVote
-from .windows import ContactWindows
+from .. import registry
+from ..contact import ContactClassifier
+from ..voting import PAPER_N_PREDICTIONS, MajorityVote
+from ..windows import ContactWindows
+
+__all__ = [
+    "MODELS", "PAPER_CONVTRAN_TRAINING", "PAPER_MODEL_TIME_MS", "PAPER_N_PREDICTIONS",
+    "PAPER_OFFSETS_MS", "PAPER_ONLINE_MAX_MS", "PAPER_ONLINE_MEAN_MS", "PAPER_PIPELINES",
+    "PAPER_STEPS", "check_model", "paper_grid", "paper_pipeline",
+]
 
 #: Model name (as the command line's ``--model`` spells it) -> window-level network class:
 #: the ``"paper"`` role of :mod:`skcontact.registry`.
@@ -36,8 +42,6 @@ PAPER_PIPELINES = {
 #: ``ConvTranClassifier(**PAPER_CONVTRAN_TRAINING)``.
 PAPER_CONVTRAN_TRAINING = {"lr": 1e-4, "batch_size": 512}
 
-#: The paper's voting comparison: hard and soft voting over N_p predictions.
-PAPER_N_PREDICTIONS = (8, 10, 12, 15)
 #: The paper's preprocessing grid: Δoffset (ms) and Δstep (samples).
 PAPER_OFFSETS_MS = (5, 15, 25, 50, 75, 100)
 PAPER_STEPS = (1, 4)

@@ -13,15 +13,17 @@ the accuracy–latency frontier recommends for a budget: :data:`RECOMMENDED`, wi
 (:data:`RECOMMENDATIONS`). Call it on your own contacts (or run
 ``skcontact recommend --data FILE --out FILE``) and pass the result to
 :func:`recommended_classifier` as ``recommendations=``
-(:mod:`skcontact.recommendations` holds the choice and its file format).
+(:mod:`skcontact.presets` holds the choice and its file format).
 """
 
 from __future__ import annotations
 
-from . import registry
-from .choices import TRAINING_OPTIONS, WINDOW_CLASSIFIERS
-from .contact import ContactClassifier
-from .recommendations import (
+from .. import registry
+from ..choices import TRAINING_OPTIONS, WINDOW_CLASSIFIERS
+from ..contact import ContactClassifier
+from ..voting import MajorityVote
+from ..windows import ContactWindows
+from .choose import (
     COMPUTE_CAP_MS,
     Recommendation,
     Recommendations,
@@ -29,8 +31,6 @@ from .recommendations import (
     choose_recommendations,
     default_candidates,
 )
-from .voting import MajorityVote
-from .windows import ContactWindows
 
 __all__ = [
     "AUGMENTATION", "COMPUTE_CAP_MS", "ENSEMBLE_MEMBERS", "FOR_HUMAN_RECALL", "RECOMMENDATIONS",
@@ -144,15 +144,15 @@ def with_option(classifier, option: str, *, random_state=None, n_members=ENSEMBL
     if option == "channel scaling":
         from sklearn.pipeline import make_pipeline
 
-        from .training import ChannelScaler
+        from ..training import ChannelScaler
 
         return make_pipeline(ChannelScaler(), classifier)
     if option == "augmented":
-        from .training import AugmentedClassifier
+        from ..training import AugmentedClassifier
 
         return AugmentedClassifier(classifier, random_state=random_state, **AUGMENTATION)
     if option == "seed ensemble":
-        from .training import SeedEnsemble
+        from ..training import SeedEnsemble
 
         return SeedEnsemble(classifier, n_members=n_members, random_state=random_state)
     raise ValueError(f"option must be one of {TRAINING_OPTIONS}, got {option!r}")
@@ -160,8 +160,8 @@ def with_option(classifier, option: str, *, random_state=None, n_members=ENSEMBL
 
 #: The package's own recommendations: :func:`choose_recommendations` on the built-in
 #: training split (255 contacts of 85 recordings) at its defaults, stored in
-#: ``skcontact/data/recommendations.json`` with the cross-validation table and every
-#: measured compute (:func:`~skcontact.recommendations.builtin_recommendations`).
+#: ``skcontact/presets/data/recommendations.json`` with the cross-validation table and every
+#: measured compute (:func:`~skcontact.presets.builtin_recommendations`).
 RECOMMENDATIONS = builtin_recommendations()
 #: The configuration per decision-time budget (ms) when compute does not count: the best
 #: cross-validated pick of :data:`RECOMMENDATIONS` (``RECOMMENDATIONS.uncapped``).
@@ -176,7 +176,7 @@ RECOMMENDED = RECOMMENDATIONS.capped
 def recommendation(budget_ms, *, capped: bool = True, recommendations=None) -> Recommendation:
     """The row of :data:`RECOMMENDED` (``capped=False``: :data:`UNCAPPED`) for a budget:
     that of the largest budget not above ``budget_ms``; of ``recommendations`` (a
-    :class:`~skcontact.recommendations.Recommendations`) when given.
+    :class:`~skcontact.presets.Recommendations`) when given.
 
     Examples
     --------
@@ -228,7 +228,7 @@ def recommended_classifier(budget_ms, *, random_state=None, graded=False,
 
     The row :func:`recommendation` gives (of :data:`RECOMMENDED`, within the compute cap;
     ``capped=False``: of :data:`UNCAPPED`; of ``recommendations`` when given), built by
-    :meth:`~skcontact.recommendations.Recommendation.build` (:func:`decide_at`,
+    :meth:`~skcontact.presets.Recommendation.build` (:func:`decide_at`,
     :func:`window_classifier` and :func:`with_option`). A plain
     :class:`~skcontact.ContactClassifier` where the row has no option; an
     :class:`~skcontact.training.AugmentedClassifier` or a
