@@ -120,6 +120,7 @@ nav:
   - API reference:
       - Overview: api/index.md
       - Pipeline: api/pipeline.md
+      - Presets (what to fit): api/presets.md
       - Networks: api/networks.md
       - Training options: api/training.md
       - Data sets: api/datasets.md

@@ -1,12 +1,12 @@
 """The C++ runtime against the Python stream, same contacts, same run, same machine.
 
-For every distinct row of :data:`skcontact.presets.RECOMMENDED` and
-:data:`~skcontact.presets.UNCAPPED` (``recommended_classifier(b, capped=..., random_state=0)``
-fitted on the built-in training split with its recordings as groups), the benchmark
-contacts (the built-in test split) are laid end to end into one stream — each segment's
-``tau_J`` as ``tau_J``, its tracking errors as ``q_d`` (``q`` = 0) and ``dq_d`` (``dq`` =
-0), so that the channels are the segment's exactly; the flag set from the segment's onset
-on, time stamps on the 200 Hz grid — and replayed
+For every distinct ``"deployable"`` and ``"accuracy"`` row of
+:func:`skcontact.presets.builtin_recommendations` (``recommended_classifier(b, aim,
+random_state=0)`` fitted on the built-in training split with its recordings as groups),
+the benchmark contacts (the built-in test split) are laid end to end into one stream —
+each segment's ``tau_J`` as ``tau_J``, its tracking errors as ``q_d`` (``q`` = 0) and
+``dq_d`` (``dq`` = 0), so that the channels are the segment's exactly; the flag set from
+the segment's onset on, time stamps on the 200 Hz grid — and replayed
 
 * through the C++ runtime: the model's deployment bundle and ``skcontact-replay --repeat
   R`` (the wall time of every ``update`` call: those that brought a decision and those
@@ -49,7 +49,7 @@ from skcontact.deployment import (
     write_decisions_csv,
     write_stream_csv,
 )
-from skcontact.presets import COMPUTE_CAP_MS, RECOMMENDED, UNCAPPED, recommended_classifier
+from skcontact.presets import COMPUTE_CAP_MS, builtin_recommendations, recommended_classifier
 
 RESULTS = Path(__file__).parent / "results"
 CACHE = Path(__file__).parent / ".cache"
@@ -130,16 +130,19 @@ def cpp_times(build, bundle, stream_file, golden, args, cpu) -> tuple[dict, dict
     return decision, update, done.returncode == 0
 
 
+#: The aims whose rows are measured: within the cap, and the most accurate.
+AIMS_MEASURED = ("deployable", "accuracy")
+
+
 def rows_to_measure(budgets) -> list[tuple[str, int, object]]:
-    """(table, budget, recommendation) of each distinct configuration, first occurrence."""
-    seen, rows = set(), []
-    for table, capped in (("RECOMMENDED", True), ("UNCAPPED", False)):
-        source = RECOMMENDED if capped else UNCAPPED
-        for budget in budgets or sorted(source):
-            row = source[budget]
+    """(aim, budget, recommendation) of each distinct configuration, first occurrence."""
+    seen, rows, table = set(), [], builtin_recommendations().rows
+    for aim in AIMS_MEASURED:
+        for budget in budgets or sorted(table[aim]):
+            row = table[aim][budget]
             if row not in seen:
                 seen.add(row)
-                rows.append((table, budget, row))
+                rows.append((aim, budget, row))
     return rows
 
 
@@ -152,8 +155,8 @@ def measure(args) -> list[dict]:
     work = Path(tempfile.mkdtemp(prefix="bench-cpp-"))
     stream_file = write_stream_csv(work / "stream.csv", stream)
     results = []
-    for table, budget, row in rows_to_measure(args.budgets):
-        model = recommended_classifier(budget, capped=table == "RECOMMENDED", random_state=0)
+    for aim, budget, row in rows_to_measure(args.budgets):
+        model = recommended_classifier(budget, aim, random_state=0)
         fitted = fit(model, train).clf
         bundle = export_bundle(fitted, work / f"bundle_{len(results)}", golden=[])
         runs = []
@@ -166,8 +169,8 @@ def measure(args) -> list[dict]:
             runs.append({"py_decision": summary(py_decision), "py_update": summary(py_update),
                          "cpp_decision": cpp_decision, "cpp_update": cpp_update,
                          "equal": equal, "decisions": len(decisions)})
-        results.append({"table": table, "budget": budget, "row": row, "runs": runs})
-        print(table, budget, row.describe(), format_row(results[-1]), flush=True)
+        results.append({"aim": aim, "budget": budget, "row": row, "runs": runs})
+        print(aim, budget, row.describe(), format_row(results[-1]), flush=True)
     results.append({"pinned": pinned})
     return results
 
@@ -182,7 +185,7 @@ def ratio(runs, stat, kind) -> float:
 
 def format_row(result) -> str:
     runs = result["runs"]
-    cells = [f"{result['table']} {result['budget']} ms", result["row"].describe(),
+    cells = [f"{result['aim']} {result['budget']} ms", result["row"].describe(),
              str(runs[0]["decisions"]), "yes" if all(r["equal"] for r in runs) else "NO"]
     for kind in ("decision", "update"):
         digits = 1 if kind == "decision" else 2
@@ -201,7 +204,7 @@ def write_markdown(results, args, path) -> None:
     lines = [
         "# The C++ runtime against the Python stream",
         "",
-        "`benchmarks/bench_cpp_runtime.py`: each distinct row of `RECOMMENDED` and `UNCAPPED`"
+        "`benchmarks/bench_cpp_runtime.py`: each distinct deployable and accuracy row"
         " fitted on the built-in training split, the 120 test-split contacts end to end as one"
         " 200 Hz robot-state stream, replayed through `skcontact-replay` (the C++ runtime, "
         f"`--repeat {args.repeat}`) and through `StreamingClassifier` (default backend, one "
@@ -220,15 +223,18 @@ def write_markdown(results, args, path) -> None:
         *(format_row(r) for r in rows),
         "",
     ]
-    same = [str(b) for b in sorted(UNCAPPED) if UNCAPPED[b] in RECOMMENDED.values()]
-    lines += [f"UNCAPPED rows that are a RECOMMENDED row (measured once, above): "
+    table = builtin_recommendations().rows
+    same = [str(b) for b in sorted(table["accuracy"])
+            if table["accuracy"][b] in table["deployable"].values()]
+    lines += [f"Accuracy rows that are a deployable row (measured once, above): "
               f"{', '.join(same)} ms.", ""]
     cap_us = COMPUTE_CAP_MS * 1000
     within = [f"{r['budget']} ms ({r['row'].describe()})" for r in rows
-              if r["table"] == "UNCAPPED" and median(r["runs"], "cpp_decision", "p99") <= cap_us]
+              if r["aim"] == "accuracy" and median(r["runs"], "cpp_decision", "p99") <= cap_us]
     lines += [
-        f"Compute cap ({COMPUTE_CAP_MS:g} ms per decision): UNCAPPED rows whose C++ decision p99"
-        " stays within it (they are struck out of RECOMMENDED on the Python stream's compute):"
+        f"Compute cap ({COMPUTE_CAP_MS:g} ms per decision): accuracy rows whose C++ decision p99"
+        " stays within it (they are struck out of the deployable rows on the Python stream's"
+        " compute):"
         f" {', '.join(within) or 'none'}.",
         "",
     ]

@@ -9,11 +9,12 @@ compute streamed through ``StreamingClassifier``). Here:
 
 1. ``--step choose``: that choice — the cross-validation on ``--jobs`` cores, then this
    process pinned to one CPU (``--cpu``) for the compute — compared with the package's
-   stored ``skcontact.presets.RECOMMENDATIONS`` (the full check of the stored file; the
-   test suite checks a reduced path), both rows per budget then scored once on the 900
+   stored ``skcontact.presets.builtin_recommendations()`` (the full check of the stored
+   file; the test suite checks a reduced path), the deployable and accuracy rows per
+   budget then scored once on the 900
    benchmark contacts. ``--recorded-compute`` takes the compute of every pick the stored
    file recorded instead of measuring it again: the cross-validation alone decides.
-2. ``--step measure``: the capped choices streamed again, in fresh runs under default
+2. ``--step measure``: the deployable rows streamed again, in fresh runs under default
    scheduling and under SCHED_FIFO (needs the privilege to set it), pinned to one CPU ->
    ``results/deployable_measured.{md,csv}``.
 
@@ -24,8 +25,8 @@ CPU 1 takes most of the VM's interrupts (ten times CPU 0's softirq time): the de
 side of it in another run. Measure on idle cores: the page records the load average.
 
 -> ``results/deployable.{md,csv}`` and ``results/deployable_recommendations.json`` (the
-choice, to copy to ``src/skcontact/presets/data/recommendations.json`` when it should replace the
-package's). Fitted models are cached under ``benchmarks/.cache/deployable/``.
+choice, to copy to ``src/skcontact/presets/data/recommendations.json`` when it should
+replace the package's). Fitted models are cached under ``benchmarks/.cache/deployable/``.
 
 Run::
 
@@ -50,8 +51,8 @@ import skcontact
 from skcontact.evaluation import frontier_row, streamed_compute
 from skcontact.presets import (
     COMPUTE_CAP_MS,
-    RECOMMENDATIONS,
     Recommendation,
+    builtin_recommendations,
     choose_recommendations,
     cross_validate_candidates,
 )
@@ -86,15 +87,16 @@ def choose(settings, cpu, recorded: bool):
     """The package's choice on the training split, and each row scored on the benchmark
     split: ``(recommendations, table, pinned)``."""
     train, bench = protocol.load_splits("train", "benchmark")
+    builtin = builtin_recommendations()
     cv = cross_validate_candidates(train.X, train.y, train.groups, n_jobs=settings.jobs,
                                    n_threads=1, verbose=True)
     pinned = protocol.pin(cpu)
     chosen = choose_recommendations(
         train.X, train.y, train.groups, cv_results=cv, n_contacts=settings.contacts,
-        repeats=settings.repeats, compute_from=RECOMMENDATIONS if recorded else None,
-        verbose=True)
+        repeats=settings.repeats, compute_from=builtin if recorded else None,
+        human_recall_from=builtin, verbose=True)
     rows = []
-    for r in chosen.table().itertuples():
+    for r in chosen.table().query("aim != 'human_recall'").itertuples():
         row = Recommendation.from_candidate(r.candidate, r.decides_at_ms)
         score = frontier_row(r.candidate, "skcontact", r.budget_ms, bench.y,
                              fitted(row.candidate, row.decides_at_ms, train).predict(bench.X),
@@ -110,7 +112,7 @@ def choose(settings, cpu, recorded: bool):
 
 def page(chosen, table: pd.DataFrame, settings, pinned: str, load: tuple,
          elapsed: float, recorded: bool) -> str:
-    same = chosen.same_choice(RECOMMENDATIONS)
+    same = chosen.same_choice(builtin_recommendations())
     compute = ("the compute the package's stored file recorded (`--recorded-compute`), "
                "measured only for picks it lacks" if recorded else
                f"p99 of the compute of every prediction while {settings.contacts} training "
@@ -128,16 +130,17 @@ def page(chosen, table: pd.DataFrame, settings, pinned: str, load: tuple,
         f"`default_candidates()`, {chosen.settings['cv']} folds), without and with the cap "
         f"of {COMPUTE_CAP_MS:g} ms per decision (`skcontact.presets.COMPUTE_CAP_MS`): "
         f"{compute}. A pick over the cap is struck out and the next best measured. "
-        f"The same rows as the package's `RECOMMENDATIONS`: **{'yes' if same else 'no'}**. "
+        f"The same rows as the package's `builtin_recommendations()`: "
+        f"**{'yes' if same else 'no'}**. "
         "Accuracy: fitted on the training split, scored once on the 900 benchmark contacts, "
         "95 % recording-level bootstrap interval.", "",
-        "| budget ms | choice | configuration | decides at | CV accuracy | p99 ms (worst) "
+        "| budget ms | aim | configuration | decides at | CV accuracy | p99 ms (worst) "
         "| runs on | benchmark accuracy [95 % CI] | human recall | struck out (p99) |",
         "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in table.itertuples():
         lines.append(
-            f"| {r.budget_ms} | {r.choice} | {r.candidate} | {r.decides_at_ms:g} | "
+            f"| {r.budget_ms} | {r.aim} | {r.candidate} | {r.decides_at_ms:g} | "
             f"{r.cv_accuracy:.3f} | {r.p99_ms:.2f} ({r.p99_worst_ms:.2f}) | {r.runs_on} | "
             f"{protocol.interval(r.accuracy, r.ci_low, r.ci_high)} | {r.recall_human:.3f} | "
             f"{r.struck_out or '—'} |")
@@ -146,14 +149,14 @@ def page(chosen, table: pd.DataFrame, settings, pinned: str, load: tuple,
 
 
 def measure(settings, runs: int) -> pd.DataFrame:
-    """The capped choices' compute, again: ``runs`` fresh measurements each under default
+    """The deployable rows' compute, again: ``runs`` fresh measurements each under default
     scheduling and under SCHED_FIFO (the process pinned to one CPU for both), as a
     robot's real-time loop runs (docs/realtime.md)."""
     from skcontact.utils import torch_threads
 
     train, bench = protocol.load_splits("train", "benchmark")
-    capped = RECOMMENDATIONS.table().query("choice == 'capped'")
-    chosen = capped.drop_duplicates(["candidate", "decides_at_ms"])
+    deployable = builtin_recommendations().table().query("aim == 'deployable'")
+    chosen = deployable.drop_duplicates(["candidate", "decides_at_ms"])
     X = bench.X[: settings.contacts]
     rows = []
     for r in chosen.itertuples():
@@ -165,9 +168,9 @@ def measure(settings, runs: int) -> pd.DataFrame:
                     timed = streamed_compute(model, X, n_threads=1)
                 median, p99, worst = timed.percentiles()
                 rows.append({"candidate": r.candidate, "decides_at_ms": r.decides_at_ms,
-                             "budgets": ", ".join(str(b) for b in capped.budget_ms[
-                                 (capped.candidate == r.candidate)
-                                 & (capped.decides_at_ms == r.decides_at_ms)]),
+                             "budgets": ", ".join(str(b) for b in deployable.budget_ms[
+                                 (deployable.candidate == r.candidate)
+                                 & (deployable.decides_at_ms == r.decides_at_ms)]),
                              "run": run, "scheduling": "SCHED_FIFO" if fifo else "default",
                              "median_ms": median, "p99_ms": p99, "max_ms": worst,
                              "predictions": len(timed.times_ms)})
@@ -188,7 +191,7 @@ def measured_page(table, settings, pinned, load, elapsed) -> str:
         f"{settings.contacts} --runs {table.run.nunique()}` — {protocol.environment(1)}; "
         f"{pinned}. 1-minute load average {load[0]:.2f} before, {load[1]:.2f} after; "
         f"{elapsed:.0f} s.", "",
-        f"Each `RECOMMENDED` configuration (the capped choices of `deployable.md`), fitted on "
+        f"Each deployable row (the choices within the cap of `deployable.md`), fitted on "
         f"the training split, streams the first {settings.contacts} benchmark contacts "
         "through `StreamingClassifier(model)` (default backend, one thread) in "
         f"{table.run.nunique()} fresh runs under each scheduling: default, and SCHED_FIFO "
@@ -240,7 +243,7 @@ def main(argv=None) -> int:
         page(chosen, table, settings, pinned, (before, os.getloadavg()[0]),
              time.perf_counter() - start, args.recorded_compute))
     print((args.out / "deployable.md").read_text())
-    return 0 if chosen.same_choice(RECOMMENDATIONS) else 1
+    return 0 if chosen.same_choice(builtin_recommendations()) else 1
 
 
 if __name__ == "__main__":

@@ -165,7 +165,7 @@ def robot_b():
 
 def method_classifier(key: str, seed: int, path: Path, quick: bool):
     """The unfitted classifier of a method (a key of METHODS)."""
-    from skcontact.presets import decide_at, window_classifier
+    from skcontact.presets import decide_at, fast_classifier
 
     params = {"batch_size": SMALL_BATCH} if key.endswith(BATCH_TAG) else {}
     key = key.removesuffix(BATCH_TAG)
@@ -178,7 +178,7 @@ def method_classifier(key: str, seed: int, path: Path, quick: bool):
     if key.startswith("scratch"):
         return convtran(seed, quick, **params)
     name = key.removesuffix(GENERATED)
-    return decide_at(DECISION_MS, window_classifier(name, random_state=seed), prefix=True,
+    return decide_at(DECISION_MS, fast_classifier(name, random_state=seed), prefix=True,
                      random_state=seed)
 
 

@@ -64,9 +64,9 @@ def generated(name, n=None):
 
 
 def recommended_name(d) -> str:
-    from skcontact.presets import UNCAPPED
+    from skcontact.presets import builtin_recommendations
 
-    row = UNCAPPED[d]
+    row = builtin_recommendations().rows["accuracy"][d]
     geometry = "whole prefix" if row.prefix else "sliding windows"
     option = f" + {row.option}" if row.option else ""
     return f"recommended: {row.window_classifier}, {geometry}{option}"
@@ -115,7 +115,7 @@ def window_pipeline(method: str, d: int, seed: int = 0):
     from sklearn.pipeline import make_pipeline
     from sklearn.preprocessing import FunctionTransformer
 
-    from skcontact.presets import decide_at, recommended_classifier, window_classifier
+    from skcontact.presets import decide_at, fast_classifier, recommended_classifier
 
     if method.endswith(SHIFT_AUGMENTED):
         from skcontact.training import AugmentedClassifier
@@ -134,7 +134,7 @@ def window_pipeline(method: str, d: int, seed: int = 0):
         return f"{name}, pre-onset mean removed", family, make_pipeline(centred, clf)
     if method == "recommended":
         return recommended_name(d), "skcontact", recommended_classifier(
-            d, random_state=seed, capped=False)
+            d, "accuracy", random_state=seed)
     if method.endswith(PREFIX):  # a network on the whole prefix, to convergence
         from skcontact.presets import decide_at
 
@@ -144,7 +144,7 @@ def window_pipeline(method: str, d: int, seed: int = 0):
         net = protocol.network(base, seed, batch_size=NETWORK_BATCH)
         return (f"{base}, whole prefix (batch {NETWORK_BATCH})", "baseline",
                 decide_at(d, net, prefix=True, random_state=seed))
-    estimator = window_classifier(method, random_state=seed)
+    estimator = fast_classifier(method, random_state=seed)
     return (f"{method}, whole prefix", "baseline",
             decide_at(d, estimator, prefix=True, random_state=seed))
 
@@ -753,8 +753,9 @@ def page(table, scaling, signals, per_motion) -> str:
              f"(early stopping, patience {protocol.PATIENCE}, cap {protocol.CAP_EPOCHS}); "
              "intervals: 95 % bootstrap over recordings. Nothing was tuned on these "
              "contacts: the recommended configuration is the frontier's (grouped CV on the "
-             "training split; `skcontact.presets.UNCAPPED`, the rows of 2026-12-21 before the "
-             "compute cap — at 100 ms the same as `RECOMMENDED`), robot B's parameters were "
+             "training split; the accuracy rows of `skcontact.presets.builtin_recommendations()`,"
+             " those of 2026-12-21 before the compute cap — at 100 ms the same as the deployable"
+             " row), robot B's parameters were "
              "fixed before any score.", "",
              "## Generalisation table", "", protocol.markdown_table(_fmt(table)), ""]
     if len(per_motion):

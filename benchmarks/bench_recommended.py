@@ -1,6 +1,6 @@
 """What the recommended configuration of each decision-time budget costs, and scores.
 
-For every budget of ``skcontact.presets.RECOMMENDED`` (the rows within the compute cap,
+For every deployable row of ``skcontact.presets.builtin_recommendations()`` (within the cap,
 chosen by ``bench_deployable.py``): ``recommended_classifier(budget, random_state=0)``
 fitted on the built-in training split (timed), one contact's decision timed (median of
 repeated single-contact ``predict`` calls, one torch thread: the estimator itself; the
@@ -28,9 +28,9 @@ RESULTS = Path(__file__).resolve().parent / "results"
 
 def describe(budget) -> str:
     """The configuration of a budget in words (window classifier, windows, option)."""
-    from skcontact.presets import RECOMMENDED
+    from skcontact.presets import builtin_recommendations
 
-    row = RECOMMENDED[budget]
+    row = builtin_recommendations().row(budget)
     windows = "whole prefix" if row.prefix else "sliding 40-sample windows, last 40 ms"
     option = f" + {row.option}" if row.option else ""
     return f"{row.window_classifier}, {windows}{option}"
@@ -38,7 +38,7 @@ def describe(budget) -> str:
 
 def measure(budget, train, bench, n_repeats) -> dict:
     from skcontact.evaluation import median_call_ms
-    from skcontact.presets import RECOMMENDED, recommended_classifier
+    from skcontact.presets import builtin_recommendations, recommended_classifier
     from skcontact.utils import torch_threads
 
     with torch_threads(1):
@@ -49,7 +49,8 @@ def measure(budget, train, bench, n_repeats) -> dict:
                                     warmup=1)
         predicted = clf.predict(bench.X)
     return {"budget_ms": budget, "configuration": describe(budget),
-            "decides_at_ms": RECOMMENDED[budget].decides_at_ms, "fit_s": fitted.fit_s,
+            "decides_at_ms": builtin_recommendations().row(budget).decides_at_ms,
+            "fit_s": fitted.fit_s,
             "decision_ms_compute": compute_ms, "predicted": predicted}
 
 
@@ -95,12 +96,12 @@ def main(argv=None) -> int:
     parser.add_argument("--quick", action="store_true", help="two budgets, few contacts")
     parser.add_argument("--out", type=Path, default=RESULTS, help="results folder")
     args = parser.parse_args(argv)
-    from skcontact.presets import RECOMMENDED
+    from skcontact.presets import builtin_recommendations
 
     start = time.perf_counter()
     (train,) = protocol.load_splits("train", quick=args.quick)
     (bench,) = protocol.load_splits("benchmark", quick=args.quick)
-    budgets = [100, 150] if args.quick else list(RECOMMENDED)
+    budgets = [100, 150] if args.quick else list(builtin_recommendations().rows["deployable"])
     rows = []
     for budget in budgets:
         rows.append(measure(budget, train, bench, n_repeats=5 if args.quick else 50))

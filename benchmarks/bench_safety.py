@@ -1,15 +1,15 @@
 """The human-recall guarantee at every decision time (issue 21): chosen, calibrated,
 measured, and checked by repeated calibration draws.
 
-For each decision time of ``skcontact.presets.UNCAPPED`` (25-200 ms; the 300 ms budget
-decides at 200 ms; the rows the guarantee's ``FOR_HUMAN_RECALL`` was chosen among, before
-the compute cap of ``RECOMMENDED``):
+For each decision time of the accuracy rows of ``skcontact.presets.builtin_recommendations()``
+(25-200 ms; the 300 ms budget decides at 200 ms; the rows its ``"human_recall"`` rows were
+chosen among, whatever their compute):
 
 1. **Candidates**, fitted on the training split (groups = recordings): the recommendation
    as shipped (one-hot probabilities: ``plain``), the same with graded probabilities
-   (``recommended_classifier(b, graded=True, capped=False)``: a temperature softmax of the ridge's
-   decision values), Hydra on the prefix graded, and a five-seed ensemble of that.
-2. **The choice** (``recommended_classifier(b, human_recall=...)``), on the training split
+   (``recommended_classifier(b, "accuracy", graded=True)``: a temperature softmax of the
+   ridge's decision values), Hydra on the prefix graded, and a five-seed ensemble of that.
+2. **The choice** (``recommended_classifier(b, "human_recall")``), on the training split
    only: 5-fold grouped cross-validation, the graded candidate with the fewest false
    alarms (object contacts called human) at an out-of-fold human recall of 0.95.
 3. **The guarantee**: ``RecallGuarantee(FrozenEstimator(clf), recall=r, confidence=0.9)``
@@ -83,15 +83,12 @@ class Scores:
 
 def candidates(decision_ms, budget, settings):
     """name -> unfitted contact classifier, for one decision time."""
-    from skcontact.presets import (
-        recommendation,
-        recommended_classifier,
-    )
+    from skcontact.presets import builtin_recommendations, recommended_classifier
 
-    row = recommendation(budget, capped=False)
+    row = builtin_recommendations().row(budget, "accuracy")
     found = {
-        "plain": recommended_classifier(budget, random_state=0, capped=False),
-        "graded": recommended_classifier(budget, random_state=0, graded=True, capped=False),
+        "plain": recommended_classifier(budget, "accuracy", random_state=0),
+        "graded": recommended_classifier(budget, "accuracy", random_state=0, graded=True),
     }
     found.update(hydra_candidates(decision_ms, row, settings))
     return found
@@ -100,10 +97,10 @@ def candidates(decision_ms, budget, settings):
 def hydra_candidates(decision_ms, row, settings) -> dict:
     """Graded Hydra on the prefix and its seed ensemble at ``decision_ms``, each unless
     ``row`` (a Recommendation) is already that configuration."""
-    from skcontact.presets import decide_at, window_classifier, with_option
+    from skcontact.presets import decide_at, fast_classifier, with_option
 
     found = {}
-    hydra = decide_at(decision_ms, window_classifier("Hydra", random_state=0, graded=True),
+    hydra = decide_at(decision_ms, fast_classifier("Hydra", random_state=0, graded=True),
                       prefix=True, random_state=0)
     if not (row.window_classifier == "Hydra" and row.prefix and row.option is None):
         found["Hydra prefix, graded"] = hydra
@@ -389,8 +386,9 @@ def generated_calibration(n_recordings, out: Path) -> None:
     each model's scores computed once, then :func:`skcontact.safety.calibrate_threshold`
     (what ``RecallGuarantee.fit`` runs) per recall."""
     from skcontact.datasets import load_simulated_contacts
-    from skcontact.presets import UNCAPPED
+    from skcontact.presets import builtin_recommendations
 
+    accuracy = builtin_recommendations().rows["accuracy"]
     calibration = load_simulated_contacts("training", n_recordings)
     (train,) = protocol.load_splits("train")  # only if a fitted model is not cached
     held_out = dict(zip(("benchmark", "test"), protocol.load_splits("benchmark", "test"),
@@ -401,7 +399,7 @@ def generated_calibration(n_recordings, out: Path) -> None:
     pool_y, pool_groups = pooled(calibration, *held_out.values())
     rows, checks = [], []
     for decision_ms, chosen in zip(choices["decision_ms"], choices["chosen"], strict=True):
-        budget = next(b for b, r in UNCAPPED.items() if r.decides_at_ms == decision_ms)
+        budget = next(b for b, r in accuracy.items() if r.decides_at_ms == decision_ms)
         clf = fitted(chosen, candidates(decision_ms, budget, Settings())[chosen], train,
                      decision_ms, Settings())
         generated = scores(clf, calibration)
@@ -466,11 +464,11 @@ def human_weighted(decision_ms, weight, classes):
     (a cost-sensitive head: missing a human costs more in the fit). The window classifier
     sees the class codes of a ContactClassifier (positions in the sorted ``classes``)."""
     from skcontact.classifiers.convolution_based import default_hydra_head
-    from skcontact.presets import decide_at, window_classifier
+    from skcontact.presets import decide_at, fast_classifier
 
     code = int(np.flatnonzero(np.unique(classes) == "human")[0])
     head = default_hydra_head().set_params(ridgeclassifiercv__class_weight={code: weight})
-    hydra = window_classifier("Hydra", random_state=0).set_params(head=head).graded()
+    hydra = fast_classifier("Hydra", random_state=0).set_params(head=head).graded()
     return decide_at(decision_ms, hydra, prefix=True, random_state=0)
 
 
@@ -482,31 +480,30 @@ MULTIROCKET_AT = (100,)
 
 
 def binary_candidates(decision_ms, settings, classes) -> dict:
-    """``--train-generated``'s candidates, all graded: ``graded``, the row of
-    ``FOR_HUMAN_RECALL`` (what ``recommended_classifier(d, human_recall=r)`` builds; at
+    """``--train-generated``'s candidates, all graded: ``graded``, the human-recall row
+    (what ``recommended_classifier(d, "human_recall")`` builds; at
     :data:`MULTIROCKET_AT` or where it is a Hydra), Hydra on the prefix and a seed
     ensemble of it (where the row is not that already), and ones aimed at the
     human-vs-object question: cost-sensitive ridges (:data:`HUMAN_WEIGHTS`) and, at
     :data:`MULTIROCKET_AT`, MultiRocket on the prefix."""
     from skcontact.presets import (
-        FOR_HUMAN_RECALL,
+        builtin_recommendations,
         decide_at,
+        fast_classifier,
         recommended_classifier,
-        window_classifier,
     )
 
-    row = FOR_HUMAN_RECALL[decision_ms]
+    row = builtin_recommendations().row(decision_ms, "human_recall")
     found = {}
     if decision_ms in MULTIROCKET_AT or row.window_classifier == "Hydra":
-        found["graded"] = recommended_classifier(decision_ms, random_state=0,
-                                                 human_recall=CHOICE_RECALL)
+        found["graded"] = recommended_classifier(decision_ms, "human_recall", random_state=0)
     found.update(hydra_candidates(decision_ms, row, settings))
     for weight in HUMAN_WEIGHTS:
         found[f"Hydra prefix, graded, human weight {weight:g}"] = human_weighted(
             decision_ms, weight, classes)
     if decision_ms in MULTIROCKET_AT:
         found["MultiRocket prefix, graded"] = decide_at(
-            decision_ms, window_classifier("MultiRocket", random_state=0, graded=True),
+            decision_ms, fast_classifier("MultiRocket", random_state=0, graded=True),
             prefix=True, random_state=0)
     return found
 
@@ -588,7 +585,7 @@ def trained_on_generated(n_recordings, out: Path, decisions, settings) -> None:
                      for split, data in held_out.items()]
             rows += calibrated_rows(decision_ms, name, cal, calibration.groups[human], held,
                                     held_out)
-            if name in (chosen, "graded"):  # the CV's choice and FOR_HUMAN_RECALL's row
+            if name in (chosen, "graded"):  # the CV's choice and the human-recall row
                 pool = concat(own, concat(held["benchmark"], held["test"]))
                 checks += draws_check(decision_ms, name, pool, pool_y, pool_groups, settings)
     tables = {"": pd.DataFrame(rows), "_draws": pd.DataFrame(checks),
@@ -643,8 +640,8 @@ def trained_report(n_recordings, settings, fit_set, calibration, table, checks,
             f"{r.get('threshold', np.nan):.3g} |")
     lines += [
         "", "## The check: calibration draws of the pooled recordings", "",
-        "For the CV's choice and for `graded` (the row of `FOR_HUMAN_RECALL`, what "
-        "`recommended_classifier(b, human_recall=r)` builds).",
+        "For the CV's choice and for `graded` (the human-recall row, what "
+        '`recommended_classifier(b, aim="human_recall")` builds).',
         "", "The calibration, benchmark and test recordings pooled; each draw calibrates on "
         "two thirds of each class's recordings and scores the other third; columns as in "
         "`safety.md`'s check.", "", protocol.markdown_table(checks.round(3)), ""]
@@ -652,7 +649,7 @@ def trained_report(n_recordings, settings, fit_set, calibration, table, checks,
 
 
 def main(argv=None):
-    from skcontact.presets import UNCAPPED
+    from skcontact.presets import builtin_recommendations
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
     parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
@@ -683,7 +680,7 @@ def main(argv=None):
     pool_groups = np.concatenate([np.char.add("bm", np.asarray(calibration.groups, str)),
                                   np.char.add("t", np.asarray(test.groups, str))])
     budgets = {}
-    for budget, row in UNCAPPED.items():
+    for budget, row in builtin_recommendations().rows["accuracy"].items():
         if row.decides_at_ms == 100 or not settings.quick:
             budgets.setdefault(row.decides_at_ms, budget)
     rows, checks, quality, choices, curves = [], [], [], [], {}
@@ -738,7 +735,7 @@ def report(settings, table, checks, quality, choices, suffix) -> str:
         "`recommended_classifier(b, graded=True)` (temperature softmax of the ridge's "
         "decision values, `with_temperature`). ECE: top-label calibration error, 10 bins.",
         "", protocol.markdown_table(quality.round(3)), "",
-        f"## The choice (`FOR_HUMAN_RECALL`): out-of-fold false alarms at recall "
+        f"## The choice (the human-recall rows): out-of-fold false alarms at recall "
         f"{CHOICE_RECALL}", "", protocol.markdown_table(choices.round(3)), "",
         "## The guarantee on the test split, chosen configuration", "",
         "| decides at | decision | human recall | false alarms | accuracy | threshold | "

@@ -7,7 +7,7 @@
 2. ``recommended_classifier(100, random_state=0)`` fitted on the built-in training split
    alone and with the N simulated training recordings: accuracy (95 % recording-level
    interval) on the test and benchmark splits;
-3. ``recommended_classifier(100, human_recall=0.95, random_state=0)`` fitted on the
+3. ``recommended_classifier(100, "human_recall", random_state=0)`` fitted on the
    training split plus the N recordings, frozen, ``RecallGuarantee(recall=0.95)``
    calibrated on the 340 calibration recordings: human recall, false alarms and
    accuracy on the benchmark split.
@@ -74,7 +74,7 @@ def main(argv=None) -> int:
             result(f"accuracy_{name}_{split}", f"{a.estimate:.3f} [{a.ci_low:.3f}, "
                                                 f"{a.ci_high:.3f}]")
 
-    model = recommended_classifier(100, human_recall=0.95, random_state=0)
+    model = recommended_classifier(100, "human_recall", random_state=0)
     start = time.perf_counter()
     fit_with_groups(model, fit_set.X, fit_set.y, fit_set.groups)
     result("fit_guarantee_model_s", round(time.perf_counter() - start, 1))

@@ -1,14 +1,14 @@
 """Per-decision compute of every recommended configuration in the real-time loop (issue 20).
 
-For every row of :data:`skcontact.presets.RECOMMENDED` (``recommended_classifier(b,
-random_state=0)`` fitted on the built-in training split with its recordings as groups) and
-the paper's ConvTran pipeline, benchmark contacts are replayed sample by sample through
-:class:`~skcontact.deployment.StreamingClassifier` with each backend — the default
-(``"auto"``: onnxruntime when installed), eager torch, onnxruntime and the estimator's own
-``predict_proba`` / ``predict`` — on one thread. Per backend: the compute time of each
-prediction inside ``update`` (window copy, model, vote) from the stream's compute log
-(median, p99, max), the median of the backend's calls alone on one window, and whether the
-streamed decisions are ``predict``'s.
+For every deployable row of :func:`skcontact.presets.builtin_recommendations`
+(``recommended_classifier(b, random_state=0)`` fitted on the built-in training split with
+its recordings as groups) and the paper's ConvTran pipeline, benchmark contacts are
+replayed sample by sample through :class:`~skcontact.deployment.StreamingClassifier` with
+each backend — the default (``"auto"``: onnxruntime when installed), eager torch,
+onnxruntime and the estimator's own ``predict_proba`` / ``predict`` — on one thread. Per
+backend: the compute time of each prediction inside ``update`` (window copy, model, vote)
+from the stream's compute log (median, p99, max), the median of the backend's calls alone
+on one window, and whether the streamed decisions are ``predict``'s.
 -> ``results/streaming_recommended.{md,csv}``
 
 Fitted models are cached as model files (``skcontact.save``, no pickle) under
@@ -38,7 +38,7 @@ from protocol import environment, fit
 import skcontact
 from skcontact.datasets import load_panda_contacts
 from skcontact.evaluation import median_call_ms, streamed_compute
-from skcontact.presets import RECOMMENDED, paper_pipeline, recommendation, recommended_classifier
+from skcontact.presets import builtin_recommendations, paper_pipeline, recommended_classifier
 
 RESULTS = Path(__file__).parent / "results"
 CACHE = Path(__file__).parent / ".cache"
@@ -71,8 +71,7 @@ def fitted_model(name: str, build, train, args, X):
 def models(args):
     """(budget, configuration, decision ms, build) of every row, then the ConvTran."""
     rows = []
-    for budget in RECOMMENDED:
-        row = recommendation(budget)
+    for budget, row in builtin_recommendations().rows["deployable"].items():
         rows.append((budget, row.describe(), row.decides_at_ms,
                      lambda b=budget: recommended_classifier(b, random_state=0)))
     epochs = 1 if args.quick else args.epochs
@@ -108,7 +107,7 @@ def run(args) -> list[dict]:
     built = {}
     rows = []
     for budget, configuration, decides_at, build in models(args):
-        key = configuration if budget == "paper" else str(recommendation(budget))
+        key = configuration if budget == "paper" else str(builtin_recommendations().row(budget))
         if key not in built:
             name = (f"convtran_{1 if args.quick else args.epochs}_epochs" if budget == "paper"
                     else "recommended_" + re.sub(r"[^a-z0-9]+", "_", key.lower()))
@@ -135,7 +134,7 @@ def report(rows, args, elapsed, load_before) -> str:
         f"{' --quick' * args.quick}` — {environment(1)}. 1-minute load average "
         f"{load_before:.2f} before, {os.getloadavg()[0]:.2f} after; wall time {elapsed:.0f} s.",
         "",
-        "Every row of `skcontact.presets.RECOMMENDED`, fitted with "
+        "Every deployable row of `skcontact.presets.builtin_recommendations()`, fitted with "
         "`recommended_classifier(b, random_state=0)` on the built-in training split "
         "(recordings as groups), and the paper's ConvTran pipeline; the first "
         f"{args.contacts} contacts of the benchmark split replayed sample by sample through "

@@ -1,10 +1,10 @@
 """The convolution family's torch inference modules against the estimators, full size.
 
-For each recommended decide-at row of a convolution classifier
-(:data:`skcontact.presets.RECOMMENDED`: MultiRocket prefix at 25 / 50 ms, Hydra prefix at
-75 / 100 / 200 ms, Hydra on sliding 40-sample windows at 150 ms; the window classifier
-alone, with its default parameters, without the row's training option), the classifier is
-fitted on the built-in training split's windows and compared on the benchmark split's:
+For each recommended decide-at row of a convolution classifier (the accuracy rows of
+:func:`skcontact.presets.builtin_recommendations`: MultiRocket prefix at 25 / 50 ms, Hydra
+prefix at 75 / 100 / 200 ms, Hydra on sliding 40-sample windows at 150 ms; the window
+classifier alone, with its default parameters, without the row's training option), the
+classifier is fitted on the built-in training split's windows and compared on the benchmark split's:
 
 * features: the largest difference between the module's and the estimator's (absolute,
   and relative above 1), the fraction differing by more than 1e-4 (relative above 1);
@@ -117,12 +117,12 @@ def timings(backends: dict, W, n_calls: int) -> dict:
 
 
 def measure(row, train, benchmark, n_calls: int, seed: int):
-    from skcontact.presets import window_classifier
+    from skcontact.presets import fast_classifier
 
     name, classifier, decision_ms, prefix = row
     W_train, y_train = windows(train, decision_ms, prefix)
     W_bench, _ = windows(benchmark, decision_ms, prefix)
-    estimator = window_classifier(classifier, random_state=seed).fit(W_train, y_train)
+    estimator = fast_classifier(classifier, random_state=seed).fit(W_train, y_train)
     module = estimator.inference_module()
     example = torch.from_numpy(W_bench[:1])
     with warnings.catch_warnings():

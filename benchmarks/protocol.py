@@ -47,7 +47,7 @@ QUICK_PATIENCE, QUICK_CAP = 1, 2
 RECALL_NOTE = (
     "These `human` recalls are measured on the benchmark contacts, not guaranteed on new "
     "ones; `skcontact.safety.RecallGuarantee` (with `recommended_classifier(b, "
-    "human_recall=r)`) certifies a level on held-out recordings, at the price in false "
+    'aim="human_recall")`) certifies a level on held-out recordings, at the price in false '
     "alarms that `safety.md` measures."
 )
 

@@ -75,7 +75,7 @@ def test_demo_budget_below_the_first_row_is_a_one_line_error(capsys):
     assert main(["demo", "--budget", "10"]) == 2
     err = capsys.readouterr().err.strip()
     assert err == ("skcontact demo: error: --budget must be at least 25 ms (the first "
-                   "decision time of skcontact.presets.RECOMMENDED), got 10")
+                   "budget of skcontact.presets.builtin_recommendations()), got 10")
 
 
 def test_console_script_is_installed():
@@ -242,6 +242,7 @@ def test_guarantee_quick_calibrates_reports_and_saves_a_streamable_guard(tmp_pat
     (["--calibration", "train"], "must not be the training split"),
     (["--recall", "0.99", "--confidence", "0.95", "--quick"], "needs at least 299"),
     (["--simulated", "0"], "n_recordings must be an int from 1 to 1360"),
+    (["--recall", "1.5"], "--recall must be strictly between 0 and 1, got 1.5"),
 ])
 def test_guarantee_user_errors_are_one_line(argv, message, capsys):
     assert main(["guarantee", *argv]) == 2

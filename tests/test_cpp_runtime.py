@@ -7,9 +7,10 @@ node) are exported with
 golden streams the package never saw (fresh simulations, one with bad samples), and
 ``skcontact-replay`` must reproduce the golden decisions exactly, probabilities within
 1e-5. So must the package's own configurations, fitted for real on the training split:
-every distinct row of ``skcontact.presets.RECOMMENDED``, the 100 ms human-recall
-configuration under a ``RecallGuarantee`` calibrated on the benchmark split, and the
-paper's ConvTran (its architecture, windows and vote; one epoch on a few recordings).
+every distinct deployable row of ``skcontact.presets.builtin_recommendations()``, the
+100 ms human-recall configuration under a ``RecallGuarantee`` calibrated on the benchmark
+split, and the paper's ConvTran (its architecture, windows and vote; one epoch on a few
+recordings).
 The allocation-counting test is a ctest test of the same build (run here too).
 """
 
@@ -44,7 +45,12 @@ from skcontact.deployment import (
     write_decisions_csv,
     write_stream_csv,
 )
-from skcontact.presets import RECOMMENDED, decide_at, recommended_classifier, with_option
+from skcontact.presets import (
+    builtin_recommendations,
+    decide_at,
+    recommended_classifier,
+    with_option,
+)
 from skcontact.safety import RecallGuarantee
 
 TOLERANCE = 1e-5
@@ -214,9 +220,10 @@ def test_the_cpp_runtime_reproduces_the_golden_decisions(name, bundles, cpp_buil
 
 
 # -- the package's own configurations, fitted for real ------------------------------------
-#: Each distinct row of RECOMMENDED, named by its smallest budget (several budgets share
-#: the 150 ms row).
-RECOMMENDED_ROWS = {row: budget for budget, row in sorted(RECOMMENDED.items(), reverse=True)}
+#: Each distinct deployable row of the package's recommendations, named by its smallest
+#: budget (several budgets share the 150 ms row).
+DEPLOYABLE_ROWS = {row: budget for budget, row in sorted(
+    builtin_recommendations().rows["deployable"].items(), reverse=True)}
 #: The paper's ConvTran (architecture, windows and vote of ContactClassifier's defaults)
 #: fitted for one epoch on every RECORDING_STEP-th training recording: training it to
 #: convergence takes minutes, and the pretrained ConvTran the package ships
@@ -226,7 +233,7 @@ PAPER_CONVTRAN_EPOCHS, RECORDING_STEP = 1, 8
 
 def recommended_model(name, train):
     """A fitted model of the package's own configurations: ``"<budget> ms"`` a
-    RECOMMENDED row; ``"guarded"`` the 100 ms human-recall configuration guaranteeing 0.95,
+    deployable row; ``"guarded"`` the 100 ms human-recall configuration guaranteeing 0.95,
     calibrated on the benchmark split (never fitted on); ``"paper convtran"``."""
     X, y, groups = train.X, np.asarray(train.y), np.asarray(train.groups)
     if name == "paper convtran":
@@ -235,7 +242,7 @@ def recommended_model(name, train):
             estimator__max_epochs=PAPER_CONVTRAN_EPOCHS, estimator__verbose=0)
         return model.fit(X[keep], y[keep], groups=groups[keep])
     if name == "guarded":
-        base = recommended_classifier(100, human_recall=0.95, random_state=0)
+        base = recommended_classifier(100, "human_recall", random_state=0)
         calibration = load_panda_contacts("benchmark")
         return RecallGuarantee(FrozenEstimator(base.fit(X, y, groups=groups)),
                                recall=0.95).fit(calibration.X, calibration.y,
@@ -244,10 +251,10 @@ def recommended_model(name, train):
         X, y, groups=groups)
 
 
-@pytest.mark.parametrize("name", [*(f"{b} ms" for b in sorted(RECOMMENDED_ROWS.values())),
+@pytest.mark.parametrize("name", [*(f"{b} ms" for b in sorted(DEPLOYABLE_ROWS.values())),
                                   "guarded", "paper convtran"])
 def test_the_packages_configurations_replay_equal(name, streams, cpp_build, tmp_path):
-    """Every distinct RECOMMENDED row fitted on the whole training split, a recall-guarded
+    """Every distinct deployable row fitted on the whole training split, a recall-guarded
     model and the paper's ConvTran: their golden decisions on the fresh simulated streams
     (one with bad samples, also under the two other bad-sample policies, as the exporter's
     default golden entries are) replay equal in C++."""

@@ -50,7 +50,7 @@ def hydra(**params):
     return HydraClassifier(n_groups=8, random_state=0, **params)
 
 
-#: The recommended configuration kinds of skcontact.presets.RECOMMENDED (small), a
+#: The recommended configuration kinds of the deployable recommendations (small), a
 #: ChannelScaler pipeline and a network.
 CONFIGURATIONS = {
     "prefix Hydra": lambda: decide_at(100, hydra(), prefix=True, random_state=0),

@@ -141,18 +141,23 @@ def test_a_graded_pipeline_saves_and_loads_without_pickle(tmp_path):
 
 
 def test_recommended_for_human_recall_is_the_measured_choice_graded():
-    from skcontact.presets import FOR_HUMAN_RECALL, UNCAPPED, recommended_classifier
+    from skcontact.presets import builtin_recommendations, recommended_classifier
 
-    assert set(FOR_HUMAN_RECALL) == {row.decides_at_ms for row in UNCAPPED.values()}
-    at200 = recommended_classifier(250, random_state=0, human_recall=0.95)  # UNCAPPED's 200
+    rows = builtin_recommendations().rows
+    # the human-recall row decides when the accuracy row does; only at 25 ms it differs
+    assert {b: r.decides_at_ms for b, r in rows["human_recall"].items()} == {
+        b: r.decides_at_ms for b, r in rows["accuracy"].items()}
+    assert [b for b in rows["accuracy"] if rows["human_recall"][b] != rows["accuracy"][b]] \
+        == [25]
+    at200 = recommended_classifier(250, "human_recall", random_state=0)  # accuracy's 200
     assert at200.decision_latency_ms() == 200.0
-    at25 = recommended_classifier(30, random_state=0, human_recall=0.95)
+    at25 = recommended_classifier(30, "human_recall", random_state=0)
     assert type(at25).__name__ == "SeedEnsemble"
     assert type(at25.classifier.component("estimator")).__name__ == "HydraClassifier"
     assert at25.classifier.component("vote").kind == "soft"
-    at100 = recommended_classifier(120, random_state=0, human_recall=0.9)
+    at100 = recommended_classifier(120, "human_recall", random_state=0)
     assert at100.decision_latency_ms() == 100.0 and hasattr(
         at100.component("estimator"), "predict_proba")
-    for bad in (0.0, 1.0, True, "0.95"):
-        with pytest.raises(ValueError, match="human_recall must be a number strictly"):
-            recommended_classifier(100, human_recall=bad)
+    for bad in (1, "yes"):
+        with pytest.raises(ValueError, match="graded must be True, False or None"):
+            recommended_classifier(100, "human_recall", graded=bad)

@@ -1,4 +1,4 @@
-"""One registry of window classifiers by name (issue 19): names and aliases in any case,
+"""One registry of window classifiers by name: names and aliases in any case,
 the extra each needs, its family, and the package, the command line and tuning reading it."""
 
 import subprocess
@@ -9,8 +9,8 @@ from sklearn.base import clone
 from sklearn.dummy import DummyClassifier
 
 from skcontact import ContactClassifier, GRUClassifier
-from skcontact.choices import WINDOW_CLASSIFIERS
-from skcontact.presets import paper, window_classifier
+from skcontact.choices import FAST_CLASSIFIERS
+from skcontact.presets import fast_classifier, paper
 from skcontact.registry import BASELINES, ESTIMATORS, make, make_baseline, names, spec
 from skcontact.utils import EXTRA_MODULES, uses_validation_split
 
@@ -29,7 +29,7 @@ def test_every_spec_is_consistent():
         assert entry.name == name == name.lower()
         assert entry.family in families
         assert entry.extra is None or entry.extra in EXTRA_MODULES
-        assert entry.roles and entry.roles <= {"paper", "budget", "baseline"}
+        assert entry.roles and entry.roles <= {"paper", "fast", "baseline"}
         assert ":" in entry.factory and entry.description
 
 
@@ -49,11 +49,11 @@ def test_every_sktime_estimator_builds(name):
 def test_the_package_reads_its_names_from_the_registry():
     assert list(paper.MODELS) == list(names("paper")) == ["gru", "lstm", "convtran"]
     assert paper.MODELS["gru"] is GRUClassifier is spec("gru").estimator_class()
-    assert WINDOW_CLASSIFIERS == ("MiniRocket", "MultiRocket", "Hydra")
+    assert FAST_CLASSIFIERS == ("MiniRocket", "MultiRocket", "Hydra")
     assert list(BASELINES) == list(names("baseline"))
     assert paper.check_model("ConvTran") == "convtran"
     assert type(paper.paper_pipeline("LSTM").estimator).__name__ == "LSTMClassifier"
-    assert type(window_classifier("hydra", random_state=0)).__name__ == "HydraClassifier"
+    assert type(fast_classifier("hydra", random_state=0)).__name__ == "HydraClassifier"
     assert make_baseline("DUMMY").get_params() == DummyClassifier(strategy="prior").get_params()
 
 

@@ -22,9 +22,9 @@ BACKENDS = ("auto", "estimator", "torch", "torchscript", "onnxruntime")
 #: wrong shape, bad time stamp) or a time gap.
 ON_BAD_SAMPLE = ("skip", "hold", "abstain")
 
-#: Window classifiers :func:`skcontact.presets.window_classifier` builds by name: the
-#: ``"budget"`` role of :mod:`skcontact.registry`, as tables spell them.
-WINDOW_CLASSIFIERS = tuple(ESTIMATORS[name].display for name in names("budget"))
+#: The fast window classifiers :func:`skcontact.presets.fast_classifier` builds by name:
+#: the ``"fast"`` role of :mod:`skcontact.registry`, as tables spell them.
+FAST_CLASSIFIERS = tuple(ESTIMATORS[name].display for name in names("fast"))
 
 #: Training options :func:`skcontact.presets.with_option` adds to a contact classifier.
 TRAINING_OPTIONS = ("channel scaling", "augmented", "seed ensemble")

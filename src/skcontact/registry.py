@@ -1,16 +1,18 @@
 """One registry of the window classifiers by name: what each is, its family, the extra it
 needs, and how to build it.
 
-Every window classifier the package offers by name — the paper's networks, the window
-classifiers of the decision-time budgets, the benchmark baselines — is one
+Every window classifier the package offers by name — the paper's networks, the fast
+window classifiers of the decision-time budgets, the benchmark baselines — is one
 :class:`EstimatorSpec` in :data:`ESTIMATORS`. Names are case-insensitive and have aliases
 (``"gru"``, ``"GRU"``, ``"GRUClassifier"``); :func:`spec` finds one, :func:`make` builds
 it, :func:`names` lists those of a role:
 
 * ``"paper"`` — the paper's networks (:data:`skcontact.presets.MODELS`, ``skcontact tune
   --model``, the tuning spaces);
-* ``"budget"`` — the window classifiers of :func:`skcontact.presets.window_classifier`
-  (:data:`skcontact.choices.WINDOW_CLASSIFIERS`);
+* ``"fast"`` — the fast window classifiers (random convolutional kernels and a ridge
+  head: seconds to fit, well under a millisecond per window) that the recommendations
+  build, by :func:`skcontact.presets.fast_classifier`
+  (:data:`skcontact.choices.FAST_CLASSIFIERS`);
 * ``"baseline"`` — the benchmark baselines (:data:`BASELINES`, :func:`make_baseline`).
 
 This module imports nothing heavy: a factory imports its estimator's module (and the
@@ -59,7 +61,7 @@ class EstimatorSpec:
     extra : str or None
         The optional extra it needs (``"sktime"``), None for none.
     roles : frozenset of str
-        ``"paper"``, ``"budget"``, ``"baseline"``.
+        ``"paper"``, ``"fast"``, ``"baseline"``.
 
     Examples
     --------
@@ -135,13 +137,13 @@ ESTIMATORS = {s.name: s for s in (
           aliases=("floor",)),
     _spec("minirocket", "MiniRocket", "convolution_based", f"{_CONV}:MiniRocketClassifier",
           "MiniRocketClassifier: sktime's MiniRocket transform + ridge, fast path",
-          aliases=("MiniRocketClassifier",), extra="sktime", roles=("budget", "baseline")),
+          aliases=("MiniRocketClassifier",), extra="sktime", roles=("fast", "baseline")),
     _spec("multirocket", "MultiRocket", "convolution_based", f"{_CONV}:MultiRocketClassifier",
           "MultiRocketClassifier: sktime's MultiRocket transform + ridge",
-          aliases=("MultiRocketClassifier",), extra="sktime", roles=("budget", "baseline")),
+          aliases=("MultiRocketClassifier",), extra="sktime", roles=("fast", "baseline")),
     _spec("hydra", "Hydra", "convolution_based", f"{_CONV}:HydraClassifier",
           "HydraClassifier: competing convolutional kernels + ridge, in torch",
-          aliases=("HydraClassifier",), roles=("budget",)),
+          aliases=("HydraClassifier",), roles=("fast",)),
     _spec("minirocket-sktime", "MiniRocket (sktime)", "interop", _SKTIME,
           "sktime RocketClassifier(rocket_transform='minirocket') as is", extra="sktime"),
     _spec("arsenal", "Arsenal", "interop", _SKTIME,
@@ -183,7 +185,7 @@ def names(role: str | None = None) -> tuple[str, ...]:
 
     Examples
     --------
-    >>> names("budget")
+    >>> names("fast")
     ('minirocket', 'multirocket', 'hydra')
     """
     return tuple(n for n, s in ESTIMATORS.items() if role is None or role in s.roles)

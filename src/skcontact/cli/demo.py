@@ -67,17 +67,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args) -> int:
     from ..datasets import load_panda_contacts
-    from ..presets import RECOMMENDED, recommendation, recommended_classifier
+    from ..presets import builtin_recommendations, recommended_classifier
     from ..utils import check_threads, torch_threads
 
     if args.epochs is not None and args.epochs < 1:
         raise ValueError(f"--epochs must be >= 1, got {args.epochs}")
     if args.lr is not None and not args.lr > 0:
         raise ValueError(f"--lr must be > 0, got {args.lr}")
-    if not args.budget >= min(RECOMMENDED):
+    builtin = builtin_recommendations()
+    first = min(builtin.rows["deployable"])
+    if not args.budget >= first:
         raise ValueError(
-            f"--budget must be at least {min(RECOMMENDED)} ms (the first decision time of "
-            f"skcontact.presets.RECOMMENDED), got {args.budget:g}"
+            f"--budget must be at least {first} ms (the first budget of "
+            f"skcontact.presets.builtin_recommendations()), got {args.budget:g}"
         )
     recommended = recommended_classifier(args.budget, random_state=args.seed)
     train, test = load_panda_contacts("train"), load_panda_contacts("test")
@@ -97,7 +99,7 @@ def run(args) -> int:
           "most 3 per recording, each lasting 0.85-1.2 x the recording's first; "
           "ContactSet.dropped lists each with its reason)")
     args.out.mkdir(parents=True, exist_ok=True)
-    row = recommendation(args.budget)
+    row = builtin.row(args.budget)
     name = f"recommended-{row.decides_at_ms:g}ms"
     with torch_threads(check_threads(args.threads, "--threads")):
         print(f"\n== the recommendation for a {args.budget:g} ms budget: {row.describe()} ==")

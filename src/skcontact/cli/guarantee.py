@@ -10,7 +10,7 @@ at least --confidence over the draw of the calibration recordings (recordings ar
 unit; another robot, motion or sensor needs its own calibration).
 
 The classifier is --model (a .skc file of skcontact.save with graded probabilities), or
-else skcontact.presets.recommended_classifier(--budget, human_recall=--recall) fitted on
+else skcontact.presets.recommended_classifier(--budget, aim="human_recall") fitted on
 the built-in training split. --simulated fits it on the training split plus the simulated
 "training" plan's first N recordings and calibrates on the "calibration" plan's first N
 (placements in no built-in split; simulated on first use into the user's cache). --out
@@ -72,6 +72,8 @@ def run(args) -> int:
     from ..datasets import load_panda_contacts
     from ..safety import RecallGuarantee
 
+    if not 0 < args.recall < 1:
+        raise ValueError(f"--recall must be strictly between 0 and 1, got {args.recall:g}")
     simulated = args.simulated is not None
     splits = {args.test} if simulated else {args.calibration, args.test}
     if not simulated and args.calibration == args.test:
@@ -138,19 +140,19 @@ def _model(args, train):
         if not args.model.is_file():
             raise ValueError(f"--model {args.model}: no such file")
         return load(args.model)
-    from ..presets import guarantee_row, recommended_classifier
+    from ..presets import builtin_recommendations, recommended_classifier
     from ..utils import fit_with_groups
 
     if args.quick:
         train = quick_subset(train, args.seed)
-    model = recommended_classifier(args.budget, random_state=args.seed,
-                                   human_recall=args.recall)
+    model = recommended_classifier(args.budget, "human_recall", random_state=args.seed)
     started = time.perf_counter()
     fit_with_groups(model, train.X, train.y, train.groups)
     source = "training contacts (built-in and simulated)" if args.simulated is not None \
         else "built-in training contacts"
-    print(f"model: for a {args.budget:g} ms budget, {guarantee_row(args.budget).describe()}"
-          f" with graded probabilities, fitted on {len(train)} {source} in "
+    row = builtin_recommendations().row(args.budget, "human_recall")
+    print(f"model: for a {args.budget:g} ms budget, {row.describe()} with graded probabilities"
+          f", fitted on {len(train)} {source} in "
           f"{time.perf_counter() - started:.1f} s")
     return model
 

@@ -2,16 +2,19 @@
 
 Runs skcontact.presets.choose_recommendations: grouped cross-validation of the frontier's
 candidates (skcontact.presets.default_candidates, or --candidates) at every budget, then
-per budget the best pick (uncapped) and the best whose streamed compute per decision stays
-within --cap ms (capped), each pick fitted on all the contacts and its compute measured.
-Writes the result as JSON to --out; fit its rows with
-recommended_classifier(budget, recommendations=Recommendations.load(FILE)).
+per budget the best pick (the "accuracy" row) and the best whose streamed compute per
+decision stays within --cap ms (the "deployable" row), each pick fitted on all the
+contacts and its compute measured. Writes the result as JSON to --out; fit its rows with
+recommended_classifier(budget, aim, recommendations=Recommendations.load(FILE)).
 
 --data is a contact-set file (.npz) of skcontact.datasets.write_contact_set: your
 recordings cut into contacts (skcontact.datasets.extract_contacts, or any ContactSet)
 and written with it. --builtin chooses on the built-in training split instead: what the
-package's own skcontact.presets.RECOMMENDED is (in a source checkout, copy --out to
-src/skcontact/presets/data/recommendations.json to replace it).
+package's own skcontact.presets.builtin_recommendations() is (in a source checkout, copy
+--out to src/skcontact/presets/data/recommendations.json to replace it); it keeps the
+package's human-recall rows where the accuracy row is unchanged (they were chosen by
+benchmarks/bench_safety.py, not here). A human-recall row chosen on --data is its
+accuracy row.
 
 Compute is timing, and timing is noisy: --compute-from FILE takes the compute of every
 pick that FILE recorded instead of measuring it again, so that the cross-validation alone
@@ -34,8 +37,6 @@ QUICK_FOLDS = 2
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from ..presets import BUDGETS_MS, COMPUTE_CAP_MS
-
     source = parser.add_mutually_exclusive_group(required=True)
     source.add_argument("--data", type=Path, default=None,
                         help="contact-set file (.npz of skcontact.datasets.write_contact_set)")
@@ -43,14 +44,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="the built-in training split (the package's own choice)")
     parser.add_argument("--out", type=Path, required=True,
                         help="JSON file to write (Recommendations.save)")
-    parser.add_argument("--budgets", type=float, nargs="+", default=list(BUDGETS_MS),
+    parser.add_argument("--budgets", type=float, nargs="+", default=None,
                         help="budgets in ms, also the decision times cross-validated "
-                             "(default: %(default)s)")
+                             "(default: skcontact.presets.BUDGETS_MS)")
     parser.add_argument("--candidates", nargs="+", default=None,
                         help="candidate names such as 'Hydra prefix + augmented' (default: "
                              "skcontact.presets.default_candidates())")
-    parser.add_argument("--cap", type=float, default=COMPUTE_CAP_MS,
-                        help="per-decision compute cap, ms (default %(default)s)")
+    parser.add_argument("--cap", type=float, default=None,
+                        help="per-decision compute cap of the deployable rows, ms "
+                             "(default: skcontact.presets.COMPUTE_CAP_MS)")
     parser.add_argument("--cv", type=int, default=3, help="folds (default 3)")
     parser.add_argument("--random-state", type=int, default=0,
                         help="seed of the folds and fits (default 0)")
@@ -66,14 +68,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args) -> int:
     from ..datasets import load_panda_contacts, read_contact_set
-    from ..presets import Recommendations, choose_recommendations
+    from ..presets import (
+        BUDGETS_MS,
+        COMPUTE_CAP_MS,
+        Recommendations,
+        builtin_recommendations,
+        choose_recommendations,
+    )
 
     for name in ("cv", "jobs"):
         if getattr(args, name) < 1:
             raise ValueError(f"--{name} must be >= 1, got {getattr(args, name)}")
-    if not args.cap > 0:
-        raise ValueError(f"--cap must be a positive number of ms, got {args.cap:g}")
-    budgets = [int(b) if float(b).is_integer() else b for b in args.budgets]
+    cap = COMPUTE_CAP_MS if args.cap is None else args.cap
+    if not cap > 0:
+        raise ValueError(f"--cap must be a positive number of ms, got {cap:g}")
+    budgets = [int(b) if float(b).is_integer() else b
+               for b in (BUDGETS_MS if args.budgets is None else args.budgets)]
     contacts = load_panda_contacts("train") if args.builtin else read_contact_set(args.data)
     options = {"budgets_ms": budgets, "candidates": args.candidates, "cv": args.cv}
     if args.quick:
@@ -86,8 +96,9 @@ def run(args) -> int:
           flush=True)
     start = time.perf_counter()
     chosen = choose_recommendations(
-        contacts.X, contacts.y, contacts.groups, compute_cap_ms=args.cap,
+        contacts.X, contacts.y, contacts.groups, compute_cap_ms=cap,
         random_state=args.random_state, n_jobs=args.jobs, compute_from=recorded,
+        human_recall_from=builtin_recommendations() if args.builtin else None,
         verbose=True, **options)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     chosen.save(args.out)

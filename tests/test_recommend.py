@@ -1,4 +1,5 @@
-"""decide_at: classifiers that read nothing after the decision time, and decide then."""
+"""skcontact.presets.recommend: decide_at (classifiers that read nothing after the decision
+time, and decide then) and the recommended classifier per budget and aim."""
 
 import numpy as np
 import pytest
@@ -49,14 +50,14 @@ def test_a_prefix_window_starts_at_the_segments_first_sample():
 
 def test_every_budget_has_a_recommendation_built_as_its_row_says():
     pytest.importorskip("sktime")
-    from skcontact.presets import RECOMMENDED, UNCAPPED, recommended_classifier
+    from skcontact.presets import AIMS, builtin_recommendations, recommended_classifier
     from skcontact.training import AugmentedClassifier, SeedEnsemble
 
     wrappers = {None: type(None), "augmented": AugmentedClassifier,
                 "seed ensemble": SeedEnsemble}
-    for (budget, row), capped in [*((item, True) for item in RECOMMENDED.items()),
-                                  *((item, False) for item in UNCAPPED.items())]:
-        clf = recommended_classifier(budget, random_state=0, capped=capped)
+    rows = builtin_recommendations().rows
+    for aim, budget, row in [(a, b, r) for a in AIMS for b, r in rows[a].items()]:
+        clf = recommended_classifier(budget, aim, random_state=0)
         inner = clf if row.option is None else clf.classifier
         if row.option is not None:
             assert isinstance(clf, wrappers[row.option])
@@ -65,6 +66,7 @@ def test_every_budget_has_a_recommendation_built_as_its_row_says():
         assert (inner.component("windows").length is None) == row.prefix
         assert type(inner.component("estimator")).__name__ == (
             f"{row.window_classifier}Classifier")
+        assert (inner.component("vote").kind == "soft") == (aim == "human_recall")
     assert repr(recommended_classifier(1000)) == repr(recommended_classifier(300))
 
 
@@ -78,7 +80,7 @@ def test_a_budget_below_the_frontier_is_refused_with_the_way_out():
 def test_options_and_window_classifiers_by_name():
     from sklearn.pipeline import Pipeline
 
-    from skcontact.presets import window_classifier, with_option
+    from skcontact.presets import fast_classifier, with_option
 
     base = decide_at(50, _forest())
     assert isinstance(with_option(base, "channel scaling"), Pipeline)
@@ -86,18 +88,21 @@ def test_options_and_window_classifiers_by_name():
     with pytest.raises(ValueError, match="option must be one of"):
         with_option(base, "dropout")
     with pytest.raises(ValueError, match="name must be one of"):
-        window_classifier("LSTM")
+        fast_classifier("LSTM")
 
 
-def test_the_capped_rows_are_the_deployable_choice_and_differ_where_measured():
-    from skcontact.presets import COMPUTE_CAP_MS, RECOMMENDED, UNCAPPED, recommendation
+def test_the_deployable_rows_are_within_the_cap_and_differ_where_measured():
+    from skcontact.presets import AIMS, COMPUTE_CAP_MS, builtin_recommendations
 
-    assert COMPUTE_CAP_MS == 1.0 and set(RECOMMENDED) == set(UNCAPPED)
+    builtin = builtin_recommendations()
+    deployable = builtin.rows["deployable"]
+    assert COMPUTE_CAP_MS == 1.0 and set(AIMS) == set(builtin.rows)
+    assert set(deployable) == set(builtin.rows["accuracy"]) == set(builtin.rows["human_recall"])
     # within the cap: no MultiRocket (10-14 ms per decision), no seed ensemble (3-4 ms)
-    assert {r.window_classifier for r in RECOMMENDED.values()} == {"Hydra"}
-    assert all(r.option != "seed ensemble" for r in RECOMMENDED.values())
-    assert recommendation(100) == recommendation(100, capped=False)
-    assert recommendation(250).decides_at_ms == 150
-    assert recommendation(250, capped=False).decides_at_ms == 200
-    assert recommendation(75) != recommendation(75, capped=False)
+    assert {r.window_classifier for r in deployable.values()} == {"Hydra"}
+    assert all(r.option != "seed ensemble" for r in deployable.values())
+    assert builtin.row(100) == builtin.row(100, aim="accuracy")
+    assert builtin.row(250).decides_at_ms == 150
+    assert builtin.row(250, aim="accuracy").decides_at_ms == 200
+    assert builtin.row(75) != builtin.row(75, aim="accuracy")
     # the stored choice is checked against choose_recommendations in test_recommendations.py

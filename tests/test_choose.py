@@ -1,5 +1,5 @@
-"""choose_recommendations: the frontier's grouped CV and the compute cap on your contacts,
-its Recommendations file, and the package's stored choice checked against the function.
+"""skcontact.presets.choose: the frontier's grouped CV and the compute cap on your contacts,
+the Recommendations file, and the package's stored choice checked against the function.
 
 The stored choice (skcontact/presets/data/recommendations.json) is kept stable against timing
 noise by its recorded compute: choosing again from its cross-validation table with its
@@ -16,19 +16,19 @@ import pandas as pd
 import pytest
 
 from skcontact.presets import (
+    AIMS,
     COMPUTE_CAP_MS,
-    RECOMMENDATIONS,
-    RECOMMENDED,
-    UNCAPPED,
     Recommendation,
     Recommendations,
-    capped_choice,
+    builtin_recommendations,
     choose_recommendations,
+    choose_within_cap,
     cross_validate_candidates,
     default_candidates,
     recommended_classifier,
 )
 
+BUILTIN = builtin_recommendations()
 CV = pd.DataFrame({
     "decision_ms": [25, 25, 25, 50, 50],
     "candidate": ["slow best", "fast", "fast worse", "slow best", "fast"],
@@ -37,21 +37,21 @@ CV = pd.DataFrame({
 COST_MS = {"slow best": 5.0, "fast": 0.5, "fast worse": 0.4}
 
 
-def test_capped_choice_strikes_out_the_slow_candidates_in_cv_order():
+def test_choose_within_cap_strikes_out_the_slow_candidates_in_cv_order():
     asked = []
 
     def compute(candidate, d):
         asked.append((candidate, int(d)))
         return COST_MS[candidate]
 
-    best, struck = capped_choice(CV, 25, compute)
+    best, struck = choose_within_cap(CV, 25, compute)
     assert (best.candidate, best.decides_at) == ("fast", 25)
     assert struck == [("slow best", 25, 5.0)] and asked == [("slow best", 25), ("fast", 25)]
     # at 50 ms a decision ready at 25 ms counts too: "fast" at 25 beats "fast" at 50
-    best, struck = capped_choice(CV, 50, compute)
+    best, struck = choose_within_cap(CV, 50, compute)
     assert (best.candidate, best.decides_at) == ("fast", 25)
     assert struck == [("slow best", 50, 5.0), ("slow best", 25, 5.0)]
-    nothing, struck = capped_choice(CV, 50, lambda c, d: 9.0)
+    nothing, struck = choose_within_cap(CV, 50, lambda c, d: 9.0)
     assert nothing is None and len(struck) == len(CV)
 
 
@@ -81,8 +81,8 @@ def _hand_made():
                             "p99_ms": [0.5, 2.0], "p99_worst_ms": [0.6, 2.2],
                             "median_ms": [0.3, 1.0], "runs_on": ["onnxruntime"] * 2,
                             "predictions": [10, 90]})
-    return Recommendations({50: Recommendation(50, "Hydra", True, None)},
-                           {50: Recommendation(50, "Hydra", True, None)}, cv, compute, {},
+    row = Recommendation(50, "Hydra", True, None)
+    return Recommendations({aim: {50: row} for aim in AIMS}, cv, compute, {},
                            {"compute_cap_ms": 1.0})
 
 
@@ -91,24 +91,34 @@ def test_recorded_compute_decides_without_measuring_and_the_file_round_trips(tmp
     X = np.zeros((4, 3, 100), dtype="float32")  # never fitted: every pick is recorded
     chosen = choose_recommendations(X, ["a", "b"] * 2, [0, 1, 2, 3], budgets_ms=(50, 100),
                                     cv_results=recorded.cv, compute_from=recorded)
-    assert chosen.uncapped == {50: Recommendation(50, "Hydra", True, None),
-                               100: Recommendation(100, "Hydra", False, None)}
+    assert chosen.rows["accuracy"] == {50: Recommendation(50, "Hydra", True, None),
+                                       100: Recommendation(100, "Hydra", False, None)}
+    # no false-alarm choice here: the human-recall rows are the accuracy rows
+    assert chosen.rows["human_recall"] == chosen.rows["accuracy"]
     # Hydra at 100 ms (0.8) is over the cap (2.0 ms): the prefix at 50 ms (0.7) instead
-    assert chosen.capped[100] == Recommendation(50, "Hydra", True, None)
+    assert chosen.rows["deployable"][100] == Recommendation(50, "Hydra", True, None)
     assert chosen.struck_out == {100: (("Hydra", 100, 2.0),)}
     assert chosen.settings["compute_recorded"] == 2 == len(chosen.compute)
     back = Recommendations.load(chosen.save(tmp_path / "r.json"))
     assert back.same_choice(chosen) and back.struck_out == chosen.struck_out
     pd.testing.assert_frame_equal(back.cv, chosen.cv, check_dtype=False)
     assert back.compute_ms("Hydra", 100) == 2.0 and back.compute_ms("Hydra", 50) is None
-    assert back.table().struck_out.tolist()[-1] == "Hydra at 100 ms (2.00 ms)"
+    table = back.table()
+    assert list(table.aim) == [*AIMS, *AIMS]
+    assert table.struck_out.tolist()[3] == "Hydra at 100 ms (2.00 ms)"
     clf = recommended_classifier(120, recommendations=back, random_state=0)
     assert clf.decision_latency_ms() == 50.0 and clf.component("windows").length is None
-    free = recommended_classifier(120, recommendations=back, capped=False)
+    free = recommended_classifier(120, "accuracy", recommendations=back)
     assert free.decision_latency_ms() == 100.0 and free.component("windows").length == 40
+    guarded = recommended_classifier(120, "human_recall", recommendations=back)
+    assert guarded.decision_latency_ms() == 100.0 and guarded.component("vote").kind == "soft"
+    with pytest.raises(ValueError, match="aim must be one of"):
+        recommended_classifier(120, "capped", recommendations=back)
+    with pytest.raises(ValueError, match="graded=False does not apply"):
+        recommended_classifier(120, "human_recall", graded=False)
 
 
-def test_a_budget_with_nothing_within_the_cap_has_no_capped_row():
+def test_a_budget_with_nothing_within_the_cap_has_no_deployable_row():
     recorded = _hand_made()
     recorded.compute = _compute(3.0, [("Hydra", 50), ("Hydra prefix", 50)])
     X = np.zeros((4, 3, 100), dtype="float32")
@@ -116,17 +126,18 @@ def test_a_budget_with_nothing_within_the_cap_has_no_capped_row():
         chosen = choose_recommendations(X, ["a", "b"] * 2, [0, 1, 2, 3], budgets_ms=(50,),
                                         cv_results=recorded.cv[recorded.cv.decision_ms == 50],
                                         compute_from=recorded, compute_cap_ms=0.1)
-    assert chosen.capped == {} and 50 in chosen.uncapped
-    with pytest.raises(ValueError, match="no row within the compute cap.*capped=False"):
-        chosen.recommendation(60)
-    assert chosen.recommendation(60, capped=False).decides_at_ms == 50
+    assert chosen.rows["deployable"] == {} and 50 in chosen.rows["accuracy"]
+    with pytest.raises(ValueError, match="no row within the compute cap.*aim='accuracy'"):
+        chosen.row(60)
+    assert chosen.row(60, aim="accuracy").decides_at_ms == 50
 
 
 @pytest.mark.parametrize(("edit", "message"), [
     (lambda d: d.update(format="x"), '"format" is \'x\''),
     (lambda d: d.update(version=99), '"version" 99'),
-    (lambda d: d.pop("capped"), 'the field "capped" is missing'),
-    (lambda d: d["uncapped"][0].update(prefix_length=3), 'the field "uncapped"'),
+    (lambda d: d.pop("rows"), 'the field "rows" is missing'),
+    (lambda d: d["rows"].pop("human_recall"), 'the field "rows" is missing'),
+    (lambda d: d["rows"]["accuracy"][0].update(prefix_length=3), 'the field "rows"'),
 ])
 def test_a_damaged_file_is_refused_naming_the_field(tmp_path, edit, message):
     document = json.loads(_hand_made().to_json())
@@ -144,8 +155,7 @@ def test_the_stored_choice_is_the_functions_output_on_its_own_table():
     stored rows; no pick lacks a recorded figure (nothing is measured)."""
     from skcontact.datasets import load_panda_contacts
 
-    assert RECOMMENDED == RECOMMENDATIONS.capped and UNCAPPED == RECOMMENDATIONS.uncapped
-    settings = RECOMMENDATIONS.settings
+    settings = BUILTIN.settings
     assert settings["candidates"] == list(default_candidates())
     assert settings["compute_cap_ms"] == COMPUTE_CAP_MS
     train = load_panda_contacts("train")
@@ -153,14 +163,21 @@ def test_the_stored_choice_is_the_functions_output_on_its_own_table():
         len(train), len(set(train.groups)))
     again = choose_recommendations(train.X, train.y, train.groups,
                                    budgets_ms=settings["budgets_ms"],
-                                   cv_results=RECOMMENDATIONS.cv, compute_from=RECOMMENDATIONS)
-    assert again.same_choice(RECOMMENDATIONS)
-    assert again.struck_out == RECOMMENDATIONS.struck_out
+                                   cv_results=BUILTIN.cv, compute_from=BUILTIN,
+                                   human_recall_from=BUILTIN)
+    assert again.same_choice(BUILTIN)
+    assert again.settings["human_recall"] == settings["human_recall"]
+    assert again.struck_out == BUILTIN.struck_out
     assert again.settings["compute_recorded"] == len(again.compute)
-    for budget, row in RECOMMENDED.items():
-        assert RECOMMENDATIONS.compute_ms(row.candidate, row.decides_at_ms) <= COMPUTE_CAP_MS
-        assert all(p99 > COMPUTE_CAP_MS for _, _, p99 in RECOMMENDATIONS.struck_out.get(
-            budget, ()))
+    for budget, row in BUILTIN.rows["deployable"].items():
+        assert BUILTIN.compute_ms(row.candidate, row.decides_at_ms) <= COMPUTE_CAP_MS
+        assert all(p99 > COMPUTE_CAP_MS for _, _, p99 in BUILTIN.struck_out.get(budget, ()))
+    # without the earlier false-alarm choice, the human-recall rows are the accuracy rows
+    plain = choose_recommendations(train.X, train.y, train.groups,
+                                   budgets_ms=settings["budgets_ms"],
+                                   cv_results=BUILTIN.cv, compute_from=BUILTIN)
+    assert plain.rows["human_recall"] == plain.rows["accuracy"] == BUILTIN.rows["accuracy"]
+    assert "no false-alarm choice" in plain.settings["human_recall"]
 
 
 def test_the_stored_cross_validation_is_what_the_function_computes_at_its_seed():
@@ -172,11 +189,11 @@ def test_the_stored_cross_validation_is_what_the_function_computes_at_its_seed()
     train = load_panda_contacts("train")
     table = cross_validate_candidates(train.X, train.y, train.groups, decision_ms=(50, 100),
                                       candidates=("Hydra prefix",),
-                                      cv=RECOMMENDATIONS.settings["cv"],
-                                      random_state=RECOMMENDATIONS.settings["random_state"])
+                                      cv=BUILTIN.settings["cv"],
+                                      random_state=BUILTIN.settings["random_state"])
     for row in table.itertuples():
-        stored = RECOMMENDATIONS.cv[(RECOMMENDATIONS.cv.candidate == row.candidate)
-                                    & (RECOMMENDATIONS.cv.decision_ms == row.decision_ms)]
+        stored = BUILTIN.cv[(BUILTIN.cv.candidate == row.candidate)
+                            & (BUILTIN.cv.decision_ms == row.decision_ms)]
         assert row.n == int(stored.n.iloc[0]) == len(train)
         assert abs(row.correct - int(stored.correct.iloc[0])) <= 1, row
 
@@ -195,9 +212,10 @@ def test_the_recommend_command_writes_a_file_recommended_classifier_builds_from(
     assert main(["recommend", "--data", str(data), "--out", str(out), "--quick",
                  "--compute-from", str(recorded)]) == 0
     chosen = Recommendations.load(out)
-    assert sorted(chosen.capped) == [50, 100] and chosen.settings["n_contacts"] == 27
+    assert sorted(chosen.rows["deployable"]) == [50, 100]
+    assert chosen.settings["n_contacts"] == 27
     assert set(chosen.cv.candidate) == {"Hydra", "Hydra prefix"}
-    row = chosen.recommendation(100)
+    row = chosen.row(100)
     clf = recommended_classifier(100, recommendations=chosen)
     inner = clf if row.option is None else clf.classifier
     assert inner.decision_latency_ms() == row.decides_at_ms
