@@ -122,7 +122,7 @@ LAYERS = (
     ("cli", "testing"),
     ("tuning",),
     ("cascade",),
-    ("presets", "budgets", "recommendations", "paper"),
+    ("presets",),
     ("safety",),
     ("interop",),
     ("training",),

@@ -228,7 +228,7 @@ def deployment_spec(model) -> DeploymentSpec:
     >>> from sklearn.pipeline import make_pipeline
     >>> from sklearn.dummy import DummyClassifier
     >>> from skcontact import ContactClassifier
-    >>> from skcontact.options import ChannelScaler
+    >>> from skcontact.training import ChannelScaler
     >>> X, y = np.ones((4, 3, 100), dtype="float32"), ["human", "pvc", "pvc", "pvc"]
     >>> pipe = make_pipeline(ChannelScaler(), ContactClassifier(estimator=DummyClassifier()))
     >>> deployment_spec(pipe.fit(X, y)).owner

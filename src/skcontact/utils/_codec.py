@@ -157,7 +157,7 @@ def estimator_state(estimator, where: str = "estimator") -> tuple[dict, dict]:
     Examples
     --------
     >>> import numpy as np
-    >>> from skcontact.options import ChannelScaler
+    >>> from skcontact.training import ChannelScaler
     >>> scaler = ChannelScaler().fit(np.arange(12.0).reshape(2, 2, 3))
     >>> meta, arrays = estimator_state(scaler, "scaler")
     >>> meta["estimator"]["object"], sorted(arrays)
@@ -185,7 +185,7 @@ def restore_estimator(meta: dict, arrays: dict):
     Examples
     --------
     >>> import numpy as np
-    >>> from skcontact.options import ChannelScaler
+    >>> from skcontact.training import ChannelScaler
     >>> meta, arrays = estimator_state(ChannelScaler(with_mean=False).fit(np.ones((2, 3, 4))))
     >>> restored = restore_estimator(meta, arrays)
     >>> restored.with_mean, restored.scale_.tolist()

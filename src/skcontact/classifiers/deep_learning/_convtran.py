@@ -20,7 +20,7 @@ class ConvTranClassifier(TimeSeriesNet):
     ``ContactClassifier()`` on the built-in data they converge 2.4x faster (median 114 s
     against 276 s on 2 cores) to the same test accuracy (0.744 +- 0.017 against 0.736 +-
     0.046 over 3 seeds; ``benchmarks/results/defaults.md``). The paper's training:
-    ``ConvTranClassifier(**skcontact.paper.PAPER_CONVTRAN_TRAINING)``.
+    ``ConvTranClassifier(**skcontact.presets.PAPER_CONVTRAN_TRAINING)``.
 
     Parameters
     ----------

@@ -27,7 +27,7 @@ PRETRAINED_MODELS = {
     "convtran-prefix100": (
         "convtran_prefix100_generated680.skc",
         "ConvTranClassifier (10,498 parameters) on the whole prefix, deciding 100 ms after "
-        "the onset (skcontact.budgets.decide_at(100, ..., prefix=True): one window of 21 "
+        "the onset (skcontact.presets.decide_at(100, ..., prefix=True): one window of 21 "
         "channels x 60 samples, classes aluminium / human / pvc), pretrained on the 680 "
         "recordings (2,031 contacts) of the generated 'scaling' plan (nominal simulated "
         "Panda), under the benchmarks' training protocol (early stopping, patience 20)",
