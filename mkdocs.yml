@@ -117,6 +117,7 @@ nav:
   - Benchmark results: results.md
   - Examples gallery: examples.md
   - Command line: cli.md
+  - Changelog: changelog.md
   - API reference:
       - Overview: api/index.md
       - Pipeline: api/pipeline.md

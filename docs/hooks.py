@@ -19,8 +19,9 @@
 * ``<!-- examples-gallery -->`` becomes one section per script of ``examples/``: its
   docstring, how to run it and its source.
 * ``<!-- cli-help -->`` becomes the ``--help`` of ``skcontact`` and of every command.
-* ``<!-- include: snippets/NAME.md -->`` is replaced by that file of ``docs/`` (tables that
-  ``docs/figures.py`` writes beside its figures, so that text and figure agree).
+* ``<!-- include: PATH -->`` is replaced by that file, PATH relative to ``docs/``:
+  ``snippets/NAME.md`` (tables that ``docs/figures.py`` writes beside its figures, so that
+  text and figure agree) or ``../CHANGELOG.md`` (the changelog page).
 """
 
 from __future__ import annotations
