@@ -47,8 +47,8 @@ markdown_extensions:
   - pymdownx.inlinehilite
   - pymdownx.superfences
 
-# docs/hooks.py: embeds benchmarks/results/, the examples and the CLI's help into pages,
-# and drops nav entries of pages other issues have not written yet
+# docs/hooks.py: embeds benchmarks/results/, the examples, the CLI's help and included
+# files (docs/snippets/, the changelog) into pages
 hooks:
   - docs/hooks.py
 
