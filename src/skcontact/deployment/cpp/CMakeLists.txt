@@ -7,7 +7,7 @@
 # e.g. through the torch wheel of the Python on PATH), SKCONTACT_NATIVE_ARCH (-march=native),
 # SKCONTACT_BUILD_TESTS, SKCONTACT_BUILD_TOOLS (skcontact-replay).
 cmake_minimum_required(VERSION 3.16)
-project(skcontact_runtime VERSION 0.1.0 LANGUAGES C CXX)
+project(skcontact_runtime VERSION 0.2.0 LANGUAGES C CXX)
 
 set(SKCONTACT_WITH_TORCH AUTO CACHE STRING
     "Run \"torchscript\" nodes through libtorch: AUTO (when Torch is found), ON or OFF")
