@@ -7,6 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import skcontact
+
 ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text(encoding="utf-8")
 MAX_LINES = 120
@@ -88,3 +90,13 @@ def test_the_readme_code_runs_as_printed(tmp_path, monkeypatch, capsys):
     assert score == pytest.approx(clf.score(test.X, test.y)) and score > 0.8
     loaded = skcontact.load(tmp_path / "contact-model.skc")
     np.testing.assert_array_equal(loaded.predict(test.X), clf.predict(test.X))
+
+
+@pytest.mark.checkout("CHANGELOG.md")
+def test_the_changelog_starts_with_this_version():
+    """The newest changelog entry, pyproject's version and ``skcontact.__version__`` agree."""
+    changelog = (ROOT / "CHANGELOG.md").read_text(encoding="utf-8")
+    newest = re.search(r"^## \[([^\]]+)\]", changelog, re.M).group(1)
+    project = re.search(r'^version = "([^"]+)"', (ROOT / "pyproject.toml").read_text(),
+                        re.M).group(1)  # the only top-level version key: [project]'s
+    assert newest == project == skcontact.__version__
