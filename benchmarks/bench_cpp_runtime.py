@@ -39,7 +39,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from protocol import environment, fit, pin, realtime_priority
+from common import environment, fit, pin, realtime_priority
 
 from skcontact.datasets import SIGNALS, load_panda_contacts
 from skcontact.deployment import (

@@ -19,9 +19,9 @@ import sys
 import time
 from pathlib import Path
 
+import common
 import numpy as np
 import pandas as pd
-import protocol
 
 RESULTS = Path(__file__).resolve().parent / "results"
 #: (learning rate, batch size) candidates; the paper's first.
@@ -34,10 +34,10 @@ def fit_one(lr, batch_size, seed, train, test, quick, threads):
 
     # the full run: the class's own epochs and patience
     net = ConvTranClassifier(lr=lr, batch_size=batch_size,
-                             **(protocol.fit_params(quick=True) if quick else {"verbose": 0}))
+                             **(common.fit_params(quick=True) if quick else {"verbose": 0}))
     clf = ContactClassifier(estimator=net, random_state=seed)
     with torch_threads(threads):
-        fitted = protocol.fit(clf, train)
+        fitted = common.fit(clf, train)
     return {"lr": lr, "batch_size": batch_size, "seed": seed, "fit_s": fitted.fit_s,
             "epochs": fitted.epochs_run, "best_epoch": fitted.best_epoch,
             "capped": fitted.capped, "accuracy": float(np.mean(fitted.clf.predict(test.X)
@@ -59,8 +59,8 @@ def summary(rows, test) -> pd.DataFrame:
                     "epochs (median; best)": f"{group.epochs.median():.0f}; "
                                              f"{group.best_epoch.median():.0f}",
                     "cap reached": int(group.capped.sum()),
-                    "test accuracy (mean ± std)": protocol.mean_std(group.accuracy),
-                    "pooled [95 % interval]": protocol.interval(pooled.estimate, pooled.ci_low,
+                    "test accuracy (mean ± std)": common.mean_std(group.accuracy),
+                    "pooled [95 % interval]": common.interval(pooled.estimate, pooled.ci_low,
                                                                 pooled.ci_high),
                     "seeds": len(group)})
     return pd.DataFrame(out)
@@ -74,7 +74,7 @@ def main(argv=None) -> int:
     parser.add_argument("--threads", type=int, default=None,
                         help="torch threads (default: torch's, all cores: the default fit)")
     args = parser.parse_args(argv)
-    train, test = protocol.load_splits("train", "test", quick=args.quick)
+    train, test = common.load_splits("train", "test", quick=args.quick)
     seeds = (0,) if args.quick else (0, 1, 2)
     start = time.perf_counter()
     rows = []
@@ -90,7 +90,7 @@ def main(argv=None) -> int:
         "# Training settings of ContactClassifier(): convergence time and accuracy",
         "",
         f"Command: `python benchmarks/bench_defaults.py{' --quick' if args.quick else ''}`. "
-        f"{protocol.environment(args.threads)}. Total "
+        f"{common.environment(args.threads)}. Total "
         f"{(time.perf_counter() - start) / 60:.0f} min.",
         "",
         f"`ContactClassifier(estimator=ConvTranClassifier(lr=…, batch_size=…), random_state="
@@ -98,7 +98,7 @@ def main(argv=None) -> int:
         "10 % of the training recordings; test split "
         f"{len(test)} contacts of {len(set(test.groups))} recordings.",
         "",
-        protocol.markdown_table(table),
+        common.markdown_table(table),
         "",
     ]))
     print(f"wrote {args.out / 'defaults.md'}")

@@ -44,8 +44,8 @@ import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
+import common
 import pandas as pd
-import protocol
 
 import skcontact
 from skcontact.evaluation import frontier_row, streamed_compute
@@ -62,7 +62,7 @@ CACHE = Path(__file__).resolve().parent / ".cache" / "deployable"
 
 
 @dataclass
-class Settings(protocol.Settings):
+class Settings(common.Settings):
     contacts: int = 300
     repeats: int = 5
 
@@ -78,7 +78,7 @@ def fitted(candidate: str, d: float, train):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)
             return skcontact.load(path)
-    model = protocol.fit(protocol.decide_at(d, candidate), train).clf
+    model = common.fit(common.decide_at(d, candidate), train).clf
     skcontact.save(model, path)
     return model
 
@@ -86,11 +86,11 @@ def fitted(candidate: str, d: float, train):
 def choose(settings, cpu, recorded: bool):
     """The package's choice on the training split, and each row scored on the benchmark
     split: ``(recommendations, table, pinned)``."""
-    train, bench = protocol.load_splits("train", "benchmark")
+    train, bench = common.load_splits("train", "benchmark")
     builtin = builtin_recommendations()
     cv = cross_validate_candidates(train.X, train.y, train.groups, n_jobs=settings.jobs,
                                    n_threads=1, verbose=True)
-    pinned = protocol.pin(cpu)
+    pinned = common.pin(cpu)
     chosen = choose_recommendations(
         train.X, train.y, train.groups, cv_results=cv, n_contacts=settings.contacts,
         repeats=settings.repeats, compute_from=builtin if recorded else None,
@@ -122,7 +122,7 @@ def page(chosen, table: pd.DataFrame, settings, pinned: str, load: tuple,
     lines = [
         "# The deployable recommendation: within the compute cap", "",
         f"`python benchmarks/bench_deployable.py --step choose --jobs {settings.jobs}"
-        f"{' --recorded-compute' if recorded else ''}` — {protocol.environment(1)}. "
+        f"{' --recorded-compute' if recorded else ''}` — {common.environment(1)}. "
         f"1-minute load average {load[0]:.2f} before, {load[1]:.2f} after; {elapsed:.0f} s.",
         "",
         "Per budget, what `skcontact.presets.choose_recommendations` chose on the "
@@ -142,9 +142,9 @@ def page(chosen, table: pd.DataFrame, settings, pinned: str, load: tuple,
         lines.append(
             f"| {r.budget_ms} | {r.aim} | {r.candidate} | {r.decides_at_ms:g} | "
             f"{r.cv_accuracy:.3f} | {r.p99_ms:.2f} ({r.p99_worst_ms:.2f}) | {r.runs_on} | "
-            f"{protocol.interval(r.accuracy, r.ci_low, r.ci_high)} | {r.recall_human:.3f} | "
+            f"{common.interval(r.accuracy, r.ci_low, r.ci_high)} | {r.recall_human:.3f} | "
             f"{r.struck_out or '—'} |")
-    lines += ["", protocol.RECALL_NOTE]
+    lines += ["", common.RECALL_NOTE]
     return "\n".join(lines) + "\n"
 
 
@@ -154,7 +154,7 @@ def measure(settings, runs: int) -> pd.DataFrame:
     robot's real-time loop runs (docs/realtime.md)."""
     from skcontact.utils import torch_threads
 
-    train, bench = protocol.load_splits("train", "benchmark")
+    train, bench = common.load_splits("train", "benchmark")
     deployable = builtin_recommendations().table().query("aim == 'deployable'")
     chosen = deployable.drop_duplicates(["candidate", "decides_at_ms"])
     X = bench.X[: settings.contacts]
@@ -164,7 +164,7 @@ def measure(settings, runs: int) -> pd.DataFrame:
             model = fitted(r.candidate, r.decides_at_ms, train)
         for run in range(runs):
             for fifo in (False, True):
-                with protocol.realtime_priority(fifo):
+                with common.realtime_priority(fifo):
                     timed = streamed_compute(model, X, n_threads=1)
                 median, p99, worst = timed.percentiles()
                 rows.append({"candidate": r.candidate, "decides_at_ms": r.decides_at_ms,
@@ -188,7 +188,7 @@ def measured_page(table, settings, pinned, load, elapsed) -> str:
     return "\n".join([
         "# The recommended rows' compute, measured again", "",
         f"`python benchmarks/bench_deployable.py --step measure --contacts "
-        f"{settings.contacts} --runs {table.run.nunique()}` — {protocol.environment(1)}; "
+        f"{settings.contacts} --runs {table.run.nunique()}` — {common.environment(1)}; "
         f"{pinned}. 1-minute load average {load[0]:.2f} before, {load[1]:.2f} after; "
         f"{elapsed:.0f} s.", "",
         f"Each deployable row (the choices within the cap of `deployable.md`), fitted on "
@@ -200,19 +200,19 @@ def measured_page(table, settings, pinned, load, elapsed) -> str:
         "prediction's compute; below, its median and maximum over the runs (ms). Median "
         f"compute per prediction over all runs: {medians.get('default', float('nan')):.3f} ms "
         f"default, {medians.get('SCHED_FIFO', float('nan')):.3f} ms SCHED_FIFO.", "",
-        protocol.markdown_table(wide.reset_index()), "",
+        common.markdown_table(wide.reset_index()), "",
         f"Cap: `skcontact.presets.COMPUTE_CAP_MS` = {COMPUTE_CAP_MS:g} ms.", ""])
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
     parser.add_argument("--step", choices=("choose", "measure"), required=True)
-    parser.add_argument("--contacts", type=protocol.positive_int, default=300,
+    parser.add_argument("--contacts", type=common.positive_int, default=300,
                         help="contacts streamed per compute measurement (choose: training "
                              "contacts, at most 255; measure: benchmark contacts)")
-    parser.add_argument("--repeats", type=protocol.positive_int, default=5,
+    parser.add_argument("--repeats", type=common.positive_int, default=5,
                         help="replays per compute measurement (their median p99 counts)")
-    parser.add_argument("--runs", type=protocol.positive_int, default=3,
+    parser.add_argument("--runs", type=common.positive_int, default=3,
                         help="measure step: fresh measurements per scheduling")
     parser.add_argument("--cpu", type=int, default=0,
                         help="the CPU the compute is measured on (an index into the "
@@ -220,7 +220,7 @@ def main(argv=None) -> int:
     parser.add_argument("--recorded-compute", action="store_true",
                         help="choose step: the compute the package's stored file recorded")
     parser.add_argument("--out", type=Path, default=RESULTS)
-    protocol.add_run_options(parser)
+    common.add_run_options(parser)
     args = parser.parse_args(argv)
     settings = Settings(jobs=args.jobs, threads=args.threads, contacts=args.contacts,
                         repeats=args.repeats)
@@ -228,7 +228,7 @@ def main(argv=None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     before, start = os.getloadavg()[0], time.perf_counter()
     if args.step == "measure":
-        pinned = protocol.pin(args.cpu)
+        pinned = common.pin(args.cpu)
         table = measure(settings, args.runs)
         table.to_csv(args.out / "deployable_measured.csv", index=False)
         (args.out / "deployable_measured.md").write_text(measured_page(

@@ -6,7 +6,7 @@ it is there):
 * ``pretrain`` — ConvTran on the whole prefix deciding at 100 ms (the geometry of
   ``skcontact.presets.decide_at(100, ..., prefix=True)``: one window of 60 samples per
   contact), fitted on the 680 recordings of the generated ``scaling`` plan (nominal robot,
-  new placements, ~2,000 contacts) under the protocol (``protocol.py``: early stopping on
+  new placements, ~2,000 contacts) under the protocol (``common.py``: early stopping on
   10 % of the recordings, patience ``PATIENCE``, cap ``CAP_EPOCHS``), timed, saved with
   ``skcontact.save`` to ``--pretrained`` (default: the cache; delete the cached file to
   rebuild it) — never into the installed package: to ship it, copy the file over
@@ -42,8 +42,8 @@ import json
 import time
 from pathlib import Path
 
+import common
 import numpy as np
-import protocol
 
 #: Generated sets (``skcontact.simulation.generated``) and this script's cache.
 CACHE = Path(__file__).parent / ".cache"
@@ -73,7 +73,7 @@ def convtran(seed: int = 0, quick: bool = False, **params):
     from skcontact import ConvTranClassifier
     from skcontact.presets import decide_at
 
-    net = ConvTranClassifier(random_state=seed, **{**protocol.fit_params(quick), **params})
+    net = ConvTranClassifier(random_state=seed, **{**common.fit_params(quick), **params})
     return decide_at(DECISION_MS, net, prefix=True, random_state=seed)
 
 
@@ -89,14 +89,14 @@ def pretrain_step(quick: bool = False, path: Path | None = None) -> Path:
     train = generated("scaling", 85 if quick else PRETRAIN_RECORDINGS)
     clf = convtran(quick=quick, verbose=1)
     with torch_threads(1):
-        fitted = protocol.fit(clf, train)
+        fitted = common.fit(clf, train)
     net = clf.estimator_
     info = {"recordings": len(set(train.groups)), "contacts": len(train),
             "fit_s": fitted.fit_s, "epochs_run": fitted.epochs_run,
             "best_epoch": fitted.best_epoch, "capped": bool(fitted.capped),
             "cap_epochs": int(net.max_epochs), "patience": int(net.patience),
             "parameters": int(sum(p.numel() for p in net.module_.parameters())),
-            "environment": protocol.environment(1)}
+            "environment": common.environment(1)}
     path.parent.mkdir(parents=True, exist_ok=True)
     skcontact.save(clf, path)
     path.with_suffix(".json").write_text(json.dumps(info, indent=1))
@@ -197,7 +197,7 @@ def finetune_run(key, k, draw, pool, held, path, quick):
     out = run_file(key, k, draw, quick)
     if out.exists():
         return out
-    ids = protocol.own_recordings(pool, k // 3, draw)
+    ids = common.own_recordings(pool, k // 3, draw)
     own = pool.subset(np.flatnonzero(np.isin(pool.groups, ids)))
     data = own
     if key.endswith(GENERATED):
@@ -205,7 +205,7 @@ def finetune_run(key, k, draw, pool, held, path, quick):
         data = ContactSet.concat([simulated, own]) if k else simulated
     clf = method_classifier(key, draw, path, quick)
     with torch_threads(1):
-        fitted = protocol.fit(clf, data)
+        fitted = common.fit(clf, data)
         y_pred = clf.predict(held.X)
     out.parent.mkdir(parents=True, exist_ok=True)
     np.savez(out, y_pred=np.asarray(y_pred).astype(str), k_contacts=len(own) if k else 0,
@@ -321,7 +321,7 @@ def kept_rows():
 def cell(rows) -> str:
     """Draw 0's accuracy with its interval, and the range over the draws if several."""
     first = rows[rows.draw == 0].iloc[0]
-    text = protocol.interval(first.accuracy, first.ci_low, first.ci_high)
+    text = common.interval(first.accuracy, first.ci_low, first.ci_high)
     if len(rows) > 1:
         text += f" ({rows.accuracy.min():.3f}-{rows.accuracy.max():.3f})"
     return text
@@ -367,7 +367,7 @@ def paired_table(paired):
     shown = paired.b.isin(SHOWN[:2])
     same = pd.concat([paired[(paired.k_a == paired.k_b) & shown], paired[paired.k_b == 0]])
     same = same.copy()
-    same["cell"] = [protocol.interval(r.difference, r.ci_low, r.ci_high, signed=True)
+    same["cell"] = [common.interval(r.difference, r.ci_low, r.ci_high, signed=True)
                     for r in same.itertuples()]
     wide = same.pivot_table(index=["a", "b"], columns="k_a", values="cell", aggfunc="first",
                             sort=False)
@@ -381,7 +381,7 @@ def goal_table(paired):
     return goal.assign(**{
         "k = 30": goal.accuracy_a.round(3), "255 from scratch": goal.accuracy_b.round(3),
         "difference [95 % CI]": [
-            protocol.interval(r.difference, r.ci_low, r.ci_high, signed=True)
+            common.interval(r.difference, r.ci_low, r.ci_high, signed=True)
             for r in goal.itertuples()],
         "goal": ["met" if r.difference >= 0 else f"missed by {-r.difference:.3f}"
                  for r in goal.itertuples()],
@@ -428,18 +428,18 @@ def page(runs_table, paired, n_held: int) -> str:
         "were added for that reason. k is the planned count: a drawn recording whose "
         "object bounced keeps 2 contacts (89 and 254 in some draws; `finetune_runs.csv` "
         "has the counts, fit times and epochs of every fit).", "",
-        protocol.markdown_table(accuracy_table(runs_table)), "",
+        common.markdown_table(accuracy_table(runs_table)), "",
         "Fit cost (wall-clock, one torch thread, 2 shared cores under load):", "",
-        protocol.markdown_table(cost_table(runs_table)), "",
+        common.markdown_table(cost_table(runs_table)), "",
         "## Paired comparisons (draw 0)", "",
         "Both methods' predictions on the same bootstrap resamples of the held-out "
         "recordings (`skcontact.evaluation.statistics.paired_bootstrap`); difference = a - b; "
         "against ConvTran from scratch (batch 16), Hydra from scratch and the pretrained "
         "network alone (every pair, MultiRocket and batch 256 included: "
         "`finetune_paired.csv`).",
-        "", protocol.markdown_table(paired_table(paired)), "",
+        "", common.markdown_table(paired_table(paired)), "",
         "## The goal: with the simulation, k = 30 at least as accurate as 255 from scratch",
-        "", protocol.markdown_table(goal_table(paired)), "",
+        "", common.markdown_table(goal_table(paired)), "",
     ])
 
 

@@ -50,9 +50,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import ClassVar
 
+import common
 import numpy as np
 import pandas as pd
-import protocol
 
 from skcontact.choices import TRAINING_OPTIONS
 from skcontact.evaluation import choose_per_decision_time
@@ -84,7 +84,7 @@ EARLY_RULES = {
 
 
 @dataclass
-class Settings(protocol.Settings):
+class Settings(common.Settings):
     decision_ms: tuple = (25, 50, 75, 100, 150, 200, 300)
     candidates: tuple = CANDIDATES
     folds: int = 3
@@ -99,7 +99,7 @@ def _fit_predict(clf, train, bench, settings):
     from skcontact.utils import torch_threads
 
     with torch_threads(settings.threads):
-        fitted = protocol.fit(clf, train)
+        fitted = common.fit(clf, train)
     return fitted.clf, fitted.clf.predict(bench.X), fitted.fit_s
 
 
@@ -112,7 +112,7 @@ def paper_family(train, bench, settings):
     from skcontact.presets import MODELS, paper_pipeline
 
     names = {"gru": "GRU", "lstm": "LSTM", "convtran": "ConvTran"}
-    pipelines = [paper_pipeline(m, **protocol.fit_params(settings.quick)).set_params(random_state=0)
+    pipelines = [paper_pipeline(m, **common.fit_params(settings.quick)).set_params(random_state=0)
                  for m in MODELS]
     fitted = Parallel(n_jobs=settings.jobs)(
         delayed(_fit_predict)(p, train, bench, settings) for p in pipelines)
@@ -137,7 +137,7 @@ def skcontact_family(train, bench, cv, settings):
     best = choose_per_decision_time(cv)
     pipelines = sorted({(r.decides_at, r.candidate) for r in best.itertuples()})
     fitted = Parallel(n_jobs=settings.jobs)(
-        delayed(_fit_predict)(protocol.decide_at(at, candidate, quick=settings.quick), train,
+        delayed(_fit_predict)(common.decide_at(at, candidate, quick=settings.quick), train,
                               bench, settings)
         for at, candidate in pipelines)
     fitted = dict(zip(pipelines, fitted, strict=True))
@@ -152,7 +152,7 @@ def skcontact_family(train, bench, cv, settings):
         predictions["skcontact (CV-chosen)", row.decision_ms] = y_pred
         print(f"skcontact {row.decision_ms:5.0f} ms: {row.candidate} deciding at "
               f"{row.decides_at:.0f} ms, benchmark "
-              f"{protocol.interval(result['accuracy'], result['ci_low'], result['ci_high'])}",
+              f"{common.interval(result['accuracy'], result['ci_low'], result['ci_high'])}",
               flush=True)
     return rows, predictions
 
@@ -168,7 +168,7 @@ def calibrated_rule(train, settings) -> tuple[str, dict]:
     from skcontact.evaluation import calibrate_confidence
     from skcontact.presets import paper_pipeline
 
-    pipeline = paper_pipeline("convtran", **protocol.fit_params(settings.quick)).set_params(
+    pipeline = paper_pipeline("convtran", **common.fit_params(settings.quick)).set_params(
         random_state=0)
     found = calibrate_confidence(pipeline, train.X, train.y, train.groups,
                                  max_drop=EXIT_MAX_DROP, cv=settings.folds,
@@ -250,7 +250,7 @@ def plot(frontier: pd.DataFrame, path: Path) -> Path:
     ax.set_ylabel("accuracy on the benchmark split")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, ncol=2, loc="lower right")
-    return protocol.save_figure(figure, path)
+    return common.save_figure(figure, path)
 
 
 def verdicts(pairs: pd.DataFrame) -> list[str]:
@@ -266,7 +266,7 @@ def verdicts(pairs: pd.DataFrame) -> list[str]:
         text += f", below {len(losses)}"
         if len(losses):
             text += " (" + ", ".join(
-                f"{r.against} by {protocol.interval(-r.difference, -r.ci_high, -r.ci_low)}"
+                f"{r.against} by {common.interval(-r.difference, -r.ci_high, -r.ci_low)}"
                 for r in losses.itertuples()) + ")"
         lines.append(text + ".")
     return lines
@@ -279,7 +279,7 @@ def _candidates_option(settings) -> str:
 
 
 def page(settings, frontier, cv, pairs, early, train, bench, total_s) -> str:
-    table = frontier.assign(cell=[protocol.interval(r.accuracy, r.ci_low, r.ci_high)
+    table = frontier.assign(cell=[common.interval(r.accuracy, r.ci_low, r.ci_high)
                                   for r in frontier.itertuples()]).pivot_table(
         index="method", columns="decision_ms", values="cell", aggfunc="first", sort=False)
     table.columns = [f"{c:.0f} ms" for c in table.columns]
@@ -291,7 +291,7 @@ def page(settings, frontier, cv, pairs, early, train, bench, total_s) -> str:
         f"Command: `python benchmarks/bench_frontier.py{' --quick' if settings.quick else ''}"
         f"{' --jobs ' + str(settings.jobs) if settings.jobs > 1 else ''}"
         f"{_candidates_option(settings)}`."
-        f" {protocol.environment(settings.threads)}. Total {total_s / 60:.0f} min.",
+        f" {common.environment(settings.threads)}. Total {total_s / 60:.0f} min.",
         "",
         f"Fitted on the training split ({len(train)} contacts of {len(set(train.groups))} "
         f"recordings), scored once on the benchmark split ({len(bench)} contacts of "
@@ -301,7 +301,7 @@ def page(settings, frontier, cv, pairs, early, train, bench, total_s) -> str:
         "",
         "## Accuracy at each decision time",
         "",
-        protocol.markdown_table(table.reset_index()),
+        common.markdown_table(table.reset_index()),
         "",
         "![frontier](frontier.png)",
         "",
@@ -314,11 +314,11 @@ def page(settings, frontier, cv, pairs, early, train, bench, total_s) -> str:
         "",
         "## What the cross-validation chose (training recordings only)",
         "",
-        protocol.markdown_table(chosen.round(3)),
+        common.markdown_table(chosen.round(3)),
         "",
         "Recall of `human` of the chosen pipeline (benchmark): "
         + ", ".join(f"{r.decision_ms:.0f} ms {r.recall_human:.3f}" for r in human.itertuples())
-        + ". " + protocol.RECALL_NOTE,
+        + ". " + common.RECALL_NOTE,
         "",
         "## Early deciders (each contact its own decision time, over the 300 ms horizon)",
         "",
@@ -327,17 +327,17 @@ def page(settings, frontier, cv, pairs, early, train, bench, total_s) -> str:
         f"{settings.folds}-fold grouped CV on the training recordings (earliest mean decision "
         f"within {EXIT_MAX_DROP} of the full vote's out-of-fold accuracy).",
         "",
-        protocol.markdown_table(early.round(3)),
+        common.markdown_table(early.round(3)),
         "",
     ])
 
 
 def run(settings: Settings, out: Path) -> list[Path]:
     start = time.perf_counter()
-    train, bench = protocol.load_splits("train", "benchmark", quick=settings.quick)
+    train, bench = common.load_splits("train", "benchmark", quick=settings.quick)
     print(f"train {train!r}\nbenchmark {bench!r}", flush=True)
     paper_rows, predictions, models = paper_family(train, bench, settings)
-    cv = protocol.cross_validated(train, settings.decision_ms, settings.candidates,
+    cv = common.cross_validated(train, settings.decision_ms, settings.candidates,
                                   settings, folds=settings.folds)
     ours, ours_predictions = skcontact_family(train, bench, cv, settings)
     predictions.update(ours_predictions)
@@ -380,7 +380,7 @@ def main(argv=None) -> int:
     parser.add_argument("--anchors", type=Path, default=RESULTS,
                         help="folder of frontier_anchors.py's results (default "
                              "benchmarks/results)")
-    protocol.add_run_options(parser)
+    common.add_run_options(parser)
     parser.add_argument("--candidates", nargs="+", choices=CHOICES, default=None,
                         help="the candidates the CV chooses among (default: all)")
     args = parser.parse_args(argv)

@@ -15,7 +15,7 @@ Methods at 50 / 100 / 200 ms: the package's recommended practice
 (``skcontact.presets.recommended_classifier``, family ``skcontact``), Hydra and
 MultiRocket on the whole prefix (``baseline``), the paper's ConvTran pipeline fitted once
 and decided by its truncated vote (``paper``), networks trained to convergence under
-``protocol.py``. Intervals: 95 % recording-bootstrap (``frontier_row``).
+``common.py``. Intervals: 95 % recording-bootstrap (``frontier_row``).
 
 Scaling: the same window classifiers fitted on the first 85 / 170 / 340 / 680 / 1,360
 recordings of the generated scaling plan (nominal robot, new placements) and scored on the
@@ -36,9 +36,9 @@ import pickle
 import time
 from pathlib import Path
 
+import common
 import numpy as np
 import pandas as pd
-import protocol
 
 from skcontact.presets import PREFIX
 
@@ -141,7 +141,7 @@ def window_pipeline(method: str, d: int, seed: int = 0):
         base = method.removesuffix(PREFIX)
         # batches of NETWORK_BATCH: at the default 256, a few hundred contacts give one or
         # two steps per epoch and early stopping ends the fit before it learns (one class)
-        net = protocol.network(base, seed, batch_size=NETWORK_BATCH)
+        net = common.network(base, seed, batch_size=NETWORK_BATCH)
         return (f"{base}, whole prefix (batch {NETWORK_BATCH})", "baseline",
                 decide_at(d, net, prefix=True, random_state=seed))
     estimator = fast_classifier(method, random_state=seed)
@@ -152,7 +152,7 @@ def window_pipeline(method: str, d: int, seed: int = 0):
 def paper_network(model: str, seed: int = 0):
     from skcontact.presets import paper_pipeline
 
-    params = {"max_epochs": protocol.CAP_EPOCHS, "patience": protocol.PATIENCE, "verbose": 0}
+    params = {"max_epochs": common.CAP_EPOCHS, "patience": common.PATIENCE, "verbose": 0}
     return paper_pipeline(model, **params).set_params(random_state=seed)
 
 
@@ -189,7 +189,7 @@ def fitted_model(key: str, make, train):
         with path.open("rb") as f:
             return pickle.load(f)
     with torch_threads(1):
-        fitted = protocol.fit(make(), train)
+        fitted = common.fit(make(), train)
     print(f"fitted {key} in {fitted.fit_s:.0f} s (epochs {fitted.epochs_run}, best "
           f"{fitted.best_epoch})", flush=True)
     MODELS.mkdir(parents=True, exist_ok=True)
@@ -478,14 +478,14 @@ def own_robot_step(draws: int = 3):
                 rows.append({**r, "k": 0, "draw": 0})
                 for k in OWN_K:
                     for draw in range(draws if k < OWN_K[-1] else 1):
-                        ids = protocol.own_recordings(pool, k // 3, draw)
+                        ids = common.own_recordings(pool, k // 3, draw)
                         own = pool.subset(np.flatnonzero(np.isin(pool.groups, ids)))
                         for tag, data in (("robot-B only", own),
                                           ("built-in train + robot-B",
                                            ContactSet.concat([train, own]))):
                             _, _, clf = window_pipeline(method, d)
                             with torch_threads(1):
-                                protocol.fit(clf, data)
+                                common.fit(clf, data)
                             r = frontier_row(f"{method}, whole prefix, {tag} (scratch)",
                                              "baseline", d, held.y, clf.predict(held.X),
                                              held.groups)
@@ -513,11 +513,11 @@ def own_robot_pairs(train, pool, held) -> pd.DataFrame:
     def predict(data, d):
         _, _, clf = window_pipeline("Hydra", d)
         with torch_threads(1):
-            protocol.fit(clf, data)
+            common.fit(clf, data)
         return clf.predict(held.X)
 
     def own(k):
-        ids = protocol.own_recordings(pool, k // 3, 0)
+        ids = common.own_recordings(pool, k // 3, 0)
         return pool.subset(np.flatnonzero(np.isin(pool.groups, ids)))
 
     rows = []
@@ -612,7 +612,7 @@ def scaling_figure(scaling: pd.DataFrame, path: Path) -> Path:
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("benchmark accuracy (900 contacts, 95 % CI)")
     fig.tight_layout()
-    return protocol.save_figure(fig, path)
+    return common.save_figure(fig, path)
 
 
 def report(out: Path) -> None:
@@ -660,7 +660,7 @@ def paired_losses() -> str:
         "predicted by the model without its motion), on the same 900 benchmark contacts; "
         "loss = in-distribution minus leave-one-motion-out accuracy, 95 % paired bootstrap "
         "interval over recordings (`skcontact.evaluation.statistics.paired_bootstrap`).", "",
-        protocol.markdown_table(frame[["method", "new_motions", "decision_ms",
+        common.markdown_table(frame[["method", "new_motions", "decision_ms",
                                        "in_distribution", "leave_one_motion_out", "loss",
                                        "ci_low", "ci_high", "n_contacts"]].round(3)), ""])
 
@@ -686,7 +686,7 @@ def selection() -> str:
         "cross-validation on the built-in training split (`--step select`; never the scored "
         f"contacts) gains at least {SELECT_MARGIN} over the plain method (`{plain}`); the "
         "table above shows every option's scores under every shift for the record, not as "
-        "a choice.", "", protocol.markdown_table(frame.round(3)), "",
+        "a choice.", "", common.markdown_table(frame.round(3)), "",
         "Cross-validated change (option minus plain):", "", *verdicts, ""])
 
 
@@ -719,14 +719,14 @@ def own_robot_tables(out: Path) -> str:
              "interval; below, the mean and range over the draws (3 for k < 255). The "
              "network pretrained on the generated set and fine-tuned on these contacts "
              "(`init_from`) is `bench_finetune.py`'s, in `finetune.md`.", "",
-             protocol.markdown_table(first[["method", "k", "k_contacts", "decision_ms"]]
+             common.markdown_table(first[["method", "k", "k_contacts", "decision_ms"]]
                                      .assign(**{"accuracy [95 % CI]": [
                                          f"{r.accuracy:.3f} [{r.ci_low:.3f}, {r.ci_high:.3f}]"
                                          for r in first.itertuples()]})), "",
-             protocol.markdown_table(spread.round(3)), ""]
+             common.markdown_table(spread.round(3)), ""]
     if paired.exists():
         lines += ["Paired bootstrap (the same held-out recordings resampled for both):", "",
-                  protocol.markdown_table(pd.read_csv(paired).round(3)), ""]
+                  common.markdown_table(pd.read_csv(paired).round(3)), ""]
     return "\n".join(lines)
 
 
@@ -748,21 +748,21 @@ def page(table, scaling, signals, per_motion) -> str:
              "(simulates the generated plans into the user's cache, "
              "`skcontact.simulation.generated`), then `python "
              "benchmarks/bench_generalisation.py --step shift`, `--step scaling`, `--step "
-             "report --out benchmarks/results`. " + protocol.environment(1), "",
+             "report --out benchmarks/results`. " + common.environment(1), "",
              "Every fit on recordings never scored; networks trained to convergence "
-             f"(early stopping, patience {protocol.PATIENCE}, cap {protocol.CAP_EPOCHS}); "
+             f"(early stopping, patience {common.PATIENCE}, cap {common.CAP_EPOCHS}); "
              "intervals: 95 % bootstrap over recordings. Nothing was tuned on these "
              "contacts: the recommended configuration is the frontier's (grouped CV on the "
              "training split; the accuracy rows of `skcontact.presets.builtin_recommendations()`,"
              " those of 2026-12-21 before the compute cap — at 100 ms the same as the deployable"
              " row), robot B's parameters were "
              "fixed before any score.", "",
-             "## Generalisation table", "", protocol.markdown_table(_fmt(table)), ""]
+             "## Generalisation table", "", common.markdown_table(_fmt(table)), ""]
     if len(per_motion):
         lines += ["## Leave-one-motion-out, per motion (benchmark contacts)", "",
                   "Unseen: the held-out motion's contacts; seen: the other four motions' "
                   "contacts, by the same model.", "",
-                  protocol.markdown_table(per_motion[["method", "decision_ms", "motion",
+                  common.markdown_table(per_motion[["method", "decision_ms", "motion",
                                                       "unseen_accuracy", "seen_accuracy",
                                                       "n_unseen", "train_contacts"]].round(3)),
                   ""]
@@ -771,7 +771,7 @@ def page(table, scaling, signals, per_motion) -> str:
                   "Training sets: the first n recordings of the generated scaling plan "
                   "(nominal robot, placements in no built-in split), balanced over motions "
                   "and classes. Figure: `scaling.png`.", "",
-                  protocol.markdown_table(_fmt(scaling.sort_values(
+                  common.markdown_table(_fmt(scaling.sort_values(
                       ["decision_ms", "method", "train_contacts"]))), ""]
     lines += ["## How far each shift moves the signals", "",
               "Per channel (`skcontact.evaluation.channel_shift`, over contacts and the 100 "
@@ -782,7 +782,7 @@ def page(table, scaling, signals, per_motion) -> str:
               "other placements) against the benchmark split; "
               "and each motion against the other four (benchmark split), |mean shift| and "
               "spread ratio averaged over the five motions.", "",
-              protocol.markdown_table(signals.round(3)), ""]
+              common.markdown_table(signals.round(3)), ""]
     return "\n".join(lines)
 
 

@@ -4,7 +4,7 @@ Measured by repeated grouped cross-validation on the built-in *training* split o
 (recordings held out whole, ``RepeatedRecordingCV``): the benchmark split is not looked at
 here — the frontier run (``bench_frontier.py``) scores the chosen configurations on it,
 once. Every option is applied to two base pipelines of the frontier, each deciding exactly
-at ``d`` ms after the onset (``protocol.decide_at``, as the frontier's):
+at ``d`` ms after the onset (``common.decide_at``, as the frontier's):
 
 * ``MultiRocket prefix`` — one window from the segment's start to ``d``, MultiRocket;
 * ``Hydra prefix`` — the same window, ``skcontact.classifiers.convolution_based.HydraClassifier``;
@@ -38,9 +38,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import ClassVar
 
+import common
 import numpy as np
 import pandas as pd
-import protocol
 
 from skcontact.choices import TRAINING_OPTIONS
 from skcontact.presets import OPTION_SEP
@@ -55,7 +55,7 @@ DEFAULT_OPTIONS = {"MultiRocket prefix": OPTIONS, "Hydra prefix": OPTIONS,
 
 
 @dataclass
-class Settings(protocol.Settings):
+class Settings(common.Settings):
     decision_ms: tuple = (50, 100, 200)
     bases: tuple = BASES
     options: tuple | None = None  # None: DEFAULT_OPTIONS of each base
@@ -69,8 +69,8 @@ def _fold(d, base, option, repeat, fit_idx, held_idx, data, settings) -> dict:
 
     candidate = base if option == "none" else f"{base}{OPTION_SEP}{option}"
     with torch_threads(settings.threads):
-        clf = protocol.decide_at(d, candidate, quick=settings.quick)
-        fitted = protocol.fit(clf, data.subset(fit_idx))
+        clf = common.decide_at(d, candidate, quick=settings.quick)
+        fitted = common.fit(clf, data.subset(fit_idx))
         predicted = fitted.clf.predict(data.X[held_idx])
     return {"decision_ms": d, "base": base, "option": option, "repeat": repeat,
             "index": held_idx, "predicted": predicted, "fit_s": fitted.fit_s}
@@ -130,10 +130,10 @@ def page(settings, per_repeat, pairs, train, total_s) -> str:
     from skcontact.presets import AUGMENTATION, ENSEMBLE_MEMBERS
 
     shown = pairs.copy()
-    shown["accuracy [95 % CI]"] = [protocol.interval(r.accuracy, r.ci_low, r.ci_high)
+    shown["accuracy [95 % CI]"] = [common.interval(r.accuracy, r.ci_low, r.ci_high)
                                    for r in shown.itertuples()]
     shown["option − none [95 % CI]"] = [
-        protocol.interval(r.difference, r.diff_low, r.diff_high, signed=True)
+        common.interval(r.difference, r.diff_low, r.diff_high, signed=True)
         for r in shown.itertuples()]
     fit = per_repeat.groupby(["decision_ms", "base", "option"], sort=False).fit_s.median()
     shown["median fit (s)"] = [f"{fit[r.decision_ms, r.base, r.option]:.1f}"
@@ -143,7 +143,7 @@ def page(settings, per_repeat, pairs, train, total_s) -> str:
     command = "python benchmarks/bench_options.py " + " ".join(sys.argv[1:])
     return "\n".join([
         "# Training options: channel scaling, augmentation, seed ensembles", "",
-        f"Command: `{command.strip()}`. {protocol.environment(settings.threads)}. "
+        f"Command: `{command.strip()}`. {common.environment(settings.threads)}. "
         f"Total {total_s / 60:.0f} min.", "",
         f"Training split only ({len(train.y)} contacts of {len(np.unique(train.groups))} "
         f"recordings): {settings.repeats} × {settings.folds}-fold grouped cross-validation "
@@ -154,14 +154,14 @@ def page(settings, per_repeat, pairs, train, total_s) -> str:
         "contacts. Augmentation: "
         + ", ".join(f"{k}={v}" for k, v in AUGMENTATION.items())
         + f"; seed ensemble: {ENSEMBLE_MEMBERS} members (2 in --quick).", "",
-        protocol.markdown_table(shown[columns]), ""])
+        common.markdown_table(shown[columns]), ""])
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
     parser.add_argument("--quick", action="store_true", help="a smoke test: tiny data, 1 d")
     parser.add_argument("--out", type=Path, default=RESULTS, help="results folder")
-    protocol.add_run_options(parser)
+    common.add_run_options(parser)
     parser.add_argument("--bases", nargs="+", choices=BASES, default=None,
                         help="base pipelines (default: all)")
     parser.add_argument("--options", nargs="+", choices=OPTIONS, default=None,
@@ -171,7 +171,7 @@ def main(argv=None) -> int:
     chosen = Settings.from_args(args, bases=tuple(args.bases or BASES),
                                 options=tuple(args.options) if args.options else None)
     start = time.perf_counter()
-    (train,) = protocol.load_splits("train", quick=chosen.quick)
+    (train,) = common.load_splits("train", quick=chosen.quick)
     per_repeat, pairs = tables(cross_validated(train, chosen), train)
     args.out.mkdir(parents=True, exist_ok=True)
     per_repeat.to_csv(args.out / "options.csv", index=False)

@@ -1,7 +1,7 @@
 """The paper's experiments on the built-in data set, trained to convergence, beside baselines.
 
 Trained on the built-in training recordings, scored on the test recordings (other object
-placements); every network fit follows ``protocol.py`` (the package defaults, early stopping
+placements); every network fit follows ``common.py`` (the package defaults, early stopping
 on validation recordings, a cap no fit reaches):
 
 1. the preprocessing grid — fixed vs sliding windows × Δoffset × Δstep (the paper's 18
@@ -34,9 +34,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import ClassVar
 
+import common
 import numpy as np
 import pandas as pd
-import protocol
 
 RESULTS = Path(__file__).resolve().parent / "results"
 MODELS = ("LSTM", "GRU", "ConvTran")
@@ -46,7 +46,7 @@ BASELINES = ("dummy", "minirocket", "arsenal", "knn-dtw", "summary", "convtran-s
 
 
 @dataclass
-class Settings(protocol.Settings):
+class Settings(common.Settings):
     """What one run does: the full run, or its quick variant."""
 
     offsets_ms: tuple = (5, 15, 25, 50, 75, 100)
@@ -82,7 +82,7 @@ def pipeline(model: str, config: dict, data, settings: Settings, seed: int):
     from skcontact.registry import make_baseline
 
     if model in MODELS:
-        estimator = protocol.network(model, seed, quick=settings.quick)
+        estimator = common.network(model, seed, quick=settings.quick)
     else:
         params = settings.baseline_params.get(model, {})
         estimator = make_baseline(model, random_state=seed, **params)
@@ -96,7 +96,7 @@ def _fit_one(model, config, data, settings, seed):
     from skcontact.utils import torch_threads
 
     with torch_threads(settings.threads):
-        return protocol.fit(pipeline(model, config, data, settings, seed), data)
+        return common.fit(pipeline(model, config, data, settings, seed), data)
 
 
 def fit_many(jobs: list[tuple], data, settings: Settings) -> list:
@@ -251,7 +251,7 @@ def baseline_stage(train, test, config, names, settings) -> list[dict]:
                                                 settings), strict=True):
             rows.append(final_row(name, choice, result, test, seed))
         print(f"baseline {name}: {rule.kind} N_p={int(rule.n_predictions)} test "
-              f"{protocol.mean_std([r['accuracy'] for r in rows if r['model'] == name])}",
+              f"{common.mean_std([r['accuracy'] for r in rows if r['model'] == name])}",
               flush=True)
     return rows
 
@@ -267,7 +267,7 @@ def intervals(rows, test) -> pd.DataFrame:
             continue
         ci = bootstrap_accuracy(test.y, row["predicted"], test.groups, random_state=0)
         table.append({"model": row["model"], "accuracy (seed 0)":
-                      protocol.interval(ci.estimate, ci.ci_low, ci.ci_high),
+                      common.interval(ci.estimate, ci.ci_low, ci.ci_high),
                       "n contacts": ci.n_contacts, "n recordings": ci.n_groups})
     return pd.DataFrame(table)
 
@@ -287,7 +287,7 @@ def comparisons(best_model, final_rows, base_rows, test) -> pd.DataFrame:
         exact = mcnemar(test.y, best["predicted"], other["predicted"])
         table.append({
             "against": other["model"],
-            f"{best_model} − it": protocol.interval(paired.difference, paired.ci_low,
+            f"{best_model} − it": common.interval(paired.difference, paired.ci_low,
                                                     paired.ci_high, signed=True),
             "bootstrap p": f"{paired.p_value:.3f}", "McNemar p": f"{exact.p_value:.3f}",
             "only best right": exact.a_only, "only it right": exact.b_only,
@@ -301,7 +301,7 @@ def summarise(rows) -> pd.DataFrame:
     for model, group in frame.groupby("model", sort=False):
         first = group.iloc[0]
         out.append({
-            "model": model, "test accuracy (mean ± std over seeds)": protocol.mean_std(
+            "model": model, "test accuracy (mean ± std over seeds)": common.mean_std(
                 group.accuracy),
             "CV accuracy (train)": f"{first.cv_accuracy:.3f}", "windows": first.config,
             "voting": f"{first.kind}, N_p={first.n_predictions}",
@@ -334,13 +334,13 @@ def figures(out, grid_scored, voting, confusion, best_model, selected, n_seeds) 
         rule = "HV" if choice["kind"] == "hard" else "SV"
         plot_preprocessing(rows, ax=ax, title=f"{model} ({rule}, N_p={choice['n_predictions']})")
     axes[0][0].set_ylabel("test accuracy (seed 0)")
-    paths = [protocol.save_figure(figure, out / "paper_preprocessing.png")]
+    paths = [common.save_figure(figure, out / "paper_preprocessing.png")]
     figure, ax = plt.subplots(figsize=(6.4, 4.0), layout="constrained")
     plot_voting(voting[voting.n_predictions > 1], ax=ax,
                 title="Voting on each model's selected configuration (test)")
-    paths.append(protocol.save_figure(figure, out / "paper_voting.png"))
+    paths.append(common.save_figure(figure, out / "paper_voting.png"))
     ax = plot_confusion_matrix(confusion, title=f"{best_model}, test, {n_seeds} seeds pooled")
-    paths.append(protocol.save_figure(ax.figure, out / "paper_confusion.png"))
+    paths.append(common.save_figure(ax.figure, out / "paper_confusion.png"))
     return paths
 
 
@@ -378,8 +378,8 @@ def findings(grid_scored, voting) -> list[str]:
     for model, rows in voting.groupby("model", sort=False):
         single = rows[rows.n_predictions == 1].accuracy
         voted = rows[(rows.n_predictions == 15) & (rows.kind == "hard")].accuracy
-        lines.append(f"- voting, {model}: one window {protocol.mean_std(single)} → hard vote "
-                     f"over 15 {protocol.mean_std(voted)} (mean ± std over seeds).")
+        lines.append(f"- voting, {model}: one window {common.mean_std(single)} → hard vote "
+                     f"over 15 {common.mean_std(voted)} (mean ± std over seeds).")
     return lines
 
 
@@ -394,15 +394,15 @@ def report(settings, train, test, tables, best_model, total_s) -> str:
         "",
         f"Command: `python benchmarks/bench_paper.py{' --quick' if settings.quick else ''}"
         f"{f' --jobs {settings.jobs}' if settings.jobs > 1 else ''}`. "
-        f"{protocol.environment(settings.threads)}. Total {total_s / 60:.0f} min.",
+        f"{common.environment(settings.threads)}. Total {total_s / 60:.0f} min.",
         "",
         f"Training: {len(train)} contacts of {len(set(train.groups))} recordings; test: "
         f"{len(test)} contacts of {len(set(test.groups))} recordings (other object "
         "placements). Every network trains with its class defaults until early stopping on "
         "10 % of the training recordings (patience "
-        f"{protocol.fit_params(settings.quick)['patience']} epochs, best "
+        f"{common.fit_params(settings.quick)['patience']} epochs, best "
         "weights restored; cap "
-        f"{protocol.fit_params(settings.quick)['max_epochs']} epochs — the "
+        f"{common.fit_params(settings.quick)['max_epochs']} epochs — the "
         "'cap reached' column counts fits that hit it).",
         "",
         f"Selection never looks at the test recordings: per model the {settings.shortlist} "
@@ -415,7 +415,7 @@ def report(settings, train, test, tables, best_model, total_s) -> str:
         "",
         "## Ranking on the test recordings (seed 0, 95 % interval: bootstrap over recordings)",
         "",
-        protocol.markdown_table(ranked),
+        common.markdown_table(ranked),
         "",
         f"## {best_model} (best by CV) against every other method, paired on the same contacts",
         "",
@@ -423,23 +423,23 @@ def report(settings, train, test, tables, best_model, total_s) -> str:
         "resampled jointly) and two paired tests. An interval that excludes 0 ranks the two; "
         "one that contains 0 means this test set cannot tell them apart.",
         "",
-        protocol.markdown_table(tables["comparisons"]),
+        common.markdown_table(tables["comparisons"]),
         "",
         "## Best configuration per model (mean ± std over seeds)",
         "",
-        protocol.markdown_table(summarise(tables["final"])),
+        common.markdown_table(summarise(tables["final"])),
         "",
         "## Baselines on the same windows and splits, each under its CV-chosen voting",
         "",
-        protocol.markdown_table(summarise(tables["baselines"])),
+        common.markdown_table(summarise(tables["baselines"])),
         "",
         f"## Per-class scores of {best_model} (mean ± std over seeds)",
         "",
-        protocol.markdown_table(tables["per_class"]),
+        common.markdown_table(tables["per_class"]),
         "",
         "## Preprocessing grid (test accuracy, seed 0, each model's selected voting rule)",
         "",
-        protocol.markdown_table(tables["grid"].pivot_table(
+        common.markdown_table(tables["grid"].pivot_table(
             index="config", columns="model", values="test_accuracy", sort=False)
             .reset_index().round(3)),
         "",
@@ -447,7 +447,7 @@ def report(settings, train, test, tables, best_model, total_s) -> str:
         "",
         "## Voting (test, each model's selected configuration, mean over seeds)",
         "",
-        protocol.markdown_table(tables["voting"].pivot_table(
+        common.markdown_table(tables["voting"].pivot_table(
             index=["kind", "n_predictions"], columns="model", values="accuracy", sort=False)
             .reset_index().round(3)),
         "",
@@ -466,7 +466,7 @@ def run(settings: Settings, out: Path) -> list[Path]:
     from skcontact.presets import paper_grid
 
     start = time.perf_counter()
-    train, test = protocol.load_splits("train", "test", quick=settings.quick)
+    train, test = common.load_splits("train", "test", quick=settings.quick)
     print(f"training data: {train}\ntest data:     {test}", flush=True)
     grid = paper_grid(settings.offsets_ms, settings.steps)
     fitted, grid_table, votes = grid_stage(train, test, grid, settings)
@@ -519,9 +519,9 @@ def main(argv=None) -> int:
                         help="one configuration, a few recordings and epochs: a smoke test")
     parser.add_argument("--out", type=Path, default=RESULTS,
                         help="folder for CSV, PNG and markdown (default benchmarks/results)")
-    parser.add_argument("--seeds", type=protocol.positive_int, default=None,
+    parser.add_argument("--seeds", type=common.positive_int, default=None,
                         help="seeds of the final fits (3)")
-    protocol.add_run_options(parser, jobs="fits run at once, each in its own process")
+    common.add_run_options(parser, jobs="fits run at once, each in its own process")
     args = parser.parse_args(argv)
     import matplotlib
 

@@ -22,7 +22,7 @@ import tracemalloc
 from pathlib import Path
 
 import numpy as np
-from protocol import machine, plausible_recording, versions
+from common import machine, plausible_recording, versions
 
 from skcontact.datasets import SIGNALS, read_recording, write_recording
 from skcontact.datasets.raw import ALL_DATA, BLOCK_LINES

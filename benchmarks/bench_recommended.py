@@ -19,9 +19,9 @@ import sys
 import time
 from pathlib import Path
 
+import common
 import numpy as np
 import pandas as pd
-import protocol
 
 RESULTS = Path(__file__).resolve().parent / "results"
 
@@ -42,7 +42,7 @@ def measure(budget, train, bench, n_repeats) -> dict:
     from skcontact.utils import torch_threads
 
     with torch_threads(1):
-        fitted = protocol.fit(recommended_classifier(budget, random_state=0), train)
+        fitted = common.fit(recommended_classifier(budget, random_state=0), train)
         clf = fitted.clf
         # one contact a call, cycling through the benchmark's; one warm-up call first
         compute_ms = median_call_ms(clf.predict, bench.X[:, None], n_repeats=n_repeats,
@@ -71,7 +71,7 @@ def table(rows, bench) -> pd.DataFrame:
 def page(frame, total_s, quick) -> str:
     shown = frame.copy()
     shown["benchmark accuracy [95 % CI]"] = [
-        protocol.interval(r.accuracy, r.ci_low, r.ci_high) for r in shown.itertuples()]
+        common.interval(r.accuracy, r.ci_low, r.ci_high) for r in shown.itertuples()]
     shown["human recall"] = ["—" if np.isnan(r) else f"{r:.3f}" for r in shown.recall_human]
     shown["fit (s)"] = [f"{r:.1f}" for r in shown.fit_s]
     shown["one decision (ms)"] = [f"{r:.2f}" for r in shown.decision_ms_compute]
@@ -80,7 +80,7 @@ def page(frame, total_s, quick) -> str:
     return "\n".join([
         "# The recommended configuration per decision-time budget", "",
         f"Command: `python benchmarks/bench_recommended.py{' --quick' if quick else ''}`. "
-        f"{protocol.environment(1)}. Total {total_s / 60:.1f} min.", "",
+        f"{common.environment(1)}. Total {total_s / 60:.1f} min.", "",
         "`skcontact.presets.recommended_classifier(budget, random_state=0)`: the candidate "
         "that grouped cross-validation on the training split chose at that budget among "
         "those within `COMPUTE_CAP_MS` of streamed compute per decision (`deployable.md`). "
@@ -88,7 +88,7 @@ def page(frame, total_s, quick) -> str:
         "time by the estimator's `predict` (median, one torch thread; the streaming "
         "backends are faster, `streaming_recommended.md`), scored once on the 900 "
         "benchmark contacts (95 % recording-level bootstrap interval).", "",
-        protocol.markdown_table(shown[columns]), "", protocol.RECALL_NOTE, ""])
+        common.markdown_table(shown[columns]), "", common.RECALL_NOTE, ""])
 
 
 def main(argv=None) -> int:
@@ -99,8 +99,8 @@ def main(argv=None) -> int:
     from skcontact.presets import builtin_recommendations
 
     start = time.perf_counter()
-    (train,) = protocol.load_splits("train", quick=args.quick)
-    (bench,) = protocol.load_splits("benchmark", quick=args.quick)
+    (train,) = common.load_splits("train", quick=args.quick)
+    (bench,) = common.load_splits("benchmark", quick=args.quick)
     budgets = [100, 150] if args.quick else list(builtin_recommendations().rows["deployable"])
     rows = []
     for budget in budgets:

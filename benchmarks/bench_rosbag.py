@@ -37,7 +37,7 @@ from skcontact.testing import as_published as publish
 from skcontact.testing import write_rosbag
 
 sys.path.insert(0, str(Path(__file__).parent))
-from protocol import machine, plausible_recording, versions
+from common import machine, plausible_recording, versions
 
 RESULTS = Path(__file__).parent / "results" / "rosbag.md"
 TOPIC = {s.name: s.topic for s in STATE_LAYOUTS}

@@ -42,10 +42,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import ClassVar
 
+import common
 import joblib
 import numpy as np
 import pandas as pd
-import protocol
 
 #: The guaranteed recalls 1 - alpha, and the confidence 1 - delta of every guarantee.
 RECALLS = (0.90, 0.95, 0.98)
@@ -60,7 +60,7 @@ CACHE = Path(__file__).parent / ".cache" / "safety"
 
 
 @dataclass
-class Settings(protocol.Settings):
+class Settings(common.Settings):
     """The run: draws of the check, CV folds of the choice, ensemble members."""
 
     draws: int = 200
@@ -118,7 +118,7 @@ def fitted(name, clf, train, decision_ms, settings, tag=""):
     if not settings.quick and path.exists():
         return joblib.load(path)
     start = time.perf_counter()
-    protocol.fit(clf, train)
+    common.fit(clf, train)
     print(f"  fitted {name} at {decision_ms:g} ms in {time.perf_counter() - start:.0f} s",
           flush=True)
     if not settings.quick:
@@ -164,7 +164,7 @@ def out_of_fold(tag, name, clf, data, settings) -> tuple[np.ndarray, np.ndarray]
     cv = recording_cv(n_splits=settings.folds, random_state=0)
     for fit_rows, held in cv.split(data.X, y, data.groups):
         fold = clone(clf)
-        protocol.fit(fold, data.subset(fit_rows))
+        common.fit(fold, data.subset(fit_rows))
         held_scores = scores(fold, data.subset(held))
         p_human[held], own[held] = held_scores.p_human, held_scores.own
     own = own.astype(str)
@@ -336,7 +336,7 @@ def figure(curves, checks, path):
                  "(lines: threshold swept on the pooled held-out splits; dots: guaranteed "
                  "0.90 / 0.95, median of the draws)", fontsize=8)
     ax.legend(title="decides at", fontsize=8)
-    return protocol.save_figure(fig, path)
+    return common.save_figure(fig, path)
 
 
 def curve(s: Scores, y):
@@ -390,8 +390,8 @@ def generated_calibration(n_recordings, out: Path) -> None:
 
     accuracy = builtin_recommendations().rows["accuracy"]
     calibration = load_simulated_contacts("training", n_recordings)
-    (train,) = protocol.load_splits("train")  # only if a fitted model is not cached
-    held_out = dict(zip(("benchmark", "test"), protocol.load_splits("benchmark", "test"),
+    (train,) = common.load_splits("train")  # only if a fitted model is not cached
+    held_out = dict(zip(("benchmark", "test"), common.load_splits("benchmark", "test"),
                         strict=True))
     choices = pd.read_csv(out / "safety_choice.csv")
     human = np.asarray(calibration.y) == "human"
@@ -417,7 +417,7 @@ def generated_calibration(n_recordings, out: Path) -> None:
     lines = [
         f"# The guarantee calibrated on {n_recordings} generated recordings", "",
         f"`python benchmarks/bench_safety.py --generated {n_recordings}` "
-        f"({protocol.environment(None)}). The chosen configurations of `safety.md` "
+        f"({common.environment(None)}). The chosen configurations of `safety.md` "
         "(fitted on the training split), calibrated by `RecallGuarantee(..., "
         f"confidence={CONFIDENCE})` on the first {n_recordings} recordings of the "
         "simulator's generated `scaling` plan (`skcontact.simulation.generated`: placements "
@@ -431,15 +431,15 @@ def generated_calibration(n_recordings, out: Path) -> None:
     for _, r in table.iterrows():
         lines.append(
             f"| {r['decision_ms']:g} ms | {r['recall']} | {r['scored_on']} | "
-            f"{protocol.interval(r['human_recall'], r['recall_low'], r['recall_high'])} | "
-            f"{protocol.interval(r['false_alarms'], r['alarms_low'], r['alarms_high'])} | "
+            f"{common.interval(r['human_recall'], r['recall_low'], r['recall_high'])} | "
+            f"{common.interval(r['false_alarms'], r['alarms_low'], r['alarms_high'])} | "
             f"{r['accuracy']:.3f} | {r['threshold']:.3g} |")
     lines += [
         "", f"## The check: {Settings().draws} calibration draws of the pooled recordings", "",
         f"The generated, benchmark and test recordings pooled ({len(np.unique(pool_groups))} "
         "recordings); each draw calibrates on two thirds of each class's recordings and "
         "scores the other third; columns as in `safety.md`'s check.", "",
-        protocol.markdown_table(checks_table.round(3))]
+        common.markdown_table(checks_table.round(3))]
     (out / "safety_generated.md").write_text("\n".join(lines) + "\n")
 
 
@@ -565,7 +565,7 @@ def trained_on_generated(n_recordings, out: Path, decisions, settings) -> None:
     fit_set = ContactSet.concat([load_panda_contacts("train"),
                                  simulated.subset(np.flatnonzero(simulated.groups < first))])
     calibration = simulated.subset(np.flatnonzero(simulated.groups >= first))
-    held_out = dict(zip(("benchmark", "test"), protocol.load_splits("benchmark", "test"),
+    held_out = dict(zip(("benchmark", "test"), common.load_splits("benchmark", "test"),
                         strict=True))
     human = np.asarray(calibration.y) == "human"
     pool_y, pool_groups = pooled(calibration, *held_out.values())
@@ -607,7 +607,7 @@ def trained_report(n_recordings, settings, fit_set, calibration, table, checks,
         f"# The guarantee with {n_recordings} generated recordings: half to fit, half to "
         "calibrate", "",
         f"`python benchmarks/bench_safety.py --train-generated {n_recordings}` "
-        f"({protocol.environment(1)}). Fitted on the training split and the generated "
+        f"({common.environment(1)}). Fitted on the training split and the generated "
         f"`scaling` recordings [0, {first}) ({len(fit_set)} contacts of "
         f"{len(np.unique(fit_set.groups))} recordings); calibrated by "
         f"`calibrate_threshold(..., confidence={CONFIDENCE})` (what `RecallGuarantee.fit` "
@@ -623,7 +623,7 @@ def trained_report(n_recordings, settings, fit_set, calibration, table, checks,
         "calibration draws of the out-of-fold scores (two thirds of each class's "
         "recordings calibrate, the others count the false alarms). The chosen one has the "
         "fewest of the last.", "",
-        protocol.markdown_table(choices.round(3)), "",
+        common.markdown_table(choices.round(3)), "",
         "## Guaranteed recall, scored on the held-out splits", "",
         "| decides at | classifier | decision | scored on | human recall | false alarms | "
         "accuracy | threshold |", "|---|---|---|---|---|---|---|---|"]
@@ -634,9 +634,9 @@ def trained_report(n_recordings, settings, fit_set, calibration, table, checks,
         name = r["method"] + (" (chosen)" if r["method"] == chosen[r["decision_ms"]] else "")
         lines.append(
             f"| {r['decision_ms']:g} ms | {name} | {decision} | {r['scored_on']} | "
-            f"{protocol.interval(r['human_recall'], r['recall_low'], r['recall_high'])} | "
-            f"{protocol.interval(r['false_alarms'], r['alarms_low'], r['alarms_high'])} | "
-            f"{protocol.interval(r['accuracy'], r['accuracy_low'], r['accuracy_high'])} | "
+            f"{common.interval(r['human_recall'], r['recall_low'], r['recall_high'])} | "
+            f"{common.interval(r['false_alarms'], r['alarms_low'], r['alarms_high'])} | "
+            f"{common.interval(r['accuracy'], r['accuracy_low'], r['accuracy_high'])} | "
             f"{r.get('threshold', np.nan):.3g} |")
     lines += [
         "", "## The check: calibration draws of the pooled recordings", "",
@@ -644,7 +644,7 @@ def trained_report(n_recordings, settings, fit_set, calibration, table, checks,
         '`recommended_classifier(b, aim="human_recall")` builds).',
         "", "The calibration, benchmark and test recordings pooled; each draw calibrates on "
         "two thirds of each class's recordings and scores the other third; columns as in "
-        "`safety.md`'s check.", "", protocol.markdown_table(checks.round(3)), ""]
+        "`safety.md`'s check.", "", common.markdown_table(checks.round(3)), ""]
     return "\n".join(lines)
 
 
@@ -655,13 +655,13 @@ def main(argv=None):
     parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
     parser.add_argument("--quick", action="store_true",
                         help="a smoke test: 100 ms only, 2 folds, 2 members, 10 draws")
-    parser.add_argument("--generated", type=protocol.positive_int, default=None, metavar="N",
+    parser.add_argument("--generated", type=common.positive_int, default=None, metavar="N",
                         help="only calibrate the chosen configurations (fitted by a full "
                              "run) on the first N recordings of the simulator's generated "
                              "'scaling' plan (skcontact.simulation.generated, placements "
                              "in no built-in split) and score them on the benchmark and test "
                              "splits: safety_generated.md / .csv")
-    parser.add_argument("--train-generated", type=protocol.positive_int, default=None,
+    parser.add_argument("--train-generated", type=common.positive_int, default=None,
                         metavar="N",
                         help="fit the candidates on the training split and the first half "
                              "of N generated 'scaling' recordings, choose by CV on that, "
@@ -675,7 +675,7 @@ def main(argv=None):
     settings = Settings.from_args(args)
     if args.train_generated:
         return trained_on_generated(args.train_generated, args.out, args.decisions, settings)
-    train, calibration, test = protocol.load_splits("train", "benchmark", "test")
+    train, calibration, test = common.load_splits("train", "benchmark", "test")
     pool_y = np.concatenate([calibration.y, test.y]).astype(str)
     pool_groups = np.concatenate([np.char.add("bm", np.asarray(calibration.groups, str)),
                                   np.char.add("t", np.asarray(test.groups, str))])
@@ -722,7 +722,7 @@ def report(settings, table, checks, quality, choices, suffix) -> str:
     lines = [
         "# Human-recall guarantee at every decision time", "",
         f"`python benchmarks/bench_safety.py{' --quick' if settings.quick else ''}` "
-        f"({protocol.environment(None)}). Candidates fitted on the training split; the "
+        f"({common.environment(None)}). Candidates fitted on the training split; the "
         "choice by 5-fold grouped CV on the training split only; guarantees "
         f"`RecallGuarantee(FrozenEstimator(clf), recall=r, confidence={CONFIDENCE})` "
         "calibrated on the benchmark split (300 recordings, 100 with human contacts) and "
@@ -734,9 +734,9 @@ def report(settings, table, checks, quality, choices, suffix) -> str:
         "shipped (plain: ridge heads, one-hot) against the same with "
         "`recommended_classifier(b, graded=True)` (temperature softmax of the ridge's "
         "decision values, `with_temperature`). ECE: top-label calibration error, 10 bins.",
-        "", protocol.markdown_table(quality.round(3)), "",
+        "", common.markdown_table(quality.round(3)), "",
         f"## The choice (the human-recall rows): out-of-fold false alarms at recall "
-        f"{CHOICE_RECALL}", "", protocol.markdown_table(choices.round(3)), "",
+        f"{CHOICE_RECALL}", "", common.markdown_table(choices.round(3)), "",
         "## The guarantee on the test split, chosen configuration", "",
         "| decides at | decision | human recall | false alarms | accuracy | threshold | "
         "certified bound |", "|---|---|---|---|---|---|---|",
@@ -750,9 +750,9 @@ def report(settings, table, checks, quality, choices, suffix) -> str:
             continue
         lines.append(
             f"| {r['decision_ms']:g} ms | {name} | "
-            f"{protocol.interval(r['human_recall'], r['recall_low'], r['recall_high'])} | "
-            f"{protocol.interval(r['false_alarms'], r['alarms_low'], r['alarms_high'])} | "
-            f"{protocol.interval(r['accuracy'], r['accuracy_low'], r['accuracy_high'])} | "
+            f"{common.interval(r['human_recall'], r['recall_low'], r['recall_high'])} | "
+            f"{common.interval(r['false_alarms'], r['alarms_low'], r['alarms_high'])} | "
+            f"{common.interval(r['accuracy'], r['accuracy_low'], r['accuracy_high'])} | "
             f"{r.get('threshold', np.nan):.3g} | {r.get('recall_bound', np.nan):.3f} |")
     lines += [
         "", f"Every candidate's rows: `safety{suffix}.csv`.", "",
@@ -765,7 +765,7 @@ def report(settings, table, checks, quality, choices, suffix) -> str:
         "sampling noise of its own: `below_target_minus_noise` counts the draws below "
         f"the level minus {NOISE_Z} standard errors of that noise (the one-sided 95 % "
         "margin, `noise_margin`), which should stay at most about δ.", "",
-        protocol.markdown_table(checks.round(3)), "",
+        common.markdown_table(checks.round(3)), "",
         f"![human recall vs false alarms](safety{suffix}.png)", "",
     ]
     return "\n".join(lines)

@@ -46,7 +46,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from protocol import load_splits, machine, pin, realtime_priority, rss_kb, versions
+from common import load_splits, machine, pin, realtime_priority, rss_kb, versions
 
 from skcontact import (
     ContactClassifier,

@@ -33,7 +33,7 @@ import warnings
 from pathlib import Path
 
 import numpy as np
-from protocol import environment, fit
+from common import environment, fit
 
 import skcontact
 from skcontact.datasets import load_panda_contacts

@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from protocol import environment, load_splits, positive_int
+from common import environment, load_splits, positive_int
 
 RESULTS = Path(__file__).parent / "results" / "torch_features.md"
 #: (row name, window classifier, decision time in ms, prefix?)

@@ -61,7 +61,7 @@ from skcontact.utils import torch_threads
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(ROOT / "benchmarks"))
-from protocol import machine, versions  # noqa: E402
+from common import machine, versions  # noqa: E402
 
 from reference_convtran import ReferenceConvTranModule  # noqa: E402
 

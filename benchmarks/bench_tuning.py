@@ -26,12 +26,12 @@ import tempfile
 import time
 from pathlib import Path
 
+import common
 import numpy as np
-import protocol
 
 
 def load(quick: bool, seed: int):
-    train, test = protocol.load_splits("train", "test", quick=quick, seed=seed)
+    train, test = common.load_splits("train", "test", quick=quick, seed=seed)
     return (train.X, train.y, train.groups), (test.X, test.y, test.groups)
 
 

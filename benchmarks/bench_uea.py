@@ -25,13 +25,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import ClassVar
 
-import protocol
+import common
 
 RESULTS = Path(__file__).resolve().parent / "results"
 
 
 @dataclass
-class Settings(protocol.Settings):
+class Settings(common.Settings):
     """What one run does: the full run, or ``--quick``."""
 
     sets: tuple = ("BasicMotions", "JapaneseVowels")
@@ -136,7 +136,7 @@ def run(settings: Settings, out: Path) -> list[Path]:
     results = pd.DataFrame(rows)
     grouped = results.groupby(["dataset", "model"], sort=False)
     summary = pd.DataFrame({
-        "accuracy": grouped.accuracy.apply(protocol.mean_std),
+        "accuracy": grouped.accuracy.apply(common.mean_std),
         "fit s (median)": grouped.fit_s.median().round(2),
         "predict test s (median)": grouped.predict_s.median().round(3),
         "predict 1 series ms (median)": grouped.predict_one_ms.median().round(2),
@@ -149,7 +149,7 @@ def run(settings: Settings, out: Path) -> list[Path]:
         "# Networks beside MiniRocket and sktime's ConvTran on sktime's UEA data sets",
         "",
         f"Command: `python benchmarks/bench_uea.py{' --quick' if settings.quick else ''}`. "
-        f"{protocol.environment(settings.threads)}. Total "
+        f"{common.environment(settings.threads)}. Total "
         f"{(time.perf_counter() - run_start) / 60:.0f} min.",
         "",
         "Each data set's own train/test split; accuracy mean ± std over seeds "
@@ -173,9 +173,9 @@ def main(argv=None) -> int:
                         help="BasicMotions, one seed, 2 epochs: a smoke test")
     parser.add_argument("--out", type=Path, default=RESULTS,
                         help="folder for uea.csv and uea.md (default benchmarks/results)")
-    parser.add_argument("--seeds", type=protocol.positive_int, default=None,
+    parser.add_argument("--seeds", type=common.positive_int, default=None,
                         help="seeds per model (3)")
-    protocol.add_run_options(parser, jobs=None, threads="torch threads")
+    common.add_run_options(parser, jobs=None, threads="torch threads")
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()

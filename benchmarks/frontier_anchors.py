@@ -42,7 +42,6 @@ Without aeon the aeon anchors are skipped with a note. Writes ``frontier_anchors
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import sys
 import time
 import warnings
@@ -50,8 +49,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import ClassVar
 
+import common
 import numpy as np
-import protocol
 from sklearn.base import BaseEstimator, ClassifierMixin, clone
 from sklearn.utils.validation import check_is_fitted
 
@@ -97,10 +96,6 @@ def _writeable_float64(X) -> np.ndarray:
     """A writeable, C-ordered float64 copy: window views are read-only, and sktime's and
     aeon's numba code has no signature for read-only arrays (MultiRocket crashes)."""
     return np.array(X, dtype=np.float64, order="C", copy=True)
-
-
-def has_aeon() -> bool:
-    return importlib.util.find_spec("aeon") is not None
 
 
 # -- window-level estimators that skcontact.registry does not have (aeon's) ----------------
@@ -189,7 +184,7 @@ EARLY = {
 
 
 @dataclass
-class Settings(protocol.Settings):
+class Settings(common.Settings):
     """What one run does: the full run, or ``--quick``."""
 
     decision_ms: tuple = ()
@@ -417,7 +412,7 @@ def run(settings: Settings, out: Path) -> list[Path]:
     from skcontact.evaluation import early_summary, frontier_row
 
     run_start = time.perf_counter()
-    train, bench = protocol.load_splits("train", "benchmark", quick=settings.quick)
+    train, bench = common.load_splits("train", "benchmark", quick=settings.quick)
     print(f"train {train!r}\nbenchmark {bench!r}", flush=True)
     rows, timings, early_rows, predictions = [], [], [], {}
     for d in settings.decision_ms:
@@ -430,7 +425,7 @@ def run(settings: Settings, out: Path) -> list[Path]:
             timings.append({"method": anchor.method, "decision_ms": float(d), "fit_s": fit_s,
                             "predict_s": predict_s})
             print(f"{d:5.0f} ms  {anchor.method:20s} accuracy "
-                  f"{protocol.interval(row['accuracy'], row['ci_low'], row['ci_high'])}  fit "
+                  f"{common.interval(row['accuracy'], row['ci_low'], row['ci_high'])}  fit "
                   f"{fit_s:7.1f} s  "
                   f"predict {predict_s:7.1f} s", flush=True)
     early_timings = []
@@ -478,7 +473,7 @@ def page(settings, frame, timings, early, early_timings, train, bench, info, tot
     methods = list(dict.fromkeys(frame["method"]))
     times = [f"{d:g} ms" for d in settings.decision_ms]
     if len(frame):
-        cells = [protocol.interval(r.accuracy, r.ci_low, r.ci_high) for r in frame.itertuples()]
+        cells = [common.interval(r.accuracy, r.ci_low, r.ci_high) for r in frame.itertuples()]
         table = frame.assign(cell=cells, d=frame.decision_ms.map(lambda d: f"{d:g} ms"))
         accuracy = table.pivot(index="method", columns="d", values="cell").reindex(
             index=methods, columns=times).reset_index()
@@ -494,10 +489,10 @@ def page(settings, frame, timings, early, early_timings, train, bench, info, tot
     lines = [
         "# The anchors of the accuracy–latency frontier",
         "",
-        f"Command: `{command}`. {protocol.environment(settings.threads)}. Total "
+        f"Command: `{command}`. {common.environment(settings.threads)}. Total "
         f"{total_s / 60:.1f} min.",
         "",
-        f"Libraries: {protocol.versions(*LIBRARIES)}.",
+        f"Libraries: {common.versions(*LIBRARIES)}.",
         "",
         f"Data: fitted on the built-in `train` split only ({len(train)} contacts of "
         f"{len(np.unique(train.groups))} recordings), scored on the built-in `benchmark` split "
@@ -520,7 +515,7 @@ def page(settings, frame, timings, early, early_timings, train, bench, info, tot
         "",
         "## The anchors",
         "",
-        protocol.markdown_table(pd.DataFrame(
+        common.markdown_table(pd.DataFrame(
             {"method": [a.method for a in used], "what exactly": [a.description for a in used]}))
         if used else "(none run)",
         "",
@@ -529,11 +524,11 @@ def page(settings, frame, timings, early, early_timings, train, bench, info, tot
         lines += [
             "## Accuracy by decision time",
             "",
-            protocol.markdown_table(accuracy),
+            common.markdown_table(accuracy),
             "",
             "## Recall of human contacts by decision time",
             "",
-            protocol.markdown_table(human),
+            common.markdown_table(human),
             "",
             "(Every class's recall is in `frontier_anchors.csv`.)",
             "",
@@ -543,7 +538,7 @@ def page(settings, frame, timings, early, early_timings, train, bench, info, tot
             f"prefixes; torch/numba threads {settings.threads}, jobs {settings.jobs}. The "
             "first numba anchor of a run also pays its compilation.",
             "",
-            protocol.markdown_table(cost),
+            common.markdown_table(cost),
             "",
         ]
     lines += [
@@ -562,14 +557,14 @@ def page(settings, frame, timings, early, early_timings, train, bench, info, tot
         lines += ["(none run)", ""]
     else:
         lines += [
-            protocol.markdown_table(pd.DataFrame(
+            common.markdown_table(pd.DataFrame(
                 {"method": [EARLY[k][0] for k in settings.early],
                  "what exactly": [EARLY[k][1] for k in settings.early]})),
             "",
             f"Base classifier of every early classifier: {EARLY_BASE}"
             + (" (`--quick`: 5 trees)." if settings.quick else "."),
             "",
-            protocol.markdown_table(early.merge(early_timings, on="method").round(3)),
+            common.markdown_table(early.merge(early_timings, on="method").round(3)),
             "",
         ]
     lines += [
@@ -598,7 +593,7 @@ def settings_from(args) -> Settings:
     if args.anchors is not None:
         chosen.anchors = tuple(a for a in args.anchors if a in ANCHORS_BY_KEY)
         chosen.early = tuple(a for a in args.anchors if a in EARLY)
-    if not has_aeon():
+    if not common.has_aeon():
         skipped = [a for a in chosen.anchors if ANCHORS_BY_KEY[a].needs == "aeon"]
         skipped += list(chosen.early)
         if skipped:
@@ -648,7 +643,7 @@ def parse_args(argv=None):
     parser.add_argument("--out", type=Path, default=RESULTS,
                         help="folder for frontier_anchors.{csv,md} and early_anchors.csv "
                              "(default benchmarks/results)")
-    protocol.add_run_options(
+    common.add_run_options(
         parser, threads="torch and numba threads inside one model",
         jobs="parallel jobs of ensembles, neighbours and early classifiers' per-point fits")
     parser.add_argument("--decision-ms", type=float, nargs="+", default=None,

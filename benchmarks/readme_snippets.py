@@ -24,7 +24,7 @@ import sys
 import time
 from pathlib import Path
 
-import protocol
+import common
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = Path(__file__).resolve().parent / "results"
@@ -65,7 +65,7 @@ def main(argv=None) -> int:
     blocks = snippets()
     namespace: dict = {"__name__": "__readme__"}
     lines = ["# What the README's snippets cost", "",
-             f"Command: `python benchmarks/readme_snippets.py`. {protocol.environment(None)}.",
+             f"Command: `python benchmarks/readme_snippets.py`. {common.environment(None)}.",
              "", "Each block ran in one fresh interpreter, in the README's order; wall time "
              "on the clock; torch's default thread count (every core) unless a snippet says "
              "otherwise.", ""]

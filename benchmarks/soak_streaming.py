@@ -43,7 +43,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from protocol import machine, rss_kb, versions
+from common import machine, rss_kb, versions
 
 RESULTS = Path(__file__).parent / "results" / "soak.md"
 PERIOD = 0.005

@@ -11,7 +11,7 @@ from pathlib import Path
 @contextlib.contextmanager
 def loaded_script(path: Path, name: str):
     """The script at ``path`` executed as module ``name``, its folder on ``sys.path`` (the
-    benchmarks import their folder's ``protocol``) and the module in ``sys.modules``
+    benchmarks import their folder's ``common``) and the module in ``sys.modules``
     (dataclasses look their module up) while the block runs; both undone after it."""
     folder = str(Path(path).parent)
     spec = importlib.util.spec_from_file_location(name, path)

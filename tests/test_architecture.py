@@ -314,7 +314,7 @@ def test_the_tree_checks_catch_what_they_are_for(tmp_path):
 
 
 #: The scripts' folders, and the shared modules a script of each may import.
-SCRIPT_FOLDERS = {"benchmarks": {"protocol"}, "verification": set()}
+SCRIPT_FOLDERS = {"benchmarks": {"common"}, "verification": set()}
 SCRIPTS = sorted(p for folder in SCRIPT_FOLDERS for p in
                  (PACKAGE.parents[1] / folder).glob("*.py"))
 
@@ -339,7 +339,7 @@ def other_scripts_used(path, scripts: set[str]) -> list[str]:
 
 @pytest.mark.parametrize("path", SCRIPTS, ids=[f"{p.parent.name}/{p.name}" for p in SCRIPTS])
 def test_a_script_imports_no_other_script(path):
-    """Scripts share code through their folder's shared module (``benchmarks/protocol.py``)
+    """Scripts share code through their folder's shared module (``benchmarks/common.py``)
     or the package, never by importing another script."""
     folders = [(PACKAGE.parents[1] / folder).glob("*.py") for folder in SCRIPT_FOLDERS]
     scripts = {p.stem for files in folders for p in files}
@@ -348,7 +348,7 @@ def test_a_script_imports_no_other_script(path):
 
 def test_the_script_check_catches_what_it_is_for(tmp_path):
     probe = tmp_path / "bench_probe.py"
-    probe.write_text("import protocol\nimport bench_frontier\nfrom fuzz import targets\n"
+    probe.write_text("import common\nimport bench_frontier\nfrom fuzz import targets\n"
                      "path = ROOT / 'bench_paper.py'\n")
     found = other_scripts_used(probe, {"bench_frontier", "fuzz", "bench_paper", "bench_probe"})
     assert found == ["bench_probe.py:2: bench_frontier", "bench_probe.py:3: fuzz",

@@ -248,7 +248,7 @@ def load_soak_module():
         "skcontact_soak", ROOT / "benchmarks" / "soak_streaming.py")
     module = importlib.util.module_from_spec(spec)
     sys.modules[spec.name] = module
-    sys.path.insert(0, str(ROOT / "benchmarks"))  # the script imports benchmarks/protocol.py
+    sys.path.insert(0, str(ROOT / "benchmarks"))  # the script imports benchmarks/common.py
     try:
         spec.loader.exec_module(module)
     finally:

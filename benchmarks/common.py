@@ -1,4 +1,5 @@
-"""The protocol every benchmark fit follows, and what the scripts share.
+"""What the benchmark scripts share: the protocol every fit follows, the splits, the
+run options, the machine and the pages' tables.
 
 Training to convergence: each network trains with the package's defaults (learning rate,
 batch size, optimiser of its class) until early stopping on the validation recordings
@@ -15,16 +16,18 @@ package's ``commands.quick_subset``), a run's :class:`Settings` and their quick 
 the frontier's candidate pipelines (:func:`decide_at`), the machine and library versions
 (:func:`machine`, :func:`versions`, :func:`environment`), intervals and tables for the
 pages (:func:`interval`, :func:`mean_std`, :func:`markdown_table`, :func:`save_figure`),
-memory (:func:`rss_kb`) and a synthetic recording (:func:`plausible_recording`). A call
-is timed by ``skcontact.evaluation.median_call_ms``.
+memory (:func:`rss_kb`), a synthetic recording (:func:`plausible_recording`) and whether
+aeon is installed (:func:`has_aeon`). A call is timed by
+``skcontact.evaluation.median_call_ms``.
 
-Not a script: run the ``bench_*.py`` scripts, which import it.
+Not a script: run the ``bench_*.py`` scripts, which import it (``import common``).
 """
 
 from __future__ import annotations
 
 import argparse
 import contextlib
+import importlib.util
 import os
 import platform
 import time
@@ -43,7 +46,8 @@ CAP_EPOCHS = 400
 QUICK_PATIENCE, QUICK_CAP = 1, 2
 
 
-#: Said wherever a benchmark page reports a ``human`` recall (issue 21).
+#: Said wherever a benchmark page reports a ``human`` recall: a recall measured on the
+#: benchmark contacts is not a guarantee on new ones.
 RECALL_NOTE = (
     "These `human` recalls are measured on the benchmark contacts, not guaranteed on new "
     "ones; `skcontact.safety.RecallGuarantee` (with `recommended_classifier(b, "
@@ -235,6 +239,12 @@ class realtime_priority:
     def __exit__(self, *exc):
         if self.enabled:
             os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
+
+
+def has_aeon() -> bool:
+    """Whether aeon is installed (the benchmark venv's peer library; the package's own venv
+    lacks it, and the scripts then leave its rows out and say so)."""
+    return importlib.util.find_spec("aeon") is not None
 
 
 def machine() -> str:
