@@ -78,7 +78,7 @@ def fitted(candidate: str, d: float, train):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)
             return skcontact.load(path)
-    model = common.fit(common.decide_at(d, candidate), train).clf
+    model = common.fit(common.candidate_pipeline(d, candidate), train).clf
     skcontact.save(model, path)
     return model
 

@@ -1,4 +1,4 @@
-"""Pretrain ConvTran on simulation, fine-tune it on a few contacts of robot B (issue 23).
+"""Pretrain ConvTran on simulation, fine-tune it on a few contacts of robot B.
 
 Steps (each caches what it computes in ``benchmarks/.cache/finetune/`` and skips it when
 it is there):
@@ -22,16 +22,17 @@ it is there):
   MultiRocket on the whole prefix from scratch, each scored on robot B's 150 held-out
   recordings (groups >= 150);
 * ``report`` — ``finetune.csv`` (method, k, decision_ms, accuracy, ci_low, ci_high,
-  n_contacts; draw 0; the rows of ``bench_generalisation.py``'s Hydra stand-ins that this
-  script does not recompute are kept), ``finetune_runs.csv`` (every draw, with fit times
-  and epochs), ``finetune_paired.csv`` and ``finetune.md`` with paired-bootstrap
-  intervals (recordings as groups).
+  n_contacts; draw 0), ``finetune_runs.csv`` (every draw, with fit times and epochs),
+  ``finetune_paired.csv`` and ``finetune.md`` with paired-bootstrap intervals (recordings
+  as groups). Hydra on robot B's contacts at 50 / 100 / 200 ms, alone and with the
+  built-in training split: ``bench_own_robot.py``.
 
     python benchmarks/bench_finetune.py --step pretrain [--pretrained FILE]
     python benchmarks/bench_finetune.py --step finetune
     python benchmarks/bench_finetune.py --step report --out benchmarks/results
 
-Needs the generated sets (``bench_generalisation.py --step generate``); ``--quick``
+The generated sets come from ``skcontact.datasets.load_simulated_contacts`` (the user's
+cache, simulated on first use; ``skcontact simulate`` fills it ahead); ``--quick``
 pretrains on 85 recordings for 2 epochs and fits k = 15 only, in separate cache files.
 """
 
@@ -241,7 +242,6 @@ def finetune_step(methods, quick: bool = False) -> None:
 
 # -- the report ----------------------------------------------------------------------------
 COLUMNS = ["method", "k", "decision_ms", "accuracy", "ci_low", "ci_high", "n_contacts"]
-RESULTS = Path(__file__).parent / "results"
 
 
 def collect(held, quick: bool = False):
@@ -302,20 +302,6 @@ def paired_rows(held, predicted) -> list[dict]:
                      "accuracy_b": c.accuracy_b, "difference": c.difference,
                      "ci_low": c.ci_low, "ci_high": c.ci_high, "n_contacts": c.n_contacts})
     return rows
-
-
-def kept_rows():
-    """The rows of ``finetune.csv`` this script does not write (bench_generalisation.py's
-    Hydra stand-ins at 50 / 200 ms and with the built-in training split); its own methods'
-    rows at 100 ms are replaced."""
-    import pandas as pd
-
-    path = RESULTS / "finetune.csv"
-    if not path.exists():
-        return pd.DataFrame(columns=COLUMNS)
-    theirs = pd.read_csv(path)
-    ours = theirs.method.isin({ZERO, *METHODS.values()}) & (theirs.decision_ms == DECISION_MS)
-    return theirs[~ours]
 
 
 def cell(rows) -> str:
@@ -399,7 +385,7 @@ def page(runs_table, paired, n_held: int) -> str:
              f"stopped by early stopping ({info['patience']} epochs without a better "
              "validation loss)")
     return "\n".join([
-        "# Pretrain on simulation, fine-tune on robot B (issue 23)", "",
+        "# Pretrain on simulation, fine-tune on robot B", "",
         "Written by `benchmarks/bench_finetune.py` (see its docstring for the commands). "
         f"Every pipeline decides {DECISION_MS} ms after the onset on the whole prefix (one "
         "window of 21 channels x 60 samples per contact, `skcontact.presets.decide_at("
@@ -450,8 +436,7 @@ def report_step(out: Path, quick: bool = False) -> None:
     _, held = robot_b()
     runs_table, predicted = collect(held, quick)
     first = runs_table[runs_table.draw == 0]
-    table = pd.concat([kept_rows(), first[COLUMNS]], ignore_index=True)
-    table = table.sort_values(["decision_ms", "k", "method"], kind="stable")
+    table = first[COLUMNS].sort_values(["decision_ms", "k", "method"], kind="stable")
     out.mkdir(parents=True, exist_ok=True)
     table[COLUMNS].to_csv(out / "finetune.csv", index=False)
     runs_table.to_csv(out / "finetune_runs.csv", index=False)

@@ -137,7 +137,7 @@ def skcontact_family(train, bench, cv, settings):
     best = choose_per_decision_time(cv)
     pipelines = sorted({(r.decides_at, r.candidate) for r in best.itertuples()})
     fitted = Parallel(n_jobs=settings.jobs)(
-        delayed(_fit_predict)(common.decide_at(at, candidate, quick=settings.quick), train,
+        delayed(_fit_predict)(common.candidate_pipeline(at, candidate, quick=settings.quick), train,
                               bench, settings)
         for at, candidate in pipelines)
     fitted = dict(zip(pipelines, fitted, strict=True))

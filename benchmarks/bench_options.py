@@ -4,7 +4,7 @@ Measured by repeated grouped cross-validation on the built-in *training* split o
 (recordings held out whole, ``RepeatedRecordingCV``): the benchmark split is not looked at
 here — the frontier run (``bench_frontier.py``) scores the chosen configurations on it,
 once. Every option is applied to two base pipelines of the frontier, each deciding exactly
-at ``d`` ms after the onset (``common.decide_at``, as the frontier's):
+at ``d`` ms after the onset (``common.candidate_pipeline``, as the frontier's):
 
 * ``MultiRocket prefix`` — one window from the segment's start to ``d``, MultiRocket;
 * ``Hydra prefix`` — the same window, ``skcontact.classifiers.convolution_based.HydraClassifier``;
@@ -69,7 +69,7 @@ def _fold(d, base, option, repeat, fit_idx, held_idx, data, settings) -> dict:
 
     candidate = base if option == "none" else f"{base}{OPTION_SEP}{option}"
     with torch_threads(settings.threads):
-        clf = common.decide_at(d, candidate, quick=settings.quick)
+        clf = common.candidate_pipeline(d, candidate, quick=settings.quick)
         fitted = common.fit(clf, data.subset(fit_idx))
         predicted = fitted.clf.predict(data.X[held_idx])
     return {"decision_ms": d, "base": base, "option": option, "repeat": repeat,

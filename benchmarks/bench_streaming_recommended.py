@@ -1,4 +1,4 @@
-"""Per-decision compute of every recommended configuration in the real-time loop (issue 20).
+"""Per-decision compute of every recommended configuration in the real-time loop.
 
 For every deployable row of :func:`skcontact.presets.builtin_recommendations`
 (``recommended_classifier(b, random_state=0)`` fitted on the built-in training split with

@@ -13,7 +13,7 @@ Shared by the scripts (no script imports another one; ``tests/test_architecture.
 checks): the built-in splits and ``--quick``'s subset (:func:`load_splits`, the
 package's ``commands.quick_subset``), a run's :class:`Settings` and their quick variant,
 ``--jobs`` / ``--threads`` / ``--seeds`` (:func:`add_run_options`, :func:`positive_int`),
-the frontier's candidate pipelines (:func:`decide_at`), the machine and library versions
+the frontier's candidate pipelines (:func:`candidate_pipeline`), the machine and library versions
 (:func:`machine`, :func:`versions`, :func:`environment`), intervals and tables for the
 pages (:func:`interval`, :func:`mean_std`, :func:`markdown_table`, :func:`save_figure`),
 memory (:func:`rss_kb`), a synthetic recording (:func:`plausible_recording`) and whether
@@ -147,7 +147,7 @@ def network(name: str, seed: int, *, quick: bool = False, **params):
                          **{**fit_params(quick), **params})
 
 
-def decide_at(d: float, candidate: str, *, quick: bool = False, seed: int = 0):
+def candidate_pipeline(d: float, candidate: str, *, quick: bool = False, seed: int = 0):
     """The frontier's pipeline that decides exactly ``d`` ms after the onset: the package's
     candidate ``candidate`` (``skcontact.presets.Recommendation.from_candidate``,
     e.g. ``"Hydra prefix + augmented"``; built by its ``build``), a seed ensemble of 2
@@ -159,7 +159,7 @@ def decide_at(d: float, candidate: str, *, quick: bool = False, seed: int = 0):
 
 
 def cross_validated(train, decision_ms, candidates, settings, *, folds: int = 3):
-    """Out-of-fold accuracy of every candidate (:func:`decide_at` names) at every decision
+    """Out-of-fold accuracy of every candidate (:func:`candidate_pipeline` names) at every decision
     time, on the training recordings only: the package's
     ``skcontact.presets.cross_validate_candidates`` (``recording_cv(folds,
     random_state=0)``, the frontier's folds, every fit seeded 0) with the protocol's
@@ -347,3 +347,257 @@ def plausible_recording(n_samples: int, seed: int = 0):
         time=t, tau_J=tau_J, tau_J_d=tau_J_d, q=q, q_d=q_d, dq=dq, dq_d=dq_d, tau_ext=tau_ext,
         sensor_time=np.concatenate(presses), label="human", motion="a2", setup="bench",
     )  # fmt: skip
+
+
+# -- what the generalisation experiments share ---------------------------------------------
+# bench_generalisation.py (the shift protocols), bench_scaling.py, bench_motion_volume.py,
+# bench_motion_variety.py, bench_shift_options.py and bench_own_robot.py fit the same
+# methods at the same decision times and report rows of the same columns.
+
+#: Decision times (ms) of the generalisation experiments.
+DECISIONS = (50, 100, 200)
+#: Their default window methods (:func:`window_pipeline` names).
+WINDOW_METHODS = ("recommended", "Hydra", "MultiRocket")
+#: The paper's networks: fitted once, decided at every decision time by their truncated vote.
+PAPER_NETWORKS = ("ConvTran", "GRU")
+#: The columns of a generalisation row (:func:`result_row`).
+ROW_COLUMNS = ["protocol", "method", "family", "decision_ms", "train_contacts", "accuracy",
+               "ci_low", "ci_high", "n_contacts"]
+#: Samples before the onset in the built-in segments.
+BEFORE = 40
+#: A candidate option aimed at shift (measured by the benchmarks, not in the package): each
+#: contact's channels minus their pre-onset (free-motion) mean, which removes the posture's
+#: gravity torque and any sensor bias; only samples before the onset, so nothing after d is
+#: read.
+CENTRED = " centred"
+#: Candidate options aimed at shift, chosen or not by ``bench_shift_options.py``:
+#: "<method> shift-augmented" fits on two perturbed copies of every contact as well, with
+#: perturbations sized on the measured shifts (signal_shift.csv: robot B moves channel
+#: levels by up to 11 sd, its gains by 0.75-0.8 and its noise x2; a new motion ~1.3 sd) —
+#: channel offsets up to 1 sd, amplitudes +-30 %, noise 0.1 sd, onset +-2 samples;
+#: "<method> tau_J only" reads the 7 joint torques alone (an arm without the desired
+#: trajectory's tracking errors).
+SHIFT_AUGMENTED = " shift-augmented"
+SHIFT_AUGMENTATION = {"n_copies": 2, "noise": 0.1, "amplitude": 0.3, "bias": 1.0, "shift": 2}
+TAU_ONLY = " tau_J only"
+#: Batch size of the networks on the whole prefix ("ConvTran prefix", "GRU prefix").
+NETWORK_BATCH = 32
+
+
+def robot_b():
+    """Robot B's contacts: the generated ``robot-b`` plan
+    (``skcontact.datasets.load_simulated_contacts``: the user's cache, simulated on first
+    use)."""
+    from skcontact.datasets import load_simulated_contacts
+    from skcontact.simulation.generated import ROBOT_B_RECORDINGS
+
+    return load_simulated_contacts("robot-b", ROBOT_B_RECORDINGS)
+
+
+def recommended_name(d) -> str:
+    """The row name of the package's most accurate recommendation deciding at ``d`` ms."""
+    from skcontact.presets import builtin_recommendations
+
+    row = builtin_recommendations().rows["accuracy"][d]
+    geometry = "whole prefix" if row.prefix else "sliding windows"
+    option = f" + {row.option}" if row.option else ""
+    return f"recommended: {row.window_classifier}, {geometry}{option}"
+
+
+def pre_onset_centred(X):
+    """Each contact's channels minus their mean over the samples before the onset."""
+    X = np.asarray(X, dtype=np.float32)
+    return X - X[:, :, :BEFORE].mean(axis=2, keepdims=True)
+
+
+def joint_torques_only(X):
+    """The joint-torque channels of the built-in layout (``tau_J`` first, 7 joints)."""
+    from skcontact.datasets.channels import feature_channels
+
+    return np.asarray(X)[:, feature_channels(("tau_J", "e", "de"), "tau_J")]
+
+
+def window_pipeline(method: str, d: int, seed: int = 0):
+    """(name, family, unfitted classifier) of a window method deciding at ``d`` ms:
+    ``"recommended"`` (the package's most accurate recommendation), a fast classifier's name
+    on the whole prefix (``"Hydra"``), a network on the whole prefix (``"ConvTran
+    prefix"``, trained under the protocol), each optionally followed by an option aimed at
+    shift (:data:`CENTRED`, :data:`SHIFT_AUGMENTED`, :data:`TAU_ONLY`)."""
+    from sklearn.pipeline import make_pipeline
+    from sklearn.preprocessing import FunctionTransformer
+
+    from skcontact.presets import PREFIX, decide_at, fast_classifier, recommended_classifier
+
+    if method.endswith(SHIFT_AUGMENTED):
+        from skcontact.training import AugmentedClassifier
+
+        name, family, clf = window_pipeline(method.removesuffix(SHIFT_AUGMENTED), d, seed)
+        return (f"{name}, shift-modelled augmentation", family,
+                AugmentedClassifier(clf, onset_index=BEFORE, random_state=seed,
+                                    **SHIFT_AUGMENTATION))
+    if method.endswith(TAU_ONLY):
+        name, family, clf = window_pipeline(method.removesuffix(TAU_ONLY), d, seed)
+        return (f"{name}, joint torques only", family,
+                make_pipeline(FunctionTransformer(joint_torques_only), clf))
+    if method.endswith(CENTRED):
+        name, family, clf = window_pipeline(method.removesuffix(CENTRED), d, seed)
+        centred = FunctionTransformer(pre_onset_centred)
+        return f"{name}, pre-onset mean removed", family, make_pipeline(centred, clf)
+    if method == "recommended":
+        return recommended_name(d), "skcontact", recommended_classifier(
+            d, "accuracy", random_state=seed)
+    if method.endswith(PREFIX):  # a network on the whole prefix, to convergence
+        base = method.removesuffix(PREFIX)
+        # batches of NETWORK_BATCH: at the default 256, a few hundred contacts give one or
+        # two steps per epoch and early stopping ends the fit before it learns (one class)
+        net = network(base, seed, batch_size=NETWORK_BATCH)
+        return (f"{base}, whole prefix (batch {NETWORK_BATCH})", "baseline",
+                decide_at(d, net, prefix=True, random_state=seed))
+    estimator = fast_classifier(method, random_state=seed)
+    return (f"{method}, whole prefix", "baseline",
+            decide_at(d, estimator, prefix=True, random_state=seed))
+
+
+def paper_network(model: str, seed: int = 0):
+    """The paper's pipeline of ``model`` (``"convtran"``), trained under the protocol."""
+    from skcontact.presets import paper_pipeline
+
+    return paper_pipeline(model, **fit_params()).set_params(random_state=seed)
+
+
+def paper_network_name(method: str) -> tuple[str, str]:
+    """(row name, family) of a paper network (:data:`PAPER_NETWORKS`)."""
+    return f"paper {method} (truncated vote)", "paper"
+
+
+def result_row(protocol_name, method, family, d, train_contacts, data, y_pred) -> dict:
+    """A generalisation row (:data:`ROW_COLUMNS`): accuracy on ``data`` with its 95 %
+    recording-bootstrap interval (``skcontact.evaluation.frontier_row``)."""
+    from skcontact.evaluation import frontier_row
+
+    out = frontier_row(method, family, d, data.y, y_pred, data.groups)
+    out.update(protocol=protocol_name, train_contacts=int(train_contacts))
+    return {k: out[k] for k in ROW_COLUMNS}
+
+
+def predicted_at(clf, X, d, network: bool):
+    """``clf``'s decisions at ``d`` ms: a paper network's truncated vote, else predict."""
+    from skcontact.evaluation import truncated_predictions
+
+    return truncated_predictions(clf, X, (d,))[d] if network else clf.predict(X)
+
+
+class ExperimentCache:
+    """One script's cache (``benchmarks/.cache/<name>/``, gitignored): result rows
+    (``rows/``) and fitted models (``models/``), each computed once and read back after."""
+
+    def __init__(self, name: str):
+        self.folder = Path(__file__).parent / ".cache" / name
+        self.rows_folder = self.folder / "rows"
+        self.models_folder = self.folder / "models"
+
+    def rows(self, name: str, compute, columns=ROW_COLUMNS):
+        """Rows from ``rows/name.csv``, or computed by ``compute()`` and written there."""
+        import pandas as pd
+
+        path = self.rows_folder / f"{name}.csv"
+        if path.exists():
+            return pd.read_csv(path)
+        start = time.perf_counter()
+        frame = pd.DataFrame(compute(), columns=columns)
+        self.rows_folder.mkdir(parents=True, exist_ok=True)
+        frame.to_csv(path, index=False)
+        print(f"{name}: {len(frame)} rows in {time.perf_counter() - start:.0f} s", flush=True)
+        for r in frame.itertuples():
+            print(f"  {r.protocol:22s} {r.method:45s} {r.decision_ms:4.0f} ms "
+                  f"{r.accuracy:.3f} [{r.ci_low:.3f}, {r.ci_high:.3f}]", flush=True)
+        return frame
+
+    def collect(self, prefix: str):
+        """Every cached ``rows/<prefix>*.csv`` concatenated (no file: no rows)."""
+        import pandas as pd
+
+        frames = [pd.read_csv(p) for p in sorted(self.rows_folder.glob(f"{prefix}*.csv"))]
+        return (pd.concat(frames, ignore_index=True) if frames
+                else pd.DataFrame(columns=ROW_COLUMNS))
+
+    def model(self, key: str, make, train):
+        """A classifier ``make()`` fitted on ``train`` (pickled in ``models/`` once
+        fitted, one torch thread)."""
+        import pickle
+
+        from skcontact.utils import torch_threads
+
+        path = self.models_folder / f"{key}.pkl"
+        if path.exists():
+            with path.open("rb") as f:
+                return pickle.load(f)
+        with torch_threads(1):
+            fitted = fit(make(), train)
+        print(f"fitted {key} in {fitted.fit_s:.0f} s (epochs {fitted.epochs_run}, best "
+              f"{fitted.best_epoch})", flush=True)
+        self.models_folder.mkdir(parents=True, exist_ok=True)
+        with path.open("wb") as f:
+            pickle.dump(fitted.clf, f)
+        return fitted.clf
+
+
+def leave_one_motion_out(train, bench, methods, per_motion: list,
+                         protocol_name: str = "leave-one-motion-out", n_jobs: int = 1,
+                         predictions: dict | None = None):
+    """Rows of each method under leave-one-motion-out (``skcontact.evaluation.
+    motion_holdout``: per motion, fitted on ``train`` without it, scored on ``bench``'s
+    contacts of it); ``per_motion`` gets each window method's per-motion table,
+    ``predictions``, if given, the unseen-motion predictions per decision time."""
+    from skcontact.evaluation import motion_holdout, truncated_predictions
+    from skcontact.utils import torch_threads
+
+    rows = []
+    for method in methods:
+        network = method in PAPER_NETWORKS
+        todo = [(None, None)] if network else [(d, None) for d in DECISIONS]
+        for d, _ in todo:
+            if network:
+                make = paper_network(method.lower())
+                name, family = paper_network_name(method)
+            else:
+                name, family, make = window_pipeline(method, d)
+            with torch_threads(1):
+                result = motion_holdout(make, train, bench, n_jobs=n_jobs)
+            n_train = round(result.per_motion.train_contacts.mean())
+            motions = bench.meta["motion"].to_numpy()
+            for dd in (DECISIONS if network else (d,)):
+                if network:
+                    pred = np.empty(len(bench), dtype=object)
+                    for motion, clf in result.estimators.items():
+                        held = motions == motion
+                        pred[held] = truncated_predictions(clf, bench.X[held], (dd,))[dd]
+                else:
+                    pred = result.unseen_pred
+                if predictions is not None:
+                    predictions[dd] = pred
+                rows.append(result_row(protocol_name, name, family, dd, n_train, bench, pred))
+                seen = result.per_motion.assign(method=name, decision_ms=dd)
+                if not network:
+                    per_motion.append(seen)
+    return rows
+
+
+def with_intervals(frame):
+    """A generalisation table for a page: accuracy and interval in one column."""
+    shown = frame.copy()
+    shown["accuracy [95 % CI]"] = [f"{r.accuracy:.3f} [{r.ci_low:.3f}, {r.ci_high:.3f}]"
+                                   for r in frame.itertuples()]
+    return shown[["protocol", "method", "family", "decision_ms", "train_contacts",
+                  "accuracy [95 % CI]", "n_contacts"]]
+
+
+def generalisation_intro() -> str:
+    """What every generalisation page says about its fits and intervals."""
+    return ("Every fit on recordings never scored; networks trained to convergence "
+            f"(early stopping, patience {PATIENCE}, cap {CAP_EPOCHS}); intervals: 95 % "
+            "bootstrap over recordings. Nothing was tuned on these contacts: the "
+            "recommended configuration is the frontier's (grouped CV on the training split; "
+            "the accuracy rows of `skcontact.presets.builtin_recommendations()`, those of "
+            "2026-12-21 before the compute cap — at 100 ms the same as the deployable row), "
+            "robot B's parameters were fixed before any score.")
