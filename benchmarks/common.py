@@ -31,7 +31,7 @@ import importlib.util
 import os
 import platform
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from importlib import metadata
 from pathlib import Path
 from typing import ClassVar
@@ -601,3 +601,231 @@ def generalisation_intro() -> str:
             "the accuracy rows of `skcontact.presets.builtin_recommendations()`, those of "
             "2026-12-21 before the compute cap — at 100 ms the same as the deployable row), "
             "robot B's parameters were fixed before any score.")
+
+
+# -- what the human-recall guarantee experiments share -------------------------------------
+# bench_safety.py (the choice and the guarantee on the built-in splits),
+# bench_safety_generated.py (calibrated on generated recordings) and
+# bench_safety_trained.py (generated recordings to fit and to calibrate) score candidates
+# by their contact-level P(human), calibrate thresholds and check them by repeated draws.
+
+#: The guaranteed recalls 1 - alpha, and the confidence 1 - delta of every guarantee.
+RECALLS = (0.90, 0.95, 0.98)
+CONFIDENCE = 0.9
+#: Out-of-fold human recall at which the candidates' false alarms are compared.
+CHOICE_RECALL = 0.95
+#: Calibration share of each class's recordings in a draw of the check.
+CALIBRATION_SHARE = 2 / 3
+#: One-sided normal quantile of the held-out recall's own sampling noise (95 %).
+NOISE_Z = 1.645
+
+
+@dataclass
+class SafetySettings(Settings):
+    """The run: draws of the check, CV folds of the choice, ensemble members."""
+
+    draws: int = 200
+    folds: int = 5
+    members: int = 5
+    #: --quick: one decision time (100 ms, Hydra), the whole splits (the temperature's
+    #: 5 folds need 5 windows per class), 10 draws
+    QUICK: ClassVar[dict] = {"draws": 10, "folds": 2, "members": 2}
+
+
+@dataclass
+class HumanScores:
+    """A fitted candidate's contact-level P(human) and own decisions on a split."""
+
+    p_human: np.ndarray
+    own: np.ndarray                       # the classifier's own label per contact
+    proba: np.ndarray = field(repr=False)  # all columns, classes_ order
+    classes: np.ndarray = field(repr=False)
+
+
+def hydra_candidates(decision_ms, row, settings) -> dict:
+    """Graded Hydra on the prefix and its seed ensemble at ``decision_ms``, each unless
+    ``row`` (a Recommendation) is already that configuration."""
+    from skcontact.presets import decide_at, fast_classifier, with_option
+
+    found = {}
+    hydra = decide_at(decision_ms, fast_classifier("Hydra", random_state=0, graded=True),
+                      prefix=True, random_state=0)
+    if not (row.window_classifier == "Hydra" and row.prefix and row.option is None):
+        found["Hydra prefix, graded"] = hydra
+    if not (row.window_classifier == "Hydra" and row.prefix and row.option == "seed ensemble"):
+        found["Hydra prefix, graded, seed ensemble"] = with_option(
+            hydra, "seed ensemble", random_state=0, n_members=settings.members)
+    return found
+
+
+def fitted_candidate(name, clf, train, decision_ms, settings, cache: Path, tag=""):
+    """``clf`` fitted on ``train`` (cached in the folder ``cache`` for full runs; ``tag``
+    names a training set other than the training split)."""
+    import joblib
+
+    path = cache / (f"{tag}{decision_ms:g}ms-"
+                    f"{name.replace(', ', '-').replace(' ', '_')}.joblib")
+    if not settings.quick and path.exists():
+        return joblib.load(path)
+    start = time.perf_counter()
+    fit(clf, train)
+    print(f"  fitted {name} at {decision_ms:g} ms in {time.perf_counter() - start:.0f} s",
+          flush=True)
+    if not settings.quick:
+        cache.mkdir(parents=True, exist_ok=True)
+        joblib.dump(clf, path)
+    return clf
+
+
+def human_scores(clf, data) -> HumanScores:
+    proba = np.asarray(clf.predict_proba(data.X), dtype=float)
+    classes = np.asarray(clf.classes_)
+    return HumanScores(proba[:, list(classes).index("human")], np.asarray(clf.predict(data.X)),
+                  proba, classes)
+
+
+def false_alarms_at_recall(p_human, own, y, recall) -> float:
+    """Object contacts called human at the lowest threshold reaching ``recall``
+    (contact level; a contact is called human when its P(human) reaches the threshold
+    or its own decision is human)."""
+    human = y == "human"
+    candidates_ = np.unique(np.concatenate([[0.0], p_human]))[::-1]
+    for threshold in candidates_:
+        called = (p_human >= threshold) | (own == "human")
+        if called[human].mean() >= recall:
+            return float(called[~human].mean())
+    return 1.0
+
+
+def out_of_fold(tag, name, clf, data, settings, cache: Path) -> tuple[np.ndarray, np.ndarray]:
+    """Out-of-fold P(human) and own decisions of ``clf`` on ``data`` (grouped
+    ``settings.folds``-fold CV; cached in the folder ``cache`` as ``oof-<tag>-<name>`` for full
+    runs)."""
+    from sklearn.base import clone
+
+    from skcontact.evaluation import recording_cv
+
+    path = cache / f"oof-{tag}-{name.replace(', ', '-').replace(' ', '_')}.npz"
+    if not settings.quick and path.exists():
+        saved = np.load(path, allow_pickle=False)
+        return saved["p_human"], saved["own"]
+    y = np.asarray(data.y)
+    p_human, own = np.zeros(len(y)), np.empty(len(y), dtype=object)
+    cv = recording_cv(n_splits=settings.folds, random_state=0)
+    for fit_rows, held in cv.split(data.X, y, data.groups):
+        fold = clone(clf)
+        fit(fold, data.subset(fit_rows))
+        held_scores = human_scores(fold, data.subset(held))
+        p_human[held], own[held] = held_scores.p_human, held_scores.own
+    own = own.astype(str)
+    if not settings.quick:
+        cache.mkdir(parents=True, exist_ok=True)
+        np.savez(path, p_human=p_human, own=own)
+    return p_human, own
+
+
+def human_rates(called_human, y, groups, *, seed=0) -> dict:
+    """Human recall, false alarms and accuracy-free counts with recording intervals."""
+    from skcontact.evaluation.statistics import bootstrap_recall
+
+    human = y == "human"
+    recall = bootstrap_recall(y, np.where(called_human, "human", "other"), groups,
+                              label="human", random_state=seed)
+    alarm_truth = np.where(human, "h", "alarm")
+    alarm_pred = np.where(called_human, "alarm", "none")
+    alarms = bootstrap_recall(alarm_truth[~human], alarm_pred[~human], groups[~human],
+                              label="alarm", random_state=seed)
+    return {"human_recall": recall.estimate, "recall_low": recall.ci_low,
+            "recall_high": recall.ci_high, "false_alarms": alarms.estimate,
+            "alarms_low": alarms.ci_low, "alarms_high": alarms.ci_high,
+            "n_human": int(human.sum()), "n_objects": int((~human).sum())}
+
+
+def draws_check(decision_ms, name, pool_scores, y, groups, settings) -> list[dict]:
+    """Repeated calibration: how often the held-out recall falls below the guarantee."""
+    import pandas as pd
+
+    from skcontact.safety import calibrate_threshold
+
+    rng = np.random.default_rng(0)
+    recordings = pd.Series(y).groupby(groups).first()
+    human = y == "human"
+    out = []
+    for recall in RECALLS:
+        realised, alarms, refused = [], [], 0
+        for _ in range(settings.draws):
+            chosen = np.concatenate([
+                rng.choice(ids.index.to_numpy(), round(CALIBRATION_SHARE * len(ids)),
+                           replace=False)
+                for _, ids in recordings.groupby(recordings)])
+            cal = np.isin(groups, chosen)
+            try:
+                result = calibrate_threshold(
+                    pool_scores.p_human[cal & human], pool_scores.own[cal & human] == "human",
+                    groups[cal & human], recall=recall, confidence=CONFIDENCE)
+            except ValueError:
+                refused += 1
+                continue
+            called = (pool_scores.p_human >= result.threshold) | (pool_scores.own == "human")
+            held_human = ~cal & human
+            realised.append(called[held_human].mean())
+            alarms.append(called[~cal & ~human].mean())
+        held_recordings = len(np.unique(groups[~np.isin(groups, chosen) & human]))
+        margin = NOISE_Z * np.sqrt(recall * (1 - recall) / max(held_recordings, 1))
+        realised, alarms = np.asarray(realised), np.asarray(alarms)
+        out.append({
+            "decision_ms": decision_ms, "method": name, "recall": recall,
+            "confidence": CONFIDENCE, "draws": settings.draws, "refused": refused,
+            "held_out_human_recordings": held_recordings,
+            "below_target": float(np.mean(realised < recall)) if len(realised) else np.nan,
+            "below_target_minus_noise": (float(np.mean(realised < recall - margin))
+                                         if len(realised) else np.nan),
+            "noise_margin": margin,
+            "median_recall": float(np.median(realised)) if len(realised) else np.nan,
+            "median_false_alarms": float(np.median(alarms)) if len(alarms) else np.nan,
+            "false_alarms_p05": float(np.quantile(alarms, 0.05)) if len(alarms) else np.nan,
+            "false_alarms_p95": float(np.quantile(alarms, 0.95)) if len(alarms) else np.nan,
+        })
+    return out
+
+
+def concat_scores(a: HumanScores, b: HumanScores) -> HumanScores:
+    return HumanScores(np.concatenate([a.p_human, b.p_human]), np.concatenate([a.own, b.own]),
+                  np.concatenate([a.proba, b.proba]), a.classes)
+
+
+def calibrated_rows(decision_ms, name, cal: HumanScores, cal_groups, held: dict, held_out: dict,
+                    recalls=RECALLS) -> list[dict]:
+    """Per guaranteed recall: :func:`skcontact.safety.calibrate_threshold` (what
+    ``RecallGuarantee.fit`` runs) on the calibration human contacts' scores ``cal``, then
+    the guarded decisions scored on each held-out split (``held``: its scores)."""
+    from skcontact.evaluation.statistics import bootstrap_accuracy
+    from skcontact.safety import calibrate_threshold
+
+    rows = []
+    for recall in recalls:
+        result = calibrate_threshold(cal.p_human, cal.own == "human", cal_groups,
+                                     recall=recall, confidence=CONFIDENCE)
+        for split, data in held_out.items():
+            y, groups = np.asarray(data.y), np.asarray(data.groups)
+            s = held[split]
+            labels = np.where(s.p_human >= result.threshold, "human", s.own)
+            accuracy = bootstrap_accuracy(y, labels, groups, random_state=0)
+            rows.append({"decision_ms": decision_ms, "method": name, "recall": recall,
+                         "scored_on": split, "threshold": result.threshold,
+                         "recall_bound": result.recall_bound,
+                         "calibration_recordings": result.n_recordings,
+                         **human_rates(labels == "human", y, groups),
+                         "accuracy": accuracy.estimate, "accuracy_low": accuracy.ci_low,
+                         "accuracy_high": accuracy.ci_high})
+        print(f"  {decision_ms:g} ms {name}, recall {recall}: threshold "
+              f"{result.threshold:.3g}", flush=True)
+    return rows
+
+
+def pooled_labels(*sets) -> tuple[np.ndarray, np.ndarray]:
+    """Labels and recording ids of ``sets`` joined (ids prefixed by the set's position)."""
+    y = np.concatenate([d.y for d in sets]).astype(str)
+    groups = np.concatenate([np.char.add(f"s{i}-", np.asarray(d.groups, str))
+                             for i, d in enumerate(sets)])
+    return y, groups
