@@ -71,9 +71,6 @@ BASES = ("ConvTran", "GRU", "MiniRocket", "MultiRocket", "MultiRocket prefix", "
 CANDIDATES = ("ConvTran", *default_candidates())
 #: Every name --candidates accepts.
 CHOICES = (*BASES, *(f"{b}{OPTION_SEP}{o}" for b in BASES for o in TRAINING_OPTIONS))
-COLUMNS = ["method", "family", "decision_ms", "accuracy", "ci_low", "ci_high", "n_contacts"]
-EARLY_COLUMNS = ["method", "family", "accuracy", "mean_decision_ms", "median_decision_ms",
-                 "harmonic_mean", "n_contacts"]
 #: Early-decision rules of the default classifier (MajorityVote parameters).
 EARLY_RULES = {
     "exact early stop": {"early_stop": True},
@@ -197,24 +194,6 @@ def early_family(model, bench, calibrated=None) -> list[dict]:
 
 
 # -- anchors, comparisons, report -------------------------------------------------------------
-def load_anchors(folder: Path | None, decision_ms):
-    """The anchors' rows and per-contact predictions written by frontier_anchors.py (empty
-    when they were not run), restricted to the decision times of this run."""
-    if folder is None or not (folder / "frontier_anchors.csv").is_file():
-        return pd.DataFrame(columns=COLUMNS), {}, pd.DataFrame(columns=EARLY_COLUMNS)
-    rows = pd.read_csv(folder / "frontier_anchors.csv")
-    rows = rows[rows.decision_ms.isin([float(d) for d in decision_ms])]
-    early = pd.read_csv(folder / "early_anchors.csv")
-    predictions = {}
-    saved = folder / "frontier_anchors_predictions.npz"
-    if saved.is_file():
-        with np.load(saved, allow_pickle=False) as data:
-            for key in data.files:
-                method, _, d = key.rpartition("@")
-                predictions[method, float(d)] = data[key]
-    return rows, predictions, early
-
-
 def comparisons(bench, ours: dict, anchors: dict) -> pd.DataFrame:
     """skcontact's CV-chosen pipeline against each anchor and paper pipeline, paired on the
     same benchmark contacts at every decision time."""
@@ -341,20 +320,21 @@ def run(settings: Settings, out: Path) -> list[Path]:
                                   settings, folds=settings.folds)
     ours, ours_predictions = skcontact_family(train, bench, cv, settings)
     predictions.update(ours_predictions)
-    anchor_rows, anchor_predictions, anchor_early = load_anchors(settings.anchors,
+    anchor_rows, anchor_predictions, anchor_early = common.load_anchors(settings.anchors,
                                                                  settings.decision_ms)
     others = {k: v for k, v in predictions.items() if k[0] != "skcontact (CV-chosen)"}
     pairs = comparisons(bench, ours_predictions, {**others, **anchor_predictions})
     frontier = pd.concat([pd.DataFrame(ours), pd.DataFrame(paper_rows), anchor_rows],
                          ignore_index=True)
     recall = [c for c in frontier.columns if c.startswith("recall_")]
-    frontier = frontier.reindex(columns=COLUMNS + sorted(recall, key=lambda c: c != "recall_human"))
+    frontier = frontier.reindex(columns=common.FRONTIER_COLUMNS
+                                + sorted(recall, key=lambda c: c != "recall_human"))
     numeric = [c for c in frontier.columns if c not in ("method", "family")]
     frontier[numeric] = frontier[numeric].apply(pd.to_numeric)
     calibrated = calibrated_rule(train, settings)
     early = pd.concat([pd.DataFrame(early_family(models["convtran"], bench, calibrated)),
                        anchor_early],
-                      ignore_index=True)[EARLY_COLUMNS]
+                      ignore_index=True)[common.EARLY_COLUMNS]
     out.mkdir(parents=True, exist_ok=True)
     paths = [out / "frontier.csv", out / "early.csv", out / "frontier_cv.csv",
              out / "frontier_comparisons.csv"]

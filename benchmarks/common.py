@@ -9,16 +9,22 @@ no fit should reach (each result row says whether it did). Nothing is tuned on t
 contacts: selection uses validation recordings or grouped cross-validation on the
 training recordings only.
 
-Shared by the scripts (no script imports another one; ``tests/test_architecture.py``
-checks): the built-in splits and ``--quick``'s subset (:func:`load_splits`, the
-package's ``commands.quick_subset``), a run's :class:`Settings` and their quick variant,
-``--jobs`` / ``--threads`` / ``--seeds`` (:func:`add_run_options`, :func:`positive_int`),
-the frontier's candidate pipelines (:func:`candidate_pipeline`), the machine and library versions
-(:func:`machine`, :func:`versions`, :func:`environment`), intervals and tables for the
-pages (:func:`interval`, :func:`mean_std`, :func:`markdown_table`, :func:`save_figure`),
-memory (:func:`rss_kb`), a synthetic recording (:func:`plausible_recording`) and whether
-aeon is installed (:func:`has_aeon`). A call is timed by
-``skcontact.evaluation.median_call_ms``.
+Shared by the scripts (no script imports another one, ``tests/test_architecture.py``
+checks, and none reads another's cache or results): the built-in splits and ``--quick``'s
+subset (:func:`load_splits`, the package's ``commands.quick_subset``), a run's
+:class:`Settings` and their quick variant, ``--jobs`` / ``--threads`` / ``--seeds``
+(:func:`add_run_options`, :func:`positive_int`), the frontier's candidate pipelines
+(:func:`candidate_pipeline`), the machine and library versions (:func:`machine`,
+:func:`versions`, :func:`environment`), intervals and tables for the pages
+(:func:`interval`, :func:`mean_std`, :func:`markdown_table`, :func:`save_figure`), memory
+(:func:`rss_kb`), a synthetic recording (:func:`plausible_recording`) and whether aeon is
+installed (:func:`has_aeon`). Then, by family of experiments: the generalisation
+experiments' methods, rows and caches (:func:`window_pipeline`, :func:`result_row`,
+:class:`ExperimentCache`, :func:`leave_one_motion_out`); the human-recall guarantee
+experiments' scores, calibration and check (:class:`HumanScores`, :func:`draws_check`,
+:func:`calibrated_rows`); the frontier's anchors, written by ``frontier_anchors.py`` and
+read by ``bench_frontier.py`` (:func:`save_anchors`, :func:`load_anchors`). A call is
+timed by ``skcontact.evaluation.median_call_ms``.
 
 Not a script: run the ``bench_*.py`` scripts, which import it (``import common``).
 """
@@ -829,3 +835,47 @@ def pooled_labels(*sets) -> tuple[np.ndarray, np.ndarray]:
     groups = np.concatenate([np.char.add(f"s{i}-", np.asarray(d.groups, str))
                              for i, d in enumerate(sets)])
     return y, groups
+
+
+# -- the frontier's anchors: written by frontier_anchors.py, compared by bench_frontier.py ---
+#: Leading columns of the anchors' and the frontier's rows (per-class recall columns follow).
+FRONTIER_COLUMNS = ["method", "family", "decision_ms", "accuracy", "ci_low", "ci_high",
+                    "n_contacts"]
+#: Columns of the early-decision rows.
+EARLY_COLUMNS = ["method", "family", "accuracy", "mean_decision_ms", "median_decision_ms",
+                 "harmonic_mean", "n_contacts"]
+#: The anchors' files in a results folder: rows, early-decision rows, per-contact labels.
+ANCHOR_FILES = ("frontier_anchors.csv", "early_anchors.csv", "frontier_anchors_predictions.npz")
+
+
+def save_anchors(out: Path, rows, early, predictions: dict) -> list[Path]:
+    """Write the anchors' rows, early-decision rows and per-contact labels
+    (``"method@d"`` -> labels in benchmark order, which ``bench_frontier.py`` pairs its
+    pipelines with) into ``out``; returns the three paths."""
+    paths = [out / name for name in ANCHOR_FILES]
+    rows.to_csv(paths[0], index=False)
+    early.to_csv(paths[1], index=False)
+    np.savez_compressed(paths[2], **predictions)
+    return paths
+
+
+def load_anchors(folder: Path | None, decision_ms):
+    """The anchors' rows, per-contact predictions (``(method, d)`` -> labels) and early
+    rows that :func:`save_anchors` wrote in ``folder`` (empty where they were not run),
+    restricted to the decision times ``decision_ms``."""
+    import pandas as pd
+
+    if folder is None or not (folder / ANCHOR_FILES[0]).is_file():
+        return (pd.DataFrame(columns=FRONTIER_COLUMNS), {},
+                pd.DataFrame(columns=EARLY_COLUMNS))
+    rows = pd.read_csv(folder / ANCHOR_FILES[0])
+    rows = rows[rows.decision_ms.isin([float(d) for d in decision_ms])]
+    early = pd.read_csv(folder / ANCHOR_FILES[1])
+    predictions = {}
+    saved = folder / ANCHOR_FILES[2]
+    if saved.is_file():
+        with np.load(saved, allow_pickle=False) as data:
+            for key in data.files:
+                method, _, d = key.rpartition("@")
+                predictions[method, float(d)] = data[key]
+    return rows, predictions, early

@@ -57,11 +57,6 @@ from sklearn.utils.validation import check_is_fitted
 RESULTS = Path(__file__).resolve().parent / "results"
 FAMILY = "baseline"
 SEED = 0
-#: Leading columns of frontier_anchors.csv (the per-class recall columns follow).
-COLUMNS = ["method", "family", "decision_ms", "accuracy", "ci_low", "ci_high", "n_contacts"]
-#: Columns of early_anchors.csv.
-EARLY_COLUMNS = ["method", "family", "accuracy", "mean_decision_ms", "median_decision_ms",
-                 "harmonic_mean", "n_contacts"]
 ONSET_INDEX = 40  # samples before the onset in every built-in segment (200 ms at 200 Hz)
 SAMPLING_RATE = 200
 #: Where early classifiers may decide: every 25 ms after the onset, up to the horizon.
@@ -443,16 +438,11 @@ def run(settings: Settings, out: Path) -> list[Path]:
     recall = sorted(c for c in frame.columns if c.startswith("recall_"))
     recall = [c for c in ("recall_human",) if c in recall] + [
         c for c in recall if c != "recall_human"]
-    frame = frame.reindex(columns=COLUMNS + recall)
-    early = pd.DataFrame(early_rows, columns=EARLY_COLUMNS)
+    frame = frame.reindex(columns=common.FRONTIER_COLUMNS + recall)
+    early = pd.DataFrame(early_rows, columns=common.EARLY_COLUMNS)
     out.mkdir(parents=True, exist_ok=True)
-    paths = [out / "frontier_anchors.csv", out / "early_anchors.csv", out / "frontier_anchors.md",
-             out / "frontier_anchors_predictions.npz"]
-    frame.to_csv(paths[0], index=False)
-    early.to_csv(paths[1], index=False)
-    # per-contact labels (benchmark order), "method@d" -> array: bench_frontier.py pairs its
-    # pipelines with the anchors on the same contacts
-    np.savez_compressed(paths[3], **predictions)
+    paths = common.save_anchors(out, frame, early, predictions)
+    paths.insert(2, out / "frontier_anchors.md")
     info = {s: panda_contacts_info(s)["version"] for s in ("train", "benchmark")}
     paths[2].write_text(page(settings, frame, pd.DataFrame(timings), early,
                              pd.DataFrame(early_timings), train, bench, info,
