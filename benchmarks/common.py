@@ -11,7 +11,7 @@ training recordings only.
 
 Shared by the scripts (no script imports another one, ``tests/test_architecture.py``
 checks, and none reads another's cache or results): the built-in splits and ``--quick``'s
-subset (:func:`load_splits`, the package's ``commands.quick_subset``), a run's
+subset (:func:`load_splits`, the package's ``cli.quick.quick_subset``), a run's
 :class:`Settings` and their quick variant, ``--jobs`` / ``--threads`` / ``--seeds``
 (:func:`add_run_options`, :func:`positive_int`), the frontier's candidate pipelines
 (:func:`candidate_pipeline`), the machine and library versions (:func:`machine`,
