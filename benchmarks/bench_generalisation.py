@@ -154,10 +154,7 @@ def report(out: Path) -> None:
 
 def page(table, signals, per_motion) -> str:
     lines = ["# Generalisation under shift", "",
-             "Command: `python benchmarks/bench_generalisation.py` (robot B's recordings "
-             "from `skcontact.datasets.load_simulated_contacts`, simulated into the user's "
-             "cache on first use). " + common.environment(1), "",
-             common.generalisation_intro(), "",
+             *common.generalisation_header("bench_generalisation.py", "robot B's recordings"),
              "How accuracy grows with the amount of training data: `scaling.md`; whether "
              "more recordings or new motions close the unseen-motion gap: "
              "`motion_volume.md`, `motion_variety.md`; which option aimed at shift to keep: "

@@ -123,10 +123,7 @@ def report(out: Path) -> None:
     out.mkdir(parents=True, exist_ok=True)
     table[common.ROW_COLUMNS].to_csv(out / "motion_variety.csv", index=False)
     lines = ["# Does variety of motion close the unseen-motion gap?", "",
-             "Command: `python benchmarks/bench_motion_variety.py` (the generated recordings "
-             "from `skcontact.datasets.load_simulated_contacts`, simulated into the user's "
-             "cache on first use). " + common.environment(1), "",
-             common.generalisation_intro(), "",
+             *common.generalisation_header("bench_motion_variety.py"),
              "Training on the generated recordings of new motions (none of the paper's five): "
              "alone, scored on every benchmark contact (all on motions the fit never saw); "
              "added to the built-in training split, scored with every motion seen and under "

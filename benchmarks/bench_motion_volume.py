@@ -51,10 +51,7 @@ def report(out: Path) -> None:
     out.mkdir(parents=True, exist_ok=True)
     table[common.ROW_COLUMNS].to_csv(out / "motion_volume.csv", index=False)
     lines = ["# Does volume close the unseen-motion gap?", "",
-             "Command: `python benchmarks/bench_motion_volume.py` (the generated recordings "
-             "from `skcontact.datasets.load_simulated_contacts`, simulated into the user's "
-             "cache on first use). " + common.environment(1), "",
-             common.generalisation_intro(), "",
+             *common.generalisation_header("bench_motion_volume.py"),
              "Leave-one-motion-out on the first n recordings of the generated scaling plan "
              "(the paper's five motions, placements in no built-in split), scored on the "
              "benchmark split (900 contacts); the built-in training split's rows are in "

@@ -142,10 +142,7 @@ def report(own: pd.DataFrame, paired: pd.DataFrame, n_held: int, out: Path) -> N
         draws=("accuracy", "size"), mean=("accuracy", "mean"), low=("accuracy", "min"),
         high=("accuracy", "max"))
     lines = ["# A few contacts of robot B", "",
-             "Command: `python benchmarks/bench_own_robot.py` (robot B's recordings from "
-             "`skcontact.datasets.load_simulated_contacts`, simulated into the user's cache "
-             "on first use). " + common.environment(1), "",
-             common.generalisation_intro(), "",
+             *common.generalisation_header("bench_own_robot.py", "robot B's recordings"),
              f"Hydra on the whole prefix fitted from scratch on k robot-B contacts (k / 3 "
              f"recordings drawn from robot-B recordings 0-{OWN_POOL - 1}, classes in turn), "
              "alone or with the 255 built-in training contacts, scored on the "

@@ -103,10 +103,7 @@ def report(out: Path) -> None:
         out / "scaling.csv", index=False)
     scaling_figure(scaling, out / "scaling.png")
     lines = ["# Data scaling (benchmark split, 900 contacts)", "",
-             "Command: `python benchmarks/bench_scaling.py` (the generated recordings from "
-             "`skcontact.datasets.load_simulated_contacts`, simulated into the user's cache on "
-             "first use). " + common.environment(1), "",
-             common.generalisation_intro(), "",
+             *common.generalisation_header("bench_scaling.py"),
              "Training sets: the first n recordings of the generated scaling plan "
              "(nominal robot, placements in no built-in split), balanced over motions "
              "and classes. Figure: `scaling.png`.", "",

@@ -598,15 +598,20 @@ def with_intervals(frame):
                   "accuracy [95 % CI]", "n_contacts"]]
 
 
-def generalisation_intro() -> str:
-    """What every generalisation page says about its fits and intervals."""
-    return ("Every fit on recordings never scored; networks trained to convergence "
+def generalisation_header(command: str, data: str = "the generated recordings") -> list[str]:
+    """The lines every generalisation page starts with, after its title: the command
+    (``command``: the script and its options), where ``data`` came from, the machine, and
+    what its fits and intervals are."""
+    return [f"Command: `python benchmarks/{command}` ({data} from "
+            "`skcontact.datasets.load_simulated_contacts`, simulated into the user's cache on "
+            f"first use). {environment(1)}", "",
+            "Every fit on recordings never scored; networks trained to convergence "
             f"(early stopping, patience {PATIENCE}, cap {CAP_EPOCHS}); intervals: 95 % "
             "bootstrap over recordings. Nothing was tuned on these contacts: the "
             "recommended configuration is the frontier's (grouped CV on the training split; "
             "the accuracy rows of `skcontact.presets.builtin_recommendations()`, those of "
             "2026-12-21 before the compute cap — at 100 ms the same as the deployable row), "
-            "robot B's parameters were fixed before any score.")
+            "robot B's parameters were fixed before any score.", ""]
 
 
 # -- what the human-recall guarantee experiments share -------------------------------------
