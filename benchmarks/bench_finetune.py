@@ -1,4 +1,4 @@
-"""Pretrain ConvTran on simulation, fine-tune it on a few contacts of robot B (issue 23).
+"""Pretrain ConvTran on simulation, fine-tune it on a few contacts of robot B.
 
 Steps (each caches what it computes in ``benchmarks/.cache/finetune/`` and skips it when
 it is there):
@@ -6,7 +6,7 @@ it is there):
 * ``pretrain`` — ConvTran on the whole prefix deciding at 100 ms (the geometry of
   ``skcontact.presets.decide_at(100, ..., prefix=True)``: one window of 60 samples per
   contact), fitted on the 680 recordings of the generated ``scaling`` plan (nominal robot,
-  new placements, ~2,000 contacts) under the protocol (``protocol.py``: early stopping on
+  new placements, ~2,000 contacts) under the protocol (``common.py``: early stopping on
   10 % of the recordings, patience ``PATIENCE``, cap ``CAP_EPOCHS``), timed, saved with
   ``skcontact.save`` to ``--pretrained`` (default: the cache; delete the cached file to
   rebuild it) — never into the installed package: to ship it, copy the file over
@@ -22,16 +22,17 @@ it is there):
   MultiRocket on the whole prefix from scratch, each scored on robot B's 150 held-out
   recordings (groups >= 150);
 * ``report`` — ``finetune.csv`` (method, k, decision_ms, accuracy, ci_low, ci_high,
-  n_contacts; draw 0; the rows of ``bench_generalisation.py``'s Hydra stand-ins that this
-  script does not recompute are kept), ``finetune_runs.csv`` (every draw, with fit times
-  and epochs), ``finetune_paired.csv`` and ``finetune.md`` with paired-bootstrap
-  intervals (recordings as groups).
+  n_contacts; draw 0), ``finetune_runs.csv`` (every draw, with fit times and epochs),
+  ``finetune_paired.csv`` and ``finetune.md`` with paired-bootstrap intervals (recordings
+  as groups). Hydra on robot B's contacts at 50 / 100 / 200 ms, alone and with the
+  built-in training split: ``bench_own_robot.py``.
 
     python benchmarks/bench_finetune.py --step pretrain [--pretrained FILE]
     python benchmarks/bench_finetune.py --step finetune
     python benchmarks/bench_finetune.py --step report --out benchmarks/results
 
-Needs the generated sets (``bench_generalisation.py --step generate``); ``--quick``
+The generated sets come from ``skcontact.datasets.load_simulated_contacts`` (the user's
+cache, simulated on first use; ``skcontact simulate`` fills it ahead); ``--quick``
 pretrains on 85 recordings for 2 epochs and fits k = 15 only, in separate cache files.
 """
 
@@ -42,8 +43,8 @@ import json
 import time
 from pathlib import Path
 
+import common
 import numpy as np
-import protocol
 
 #: Generated sets (``skcontact.simulation.generated``) and this script's cache.
 CACHE = Path(__file__).parent / ".cache"
@@ -73,7 +74,7 @@ def convtran(seed: int = 0, quick: bool = False, **params):
     from skcontact import ConvTranClassifier
     from skcontact.presets import decide_at
 
-    net = ConvTranClassifier(random_state=seed, **{**protocol.fit_params(quick), **params})
+    net = ConvTranClassifier(random_state=seed, **{**common.fit_params(quick), **params})
     return decide_at(DECISION_MS, net, prefix=True, random_state=seed)
 
 
@@ -89,14 +90,14 @@ def pretrain_step(quick: bool = False, path: Path | None = None) -> Path:
     train = generated("scaling", 85 if quick else PRETRAIN_RECORDINGS)
     clf = convtran(quick=quick, verbose=1)
     with torch_threads(1):
-        fitted = protocol.fit(clf, train)
+        fitted = common.fit(clf, train)
     net = clf.estimator_
     info = {"recordings": len(set(train.groups)), "contacts": len(train),
             "fit_s": fitted.fit_s, "epochs_run": fitted.epochs_run,
             "best_epoch": fitted.best_epoch, "capped": bool(fitted.capped),
             "cap_epochs": int(net.max_epochs), "patience": int(net.patience),
             "parameters": int(sum(p.numel() for p in net.module_.parameters())),
-            "environment": protocol.environment(1)}
+            "environment": common.environment(1)}
     path.parent.mkdir(parents=True, exist_ok=True)
     skcontact.save(clf, path)
     path.with_suffix(".json").write_text(json.dumps(info, indent=1))
@@ -197,7 +198,7 @@ def finetune_run(key, k, draw, pool, held, path, quick):
     out = run_file(key, k, draw, quick)
     if out.exists():
         return out
-    ids = protocol.own_recordings(pool, k // 3, draw)
+    ids = common.own_recordings(pool, k // 3, draw)
     own = pool.subset(np.flatnonzero(np.isin(pool.groups, ids)))
     data = own
     if key.endswith(GENERATED):
@@ -205,7 +206,7 @@ def finetune_run(key, k, draw, pool, held, path, quick):
         data = ContactSet.concat([simulated, own]) if k else simulated
     clf = method_classifier(key, draw, path, quick)
     with torch_threads(1):
-        fitted = protocol.fit(clf, data)
+        fitted = common.fit(clf, data)
         y_pred = clf.predict(held.X)
     out.parent.mkdir(parents=True, exist_ok=True)
     np.savez(out, y_pred=np.asarray(y_pred).astype(str), k_contacts=len(own) if k else 0,
@@ -241,7 +242,6 @@ def finetune_step(methods, quick: bool = False) -> None:
 
 # -- the report ----------------------------------------------------------------------------
 COLUMNS = ["method", "k", "decision_ms", "accuracy", "ci_low", "ci_high", "n_contacts"]
-RESULTS = Path(__file__).parent / "results"
 
 
 def collect(held, quick: bool = False):
@@ -304,24 +304,10 @@ def paired_rows(held, predicted) -> list[dict]:
     return rows
 
 
-def kept_rows():
-    """The rows of ``finetune.csv`` this script does not write (bench_generalisation.py's
-    Hydra stand-ins at 50 / 200 ms and with the built-in training split); its own methods'
-    rows at 100 ms are replaced."""
-    import pandas as pd
-
-    path = RESULTS / "finetune.csv"
-    if not path.exists():
-        return pd.DataFrame(columns=COLUMNS)
-    theirs = pd.read_csv(path)
-    ours = theirs.method.isin({ZERO, *METHODS.values()}) & (theirs.decision_ms == DECISION_MS)
-    return theirs[~ours]
-
-
 def cell(rows) -> str:
     """Draw 0's accuracy with its interval, and the range over the draws if several."""
     first = rows[rows.draw == 0].iloc[0]
-    text = protocol.interval(first.accuracy, first.ci_low, first.ci_high)
+    text = common.interval(first.accuracy, first.ci_low, first.ci_high)
     if len(rows) > 1:
         text += f" ({rows.accuracy.min():.3f}-{rows.accuracy.max():.3f})"
     return text
@@ -367,7 +353,7 @@ def paired_table(paired):
     shown = paired.b.isin(SHOWN[:2])
     same = pd.concat([paired[(paired.k_a == paired.k_b) & shown], paired[paired.k_b == 0]])
     same = same.copy()
-    same["cell"] = [protocol.interval(r.difference, r.ci_low, r.ci_high, signed=True)
+    same["cell"] = [common.interval(r.difference, r.ci_low, r.ci_high, signed=True)
                     for r in same.itertuples()]
     wide = same.pivot_table(index=["a", "b"], columns="k_a", values="cell", aggfunc="first",
                             sort=False)
@@ -381,7 +367,7 @@ def goal_table(paired):
     return goal.assign(**{
         "k = 30": goal.accuracy_a.round(3), "255 from scratch": goal.accuracy_b.round(3),
         "difference [95 % CI]": [
-            protocol.interval(r.difference, r.ci_low, r.ci_high, signed=True)
+            common.interval(r.difference, r.ci_low, r.ci_high, signed=True)
             for r in goal.itertuples()],
         "goal": ["met" if r.difference >= 0 else f"missed by {-r.difference:.3f}"
                  for r in goal.itertuples()],
@@ -399,7 +385,7 @@ def page(runs_table, paired, n_held: int) -> str:
              f"stopped by early stopping ({info['patience']} epochs without a better "
              "validation loss)")
     return "\n".join([
-        "# Pretrain on simulation, fine-tune on robot B (issue 23)", "",
+        "# Pretrain on simulation, fine-tune on robot B", "",
         "Written by `benchmarks/bench_finetune.py` (see its docstring for the commands). "
         f"Every pipeline decides {DECISION_MS} ms after the onset on the whole prefix (one "
         "window of 21 channels x 60 samples per contact, `skcontact.presets.decide_at("
@@ -428,18 +414,18 @@ def page(runs_table, paired, n_held: int) -> str:
         "were added for that reason. k is the planned count: a drawn recording whose "
         "object bounced keeps 2 contacts (89 and 254 in some draws; `finetune_runs.csv` "
         "has the counts, fit times and epochs of every fit).", "",
-        protocol.markdown_table(accuracy_table(runs_table)), "",
+        common.markdown_table(accuracy_table(runs_table)), "",
         "Fit cost (wall-clock, one torch thread, 2 shared cores under load):", "",
-        protocol.markdown_table(cost_table(runs_table)), "",
+        common.markdown_table(cost_table(runs_table)), "",
         "## Paired comparisons (draw 0)", "",
         "Both methods' predictions on the same bootstrap resamples of the held-out "
         "recordings (`skcontact.evaluation.statistics.paired_bootstrap`); difference = a - b; "
         "against ConvTran from scratch (batch 16), Hydra from scratch and the pretrained "
         "network alone (every pair, MultiRocket and batch 256 included: "
         "`finetune_paired.csv`).",
-        "", protocol.markdown_table(paired_table(paired)), "",
+        "", common.markdown_table(paired_table(paired)), "",
         "## The goal: with the simulation, k = 30 at least as accurate as 255 from scratch",
-        "", protocol.markdown_table(goal_table(paired)), "",
+        "", common.markdown_table(goal_table(paired)), "",
     ])
 
 
@@ -450,8 +436,7 @@ def report_step(out: Path, quick: bool = False) -> None:
     _, held = robot_b()
     runs_table, predicted = collect(held, quick)
     first = runs_table[runs_table.draw == 0]
-    table = pd.concat([kept_rows(), first[COLUMNS]], ignore_index=True)
-    table = table.sort_values(["decision_ms", "k", "method"], kind="stable")
+    table = first[COLUMNS].sort_values(["decision_ms", "k", "method"], kind="stable")
     out.mkdir(parents=True, exist_ok=True)
     table[COLUMNS].to_csv(out / "finetune.csv", index=False)
     runs_table.to_csv(out / "finetune_runs.csv", index=False)

@@ -50,9 +50,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import ClassVar
 
+import common
 import numpy as np
 import pandas as pd
-import protocol
 
 from skcontact.choices import TRAINING_OPTIONS
 from skcontact.evaluation import choose_per_decision_time
@@ -71,9 +71,6 @@ BASES = ("ConvTran", "GRU", "MiniRocket", "MultiRocket", "MultiRocket prefix", "
 CANDIDATES = ("ConvTran", *default_candidates())
 #: Every name --candidates accepts.
 CHOICES = (*BASES, *(f"{b}{OPTION_SEP}{o}" for b in BASES for o in TRAINING_OPTIONS))
-COLUMNS = ["method", "family", "decision_ms", "accuracy", "ci_low", "ci_high", "n_contacts"]
-EARLY_COLUMNS = ["method", "family", "accuracy", "mean_decision_ms", "median_decision_ms",
-                 "harmonic_mean", "n_contacts"]
 #: Early-decision rules of the default classifier (MajorityVote parameters).
 EARLY_RULES = {
     "exact early stop": {"early_stop": True},
@@ -84,7 +81,7 @@ EARLY_RULES = {
 
 
 @dataclass
-class Settings(protocol.Settings):
+class Settings(common.Settings):
     decision_ms: tuple = (25, 50, 75, 100, 150, 200, 300)
     candidates: tuple = CANDIDATES
     folds: int = 3
@@ -99,7 +96,7 @@ def _fit_predict(clf, train, bench, settings):
     from skcontact.utils import torch_threads
 
     with torch_threads(settings.threads):
-        fitted = protocol.fit(clf, train)
+        fitted = common.fit(clf, train)
     return fitted.clf, fitted.clf.predict(bench.X), fitted.fit_s
 
 
@@ -112,7 +109,7 @@ def paper_family(train, bench, settings):
     from skcontact.presets import MODELS, paper_pipeline
 
     names = {"gru": "GRU", "lstm": "LSTM", "convtran": "ConvTran"}
-    pipelines = [paper_pipeline(m, **protocol.fit_params(settings.quick)).set_params(random_state=0)
+    pipelines = [paper_pipeline(m, **common.fit_params(settings.quick)).set_params(random_state=0)
                  for m in MODELS]
     fitted = Parallel(n_jobs=settings.jobs)(
         delayed(_fit_predict)(p, train, bench, settings) for p in pipelines)
@@ -137,7 +134,7 @@ def skcontact_family(train, bench, cv, settings):
     best = choose_per_decision_time(cv)
     pipelines = sorted({(r.decides_at, r.candidate) for r in best.itertuples()})
     fitted = Parallel(n_jobs=settings.jobs)(
-        delayed(_fit_predict)(protocol.decide_at(at, candidate, quick=settings.quick), train,
+        delayed(_fit_predict)(common.candidate_pipeline(at, candidate, quick=settings.quick), train,
                               bench, settings)
         for at, candidate in pipelines)
     fitted = dict(zip(pipelines, fitted, strict=True))
@@ -152,7 +149,7 @@ def skcontact_family(train, bench, cv, settings):
         predictions["skcontact (CV-chosen)", row.decision_ms] = y_pred
         print(f"skcontact {row.decision_ms:5.0f} ms: {row.candidate} deciding at "
               f"{row.decides_at:.0f} ms, benchmark "
-              f"{protocol.interval(result['accuracy'], result['ci_low'], result['ci_high'])}",
+              f"{common.interval(result['accuracy'], result['ci_low'], result['ci_high'])}",
               flush=True)
     return rows, predictions
 
@@ -168,7 +165,7 @@ def calibrated_rule(train, settings) -> tuple[str, dict]:
     from skcontact.evaluation import calibrate_confidence
     from skcontact.presets import paper_pipeline
 
-    pipeline = paper_pipeline("convtran", **protocol.fit_params(settings.quick)).set_params(
+    pipeline = paper_pipeline("convtran", **common.fit_params(settings.quick)).set_params(
         random_state=0)
     found = calibrate_confidence(pipeline, train.X, train.y, train.groups,
                                  max_drop=EXIT_MAX_DROP, cv=settings.folds,
@@ -197,24 +194,6 @@ def early_family(model, bench, calibrated=None) -> list[dict]:
 
 
 # -- anchors, comparisons, report -------------------------------------------------------------
-def load_anchors(folder: Path | None, decision_ms):
-    """The anchors' rows and per-contact predictions written by frontier_anchors.py (empty
-    when they were not run), restricted to the decision times of this run."""
-    if folder is None or not (folder / "frontier_anchors.csv").is_file():
-        return pd.DataFrame(columns=COLUMNS), {}, pd.DataFrame(columns=EARLY_COLUMNS)
-    rows = pd.read_csv(folder / "frontier_anchors.csv")
-    rows = rows[rows.decision_ms.isin([float(d) for d in decision_ms])]
-    early = pd.read_csv(folder / "early_anchors.csv")
-    predictions = {}
-    saved = folder / "frontier_anchors_predictions.npz"
-    if saved.is_file():
-        with np.load(saved, allow_pickle=False) as data:
-            for key in data.files:
-                method, _, d = key.rpartition("@")
-                predictions[method, float(d)] = data[key]
-    return rows, predictions, early
-
-
 def comparisons(bench, ours: dict, anchors: dict) -> pd.DataFrame:
     """skcontact's CV-chosen pipeline against each anchor and paper pipeline, paired on the
     same benchmark contacts at every decision time."""
@@ -250,7 +229,7 @@ def plot(frontier: pd.DataFrame, path: Path) -> Path:
     ax.set_ylabel("accuracy on the benchmark split")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, ncol=2, loc="lower right")
-    return protocol.save_figure(figure, path)
+    return common.save_figure(figure, path)
 
 
 def verdicts(pairs: pd.DataFrame) -> list[str]:
@@ -266,7 +245,7 @@ def verdicts(pairs: pd.DataFrame) -> list[str]:
         text += f", below {len(losses)}"
         if len(losses):
             text += " (" + ", ".join(
-                f"{r.against} by {protocol.interval(-r.difference, -r.ci_high, -r.ci_low)}"
+                f"{r.against} by {common.interval(-r.difference, -r.ci_high, -r.ci_low)}"
                 for r in losses.itertuples()) + ")"
         lines.append(text + ".")
     return lines
@@ -279,7 +258,7 @@ def _candidates_option(settings) -> str:
 
 
 def page(settings, frontier, cv, pairs, early, train, bench, total_s) -> str:
-    table = frontier.assign(cell=[protocol.interval(r.accuracy, r.ci_low, r.ci_high)
+    table = frontier.assign(cell=[common.interval(r.accuracy, r.ci_low, r.ci_high)
                                   for r in frontier.itertuples()]).pivot_table(
         index="method", columns="decision_ms", values="cell", aggfunc="first", sort=False)
     table.columns = [f"{c:.0f} ms" for c in table.columns]
@@ -291,7 +270,7 @@ def page(settings, frontier, cv, pairs, early, train, bench, total_s) -> str:
         f"Command: `python benchmarks/bench_frontier.py{' --quick' if settings.quick else ''}"
         f"{' --jobs ' + str(settings.jobs) if settings.jobs > 1 else ''}"
         f"{_candidates_option(settings)}`."
-        f" {protocol.environment(settings.threads)}. Total {total_s / 60:.0f} min.",
+        f" {common.environment(settings.threads)}. Total {total_s / 60:.0f} min.",
         "",
         f"Fitted on the training split ({len(train)} contacts of {len(set(train.groups))} "
         f"recordings), scored once on the benchmark split ({len(bench)} contacts of "
@@ -301,7 +280,7 @@ def page(settings, frontier, cv, pairs, early, train, bench, total_s) -> str:
         "",
         "## Accuracy at each decision time",
         "",
-        protocol.markdown_table(table.reset_index()),
+        common.markdown_table(table.reset_index()),
         "",
         "![frontier](frontier.png)",
         "",
@@ -314,11 +293,11 @@ def page(settings, frontier, cv, pairs, early, train, bench, total_s) -> str:
         "",
         "## What the cross-validation chose (training recordings only)",
         "",
-        protocol.markdown_table(chosen.round(3)),
+        common.markdown_table(chosen.round(3)),
         "",
         "Recall of `human` of the chosen pipeline (benchmark): "
         + ", ".join(f"{r.decision_ms:.0f} ms {r.recall_human:.3f}" for r in human.itertuples())
-        + ". " + protocol.RECALL_NOTE,
+        + ". " + common.RECALL_NOTE,
         "",
         "## Early deciders (each contact its own decision time, over the 300 ms horizon)",
         "",
@@ -327,34 +306,35 @@ def page(settings, frontier, cv, pairs, early, train, bench, total_s) -> str:
         f"{settings.folds}-fold grouped CV on the training recordings (earliest mean decision "
         f"within {EXIT_MAX_DROP} of the full vote's out-of-fold accuracy).",
         "",
-        protocol.markdown_table(early.round(3)),
+        common.markdown_table(early.round(3)),
         "",
     ])
 
 
 def run(settings: Settings, out: Path) -> list[Path]:
     start = time.perf_counter()
-    train, bench = protocol.load_splits("train", "benchmark", quick=settings.quick)
+    train, bench = common.load_splits("train", "benchmark", quick=settings.quick)
     print(f"train {train!r}\nbenchmark {bench!r}", flush=True)
     paper_rows, predictions, models = paper_family(train, bench, settings)
-    cv = protocol.cross_validated(train, settings.decision_ms, settings.candidates,
+    cv = common.cross_validated(train, settings.decision_ms, settings.candidates,
                                   settings, folds=settings.folds)
     ours, ours_predictions = skcontact_family(train, bench, cv, settings)
     predictions.update(ours_predictions)
-    anchor_rows, anchor_predictions, anchor_early = load_anchors(settings.anchors,
+    anchor_rows, anchor_predictions, anchor_early = common.load_anchors(settings.anchors,
                                                                  settings.decision_ms)
     others = {k: v for k, v in predictions.items() if k[0] != "skcontact (CV-chosen)"}
     pairs = comparisons(bench, ours_predictions, {**others, **anchor_predictions})
     frontier = pd.concat([pd.DataFrame(ours), pd.DataFrame(paper_rows), anchor_rows],
                          ignore_index=True)
     recall = [c for c in frontier.columns if c.startswith("recall_")]
-    frontier = frontier.reindex(columns=COLUMNS + sorted(recall, key=lambda c: c != "recall_human"))
+    frontier = frontier.reindex(columns=common.FRONTIER_COLUMNS
+                                + sorted(recall, key=lambda c: c != "recall_human"))
     numeric = [c for c in frontier.columns if c not in ("method", "family")]
     frontier[numeric] = frontier[numeric].apply(pd.to_numeric)
     calibrated = calibrated_rule(train, settings)
     early = pd.concat([pd.DataFrame(early_family(models["convtran"], bench, calibrated)),
                        anchor_early],
-                      ignore_index=True)[EARLY_COLUMNS]
+                      ignore_index=True)[common.EARLY_COLUMNS]
     out.mkdir(parents=True, exist_ok=True)
     paths = [out / "frontier.csv", out / "early.csv", out / "frontier_cv.csv",
              out / "frontier_comparisons.csv"]
@@ -380,7 +360,7 @@ def main(argv=None) -> int:
     parser.add_argument("--anchors", type=Path, default=RESULTS,
                         help="folder of frontier_anchors.py's results (default "
                              "benchmarks/results)")
-    protocol.add_run_options(parser)
+    common.add_run_options(parser)
     parser.add_argument("--candidates", nargs="+", choices=CHOICES, default=None,
                         help="the candidates the CV chooses among (default: all)")
     args = parser.parse_args(argv)

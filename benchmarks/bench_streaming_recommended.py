@@ -1,4 +1,4 @@
-"""Per-decision compute of every recommended configuration in the real-time loop (issue 20).
+"""Per-decision compute of every recommended configuration in the real-time loop.
 
 For every deployable row of :func:`skcontact.presets.builtin_recommendations`
 (``recommended_classifier(b, random_state=0)`` fitted on the built-in training split with
@@ -33,7 +33,7 @@ import warnings
 from pathlib import Path
 
 import numpy as np
-from protocol import environment, fit
+from common import environment, fit
 
 import skcontact
 from skcontact.datasets import load_panda_contacts
