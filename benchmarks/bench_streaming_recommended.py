@@ -88,7 +88,7 @@ def measure(model, backend, X, y, expected):
         run = streamed_compute(model, X, backend=backend, n_threads=1)
     stream = run.stream
     median, p99, worst = run.percentiles()
-    window = np.ascontiguousarray(stream.plan.schedule.cut(X[:1])[0], dtype=np.float32)
+    window = np.ascontiguousarray(stream.spec.schedule.cut(X[:1])[0], dtype=np.float32)
     call = median_call_ms(stream.backend, [window[:1]], n_repeats=CALLS, threads=1)
     return {
         "runs_on": run.backend, "call_median_ms": round(call, 4),
