@@ -129,7 +129,8 @@ METHODS = {
     "pretrained, fine-tuned": f"{PRETRAINED} + fine-tuned (all layers)",
     "pretrained, fine-tuned, lr / 10": f"{PRETRAINED} + fine-tuned (all layers, lr 3e-4)",
     # "Freezer": how the committed runs froze the other layers, the same training as the
-    # network's trainable="head" that the script now uses (tests/test_finetune.py)
+    # network's trainable="head" that the script now uses
+    # (tests/classifiers/deep_learning/test_pretrained.py)
     "pretrained, head only": f"{PRETRAINED} + fine-tuned (head only, Freezer)",
     "pretrained, fine-tuned, batch 16": f"{PRETRAINED} + fine-tuned (all layers, batch 16)",
     "pretrained, fine-tuned, lr / 10, batch 16":

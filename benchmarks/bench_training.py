@@ -33,7 +33,7 @@ Reproduce the committed results (``results/training.md``, ``results/training.csv
 
     python benchmarks/bench_training.py --threads 1 2
 
-``--quick`` runs tiny sizes in seconds (used by ``tests/test_bench_training.py``).
+``--quick`` runs tiny sizes in seconds (used by ``tests/benchmarks/test_bench_training.py``).
 """
 
 from __future__ import annotations

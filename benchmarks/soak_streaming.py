@@ -29,7 +29,7 @@ Run::
     python benchmarks/soak_streaming.py                     # 720,000 samples
     python benchmarks/soak_streaming.py --samples 50000 --no-save   # quick look
 
-``tests/test_faults.py`` runs a 30,000-sample version.
+``tests/deployment/test_faults.py`` runs a 30,000-sample version.
 """
 
 from __future__ import annotations

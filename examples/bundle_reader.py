@@ -13,7 +13,7 @@ probabilities within 1e-6). It exits with status 1 at the first difference.
     python examples/bundle_reader.py BUNDLE [--quick]
 
 --quick replays the first golden entry of each policy only. Bundles need a folder from
-export_bundle: this example has no quick run of its own (tests/test_bundle.py runs it on
+export_bundle: this example has no quick run of its own (tests/deployment/test_bundle.py runs it on
 freshly exported bundles).
 """
 

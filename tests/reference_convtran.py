@@ -1,10 +1,11 @@
-"""Today's ConvTran formulation (``skcontact.modules`` before issue 12), kept as a reference.
+"""The first ConvTran formulation of the package, kept as a reference.
 
 A verbatim copy of ``ConvTranModule`` (and the ``RelativeAttention`` and ``tape_encoding``
 it uses) as they were before the module was rewritten for speed: Conv2d layers on
 ``(B, 4E, C, L)`` tensors, BatchNorm2d and GELU modules. Used only by
-``tests/test_convtran_formulation.py`` (the new module must compute the same function,
-with the same state_dict) and by ``benchmarks/bench_training.py`` (the "before" figures).
+``tests/classifiers/deep_learning/test_convtran_formulation.py`` (the new module must
+compute the same function, with the same state_dict) and by
+``benchmarks/bench_training.py`` (the "before" figures).
 Do not edit: it is the definition the fast module is checked against.
 """
 

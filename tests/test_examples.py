@@ -36,7 +36,8 @@ PROMISES = {
 
 
 #: Examples that read an input they cannot make themselves, and the test that runs them.
-NEEDS_INPUT = {"bundle_reader": "tests/test_bundle.py runs it on freshly exported bundles"}
+NEEDS_INPUT = {
+    "bundle_reader": "tests/deployment/test_bundle.py runs it on freshly exported bundles"}
 
 
 def test_every_example_has_its_promises():

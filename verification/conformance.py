@@ -7,7 +7,7 @@
 * sktime: ``sktime.utils.estimator_checks.check_estimator`` on ``AsSktimeClassifier`` with
   each of its ``get_test_params`` configurations (a ContactClassifier around a GRU, one
   around sktime's KNN through ``SktimeClassifier``, a bare LSTM, a bare MiniRocket), with
-  the exclusions of ``tests/test_interop.py``.
+  the exclusions of ``tests/interop/test_to_sktime.py``.
 
 Writes the pass / skip / expected-failure / failure counts per estimator to
 ``verification/results/conformance.md``. Slow (several minutes); not part of the tests.

@@ -1,4 +1,4 @@
-"""The deployment contract (issue 20): every recommended configuration kind saves, streams
+"""The deployment contract: every recommended configuration kind saves, streams
 and exports, on real built-in contacts, with the offline decisions.
 
 Each configuration is fitted once (module scope) on the contacts of a few training

@@ -21,7 +21,7 @@ from skcontact.architectures import GRUModule, LSTMModule
 
 pytestmark = pytest.mark.checkout("benchmarks")
 
-SCRIPT = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_training.py"
+SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_training.py"
 
 
 @pytest.fixture(scope="module")

@@ -11,7 +11,7 @@ pytestmark = pytest.mark.checkout("benchmarks")
 
 pytest.importorskip("sktime")
 
-SCRIPT = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_options.py"
+SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_options.py"
 
 
 @pytest.mark.slow

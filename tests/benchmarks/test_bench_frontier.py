@@ -14,7 +14,7 @@ pytestmark = pytest.mark.checkout("benchmarks")
 pytest.importorskip("sktime")
 pytest.importorskip("matplotlib")
 
-SCRIPT = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_frontier.py"
+SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_frontier.py"
 
 
 @pytest.mark.slow

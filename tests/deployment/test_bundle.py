@@ -34,7 +34,7 @@ from skcontact.safety import RecallGuarantee
 from synthetic_contacts import make_contacts
 
 TOLERANCE = 1e-5
-EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "bundle_reader.py"
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "bundle_reader.py"
 
 
 # -- a numpy evaluator of the model graph, from the schema page --------------------------

@@ -1,4 +1,4 @@
-"""Fine-tuning from pretrained weights: the networks' ``init_from`` (issue 23)."""
+"""Fine-tuning from pretrained weights: the networks' ``init_from``."""
 
 import os
 

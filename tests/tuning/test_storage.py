@@ -22,7 +22,7 @@ from tiny_models import fixed_pipeline  # noqa: E402
 
 optuna.logging.set_verbosity(optuna.logging.WARNING)
 
-TESTS = Path(__file__).resolve().parent
+TESTS = Path(__file__).resolve().parents[1]
 POSTGRES_URL = os.environ.get("SKCONTACT_TEST_POSTGRES_URL")
 SPACE = {"estimator__lr": FloatDistribution(1e-3, 1e-1, log=True)}
 #: No pruning here: a per-epoch report costs a storage write (~15 ms on SQLite), more than

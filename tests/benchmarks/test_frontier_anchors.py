@@ -16,7 +16,7 @@ from script_helpers import loaded_script
 
 pytestmark = pytest.mark.checkout("benchmarks")
 
-SCRIPT = Path(__file__).resolve().parents[1] / "benchmarks" / "frontier_anchors.py"
+SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "frontier_anchors.py"
 COLUMNS = ["method", "family", "decision_ms", "accuracy", "ci_low", "ci_high", "n_contacts"]
 EARLY_COLUMNS = ["method", "family", "accuracy", "mean_decision_ms", "median_decision_ms",
                  "harmonic_mean", "n_contacts"]

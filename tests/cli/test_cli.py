@@ -41,7 +41,8 @@ def test_demo_quick_fits_the_recommendation_and_the_paper_pipeline(tmp_path, cap
     assert len(recalls) == 2 and all(": human " in line for line in recalls)
     assert out.count("per-decision compute") == 2
     # streaming reproduces predict (a decision may flip only where an untrained --quick
-    # network's window margin is at float rounding; tests/test_streaming.py checks equality)
+    # network's window margin is at float rounding; tests/deployment/test_streaming.py
+    # checks equality)
     agreement = [int(part.split("%")[0]) for part in out.split("streamed = offline for ")[1:]]
     assert len(agreement) == 2 and min(agreement) >= 90
     for name in ("recommended-100ms.skc", "paper-convtran.skc"):
@@ -187,7 +188,7 @@ def test_every_argument_parser_refuses_abbreviations():
     import re
     from pathlib import Path
 
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     files = [p for folder in ("src", "examples", "benchmarks", "verification", "docs",
                               "tests")
              for p in (root / folder).rglob("*.py")]

@@ -31,7 +31,7 @@ from skcontact import (
 )
 from synthetic_contacts import make_contacts
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 class InterruptAtEpoch(Callback):

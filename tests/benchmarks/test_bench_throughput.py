@@ -14,7 +14,7 @@ from script_helpers import loaded_script
 pytestmark = pytest.mark.checkout("benchmarks")
 pytest.importorskip("sktime")
 
-SCRIPT = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_throughput.py"
+SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_throughput.py"
 
 
 @pytest.fixture(scope="module")

@@ -1,5 +1,5 @@
 """Generated plans: a recording that diverges in MuJoCo raises unless skipped, then named;
-random motions are seeded and simulate (the cached sets: test_simulated_dataset.py)."""
+random motions are seeded and simulate (the cached sets: test_simulated.py)."""
 
 import pytest
 

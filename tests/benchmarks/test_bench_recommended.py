@@ -12,7 +12,7 @@ pytestmark = pytest.mark.checkout("benchmarks")
 
 pytest.importorskip("sktime")
 
-SCRIPT = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_recommended.py"
+SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_recommended.py"
 
 
 @pytest.mark.slow

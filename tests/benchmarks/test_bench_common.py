@@ -10,7 +10,7 @@ import pytest
 
 from script_helpers import loaded_script
 
-BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
+BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
 #: One script per experiment (each used to be a --step or an option of another script).
 SPLIT_SCRIPTS = ("bench_generalisation", "bench_scaling", "bench_motion_volume",
                  "bench_motion_variety", "bench_shift_options", "bench_own_robot",
