@@ -353,3 +353,14 @@ def test_the_script_check_catches_what_it_is_for(tmp_path):
     found = other_scripts_used(probe, {"bench_frontier", "fuzz", "bench_paper", "bench_probe"})
     assert found == ["bench_probe.py:2: bench_frontier", "bench_probe.py:3: fuzz",
                      "bench_probe.py:4: bench_paper"]
+
+
+def test_the_tests_mirror_the_package_tree():
+    """Each folder of tests/ is a subpackage of skcontact (or the benchmarks' scripts), so a
+    module's tests are found where the module is."""
+    tests = Path(__file__).resolve().parent
+    folders = {p.relative_to(tests) for p in tests.rglob("*") if p.is_dir()
+               and p.name not in ("data", "__pycache__") and "data" not in p.parts}
+    packages = {p.relative_to(PACKAGE) for p in PACKAGE.rglob("__init__.py")}
+    subpackages = {p.parent for p in packages} | {Path("benchmarks")}
+    assert sorted(str(f) for f in folders if f not in subpackages) == []
