@@ -185,11 +185,11 @@ class MiniRocketClassifier(_RocketFeatureClassifier):
                                       random_state=seed)
 
     def _features(self, X3) -> np.ndarray:
-        from sktime.transformations.rocket._minirocket_multi_numba import _transform_multi
+        from ._rocket_numba import TAPS, minirocket_transform
 
         parameters = self._writeable(self.transformer_.parameters)
         with self._numba_threads():
-            return _transform_multi(self._prepared(X3), parameters)
+            return minirocket_transform(self._prepared(X3), parameters, TAPS)
 
 
 class MultiRocketClassifier(_RocketFeatureClassifier):
@@ -257,18 +257,17 @@ class MultiRocketClassifier(_RocketFeatureClassifier):
         return super()._prepared(X3, dtype=np.float64)
 
     def _features(self, X3) -> np.ndarray:
-        # the fitted transform's numba kernel called directly, as sktime's ``transform``
-        # calls it (no normalisation, float64 series and first difference, NaN and
-        # infinities to numbers) without its input checks and its data frame: the same
-        # features, half the time of ``transformer_.transform`` for 900 windows
-        from sktime.transformations.rocket._multirocket_multi_numba import _transform
+        # skcontact's numba kernel on the fitted parameters, without sktime's input
+        # checks and data frame: sktime's ``transform`` (no normalisation, float64 series
+        # and first difference, NaN and infinities to numbers), several times faster
+        from ._rocket_numba import TAPS, multirocket_transform
 
         transformer = self.transformer_
         X = self._prepared(X3)
         with self._numba_threads():
-            features = _transform(X, np.diff(X, 1), self._writeable(transformer.parameter),
-                                  self._writeable(transformer.parameter1),
-                                  transformer.original_implementation)
+            features = multirocket_transform(X, np.diff(X, 1),
+                                             self._writeable(transformer.parameter),
+                                             self._writeable(transformer.parameter1), TAPS)
         if not np.isfinite(features).all():
             np.nan_to_num(features, copy=False)
         return features.astype(np.float64)
