@@ -52,8 +52,8 @@ SEED = 0
 #: Samples of the whole prefix up to 100 ms: 40 before the onset, 20 after (200 Hz).
 PREFIX_SAMPLES = 60
 #: Columns of throughput.csv.
-COLUMNS = ["method", "library", "threads", "fit_s", "predict_s", "one_ms", "accuracy",
-           "n_train", "n_predict"]
+COLUMNS = ["method", "library", "threads", "fit_s", "predict_s", "one_ms", "fit_cpu_s",
+           "predict_cpu_s", "accuracy", "n_train", "n_predict", "load_start", "load_end"]
 #: The methods, each with its peer library.
 METHODS = {"MiniRocket": "aeon", "MultiRocket": "aeon", "Hydra": "aeon",
            "MultiRocket-Hydra": "aeon", "ConvTran": "sktime"}
@@ -129,17 +129,21 @@ def peer(method: str, threads: int, settings: Settings):
     return aeon.MultiRocketHydraClassifier(**common)
 
 
-def interleaved(calls: dict, repeats: int) -> dict:
-    """Median wall time of each ``calls[name]()`` over ``repeats`` rounds, in seconds; a
-    round calls each once, in turn, so that a change of the machine's load between
-    rounds reaches every side alike."""
-    times = {name: [] for name in calls}
+def interleaved(calls: dict, repeats: int) -> tuple[dict, dict]:
+    """Median wall time and median process CPU time of each ``calls[name]()`` over
+    ``repeats`` rounds, in seconds; a round calls each once, in turn, so that a change of
+    the machine's load between rounds reaches every side alike. CPU time (all of the
+    process's threads) is what other processes on a shared machine disturb least."""
+    wall = {name: [] for name in calls}
+    cpu = {name: [] for name in calls}
     for _ in range(repeats):
         for name, call in calls.items():
-            start = time.perf_counter()
+            start, start_cpu = time.perf_counter(), time.process_time()
             call()
-            times[name].append(time.perf_counter() - start)
-    return {name: statistics.median(t) for name, t in times.items()}
+            wall[name].append(time.perf_counter() - start)
+            cpu[name].append(time.process_time() - start_cpu)
+    return ({name: statistics.median(t) for name, t in wall.items()},
+            {name: statistics.median(t) for name, t in cpu.items()})
 
 
 def measure(estimators: dict, train, bench, settings: Settings) -> dict:
@@ -159,18 +163,23 @@ def measure(estimators: dict, train, bench, settings: Settings) -> dict:
     def predict(name):
         return lambda: predicted.__setitem__(name, models[name].predict(bench.X))
 
-    fit_s = interleaved({name: fit(name) for name in estimators}, settings.repeats)
-    predict_s = interleaved({name: predict(name) for name in estimators}, settings.repeats)
+    load_start = os.getloadavg()[0]
+    fit_s, fit_cpu_s = interleaved({name: fit(name) for name in estimators}, settings.repeats)
+    predict_s, predict_cpu_s = interleaved({name: predict(name) for name in estimators},
+                                           settings.repeats)
     contacts = [bench.X[i : i + 1] for i in range(10)]
     one_ms = {name: [] for name in estimators}
     for _ in range(settings.one_repeats // 10 or 1):  # rounds of 10 calls per library
         for name, model in models.items():
             one_ms[name].append(median_call_ms(model.predict, contacts, n_repeats=10,
                                                warmup=1))
+    load_end = os.getloadavg()[0]
     return {name: {"fit_s": fit_s[name], "predict_s": predict_s[name],
-                   "one_ms": statistics.median(one_ms[name]),
+                   "one_ms": statistics.median(one_ms[name]), "fit_cpu_s": fit_cpu_s[name],
+                   "predict_cpu_s": predict_cpu_s[name],
                    "accuracy": float(np.mean(predicted[name] == bench.y)),
-                   "n_train": len(train.y), "n_predict": len(bench.y)}
+                   "n_train": len(train.y), "n_predict": len(bench.y),
+                   "load_start": load_start, "load_end": load_end}
             for name in estimators}
 
 
@@ -216,15 +225,18 @@ def run(settings: Settings, out: Path) -> list[Path]:
     return [csv_path, md_path]
 
 
-def load_note() -> str:
-    """A warning when the machine was busier than its CPUs when the page was written."""
-    load, cpus = os.getloadavg(), os.cpu_count() or 1
-    if max(load) <= cpus / 2:
+def load_note(frame) -> str:
+    """A warning when the machine was busier than half its CPUs during the run (the
+    1-minute load average before and after each method's measurement)."""
+    cpus = os.cpu_count() or 1
+    loads = frame[["load_start", "load_end"]].to_numpy() if len(frame) else np.zeros(1)
+    if loads.max() <= cpus / 2:
         return ""
-    return (f"**Measured under load** (load average {load[0]:.1f} / {load[1]:.1f} / "
-            f"{load[2]:.1f} on {cpus} CPUs): every time is an upper bound and the same call "
-            "varies between runs; compare the ratios, whose two times come from the same "
-            "run one after the other, and re-run on idle cores for absolute figures.")
+    return (f"**Measured under load** (1-minute load average {loads.min():.1f} to "
+            f"{loads.max():.1f} on {cpus} CPUs, per method in the tables): every wall time "
+            "is an upper bound and the same call varies between runs; compare the ratios, "
+            "whose two times come from the same run one after the other (the CPU-time "
+            "ratios are the least disturbed), and re-run on idle cores for absolute figures.")
 
 
 def ratios(frame):
@@ -238,8 +250,10 @@ def ratios(frame):
         theirs = group[group.library != "skcontact"]
         row = {"method": method, "threads": threads,
                "peer": theirs.library.iloc[0] if len(theirs) else "—"}
-        for column, name in (("fit_s", "fit"), ("predict_s", f"predict {bench_size(frame)}"),
-                             ("one_ms", "one contact")):
+        size = bench_size(frame)
+        for column, name in (("fit_s", "fit"), ("predict_s", f"predict {size}"),
+                             ("one_ms", "one contact"), ("fit_cpu_s", "fit CPU"),
+                             ("predict_cpu_s", f"predict {size} CPU")):
             row[f"{name}: peer / ours"] = (theirs[column].iloc[0] / mine[column].iloc[0]
                                            if len(mine) and len(theirs) else np.nan)
         row["accuracy ours / peer"] = (
@@ -270,10 +284,12 @@ def page(frame, settings: Settings, notes, total_s: float) -> str:
         f"{max(settings.one_repeats // 10, 1)} rounds of each round's median of 10 calls; "
         f"the two sides' calls interleaved. ConvTran: {settings.epochs} epochs, batch "
         f"{CONVTRAN['batch_size']}, no validation split. Ratios > 1: skcontact is faster; "
-        "each ratio's two times come from the same run, one after the other.",
+        "each ratio's two times come from the same run, one after the other. CPU: the "
+        "process's CPU seconds of the same calls (median), all its threads; load: the "
+        "1-minute load average before and after each method's measurement.",
         "",
         *[f"*{note}*\n" for note in notes],
-        *([load_note(), ""] if load_note() else []),
+        *([load_note(frame), ""] if load_note(frame) else []),
     ]
     for threads in settings.threads:
         part = frame[frame.threads == threads]
@@ -281,7 +297,9 @@ def page(frame, settings: Settings, notes, total_s: float) -> str:
             continue
         shown = part.drop(columns=["threads", "n_train", "n_predict"]).rename(columns={
             "fit_s": "fit (s)", "predict_s": f"predict {bench_size(frame)} (s)",
-            "one_ms": "one contact (ms)"})
+            "one_ms": "one contact (ms)", "fit_cpu_s": "fit CPU (s)",
+            "predict_cpu_s": f"predict {bench_size(frame)} CPU (s)", "load_start": "load before",
+            "load_end": "load after"})
         lines += [f"## {threads} thread{'s' if threads > 1 else ''}", "",
                   common.markdown_table(shown.round(4)), "",
                   "Peer's time over ours:", "",

@@ -36,7 +36,9 @@ def test_quick_run_writes_the_table_and_the_page(bench, tmp_path):
     assert [(row["method"], row["library"]) for row in rows] == expected
     for row in rows:
         assert row["threads"] == "1"
-        assert all(float(row[c]) > 0 for c in ("fit_s", "predict_s", "one_ms")), row
+        assert all(float(row[c]) > 0 for c in ("fit_s", "predict_s", "one_ms", "fit_cpu_s",
+                                               "predict_cpu_s")), row
+        assert float(row["load_start"]) >= 0 and float(row["load_end"]) >= 0
         assert 0 <= float(row["accuracy"]) <= 1
         assert int(row["n_predict"]) > 0 and int(row["n_train"]) > 0
     page = (tmp_path / "throughput.md").read_text()
@@ -45,21 +47,35 @@ def test_quick_run_writes_the_table_and_the_page(bench, tmp_path):
 
 
 def test_ratios_are_the_peers_time_over_ours_and_missing_without_a_pair(bench):
-    frame = pd.DataFrame([
-        {"method": "Hydra", "library": "skcontact", "threads": 1, "fit_s": 1.0,
-         "predict_s": 2.0, "one_ms": 0.5, "accuracy": 0.9, "n_train": 3, "n_predict": 4},
-        {"method": "Hydra", "library": "aeon", "threads": 1, "fit_s": 3.0,
-         "predict_s": 1.0, "one_ms": 1.0, "accuracy": 0.8, "n_train": 3, "n_predict": 4},
-        {"method": "MultiRocket-Hydra", "library": "aeon", "threads": 1, "fit_s": 3.0,
-         "predict_s": 1.0, "one_ms": 1.0, "accuracy": 0.8, "n_train": 3, "n_predict": 4},
-    ])
+    frame = _frame()
     table = bench.ratios(frame).set_index("method")
     assert table.loc["Hydra", "fit: peer / ours"] == 3.0
     assert table.loc["Hydra", "predict 4: peer / ours"] == 0.5
     assert table.loc["Hydra", "one contact: peer / ours"] == 2.0
+    assert table.loc["Hydra", "fit CPU: peer / ours"] == 4.0
+    assert table.loc["Hydra", "predict 4 CPU: peer / ours"] == 0.25
     assert table.loc["Hydra", "accuracy ours / peer"] == "0.900 / 0.800"
     assert np.isnan(table.loc["MultiRocket-Hydra", "fit: peer / ours"])
     assert table.loc["MultiRocket-Hydra", "peer"] == "aeon"
+
+
+def _frame(load=0.5):
+    common = {"threads": 1, "n_train": 3, "n_predict": 4, "load_start": load,
+              "load_end": load}
+    return pd.DataFrame([
+        {"method": "Hydra", "library": "skcontact", "fit_s": 1.0, "predict_s": 2.0,
+         "one_ms": 0.5, "fit_cpu_s": 0.5, "predict_cpu_s": 2.0, "accuracy": 0.9, **common},
+        {"method": "Hydra", "library": "aeon", "fit_s": 3.0, "predict_s": 1.0, "one_ms": 1.0,
+         "fit_cpu_s": 2.0, "predict_cpu_s": 0.5, "accuracy": 0.8, **common},
+        {"method": "MultiRocket-Hydra", "library": "aeon", "fit_s": 3.0, "predict_s": 1.0,
+         "one_ms": 1.0, "fit_cpu_s": 3.0, "predict_cpu_s": 1.0, "accuracy": 0.8, **common},
+    ])
+
+
+def test_the_page_warns_of_a_load_above_half_the_cpus(bench, monkeypatch):
+    monkeypatch.setattr(bench.os, "cpu_count", lambda: 2)
+    assert bench.load_note(_frame(load=0.9)) == ""
+    assert "1-minute load average 3.0 to 3.0 on 2 CPUs" in bench.load_note(_frame(load=3.0))
 
 
 def test_unknown_methods_are_named(bench):
