@@ -1,7 +1,7 @@
 """MiniRocket's and MultiRocket's fitted transforms as numba kernels, from sktime's fitted
 parameter tuples (written for skcontact from the papers' definitions and the arithmetic of
-sktime's transforms; no code copied): the same features, bit for bit, several times
-faster.
+sktime's transforms; no code copied): the same features as sktime's kernels, 2.3x
+(MiniRocket) and 3.4x (MultiRocket) less CPU for 900 windows of 21 x 60 on one thread.
 
 The arithmetic is sktime's, operation for operation, in the same order and the same
 precision: per series and dilation ``d``, the ``-x`` sum over the nine taps
@@ -11,8 +11,11 @@ either side; per kernel, the response ``C[t] = sum over its channels of
 stored order from zero). What changes is the work around it: no array is allocated per
 kernel or per bias, and the pooling of a response runs over all its biases at once
 (MiniRocket: a count per bias, vectorised over time; MultiRocket: the four statistics of
-every bias updated per time point, vectorised over the biases, each bias's sums still
-taken in time order). Compiled without ``fastmath``: no operation is reordered.
+every bias of a dilation updated per time point, vectorised over the biases, each bias's
+sums still taken in time order). Compiled without ``fastmath``: no operation is
+reordered. sktime's kernels are compiled with it, so a compiler may reorder a sum there:
+on the development machine MiniRocket's features were bit-identical and 4 in 2.5 million
+of MultiRocket's (means of positive values) one float32 step apart.
 """
 
 from __future__ import annotations
@@ -128,12 +131,13 @@ def _multi_pooling(responses, lo, hi, biases, out, stride):
     from ``lo`` (-1 without any). One pass over time, every bias updated per time point
     (no branch: the loop over the biases is vectorised)."""
     T, m = responses.shape
-    count = np.zeros(m, dtype=np.int64)
-    index_sum = np.zeros(m, dtype=np.int64)
+    count = np.zeros(m, dtype=np.int32)
+    index_sum = np.zeros(m, dtype=np.int64)  # up to T² / 2
     total = np.zeros(m, dtype=np.float64)
     last = lo.copy()
-    longest = np.zeros(m, dtype=np.int64)
-    for t in range(T):
+    longest = np.zeros(m, dtype=np.int32)
+    for time_point in range(T):
+        t = np.int32(time_point)  # int32 counters: twice the biases per vector
         row = responses[t]
         for q in range(m):
             c = row[q]
@@ -141,10 +145,10 @@ def _multi_pooling(responses, lo, hi, biases, out, stride):
             inside = (t >= lo[q]) & (t < hi[q])
             above = inside & (c > b)
             below = inside & (c < b)
-            count[q] += 1 if above else 0
+            count[q] += np.int32(1) if above else np.int32(0)
             index_sum[q] += t if above else 0
             total[q] += np.float64(c + b) if above else 0.0
-            stretch = t - last[q]
+            stretch = np.int32(t - last[q])
             longest[q] = stretch if below & (stretch > longest[q]) else longest[q]
             last[q] = t if below else last[q]
     for q in range(m):
@@ -181,8 +185,8 @@ def _multi_representation(x, parameters, taps, features, offset, stride):
         n_biases = n_per_dilation[dilation_index]
         m = n_kernels * n_biases
         responses = np.empty((T, m), dtype=np.float32)
-        lo = np.empty(m, dtype=np.int64)
-        hi = np.empty(m, dtype=np.int64)
+        lo = np.empty(m, dtype=np.int32)
+        hi = np.empty(m, dtype=np.int32)
         _dilated_terms(A, G, dilation, alpha, gamma)
         for kernel in range(n_kernels):
             channel_end = channel_start + n_channels_per_combination[combination]
