@@ -56,9 +56,12 @@ DEFAULT_TRAIN_SPLIT = ValidSplit(0.1, stratified=True)
 #: sizes (256, 128) a few hundred samples — one window per contact on the whole prefix —
 #: made one or two, and the networks learned nothing.
 MIN_STEPS_PER_EPOCH = 4
-#: Windows per forward pass of a network's ``predict_proba`` (memory stays bounded: the
-#: activations of one chunk at a time).
-PREDICT_CHUNK = 1024
+#: Windows per forward pass of a network's ``predict_proba``: the activations of one
+#: chunk stay in the processor's caches (ConvTran's attention weights grow with the
+#: window's length squared). On 21 x 60 windows, one thread, 128 took less CPU than 1024
+#: for all three networks (ConvTran's module 1.3-1.7x less, its predict_proba of 900
+#: windows 1.1x; GRU and LSTM 1.1x), the probabilities the same.
+PREDICT_CHUNK = 128
 #: The values of a network's ``trainable``: which weights a fit trains.
 TRAINABLE = ("all", "head")
 
