@@ -21,6 +21,17 @@ pytestmark = pytest.mark.skipif(importlib.util.find_spec("sktime") is None,
 DIFFERING_FRACTION = 1e-4
 
 
+@pytest.fixture(autouse=True)
+def _torch_threads_kept():
+    """Starting numba's parallel threading layer may change torch's thread count; the
+    classifiers restore it around their kernels, and so do these tests, which call the
+    kernels directly."""
+    from skcontact.utils import torch_threads
+
+    with torch_threads(None):
+        yield
+
+
 def _series(shape, seed=0, dtype=np.float32):
     rng = np.random.default_rng(seed)
     X = rng.normal(size=shape)
