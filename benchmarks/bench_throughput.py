@@ -25,8 +25,8 @@ over ours from the same run, the two sides' calls interleaved (ours, the peer's,
 aeon, like ``frontier_anchors.py``'s aeon anchors, lives in the benchmark virtual
 environment ``.venv-bench`` (see that script's docstring for how to make it; it downgrades
 numpy, pandas and numba); without aeon its rows are skipped with a note. The full run is
-one command from the repository root, about 5 minutes on idle cores (25 under a load of
-12 on 2 cores, mostly the two-thread half)::
+one command from the repository root: 697 s at a 1-minute load of 4 to 10 on 2 cores
+(less on idle ones)::
 
     .venv-bench/bin/python benchmarks/bench_throughput.py         # the full run (results/)
     python benchmarks/bench_throughput.py --quick --out /tmp/tp   # a few seconds, no aeon
