@@ -37,7 +37,6 @@ Writes ``throughput.csv`` and ``throughput.md`` into ``--out``.
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import os
 import statistics
 import sys
@@ -73,10 +72,6 @@ class Settings:
     quick: bool = False
     QUICK: ClassVar[dict] = {"threads": (1,), "repeats": 1, "one_repeats": 3, "epochs": 1,
                              "quick": True}
-
-
-def has_aeon() -> bool:
-    return importlib.util.find_spec("aeon") is not None
 
 
 def ours(method: str, threads: int, settings: Settings):
@@ -117,18 +112,18 @@ def peer(method: str, threads: int, settings: Settings):
             optimizer_kwargs={"weight_decay": 0.2, "decoupled_weight_decay": True},
             callbacks=None, lr=CONVTRAN["lr"], random_state=None), has_proba=True,
             random_state=SEED)
-    if not has_aeon():
+    if not common.has_aeon():
         return None
     from aeon.classification import convolution_based as aeon
 
-    common = {"n_jobs": threads, "random_state": SEED}
+    shared = {"n_jobs": threads, "random_state": SEED}
     if method == "MiniRocket":
-        return aeon.MiniRocketClassifier(**common)
+        return aeon.MiniRocketClassifier(**shared)
     if method == "MultiRocket":
-        return aeon.MultiRocketClassifier(**common)
+        return aeon.MultiRocketClassifier(**shared)
     if method == "Hydra":
-        return aeon.HydraClassifier(**common)
-    return aeon.MultiRocketHydraClassifier(**common)
+        return aeon.HydraClassifier(**shared)
+    return aeon.MultiRocketHydraClassifier(**shared)
 
 
 def interleaved(calls: dict, repeats: int) -> tuple[dict, dict]:
@@ -203,7 +198,7 @@ def run(settings: Settings, out: Path) -> list[Path]:
     start = time.perf_counter()
     train, bench = prefixes(settings.quick)
     rows, notes = [], []
-    if not has_aeon():
+    if not common.has_aeon():
         notes.append("aeon is not installed in this environment: its rows are skipped "
                      "(run the script with `.venv-bench`'s Python).")
     out.mkdir(parents=True, exist_ok=True)

@@ -31,7 +31,7 @@ def test_quick_run_writes_the_table_and_the_page(bench, tmp_path):
         rows = list(reader)
     assert reader.fieldnames == bench.COLUMNS
     expected = [("Hydra", "skcontact"), ("ConvTran", "skcontact"), ("ConvTran", "sktime")]
-    if bench.has_aeon():
+    if bench.common.has_aeon():
         expected.insert(1, ("Hydra", "aeon"))
     assert [(row["method"], row["library"]) for row in rows] == expected
     for row in rows:
@@ -43,7 +43,7 @@ def test_quick_run_writes_the_table_and_the_page(bench, tmp_path):
         assert int(row["n_predict"]) > 0 and int(row["n_train"]) > 0
     page = (tmp_path / "throughput.md").read_text()
     assert "## 1 thread" in page and "Peer's time over ours" in page
-    assert ("aeon is not installed" in page) != bench.has_aeon()
+    assert ("aeon is not installed" in page) != bench.common.has_aeon()
 
 
 def test_ratios_are_the_peers_time_over_ours_and_missing_without_a_pair(bench):
