@@ -68,12 +68,62 @@ def recall_p_values(miss_rates, n_recordings: int, recall: float, binary: bool) 
     >>> round(float(recall_p_values([0.0], 22, 0.9, binary=True)[0]), 4)  # 0.9 ** 22
     0.0985
     """
+    return risk_p_values(miss_rates, n_recordings, 1.0 - recall, binary=binary)
+
+
+def risk_p_values(risks, n_units: int, alpha: float, *, binary: bool) -> np.ndarray:
+    """Hoeffding-Bentkus p-values (MAPIE's) of "the expected loss exceeds ``alpha``", one
+    per empirical risk (the mean over ``n_units`` recordings of a loss in [0, 1]): the
+    Learn-then-Test arithmetic :class:`RecallGuarantee` (the loss: a recording's fraction
+    of target contacts missed) and :class:`skcontact.cascade.ExitCascade` (a recording's
+    fraction of contacts the early exits get wrong that the last exit gets right) share.
+    ``binary`` when every unit's loss is 0 or 1 (one contact each).
+
+    Examples
+    --------
+    >>> round(float(risk_p_values([0.0], 45, 0.05, binary=True)[0]), 4)  # 0.95 ** 45
+    0.0994
+    """
     compute_hoeffding_bentkus_p_value = _mapie("methods").compute_hoeffding_bentkus_p_value
     # MAPIE's Bentkus term takes ceil(n * rate): 7 misses in 100 give 7.000000000000001
     # and so the tail of 8. The counts are integers: round n * rate to 1e-9 first.
-    n = int(n_recordings)
-    rates = np.maximum(np.round(np.asarray(miss_rates, dtype=float) * n, 9) / n - 1e-12, 0.0)
-    return compute_hoeffding_bentkus_p_value(rates, n, 1.0 - recall, binary=binary)[:, 0]
+    n = int(n_units)
+    rates = np.maximum(np.round(np.asarray(risks, dtype=float) * n, 9) / n - 1e-12, 0.0)
+    return compute_hoeffding_bentkus_p_value(rates, n, alpha, binary=binary)[:, 0]
+
+
+def recording_risks(losses, recordings) -> tuple[np.ndarray, int, bool]:
+    """The empirical risk of each row of ``losses`` with recordings as the unit.
+
+    Parameters
+    ----------
+    losses : array-like of shape (n_rules, n_contacts)
+        The loss in [0, 1] of each contact under each rule (threshold) tested.
+    recordings : array-like of shape (n_contacts,)
+        Recording of each contact.
+
+    Returns
+    -------
+    risks : ndarray of shape (n_rules,)
+        The mean over recordings of each recording's mean loss.
+    n_units : int
+        The recordings.
+    binary : bool
+        Whether every recording holds one contact (its loss is then 0 or 1 when the
+        contact losses are).
+
+    Examples
+    --------
+    >>> risks, n, binary = recording_risks([[0, 1, 1, 0], [0, 0, 0, 0]], [0, 0, 1, 2])
+    >>> risks.tolist(), n, binary
+    ([0.5, 0.0], 3, False)
+    """
+    losses = np.asarray(losses, dtype=float)
+    units, unit_of = np.unique(np.asarray(recordings), return_inverse=True)
+    sizes = np.bincount(unit_of)
+    per_unit = np.stack([np.bincount(unit_of, weights=row, minlength=len(units))
+                         for row in losses]) / sizes
+    return per_unit.mean(axis=1), len(units), bool(np.all(sizes == 1))
 
 
 def _mapie(module=None):
@@ -180,17 +230,15 @@ def calibrate_threshold(scores, decided, recordings, *, recall=0.95, confidence=
             f"{scores.shape}, {decided.shape} and {recordings.shape}")
     if not np.all(np.isfinite(scores)):
         raise ValueError("scores must be finite probabilities")
-    units, unit_of = np.unique(recordings, return_inverse=True)
+    units = np.unique(recordings)
     _check_enough(len(units), recall, confidence, target_class)
     grid = check_thresholds(thresholds)
     missed = (scores[None, :] < grid[:, None]) & ~decided[None, :]
-    sizes = np.bincount(unit_of)
-    per_unit = np.stack([np.bincount(unit_of, weights=row, minlength=len(units))
-                         for row in missed]) / sizes
-    risks = per_unit.mean(axis=1)
-    binary = bool(np.all(sizes == 1))
-    chosen = _fixed_sequence(recall_p_values(risks, len(units), recall, binary),
-                             1.0 - confidence)
+    risks, _, binary = recording_risks(missed, recordings)
+    chosen = fixed_sequence(recall_p_values(risks, len(units), recall, binary),
+                            1.0 - confidence)
+    if chosen < 0:  # index 0 holds no miss; only too few recordings get here
+        raise ValueError("no threshold certifies the recall: too few calibration recordings")
     return RecallCalibration(
         threshold=float(grid[chosen]), calibration_recall=float(1.0 - risks[chosen]),
         recall_bound=_recall_bound(risks[chosen], len(units), confidence, binary),
@@ -456,23 +504,43 @@ class RecallGuarantee(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         return train, calibration
 
 
-def _fixed_sequence(p_values: np.ndarray, delta: float) -> int:
-    """The last index that fixed-sequence testing (from index 0 on) rejects at ``delta``."""
-    valid = _mapie().control_fwer(p_values, delta, fwer_method="fixed_sequence")
-    if len(valid) == 0:  # index 0 holds no miss; only too few recordings get here
-        raise ValueError("no threshold certifies the recall: too few calibration recordings")
-    return int(np.max(valid))
+def fixed_sequence(p_values, delta: float) -> int:
+    """The last index that fixed-sequence testing rejects at level ``delta``: the tests run
+    in the order given (fixed before the data are seen, the safest first) and stop at the
+    first p-value above ``delta``; -1 when the first is. The family-wise error rate is then
+    at most ``delta``.
+
+    Examples
+    --------
+    >>> fixed_sequence([0.01, 0.02, 0.5, 0.01], 0.1), fixed_sequence([0.2, 0.01], 0.1)
+    (1, -1)
+    """
+    valid = _mapie().control_fwer(np.asarray(p_values, dtype=float), delta,
+                                  fwer_method="fixed_sequence")
+    return int(np.max(valid)) if len(valid) else -1
 
 
-def _recall_bound(risk: float, n_units: int, confidence: float, binary: bool) -> float:
-    """1 - the smallest miss rate a whose p-value at ``risk`` is <= 1 - ``confidence``
-    (bisection; p-values decrease as a grows)."""
+def risk_upper_bound(risk: float, n_units: int, confidence: float, binary: bool) -> float:
+    """The smallest level a whose Hoeffding-Bentkus p-value at the empirical ``risk`` is
+    at most 1 - ``confidence``: an upper confidence bound on the expected loss
+    (bisection; p-values decrease as a grows).
+
+    Examples
+    --------
+    >>> round(risk_upper_bound(0.0, 22, 0.9, binary=True), 4)   # 1 - 0.1 ** (1 / 22)
+    0.0994
+    """
     low, high = float(risk), 1.0
     for _ in range(60):
         middle = (low + high) / 2
-        p = recall_p_values([risk], n_units, 1.0 - middle, binary)
+        p = risk_p_values([risk], n_units, middle, binary=binary)
         low, high = (low, middle) if p[0] <= 1.0 - confidence else (middle, high)
-    return 1.0 - high
+    return high
+
+
+def _recall_bound(risk: float, n_units: int, confidence: float, binary: bool) -> float:
+    """1 - the upper confidence bound on the miss rate."""
+    return 1.0 - risk_upper_bound(risk, n_units, confidence, binary)
 
 
 #: The fitted calibration attributes a model file stores.
