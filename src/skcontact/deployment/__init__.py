@@ -23,7 +23,13 @@ from ._bundle import (
     golden_recordings,
     with_bad_samples,
 )
-from ._contract import DeploymentSpec, deployment_spec, mean_spec, window_module_of
+from ._contract import (
+    DeploymentSpec,
+    UndeployableError,
+    deployment_spec,
+    mean_spec,
+    window_module_of,
+)
 from ._cpp import cpp_dir
 from ._export import (
     AUTO_DYNAMO,
@@ -74,6 +80,7 @@ __all__ = [
     "StreamingClassifier",
     "TorchBackend",
     "TorchScriptBackend",
+    "UndeployableError",
     "cpp_dir",
     "decision_columns",
     "deployment_spec",

@@ -101,6 +101,20 @@ class _Mean(torch.nn.Module):
         return {"op": "mean", "members": [graph.node(m, x)[0] for m in self.members]}
 
 
+class UndeployableError(TypeError):
+    """A fitted contact classifier whose decision no :class:`DeploymentSpec` expresses
+    (one decision schedule, one vote, one window module): its ``deployment_spec()``
+    raises this, naming why. It still saves and loads (:func:`~skcontact.deployment.save`,
+    through its ``fitted_state()``); streaming, export and the bundle refuse it with the
+    message.
+
+    Examples
+    --------
+    >>> issubclass(UndeployableError, TypeError)
+    True
+    """
+
+
 @dataclass(frozen=True, eq=False)
 class DeploymentSpec:
     """What a fitted contact classifier gives deployment: how it decides, one window at a

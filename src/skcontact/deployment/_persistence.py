@@ -39,7 +39,7 @@ from ..utils import (
     nest_arrays,
     restore_estimator,
 )
-from ._contract import deployment_spec
+from ._contract import UndeployableError, deployment_spec
 
 FORMAT = "skcontact-model"
 #: Version written; 2 added the fitted windows and vote, 3 the estimators' own states as
@@ -131,7 +131,10 @@ def save(model, path) -> Path:
         :class:`~skcontact.ContactClassifier` on a network, Hydra, MiniRocket or
         MultiRocket, an :class:`~skcontact.training.AugmentedClassifier`, a
         :class:`~skcontact.training.SeedEnsemble`, or a scikit-learn ``Pipeline`` of such
-        steps (a :class:`~skcontact.training.ChannelScaler` and a contact classifier).
+        steps (a :class:`~skcontact.training.ChannelScaler` and a contact classifier);
+        also a contact classifier whose ``deployment_spec()`` raises
+        :class:`~skcontact.deployment.UndeployableError` (an
+        :class:`~skcontact.cascade.ExitCascade`: it saves, but does not stream).
         Others (a forest on summary features, an sktime classifier) have no pickle-free
         format: save those with joblib and load them only from sources you trust.
     path : str or Path
@@ -166,7 +169,10 @@ def save(model, path) -> Path:
     """
     from .. import __version__
 
-    deployment_spec(model)  # NotFittedError / TypeError for what deployment cannot run
+    try:  # NotFittedError / TypeError for what is no fitted contact classifier
+        deployment_spec(model)
+    except UndeployableError:  # a contact classifier that saves but does not stream
+        pass
     try:
         node, arrays = _model_state(model)
     except TypeError as error:

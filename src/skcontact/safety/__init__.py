@@ -18,8 +18,12 @@ from .guarantee import (
     RecallGuarantee,
     calibrate_threshold,
     check_thresholds,
+    fixed_sequence,
     recall_p_values,
+    recording_risks,
     required_recordings,
+    risk_p_values,
+    risk_upper_bound,
 )
 
 __all__ = [
@@ -28,6 +32,10 @@ __all__ = [
     "RecallGuarantee",
     "calibrate_threshold",
     "check_thresholds",
+    "fixed_sequence",
     "recall_p_values",
+    "recording_risks",
     "required_recordings",
+    "risk_p_values",
+    "risk_upper_bound",
 ]

@@ -1,0 +1,295 @@
+"""The exit cascade: its decisions, the Learn-then-Test calibration of its stopping rule
+(refusals, the risk statement over repeated draws, the human guard), the estimator's
+contract, saving and the deployment refusal."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+from sklearn.base import clone
+from sklearn.linear_model import LogisticRegression
+from sklearn.pipeline import make_pipeline
+
+import skcontact
+from skcontact.cascade import (
+    ExitCascade,
+    calibrate_exits,
+    cascade_decisions,
+    check_stop_thresholds,
+    prefix_exit,
+)
+from skcontact.classifiers.convolution_based import HydraClassifier
+from skcontact.classifiers.feature_based import SummaryFeatures
+from skcontact.deployment import StreamingClassifier, UndeployableError, export_bundle
+from skcontact.safety import recording_risks, required_recordings
+
+CLASSES = np.array(["aluminium", "human", "pvc"])
+GRID = 1.0 - np.geomspace(1e-3, 0.5, 25)
+
+
+def probabilities(n_exits=3, n_contacts=20, n_classes=3):
+    """Rows of probabilities (each sums to 1), any shape of cascade."""
+    raw = arrays(np.float64, (n_exits, n_contacts, n_classes),
+                 elements=st.floats(0.01, 1.0, allow_nan=False))
+    return raw.map(lambda a: a / a.sum(axis=2, keepdims=True))
+
+
+@settings(max_examples=60, deadline=None)
+@given(probabilities(), st.floats(0.34, 1.0))
+def test_lower_threshold_decides_no_later_and_never_is_the_last_exit(proba, threshold):
+    exits, labels = cascade_decisions(proba, threshold)
+    stricter, _ = cascade_decisions(proba, min(1.0, threshold + 0.1))
+    assert np.all(exits <= stricter)
+    never_exits, never_labels = cascade_decisions(proba, np.inf)
+    assert np.all(never_exits == len(proba) - 1)
+    assert np.array_equal(never_labels, proba[-1].argmax(axis=1))
+    top = proba.max(axis=2)
+    contacts = np.arange(proba.shape[1])
+    early = exits < len(proba) - 1
+    assert np.all(top[exits, contacts][early] >= threshold)  # stopped where it may
+    for k in range(len(proba) - 1):                           # and not before
+        assert np.all(top[k][exits > k] < threshold)
+    assert np.array_equal(labels, proba[exits, contacts].argmax(axis=1))
+
+
+@settings(max_examples=60, deadline=None)
+@given(probabilities(), st.floats(0.34, 1.0), st.floats(0.01, 0.99))
+def test_guard_only_delays_other_classes_and_adds_the_target_at_the_last_exit(
+        proba, threshold, guard):
+    exits, labels = cascade_decisions(proba, threshold, guard, target=1)
+    contacts = np.arange(proba.shape[1])
+    early = exits < len(proba) - 1
+    decided = proba[exits, contacts]
+    # an early decision of another class comes only while P(target) < guard
+    assert np.all(decided[early & (labels != 1), 1] < guard)
+    last = ~early
+    assert np.all(labels[last & (proba[-1, :, 1] >= guard)] == 1)
+    unguarded_exits, _ = cascade_decisions(proba, threshold)
+    assert np.all(exits >= unguarded_exits)
+
+
+def synthetic(n_recordings, rng, clear=0.7, first_wrong=0.2, per_recording=3):
+    """Probabilities of two exits: the first right with 0.95 on clear contacts, else
+    a coin with top probability 0.7 wrong ``first_wrong`` of the time; the last exit
+    right 90 % of the time."""
+    n = n_recordings * per_recording
+    y = rng.integers(0, 3, n)
+    is_clear = rng.random(n) < clear
+    wrong = ~is_clear & (rng.random(n) < first_wrong / (1 - clear))
+    first_label = np.where(wrong, (y + 1) % 3, y)
+    first = np.where(is_clear, 0.025, 0.15)[:, None] * np.ones((n, 3))
+    first[np.arange(n), first_label] = np.where(is_clear, 0.95, 0.7)
+    last_label = np.where(rng.random(n) < 0.9, y, (y + 2) % 3)
+    last = np.full((n, 3), 0.1)
+    last[np.arange(n), last_label] = 0.8
+    return np.stack([first, last]), CLASSES[y], np.arange(n) // per_recording
+
+
+def excess_of(proba, y, recordings, threshold):
+    codes = np.searchsorted(CLASSES, y)
+    _, labels = cascade_decisions(proba, threshold)
+    _, last = cascade_decisions(proba, np.inf)
+    (risk,), _, _ = recording_risks(((labels != codes) & (last == codes))[None], recordings)
+    return risk
+
+
+def test_calibration_stops_early_on_clear_contacts_within_the_excess():
+    rng = np.random.default_rng(0)
+    proba, y, recordings = synthetic(200, rng)
+    found = calibrate_exits(proba, y, recordings, [25, 200], CLASSES,
+                            max_excess_error=0.05, thresholds=GRID)
+    assert 0.7 < found.threshold <= 0.95                        # clear ones stop early
+    assert found.mean_decision_ms < 0.5 * (25 + 200)
+    assert found.excess_error <= found.excess_error_bound <= 0.05
+    assert found.n_recordings == 200 and found.n_contacts == 600
+
+
+def test_risk_statement_holds_over_repeated_draws():
+    """Calibrate on 100 recordings, measure the excess on 2,000 new ones: the excess may
+    exceed ε in at most δ of the draws (plus the noise of 200 draws). Deciding every
+    contact at the first exit costs an excess of about 0.105, just above ε: a rule chosen
+    on the empirical risk alone would take it in about half of the draws."""
+    rng = np.random.default_rng(1)
+    epsilon, delta = 0.1, 0.1
+    test = synthetic(2000, rng, first_wrong=0.117)
+    assert 0.1 < excess_of(*test, 0.5) < 0.11
+    failures = early = 0
+    for _ in range(200):
+        proba, y, recordings = synthetic(100, rng, first_wrong=0.117)
+        found = calibrate_exits(proba, y, recordings, [25, 200], CLASSES,
+                                max_excess_error=epsilon, confidence=1 - delta,
+                                thresholds=GRID[::3])
+        failures += excess_of(*test, found.threshold) > epsilon
+        early += found.threshold < np.inf
+    assert failures <= 200 * delta + 3 * np.sqrt(200 * delta * (1 - delta))
+    assert early > 150  # and the rule is mostly not "never": the clear ones decide early
+
+
+def test_refuses_too_few_recordings_naming_how_many():
+    rng = np.random.default_rng(2)
+    proba, y, recordings = synthetic(30, rng)
+    needed = required_recordings(0.95, 0.9)
+    with pytest.raises(ValueError, match=f"30 recordings.*at least {needed}"):
+        calibrate_exits(proba, y, recordings, [25, 200], CLASSES, max_excess_error=0.05)
+
+
+def test_guard_refuses_too_few_target_recordings_naming_how_many():
+    rng = np.random.default_rng(3)
+    proba, y, recordings = synthetic(120, rng)
+    n_human = np.unique(recordings[y == "human"]).size
+    needed = required_recordings(0.99, 1 - 0.1 / 5)
+    assert n_human < needed
+    with pytest.raises(ValueError, match=f"{n_human} recordings with 'human'.*{needed}"):
+        calibrate_exits(proba, y, recordings, [25, 200], CLASSES, recall=0.99)
+
+
+def test_guard_keeps_the_recall_of_the_target():
+    rng = np.random.default_rng(4)
+    proba, y, recordings = synthetic(400, rng, per_recording=1)
+    # humans are sometimes called pvc at the first exit with a visible P(human)
+    humans = np.flatnonzero(y == "human")[::3]
+    proba[0, humans] = [0.05, 0.2, 0.75]
+    found = calibrate_exits(proba, y, recordings, [25, 200], CLASSES, recall=0.85,
+                            max_excess_error=0.1, thresholds=GRID)
+    assert found.guard_threshold is not None and found.recall >= 0.85
+    exits, labels = cascade_decisions(proba, found.threshold, found.guard_threshold, 1)
+    assert not np.any((exits[humans] == 0) & (labels[humans] != 1))  # they wait
+
+
+@pytest.mark.parametrize("bad, match", [
+    ({"max_excess_error": 0}, "max_excess_error"), ({"confidence": 1.0}, "confidence"),
+    ({"thresholds": [0.5, 0.9]}, "strictly decreasing"),
+    ({"recall": 0.9, "guard_thresholds": [0, 0.1]}, "guard_thresholds"),
+    ({"recall": 0.9, "target_class": "cat"}, "target_class='cat'"),
+])
+def test_calibration_checks_its_parameters(bad, match):
+    rng = np.random.default_rng(5)
+    proba, y, recordings = synthetic(100, rng)
+    with pytest.raises(ValueError, match=match):
+        calibrate_exits(proba, y, recordings, [25, 200], CLASSES, **bad)
+
+
+def test_calibration_checks_its_inputs():
+    rng = np.random.default_rng(6)
+    proba, y, recordings = synthetic(60, rng)
+    with pytest.raises(ValueError, match="exit_ms must increase"):
+        calibrate_exits(proba, y, recordings, [200, 25], CLASSES)
+    with pytest.raises(ValueError, match="shape"):
+        calibrate_exits(proba[:1], y, recordings, [25, 200], CLASSES)
+    with pytest.raises(ValueError, match="outside the sorted classes"):
+        calibrate_exits(proba, np.where(y == "pvc", "wood", y), recordings, [25, 200],
+                        CLASSES)
+    assert check_stop_thresholds(None)[0] > check_stop_thresholds(None)[-1]
+
+
+# -- the estimator ------------------------------------------------------------------------
+def contacts(n_recordings=60, seed=0):
+    """Human contacts clear from 10 ms on; aluminium and pvc apart only after 60 ms."""
+    rng = np.random.default_rng(seed)
+    y = np.repeat(CLASSES, n_recordings)
+    X = rng.normal(size=(len(y), 2, 100)).astype("float32")
+    X[y == "human", :, 22:] += 3.0
+    X[y == "pvc", :, 33:] += 2.0
+    return X, y, np.arange(len(y))
+
+
+def head():
+    return make_pipeline(SummaryFeatures(), LogisticRegression(max_iter=500))
+
+
+def hydra():
+    """A small Hydra with graded probabilities: it saves (fitted_state)."""
+    return HydraClassifier(n_groups=8, random_state=0).graded()
+
+
+@pytest.fixture(scope="module")
+def fitted():
+    X, y, groups = contacts()
+    exits = [prefix_exit(d, hydra()) for d in (10, 100)]
+    return ExitCascade(exits, cv=0.5, max_excess_error=0.1, random_state=0).fit(
+        X, y, groups=groups), X, y
+
+
+def test_cascade_decides_the_clear_class_early(fitted):
+    cascade, X, y = fitted
+    labels, decided_ms = cascade.predict_with_latency(X)
+    assert set(np.unique(decided_ms)) <= {10.0, 100.0}
+    assert np.mean(decided_ms[y == "human"] == 10.0) > 0.8
+    assert np.mean(labels == y) > 0.9
+    assert np.array_equal(cascade.predict(X), labels)
+    proba = cascade.predict_proba(X)
+    assert proba.shape == (len(y), 3) and np.allclose(proba.sum(axis=1), 1.0)
+    exits = cascade.decision_exits(X)
+    assert np.array_equal(cascade.exit_ms_[exits], decided_ms)
+    assert cascade.calibration_.excess_error_bound <= 0.1
+
+
+def test_cross_fitted_cascade_refits_every_exit_on_all_recordings():
+    X, y, groups = contacts(50, seed=1)
+    exits = [prefix_exit(d, head()) for d in (10, 100)]
+    cascade = ExitCascade(exits, cv=3, max_excess_error=0.1).fit(X, y, groups=groups)
+    alone = clone(exits[1]).fit(X, y)
+    assert np.array_equal(cascade.exits_[1].predict_proba(X), alone.predict_proba(X))
+    assert cascade.threshold_ < np.inf
+
+
+def test_cascade_saves_and_loads_identically(fitted, tmp_path):
+    cascade, X, _ = fitted
+    loaded = skcontact.load(skcontact.save(cascade, tmp_path / "cascade.skc"))
+    assert type(loaded) is ExitCascade
+    assert loaded.threshold_ == cascade.threshold_
+    assert loaded.calibration_ == cascade.calibration_
+    for a, b in zip(loaded.predict_with_latency(X), cascade.predict_with_latency(X),
+                    strict=True):
+        assert np.array_equal(a, b)
+
+
+def test_cascade_never_stopping_early_saves_its_infinite_threshold(tmp_path):
+    X, y, groups = contacts(50, seed=2)
+    exits = [prefix_exit(d, hydra()) for d in (10, 100)]
+    cascade = ExitCascade(exits, cv=0.5, thresholds=[1.0], random_state=0).fit(
+        X, y, groups=groups)
+    assert cascade.threshold_ in (np.inf, 1.0)
+    loaded = skcontact.load(skcontact.save(cascade, tmp_path / "never.skc"))
+    assert loaded.threshold_ == cascade.threshold_
+
+
+def test_streaming_and_export_refuse_the_cascade_naming_why(fitted, tmp_path):
+    cascade, _, _ = fitted
+    with pytest.raises(UndeployableError, match="ExitCascade decides at one of 2 exits"):
+        StreamingClassifier(cascade)
+    with pytest.raises(UndeployableError, match="one decision schedule"):
+        export_bundle(cascade, tmp_path / "bundle")
+    assert not (tmp_path / "bundle").exists()
+
+
+@pytest.mark.parametrize("params, match", [
+    ({"cv": 1}, "cv must be"), ({"cv": 1.5}, "cv must be"),
+    ({"exits": [prefix_exit(100, head()), prefix_exit(10, head())]}, "increasing times"),
+    ({"exits": [prefix_exit(10, head())]}, "at least two"),
+    ({"exits": [head(), head()]}, "decision_latency_ms"),
+])
+def test_cascade_checks_its_parameters(params, match):
+    X, y, groups = contacts(20)
+    params = {"exits": [prefix_exit(d, head()) for d in (10, 100)], **params}
+    with pytest.raises(ValueError, match=match):
+        ExitCascade(**params).fit(X, y, groups=groups)
+
+
+def test_cascade_requires_recordings_and_refuses_too_few():
+    X, y, groups = contacts(20)
+    exits = [prefix_exit(d, head()) for d in (10, 100)]
+    with pytest.raises(ValueError, match="groups is required"):
+        ExitCascade(exits).fit(X, y)
+    with pytest.raises(ValueError, match="needs at least"):
+        ExitCascade(exits, cv=0.5, random_state=0).fit(X, y, groups=groups)
+
+
+def test_cascade_is_a_scikit_learn_estimator():
+    cascade = ExitCascade(max_excess_error=0.1, recall=0.9)
+    assert clone(cascade).get_params()["recall"] == 0.9
+    assert ExitCascade().set_params(cv=0.3).cv == 0.3
+    assert prefix_exit(25).component("windows").length is None      # the whole prefix
