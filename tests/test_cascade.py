@@ -293,3 +293,16 @@ def test_cascade_is_a_scikit_learn_estimator():
     assert clone(cascade).get_params()["recall"] == 0.9
     assert ExitCascade().set_params(cv=0.3).cv == 0.3
     assert prefix_exit(25).component("windows").length is None      # the whole prefix
+
+
+def test_the_budget_preset_builds_the_default_exits_up_to_the_budget():
+    from skcontact.budgets import early_classifier
+
+    cascade = early_classifier(200, random_state=3, max_excess_error=0.1)
+    default = [prefix_exit(d, random_state=3) for d in (25, 50, 75, 100, 150, 200)]
+    assert [clone(e).get_params(deep=True).keys() == d.get_params(deep=True).keys()
+            for e, d in zip(cascade.exits, default, strict=True)] == [True] * 6
+    assert [repr(e) for e in cascade.exits] == [repr(d) for d in default]
+    assert cascade.max_excess_error == 0.1
+    with pytest.raises(ValueError, match="budget_ms must be at least 50"):
+        early_classifier(30)

@@ -25,7 +25,7 @@ PUBLIC_MODULES = (
     "skcontact.datasets.rosbag",
     "skcontact.datasets.resample", "skcontact.datasets.labels", "skcontact.datasets.exceptions",
     "skcontact.datasets.raw", "skcontact.datasets.simulated", "skcontact.testing",
-    "skcontact.safety", "skcontact.contact",
+    "skcontact.safety", "skcontact.contact", "skcontact.cascade",
     "skcontact.evaluation.shift", "skcontact.simulation.robot", "skcontact.simulation.generated",
 )  # fmt: skip
 

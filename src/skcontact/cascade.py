@@ -65,7 +65,8 @@ from .voting import MajorityVote
 from .windows import ContactWindows
 
 __all__ = ["DEFAULT_EXIT_MS", "DEFAULT_GUARD_THRESHOLDS", "DEFAULT_STOP_THRESHOLDS",
-           "CascadeCalibration", "ExitCascade", "calibrate_exits", "prefix_exit"]
+           "CascadeCalibration", "ExitCascade", "calibrate_exits", "cascade_decisions",
+           "check_guard_thresholds", "check_stop_thresholds", "prefix_exit"]
 
 #: Decision times of the default exits (ms after the onset).
 DEFAULT_EXIT_MS = (25, 50, 75, 100, 150, 200)
@@ -494,14 +495,16 @@ class ExitCascade(ClassifierMixin, BaseEstimator):
             raise ValueError(f"exits must decide at increasing times, got "
                              f"{exit_ms.tolist()} ms")
         self._check_parameters()
-        if isinstance(self.cv, Real) and not isinstance(self.cv, Integral):
-            fitted, held = self._held_out_fit(exits, X, y, groups)
+        held_out = isinstance(self.cv, Real) and not isinstance(self.cv, Integral)
+        train, held = self._split(X, y, groups) if held_out else (None, slice(None))
+        y_cal, g_cal = y[held], groups[held]
+        self._check_calibration_size(y_cal, g_cal)  # before any fit
+        if held_out:
+            fitted = [fit_with_groups(e, X[train], y[train], groups[train]) for e in exits]
             proba = self._exit_proba(fitted, X[held])
-            y_cal, g_cal = y[held], groups[held]
         else:
             proba = self._out_of_fold_proba(exits, X, y, groups)
             fitted = [fit_with_groups(e, X, y, groups) for e in exits]
-            y_cal, g_cal = y, groups
         self.exits_, self.exit_ms_ = fitted, exit_ms
         self.classes_ = np.asarray(fitted[0].classes_)
         for exit_ in fitted:
@@ -627,13 +630,24 @@ class ExitCascade(ClassifierMixin, BaseEstimator):
             raise ValueError(f"cv must be an int >= 2 (folds) or a float in (0, 1) (the "
                              f"fraction of recordings held out), got {cv!r}")
 
-    def _held_out_fit(self, exits, X, y, groups):
+    def _split(self, X, y, groups):
         from sklearn.model_selection import GroupShuffleSplit
 
         split = GroupShuffleSplit(n_splits=1, test_size=self.cv,
                                   random_state=self.random_state)
-        train, held = next(iter(split.split(X, y, groups)))
-        return [fit_with_groups(e, X[train], y[train], groups[train]) for e in exits], held
+        return next(iter(split.split(X, y, groups)))
+
+    def _check_calibration_size(self, y, groups) -> None:
+        """The refusal of :func:`calibrate_exits` for too few recordings, before fitting."""
+        classes = np.unique(y)
+        target = None
+        if self.recall is not None:
+            target = _target_column(classes, self.target_class)
+        n_tests = 1 if self.recall is None else len(check_guard_thresholds(
+            self.guard_thresholds))
+        _check_enough_recordings(groups, np.searchsorted(classes, y), classes, target,
+                                 self.max_excess_error, self.recall,
+                                 (1.0 - self.confidence) / n_tests, self.target_class)
 
     def _out_of_fold_proba(self, exits, X, y, groups) -> np.ndarray:
         classes = np.unique(y)

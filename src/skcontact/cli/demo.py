@@ -42,6 +42,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              f"after the onset (default {DEFAULT_BUDGET_MS}; at least 25)")
     parser.add_argument("--no-paper", action="store_true",
                         help="skip the paper's pipeline (its fit takes 3-5 min on 2 cores)")
+    parser.add_argument("--no-early", action="store_true",
+                        help="skip the exit cascade that decides as early as it is safe "
+                             "within the budget (36 Hydra fits: 1-3 min on 2 cores)")
     parser.add_argument("--epochs", type=int, default=None,
                         help="most training epochs of the paper's network (default: its "
                              "cap; early stopping ends the fit before it)")
@@ -104,6 +107,8 @@ def run(args) -> int:
     with torch_threads(check_threads(args.threads, "--threads")):
         print(f"\n== the recommendation for a {args.budget:g} ms budget: {row.describe()} ==")
         predicted = _fit_and_report(recommended, train, test, args.out / f"{name}.skc")
+        if not args.no_early:
+            _early_report(args, train, test, row.decides_at_ms)
         if simulated is not None:
             _with_simulated(args, train, simulated, test, predicted, args.out / name)
         if not args.no_paper:
@@ -114,6 +119,38 @@ def run(args) -> int:
     if args.quick:
         print("(--quick: an installation check, not a score)")
     return 0
+
+
+def _early_report(args, train, test, fixed_ms: float) -> None:
+    """The exit cascade within the budget: its accuracy and mean decision time beside the
+    fixed-time recommendation's decision time (or why it was refused)."""
+    import numpy as np
+
+    from ..budgets import early_classifier
+    from ..evaluation.statistics import bootstrap_accuracy
+
+    if args.budget < 50:
+        print("\n(decide early: needs a budget of at least 50 ms, two exits)")
+        return
+    cascade = early_classifier(args.budget, random_state=args.seed)
+    times = ", ".join(f"{e.decision_latency_ms():g}" for e in cascade.exits)
+    print(f"\n== decide early, within the {args.budget:g} ms budget: ExitCascade over "
+          f"graded Hydra prefix exits at {times} ms, excess error at most "
+          f"{cascade.max_excess_error:g} with confidence {cascade.confidence:g} ==")
+    try:
+        cascade.fit(train.X, train.y, groups=train.groups)
+    except ValueError as refusal:  # too few calibration recordings (e.g. --quick)
+        print(f"refused: {refusal}")
+        return
+    labels, decided_ms = cascade.predict_with_latency(test.X)
+    accuracy = bootstrap_accuracy(test.y, labels, test.groups, random_state=0)
+    print(f"test accuracy {accuracy.estimate:.3f} [{accuracy.ci_low:.3f}, "
+          f"{accuracy.ci_high:.3f}]; mean decision time {np.mean(decided_ms):.1f} ms "
+          f"(p90 {np.quantile(decided_ms, 0.9):g} ms) against {fixed_ms:g} ms for the "
+          f"fixed-time recommendation; stopping threshold {cascade.threshold_:.4g}")
+    print("recall (measured on these contacts, not guaranteed): " + _recalls(test.y, labels))
+    print("(it saves with skcontact.save; streaming and export refuse it: one model per "
+          "exit)")
 
 
 def _with_simulated(args, train, simulated, test, predicted, stem: Path) -> None:
