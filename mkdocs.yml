@@ -104,6 +104,7 @@ nav:
       - Export TorchScript and ONNX: howto/export.md
       - Save and load a model: howto/persistence.md
       - Guarantee human recall: howto/recall-guarantee.md
+      - Decide early when it is safe: howto/decide-early.md
       - Training progress and the command line: howto/progress.md
   - In depth:
       - The simulator: simulation.md
@@ -132,4 +133,5 @@ nav:
       - Evaluation and plots: api/evaluation.md
       - Persistence: api/persistence.md
       - Safety (human-recall guarantee): api/safety.md
+      - Decide early (exit cascade): api/cascade.md
       - Testing helpers: api/testing.md
