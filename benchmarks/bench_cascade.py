@@ -1,7 +1,7 @@
 """Decide as early as it is safe: the exit cascade against the fixed-time frontier, and
 repeated calibration draws checking its risk statement.
 
-1. **Exits**: graded Hydra on the whole prefix (``skcontact.cascade.prefix_exit``) at
+1. **Exits**: graded Hydra on the whole prefix (``skcontact.cascade.default_exits``) at
    every decision time of the two exit sets below, fitted on the built-in training split
    (255 contacts of 85 recordings; groups = recordings) — out-of-fold probabilities of the
    training contacts from 5 grouped folds (what ``ExitCascade(cv=5)`` calibrates on) and
@@ -26,6 +26,10 @@ contacts, fitted on the same training split), not refitted here.
 
     python benchmarks/bench_cascade.py            # writes benchmarks/results/cascade.*
     python benchmarks/bench_cascade.py --quick    # smoke test: few recordings, 10 draws
+    python benchmarks/bench_cascade.py --simulated 100   # cascade_simulated.*: the fit
+        # set is the training split plus the first 100 recordings of the simulator's
+        # "training" plan (skcontact.datasets.load_simulated_contacts); exits 25-200 ms
+        # only, no draws
 """
 
 from __future__ import annotations
@@ -39,7 +43,7 @@ import pandas as pd
 import protocol
 from sklearn.base import clone
 
-from skcontact.cascade import ExitCascade, calibrate_exits, cascade_decisions, prefix_exit
+from skcontact.cascade import ExitCascade, calibrate_exits, cascade_decisions, default_exits
 from skcontact.evaluation import cv_splits
 from skcontact.evaluation.statistics import bootstrap_accuracy, bootstrap_recall
 from skcontact.safety import recording_risks
@@ -63,7 +67,7 @@ FOLDS = 5
 def exit_probabilities(train, bench, decision_ms, seed):
     """Out-of-fold probabilities of the training contacts, and the benchmark's from the
     exit refitted on all of them (the order of ``ExitCascade``'s fits)."""
-    exit_ = prefix_exit(decision_ms, random_state=seed)
+    (exit_,) = default_exits([decision_ms], random_state=seed)
     classes = np.unique(train.y)
     oof = np.zeros((len(train.y), len(classes)))
     for fit_idx, held in cv_splits(train.X, train.y, train.groups, FOLDS):
@@ -152,9 +156,15 @@ def main(argv=None) -> None:
     parser.add_argument("--draws", type=protocol.positive_int, default=200)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", type=Path, default=RESULTS)
+    parser.add_argument("--simulated", type=protocol.positive_int, default=None,
+                        metavar="N", help="fit on the training split plus N simulated "
+                        "'training' recordings (writes cascade_simulated.*)")
     args = parser.parse_args(argv)
     start = time.time()
     train, bench = protocol.load_splits("train", "benchmark", quick=args.quick)
+    if args.simulated:
+        simulated_run(args, train, bench, start)
+        return
     n_draws = 10 if args.quick else args.draws
     headline = QUICK_EPSILON if args.quick else HEADLINE
     epsilons = (QUICK_EPSILON,) if args.quick else EPSILONS
@@ -193,6 +203,34 @@ def main(argv=None) -> None:
     print(report(table, checks, time.time() - start, args))
 
 
+def simulated_run(args, train, bench, start) -> None:
+    """The 25-200 ms cascades fitted on the training split plus simulated recordings."""
+    from skcontact.datasets import ContactSet, load_simulated_contacts
+
+    simulated = load_simulated_contacts("training", args.simulated, n_jobs=2,
+                                        progress=False)
+    fit_set = ContactSet.concat([train, simulated])
+    exit_ms = EXIT_SETS["25-200 ms"]
+    fitted = {}
+    for d in exit_ms:
+        fitted[d] = exit_probabilities(fit_set, bench, d, args.seed)
+        print(f"exit {d} ms fitted ({time.time() - start:.0f} s)", flush=True)
+    classes = fitted[exit_ms[0]][2]
+    rows = [scored(f"fixed time {d} ms (graded Hydra prefix)", fitted[d][1].argmax(axis=1),
+                   np.full(len(bench.y), float(d)), bench, classes) for d in exit_ms]
+    oof = np.stack([fitted[d][0] for d in exit_ms])
+    proba = np.stack([fitted[d][1] for d in exit_ms])
+    rows += cascades(fit_set, bench, exit_ms, oof, proba, classes, "25-200 ms", EPSILONS)
+    table = pd.DataFrame(rows)
+    table.to_csv(args.out / "cascade_simulated.csv", index=False)
+    n = len(np.unique(simulated.groups))
+    text = report(table, None, time.time() - start, args).replace(
+        "Exits fitted on the training split", f"Exits fitted on the training split plus "
+        f"{n} simulated 'training' recordings ({len(fit_set)} contacts)")
+    (args.out / "cascade_simulated.md").write_text(text, encoding="utf-8")
+    print(text)
+
+
 def report(table, checks, seconds, args) -> str:
     shown = table.copy()
     shown["accuracy"] = [protocol.interval(r.accuracy, r.accuracy_low, r.accuracy_high)
@@ -204,13 +242,10 @@ def report(table, checks, seconds, args) -> str:
     columns = ["method", "accuracy", "mean ms", "p90 ms", "human recall", "λ", "τ"]
     done = shown[shown.refused.fillna("") == ""][columns]
     refused = table[table.refused.fillna("") != ""][["method", "refused"]]
-    summary = checks.groupby(["epsilon", "recall"], dropna=False).agg(
-        draws=("fails", "size"), failures=("fails", "sum"),
-        mean_excess=("held_out_excess", "mean"), mean_recall=("held_out_recall", "mean"))
-    summary = summary.reset_index()
     anchors = pd.read_csv(RESULTS / "early.csv")
-    command = "python benchmarks/bench_cascade.py" + (" --quick" if args.quick else "")
-    return "\n".join([
+    command = "python benchmarks/bench_cascade.py" + (" --quick" if args.quick else "") + (
+        f" --simulated {args.simulated}" if args.simulated else "")
+    lines = [
         "# The exit cascade against the fixed-time frontier", "",
         f"Command: `{command}`. {protocol.environment(None)}. Total {seconds / 60:.0f} min.",
         "",
@@ -224,7 +259,15 @@ def report(table, checks, seconds, args) -> str:
         protocol.markdown_table(refused) if len(refused) else "none", "",
         "aeon's early classifiers on the same contacts (`benchmarks/results/early.csv`):",
         "", protocol.markdown_table(anchors[anchors.family == "baseline"][
-            ["method", "accuracy", "mean_decision_ms"]].round(3)), "",
+            ["method", "accuracy", "mean_decision_ms"]].round(3)), ""]
+    if checks is None:
+        return "\n".join(lines)
+    summary = checks.groupby(["epsilon", "recall"], dropna=False).agg(
+        draws=("fails", "size"), failures=("fails", "sum"),
+        mean_excess=("held_out_excess", "mean"), mean_recall=("held_out_recall", "mean"))
+    summary = summary.reset_index()
+    return "\n".join([
+        *lines,
         f"## The risk statement in {int(summary.draws.max())} calibration draws", "",
         "Each draw: half of the benchmark recordings calibrate (exits fitted on the "
         "training split), the other half measure. Fails: held-out excess error > ε (or "

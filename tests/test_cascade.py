@@ -14,12 +14,14 @@ from sklearn.linear_model import LogisticRegression
 from sklearn.pipeline import make_pipeline
 
 import skcontact
+from skcontact.budgets import decide_at
 from skcontact.cascade import (
     ExitCascade,
     calibrate_exits,
     cascade_decisions,
     check_stop_thresholds,
-    prefix_exit,
+    default_exits,
+    early_classifier,
 )
 from skcontact.classifiers.convolution_based import HydraClassifier
 from skcontact.classifiers.feature_based import SummaryFeatures
@@ -208,7 +210,7 @@ def hydra():
 @pytest.fixture(scope="module")
 def fitted():
     X, y, groups = contacts()
-    exits = [prefix_exit(d, hydra()) for d in (10, 100)]
+    exits = [decide_at(d, hydra(), prefix=True) for d in (10, 100)]
     return ExitCascade(exits, cv=0.5, max_excess_error=0.1, random_state=0).fit(
         X, y, groups=groups), X, y
 
@@ -229,7 +231,7 @@ def test_cascade_decides_the_clear_class_early(fitted):
 
 def test_cross_fitted_cascade_refits_every_exit_on_all_recordings():
     X, y, groups = contacts(50, seed=1)
-    exits = [prefix_exit(d, head()) for d in (10, 100)]
+    exits = [decide_at(d, head(), prefix=True) for d in (10, 100)]
     cascade = ExitCascade(exits, cv=3, max_excess_error=0.1).fit(X, y, groups=groups)
     alone = clone(exits[1]).fit(X, y)
     assert np.array_equal(cascade.exits_[1].predict_proba(X), alone.predict_proba(X))
@@ -249,7 +251,7 @@ def test_cascade_saves_and_loads_identically(fitted, tmp_path):
 
 def test_cascade_never_stopping_early_saves_its_infinite_threshold(tmp_path):
     X, y, groups = contacts(50, seed=2)
-    exits = [prefix_exit(d, hydra()) for d in (10, 100)]
+    exits = [decide_at(d, hydra(), prefix=True) for d in (10, 100)]
     cascade = ExitCascade(exits, cv=0.5, thresholds=[1.0], random_state=0).fit(
         X, y, groups=groups)
     assert cascade.threshold_ in (np.inf, 1.0)
@@ -268,20 +270,20 @@ def test_streaming_and_export_refuse_the_cascade_naming_why(fitted, tmp_path):
 
 @pytest.mark.parametrize("params, match", [
     ({"cv": 1}, "cv must be"), ({"cv": 1.5}, "cv must be"),
-    ({"exits": [prefix_exit(100, head()), prefix_exit(10, head())]}, "increasing times"),
-    ({"exits": [prefix_exit(10, head())]}, "at least two"),
+    ({"exits": [decide_at(d, head(), prefix=True) for d in (100, 10)]}, "increasing times"),
+    ({"exits": [decide_at(10, head(), prefix=True)]}, "at least two"),
     ({"exits": [head(), head()]}, "decision_latency_ms"),
 ])
 def test_cascade_checks_its_parameters(params, match):
     X, y, groups = contacts(20)
-    params = {"exits": [prefix_exit(d, head()) for d in (10, 100)], **params}
+    params = {"exits": [decide_at(d, head(), prefix=True) for d in (10, 100)], **params}
     with pytest.raises(ValueError, match=match):
         ExitCascade(**params).fit(X, y, groups=groups)
 
 
 def test_cascade_requires_recordings_and_refuses_too_few():
     X, y, groups = contacts(20)
-    exits = [prefix_exit(d, head()) for d in (10, 100)]
+    exits = [decide_at(d, head(), prefix=True) for d in (10, 100)]
     with pytest.raises(ValueError, match="groups is required"):
         ExitCascade(exits).fit(X, y)
     with pytest.raises(ValueError, match="needs at least"):
@@ -292,17 +294,13 @@ def test_cascade_is_a_scikit_learn_estimator():
     cascade = ExitCascade(max_excess_error=0.1, recall=0.9)
     assert clone(cascade).get_params()["recall"] == 0.9
     assert ExitCascade().set_params(cv=0.3).cv == 0.3
-    assert prefix_exit(25).component("windows").length is None      # the whole prefix
+    assert default_exits([25])[0].component("windows").length is None  # the whole prefix
 
 
-def test_the_budget_preset_builds_the_default_exits_up_to_the_budget():
-    from skcontact.budgets import early_classifier
-
-    cascade = early_classifier(200, random_state=3, max_excess_error=0.1)
-    default = [prefix_exit(d, random_state=3) for d in (25, 50, 75, 100, 150, 200)]
-    assert [clone(e).get_params(deep=True).keys() == d.get_params(deep=True).keys()
-            for e, d in zip(cascade.exits, default, strict=True)] == [True] * 6
-    assert [repr(e) for e in cascade.exits] == [repr(d) for d in default]
-    assert cascade.max_excess_error == 0.1
+def test_the_budget_preset_takes_the_default_exits_up_to_the_budget():
+    cascade = early_classifier(120, random_state=3, max_excess_error=0.1)
+    assert [repr(e) for e in cascade.exits] == [
+        repr(e) for e in default_exits((25, 50, 75, 100), random_state=3)]
+    assert cascade.max_excess_error == 0.1 and cascade.random_state == 3
     with pytest.raises(ValueError, match="budget_ms must be at least 50"):
         early_classifier(30)

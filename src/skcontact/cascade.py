@@ -43,8 +43,7 @@ import numpy as np
 from sklearn.base import BaseEstimator, ClassifierMixin, clone
 from sklearn.utils.validation import check_is_fitted
 
-from .classifiers.convolution_based import HydraClassifier
-from .contact import ContactClassifier
+from .budgets import decide_at, window_classifier
 from .deployment import UndeployableError
 from .evaluation.model_selection import cv_splits
 from .safety import (
@@ -61,12 +60,11 @@ from .utils import (
     nest_arrays,
     restore_estimator,
 )
-from .voting import MajorityVote
-from .windows import ContactWindows
 
 __all__ = ["DEFAULT_EXIT_MS", "DEFAULT_GUARD_THRESHOLDS", "DEFAULT_STOP_THRESHOLDS",
            "CascadeCalibration", "ExitCascade", "calibrate_exits", "cascade_decisions",
-           "check_guard_thresholds", "check_stop_thresholds", "prefix_exit"]
+           "check_guard_thresholds", "check_stop_thresholds", "default_exits",
+           "early_classifier"]
 
 #: Decision times of the default exits (ms after the onset).
 DEFAULT_EXIT_MS = (25, 50, 75, 100, 150, 200)
@@ -76,24 +74,6 @@ DEFAULT_EXIT_MS = (25, 50, 75, 100, 150, 200)
 DEFAULT_STOP_THRESHOLDS = 1.0 - np.geomspace(1e-4, 0.5, 80)
 #: The guard thresholds τ on the probability of ``target_class`` (one fixed sequence each).
 DEFAULT_GUARD_THRESHOLDS = (0.003, 0.01, 0.03, 0.1, 0.3)
-
-
-def prefix_exit(decision_ms, estimator=None, *, random_state=None) -> ContactClassifier:
-    """One exit: a contact classifier on the whole segment up to ``decision_ms`` (one
-    window, its probabilities as the decision), by default graded Hydra.
-
-    Examples
-    --------
-    >>> clf = prefix_exit(50)
-    >>> clf.decision_latency_ms(), clf.vote.kind
-    (50.0, 'soft')
-    """
-    if estimator is None:
-        estimator = HydraClassifier(random_state=random_state).graded()
-    return ContactClassifier(
-        windows=ContactWindows(mode="fixed", offset_ms=decision_ms, length=None),
-        estimator=estimator, vote=MajorityVote(kind="soft", n_predictions=1, stride=1),
-        random_state=random_state)
 
 
 @dataclass(frozen=True)
@@ -263,6 +243,9 @@ def calibrate_exits(proba, y, recordings, exit_ms, classes, *, max_excess_error=
         for rule in rules[:last + 1]:
             if best is None or rule["mean_ms"] < best["mean_ms"]:
                 best = {**rule, "delta": delta}
+    if best is None and recall is None:
+        raise ValueError("no rule is certified, not even deciding at the last exit alone: "
+                         "too few calibration recordings")
     if best is None:
         raise ValueError(
             f"no rule is certified: even deciding at the last exit alone, the recall of "
@@ -394,7 +377,7 @@ class ExitCascade(ClassifierMixin, BaseEstimator):
     exits : list of contact classifiers or None, default=None
         Unfitted, with ``predict_proba`` (graded probabilities: a threshold on one-hot
         rows can only choose all or nothing) and ``decision_latency_ms()``, deciding at
-        increasing times; None: :func:`prefix_exit` at :data:`DEFAULT_EXIT_MS` (graded
+        increasing times; None: :func:`default_exits` at :data:`DEFAULT_EXIT_MS` (graded
         Hydra on the whole prefix).
     max_excess_error : float, default=0.05
         ε: the most the cascade's error rate may exceed the last exit's, in (0, 1).
@@ -445,7 +428,9 @@ class ExitCascade(ClassifierMixin, BaseEstimator):
     >>> X = rng.normal(size=(240, 2, 100)).astype("float32")
     >>> X[y == "human", :, 20:] += 3.0                   # clear from 20 samples on
     >>> head = make_pipeline(SummaryFeatures(), LogisticRegression())
-    >>> cascade = ExitCascade([prefix_exit(d, head) for d in (25, 100)], cv=0.5,
+    >>> from skcontact.budgets import decide_at
+    >>> exits = [decide_at(d, head, prefix=True) for d in (25, 100)]
+    >>> cascade = ExitCascade(exits, cv=0.5,
     ...                       random_state=0).fit(X, y, groups=np.arange(240) // 2)
     >>> labels, decided_ms = cascade.predict_with_latency(X)
     >>> bool(np.mean(labels == y) > 0.95), bool(decided_ms.mean() < 100)
@@ -606,7 +591,7 @@ class ExitCascade(ClassifierMixin, BaseEstimator):
 
     def _unfitted_exits(self) -> list:
         if self.exits is None:
-            return [prefix_exit(d, random_state=self.random_state) for d in DEFAULT_EXIT_MS]
+            return default_exits(DEFAULT_EXIT_MS, self.random_state)
         exits = list(self.exits)
         if len(exits) < 2:
             raise ValueError(f"exits must hold at least two contact classifiers, got "
@@ -669,3 +654,47 @@ def _json_number(value):
     if isinstance(value, float) and np.isinf(value):
         return "inf"
     return value
+
+
+def default_exits(decision_ms, random_state=None) -> list:
+    """The default exits: graded Hydra on the whole prefix up to each decision time
+    (:func:`skcontact.budgets.decide_at` with ``prefix=True`` and
+    :func:`~skcontact.budgets.window_classifier` ``("Hydra", graded=True)``), unfitted.
+
+    Examples
+    --------
+    >>> [clf.decision_latency_ms() for clf in default_exits((25, 50))]
+    [25.0, 50.0]
+    """
+    return [decide_at(d, window_classifier("Hydra", random_state=random_state, graded=True),
+                      prefix=True, random_state=random_state) for d in decision_ms]
+
+
+def early_classifier(budget_ms, *, random_state=None, max_excess_error=0.05,
+                     confidence=0.9, recall=None):
+    """The classifier that decides as early as it is safe within a budget, unfitted: an
+    :class:`ExitCascade` over graded Hydra on the whole prefix (:func:`default_exits`) at
+    each time of :data:`DEFAULT_EXIT_MS` up to ``budget_ms`` — its last exit decides no
+    later than the budget. Fit it with ``groups=`` (each contact's recording).
+
+    Parameters
+    ----------
+    budget_ms : float
+        The latest the decision may come, ms after the onset; at least the second exit
+        time (50 ms).
+    random_state : int or None
+    max_excess_error, confidence, recall
+        As in :class:`ExitCascade`.
+
+    Examples
+    --------
+    >>> cascade = early_classifier(120, random_state=0)
+    >>> [exit_.decision_latency_ms() for exit_ in cascade.exits]
+    [25.0, 50.0, 75.0, 100.0]
+    """
+    times = [d for d in DEFAULT_EXIT_MS if d <= budget_ms]
+    if len(times) < 2:
+        raise ValueError(f"budget_ms must be at least {DEFAULT_EXIT_MS[1]} ms (two exits of "
+                         f"{list(DEFAULT_EXIT_MS)}), got {budget_ms!r}")
+    return ExitCascade(default_exits(times, random_state), max_excess_error=max_excess_error,
+                       confidence=confidence, recall=recall, random_state=random_state)

@@ -126,7 +126,7 @@ def _early_report(args, train, test, fixed_ms: float) -> None:
     fixed-time recommendation's decision time (or why it was refused)."""
     import numpy as np
 
-    from ..budgets import early_classifier
+    from ..cascade import early_classifier
     from ..evaluation.statistics import bootstrap_accuracy
 
     if args.budget < 50:
