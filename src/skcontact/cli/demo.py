@@ -9,8 +9,11 @@ Loads the built-in simulated data set (85 training and 40 test recordings) and f
   windows Δoffset = 15 ms, Δstep = 1, hard voting over N_p = 15 predictions — with the
   early-stopping validation split by recording (``--no-paper`` skips it: 3-5 min),
 
-on the training recordings (``--simulated N`` fits the recommendation again with the
-first N recordings of the simulated "training" plan added, and reports both). For each it
+on the training recordings, and (``--no-early`` skips it) the exit cascade within the
+budget (:func:`skcontact.cascade.early_classifier`: each contact decided as early as its
+calibrated risk allows; its mean decision time is printed beside the fixed-time
+recommendation's). ``--simulated N`` fits the recommendation again with the first N
+recordings of the simulated "training" plan added, and reports both. For each it
 reports, on the test recordings: per-contact
 accuracy with its 95 % recording-level bootstrap interval, per-class recall (``human``
 first: measured, not guaranteed — :mod:`skcontact.safety` gives a guarantee), the
