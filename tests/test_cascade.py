@@ -14,7 +14,6 @@ from sklearn.linear_model import LogisticRegression
 from sklearn.pipeline import make_pipeline
 
 import skcontact
-from skcontact.budgets import decide_at
 from skcontact.cascade import (
     ExitCascade,
     calibrate_exits,
@@ -26,6 +25,7 @@ from skcontact.cascade import (
 from skcontact.classifiers.convolution_based import HydraClassifier
 from skcontact.classifiers.feature_based import SummaryFeatures
 from skcontact.deployment import StreamingClassifier, UndeployableError, export_bundle
+from skcontact.presets import decide_at
 from skcontact.safety import recording_risks, required_recordings
 
 CLASSES = np.array(["aluminium", "human", "pvc"])

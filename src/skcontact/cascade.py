@@ -43,9 +43,9 @@ import numpy as np
 from sklearn.base import BaseEstimator, ClassifierMixin, clone
 from sklearn.utils.validation import check_is_fitted
 
-from .budgets import decide_at, window_classifier
 from .deployment import UndeployableError
 from .evaluation.model_selection import cv_splits
+from .presets import decide_at, fast_classifier
 from .safety import (
     fixed_sequence,
     recording_risks,
@@ -428,7 +428,7 @@ class ExitCascade(ClassifierMixin, BaseEstimator):
     >>> X = rng.normal(size=(240, 2, 100)).astype("float32")
     >>> X[y == "human", :, 20:] += 3.0                   # clear from 20 samples on
     >>> head = make_pipeline(SummaryFeatures(), LogisticRegression())
-    >>> from skcontact.budgets import decide_at
+    >>> from skcontact.presets import decide_at
     >>> exits = [decide_at(d, head, prefix=True) for d in (25, 100)]
     >>> cascade = ExitCascade(exits, cv=0.5,
     ...                       random_state=0).fit(X, y, groups=np.arange(240) // 2)
@@ -658,15 +658,15 @@ def _json_number(value):
 
 def default_exits(decision_ms, random_state=None) -> list:
     """The default exits: graded Hydra on the whole prefix up to each decision time
-    (:func:`skcontact.budgets.decide_at` with ``prefix=True`` and
-    :func:`~skcontact.budgets.window_classifier` ``("Hydra", graded=True)``), unfitted.
+    (:func:`skcontact.presets.decide_at` with ``prefix=True`` and
+    :func:`~skcontact.presets.fast_classifier` ``("Hydra", graded=True)``), unfitted.
 
     Examples
     --------
     >>> [clf.decision_latency_ms() for clf in default_exits((25, 50))]
     [25.0, 50.0]
     """
-    return [decide_at(d, window_classifier("Hydra", random_state=random_state, graded=True),
+    return [decide_at(d, fast_classifier("Hydra", random_state=random_state, graded=True),
                       prefix=True, random_state=random_state) for d in decision_ms]
 
 
