@@ -35,7 +35,8 @@ from sklearn.frozen import FrozenEstimator
 from sklearn.utils.validation import check_is_fitted
 
 from ..deployment import deployment_spec
-from ..utils import estimator_state, fit_with_groups, require_extra, restore_estimator
+from ..utils import estimator_state, fit_with_groups, restore_estimator
+from .learn_then_test import fixed_sequence, recording_risks, risk_p_values, risk_upper_bound
 
 #: The thresholds tested, from the safest (0: every contact is called the target class) on:
 #: 0, then 240 geometrically spaced from 1e-6 to 1 (a classifier that misses the target
@@ -68,20 +69,7 @@ def recall_p_values(miss_rates, n_recordings: int, recall: float, binary: bool) 
     >>> round(float(recall_p_values([0.0], 22, 0.9, binary=True)[0]), 4)  # 0.9 ** 22
     0.0985
     """
-    compute_hoeffding_bentkus_p_value = _mapie("methods").compute_hoeffding_bentkus_p_value
-    # MAPIE's Bentkus term takes ceil(n * rate): 7 misses in 100 give 7.000000000000001
-    # and so the tail of 8. The counts are integers: round n * rate to 1e-9 first.
-    n = int(n_recordings)
-    rates = np.maximum(np.round(np.asarray(miss_rates, dtype=float) * n, 9) / n - 1e-12, 0.0)
-    return compute_hoeffding_bentkus_p_value(rates, n, 1.0 - recall, binary=binary)[:, 0]
-
-
-def _mapie(module=None):
-    """``mapie.risk_control`` (or one of its modules), or an ImportError naming the extra."""
-    import importlib
-
-    require_extra("safety", "skcontact.safety")
-    return importlib.import_module("mapie.risk_control" + (f".{module}" if module else ""))
+    return risk_p_values(miss_rates, n_recordings, 1.0 - recall, binary=binary)
 
 
 def _check_level(name, value):
@@ -180,17 +168,15 @@ def calibrate_threshold(scores, decided, recordings, *, recall=0.95, confidence=
             f"{scores.shape}, {decided.shape} and {recordings.shape}")
     if not np.all(np.isfinite(scores)):
         raise ValueError("scores must be finite probabilities")
-    units, unit_of = np.unique(recordings, return_inverse=True)
+    units = np.unique(recordings)
     _check_enough(len(units), recall, confidence, target_class)
     grid = check_thresholds(thresholds)
     missed = (scores[None, :] < grid[:, None]) & ~decided[None, :]
-    sizes = np.bincount(unit_of)
-    per_unit = np.stack([np.bincount(unit_of, weights=row, minlength=len(units))
-                         for row in missed]) / sizes
-    risks = per_unit.mean(axis=1)
-    binary = bool(np.all(sizes == 1))
-    chosen = _fixed_sequence(recall_p_values(risks, len(units), recall, binary),
-                             1.0 - confidence)
+    risks, _, binary = recording_risks(missed, recordings)
+    chosen = fixed_sequence(recall_p_values(risks, len(units), recall, binary),
+                            1.0 - confidence)
+    if chosen < 0:  # index 0 holds no miss; only too few recordings get here
+        raise ValueError("no threshold certifies the recall: too few calibration recordings")
     return RecallCalibration(
         threshold=float(grid[chosen]), calibration_recall=float(1.0 - risks[chosen]),
         recall_bound=_recall_bound(risks[chosen], len(units), confidence, binary),
@@ -456,23 +442,9 @@ class RecallGuarantee(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         return train, calibration
 
 
-def _fixed_sequence(p_values: np.ndarray, delta: float) -> int:
-    """The last index that fixed-sequence testing (from index 0 on) rejects at ``delta``."""
-    valid = _mapie().control_fwer(p_values, delta, fwer_method="fixed_sequence")
-    if len(valid) == 0:  # index 0 holds no miss; only too few recordings get here
-        raise ValueError("no threshold certifies the recall: too few calibration recordings")
-    return int(np.max(valid))
-
-
 def _recall_bound(risk: float, n_units: int, confidence: float, binary: bool) -> float:
-    """1 - the smallest miss rate a whose p-value at ``risk`` is <= 1 - ``confidence``
-    (bisection; p-values decrease as a grows)."""
-    low, high = float(risk), 1.0
-    for _ in range(60):
-        middle = (low + high) / 2
-        p = recall_p_values([risk], n_units, 1.0 - middle, binary)
-        low, high = (low, middle) if p[0] <= 1.0 - confidence else (middle, high)
-    return 1.0 - high
+    """1 - the upper confidence bound on the miss rate."""
+    return 1.0 - risk_upper_bound(risk, n_units, confidence, binary)
 
 
 #: The fitted calibration attributes a model file stores.
