@@ -105,4 +105,4 @@ def test_the_deployable_rows_are_within_the_cap_and_differ_where_measured():
     assert builtin.row(250).decides_at_ms == 150
     assert builtin.row(250, aim="accuracy").decides_at_ms == 200
     assert builtin.row(75) != builtin.row(75, aim="accuracy")
-    # the stored choice is checked against choose_recommendations in test_recommendations.py
+    # the stored choice is checked against choose_recommendations in presets/test_choose.py
