@@ -151,7 +151,7 @@ def draws(bench, exit_ms, proba, classes, n_draws, seed, epsilons) -> list[dict]
 
 
 def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
     parser.add_argument("--quick", action="store_true", help="few recordings, 10 draws")
     parser.add_argument("--draws", type=protocol.positive_int, default=200)
     parser.add_argument("--seed", type=int, default=0)
