@@ -25,8 +25,8 @@ over ours from the same run, the two sides' calls interleaved (ours, the peer's,
 aeon, like ``frontier_anchors.py``'s aeon anchors, lives in the benchmark virtual
 environment ``.venv-bench`` (see that script's docstring for how to make it; it downgrades
 numpy, pandas and numba); without aeon its rows are skipped with a note. The full run is
-one command from the repository root: 697 s at a 1-minute load of 4 to 10 on 2 cores
-(less on idle ones)::
+one command from the repository root: 252 s on otherwise idle cores (1-minute load 1.0
+to 1.7 with the run itself), 697 s at a load of 4 to 10::
 
     .venv-bench/bin/python benchmarks/bench_throughput.py         # the full run (results/)
     python benchmarks/bench_throughput.py --quick --out /tmp/tp   # a few seconds, no aeon
