@@ -304,10 +304,12 @@ def test_settings_are_frozen_and_none_means_the_defaults(contacts):
     assert Scoring(multi_objective=True).directions == ["maximize", "minimize"]
     X, y, groups = contacts
     space = {"vote__n_predictions": IntDistribution(3, 6)}
+    run = Run(n_trials=1, progress=False, random_state=0)  # the same sampled trial in both
     given = tune(fixed_pipeline(random_state=0), X, y, groups, space=space, scoring=Scoring(),
-                 storage=StudyStorage(), run=Run(n_trials=1, progress=False), refit=False)
-    defaults = tune(fixed_pipeline(random_state=0), X, y, groups, space=space,
-                    run=Run(n_trials=1, progress=False), refit=False)
+                 storage=StudyStorage(), run=run, refit=False)
+    defaults = tune(fixed_pipeline(random_state=0), X, y, groups, space=space, run=run,
+                    refit=False)
+    assert given.best_trial.params == defaults.best_trial.params
     assert given.best_trial.value == defaults.best_trial.value
     assert len(given.best_trial.user_attrs["cv_scores"]) == 5
 
