@@ -281,10 +281,12 @@ def _public_names(module: str) -> list[str]:
     return list(getattr(mod, "__all__", []))
 
 
+#: The packages whose ``__all__`` is skcontact's public API (the plain modules' public
+#: names are re-exported by these).
 PUBLIC_PACKAGES = ("skcontact", "skcontact.utils", "skcontact.training", "skcontact.safety",
-                   "skcontact.evaluation", "skcontact.deployment", "skcontact.windows",
-                   "skcontact.voting", "skcontact.contact", "skcontact.choices",
-                   "skcontact.registry")
+                   "skcontact.evaluation", "skcontact.deployment", "skcontact.presets",
+                   "skcontact.cascade", "skcontact.interop", "skcontact.datasets",
+                   "skcontact.tuning", "skcontact.classifiers")
 
 
 @pytest.mark.parametrize("module", PUBLIC_PACKAGES)
@@ -292,6 +294,7 @@ def test_no_public_name_is_a_private_name_of_scikit_learn(module):
     import importlib
 
     mod = importlib.import_module(module)
+    assert getattr(mod, "__all__", None), f"{module} declares no __all__ to check"
     leaked = [name for name in _public_names(module)
               if "._" in getattr(getattr(mod, name), "__module__", "") and
               getattr(getattr(mod, name), "__module__", "").startswith("sklearn")]
