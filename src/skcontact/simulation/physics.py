@@ -9,6 +9,7 @@ contacts by the labelling rule) and assembles the 200 Hz
 
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import replace
 
 import mujoco
@@ -45,8 +46,40 @@ class SimulationDiverged(RuntimeError):
     """
 
 
-def _control_loop(scene: Scene) -> tuple[dict, np.ndarray]:
-    """The 1 kHz control loop: the robot's 200 Hz signals and the object's normal force."""
+@contextmanager
+def mujoco_warnings():
+    """Collect MuJoCo's warnings in a list instead of its default handler, which writes
+    them to ``MUJOCO_LOG.TXT`` in the working directory and to the console; the previous
+    handler is restored on exit. :func:`run_scenario` runs under it (a divergence still
+    raises :class:`SimulationDiverged`, now with MuJoCo's message).
+
+    The handler is process-wide while the block runs (MuJoCo has one).
+
+    Yields
+    ------
+    list of str
+        MuJoCo's warning messages, in order.
+
+    Examples
+    --------
+    >>> import mujoco
+    >>> with mujoco_warnings() as messages:
+    ...     pass
+    >>> messages, mujoco.get_mju_user_warning() is None
+    ([], True)
+    """
+    messages = []
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(messages.append)
+    try:
+        yield messages
+    finally:
+        mujoco.set_mju_user_warning(previous)
+
+
+def _control_loop(scene: Scene, messages: list) -> tuple[dict, np.ndarray]:
+    """The 1 kHz control loop: the robot's 200 Hz signals and the object's normal force
+    (``messages``: MuJoCo's warnings so far, for the divergence's message)."""
     model, data, noise, joints = scene.model, scene.data, scene.noise, scene.joints
     link, rotor, link_v, rotor_v = (joints[k] for k in ("link", "rotor", "link_v", "rotor_v"))
     stiffness = np.asarray(panda.JOINT_STIFFNESS)
@@ -94,7 +127,8 @@ def _control_loop(scene: Scene) -> tuple[dict, np.ndarray]:
         force[k] = data.sensordata[0]
     unstable = data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0
     if unstable or not np.all(np.isfinite(data.qpos)):
-        raise SimulationDiverged(f"simulation diverged for scenario {scene.scenario.to_dict()}")
+        raise SimulationDiverged(f"simulation diverged for scenario {scene.scenario.to_dict()}"
+                                 + "".join(f"; MuJoCo: {m}" for m in messages[:1]))
     return out, force
 
 
@@ -180,7 +214,8 @@ def run_scenario(scenario: Scenario) -> Recording:
     >>> rec.setup, len(rec.meta["contacts"])
     ('t1', 1)
     """
-    scene = build_scene(scenario)
-    out, force = _control_loop(scene)
+    with mujoco_warnings() as messages:
+        scene = build_scene(scenario)
+        out, force = _control_loop(scene, messages)
     rows, contacts = _sense(scene, force)
     return _assemble(scene, out, force, rows, contacts)
