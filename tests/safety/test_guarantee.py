@@ -11,8 +11,6 @@ from sklearn.base import BaseEstimator, ClassifierMixin, clone
 from sklearn.frozen import FrozenEstimator
 from sklearn.linear_model import LogisticRegression
 
-pytest.importorskip("mapie")
-
 from skcontact.safety import RecallGuarantee, recall_p_values, required_recordings
 
 

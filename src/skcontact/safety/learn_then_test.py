@@ -15,11 +15,9 @@ fraction of contacts the early exits get wrong and the last exit right) share th
 
 from __future__ import annotations
 
-import importlib
-
 import numpy as np
-
-from ..utils import require_extra
+from mapie.risk_control import control_fwer
+from mapie.risk_control.methods import compute_hoeffding_bentkus_p_value
 
 __all__ = ["fixed_sequence", "recording_risks", "risk_p_values", "risk_upper_bound"]
 
@@ -34,7 +32,6 @@ def risk_p_values(risks, n_units: int, alpha: float, *, binary: bool) -> np.ndar
     >>> round(float(risk_p_values([0.0], 45, 0.05, binary=True)[0]), 4)  # 0.95 ** 45
     0.0994
     """
-    compute_hoeffding_bentkus_p_value = _mapie("methods").compute_hoeffding_bentkus_p_value
     # MAPIE's Bentkus term takes ceil(n * rate): 7 misses in 100 give 7.000000000000001
     # and so the tail of 8. The counts are integers: round n * rate to 1e-9 first.
     n = int(n_units)
@@ -87,8 +84,8 @@ def fixed_sequence(p_values, delta: float) -> int:
     >>> fixed_sequence([0.01, 0.02, 0.5, 0.01], 0.1), fixed_sequence([0.2, 0.01], 0.1)
     (1, -1)
     """
-    valid = _mapie().control_fwer(np.asarray(p_values, dtype=float), delta,
-                                  fwer_method="fixed_sequence")
+    valid = control_fwer(np.asarray(p_values, dtype=float), delta,
+                         fwer_method="fixed_sequence")
     return int(np.max(valid)) if len(valid) else -1
 
 
@@ -109,8 +106,3 @@ def risk_upper_bound(risk: float, n_units: int, confidence: float, binary: bool)
         low, high = (low, middle) if p[0] <= 1.0 - confidence else (middle, high)
     return high
 
-
-def _mapie(module=None):
-    """``mapie.risk_control`` (or one of its modules), or an ImportError naming the extra."""
-    require_extra("safety", "skcontact.safety")
-    return importlib.import_module("mapie.risk_control" + (f".{module}" if module else ""))

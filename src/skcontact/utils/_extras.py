@@ -8,7 +8,7 @@ SKTIME_HINT = "install the optional extra: pip install '.[sktime]' in skcontact'
 
 #: extra -> the module it brings (see ``[project.optional-dependencies]``)
 EXTRA_MODULES = {"sktime": "sktime", "export": "onnxruntime", "tune": "optuna",
-                 "plot": "matplotlib", "sim": "mujoco", "ros": "rosbags", "safety": "mapie"}
+                 "plot": "matplotlib", "sim": "mujoco", "ros": "rosbags"}
 
 
 def require_sktime(what: str):
@@ -32,7 +32,7 @@ def require_extra(extra: str, what: str):
     >>> require_extra("nothing", "x")
     Traceback (most recent call last):
     ...
-    ValueError: unknown extra 'nothing'; known: export, plot, ros, safety, sim, sktime, tune
+    ValueError: unknown extra 'nothing'; known: export, plot, ros, sim, sktime, tune
     """
     if extra not in EXTRA_MODULES:
         raise ValueError(f"unknown extra {extra!r}; known: {', '.join(sorted(EXTRA_MODULES))}")
