@@ -1,14 +1,11 @@
 """The exit cascade: its decisions, the Learn-then-Test calibration of its stopping rule
 (refusals, the risk statement over repeated draws, the human guard), the estimator's
-contract, saving and the deployment refusal."""
+contract and saving (its deployment: tests/deployment/test_cascade_stream.py)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
-from hypothesis.extra.numpy import arrays
 from sklearn.base import clone
 from sklearn.linear_model import LogisticRegression
 from sklearn.pipeline import make_pipeline
@@ -17,60 +14,18 @@ import skcontact
 from skcontact.cascade import (
     ExitCascade,
     calibrate_exits,
-    cascade_decisions,
     check_stop_thresholds,
     default_exits,
     early_classifier,
 )
 from skcontact.classifiers.convolution_based import HydraClassifier
 from skcontact.classifiers.feature_based import SummaryFeatures
-from skcontact.deployment import StreamingClassifier, UndeployableError, export_bundle
+from skcontact.exit_rule import ExitRule
 from skcontact.presets import decide_at
 from skcontact.safety import recording_risks, required_recordings
 
 CLASSES = np.array(["aluminium", "human", "pvc"])
 GRID = 1.0 - np.geomspace(1e-3, 0.5, 25)
-
-
-def probabilities(n_exits=3, n_contacts=20, n_classes=3):
-    """Rows of probabilities (each sums to 1), any shape of cascade."""
-    raw = arrays(np.float64, (n_exits, n_contacts, n_classes),
-                 elements=st.floats(0.01, 1.0, allow_nan=False))
-    return raw.map(lambda a: a / a.sum(axis=2, keepdims=True))
-
-
-@settings(max_examples=60, deadline=None)
-@given(probabilities(), st.floats(0.34, 1.0))
-def test_lower_threshold_decides_no_later_and_never_is_the_last_exit(proba, threshold):
-    exits, labels = cascade_decisions(proba, threshold)
-    stricter, _ = cascade_decisions(proba, min(1.0, threshold + 0.1))
-    assert np.all(exits <= stricter)
-    never_exits, never_labels = cascade_decisions(proba, np.inf)
-    assert np.all(never_exits == len(proba) - 1)
-    assert np.array_equal(never_labels, proba[-1].argmax(axis=1))
-    top = proba.max(axis=2)
-    contacts = np.arange(proba.shape[1])
-    early = exits < len(proba) - 1
-    assert np.all(top[exits, contacts][early] >= threshold)  # stopped where it may
-    for k in range(len(proba) - 1):                           # and not before
-        assert np.all(top[k][exits > k] < threshold)
-    assert np.array_equal(labels, proba[exits, contacts].argmax(axis=1))
-
-
-@settings(max_examples=60, deadline=None)
-@given(probabilities(), st.floats(0.34, 1.0), st.floats(0.01, 0.99))
-def test_guard_only_delays_other_classes_and_adds_the_target_at_the_last_exit(
-        proba, threshold, guard):
-    exits, labels = cascade_decisions(proba, threshold, guard, target=1)
-    contacts = np.arange(proba.shape[1])
-    early = exits < len(proba) - 1
-    decided = proba[exits, contacts]
-    # an early decision of another class comes only while P(target) < guard
-    assert np.all(decided[early & (labels != 1), 1] < guard)
-    last = ~early
-    assert np.all(labels[last & (proba[-1, :, 1] >= guard)] == 1)
-    unguarded_exits, _ = cascade_decisions(proba, threshold)
-    assert np.all(exits >= unguarded_exits)
 
 
 def synthetic(n_recordings, rng, clear=0.7, first_wrong=0.2, per_recording=3):
@@ -92,8 +47,8 @@ def synthetic(n_recordings, rng, clear=0.7, first_wrong=0.2, per_recording=3):
 
 def excess_of(proba, y, recordings, threshold):
     codes = np.searchsorted(CLASSES, y)
-    _, labels = cascade_decisions(proba, threshold)
-    _, last = cascade_decisions(proba, np.inf)
+    _, labels = ExitRule(threshold).decide(proba)
+    _, last = ExitRule().decide(proba)
     (risk,), _, _ = recording_risks(((labels != codes) & (last == codes))[None], recordings)
     return risk
 
@@ -157,7 +112,7 @@ def test_guard_keeps_the_recall_of_the_target():
     found = calibrate_exits(proba, y, recordings, [25, 200], CLASSES, recall=0.85,
                             max_excess_error=0.1, thresholds=GRID)
     assert found.guard_threshold is not None and found.recall >= 0.85
-    exits, labels = cascade_decisions(proba, found.threshold, found.guard_threshold, 1)
+    exits, labels = ExitRule(found.threshold, found.guard_threshold, 1).decide(proba)
     assert not np.any((exits[humans] == 0) & (labels[humans] != 1))  # they wait
 
 
@@ -257,15 +212,6 @@ def test_cascade_never_stopping_early_saves_its_infinite_threshold(tmp_path):
     assert cascade.threshold_ in (np.inf, 1.0)
     loaded = skcontact.load(skcontact.save(cascade, tmp_path / "never.skc"))
     assert loaded.threshold_ == cascade.threshold_
-
-
-def test_streaming_and_export_refuse_the_cascade_naming_why(fitted, tmp_path):
-    cascade, _, _ = fitted
-    with pytest.raises(UndeployableError, match="ExitCascade decides at one of 2 exits"):
-        StreamingClassifier(cascade)
-    with pytest.raises(UndeployableError, match="one decision schedule"):
-        export_bundle(cascade, tmp_path / "bundle")
-    assert not (tmp_path / "bundle").exists()
 
 
 @pytest.mark.parametrize("params, match", [

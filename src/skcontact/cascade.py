@@ -43,8 +43,9 @@ import numpy as np
 from sklearn.base import BaseEstimator, ClassifierMixin, clone
 from sklearn.utils.validation import check_is_fitted
 
-from .deployment import UndeployableError
+from .deployment import CascadeSpec, deployment_spec
 from .evaluation.model_selection import cv_splits
+from .exit_rule import ExitRule
 from .presets import decide_at, fast_classifier
 from .safety import (
     fixed_sequence,
@@ -62,8 +63,7 @@ from .utils import (
 )
 
 __all__ = ["DEFAULT_EXIT_MS", "DEFAULT_GUARD_THRESHOLDS", "DEFAULT_STOP_THRESHOLDS",
-           "CascadeCalibration", "ExitCascade", "calibrate_exits", "cascade_decisions",
-           "check_guard_thresholds", "check_stop_thresholds", "default_exits",
+           "CascadeCalibration", "ExitCascade", "calibrate_exits", "check_guard_thresholds", "check_stop_thresholds", "default_exits",
            "early_classifier"]
 
 #: Decision times of the default exits (ms after the onset).
@@ -112,50 +112,6 @@ class CascadeCalibration:
     mean_decision_ms: float
     n_recordings: int
     n_contacts: int
-
-
-def cascade_decisions(proba, threshold, guard=None, target=None):
-    """The exit and the class (column) each contact is decided at.
-
-    Parameters
-    ----------
-    proba : ndarray of shape (n_exits, n_contacts, n_classes)
-        Each exit's probabilities.
-    threshold : float
-        λ: an early exit decides when its top probability reaches it (``inf``: never).
-    guard : float or None
-        τ: an early exit decides a class other than ``target`` only while the
-        probability of ``target`` is below τ; the last exit calls ``target`` from τ on.
-    target : int or None
-        The column of the target class (with ``guard``).
-
-    Returns
-    -------
-    exits, labels : ndarray of int of shape (n_contacts,)
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> proba = np.array([[[0.95, 0.05], [0.6, 0.4]], [[0.2, 0.8], [0.3, 0.7]]])
-    >>> [a.tolist() for a in cascade_decisions(proba, 0.9)]
-    [[0, 1], [0, 1]]
-    >>> [a.tolist() for a in cascade_decisions(proba, 0.9, guard=0.01, target=1)]
-    [[1, 1], [1, 1]]
-    """
-    proba = np.asarray(proba, dtype=float)
-    n_exits, n_contacts = proba.shape[:2]
-    top, argmax = proba.max(axis=2), proba.argmax(axis=2)
-    stops = top >= threshold
-    if guard is not None:
-        stops &= (argmax == target) | (proba[:, :, target] < guard)
-    stops[-1] = True
-    exits = np.argmax(stops, axis=0)
-    contacts = np.arange(n_contacts)
-    labels = argmax[exits, contacts]
-    if guard is not None:
-        last = exits == n_exits - 1
-        labels[last & (proba[-1, :, target] >= guard)] = target
-    return exits, labels
 
 
 def calibrate_exits(proba, y, recordings, exit_ms, classes, *, max_excess_error=0.05,
@@ -264,8 +220,8 @@ def calibrate_exits(proba, y, recordings, exit_ms, classes, *, max_excess_error=
 
 def _score_rule(proba, y, recordings, exit_ms, stop, guard, target) -> dict:
     """The recording-level risks and the mean decision time of one rule (λ, τ)."""
-    exits, labels = cascade_decisions(proba, stop, guard, target)
-    _, last_labels = cascade_decisions(proba, np.inf, guard, target)
+    exits, labels = ExitRule(stop, guard, target).decide(proba)
+    _, last_labels = ExitRule(np.inf, guard, target).decide(proba)
     excess = (labels != y) & (last_labels == y)
     (risk,), n_units, binary = recording_risks(excess[None, :], recordings)
     rule = {"stop": stop, "guard": guard, "excess": float(risk), "n_units": n_units,
@@ -537,25 +493,39 @@ class ExitCascade(ClassifierMixin, BaseEstimator):
         check_is_fitted(self, "threshold_")
         return self._exit_proba(self.exits_, X)
 
-    def deployment_spec(self):
-        """Refused: a :class:`~skcontact.deployment.DeploymentSpec` holds one decision
-        schedule, one vote and one window module, and the cascade decides at one of
-        several exits, each with its own windows and model.
+    def exit_rule(self) -> ExitRule:
+        """The fitted stopping rule (λ, τ and the target's column), the one arithmetic of
+        :meth:`predict` and of the stream."""
+        check_is_fitted(self, "threshold_")
+        target = (None if self.guard_threshold_ is None
+                  else _target_column(self.classes_, self.target_class))
+        return ExitRule(self.threshold_, self.guard_threshold_, target)
+
+    def deployment_spec(self) -> CascadeSpec:
+        """What deployment needs (:class:`~skcontact.deployment.CascadeSpec`): each exit's
+        :class:`~skcontact.deployment.DeploymentSpec`, the exit times, the rule and the
+        calibration's statement; streaming, save / load and the bundle take it.
 
         Raises
         ------
         skcontact.deployment.UndeployableError
-            Always (after checking that the cascade is fitted), naming why; saving and
-            loading still work.
+            If an exit's spec cannot be one of the cascade's (early-decision rules in its
+            vote, other channels, sampling rate, onset or classes), naming the exit.
         """
         check_is_fitted(self, "threshold_")
-        raise UndeployableError(
-            f"ExitCascade decides at one of {len(self.exits_)} exits "
-            f"({', '.join(f'{ms:g}' for ms in self.exit_ms_)} ms), each with its own "
-            "windows and model; a DeploymentSpec (streaming, ONNX / TorchScript export, "
-            "the C++ bundle) holds one decision schedule and one window model, so the "
-            "cascade cannot be deployed through it. Use predict_with_latency offline, "
-            "save / load it, or deploy one exit (exits_[i]) as a fixed-time classifier")
+        calibration = self.calibration_
+        guarded = self.guard_threshold_ is not None
+        statement = {"max_excess_error": float(self.max_excess_error),
+                     "confidence": float(self.confidence),
+                     "recall": float(self.recall) if guarded else None,
+                     "target_class": self.target_class if guarded else None,
+                     "n_calibration_recordings": int(calibration.n_recordings)}
+        owner = f"ExitCascade({', '.join(f'{ms:g}' for ms in self.exit_ms_)} ms)"
+        return CascadeSpec(
+            owner=owner, classes=self.classes_,
+            exits=tuple(deployment_spec(e) for e in self.exits_),
+            exit_ms=tuple(float(ms) for ms in self.exit_ms_), rule=self.exit_rule(),
+            guarantee=statement)
 
     def fitted_state(self) -> tuple[dict, dict]:
         """The exits' states (:func:`skcontact.utils.estimator_state`) and the
@@ -585,9 +555,7 @@ class ExitCascade(ClassifierMixin, BaseEstimator):
         return self
 
     def _decide(self, proba):
-        target = (None if self.guard_threshold_ is None
-                  else _target_column(self.classes_, self.target_class))
-        return cascade_decisions(proba, self.threshold_, self.guard_threshold_, target)
+        return self.exit_rule().decide(proba)
 
     def _unfitted_exits(self) -> list:
         if self.exits is None:

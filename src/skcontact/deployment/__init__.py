@@ -24,6 +24,7 @@ from ._bundle import (
     with_bad_samples,
 )
 from ._contract import (
+    CascadeSpec,
     DeploymentSpec,
     UndeployableError,
     deployment_spec,
@@ -56,7 +57,8 @@ from ._stream_csv import (
     write_decisions_csv,
     write_stream_csv,
 )
-from ._streaming import COMPUTE_LOG, FLAGS, Decision, StreamingClassifier
+from ._decision import Decision
+from ._streaming import COMPUTE_LOG, FLAGS, StreamingClassifier
 
 __all__ = [
     "AUTO_DYNAMO",
@@ -70,6 +72,7 @@ __all__ = [
     "READABLE_VERSIONS",
     "ROBOT_RATE_HZ",
     "STREAM_COLUMNS",
+    "CascadeSpec",
     "Decision",
     "DeploymentSpec",
     "EstimatorBackend",

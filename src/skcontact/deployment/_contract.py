@@ -27,6 +27,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import torch
 
+from ..exit_rule import ExitRule
+
 
 class _Chain(torch.nn.Module):
     """Transformer modules, then a window module (a pipeline's)."""
@@ -212,6 +214,158 @@ class DeploymentSpec:
         return None
 
 
+@dataclass(frozen=True, eq=False)
+class CascadeSpec:
+    """What a fitted exit cascade (:class:`~skcontact.cascade.ExitCascade`) gives
+    deployment: one :class:`DeploymentSpec` per exit, the exits' decision times and the
+    rule that resolves them in order.
+
+    Every exit reads the same channels at the same sampling rate from the same onset
+    and votes over all its windows (no early-decision rules: the cascade's rule decides
+    when to stop); it is checked at construction.
+
+    Attributes
+    ----------
+    owner : str
+        The cascade, for messages.
+    classes : ndarray
+        Contact labels; every exit's classes.
+    exits : tuple of DeploymentSpec
+        Exit k's windows, vote and model.
+    exit_ms : tuple of float
+        Exit k's decision time (ms after the onset), strictly increasing: its last
+        window's end.
+    rule : ExitRule
+        λ, τ and the target's column.
+    guarantee : dict
+        The calibration's statement: ``max_excess_error``, ``confidence``, ``recall`` and
+        ``target_class`` (None without a guard), ``n_calibration_recordings``.
+
+    Raises
+    ------
+    UndeployableError
+        At construction, naming the exit: early-decision rules in its vote, other
+        channels, sampling rate, onset or classes, or a decision time that is not its
+        last window's end; fewer than two exits or times not increasing.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sklearn.dummy import DummyClassifier
+    >>> from skcontact.exit_rule import ExitRule
+    >>> from skcontact.presets import decide_at
+    >>> X, y = np.zeros((4, 3, 100), dtype="float32"), ["human", "pvc", "pvc", "pvc"]
+    >>> exits = [decide_at(ms, DummyClassifier(), prefix=True).fit(X, y).deployment_spec()
+    ...          for ms in (25, 50)]
+    >>> spec = CascadeSpec("two exits", exits[0].classes, tuple(exits), (25.0, 50.0),
+    ...                    ExitRule(0.9), {})
+    >>> spec.n_features_in, spec.period_ms, spec.capacity
+    (3, 5.0, 50)
+    """
+
+    owner: str
+    classes: np.ndarray
+    exits: tuple
+    exit_ms: tuple
+    rule: ExitRule
+    guarantee: dict
+
+    def __post_init__(self):
+        if len(self.exits) < 2 or len(self.exit_ms) != len(self.exits) or any(
+                b <= a for a, b in zip(self.exit_ms, self.exit_ms[1:])):
+            raise UndeployableError(
+                f"{self.owner}: a cascade needs two or more exits at strictly increasing "
+                f"times, got {len(self.exits)} exits at {list(self.exit_ms)} ms")
+        first = self.exits[0]
+        n_classes = len(self.classes)
+        if self.rule.target_index is not None and not self.rule.target_index < n_classes:
+            raise UndeployableError(f"{self.owner}: the rule's target_index "
+                                    f"{self.rule.target_index} is not a class index")
+        for k, spec in enumerate(self.exits):
+            schedule = spec.schedule
+            problem = (
+                "early-decision rules in its vote (an exit votes over all its windows; the "
+                "cascade's rule decides when to stop)"
+                if spec.vote.check_rules(len(spec.classes), spec.classes).active
+                else "other classes" if not np.array_equal(spec.classes, self.classes)
+                else "other channels" if spec.n_features_in != first.n_features_in
+                else "another sampling rate"
+                if schedule.sampling_rate != first.schedule.sampling_rate
+                else "another onset_index" if schedule.onset_index != first.schedule.onset_index
+                else f"its last window ending at {schedule.latency_ms(schedule.n_windows):g} "
+                     f"ms, not at its decision time {self.exit_ms[k]:g} ms"
+                if not abs(schedule.latency_ms(schedule.n_windows) - self.exit_ms[k]) < 1e-9
+                else None)
+            if problem:
+                raise UndeployableError(
+                    f"{self.owner}: exit {k} ({spec.owner}) has {problem}; the cascade is "
+                    "deployed only with exits that share channels, sampling and onset and "
+                    "vote without early-decision rules")
+
+    def deployment_spec(self) -> CascadeSpec:
+        """The spec itself: a spec is accepted wherever an estimator is."""
+        return self
+
+    @property
+    def n_features_in(self) -> int:
+        """Channels per sample (every exit's)."""
+        return int(self.exits[0].n_features_in)
+
+    @property
+    def period_ms(self) -> float:
+        """Sampling period (every exit's)."""
+        return self.exits[0].schedule.period_ms
+
+    @property
+    def capacity(self) -> int:
+        """Samples of history the exits' windows need when they are predicted on (the
+        longest exit's)."""
+        return max(s.schedule.length + max(0, 1 - s.schedule.offset) for s in self.exits)
+
+    def check_segments(self, X) -> np.ndarray:
+        """Contact segments validated for the cascade (every exit's windows), 3-D."""
+        X3 = self.exits[0].check_segments(X)
+        for k, spec in enumerate(self.exits):
+            spec.schedule.check(X3.shape[-1], f"exit {k}'s voting windows")
+        return X3
+
+    def module(self) -> torch.nn.Module:
+        """Refused: the cascade has one window model per exit.
+
+        Raises
+        ------
+        TypeError
+            Always, saying what to export instead.
+        """
+        raise TypeError(single_model_message(self))
+
+
+def single_model_message(spec, what: str = "this") -> str:
+    """Why one window model of a cascade's spec cannot be had (``what``: who asks)."""
+    return (f"{what} takes one window model, and {spec.owner} decides with one per exit "
+            f"({len(spec.exits)}): export each exit alone (the cascade's exits_[k], a "
+            "fixed-time classifier) or the whole decision with export_bundle")
+
+
+def single_spec(model, what: str) -> DeploymentSpec:
+    """:func:`deployment_spec` of a model that must have one window model (``what``
+    names who asks, for the message), or TypeError for a cascade.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sklearn.dummy import DummyClassifier
+    >>> from skcontact import ContactClassifier
+    >>> X, y = np.zeros((4, 3, 100), dtype="float32"), ["human", "pvc", "pvc", "pvc"]
+    >>> single_spec(ContactClassifier(estimator=DummyClassifier()).fit(X, y), "export").owner
+    'ContactClassifier(DummyClassifier)'
+    """
+    spec = deployment_spec(model)
+    if isinstance(spec, CascadeSpec):
+        raise TypeError(single_model_message(spec, what))
+    return spec
+
+
 def deployment_spec(model) -> DeploymentSpec:
     """The :class:`DeploymentSpec` of a fitted contact-level model.
 
@@ -272,7 +426,7 @@ def _pipeline_spec(pipeline) -> DeploymentSpec:
                 "deployment folds only transformers that offer one (e.g. ChannelScaler) "
                 "into the window model"
             )
-    final = deployment_spec(last)
+    final = single_spec(last, "a pipeline's deployment")
     steps = [step for _, step in transformers]
 
     def window_proba(windows):

@@ -39,7 +39,7 @@ import torch
 
 from ..choices import BACKENDS
 from ..utils import check_choice, check_int, check_threads, torch_threads
-from ._contract import deployment_spec
+from ._contract import single_spec
 
 #: The ONNX exporter :func:`make_backend` uses when it exports a model itself: the
 #: TorchScript-based one (``dynamo=False``), which every window module of the package
@@ -68,7 +68,7 @@ def _module_and_shape(model) -> tuple[torch.nn.Module, tuple[int, int]]:
     method = getattr(model, "inference_module", None)
     if callable(method):
         return method(), tuple(model.input_shape_)
-    spec = deployment_spec(model)
+    spec = single_spec(model, "export")
     return spec.module(), spec.input_shape
 
 
@@ -76,7 +76,7 @@ def _spec_or_none(model):
     """The deployment spec of a contact classifier, None for a window classifier."""
     if callable(getattr(model, "inference_module", None)):
         return None
-    return deployment_spec(model)
+    return single_spec(model, "export")
 
 
 def model_metadata(model) -> dict[str, str]:
@@ -496,7 +496,7 @@ class EstimatorBackend:
     def __init__(self, classifier, n_threads=None):
         self.n_threads = check_threads(n_threads)
         self.classifier = classifier
-        self.spec = deployment_spec(classifier)
+        self.spec = single_spec(classifier, "a backend")
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
         with torch_threads(self.n_threads):
@@ -562,7 +562,7 @@ def make_backend(backend, classifier, n_threads=1):
     if callable(backend):
         return backend
     name = check_choice(backend, "backend", BACKENDS)
-    spec = deployment_spec(classifier)
+    spec = single_spec(classifier, "a backend")
     if name == "estimator":
         return EstimatorBackend(spec, n_threads)
     if name == "auto":

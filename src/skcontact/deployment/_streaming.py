@@ -8,6 +8,12 @@ arrives (every ``vote.stride`` samples after ``offset_ms``), votes with the clas
 :class:`~skcontact.MajorityVote` rule (early decisions included) and returns a
 :class:`Decision` as soon as the vote decides. Its windows and votes are those of the
 classifier's ``predict``, so replaying a recording gives the offline decisions.
+
+An exit cascade (:class:`~skcontact.cascade.ExitCascade`, its
+:class:`~skcontact.deployment.CascadeSpec`) streams the same way: one ring buffer for
+every exit, each exit's windows predicted as their last sample arrives, and the
+cascade's :class:`~skcontact.exit_rule.ExitRule` resolving the exits in order as each
+completes (:meth:`ExitCascade.predict_with_latency` offline).
 """
 
 from __future__ import annotations
@@ -15,11 +21,8 @@ from __future__ import annotations
 import math
 import time as _time
 from collections.abc import Mapping
-from dataclasses import dataclass
 
 import numpy as np
-from sklearn.base import clone
-
 from ..choices import ON_BAD_SAMPLE
 from ..datasets.channels import (
     DEFAULT_FEATURES,
@@ -29,8 +32,9 @@ from ..datasets.channels import (
     feature_block,
 )
 from ..utils import check_choice
-from ._contract import deployment_spec
-from ._export import make_backend
+from ._contract import CascadeSpec, deployment_spec
+from ._decision import Decision
+from ._stream_exit import StreamExit, exit_backends
 
 #: Reasons a sample is flagged: wrong shape, non-finite value, time stamp not after the
 #: previous one (or too early), samples missing before it.
@@ -40,73 +44,6 @@ FLAGS = ("shape", "nan", "time", "gap")
 COMPUTE_LOG = 4096
 
 _WAITING, _CLASSIFYING, _DECIDED = "waiting", "classifying", "decided"
-
-
-@dataclass(frozen=True)
-class Decision:
-    """What a :class:`StreamingClassifier` decided about one contact.
-
-    Attributes
-    ----------
-    label : object or None
-        Decided class label; None when the classifier abstained.
-    class_index : int
-        Position of ``label`` in ``classes_`` (-1 when abstaining).
-    proba : ndarray of shape (n_classes,) or None
-        Vote scores over the predictions used (:meth:`MajorityVote.aggregate`: vote
-        fractions or mean probabilities); None when abstaining.
-    n_predictions : int
-        Predictions the vote read.
-    latency_ms : float
-        Time from the onset sample to the decision: ``(decided_sample + 1 -
-        onset_sample)`` sampling periods plus ``compute_ms``. For ``offset_ms`` of at
-        least one period this is ``offset_ms + (n_predictions - 1) * stride * period +
-        compute_ms``, the offline :meth:`ContactClassifier.predict_with_latency`.
-    compute_ms : float
-        Compute time of the prediction that decided (window copy, model, vote).
-    max_compute_ms : float
-        Slowest prediction of this contact.
-    onset_sample, decided_sample : int
-        Stream positions (samples on the classifier's clock since the last reset) of the
-        onset and of the sample that brought the decision.
-    flags : tuple of str
-        Reasons (:data:`FLAGS`) of bad samples or gaps seen while classifying the contact
-        (and of the last one before the onset, if it lies in the first window).
-    reason : str or None
-        Why the classifier abstained.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from sklearn.dummy import DummyClassifier
-    >>> from skcontact import ContactClassifier
-    >>> from skcontact.deployment import StreamingClassifier
-    >>> X = np.zeros((4, 3, 100), dtype="float32")      # 4 contacts, onset at index 40
-    >>> y = ["human", "pvc", "pvc", "pvc"]
-    >>> clf = ContactClassifier(estimator=DummyClassifier()).fit(X, y)
-    >>> decision = StreamingClassifier(clf, backend="estimator").replay_contacts(X[:1])[0]
-    >>> str(decision.label), decision.n_predictions, decision.abstained, decision.flags
-    ('pvc', 15, False, ())
-    >>> round(decision.latency_ms - decision.compute_ms, 6)   # 15 ms + 14 x 15 ms
-    225.0
-    """
-
-    label: object
-    class_index: int
-    proba: np.ndarray | None
-    n_predictions: int
-    latency_ms: float
-    compute_ms: float
-    max_compute_ms: float
-    onset_sample: int
-    decided_sample: int
-    flags: tuple[str, ...] = ()
-    reason: str | None = None
-
-    @property
-    def abstained(self) -> bool:
-        """Whether no class was decided."""
-        return self.label is None
 
 
 class StreamingClassifier:
@@ -143,6 +80,18 @@ class StreamingClassifier:
     :attr:`status`. A contact whose first window reaches back before the first sample
     (since the start or :meth:`reset`) is abstained on (``reason="history"``).
 
+    **An exit cascade** (:class:`~skcontact.cascade.ExitCascade` or its
+    :class:`~skcontact.deployment.CascadeSpec`): every exit's windows are cut from the one
+    ring buffer (the longest exit's history) and predicted as their last sample arrives,
+    each exit with its own backend and vote; when exit k's last window is in, the
+    cascade's rule (:meth:`~skcontact.exit_rule.ExitRule.resolve`) stops at it or goes on
+    to exit k+1, so the decision comes at the exit time, as
+    :meth:`ExitCascade.predict_with_latency` decides offline. ``Decision.exit`` names the
+    exit; ``proba`` is its vote's scores. An exit whose windows met a problem (history
+    before the first sample, a replaced sample under ``"abstain"``, a non-finite model
+    output) makes the contact an abstention when that exit is evaluated, not before (a
+    later exit's windows never matter to a contact an earlier one decides).
+
     A time stamp not after the previous one (a re-sent sample, a clock that went back)
     flags that one sample; a stamp one period after the latest stamp received is on time
     even if that one was flagged, so the stream resynchronises at once. A flag that stays
@@ -156,8 +105,8 @@ class StreamingClassifier:
         :class:`~skcontact.training.SeedEnsemble` (the members' mean), a pipeline of
         :class:`~skcontact.training.ChannelScaler` and one of these (the stream takes raw
         samples: the scaling is folded into the model) — anything
-        :func:`~skcontact.deployment.deployment_spec` takes. Its spec gives the geometry
-        (length, offset, sampling rate), the vote and the model.
+        :func:`~skcontact.deployment.deployment_spec` takes; or an exit cascade. Its spec
+        gives the geometry (length, offset, sampling rate), the vote and the model.
     backend : {"auto", "torch", "torchscript", "onnxruntime", "estimator"} or callable, \
 default="auto"
         Inference backend (:func:`~skcontact.deployment.make_backend`): "auto" is the
@@ -166,7 +115,10 @@ default="auto"
         model without a window module (a forest on summary features, an sktime
         classifier). A callable ``x -> probabilities`` on float32
         ``(1, n_channels, length)`` is used as it is (e.g. an
-        :class:`~skcontact.deployment.OnnxRuntimeBackend` built from a saved file).
+        :class:`~skcontact.deployment.OnnxRuntimeBackend` built from a saved file). A
+        cascade gets one backend per exit: a name (each exit's own; "auto" may pick the
+        estimator backend for one exit and onnxruntime for another), or a sequence of one
+        name or callable per exit.
     n_threads : int or None, default=1
         Inference threads during each prediction (restored after it); None leaves them.
     on_bad_sample : {"skip", "hold", "abstain"}, default="hold"
@@ -185,13 +137,17 @@ default="auto"
 
     Attributes
     ----------
-    spec : DeploymentSpec
+    spec : DeploymentSpec or CascadeSpec
         What the classifier gave (:func:`~skcontact.deployment.deployment_spec`).
     classes_ : ndarray
         The classifier's labels.
-    n_channels, length, offset, stride, n_predictions : int
-        Geometry in samples: channels per sample, window length, Δoffset, prediction
-        stride and N_p.
+    backend : callable or tuple of callable
+        The backend (a cascade: one per exit).
+    n_channels : int
+        Channels per sample.
+    length, offset, stride, n_predictions : int or None
+        Geometry in samples: window length, Δoffset, prediction stride and N_p (None for
+        a cascade: each exit has its own, ``spec.exits[k].schedule``).
     period_ms : float
         Sampling period.
 
@@ -246,47 +202,47 @@ default="auto"
             raise ValueError(f"max_contact_ms must be > 0 or None, got {max_contact_ms!r}")
         self.max_contact_ms = max_contact_ms
 
-        # the classifier's decision schedule and a copy of its vote: changing
-        # ``classifier.vote_`` later needs a new stream
-        schedule = spec.schedule
-        self.length, self.offset = schedule.length, schedule.offset
-        self.n_predictions, self.stride = schedule.n_windows, schedule.step
+        # the decision schedules (one, or a cascade's exits) and copies of their votes:
+        # changing ``classifier.vote_`` later needs a new stream
+        cascade = isinstance(spec, CascadeSpec)
+        specs = spec.exits if cascade else (spec,)
+        self.rule = spec.rule if cascade else None
         self.classes_ = spec.classes
         self.n_channels = int(spec.n_features_in)
-        self.period_ms = schedule.period_ms
+        self.period_ms = specs[0].schedule.period_ms
+        schedule = None if cascade else spec.schedule
+        self.length = None if cascade else schedule.length
+        self.offset = None if cascade else schedule.offset
+        self.n_predictions = None if cascade else schedule.n_windows
+        self.stride = None if cascade else schedule.step
         self._stuck_after = (
             -1 if max_contact_ms is None else max(1, math.ceil(max_contact_ms / self.period_ms))
         )
-        self._vote = clone(spec.vote).sequential(
-            1, self.n_predictions, len(self.classes_), self.classes_
-        )
 
         # history needed when a window is predicted on: ``length`` samples, plus those that
-        # arrived since its end (1 at the onset for offset 0, more for negative offsets)
-        self._capacity = self.length + max(0, 1 - self.offset)
+        # arrived since its end (1 at the onset for offset 0, more for negative offsets);
+        # twice that, written twice, so every window is one contiguous slice
+        self._capacity = max(s.schedule.length + max(0, 1 - s.schedule.offset)
+                             for s in specs)
         self._ring = np.zeros((2 * self._capacity, self.n_channels), dtype=np.float32)
-        self._x = np.zeros((1, self.n_channels, self.length), dtype=np.float32)
-        self._input = self._x[0]
-        # per-slot row views and per-end window views of the ring, made once: writing a
-        # sample and copying a window out then create no array objects
+        # per-slot row views of the ring, made once: writing a sample creates no arrays
         self._slots = list(self._ring)
-        self._window_views = {
-            stop: self._ring[stop - self.length : stop].T
-            for stop in range(self.length, 2 * self._capacity + 1)
-        }
         self._row = np.zeros(self.n_channels)
         self._last_good = np.zeros(self.n_channels)
         self._zeros = np.zeros(self.n_channels)
-        # most samples a gap is filled with: enough to finish a contact and refill the ring
-        self._max_fill = (
-            self._capacity + max(self.offset, 0) + (self.n_predictions - 1) * self.stride + 1
-        )
 
         self._log = np.zeros(COMPUTE_LOG)
         self._logged = 0
-        self.backend = make_backend(backend, spec, n_threads)
-        for _ in range(3):  # first calls initialise lazily; keep that out of the loop
-            self.backend(self._x)
+        backends = exit_backends(backend, specs, n_threads, cascade)
+        self._exits = [StreamExit(s, b, self._ring) for s, b in zip(specs, backends,
+                                                                  strict=True)]
+        self.backend = tuple(backends) if cascade else backends[0]
+        # the earliest window start after the onset, and the most samples a gap is filled
+        # with: enough to finish a contact and refill the ring
+        self._reach = min(e.reach for e in self._exits)
+        self._max_fill = self._capacity + max(e.span for e in self._exits) + 1
+        for exit_ in self._exits:
+            exit_.warm_up()  # first calls initialise lazily; keep that out of the loop
         self.reset()
 
     # -- state --------------------------------------------------------------------------
@@ -308,7 +264,9 @@ default="auto"
         self._stuck = 0
         self.last_flag = None
         self.last_compute_ms = 0.0
-        self._vote.reset()
+        self._pending = 0
+        for exit_ in self._exits:
+            exit_.vote.reset()
 
     @property
     def status(self) -> dict:
@@ -320,7 +278,7 @@ default="auto"
         return {
             "state": self._state,
             "n_samples": self._clock,
-            "predictions": self._vote.n,
+            "predictions": sum(exit_.vote.n for exit_ in self._exits),
             "last_flag": self.last_flag,
             "bad_samples": dict(self._counts),
             "contact_stuck": self._stuck_after > 0 and self._contact_run >= self._stuck_after,
@@ -491,41 +449,80 @@ default="auto"
             if not contact:
                 return None
             self._start(position)
-        decision = None
-        while self._state == _CLASSIFYING and self._next_end <= self._clock:
-            decision = self._predict()
-        return decision
+        return self._classify() if self.rule is None else self._classify_cascade()
 
     def _start(self, onset: int) -> None:
         self._state = _CLASSIFYING
         self._onset = onset
-        self._next_end = onset + self.offset
         self._max_ms = 0.0
         self._flags = set()
-        self._vote.reset()
-        if self._last_bad_reason is not None and self._last_bad >= self._next_end - self.length:
+        self._pending = 0
+        for exit_ in self._exits:
+            exit_.start(onset)
+        if self._last_bad_reason is not None and self._last_bad >= onset + self._reach:
             self._flags.add(self._last_bad_reason)
 
-    def _predict(self) -> Decision | None:
-        """Predict on the window ending (exclusively) at ``_next_end`` and vote."""
-        started = _time.perf_counter()
-        end = self._next_end
-        self._next_end = end + self.stride
-        if end - self.length < 0:
-            return self._finish(started, abstain="history")
-        if self.on_bad_sample == "abstain" and self._last_bad >= end - self.length:
-            return self._finish(started, abstain="bad sample in window")
+    def _window(self, exit_: StreamExit) -> str | None:
+        """Predict on ``exit_``'s window ending (exclusively) at its ``next_end`` and add
+        it to its vote; the reason when the window cannot be predicted."""
+        end = exit_.next_end
+        exit_.next_end = end + exit_.stride
+        exit_.n_seen += 1
+        if end - exit_.length < 0:
+            return "history"
+        if self.on_bad_sample == "abstain" and self._last_bad >= end - exit_.length:
+            return "bad sample in window"
         # the newest sample sits at _write - 1 + capacity in the doubled ring
         stop = self._write + self._capacity - (self._clock - end)
-        np.copyto(self._input, self._window_views[stop])
-        proba = self.backend(self._x)
+        np.copyto(exit_.input, exit_.views[stop])
+        proba = exit_.backend(exit_.x)
         if not np.isfinite(proba).all():
-            return self._finish(started, abstain="model output not finite")
-        self._vote.add(proba)
-        if self._vote.decision[0] < 0:
+            return "model output not finite"
+        exit_.vote.add(proba)
+        return None
+
+    def _classify(self) -> Decision | None:
+        """One classifier: predict the windows due and vote (early rules included)."""
+        exit_ = self._exits[0]
+        while self._state == _CLASSIFYING and exit_.next_end <= self._clock:
+            started = _time.perf_counter()
+            problem = self._window(exit_)
+            if problem is not None:
+                return self._finish(started, exit_, abstain=problem)
+            if exit_.vote.decision[0] >= 0:
+                return self._finish(started, exit_)
             self._account(started)
-            return None
-        return self._finish(started)
+        return None
+
+    def _classify_cascade(self) -> Decision | None:
+        """A cascade: predict every exit's windows due, then resolve the completed exits
+        in order with the rule (an exit with a problem abstains when evaluated)."""
+        started = _time.perf_counter()
+        predicted = False
+        exits = self._exits
+        for exit_ in exits[self._pending:]:
+            while not exit_.complete and exit_.next_end <= self._clock:
+                if exit_.problem is not None:  # its later windows are not predicted
+                    exit_.next_end += exit_.stride
+                    exit_.n_seen += 1
+                    continue
+                window_started = _time.perf_counter()
+                exit_.problem = self._window(exit_)
+                if exit_.problem is None:
+                    self._log_time(window_started)
+                    predicted = True
+        while exits[self._pending].complete:  # the last exit always decides
+            k = self._pending
+            exit_ = exits[k]
+            if exit_.problem is not None:
+                return self._finish(started, exit_, abstain=exit_.problem)
+            index = self.rule.resolve(exit_.vote.scores(0), k, len(exits))
+            if index >= 0:
+                return self._finish(started, exit_, index=index, exit_index=k)
+            self._pending = k + 1
+        if predicted:
+            self._account(started, predicted=False)
+        return None
 
     def compute_times_ms(self) -> np.ndarray:
         """Compute times (ms) of the predictions since the last call, oldest first (at most
@@ -536,25 +533,36 @@ default="auto"
         self._logged = 0
         return times
 
-    def _account(self, started: float, *, predicted: bool = True) -> float:
+    def _log_time(self, started: float) -> float:
+        """Log the compute time of one prediction (since ``started``); returns it (ms)."""
         elapsed = (_time.perf_counter() - started) * 1000.0
+        self._log[self._logged % COMPUTE_LOG] = elapsed
+        self._logged += 1
+        return elapsed
+
+    def _account(self, started: float, *, predicted: bool = True) -> float:
         if predicted:
-            self._log[self._logged % COMPUTE_LOG] = elapsed
-            self._logged += 1
+            elapsed = self._log_time(started)
+        else:
+            elapsed = (_time.perf_counter() - started) * 1000.0
         self.last_compute_ms = elapsed
         if elapsed > self._max_ms:
             self._max_ms = elapsed
         return elapsed
 
-    def _finish(self, started: float, abstain: str | None = None) -> Decision:
+    def _finish(self, started: float, exit_: StreamExit, abstain: str | None = None,
+                index: int | None = None, exit_index: int | None = None) -> Decision:
+        """The decision of ``exit_``'s vote (``index``: the class a cascade's rule chose
+        on it, at exit ``exit_index``), or an abstention."""
         self._state = _DECIDED
-        vote = self._vote
+        vote = exit_.vote
         if abstain is None:
-            index = int(vote.decision[0])
+            index = int(vote.decision[0]) if index is None else index
             label, proba, used = self.classes_[index], vote.scores(0), int(vote.n_used[0])
         else:
             index, label, proba, used = -1, None, None, vote.n
-        compute = self._account(started, predicted=abstain is None)
+        # one classifier: the deciding prediction is logged here; a cascade logged each
+        compute = self._account(started, predicted=abstain is None and self.rule is None)
         decided = self._clock - 1
         return Decision(
             label=label,
@@ -568,6 +576,7 @@ default="auto"
             decided_sample=decided,
             flags=tuple(sorted(self._flags)),
             reason=abstain,
+            exit=exit_index,
         )
 
     # -- replays ------------------------------------------------------------------------
@@ -622,9 +631,9 @@ default="auto"
         """
         X3 = self.spec.check_segments(X)
         # the segments must hold every voting window, as offline (clear error otherwise)
-        schedule = self.spec.schedule
-        schedule.check(X3.shape[-1], "the classifier's voting windows")
-        onset = schedule.onset_index
+        for exit_ in self._exits:
+            exit_.spec.schedule.check(X3.shape[-1], "the classifier's voting windows")
+        onset = self._exits[0].spec.schedule.onset_index
         decisions = []
         for segment in X3:
             self.reset()
@@ -634,3 +643,4 @@ default="auto"
                     decisions.append(decision)
                     break
         return decisions
+
