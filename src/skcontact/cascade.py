@@ -63,8 +63,8 @@ from .utils import (
 )
 
 __all__ = ["DEFAULT_EXIT_MS", "DEFAULT_GUARD_THRESHOLDS", "DEFAULT_STOP_THRESHOLDS",
-           "CascadeCalibration", "ExitCascade", "calibrate_exits", "check_guard_thresholds", "check_stop_thresholds", "default_exits",
-           "early_classifier"]
+           "CascadeCalibration", "ExitCascade", "calibrate_exits", "check_guard_thresholds",
+           "check_stop_thresholds", "default_exits", "early_classifier"]
 
 #: Decision times of the default exits (ms after the onset).
 DEFAULT_EXIT_MS = (25, 50, 75, 100, 150, 200)

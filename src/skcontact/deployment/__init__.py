@@ -32,6 +32,7 @@ from ._contract import (
     window_module_of,
 )
 from ._cpp import cpp_dir
+from ._decision import Decision
 from ._export import (
     AUTO_DYNAMO,
     EstimatorBackend,
@@ -57,7 +58,6 @@ from ._stream_csv import (
     write_decisions_csv,
     write_stream_csv,
 )
-from ._decision import Decision
 from ._streaming import COMPUTE_LOG, FLAGS, StreamingClassifier
 
 __all__ = [

@@ -272,7 +272,7 @@ class CascadeSpec:
 
     def __post_init__(self):
         if len(self.exits) < 2 or len(self.exit_ms) != len(self.exits) or any(
-                b <= a for a, b in zip(self.exit_ms, self.exit_ms[1:])):
+                np.diff(self.exit_ms) <= 0):
             raise UndeployableError(
                 f"{self.owner}: a cascade needs two or more exits at strictly increasing "
                 f"times, got {len(self.exits)} exits at {list(self.exit_ms)} ms")

@@ -23,6 +23,7 @@ import time as _time
 from collections.abc import Mapping
 
 import numpy as np
+
 from ..choices import ON_BAD_SAMPLE
 from ..datasets.channels import (
     DEFAULT_FEATURES,
