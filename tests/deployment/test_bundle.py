@@ -242,7 +242,8 @@ def test_the_manifest_describes_the_plan(fitted, tmp_path):
     folder = export_bundle(model, tmp_path / "bundle", golden=[], on_bad_sample="abstain",
                            max_contact_ms=None)
     manifest = json.loads((folder / "manifest.json").read_text())
-    assert manifest["schema"] == "skcontact-bundle" and manifest["schema_version"] == 1
+    assert manifest["schema"] == "skcontact-bundle" and manifest["schema_version"] == 2
+    assert manifest["decision"] == "vote" and "cascade" not in manifest
     schedule = spec.schedule
     assert manifest["schedule"] == {"length": schedule.length, "offset": schedule.offset,
                                     "step": schedule.step, "n_windows": schedule.n_windows,

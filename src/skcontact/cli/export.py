@@ -49,16 +49,28 @@ def run(args) -> int:
     except TypeError as error:  # a model without a window module
         raise ValueError(str(error)) from None
     manifest = json.loads((folder / "manifest.json").read_text())
-    ops = sorted({node["op"] for node in iter_nodes(manifest["model"]["graph"])})
-    guarantee = manifest["guarantee"]
+    cascade = manifest["cascade"] if manifest["decision"] == "cascade" else None
+    models = [e["model"] for e in cascade["exits"]] if cascade else [manifest["model"]]
+    ops = sorted({node["op"] for model in models for node in iter_nodes(model["graph"])})
+    realtime_safe = all(model["realtime_safe"] for model in models)
+    files = ", ".join(model["onnx"] for model in models)
     print(f"bundle of {manifest['owner']} written to {folder}: manifest.json, weights.bin, "
-          f"model.onnx{', model.pt' if not manifest['model']['realtime_safe'] else ''}")
-    print(f"model graph: {', '.join(ops)} (realtime_safe: "
-          f"{manifest['model']['realtime_safe']}); classes {manifest['classes']}")
+          f"{files}{', TorchScript files' if not realtime_safe else ''}")
+    print(f"model graph: {', '.join(ops)} (realtime_safe: {realtime_safe}); classes "
+          f"{manifest['classes']}")
+    guarantee = manifest["guarantee"]
     if guarantee is not None:
         print(f"recall guarantee: {guarantee['target_class']} recall {guarantee['recall']} at "
               f"confidence {guarantee['confidence']}, threshold {guarantee['threshold']:.6g} "
               "(the vote's priority rule)")
+    if cascade is not None:
+        guard = ("" if cascade["guard_threshold"] is None else
+                 f"; guard: {cascade['target_class']} recall {cascade['recall']}, threshold "
+                 f"{cascade['guard_threshold']:g}")
+        print(f"exit cascade: exits at {', '.join(f'{ms:g}' for ms in cascade['exit_ms'])} "
+              f"ms, stopping threshold {cascade['threshold']} (excess error at most "
+              f"{cascade['max_excess_error']:g} at confidence {cascade['confidence']:g}, "
+              f"{cascade['n_calibration_recordings']} calibration recordings){guard}")
     streams = {entry["stream"] for entry in manifest["golden"]}
     print(f"golden: {len(streams)} streams, {len(manifest['golden'])} decision files (the "
           "Python stream's, one per stream and bad-sample policy)")

@@ -6,6 +6,9 @@ schedule, vote with a recall guarantee's threshold, bad-sample policy, the model
 ``weights.bin`` (the graph's arrays), ``model.onnx`` (the whole window model),
 ``model.pt`` (TorchScript of the graph nodes a native runtime cannot compute, if any) and
 ``golden/`` (input streams and the decisions :class:`StreamingClassifier` made on them).
+An exit cascade's bundle (``"decision": "cascade"``) holds each exit's schedule, vote and
+model graph (its arrays in the one ``weights.bin``, its ONNX in ``exit_K.onnx``) and the
+cascade's rule.
 """
 
 from __future__ import annotations
@@ -20,13 +23,13 @@ from ..choices import ON_BAD_SAMPLE
 from ..datasets.channels import DEFAULT_FEATURES, ERRORS, N_JOINTS, check_features
 from ._contract import deployment_spec
 from ._export import GuaranteeLostWarning, export_onnx
-from ._graph import iter_nodes, model_graph
+from ._graph import RuntimeGraph, iter_nodes, model_graph
 from ._stream_csv import stream_arrays, write_decisions_csv, write_stream_csv
 from ._streaming import StreamingClassifier
 
 BUNDLE_SCHEMA = "skcontact-bundle"
 #: Version of the manifest's layout (``docs/bundle-schema.md``).
-BUNDLE_SCHEMA_VERSION = 1
+BUNDLE_SCHEMA_VERSION = 2
 #: Seed of the default golden recordings: no spec of the built-in data sets uses it.
 GOLDEN_SEED = 20261225
 #: (motion, object class) of each default golden recording, at a setup of no catalogue.
@@ -141,21 +144,87 @@ def _guarantee(spec) -> dict | None:
     return guarantee
 
 
-def _model_section(spec, directory: Path) -> dict:
-    """Write weights.bin, model.onnx and any TorchScript files; the manifest's model."""
-    module = spec.module()
-    graph, built = model_graph(module, spec.input_shape)
-    table, weights = built.layout()
-    (directory / "weights.bin").write_bytes(weights)
+def _model(spec, built: RuntimeGraph, directory: Path, onnx: str) -> dict:
+    """Add the spec's window model to ``built`` and write its ONNX file as ``onnx``; the
+    manifest's model object (its ``arrays`` filled in by :func:`_write_weights`)."""
+    before = set(built.arrays)
+    graph, _ = model_graph(spec.module(), spec.input_shape, built)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", GuaranteeLostWarning)  # the manifest carries it
-        export_onnx(spec, directory / "model.onnx", dynamo=False)
-    for file, data in built.scripted.items():
-        (directory / file).write_bytes(data)
+        export_onnx(spec, directory / onnx, dynamo=False)
     n_channels, length = spec.input_shape
     return {"n_channels": n_channels, "length": length, "n_classes": len(spec.classes),
             "realtime_safe": all(n["op"] != "torchscript" for n in iter_nodes(graph)),
-            "graph": graph, "arrays": table, "onnx": "model.onnx"}
+            "graph": graph, "arrays": [name for name in built.arrays if name not in before],
+            "onnx": onnx}
+
+
+def _write_weights(built: RuntimeGraph, models, directory: Path) -> None:
+    """Write weights.bin and the TorchScript files; each model's ``arrays`` becomes its
+    part of the table (dtype, shape, offset)."""
+    table, weights = built.layout()
+    (directory / "weights.bin").write_bytes(weights)
+    for file, data in built.scripted.items():
+        (directory / file).write_bytes(data)
+    for model in models:
+        model["arrays"] = {name: table[name] for name in model["arrays"]}
+
+
+def _json_threshold(value: float) -> float | None:
+    """λ as JSON: null for "never stop early" (inf)."""
+    return None if np.isinf(value) else float(value)
+
+
+def _cascade_section(spec) -> dict:
+    """The manifest's ``cascade`` (the exits' models added by :func:`_write_models`)."""
+    rule, statement = spec.rule, spec.guarantee
+    target = statement.get("target_class")
+    return {
+        "exit_ms": [float(ms) for ms in spec.exit_ms],
+        "threshold": _json_threshold(rule.threshold),
+        "guard_threshold": rule.guard_threshold, "target_index": rule.target_index,
+        "target_class": None if rule.target_index is None else str(target),
+        "recall": statement.get("recall") if rule.target_index is not None else None,
+        "confidence": statement.get("confidence"),
+        "max_excess_error": statement.get("max_excess_error"),
+        "n_calibration_recordings": statement.get("n_calibration_recordings"),
+        "exits": [{"decision_ms": float(ms), "schedule": _schedule(exit_spec.schedule),
+                   "vote": _vote(exit_spec)}
+                  for ms, exit_spec in zip(spec.exit_ms, spec.exits, strict=True)],
+    }
+
+
+def _write_models(spec, manifest: dict, directory: Path) -> None:
+    """Write the window model(s): weights.bin, the ONNX file(s), any TorchScript files;
+    fill the manifest's ``model`` (one classifier) or each exit's ``model``."""
+    built = RuntimeGraph()
+    if manifest["decision"] == "vote":
+        models = [_model(spec, built, directory, "model.onnx")]
+        manifest["model"] = models[0]
+    else:
+        models = []
+        for k, (exit_spec, entry) in enumerate(zip(spec.exits, manifest["cascade"]["exits"],
+                                                   strict=True)):
+            built.prefix = f"exit{k}/"
+            models.append(_model(exit_spec, built, directory, f"exit_{k}.onnx"))
+            entry["model"] = models[-1]
+    _write_weights(built, models, directory)
+
+
+def _schedule(schedule) -> dict:
+    return {name: int(getattr(schedule, name))
+            for name in ("length", "offset", "step", "n_windows", "onset_index")}
+
+
+def _unavailable_reason(spec) -> str | None:
+    """Why a window model of the spec (any exit's) cannot be exported, None if all can."""
+    if spec.decision != "cascade":
+        return spec.unavailable_reason()
+    for k, exit_spec in enumerate(spec.exits):
+        reason = exit_spec.unavailable_reason()
+        if reason is not None:
+            return f"exit {k} ({exit_spec.owner}): {reason}"
+    return None
 
 
 def _given_streams(golden, period_ms: float) -> list[tuple[dict, tuple[str, ...], str]]:
@@ -189,6 +258,7 @@ def _golden_streams(golden, random_state, period_ms) -> list[tuple[dict, tuple[s
 
 
 def _write_golden(directory: Path, spec, streams, settings: dict) -> list[dict]:
+    cascade = spec.decision == "cascade"
     folder = directory / "golden"
     folder.mkdir()
     first = StreamingClassifier(spec, **settings)
@@ -201,7 +271,7 @@ def _write_golden(directory: Path, spec, streams, settings: dict) -> list[dict]:
                                            backend=first.backend)
             decisions = f"golden/decisions_{len(entries):03d}.csv"
             write_decisions_csv(directory / decisions, replayer.replay(stream),
-                                len(spec.classes))
+                                len(spec.classes), exits=cascade)
             entries.append({"stream": name, "decisions": decisions, "policy": policy,
                             "note": note})
     return entries
@@ -217,6 +287,7 @@ def _prepare(directory) -> Path:
             raise ValueError(f"{directory} is neither empty nor a bundle (no manifest.json): "
                              "export_bundle writes into a new or empty folder")
         for path in [*(directory / f for f in _FILES), *directory.glob("model*.pt"),
+                     *directory.glob("exit_*.onnx"),
                      *(directory / "golden").glob("*.csv")]:
             path.unlink(missing_ok=True)
         if (directory / "golden").is_dir():
@@ -233,11 +304,13 @@ def export_bundle(model, directory, *, golden=None, features=DEFAULT_FEATURES,
 
     Parameters
     ----------
-    model : fitted contact classifier or DeploymentSpec
+    model : fitted contact classifier, DeploymentSpec or CascadeSpec
         Anything :func:`deployment_spec` takes whose spec has a window module: a
         ContactClassifier (on a network, Hydra, MiniRocket, MultiRocket), an
         AugmentedClassifier, a SeedEnsemble, a ChannelScaler pipeline, a RecallGuarantee
-        (its threshold in the vote's priority rule and the manifest's ``guarantee``).
+        (its threshold in the vote's priority rule and the manifest's ``guarantee``), an
+        :class:`~skcontact.cascade.ExitCascade` whose every exit has one (the manifest's
+        ``cascade``: the exits, the rule with its guard, the calibration's statement).
     directory : str or Path
         The bundle's folder: new, empty, or a previous bundle's (replaced).
     golden : sequence of Recording or stream mappings, or None
@@ -263,7 +336,7 @@ def export_bundle(model, directory, *, golden=None, features=DEFAULT_FEATURES,
     Raises
     ------
     TypeError
-        If the model has no window module (naming it and why).
+        If the model (or an exit of a cascade) has no window module (naming it and why).
     ValueError
         For features that do not make the model's channels, a robot rate that is no
         multiple of the model's, golden streams at another rate than the model's, a
@@ -285,11 +358,14 @@ def export_bundle(model, directory, *, golden=None, features=DEFAULT_FEATURES,
     >>> manifest = json.loads((folder / "manifest.json").read_text())
     >>> manifest["classes"], manifest["model"]["realtime_safe"], manifest["vote"]["kind"]
     (['human', 'pvc'], True, 'hard')
+    >>> manifest["schema_version"], manifest["decision"]
+    (2, 'vote')
     """
     from .. import __version__
 
     spec = deployment_spec(model)
-    reason = spec.unavailable_reason()
+    cascade = spec.decision == "cascade"
+    reason = _unavailable_reason(spec)
     if reason is not None:
         raise TypeError(f"export_bundle cannot export {spec.owner}: {reason}")
     settings = {"features": check_features(features), "on_bad_sample": on_bad_sample,
@@ -302,18 +378,21 @@ def export_bundle(model, directory, *, golden=None, features=DEFAULT_FEATURES,
         "channels": {"features": list(settings["features"]),
                      "n_channels": int(spec.n_features_in),
                      "definition": _channel_definition(features, int(spec.n_features_in))},
-        "sampling": _sampling(spec.schedule, robot_rate_hz),
+        "sampling": _sampling((spec.exits[0] if cascade else spec).schedule, robot_rate_hz),
         "onset": {"rule": "flag", "rearm": "flag_off"},
-        "schedule": {name: int(getattr(spec.schedule, name))
-                     for name in ("length", "offset", "step", "n_windows", "onset_index")},
-        "vote": _vote(spec), "guarantee": _guarantee(spec),
+        "decision": "cascade" if cascade else "vote",
+        "schedule": None if cascade else _schedule(spec.schedule),
+        "vote": None if cascade else _vote(spec),
+        "guarantee": None if cascade else _guarantee(spec),
         "bad_samples": {"policy": on_bad_sample, "time_tolerance": float(time_tolerance),
                         "max_contact_ms": None if max_contact_ms is None
                         else float(max_contact_ms)},
     }
-    streams = _golden_streams(golden, random_state, spec.schedule.period_ms)  # checked first
+    if cascade:
+        manifest["model"], manifest["cascade"] = None, _cascade_section(spec)
+    streams = _golden_streams(golden, random_state, spec.period_ms)  # checked first
     directory = _prepare(directory)
-    manifest["model"] = _model_section(spec, directory)
+    _write_models(spec, manifest, directory)
     manifest["golden"] = _write_golden(directory, spec, streams, settings)
     (directory / "manifest.json").write_text(json.dumps(manifest, indent=1) + "\n")
     return directory

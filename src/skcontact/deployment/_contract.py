@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from typing import ClassVar
 
 import numpy as np
 import torch
@@ -150,6 +151,8 @@ class DeploymentSpec:
         The recall guarantee the vote's priority rule carries (a
         :class:`~skcontact.safety.RecallGuarantee`'s ``target_class``, ``recall``,
         ``confidence``, ``threshold``, ``n_calibration_recordings``), None without one.
+    decision : str
+        ``"vote"`` (a class attribute; a :class:`CascadeSpec`'s is ``"cascade"``).
 
     Examples
     --------
@@ -177,10 +180,17 @@ class DeploymentSpec:
     check_segments: Callable[[object], np.ndarray]
     window_columns: np.ndarray | None = field(default=None)
     guarantee: dict | None = field(default=None)
+    #: How the spec decides (the bundle's ``decision``): one vote over one schedule.
+    decision: ClassVar[str] = "vote"
 
     def deployment_spec(self) -> DeploymentSpec:
         """The spec itself: a spec is accepted wherever an estimator is."""
         return self
+
+    @property
+    def period_ms(self) -> float:
+        """Sampling period (the schedule's)."""
+        return self.schedule.period_ms
 
     @property
     def input_shape(self) -> tuple[int, int]:
@@ -240,6 +250,8 @@ class CascadeSpec:
     guarantee : dict
         The calibration's statement: ``max_excess_error``, ``confidence``, ``recall`` and
         ``target_class`` (None without a guard), ``n_calibration_recordings``.
+    decision : str
+        ``"cascade"`` (a class attribute; a :class:`DeploymentSpec`'s is ``"vote"``).
 
     Raises
     ------
@@ -269,6 +281,8 @@ class CascadeSpec:
     exit_ms: tuple
     rule: ExitRule
     guarantee: dict
+    #: How the spec decides (the bundle's ``decision``): exits resolved by a rule.
+    decision: ClassVar[str] = "cascade"
 
     def __post_init__(self):
         if len(self.exits) < 2 or len(self.exit_ms) != len(self.exits) or any(
@@ -361,7 +375,7 @@ def single_spec(model, what: str) -> DeploymentSpec:
     'ContactClassifier(DummyClassifier)'
     """
     spec = deployment_spec(model)
-    if isinstance(spec, CascadeSpec):
+    if spec.decision == "cascade":
         raise TypeError(single_model_message(spec, what))
     return spec
 

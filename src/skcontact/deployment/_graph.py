@@ -37,6 +37,9 @@ class RuntimeGraph:
     scripted : dict of str to bytes
         TorchScript files of the ``torchscript`` nodes (file name -> ``torch.jit.save``
         bytes).
+    prefix : str
+        Put before every array name added (a cascade's ``exit0/``, ``exit1/``, … walk its
+        exits into one graph, so their arrays share one ``weights.bin``); "" at first.
 
     Examples
     --------
@@ -51,10 +54,13 @@ class RuntimeGraph:
     def __init__(self):
         self.arrays: dict[str, np.ndarray] = {}
         self.scripted: dict[str, bytes] = {}
+        self.prefix = ""
 
     def array(self, name: str, value) -> dict:
-        """Add an array (a tensor or ndarray of :data:`ARRAY_DTYPES`) under ``name``
-        (made unique with ``.1``, ``.2``, … when taken); returns ``{"array": name}``."""
+        """Add an array (a tensor or ndarray of :data:`ARRAY_DTYPES`) under
+        :attr:`prefix` + ``name`` (made unique with ``.1``, ``.2``, … when taken); returns
+        ``{"array": name}``."""
+        name = self.prefix + name
         if torch.is_tensor(value):
             value = value.detach().cpu().numpy()
         value = np.ascontiguousarray(value)
@@ -110,9 +116,11 @@ class RuntimeGraph:
         return table, b"".join(chunks)
 
 
-def model_graph(module: torch.nn.Module, input_shape) -> tuple[dict, RuntimeGraph]:
+def model_graph(module: torch.nn.Module, input_shape,
+                graph: RuntimeGraph | None = None) -> tuple[dict, RuntimeGraph]:
     """The graph of a window module whose windows have ``input_shape`` (n_channels,
-    length), and the :class:`RuntimeGraph` holding its arrays and TorchScript files.
+    length), and the :class:`RuntimeGraph` holding its arrays and TorchScript files
+    (``graph``, to add to one already holding others', e.g. a cascade's earlier exits).
 
     Examples
     --------
@@ -122,7 +130,7 @@ def model_graph(module: torch.nn.Module, input_shape) -> tuple[dict, RuntimeGrap
     ('torchscript', [2, 3], [2, 3], ['model.pt'])
     """
     example = torch.zeros((1, *input_shape), dtype=torch.float32)
-    graph = RuntimeGraph()
+    graph = RuntimeGraph() if graph is None else graph
     node, _ = graph.node(module.eval(), example)
     return node, graph
 

@@ -8,7 +8,7 @@ files.
   :data:`~skcontact.datasets.SIGNALS` and joints 1-7, one row per sample; read as a dict
   of arrays (``time`` (n,), ``contact`` (n,) bool, each signal (n, 7));
 * the **decisions**: ``onset,decided,label,n_predictions,reason,p_1,…,p_k``, one row per
-  decision.
+  decision (a cascade's: then ``exit``, the deciding exit's index).
 """
 
 from __future__ import annotations
@@ -151,22 +151,26 @@ def read_stream_csv(path) -> dict[str, np.ndarray]:
     return stream
 
 
-def decision_columns(n_classes: int) -> tuple[str, ...]:
-    """The header of a decisions CSV for ``n_classes`` classes.
+def decision_columns(n_classes: int, *, exits: bool = False) -> tuple[str, ...]:
+    """The header of a decisions CSV for ``n_classes`` classes (``exits``: a cascade's,
+    with the deciding exit last).
 
     Examples
     --------
     >>> decision_columns(2)
     ('onset', 'decided', 'label', 'n_predictions', 'reason', 'p_1', 'p_2')
+    >>> decision_columns(2, exits=True)[-2:]
+    ('p_2', 'exit')
     """
     return ("onset", "decided", "label", "n_predictions", "reason",
-            *(f"p_{k}" for k in range(1, n_classes + 1)))
+            *(f"p_{k}" for k in range(1, n_classes + 1)), *(("exit",) if exits else ()))
 
 
-def write_decisions_csv(path, decisions, n_classes: int) -> Path:
+def write_decisions_csv(path, decisions, n_classes: int, *, exits: bool = False) -> Path:
     """Write :class:`~skcontact.deployment.Decision` objects as a decisions CSV
     (probabilities with :data:`PROBABILITY_DIGITS` significant digits; an abstention has
-    an empty label and empty probabilities, and its reason).
+    an empty label and empty probabilities, and its reason). ``exits``: a cascade's
+    decisions, with the column ``exit`` (``Decision.exit``; empty for an abstention).
 
     Examples
     --------
@@ -180,19 +184,21 @@ def write_decisions_csv(path, decisions, n_classes: int) -> Path:
     path = Path(path)
     with open(path, "w", newline="") as file:
         writer = csv.writer(file, lineterminator="\n")
-        writer.writerow(decision_columns(n_classes))
+        writer.writerow(decision_columns(n_classes, exits=exits))
         for d in decisions:
             proba = ([""] * n_classes if d.proba is None
                      else [f"{p:.{PROBABILITY_DIGITS}g}" for p in d.proba])
             writer.writerow([d.onset_sample, d.decided_sample,
                              "" if d.label is None else str(d.label), d.n_predictions,
-                             d.reason or "", *proba])
+                             d.reason or "", *proba,
+                             *((("" if d.exit is None else d.exit),) if exits else ())])
     return path
 
 
 def read_decisions_csv(path) -> list[dict]:
     """Read a decisions CSV: one dict per row, ``onset``, ``decided``, ``n_predictions``
-    as int, ``label`` and ``reason`` as str or None, ``proba`` a float64 array or None.
+    as int, ``label`` and ``reason`` as str or None, ``proba`` a float64 array or None,
+    and for a cascade's file ``exit`` (int, None for an abstention).
 
     Examples
     --------
@@ -209,7 +215,11 @@ def read_decisions_csv(path) -> list[dict]:
     out = []
     for row in rows:
         proba = [row[k] for k in row if k.startswith("p_")]
-        out.append({"onset": int(row["onset"]), "decided": int(row["decided"]),
+        if "exit" in row:
+            exit_ = {"exit": int(row["exit"]) if row["exit"] else None}
+        else:
+            exit_ = {}
+        out.append({**exit_, "onset": int(row["onset"]), "decided": int(row["decided"]),
                     "label": row["label"] or None, "n_predictions": int(row["n_predictions"]),
                     "reason": row["reason"] or None,
                     "proba": None if not proba or proba[0] == "" else np.array(

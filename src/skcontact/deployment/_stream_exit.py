@@ -101,8 +101,8 @@ def exit_backends(backend, specs, n_threads, cascade: bool) -> list:
     or, for a cascade, a sequence of one per exit; errors name the exit."""
     if not cascade:
         return [make_backend(backend, specs[0], n_threads)]
-    given = (list(backend) if isinstance(backend, (list, tuple))
-             else [backend] * len(specs))
+    one = isinstance(backend, str) or callable(backend)
+    given = [backend] * len(specs) if one else list(backend)
     if len(given) != len(specs):
         raise ValueError(f"backend holds {len(given)} backends for a cascade of "
                          f"{len(specs)} exits: give one name, or one per exit")

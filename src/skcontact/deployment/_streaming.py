@@ -33,7 +33,7 @@ from ..datasets.channels import (
     feature_block,
 )
 from ..utils import check_choice
-from ._contract import CascadeSpec, deployment_spec
+from ._contract import deployment_spec
 from ._decision import Decision
 from ._stream_exit import StreamExit, exit_backends
 
@@ -205,7 +205,7 @@ default="auto"
 
         # the decision schedules (one, or a cascade's exits) and copies of their votes:
         # changing ``classifier.vote_`` later needs a new stream
-        cascade = isinstance(spec, CascadeSpec)
+        cascade = spec.decision == "cascade"
         specs = spec.exits if cascade else (spec,)
         self.rule = spec.rule if cascade else None
         self.classes_ = spec.classes
