@@ -130,7 +130,7 @@ LAYERS = (
     ("evaluation",),
     ("classifiers", "architectures"),
     ("deployment",),
-    ("voting", "windows"),
+    ("voting", "windows", "exit_rule"),
     ("simulation",),
     ("datasets",),
     ("registry", "choices"),

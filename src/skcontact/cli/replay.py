@@ -160,6 +160,10 @@ def set_vote(spec, args) -> None:
     overrides = {k: v for k, v in overrides.items() if v is not None}
     if args.early_stop:
         overrides["early_stop"] = True
+    if overrides and spec.decision == "cascade":
+        raise ValueError(f"--{next(iter(overrides)).replace('_', '-')}: the vote options set "
+                         f"one classifier's vote; {spec.owner} decides by its exits and "
+                         "their calibrated rule")
     if overrides:
         spec.vote.set_params(**overrides)
         spec.vote.check_rules(len(spec.classes), spec.classes)
@@ -189,6 +193,7 @@ def describe(decision, truth, where) -> str:
     mark = "" if decision.abstained else ("  ok" if decision.label == truth else "  WRONG")
     flags = f"  flags {','.join(decision.flags)}" if decision.flags else ""
     reason = f" ({decision.reason})" if decision.reason else ""
+    reason += "" if decision.exit is None else f" exit {decision.exit}"
     return (f"{where}  truth {truth:<10} decided {label:<10}{reason} n={decision.n_predictions:>2}"
             f"  latency {decision.latency_ms:7.2f} ms  compute {decision.compute_ms:6.3f} ms"
             f"{flags}{mark}")
@@ -249,7 +254,7 @@ def load_sources(args):
     if bag:
         from ..deployment import deployment_spec
 
-        period_ms = (deployment_spec(model).schedule.period_ms if model is not None
+        period_ms = (deployment_spec(model).period_ms if model is not None
                      else 1000.0 / SAMPLING_RATE)
         items = [read_bag(args, period_ms)]
     return contacts, items, model
@@ -270,11 +275,17 @@ def run(args) -> int:
     set_vote(spec, args)
     stream = StreamingClassifier(spec, backend=args.backend or "auto", n_threads=args.threads,
                                  on_bad_sample=args.on_bad_sample)
-    backend = getattr(stream.backend, "name", "custom")
-    vote = spec.vote
-    print(f"vote: {vote.kind}, N_p={vote.n_predictions}, early_stop={vote.early_stop}, "
-          f"confidence={vote.confidence}, priority_class={vote.priority_class!r}; model "
-          f"{spec.owner}, backend {backend}, {args.threads} thread(s); "
+    backends = stream.backend if spec.decision == "cascade" else (stream.backend,)
+    backend = ", ".join(getattr(b, "name", "custom") for b in backends)
+    if spec.decision == "cascade":
+        rule = spec.rule
+        plan = (f"exits at {', '.join(f'{ms:g}' for ms in spec.exit_ms)} ms, stopping "
+                f"threshold {rule.threshold:.6g}, guard {rule.guard_threshold}")
+    else:
+        vote = spec.vote
+        plan = (f"vote: {vote.kind}, N_p={vote.n_predictions}, early_stop={vote.early_stop}, "
+                f"confidence={vote.confidence}, priority_class={vote.priority_class!r}")
+    print(f"{plan}; model {spec.owner}, backend {backend}, {args.threads} thread(s); "
           f"on_bad_sample={args.on_bad_sample}")
 
     results, rows, compute, n_samples = [], [], [], 0
