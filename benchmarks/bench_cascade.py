@@ -43,9 +43,10 @@ import pandas as pd
 import protocol
 from sklearn.base import clone
 
-from skcontact.cascade import ExitCascade, calibrate_exits, cascade_decisions, default_exits
+from skcontact.cascade import ExitCascade, calibrate_exits, default_exits
 from skcontact.evaluation import cv_splits
 from skcontact.evaluation.statistics import bootstrap_accuracy, bootstrap_recall
+from skcontact.exit_rule import ExitRule
 from skcontact.safety import recording_risks
 from skcontact.utils import fit_with_groups
 
@@ -104,8 +105,8 @@ def cascades(train, bench, exit_ms, oof, proba, classes, set_name, epsilons) -> 
                 rows.append({"method": name, "refused": str(refusal)})
                 continue
             target = None if recall is None else int(np.flatnonzero(classes == "human")[0])
-            exits, labels = cascade_decisions(proba, found.threshold,
-                                              found.guard_threshold, target)
+            exits, labels = ExitRule(found.threshold, found.guard_threshold,
+                                     target).decide(proba)
             rows.append(scored(name, labels, np.asarray(exit_ms)[exits], bench, classes, {
                 "threshold": found.threshold, "guard": found.guard_threshold,
                 "calibration_mean_ms": found.mean_decision_ms,
@@ -133,10 +134,10 @@ def draws(bench, exit_ms, proba, classes, n_draws, seed, epsilons) -> list[dict]
                     continue
                 target = None if recall is None else human
                 held = ~cal
-                _, labels = cascade_decisions(proba[:, held], found.threshold,
-                                              found.guard_threshold, target)
-                _, last = cascade_decisions(proba[:, held], np.inf, found.guard_threshold,
-                                            target)
+                _, labels = ExitRule(found.threshold, found.guard_threshold,
+                                     target).decide(proba[:, held])
+                _, last = ExitRule(np.inf, found.guard_threshold, target).decide(
+                    proba[:, held])
                 excess = (labels != y[held]) & (last == y[held])
                 (risk,), _, _ = recording_risks(excess[None], bench.groups[held])
                 is_h = y[held] == human

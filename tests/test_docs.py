@@ -27,6 +27,7 @@ PUBLIC_MODULES = (
     "skcontact.datasets.raw", "skcontact.datasets.simulated", "skcontact.testing",
     "skcontact.safety", "skcontact.contact", "skcontact.cascade",
     "skcontact.evaluation.shift", "skcontact.simulation.robot", "skcontact.simulation.generated",
+    "skcontact.exit_rule",
 )  # fmt: skip
 
 
