@@ -134,6 +134,34 @@ def test_one_backend_per_exit(fitted):
         StreamingClassifier(cascade, backend=["torch", "torch"])
 
 
+def test_per_sample_updates_do_not_allocate_and_contacts_keep_memory_flat(fitted):
+    import tracemalloc
+
+    cascade, X = fitted
+    stream = StreamingClassifier(cascade, backend="torch")
+    samples = [np.ascontiguousarray(X[0][:, t], dtype=np.float64) for t in range(100)]
+    for t, sample in enumerate(samples):
+        stream.update(sample, t >= ONSET)
+    tracemalloc.start()
+    try:
+        start = tracemalloc.get_traced_memory()[0]
+        peaks = []
+        for i in range(1000):
+            before = tracemalloc.get_traced_memory()[0]
+            tracemalloc.reset_peak()
+            stream.update(samples[i % 100], False, i * 0.005)
+            peaks.append(tracemalloc.get_traced_memory()[1] - before)
+        for _ in range(20):
+            for t, sample in enumerate(samples):
+                stream.update(sample, ONSET <= t < 90)
+        grown = tracemalloc.get_traced_memory()[0] - start
+    finally:
+        tracemalloc.stop()
+    # as for one classifier (tests/deployment/test_streaming.py): Python scalars only
+    assert sum(peak >= 400 for peak in peaks) <= 5, sorted(peaks)[-10:]
+    assert grown < 50_000
+
+
 def test_a_saved_cascade_streams_the_same(fitted, tmp_path):
     cascade, X = fitted
     loaded = skcontact.load(skcontact.save(cascade, tmp_path / "cascade.skc"))

@@ -152,8 +152,8 @@ def _early_report(args, train, test, fixed_ms: float) -> None:
           f"(p90 {np.quantile(decided_ms, 0.9):g} ms) against {fixed_ms:g} ms for the "
           f"fixed-time recommendation; stopping threshold {cascade.threshold_:.4g}")
     print("recall (measured on these contacts, not guaranteed): " + _recalls(test.y, labels))
-    print("(it saves with skcontact.save; streaming and export refuse it: one model per "
-          "exit)")
+    print("(it saves with skcontact.save, streams with StreamingClassifier and exports "
+          "with skcontact export: one model per exit and the rule)")
 
 
 def _with_simulated(args, train, simulated, test, predicted, stem: Path) -> None:

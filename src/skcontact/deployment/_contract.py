@@ -105,11 +105,12 @@ class _Mean(torch.nn.Module):
 
 
 class UndeployableError(TypeError):
-    """A fitted contact classifier whose decision no :class:`DeploymentSpec` expresses
-    (one decision schedule, one vote, one window module): its ``deployment_spec()``
-    raises this, naming why. It still saves and loads (:func:`~skcontact.deployment.save`,
-    through its ``fitted_state()``); streaming, export and the bundle refuse it with the
-    message.
+    """A fitted contact classifier whose decision no spec expresses (a
+    :class:`DeploymentSpec`: one decision schedule, one vote, one window module; a
+    :class:`CascadeSpec`: exits that share channels, sampling and onset and vote without
+    early-decision rules): its ``deployment_spec()`` raises this, naming why. It still
+    saves and loads (:func:`~skcontact.deployment.save`, through its ``fitted_state()``);
+    streaming, export and the bundle refuse it with the message.
 
     Examples
     --------

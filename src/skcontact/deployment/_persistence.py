@@ -131,10 +131,11 @@ def save(model, path) -> Path:
         :class:`~skcontact.ContactClassifier` on a network, Hydra, MiniRocket or
         MultiRocket, an :class:`~skcontact.training.AugmentedClassifier`, a
         :class:`~skcontact.training.SeedEnsemble`, or a scikit-learn ``Pipeline`` of such
-        steps (a :class:`~skcontact.training.ChannelScaler` and a contact classifier);
-        also a contact classifier whose ``deployment_spec()`` raises
-        :class:`~skcontact.deployment.UndeployableError` (an
-        :class:`~skcontact.cascade.ExitCascade`: it saves, but does not stream).
+        steps (a :class:`~skcontact.training.ChannelScaler` and a contact classifier), an
+        :class:`~skcontact.cascade.ExitCascade`; also a contact classifier whose
+        ``deployment_spec()`` raises :class:`~skcontact.deployment.UndeployableError` (a
+        cascade whose exits vote with early-decision rules: it saves, but does not
+        stream).
         Others (a forest on summary features, an sktime classifier) have no pickle-free
         format: save those with joblib and load them only from sources you trust.
     path : str or Path

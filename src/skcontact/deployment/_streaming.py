@@ -501,7 +501,8 @@ default="auto"
         started = _time.perf_counter()
         predicted = False
         exits = self._exits
-        for exit_ in exits[self._pending:]:
+        for k in range(self._pending, len(exits)):
+            exit_ = exits[k]
             while not exit_.complete and exit_.next_end <= self._clock:
                 if exit_.problem is not None:  # its later windows are not predicted
                     exit_.next_end += exit_.stride
