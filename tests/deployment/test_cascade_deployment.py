@@ -25,6 +25,7 @@ from skcontact.deployment import (
     deployment_spec,
     export_bundle,
     export_onnx,
+    export_torchscript,
     make_backend,
     read_decisions_csv,
 )
@@ -319,7 +320,8 @@ def test_one_window_model_exports_refuse_the_cascade_saying_what_to_export(fitte
                                                                           tmp_path):
     cascade, _ = fitted
     for call in (lambda: export_onnx(cascade, tmp_path / "c.onnx"),
+                 lambda: export_torchscript(cascade, tmp_path / "c.pt"),
                  lambda: make_backend("torch", cascade)):
         with pytest.raises(TypeError, match=r"one per exit \(3\).*exits_\[k\].*export_bundle"):
             call()
-    assert not (tmp_path / "c.onnx").exists()
+    assert not (tmp_path / "c.onnx").exists() and not (tmp_path / "c.pt").exists()
