@@ -163,6 +163,18 @@ def test_per_sample_updates_do_not_allocate_and_contacts_keep_memory_flat(fitted
     assert grown < 50_000
 
 
+def test_too_little_history_abstains_when_the_first_exit_is_evaluated(fitted):
+    cascade, X = fitted
+    stream = StreamingClassifier(cascade, backend="estimator")
+    segment = X[0][:, 30:].astype(np.float64)  # the onset 10 samples after the start
+    decisions = [(t, d) for t in range(segment.shape[1])
+                 if (d := stream.update(segment[:, t], t >= 10)) is not None]
+    [(t, decision)] = decisions
+    assert decision.reason == "history" and decision.exit is None
+    assert t == decision.decided_sample == 10 + 1  # the 10 ms exit's completion
+    assert decision.n_predictions == 0
+
+
 def test_a_saved_cascade_streams_the_same(fitted, tmp_path):
     cascade, X = fitted
     loaded = skcontact.load(skcontact.save(cascade, tmp_path / "cascade.skc"))
