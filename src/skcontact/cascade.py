@@ -32,6 +32,13 @@ about any one contact. It is exact for exits fitted on other recordings than the
 calibration ones (``cv`` a fraction); with ``cv`` an integer the calibration reads the
 exits' out-of-fold probabilities and the exits are then refitted on every recording, the
 usual cross-fitting approximation (the refitted exits are not the calibrated ones).
+
+The decision arithmetic is :class:`~skcontact.exit_rule.ExitRule` (offline here, one
+exit at a time in a stream). A fitted cascade deploys through its
+:meth:`ExitCascade.deployment_spec` (a :class:`~skcontact.deployment.CascadeSpec`):
+:class:`~skcontact.deployment.StreamingClassifier` decides as
+:meth:`ExitCascade.predict_with_latency` does, and
+:func:`~skcontact.deployment.export_bundle` writes the exits, λ and τ for a runtime.
 """
 
 from __future__ import annotations
