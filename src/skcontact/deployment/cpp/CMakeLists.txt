@@ -61,7 +61,8 @@ endif()
 message(STATUS "skcontact runtime: torchscript nodes ${SKCONTACT_HAS_TORCH}")
 
 # -- the library -----------------------------------------------------------------------------
-set(_skcontact_sources src/json.cpp src/model.cpp src/vote.cpp src/runtime.cpp src/c_api.cpp)
+set(_skcontact_sources src/json.cpp src/model.cpp src/vote.cpp src/exit.cpp src/cascade.cpp
+                        src/runtime.cpp src/c_api.cpp)
 if(SKCONTACT_HAS_TORCH)
   list(APPEND _skcontact_sources src/torchscript.cpp)
 else()

@@ -1,4 +1,5 @@
 // The C API (include/skcontact/skcontact.h) over skcontact::Runtime.
+#include <cmath>
 #include <cstring>
 #include <exception>
 #include <optional>
@@ -95,6 +96,11 @@ const char *skc_class_name(const skc_runtime *runtime, int index) {
 int skc_n_channels(const skc_runtime *runtime) { return runtime ? runtime->runtime.n_channels() : 0; }
 double skc_period_ms(const skc_runtime *runtime) { return runtime ? runtime->runtime.period_ms() : 0.0; }
 int skc_decimation(const skc_runtime *runtime) { return runtime ? runtime->runtime.decimation() : 0; }
+int skc_is_cascade(const skc_runtime *runtime) { return runtime && runtime->runtime.cascade() ? 1 : 0; }
+int skc_n_exits(const skc_runtime *runtime) { return runtime ? runtime->runtime.n_exits() : 0; }
+double skc_exit_ms(const skc_runtime *runtime, int index) {
+    return runtime ? runtime->runtime.exit_ms(index) : std::nan("");
+}
 int skc_realtime_safe(const skc_runtime *runtime) {
     return runtime && runtime->runtime.realtime_safe() ? 1 : 0;
 }

@@ -520,11 +520,11 @@ std::string shape_text(const Shape &shape) {
     return text + (shape.size() == 1 ? ",)" : ")");
 }
 
-ArrayStore::ArrayStore(const json::Value &arrays, std::vector<unsigned char> bytes,
-                       std::string file)
-    : bytes_(std::move(bytes)), file_(std::move(file)) {
-    for (const auto &[name, info] : arrays.members("manifest.model.arrays")) {
-        const std::string path = "manifest.model.arrays." + name;
+ArrayStore::ArrayStore(const json::Value &arrays, const std::string &arrays_path,
+                       const std::vector<unsigned char> &bytes, std::string file)
+    : bytes_(bytes), file_(std::move(file)) {
+    for (const auto &[name, info] : arrays.members(arrays_path)) {
+        const std::string path = arrays_path + "." + name;
         Entry entry;
         entry.dtype = info.at("dtype", path).string(path + ".dtype");
         if (entry.dtype != "float32" && entry.dtype != "float64" && entry.dtype != "int64")

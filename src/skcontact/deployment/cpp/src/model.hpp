@@ -18,10 +18,12 @@ using Shape = std::vector<long long>;
 std::size_t shape_size(const Shape &shape);
 std::string shape_text(const Shape &shape);
 
-// weights.bin and the manifest's model.arrays: arrays by name, converted on request.
+// weights.bin and a model's arrays table (manifest.model.arrays, or an exit's): arrays by
+// name, converted on request. Keeps a reference to bytes (construction time only).
 class ArrayStore {
 public:
-    ArrayStore(const json::Value &arrays, std::vector<unsigned char> bytes, std::string file);
+    ArrayStore(const json::Value &arrays, const std::string &arrays_path,
+               const std::vector<unsigned char> &bytes, std::string file);
     // The array an {"array": name} reference names, as float / int64 values (C order);
     // `expected` (when not empty) is checked, -1 matching any extent. Throws BundleError.
     std::vector<float> floats(const json::Value &ref, const std::string &path,
@@ -39,7 +41,7 @@ private:
     const Entry &entry(const json::Value &ref, const std::string &path, const Shape &expected,
                        std::string *name) const;
     std::vector<std::pair<std::string, Entry>> entries_;
-    std::vector<unsigned char> bytes_;
+    const std::vector<unsigned char> &bytes_;
     std::string file_;
 };
 

@@ -1,4 +1,5 @@
-// The stream state machine of skcontact.deployment.StreamingClassifier, on a bundle.
+// The stream state machine of skcontact.deployment.StreamingClassifier, on a bundle: one
+// sample buffer on the model's grid, the onset rule, bad samples, and the exits' windows.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -7,10 +8,11 @@
 #include <iterator>
 #include <limits>
 
+#include "cascade.hpp"
+#include "exit.hpp"
 #include "json.hpp"
-#include "model.hpp"
+#include "manifest.hpp"
 #include "skcontact/runtime.hpp"
-#include "vote.hpp"
 
 namespace skcontact {
 
@@ -18,13 +20,16 @@ namespace {
 
 constexpr const char *kSignals[SKC_N_JOINTS] = {"tau_J", "tau_J_d", "q", "q_d",
                                                 "dq", "dq_d", "tau_ext"};
-constexpr int kSchemaVersion = 1;
+// schema 1: one classifier; schema 2 adds "decision" ("vote" as 1, or "cascade")
+constexpr long long kOldestSchema = 1, kNewestSchema = 2;
 
 // bad-sample reasons, in skc_status.bad_samples order
 enum Reason { kNone = -1, kShape = 0, kNan = 1, kTime = 2, kGap = 3 };
 constexpr unsigned kBits[4] = {SKC_FLAG_SHAPE, SKC_FLAG_NAN, SKC_FLAG_TIME, SKC_FLAG_GAP};
 
 enum State { kWaiting = 0, kClassifying = 1, kDecided = 2 };
+
+using Clock = std::chrono::steady_clock;
 
 std::string read_file(const std::string &path, bool binary) {
     std::ifstream file(path, binary ? std::ios::binary : std::ios::in);
@@ -34,28 +39,7 @@ std::string read_file(const std::string &path, bool binary) {
 
 bool file_exists(const std::string &path) { return static_cast<bool>(std::ifstream(path)); }
 
-// manifest accessors: a json::Error names the field; the constructor makes it a BundleError
-struct Reader {
-    const json::Value &at(const json::Value &value, const char *key, const std::string &path) const {
-        return value.at(key, path);
-    }
-    long long integer(const json::Value &v, const char *key, const std::string &path) const {
-        return v.at(key, path).integer(path + "." + key);
-    }
-    double number(const json::Value &v, const char *key, const std::string &path) const {
-        return v.at(key, path).number(path + "." + key);
-    }
-    std::string string(const json::Value &v, const char *key, const std::string &path) const {
-        return v.at(key, path).string(path + "." + key);
-    }
-    bool boolean(const json::Value &v, const char *key, const std::string &path) const {
-        return v.at(key, path).boolean(path + "." + key);
-    }
-};
-
-[[noreturn]] void invalid(const std::string &path, const std::string &message) {
-    throw BundleError("manifest.json: " + path + ": " + message);
-}
+using manifest::invalid;
 
 int signal_index(const std::string &name, const std::string &path) {
     for (int i = 0; i < SKC_N_JOINTS; ++i)
@@ -64,9 +48,8 @@ int signal_index(const std::string &name, const std::string &path) {
                       "' (tau_J, tau_J_d, q, q_d, dq, dq_d or tau_ext expected)");
 }
 
-double elapsed_ms(std::chrono::steady_clock::time_point started) noexcept {
-    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started)
-        .count();
+double elapsed_ms(Clock::time_point started) noexcept {
+    return std::chrono::duration<double, std::milli>(Clock::now() - started).count();
 }
 
 }  // namespace
@@ -91,7 +74,7 @@ const char *policy_name(Policy policy) noexcept {
 struct Runtime::Impl {
     // -- what the bundle says ------------------------------------------------------------
     std::vector<std::string> classes;
-    int n_channels = 0, length = 0, offset = 0, stride = 1, n_predictions = 1, decimation = 1;
+    int n_channels = 0, decimation = 1;
     double period_ms = 5.0;
     struct Channel {
         int plus, minus, joint;  // signal indices (minus -1: none), joint 0-6
@@ -100,15 +83,18 @@ struct Runtime::Impl {
     Policy policy = Policy::Hold;
     double time_tolerance = 0.5;
     std::int64_t stuck_after = -1;
-    std::unique_ptr<Node> model;
+    // the decision: one exit whose vote decides ("vote"), or a cascade's exits and rule
+    std::vector<Exit> exits;
+    std::vector<double> exit_ms;
+    bool is_cascade = false;
+    CascadeRule rule{};
     bool realtime_safe = true;
-    std::unique_ptr<SequentialVote> vote;
 
     // -- buffers (allocated once) -----------------------------------------------------------
     int capacity = 0;
     std::int64_t max_fill = 0;
-    std::vector<float> ring, input, output;
-    std::vector<double> row, last_good, held;
+    std::vector<float> ring;
+    std::vector<double> row, last_good, held, scores;
 
     // -- state ------------------------------------------------------------------------------
     std::int64_t clock = 0;
@@ -123,11 +109,13 @@ struct Runtime::Impl {
     std::int64_t contact_run = 0, stuck = 0;
     unsigned last_flag = 0;
     double last_compute_ms = 0.0, max_ms = 0.0;
-    std::int64_t onset = 0, next_end = 0;
+    std::int64_t onset = 0;
+    int current = 0;  // the exit the decision waits for
     unsigned flags = 0;
 
     Impl(const std::string &dir, const Options &options);
     void load(const std::string &dir, const Options &options);
+    void load_decision(const json::Value &root, long long version, const ExitContext &context);
     void reset() noexcept;
     bool step(int reason, bool contact, std::optional<double> time, Decision *out) noexcept;
     int check_time(double time, int reason, std::int64_t *gap) noexcept;
@@ -135,9 +123,10 @@ struct Runtime::Impl {
     bool fill(std::int64_t missing, Decision *out) noexcept;
     bool advance(bool contact, bool rearm, Decision *out) noexcept;
     void start(std::int64_t position) noexcept;
-    bool predict(Decision *out) noexcept;
-    double account(std::chrono::steady_clock::time_point started) noexcept;
-    void finish(std::chrono::steady_clock::time_point started, int abstain, Decision *out) noexcept;
+    void predict(Exit &exit) noexcept;
+    bool resolve(Clock::time_point started, Decision *out) noexcept;
+    double account(Clock::time_point started) noexcept;
+    void finish(Clock::time_point started, int abstain, int label, Decision *out) noexcept;
 };
 
 Runtime::Impl::Impl(const std::string &dir, const Options &options) {
@@ -149,6 +138,7 @@ Runtime::Impl::Impl(const std::string &dir, const Options &options) {
 }
 
 void Runtime::Impl::load(const std::string &dir, const Options &options) {
+    namespace m = manifest;
     const std::string manifest_path = dir + "/manifest.json";
     if (!file_exists(manifest_path))
         throw BundleError("cannot read " + manifest_path + ": a bundle is the folder "
@@ -159,133 +149,117 @@ void Runtime::Impl::load(const std::string &dir, const Options &options) {
     } catch (const json::Error &error) {
         throw BundleError(manifest_path + ": " + error.message);
     }
-    const Reader r;
     if (!root.is_object()) invalid("manifest", "an object expected");
-    if (r.string(root, "schema", "manifest") != "skcontact-bundle")
+    if (m::string(root, "schema", "manifest") != "skcontact-bundle")
         invalid("manifest.schema", "'skcontact-bundle' expected");
-    const long long version = r.integer(root, "schema_version", "manifest");
-    if (version != kSchemaVersion)
-        invalid("manifest.schema_version", "this runtime reads schema version " +
-                                               std::to_string(kSchemaVersion) + ", the bundle has " +
+    const long long version = m::integer(root, "schema_version", "manifest");
+    if (version < kOldestSchema || version > kNewestSchema)
+        invalid("manifest.schema_version", "this runtime reads schema versions " +
+                                               std::to_string(kOldestSchema) + " to " +
+                                               std::to_string(kNewestSchema) + ", the bundle has " +
                                                std::to_string(version));
 
-    for (const auto &name : r.at(root, "classes", "manifest").array("manifest.classes"))
+    for (const auto &name : m::at(root, "classes", "manifest").array("manifest.classes"))
         classes.push_back(name.string("manifest.classes"));
     if (classes.size() < 2 || classes.size() > SKC_MAX_CLASSES)
         invalid("manifest.classes", "2 to " + std::to_string(SKC_MAX_CLASSES) + " classes expected, got " +
                                         std::to_string(classes.size()));
     const int n_classes = static_cast<int>(classes.size());
 
-    const auto &channels = r.at(root, "channels", "manifest");
-    n_channels = static_cast<int>(r.integer(channels, "n_channels", "manifest.channels"));
+    const auto &channels = m::at(root, "channels", "manifest");
+    n_channels = m::small_integer(channels, "n_channels", "manifest.channels");
     const auto &entries =
-        r.at(channels, "definition", "manifest.channels").array("manifest.channels.definition");
+        m::at(channels, "definition", "manifest.channels").array("manifest.channels.definition");
     if (n_channels < 1 || entries.size() != std::size_t(n_channels))
         invalid("manifest.channels.definition", "one entry per channel (" + std::to_string(n_channels) +
                                                     ") expected, got " + std::to_string(entries.size()));
     for (std::size_t i = 0; i < entries.size(); ++i) {
         const std::string path = "manifest.channels.definition[" + std::to_string(i) + "]";
         Channel channel{};
-        channel.plus = signal_index(r.string(entries[i], "plus", path), path + ".plus");
-        const auto &minus = r.at(entries[i], "minus", path);
+        channel.plus = signal_index(m::string(entries[i], "plus", path), path + ".plus");
+        const auto &minus = m::at(entries[i], "minus", path);
         channel.minus = minus.is_null() ? -1
                                         : signal_index(minus.string(path + ".minus"),
                                                        path + ".minus");
-        const long long joint = r.integer(entries[i], "joint", path);
+        const long long joint = m::integer(entries[i], "joint", path);
         if (joint < 1 || joint > SKC_N_JOINTS) invalid(path + ".joint", "a joint 1-7 expected");
         channel.joint = static_cast<int>(joint - 1);
         definition.push_back(channel);
     }
 
-    const auto &sampling = r.at(root, "sampling", "manifest");
-    period_ms = r.number(sampling, "period_ms", "manifest.sampling");
+    const auto &sampling = m::at(root, "sampling", "manifest");
+    period_ms = m::number(sampling, "period_ms", "manifest.sampling");
     if (!(period_ms > 0) || !std::isfinite(period_ms)) invalid("manifest.sampling.period_ms", "> 0 expected");
-    decimation = static_cast<int>(r.integer(sampling, "decimation", "manifest.sampling"));
+    decimation = m::small_integer(sampling, "decimation", "manifest.sampling");
     if (decimation < 1) invalid("manifest.sampling.decimation", ">= 1 expected");
 
-    const auto &onset_rule = r.at(root, "onset", "manifest");
-    if (r.string(onset_rule, "rule", "manifest.onset") != "flag")
+    const auto &onset_rule = m::at(root, "onset", "manifest");
+    if (m::string(onset_rule, "rule", "manifest.onset") != "flag")
         invalid("manifest.onset.rule", "this runtime knows the onset rule 'flag' only");
-    if (r.string(onset_rule, "rearm", "manifest.onset") != "flag_off")
+    if (m::string(onset_rule, "rearm", "manifest.onset") != "flag_off")
         invalid("manifest.onset.rearm", "this runtime knows the re-arming 'flag_off' only");
 
-    const auto &schedule = r.at(root, "schedule", "manifest");
-    length = static_cast<int>(r.integer(schedule, "length", "manifest.schedule"));
-    offset = static_cast<int>(r.integer(schedule, "offset", "manifest.schedule"));
-    stride = static_cast<int>(r.integer(schedule, "step", "manifest.schedule"));
-    n_predictions = static_cast<int>(r.integer(schedule, "n_windows", "manifest.schedule"));
-    if (length < 1 || stride < 1 || n_predictions < 1)
-        invalid("manifest.schedule", "length, step and n_windows >= 1 expected");
-
-    const auto &vote_spec = r.at(root, "vote", "manifest");
-    VoteRules rules;
-    const std::string kind = r.string(vote_spec, "kind", "manifest.vote");
-    if (kind != "hard" && kind != "soft") invalid("manifest.vote.kind", "'hard' or 'soft' expected");
-    rules.hard = kind == "hard";
-    rules.n_votes = static_cast<int>(r.integer(vote_spec, "n_predictions", "manifest.vote"));
-    if (rules.n_votes != n_predictions)
-        invalid("manifest.vote.n_predictions", "equal to schedule.n_windows (" +
-                                                   std::to_string(n_predictions) + ") expected");
-    rules.n_classes = n_classes;
-    rules.early_stop = r.boolean(vote_spec, "early_stop", "manifest.vote");
-    const auto &confidence = r.at(vote_spec, "confidence", "manifest.vote");
-    rules.has_confidence = !confidence.is_null();
-    if (rules.has_confidence) rules.confidence = confidence.number("manifest.vote.confidence");
-    rules.min_predictions = static_cast<int>(r.integer(vote_spec, "min_predictions", "manifest.vote"));
-    if (rules.min_predictions < 1 || rules.min_predictions > rules.n_votes)
-        invalid("manifest.vote.min_predictions", "1 to n_predictions expected");
-    const auto &priority = r.at(vote_spec, "priority_class", "manifest.vote");
-    if (!priority.is_null()) {
-        rules.priority = static_cast<int>(priority.integer("manifest.vote.priority_class"));
-        if (rules.priority < 0 || rules.priority >= n_classes)
-            invalid("manifest.vote.priority_class", "a class index in [0, " + std::to_string(n_classes) + ") expected");
-        rules.priority_threshold = r.number(vote_spec, "priority_threshold", "manifest.vote");
-    }
-    vote = std::make_unique<SequentialVote>(rules);
-
-    const auto &bad = r.at(root, "bad_samples", "manifest");
-    policy = options.policy ? *options.policy : parse_policy(r.string(bad, "policy", "manifest.bad_samples"));
-    time_tolerance = r.number(bad, "time_tolerance", "manifest.bad_samples");
+    const auto &bad = m::at(root, "bad_samples", "manifest");
+    policy = options.policy ? *options.policy : parse_policy(m::string(bad, "policy", "manifest.bad_samples"));
+    time_tolerance = m::number(bad, "time_tolerance", "manifest.bad_samples");
     if (!(time_tolerance >= 0 && time_tolerance < 1))
         invalid("manifest.bad_samples.time_tolerance", "a number in [0, 1) expected");
-    const auto &max_contact = r.at(bad, "max_contact_ms", "manifest.bad_samples");
+    const auto &max_contact = m::at(bad, "max_contact_ms", "manifest.bad_samples");
     if (!max_contact.is_null()) {
         const double ms = max_contact.number("manifest.bad_samples.max_contact_ms");
         if (!(ms > 0)) invalid("manifest.bad_samples.max_contact_ms", "> 0 or null expected");
         stuck_after = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(ms / period_ms)));
     }
 
-    const auto &model_spec = r.at(root, "model", "manifest");
-    if (r.integer(model_spec, "n_channels", "manifest.model") != n_channels ||
-        r.integer(model_spec, "length", "manifest.model") != length ||
-        r.integer(model_spec, "n_classes", "manifest.model") != n_classes)
-        invalid("manifest.model", "n_channels, length and n_classes must equal channels.n_channels, "
-                                  "schedule.length and the number of classes");
     const std::string weights_path = dir + "/weights.bin";
-    std::string bytes;
-    if (file_exists(weights_path)) bytes = read_file(weights_path, true);
-    ArrayStore arrays(r.at(model_spec, "arrays", "manifest.model"),
-                      std::vector<unsigned char>(bytes.begin(), bytes.end()), "weights.bin");
-    BuildContext context{arrays, dir, options.torch_threads};
-    model = build_node(r.at(model_spec, "graph", "manifest.model"), "manifest.model.graph",
-                       {n_channels, length}, context);
-    if (model->out_shape != Shape{n_classes})
-        invalid("manifest.model.graph", "outputs " + shape_text(model->out_shape) + ", (" +
-                                            std::to_string(n_classes) + ",) class probabilities expected");
-    realtime_safe = model->realtime_safe();
+    std::vector<unsigned char> weights;
+    if (file_exists(weights_path)) {
+        const std::string bytes = read_file(weights_path, true);
+        weights.assign(bytes.begin(), bytes.end());
+    }
+    load_decision(root, version, {n_channels, n_classes, period_ms, weights, dir, options.torch_threads});
 
-    // history needed when a window is predicted on: length samples, plus those that arrived
-    // since its end (1 at the onset for offset 0, more for negative offsets)
-    capacity = length + std::max(0, 1 - offset);
+    // one buffer for every exit: the longest history any window needs
+    capacity = 0;
+    std::int64_t span = 0;
+    for (const Exit &exit : exits) {
+        capacity = std::max(capacity, exit.history());
+        span = std::max(span, exit.span());
+        realtime_safe = realtime_safe && exit.realtime_safe();
+    }
     ring.assign(static_cast<std::size_t>(2 * capacity) * n_channels, 0.0f);
-    input.assign(static_cast<std::size_t>(n_channels) * length, 0.0f);
-    output.assign(n_classes, 0.0f);
     row.assign(n_channels, 0.0);
     last_good.assign(n_channels, 0.0);
     held.assign(n_channels, 0.0);
-    max_fill = capacity + std::max(offset, 0) + std::int64_t(n_predictions - 1) * stride + 1;
-    for (int i = 0; i < 3; ++i) model->forward(input.data(), output.data());  // warm the caches
+    scores.assign(n_classes, 0.0);
+    // most samples a gap is filled with: enough to finish a contact and refill the ring
+    max_fill = capacity + span + 1;
     reset();
+}
+
+// "decision": "vote" (schema 1's only kind) reads schedule, vote and model; "cascade" the
+// cascade object (and the other three must be null).
+void Runtime::Impl::load_decision(const json::Value &root, long long version,
+                                  const ExitContext &context) {
+    namespace m = manifest;
+    const std::string kind = version >= 2 ? m::string(root, "decision", "manifest") : "vote";
+    if (kind == "vote") {
+        exits.emplace_back(m::at(root, "schedule", "manifest"), m::at(root, "vote", "manifest"),
+                           m::at(root, "model", "manifest"), "manifest", context, true);
+        exit_ms.push_back(exits[0].decision_ms(period_ms));
+        return;
+    }
+    if (kind != "cascade") invalid("manifest.decision", "'vote' or 'cascade' expected, got '" + kind + "'");
+    for (const char *key : {"schedule", "vote", "guarantee", "model"})
+        if (!m::at(root, key, "manifest").is_null())
+            invalid(std::string("manifest.") + key, "null expected in a cascade bundle (each exit "
+                                                    "has its own, under cascade.exits)");
+    Cascade cascade = read_cascade(m::at(root, "cascade", "manifest"), "manifest.cascade", classes,
+                                   context);
+    exits = std::move(cascade.exits);
+    exit_ms = std::move(cascade.exit_ms);
+    rule = cascade.rule;
+    is_cascade = true;
 }
 
 void Runtime::Impl::reset() noexcept {
@@ -304,7 +278,8 @@ void Runtime::Impl::reset() noexcept {
     stuck = 0;
     last_flag = 0;
     last_compute_ms = 0.0;
-    vote->reset();
+    current = 0;
+    for (Exit &exit : exits) exit.vote.reset();
 }
 
 // StreamingClassifier._check_time: the reason after checking the stamp; *gap missing samples
@@ -402,6 +377,7 @@ bool Runtime::Impl::fill(std::int64_t missing, Decision *out) noexcept {
     return decided;
 }
 
+
 bool Runtime::Impl::advance(bool contact, bool rearm, Decision *out) noexcept {
     const int w = write;
     float *slot = ring.data() + std::size_t(w) * n_channels;
@@ -419,76 +395,103 @@ bool Runtime::Impl::advance(bool contact, bool rearm, Decision *out) noexcept {
         if (!contact) return false;
         start(position);
     }
-    bool decided = false;
-    while (state == kClassifying && next_end <= clock) decided = predict(out);
-    return decided;
+    // every exit's windows that end here, then the decision from the exit it waits for on
+    const auto started = Clock::now();
+    bool predicted = false;
+    for (std::size_t k = current; k < exits.size(); ++k) {
+        Exit &exit = exits[k];
+        while (exit.active() && exit.next_end <= clock) {
+            predict(exit);
+            predicted = true;
+        }
+    }
+    if (resolve(started, out)) return true;
+    if (predicted) account(started);
+    return false;
 }
 
 void Runtime::Impl::start(std::int64_t position) noexcept {
     state = kClassifying;
     onset = position;
-    next_end = position + offset;
+    current = 0;
     max_ms = 0.0;
     flags = 0;
-    vote->reset();
-    if (last_bad_reason != kNone && last_bad >= next_end - length) flags |= kBits[last_bad_reason];
+    std::int64_t reach = position;  // where the earliest first window starts
+    for (Exit &exit : exits) {
+        exit.start(position);
+        reach = std::min(reach, exit.next_end - exit.length);
+    }
+    if (last_bad_reason != kNone && last_bad >= reach) flags |= kBits[last_bad_reason];
 }
 
-bool Runtime::Impl::predict(Decision *out) noexcept {
-    const auto started = std::chrono::steady_clock::now();
-    const std::int64_t end = next_end;
-    next_end = end + stride;
-    if (end - length < 0) {
-        finish(started, SKC_REASON_HISTORY, out);
-        return true;
+// The exit's window ending at next_end: refused (the exit marked) when it reaches before
+// the first sample or, under "abstain", holds a replaced or filled sample; else predicted.
+void Runtime::Impl::predict(Exit &exit) noexcept {
+    const std::int64_t end = exit.next_end;
+    exit.advance_window();
+    if (end - exit.length < 0) {
+        exit.mark = SKC_REASON_HISTORY;
+        return;
     }
-    if (policy == Policy::Abstain && last_bad >= end - length) {
-        finish(started, SKC_REASON_BAD_SAMPLE, out);
-        return true;
+    if (policy == Policy::Abstain && last_bad >= end - exit.length) {
+        exit.mark = SKC_REASON_BAD_SAMPLE;
+        return;
     }
     // the newest sample sits at write - 1 + capacity in the doubled ring
     const std::int64_t stop = write + capacity - (clock - end);
-    const float *first = ring.data() + std::size_t(stop - length) * n_channels;
-    for (int t = 0; t < length; ++t) {
-        const float *sample = first + std::size_t(t) * n_channels;
-        for (int c = 0; c < n_channels; ++c) input[std::size_t(c) * length + t] = sample[c];
-    }
-    model->forward(input.data(), output.data());
-    for (float p : output) {
-        if (!std::isfinite(p)) {
-            finish(started, SKC_REASON_NOT_FINITE, out);
-            return true;
-        }
-    }
-    vote->add(output.data());
-    if (vote->decision() < 0) {
-        account(started);
-        return false;
-    }
-    finish(started, SKC_REASON_NONE, out);
-    return true;
+    if (!exit.predict(ring.data() + std::size_t(stop - exit.length) * n_channels))
+        exit.mark = SKC_REASON_NOT_FINITE;
 }
 
-double Runtime::Impl::account(std::chrono::steady_clock::time_point started) noexcept {
+// The exits in order from the one the decision waits for: a marked one abstains, a
+// complete one decides (a vote bundle: its vote's class; a cascade: the rule, which may
+// go on to the next exit), an incomplete one waits.
+bool Runtime::Impl::resolve(Clock::time_point started, Decision *out) noexcept {
+    const int n_exits = static_cast<int>(exits.size());
+    while (current < n_exits) {
+        const Exit &exit = exits[current];
+        if (exit.mark != SKC_REASON_NONE) {
+            finish(started, exit.mark, -1, out);
+            return true;
+        }
+        if (!exit.complete()) return false;
+        int label = exit.vote.decision();
+        if (is_cascade) {
+            exit.vote.scores(scores.data());
+            label = rule.decide(scores.data(), static_cast<int>(classes.size()), current, n_exits);
+        }
+        if (label >= 0) {
+            finish(started, SKC_REASON_NONE, label, out);
+            return true;
+        }
+        current += 1;
+    }
+    return false;  // not reached: the last exit always decides
+}
+
+double Runtime::Impl::account(Clock::time_point started) noexcept {
     const double elapsed = elapsed_ms(started);
     last_compute_ms = elapsed;
     if (elapsed > max_ms) max_ms = elapsed;
     return elapsed;
 }
 
-void Runtime::Impl::finish(std::chrono::steady_clock::time_point started, int abstain,
+void Runtime::Impl::finish(Clock::time_point started, int abstain, int label,
                            Decision *out) noexcept {
     state = kDecided;
+    const Exit &exit = exits[current];
     Decision d;
     std::memset(&d, 0, sizeof d);
     d.n_classes = static_cast<int>(classes.size());
     if (abstain == SKC_REASON_NONE) {
-        d.class_index = vote->decision();
-        vote->scores(d.proba);
-        d.n_predictions = vote->n_used();
+        d.class_index = label;
+        exit.vote.scores(d.proba);
+        d.n_predictions = exit.vote.n_used();
+        d.exit_index = current;
     } else {
         d.class_index = -1;
-        d.n_predictions = vote->n();
+        d.n_predictions = exit.vote.n();
+        d.exit_index = -1;
     }
     const double compute = account(started);
     const std::int64_t decided = clock - 1;
@@ -554,7 +557,7 @@ Status Runtime::status() const noexcept {
     Status status{};
     status.state = s.state;
     status.n_samples = s.clock;
-    status.predictions = s.vote->n();
+    for (const Exit &exit : s.exits) status.predictions += exit.vote.n();
     status.last_flag = s.last_flag;
     for (int i = 0; i < 4; ++i) status.bad_samples[i] = s.counts[i];
     status.contact_stuck = s.stuck_after > 0 && s.contact_run >= s.stuck_after;
@@ -564,11 +567,22 @@ Status Runtime::status() const noexcept {
 
 const std::vector<std::string> &Runtime::classes() const noexcept { return impl_->classes; }
 int Runtime::n_channels() const noexcept { return impl_->n_channels; }
-int Runtime::window_length() const noexcept { return impl_->length; }
+int Runtime::window_length() const noexcept {
+    int longest = 0;
+    for (const Exit &exit : impl_->exits) longest = std::max(longest, exit.length);
+    return longest;
+}
 double Runtime::period_ms() const noexcept { return impl_->period_ms; }
 int Runtime::decimation() const noexcept { return impl_->decimation; }
 bool Runtime::realtime_safe() const noexcept { return impl_->realtime_safe; }
 Policy Runtime::policy() const noexcept { return impl_->policy; }
+bool Runtime::cascade() const noexcept { return impl_->is_cascade; }
+int Runtime::n_exits() const noexcept { return static_cast<int>(impl_->exits.size()); }
+double Runtime::exit_ms(int index) const noexcept {
+    const auto &times = impl_->exit_ms;
+    return index >= 0 && std::size_t(index) < times.size() ? times[index]
+                                                           : std::numeric_limits<double>::quiet_NaN();
+}
 
 RobotStateDecimator::RobotStateDecimator(Runtime &runtime) noexcept
     : runtime_(runtime), decimation_(runtime.decimation()) {}

@@ -36,7 +36,10 @@ struct Options {
     int torch_threads = 1;         // intra-op threads of a TorchScript node
 };
 
-// The classifier of one bundle. Construction reads the bundle and allocates every buffer;
+// The classifier of one bundle: one classifier's vote ("decision": "vote", every schema-1
+// bundle) or an exit cascade ("decision": "cascade": exits at increasing decision times,
+// the first whose rule says stop decides; Decision::exit_index says which).
+// Construction reads the bundle and allocates every buffer;
 // update / reset / status then allocate nothing, lock nothing and never throw (a native
 // model; a TorchScript node runs libtorch, which allocates). Not thread-safe: one thread
 // calls update.
@@ -61,11 +64,16 @@ public:
 
     const std::vector<std::string> &classes() const noexcept;
     int n_channels() const noexcept;
-    int window_length() const noexcept;
+    int window_length() const noexcept;  // the longest window of the exits
     double period_ms() const noexcept;
     int decimation() const noexcept;  // robot states per model sample
     bool realtime_safe() const noexcept;
     Policy policy() const noexcept;
+    bool cascade() const noexcept;        // an exit cascade (else one classifier's vote)
+    int n_exits() const noexcept;         // 1 for one classifier
+    // Exit index's decision time after the onset in ms (a vote bundle's exit 0: its full
+    // vote's); NaN out of range. A decision at exit k has latency_ms >= exit_ms(k).
+    double exit_ms(int index) const noexcept;
 
 private:
     struct Impl;

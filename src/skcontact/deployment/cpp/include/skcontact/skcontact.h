@@ -2,7 +2,9 @@
  *
  * A bundle (a folder written by skcontact.deployment.export_bundle) holds the window model,
  * the channels, the onset rule, the decision schedule, the vote and the bad-sample policy.
- * skc_create loads it; skc_update / skc_update_state take one sample at the model's rate
+ * A bundle decides with one classifier's vote or with an exit cascade (several classifiers at
+ * increasing decision times; the first whose rule says stop decides, skc_decision.exit_index
+ * says which). skc_create loads it; skc_update / skc_update_state take one sample at the model's rate
  * (200 Hz for the package's models) and say when a contact is decided; skc_robot_tick takes
  * every 1 kHz robot state and keeps the samples the model was trained on.
  *
@@ -51,19 +53,23 @@ extern "C" {
 
 typedef struct skc_runtime skc_runtime;
 
-/* One contact's decision, as skcontact.deployment.Decision. */
+/* One contact's decision, as skcontact.deployment.Decision. For an exit cascade the vote
+ * is the deciding exit's (exit_index). */
 typedef struct skc_decision {
     int class_index;                 /* index into the classes, -1 when abstaining */
     int n_classes;
     double proba[SKC_MAX_CLASSES];   /* vote scores over the predictions used (0 when abstaining) */
     int n_predictions;               /* predictions the vote read */
     double latency_ms;               /* onset to decision: samples * period + compute_ms */
-    double compute_ms;               /* compute of the prediction that decided */
-    double max_compute_ms;           /* slowest prediction of the contact */
+    double compute_ms;               /* compute of the update call that decided (its window
+                                        predictions, vote and rule) */
+    double max_compute_ms;           /* slowest update call of the contact that predicted */
     int64_t onset_sample;            /* stream position (samples since create / reset) */
     int64_t decided_sample;
     unsigned flags;                  /* SKC_FLAG_* seen while classifying the contact */
     int reason;                      /* SKC_REASON_* */
+    int exit_index;                  /* the exit that decided (0 for one classifier; an exit
+                                        cascade's 0 ... skc_n_exits() - 1), -1 when abstaining */
 } skc_decision;
 
 /* One robot state: pointers to SKC_N_JOINTS doubles each (libfranka's RobotState arrays'
@@ -113,6 +119,12 @@ SKC_API const char *skc_class_name(const skc_runtime *runtime, int index);
 SKC_API int skc_n_channels(const skc_runtime *runtime);
 SKC_API double skc_period_ms(const skc_runtime *runtime);
 SKC_API int skc_decimation(const skc_runtime *runtime);
+/* 1 for an exit cascade bundle, 0 for one classifier's vote. */
+SKC_API int skc_is_cascade(const skc_runtime *runtime);
+/* The exits (1 for one classifier) and an exit's decision time after the onset in ms
+ * (NaN out of range): a decision's exit_index indexes them. */
+SKC_API int skc_n_exits(const skc_runtime *runtime);
+SKC_API double skc_exit_ms(const skc_runtime *runtime, int index);
 /* 1 when updates allocate nothing (no TorchScript node), else 0. */
 SKC_API int skc_realtime_safe(const skc_runtime *runtime);
 /* A static text for a SKC_REASON_* ("history", "bad sample in window", ...; "" for none). */
