@@ -85,6 +85,7 @@ Exit::Exit(const json::Value &schedule, const json::Value &vote_spec, const json
 
 void Exit::start(std::int64_t onset) noexcept {
     next_end = onset + offset;
+    n_seen = 0;
     mark = SKC_REASON_NONE;
     vote.reset();
 }

@@ -45,18 +45,23 @@ public:
 
     // -- one contact --------------------------------------------------------------------
     void start(std::int64_t onset) noexcept;
-    // Not complete and not marked: its next window is still to predict.
-    bool active() const noexcept { return mark == 0 && vote.decision() < 0; }
-    bool complete() const noexcept { return vote.decision() >= 0; }
+    // Its vote decided (early rules, or its last window), or every window was reached
+    // (a marked exit's later windows are reached without being predicted).
+    bool complete() const noexcept { return vote.decision() >= 0 || n_seen == n_windows; }
     // The window ending at next_end, `first` its oldest sample (n_channels floats per
     // sample, samples in time order): model and vote. False when the output is not finite.
     bool predict(const float *first) noexcept;
-    // The window that ends at next_end is taken (predicted, or checked and refused).
-    void advance_window() noexcept { next_end += step; }
+    // The window that ends at next_end is reached (predicted, refused or, once the exit
+    // is marked, passed over).
+    void advance_window() noexcept {
+        next_end += step;
+        n_seen += 1;
+    }
 
     SequentialVote vote;
     std::int64_t next_end = 0;
-    int mark = 0;  // SKC_REASON_* that stops this exit (0: none)
+    int n_seen = 0;  // windows of the contact reached
+    int mark = 0;    // SKC_REASON_* of the window that could not be predicted (0: none)
 
 private:
     int n_channels_;

@@ -400,7 +400,11 @@ bool Runtime::Impl::advance(bool contact, bool rearm, Decision *out) noexcept {
     bool predicted = false;
     for (std::size_t k = current; k < exits.size(); ++k) {
         Exit &exit = exits[k];
-        while (exit.active() && exit.next_end <= clock) {
+        while (!exit.complete() && exit.next_end <= clock) {
+            if (exit.mark != SKC_REASON_NONE) {
+                exit.advance_window();  // its later windows are not predicted
+                continue;
+            }
             predict(exit);
             predicted = true;
         }
@@ -425,7 +429,8 @@ void Runtime::Impl::start(std::int64_t position) noexcept {
 }
 
 // The exit's window ending at next_end: refused (the exit marked) when it reaches before
-// the first sample or, under "abstain", holds a replaced or filled sample; else predicted.
+// the first sample or, under "abstain", holds a replaced or filled sample; else predicted
+// (marked when its output is not finite).
 void Runtime::Impl::predict(Exit &exit) noexcept {
     const std::int64_t end = exit.next_end;
     exit.advance_window();
@@ -443,18 +448,24 @@ void Runtime::Impl::predict(Exit &exit) noexcept {
         exit.mark = SKC_REASON_NOT_FINITE;
 }
 
-// The exits in order from the one the decision waits for: a marked one abstains, a
-// complete one decides (a vote bundle: its vote's class; a cascade: the rule, which may
-// go on to the next exit), an incomplete one waits.
+// The exits in order from the one the decision waits for. One classifier's vote: a
+// marked window abstains at once, its vote's decision decides. A cascade: an exit is
+// evaluated when its last window is reached: marked, it abstains; else the rule decides
+// or goes on to the next exit (a later exit's windows never matter to a contact an
+// earlier one decides).
 bool Runtime::Impl::resolve(Clock::time_point started, Decision *out) noexcept {
     const int n_exits = static_cast<int>(exits.size());
     while (current < n_exits) {
         const Exit &exit = exits[current];
-        if (exit.mark != SKC_REASON_NONE) {
+        if (!is_cascade && exit.mark != SKC_REASON_NONE) {
             finish(started, exit.mark, -1, out);
             return true;
         }
         if (!exit.complete()) return false;
+        if (exit.mark != SKC_REASON_NONE) {
+            finish(started, exit.mark, -1, out);
+            return true;
+        }
         int label = exit.vote.decision();
         if (is_cascade) {
             exit.vote.scores(scores.data());

@@ -1,5 +1,6 @@
 /* The C API from C: a clear error for a missing bundle and a bad policy; a bundle streamed
- * through skc_robot_tick at 1 kHz decides on the kept ticks only. */
+ * through skc_robot_tick at 1 kHz decides on the kept ticks only, each decision at one of
+ * the bundle's exits (exit 0 for one classifier) and no earlier than that exit's time. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -23,7 +24,7 @@ int main(int argc, char **argv) {
     skc_robot_state state;
     skc_decision decision;
     skc_status status;
-    int tick, decisions = 0, decimation, s, j;
+    int tick, decisions = 0, decimation, s, j, n_exits, k;
     if (argc != 2) {
         fprintf(stderr, "usage: %s BUNDLE\n", argv[0]);
         return 2;
@@ -42,6 +43,11 @@ int main(int argc, char **argv) {
     expect(skc_n_classes(runtime) >= 2 && skc_class_name(runtime, 0) != NULL, "class names");
     expect(skc_class_name(runtime, skc_n_classes(runtime)) == NULL, "no name out of range");
     expect(skc_realtime_safe(runtime) == 1, "a native bundle is real-time safe");
+    n_exits = skc_n_exits(runtime);
+    expect(n_exits >= 1 && (skc_is_cascade(runtime) || n_exits == 1), "one exit, or a cascade's");
+    for (k = 1; k < n_exits; ++k)
+        expect(skc_exit_ms(runtime, k) > skc_exit_ms(runtime, k - 1), "increasing exit times");
+    expect(skc_exit_ms(runtime, 0) > 0 && isnan(skc_exit_ms(runtime, n_exits)), "exit times");
     decimation = skc_decimation(runtime);
     expect(decimation >= 1, "a decimation");
     memset(&state, 0, sizeof state);
@@ -64,6 +70,12 @@ int main(int argc, char **argv) {
             expect(decision.class_index >= -1 && decision.class_index < skc_n_classes(runtime),
                    "a class index");
             expect(decision.onset_sample <= decision.decided_sample, "onset before decision");
+            if (decision.class_index >= 0)
+                expect(decision.exit_index >= 0 && decision.exit_index < n_exits &&
+                           decision.latency_ms >= skc_exit_ms(runtime, decision.exit_index) - 1e-9,
+                       "a decision at one of the exits, no earlier than its time");
+            else
+                expect(decision.exit_index == -1, "an abstention names no exit");
         }
     }
     skc_get_status(runtime, &status);
@@ -77,6 +89,6 @@ int main(int argc, char **argv) {
     expect(strcmp(skc_reason_text(SKC_REASON_HISTORY), "history") == 0, "reason text");
     skc_destroy(runtime);
     if (failures) return 1;
-    printf("ok: %d decisions\n", decisions);
+    printf("ok: %d decisions, %d exit(s)\n", decisions, n_exits);
     return 0;
 }

@@ -2,11 +2,14 @@
 // operator new / delete, malloc / calloc / realloc / free and pthread_mutex_lock of this
 // executable count their calls while the test streams samples (good ones, NaN, repeated and
 // skipped time stamps, gaps, missing fields) through a bundle under every bad-sample policy;
-// the counts must stay 0.
+// the counts must stay 0. A decision's exit must be one of the bundle's, and no earlier than
+// that exit's time; an exit cascade bundle must decide at more than one exit.
 #include <dlfcn.h>
 #include <pthread.h>
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <cstdio>
 #include <cstdlib>
 #include <new>
@@ -83,6 +86,11 @@ void expect(bool ok, const char *what) {
     }
 }
 
+// Decisions per exit (a cascade has at most this many exits here).
+constexpr int kMaxExits = 16;
+long per_exit[kMaxExits];
+long bad_exits = 0;
+
 // A stream of n samples at the bundle's rate: contacts of 60 samples every 150, bad samples
 // and time faults sprinkled in. Returns the decisions seen.
 long stream(skcontact::Runtime &runtime, int n, bool raw) {
@@ -119,6 +127,16 @@ long stream(skcontact::Runtime &runtime, int n, bool raw) {
                                      &decision);
         }
         decisions += decided;
+        if (decided && decision.class_index >= 0) {
+            const int k = decision.exit_index;
+            if (k < 0 || k >= runtime.n_exits() || k >= kMaxExits ||
+                !(decision.latency_ms >= runtime.exit_ms(k) - 1e-9))
+                ++bad_exits;
+            else
+                ++per_exit[k];
+        } else if (decided && decision.exit_index != -1) {
+            ++bad_exits;  // an abstention names no exit
+        }
         (void)runtime.status();
     }
     counting = false;
@@ -145,7 +163,9 @@ int main(int argc, char **argv) {
     expect(news >= 2 && mallocs >= 2 && locks == 1, "the counting allocator and lock count");
     news = mallocs = locks = 0;
 
+    int cascade_exits_used = 0;
     for (const char *policy : {"skip", "hold", "abstain"}) {
+        std::fill(std::begin(per_exit), std::end(per_exit), 0);
         skcontact::Options options;
         options.policy = skcontact::parse_policy(policy);
         counting = true;
@@ -167,6 +187,15 @@ int main(int argc, char **argv) {
             expect(mallocs == 0, "no malloc / free in update");
             expect(locks == 0, "no mutex lock in update");
         }
+        int exits_used = 0;
+        for (long count : per_exit) exits_used += count > 0;
+        std::printf("policy %s: decisions at %d of %d exits\n", policy, exits_used, runtime.n_exits());
+        expect(bad_exits == 0, "each decision at one of the exits, no earlier than its time");
+        if (runtime.cascade()) cascade_exits_used = std::max(cascade_exits_used, exits_used);
+    }
+    {
+        skcontact::Runtime runtime(argv[1]);
+        expect(!runtime.cascade() || cascade_exits_used >= 2, "a cascade decides at several exits");
     }
     if (failures) return 1;
     std::printf("ok\n");

@@ -4,7 +4,8 @@
 //   skcontact-replay --check BUNDLE              replay every golden stream of the bundle
 //
 // A decision line is "onset decided label p_1 ... p_k" (class probabilities in the bundle's
-// class order, 9 significant digits); an abstention is "onset decided - reason", the reason
+// class order, 9 significant digits), "onset decided label exit p_1 ... p_k" for an exit
+// cascade (the deciding exit's index); an abstention is "onset decided - reason", the reason
 // with underscores for spaces (history, bad_sample_in_window, model_output_not_finite).
 // The last line starts with '#': counts and the wall time of the update calls, in
 // microseconds, that brought a decision (decision_*) and of those that did not (update_*).
@@ -136,20 +137,39 @@ struct Golden {
     long long onset, decided;
     std::string label, reason;
     int n_predictions;
+    int exit = -1;  // -1: an abstention (empty), or no exit column
     std::vector<double> proba;
 };
 
-std::vector<Golden> read_decisions(const std::string &path, std::size_t n_classes) {
+struct Decisions {
+    bool has_exit = false;  // the file has an exit column (a cascade bundle's)
+    std::vector<Golden> rows;
+};
+
+// A decisions CSV: onset, decided, label, n_predictions, reason, p_1 ... p_k and, for an
+// exit cascade, exit; the columns found by name.
+Decisions read_decisions(const std::string &path, std::size_t n_classes) {
     std::ifstream file(path);
     if (!file) throw std::runtime_error("cannot read " + path);
     std::string line;
     if (!std::getline(file, line)) throw std::runtime_error(path + ": empty file");
     const auto header = split(line);
-    if (header.size() != 5 + n_classes || header[0] != "onset" || header[1] != "decided" ||
-        header[2] != "label" || header[3] != "n_predictions" || header[4] != "reason")
-        throw std::runtime_error(path + ": header onset,decided,label,n_predictions,reason,p_1.. p_" +
-                                 std::to_string(n_classes) + " expected");
-    std::vector<Golden> rows;
+    auto column = [&](const std::string &name) -> int {
+        const auto found = std::find(header.begin(), header.end(), name);
+        return found == header.end() ? -1 : static_cast<int>(found - header.begin());
+    };
+    const int onset = column("onset"), decided = column("decided"), label = column("label"),
+              n_predictions = column("n_predictions"), reason = column("reason"),
+              exit = column("exit");
+    std::vector<int> proba;
+    for (std::size_t k = 1; k <= n_classes; ++k) proba.push_back(column("p_" + std::to_string(k)));
+    const bool complete = std::min({onset, decided, label, n_predictions, reason,
+                                    *std::min_element(proba.begin(), proba.end())}) >= 0;
+    if (!complete || header.size() != 5 + n_classes + (exit >= 0 ? 1 : 0))
+        throw std::runtime_error(path + ": columns onset,decided,label,n_predictions,reason,p_1.. p_" +
+                                 std::to_string(n_classes) + " (and exit, for a cascade) expected");
+    Decisions decisions;
+    decisions.has_exit = exit >= 0;
     std::size_t number = 1;
     while (std::getline(file, line)) {
         ++number;
@@ -158,16 +178,17 @@ std::vector<Golden> read_decisions(const std::string &path, std::size_t n_classe
         const std::string where = path + " line " + std::to_string(number);
         if (f.size() != header.size()) throw std::runtime_error(where + ": wrong number of fields");
         Golden g;
-        g.onset = static_cast<long long>(parse_number(f[0], where));
-        g.decided = static_cast<long long>(parse_number(f[1], where));
-        g.label = f[2];
-        g.n_predictions = static_cast<int>(parse_number(f[3], where));
-        g.reason = f[4];
+        g.onset = static_cast<long long>(parse_number(f[onset], where));
+        g.decided = static_cast<long long>(parse_number(f[decided], where));
+        g.label = f[label];
+        g.n_predictions = static_cast<int>(parse_number(f[n_predictions], where));
+        g.reason = f[reason];
+        if (exit >= 0 && !f[exit].empty()) g.exit = static_cast<int>(parse_number(f[exit], where));
         if (!g.label.empty())
-            for (std::size_t k = 0; k < n_classes; ++k) g.proba.push_back(parse_number(f[5 + k], where));
-        rows.push_back(g);
+            for (int k : proba) g.proba.push_back(parse_number(f[k], where));
+        decisions.rows.push_back(g);
     }
-    return rows;
+    return decisions;
 }
 
 struct Replay {
@@ -237,6 +258,7 @@ void print_decisions(const skcontact::Runtime &runtime, const std::vector<Decisi
             line += "- " + reason_token(d.reason);
         } else {
             line += runtime.classes()[d.class_index];
+            if (runtime.cascade()) line += " " + std::to_string(d.exit_index);
             for (int k = 0; k < d.n_classes; ++k) {
                 std::snprintf(number, sizeof number, " %.9g", d.proba[k]);
                 line += number;
@@ -270,7 +292,10 @@ void print_summary(const skcontact::Runtime &runtime, const Replay &r, std::size
 
 // Compares with a golden decisions CSV; prints each mismatch to stderr; true when equal.
 bool compare(const skcontact::Runtime &runtime, const std::vector<Decision> &got,
-             const std::vector<Golden> &want, double tolerance, const std::string &name) {
+             const Decisions &golden, double tolerance, const std::string &name) {
+    if (runtime.cascade() && !golden.has_exit)
+        throw std::runtime_error(name + ": a cascade bundle's decisions CSV has an exit column");
+    const std::vector<Golden> &want = golden.rows;
     std::size_t bad = 0;
     auto report = [&](std::size_t i, const std::string &what) {
         if (++bad <= 20) std::cerr << name << ": decision " << i << ": " << what << "\n";
@@ -284,13 +309,16 @@ bool compare(const skcontact::Runtime &runtime, const std::vector<Decision> &got
         const Golden &g = want[i];
         const std::string label = d.class_index < 0 ? "" : runtime.classes()[d.class_index];
         const std::string reason = skc_reason_text(d.reason);
+        const bool same_exit = !golden.has_exit || d.exit_index == g.exit;
         if (d.onset_sample != g.onset || d.decided_sample != g.decided || label != g.label ||
-            d.n_predictions != g.n_predictions || reason != g.reason) {
+            d.n_predictions != g.n_predictions || reason != g.reason || !same_exit) {
             report(i, "got onset " + std::to_string(d.onset_sample) + " decided " +
                           std::to_string(d.decided_sample) + " label '" + label + "' n_predictions " +
-                          std::to_string(d.n_predictions) + " reason '" + reason + "', golden " +
-                          std::to_string(g.onset) + " " + std::to_string(g.decided) + " '" + g.label +
-                          "' " + std::to_string(g.n_predictions) + " '" + g.reason + "'");
+                          std::to_string(d.n_predictions) + " reason '" + reason + "' exit " +
+                          std::to_string(d.exit_index) + ", golden " + std::to_string(g.onset) +
+                          " " + std::to_string(g.decided) + " '" + g.label + "' " +
+                          std::to_string(g.n_predictions) + " '" + g.reason + "' " +
+                          std::to_string(g.exit));
             continue;
         }
         for (std::size_t k = 0; k < g.proba.size(); ++k) {
