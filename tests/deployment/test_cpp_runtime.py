@@ -10,7 +10,8 @@ golden streams the package never saw (fresh simulations, one with bad samples), 
 every distinct deployable row of ``skcontact.presets.builtin_recommendations()``, the
 100 ms human-recall configuration under a ``RecallGuarantee`` calibrated on the benchmark
 split, and the paper's ConvTran (its architecture, windows and vote; one epoch on a few
-recordings).
+recordings). Exit cascades (schema-2 bundles, a guarded one too) decide every golden
+stream as the Python stream did, exit by exit; a schema-1 bundle still reads.
 The allocation-counting test is a ctest test of the same build (run here too).
 """
 
@@ -27,6 +28,7 @@ import pytest
 from sklearn.frozen import FrozenEstimator
 
 from skcontact import ContactClassifier
+from skcontact.cascade import ExitCascade
 from skcontact.classifiers.convolution_based import (
     HydraClassifier,
     default_hydra_head,
@@ -164,8 +166,9 @@ def check_torch(name, build):
 
 
 # -- the tests ---------------------------------------------------------------------------
-def parse_lines(stdout, n_classes):
-    """skcontact-replay's decision lines as (onset, decided, label, reason, proba)."""
+def parse_lines(stdout, n_classes, cascade=False):
+    """skcontact-replay's decision lines as (onset, decided, label, reason, proba, exit)
+    (a cascade's lines carry the exit after the label; exit None otherwise)."""
     lines = stdout.strip().splitlines()
     assert lines[-1].startswith("# ")
     rows = []
@@ -173,37 +176,52 @@ def parse_lines(stdout, n_classes):
         fields = line.split()
         onset, decided, label = int(fields[0]), int(fields[1]), fields[2]
         if label == "-":
-            rows.append((onset, decided, None, fields[3].replace("_", " "), None))
+            rows.append((onset, decided, None, fields[3].replace("_", " "), None, None))
         else:
-            assert len(fields) == 3 + n_classes
-            rows.append((onset, decided, label, None, np.array(fields[3:], dtype=float)))
+            first = 4 if cascade else 3
+            assert len(fields) == first + n_classes
+            rows.append((onset, decided, label, None, np.array(fields[first:], dtype=float),
+                         int(fields[3]) if cascade else None))
     return rows, dict(zip(lines[-1].split()[1::2], lines[-1].split()[2::2], strict=True))
 
 
-def assert_same(rows, golden):
+def golden_exits(path):
+    """The ``exit`` column of a cascade bundle's decisions CSV (None: an abstention)."""
+    with open(path) as file:
+        header = file.readline().strip().split(",")
+        column = header.index("exit")
+        return [int(f) if (f := line.rstrip("\n").split(",")[column]) else None
+                for line in file if line.strip()]
+
+
+def assert_same(rows, golden, exits=None):
     assert len(rows) == len(golden)
-    for (onset, decided, label, reason, proba), want in zip(rows, golden, strict=True):
+    for (onset, decided, label, reason, proba, _), want in zip(rows, golden, strict=True):
         assert (onset, decided, label, reason) == (
             want["onset"], want["decided"], want["label"], want["reason"])
         if proba is not None:
             np.testing.assert_allclose(proba, want["proba"], atol=TOLERANCE, rtol=0)
+    if exits is not None:
+        assert [row[-1] for row in rows] == exits
 
 
 def assert_replays_the_golden_decisions(folder, build):
     """``--check`` and the printed decision lines of every golden stream: the golden
-    decisions exactly, probabilities within :data:`TOLERANCE`."""
+    decisions exactly (a cascade's exits too), probabilities within :data:`TOLERANCE`."""
     done = replay(build, "--check", folder)
     assert done.returncode == 0, done.stderr
     manifest_goldens = sorted((folder / "golden").glob("decisions_*.csv"))
     assert done.stderr.count("equal") == len(manifest_goldens) >= 4
     # the printed decisions, read back here, are the golden ones too
-    n_classes = len(json.loads((folder / "manifest.json").read_text())["classes"])
+    manifest = json.loads((folder / "manifest.json").read_text())
+    n_classes, cascade = len(manifest["classes"]), manifest.get("decision") == "cascade"
     total = 0
     for i, stream in enumerate(sorted((folder / "golden").glob("stream_*.csv"))):
         done = replay(build, folder, stream)
         assert done.returncode == 0, done.stderr
-        rows, summary = parse_lines(done.stdout, n_classes)
-        assert_same(rows, read_decisions_csv(folder / "golden" / f"decisions_{i:03d}.csv"))
+        rows, summary = parse_lines(done.stdout, n_classes, cascade)
+        golden = folder / "golden" / f"decisions_{i:03d}.csv"
+        assert_same(rows, read_decisions_csv(golden), golden_exits(golden) if cascade else None)
         assert float(summary["decision_p99_us"]) > 0 and int(summary["decisions"]) == len(rows)
         total += len(rows)
     assert total >= 6  # two contacts per stream, re-armed after each
@@ -385,5 +403,133 @@ def test_updates_allocate_nothing(cpp_build, bundles):
         pytest.skip("the build has no tests (SKCONTACT_BUILD_TESTS=OFF)")
     done = subprocess.run([str(test), str(bundles["guarded"])], capture_output=True,
                           text=True, timeout=300)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert done.stdout.count("0 new/delete, 0 malloc/free, 0 mutex locks") == 6
+
+
+# -- exit cascades (schema 2) --------------------------------------------------------------
+#: The stopping thresholds the test cascades may pick (fixed before the data are seen).
+CASCADE_THRESHOLDS = (0.95, 0.9, 0.8, 0.7, 0.6)
+#: The golden exits' probabilities keep at least this distance from the rule's thresholds,
+#: so that a last-bit difference of a float32 model cannot flip a stop.
+RULE_MARGIN = 1e-4
+
+
+def exit_cascade(recall=None):
+    """Graded Hydra at 25 and 50 ms (the whole prefix) and at 75 ms (9 sliding windows,
+    soft vote), calibrated on half of the recordings."""
+    exits = [decide_at(25, hydra(True), prefix=True, random_state=0),
+             decide_at(50, hydra(True), prefix=True, random_state=0),
+             decide_at(75, hydra(True), random_state=0)]
+    return ExitCascade(exits, cv=0.5, max_excess_error=0.2, confidence=0.8,
+                       thresholds=CASCADE_THRESHOLDS, recall=recall, random_state=0)
+
+
+@pytest.fixture(scope="module")
+def cascades(contacts, streams, tmp_path_factory):
+    """name: (fitted ExitCascade, its bundle)."""
+    X, y, groups = contacts
+    root = tmp_path_factory.mktemp("cascades")
+    out = {}
+    for name, recall in (("cascade", None), ("guarded cascade", 0.8)):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)  # few calibration recordings
+            model = exit_cascade(recall).fit(X, y, groups=groups)
+        out[name] = model, export_bundle(model, root / name.replace(" ", "_"), golden=streams)
+    return out
+
+
+def rule_margin(model, streams):
+    """The smallest distance of any exit's vote scores on the streams (each exit streamed
+    alone: the same windows) from the cascade's threshold and guard threshold."""
+    margins = []
+    for exit_ in model.exits_:
+        for stream in streams:
+            for d in StreamingClassifier(exit_).replay(stream):
+                margins.append(abs(d.proba.max() - model.threshold_))
+                if model.guard_threshold_ is not None:
+                    target = list(model.classes_).index(model.target_class)
+                    margins.append(abs(d.proba[target] - model.guard_threshold_))
+    return min(margins)
+
+
+@pytest.mark.parametrize("name", ["cascade", "guarded cascade"])
+def test_the_cpp_runtime_decides_cascades_as_the_python_stream(name, cascades, streams,
+                                                               cpp_build, tmp_path):
+    """Every golden stream (clean and with bad samples) decided as the Python stream did:
+    the same exits, classes, samples and probabilities, under every bad-sample policy."""
+    model, folder = cascades[name]
+    manifest = json.loads((folder / "manifest.json").read_text())
+    assert (manifest["schema_version"], manifest["decision"]) == (2, "cascade")
+    spec = manifest["cascade"]
+    assert spec["threshold"] == model.threshold_ < 1  # early stops are possible
+    assert (spec["guard_threshold"] is None) == (name == "cascade")
+    assert rule_margin(model, streams) > RULE_MARGIN
+    assert_replays_the_golden_decisions(folder, cpp_build)
+    goldens = sorted((folder / "golden").glob("decisions_*.csv"))
+    exits = {e for g in goldens for e in golden_exits(g) if e is not None}
+    assert len(exits) >= 2, f"the golden decisions come from exits {exits} only"
+    bad = folder / manifest["golden"][-1]["stream"]
+    for policy in ("skip", "abstain"):  # the bundle's own policy is "hold"
+        want = StreamingClassifier(model, on_bad_sample=policy).replay(streams[-1])
+        golden = write_decisions_csv(tmp_path / f"{policy}.csv", want, len(model.classes_))
+        done = replay(cpp_build, "--policy", policy, "--golden", golden, folder, bad)
+        assert done.returncode == 0 and "equal" in done.stderr, done.stderr
+        rows, _ = parse_lines(replay(cpp_build, "--policy", policy, folder, bad).stdout,
+                              len(model.classes_), cascade=True)
+        assert [row[-1] for row in rows] == [d.exit for d in want]
+
+
+def test_a_schema_1_bundle_still_reads(bundles, cpp_build, tmp_path):
+    """A one-classifier bundle written as schema 1 (no "decision") decides as before."""
+    folder = tmp_path / "v1"
+    shutil.copytree(bundles["guarded"], folder)
+    manifest = json.loads((folder / "manifest.json").read_text())
+    assert (manifest["schema_version"], manifest["decision"]) == (2, "vote")
+    del manifest["decision"]
+    manifest["schema_version"] = 1
+    (folder / "manifest.json").write_text(json.dumps(manifest))
+    assert_replays_the_golden_decisions(folder, cpp_build)
+
+
+def edited(folder, tmp_path, edit):
+    """A copy of the bundle with its manifest edited in place by ``edit(manifest)``."""
+    copy = tmp_path / "edited"
+    shutil.rmtree(copy, ignore_errors=True)
+    shutil.copytree(folder, copy)
+    manifest = json.loads((copy / "manifest.json").read_text())
+    edit(manifest)
+    (copy / "manifest.json").write_text(json.dumps(manifest))
+    return copy
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda m: m.update(schema_version=3), "reads schema versions 1 to 2, the bundle has 3"),
+    (lambda m: m.update(decision="tree"), "manifest.decision: 'vote' or 'cascade' expected"),
+    (lambda m: m["cascade"]["exits"][1]["vote"].update(early_stop=True),
+     "manifest.cascade.exits[1].vote: a cascade exit's vote has no early rules"),
+    (lambda m: m["cascade"]["exit_ms"].__setitem__(1, 55.0),
+     "manifest.cascade.exits[1].decision_ms: equal to exit_ms[1] expected"),
+    (lambda m: m["cascade"]["exits"][2]["schedule"].update(onset_index=30),
+     "manifest.cascade.exits[2].schedule.onset_index: every exit's onset_index equal"),
+    (lambda m: m["cascade"].update(guard_threshold=0.1),
+     "manifest.cascade: guard_threshold, target_index and target_class are all null"),
+    (lambda m: m.update(vote={"kind": "soft"}), "manifest.vote: null expected in a cascade"),
+])
+def test_a_broken_cascade_bundle_is_refused_naming_the_field(edit, message, cascades,
+                                                             cpp_build, tmp_path):
+    folder = edited(cascades["cascade"][1], tmp_path, edit)
+    done = replay(cpp_build, folder, folder / "golden" / "stream_000.csv")
+    assert done.returncode == 2 and message in done.stderr, done.stderr
+
+
+def test_cascade_updates_allocate_nothing(cpp_build, cascades):
+    """The counting-allocator test on a cascade bundle: nothing allocated per sample, and
+    decisions at more than one exit, each no earlier than its exit's time."""
+    test = cpp_build / "skcontact-test-no-allocation"
+    if not test.is_file():
+        pytest.skip("the build has no tests (SKCONTACT_BUILD_TESTS=OFF)")
+    done = subprocess.run([str(test), str(cascades["guarded cascade"][1])],
+                          capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stdout + done.stderr
     assert done.stdout.count("0 new/delete, 0 malloc/free, 0 mutex locks") == 6
