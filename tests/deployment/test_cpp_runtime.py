@@ -15,6 +15,7 @@ stream as the Python stream did, exit by exit; a schema-1 bundle still reads.
 The allocation-counting test is a ctest test of the same build (run here too).
 """
 
+import importlib.util
 import json
 import os
 import shutil
@@ -28,7 +29,6 @@ import pytest
 from sklearn.frozen import FrozenEstimator
 
 from skcontact import ContactClassifier
-from skcontact.cascade import ExitCascade
 from skcontact.classifiers.convolution_based import (
     HydraClassifier,
     default_hydra_head,
@@ -408,49 +408,31 @@ def test_updates_allocate_nothing(cpp_build, bundles):
 
 
 # -- exit cascades (schema 2) --------------------------------------------------------------
-#: The stopping thresholds the test cascades may pick (fixed before the data are seen).
-CASCADE_THRESHOLDS = (0.95, 0.9, 0.8, 0.7, 0.6)
-#: The golden exits' probabilities keep at least this distance from the rule's thresholds,
-#: so that a last-bit difference of a float32 model cannot flip a stop.
-RULE_MARGIN = 1e-4
-
-
-def exit_cascade(recall=None):
-    """Graded Hydra at 25 and 50 ms (the whole prefix) and at 75 ms (9 sliding windows,
-    soft vote), calibrated on half of the recordings."""
-    exits = [decide_at(25, hydra(True), prefix=True, random_state=0),
-             decide_at(50, hydra(True), prefix=True, random_state=0),
-             decide_at(75, hydra(True), random_state=0)]
-    return ExitCascade(exits, cv=0.5, max_excess_error=0.2, confidence=0.8,
-                       thresholds=CASCADE_THRESHOLDS, recall=recall, random_state=0)
+def bundle_maker():
+    """The script that writes the ctest bundles (its cascade and margin check are shared)."""
+    path = cpp_dir() / "tests" / "make_test_bundle.py"
+    spec = importlib.util.spec_from_file_location("make_test_bundle", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 @pytest.fixture(scope="module")
 def cascades(contacts, streams, tmp_path_factory):
-    """name: (fitted ExitCascade, its bundle)."""
+    """name: (fitted ExitCascade, its bundle): the ctest bundle's cascade, without and
+    with its recall guard, on the 160 contacts, exported with the fresh streams."""
     X, y, groups = contacts
+    maker = bundle_maker()
     root = tmp_path_factory.mktemp("cascades")
     out = {}
     for name, recall in (("cascade", None), ("guarded cascade", 0.8)):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)  # few calibration recordings
-            model = exit_cascade(recall).fit(X, y, groups=groups)
+            model = maker.exit_cascade(recall).fit(X, y, groups=groups)
+        # no float32 rounding can flip a stop on these streams
+        assert maker.rule_margin(model, streams) > maker.RULE_MARGIN
         out[name] = model, export_bundle(model, root / name.replace(" ", "_"), golden=streams)
     return out
-
-
-def rule_margin(model, streams):
-    """The smallest distance of any exit's vote scores on the streams (each exit streamed
-    alone: the same windows) from the cascade's threshold and guard threshold."""
-    margins = []
-    for exit_ in model.exits_:
-        for stream in streams:
-            for d in StreamingClassifier(exit_).replay(stream):
-                margins.append(abs(d.proba.max() - model.threshold_))
-                if model.guard_threshold_ is not None:
-                    target = list(model.classes_).index(model.target_class)
-                    margins.append(abs(d.proba[target] - model.guard_threshold_))
-    return min(margins)
 
 
 @pytest.mark.parametrize("name", ["cascade", "guarded cascade"])
@@ -464,7 +446,6 @@ def test_the_cpp_runtime_decides_cascades_as_the_python_stream(name, cascades, s
     spec = manifest["cascade"]
     assert spec["threshold"] == model.threshold_ < 1  # early stops are possible
     assert (spec["guard_threshold"] is None) == (name == "cascade")
-    assert rule_margin(model, streams) > RULE_MARGIN
     assert_replays_the_golden_decisions(folder, cpp_build)
     goldens = sorted((folder / "golden").glob("decisions_*.csv"))
     exits = {e for g in goldens for e in golden_exits(g) if e is not None}
