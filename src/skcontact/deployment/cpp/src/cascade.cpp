@@ -9,13 +9,6 @@ namespace skcontact {
 
 namespace {
 
-int argmax(const double *v, int n) noexcept {  // first maximum
-    int best = 0;
-    for (int i = 1; i < n; ++i)
-        if (v[i] > v[best]) best = i;
-    return best;
-}
-
 // A number or null (null: `otherwise`).
 double number_or(const json::Value &spec, const char *key, const std::string &path,
                  double otherwise) {

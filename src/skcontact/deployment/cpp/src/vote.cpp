@@ -7,14 +7,6 @@ namespace skcontact {
 namespace {
 // the exact early stop of a soft vote stops only with this much to spare (voting._SOFT_SLACK)
 constexpr double kSoftSlack = 1e-9;
-
-template <typename T>
-int argmax(const T *v, int n) noexcept {  // first maximum
-    int best = 0;
-    for (int i = 1; i < n; ++i)
-        if (v[i] > v[best]) best = i;
-    return best;
-}
 }  // namespace
 
 SequentialVote::SequentialVote(const VoteRules &rules)

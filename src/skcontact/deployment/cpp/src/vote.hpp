@@ -7,6 +7,15 @@
 
 namespace skcontact {
 
+// The index of the first maximum of v[0 .. n) (numpy's argmax; ties to the lowest index).
+template <typename T>
+int argmax(const T *v, int n) noexcept {
+    int best = 0;
+    for (int i = 1; i < n; ++i)
+        if (v[i] > v[best]) best = i;
+    return best;
+}
+
 struct VoteRules {
     bool hard = true;             // "hard": arg-max votes; "soft": mean probabilities
     int n_votes = 1;              // n_predictions
