@@ -289,11 +289,18 @@ def test_the_packages_configurations_replay_equal(name, streams, cpp_build, tmp_
     if name == "paper convtran":  # the paper's vote: 15 windows of 40 samples
         assert (manifest["schedule"]["n_windows"], manifest["schedule"]["length"]) == (15, 40)
     assert_replays_the_golden_decisions(folder, cpp_build)
-    bad = folder / manifest["golden"][-1]["stream"]
-    for policy in ("skip", "abstain"):  # the bundle's own policy is "hold"
-        want = StreamingClassifier(model, on_bad_sample=policy).replay(streams[-1])
+    assert_the_other_policies_replay_equal(model, folder, streams[-1], cpp_build, tmp_path)
+
+
+def assert_the_other_policies_replay_equal(model, folder, bad, build, tmp_path):
+    """The bad stream (the bundle's last golden one) under "skip" and "abstain" (the
+    bundle's own policy is "hold"): the Python stream's decisions (a cascade's exits
+    too)."""
+    bad_file = folder / json.loads((folder / "manifest.json").read_text())["golden"][-1]["stream"]
+    for policy in ("skip", "abstain"):
+        want = StreamingClassifier(model, on_bad_sample=policy).replay(bad)
         golden = write_decisions_csv(tmp_path / f"{policy}.csv", want, len(model.classes_))
-        done = replay(cpp_build, "--policy", policy, "--golden", golden, folder, bad)
+        done = replay(build, "--policy", policy, "--golden", golden, folder, bad_file)
         assert done.returncode == 0 and "equal" in done.stderr, done.stderr
 
 
@@ -450,15 +457,7 @@ def test_the_cpp_runtime_decides_cascades_as_the_python_stream(name, cascades, s
     goldens = sorted((folder / "golden").glob("decisions_*.csv"))
     exits = {e for g in goldens for e in golden_exits(g) if e is not None}
     assert len(exits) >= 2, f"the golden decisions come from exits {exits} only"
-    bad = folder / manifest["golden"][-1]["stream"]
-    for policy in ("skip", "abstain"):  # the bundle's own policy is "hold"
-        want = StreamingClassifier(model, on_bad_sample=policy).replay(streams[-1])
-        golden = write_decisions_csv(tmp_path / f"{policy}.csv", want, len(model.classes_))
-        done = replay(cpp_build, "--policy", policy, "--golden", golden, folder, bad)
-        assert done.returncode == 0 and "equal" in done.stderr, done.stderr
-        rows, _ = parse_lines(replay(cpp_build, "--policy", policy, folder, bad).stdout,
-                              len(model.classes_), cascade=True)
-        assert [row[-1] for row in rows] == [d.exit for d in want]
+    assert_the_other_policies_replay_equal(model, folder, streams[-1], cpp_build, tmp_path)
 
 
 def test_a_schema_1_bundle_still_reads(bundles, cpp_build, tmp_path):
