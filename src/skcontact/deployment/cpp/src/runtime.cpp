@@ -420,7 +420,7 @@ void Runtime::Impl::start(std::int64_t position) noexcept {
     current = 0;
     max_ms = 0.0;
     flags = 0;
-    std::int64_t reach = position;  // where the earliest first window starts
+    std::int64_t reach = std::numeric_limits<std::int64_t>::max();  // the earliest window start
     for (Exit &exit : exits) {
         exit.start(position);
         reach = std::min(reach, exit.next_end - exit.length);
