@@ -29,6 +29,7 @@ import pytest
 from sklearn.frozen import FrozenEstimator
 
 from skcontact import ContactClassifier
+from skcontact.cascade import ExitCascade
 from skcontact.classifiers.convolution_based import (
     HydraClassifier,
     default_hydra_head,
@@ -185,24 +186,14 @@ def parse_lines(stdout, n_classes, cascade=False):
     return rows, dict(zip(lines[-1].split()[1::2], lines[-1].split()[2::2], strict=True))
 
 
-def golden_exits(path):
-    """The ``exit`` column of a cascade bundle's decisions CSV (None: an abstention)."""
-    with open(path) as file:
-        header = file.readline().strip().split(",")
-        column = header.index("exit")
-        return [int(f) if (f := line.rstrip("\n").split(",")[column]) else None
-                for line in file if line.strip()]
-
-
-def assert_same(rows, golden, exits=None):
+def assert_same(rows, golden):
+    """The replay's rows are the golden decisions (a cascade's exits too)."""
     assert len(rows) == len(golden)
-    for (onset, decided, label, reason, proba, _), want in zip(rows, golden, strict=True):
-        assert (onset, decided, label, reason) == (
-            want["onset"], want["decided"], want["label"], want["reason"])
+    for (onset, decided, label, reason, proba, exit_), want in zip(rows, golden, strict=True):
+        assert (onset, decided, label, reason, exit_) == (
+            want["onset"], want["decided"], want["label"], want["reason"], want.get("exit"))
         if proba is not None:
             np.testing.assert_allclose(proba, want["proba"], atol=TOLERANCE, rtol=0)
-    if exits is not None:
-        assert [row[-1] for row in rows] == exits
 
 
 def assert_replays_the_golden_decisions(folder, build):
@@ -220,8 +211,9 @@ def assert_replays_the_golden_decisions(folder, build):
         done = replay(build, folder, stream)
         assert done.returncode == 0, done.stderr
         rows, summary = parse_lines(done.stdout, n_classes, cascade)
-        golden = folder / "golden" / f"decisions_{i:03d}.csv"
-        assert_same(rows, read_decisions_csv(golden), golden_exits(golden) if cascade else None)
+        golden = read_decisions_csv(folder / "golden" / f"decisions_{i:03d}.csv")
+        assert all(("exit" in row) == cascade for row in golden)
+        assert_same(rows, golden)
         assert float(summary["decision_p99_us"]) > 0 and int(summary["decisions"]) == len(rows)
         total += len(rows)
     assert total >= 6  # two contacts per stream, re-armed after each
@@ -299,7 +291,8 @@ def assert_the_other_policies_replay_equal(model, folder, bad, build, tmp_path):
     bad_file = folder / json.loads((folder / "manifest.json").read_text())["golden"][-1]["stream"]
     for policy in ("skip", "abstain"):
         want = StreamingClassifier(model, on_bad_sample=policy).replay(bad)
-        golden = write_decisions_csv(tmp_path / f"{policy}.csv", want, len(model.classes_))
+        golden = write_decisions_csv(tmp_path / f"{policy}.csv", want, len(model.classes_),
+                                     exits=isinstance(model, ExitCascade))
         done = replay(build, "--policy", policy, "--golden", golden, folder, bad_file)
         assert done.returncode == 0 and "equal" in done.stderr, done.stderr
 
@@ -455,7 +448,7 @@ def test_the_cpp_runtime_decides_cascades_as_the_python_stream(name, cascades, s
     assert (spec["guard_threshold"] is None) == (name == "cascade")
     assert_replays_the_golden_decisions(folder, cpp_build)
     goldens = sorted((folder / "golden").glob("decisions_*.csv"))
-    exits = {e for g in goldens for e in golden_exits(g) if e is not None}
+    exits = {row["exit"] for g in goldens for row in read_decisions_csv(g)} - {None}
     assert len(exits) >= 2, f"the golden decisions come from exits {exits} only"
     assert_the_other_policies_replay_equal(model, folder, streams[-1], cpp_build, tmp_path)
 

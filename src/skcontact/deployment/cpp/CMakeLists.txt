@@ -115,16 +115,22 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/skcontactConfig.cmake
 # -- tests ---------------------------------------------------------------------------------
 if(SKCONTACT_BUILD_TESTS)
   enable_testing()
+  # one classifier (a Hydra's sliding vote) and an exit cascade (three Hydras, a recall guard)
   set(_skcontact_bundle ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/hydra_bundle)
+  set(_skcontact_cascade ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/cascade_bundle)
   add_executable(skcontact-test-no-allocation tests/test_no_allocation.cpp)
   target_link_libraries(skcontact-test-no-allocation PRIVATE skcontact_runtime ${CMAKE_DL_LIBS})
   set_target_properties(skcontact-test-no-allocation PROPERTIES ENABLE_EXPORTS ON)
   add_test(NAME no_allocation_in_update COMMAND skcontact-test-no-allocation ${_skcontact_bundle})
+  add_test(NAME no_allocation_in_cascade_update COMMAND skcontact-test-no-allocation
+           ${_skcontact_cascade})
   add_executable(skcontact-test-c-api tests/test_c_api.c)
   target_link_libraries(skcontact-test-c-api PRIVATE skcontact_runtime m)
   add_test(NAME c_api COMMAND skcontact-test-c-api ${_skcontact_bundle})
+  add_test(NAME c_api_cascade COMMAND skcontact-test-c-api ${_skcontact_cascade})
   if(SKCONTACT_BUILD_TOOLS)
     add_test(NAME golden_replay COMMAND skcontact-replay --check ${_skcontact_bundle})
+    add_test(NAME cascade_golden_replay COMMAND skcontact-replay --check ${_skcontact_cascade})
     # the bad stream as 1 kHz robot states (the dropped ticks NaN): the same decisions
     add_test(NAME robot_rate_replay COMMAND skcontact-replay --robot-rate --quiet
              --golden ${_skcontact_bundle}/golden/decisions_001.csv

@@ -10,8 +10,9 @@ stream with the bundle's policy ("hold"); the decisions of "skip" and "abstain" 
 to the manifest's ``golden`` list, made by :class:`StreamingClassifier` as the exporter's.
 
 ``cascade_bundle``: an :class:`~skcontact.cascade.ExitCascade` of graded Hydras at 25 and
-50 ms (the whole prefix) and 75 ms (the 9 sliding windows), calibrated on half of the same
-100 contacts' recordings with a recall guard on ``human``, the same streams and policies.
+50 ms (the whole prefix) and 75 ms (the 9 sliding windows), fitted on half of the
+recordings of 160 training contacts and calibrated on the other half with a recall guard
+on ``human``; the same streams and policies.
 The exits' vote scores on the streams keep at least :data:`RULE_MARGIN` from the rule's
 thresholds (checked here), so that no float32 rounding can flip a stop.
 
@@ -55,12 +56,12 @@ def short_stream(seed: int = 0) -> dict:
     return stream
 
 
-def training_contacts():
-    """100 contacts of the built-in training split (X, y, groups)."""
+def training_contacts(n: int):
+    """n contacts of the built-in training split (X, y, groups)."""
     from skcontact.datasets import load_panda_contacts
 
     data = load_panda_contacts("train")
-    chosen = np.sort(np.random.default_rng(0).choice(len(data.y), 100, replace=False))
+    chosen = np.sort(np.random.default_rng(0).choice(len(data.y), n, replace=False))
     return data.X[chosen], np.asarray(data.y)[chosen], np.asarray(data.groups)[chosen]
 
 
@@ -91,7 +92,8 @@ def write_bundle(model, folder: Path) -> None:
     for policy in ("skip", "abstain"):
         name = f"golden/decisions_{len(manifest['golden']):03d}.csv"
         decisions = StreamingClassifier(model, on_bad_sample=policy).replay(bad)
-        write_decisions_csv(folder / name, decisions, len(manifest["classes"]))
+        write_decisions_csv(folder / name, decisions, len(manifest["classes"]),
+                            exits=manifest["decision"] == "cascade")
         manifest["golden"].append({"stream": "golden/stream_001.csv", "decisions": name,
                                    "policy": policy, "note": "the bad stream, another policy"})
     (folder / "manifest.json").write_text(json.dumps(manifest, indent=1) + "\n")
@@ -116,7 +118,7 @@ def rule_margin(cascade, streams) -> float:
 def main(folder: Path) -> None:
     from skcontact.presets import decide_at
 
-    X, y, groups = training_contacts()
+    X, y, groups = training_contacts(100)
     write_bundle(decide_at(75, graded_hydra(), random_state=0).fit(X, y, groups=groups),
                  folder)
 
@@ -139,7 +141,7 @@ def main_cascade(folder: Path) -> None:
 
     from skcontact.deployment import with_bad_samples
 
-    X, y, groups = training_contacts()
+    X, y, groups = training_contacts(160)  # enough human recordings for the guard
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)  # few calibration recordings
         cascade = exit_cascade(recall=0.8).fit(X, y, groups=groups)
