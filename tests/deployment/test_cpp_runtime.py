@@ -10,9 +10,10 @@ golden streams the package never saw (fresh simulations, one with bad samples), 
 every distinct deployable row of ``skcontact.presets.builtin_recommendations()``, the
 100 ms human-recall configuration under a ``RecallGuarantee`` calibrated on the benchmark
 split, and the paper's ConvTran (its architecture, windows and vote; one epoch on a few
-recordings). Exit cascades (schema-2 bundles, a guarded one too) decide every golden
-stream as the Python stream did, exit by exit; a schema-1 bundle still reads.
-The allocation-counting test is a ctest test of the same build (run here too).
+recordings). Exit cascades (schema-2 bundles: a guarded one, one with a TorchScript exit)
+decide every golden stream as the Python stream did, exit by exit; a schema-1 bundle
+still reads. The allocation-counting test is a ctest test of the same build (run here
+too).
 """
 
 import importlib.util
@@ -506,3 +507,31 @@ def test_cascade_updates_allocate_nothing(cpp_build, cascades):
                           capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stdout + done.stderr
     assert done.stdout.count("0 new/delete, 0 malloc/free, 0 mutex locks") == 6
+
+
+def test_a_cascade_with_a_torchscript_exit_replays_equal(contacts, streams, cpp_build,
+                                                         tmp_path):
+    """A Hydra exit at 25 ms and a ConvTran exit at 50 ms (a TorchScript node, through
+    libtorch): the golden decisions, and the runtime says it is not real-time safe."""
+    check_torch("convtran", cpp_build)
+    X, y, groups = contacts
+    maker = bundle_maker()
+    convtran = ConvTranClassifier(module__emb_size=4, module__dim_ff=16, max_epochs=2,
+                                  batch_size=16, lr=1e-2, verbose=0, random_state=0)
+    model = ExitCascade([decide_at(25, hydra(True), prefix=True, random_state=0),
+                         decide_at(50, convtran, prefix=True, random_state=0)],
+                        cv=0.5, max_excess_error=0.2, confidence=0.8,
+                        thresholds=maker.CASCADE_THRESHOLDS, random_state=0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # few calibration recordings
+        model.fit(X, y, groups=groups)
+    assert maker.rule_margin(model, streams) > maker.RULE_MARGIN
+    folder = export_bundle(model, tmp_path / "bundle", golden=streams)
+    exits = json.loads((folder / "manifest.json").read_text())["cascade"]["exits"]
+    assert [e["model"]["realtime_safe"] for e in exits] == [True, False]
+    decided_at = {row["exit"] for g in sorted((folder / "golden").glob("decisions_*.csv"))
+                  for row in read_decisions_csv(g)}
+    assert 1 in decided_at  # the TorchScript exit decides some contacts
+    assert_replays_the_golden_decisions(folder, cpp_build)
+    done = replay(cpp_build, folder, folder / "golden" / "stream_000.csv")
+    assert done.stdout.split()[-1] == "0"  # realtime_safe 0: libtorch allocates
