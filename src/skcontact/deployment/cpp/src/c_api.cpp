@@ -96,7 +96,9 @@ const char *skc_class_name(const skc_runtime *runtime, int index) {
 int skc_n_channels(const skc_runtime *runtime) { return runtime ? runtime->runtime.n_channels() : 0; }
 double skc_period_ms(const skc_runtime *runtime) { return runtime ? runtime->runtime.period_ms() : 0.0; }
 int skc_decimation(const skc_runtime *runtime) { return runtime ? runtime->runtime.decimation() : 0; }
-int skc_is_cascade(const skc_runtime *runtime) { return runtime && runtime->runtime.cascade() ? 1 : 0; }
+int skc_is_cascade(const skc_runtime *runtime) {
+    return runtime && runtime->runtime.cascade() ? 1 : 0;
+}
 int skc_n_exits(const skc_runtime *runtime) { return runtime ? runtime->runtime.n_exits() : 0; }
 double skc_exit_ms(const skc_runtime *runtime, int index) {
     return runtime ? runtime->runtime.exit_ms(index) : std::nan("");

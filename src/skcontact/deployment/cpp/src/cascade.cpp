@@ -63,8 +63,8 @@ Cascade read_cascade(const json::Value &spec, const std::string &path,
     const auto &exits = m::at(spec, "exits", path).array(path + ".exits");
     if (exits.empty() || exits.size() != cascade.exit_ms.size())
         m::invalid(path + ".exits", "one exit per exit_ms entry (" +
-                                        std::to_string(cascade.exit_ms.size()) + ", >= 1) expected, got " +
-                                        std::to_string(exits.size()));
+                                        std::to_string(cascade.exit_ms.size()) +
+                                        ", >= 1) expected, got " + std::to_string(exits.size()));
     cascade.exits.reserve(exits.size());
     for (std::size_t k = 0; k < exits.size(); ++k) {
         const std::string at = path + ".exits[" + std::to_string(k) + "]";
@@ -75,7 +75,8 @@ Cascade read_cascade(const json::Value &spec, const std::string &path,
             at, context, false);
         const double stated = m::number(spec_k, "decision_ms", at);
         const double ms = cascade.exit_ms[k];
-        if (!(stated == ms)) m::invalid(at + ".decision_ms", "equal to exit_ms[" + std::to_string(k) + "] expected");
+        if (!(stated == ms))
+            m::invalid(at + ".decision_ms", "equal to exit_ms[" + std::to_string(k) + "] expected");
         const double scheduled = exit.decision_ms(context.period_ms);
         if (!(std::fabs(scheduled - ms) <= 1e-9 * std::fabs(ms)))
             m::invalid(at + ".decision_ms",

@@ -41,7 +41,9 @@ public:
     // arrived since its end: 1 at the onset for offset 0, more for negative offsets).
     int history() const { return length + (offset < 1 ? 1 - offset : 0); }
     // Samples from the onset to the end of the last window (0 if it ends before).
-    std::int64_t span() const { return (offset > 0 ? offset : 0) + std::int64_t(n_windows - 1) * step; }
+    std::int64_t span() const {
+        return (offset > 0 ? offset : 0) + std::int64_t(n_windows - 1) * step;
+    }
 
     // -- one contact --------------------------------------------------------------------
     void start(std::int64_t onset) noexcept;

@@ -1,6 +1,6 @@
 /* The C API from C: a clear error for a missing bundle and a bad policy; a bundle streamed
  * through skc_robot_tick at 1 kHz decides on the kept ticks only, each decision at one of
- * the bundle's exits (exit 0 for one classifier) and no earlier than that exit's time. */
+ * the bundle's exits (exit 0 for one classifier; a cascade's no earlier than its time). */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -72,8 +72,10 @@ int main(int argc, char **argv) {
             expect(decision.onset_sample <= decision.decided_sample, "onset before decision");
             if (decision.class_index >= 0)
                 expect(decision.exit_index >= 0 && decision.exit_index < n_exits &&
-                           decision.latency_ms >= skc_exit_ms(runtime, decision.exit_index) - 1e-9,
-                       "a decision at one of the exits, no earlier than its time");
+                           (!skc_is_cascade(runtime) ||
+                            decision.latency_ms >=
+                                skc_exit_ms(runtime, decision.exit_index) - 1e-9),
+                       "a decision at one of the exits (a cascade's no earlier than its time)");
             else
                 expect(decision.exit_index == -1, "an abstention names no exit");
         }

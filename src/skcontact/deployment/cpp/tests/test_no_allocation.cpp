@@ -2,8 +2,8 @@
 // operator new / delete, malloc / calloc / realloc / free and pthread_mutex_lock of this
 // executable count their calls while the test streams samples (good ones, NaN, repeated and
 // skipped time stamps, gaps, missing fields) through a bundle under every bad-sample policy;
-// the counts must stay 0. A decision's exit must be one of the bundle's, and no earlier than
-// that exit's time; an exit cascade bundle must decide at more than one exit.
+// the counts must stay 0. A decision's exit must be one of the bundle's (a cascade's no
+// earlier than that exit's time); an exit cascade bundle must decide at more than one exit.
 #include <dlfcn.h>
 #include <pthread.h>
 
@@ -130,7 +130,7 @@ long stream(skcontact::Runtime &runtime, int n, bool raw) {
         if (decided && decision.class_index >= 0) {
             const int k = decision.exit_index;
             if (k < 0 || k >= runtime.n_exits() || k >= kMaxExits ||
-                !(decision.latency_ms >= runtime.exit_ms(k) - 1e-9))
+                (runtime.cascade() && !(decision.latency_ms >= runtime.exit_ms(k) - 1e-9)))
                 ++bad_exits;
             else
                 ++per_exit[k];
@@ -189,8 +189,9 @@ int main(int argc, char **argv) {
         }
         int exits_used = 0;
         for (long count : per_exit) exits_used += count > 0;
-        std::printf("policy %s: decisions at %d of %d exits\n", policy, exits_used, runtime.n_exits());
-        expect(bad_exits == 0, "each decision at one of the exits, no earlier than its time");
+        std::printf("policy %s: decisions at %d of %d exits\n", policy, exits_used,
+                    runtime.n_exits());
+        expect(bad_exits == 0, "each decision at one of the exits (a cascade's in time)");
         if (runtime.cascade()) cascade_exits_used = std::max(cascade_exits_used, exits_used);
     }
     {

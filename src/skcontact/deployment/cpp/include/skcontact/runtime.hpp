@@ -71,8 +71,9 @@ public:
     Policy policy() const noexcept;
     bool cascade() const noexcept;        // an exit cascade (else one classifier's vote)
     int n_exits() const noexcept;         // 1 for one classifier
-    // Exit index's decision time after the onset in ms (a vote bundle's exit 0: its full
-    // vote's); NaN out of range. A decision at exit k has latency_ms >= exit_ms(k).
+    // Exit index's decision time after the onset in ms; NaN out of range. A cascade's
+    // decision at exit k has latency_ms >= exit_ms(k); a vote bundle's exit 0 is its full
+    // vote's time (its early rules may decide sooner).
     double exit_ms(int index) const noexcept;
 
 private:

@@ -4,9 +4,10 @@
  * the channels, the onset rule, the decision schedule, the vote and the bad-sample policy.
  * A bundle decides with one classifier's vote or with an exit cascade (several classifiers at
  * increasing decision times; the first whose rule says stop decides, skc_decision.exit_index
- * says which). skc_create loads it; skc_update / skc_update_state take one sample at the model's rate
- * (200 Hz for the package's models) and say when a contact is decided; skc_robot_tick takes
- * every 1 kHz robot state and keeps the samples the model was trained on.
+ * says which). skc_create loads it; skc_update / skc_update_state take one sample at the
+ * model's rate (200 Hz for the package's models) and say when a contact is decided;
+ * skc_robot_tick takes every 1 kHz robot state and keeps the samples the model was trained
+ * on.
  *
  * Real time: after skc_create, the update, tick, reset and status calls allocate nothing,
  * take no lock and do no I/O when the bundle's model is native (skc_realtime_safe() == 1;
@@ -122,7 +123,9 @@ SKC_API int skc_decimation(const skc_runtime *runtime);
 /* 1 for an exit cascade bundle, 0 for one classifier's vote. */
 SKC_API int skc_is_cascade(const skc_runtime *runtime);
 /* The exits (1 for one classifier) and an exit's decision time after the onset in ms
- * (NaN out of range): a decision's exit_index indexes them. */
+ * (NaN out of range): a decision's exit_index indexes them. A cascade decides at exit k no
+ * earlier than skc_exit_ms(k); one classifier's exit time is its full vote's (its early
+ * rules may decide sooner). */
 SKC_API int skc_n_exits(const skc_runtime *runtime);
 SKC_API double skc_exit_ms(const skc_runtime *runtime, int index);
 /* 1 when updates allocate nothing (no TorchScript node), else 0. */
