@@ -42,7 +42,8 @@ int main() {
     expect(guarded.decide(humanish, 3, 2, 3), 1, "the last exit calls the target from 0.2 on");
     expect(guarded.decide(clear, 3, 2, 3), 2, "... and the arg-max below it");
     const double at_guard[3] = {0.1, 0.2, 0.7};
-    expect(guarded.decide(at_guard, 3, 2, 3), 1, "exactly at the guard threshold: the target");
+    expect(guarded.decide(at_guard, 3, 0, 3), -1, "exactly at the guard threshold: wait");
+    expect(guarded.decide(at_guard, 3, 2, 3), 1, "... and the last exit calls the target");
 
     if (failures) return 1;
     std::printf("ok\n");
