@@ -486,6 +486,8 @@ def edited(folder, tmp_path, edit):
      "manifest.cascade.exits[1].decision_ms: equal to exit_ms[1] expected"),
     (lambda m: m["cascade"]["exits"][2]["schedule"].update(onset_index=30),
      "manifest.cascade.exits[2].schedule.onset_index: every exit's onset_index equal"),
+    (lambda m: m["cascade"].update(threshold=0.0),
+     "manifest.cascade.threshold: a number > 0 or null (never stop early) expected"),
     (lambda m: m["cascade"].update(guard_threshold=0.1),
      "manifest.cascade: guard_threshold, target_index and target_class are all null"),
     (lambda m: m.update(vote={"kind": "soft"}), "manifest.vote: null expected in a cascade"),

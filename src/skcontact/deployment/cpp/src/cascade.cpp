@@ -21,7 +21,8 @@ CascadeRule read_rule(const json::Value &spec, const std::string &path,
     namespace m = manifest;
     CascadeRule rule;
     rule.threshold = number_or(spec, "threshold", path, std::numeric_limits<double>::infinity());
-    if (std::isnan(rule.threshold)) m::invalid(path + ".threshold", "a number or null expected");
+    if (!(rule.threshold > 0))
+        m::invalid(path + ".threshold", "a number > 0 or null (never stop early) expected");
     const auto &guard = m::at(spec, "guard_threshold", path);
     const auto &target = m::at(spec, "target_index", path);
     const auto &target_class = m::at(spec, "target_class", path);
