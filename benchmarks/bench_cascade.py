@@ -40,7 +40,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-import protocol
+import common
 from sklearn.base import clone
 
 from skcontact.cascade import ExitCascade, calibrate_exits, default_exits
@@ -154,15 +154,15 @@ def draws(bench, exit_ms, proba, classes, n_draws, seed, epsilons) -> list[dict]
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
     parser.add_argument("--quick", action="store_true", help="few recordings, 10 draws")
-    parser.add_argument("--draws", type=protocol.positive_int, default=200)
+    parser.add_argument("--draws", type=common.positive_int, default=200)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", type=Path, default=RESULTS)
-    parser.add_argument("--simulated", type=protocol.positive_int, default=None,
+    parser.add_argument("--simulated", type=common.positive_int, default=None,
                         metavar="N", help="fit on the training split plus N simulated "
                         "'training' recordings (writes cascade_simulated.*)")
     args = parser.parse_args(argv)
     start = time.time()
-    train, bench = protocol.load_splits("train", "benchmark", quick=args.quick)
+    train, bench = common.load_splits("train", "benchmark", quick=args.quick)
     if args.simulated:
         simulated_run(args, train, bench, start)
         return
@@ -234,9 +234,9 @@ def simulated_run(args, train, bench, start) -> None:
 
 def report(table, checks, seconds, args) -> str:
     shown = table.copy()
-    shown["accuracy"] = [protocol.interval(r.accuracy, r.accuracy_low, r.accuracy_high)
+    shown["accuracy"] = [common.interval(r.accuracy, r.accuracy_low, r.accuracy_high)
                          for r in shown.itertuples()]
-    shown["human recall"] = [protocol.interval(r.human_recall, r.recall_low, r.recall_high)
+    shown["human recall"] = [common.interval(r.human_recall, r.recall_low, r.recall_high)
                              for r in shown.itertuples()]
     shown = shown.rename(columns={"mean_decision_ms": "mean ms", "p90_decision_ms": "p90 ms",
                                   "threshold": "λ", "guard": "τ"})
@@ -248,18 +248,18 @@ def report(table, checks, seconds, args) -> str:
         f" --simulated {args.simulated}" if args.simulated else "")
     lines = [
         "# The exit cascade against the fixed-time frontier", "",
-        f"Command: `{command}`. {protocol.environment(None)}. Total {seconds / 60:.0f} min.",
+        f"Command: `{command}`. {common.environment(None)}. Total {seconds / 60:.0f} min.",
         "",
         "Exits fitted on the training split (out-of-fold probabilities from 5 grouped "
         "folds calibrate the rule, confidence 0.9); scored once on the benchmark split "
         "(95 % intervals: bootstrap over recordings). Decision time = the exit's, ms after "
         "the onset.", "",
-        protocol.markdown_table(done.round(4)), "",
+        common.markdown_table(done.round(4)), "",
         "Refused (too few calibration recordings in the training split, or nothing "
         "certified):", "",
-        protocol.markdown_table(refused) if len(refused) else "none", "",
+        common.markdown_table(refused) if len(refused) else "none", "",
         "aeon's early classifiers on the same contacts (`benchmarks/results/early.csv`):",
-        "", protocol.markdown_table(anchors[anchors.family == "baseline"][
+        "", common.markdown_table(anchors[anchors.family == "baseline"][
             ["method", "accuracy", "mean_decision_ms"]].round(3)), ""]
     if checks is None:
         return "\n".join(lines)
@@ -273,7 +273,7 @@ def report(table, checks, seconds, args) -> str:
         "Each draw: half of the benchmark recordings calibrate (exits fitted on the "
         "training split), the other half measure. Fails: held-out excess error > ε (or "
         "held-out human recall < its target). Allowed: 10 % of draws plus noise.", "",
-        protocol.markdown_table(summary.round(4)), ""])
+        common.markdown_table(summary.round(4)), ""])
 
 
 if __name__ == "__main__":
