@@ -296,6 +296,16 @@ def test_seed_ensemble_of_one_is_the_classifier_with_that_seed():
                                single.predict_proba(X), rtol=1e-6)
 
 
+def test_seed_ensemble_decides_when_its_contact_classifier_does():
+    X, y, groups = make_contacts(n_recordings=6, per_recording=2)
+    expected = fixed_pipeline().decision_latency_ms()
+    ensemble = SeedEnsemble(fixed_pipeline(), n_members=2, random_state=0)
+    assert ensemble.decision_latency_ms() == expected                 # before fit
+    assert ensemble.fit(X, y, groups=groups).decision_latency_ms(2.5) == expected + 2.5
+    with pytest.raises(AttributeError, match="RecordingClassifier has no decision_latency"):
+        SeedEnsemble(RecordingClassifier()).decision_latency_ms()
+
+
 def test_seed_ensemble_needs_a_seedable_classifier():
     X, y, _ = make_contacts(n_recordings=3, per_recording=1)
     with pytest.raises(ValueError, match="NoSeedClassifier has no random_state parameter"):

@@ -144,6 +144,30 @@ class SeedEnsemble(ClassifierMixin, BaseEstimator):
         check_is_fitted(self, "members_")
         return self.classes_[np.argmax(self.predict_proba(X), axis=1)]
 
+    def decision_latency_ms(self, model_time_ms: float = 0.0) -> float:
+        """The time from the onset to the decision, in ms: the members' (all clones of
+        ``classifier``, so one schedule), fitted or not; what lets a seed ensemble of a
+        contact classifier be an exit of :class:`~skcontact.cascade.ExitCascade`.
+
+        Raises
+        ------
+        AttributeError
+            If ``classifier`` has no ``decision_latency_ms`` (not a contact classifier).
+
+        Examples
+        --------
+        >>> from sklearn.dummy import DummyClassifier
+        >>> from skcontact.presets import decide_at
+        >>> SeedEnsemble(decide_at(50, DummyClassifier()), n_members=3).decision_latency_ms()
+        50.0
+        """
+        if not hasattr(self.classifier, "decision_latency_ms"):
+            raise AttributeError(f"classifier {type(self.classifier).__name__} has no "
+                                 "decision_latency_ms: it is not a contact classifier "
+                                 "deciding at a fixed time")
+        classifier = self.members_[0] if hasattr(self, "members_") else self.classifier
+        return float(classifier.decision_latency_ms(model_time_ms))
+
     # -- the deployment contract (docs/architecture.md) -------------------------------
     def deployment_spec(self):
         """The members' mean as one :class:`~skcontact.deployment.DeploymentSpec`
