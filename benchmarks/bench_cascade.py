@@ -38,9 +38,9 @@ import argparse
 import time
 from pathlib import Path
 
+import common
 import numpy as np
 import pandas as pd
-import common
 from sklearn.base import clone
 
 from skcontact.cascade import ExitCascade, calibrate_exits, default_exits

@@ -23,6 +23,7 @@ from skcontact.classifiers.feature_based import SummaryFeatures
 from skcontact.exit_rule import ExitRule
 from skcontact.presets import decide_at
 from skcontact.safety import recording_risks, required_recordings
+from skcontact.training import SeedEnsemble
 
 CLASSES = np.array(["aluminium", "human", "pvc"])
 GRID = 1.0 - np.geomspace(1e-3, 0.5, 25)
@@ -241,6 +242,27 @@ def test_cascade_is_a_scikit_learn_estimator():
     assert clone(cascade).get_params()["recall"] == 0.9
     assert ExitCascade().set_params(cv=0.3).cv == 0.3
     assert default_exits([25])[0].component("windows").length is None  # the whole prefix
+
+
+def test_default_exits_average_seeds_when_asked(tmp_path):
+    (single,) = default_exits([25], random_state=4, n_members=1)
+    (ensemble,) = default_exits([25], random_state=4, n_members=3)
+    assert type(ensemble).__name__ == "SeedEnsemble" and ensemble.n_members == 3
+    assert repr(ensemble.classifier) == repr(single) and ensemble.random_state == 4
+    assert ensemble.decision_latency_ms() == 25.0
+    for bad in (0, 1.5, True):
+        with pytest.raises(ValueError, match="n_members must be an int >= 1"):
+            default_exits([25], n_members=bad)
+    X, y, groups = contacts(50, seed=3)
+    exits = [SeedEnsemble(decide_at(d, hydra(), prefix=True), n_members=2, random_state=0)
+             for d in (10, 100)]
+    cascade = ExitCascade(exits, cv=0.5, max_excess_error=0.1, random_state=0).fit(
+        X, y, groups=groups)
+    assert cascade.exit_ms_.tolist() == [10.0, 100.0]
+    loaded = skcontact.load(skcontact.save(cascade, tmp_path / "ensembles.skc"))
+    for a, b in zip(loaded.predict_with_latency(X), cascade.predict_with_latency(X),
+                    strict=True):
+        assert np.array_equal(a, b)
 
 
 def test_the_budget_preset_takes_the_default_exits_up_to_the_budget():

@@ -53,7 +53,7 @@ from sklearn.utils.validation import check_is_fitted
 from .deployment import CascadeSpec, deployment_spec
 from .evaluation.model_selection import cv_splits
 from .exit_rule import ExitRule
-from .presets import decide_at, fast_classifier
+from .presets import decide_at, fast_classifier, with_option
 from .safety import (
     fixed_sequence,
     recording_risks,
@@ -69,12 +69,15 @@ from .utils import (
     restore_estimator,
 )
 
-__all__ = ["DEFAULT_EXIT_MS", "DEFAULT_GUARD_THRESHOLDS", "DEFAULT_STOP_THRESHOLDS",
-           "CascadeCalibration", "ExitCascade", "calibrate_exits", "check_guard_thresholds",
-           "check_stop_thresholds", "default_exits", "early_classifier"]
+__all__ = ["DEFAULT_EXIT_MEMBERS", "DEFAULT_EXIT_MS", "DEFAULT_GUARD_THRESHOLDS",
+           "DEFAULT_STOP_THRESHOLDS", "CascadeCalibration", "ExitCascade", "calibrate_exits",
+           "check_guard_thresholds", "check_stop_thresholds", "default_exits",
+           "early_classifier"]
 
 #: Decision times of the default exits (ms after the onset).
 DEFAULT_EXIT_MS = (25, 50, 75, 100, 150, 200)
+#: Seeds averaged in each default exit (:func:`default_exits`; 1: one Hydra per exit).
+DEFAULT_EXIT_MEMBERS = 1
 #: The stopping thresholds λ tested on an exit's top probability, from the strictest on
 #: (fixed before any data are seen): 1 - 80 geometrically spaced values from 1e-4 to 0.5.
 #: "Never stop early" is tested before them.
@@ -631,18 +634,36 @@ def _json_number(value):
     return value
 
 
-def default_exits(decision_ms, random_state=None) -> list:
-    """The default exits: graded Hydra on the whole prefix up to each decision time
-    (:func:`skcontact.presets.decide_at` with ``prefix=True`` and
-    :func:`~skcontact.presets.fast_classifier` ``("Hydra", graded=True)``), unfitted.
+def default_exits(decision_ms, random_state=None, *, n_members=None) -> list:
+    """The default exits, unfitted: at each decision time, graded Hydra on the whole
+    prefix (:func:`skcontact.presets.decide_at` with ``prefix=True`` and
+    :func:`~skcontact.presets.fast_classifier` ``("Hydra", graded=True)``), in a
+    :class:`~skcontact.training.SeedEnsemble` of ``n_members`` seeds (``random_state``,
+    ``random_state + 1``, …: their probabilities averaged) when ``n_members > 1``.
+
+    Parameters
+    ----------
+    decision_ms : sequence of float
+    random_state : int or None
+    n_members : int or None, default=None
+        Seeds per exit; None: :data:`DEFAULT_EXIT_MEMBERS`; 1: one Hydra per exit.
 
     Examples
     --------
     >>> [clf.decision_latency_ms() for clf in default_exits((25, 50))]
     [25.0, 50.0]
+    >>> type(default_exits((25,), n_members=1)[0]).__name__
+    'ContactClassifier'
     """
-    return [decide_at(d, fast_classifier("Hydra", random_state=random_state, graded=True),
-                      prefix=True, random_state=random_state) for d in decision_ms]
+    n_members = DEFAULT_EXIT_MEMBERS if n_members is None else n_members
+    if isinstance(n_members, bool) or not isinstance(n_members, Integral) or n_members < 1:
+        raise ValueError(f"n_members must be an int >= 1, got {n_members!r}")
+    exits = [decide_at(d, fast_classifier("Hydra", random_state=random_state, graded=True),
+                       prefix=True, random_state=random_state) for d in decision_ms]
+    if n_members == 1:
+        return exits
+    return [with_option(exit_, "seed ensemble", random_state=random_state,
+                        n_members=n_members) for exit_ in exits]
 
 
 def early_classifier(budget_ms, *, random_state=None, max_excess_error=0.05,
