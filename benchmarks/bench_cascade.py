@@ -1,12 +1,16 @@
 """Decide as early as it is safe: the exit cascade against the fixed-time frontier, and
 repeated calibration draws checking its risk statement.
 
-1. **Exits**: graded Hydra on the whole prefix (``skcontact.cascade.default_exits``) at
-   every decision time of the two exit sets below, fitted on the built-in training split
-   (255 contacts of 85 recordings; groups = recordings) — out-of-fold probabilities of the
-   training contacts from 5 grouped folds (what ``ExitCascade(cv=5)`` calibrates on) and
-   the refitted exits' probabilities of the benchmark split (900 contacts of 300
-   recordings, other placements).
+1. **Exits**: graded Hydra on the whole prefix (``skcontact.cascade.default_exits`` with
+   ``n_members=1``) at every decision time of the exit sets below, one model per seed,
+   fitted on the built-in training split (255 contacts of 85 recordings; groups =
+   recordings) — out-of-fold probabilities of the training contacts from 5 grouped folds
+   (what ``ExitCascade(cv=5)`` calibrates on) and the refitted exits' probabilities of
+   the benchmark split (900 contacts of 300 recordings, other placements). The package's
+   default exits (``DEFAULT_EXIT_MS``, each a seed ensemble of ``DEFAULT_EXIT_MEMBERS``
+   seeds) are the mean of their members' probabilities, as ``SeedEnsemble`` computes
+   them. That default (exits, ε, guard grid) was chosen on the training split alone
+   before this script scored it (``docs/howto/decide-early.md``).
 2. **Cascades**: ``skcontact.cascade.calibrate_exits`` on the out-of-fold probabilities at
    each ε (``max_excess_error``, confidence 0.9), scored once on the benchmark split:
    accuracy and human recall with 95 % recording-bootstrap intervals, mean and p90
@@ -35,6 +39,7 @@ contacts, fitted on the same training split), not refitted here.
 from __future__ import annotations
 
 import argparse
+import hashlib
 import time
 from pathlib import Path
 
@@ -43,7 +48,16 @@ import numpy as np
 import pandas as pd
 from sklearn.base import clone
 
-from skcontact.cascade import ExitCascade, calibrate_exits, default_exits
+from skcontact.cascade import (
+    DEFAULT_EXIT_MEMBERS,
+    DEFAULT_EXIT_MS,
+    DEFAULT_GUARD_THRESHOLDS,
+    DEFAULT_MAX_EXCESS_ERROR,
+    ExitCascade,
+    calibrate_exits,
+    default_exits,
+)
+from skcontact.deployment import deployment_spec
 from skcontact.evaluation import cv_splits
 from skcontact.evaluation.statistics import bootstrap_accuracy, bootstrap_recall
 from skcontact.exit_rule import ExitRule
@@ -51,33 +65,69 @@ from skcontact.safety import recording_risks
 from skcontact.utils import fit_with_groups
 
 RESULTS = Path(__file__).parent / "results"
-#: The exit sets: the package's default and one reaching down to 10 ms.
+#: The exit sets of one graded Hydra each: the package's earlier default and one reaching
+#: down to 10 ms (still scored), and the package's default (its members' mean).
 EXIT_SETS = {"25-200 ms": (25, 50, 75, 100, 150, 200),
              "10-200 ms": (10, 15, 20, 25, 50, 100, 200)}
-#: ε of the cascades scored, and of the draws.
-EPSILONS = (0.02, 0.05, 0.10, 0.15, 0.20)
-DRAW_EPSILONS = (0.05, 0.10)
+DEFAULT_SET = (f"default {DEFAULT_EXIT_MS[0]}-{DEFAULT_EXIT_MS[-1]} ms, "
+               f"{DEFAULT_EXIT_MEMBERS} seeds")
+#: ε of the cascades scored, and of the draws (on the default exits).
+EPSILONS = tuple(sorted({0.02, 0.05, 0.10, 0.15, 0.20, DEFAULT_MAX_EXCESS_ERROR}))
+DRAW_EPSILONS = tuple(sorted({0.05, 0.10, DEFAULT_MAX_EXCESS_ERROR}))
 #: ε of the headline cascade (``ExitCascade``'s default); ``--quick``'s few recordings
 #: certify nothing stricter than 0.5.
-HEADLINE, QUICK_EPSILON = 0.05, 0.5
+HEADLINE, QUICK_EPSILON = DEFAULT_MAX_EXCESS_ERROR, 0.5
 CONFIDENCE = 0.9
 GUARD_RECALL = 0.9
 FOLDS = 5
 
 
-def exit_probabilities(train, bench, decision_ms, seed):
+def exit_probabilities(train, bench, decision_ms, seed, cache=None):
     """Out-of-fold probabilities of the training contacts, and the benchmark's from the
-    exit refitted on all of them (the order of ``ExitCascade``'s fits)."""
-    (exit_,) = default_exits([decision_ms], random_state=seed)
+    exit (one graded Hydra seeded ``seed``) refitted on all of them (the order of
+    ``ExitCascade``'s fits). With ``cache`` (a folder), each part is read from there
+    when an earlier run stored it for the same contacts, time and seed, else computed
+    and stored."""
+    (exit_,) = default_exits([decision_ms], random_state=seed, n_members=1)
     classes = np.unique(train.y)
-    oof = np.zeros((len(train.y), len(classes)))
-    for fit_idx, held in cv_splits(train.X, train.y, train.groups, FOLDS):
-        fitted = fit_with_groups(clone(exit_), train.X[fit_idx], train.y[fit_idx],
-                                 train.groups[fit_idx])
-        oof[np.ix_(held, np.searchsorted(classes, fitted.classes_))] = \
-            fitted.predict_proba(train.X[held])
-    fitted = fit_with_groups(clone(exit_), train.X, train.y, train.groups)
-    return oof, fitted.predict_proba(bench.X), classes
+    key = f"{decision_ms:g}ms_seed{seed}_{digest(train)}"
+
+    def out_of_fold():
+        oof = np.zeros((len(train.y), len(classes)))
+        for fit_idx, held in cv_splits(train.X, train.y, train.groups, FOLDS):
+            fitted = fit_with_groups(clone(exit_), train.X[fit_idx], train.y[fit_idx],
+                                     train.groups[fit_idx])
+            oof[np.ix_(held, np.searchsorted(classes, fitted.classes_))] = \
+                fitted.predict_proba(train.X[held])
+        return oof
+
+    def benchmark():
+        fitted = fit_with_groups(clone(exit_), train.X, train.y, train.groups)
+        return fitted.predict_proba(bench.X)
+
+    return (cached(cache, f"oof_{key}", out_of_fold),
+            cached(cache, f"bench_{key}_{digest(bench)}", benchmark), classes)
+
+
+def digest(data) -> str:
+    """A short fingerprint of a ContactSet's signals, labels and recordings."""
+    sha = hashlib.sha256()
+    for array in (data.X, data.y, data.groups):
+        sha.update(np.ascontiguousarray(array).tobytes())
+    return sha.hexdigest()[:12]
+
+
+def cached(folder, name, compute):
+    """``compute()``, through ``folder/name.npy`` when ``folder`` is given."""
+    if folder is None:
+        return compute()
+    path = Path(folder) / f"{name}.npy"
+    if path.is_file():
+        return np.load(path)
+    value = compute()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    np.save(path, value)
+    return value
 
 
 def scored(name, labels, decided_ms, data, classes, extra=None) -> dict:
@@ -151,6 +201,38 @@ def draws(bench, exit_ms, proba, classes, n_draws, seed, epsilons) -> list[dict]
     return rows
 
 
+def fit_exits(fit_set, bench, start, times, *, seed, cache=None):
+    """Every exit the run scores, one graded Hydra per (time, seed): seed ``seed`` at
+    ``times`` and at the default times, and the default exits' other members' seeds at
+    the default times. Returns ``{(d, seed): (oof, bench_proba)}`` and the classes."""
+    pairs = [(d, seed) for d in sorted(set(times) | set(DEFAULT_EXIT_MS))]
+    pairs += [(d, seed + i) for i in range(1, DEFAULT_EXIT_MEMBERS) for d in DEFAULT_EXIT_MS]
+    fitted = {}
+    for d, s in pairs:
+        oof, proba, classes = exit_probabilities(fit_set, bench, d, s, cache)
+        fitted[d, s] = (oof, proba)
+        print(f"exit {d} ms, seed {s} fitted ({time.time() - start:.0f} s)", flush=True)
+    return fitted, classes
+
+
+def stacked(fitted, exit_ms, seed, n_members=1):
+    """The (oof, bench) probabilities of the exits at ``exit_ms``, each the mean of
+    ``n_members`` seeds from ``seed`` on (a ``SeedEnsemble``'s mean)."""
+    return tuple(np.stack([np.mean([fitted[d, seed + i][part] for i in range(n_members)],
+                                   axis=0) for d in exit_ms]) for part in (0, 1))
+
+
+def fixed_rows(fitted, times, bench, classes, seed) -> list[dict]:
+    """The fixed-time rows: one graded Hydra at every time, and each default exit."""
+    rows = [scored(f"fixed time {d} ms (graded Hydra prefix)",
+                   fitted[d, seed][1].argmax(axis=1), np.full(len(bench.y), float(d)), bench,
+                   classes) for d in times]
+    _, proba = stacked(fitted, DEFAULT_EXIT_MS, seed, DEFAULT_EXIT_MEMBERS)
+    return rows + [scored(f"fixed time {d} ms (default exit, {DEFAULT_EXIT_MEMBERS} seeds)",
+                          p.argmax(axis=1), np.full(len(bench.y), float(d)), bench, classes)
+                   for d, p in zip(DEFAULT_EXIT_MS, proba, strict=True)]
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
     parser.add_argument("--quick", action="store_true", help="few recordings, 10 draws")
@@ -160,6 +242,8 @@ def main(argv=None) -> None:
     parser.add_argument("--simulated", type=common.positive_int, default=None,
                         metavar="N", help="fit on the training split plus N simulated "
                         "'training' recordings (writes cascade_simulated.*)")
+    parser.add_argument("--cache", type=Path, default=None, metavar="DIR",
+                        help="keep each exit's probabilities there and reuse them")
     args = parser.parse_args(argv)
     start = time.time()
     train, bench = common.load_splits("train", "benchmark", quick=args.quick)
@@ -170,58 +254,66 @@ def main(argv=None) -> None:
     headline = QUICK_EPSILON if args.quick else HEADLINE
     epsilons = (QUICK_EPSILON,) if args.quick else EPSILONS
     times = sorted({d for ms in EXIT_SETS.values() for d in ms})
-    fitted = {}
-    for d in times:
-        fitted[d] = exit_probabilities(train, bench, d, args.seed)
-        print(f"exit {d} ms fitted ({time.time() - start:.0f} s)", flush=True)
-    classes = fitted[times[0]][2]
-    rows = [scored(f"fixed time {d} ms (graded Hydra prefix)",
-                   fitted[d][1].argmax(axis=1), np.full(len(bench.y), float(d)), bench,
-                   classes) for d in times]
+    fitted, classes = fit_exits(train, bench, start, times, seed=args.seed, cache=args.cache)
+    rows = fixed_rows(fitted, sorted(set(times) | set(DEFAULT_EXIT_MS)), bench, classes,
+                      args.seed)
     for set_name, exit_ms in EXIT_SETS.items():
-        oof = np.stack([fitted[d][0] for d in exit_ms])
-        proba = np.stack([fitted[d][1] for d in exit_ms])
+        oof, proba = stacked(fitted, exit_ms, args.seed)
         rows += cascades(train, bench, exit_ms, oof, proba, classes, set_name, epsilons)
+    oof, proba = stacked(fitted, DEFAULT_EXIT_MS, args.seed, DEFAULT_EXIT_MEMBERS)
+    rows += cascades(train, bench, DEFAULT_EXIT_MS, oof, proba, classes, DEFAULT_SET,
+                     epsilons)
+    checks = pd.DataFrame(draws(bench, DEFAULT_EXIT_MS, proba, classes, n_draws, args.seed,
+                                (QUICK_EPSILON,) if args.quick else DRAW_EPSILONS))
+    write(rows, checks, start, args)  # the shipped fit below takes as long again
+    fit_start = time.time()
     shipped = ExitCascade(max_excess_error=headline, cv=FOLDS, confidence=CONFIDENCE,
                           random_state=args.seed).fit(train.X, train.y, groups=train.groups)
+    fit_s = time.time() - fit_start
+    undeployable = [reason for reason in (deployment_spec(e).unavailable_reason()
+                                          for e in shipped.exits_) if reason]
+    if undeployable:
+        raise SystemExit(f"a default exit has no window module: {undeployable[0]}")
     labels, decided = shipped.predict_with_latency(bench.X)
     rows.append(scored(f"ExitCascade() fitted as shipped (ε {headline:g})", labels, decided,
-                       bench, classes, {"threshold": shipped.threshold_, "refused": ""}))
-    same = next(r for r in rows if r["method"] == f"cascade 25-200 ms, ε {headline:g}")
+                       bench, classes, {"threshold": shipped.threshold_, "refused": "",
+                                        "fit_s": fit_s}))
+    same = next(r for r in rows if r["method"] == f"cascade {DEFAULT_SET}, ε {headline:g}")
     if abs(same.get("accuracy", -1) - rows[-1]["accuracy"]) > 1e-12 or \
             abs(same["mean_decision_ms"] - rows[-1]["mean_decision_ms"]) > 1e-9:
         raise SystemExit("ExitCascade's decisions differ from the script's composition")
-    proba = np.stack([fitted[d][1] for d in EXIT_SETS["25-200 ms"]])
-    checks = pd.DataFrame(draws(bench, EXIT_SETS["25-200 ms"], proba, classes, n_draws,
-                                args.seed, (QUICK_EPSILON,) if args.quick else DRAW_EPSILONS))
+    print(write(rows, checks, start, args))
+
+
+def write(rows, checks, start, args) -> str:
+    """Write cascade[_quick].csv, cascade_draws[_quick].csv and the page; returns it."""
     table = pd.DataFrame(rows)
     args.out.mkdir(parents=True, exist_ok=True)
     suffix = "_quick" if args.quick else ""
     table.to_csv(args.out / f"cascade{suffix}.csv", index=False)
     checks.to_csv(args.out / f"cascade_draws{suffix}.csv", index=False)
-    (args.out / f"cascade{suffix}.md").write_text(
-        report(table, checks, time.time() - start, args), encoding="utf-8")
-    print(report(table, checks, time.time() - start, args))
+    text = report(table, checks, time.time() - start, args)
+    (args.out / f"cascade{suffix}.md").write_text(text, encoding="utf-8")
+    return text
 
 
 def simulated_run(args, train, bench, start) -> None:
-    """The 25-200 ms cascades fitted on the training split plus simulated recordings."""
+    """The earlier default's exits (25-200 ms, one Hydra) and the default exits, fitted
+    on the training split plus simulated recordings."""
     from skcontact.datasets import ContactSet, load_simulated_contacts
 
     simulated = load_simulated_contacts("training", args.simulated, n_jobs=2,
                                         progress=False)
     fit_set = ContactSet.concat([train, simulated])
     exit_ms = EXIT_SETS["25-200 ms"]
-    fitted = {}
-    for d in exit_ms:
-        fitted[d] = exit_probabilities(fit_set, bench, d, args.seed)
-        print(f"exit {d} ms fitted ({time.time() - start:.0f} s)", flush=True)
-    classes = fitted[exit_ms[0]][2]
-    rows = [scored(f"fixed time {d} ms (graded Hydra prefix)", fitted[d][1].argmax(axis=1),
-                   np.full(len(bench.y), float(d)), bench, classes) for d in exit_ms]
-    oof = np.stack([fitted[d][0] for d in exit_ms])
-    proba = np.stack([fitted[d][1] for d in exit_ms])
+    fitted, classes = fit_exits(fit_set, bench, start, exit_ms, seed=args.seed,
+                                cache=args.cache)
+    rows = fixed_rows(fitted, exit_ms, bench, classes, args.seed)
+    oof, proba = stacked(fitted, exit_ms, args.seed)
     rows += cascades(fit_set, bench, exit_ms, oof, proba, classes, "25-200 ms", EPSILONS)
+    oof, proba = stacked(fitted, DEFAULT_EXIT_MS, args.seed, DEFAULT_EXIT_MEMBERS)
+    rows += cascades(fit_set, bench, DEFAULT_EXIT_MS, oof, proba, classes, DEFAULT_SET,
+                     EPSILONS)
     table = pd.DataFrame(rows)
     table.to_csv(args.out / "cascade_simulated.csv", index=False)
     n = len(np.unique(simulated.groups))
@@ -254,7 +346,13 @@ def report(table, checks, seconds, args) -> str:
         "folds calibrate the rule, confidence 0.9); scored once on the benchmark split "
         "(95 % intervals: bootstrap over recordings). Decision time = the exit's, ms after "
         "the onset.", "",
+        f"The default ({DEFAULT_SET}, ε {DEFAULT_MAX_EXCESS_ERROR:g}, guard grid "
+        f"{list(DEFAULT_GUARD_THRESHOLDS)}) was chosen on the training split alone, before "
+        "this run (`docs/howto/decide-early.md`).", "",
         common.markdown_table(done.round(4)), "",
+        *([f"`ExitCascade()` fit on the training split (the default exits, cv=5, "
+           f"{len(DEFAULT_EXIT_MS) * DEFAULT_EXIT_MEMBERS * (FOLDS + 1)} Hydra fits): "
+           f"{table.fit_s.max():.0f} s wall-clock.", ""] if "fit_s" in table else []),
         "Refused (too few calibration recordings in the training split, or nothing "
         "certified):", "",
         common.markdown_table(refused) if len(refused) else "none", "",

@@ -98,10 +98,14 @@ def test_guard_refuses_too_few_target_recordings_naming_how_many():
     rng = np.random.default_rng(3)
     proba, y, recordings = synthetic(120, rng)
     n_human = np.unique(recordings[y == "human"]).size
-    needed = required_recordings(0.99, 1 - 0.1 / 5)
+    needed = required_recordings(0.99, 1 - 0.1)          # the default grid: one τ
     assert n_human < needed
     with pytest.raises(ValueError, match=f"{n_human} recordings with 'human'.*{needed}"):
         calibrate_exits(proba, y, recordings, [25, 200], CLASSES, recall=0.99)
+    shared = required_recordings(0.99, 1 - 0.1 / 5)      # five τ share δ
+    with pytest.raises(ValueError, match=f"level 0.02 .*at least {shared}"):
+        calibrate_exits(proba, y, recordings, [25, 200], CLASSES, recall=0.99,
+                        guard_thresholds=[0.003, 0.01, 0.03, 0.1, 0.3])
 
 
 def test_guard_keeps_the_recall_of_the_target():
@@ -233,15 +237,17 @@ def test_cascade_requires_recordings_and_refuses_too_few():
     exits = [decide_at(d, head(), prefix=True) for d in (10, 100)]
     with pytest.raises(ValueError, match="groups is required"):
         ExitCascade(exits).fit(X, y)
-    with pytest.raises(ValueError, match="needs at least"):
-        ExitCascade(exits, cv=0.5, random_state=0).fit(X, y, groups=groups)
+    with pytest.raises(ValueError, match="30 recordings; max_excess_error=0.05.*at least 45"):
+        ExitCascade(exits, cv=0.5, max_excess_error=0.05, random_state=0).fit(
+            X, y, groups=groups)
 
 
 def test_cascade_is_a_scikit_learn_estimator():
     cascade = ExitCascade(max_excess_error=0.1, recall=0.9)
     assert clone(cascade).get_params()["recall"] == 0.9
     assert ExitCascade().set_params(cv=0.3).cv == 0.3
-    assert default_exits([25])[0].component("windows").length is None  # the whole prefix
+    (exit_,) = default_exits([25])                     # a seed ensemble of prefix classifiers
+    assert exit_.classifier.component("windows").length is None
 
 
 def test_default_exits_average_seeds_when_asked(tmp_path):
@@ -268,7 +274,7 @@ def test_default_exits_average_seeds_when_asked(tmp_path):
 def test_the_budget_preset_takes_the_default_exits_up_to_the_budget():
     cascade = early_classifier(120, random_state=3, max_excess_error=0.1)
     assert [repr(e) for e in cascade.exits] == [
-        repr(e) for e in default_exits((25, 50, 75, 100), random_state=3)]
+        repr(e) for e in default_exits((20, 25, 30, 40, 50, 60, 75, 100), random_state=3)]
     assert cascade.max_excess_error == 0.1 and cascade.random_state == 3
-    with pytest.raises(ValueError, match="budget_ms must be at least 50"):
-        early_classifier(30)
+    with pytest.raises(ValueError, match="budget_ms must be at least 25"):
+        early_classifier(24)

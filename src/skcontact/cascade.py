@@ -1,8 +1,8 @@
 """Decide as early as it is safe: a cascade of exits with a controlled risk.
 
 :class:`ExitCascade` holds contact classifiers that decide at increasing times after the
-onset (by default Hydra on the whole prefix up to 25, 50, 75, 100, 150 and 200 ms, with
-graded probabilities). A contact is decided at the first exit whose top probability
+onset (by default two seeds of graded Hydra on the whole prefix up to 20, 25, 30, 40, 50,
+60, 75, 100 and 150 ms). A contact is decided at the first exit whose top probability
 reaches the stopping threshold λ, and at the last exit otherwise. λ is chosen on
 calibration recordings by Learn-then-Test over a fixed grid (the arithmetic of
 :mod:`skcontact.safety`: Hoeffding-Bentkus p-values, fixed-sequence testing from "never
@@ -70,20 +70,21 @@ from .utils import (
 )
 
 __all__ = ["DEFAULT_EXIT_MEMBERS", "DEFAULT_EXIT_MS", "DEFAULT_GUARD_THRESHOLDS",
-           "DEFAULT_STOP_THRESHOLDS", "CascadeCalibration", "ExitCascade", "calibrate_exits",
-           "check_guard_thresholds", "check_stop_thresholds", "default_exits",
-           "early_classifier"]
+           "DEFAULT_MAX_EXCESS_ERROR", "DEFAULT_STOP_THRESHOLDS", "CascadeCalibration",
+           "ExitCascade", "calibrate_exits", "check_guard_thresholds",
+           "check_stop_thresholds", "default_exits", "early_classifier"]
 
 #: Decision times of the default exits (ms after the onset).
-DEFAULT_EXIT_MS = (25, 50, 75, 100, 150, 200)
+DEFAULT_EXIT_MS = (20, 25, 30, 40, 50, 60, 75, 100, 150)
 #: Seeds averaged in each default exit (:func:`default_exits`; 1: one Hydra per exit).
-DEFAULT_EXIT_MEMBERS = 1
-#: The stopping thresholds λ tested on an exit's top probability, from the strictest on
-#: (fixed before any data are seen): 1 - 80 geometrically spaced values from 1e-4 to 0.5.
-#: "Never stop early" is tested before them.
+DEFAULT_EXIT_MEMBERS = 2
+#: ε by default (exits, ε and guard grid chosen on the built-in training split alone).
+DEFAULT_MAX_EXCESS_ERROR = 0.12
+#: λ tested on an exit's top probability, strictest first, fixed before any data: 1 - 80
+#: geometrically spaced values from 1e-4 to 0.5 (after "never stop early").
 DEFAULT_STOP_THRESHOLDS = 1.0 - np.geomspace(1e-4, 0.5, 80)
-#: The guard thresholds τ on the probability of ``target_class`` (one fixed sequence each).
-DEFAULT_GUARD_THRESHOLDS = (0.003, 0.01, 0.03, 0.1, 0.3)
+#: The guard thresholds τ on P(``target_class``), one fixed sequence each, sharing δ.
+DEFAULT_GUARD_THRESHOLDS = (0.02,)
 
 
 @dataclass(frozen=True)
@@ -124,8 +125,9 @@ class CascadeCalibration:
     n_contacts: int
 
 
-def calibrate_exits(proba, y, recordings, exit_ms, classes, *, max_excess_error=0.05,
-                    confidence=0.9, thresholds=None, target_class="human", recall=None,
+def calibrate_exits(proba, y, recordings, exit_ms, classes, *,
+                    max_excess_error=DEFAULT_MAX_EXCESS_ERROR, confidence=0.9, thresholds=None,
+                    target_class="human", recall=None,
                     guard_thresholds=None) -> CascadeCalibration:
     """Choose the cascade's stopping rule by Learn-then-Test on calibration contacts (what
     :meth:`ExitCascade.fit` does after predicting; also for repeated calibration draws
@@ -142,7 +144,7 @@ def calibrate_exits(proba, y, recordings, exit_ms, classes, *, max_excess_error=
         The exits' decision times, increasing.
     classes : array-like of shape (n_classes,)
         The columns' classes.
-    max_excess_error : float, default=0.05
+    max_excess_error : float, default=0.12
         ε, in (0, 1).
     confidence : float, default=0.9
         1 - δ, in (0, 1).
@@ -304,13 +306,12 @@ def check_stop_thresholds(thresholds) -> np.ndarray:
 
 
 def check_guard_thresholds(thresholds) -> np.ndarray:
-    """``thresholds`` as a validated grid of τ (1-D, in (0, 1), no repeats); None:
-    :data:`DEFAULT_GUARD_THRESHOLDS`.
+    """``thresholds`` as a validated grid of τ (1-D, in (0, 1), distinct); None: the default.
 
     Examples
     --------
     >>> check_guard_thresholds(None).tolist()
-    [0.003, 0.01, 0.03, 0.1, 0.3]
+    [0.02]
     """
     grid = np.asarray(DEFAULT_GUARD_THRESHOLDS if thresholds is None else thresholds, float)
     if grid.ndim != 1 or len(grid) == 0 or np.any((grid <= 0) | (grid >= 1)) or \
@@ -343,9 +344,8 @@ class ExitCascade(ClassifierMixin, BaseEstimator):
     exits : list of contact classifiers or None, default=None
         Unfitted, with ``predict_proba`` (graded probabilities: a threshold on one-hot
         rows can only choose all or nothing) and ``decision_latency_ms()``, deciding at
-        increasing times; None: :func:`default_exits` at :data:`DEFAULT_EXIT_MS` (graded
-        Hydra on the whole prefix).
-    max_excess_error : float, default=0.05
+        increasing times; None: :func:`default_exits` at :data:`DEFAULT_EXIT_MS`.
+    max_excess_error : float, default=0.12
         ε: the most the cascade's error rate may exceed the last exit's, in (0, 1).
     confidence : float, default=0.9
         1 - δ: the probability over the calibration recordings, in (0, 1).
@@ -403,8 +403,8 @@ class ExitCascade(ClassifierMixin, BaseEstimator):
     (True, True)
     """
 
-    def __init__(self, exits=None, *, max_excess_error=0.05, confidence=0.9, cv=5,
-                 thresholds=None, target_class="human", recall=None,
+    def __init__(self, exits=None, *, max_excess_error=DEFAULT_MAX_EXCESS_ERROR, confidence=0.9,
+                 cv=5, thresholds=None, target_class="human", recall=None,
                  guard_thresholds=None, random_state=None):
         self.exits = exits
         self.max_excess_error = max_excess_error
@@ -635,58 +635,38 @@ def _json_number(value):
 
 
 def default_exits(decision_ms, random_state=None, *, n_members=None) -> list:
-    """The default exits, unfitted: at each decision time, graded Hydra on the whole
-    prefix (:func:`skcontact.presets.decide_at` with ``prefix=True`` and
-    :func:`~skcontact.presets.fast_classifier` ``("Hydra", graded=True)``), in a
-    :class:`~skcontact.training.SeedEnsemble` of ``n_members`` seeds (``random_state``,
-    ``random_state + 1``, …: their probabilities averaged) when ``n_members > 1``.
-
-    Parameters
-    ----------
-    decision_ms : sequence of float
-    random_state : int or None
-    n_members : int or None, default=None
-        Seeds per exit; None: :data:`DEFAULT_EXIT_MEMBERS`; 1: one Hydra per exit.
+    """The default exits, unfitted: at each time of ``decision_ms``, graded Hydra on the
+    whole prefix (:func:`skcontact.presets.decide_at`, ``prefix=True``) in a
+    :class:`~skcontact.training.SeedEnsemble` of ``n_members`` seeds from ``random_state``
+    on (None: :data:`DEFAULT_EXIT_MEMBERS`; 1: one Hydra, no ensemble).
 
     Examples
     --------
-    >>> [clf.decision_latency_ms() for clf in default_exits((25, 50))]
+    >>> [clf.decision_latency_ms() for clf in default_exits((25, 50), n_members=1)]
     [25.0, 50.0]
-    >>> type(default_exits((25,), n_members=1)[0]).__name__
-    'ContactClassifier'
     """
-    n_members = DEFAULT_EXIT_MEMBERS if n_members is None else n_members
-    if isinstance(n_members, bool) or not isinstance(n_members, Integral) or n_members < 1:
+    n = DEFAULT_EXIT_MEMBERS if n_members is None else n_members
+    if isinstance(n, bool) or not isinstance(n, Integral) or n < 1:
         raise ValueError(f"n_members must be an int >= 1, got {n_members!r}")
     exits = [decide_at(d, fast_classifier("Hydra", random_state=random_state, graded=True),
                        prefix=True, random_state=random_state) for d in decision_ms]
-    if n_members == 1:
-        return exits
-    return [with_option(exit_, "seed ensemble", random_state=random_state,
-                        n_members=n_members) for exit_ in exits]
+    return exits if n == 1 else [with_option(e, "seed ensemble", random_state=random_state,
+                                             n_members=n) for e in exits]
 
 
-def early_classifier(budget_ms, *, random_state=None, max_excess_error=0.05,
+def early_classifier(budget_ms, *, random_state=None, max_excess_error=DEFAULT_MAX_EXCESS_ERROR,
                      confidence=0.9, recall=None):
     """The classifier that decides as early as it is safe within a budget, unfitted: an
-    :class:`ExitCascade` over graded Hydra on the whole prefix (:func:`default_exits`) at
-    each time of :data:`DEFAULT_EXIT_MS` up to ``budget_ms`` — its last exit decides no
-    later than the budget. Fit it with ``groups=`` (each contact's recording).
-
-    Parameters
-    ----------
-    budget_ms : float
-        The latest the decision may come, ms after the onset; at least the second exit
-        time (50 ms).
-    random_state : int or None
-    max_excess_error, confidence, recall
-        As in :class:`ExitCascade`.
+    :class:`ExitCascade` over the exits of :func:`default_exits` at each time of
+    :data:`DEFAULT_EXIT_MS` up to ``budget_ms`` (at least 25 ms: two exits), so its last
+    exit decides no later than the budget; ``max_excess_error``, ``confidence`` and
+    ``recall`` as in :class:`ExitCascade`. Fit it with ``groups=`` (the recordings).
 
     Examples
     --------
     >>> cascade = early_classifier(120, random_state=0)
     >>> [exit_.decision_latency_ms() for exit_ in cascade.exits]
-    [25.0, 50.0, 75.0, 100.0]
+    [20.0, 25.0, 30.0, 40.0, 50.0, 60.0, 75.0, 100.0]
     """
     times = [d for d in DEFAULT_EXIT_MS if d <= budget_ms]
     if len(times) < 2:

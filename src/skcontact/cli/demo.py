@@ -129,16 +129,18 @@ def _early_report(args, train, test, fixed_ms: float) -> None:
     fixed-time recommendation's decision time (or why it was refused)."""
     import numpy as np
 
-    from ..cascade import early_classifier
+    from ..cascade import DEFAULT_EXIT_MEMBERS, DEFAULT_EXIT_MS, early_classifier
     from ..evaluation.statistics import bootstrap_accuracy
 
-    if args.budget < 50:
-        print("\n(decide early: needs a budget of at least 50 ms, two exits)")
+    if args.budget < DEFAULT_EXIT_MS[1]:
+        print(f"\n(decide early: needs a budget of at least {DEFAULT_EXIT_MS[1]} ms, two "
+              "exits)")
         return
     cascade = early_classifier(args.budget, random_state=args.seed)
     times = ", ".join(f"{e.decision_latency_ms():g}" for e in cascade.exits)
     print(f"\n== decide early, within the {args.budget:g} ms budget: ExitCascade over "
-          f"graded Hydra prefix exits at {times} ms, excess error at most "
+          f"exits at {times} ms (graded Hydra prefix, {DEFAULT_EXIT_MEMBERS} seeds each), "
+          f"excess error at most "
           f"{cascade.max_excess_error:g} with confidence {cascade.confidence:g} ==")
     try:
         cascade.fit(train.X, train.y, groups=train.groups)
