@@ -28,12 +28,17 @@ The aeon anchors (TEASER, probability threshold) are read from
 ``benchmarks/results/early.csv`` (``benchmarks/frontier_anchors.py``, the same 900
 contacts, fitted on the same training split), not refitted here.
 
-    python benchmarks/bench_cascade.py            # writes benchmarks/results/cascade.*
+    OMP_NUM_THREADS=1 python benchmarks/bench_cascade.py --cache DIR   # cascade.*
     python benchmarks/bench_cascade.py --quick    # smoke test: few recordings, 10 draws
     python benchmarks/bench_cascade.py --simulated 100   # cascade_simulated.*: the fit
         # set is the training split plus the first 100 recordings of the simulator's
-        # "training" plan (skcontact.datasets.load_simulated_contacts); exits 25-200 ms
-        # only, no draws
+        # "training" plan (skcontact.datasets.load_simulated_contacts); the 25-200 ms
+        # single-Hydra exits and the default exits, no draws
+
+One torch thread per process (``OMP_NUM_THREADS=1``) is several times faster than
+torch's default on two shared cores; ``--cache DIR`` keeps each exit's probabilities
+(keyed by the contacts' fingerprint, time and seed) so a rerun refits nothing but the
+shipped ``ExitCascade``.
 """
 
 from __future__ import annotations
@@ -46,6 +51,7 @@ from pathlib import Path
 import common
 import numpy as np
 import pandas as pd
+import torch
 from sklearn.base import clone
 
 from skcontact.cascade import (
@@ -110,9 +116,10 @@ def exit_probabilities(train, bench, decision_ms, seed, cache=None):
 
 
 def digest(data) -> str:
-    """A short fingerprint of a ContactSet's signals, labels and recordings."""
+    """A short fingerprint of a ContactSet's signals, labels and recordings (the labels as
+    fixed-width text: an object array's bytes are its pointers)."""
     sha = hashlib.sha256()
-    for array in (data.X, data.y, data.groups):
+    for array in (data.X, np.asarray(data.y).astype(str), data.groups):
         sha.update(np.ascontiguousarray(array).tobytes())
     return sha.hexdigest()[:12]
 
@@ -337,10 +344,12 @@ def report(table, checks, seconds, args) -> str:
     refused = table[table.refused.fillna("") != ""][["method", "refused"]]
     anchors = pd.read_csv(RESULTS / "early.csv")
     command = "python benchmarks/bench_cascade.py" + (" --quick" if args.quick else "") + (
-        f" --simulated {args.simulated}" if args.simulated else "")
+        f" --simulated {args.simulated}" if args.simulated else "") + (
+        " --cache DIR" if args.cache else "")
     lines = [
         "# The exit cascade against the fixed-time frontier", "",
-        f"Command: `{command}`. {common.environment(None)}. Total {seconds / 60:.0f} min.",
+        f"Command: `{command}`. {common.environment(torch.get_num_threads())}. Total "
+        f"{seconds / 60:.0f} min.",
         "",
         "Exits fitted on the training split (out-of-fold probabilities from 5 grouped "
         "folds calibrate the rule, confidence 0.9); scored once on the benchmark split "
