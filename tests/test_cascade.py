@@ -20,6 +20,7 @@ from skcontact.cascade import (
 )
 from skcontact.classifiers.convolution_based import HydraClassifier
 from skcontact.classifiers.feature_based import SummaryFeatures
+from skcontact.deployment import StreamingClassifier, deployment_spec
 from skcontact.exit_rule import ExitRule
 from skcontact.presets import decide_at
 from skcontact.safety import recording_risks, required_recordings
@@ -269,6 +270,10 @@ def test_default_exits_average_seeds_when_asked(tmp_path):
     for a, b in zip(loaded.predict_with_latency(X), cascade.predict_with_latency(X),
                     strict=True):
         assert np.array_equal(a, b)
+    assert all(deployment_spec(e).unavailable_reason() is None for e in cascade.exits_)
+    streamed = StreamingClassifier(cascade, backend="torch").replay_contacts(X)
+    assert [d.label for d in streamed] == cascade.predict(X).tolist()
+    assert [d.exit for d in streamed] == cascade.decision_exits(X).tolist()
 
 
 def test_the_budget_preset_takes_the_default_exits_up_to_the_budget():
