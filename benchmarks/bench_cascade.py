@@ -77,9 +77,13 @@ EXIT_SETS = {"25-200 ms": (25, 50, 75, 100, 150, 200),
              "10-200 ms": (10, 15, 20, 25, 50, 100, 200)}
 DEFAULT_SET = (f"default {DEFAULT_EXIT_MS[0]}-{DEFAULT_EXIT_MS[-1]} ms, "
                f"{DEFAULT_EXIT_MEMBERS} seeds")
+#: ε that the training-split exploration chose for a mean decision within 60 ms (the
+#: default ε stays the stronger 0.05; docs/howto/decide-early.md).
+CRITERION_EPSILON = 0.12
 #: ε of the cascades scored, and of the draws (on the default exits).
-EPSILONS = tuple(sorted({0.02, 0.05, 0.10, 0.15, 0.20, DEFAULT_MAX_EXCESS_ERROR}))
-DRAW_EPSILONS = tuple(sorted({0.05, 0.10, DEFAULT_MAX_EXCESS_ERROR}))
+EPSILONS = tuple(sorted({0.02, 0.05, 0.10, 0.15, 0.20, CRITERION_EPSILON,
+                         DEFAULT_MAX_EXCESS_ERROR}))
+DRAW_EPSILONS = tuple(sorted({0.05, 0.10, CRITERION_EPSILON, DEFAULT_MAX_EXCESS_ERROR}))
 #: ε of the headline cascade (``ExitCascade``'s default); ``--quick``'s few recordings
 #: certify nothing stricter than 0.5.
 HEADLINE, QUICK_EPSILON = DEFAULT_MAX_EXCESS_ERROR, 0.5
@@ -355,9 +359,11 @@ def report(table, checks, seconds, args) -> str:
         "folds calibrate the rule, confidence 0.9); scored once on the benchmark split "
         "(95 % intervals: bootstrap over recordings). Decision time = the exit's, ms after "
         "the onset.", "",
-        f"The default ({DEFAULT_SET}, ε {DEFAULT_MAX_EXCESS_ERROR:g}, guard grid "
-        f"{list(DEFAULT_GUARD_THRESHOLDS)}) was chosen on the training split alone, before "
-        "this run (`docs/howto/decide-early.md`).", "",
+        f"The default exits ({DEFAULT_SET}) and guard grid "
+        f"{list(DEFAULT_GUARD_THRESHOLDS)} were chosen on the training split alone, before "
+        f"this run, with ε {CRITERION_EPSILON:g} for a mean decision within 60 ms "
+        f"(`docs/howto/decide-early.md`); the default ε stays {DEFAULT_MAX_EXCESS_ERROR:g}, "
+        "the stronger statement.", "",
         common.markdown_table(done.round(4)), "",
         *([f"`ExitCascade()` fit on the training split (the default exits, cv=5, "
            f"{len(DEFAULT_EXIT_MS) * DEFAULT_EXIT_MEMBERS * (FOLDS + 1)} Hydra fits): "

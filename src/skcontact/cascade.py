@@ -78,8 +78,9 @@ __all__ = ["DEFAULT_EXIT_MEMBERS", "DEFAULT_EXIT_MS", "DEFAULT_GUARD_THRESHOLDS"
 DEFAULT_EXIT_MS = (20, 25, 30, 40, 50, 60, 75, 100, 150)
 #: Seeds averaged in each default exit (:func:`default_exits`; 1: one Hydra per exit).
 DEFAULT_EXIT_MEMBERS = 2
-#: ε by default (exits, ε and guard grid chosen on the built-in training split alone).
-DEFAULT_MAX_EXCESS_ERROR = 0.12
+#: ε by default: the stronger statement (the exits and the guard grid were chosen on the
+#: built-in training split alone; that choice's ε for a mean decision within 60 ms was 0.12).
+DEFAULT_MAX_EXCESS_ERROR = 0.05
 #: λ tested on an exit's top probability, strictest first, fixed before any data: 1 - 80
 #: geometrically spaced values from 1e-4 to 0.5 (after "never stop early").
 DEFAULT_STOP_THRESHOLDS = 1.0 - np.geomspace(1e-4, 0.5, 80)
@@ -144,7 +145,7 @@ def calibrate_exits(proba, y, recordings, exit_ms, classes, *,
         The exits' decision times, increasing.
     classes : array-like of shape (n_classes,)
         The columns' classes.
-    max_excess_error : float, default=0.12
+    max_excess_error : float, default=0.05
         ε, in (0, 1).
     confidence : float, default=0.9
         1 - δ, in (0, 1).
@@ -345,7 +346,7 @@ class ExitCascade(ClassifierMixin, BaseEstimator):
         Unfitted, with ``predict_proba`` (graded probabilities: a threshold on one-hot
         rows can only choose all or nothing) and ``decision_latency_ms()``, deciding at
         increasing times; None: :func:`default_exits` at :data:`DEFAULT_EXIT_MS`.
-    max_excess_error : float, default=0.12
+    max_excess_error : float, default=0.05
         ε: the most the cascade's error rate may exceed the last exit's, in (0, 1).
     confidence : float, default=0.9
         1 - δ: the probability over the calibration recordings, in (0, 1).

@@ -69,7 +69,7 @@ def test_demo_budget_picks_the_row_and_no_paper_skips_the_network(tmp_path, caps
             in out)
     assert "the paper's best pipeline" not in out
     # the exit cascade refuses the quick subset's 9 recordings, naming how many it needs
-    assert "refused: calibration data hold 9 recordings" in out and "at least 19" in out
+    assert "refused: calibration data hold 9 recordings" in out and "at least 45" in out
     assert not (tmp_path / "paper-convtran.skc").exists()
     assert (tmp_path / "recommended-150ms.skc").is_file()
 
