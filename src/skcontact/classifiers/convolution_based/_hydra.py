@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 from numbers import Integral
 from typing import ClassVar
 
@@ -23,6 +24,8 @@ MAX_CHANNELS_PER_GROUP = 8
 #: once per torch thread (windows per :class:`HydraFeatures` call: this times the
 #: threads over one window's responses).
 RESPONSE_BYTES = 4 * 2**20
+#: Whether :func:`batch_features` counts with numba (installed with the ``sktime`` extra).
+HAS_NUMBA = importlib.util.find_spec("numba") is not None
 
 
 def hydra_dilations(n_timepoints: int) -> np.ndarray:
@@ -97,12 +100,14 @@ class HydraFeatures(torch.nn.Module):
                 chosen[:, r].reshape(-1, chosen.shape[-1])))
         self.n_kernels = int(np.asarray(kernels[0]).shape[1]) // self.n_groups
 
-    def forward(self, x):
-        # the dilations' responses are stacked so that one max, one min and two counts
-        # per representation serve them all (the graph is bound by its number of ops);
-        # each element is computed as with one dilation at a time
-        n, half, k, n_dilations = x.shape[0], self.n_groups, self.n_kernels, len(self.dilations)
-        features = []
+    def responses(self, x) -> list:
+        """The kernels' responses to the series ``x`` and to its first difference: per
+        representation, a float32 tensor (batch, dilations × groups × kernels, 1, T) in
+        channels-last memory (T: the representation's length), channels in (dilation,
+        group, kernel) order. :meth:`forward` counts them; the classifier's batch path
+        counts them with a numba kernel where numba is installed."""
+        half = self.n_groups
+        out = []
         for r, series in enumerate((x, x[:, :, 1:] - x[:, :, :-1])):
             groups = getattr(self, f"groups{r}")  # (dils × groups, c)
             summed = series.index_select(1, groups.flatten()).unflatten(
@@ -110,13 +115,23 @@ class HydraFeatures(torch.nn.Module):
             # a grouped convolution of one channel per group, as a 2-D one on channels-last
             # input: the same sums of the same products, 3x faster than conv1d's path
             summed = summed[:, :, None].contiguous(memory_format=torch.channels_last)
-            response = torch.cat([
+            out.append(torch.cat([
                 torch.nn.functional.conv2d(
                     part, getattr(self, f"kernels{i}")[r][:, :, None], dilation=(1, dilation),
                     padding=(0, (KERNEL_LENGTH - 1) * dilation // 2), groups=half)
                 for i, (dilation, part) in enumerate(zip(self.dilations, summed.split(half, 1),
                                                          strict=True))
-            ], dim=1).reshape(n, n_dilations * half, k, -1)
+            ], dim=1))
+        return out
+
+    def forward(self, x):
+        # the dilations' responses are stacked so that one max, one min and two counts
+        # per representation serve them all (the graph is bound by its number of ops);
+        # each element is computed as with one dilation at a time
+        n, half, k, n_dilations = x.shape[0], self.n_groups, self.n_kernels, len(self.dilations)
+        features = []
+        for response in self.responses(x):
+            response = response.reshape(n, n_dilations * half, k, -1)
             largest, winner = response.max(2)
             loser = response.min(2).indices  # argmin(2): the same, 20x slower
             wins = response.new_zeros((n, n_dilations * half, k)).scatter_add(
@@ -137,6 +152,37 @@ class HydraFeatures(torch.nn.Module):
             "groups": [graph.array(f"hydra.groups{r}", getattr(self, f"groups{r}"))
                        for r in range(2)],
         }
+
+
+def batch_features(module: HydraFeatures, x: torch.Tensor) -> torch.Tensor:
+    """``module(x)`` by the fastest path the package has: where numba is installed
+    (:data:`HAS_NUMBA`), the module's :meth:`~HydraFeatures.responses` counted by a numba
+    kernel, bit for bit the module's counts in 1/8 of the time of torch's indexed ``max``
+    and ``min``; else the module itself. The numba kernel uses as many threads as torch.
+
+    Examples
+    --------
+    >>> import numpy as np, torch
+    >>> kernels = [np.random.default_rng(0).normal(size=(2, 4, 1, 9)).astype("float32")]
+    >>> module = HydraFeatures([1], kernels, [np.array([[[0, 1]], [[1, 0]]])])
+    >>> x = torch.from_numpy(np.random.default_rng(1).normal(size=(3, 2, 12)).astype("float32"))
+    >>> bool(torch.equal(batch_features(module, x), module(x)))
+    True
+    """
+    if not HAS_NUMBA:
+        return module(x)
+    from ._hydra_numba import hydra_counts, numba_threads
+
+    n = x.shape[0]
+    out = np.zeros((n, len(module.dilations), 4, module.n_groups * module.n_kernels),
+                   dtype=np.float32)
+    with numba_threads(torch.get_num_threads()):
+        for r, response in enumerate(module.responses(x)):
+            # channels-last (n, channels, 1, T) is (n, T, channels) in memory: no copy
+            timepoints = np.ascontiguousarray(response.permute(0, 2, 3, 1).numpy())
+            hydra_counts(timepoints.reshape(n, response.shape[-1], -1), module.n_kernels,
+                         2 * r, out)
+    return torch.from_numpy(out.reshape(n, -1))
 
 
 class HydraClassifier(FeatureHeadClassifier):
@@ -254,8 +300,8 @@ class HydraClassifier(FeatureHeadClassifier):
         step = max(1, RESPONSE_BYTES * torch.get_num_threads() // per_window)
         module = self._feature_module()
         with torch.inference_mode():
-            return torch.cat([module(x[i : i + step]) for i in range(0, max(len(x), 1), step)]
-                             ).numpy().astype(np.float64)
+            return torch.cat([batch_features(module, x[i : i + step])
+                              for i in range(0, max(len(x), 1), step)]).numpy().astype(np.float64)
 
     def features(self, X) -> np.ndarray:
         """Hydra's counts for ``X``, shape (n_samples, 2 × n_groups × n_kernels × dilations)."""
