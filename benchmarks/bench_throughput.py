@@ -31,7 +31,19 @@ to 1.7 with the run itself), 697 s at a load of 4 to 10::
     .venv-bench/bin/python benchmarks/bench_throughput.py         # the full run (results/)
     python benchmarks/bench_throughput.py --quick --out /tmp/tp   # a few seconds, no aeon
 
-Writes ``throughput.csv`` and ``throughput.md`` into ``--out``.
+Bounds (``--bounds`` alone, or after the tables of a full run): on one thread, each part
+of our fits and batch predictions (the transform of the training and of the benchmark
+contacts, the ridge head's fit, the whole fit; ConvTran's training epoch and prediction)
+beside the operations it cannot do without (counted from the fitted parameters, or by
+torch's FlopCounterMode) and the least time they take at the core's measured rate (a
+float32 matmul's GFLOP/s; the float64 Gram matrix of each head's own features; Hydra's
+convolution at its shapes is measured too): "X operations at Y G op/s = Z s at least, we
+take W s"::
+
+    .venv-bench/bin/python benchmarks/bench_throughput.py --bounds    # one to two minutes
+
+Writes ``throughput.csv`` and ``throughput.md`` (the tables) and ``throughput_bounds.csv``
+and ``throughput_bounds.md`` (the bounds) into ``--out``.
 """
 
 from __future__ import annotations
@@ -70,8 +82,11 @@ class Settings:
     epochs: int = 10
     methods: tuple = tuple(METHODS)
     quick: bool = False
+    #: "with": the side-by-side tables, then the bounds; "only": the bounds alone;
+    #: "without": the tables alone (--quick's default).
+    bounds: str = "with"
     QUICK: ClassVar[dict] = {"threads": (1,), "repeats": 1, "one_repeats": 3, "epochs": 1,
-                             "quick": True}
+                             "quick": True, "bounds": "without"}
 
 
 def ours(method: str, threads: int, settings: Settings):
@@ -190,18 +205,33 @@ def prefixes(quick: bool):
 
 
 def run(settings: Settings, out: Path) -> list[Path]:
+    start = time.perf_counter()
+    train, bench = prefixes(settings.quick)
+    out.mkdir(parents=True, exist_ok=True)
+    written = [] if settings.bounds == "only" else side_by_side(settings, train, bench, out)
+    if settings.bounds != "without":
+        rows, rates = bounds(train, bench, settings)
+        written += [out / "throughput_bounds.csv", out / "throughput_bounds.md"]
+        import pandas as pd
+
+        pd.DataFrame(rows, columns=BOUND_COLUMNS).to_csv(written[-2], index=False,
+                                                         float_format="%.6g")
+        written[-1].write_text(bounds_page(rows, rates, time.perf_counter() - start))
+    return written
+
+
+def side_by_side(settings: Settings, train, bench, out: Path) -> list[Path]:
+    """The side-by-side tables: throughput.csv and throughput.md in ``out``."""
     import pandas as pd
     from threadpoolctl import threadpool_limits
 
     from skcontact.utils import torch_threads
 
     start = time.perf_counter()
-    train, bench = prefixes(settings.quick)
     rows, notes = [], []
     if not common.has_aeon():
         notes.append("aeon is not installed in this environment: its rows are skipped "
                      "(run the script with `.venv-bench`'s Python).")
-    out.mkdir(parents=True, exist_ok=True)
     csv_path, md_path = out / "throughput.csv", out / "throughput.md"
     for threads in settings.threads:
         with threadpool_limits(threads), torch_threads(threads):
@@ -220,6 +250,192 @@ def run(settings: Settings, out: Path) -> list[Path]:
         frame.to_csv(csv_path, index=False, float_format="%.6g")
         md_path.write_text(page(frame, settings, notes, time.perf_counter() - start))
     return [csv_path, md_path]
+
+
+# -- bounds: each part's arithmetic against the core's measured rate --------------------
+#: Columns of throughput_bounds.csv.
+BOUND_COLUMNS = ["method", "part", "gop", "rate_gop_s", "rate_of", "minimum_s", "ours_s"]
+
+
+def best_seconds(call, repeats: int) -> float:
+    """The fastest of ``repeats`` calls (after one untimed call), in seconds: a rate is
+    what the core can do, the least disturbed call shows it best."""
+    call()
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        call()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+def core_rates(repeats: int) -> dict:
+    """GFLOP/s of one thread: a float32 matmul (torch, 1024³: the core's arithmetic peak
+    as torch's BLAS reaches it) and Hydra's convolution at its own shapes."""
+    import torch
+
+    a = torch.randn(1024, 1024)
+    signal = torch.randn(64, 96, 1, PREFIX_SAMPLES).contiguous(memory_format=torch.channels_last)
+    kernels = torch.randn(768, 1, 1, 9)
+    conv = lambda: torch.nn.functional.conv2d(signal, kernels, padding=(0, 4),  # noqa: E731
+                                              groups=96)
+    return {
+        "float32 matmul 1024³ (torch)": 2 * 1024**3 / best_seconds(lambda: a @ a, repeats) / 1e9,
+        "Hydra's conv2d (torch)": 2 * 64 * 768 * 9 * PREFIX_SAMPLES / best_seconds(
+            conv, repeats) / 1e9,
+    }
+
+
+def hydra_gop(clf, n_timepoints: int) -> float:
+    """Giga-operations of Hydra's transform per window: the convolutions' multiply-adds
+    (2 each), the channel subsets' sums, and per group and time point the 2 (k - 1)
+    comparisons and 2 additions of the counts; both representations (T and T - 1)."""
+    n_dilations, half, k = len(clf.dilations_), clf.n_groups // 2, clf.n_kernels
+    per_group = clf.channels_[0].shape[-1]
+    total = 0
+    for length in (n_timepoints, n_timepoints - 1):
+        groups = n_dilations * half
+        total += groups * length * (2 * k * 9 + (per_group - 1) + 2 * (k - 1) + 2)
+    return total / 1e9
+
+
+def rocket_gop(parameters, n_channels: int, n_timepoints: int, statistics: int) -> float:
+    """Giga-operations of one representation of MiniRocket's / MultiRocket's transform
+    per window, from the fitted parameters: per dilation the nine taps' sums (9 additions
+    per channel and time point), per kernel 4 additions per channel of its combination
+    and time point, per bias and time point 2 operations per pooled statistic (1 for
+    MiniRocket's proportion of positive values)."""
+    n_per_combination, _, dilations, n_per_dilation, _ = parameters
+    total, combination = 0, 0
+    for index in range(len(dilations)):
+        total += 9 * n_channels * n_timepoints
+        for _ in range(84):
+            total += 4 * int(n_per_combination[combination]) * n_timepoints
+            total += statistics * int(n_per_dilation[index]) * n_timepoints
+            combination += 1
+    return total / 1e9
+
+
+def ridge_gop(n: int, p: int, n_alphas: int, n_targets: int) -> float:
+    """Giga-FLOPs of the ridge head's fit (scikit-learn's Gram path): the Gram matrix
+    (2 n² p), its eigendecomposition (≈ 9 n³), per penalty the leave-one-out residuals
+    (≈ 2 n² (targets + 1)) and the coefficients (2 p n targets)."""
+    per_alpha = 2 * n * n * (n_targets + 1) + 2 * p * n * n_targets
+    return (2 * n * n * p + 9 * n**3 + n_alphas * per_alpha) / 1e9
+
+
+def convtran_gflop(net, X, batch_size: int) -> tuple[float, float]:
+    """Giga-FLOPs of ConvTran's matmuls and convolutions (torch's FlopCounterMode on the
+    layer-by-layer formulation): a training epoch over ``X`` (forward and backward) and
+    one prediction of ``X``."""
+    import torch
+    from torch.utils.flop_counter import FlopCounterMode
+
+    module = net.module_
+    x = torch.from_numpy(np.asarray(X, dtype=np.float32))
+    with FlopCounterMode(display=False) as counter:
+        module.forward_layers(x[:batch_size]).sum().backward()
+    train = counter.get_total_flops() / batch_size * len(x)
+    module.zero_grad()
+    with torch.no_grad(), FlopCounterMode(display=False) as counter:
+        module.forward_layers(x[:batch_size])
+    return train / 1e9, counter.get_total_flops() / batch_size * len(x) / 1e9
+
+
+def bounds(train, bench, settings: Settings) -> tuple[list[dict], dict]:
+    """One thread: each part of our fits and batch predictions, its operations and the
+    least time the core's measured rate allows them (work / rate), beside the time we
+    take (the fastest of ``settings.repeats`` calls). Returns the rows and the rates."""
+    from sklearn.base import clone
+    from threadpoolctl import threadpool_limits
+
+    from skcontact.utils import torch_threads
+
+    rows = []
+    repeats = settings.repeats
+    with threadpool_limits(1), torch_threads(1):
+        fitted = {m: ours(m, 1, settings).fit(train.X, train.y)
+                  for m in settings.methods if m in ("MiniRocket", "MultiRocket", "Hydra")}
+        rates = core_rates(repeats)
+        peak = rates["float32 matmul 1024³ (torch)"]
+
+        def row(method, part, gop, rate, rate_of, call):
+            rows.append({"method": method, "part": part, "gop": gop, "rate_gop_s": rate,
+                         "rate_of": rate_of, "minimum_s": gop / rate,
+                         "ours_s": best_seconds(call, repeats)})
+
+        n_channels, n_timepoints = train.X.shape[1:]
+        for method, clf in fitted.items():
+            if method == "Hydra":
+                per_window, rate, rate_of = hydra_gop(clf, n_timepoints), peak, "float32 matmul"
+            else:
+                statistics = 1 if method == "MiniRocket" else 8
+                transformer = clf.transformer_
+                sets = ([transformer.parameters] if method == "MiniRocket"
+                        else [transformer.parameter, transformer.parameter1])
+                per_window = sum(rocket_gop(s, n_channels, n_timepoints - i, statistics)
+                                 for i, s in enumerate(sets))
+                # additions and comparisons: one operation per lane where an FMA is two
+                rate, rate_of = peak / 2, "float32 matmul / 2 (no FMA)"
+            train_features = clf.features(train.X)
+            for split, data in (("fit", train), ("predict", bench)):
+                row(method, f"transform of {len(data.y)} ({split})", per_window * len(data.y),
+                    rate, rate_of, lambda clf=clf, data=data: clf.features(data.X))
+            n, p = train_features.shape
+            head = clf.head_
+            x64 = np.ascontiguousarray(train_features, dtype=np.float64)
+            gram = 2 * n * n * p / best_seconds(lambda x64=x64: x64 @ x64.T, repeats) / 1e9
+            rates[f"{method}'s float64 Gram X Xᵀ (numpy)"] = gram
+            row(method, f"ridge head fit ({n} × {p})",
+                ridge_gop(n, p, len(head[-1].alphas), len(clf.classes_)), gram,
+                "float64 Gram", lambda head=head, f=train_features: clone(head).fit(f, train.y))
+            row(method, f"whole fit of {n}", np.nan, np.nan, "",
+                lambda clf=clf: clone(clf).fit(train.X, train.y))
+        if "ConvTran" in settings.methods:
+            net = ours("ConvTran", 1, settings).fit(train.X, train.y)
+            epoch, predict = convtran_gflop(net, train.X, CONVTRAN["batch_size"])
+            one_epoch = clone(net).set_params(max_epochs=1)
+            row("ConvTran", f"training epoch of {len(train.y)}", epoch, peak, "float32 matmul",
+                lambda: one_epoch.fit(train.X, train.y))
+            row("ConvTran", f"predict of {len(bench.y)}", predict * len(bench.y) / len(train.y),
+                peak, "float32 matmul", lambda: net.predict(bench.X))
+    return rows, rates
+
+
+def bounds_page(rows: list[dict], rates: dict, total_s: float) -> str:
+    """throughput_bounds.md: the core's rates, then per part its work, the least time
+    that work takes at the rate and the time we take."""
+    import pandas as pd
+
+    frame = pd.DataFrame(rows, columns=BOUND_COLUMNS)
+    frame["ours / minimum"] = frame.ours_s / frame.minimum_s
+    shown = frame.rename(columns={"gop": "work (G op)", "rate_gop_s": "rate (G op/s)",
+                                  "rate_of": "rate of", "minimum_s": "minimum (s)",
+                                  "ours_s": "ours (s)"})
+    return "\n".join([
+        "# Throughput bounds: each part's arithmetic against the core's measured rate",
+        "",
+        f"Generated by `benchmarks/bench_throughput.py --bounds` in {total_s:.0f} s. "
+        f"{common.environment(None)}; one thread.",
+        "",
+        "Rates (GFLOP/s, one thread, the fastest of the repeats): "
+        + "; ".join(f"{name}: {rate:.1f}" for name, rate in rates.items()) + ".",
+        "",
+        "Work: the operations a part cannot do without (Hydra: the convolutions' "
+        "multiply-adds, the channel sums and the counts' comparisons and additions; "
+        "MiniRocket / MultiRocket: the taps' sums, the kernels' additions and the pooling, "
+        "from the fitted parameters; the ridge head: the Gram matrix, its "
+        "eigendecomposition, the leave-one-out residuals and the coefficients; ConvTran: "
+        "its matmuls' and convolutions' FLOPs, FlopCounterMode). Minimum: work / rate, "
+        "the time the part would take if every operation ran at the core's measured rate "
+        "(additions and comparisons count one per SIMD lane where an FMA counts two). "
+        "Ours: the fastest of the repeats of the part alone (the transform: "
+        "`features`; the head: its `fit` on the training features; ConvTran: one epoch's "
+        "`fit`, including its set-up).",
+        "",
+        common.markdown_table(shown.round(4)),
+        "",
+    ])
 
 
 def load_note(frame) -> str:
@@ -318,6 +534,8 @@ def settings_from(args) -> Settings:
         if unknown:
             raise SystemExit(f"--methods: unknown {unknown}; choose from {list(METHODS)}")
         changes["methods"] = tuple(args.methods)
+    if args.bounds:
+        changes["bounds"] = "only"
     return replace(settings, **changes)
 
 
@@ -332,6 +550,9 @@ def parse_args(argv=None):
     parser.add_argument("--epochs", type=common.positive_int,
                         help="ConvTran's training epochs (default 10)")
     parser.add_argument("--methods", nargs="+", help=f"a subset of {list(METHODS)}")
+    parser.add_argument("--bounds", action="store_true",
+                        help="only the bounds (throughput_bounds.md: each part's work against "
+                             "the core's measured rate), one thread; a full run writes both")
     parser.add_argument("--out", type=Path, default=RESULTS)
     return parser.parse_args(argv)
 

@@ -81,3 +81,28 @@ def test_the_page_warns_of_a_load_above_half_the_cpus(bench, monkeypatch):
 def test_unknown_methods_are_named(bench):
     with pytest.raises(SystemExit, match="unknown \\['Rocket'\\]"):
         bench.settings_from(bench.parse_args(["--methods", "Hydra", "Rocket"]))
+
+
+def test_bounds_alone_write_each_parts_work_rate_and_time(bench, tmp_path):
+    assert bench.main(["--quick", "--bounds", "--methods", "Hydra", "--out",
+                       str(tmp_path)]) == 0
+    assert not (tmp_path / "throughput.csv").exists()
+    frame = pd.read_csv(tmp_path / "throughput_bounds.csv")
+    assert list(frame.columns) == bench.BOUND_COLUMNS
+    assert set(frame.method) == {"Hydra"} and len(frame) == 4
+    timed = frame.dropna(subset=["gop"])
+    assert (timed.gop > 0).all() and (timed.rate_gop_s > 0).all() and (frame.ours_s > 0).all()
+    np.testing.assert_allclose(timed.minimum_s, timed.gop / timed.rate_gop_s, rtol=1e-4)
+    page = (tmp_path / "throughput_bounds.md").read_text()
+    assert "float32 matmul 1024³ (torch)" in page and "ours / minimum" in page
+
+
+def test_the_work_counts_follow_their_formulas(bench):
+    # Gram 2 n² p, eigendecomposition 9 n³, per penalty 2 n² (targets + 1) + 2 p n targets
+    assert bench.ridge_gop(2, 3, 1, 1) * 1e9 == pytest.approx(24 + 72 + 16 + 12)
+    # one dilation, 84 kernels of one channel, one bias each, T = 10, 1 statistic
+    parameters = (np.ones(84, int), None, np.array([1]), np.array([1]), None)
+    assert bench.rocket_gop(parameters, 2, 10, 1) * 1e9 == pytest.approx(
+        9 * 2 * 10 + 84 * (4 * 10 + 10))
+    assert bench.settings_from(bench.parse_args(["--bounds"])).bounds == "only"
+    assert bench.settings_from(bench.parse_args([])).bounds == "with"
