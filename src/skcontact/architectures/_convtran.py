@@ -370,6 +370,20 @@ def _feed_forward_tokens(x, W1a, W2, b2, bits, p):
     return _feed_forward_chunks(xa, W1a, W2s, bits, p).t() + b2
 
 
+def _attend_without_dropout(qkv, bias, scale):
+    """eRPE attention ``(softmax(q kᵀ scale) + bias) v`` without dropout on the weights:
+    ``softmax(q kᵀ scale) v`` by torch's fused ``scaled_dot_product_attention`` (no
+    (batch, heads, L, L) weights kept) plus ``bias v``, one batched matmul over the heads
+    with the batch in its columns. ``qkv`` (B, L, 3, heads, E / heads), ``bias``
+    (heads, L, L); returns (B, L, E)."""
+    batch, length, _, heads, width = qkv.shape
+    q, k, v = qkv.permute(2, 0, 3, 1, 4)  # each (B, heads, L, E / heads)
+    out = F.scaled_dot_product_attention(q, k, v, scale=scale)
+    columns = v.permute(1, 2, 0, 3).reshape(heads, length, batch * width)
+    out = out + torch.bmm(bias, columns).view(heads, length, batch, width).permute(2, 0, 1, 3)
+    return out.transpose(1, 2).reshape(batch, length, heads * width)
+
+
 class ConvTranModule(nn.Module):
     """ConvTran (Foumani et al. 2024) as used in the paper.
 
@@ -477,6 +491,8 @@ class ConvTranModule(nn.Module):
         batch, length, emb = x.shape
         heads = attention.num_heads
         qkv = (x.reshape(-1, emb) @ folded.Wqkv).view(batch, length, 3, heads, -1)
+        if not (attention.dropout.training and attention.dropout.p > 0):
+            return attention.norm(_attend_without_dropout(qkv, folded.bias, attention.scale))
         q, k, v = (t.reshape(batch * heads, length, -1) for t in qkv.permute(2, 0, 3, 1, 4))
         scores = torch.baddbmm(q.new_zeros(()).expand(batch * heads, length, length), q,
                                k.transpose(1, 2), beta=0.0, alpha=attention.scale)
