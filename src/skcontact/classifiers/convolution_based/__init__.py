@@ -33,6 +33,7 @@ from ._hydra import (
     default_hydra_head,
     hydra_dilations,
 )
+from ._ridge import GramRidgeClassifierCV
 from ._rocket import (
     MiniRocketClassifier,
     MultiRocketClassifier,
@@ -57,6 +58,7 @@ __all__ = [
     "TRUSTED_HEAD_TYPES",
     "DecisionOutput",
     "FeatureHeadClassifier",
+    "GramRidgeClassifierCV",
     "HydraClassifier",
     "HydraFeatures",
     "InferenceModule",

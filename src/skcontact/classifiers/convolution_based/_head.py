@@ -18,10 +18,12 @@ LINEAR_HEADS = (RidgeClassifier, RidgeClassifierCV, LogisticRegression)
 
 #: Types that :func:`load_head` trusts beyond skops' defaults: what the default heads and
 #: the supported heads (:data:`LINEAR_HEADS` after scalers and :func:`signed_sqrt`) hold.
-#: (skops trusts scikit-learn's estimators and numpy's arrays by default; Hydra's
-#: :func:`signed_sqrt` is the one function to add.)
+#: (skops trusts scikit-learn's estimators and numpy's arrays by default; the package's
+#: own are Hydra's :class:`SignedSquareRoot` and :func:`signed_sqrt` and the default
+#: heads' :class:`GramRidgeClassifierCV`.)
 TRUSTED_HEAD_TYPES = (
     "skcontact.classifiers.convolution_based._head.SignedSquareRoot",
+    "skcontact.classifiers.convolution_based._ridge.GramRidgeClassifierCV",
     "skcontact.classifiers.convolution_based._head.signed_sqrt",
     # a head of with_temperature: scikit-learn's calibration internals and its folds
     "sklearn.calibration._CalibratedClassifier",

@@ -8,13 +8,13 @@ from typing import ClassVar
 
 import numpy as np
 import torch
-from sklearn.linear_model import RidgeClassifierCV
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
 from sklearn.utils._param_validation import Interval
 
 from ._base import FeatureHeadClassifier
 from ._head import SignedSquareRoot
+from ._ridge import GramRidgeClassifierCV
 
 #: Length of every Hydra kernel (time points before dilation).
 KERNEL_LENGTH = 9
@@ -43,16 +43,18 @@ def hydra_dilations(n_timepoints: int) -> np.ndarray:
 
 def default_hydra_head():
     """The head on Hydra's counts: signed square root, standardisation, a ridge with a
-    cross-validated penalty (as the ROCKET models' head, no ``predict_proba``).
+    cross-validated penalty (as the ROCKET models' head, no ``predict_proba``; scikit-learn's
+    ``RidgeClassifierCV`` fitted through the samples' Gram matrix,
+    :class:`GramRidgeClassifierCV`).
 
     Examples
     --------
     >>> [type(step).__name__ for step in default_hydra_head()]
-    ['SignedSquareRoot', 'StandardScaler', 'RidgeClassifierCV']
+    ['SignedSquareRoot', 'StandardScaler', 'GramRidgeClassifierCV']
     """
     return make_pipeline(
         SignedSquareRoot(), StandardScaler(),
-        RidgeClassifierCV(alphas=np.logspace(-3, 3, 10)),
+        GramRidgeClassifierCV(alphas=np.logspace(-3, 3, 10)),
     )
 
 

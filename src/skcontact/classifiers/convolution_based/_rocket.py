@@ -15,27 +15,29 @@ from numbers import Integral
 from typing import ClassVar
 
 import numpy as np
-from sklearn.linear_model import RidgeClassifierCV
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
 from sklearn.utils._param_validation import Interval, Options
 
 from ...utils import require_sktime
 from ._base import FeatureHeadClassifier
+from ._ridge import GramRidgeClassifierCV
 from ._rocket_torch import MiniRocketFeatures, MultiRocketFeatures
 
 
 def default_minirocket_head():
-    """The head of sktime's ``RocketClassifier``: scaling and a ridge with a CV'd penalty.
+    """The head of sktime's ``RocketClassifier``: scaling and a ridge with a CV'd penalty
+    (scikit-learn's ``RidgeClassifierCV``, fitted through the samples' Gram matrix:
+    :class:`GramRidgeClassifierCV`).
 
     Examples
     --------
     >>> from skcontact.classifiers.convolution_based import default_minirocket_head
     >>> default_minirocket_head()[-1].__class__.__name__
-    'RidgeClassifierCV'
+    'GramRidgeClassifierCV'
     """
     return make_pipeline(
-        StandardScaler(with_mean=False), RidgeClassifierCV(alphas=np.logspace(-3, 3, 10))
+        StandardScaler(with_mean=False), GramRidgeClassifierCV(alphas=np.logspace(-3, 3, 10))
     )
 
 
