@@ -13,6 +13,7 @@ from skcontact.classifiers.convolution_based import (
     dump_head,
     load_head,
 )
+from skcontact.classifiers.convolution_based._ridge import MIN_FEATURES_PER_SAMPLE
 
 ALPHAS = np.logspace(-3, 3, 10)
 
@@ -40,7 +41,7 @@ def _assert_same_fit(ours, theirs, X):
 @pytest.mark.parametrize("n_classes", [2, 3])
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])
 def test_the_gram_fit_is_ridgeclassifiercvs_fit(n_classes, dtype):
-    X, y = _data(60, 400, n_classes, dtype=dtype)
+    X, y = _data(60, 1000, n_classes, dtype=dtype)
     ours = GramRidgeClassifierCV(alphas=ALPHAS).fit(X, y)
     theirs = RidgeClassifierCV(alphas=ALPHAS).fit(X, y)
     _assert_same_fit(ours, theirs, X)
@@ -48,7 +49,7 @@ def test_the_gram_fit_is_ridgeclassifiercvs_fit(n_classes, dtype):
 
 
 def test_sample_weights_duplicate_rows_and_other_penalties_choose_alike():
-    X, y = _data(40, 300, 3, seed=1)
+    X, y = _data(40, 700, 3, seed=1)
     X[1] = X[0]  # a rank-deficient Gram matrix
     weights = np.random.default_rng(2).uniform(0.5, 2.0, size=len(y))
     for alphas in (ALPHAS, np.array([0.1, 10.0, 1000.0])):
@@ -57,8 +58,9 @@ def test_sample_weights_duplicate_rows_and_other_penalties_choose_alike():
         _assert_same_fit(ours, theirs, X)
 
 
-def test_more_samples_than_features_or_cv_is_ridgeclassifiercvs_own_fit():
-    for X, y, params in ((*_data(80, 20, 3), {}), (*_data(30, 100, 2), {"cv": 3})):
+def test_fewer_features_per_sample_or_cv_is_ridgeclassifiercvs_own_fit():
+    few = _data(30, MIN_FEATURES_PER_SAMPLE * 30 - 1, 3)
+    for X, y, params in ((*_data(80, 20, 3), {}), (*few, {}), (*_data(30, 600, 2), {"cv": 3})):
         ours = GramRidgeClassifierCV(alphas=ALPHAS, **params).fit(X, y)
         theirs = RidgeClassifierCV(alphas=ALPHAS, **params).fit(X, y)
         np.testing.assert_array_equal(ours.coef_, theirs.coef_)
@@ -66,7 +68,7 @@ def test_more_samples_than_features_or_cv_is_ridgeclassifiercvs_own_fit():
 
 
 def test_parameters_errors_and_storage_are_ridgeclassifiercvs():
-    X, y = _data(30, 100, 2)
+    X, y = _data(30, 600, 2)
     ours = clone(GramRidgeClassifierCV(alphas=ALPHAS)).get_params()
     theirs = RidgeClassifierCV(alphas=ALPHAS).get_params()
     assert ours.keys() == theirs.keys()
