@@ -42,8 +42,9 @@ take W s"::
 
     .venv-bench/bin/python benchmarks/bench_throughput.py --bounds    # one to two minutes
 
-Writes ``throughput.csv`` and ``throughput.md`` (the tables) and ``throughput_bounds.csv``
-and ``throughput_bounds.md`` (the bounds) into ``--out``.
+Writes ``throughput.csv``, ``throughput.md`` (the tables, then the bounds) and
+``throughput_bounds.csv`` into ``--out``; ``--bounds`` alone writes
+``throughput_bounds.csv`` and ``throughput_bounds.md``.
 """
 
 from __future__ import annotations
@@ -209,15 +210,21 @@ def run(settings: Settings, out: Path) -> list[Path]:
     train, bench = prefixes(settings.quick)
     out.mkdir(parents=True, exist_ok=True)
     written = [] if settings.bounds == "only" else side_by_side(settings, train, bench, out)
-    if settings.bounds != "without":
-        rows, rates = bounds(train, bench, settings)
-        written += [out / "throughput_bounds.csv", out / "throughput_bounds.md"]
-        import pandas as pd
+    if settings.bounds == "without":
+        return written
+    import pandas as pd
 
-        pd.DataFrame(rows, columns=BOUND_COLUMNS).to_csv(written[-2], index=False,
-                                                         float_format="%.6g")
-        written[-1].write_text(bounds_page(rows, rates, time.perf_counter() - start))
-    return written
+    rows, rates = bounds(train, bench, settings)
+    csv_path = out / "throughput_bounds.csv"
+    pd.DataFrame(rows, columns=BOUND_COLUMNS).to_csv(csv_path, index=False, float_format="%.6g")
+    if written:  # a full run: the bounds close throughput.md, whose header names the run
+        md_path = written[-1]
+        md_path.write_text(md_path.read_text().rstrip("\n") + "\n\n"
+                           + "\n".join(bounds_section(rows, rates)))
+        return [*written, csv_path]
+    md_path = out / "throughput_bounds.md"
+    md_path.write_text(bounds_page(rows, rates, time.perf_counter() - start))
+    return [csv_path, md_path]
 
 
 def side_by_side(settings: Settings, train, bench, out: Path) -> list[Path]:
@@ -257,7 +264,12 @@ def side_by_side(settings: Settings, train, bench, out: Path) -> list[Path]:
 BOUND_COLUMNS = ["method", "part", "gop", "rate_gop_s", "rate_of", "minimum_s", "ours_s"]
 
 
-def best_seconds(call, repeats: int) -> float:
+#: Calls per rate of :func:`core_rates` (short calls: the fastest is one a shared machine
+#: did not interrupt).
+RATE_REPEATS = 20
+
+
+def best_seconds(call, repeats: int = RATE_REPEATS) -> float:
     """The fastest of ``repeats`` calls (after one untimed call), in seconds: a rate is
     what the core can do, the least disturbed call shows it best."""
     call()
@@ -269,20 +281,24 @@ def best_seconds(call, repeats: int) -> float:
     return min(times)
 
 
-def core_rates(repeats: int) -> dict:
-    """GFLOP/s of one thread: a float32 matmul (torch, 1024³: the core's arithmetic peak
-    as torch's BLAS reaches it) and Hydra's convolution at its own shapes."""
+def core_rates() -> dict:
+    """G op/s of one thread, the fastest of :data:`RATE_REPEATS` calls: a float32 matmul
+    (torch, 512³: the core's arithmetic peak as torch's BLAS reaches it), Hydra's
+    convolution at its own shapes, and torch's GELU (G elements/s: ConvTran's embedding
+    applies it to 4E values per channel and time point)."""
     import torch
 
-    a = torch.randn(1024, 1024)
+    a = torch.randn(512, 512)
     signal = torch.randn(64, 96, 1, PREFIX_SAMPLES).contiguous(memory_format=torch.channels_last)
     kernels = torch.randn(768, 1, 1, 9)
+    values = torch.randn(2**20)
     conv = lambda: torch.nn.functional.conv2d(signal, kernels, padding=(0, 4),  # noqa: E731
                                               groups=96)
     return {
-        "float32 matmul 1024³ (torch)": 2 * 1024**3 / best_seconds(lambda: a @ a, repeats) / 1e9,
-        "Hydra's conv2d (torch)": 2 * 64 * 768 * 9 * PREFIX_SAMPLES / best_seconds(
-            conv, repeats) / 1e9,
+        "float32 matmul 512³ (torch)": 2 * 512**3 / best_seconds(lambda: a @ a) / 1e9,
+        "Hydra's conv2d (torch)": 2 * 64 * 768 * 9 * PREFIX_SAMPLES / best_seconds(conv) / 1e9,
+        "GELU (torch, G elements/s)": 2**20 / best_seconds(
+            lambda: torch.nn.functional.gelu(values)) / 1e9,
     }
 
 
@@ -317,11 +333,11 @@ def rocket_gop(parameters, n_channels: int, n_timepoints: int, statistics: int) 
 
 
 def ridge_gop(n: int, p: int, n_alphas: int, n_targets: int) -> float:
-    """Giga-FLOPs of the ridge head's fit (scikit-learn's Gram path): the Gram matrix
-    (2 n² p), its eigendecomposition (≈ 9 n³), per penalty the leave-one-out residuals
-    (≈ 2 n² (targets + 1)) and the coefficients (2 p n targets)."""
-    per_alpha = 2 * n * n * (n_targets + 1) + 2 * p * n * n_targets
-    return (2 * n * n * p + 9 * n**3 + n_alphas * per_alpha) / 1e9
+    """Giga-FLOPs of the ridge head's fit through the samples' Gram matrix: the Gram
+    matrix (2 n² p), its eigendecomposition (≈ 9 n³), per penalty the leave-one-out
+    residuals (≈ 2 n² (targets + 1)), the coefficients once (2 p n targets)."""
+    per_alpha = 2 * n * n * (n_targets + 1)
+    return (2 * n * n * p + 9 * n**3 + n_alphas * per_alpha + 2 * p * n * n_targets) / 1e9
 
 
 def convtran_gflop(net, X, batch_size: int) -> tuple[float, float]:
@@ -356,13 +372,14 @@ def bounds(train, bench, settings: Settings) -> tuple[list[dict], dict]:
     with threadpool_limits(1), torch_threads(1):
         fitted = {m: ours(m, 1, settings).fit(train.X, train.y)
                   for m in settings.methods if m in ("MiniRocket", "MultiRocket", "Hydra")}
-        rates = core_rates(repeats)
-        peak = rates["float32 matmul 1024³ (torch)"]
+        rates = core_rates()
+        peak = rates["float32 matmul 512³ (torch)"]
 
-        def row(method, part, gop, rate, rate_of, call):
+        def row(method, part, gop, rate, rate_of, call=None):
+            """One part; without ``call``, a share of the part before it (not timed)."""
             rows.append({"method": method, "part": part, "gop": gop, "rate_gop_s": rate,
                          "rate_of": rate_of, "minimum_s": gop / rate,
-                         "ours_s": best_seconds(call, repeats)})
+                         "ours_s": np.nan if call is None else best_seconds(call, repeats)})
 
         n_channels, n_timepoints = train.X.shape[1:]
         for method, clf in fitted.items():
@@ -384,7 +401,7 @@ def bounds(train, bench, settings: Settings) -> tuple[list[dict], dict]:
             n, p = train_features.shape
             head = clf.head_
             x64 = np.ascontiguousarray(train_features, dtype=np.float64)
-            gram = 2 * n * n * p / best_seconds(lambda x64=x64: x64 @ x64.T, repeats) / 1e9
+            gram = 2 * n * n * p / best_seconds(lambda x64=x64: x64 @ x64.T) / 1e9
             rates[f"{method}'s float64 Gram X Xᵀ (numpy)"] = gram
             row(method, f"ridge head fit ({n} × {p})",
                 ridge_gop(n, p, len(head[-1].alphas), len(clf.classes_)), gram,
@@ -397,14 +414,20 @@ def bounds(train, bench, settings: Settings) -> tuple[list[dict], dict]:
             one_epoch = clone(net).set_params(max_epochs=1)
             row("ConvTran", f"training epoch of {len(train.y)}", epoch, peak, "float32 matmul",
                 lambda: one_epoch.fit(train.X, train.y))
+            # the GELU of the temporal embedding: forward, recomputed and backward in training
+            gelu_values = 4 * CONVTRAN["emb_size"] * n_channels * n_timepoints / 1e9
+            row("ConvTran", "  its embedding's GELU (forward, recomputed, backward)",
+                3 * gelu_values * len(train.y), rates["GELU (torch, G elements/s)"], "GELU")
             row("ConvTran", f"predict of {len(bench.y)}", predict * len(bench.y) / len(train.y),
                 peak, "float32 matmul", lambda: net.predict(bench.X))
+            row("ConvTran", "  its embedding's GELU", gelu_values * len(bench.y),
+                rates["GELU (torch, G elements/s)"], "GELU")
     return rows, rates
 
 
-def bounds_page(rows: list[dict], rates: dict, total_s: float) -> str:
-    """throughput_bounds.md: the core's rates, then per part its work, the least time
-    that work takes at the rate and the time we take."""
+def bounds_section(rows: list[dict], rates: dict) -> list[str]:
+    """The bounds' section of a page: the core's rates, per part its work, the least time
+    that work takes at the rate and the time we take, as a table and in words."""
     import pandas as pd
 
     frame = pd.DataFrame(rows, columns=BOUND_COLUMNS)
@@ -412,11 +435,16 @@ def bounds_page(rows: list[dict], rates: dict, total_s: float) -> str:
     shown = frame.rename(columns={"gop": "work (G op)", "rate_gop_s": "rate (G op/s)",
                                   "rate_of": "rate of", "minimum_s": "minimum (s)",
                                   "ours_s": "ours (s)"})
-    return "\n".join([
-        "# Throughput bounds: each part's arithmetic against the core's measured rate",
-        "",
-        f"Generated by `benchmarks/bench_throughput.py --bounds` in {total_s:.0f} s. "
-        f"{common.environment(None)}; one thread.",
+    words = [f"- {r.method}, {r.part}: {r.gop:.3g} G op at {r.rate_gop_s:.3g} G op/s = "
+             f"{r.minimum_s:.3g} s at least; we take {r.ours_s:.3g} s "
+             f"({r.ours_s / r.minimum_s:.1f}x the minimum)."
+             if np.isfinite(r.gop) and np.isfinite(r.ours_s)
+             else f"- {r.method}, {r.part.strip()}: {r.gop:.3g} G op at {r.rate_gop_s:.3g} "
+             f"G op/s = {r.minimum_s:.3g} s at least (a share of the part above)."
+             if np.isfinite(r.gop) else f"- {r.method}, {r.part}: we take {r.ours_s:.3g} s."
+             for r in frame.itertuples()]
+    return [
+        "## Bounds: each part's work against the core's measured rate (one thread)",
         "",
         "Rates (GFLOP/s, one thread, the fastest of the repeats): "
         + "; ".join(f"{name}: {rate:.1f}" for name, rate in rates.items()) + ".",
@@ -435,6 +463,20 @@ def bounds_page(rows: list[dict], rates: dict, total_s: float) -> str:
         "",
         common.markdown_table(shown.round(4)),
         "",
+        *words,
+        "",
+    ]
+
+
+def bounds_page(rows: list[dict], rates: dict, total_s: float) -> str:
+    """throughput_bounds.md (``--bounds`` alone): :func:`bounds_section` under a title."""
+    return "\n".join([
+        "# Throughput bounds",
+        "",
+        f"Generated by `benchmarks/bench_throughput.py --bounds` in {total_s:.0f} s. "
+        f"{common.environment(None)}.",
+        "",
+        *bounds_section(rows, rates),
     ])
 
 

@@ -94,12 +94,13 @@ def test_bounds_alone_write_each_parts_work_rate_and_time(bench, tmp_path):
     assert (timed.gop > 0).all() and (timed.rate_gop_s > 0).all() and (frame.ours_s > 0).all()
     np.testing.assert_allclose(timed.minimum_s, timed.gop / timed.rate_gop_s, rtol=1e-4)
     page = (tmp_path / "throughput_bounds.md").read_text()
-    assert "float32 matmul 1024³ (torch)" in page and "ours / minimum" in page
+    assert "float32 matmul 512³ (torch)" in page and "ours / minimum" in page
+    assert "G op/s = " in page and "s at least; we take" in page
 
 
 def test_the_work_counts_follow_their_formulas(bench):
-    # Gram 2 n² p, eigendecomposition 9 n³, per penalty 2 n² (targets + 1) + 2 p n targets
-    assert bench.ridge_gop(2, 3, 1, 1) * 1e9 == pytest.approx(24 + 72 + 16 + 12)
+    # Gram 2 n² p, eigendecomposition 9 n³, per penalty 2 n² (targets + 1), 2 p n targets
+    assert bench.ridge_gop(2, 3, 2, 1) * 1e9 == pytest.approx(24 + 72 + 2 * 16 + 12)
     # one dilation, 84 kernels of one channel, one bias each, T = 10, 1 statistic
     parameters = (np.ones(84, int), None, np.array([1]), np.array([1]), None)
     assert bench.rocket_gop(parameters, 2, 10, 1) * 1e9 == pytest.approx(
