@@ -62,8 +62,9 @@ class HydraFeatures(torch.nn.Module):
     """Hydra's transform in torch: float32 ``(batch, n_channels, n_timepoints)`` to the
     counts ``(batch, 2 × n_groups × n_kernels × dilations)``.
 
-    :class:`HydraClassifier` computes its features with it and its inference module
-    holds it (it traces and exports to ONNX, opset 16 or later: the counts are summed
+    :class:`HydraClassifier` computes its features with it (:func:`batch_features`: its
+    :meth:`responses`, counted by numba where installed) and its inference module holds
+    it (it traces and exports to ONNX, opset 16 or later: the counts are summed
     with ScatterElements' addition).
 
     Parameters
@@ -165,9 +166,10 @@ def batch_features(module: HydraFeatures, x: torch.Tensor) -> torch.Tensor:
     Examples
     --------
     >>> import numpy as np, torch
-    >>> kernels = [np.random.default_rng(0).normal(size=(2, 4, 1, 9)).astype("float32")]
+    >>> rng = np.random.default_rng(0)  # kernels in eighths, integer series: exact sums
+    >>> kernels = [np.round(rng.normal(size=(2, 4, 1, 9)) * 8) / 8]
     >>> module = HydraFeatures([1], kernels, [np.array([[[0, 1]], [[1, 0]]])])
-    >>> x = torch.from_numpy(np.random.default_rng(1).normal(size=(3, 2, 12)).astype("float32"))
+    >>> x = torch.from_numpy(rng.integers(-3, 4, size=(3, 2, 12)).astype("float32"))
     >>> bool(torch.equal(batch_features(module, x), module(x)))
     True
     """
