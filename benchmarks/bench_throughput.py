@@ -370,8 +370,6 @@ def bounds(train, bench, settings: Settings) -> tuple[list[dict], dict]:
     rows = []
     repeats = settings.repeats
     with threadpool_limits(1), torch_threads(1):
-        fitted = {m: ours(m, 1, settings).fit(train.X, train.y)
-                  for m in settings.methods if m in ("MiniRocket", "MultiRocket", "Hydra")}
         rates = core_rates()
         peak = rates["float32 matmul 512³ (torch)"]
 
@@ -382,6 +380,24 @@ def bounds(train, bench, settings: Settings) -> tuple[list[dict], dict]:
                          "ours_s": np.nan if call is None else best_seconds(call, repeats)})
 
         n_channels, n_timepoints = train.X.shape[1:]
+        # ConvTran first: after the convolution fits, one process trained and predicted it
+        # 3-8x slower on the shared machine (with or without the numba kernels)
+        if "ConvTran" in settings.methods:
+            net = ours("ConvTran", 1, settings).fit(train.X, train.y)
+            epoch, predict = convtran_gflop(net, train.X, CONVTRAN["batch_size"])
+            one_epoch = clone(net).set_params(max_epochs=1)
+            row("ConvTran", f"training epoch of {len(train.y)}", epoch, peak, "float32 matmul",
+                lambda: one_epoch.fit(train.X, train.y))
+            # the GELU of the temporal embedding: forward, recomputed and backward in training
+            gelu_values = 4 * CONVTRAN["emb_size"] * n_channels * n_timepoints / 1e9
+            row("ConvTran", "  its embedding's GELU (forward, recomputed, backward)",
+                3 * gelu_values * len(train.y), rates["GELU (torch, G elements/s)"], "GELU")
+            row("ConvTran", f"predict of {len(bench.y)}", predict * len(bench.y) / len(train.y),
+                peak, "float32 matmul", lambda: net.predict(bench.X))
+            row("ConvTran", "  its embedding's GELU", gelu_values * len(bench.y),
+                rates["GELU (torch, G elements/s)"], "GELU")
+        fitted = {m: ours(m, 1, settings).fit(train.X, train.y)
+                  for m in settings.methods if m in ("MiniRocket", "MultiRocket", "Hydra")}
         for method, clf in fitted.items():
             if method == "Hydra":
                 per_window, rate, rate_of = hydra_gop(clf, n_timepoints), peak, "float32 matmul"
@@ -408,20 +424,6 @@ def bounds(train, bench, settings: Settings) -> tuple[list[dict], dict]:
                 "float64 Gram", lambda head=head, f=train_features: clone(head).fit(f, train.y))
             row(method, f"whole fit of {n}", np.nan, np.nan, "",
                 lambda clf=clf: clone(clf).fit(train.X, train.y))
-        if "ConvTran" in settings.methods:
-            net = ours("ConvTran", 1, settings).fit(train.X, train.y)
-            epoch, predict = convtran_gflop(net, train.X, CONVTRAN["batch_size"])
-            one_epoch = clone(net).set_params(max_epochs=1)
-            row("ConvTran", f"training epoch of {len(train.y)}", epoch, peak, "float32 matmul",
-                lambda: one_epoch.fit(train.X, train.y))
-            # the GELU of the temporal embedding: forward, recomputed and backward in training
-            gelu_values = 4 * CONVTRAN["emb_size"] * n_channels * n_timepoints / 1e9
-            row("ConvTran", "  its embedding's GELU (forward, recomputed, backward)",
-                3 * gelu_values * len(train.y), rates["GELU (torch, G elements/s)"], "GELU")
-            row("ConvTran", f"predict of {len(bench.y)}", predict * len(bench.y) / len(train.y),
-                peak, "float32 matmul", lambda: net.predict(bench.X))
-            row("ConvTran", "  its embedding's GELU", gelu_values * len(bench.y),
-                rates["GELU (torch, G elements/s)"], "GELU")
     return rows, rates
 
 

@@ -180,12 +180,17 @@ def batch_features(module: HydraFeatures, x: torch.Tensor) -> torch.Tensor:
     n = x.shape[0]
     out = np.zeros((n, len(module.dilations), 4, module.n_groups * module.n_kernels),
                    dtype=np.float32)
-    with numba_threads(torch.get_num_threads()):
-        for r, response in enumerate(module.responses(x)):
-            # channels-last (n, channels, 1, T) is (n, T, channels) in memory: no copy
-            timepoints = np.ascontiguousarray(response.permute(0, 2, 3, 1).numpy())
+    threads = torch.get_num_threads()
+    for r, response in enumerate(module.responses(x)):
+        # channels-last (n, channels, 1, T) is (n, T, channels) in memory: no copy
+        timepoints = np.ascontiguousarray(response.permute(0, 2, 3, 1).numpy())
+        with numba_threads(threads):
             hydra_counts(timepoints.reshape(n, response.shape[-1], -1), module.n_kernels,
                          2 * r, out)
+        # numba's OpenMP pool shares torch's: its launch and its thread setting can leave
+        # torch's OpenMP threads at numba's count (measured: 1 -> 2, torch 3x slower on a
+        # busy machine); torch's own count is set again
+        torch.set_num_threads(threads)
     return torch.from_numpy(out.reshape(n, -1))
 
 
