@@ -161,7 +161,8 @@ def batch_features(module: HydraFeatures, x: torch.Tensor) -> torch.Tensor:
     """``module(x)`` by the fastest path the package has: where numba is installed
     (:data:`HAS_NUMBA`), the module's :meth:`~HydraFeatures.responses` counted by a numba
     kernel, bit for bit the module's counts in 1/8 of the time of torch's indexed ``max``
-    and ``min``; else the module itself. The numba kernel uses as many threads as torch.
+    and ``min``; else the module itself. The numba kernel runs on one thread (torch's
+    convolutions use torch's threads).
 
     Examples
     --------
@@ -175,22 +176,16 @@ def batch_features(module: HydraFeatures, x: torch.Tensor) -> torch.Tensor:
     """
     if not HAS_NUMBA:
         return module(x)
-    from ._hydra_numba import hydra_counts, numba_threads
+    from ._hydra_numba import hydra_counts
 
     n = x.shape[0]
     out = np.zeros((n, len(module.dilations), 4, module.n_groups * module.n_kernels),
                    dtype=np.float32)
-    threads = torch.get_num_threads()
     for r, response in enumerate(module.responses(x)):
         # channels-last (n, channels, 1, T) is (n, T, channels) in memory: no copy
         timepoints = np.ascontiguousarray(response.permute(0, 2, 3, 1).numpy())
-        with numba_threads(threads):
-            hydra_counts(timepoints.reshape(n, response.shape[-1], -1), module.n_kernels,
-                         2 * r, out)
-        # numba's OpenMP pool shares torch's: its launch and its thread setting can leave
-        # torch's OpenMP threads at numba's count (measured: 1 -> 2, torch 3x slower on a
-        # busy machine); torch's own count is set again
-        torch.set_num_threads(threads)
+        hydra_counts(timepoints.reshape(n, response.shape[-1], -1), module.n_kernels,
+                     2 * r, out)
     return torch.from_numpy(out.reshape(n, -1))
 
 

@@ -11,17 +11,20 @@ arithmetic is the module's, operation for operation: the first kernel of largest
 (smallest) response wins (loses) a tie, as torch's ``max`` (``min``) with indices picks
 it, and each win adds its response to a float32 count in time order, as ``scatter_add``
 does, so the features are bit for bit the module's.
+
+The kernel is serial: torch's convolutions use torch's threads, and no numba thread pool
+runs beside torch's OpenMP threads (nothing oversubscribes the cores; with both pools of
+two threads on a busy 2-core machine, torch's work after a Hydra fit ran several times
+slower in some runs).
 """
 
 from __future__ import annotations
 
-from contextlib import contextmanager
-
 import numpy as np
-from numba import config, get_num_threads, njit, prange, set_num_threads
+from numba import njit
 
 
-@njit(cache=True, error_model="numpy", parallel=True)
+@njit(cache=True, error_model="numpy")
 def hydra_counts(response, n_kernels, slot, out):
     """Add the counts of one representation's ``response`` (n, T, channels) float32 —
     channels in (dilation, group, kernel) order, as the module's convolutions give them —
@@ -29,7 +32,7 @@ def hydra_counts(response, n_kernels, slot, out):
     ``out[:, :, slot]``, the losses into ``out[:, :, slot + 1]``."""
     n, n_timepoints, n_channels = response.shape
     per_dilation = out.shape[3]
-    for i in prange(n):
+    for i in range(n):
         for t in range(n_timepoints):
             row = response[i, t]
             for first in range(0, n_channels, n_kernels):
@@ -48,15 +51,3 @@ def hydra_counts(response, n_kernels, slot, out):
                 dilation, group_start = divmod(first, per_dilation)
                 out[i, dilation, slot, group_start + winner] += largest
                 out[i, dilation, slot + 1, group_start + loser] += np.float32(1.0)
-
-
-@contextmanager
-def numba_threads(n_threads: int):
-    """``n_threads`` numba threads inside the block (at most numba's maximum), then the
-    previous setting."""
-    previous = get_num_threads()
-    set_num_threads(max(1, min(int(n_threads), config.NUMBA_NUM_THREADS)))
-    try:
-        yield
-    finally:
-        set_num_threads(previous)
