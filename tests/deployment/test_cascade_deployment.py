@@ -337,3 +337,22 @@ def test_one_window_model_exports_refuse_the_cascade_saying_what_to_export(fitte
         with pytest.raises(TypeError, match=r"one per exit \(3\).*exits_\[k\].*export_bundle"):
             call()
     assert not (tmp_path / "c.onnx").exists() and not (tmp_path / "c.pt").exists()
+
+
+def test_a_recall_guarantee_over_a_cascade_refuses_to_deploy_but_saves(fitted, tmp_path):
+    """Its threshold has no place in a cascade's stream or bundle: refused, naming the
+    cascade's own guard, instead of an AttributeError in the stream and in save."""
+    from sklearn.frozen import FrozenEstimator
+
+    from skcontact.safety import RecallGuarantee
+
+    cascade, _ = fitted
+    X, y, groups = contacts(seed=1)
+    guarantee = RecallGuarantee(FrozenEstimator(cascade), recall=0.8).fit(
+        X, y, groups=groups)
+    for call in (guarantee.deployment_spec, lambda: StreamingClassifier(guarantee),
+                 lambda: export_bundle(guarantee, tmp_path / "bundle")):
+        with pytest.raises(UndeployableError, match=r"3 exits.*ExitCascade\(recall=\.\.\.\)"):
+            call()
+    loaded = skcontact.load(skcontact.save(guarantee, tmp_path / "guarantee.skc"))
+    np.testing.assert_array_equal(loaded.predict(X), guarantee.predict(X))

@@ -34,7 +34,7 @@ from sklearn.base import BaseEstimator, ClassifierMixin, MetaEstimatorMixin, clo
 from sklearn.frozen import FrozenEstimator
 from sklearn.utils.validation import check_is_fitted
 
-from ..deployment import deployment_spec
+from ..deployment import UndeployableError, deployment_spec
 from ..utils import estimator_state, fit_with_groups, restore_estimator
 from .learn_then_test import fixed_sequence, recording_risks, risk_p_values, risk_upper_bound
 
@@ -354,6 +354,9 @@ class RecallGuarantee(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
 
         Raises
         ------
+        skcontact.deployment.UndeployableError
+            For an :class:`~skcontact.cascade.ExitCascade` estimator (its guard is
+            ``ExitCascade(recall=...)``); the guarantee still saves and loads.
         ValueError
             For a hard vote or one with early-decision rules (its vote fractions are not
             the probability the threshold was calibrated on), or a threshold of 0 (every
@@ -361,6 +364,13 @@ class RecallGuarantee(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         """
         check_is_fitted(self, "threshold_")
         spec = deployment_spec(_unfrozen(self.estimator_))
+        if spec.decision == "cascade":
+            raise UndeployableError(
+                f"the guarantee deploys on one vote, and {spec.owner} decides at one of "
+                f"{len(spec.exits)} exits: its threshold has no place in the cascade's "
+                "stream or bundle. Guard the cascade itself, ExitCascade(recall=...), "
+                "whose guard streams and exports; this guarantee still saves, loads and "
+                "predicts")
         vote = spec.vote
         if vote.kind != "soft" or vote.check_rules(len(spec.classes), spec.classes).active:
             raise ValueError(
