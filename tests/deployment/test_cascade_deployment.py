@@ -356,3 +356,12 @@ def test_a_recall_guarantee_over_a_cascade_refuses_to_deploy_but_saves(fitted, t
             call()
     loaded = skcontact.load(skcontact.save(guarantee, tmp_path / "guarantee.skc"))
     np.testing.assert_array_equal(loaded.predict(X), guarantee.predict(X))
+
+
+def test_streamed_compute_names_the_cascades_backends(fitted):
+    from skcontact.evaluation import streamed_compute
+
+    cascade, X = fitted
+    run = streamed_compute(cascade, X[:3], backend="torch")
+    assert run.backend == "torch" and len(run.decisions) == 3
+    assert [d.exit for d in run.decisions] == cascade.decision_exits(X[:3]).tolist()

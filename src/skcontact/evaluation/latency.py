@@ -201,6 +201,7 @@ def streamed_compute(model, X, backend="auto", n_threads=1) -> StreamedCompute:
         decisions = stream.replay_contacts(X)
     finally:
         gc.unfreeze()
-    return StreamedCompute(stream.compute_times_ms(), decisions,
-                           getattr(stream.backend, "name", type(stream.backend).__name__),
-                           stream)
+    # a cascade's stream holds one backend per exit
+    backends = stream.backend if isinstance(stream.backend, tuple) else (stream.backend,)
+    names = dict.fromkeys(getattr(b, "name", type(b).__name__) for b in backends)
+    return StreamedCompute(stream.compute_times_ms(), decisions, ", ".join(names), stream)
